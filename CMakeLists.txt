@@ -1,0 +1,27 @@
+cmake_minimum_required(VERSION 3.22)
+# C is declared because VTK's config (pulled in by PCL) probes MPI for C.
+project(graspsim VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(GRASPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRASPSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(cmake/Dependencies.cmake)
+
+add_compile_options(-Wall -Wextra)
+
+add_subdirectory(planner)
+add_subdirectory(sim)
+add_subdirectory(apps)
+
+if(GRASPSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,5 @@
+# The graspsim executable: command-line interface only (DESIGN.md §3).
+file(GLOB GRASPSIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(graspsim ${GRASPSIM_APP_SOURCES})
+target_link_libraries(graspsim PRIVATE graspsim::sim graspsim::planner CLI11::CLI11 Threads::Threads)
+set_target_properties(graspsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

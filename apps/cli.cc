@@ -1,0 +1,41 @@
+#include "apps/cli.h"
+
+#include <cstdio>
+#include <thread>
+
+#include "planner/error.h"
+#include "planner/progress.h"
+
+namespace graspsim::app {
+
+void AddCommonOptions(CLI::App* sub, CommonOptions& c) {
+  sub->add_option("--seed", c.seed, "Seed of every random choice; recorded in the output")->capture_default_str();
+  sub->add_option("--threads", c.threads, "Worker threads (0: all cores); results do not depend on it")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--quiet", c.quiet, "No progress or warnings on stderr");
+}
+
+int ApplyCommonOptions(const CommonOptions& c) {
+  SetQuiet(c.quiet);
+  if (c.threads > 0) return c.threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : static_cast<int>(hw);
+}
+
+void AddUnavailableCommand(CLI::App& app, const std::string& name, const std::string& summary, int& exit_code) {
+  auto* sub = app.add_subcommand(name, summary + " [not yet available]");
+  sub->allow_extras();
+  sub->callback([name, &exit_code] {
+    std::fprintf(stderr, "graspsim %s: not yet available in this version\n", name.c_str());
+    exit_code = kBadInput;
+  });
+}
+
+void PrintLine(const std::string& text) {
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  std::fputc('\n', stdout);
+  std::fflush(stdout);
+}
+
+}  // namespace graspsim::app

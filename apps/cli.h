@@ -1,0 +1,43 @@
+#pragma once
+/// Shared pieces of the command-line interface (DESIGN.md §4).
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+namespace graspsim::app {
+
+/// Exit codes (contract, DESIGN.md §4).
+enum ExitCode : int { kDone = 0, kInternal = 1, kBadInput = 2, kNegative = 3 };
+
+/// --seed, --threads, --quiet: on every command.
+struct CommonOptions {
+  uint64_t seed = 1;
+  int threads = 0;  ///< 0: all cores
+  bool quiet = false;
+};
+
+/// Adds the common options to a subcommand.
+void AddCommonOptions(CLI::App* sub, CommonOptions& common);
+
+/// Applies --quiet; returns the thread count to use (>= 1).
+int ApplyCommonOptions(const CommonOptions& common);
+
+/// Registers a command whose issue has not landed yet: listed as not yet
+/// available, and running it prints so and exits 2.
+void AddUnavailableCommand(CLI::App& app, const std::string& name, const std::string& summary, int& exit_code);
+
+/// Prints `text` on stdout with a trailing newline.
+void PrintLine(const std::string& text);
+
+// Each command registers itself on the root app and stores its exit code.
+void RegisterInspect(CLI::App& app, int& exit_code);
+void RegisterScan(CLI::App& app, int& exit_code);
+void RegisterView(CLI::App& app, int& exit_code);
+void RegisterAlign(CLI::App& app, int& exit_code);
+void RegisterPlan(CLI::App& app, int& exit_code);
+void RegisterSimulate(CLI::App& app, int& exit_code);
+void RegisterSnapshot(CLI::App& app, int& exit_code);
+void RegisterRun(CLI::App& app, int& exit_code);
+void RegisterBench(CLI::App& app, int& exit_code);
+
+}  // namespace graspsim::app

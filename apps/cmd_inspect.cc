@@ -1,0 +1,153 @@
+// graspsim inspect: JSON summary of a mesh or a point cloud.
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "apps/cli.h"
+#include "planner/cloud.h"
+#include "planner/error.h"
+#include "planner/io.h"
+#include "sim/mesh.h"
+
+namespace graspsim::app {
+
+namespace {
+
+struct InspectOptions {
+  std::string file;
+  std::string out;
+  std::string as = "auto";
+  double density = 1000.0;
+  double scale = 1.0;
+  bool allow_degenerate = false;
+  CommonOptions common;
+};
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// A PLY holds a mesh when it declares a non-empty face element.
+bool PlyHasFaces(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("end_header", 0) == 0) break;
+    if (line.rfind("element face", 0) == 0) {
+      long long n = 0;
+      try {
+        n = std::stoll(line.substr(12));
+      } catch (const std::exception&) {
+        throw InputError(path, "malformed PLY header line '" + line + "'");
+      }
+      return n > 0;
+    }
+  }
+  return false;
+}
+
+nlohmann::json InspectMesh(const InspectOptions& o) {
+  sim::MeshLoadOptions lo;
+  lo.scale = Eigen::Vector3d::Constant(o.scale);
+  lo.allow_degenerate = o.allow_degenerate;
+  const sim::TriangleMesh mesh = sim::LoadMesh(o.file, lo);
+  const sim::MeshCheck check = sim::CheckMesh(mesh);
+  const auto box = sim::Bounds(mesh);
+  nlohmann::json j;
+  j["file"] = o.file;
+  j["kind"] = "mesh";
+  j["format"] = FileExtension(o.file);
+  j["scale"] = o.scale;
+  j["vertices"] = mesh.vertices.size();
+  j["triangles"] = mesh.triangles.size();
+  j["bounds"] = {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}};
+  j["surface_area_m2"] = sim::SurfaceArea(mesh);
+  j["closed"] = check.closed;
+  j["consistently_oriented"] = check.consistently_oriented;
+  j["boundary_edges"] = check.boundary_edges;
+  j["nonmanifold_edges"] = check.nonmanifold_edges;
+  j["misoriented_edges"] = check.misoriented_edges;
+  j["degenerate_triangles"] = check.degenerate_triangles;
+  j["density_kg_m3"] = o.density;
+  const auto mp = sim::ComputeMassProperties(mesh, o.density);
+  if (mp) {
+    j["volume_m3"] = mp->volume_m3;
+    j["mass_kg"] = mp->mass_kg;
+    j["center_of_mass"] = Vec(mp->com_O);
+    nlohmann::json I = nlohmann::json::array();
+    for (int r = 0; r < 3; ++r) I.push_back({mp->inertia_com(r, 0), mp->inertia_com(r, 1), mp->inertia_com(r, 2)});
+    j["inertia_kg_m2"] = I;
+    j["inward_oriented"] = mp->inward_oriented;
+    j["mass_properties_unavailable"] = nullptr;
+  } else {
+    j["volume_m3"] = nullptr;
+    j["mass_kg"] = nullptr;
+    j["center_of_mass"] = nullptr;
+    j["inertia_kg_m2"] = nullptr;
+    j["inward_oriented"] = nullptr;
+    j["mass_properties_unavailable"] = !check.closed ? "mesh is not closed (watertight)"
+                                                     : "mesh is not consistently oriented";
+  }
+  return j;
+}
+
+nlohmann::json InspectCloud(const InspectOptions& o) {
+  const PointCloud cloud = LoadCloud(o.file);
+  const CloudStats s = ComputeCloudStats(cloud);
+  nlohmann::json j;
+  j["file"] = o.file;
+  j["kind"] = "cloud";
+  j["format"] = FileExtension(o.file);
+  j["points"] = s.points;
+  j["finite_points"] = s.points - s.nonfinite_points;
+  j["nonfinite_points"] = s.nonfinite_points;
+  j["has_normals"] = s.has_normals;
+  j["nonfinite_normals"] = s.nonfinite_normals;
+  j["bounds"] = {{"min", Vec(s.min)}, {"max", Vec(s.max)}, {"size", Vec(s.max - s.min)}};
+  j["mean_spacing_m"] = s.mean_spacing_m;
+  j["sensor_origin"] = {cloud.sensor_origin.x(), cloud.sensor_origin.y(), cloud.sensor_origin.z()};
+  return j;
+}
+
+}  // namespace
+
+void RegisterInspect(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<InspectOptions>();
+  auto* sub = app.add_subcommand("inspect", "JSON summary of a mesh (STL/OBJ/PLY/DAE/OFF...) or a point cloud (PCD/PLY)");
+  sub->footer(
+      "Meshes: vertex and triangle counts, bounds, surface area, whether the mesh is closed and\n"
+      "consistently oriented, and for a closed mesh its volume, mass, centre of mass and inertia\n"
+      "about the centre of mass (uniform --density). A mesh that is not closed reports them as null\n"
+      "with the reason. Clouds: point count, non-finite points, bounds, mean nearest-neighbour\n"
+      "spacing, normals. A .ply with faces is a mesh, without faces a cloud (override with --as).\n"
+      "Units: metres after --scale, kg, kg*m^2.");
+  sub->add_option("file", o->file, "Mesh or cloud file")->required();
+  sub->add_option("--out", o->out, "Write the JSON to this file instead of stdout (atomically)");
+  sub->add_option("--as", o->as, "Read the file as: auto, mesh or cloud")
+      ->check(CLI::IsMember({"auto", "mesh", "cloud"}))
+      ->capture_default_str();
+  sub->add_option("--density", o->density, "Density for mass properties, kg/m^3")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_flag("--allow-degenerate", o->allow_degenerate,
+                "Drop zero-area triangles with a warning instead of rejecting the mesh");
+  AddCommonOptions(sub, o->common);
+  sub->callback([o, &exit_code] {
+    ApplyCommonOptions(o->common);
+    if (!o->out.empty()) CheckWritablePath(o->out);
+    std::string as = o->as;
+    if (as == "auto") {
+      CheckReadableFile(o->file);
+      const std::string ext = FileExtension(o->file);
+      if (ext == "pcd") as = "cloud";
+      else if (ext == "ply") as = PlyHasFaces(o->file) ? "mesh" : "cloud";
+      else as = "mesh";
+    }
+    const nlohmann::json j = as == "cloud" ? InspectCloud(*o) : InspectMesh(*o);
+    if (o->out.empty()) PrintLine(j.dump(2));
+    else WriteJsonAtomic(o->out, j);
+    exit_code = kDone;
+  });
+}
+
+}  // namespace graspsim::app

@@ -1,0 +1,336 @@
+#include "planner/cloud.h"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
+#include <pcl/conversions.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "planner/error.h"
+#include "planner/io.h"
+#include "planner/pcl_bridge.h"
+
+namespace graspsim {
+
+void QuietPcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const PointCloud& c) {
+  auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  out->resize(c.size());
+  bool dense = true;
+  for (size_t i = 0; i < c.size(); ++i) {
+    (*out)[i].getVector3fMap() = c.points[i];
+    dense = dense && c.points[i].allFinite();
+  }
+  out->width = static_cast<uint32_t>(c.size());
+  out->height = 1;
+  out->is_dense = dense;
+  out->sensor_origin_ = Eigen::Vector4f(c.sensor_origin.x(), c.sensor_origin.y(), c.sensor_origin.z(), 0.f);
+  return out;
+}
+
+pcl::PointCloud<pcl::PointNormal>::Ptr ToPclPointNormal(const PointCloud& c) {
+  auto out = std::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+  out->resize(c.size());
+  bool dense = true;
+  for (size_t i = 0; i < c.size(); ++i) {
+    auto& q = (*out)[i];
+    q.getVector3fMap() = c.points[i];
+    if (c.has_normals()) q.getNormalVector3fMap() = c.normals[i];
+    else q.getNormalVector3fMap().setConstant(std::numeric_limits<float>::quiet_NaN());
+    q.curvature = 0.f;
+    dense = dense && c.points[i].allFinite();
+  }
+  out->width = static_cast<uint32_t>(c.size());
+  out->height = 1;
+  out->is_dense = dense;
+  out->sensor_origin_ = Eigen::Vector4f(c.sensor_origin.x(), c.sensor_origin.y(), c.sensor_origin.z(), 0.f);
+  return out;
+}
+
+pcl::PointCloud<pcl::Normal>::Ptr ToPclNormals(const PointCloud& c) {
+  auto out = std::make_shared<pcl::PointCloud<pcl::Normal>>();
+  out->resize(c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (c.has_normals()) (*out)[i].getNormalVector3fMap() = c.normals[i];
+    (*out)[i].curvature = 0.f;
+  }
+  out->width = static_cast<uint32_t>(c.size());
+  out->height = 1;
+  return out;
+}
+
+PointCloud FromPcl(const pcl::PointCloud<pcl::PointXYZ>& in) {
+  PointCloud c;
+  c.points.reserve(in.size());
+  for (const auto& q : in) c.points.push_back(q.getVector3fMap());
+  c.sensor_origin = in.sensor_origin_.head<3>();
+  return c;
+}
+
+PointCloud FromPcl(const pcl::PointCloud<pcl::PointNormal>& in) {
+  PointCloud c;
+  c.points.reserve(in.size());
+  c.normals.reserve(in.size());
+  for (const auto& q : in) {
+    c.points.push_back(q.getVector3fMap());
+    c.normals.push_back(q.getNormalVector3fMap());
+  }
+  c.sensor_origin = in.sensor_origin_.head<3>();
+  return c;
+}
+
+namespace {
+
+bool HasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
+  for (const auto& f : blob.fields)
+    if (f.name == name) return true;
+  return false;
+}
+
+// PCL's PLY reader does not check that the file holds as many vertices as its
+// header promises; read the header ourselves so a truncated file is an error.
+void CheckPlyHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw InputError(path, "not a PLY file (no 'ply' magic)");
+  std::string format;
+  long long vertices = -1;
+  std::vector<std::string> vertex_props;
+  bool in_vertex = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "format") ls >> format;
+    else if (key == "element") {
+      std::string name;
+      long long n = -1;
+      ls >> name >> n;
+      in_vertex = name == "vertex";
+      if (in_vertex) vertices = n;
+    } else if (key == "property" && in_vertex) {
+      std::string type, name;
+      ls >> type >> name;
+      vertex_props.push_back(type);
+    } else if (key == "end_header") break;
+  }
+  if (line.rfind("end_header", 0) != 0) throw InputError(path, "PLY header has no end_header (truncated?)");
+  if (vertices < 0) throw InputError(path, "PLY has no vertex element");
+  if (vertices == 0) throw InputError(path, "PLY has no vertices");
+  if (format == "binary_little_endian" || format == "binary_big_endian") {
+    long long bytes_per = 0;
+    for (const auto& t : vertex_props) {
+      if (t == "list") return;  // variable size: cannot check cheaply
+      if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") bytes_per += 1;
+      else if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") bytes_per += 2;
+      else if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") bytes_per += 4;
+      else if (t == "double" || t == "float64") bytes_per += 8;
+      else throw InputError(path, "PLY vertex property of unknown type '" + t + "'");
+    }
+    const auto header_end = static_cast<long long>(in.tellg());
+    in.seekg(0, std::ios::end);
+    const auto size = static_cast<long long>(in.tellg());
+    if (size - header_end < vertices * bytes_per)
+      throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertices) + " vertices (" +
+                                 std::to_string(vertices * bytes_per) + " bytes), file has " +
+                                 std::to_string(size - header_end));
+  } else if (format == "ascii") {
+    long long rows = 0;
+    while (rows < vertices && std::getline(in, line)) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::istringstream ls(line);
+      size_t count = 0;
+      std::string tok;
+      while (ls >> tok) {
+        char* end = nullptr;
+        std::strtod(tok.c_str(), &end);
+        if (end == tok.c_str() || *end != '\0')
+          throw InputError(path, "PLY vertex " + std::to_string(rows) + " has a malformed number '" + tok + "'");
+        ++count;
+      }
+      if (count < vertex_props.size())
+        throw InputError(path, "PLY vertex " + std::to_string(rows) + " has " + std::to_string(count) +
+                                   " values, expected " + std::to_string(vertex_props.size()));
+      ++rows;
+    }
+    if (rows < vertices)
+      throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertices) + " vertices, found " +
+                                 std::to_string(rows));
+  } else {
+    throw InputError(path, "PLY has unknown format '" + format + "'");
+  }
+}
+
+}  // namespace
+
+PointCloud LoadCloud(const std::string& path) {
+  CheckReadableFile(path);
+  QuietPcl();
+  const std::string ext = FileExtension(path);
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  int rc = -1;
+  try {
+    if (ext == "pcd") {
+      pcl::PCDReader reader;
+      int version = 0;
+      rc = reader.read(path, blob, origin, orientation, version);
+    } else if (ext == "ply") {
+      CheckPlyHeader(path);
+      pcl::PLYReader reader;
+      int version = 0;
+      rc = reader.read(path, blob, origin, orientation, version);
+    } else {
+      throw InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("cannot read point cloud: ") + e.what());
+  }
+  if (rc < 0) throw InputError(path, "malformed or truncated " + ext + " file");
+  if (!HasField(blob, "x") || !HasField(blob, "y") || !HasField(blob, "z"))
+    throw InputError(path, "cloud has no x, y, z fields");
+  if (blob.width * blob.height == 0) throw InputError(path, "cloud has no points");
+  const size_t expected = static_cast<size_t>(blob.width) * blob.height * blob.point_step;
+  if (blob.data.size() < expected) throw InputError(path, "cloud data is truncated");
+
+  PointCloud c;
+  if (HasField(blob, "normal_x") && HasField(blob, "normal_y") && HasField(blob, "normal_z")) {
+    pcl::PointCloud<pcl::PointNormal> pn;
+    pcl::fromPCLPointCloud2(blob, pn);
+    c = FromPcl(pn);
+  } else {
+    pcl::PointCloud<pcl::PointXYZ> p;
+    pcl::fromPCLPointCloud2(blob, p);
+    c = FromPcl(p);
+  }
+  c.sensor_origin = origin.head<3>();
+  return c;
+}
+
+void SaveCloud(const std::string& path, const PointCloud& cloud) {
+  const std::string ext = FileExtension(path);
+  if (ext != "pcd" && ext != "ply") throw InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
+  if (cloud.has_normals() && cloud.normals.size() != cloud.points.size())
+    throw InputError(path, "internal: normals and points differ in count");
+  CheckWritablePath(path);
+  QuietPcl();
+  const std::string tmp = TemporaryPathFor(path);
+  int rc = 0;
+  if (cloud.has_normals()) {
+    auto pc = ToPclPointNormal(cloud);
+    if (ext == "pcd") rc = pcl::PCDWriter().writeBinary(tmp, *pc);
+    else rc = pcl::PLYWriter().write(tmp, *pc, true, false);
+  } else {
+    auto pc = ToPclXyz(cloud);
+    if (ext == "pcd") rc = pcl::PCDWriter().writeBinary(tmp, *pc);
+    else rc = pcl::PLYWriter().write(tmp, *pc, true, false);
+  }
+  if (rc != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(path, "cannot write point cloud");
+  }
+  CommitTemporary(tmp, path);
+}
+
+double MeanNearestNeighbourSpacing(const PointCloud& cloud) {
+  auto pc = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : cloud.points)
+    if (p.allFinite()) pc->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  if (pc->size() < 2) return 0.0;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(pc);
+  std::vector<int> idx(2);
+  std::vector<float> d2(2);
+  double sum = 0.0;
+  for (size_t i = 0; i < pc->size(); ++i) {
+    if (tree.nearestKSearch((*pc)[i], 2, idx, d2) == 2) sum += std::sqrt(static_cast<double>(d2[1]));
+  }
+  return sum / static_cast<double>(pc->size());
+}
+
+CloudStats ComputeCloudStats(const PointCloud& cloud) {
+  CloudStats s;
+  s.points = cloud.size();
+  s.has_normals = cloud.has_normals();
+  bool first = true;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.points[i];
+    if (!p.allFinite()) {
+      ++s.nonfinite_points;
+      continue;
+    }
+    if (s.has_normals && !cloud.normals[i].allFinite()) ++s.nonfinite_normals;
+    const Eigen::Vector3d q = p.cast<double>();
+    if (first) {
+      s.min = s.max = q;
+      first = false;
+    } else {
+      s.min = s.min.cwiseMin(q);
+      s.max = s.max.cwiseMax(q);
+    }
+  }
+  s.mean_spacing_m = MeanNearestNeighbourSpacing(cloud);
+  return s;
+}
+
+void ValidateCloud(const PointCloud& cloud, const std::string& source, size_t min_points) {
+  if (cloud.size() < min_points)
+    throw InputError(source, "cloud has " + std::to_string(cloud.size()) + " points, need at least " +
+                                 std::to_string(min_points));
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.points[i].allFinite())
+      throw InputError(source, "point " + std::to_string(i) + " has non-finite coordinates");
+    if (cloud.has_normals()) {
+      const auto& n = cloud.normals[i];
+      if (!n.allFinite()) throw InputError(source, "normal " + std::to_string(i) + " is not finite");
+      if (n.norm() < 1e-6f) throw InputError(source, "normal " + std::to_string(i) + " has zero length");
+    }
+  }
+}
+
+size_t RemoveNonFinite(PointCloud& cloud) {
+  size_t kept = 0;
+  const bool nrm = cloud.has_normals();
+  const bool vp = !cloud.viewpoints.empty();
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const bool ok = cloud.points[i].allFinite() && (!nrm || cloud.normals[i].allFinite());
+    if (!ok) continue;
+    cloud.points[kept] = cloud.points[i];
+    if (nrm) cloud.normals[kept] = cloud.normals[i];
+    if (vp) cloud.viewpoints[kept] = cloud.viewpoints[i];
+    ++kept;
+  }
+  const size_t dropped = cloud.size() - kept;
+  cloud.points.resize(kept);
+  if (nrm) cloud.normals.resize(kept);
+  if (vp) cloud.viewpoints.resize(kept);
+  return dropped;
+}
+
+PointCloud TransformCloud(const PointCloud& in, const Eigen::Matrix4d& X_BA) {
+  PointCloud out = in;
+  // in double, so that a rigid transform and its inverse round-trip closely
+  const Eigen::Matrix3d R = X_BA.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = X_BA.topRightCorner<3, 1>();
+  auto move = [&](const Eigen::Vector3f& p) -> Eigen::Vector3f { return (R * p.cast<double>() + t).cast<float>(); };
+  for (auto& p : out.points) p = move(p);
+  for (auto& n : out.normals) n = (R * n.cast<double>()).cast<float>();
+  for (auto& v : out.viewpoints) v = move(v);
+  out.sensor_origin = move(in.sensor_origin);
+  return out;
+}
+
+}  // namespace graspsim

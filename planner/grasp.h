@@ -1,0 +1,49 @@
+#pragma once
+/// A grasp point pair (paper §4) and its mapping onto the hand: the thumb on
+/// p, the four fingers together on t. All vectors are in the frame of the
+/// cloud the grasp was planned on (the "frame" key of grasps.json, DESIGN.md §8).
+#include <Eigen/Geometry>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+namespace graspsim {
+
+struct Grasp {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();         ///< thumb contact, m
+  Eigen::Vector3d normal_p = Eigen::Vector3d::Zero();  ///< outward surface normal at p (unit)
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();         ///< finger contact, m
+  Eigen::Vector3d normal_t = Eigen::Vector3d::Zero();  ///< outward surface normal at t (unit)
+  double angle_rad = 0.0;  ///< angle between the two normals (pi = exactly antipodal)
+  double width_m = 0.0;    ///< |t - p|
+  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();  ///< unit approach direction (grasp frame z)
+  /// grasp frame G in the cloud frame C: origin at the midpoint, x along p->t,
+  /// z the approach direction (the palm moves along +z to reach G)
+  Eigen::Isometry3d X_CG = Eigen::Isometry3d::Identity();
+  double score = 0.0;  ///< higher is better
+  int index_p = -1;    ///< point indices in the cloud (-1 when unknown)
+  int index_t = -1;
+};
+
+/// The grasps file (grasps.json) as written by `plan` and read by `simulate`.
+struct GraspSet {
+  std::string frame = "O";  ///< frame of every vector and pose in the file
+  std::vector<Grasp> grasps;
+  bool graspable = false;
+  double resolution_m = 0.0;
+  double seconds = 0.0;
+  std::string mode;
+  unsigned long long seed = 0;
+};
+
+nlohmann::json GraspToJson(const Grasp& g);
+nlohmann::json GraspSetToJson(const GraspSet& s);
+/// Throws InputError naming `source` when the document is not a grasps file
+/// (missing keys, wrong types, non-unit normals, a non-rigid X_CG).
+GraspSet GraspSetFromJson(const nlohmann::json& j, const std::string& source);
+
+/// Grasp frame from a pair: origin at the midpoint, x along p->t, z along the
+/// approach projected perpendicular to x. `approach` must not be parallel to p->t.
+Eigen::Isometry3d GraspFrame(const Eigen::Vector3d& p, const Eigen::Vector3d& t, const Eigen::Vector3d& approach);
+
+}  // namespace graspsim

@@ -1,0 +1,8 @@
+# graspsim::sim — meshes, scenes, URDF -> Bullet, zero-g trials, rendering (DESIGN.md §3).
+file(GLOB GRASPSIM_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(graspsim_sim ${GRASPSIM_SIM_SOURCES})
+add_library(graspsim::sim ALIAS graspsim_sim)
+target_include_directories(graspsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(graspsim_sim
+  PUBLIC graspsim::planner Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE assimp::assimp urdfdom::urdfdom_model yaml-cpp graspsim_bullet graspsim_osmesa PNG::PNG graspsim_pcl Threads::Threads)

@@ -1,0 +1,338 @@
+#include "sim/mesh.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+
+#include "planner/error.h"
+#include "planner/io.h"
+#include "planner/progress.h"
+
+namespace graspsim::sim {
+
+namespace {
+
+void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen::Vector3d& scale,
+                      TriangleMesh& out) {
+  // weld by exact position: formats such as STL repeat each vertex per face
+  std::map<std::tuple<double, double, double>, int> index_of;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    if (mesh->HasNormals()) {
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+        const aiVector3D& n = mesh->mNormals[v];
+        if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
+          throw InputError(path, "normal of vertex " + std::to_string(v) + " in mesh " + std::to_string(m) +
+                                     " is not finite");
+      }
+    }
+    std::vector<int> local(mesh->mNumVertices, -1);
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D& a = mesh->mVertices[v];
+      if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
+        throw InputError(path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) +
+                                   " has non-finite coordinates");
+      const Eigen::Vector3d p(a.x * scale.x(), a.y * scale.y(), a.z * scale.z());
+      auto [it, inserted] = index_of.emplace(std::make_tuple(p.x(), p.y(), p.z()), static_cast<int>(out.vertices.size()));
+      if (inserted) out.vertices.push_back(p);
+      local[v] = it->second;
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines carry no surface
+      Eigen::Vector3i t;
+      for (int k = 0; k < 3; ++k) {
+        if (face.mIndices[k] >= mesh->mNumVertices)
+          throw InputError(path, "face " + std::to_string(f) + " refers to a missing vertex");
+        t[k] = local[face.mIndices[k]];
+      }
+      out.triangles.push_back(t);
+    }
+  }
+}
+
+}  // namespace
+
+TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
+  CheckReadableFile(path);
+  if (!options.scale.allFinite() || (options.scale.array() <= 0).any())
+    throw InputError(path, "scale must be positive and finite");
+  Assimp::Importer importer;
+  // no normals needed: drop them so that identical positions weld
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices);
+  if (scene == nullptr) {
+    std::string why = importer.GetErrorString();
+    if (why.empty()) why = "unknown error";
+    // one line
+    for (auto& ch : why)
+      if (ch == '\n' || ch == '\r') ch = ' ';
+    throw InputError(path, "cannot read mesh: " + why);
+  }
+  if (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE && scene->mNumMeshes == 0)
+    throw InputError(path, "mesh file is incomplete (no meshes)");
+  TriangleMesh mesh;
+  CollectTriangles(scene, path, options.scale, mesh);
+  if (mesh.triangles.empty()) throw InputError(path, "mesh has no triangles");
+
+  const auto degenerate = DegenerateTriangles(mesh);
+  if (!degenerate.empty()) {
+    if (degenerate.size() == mesh.triangles.size()) throw InputError(path, "every triangle has zero area");
+    if (!options.allow_degenerate)
+      throw InputError(path, std::to_string(degenerate.size()) + " of " + std::to_string(mesh.triangles.size()) +
+                                 " triangles have zero area (first: triangle " + std::to_string(degenerate[0]) +
+                                 "); repair the mesh or allow dropping them");
+    Warn(path + ": dropped " + std::to_string(degenerate.size()) + " zero-area triangles");
+    std::vector<Eigen::Vector3i> kept;
+    size_t d = 0;
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      if (d < degenerate.size() && degenerate[d] == i) {
+        ++d;
+        continue;
+      }
+      kept.push_back(mesh.triangles[i]);
+    }
+    mesh.triangles = std::move(kept);
+  }
+  return mesh;
+}
+
+Eigen::AlignedBox3d Bounds(const TriangleMesh& mesh) {
+  Eigen::AlignedBox3d box;
+  for (const auto& v : mesh.vertices) box.extend(v);
+  return box;
+}
+
+std::vector<size_t> DegenerateTriangles(const TriangleMesh& mesh) {
+  std::vector<size_t> out;
+  const auto box = Bounds(mesh);
+  const double diag2 = box.isEmpty() ? 0.0 : box.diagonal().squaredNorm();
+  const double min_area = 1e-12 * diag2;
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      out.push_back(i);
+      continue;
+    }
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    const double area = 0.5 * (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm();
+    if (!(area > min_area)) out.push_back(i);
+  }
+  return out;
+}
+
+MeshCheck CheckMesh(const TriangleMesh& mesh) {
+  MeshCheck c;
+  c.degenerate_triangles = DegenerateTriangles(mesh).size();
+  // undirected edge -> (uses, forward uses)
+  std::map<std::pair<int, int>, std::pair<int, int>> edges;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      if (a == b) continue;
+      auto& e = edges[{std::min(a, b), std::max(a, b)}];
+      ++e.first;
+      if (a < b) ++e.second;
+    }
+  }
+  for (const auto& [key, e] : edges) {
+    if (e.first == 1) ++c.boundary_edges;
+    else if (e.first > 2) ++c.nonmanifold_edges;
+    else if (e.second != 1) ++c.misoriented_edges;
+  }
+  c.closed = !edges.empty() && c.boundary_edges == 0 && c.nonmanifold_edges == 0;
+  c.consistently_oriented = c.closed && c.misoriented_edges == 0;
+  return c;
+}
+
+double SurfaceArea(const TriangleMesh& mesh) {
+  double area = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    area += 0.5 * (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm();
+  }
+  return area;
+}
+
+std::optional<MassProperties> ComputeMassProperties(const TriangleMesh& mesh, double density) {
+  const MeshCheck check = CheckMesh(mesh);
+  if (!check.closed || !check.consistently_oriented) return std::nullopt;
+  // integrate about the vertex centroid for accuracy far from the origin
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  for (const auto& v : mesh.vertices) shift += v;
+  shift /= static_cast<double>(mesh.vertices.size());
+
+  auto subexpressions = [](double w0, double w1, double w2, double& f1, double& f2, double& f3, double& g0,
+                           double& g1, double& g2) {
+    const double temp0 = w0 + w1;
+    f1 = temp0 + w2;
+    const double temp1 = w0 * w0;
+    const double temp2 = temp1 + w1 * temp0;
+    f2 = temp2 + w2 * f1;
+    f3 = w0 * temp1 + w1 * temp2 + w2 * f2;
+    g0 = f2 + w0 * (f1 + w0);
+    g1 = f2 + w1 * (f1 + w1);
+    g2 = f2 + w2 * (f1 + w2);
+  };
+  std::array<double, 10> in{};
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d p0 = mesh.vertices[t[0]] - shift;
+    const Eigen::Vector3d p1 = mesh.vertices[t[1]] - shift;
+    const Eigen::Vector3d p2 = mesh.vertices[t[2]] - shift;
+    const Eigen::Vector3d d = (p1 - p0).cross(p2 - p0);
+    double f1x, f2x, f3x, g0x, g1x, g2x;
+    double f1y, f2y, f3y, g0y, g1y, g2y;
+    double f1z, f2z, f3z, g0z, g1z, g2z;
+    subexpressions(p0.x(), p1.x(), p2.x(), f1x, f2x, f3x, g0x, g1x, g2x);
+    subexpressions(p0.y(), p1.y(), p2.y(), f1y, f2y, f3y, g0y, g1y, g2y);
+    subexpressions(p0.z(), p1.z(), p2.z(), f1z, f2z, f3z, g0z, g1z, g2z);
+    in[0] += d.x() * f1x;
+    in[1] += d.x() * f2x;
+    in[2] += d.y() * f2y;
+    in[3] += d.z() * f2z;
+    in[4] += d.x() * f3x;
+    in[5] += d.y() * f3y;
+    in[6] += d.z() * f3z;
+    in[7] += d.x() * (p0.y() * g0x + p1.y() * g1x + p2.y() * g2x);
+    in[8] += d.y() * (p0.z() * g0y + p1.z() * g1y + p2.z() * g2y);
+    in[9] += d.z() * (p0.x() * g0z + p1.x() * g1z + p2.x() * g2z);
+  }
+  const std::array<double, 10> mult{1.0 / 6,   1.0 / 24,  1.0 / 24,  1.0 / 24,  1.0 / 60,
+                                    1.0 / 60,  1.0 / 60,  1.0 / 120, 1.0 / 120, 1.0 / 120};
+  for (int i = 0; i < 10; ++i) in[i] *= mult[i];
+
+  MassProperties mp;
+  double sign = 1.0;
+  if (in[0] < 0) {
+    sign = -1.0;
+    mp.inward_oriented = true;
+  }
+  for (auto& v : in) v *= sign;
+  const double volume = in[0];
+  if (!(volume > 0)) return std::nullopt;
+  const Eigen::Vector3d c(in[1] / volume, in[2] / volume, in[3] / volume);
+  // second moments about the centroid of the volume (unit density)
+  double xx = in[5] + in[6] - volume * (c.y() * c.y() + c.z() * c.z());
+  double yy = in[4] + in[6] - volume * (c.z() * c.z() + c.x() * c.x());
+  double zz = in[4] + in[5] - volume * (c.x() * c.x() + c.y() * c.y());
+  double xy = -(in[7] - volume * c.x() * c.y());
+  double yz = -(in[8] - volume * c.y() * c.z());
+  double xz = -(in[9] - volume * c.z() * c.x());
+  mp.volume_m3 = volume;
+  mp.mass_kg = volume * density;
+  mp.com_O = c + shift;
+  mp.inertia_com << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  mp.inertia_com *= density;
+  return mp;
+}
+
+TriangleMesh MakeBox(const Eigen::Vector3d& s) {
+  TriangleMesh m;
+  const Eigen::Vector3d h = 0.5 * s;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
+  // faces counter-clockwise seen from outside
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.triangles.emplace_back(q[0], q[1], q[2]);
+    m.triangles.emplace_back(q[0], q[2], q[3]);
+  }
+  return m;
+}
+
+TriangleMesh MakeIcosphere(double r, int subdivisions) {
+  TriangleMesh m;
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  const double base[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                              {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  for (const auto& b : base) m.vertices.push_back(Eigen::Vector3d(b[0], b[1], b[2]).normalized());
+  const int faces[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                            {11, 10, 2}, {10, 7, 6}, {7, 1, 8},   {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                            {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (const auto& f : faces) m.triangles.emplace_back(f[0], f[1], f[2]);
+  for (int s = 0; s < subdivisions; ++s) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      m.vertices.push_back((m.vertices[a] + m.vertices[b]).normalized());
+      const int idx = static_cast<int>(m.vertices.size()) - 1;
+      mid.emplace(key, idx);
+      return idx;
+    };
+    std::vector<Eigen::Vector3i> next;
+    for (const auto& f : m.triangles) {
+      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
+      next.emplace_back(f[0], a, c);
+      next.emplace_back(f[1], b, a);
+      next.emplace_back(f[2], c, b);
+      next.emplace_back(a, b, c);
+    }
+    m.triangles = std::move(next);
+  }
+  for (auto& v : m.vertices) v *= r;
+  return m;
+}
+
+TriangleMesh MakeCylinder(double r, double len, int n) {
+  TriangleMesh m;
+  const double h = 0.5 * len;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * i / n;
+    m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), -h);
+    m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), h);
+  }
+  const int bottom = static_cast<int>(m.vertices.size());
+  m.vertices.emplace_back(0, 0, -h);
+  const int top = bottom + 1;
+  m.vertices.emplace_back(0, 0, h);
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const int b0 = 2 * i, t0 = 2 * i + 1, b1 = 2 * j, t1 = 2 * j + 1;
+    m.triangles.emplace_back(b0, b1, t1);
+    m.triangles.emplace_back(b0, t1, t0);
+    m.triangles.emplace_back(bottom, b1, b0);
+    m.triangles.emplace_back(top, t0, t1);
+  }
+  return m;
+}
+
+TriangleMesh TransformMesh(const TriangleMesh& mesh, const Eigen::Isometry3d& X_BA) {
+  TriangleMesh out = mesh;
+  for (auto& v : out.vertices) v = X_BA * v;
+  return out;
+}
+
+void AppendMesh(TriangleMesh& into, const TriangleMesh& more) {
+  const int offset = static_cast<int>(into.vertices.size());
+  into.vertices.insert(into.vertices.end(), more.vertices.begin(), more.vertices.end());
+  for (const auto& t : more.triangles) into.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+}
+
+void SaveMeshStl(const std::string& path, const TriangleMesh& mesh) {
+  std::string buf(80, '\0');
+  const std::string header = "graspsim binary STL";
+  std::memcpy(buf.data(), header.data(), header.size());
+  auto put_u32 = [&](uint32_t v) { buf.append(reinterpret_cast<const char*>(&v), 4); };
+  auto put_f = [&](float v) { buf.append(reinterpret_cast<const char*>(&v), 4); };
+  put_u32(static_cast<uint32_t>(mesh.triangles.size()));
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() > 0) n.normalize();
+    for (int k = 0; k < 3; ++k) put_f(static_cast<float>(n[k]));
+    for (const auto* v : {&a, &b, &c})
+      for (int k = 0; k < 3; ++k) put_f(static_cast<float>((*v)[k]));
+    buf.append(2, '\0');
+  }
+  WriteFileAtomic(path, buf);
+}
+
+}  // namespace graspsim::sim

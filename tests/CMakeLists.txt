@@ -1,0 +1,17 @@
+# One test binary per *_test.cc, mirroring the library folders (STYLE.md §9).
+include(GoogleTest)
+file(GLOB_RECURSE GRASPSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src ${GRASPSIM_TEST_SOURCES})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+  get_filename_component(dir ${rel} DIRECTORY)
+  get_filename_component(name ${rel} NAME_WE)
+  set(target ${dir}_${name})
+  add_executable(${target} ${src})
+  target_link_libraries(${target} PRIVATE graspsim::sim graspsim::planner GTest::gtest GTest::gtest_main Threads::Threads)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE
+    GRASPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GRASPSIM_BIN="$<TARGET_FILE:graspsim>")
+  add_dependencies(${target} graspsim)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+endforeach()
