@@ -4,10 +4,12 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <random>
 #include <tuple>
 
 #include "planner/error.h"
@@ -314,6 +316,39 @@ void AppendMesh(TriangleMesh& into, const TriangleMesh& more) {
   const int offset = static_cast<int>(into.vertices.size());
   into.vertices.insert(into.vertices.end(), more.vertices.begin(), more.vertices.end());
   for (const auto& t : more.triangles) into.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+}
+
+PointCloud SampleSurface(const TriangleMesh& mesh, size_t count, unsigned long long seed) {
+  PointCloud out;
+  std::vector<double> cumulative;
+  cumulative.reserve(mesh.triangles.size());
+  double total = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    total += 0.5 * (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm();
+    cumulative.push_back(total);
+  }
+  if (total <= 0.0) return out;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  out.points.reserve(count);
+  out.normals.reserve(count);
+  for (size_t i = 0; i < count; ++i) {
+    // pick a triangle by area, then a uniform point in it
+    const double r = u(rng) * total;
+    size_t k = static_cast<size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
+    k = std::min(k, mesh.triangles.size() - 1);
+    const auto& t = mesh.triangles[k];
+    const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    double s1 = u(rng), s2 = u(rng);
+    if (s1 + s2 > 1.0) {
+      s1 = 1.0 - s1;
+      s2 = 1.0 - s2;
+    }
+    out.points.push_back((a + s1 * (b - a) + s2 * (c - a)).cast<float>());
+    out.normals.push_back((b - a).cross(c - a).normalized().cast<float>());
+  }
+  return out;
 }
 
 void SaveMeshStl(const std::string& path, const TriangleMesh& mesh) {

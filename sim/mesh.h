@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "planner/cloud.h"
+
 namespace graspsim::sim {
 
 struct TriangleMesh {
@@ -69,6 +71,11 @@ TriangleMesh MakeCylinder(double radius_m, double length_m, int segments);  ///<
 TriangleMesh TransformMesh(const TriangleMesh& mesh_A, const Eigen::Isometry3d& X_BA);
 /// Concatenate meshes (indices shifted).
 void AppendMesh(TriangleMesh& into, const TriangleMesh& more);
+
+/// Area-weighted random samples of the surface with the triangles' normals
+/// (outward for an outward-oriented mesh), in the mesh frame. Deterministic
+/// for a given seed.
+PointCloud SampleSurface(const TriangleMesh& mesh, size_t count, unsigned long long seed);
 
 /// Binary STL, written atomically.
 void SaveMeshStl(const std::string& path, const TriangleMesh& mesh);

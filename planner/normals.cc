@@ -1,0 +1,51 @@
+#include "planner/normals.h"
+
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/search/kdtree.h>
+
+#include <cmath>
+
+#include "planner/pcl_bridge.h"
+
+namespace graspsim {
+
+double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
+  QuietPcl();
+  double radius = params.radius_m;
+  if (radius <= 0.0) radius = 3.0 * MeanNearestNeighbourSpacing(cloud);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cloud.normals.assign(cloud.size(), Eigen::Vector3f::Constant(nan));
+  if (cloud.size() < 3 || !(radius > 0.0)) return radius;
+
+  auto xyz = ToPclXyz(cloud);
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(std::max(1, params.threads));
+  ne.setInputCloud(xyz);
+  ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  ne.setRadiusSearch(radius);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+
+  // orient each normal
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  size_t finite = 0;
+  for (const auto& p : cloud.points)
+    if (p.allFinite()) {
+      centroid += p;
+      ++finite;
+    }
+  if (finite > 0) centroid /= static_cast<float>(finite);
+  const bool per_point = cloud.viewpoints.size() == cloud.size();
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    Eigen::Vector3f n = normals[i].getNormalVector3fMap();
+    if (!n.allFinite() || n.norm() < 1e-6f) continue;
+    n.normalize();
+    Eigen::Vector3f towards;
+    if (params.orientation == NormalOrientation::kAwayFromCentroid) towards = cloud.points[i] - centroid;
+    else towards = (per_point ? cloud.viewpoints[i] : cloud.sensor_origin) - cloud.points[i];
+    if (n.dot(towards) < 0.f) n = -n;
+    cloud.normals[i] = n;
+  }
+  return radius;
+}
+
+}  // namespace graspsim
