@@ -17,6 +17,8 @@
 #include "planner/error.h"
 #include "planner/io.h"
 #include "planner/pcl_bridge.h"
+#include "planner/pcd_header.h"
+#include "planner/ply_header.h"
 
 namespace graspsim {
 
@@ -44,8 +46,11 @@ pcl::PointCloud<pcl::PointNormal>::Ptr ToPclPointNormal(const PointCloud& c) {
   for (size_t i = 0; i < c.size(); ++i) {
     auto& q = (*out)[i];
     q.getVector3fMap() = c.points[i];
-    if (c.has_normals()) q.getNormalVector3fMap() = c.normals[i];
-    else q.getNormalVector3fMap().setConstant(std::numeric_limits<float>::quiet_NaN());
+    if (c.has_normals()) {
+      q.getNormalVector3fMap() = c.normals[i];
+    } else {
+      q.getNormalVector3fMap().setConstant(std::numeric_limits<float>::quiet_NaN());
+    }
     q.curvature = 0.f;
     dense = dense && c.points[i].allFinite();
   }
@@ -96,79 +101,38 @@ bool HasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
   return false;
 }
 
-// PCL's PLY reader does not check that the file holds as many vertices as its
-// header promises; read the header ourselves so a truncated file is an error.
-void CheckPlyHeader(const std::string& path) {
+// PCL's PLY reader does not check that the body holds what the header
+// promises: check the header strictly, and each ASCII vertex row.
+void CheckPlyFile(const std::string& path) {
+  const PlyHeader h = ReadPlyHeader(path);
+  const PlyElement* vertex = h.find("vertex");
+  if (vertex == nullptr) throw InputError(path, "PLY has no vertex element");
+  if (vertex->count == 0) throw InputError(path, "PLY has no vertices");
+  if (h.format != "ascii" || h.elements.front().name != "vertex") return;
   std::ifstream in(path, std::ios::binary);
+  in.seekg(h.header_bytes);
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw InputError(path, "not a PLY file (no 'ply' magic)");
-  std::string format;
-  long long vertices = -1;
-  std::vector<std::string> vertex_props;
-  bool in_vertex = false;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  long long rows = 0;
+  while (rows < vertex->count && std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    if (key == "format") ls >> format;
-    else if (key == "element") {
-      std::string name;
-      long long n = -1;
-      ls >> name >> n;
-      in_vertex = name == "vertex";
-      if (in_vertex) vertices = n;
-    } else if (key == "property" && in_vertex) {
-      std::string type, name;
-      ls >> type >> name;
-      vertex_props.push_back(type);
-    } else if (key == "end_header") break;
-  }
-  if (line.rfind("end_header", 0) != 0) throw InputError(path, "PLY header has no end_header (truncated?)");
-  if (vertices < 0) throw InputError(path, "PLY has no vertex element");
-  if (vertices == 0) throw InputError(path, "PLY has no vertices");
-  if (format == "binary_little_endian" || format == "binary_big_endian") {
-    long long bytes_per = 0;
-    for (const auto& t : vertex_props) {
-      if (t == "list") return;  // variable size: cannot check cheaply
-      if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") bytes_per += 1;
-      else if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") bytes_per += 2;
-      else if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") bytes_per += 4;
-      else if (t == "double" || t == "float64") bytes_per += 8;
-      else throw InputError(path, "PLY vertex property of unknown type '" + t + "'");
+    size_t count = 0;
+    std::string tok;
+    while (ls >> tok) {
+      char* end = nullptr;
+      std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0')
+        throw InputError(path, "PLY vertex " + std::to_string(rows) + " has a malformed number '" + tok + "'");
+      ++count;
     }
-    const auto header_end = static_cast<long long>(in.tellg());
-    in.seekg(0, std::ios::end);
-    const auto size = static_cast<long long>(in.tellg());
-    if (size - header_end < vertices * bytes_per)
-      throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertices) + " vertices (" +
-                                 std::to_string(vertices * bytes_per) + " bytes), file has " +
-                                 std::to_string(size - header_end));
-  } else if (format == "ascii") {
-    long long rows = 0;
-    while (rows < vertices && std::getline(in, line)) {
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      std::istringstream ls(line);
-      size_t count = 0;
-      std::string tok;
-      while (ls >> tok) {
-        char* end = nullptr;
-        std::strtod(tok.c_str(), &end);
-        if (end == tok.c_str() || *end != '\0')
-          throw InputError(path, "PLY vertex " + std::to_string(rows) + " has a malformed number '" + tok + "'");
-        ++count;
-      }
-      if (count < vertex_props.size())
-        throw InputError(path, "PLY vertex " + std::to_string(rows) + " has " + std::to_string(count) +
-                                   " values, expected " + std::to_string(vertex_props.size()));
-      ++rows;
-    }
-    if (rows < vertices)
-      throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertices) + " vertices, found " +
-                                 std::to_string(rows));
-  } else {
-    throw InputError(path, "PLY has unknown format '" + format + "'");
+    if (count < vertex->property_types.size())
+      throw InputError(path, "PLY vertex " + std::to_string(rows) + " has " + std::to_string(count) +
+                                 " values, expected " + std::to_string(vertex->property_types.size()));
+    ++rows;
   }
+  if (rows < vertex->count)
+    throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertex->count) +
+                               " vertices, found " + std::to_string(rows));
 }
 
 }  // namespace
@@ -183,11 +147,12 @@ PointCloud LoadCloud(const std::string& path) {
   int rc = -1;
   try {
     if (ext == "pcd") {
+      ReadPcdHeader(path);
       pcl::PCDReader reader;
       int version = 0;
       rc = reader.read(path, blob, origin, orientation, version);
     } else if (ext == "ply") {
-      CheckPlyHeader(path);
+      CheckPlyFile(path);
       pcl::PLYReader reader;
       int version = 0;
       rc = reader.read(path, blob, origin, orientation, version);

@@ -9,6 +9,7 @@ PACKAGES=(
   liburdfdom-dev libassimp-dev libosmesa6-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpng-dev
   libgtest-dev libbenchmark-dev
+  assimp-testmodels  # real and invalid meshes the tests read
 )
 
 missing=()

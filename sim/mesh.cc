@@ -8,12 +8,15 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <map>
 #include <random>
 #include <tuple>
 
 #include "planner/error.h"
 #include "planner/io.h"
+#include "planner/ply_header.h"
 #include "planner/progress.h"
 
 namespace graspsim::sim {
@@ -59,14 +62,55 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
   }
 }
 
+// Some loaders trust element counts in the header and reserve memory for
+// them (assimp-testmodels' OutOfMemory.off asks for 3.5e10 vertices). Reject
+// counts that the file's size cannot hold before assimp sees the file.
+void CheckDeclaredCounts(const std::string& path) {
+  const std::string ext = FileExtension(path);
+  if (ext != "off" && ext != "ply") return;
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const long double size = static_cast<long double>(in.tellg());
+  in.seekg(0);
+  long double minimum_bytes = 0;
+  std::string line;
+  if (ext == "off") {
+    std::string head;
+    in >> head;  // OFF, COFF, NOFF, 4OFF, ...
+    if (head.find("OFF") == std::string::npos) return;
+    std::string token;
+    long double counts[2] = {0, 0};
+    for (int k = 0; k < 2 && in >> token; ++k) {
+      if (!token.empty() && token[0] == '#') {
+        std::getline(in, line);
+        --k;
+        continue;
+      }
+      try {
+        counts[k] = std::stold(token);
+      } catch (const std::exception&) {
+        throw InputError(path, "OFF header has a malformed count '" + token + "'");
+      }
+      if (counts[k] < 0) throw InputError(path, "OFF header has a negative count");
+    }
+    // an ASCII vertex needs at least "0 0 0\n", a face "3 0 1 2\n"
+    minimum_bytes = counts[0] * 6 + counts[1] * 8;
+  } else {
+    ReadPlyHeader(path);  // strict: throws on anything assimp might choke on
+    return;
+  }
+  if (minimum_bytes > size)
+    throw InputError(path, "header declares more elements than the file can hold (truncated or corrupt)");
+}
+
 }  // namespace
 
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   CheckReadableFile(path);
   if (!options.scale.allFinite() || (options.scale.array() <= 0).any())
     throw InputError(path, "scale must be positive and finite");
+  CheckDeclaredCounts(path);
   Assimp::Importer importer;
-  // no normals needed: drop them so that identical positions weld
+  // node transforms applied; vertices are welded by position afterwards
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices);
   if (scene == nullptr) {

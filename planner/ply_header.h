@@ -1,0 +1,30 @@
+#pragma once
+/// A strict reader of PLY headers, run before PCL or assimp see a file: both
+/// trust the header (assimp 5.2 loops forever on a header without
+/// end_header; a huge element count makes either reserve gigabytes).
+#include <string>
+#include <vector>
+
+namespace graspsim {
+
+struct PlyElement {
+  std::string name;
+  long long count = 0;
+  std::vector<std::string> property_types;  ///< "float", "uchar", or "list" for list properties
+};
+
+struct PlyHeader {
+  std::string format;  ///< ascii, binary_little_endian or binary_big_endian
+  std::vector<PlyElement> elements;
+  long long header_bytes = 0;  ///< offset of the body
+  long long file_bytes = 0;
+  const PlyElement* find(const std::string& name) const;
+};
+
+/// Parses and checks the header: 'ply' magic, a known format, known
+/// keywords, end_header within the first 64 KiB, non-negative counts, and
+/// a body large enough for the declared elements. Throws InputError naming
+/// the file.
+PlyHeader ReadPlyHeader(const std::string& path);
+
+}  // namespace graspsim

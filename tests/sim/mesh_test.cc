@@ -1,0 +1,206 @@
+#include "sim/mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "planner/error.h"
+#include "planner/pose.h"
+#include "tests/fixture.h"
+
+namespace graspsim::sim {
+namespace {
+
+using graspsim::testing::TempDir;
+
+TEST(MassProperties, BoxIsExact) {
+  const Eigen::Vector3d s(0.08, 0.06, 0.04);
+  const double rho = 2700.0;
+  const auto mp = ComputeMassProperties(MakeBox(s), rho);
+  ASSERT_TRUE(mp.has_value());
+  const double m = rho * s.prod();
+  EXPECT_NEAR(mp->volume_m3, s.prod(), 1e-15);
+  EXPECT_NEAR(mp->mass_kg, m, 1e-12);
+  EXPECT_LT(mp->com_O.norm(), 1e-15);
+  // analytic: Ixx = m (b^2 + c^2) / 12; products of inertia vanish
+  EXPECT_NEAR(mp->inertia_com(0, 0), m * (s.y() * s.y() + s.z() * s.z()) / 12, 1e-15);
+  EXPECT_NEAR(mp->inertia_com(1, 1), m * (s.x() * s.x() + s.z() * s.z()) / 12, 1e-15);
+  EXPECT_NEAR(mp->inertia_com(2, 2), m * (s.x() * s.x() + s.y() * s.y()) / 12, 1e-15);
+  EXPECT_NEAR(mp->inertia_com(0, 1), 0.0, 1e-17);
+  EXPECT_NEAR(mp->inertia_com(1, 2), 0.0, 1e-17);
+  EXPECT_FALSE(mp->inward_oriented);
+}
+
+TEST(MassProperties, MovedAndRotatedBoxTransformsCovariantly) {
+  const Eigen::Vector3d s(0.1, 0.03, 0.05);
+  const Eigen::Isometry3d X_WB = PoseFromXyzRpy({1.5, -2.0, 0.7}, {0.3, -0.8, 2.1});
+  const auto local = ComputeMassProperties(MakeBox(s), 1000.0);
+  const auto moved = ComputeMassProperties(TransformMesh(MakeBox(s), X_WB), 1000.0);
+  ASSERT_TRUE(local && moved);
+  EXPECT_LT((moved->com_O - X_WB.translation()).norm(), 1e-12);
+  const Eigen::Matrix3d expected = X_WB.linear() * local->inertia_com * X_WB.linear().transpose();
+  EXPECT_LT((moved->inertia_com - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.norm());
+}
+
+TEST(MassProperties, TessellatedSphereApproachesAnalytic) {
+  const double r = 0.04, rho = 1000.0;
+  // 20480 triangles: the inscribed polyhedron loses ~0.05% of the volume
+  const auto mp = ComputeMassProperties(MakeIcosphere(r, 5), rho);
+  ASSERT_TRUE(mp.has_value());
+  const double v = 4.0 / 3.0 * M_PI * r * r * r;
+  const double m = rho * v;
+  EXPECT_NEAR(mp->volume_m3 / v, 1.0, 1e-3);
+  EXPECT_LT(mp->com_O.norm(), 1e-12);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(mp->inertia_com(k, k) / (0.4 * m * r * r), 1.0, 2e-3);
+  EXPECT_LT(std::abs(mp->inertia_com(0, 1)), 1e-6 * mp->inertia_com(0, 0));
+  // and a coarser sphere is further off: convergence, not luck
+  const auto coarse = ComputeMassProperties(MakeIcosphere(r, 2), rho);
+  EXPECT_GT(std::abs(coarse->volume_m3 / v - 1.0), std::abs(mp->volume_m3 / v - 1.0));
+}
+
+TEST(MassProperties, CylinderPrismIsExact) {
+  const double r = 0.03, len = 0.12;
+  const int n = 64;
+  const auto mp = ComputeMassProperties(MakeCylinder(r, len, n), 1000.0);
+  ASSERT_TRUE(mp.has_value());
+  // a regular n-gon prism: area n/2 r^2 sin(2 pi / n)
+  const double area = 0.5 * n * r * r * std::sin(2 * M_PI / n);
+  EXPECT_NEAR(mp->volume_m3 / (area * len), 1.0, 1e-12);
+  const double m = 1000.0 * area * len;
+  // about the axis of a regular polygon prism: m r^2 (2 + cos(2 pi/n)) / 6
+  EXPECT_NEAR(mp->inertia_com(2, 2) / (m * r * r * (2 + std::cos(2 * M_PI / n)) / 6), 1.0, 1e-9);
+}
+
+TEST(MassProperties, OpenOrInconsistentMeshHasNone) {
+  TriangleMesh open = MakeBox({0.1, 0.1, 0.1});
+  open.triangles.pop_back();
+  EXPECT_FALSE(CheckMesh(open).closed);
+  EXPECT_EQ(CheckMesh(open).boundary_edges, 3u);
+  EXPECT_FALSE(ComputeMassProperties(open, 1000.0).has_value());
+
+  TriangleMesh flipped_one = MakeBox({0.1, 0.1, 0.1});
+  std::swap(flipped_one.triangles[0][1], flipped_one.triangles[0][2]);
+  EXPECT_TRUE(CheckMesh(flipped_one).closed);
+  EXPECT_FALSE(CheckMesh(flipped_one).consistently_oriented);
+  EXPECT_FALSE(ComputeMassProperties(flipped_one, 1000.0).has_value());
+
+  TriangleMesh inward = MakeBox({0.1, 0.2, 0.3});
+  for (auto& t : inward.triangles) std::swap(t[1], t[2]);
+  const auto mp = ComputeMassProperties(inward, 1000.0);
+  ASSERT_TRUE(mp.has_value());
+  EXPECT_TRUE(mp->inward_oriented);
+  EXPECT_NEAR(mp->volume_m3, 0.006, 1e-15);
+}
+
+TEST(MeshLoad, BundledModelsAreClosedWithDocumentedSizes) {
+  struct Expect {
+    const char* file;
+    Eigen::Vector3d size;
+  };
+  for (const auto& e : {Expect{"models/box.stl", {0.08, 0.06, 0.04}}, Expect{"models/cylinder.stl", {0.06, 0.06, 0.12}},
+                        Expect{"models/sphere.stl", {0.08, 0.08, 0.08}}}) {
+    const TriangleMesh m = LoadMesh(graspsim::testing::SourcePath(e.file));
+    const MeshCheck c = CheckMesh(m);
+    EXPECT_TRUE(c.closed && c.consistently_oriented) << e.file;
+    EXPECT_LT((Bounds(m).sizes() - e.size).cwiseAbs().maxCoeff(), 1e-6) << e.file;
+  }
+}
+
+TEST(MeshLoad, ScaleConvertsMillimetres) {
+  TempDir tmp;
+  SaveMeshStl(tmp.file("mm.stl"), MakeBox({80, 60, 40}));
+  MeshLoadOptions o;
+  o.scale = Eigen::Vector3d::Constant(0.001);
+  const TriangleMesh m = LoadMesh(tmp.file("mm.stl"), o);
+  EXPECT_NEAR(Bounds(m).sizes().x(), 0.08, 1e-9);
+  EXPECT_NEAR(ComputeMassProperties(m, 1000.0)->mass_kg, 0.192, 1e-9);
+}
+
+TEST(MeshLoad, StlRoundTripWeldsVertices) {
+  TempDir tmp;
+  SaveMeshStl(tmp.file("s.stl"), MakeIcosphere(0.05, 2));
+  const TriangleMesh m = LoadMesh(tmp.file("s.stl"));
+  EXPECT_EQ(m.triangles.size(), 320u);
+  EXPECT_EQ(m.vertices.size(), 162u);
+  EXPECT_TRUE(CheckMesh(m).closed);
+}
+
+void ExpectMeshError(const std::string& path, const std::string& fragment, const MeshLoadOptions& o = {}) {
+  try {
+    LoadMesh(path, o);
+    ADD_FAILURE() << "no error for " << path;
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(path, 0), 0u) << what;
+    EXPECT_NE(what.find(fragment), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(MeshBadInput, EachProblemIsNamed) {
+  TempDir tmp;
+  ExpectMeshError(tmp.file("missing.stl"), "cannot open");
+  graspsim::testing::WriteText(tmp.file("empty.stl"), "");
+  ExpectMeshError(tmp.file("empty.stl"), "empty");
+  std::filesystem::create_directory(tmp.file("dir.obj"));
+  ExpectMeshError(tmp.file("dir.obj"), "directory");
+  TriangleMesh with_nan = MakeBox({0.1, 0.1, 0.1});
+  with_nan.vertices[3].y() = std::numeric_limits<double>::quiet_NaN();
+  SaveMeshStl(tmp.file("nan.stl"), with_nan);
+  ExpectMeshError(tmp.file("nan.stl"), "finite");
+  graspsim::testing::WriteText(tmp.file("flat.obj"), "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  ExpectMeshError(tmp.file("flat.obj"), "zero area");
+  graspsim::testing::WriteText(tmp.file("lines.obj"), "v 0 0 0\nv 1 0 0\nl 1 2\n");
+  ExpectMeshError(tmp.file("lines.obj"), "no triangles");
+  graspsim::testing::WriteText(tmp.file("huge.off"), "OFF\n35353523535 6 0\n0 0 0\n1 0 0\n");
+  ExpectMeshError(tmp.file("huge.off"), "header declares");
+  // truncated binary STL: header promises 12 triangles, half of them present
+  SaveMeshStl(tmp.file("box.stl"), MakeBox({0.1, 0.1, 0.1}));
+  const std::string bytes = graspsim::testing::ReadText(tmp.file("box.stl"));
+  graspsim::testing::WriteText(tmp.file("cut.stl"), bytes.substr(0, 84 + 6 * 50));
+  EXPECT_THROW(LoadMesh(tmp.file("cut.stl")), InputError);
+  graspsim::testing::WriteText(tmp.file("garbage.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nbogus\n");
+  EXPECT_THROW(LoadMesh(tmp.file("garbage.ply")), InputError);
+}
+
+TEST(MeshBadInput, DegenerateTrianglesRejectedOrDroppedOnRequest) {
+  TempDir tmp;
+  graspsim::testing::WriteText(tmp.file("d.obj"),
+                               "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n");
+  ExpectMeshError(tmp.file("d.obj"), "1 of 2 triangles have zero area");
+  MeshLoadOptions o;
+  o.allow_degenerate = true;
+  EXPECT_EQ(LoadMesh(tmp.file("d.obj"), o).triangles.size(), 1u);
+}
+
+TEST(MeshBadInput, AssimpInvalidModelsNeverCrash) {
+  const std::string dir = "/usr/share/assimp/models/invalid";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "assimp-testmodels not installed";
+  int errors = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() == ".txt") continue;
+    try {
+      LoadMesh(e.path().string());
+    } catch (const InputError&) {
+      ++errors;
+    }
+  }
+  // all but malformed2.obj (a valid cube with a missing material) are rejected
+  EXPECT_GE(errors, 13);
+}
+
+TEST(SampleSurface, PointsLieOnTheSurfaceWithOutwardNormals) {
+  const PointCloud c = SampleSurface(MakeIcosphere(0.05, 3), 2000, 11);
+  ASSERT_EQ(c.size(), 2000u);
+  for (size_t i = 0; i < c.size(); ++i) {
+    EXPECT_NEAR(c.points[i].norm(), 0.05f, 0.0015f);
+    EXPECT_GT(c.normals[i].dot(c.points[i].normalized()), 0.99f);
+  }
+  const PointCloud again = SampleSurface(MakeIcosphere(0.05, 3), 2000, 11);
+  EXPECT_EQ(again.points, c.points);
+}
+
+}  // namespace
+}  // namespace graspsim::sim
