@@ -84,8 +84,44 @@ def icosphere(r, subdivisions):
     return [tuple(r * x for x in p) for p in v], t
 
 
+def moved(mesh, dx, dy, dz):
+    v, t = mesh
+    return [(x + dx, y + dy, z + dz) for x, y, z in v], t
+
+
+def union(*meshes):
+    """Disjoint (at most touching) closed parts as one file. Parts never share
+    vertex positions, so each stays a closed shell and the volume integrals add."""
+    v, t = [], []
+    for mv, mt in meshes:
+        off = len(v)
+        v += mv
+        t += [(a + off, b + off, c + off) for a, b, c in mt]
+    return v, t
+
+
+def oru_box():
+    # orbital replacement unit: body 0.14 x 0.09 x 0.07 with a grab handle on top
+    h = 0.035
+    body = box(0.14, 0.09, 0.07)
+    post_a = moved(box(0.012, 0.012, 0.03), -0.04, 0, h + 0.015)
+    post_b = moved(box(0.012, 0.012, 0.03), 0.04, 0, h + 0.015)
+    grip = moved(box(0.10, 0.014, 0.012), 0, 0, h + 0.03 + 0.006)
+    return union(body, post_a, post_b, grip)
+
+
+def t_handle_tool():
+    # a T-handle driver: shaft radius 0.008, length 0.16, handle 0.09 x 0.022 x 0.022
+    shaft = cylinder(0.008, 0.16, 24)
+    handle = moved(box(0.09, 0.022, 0.022), 0, 0, 0.08 + 0.011)
+    return union(shaft, handle)
+
+
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "models"
     write_stl(out + "/box.stl", *box(0.08, 0.06, 0.04))
     write_stl(out + "/cylinder.stl", *cylinder(0.03, 0.12, 64))
     write_stl(out + "/sphere.stl", *icosphere(0.04, 3))
+    write_stl(out + "/oru_box.stl", *oru_box())
+    write_stl(out + "/canister.stl", *cylinder(0.04, 0.20, 48))
+    write_stl(out + "/t_handle_tool.stl", *t_handle_tool())
