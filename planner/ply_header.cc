@@ -1,5 +1,9 @@
 #include "planner/ply_header.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -66,9 +70,19 @@ PlyHeader ReadPlyHeader(const std::string& path) {
         if (TypeBytes(count_type) == 0 || TypeBytes(item_type) == 0)
           throw InputError(path, where + ": list property of unknown type");
         h.elements.back().property_types.push_back("list");
+        h.elements.back().list_count_types.push_back(count_type);
+        h.elements.back().list_item_types.push_back(item_type);
+        std::string name;
+        ls >> name;
+        h.elements.back().property_names.push_back(name);
       } else {
         if (TypeBytes(type) == 0) throw InputError(path, where + ": property of unknown type '" + type + "'");
         h.elements.back().property_types.push_back(type);
+        h.elements.back().list_count_types.push_back("");
+        h.elements.back().list_item_types.push_back("");
+        std::string name;
+        ls >> name;
+        h.elements.back().property_names.push_back(name);
       }
     } else {
       throw InputError(path, where + ": unknown keyword '" + key + "'");
@@ -90,6 +104,101 @@ PlyHeader ReadPlyHeader(const std::string& path) {
   if (need > static_cast<long double>(h.file_bytes - h.header_bytes))
     throw InputError(path, "PLY is truncated: its header declares more data than the file holds");
   return h;
+}
+
+namespace {
+
+// one binary value of a PLY type as a double
+bool ReadBinary(std::istream& in, const std::string& type, bool big_endian, double& out) {
+  const int n = TypeBytes(type);
+  unsigned char b[8];
+  if (!in.read(reinterpret_cast<char*>(b), n)) return false;
+  if (big_endian) std::reverse(b, b + n);
+  if (type == "float" || type == "float32") {
+    float f;
+    std::memcpy(&f, b, 4);
+    out = f;
+  } else if (type == "double" || type == "float64") {
+    std::memcpy(&out, b, 8);
+  } else {
+    const bool is_signed = type == "char" || type == "int8" || type == "short" || type == "int16" || type == "int" ||
+                           type == "int32";
+    uint64_t u = 0;
+    for (int i = n - 1; i >= 0; --i) u = (u << 8) | b[i];
+    if (is_signed && (b[n - 1] & 0x80)) {
+      const int64_t s = static_cast<int64_t>(u | (~uint64_t{0} << (8 * n)));
+      out = static_cast<double>(s);
+    } else {
+      out = static_cast<double>(u);
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+void CheckPlyBody(const std::string& path, const PlyHeader& h) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(h.header_bytes);
+  const bool ascii = h.format == "ascii";
+  const bool big = h.format == "binary_big_endian";
+  const PlyElement* vertex = h.find("vertex");
+  const double vertex_count = vertex ? static_cast<double>(vertex->count) : 0.0;
+  std::string line;
+  for (const auto& e : h.elements) {
+    const bool is_face = e.name == "face";
+    for (long long row = 0; row < e.count; ++row) {
+      const std::string where = "PLY " + e.name + " " + std::to_string(row);
+      std::vector<double> values;
+      if (ascii) {
+        do {
+          if (!std::getline(in, line)) throw InputError(path, "PLY is truncated: " + where + " is missing");
+        } while (line.find_first_not_of(" \t\r") == std::string::npos);
+        std::istringstream ls(line);
+        std::string tok;
+        while (ls >> tok) {
+          char* end = nullptr;
+          const double d = std::strtod(tok.c_str(), &end);
+          if (end == tok.c_str() || *end != '\0')
+            throw InputError(path, where + " has a malformed number '" + tok.substr(0, 20) + "'");
+          values.push_back(d);
+        }
+      }
+      size_t at = 0;  // position in `values` (ASCII)
+      for (size_t k = 0; k < e.property_types.size(); ++k) {
+        const bool list = e.property_types[k] == "list";
+        double count = 1;
+        if (list) {
+          if (ascii) {
+            if (at >= values.size()) throw InputError(path, where + " has too few values");
+            count = values[at++];
+          } else if (!ReadBinary(in, e.list_count_types[k], big, count)) {
+            throw InputError(path, "PLY is truncated in " + where);
+          }
+          if (!(count >= 0) || count > 1e6 || count != std::floor(count))
+            throw InputError(path, where + " has an invalid list length");
+          if (is_face && count < 3) throw InputError(path, where + " has fewer than 3 vertices");
+        }
+        const std::string& item = list ? e.list_item_types[k] : e.property_types[k];
+        const bool indices = is_face && list;
+        for (long long i = 0; i < static_cast<long long>(count); ++i) {
+          double v = 0;
+          if (ascii) {
+            if (at >= values.size()) throw InputError(path, where + " has too few values");
+            v = values[at++];
+          } else if (!ReadBinary(in, item, big, v)) {
+            throw InputError(path, "PLY is truncated in " + where);
+          }
+          if (indices && !(v >= 0 && v < vertex_count))
+            throw InputError(path, where + " refers to vertex " + std::to_string(static_cast<long long>(v)) +
+                                       " of " + std::to_string(static_cast<long long>(vertex_count)));
+        }
+      }
+      if (ascii && at != values.size() && e.name == "vertex")
+        throw InputError(path, where + " has " + std::to_string(values.size()) + " values, expected " +
+                                   std::to_string(at));
+    }
+  }
 }
 
 }  // namespace graspsim

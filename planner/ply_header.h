@@ -11,6 +11,9 @@ struct PlyElement {
   std::string name;
   long long count = 0;
   std::vector<std::string> property_types;  ///< "float", "uchar", or "list" for list properties
+  std::vector<std::string> property_names;
+  std::vector<std::string> list_count_types;  ///< per property: the list's count type ("" if not a list)
+  std::vector<std::string> list_item_types;   ///< per property: the list's item type ("" if not a list)
 };
 
 struct PlyHeader {
@@ -26,5 +29,11 @@ struct PlyHeader {
 /// a body large enough for the declared elements. Throws InputError naming
 /// the file.
 PlyHeader ReadPlyHeader(const std::string& path);
+
+/// Reads the whole body against the header: every row has its values
+/// (ASCII: well-formed numbers; binary: enough bytes, sane list lengths),
+/// and face indices refer to existing vertices. Throws InputError naming the
+/// file and the element row that is wrong.
+void CheckPlyBody(const std::string& path, const PlyHeader& header);
 
 }  // namespace graspsim

@@ -62,44 +62,58 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
   }
 }
 
-// Some loaders trust element counts in the header and reserve memory for
-// them (assimp-testmodels' OutOfMemory.off asks for 3.5e10 vertices). Reject
-// counts that the file's size cannot hold before assimp sees the file.
-void CheckDeclaredCounts(const std::string& path) {
-  const std::string ext = FileExtension(path);
-  if (ext != "off" && ext != "ply") return;
+// Some assimp 5.2 loaders trust the file: a huge count in a header makes
+// them reserve gigabytes (assimp-testmodels' OutOfMemory.off), a truncated
+// binary PLY or OFF crashes them. Check the structure of those formats
+// before assimp sees the file.
+void CheckOff(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   const long double size = static_cast<long double>(in.tellg());
   in.seekg(0);
-  long double minimum_bytes = 0;
-  std::string line;
-  if (ext == "off") {
-    std::string head;
-    in >> head;  // OFF, COFF, NOFF, 4OFF, ...
-    if (head.find("OFF") == std::string::npos) return;
+  std::string head;
+  in >> head;  // OFF, COFF, NOFF, 4OFF, ...
+  if (head.find("OFF") == std::string::npos) return;
+  if (head != "OFF") return;  // other variants: leave them to assimp
+  auto next = [&](const char* what) {
     std::string token;
-    long double counts[2] = {0, 0};
-    for (int k = 0; k < 2 && in >> token; ++k) {
-      if (!token.empty() && token[0] == '#') {
-        std::getline(in, line);
-        --k;
-        continue;
-      }
-      try {
-        counts[k] = std::stold(token);
-      } catch (const std::exception&) {
-        throw InputError(path, "OFF header has a malformed count '" + token + "'");
-      }
-      if (counts[k] < 0) throw InputError(path, "OFF header has a negative count");
+    while (in >> token) {
+      if (token[0] != '#') break;
+      std::string rest;
+      std::getline(in, rest);
+      token.clear();
     }
-    // an ASCII vertex needs at least "0 0 0\n", a face "3 0 1 2\n"
-    minimum_bytes = counts[0] * 6 + counts[1] * 8;
-  } else {
-    ReadPlyHeader(path);  // strict: throws on anything assimp might choke on
-    return;
-  }
-  if (minimum_bytes > size)
+    if (token.empty()) throw InputError(path, std::string("OFF is truncated: ") + what + " is missing");
+    char* end = nullptr;
+    const double d = std::strtod(token.c_str(), &end);
+    if (end == token.c_str() || *end != '\0')
+      throw InputError(path, std::string("OFF has a malformed number '") + token.substr(0, 20) + "' in " + what);
+    return d;
+  };
+  const double nv = next("the vertex count"), nf = next("the face count");
+  next("the edge count");
+  if (nv < 0 || nf < 0 || nv != std::floor(nv) || nf != std::floor(nf)) throw InputError(path, "OFF header has invalid counts");
+  // an ASCII vertex needs at least "0 0 0\n", a face "3 0 1 2\n"
+  if (nv * 6 + nf * 8 > size)
     throw InputError(path, "header declares more elements than the file can hold (truncated or corrupt)");
+  for (long long v = 0; v < static_cast<long long>(nv); ++v)
+    for (int k = 0; k < 3; ++k) next(("vertex " + std::to_string(v)).c_str());
+  for (long long f = 0; f < static_cast<long long>(nf); ++f) {
+    const std::string what = "face " + std::to_string(f);
+    const double n = next(what.c_str());
+    if (n < 3 || n > 1e6 || n != std::floor(n)) throw InputError(path, "OFF " + what + " has an invalid vertex count");
+    for (long long k = 0; k < static_cast<long long>(n); ++k) {
+      const double idx = next(what.c_str());
+      if (!(idx >= 0 && idx < nv)) throw InputError(path, "OFF " + what + " refers to a missing vertex");
+    }
+    std::string rest;
+    std::getline(in, rest);  // optional colour
+  }
+}
+
+void CheckDeclaredCounts(const std::string& path) {
+  const std::string ext = FileExtension(path);
+  if (ext == "off") CheckOff(path);
+  if (ext == "ply") CheckPlyBody(path, ReadPlyHeader(path));
 }
 
 }  // namespace

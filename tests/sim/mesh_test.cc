@@ -165,6 +165,31 @@ TEST(MeshBadInput, EachProblemIsNamed) {
   EXPECT_THROW(LoadMesh(tmp.file("garbage.ply")), InputError);
 }
 
+TEST(MeshBadInput, StructureOfPlyAndOffIsCheckedBeforeAssimp) {
+  // assimp 5.2 crashes or asserts on each of these; they must be one-line errors
+  TempDir tmp;
+  const std::string ply_head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+  graspsim::testing::WriteText(tmp.file("ok.ply"), ply_head + "3 0 1 2\n");
+  EXPECT_EQ(LoadMesh(tmp.file("ok.ply")).triangles.size(), 1u);
+  graspsim::testing::WriteText(tmp.file("index.ply"), ply_head + "3 0 1 7\n");
+  ExpectMeshError(tmp.file("index.ply"), "refers to vertex 7");
+  graspsim::testing::WriteText(tmp.file("empty_face.ply"), ply_head + "0\n");
+  ExpectMeshError(tmp.file("empty_face.ply"), "fewer than 3");
+  graspsim::testing::WriteText(tmp.file("cut.ply"), ply_head);
+  ExpectMeshError(tmp.file("cut.ply"), "truncated");
+  graspsim::testing::WriteText(tmp.file("nohead.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nbogus\n");
+  ExpectMeshError(tmp.file("nohead.ply"), "unknown keyword");
+  const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n";
+  graspsim::testing::WriteText(tmp.file("cut.off"), off);
+  ExpectMeshError(tmp.file("cut.off"), "truncated");
+  graspsim::testing::WriteText(tmp.file("index.off"), off + "3 0 1 9\n");
+  ExpectMeshError(tmp.file("index.off"), "missing vertex");
+  graspsim::testing::WriteText(tmp.file("ok.off"), off + "3 0 2 3\n");
+  EXPECT_EQ(LoadMesh(tmp.file("ok.off")).triangles.size(), 2u);
+}
+
 TEST(MeshBadInput, DegenerateTrianglesRejectedOrDroppedOnRequest) {
   TempDir tmp;
   graspsim::testing::WriteText(tmp.file("d.obj"),
