@@ -8,6 +8,10 @@
 
 namespace graspsim::sim {
 
+namespace {
+constexpr double kNoiseTruncation = 4.0;  // in sigmas
+}  // namespace
+
 void DepthSensorParams::Validate() const {
   if (width < 1 || height < 1 || width > 8192 || height > 8192)
     throw InputError("depth sensor", "image size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -53,7 +57,13 @@ DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& 
       const size_t i = static_cast<size_t>(v) * frame.width + u;
       const float z_true = frame.depth_m[i];
       if (!std::isfinite(z_true)) continue;
-      const double z = sigma_m > 0 ? z_true + sigma_m * noise(rng) : z_true;
+      double z = z_true;
+      if (sigma_m > 0) {
+        // Gaussian truncated at 4 sigma (redrawn): filtered sensor depth has no gross outliers
+        double e = noise(rng);
+        while (std::abs(e) > kNoiseTruncation) e = noise(rng);
+        z += sigma_m * e;
+      }
       if (z < params.min_range_m || z > params.max_range_m) continue;
       view.cloud.points.emplace_back(static_cast<float>(z * (u - camera.cx) / camera.fx),
                                      static_cast<float>(z * (v - camera.cy) / camera.fy), static_cast<float>(z));

@@ -23,7 +23,7 @@ struct DepthSensorParams {
   double cy = -1.0;            ///< principal point, pixels; negative: centre, (height-1)/2
   double min_range_m = 0.5;    ///< closer surfaces give no point (they still occlude)
   double max_range_m = 4.5;    ///< farther surfaces give no point
-  double noise_mm = 1.5;       ///< sigma of the Gaussian noise on z, mm; 0 for exact depth
+  double noise_mm = 1.5;       ///< sigma of the Gaussian noise on z (truncated at 4 sigma), mm; 0: exact
 
   /// Throws InputError naming the offending field.
   void Validate() const;
@@ -41,8 +41,9 @@ struct DepthView {
 };
 
 /// Renders the scene from X_WS and returns the view in the sensor frame S.
-/// Pixels are visited row by row; each valid pixel's z gets N(0, noise) from a
-/// std::mt19937_64 seeded with `seed` (the point moves along its pixel ray);
+/// Pixels are visited row by row; each valid pixel's z gets N(0, noise)
+/// truncated at ±4 sigma (values beyond are redrawn), from a std::mt19937_64
+/// seeded with `seed` (the point moves along its pixel ray);
 /// points whose noisy z is outside [min_range, max_range] are dropped. Equal
 /// seeds give identical clouds.
 DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& X_WS, const DepthSensorParams& params,
