@@ -1,10 +1,194 @@
-// graspsim snapshot: Off-screen PNG picture of a scene, mesh or clouds.
+// graspsim snapshot: off-screen PNG picture of meshes and clouds.
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
 #include "apps/cli.h"
+#include "planner/cloud.h"
+#include "planner/error.h"
+#include "planner/io.h"
+#include "planner/pose.h"
+#include "sim/mesh.h"
+#include "sim/render.h"
 
 namespace graspsim::app {
 
+namespace {
+
+struct SnapshotOptions {
+  std::vector<std::string> meshes;
+  std::vector<std::string> poses;
+  std::vector<std::string> mesh_colors;
+  std::vector<std::string> clouds;
+  std::vector<std::string> cloud_colors;
+  std::string out;
+  std::string camera;
+  std::string look_at;
+  std::string view_dir = "-1,0.8,-0.6";
+  std::string background = "1,1,1";
+  int width = 1280;
+  int height = 960;
+  double fov_deg = 40.0;
+  double scale = 1.0;
+  float point_size = 3.0f;
+  CommonOptions common;
+};
+
+// comma-separated numbers, exactly n of them
+std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::string& source) {
+  std::vector<double> values;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      values.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError(source, "'" + text + "' is not " + std::to_string(n) + " comma-separated numbers");
+    }
+    if (!std::isfinite(values.back())) throw InputError(source, "'" + text + "' has a non-finite number");
+  }
+  if (values.size() != n)
+    throw InputError(source, "'" + text + "' is not " + std::to_string(n) + " comma-separated numbers");
+  return values;
+}
+
+Eigen::Vector3f ParseColour(const std::string& text, const std::string& source) {
+  const auto v = ParseNumbers(text, 3, source);
+  for (double c : v)
+    if (c < 0 || c > 1) throw InputError(source, "colour components must be within [0, 1]: '" + text + "'");
+  return Eigen::Vector3d(v[0], v[1], v[2]).cast<float>();
+}
+
+// default colours: the paper's figures use a grey model, a red view, a green aligned model
+const Eigen::Vector3f kMeshPalette[] = {{0.72f, 0.72f, 0.72f}, {0.35f, 0.55f, 0.8f}, {0.85f, 0.65f, 0.35f}};
+const Eigen::Vector3f kCloudPalette[] = {{0.9f, 0.1f, 0.1f}, {0.1f, 0.75f, 0.2f}, {0.15f, 0.3f, 0.95f},
+                                         {0.95f, 0.55f, 0.05f}, {0.6f, 0.2f, 0.8f}};
+
+nlohmann::json CameraJson(const sim::Camera& c) {
+  return {{"X_WC", PoseToJson(c.X_WC)}, {"width", c.width}, {"height", c.height}, {"fx", c.fx},
+          {"fy", c.fy},                 {"cx", c.cx},       {"cy", c.cy}};
+}
+
+void RunSnapshot(SnapshotOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ApplyCommonOptions(o.common);
+  if (o.width < 1 || o.height < 1 || o.width > 8192 || o.height > 8192)
+    throw InputError("--width/--height", "image size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                                             " is not within 1..8192");
+  if (FileExtension(o.out) != "png") throw InputError(o.out, "output must end in .png");
+  CheckWritablePath(o.out);
+  if (o.meshes.empty() && o.clouds.empty()) throw InputError("snapshot", "nothing to draw: give --mesh or --cloud");
+  if (o.poses.size() > o.meshes.size()) throw InputError("--pose", "more poses than meshes");
+  if (o.mesh_colors.size() > o.meshes.size()) throw InputError("--color", "more colours than meshes");
+  if (o.cloud_colors.size() > o.clouds.size()) throw InputError("--cloud-color", "more colours than clouds");
+
+  // the scene: meshes at their poses (X_WO), clouds in W
+  sim::Renderer renderer(o.width, o.height);
+  renderer.SetBackground(ParseColour(o.background, "--background"));
+  nlohmann::json items = nlohmann::json::array();
+  sim::MeshLoadOptions lo;
+  lo.scale = Eigen::Vector3d::Constant(o.scale);
+  for (size_t i = 0; i < o.meshes.size(); ++i) {
+    const Eigen::Isometry3d X_WO =
+        i < o.poses.size() ? PoseFromCliString(o.poses[i], "--pose") : Eigen::Isometry3d::Identity();
+    const Eigen::Vector3f rgb = i < o.mesh_colors.size() ? ParseColour(o.mesh_colors[i], "--color")
+                                                         : kMeshPalette[i % std::size(kMeshPalette)];
+    renderer.AddMesh(sim::LoadMesh(o.meshes[i], lo), X_WO, rgb, static_cast<int>(i));
+    items.push_back({{"mesh", o.meshes[i]}, {"X_WO", PoseToJson(X_WO)}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
+  }
+  for (size_t i = 0; i < o.clouds.size(); ++i) {
+    const PointCloud cloud = LoadCloud(o.clouds[i]);
+    if (cloud.empty()) throw InputError(o.clouds[i], "cloud has no points");
+    const Eigen::Vector3f rgb = i < o.cloud_colors.size() ? ParseColour(o.cloud_colors[i], "--cloud-color")
+                                                          : kCloudPalette[i % std::size(kCloudPalette)];
+    renderer.AddPoints(cloud, Eigen::Isometry3d::Identity(), rgb, o.point_size);
+    items.push_back({{"cloud", o.clouds[i]}, {"points", cloud.size()}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
+  }
+
+  // camera: an explicit optical-frame pose, a look-at, or framing the whole scene
+  sim::Camera camera;
+  if (!o.camera.empty() && !o.look_at.empty()) throw InputError("--camera", "give --camera or --look-at, not both");
+  const auto bounds = renderer.Bounds();
+  if (bounds.isEmpty()) throw InputError("snapshot", "nothing to draw (all clouds are non-finite)");
+  if (!o.camera.empty() || !o.look_at.empty()) {
+    Eigen::Isometry3d X_WC;
+    if (!o.camera.empty()) {
+      X_WC = PoseFromCliString(o.camera, "--camera");
+    } else {
+      const auto v = ParseNumbers(o.look_at, 6, "--look-at");
+      const Eigen::Vector3d eye(v[0], v[1], v[2]), target(v[3], v[4], v[5]);
+      // z up, unless looking along z: then -y up (a sensor frame's image up)
+      const bool along_z = (target - eye).normalized().cross(Eigen::Vector3d::UnitZ()).norm() < 1e-6;
+      X_WC = sim::LookAt(eye, target, along_z ? Eigen::Vector3d(-Eigen::Vector3d::UnitY()) : Eigen::Vector3d::UnitZ());
+    }
+    camera = sim::MakeCamera(X_WC, o.width, o.height, o.fov_deg);
+    // clip planes around the scene as seen from this camera
+    double zmin = 1e30, zmax = -1e30;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d corner = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k));
+      const double z = (X_WC.inverse(Eigen::Isometry) * corner).z();
+      zmin = std::min(zmin, z);
+      zmax = std::max(zmax, z);
+    }
+    camera.far_m = std::max(zmax * 1.05 + 0.01, 0.1);
+    camera.near_m = std::max({1e-3, 0.9 * zmin, camera.far_m * 1e-5});
+  } else {
+    const auto d = ParseNumbers(o.view_dir, 3, "--view-dir");
+    camera = sim::FramingCamera(bounds, o.width, o.height, {d[0], d[1], d[2]}, Eigen::Vector3d::UnitZ(), o.fov_deg);
+  }
+
+  const sim::Image image = renderer.RenderColor(camera);
+  sim::SavePng(o.out, image);
+  nlohmann::json j;
+  j["command"] = "snapshot";
+  j["out"] = o.out;
+  j["width"] = image.width;
+  j["height"] = image.height;
+  j["camera"] = CameraJson(camera);
+  j["items"] = items;
+  j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  PrintLine(j.dump(2));
+}
+
+}  // namespace
+
 void RegisterSnapshot(CLI::App& app, int& exit_code) {
-  AddUnavailableCommand(app, "snapshot", "Off-screen PNG picture of a scene, mesh or clouds", exit_code);
+  auto o = std::make_shared<SnapshotOptions>();
+  auto* sub = app.add_subcommand("snapshot", "Off-screen PNG picture of meshes and clouds");
+  sub->footer(
+      "Draws meshes (flat shaded, each at its --pose X_WO, x,y,z,roll,pitch,yaw in m and degrees)\n"
+      "and point clouds (in W) off-screen with OSMesa and writes a PNG. --mesh, --pose and\n"
+      "--color pair up in order; clouds get red, green, blue, ... unless --cloud-color is given.\n"
+      "The camera frames the whole scene from --view-dir unless --camera (its optical-frame pose\n"
+      "X_WC: +z view, +x right, +y down) or --look-at eye,target is given.");
+  sub->add_option("--mesh", o->meshes, "Mesh to draw (repeatable)");
+  sub->add_option("--pose", o->poses, "Pose X_WO of the matching --mesh: x,y,z,roll,pitch,yaw (repeatable)");
+  sub->add_option("--color", o->mesh_colors, "Colour r,g,b in [0,1] of the matching --mesh (repeatable)");
+  sub->add_option("--cloud", o->clouds, "Point cloud (PCD/PLY) to draw, frame W (repeatable)");
+  sub->add_option("--cloud-color", o->cloud_colors, "Colour r,g,b of the matching --cloud (repeatable)");
+  sub->add_option("--out", o->out, "PNG to write")->required();
+  sub->add_option("--width", o->width, "Image width, pixels")->capture_default_str();
+  sub->add_option("--height", o->height, "Image height, pixels")->capture_default_str();
+  sub->add_option("--camera", o->camera, "Camera optical-frame pose X_WC: x,y,z,roll,pitch,yaw (m, deg)");
+  sub->add_option("--look-at", o->look_at, "Camera at eye looking at target: ex,ey,ez,tx,ty,tz (m), z up");
+  sub->add_option("--view-dir", o->view_dir, "View direction for automatic framing: dx,dy,dz")->capture_default_str();
+  sub->add_option("--fov", o->fov_deg, "Vertical field of view, degrees")
+      ->check(CLI::Range(1.0, 170.0))
+      ->capture_default_str();
+  sub->add_option("--point-size", o->point_size, "Cloud point size, pixels")
+      ->check(CLI::Range(1.0, 64.0))
+      ->capture_default_str();
+  sub->add_option("--background", o->background, "Background colour r,g,b in [0,1]")->capture_default_str();
+  sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for meshes in mm)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  AddCommonOptions(sub, o->common);
+  sub->callback([o, &exit_code] {
+    RunSnapshot(*o);
+    exit_code = kDone;
+  });
 }
 
 }  // namespace graspsim::app

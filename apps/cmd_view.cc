@@ -1,10 +1,111 @@
-// graspsim view: The work sensor's partial view of a mesh at a pose.
+// graspsim view: the work sensor's partial view of a mesh at a pose.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
 #include "apps/cli.h"
+#include "planner/cloud.h"
+#include "planner/error.h"
+#include "planner/io.h"
+#include "planner/pose.h"
+#include "sim/depth_sensor.h"
+#include "sim/mesh.h"
+#include "sim/render.h"
 
 namespace graspsim::app {
 
+namespace {
+
+struct ViewOptions {
+  std::string mesh;
+  std::string out;
+  std::string pose;
+  std::string sensor_pose;
+  double scale = 1.0;
+  sim::DepthSensorParams sensor;
+  CommonOptions common;
+};
+
+int RunView(ViewOptions& o) {
+  ApplyCommonOptions(o.common);
+  CheckWritablePath(o.out);
+  if (FileExtension(o.out) != "pcd" && FileExtension(o.out) != "ply")
+    throw InputError(o.out, "output must end in .pcd or .ply");
+  o.sensor.Validate();
+
+  // poses: --pose alone is X_SO; with --sensor-pose it is X_WO and the sensor is X_WS
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WO = PoseFromCliString(o.pose, "--pose");
+  if (!o.sensor_pose.empty()) X_WS = PoseFromCliString(o.sensor_pose, "--sensor-pose");
+  const Eigen::Isometry3d X_SO = X_WS.inverse(Eigen::Isometry) * X_WO;
+
+  sim::MeshLoadOptions lo;
+  lo.scale = Eigen::Vector3d::Constant(o.scale);
+  const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
+  sim::Renderer renderer(o.sensor.width, o.sensor.height);
+  renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
+  const PointCloud view_S = sim::CaptureDepthView(renderer, X_WS, o.sensor, o.common.seed);
+
+  nlohmann::json j;
+  j["command"] = "view";
+  j["mesh"] = o.mesh;
+  j["scale"] = o.scale;
+  j["points"] = view_S.size();
+  j["X_SO"] = PoseToJson(X_SO);
+  j["X_WS"] = PoseToJson(X_WS);
+  j["X_WO"] = PoseToJson(X_WO);
+  j["frame"] = "S";
+  j["noise_mm"] = o.sensor.noise_mm;
+  j["seed"] = o.common.seed;
+  const sim::Camera c = o.sensor.CameraAt(X_WS);
+  j["sensor"] = {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx},
+                 {"cy", c.cy}, {"min_range_m", o.sensor.min_range_m}, {"max_range_m", o.sensor.max_range_m}};
+  // an empty view is a negative outcome: say so, write nothing
+  if (view_S.empty()) {
+    j["out"] = nullptr;
+    PrintLine(j.dump(2));
+    std::fprintf(stderr,
+                 "graspsim view: the object is not in the sensor's view (no surface within %.2f-%.2f m); "
+                 "nothing written\n",
+                 o.sensor.min_range_m, o.sensor.max_range_m);
+    return kNegative;
+  }
+  SaveCloud(o.out, view_S);
+  j["out"] = o.out;
+  PrintLine(j.dump(2));
+  return kDone;
+}
+
+}  // namespace
+
 void RegisterView(CLI::App& app, int& exit_code) {
-  AddUnavailableCommand(app, "view", "The work sensor's partial view of a mesh at a pose", exit_code);
+  auto o = std::make_shared<ViewOptions>();
+  auto* sub = app.add_subcommand("view", "The work sensor's partial view of a mesh at a pose");
+  sub->footer(
+      "Renders the depth view of a Kinect V2-like sensor (512x424, fx = fy = 365.5, range\n"
+      "0.5-4.5 m) and writes it in the sensor's optical frame S (+z view, +x right, +y down).\n"
+      "--pose x,y,z,roll,pitch,yaw (metres, degrees, R = Rz*Ry*Rx) is X_SO, the object in the\n"
+      "sensor frame; with --sensor-pose it is X_WO and --sensor-pose is X_WS. The JSON on stdout\n"
+      "gives the ground-truth X_SO so that an alignment can be scored. Exit 3 (nothing written)\n"
+      "when no surface is in view.");
+  sub->add_option("--mesh", o->mesh, "Object mesh (STL/OBJ/PLY/DAE/...)")->required();
+  sub->add_option("--pose", o->pose, "Object pose x,y,z,roll,pitch,yaw (m, deg): X_SO, or X_WO with --sensor-pose")
+      ->required();
+  sub->add_option("--out", o->out, "View cloud to write (.pcd or .ply), frame S")->required();
+  sub->add_option("--sensor-pose", o->sensor_pose, "Sensor pose X_WS x,y,z,roll,pitch,yaw (m, deg)");
+  sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--noise-mm", o->sensor.noise_mm, "Depth noise sigma, mm (0: exact)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--min-range", o->sensor.min_range_m, "Minimum sensor range, m")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--max-range", o->sensor.max_range_m, "Maximum sensor range, m")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  AddCommonOptions(sub, o->common);
+  sub->callback([o, &exit_code] { exit_code = RunView(*o); });
 }
 
 }  // namespace graspsim::app

@@ -186,11 +186,12 @@ struct Renderer::Impl {
 
     // items; in colour mode surfaces are pushed back a little so that points
     // lying on them stay visible (depth and label passes stay exact)
+    const Eigen::Vector3f eye_W = camera.X_WC.translation().cast<float>();
     glEnableClientState(GL_VERTEX_ARRAY);
     for (const Item& item : items) {
       const GLsizei count = static_cast<GLsizei>(item.xyz.size() / 3);
       if (count == 0) continue;
-      const bool lit = !label_mode && item.mode == GL_TRIANGLES;
+      const bool lit = !label_mode && !item.normals.empty();
       if (lit) {
         glEnable(GL_LIGHTING);
         glShadeModel(GL_SMOOTH);
@@ -213,7 +214,19 @@ struct Renderer::Impl {
       }
       if (item.mode == GL_POINTS) glPointSize(item.point_size);
       glVertexPointer(3, GL_FLOAT, 0, item.xyz.data());
-      glDrawArrays(item.mode, 0, count);
+      if (lit && item.mode == GL_POINTS) {
+        // shaded points facing away from the camera would show through the gaps
+        std::vector<GLuint> front;
+        front.reserve(count);
+        for (GLsizei k = 0; k < count; ++k) {
+          const Eigen::Vector3f p(&item.xyz[3 * k]), nrm(&item.normals[3 * k]);
+          if (nrm.dot(eye_W - p) > 0) front.push_back(static_cast<GLuint>(k));
+        }
+        if (!front.empty())
+          glDrawElements(GL_POINTS, static_cast<GLsizei>(front.size()), GL_UNSIGNED_INT, front.data());
+      } else {
+        glDrawArrays(item.mode, 0, count);
+      }
     }
     glDisableClientState(GL_VERTEX_ARRAY);
     glDisableClientState(GL_NORMAL_ARRAY);
@@ -354,9 +367,13 @@ void Renderer::AddPoints(const PointCloud& cloud_C, const Eigen::Isometry3d& X_W
   item.label = label;
   item.point_size = std::max(1.0f, point_size_px);
   item.xyz.reserve(cloud_C.size() * 3);
-  for (const auto& p : cloud_C.points) {
+  const bool with_normals = cloud_C.normals.size() == cloud_C.points.size();
+  for (size_t i = 0; i < cloud_C.size(); ++i) {
+    const Eigen::Vector3f& p = cloud_C.points[i];
     if (!p.allFinite()) continue;
+    if (with_normals && !cloud_C.normals[i].allFinite()) continue;
     PushVec(item.xyz, X_WC * p.cast<double>());
+    if (with_normals) PushVec(item.normals, X_WC.linear() * cloud_C.normals[i].cast<double>());
   }
   impl_->Add(std::move(item));
 }

@@ -107,7 +107,9 @@ class Renderer {
   /// without triangles.
   void AddMesh(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_WO, const Eigen::Vector3f& rgb, int label = -1);
   /// Points of a cloud in frame C placed at X_WC, drawn as square splats of
-  /// `point_size_px` pixels (unlit, one colour).
+  /// `point_size_px` pixels in one colour: shaded when the cloud has normals,
+  /// unlit otherwise (shaded points facing away from the camera are not drawn
+  /// in colour renders). Non-finite points are skipped.
   void AddPoints(const PointCloud& cloud_C, const Eigen::Isometry3d& X_WC, const Eigen::Vector3f& rgb,
                  float point_size_px = 3.0f, int label = -1);
   /// A smooth-shaded sphere (e.g. a grasp point), metres.

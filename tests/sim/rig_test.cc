@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -109,6 +111,7 @@ TEST(Rig, ScanOfBoxHasAllSixFacesAndNothingInside) {
   const ScanResult s = ScanMesh(MakeBox(size), FastScan(1.5));
   ASSERT_GT(s.model.size(), 500u);
   int on_face[6] = {0, 0, 0, 0, 0, 0};
+  std::vector<double> angles_deg;
   for (size_t i = 0; i < s.model.size(); ++i) {
     const Eigen::Vector3d p = s.model.points[i].cast<double>();
     // distance to the surface: outside the box by at most 4 sigma, inside by at
@@ -122,8 +125,24 @@ TEST(Rig, ScanOfBoxHasAllSixFacesAndNothingInside) {
     int axis;
     q.maxCoeff(&axis);
     ++on_face[2 * axis + (p[axis] > 0 ? 0 : 1)];
+    // normals away from the edges: along the face normal, pointing out
+    Eigen::Vector3d sorted = q;
+    std::sort(sorted.data(), sorted.data() + 3);
+    if (sorted[1] < -0.015) {
+      Eigen::Vector3d n_true = Eigen::Vector3d::Zero();
+      n_true[axis] = p[axis] > 0 ? 1.0 : -1.0;
+      angles_deg.push_back(std::acos(std::clamp(s.model.normals[i].cast<double>().dot(n_true), -1.0, 1.0)) * 180 / M_PI);
+    }
   }
   for (int f = 0; f < 6; ++f) EXPECT_GT(on_face[f], 30) << "face " << f;
+  ASSERT_GT(angles_deg.size(), 200u);
+  std::sort(angles_deg.begin(), angles_deg.end());
+  const double median = angles_deg[angles_deg.size() / 2];
+  const double p99 = angles_deg[angles_deg.size() * 99 / 100];
+  std::printf("box normals: median %.2f deg, p99 %.2f deg, max %.2f deg over %zu points\n", median, p99,
+              angles_deg.back(), angles_deg.size());
+  EXPECT_LT(median, 3.0);
+  EXPECT_LT(angles_deg.back(), 30.0);  // none flipped
 }
 
 TEST(Rig, FrameAIsFrameOMovedByX_AO) {
