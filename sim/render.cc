@@ -108,6 +108,8 @@ struct Renderer::Impl {
   std::vector<Item> items;
   Eigen::AlignedBox3d bounds;
   Eigen::Vector3f background = Eigen::Vector3f::Ones();
+  std::vector<float> raw_depth;      // scratch for glReadPixels
+  std::vector<uint8_t> rgb_scratch;  // scratch for the label pass
 
   ~Impl() {
     if (ctx != nullptr) OSMesaDestroyContext(ctx);
@@ -250,9 +252,10 @@ struct Renderer::Impl {
   }
 
   // depth buffer -> metric z: d = f (z - n) / ((f - n) z)  =>  z = n f / (f - d (f - n))
-  std::vector<float> ReadDepth(const Camera& camera) const {
+  std::vector<float> ReadDepth(const Camera& camera) {
     const int width = camera.width, height = camera.height;
-    std::vector<float> raw(static_cast<size_t>(width) * height);
+    std::vector<float>& raw = raw_depth;  // reused: fresh pages cost more than the copy
+    raw.resize(static_cast<size_t>(width) * height);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, raw.data());
     const double n = camera.near_m, f = camera.far_m;
@@ -443,7 +446,7 @@ DepthFrame Renderer::RenderDepthAndLabels(const Camera& camera) {
   frame.width = camera.width;
   frame.height = camera.height;
   frame.depth_m = impl_->ReadDepth(camera);
-  std::vector<uint8_t> rgb;
+  std::vector<uint8_t>& rgb = impl_->rgb_scratch;
   impl_->ReadColour(camera.width, camera.height, rgb);
   frame.labels.resize(frame.depth_m.size());
   for (size_t i = 0; i < frame.labels.size(); ++i) {

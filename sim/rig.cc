@@ -5,6 +5,7 @@
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 
 #include "planner/error.h"
@@ -86,6 +87,18 @@ ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanPa
   const auto t0 = std::chrono::steady_clock::now();
   params.Validate();
   if (mesh_O.triangles.empty()) throw InputError("scan", "mesh has no triangles");
+  // every surface must be farther than the minimum range from every sensor
+  const Eigen::AlignedBox3d box_O = Bounds(mesh_O);
+  const double reach = std::max(box_O.min().cwiseAbs().maxCoeff(), box_O.max().cwiseAbs().maxCoeff());
+  const double limit = 0.5 * params.cube_side_m - params.sensor.min_range_m;
+  if (reach >= limit) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "mesh reaches %.3f m from its origin; with a %.2f m cube and %.2f m minimum range it must stay "
+                  "within %.3f m (check --scale)",
+                  reach, params.cube_side_m, params.sensor.min_range_m, limit);
+    throw InputError("scan", buf);
+  }
   ScanResult result;
   result.X_A_sensor = RigPoses_A(params.cube_side_m);
   result.X_AO = RigObjectPose_A(params.cube_side_m);

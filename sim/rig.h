@@ -60,7 +60,9 @@ struct ScanResult {
 };
 
 /// Scans a mesh given in its frame O, placed at the cube centre (RigObjectPose_A).
-/// Throws InputError for a mesh without triangles or bad parameters.
+/// Throws InputError for a mesh without triangles, a mesh reaching closer to a
+/// sensor than its minimum range (|coordinate| >= s/2 - min_range), a mesh the
+/// sensors barely see, or bad parameters.
 ScanResult ScanMesh(const TriangleMesh& mesh_O, const ScanParams& params);
 /// Same, reusing a renderer (its items are replaced by the mesh).
 ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params);

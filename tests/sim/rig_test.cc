@@ -184,6 +184,8 @@ TEST(Rig, BadInputThrows) {
   p.frame = 'X';
   EXPECT_THROW(ScanMesh(MakeBox({0.1, 0.1, 0.1}), p), InputError);
   EXPECT_THROW(RigPoses_A(-1), InputError);
+  // too big for the rig: 0.35 m from the centre, closer than 0.5 m to a sensor
+  EXPECT_THROW(ScanMesh(MakeBox({0.7, 0.1, 0.1}), FastScan(1.5)), InputError);
 }
 
 TEST(PaperObject, BundledStlMatchesTheGenerator) {
