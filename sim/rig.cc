@@ -183,7 +183,8 @@ ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanPa
 }
 
 TriangleMesh MakePaperObject() {
-  // body, two posts and the grip bar: boxes that touch at faces (mm -> m)
+  // body, two posts and the grip bar: boxes that touch at faces but share no
+  // vertex, so the welded STL stays closed and manifold (mm -> m)
   struct Part {
     Eigen::Vector3d size_mm, center_mm;
   };
@@ -191,7 +192,7 @@ TriangleMesh MakePaperObject() {
       {{160, 100, 80}, {0, 0, 0}},
       {{15, 15, 35}, {-55, 0, 57.5}},
       {{15, 15, 35}, {55, 0, 57.5}},
-      {{125, 15, 15}, {0, 0, 82.5}},
+      {{130, 20, 15}, {0, 0, 82.5}},
   };
   TriangleMesh mesh;
   for (const Part& part : parts) {

@@ -68,10 +68,12 @@ ScanResult ScanMesh(const TriangleMesh& mesh_O, const ScanParams& params);
 ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params);
 
 /// The bundled object like the paper's (models/paper_object.stl): a box body
-/// 160 x 100 x 80 mm centred at O with a bar handle on top (two 15 x 15 x
-/// 35 mm posts at x = ±55 mm and a 125 x 15 x 15 mm grip bar), all boxes
-/// touching at faces, each closed and outward oriented. Overall 160 x 100 x
-/// 130 mm, z from -40 mm to +90 mm.
+/// 160 x 100 x 80 mm centred at O with a bar handle on top: two 15 x 15 x
+/// 35 mm posts centred at (±55, 0, 57.5) mm and a 130 x 20 x 15 mm grip bar
+/// centred at (0, 0, 82.5) mm. The four boxes touch at faces but share no
+/// vertex, each closed and outward oriented (48 triangles; the union is
+/// closed, so mass properties are exact). Overall 160 x 100 x 130 mm, z from
+/// -40 to +90 mm; the finger gap under the bar is 35 mm high.
 TriangleMesh MakePaperObject();
 
 }  // namespace graspsim::sim

@@ -198,10 +198,15 @@ TEST(PaperObject, BundledStlMatchesTheGenerator) {
   const Eigen::AlignedBox3d box = Bounds(loaded);
   EXPECT_LT((box.min() - Eigen::Vector3d(-0.08, -0.05, -0.04)).norm(), 1e-6);
   EXPECT_LT((box.max() - Eigen::Vector3d(0.08, 0.05, 0.09)).norm(), 1e-6);
-  const auto mp = ComputeMassProperties(m, 1000.0);
+  // the welded file is still closed: mass properties are available from it
+  const MeshCheck check = CheckMesh(loaded);
+  EXPECT_TRUE(check.closed);
+  EXPECT_TRUE(check.consistently_oriented);
+  const auto mp = ComputeMassProperties(loaded, 1000.0);
   ASSERT_TRUE(mp.has_value());
-  const double v = 0.16 * 0.10 * 0.08 + 2 * 0.015 * 0.015 * 0.035 + 0.125 * 0.015 * 0.015;
-  EXPECT_NEAR(mp->volume_m3, v, 1e-12);
+  EXPECT_FALSE(mp->inward_oriented);
+  const double v = 0.16 * 0.10 * 0.08 + 2 * 0.015 * 0.015 * 0.035 + 0.130 * 0.020 * 0.015;
+  EXPECT_NEAR(mp->volume_m3, v, 1e-9);
 }
 
 }  // namespace
