@@ -43,6 +43,7 @@ struct Item {
   Eigen::Vector3f rgb = Eigen::Vector3f::Ones();
   float point_size = 1.0f;
   int label = -1;
+  GLuint list = 0;  // display list of the triangles, compiled at the first draw
 };
 
 void PushVec(std::vector<float>& v, const Eigen::Vector3d& p) {
@@ -110,6 +111,7 @@ struct Renderer::Impl {
   Eigen::Vector3f background = Eigen::Vector3f::Ones();
   std::vector<float> raw_depth;      // scratch for glReadPixels
   std::vector<uint8_t> rgb_scratch;  // scratch for the label pass
+  std::vector<GLuint> stale_lists;   // display lists of cleared items, freed at the next draw
 
   ~Impl() {
     if (ctx != nullptr) OSMesaDestroyContext(ctx);
@@ -136,6 +138,8 @@ struct Renderer::Impl {
   void Draw(const Camera& camera, bool label_mode) {
     CheckCamera(camera);
     Bind(camera.width, camera.height);
+    for (GLuint list : stale_lists) glDeleteLists(list, 1);
+    stale_lists.clear();
     glViewport(0, 0, camera.width, camera.height);
     glDisable(GL_DITHER);
     glDisable(GL_CULL_FACE);
@@ -190,7 +194,7 @@ struct Renderer::Impl {
     // lying on them stay visible (depth and label passes stay exact)
     const Eigen::Vector3f eye_W = camera.X_WC.translation().cast<float>();
     glEnableClientState(GL_VERTEX_ARRAY);
-    for (const Item& item : items) {
+    for (Item& item : items) {
       const GLsizei count = static_cast<GLsizei>(item.xyz.size() / 3);
       if (count == 0) continue;
       const bool lit = !label_mode && !item.normals.empty();
@@ -226,6 +230,18 @@ struct Renderer::Impl {
         }
         if (!front.empty())
           glDrawElements(GL_POINTS, static_cast<GLsizei>(front.size()), GL_UNSIGNED_INT, front.data());
+      } else if (item.mode == GL_TRIANGLES) {
+        // triangles go through a display list: the vertices stay in GL between frames
+        if (item.list == 0) {
+          item.list = glGenLists(1);
+          glEnableClientState(GL_NORMAL_ARRAY);
+          glNormalPointer(GL_FLOAT, 0, item.normals.data());
+          glNewList(item.list, GL_COMPILE);
+          glDrawArrays(GL_TRIANGLES, 0, count);
+          glEndList();
+          if (!lit) glDisableClientState(GL_NORMAL_ARRAY);
+        }
+        glCallList(item.list);
       } else {
         glDrawArrays(item.mode, 0, count);
       }
@@ -343,6 +359,8 @@ Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 void Renderer::Clear() {
+  for (const Item& item : impl_->items)
+    if (item.list != 0) impl_->stale_lists.push_back(item.list);
   impl_->items.clear();
   impl_->bounds.setEmpty();
 }
