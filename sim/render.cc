@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "planner/error.h"
@@ -348,6 +349,13 @@ Eigen::Vector2d ProjectToPixel(const Camera& camera, const Eigen::Vector3d& p_W,
 
 Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>()) {
   CheckImageSize(width, height, "renderer");
+  // Mesa 22's OSMesa crashes (instead of failing) on a driver it cannot load
+  if (const char* driver = std::getenv("GALLIUM_DRIVER")) {
+    const std::string d = driver;
+    if (!d.empty() && d != "llvmpipe" && d != "softpipe" && d != "swr")
+      throw RenderError("OSMesa: no off-screen OpenGL context available (GALLIUM_DRIVER=" + d +
+                        " is not a software driver; use llvmpipe or softpipe)");
+  }
   impl_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (impl_->ctx == nullptr)
     throw RenderError("OSMesa: no off-screen OpenGL context available (OSMesaCreateContextExt failed)");

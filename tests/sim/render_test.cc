@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "planner/error.h"
@@ -189,6 +190,23 @@ TEST(Renderer, BadInputThrows) {
   EXPECT_THROW(LookAt({1, 1, 1}, {1, 1, 1}), InputError);
   EXPECT_THROW(LookAt({0, 0, 0}, {0, 0, 1}, {0, 0, 1}), InputError);
   EXPECT_THROW(FramingCamera(Eigen::AlignedBox3d(), 10, 10), InputError);
+}
+
+TEST(Renderer, NoContextIsOneClearLine) {
+  // an unusable driver: the renderer refuses with one line instead of crashing in Mesa
+  const char* old = std::getenv("GALLIUM_DRIVER");
+  const std::string saved = old != nullptr ? old : "";
+  ::setenv("GALLIUM_DRIVER", "no_such_driver", 1);
+  try {
+    Renderer r(8, 8);
+    ADD_FAILURE() << "expected RenderError";
+  } catch (const RenderError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("no off-screen OpenGL context"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos);
+  }
+  if (old != nullptr) ::setenv("GALLIUM_DRIVER", saved.c_str(), 1);
+  else ::unsetenv("GALLIUM_DRIVER");
 }
 
 TEST(Renderer, FramingCameraSeesTheWholeBox) {
