@@ -21,6 +21,7 @@ struct SnapshotOptions {
   std::vector<std::string> mesh_colors;
   std::vector<std::string> clouds;
   std::vector<std::string> cloud_colors;
+  std::vector<std::string> cloud_poses;
   std::string out;
   std::string camera;
   std::string look_at;
@@ -83,6 +84,7 @@ void RunSnapshot(SnapshotOptions& o) {
   if (o.poses.size() > o.meshes.size()) throw InputError("--pose", "more poses than meshes");
   if (o.mesh_colors.size() > o.meshes.size()) throw InputError("--color", "more colours than meshes");
   if (o.cloud_colors.size() > o.clouds.size()) throw InputError("--cloud-color", "more colours than clouds");
+  if (o.cloud_poses.size() > o.clouds.size()) throw InputError("--cloud-pose", "more poses than clouds");
 
   // the scene: meshes at their poses (X_WO), clouds in W
   sim::Renderer renderer(o.width, o.height);
@@ -103,8 +105,13 @@ void RunSnapshot(SnapshotOptions& o) {
     if (cloud.empty()) throw InputError(o.clouds[i], "cloud has no points");
     const Eigen::Vector3f rgb = i < o.cloud_colors.size() ? ParseColour(o.cloud_colors[i], "--cloud-color")
                                                           : kCloudPalette[i % std::size(kCloudPalette)];
-    renderer.AddPoints(cloud, Eigen::Isometry3d::Identity(), rgb, o.point_size);
-    items.push_back({{"cloud", o.clouds[i]}, {"points", cloud.size()}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
+    const Eigen::Isometry3d X_WC =
+        i < o.cloud_poses.size() ? PoseFromCliString(o.cloud_poses[i], "--cloud-pose") : Eigen::Isometry3d::Identity();
+    renderer.AddPoints(cloud, X_WC, rgb, o.point_size);
+    items.push_back({{"cloud", o.clouds[i]},
+                     {"points", cloud.size()},
+                     {"X_W_cloud", PoseToJson(X_WC)},
+                     {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
   }
 
   // camera: an explicit optical-frame pose, a look-at, or framing the whole scene
@@ -159,15 +166,18 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
   auto* sub = app.add_subcommand("snapshot", "Off-screen PNG picture of meshes and clouds");
   sub->footer(
       "Draws meshes (flat shaded, each at its --pose X_WO, x,y,z,roll,pitch,yaw in m and degrees)\n"
-      "and point clouds (in W) off-screen with OSMesa and writes a PNG. --mesh, --pose and\n"
-      "--color pair up in order; clouds get red, green, blue, ... unless --cloud-color is given.\n"
+      "and point clouds (in W, or at --cloud-pose) off-screen with OSMesa and writes a PNG. --mesh,\n"
+      "--pose and --color pair up in order, as do --cloud, --cloud-pose and --cloud-color; clouds\n"
+      "are red, green, blue, ... unless --cloud-color is given.\n"
       "The camera frames the whole scene from --view-dir unless --camera (its optical-frame pose\n"
       "X_WC: +z view, +x right, +y down) or --look-at eye,target is given.");
   sub->add_option("--mesh", o->meshes, "Mesh to draw (repeatable)");
   sub->add_option("--pose", o->poses, "Pose X_WO of the matching --mesh: x,y,z,roll,pitch,yaw (repeatable)");
   sub->add_option("--color", o->mesh_colors, "Colour r,g,b in [0,1] of the matching --mesh (repeatable)");
-  sub->add_option("--cloud", o->clouds, "Point cloud (PCD/PLY) to draw, frame W (repeatable)");
+  sub->add_option("--cloud", o->clouds, "Point cloud (PCD/PLY) to draw, in W unless --cloud-pose (repeatable)");
   sub->add_option("--cloud-color", o->cloud_colors, "Colour r,g,b of the matching --cloud (repeatable)");
+  sub->add_option("--cloud-pose", o->cloud_poses,
+                  "Pose in W of the matching --cloud's frame, e.g. X_WS for a view (default identity; repeatable)");
   sub->add_option("--out", o->out, "PNG to write")->required();
   sub->add_option("--width", o->width, "Image width, pixels")->capture_default_str();
   sub->add_option("--height", o->height, "Image height, pixels")->capture_default_str();

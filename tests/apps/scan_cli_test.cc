@@ -142,6 +142,37 @@ TEST_F(ScanCli, SnapshotHasTheRequestedSizeAndShowsTheCloud) {
   EXPECT_GT(red, 200);  // the first cloud is drawn red
 }
 
+TEST_F(ScanCli, SnapshotPlacesAViewAtItsSensorPose) {
+  // the view's cloud (frame S) drawn at X_WS lands where the object is in W
+  ASSERT_EQ(Exec("view --mesh " + Model() + " --pose 0.3,0.1,1.5,0,0,0 --sensor-pose 0.3,0.1,0.5,0,0,0 --out " +
+                 Path("v.pcd"))
+                .code,
+            0);
+  const CliRun r = Exec("snapshot --cloud " + Path("v.pcd") + " --cloud-pose 0.3,0.1,0.5,0,0,0 --look-at 1,-1,2,0.3,0.1,1.5" +
+                        " --out " + Path("pic.png") + " --width 160 --height 120");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  graspsim::sim::Camera cam;
+  cam.X_WC = graspsim::PoseFromJson(j["camera"]["X_WC"], "X_WC");
+  cam.width = 160;
+  cam.height = 120;
+  cam.fx = j["camera"]["fx"];
+  cam.fy = j["camera"]["fy"];
+  cam.cx = j["camera"]["cx"];
+  cam.cy = j["camera"]["cy"];
+  // the sensor looks along +z at the body face z = -40 mm (in O): its centre in W
+  const Eigen::Vector2d uv = graspsim::sim::ProjectToPixel(cam, Eigen::Vector3d(0.3, 0.1, 1.5 - 0.04));
+  const graspsim::sim::Image img = graspsim::sim::LoadPng(Path("pic.png"));
+  double su = 0, sv = 0;
+  int n = 0;
+  for (int v = 0; v < img.height; ++v)
+    for (int u = 0; u < img.width; ++u)
+      if (img.at(u, v)[0] > 120 && img.at(u, v)[1] < 80) su += u, sv += v, ++n;
+  ASSERT_GT(n, 50);
+  EXPECT_NEAR(su / n, uv.x(), 6.0);
+  EXPECT_NEAR(sv / n, uv.y(), 6.0);
+}
+
 TEST_F(ScanCli, BadInputIsOneLineAndWritesNothing) {
   // a mesh without triangles
   {
