@@ -1,6 +1,7 @@
 // bench render: virtual depth frames per second at Kinect V2 size, snapshot
 // time at 1280x960 and a six-view rig scan, on the bundled paper object (OSMesa,
-// llvmpipe here). Baseline: the real Kinect V2 depth stream, 30 frames/s.
+// llvmpipe here). Baselines: a renderer re-created for every frame (measured
+// in the same run) and the real Kinect V2 depth stream, 30 frames/s.
 #include <chrono>
 #include <cstdio>
 #include <unistd.h>
@@ -44,7 +45,18 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     size_t points = 0;
     for (int i = 0; i < frames; ++i) points = sim::CaptureDepthView(renderer, Eigen::Isometry3d::Identity(), sensor, ctx.seed + i).size();
     const double capture_s = Since(t0) / frames;
+    // baseline in the same run: a new context and scene for every frame
+    const int fresh_frames = ctx.quick ? 2 : 5;
+    t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < fresh_frames; ++i) {
+      sim::Renderer fresh(sensor.width, sensor.height);
+      fresh.AddMesh(*mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
+      fresh.RenderDepth(cam);
+    }
+    const double fresh_s = Since(t0) / fresh_frames;
     depth.push_back({{"mesh", name},
+                     {"fresh_context_frame_seconds", fresh_s},
+                     {"speedup_vs_fresh_context", fresh_s / raw_s},
                      {"triangles", mesh->triangles.size()},
                      {"width", sensor.width},
                      {"height", sensor.height},
@@ -94,7 +106,7 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     out["scan"] = {{"seconds", Since(t0)}, {"fused_points", scan.fused_points}, {"model_points", scan.model.size()},
                    {"resolution_m", p.resolution_m}};
   }
-  out["baseline"] = "Kinect V2 depth stream, 30 frames/s";
+  out["baseline"] = "a new GL context per frame (same run); Kinect V2 depth stream, 30 frames/s";
   return out;
 }
 
