@@ -1,0 +1,306 @@
+#include "sim/bullet_hand.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+#include "planner/error.h"
+#include "sim/bullet_internal.h"
+
+namespace graspsim::sim {
+
+namespace {
+
+constexpr double kClampMassKg = 1e-3;
+constexpr double kClampInertia = 1e-8;
+
+// principal frame of an inertia tensor: X_LB = X_LI * R (det +1), moments sorted as Eigen gives them.
+void PrincipalFrame(const UrdfLink& l, Eigen::Isometry3d& X_LB, Eigen::Vector3d& moments) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(l.inertia_I);
+  Eigen::Matrix3d R = es.eigenvectors();
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  X_LB = l.X_LI;
+  X_LB.linear() = l.X_LI.linear() * R;
+  moments = es.eigenvalues();
+}
+
+btQuaternion ToBtQuat(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  return btQuaternion(q.x(), q.y(), q.z(), q.w());
+}
+
+}  // namespace
+
+btTransform ToBt(const Eigen::Isometry3d& X) {
+  return btTransform(ToBt(Eigen::Matrix3d(X.linear())), ToBt(Eigen::Vector3d(X.translation())));
+}
+
+btMatrix3x3 ToBt(const Eigen::Matrix3d& R) {
+  return btMatrix3x3(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+}
+
+Eigen::Isometry3d ToEigen(const btTransform& T) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const btMatrix3x3& B = T.getBasis();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = B[r][c];
+  X.translation() = ToEigen(T.getOrigin());
+  return X;
+}
+
+std::unique_ptr<btConvexHullShape> MakeHullShape(const std::vector<Eigen::Vector3d>& points, double margin_m) {
+  auto hull = std::make_unique<btConvexHullShape>();
+  for (const auto& p : points) hull->addPoint(ToBt(p), false);
+  hull->recalcLocalAabb();
+  hull->optimizeConvexHull();
+  hull->initializePolyhedralFeatures();
+  hull->setMargin(margin_m);
+  return hull;
+}
+
+HandModel HandModel::Load(const std::string& urdf_path) { return FromUrdf(LoadUrdf(urdf_path)); }
+
+HandModel HandModel::FromUrdf(UrdfModel model) {
+  HandModel h;
+  h.urdf_ = std::move(model);
+  const UrdfModel& u = h.urdf_;
+  h.body_of_link_.assign(u.links.size(), -1);
+  h.finger_of_link_.assign(u.links.size(), -1);
+
+  // simulated bodies: every link but frame-only leaves on fixed joints
+  for (size_t li = 0; li < u.links.size(); ++li) {
+    const UrdfLink& l = u.links[li];
+    const bool frame_only = li > 0 && !l.has_inertial && l.collisions.empty() && l.child_joints.empty() &&
+                            u.joints[l.parent_joint].type == UrdfJoint::kFixed;
+    if (frame_only) continue;
+    HandBody b;
+    b.urdf_link = static_cast<int>(li);
+    b.urdf_joint = l.parent_joint;
+    if (l.parent_joint >= 0) b.parent_body = h.body_of_link_[u.joints[l.parent_joint].parent_link];
+    if (l.has_inertial) {
+      PrincipalFrame(l, b.X_LB, b.inertia_B);
+      b.mass_kg = l.mass_kg;
+    }
+    // the articulated-body algorithm is singular for massless or inertia-free links
+    if (!(b.mass_kg > 0.0) || !(b.inertia_B.minCoeff() > 0.0)) {
+      b.clamped = true;
+      b.mass_kg = std::max(b.mass_kg, kClampMassKg);
+      b.inertia_B = b.inertia_B.cwiseMax(kClampInertia);
+      h.warnings_.push_back(u.source + ": link '" + l.name + "' has no mass or a singular inertia; clamped to " +
+                            std::to_string(b.mass_kg) + " kg, " + std::to_string(kClampInertia) + " kg m^2");
+    }
+    h.body_of_link_[li] = static_cast<int>(h.bodies_.size());
+    h.bodies_.push_back(b);
+  }
+  // fingers by link-name prefix
+  if (u.hand.present) {
+    h.finger_names_.push_back(u.hand.thumb);
+    for (const auto& f : u.hand.fingers) h.finger_names_.push_back(f);
+    for (size_t li = 0; li < u.links.size(); ++li) {
+      for (size_t f = 0; f < h.finger_names_.size(); ++f) {
+        if (u.links[li].name.rfind(h.finger_names_[f] + "_", 0) == 0) h.finger_of_link_[li] = static_cast<int>(f);
+      }
+    }
+    const std::vector<double> q0(u.joints.size(), 0.0);
+    const auto X_HL = UrdfLinkPoses(u, q0);
+    const int g = u.LinkIndex(u.hand.grasp_frame);
+    h.X_GH_ = X_HL[g].inverse();
+  }
+  return h;
+}
+
+double HandModel::total_mass_kg() const {
+  double m = 0.0;
+  for (const auto& b : bodies_) m += b.mass_kg;
+  return m;
+}
+
+BulletHand::~BulletHand() {
+  if (world) {
+    for (auto& c : constraints) world->removeMultiBodyConstraint(c.get());
+    for (auto& c : colliders)
+      if (c) world->removeCollisionObject(c.get());
+    world->removeMultiBody(mb.get());
+  }
+}
+
+std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const Eigen::Isometry3d& X_WH,
+                                            btMultiBodyDynamicsWorld* world, double margin_m, double friction) {
+  const UrdfModel& u = hand.urdf();
+  const auto& bodies = hand.bodies();
+  auto out = std::make_unique<BulletHand>();
+  const int n_links = static_cast<int>(bodies.size()) - 1;
+  const HandBody& root = bodies[0];
+  out->mb = std::make_unique<btMultiBody>(n_links, root.mass_kg, ToBt(root.inertia_B), false, false);
+  btMultiBody* mb = out->mb.get();
+  mb->setBaseWorldTransform(ToBt(X_WH * root.X_LB));
+
+  // links: parent COM frame -> pivot (child link frame L at q = 0) -> child COM frame
+  for (int i = 1; i <= n_links; ++i) {
+    const HandBody& b = bodies[i];
+    const UrdfJoint& j = u.joints[b.urdf_joint];
+    const HandBody& p = bodies[b.parent_body];
+    const Eigen::Isometry3d X_BpLc = p.X_LB.inverse() * j.X_PC;
+    const Eigen::Matrix3d R_BcBp = (X_BpLc.linear() * b.X_LB.linear()).transpose();
+    const btQuaternion rot = ToBtQuat(R_BcBp);
+    const btVector3 parent_com_to_pivot = ToBt(Eigen::Vector3d(X_BpLc.translation()));
+    const btVector3 pivot_to_com = ToBt(Eigen::Vector3d(b.X_LB.linear().transpose() * b.X_LB.translation()));
+    const btVector3 axis = ToBt(Eigen::Vector3d(b.X_LB.linear().transpose() * j.axis_C));
+    const int parent = b.parent_body - 1;
+    switch (j.type) {
+      case UrdfJoint::kRevolute:
+      case UrdfJoint::kContinuous:
+        mb->setupRevolute(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com, true);
+        break;
+      case UrdfJoint::kPrismatic:
+        mb->setupPrismatic(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com, true);
+        break;
+      case UrdfJoint::kFixed:
+        mb->setupFixed(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, parent_com_to_pivot, pivot_to_com);
+        break;
+    }
+    btMultibodyLink& link = mb->getLink(i - 1);
+    if (j.has_limits) {
+      link.m_jointLowerLimit = j.lower;
+      link.m_jointUpperLimit = j.upper;
+    }
+    link.m_jointMaxForce = j.effort;
+    link.m_jointMaxVelocity = j.velocity;
+    link.m_jointDamping = j.damping;
+    link.m_jointFriction = j.friction;
+  }
+  mb->finalizeMultiDof();
+  // zero gravity: no artificial damping (btMultiBody defaults to 0.04)
+  mb->setLinearDamping(0.0);
+  mb->setAngularDamping(0.0);
+  mb->setHasSelfCollision(false);
+  mb->setUseGyroTerm(true);
+  mb->setMaxCoordinateVelocity(100.0);
+
+  // colliders: one compound per body, children placed by X_BC = X_LB^-1 * X_LC
+  out->colliders.resize(bodies.size());
+  for (size_t bi = 0; bi < bodies.size(); ++bi) {
+    const UrdfLink& l = u.links[bodies[bi].urdf_link];
+    if (l.collisions.empty()) continue;
+    auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(l.collisions.size()));
+    for (const UrdfGeometry& g : l.collisions) {
+      const Eigen::Isometry3d X_BC = bodies[bi].X_LB.inverse() * g.X_LC;
+      std::unique_ptr<btCollisionShape> shape;
+      switch (g.type) {
+        case UrdfGeometry::kBox:
+          shape = std::make_unique<btBoxShape>(ToBt(Eigen::Vector3d(0.5 * g.dims)));
+          shape->setMargin(std::min(margin_m, 0.25 * g.dims.minCoeff()));
+          break;
+        case UrdfGeometry::kCylinder:
+          shape = std::make_unique<btCylinderShapeZ>(btVector3(g.dims.x(), g.dims.x(), 0.5 * g.dims.y()));
+          shape->setMargin(std::min(margin_m, 0.25 * std::min(g.dims.x(), g.dims.y())));
+          break;
+        case UrdfGeometry::kSphere:
+          shape = std::make_unique<btSphereShape>(g.dims.x());
+          break;
+        case UrdfGeometry::kMesh: {
+          MeshLoadOptions mo;
+          mo.scale = g.dims;
+          mo.allow_degenerate = true;
+          shape = MakeHullShape(LoadMesh(g.mesh_path, mo).vertices, margin_m);
+          break;
+        }
+      }
+      compound->addChildShape(ToBt(X_BC), shape.get());
+      out->children.push_back({static_cast<int>(bi), g.type, g.dims, X_BC});
+      out->shapes.push_back(std::move(shape));
+    }
+    auto col = std::make_unique<btMultiBodyLinkCollider>(mb, static_cast<int>(bi) - 1);
+    col->setCollisionShape(compound.get());
+    col->setFriction(friction);
+    col->setRollingFriction(0.0);
+    col->setSpinningFriction(0.0);
+    col->setRestitution(0.0);
+    out->shapes.push_back(std::move(compound));
+    if (bi == 0) mb->setBaseCollider(col.get());
+    else mb->getLink(static_cast<int>(bi) - 1).m_collider = col.get();
+    out->colliders[bi] = std::move(col);
+  }
+
+  // place the colliders at the initial pose
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+  mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+
+  if (world) {
+    out->world = world;
+    world->addMultiBody(mb);
+    for (size_t bi = 0; bi < out->colliders.size(); ++bi) {
+      if (out->colliders[bi]) world->addCollisionObject(out->colliders[bi].get(), kGroupHand, kGroupObject | kGroupStatic);
+    }
+  }
+  // mimic joints as gear constraints: q_follower - m * q_leader = offset
+  for (int i = 1; i <= n_links; ++i) {
+    const UrdfJoint& j = u.joints[bodies[i].urdf_joint];
+    if (j.mimic_joint < 0) continue;
+    const int leader_body = hand.BodyOfLink(u.joints[j.mimic_joint].child_link);
+    btMatrix3x3 I;
+    I.setIdentity();
+    auto gear = std::make_unique<btMultiBodyGearConstraint>(mb, i - 1, mb, leader_body - 1, btVector3(0, 0, 0),
+                                                             btVector3(0, 0, 0), I, I);
+    gear->setGearRatio(-j.mimic_multiplier);
+    gear->setRelativePositionTarget(j.mimic_offset);
+    gear->setErp(0.2);
+    gear->setMaxAppliedImpulse(1e3);
+    gear->finalizeMultiDof();
+    if (world) world->addMultiBodyConstraint(gear.get());
+    out->constraints.push_back(std::move(gear));
+  }
+  return out;
+}
+
+Eigen::Isometry3d BodyPoseW(const btMultiBody& mb, int body) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  if (body == 0) {
+    return ToEigen(mb.getBaseWorldTransform());
+  }
+  btMatrix3x3 I;
+  I.setIdentity();
+  const btMatrix3x3 R = mb.localFrameToWorld(body - 1, I);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = R[r][c];
+  X.translation() = ToEigen(mb.localPosToWorld(body - 1, btVector3(0, 0, 0)));
+  return X;
+}
+
+std::vector<Eigen::Isometry3d> BulletLinkPoses(const HandModel& hand, const Eigen::Isometry3d& X_WH,
+                                               const std::vector<double>& q) {
+  const UrdfModel& u = hand.urdf();
+  auto bh = BuildBulletHand(hand, X_WH, nullptr, 0.001, 0.5);
+  const auto& bodies = hand.bodies();
+  for (size_t i = 1; i < bodies.size(); ++i) {
+    const UrdfJoint& j = u.joints[bodies[i].urdf_joint];
+    if (!j.Moves()) continue;
+    const double qi = j.mimic_joint >= 0 ? j.mimic_multiplier * q.at(j.mimic_joint) + j.mimic_offset : q.at(bodies[i].urdf_joint);
+    bh->mb->setJointPos(static_cast<int>(i) - 1, qi);
+  }
+  std::vector<Eigen::Isometry3d> X_WL(u.links.size(), Eigen::Isometry3d::Identity());
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    X_WL[bodies[i].urdf_link] = BodyPoseW(*bh->mb, static_cast<int>(i)) * bodies[i].X_LB.inverse();
+  }
+  // frame-only links follow their parent through the fixed joint origin
+  for (size_t li = 1; li < u.links.size(); ++li) {
+    if (hand.BodyOfLink(static_cast<int>(li)) >= 0) continue;
+    const UrdfJoint& j = u.joints[u.links[li].parent_joint];
+    X_WL[li] = X_WL[j.parent_link] * j.X_PC;
+  }
+  return X_WL;
+}
+
+std::vector<BulletBodyInertia> BulletInertias(const HandModel& hand) {
+  auto bh = BuildBulletHand(hand, Eigen::Isometry3d::Identity(), nullptr, 0.001, 0.5);
+  std::vector<BulletBodyInertia> out;
+  out.push_back({bh->mb->getBaseMass(), ToEigen(bh->mb->getBaseInertia())});
+  for (int i = 0; i < bh->mb->getNumLinks(); ++i) {
+    out.push_back({bh->mb->getLinkMass(i), ToEigen(bh->mb->getLinkInertia(i))});
+  }
+  return out;
+}
+
+}  // namespace graspsim::sim

@@ -1,0 +1,245 @@
+#include "sim/scene.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "planner/error.h"
+#include "planner/io.h"
+#include "planner/pose.h"
+
+namespace graspsim::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Ctx {
+  std::string path;
+  fs::path dir;
+  [[noreturn]] void Fail(const YAML::Node& n, const std::string& what) const {
+    const YAML::Mark m = n.Mark();
+    throw InputError(m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path, what);
+  }
+  // every key of `n` must be in `allowed`
+  void Keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
+    if (!n.IsMap()) Fail(n, where + " must be a mapping");
+    for (const auto& kv : n) {
+      const std::string k = kv.first.as<std::string>();
+      if (!allowed.count(k)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Fail(kv.first, "unknown key '" + k + "' in " + where + " (expected one of: " + list + ")");
+      }
+    }
+  }
+  double Num(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsScalar()) Fail(n, what + " must be a number");
+    try {
+      const double d = n.as<double>();
+      if (!std::isfinite(d)) Fail(n, what + " must be finite");
+      return d;
+    } catch (const YAML::BadConversion&) {
+      Fail(n, what + " must be a number, got '" + n.Scalar() + "'");
+    }
+  }
+  double Positive(const YAML::Node& n, const std::string& what) const {
+    const double d = Num(n, what);
+    if (!(d > 0.0)) Fail(n, what + " must be positive");
+    return d;
+  }
+  int Int(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsScalar()) Fail(n, what + " must be an integer");
+    try {
+      return n.as<int>();
+    } catch (const YAML::BadConversion&) {
+      Fail(n, what + " must be an integer, got '" + n.Scalar() + "'");
+    }
+  }
+  bool Bool(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsScalar()) Fail(n, what + " must be true or false");
+    try {
+      return n.as<bool>();
+    } catch (const YAML::BadConversion&) {
+      Fail(n, what + " must be true or false, got '" + n.Scalar() + "'");
+    }
+  }
+  std::string Str(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsScalar()) Fail(n, what + " must be a string");
+    return n.Scalar();
+  }
+  Eigen::Vector3d Vec3(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsSequence() || n.size() != 3) Fail(n, what + " must be a list of 3 numbers");
+    return Eigen::Vector3d(Num(n[0], what), Num(n[1], what), Num(n[2], what));
+  }
+  Eigen::Isometry3d Pose(const YAML::Node& n, const std::string& what) const {
+    Keys(n, what, {"xyz", "rpy_deg"});
+    Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+    if (n["xyz"]) xyz = Vec3(n["xyz"], what + ".xyz");
+    if (n["rpy_deg"]) rpy = Vec3(n["rpy_deg"], what + ".rpy_deg") * (M_PI / 180.0);
+    return PoseFromXyzRpy(xyz, rpy);
+  }
+  Eigen::Vector3d Scale(const YAML::Node& n, const std::string& what) const {
+    if (n.IsSequence()) {
+      const Eigen::Vector3d s = Vec3(n, what);
+      if (!(s.minCoeff() > 0.0)) Fail(n, what + " must be positive");
+      return s;
+    }
+    return Eigen::Vector3d::Constant(Positive(n, what));
+  }
+  std::string File(const YAML::Node& n, const std::string& what) const {
+    const std::string rel = Str(n, what);
+    const fs::path p = fs::path(rel).is_absolute() ? fs::path(rel) : dir / rel;
+    if (!fs::is_regular_file(p)) Fail(n, what + " '" + rel + "' not found (looked for " + p.string() + ")");
+    return p.lexically_normal().string();
+  }
+};
+
+}  // namespace
+
+Scene LoadScene(const std::string& path) {
+  CheckReadableFile(path);
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ":" + std::to_string(e.mark.line + 1), "malformed YAML: " + e.msg);
+  }
+  Ctx c{path, fs::path(path).parent_path()};
+  Scene s;
+  s.path = path;
+  if (!root.IsMap()) c.Fail(root, "a scene must be a mapping with world, hand, objects, ...");
+  c.Keys(root, "the scene", {"world", "hand", "objects", "obstacles", "sensors", "planner", "trial"});
+
+  // world
+  if (const YAML::Node w = root["world"]) {
+    c.Keys(w, "world", {"gravity", "time_step", "solver_iterations"});
+    if (w["gravity"]) s.world.gravity = c.Vec3(w["gravity"], "world.gravity");
+    if (w["time_step"]) s.world.time_step_s = c.Positive(w["time_step"], "world.time_step");
+    if (w["solver_iterations"]) {
+      s.world.solver_iterations = c.Int(w["solver_iterations"], "world.solver_iterations");
+      if (s.world.solver_iterations < 1) c.Fail(w["solver_iterations"], "world.solver_iterations must be >= 1");
+    }
+    if (s.world.time_step_s > 0.01) c.Fail(w["time_step"], "world.time_step must be at most 0.01 s");
+  }
+  // hand
+  if (const YAML::Node h = root["hand"]) {
+    c.Keys(h, "hand", {"urdf"});
+    if (h["urdf"]) s.hand_urdf = c.File(h["urdf"], "hand.urdf");
+  }
+  if (s.hand_urdf.empty()) s.hand_urdf = (c.dir / "../urdf/nuaa_hand.urdf").lexically_normal().string();
+
+  // objects
+  const YAML::Node objs = root["objects"];
+  if (!objs) c.Fail(root, "the scene has no 'objects'");
+  if (!objs.IsSequence() || objs.size() == 0) c.Fail(objs, "objects must be a non-empty list");
+  int targets = 0;
+  std::set<std::string> names;
+  for (size_t i = 0; i < objs.size(); ++i) {
+    const YAML::Node o = objs[i];
+    const std::string where = "objects[" + std::to_string(i) + "]";
+    c.Keys(o, where, {"name", "mesh", "scale", "pose", "mass", "density", "friction", "target"});
+    SceneObject so;
+    if (!o["name"]) c.Fail(o, where + " has no name");
+    so.name = c.Str(o["name"], where + ".name");
+    if (!names.insert(so.name).second) c.Fail(o["name"], "duplicate name '" + so.name + "'");
+    if (!o["mesh"]) c.Fail(o, where + " has no mesh");
+    so.mesh = c.File(o["mesh"], where + ".mesh");
+    if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
+    if (o["pose"]) so.X_WO = c.Pose(o["pose"], where + ".pose");
+    if (o["mass"] && o["density"]) c.Fail(o, where + " gives both mass and density");
+    if (o["mass"]) so.mass_kg = c.Positive(o["mass"], where + ".mass");
+    if (o["density"]) so.density_kg_m3 = c.Positive(o["density"], where + ".density");
+    if (!so.mass_kg && !so.density_kg_m3) so.density_kg_m3 = 1000.0;
+    if (o["friction"]) {
+      so.friction = c.Num(o["friction"], where + ".friction");
+      if (so.friction < 0.0) c.Fail(o["friction"], where + ".friction must be >= 0");
+    }
+    if (o["target"]) so.target = c.Bool(o["target"], where + ".target");
+    if (so.target) {
+      if (++targets > 1) c.Fail(o["target"], "more than one object has target: true");
+      s.target_index = static_cast<int>(i);
+    }
+    s.objects.push_back(so);
+  }
+  if (targets == 0) s.objects[0].target = true;
+
+  // obstacles
+  if (const YAML::Node obs = root["obstacles"]) {
+    if (!obs.IsSequence()) c.Fail(obs, "obstacles must be a list");
+    for (size_t i = 0; i < obs.size(); ++i) {
+      const YAML::Node o = obs[i];
+      const std::string where = "obstacles[" + std::to_string(i) + "]";
+      c.Keys(o, where, {"name", "box", "cylinder", "mesh", "scale", "pose", "friction"});
+      SceneObstacle so;
+      so.name = o["name"] ? c.Str(o["name"], where + ".name") : where;
+      const int kinds = (o["box"] ? 1 : 0) + (o["cylinder"] ? 1 : 0) + (o["mesh"] ? 1 : 0);
+      if (kinds != 1) c.Fail(o, where + " needs exactly one of box, cylinder, mesh");
+      if (o["box"]) {
+        so.kind = SceneObstacle::kBox;
+        so.box_size = c.Vec3(o["box"], where + ".box");
+        if (!(so.box_size.minCoeff() > 0.0)) c.Fail(o["box"], where + ".box sizes must be positive");
+      } else if (o["cylinder"]) {
+        so.kind = SceneObstacle::kCylinder;
+        const YAML::Node cy = o["cylinder"];
+        c.Keys(cy, where + ".cylinder", {"radius", "length"});
+        if (!cy["radius"] || !cy["length"]) c.Fail(cy, where + ".cylinder needs radius and length");
+        so.radius_m = c.Positive(cy["radius"], where + ".cylinder.radius");
+        so.length_m = c.Positive(cy["length"], where + ".cylinder.length");
+      } else {
+        so.kind = SceneObstacle::kMesh;
+        so.mesh = c.File(o["mesh"], where + ".mesh");
+      }
+      if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
+      if (o["pose"]) so.X_W = c.Pose(o["pose"], where + ".pose");
+      if (o["friction"]) so.friction = c.Num(o["friction"], where + ".friction");
+      s.obstacles.push_back(so);
+    }
+  }
+  // sensors
+  s.work.X_WS = PoseFromXyzRpy(Eigen::Vector3d(0, -0.8, 1.1), Eigen::Vector3d(-M_PI / 2, 0, 0));
+  if (const YAML::Node se = root["sensors"]) {
+    c.Keys(se, "sensors", {"rig", "work"});
+    if (const YAML::Node r = se["rig"]) {
+      c.Keys(r, "sensors.rig", {"cube_side", "noise_mm", "resolution"});
+      if (r["cube_side"]) s.rig.cube_side_m = c.Positive(r["cube_side"], "sensors.rig.cube_side");
+      if (r["noise_mm"]) s.rig.noise_mm = c.Num(r["noise_mm"], "sensors.rig.noise_mm");
+      if (r["resolution"]) s.rig.resolution_m = c.Positive(r["resolution"], "sensors.rig.resolution");
+      if (s.rig.noise_mm < 0) c.Fail(r["noise_mm"], "sensors.rig.noise_mm must be >= 0");
+    }
+    if (const YAML::Node w = se["work"]) {
+      c.Keys(w, "sensors.work", {"pose", "noise_mm"});
+      if (w["pose"]) s.work.X_WS = c.Pose(w["pose"], "sensors.work.pose");
+      if (w["noise_mm"]) s.work.noise_mm = c.Num(w["noise_mm"], "sensors.work.noise_mm");
+      if (s.work.noise_mm < 0) c.Fail(w["noise_mm"], "sensors.work.noise_mm must be >= 0");
+    }
+  }
+  // planner
+  if (const YAML::Node p = root["planner"]) {
+    c.Keys(p, "planner", {"friction", "top", "min_width"});
+    if (p["friction"]) s.planner.friction = c.Positive(p["friction"], "planner.friction");
+    if (p["top"]) {
+      s.planner.top = c.Int(p["top"], "planner.top");
+      if (s.planner.top < 1) c.Fail(p["top"], "planner.top must be >= 1");
+    }
+    if (p["min_width"]) s.planner.min_width_m = c.Num(p["min_width"], "planner.min_width");
+  }
+  // trial
+  if (const YAML::Node t = root["trial"]) {
+    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance"});
+    if (t["linear_accel"]) s.trial.linear_accel = c.Num(t["linear_accel"], "trial.linear_accel");
+    if (t["angular_accel"]) s.trial.angular_accel = c.Num(t["angular_accel"], "trial.angular_accel");
+    if (s.trial.linear_accel < 0) c.Fail(t["linear_accel"], "trial.linear_accel must be >= 0");
+    if (s.trial.angular_accel < 0) c.Fail(t["angular_accel"], "trial.angular_accel must be >= 0");
+    if (const YAML::Node tol = t["tolerance"]) {
+      c.Keys(tol, "trial.tolerance", {"translation_m", "rotation_deg"});
+      if (tol["translation_m"]) s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
+      if (tol["rotation_deg"]) s.trial.rotation_tol_deg = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg");
+    }
+  }
+  return s;
+}
+
+}  // namespace graspsim::sim

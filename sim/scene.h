@@ -1,0 +1,84 @@
+#pragma once
+/// Scene files (YAML, DESIGN.md §7): world, hand, objects, obstacles,
+/// sensors, planner and trial parameters. Paths are resolved relative to the
+/// scene file; poses are X_W* in metres and radians (rpy_deg in the file).
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace graspsim::sim {
+
+struct WorldParams {
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s², zero in orbit
+  double time_step_s = 0.001;                         ///< fixed step, s
+  int solver_iterations = 50;
+};
+
+struct SceneObject {
+  std::string name;
+  std::string mesh;  ///< resolved path
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh units -> metres, per axis
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  std::optional<double> mass_kg;        ///< exactly one of mass_kg / density_kg_m3 is set
+  std::optional<double> density_kg_m3;  ///< (neither given: density 1000)
+  double friction = 0.5;
+  bool target = false;
+};
+
+struct SceneObstacle {
+  enum Kind { kBox, kCylinder, kMesh };
+  std::string name;
+  Kind kind = kBox;
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  ///< full size, m
+  double radius_m = 0.0, length_m = 0.0;               ///< cylinder along its z
+  std::string mesh;                                    ///< resolved path
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  Eigen::Isometry3d X_W = Eigen::Isometry3d::Identity();  ///< obstacle frame in W
+  double friction = 0.5;
+};
+
+struct RigSensorParams {
+  double cube_side_m = 1.6;
+  double noise_mm = 1.5;
+  double resolution_m = 0.0025;
+};
+
+struct WorkSensorParams {
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  ///< default xyz [0,-0.8,1.1], rpy_deg [-90,0,0]
+  double noise_mm = 1.5;
+};
+
+struct ScenePlannerParams {
+  double friction = 0.5;
+  int top = 10;
+  double min_width_m = 0.01;
+};
+
+struct SceneTrialParams {
+  double linear_accel = 2.0;   ///< m/s², palm disturbance
+  double angular_accel = 20.0; ///< rad/s²
+  double translation_tol_m = 0.01;
+  double rotation_tol_deg = 10.0;
+};
+
+struct Scene {
+  std::string path;  ///< the scene file
+  WorldParams world;
+  std::string hand_urdf;  ///< resolved; default ../urdf/nuaa_hand.urdf relative to the scene
+  std::vector<SceneObject> objects;
+  std::vector<SceneObstacle> obstacles;
+  RigSensorParams rig;
+  WorkSensorParams work;
+  ScenePlannerParams planner;
+  SceneTrialParams trial;
+  int target_index = 0;  ///< index into objects
+  const SceneObject& target() const { return objects.at(target_index); }
+};
+
+/// Loads and validates a scene. Throws InputError "<file>:<line>: <problem>"
+/// for unknown keys, wrong types, missing required keys, non-positive sizes or
+/// masses, several targets, or missing mesh/URDF files.
+Scene LoadScene(const std::string& path);
+
+}  // namespace graspsim::sim

@@ -1,0 +1,356 @@
+#include "sim/urdf_model.h"
+
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+#include "planner/error.h"
+#include "planner/io.h"
+
+namespace graspsim::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string At(const std::string& path, int row) {
+  return row > 0 ? path + ":" + std::to_string(row) : path;
+}
+
+Eigen::Isometry3d ToIso(const urdf::Pose& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
+  X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  return X;
+}
+
+// package://pkg/rel and file:// resolved against the URDF folder and its parents.
+std::string ResolveMesh(const std::string& filename, const fs::path& urdf_dir) {
+  std::string rel = filename;
+  if (rel.rfind("file://", 0) == 0) rel = rel.substr(7);
+  if (rel.rfind("package://", 0) == 0) {
+    rel = rel.substr(10);
+    const auto slash = rel.find('/');
+    const std::string after = slash == std::string::npos ? rel : rel.substr(slash + 1);
+    for (const fs::path& base : {urdf_dir, urdf_dir.parent_path(), urdf_dir.parent_path().parent_path()}) {
+      if (fs::exists(base / after)) return (base / after).string();
+      if (fs::exists(base / rel)) return (base / rel).string();
+    }
+    return (urdf_dir / after).string();
+  }
+  const fs::path p(rel);
+  return p.is_absolute() ? p.string() : (urdf_dir / p).string();
+}
+
+double ParseDouble(const TiXmlElement* e, const char* attr, const std::string& path, bool required, double def) {
+  const char* v = e->Attribute(attr);
+  if (!v) {
+    if (required) throw InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + attr + "'");
+    return def;
+  }
+  std::istringstream in(v);
+  double d = 0.0;
+  if (!(in >> d) || !std::isfinite(d)) {
+    throw InputError(At(path, e->Row()), std::string("attribute ") + attr + "='" + v + "' is not a number");
+  }
+  return d;
+}
+
+std::vector<std::string> Words(const char* s) {
+  std::vector<std::string> out;
+  if (!s) return out;
+  std::istringstream in(s);
+  std::string w;
+  while (in >> w) out.push_back(w);
+  return out;
+}
+
+// structural checks with line numbers (urdfdom reports none), and <graspsim>.
+HandDescription PreCheck(const std::string& xml, const std::string& path) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) {
+    throw InputError(At(path, doc.ErrorRow()), std::string("malformed XML: ") + doc.ErrorDesc());
+  }
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot || std::string(robot->Value()) != "robot") throw InputError(path, "the root element is not <robot>");
+  std::map<std::string, int> link_rows;
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    const char* name = l->Attribute("name");
+    if (!name) throw InputError(At(path, l->Row()), "<link> without a name");
+    if (!link_rows.emplace(name, l->Row()).second) {
+      throw InputError(At(path, l->Row()), std::string("duplicate link '") + name + "'");
+    }
+    if (const TiXmlElement* in = l->FirstChildElement("inertial")) {
+      const TiXmlElement* m = in->FirstChildElement("mass");
+      if (!m) throw InputError(At(path, in->Row()), std::string("link '") + name + "': <inertial> without <mass>");
+      const double mass = ParseDouble(m, "value", path, true, 0.0);
+      if (!(mass > 0.0)) {
+        throw InputError(At(path, m->Row()), std::string("link '") + name + "' has mass " + m->Attribute("value") +
+                                                 " kg (must be positive)");
+      }
+    }
+  }
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    if (!name) throw InputError(At(path, j->Row()), "<joint> without a name");
+    for (const char* tag : {"parent", "child"}) {
+      const TiXmlElement* e = j->FirstChildElement(tag);
+      const char* link = e ? e->Attribute("link") : nullptr;
+      if (!link) throw InputError(At(path, j->Row()), std::string("joint '") + name + "' has no <" + tag + " link=...>");
+      if (!link_rows.count(link)) {
+        throw InputError(At(path, e->Row()), std::string("joint '") + name + "' refers to a missing " + tag + " link '" + link + "'");
+      }
+    }
+    const char* type = j->Attribute("type");
+    const std::string t = type ? type : "";
+    if (t == "floating" || t == "planar") {
+      throw InputError(At(path, j->Row()), "joint '" + std::string(name) + "' has unsupported type '" + t + "'");
+    }
+  }
+  // the hand description
+  HandDescription hand;
+  const TiXmlElement* g = robot->FirstChildElement("graspsim");
+  if (!g) return hand;
+  hand.present = true;
+  const auto req = [&](const TiXmlElement* e, const char* a) {
+    const char* v = e->Attribute(a);
+    if (!v) throw InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + a + "'");
+    return std::string(v);
+  };
+  hand.palm = req(g, "palm");
+  hand.grasp_frame = req(g, "grasp_frame");
+  hand.thumb = req(g, "thumb");
+  hand.fingers = Words(g->Attribute("fingers"));
+  hand.max_opening_m = ParseDouble(g, "max_opening_m", path, true, 0.0);
+  if (!(hand.max_opening_m > 0.0)) throw InputError(At(path, g->Row()), "max_opening_m must be positive");
+  for (const char* l : {hand.palm.c_str(), hand.grasp_frame.c_str()}) {
+    if (!link_rows.count(l)) throw InputError(At(path, g->Row()), std::string("<graspsim> names a missing link '") + l + "'");
+  }
+  for (const TiXmlElement* e = g->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    HandJointRole r;
+    const std::string tag = e->Value();
+    if (tag != "close" && tag != "hold") throw InputError(At(path, e->Row()), "unknown element <" + tag + "> in <graspsim>");
+    r.joint = req(e, "joint");
+    r.close = tag == "close";
+    r.open = ParseDouble(e, r.close ? "open" : "position", path, true, 0.0);
+    const char* anvil = e->Attribute("anvil");
+    r.anvil = anvil && std::string(anvil) == "true";
+    hand.roles.push_back(r);
+  }
+  return hand;
+}
+
+Eigen::Matrix3d InertiaMatrix(const urdf::Inertial& in) {
+  Eigen::Matrix3d I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  return I;
+}
+
+}  // namespace
+
+int UrdfModel::LinkIndex(const std::string& n) const {
+  for (size_t i = 0; i < links.size(); ++i)
+    if (links[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+int UrdfModel::JointIndex(const std::string& n) const {
+  for (size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+UrdfModel LoadUrdf(const std::string& path) {
+  const std::string xml = ReadFileToString(path);
+  HandDescription hand = PreCheck(xml, path);
+
+  // urdfdom does the real parse; its console messages are silenced (ours are one line).
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  const urdf::ModelInterfaceSharedPtr m = urdf::parseURDF(xml);
+  if (!m) throw InputError(path, "not a valid URDF (urdfdom rejected it: a cycle, several roots or a malformed element)");
+  const urdf::LinkConstSharedPtr root = m->getRoot();
+  if (!root) throw InputError(path, "URDF has no root link");
+
+  UrdfModel model;
+  model.name = m->getName();
+  model.source = path;
+  const fs::path dir = fs::path(path).parent_path();
+
+  // depth-first walk from the root; children in joint-name order (urdfdom's map order)
+  std::vector<std::pair<urdf::LinkConstSharedPtr, int>> stack{{root, -1}};
+  while (!stack.empty()) {
+    auto [l, parent_joint] = stack.back();
+    stack.pop_back();
+    UrdfLink link;
+    link.name = l->name;
+    link.parent_joint = parent_joint;
+    if (l->inertial) {
+      link.has_inertial = true;
+      link.mass_kg = l->inertial->mass;
+      link.X_LI = ToIso(l->inertial->origin);
+      link.inertia_I = InertiaMatrix(*l->inertial);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(link.inertia_I);
+      const Eigen::Vector3d ev = es.eigenvalues();
+      if (!(ev.minCoeff() >= 0.0) || !(ev.maxCoeff() > 0.0) || !link.inertia_I.allFinite()) {
+        throw InputError(path, "link '" + link.name + "' has an inertia tensor that is not positive semi-definite");
+      }
+    }
+    for (const auto& c : l->collision_array) {
+      if (!c || !c->geometry) continue;
+      UrdfGeometry g;
+      g.X_LC = ToIso(c->origin);
+      switch (c->geometry->type) {
+        case urdf::Geometry::BOX: {
+          const auto& b = static_cast<const urdf::Box&>(*c->geometry);
+          g.type = UrdfGeometry::kBox;
+          g.dims = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto& cy = static_cast<const urdf::Cylinder&>(*c->geometry);
+          g.type = UrdfGeometry::kCylinder;
+          g.dims = Eigen::Vector3d(cy.radius, cy.length, 0.0);
+          break;
+        }
+        case urdf::Geometry::SPHERE: {
+          g.type = UrdfGeometry::kSphere;
+          g.dims = Eigen::Vector3d(static_cast<const urdf::Sphere&>(*c->geometry).radius, 0.0, 0.0);
+          break;
+        }
+        case urdf::Geometry::MESH: {
+          const auto& me = static_cast<const urdf::Mesh&>(*c->geometry);
+          g.type = UrdfGeometry::kMesh;
+          g.dims = Eigen::Vector3d(me.scale.x, me.scale.y, me.scale.z);
+          g.mesh_path = ResolveMesh(me.filename, dir);
+          if (!fs::exists(g.mesh_path)) {
+            throw InputError(path, "link '" + link.name + "' collision mesh '" + me.filename + "' not found (looked for " +
+                                       g.mesh_path + ")");
+          }
+          break;
+        }
+      }
+      if (!(g.dims.allFinite()) || (g.type != UrdfGeometry::kMesh && g.dims.maxCoeff() <= 0.0) ||
+          (g.type == UrdfGeometry::kBox && g.dims.minCoeff() <= 0.0)) {
+        throw InputError(path, "link '" + link.name + "' has a collision shape with non-positive size");
+      }
+      link.collisions.push_back(g);
+    }
+    const int link_index = static_cast<int>(model.links.size());
+    model.links.push_back(link);
+    if (parent_joint >= 0) model.joints[parent_joint].child_link = link_index;
+
+    // children pushed in reverse so that the walk visits them in name order
+    std::vector<urdf::JointSharedPtr> kids(l->child_joints.begin(), l->child_joints.end());
+    std::sort(kids.begin(), kids.end(), [](const auto& a, const auto& b) { return a->name < b->name; });
+    std::vector<std::pair<urdf::LinkConstSharedPtr, int>> pending;
+    for (const auto& j : kids) {
+      UrdfJoint joint;
+      joint.name = j->name;
+      switch (j->type) {
+        case urdf::Joint::REVOLUTE: joint.type = UrdfJoint::kRevolute; break;
+        case urdf::Joint::CONTINUOUS: joint.type = UrdfJoint::kContinuous; break;
+        case urdf::Joint::PRISMATIC: joint.type = UrdfJoint::kPrismatic; break;
+        case urdf::Joint::FIXED: joint.type = UrdfJoint::kFixed; break;
+        default: throw InputError(path, "joint '" + j->name + "' has an unsupported type");
+      }
+      joint.parent_link = link_index;
+      joint.X_PC = ToIso(j->parent_to_joint_origin_transform);
+      joint.axis_C = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
+      if (joint.Moves()) {
+        if (!(joint.axis_C.norm() > 1e-9)) throw InputError(path, "joint '" + j->name + "' has a zero axis");
+        joint.axis_C.normalize();
+      }
+      if (j->limits) {
+        joint.has_limits = joint.type == UrdfJoint::kRevolute || joint.type == UrdfJoint::kPrismatic;
+        joint.lower = j->limits->lower;
+        joint.upper = j->limits->upper;
+        joint.effort = j->limits->effort;
+        joint.velocity = j->limits->velocity;
+        if (joint.has_limits && joint.lower > joint.upper) {
+          throw InputError(path, "joint '" + j->name + "' has lower limit above upper limit");
+        }
+      }
+      if (j->dynamics) {
+        joint.damping = j->dynamics->damping;
+        joint.friction = j->dynamics->friction;
+      }
+      const int joint_index = static_cast<int>(model.joints.size());
+      model.joints.push_back(joint);
+      model.links[link_index].child_joints.push_back(joint_index);
+      pending.emplace_back(m->getLink(j->child_link_name), joint_index);
+    }
+    for (auto it = pending.rbegin(); it != pending.rend(); ++it) stack.push_back(*it);
+  }
+  // joints[k] must feed links[k+1]: reorder joints to follow the link order
+  {
+    std::vector<int> new_of_old(model.joints.size());
+    std::vector<UrdfJoint> ordered;
+    for (size_t li = 1; li < model.links.size(); ++li) {
+      const int old = model.links[li].parent_joint;
+      new_of_old[old] = static_cast<int>(ordered.size());
+      ordered.push_back(model.joints[old]);
+    }
+    for (auto& l : model.links) {
+      if (l.parent_joint >= 0) l.parent_joint = new_of_old[l.parent_joint];
+      for (int& c : l.child_joints) c = new_of_old[c];
+    }
+    model.joints = std::move(ordered);
+  }
+  // mimic leaders by name
+  for (const auto& [name, j] : m->joints_) {
+    if (!j->mimic) continue;
+    const int self = model.JointIndex(name);
+    const int leader = model.JointIndex(j->mimic->joint_name);
+    if (leader < 0) throw InputError(path, "joint '" + name + "' mimics a missing joint '" + j->mimic->joint_name + "'");
+    if (leader == self) throw InputError(path, "joint '" + name + "' mimics itself");
+    model.joints[self].mimic_joint = leader;
+    model.joints[self].mimic_multiplier = j->mimic->multiplier;
+    model.joints[self].mimic_offset = j->mimic->offset;
+  }
+  for (const auto& j : model.joints) {
+    if (j.mimic_joint >= 0 && model.joints[j.mimic_joint].mimic_joint >= 0) {
+      throw InputError(path, "joint '" + j.name + "' mimics a joint that is itself a mimic (chains are not supported)");
+    }
+  }
+  // hand description references
+  if (hand.present) {
+    if (model.links[0].name != hand.palm) {
+      throw InputError(path, "<graspsim palm='" + hand.palm + "'> is not the root link '" + model.links[0].name + "'");
+    }
+    for (const auto& r : hand.roles) {
+      const int ji = model.JointIndex(r.joint);
+      if (ji < 0) throw InputError(path, "<graspsim> names a missing joint '" + r.joint + "'");
+      if (!model.joints[ji].Moves() || model.joints[ji].mimic_joint >= 0) {
+        throw InputError(path, "<graspsim> joint '" + r.joint + "' is fixed or a mimic");
+      }
+    }
+  }
+  model.hand = hand;
+  return model;
+}
+
+std::vector<Eigen::Isometry3d> UrdfLinkPoses(const UrdfModel& model, const std::vector<double>& q) {
+  std::vector<Eigen::Isometry3d> X_RL(model.links.size(), Eigen::Isometry3d::Identity());
+  for (size_t k = 0; k < model.joints.size(); ++k) {
+    const UrdfJoint& j = model.joints[k];
+    double qk = j.mimic_joint >= 0 ? j.mimic_multiplier * q.at(j.mimic_joint) + j.mimic_offset : q.at(k);
+    Eigen::Isometry3d X_JC = Eigen::Isometry3d::Identity();
+    if (j.type == UrdfJoint::kRevolute || j.type == UrdfJoint::kContinuous) {
+      X_JC.linear() = Eigen::AngleAxisd(qk, j.axis_C).toRotationMatrix();
+    } else if (j.type == UrdfJoint::kPrismatic) {
+      X_JC.translation() = qk * j.axis_C;
+    }
+    X_RL[j.child_link] = X_RL[j.parent_link] * j.X_PC * X_JC;
+  }
+  return X_RL;
+}
+
+}  // namespace graspsim::sim

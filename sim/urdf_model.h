@@ -1,0 +1,93 @@
+#pragma once
+/// URDF parsed into a plain model (urdfdom underneath): links, joints, frames,
+/// inertias, collision geometry, mimic couplings, and graspsim's optional
+/// <graspsim> hand description. No Bullet or urdfdom types appear here.
+/// Frames: L = a URDF link frame, I = its inertial frame, C = a collision frame.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace graspsim::sim {
+
+struct UrdfGeometry {
+  enum Type { kBox, kCylinder, kSphere, kMesh };
+  Type type = kBox;
+  /// box: full size (x, y, z); cylinder: (radius, length along z, 0); sphere: (radius, 0, 0); mesh: scale
+  Eigen::Vector3d dims = Eigen::Vector3d::Zero();
+  std::string mesh_path;  ///< resolved absolute or working-directory path (meshes only)
+  Eigen::Isometry3d X_LC = Eigen::Isometry3d::Identity();  ///< collision frame in the link frame
+};
+
+struct UrdfLink {
+  std::string name;
+  bool has_inertial = false;  ///< false: a frame-only link (no <inertial>)
+  double mass_kg = 0.0;
+  Eigen::Isometry3d X_LI = Eigen::Isometry3d::Identity();  ///< inertial frame (COM) in the link frame
+  Eigen::Matrix3d inertia_I = Eigen::Matrix3d::Zero();     ///< kg·m² about the COM, axes of I
+  std::vector<UrdfGeometry> collisions;
+  int parent_joint = -1;         ///< index into UrdfModel::joints, -1 for the root
+  std::vector<int> child_joints;  ///< in joint-name order
+};
+
+struct UrdfJoint {
+  enum Type { kRevolute, kContinuous, kPrismatic, kFixed };
+  std::string name;
+  Type type = kFixed;
+  int parent_link = -1;
+  int child_link = -1;
+  /// child link frame in the parent link frame at q = 0 (the URDF <origin>)
+  Eigen::Isometry3d X_PC = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d axis_C = Eigen::Vector3d::UnitX();  ///< unit axis in the child (= joint) frame
+  bool has_limits = false;
+  double lower = 0.0, upper = 0.0;  ///< rad or m
+  double effort = 0.0;              ///< N·m or N (0: unlimited in the URDF)
+  double velocity = 0.0;            ///< rad/s or m/s
+  double damping = 0.0;             ///< N·m·s/rad or N·s/m
+  double friction = 0.0;
+  int mimic_joint = -1;  ///< leader joint: q = multiplier * q_leader + offset
+  double mimic_multiplier = 1.0;
+  double mimic_offset = 0.0;
+  bool Moves() const { return type != kFixed; }
+};
+
+/// One joint of the <graspsim> hand description.
+struct HandJointRole {
+  std::string joint;
+  bool close = false;     ///< true: a closing joint (driven toward its upper limit); false: held
+  double open = 0.0;      ///< pre-grasp position (close) or held position (hold), rad or m
+  bool anvil = false;     ///< closing joint that is position-held after stalling (the thumb)
+};
+
+/// The optional <graspsim> element of a hand URDF (see urdf/README.md).
+struct HandDescription {
+  bool present = false;
+  std::string palm;         ///< base link (frame H)
+  std::string grasp_frame;  ///< frame-only link G fixed to the palm
+  double max_opening_m = 0.0;
+  std::string thumb;                 ///< link-name prefix of the thumb ("thumb" -> "thumb_*")
+  std::vector<std::string> fingers;  ///< link-name prefixes of the opposing fingers
+  std::vector<HandJointRole> roles;
+};
+
+struct UrdfModel {
+  std::string name;
+  std::string source;  ///< the file it came from
+  std::vector<UrdfLink> links;    ///< depth-first from the root, children in joint-name order
+  std::vector<UrdfJoint> joints;  ///< joints[k] has child link links[k + 1]
+  HandDescription hand;
+  int LinkIndex(const std::string& name) const;   ///< -1 when absent
+  int JointIndex(const std::string& name) const;  ///< -1 when absent
+};
+
+/// Parses a URDF file. Throws InputError naming the file (and line where
+/// known) for malformed XML, a joint naming a missing link, a link with zero
+/// or negative mass or non-positive-definite inertia, a missing mesh file,
+/// unsupported joint types (floating, planar), or a malformed <graspsim> block.
+UrdfModel LoadUrdf(const std::string& path);
+
+/// Link frames L in the root link frame for joint positions q (one per joint,
+/// fixed joints ignored; mimic joints follow their leader, their own entry is
+/// ignored). Computed from the joint origins and axes alone.
+std::vector<Eigen::Isometry3d> UrdfLinkPoses(const UrdfModel& model, const std::vector<double>& q);
+
+}  // namespace graspsim::sim

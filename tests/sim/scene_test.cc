@@ -1,0 +1,95 @@
+// Scene YAML: defaults, resolution of paths, and one-line errors with file:line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "planner/error.h"
+#include "sim/scene.h"
+
+namespace graspsim::sim {
+namespace {
+
+const std::string kScenes = std::string(GRASPSIM_SOURCE_DIR) + "/scenes";
+
+std::string WriteScene(const std::string& name, const std::string& text) {
+  // next to the real scenes so that ../models paths resolve
+  const auto dir = std::filesystem::temp_directory_path() / "graspsim_scene_test" / "scenes";
+  std::filesystem::create_directories(dir);
+  std::filesystem::create_directories(dir.parent_path() / "models");
+  std::filesystem::copy_file(std::string(GRASPSIM_SOURCE_DIR) + "/models/box_6cm.stl", dir.parent_path() / "models/box_6cm.stl",
+                             std::filesystem::copy_options::overwrite_existing);
+  const auto p = dir / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(Scene, PinchTestSceneLoads) {
+  const Scene s = LoadScene(kScenes + "/pinch_test.yaml");
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_EQ(s.target().name, "box_6cm");
+  EXPECT_TRUE(std::filesystem::exists(s.target().mesh));
+  EXPECT_TRUE(std::filesystem::exists(s.hand_urdf));
+  ASSERT_TRUE(s.target().mass_kg.has_value());
+  EXPECT_DOUBLE_EQ(*s.target().mass_kg, 0.2);
+  EXPECT_EQ(s.world.gravity, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(s.world.time_step_s, 0.001);
+}
+
+TEST(Scene, DefaultsAndPoses) {
+  const std::string p = WriteScene("d.yaml",
+                                   "objects:\n"
+                                   "  - name: b\n"
+                                   "    mesh: ../models/box_6cm.stl\n"
+                                   "    scale: [1, 1, 2]\n"
+                                   "    pose: {xyz: [1, 2, 3], rpy_deg: [0, 0, 90]}\n"
+                                   "obstacles:\n"
+                                   "  - name: wall\n"
+                                   "    box: [2, 0.02, 2]\n"
+                                   "  - cylinder: {radius: 0.1, length: 0.5}\n"
+                                   "trial: {linear_accel: 3, tolerance: {rotation_deg: 5}}\n");
+  const Scene s = LoadScene(p);
+  EXPECT_EQ(s.world.solver_iterations, 50);
+  EXPECT_TRUE(s.target().target);
+  EXPECT_DOUBLE_EQ(*s.target().density_kg_m3, 1000.0);
+  EXPECT_EQ(s.target().scale, Eigen::Vector3d(1, 1, 2));
+  EXPECT_NEAR((s.target().X_WO.translation() - Eigen::Vector3d(1, 2, 3)).norm(), 0, 1e-12);
+  EXPECT_NEAR((s.target().X_WO.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 0, 1e-12);
+  ASSERT_EQ(s.obstacles.size(), 2u);
+  EXPECT_EQ(s.obstacles[1].kind, SceneObstacle::kCylinder);
+  EXPECT_DOUBLE_EQ(s.trial.linear_accel, 3.0);
+  EXPECT_DOUBLE_EQ(s.trial.angular_accel, 20.0);
+  EXPECT_DOUBLE_EQ(s.trial.rotation_tol_deg, 5.0);
+  EXPECT_DOUBLE_EQ(s.planner.min_width_m, 0.01);
+  EXPECT_NEAR(s.work.X_WS.translation().y(), -0.8, 1e-12);
+}
+
+void ExpectSceneError(const std::string& name, const std::string& text, const std::string& needle) {
+  const std::string p = WriteScene(name, text);
+  try {
+    LoadScene(p);
+    ADD_FAILURE() << "no error for " << name;
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(p + needle), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(Scene, ErrorsNameFileAndLine) {
+  const std::string obj = "objects:\n  - name: b\n    mesh: ../models/box_6cm.stl\n";
+  ExpectSceneError("unknown.yaml", obj + "    colour: red\n", ":4: unknown key 'colour' in objects[0]");
+  ExpectSceneError("unknown_top.yaml", "wrld: {}\n" + obj, ":1: unknown key 'wrld'");
+  ExpectSceneError("type.yaml", "world:\n  time_step: fast\n" + obj, ":2: world.time_step must be a number");
+  ExpectSceneError("type_list.yaml", "world:\n  gravity: [0, 0]\n" + obj, ":2: world.gravity must be a list of 3");
+  ExpectSceneError("mass.yaml", obj + "    mass: -1\n", ":4: objects[0].mass must be positive");
+  ExpectSceneError("bool.yaml", obj + "    target: maybe\n", ":4: objects[0].target must be true or false");
+  ExpectSceneError("mesh.yaml", "objects:\n  - name: b\n    mesh: nope.stl\n", ":3: objects[0].mesh 'nope.stl' not found");
+  ExpectSceneError("noobj.yaml", "world: {}\n", ":1: the scene has no 'objects'");
+  ExpectSceneError("obstacle.yaml", obj + "obstacles:\n  - name: w\n    box: [1, 1, 1]\n    mesh: x.stl\n",
+                   ":5: obstacles[0] needs exactly one of box, cylinder, mesh");
+  ExpectSceneError("yaml.yaml", obj + "  - [unclosed\n", ":");
+}
+
+}  // namespace
+}  // namespace graspsim::sim

@@ -1,0 +1,163 @@
+// URDF -> plain model -> Bullet multibody: counts, forward kinematics, inertias, bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "planner/error.h"
+#include "sim/bullet_hand.h"
+#include "sim/urdf_model.h"
+
+namespace graspsim::sim {
+namespace {
+
+const std::string kHand = std::string(GRASPSIM_SOURCE_DIR) + "/urdf/nuaa_hand.urdf";
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("graspsim_urdf_test_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(UrdfModel, NuaaHandCounts) {
+  const UrdfModel m = LoadUrdf(kHand);
+  EXPECT_EQ(m.links.size(), 21u);  // palm, grasp frame, 4 x (knuckle + 3 phalanges), thumb x 3
+  EXPECT_EQ(m.joints.size(), 20u);
+  int moving = 0, mimic = 0;
+  for (const auto& j : m.joints) {
+    moving += j.Moves();
+    mimic += j.mimic_joint >= 0;
+  }
+  EXPECT_EQ(moving, 19);
+  EXPECT_EQ(mimic, 4);
+  EXPECT_EQ(m.links[0].name, "palm");
+  const HandModel h = HandModel::FromUrdf(m);
+  EXPECT_EQ(h.bodies().size(), 20u);  // the grasp frame is not simulated
+  EXPECT_NEAR(h.max_opening_m(), 0.100, 1e-9);
+  EXPECT_NEAR(h.X_GH().translation().z(), -0.070, 1e-12);
+  EXPECT_EQ(h.finger_names().size(), 5u);
+  EXPECT_EQ(h.FingerOfLink(m.LinkIndex("thumb_distal")), 0);
+  EXPECT_EQ(h.FingerOfLink(m.LinkIndex("little_middle")), 4);
+  EXPECT_EQ(h.FingerOfLink(0), -1);
+  EXPECT_TRUE(h.warnings().empty());
+  EXPECT_GT(h.total_mass_kg(), 0.3);
+  EXPECT_LT(h.total_mass_kg(), 1.0);
+}
+
+TEST(UrdfBullet, ForwardKinematicsMatchesUrdfAtRandomJointAngles) {
+  const HandModel h = HandModel::Load(kHand);
+  const UrdfModel& m = h.urdf();
+  std::mt19937_64 rng(7);
+  Eigen::Isometry3d X_WH = Eigen::Isometry3d::Identity();
+  X_WH.translation() = Eigen::Vector3d(0.3, -0.2, 1.1);
+  X_WH.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> q(m.joints.size(), 0.0);
+    for (size_t k = 0; k < q.size(); ++k) {
+      const auto& j = m.joints[k];
+      std::uniform_real_distribution<double> u(j.has_limits ? j.lower : -3.0, j.has_limits ? j.upper : 3.0);
+      q[k] = u(rng);
+    }
+    const auto X_RL = UrdfLinkPoses(m, q);
+    const auto X_WL = BulletLinkPoses(h, X_WH, q);
+    for (size_t li = 0; li < m.links.size(); ++li) {
+      const Eigen::Isometry3d expect = X_WH * X_RL[li];
+      EXPECT_LT((X_WL[li].translation() - expect.translation()).norm(), 1e-6) << m.links[li].name;
+      EXPECT_LT((X_WL[li].linear() - expect.linear()).norm(), 1e-6) << m.links[li].name;
+    }
+  }
+}
+
+TEST(UrdfBullet, ForwardKinematicsOfRotatedInertialFramesAndPrismatic) {
+  // an inertial frame rotated and offset, a prismatic and a continuous joint, a fixed link
+  const std::string urdf = R"(<robot name="t">
+  <link name="base"><inertial><origin xyz="0.01 0.02 0" rpy="0.3 0.1 0.2"/><mass value="1"/>
+    <inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.02" iyz="0.002" izz="0.03"/></inertial>
+    <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+  <link name="a"><inertial><origin xyz="0 0 0.05" rpy="0 0.5 0"/><mass value="0.2"/>
+    <inertia ixx="0.001" ixy="0.0002" ixz="0" iyy="0.002" iyz="0" izz="0.003"/></inertial>
+    <collision><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision></link>
+  <link name="b"><inertial><origin xyz="0.02 0 0" rpy="0 0 0"/><mass value="0.1"/>
+    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
+    <collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+  <link name="c"><inertial><mass value="0.05"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="a"/>
+    <origin xyz="0.1 0 0.05" rpy="0.2 -0.4 1.0"/><axis xyz="0 1 1"/></joint>
+  <joint name="j2" type="prismatic"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0.3"/><axis xyz="1 0 0"/><limit lower="-0.1" upper="0.1" effort="10" velocity="1"/></joint>
+  <joint name="j3" type="fixed"><parent link="b"/><child link="c"/><origin xyz="0 0.03 0" rpy="0.5 0 0"/></joint>
+</robot>)";
+  const HandModel h = HandModel::Load(WriteTemp("generic.urdf", urdf));
+  EXPECT_EQ(h.bodies().size(), 4u);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    const std::vector<double> q{2.0 * u(rng), 0.1 * u(rng), 0.0};
+    const auto X_RL = UrdfLinkPoses(h.urdf(), q);
+    const auto X_WL = BulletLinkPoses(h, Eigen::Isometry3d::Identity(), q);
+    for (size_t li = 0; li < X_RL.size(); ++li) {
+      EXPECT_LT((X_WL[li].translation() - X_RL[li].translation()).norm(), 1e-9);
+      EXPECT_LT((X_WL[li].linear() - X_RL[li].linear()).norm(), 1e-9);
+    }
+  }
+  // masses carried over; principal moments are the eigenvalues of the URDF tensor
+  const auto in = BulletInertias(h);
+  ASSERT_EQ(in.size(), 4u);
+  EXPECT_DOUBLE_EQ(in[0].mass_kg, 1.0);
+  EXPECT_DOUBLE_EQ(in[1].mass_kg, 0.2);
+  Eigen::Matrix3d I;
+  I << 0.01, 0.001, 0, 0.001, 0.02, 0.002, 0, 0.002, 0.03;
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+  EXPECT_NEAR((in[0].inertia - ev).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(in[0].inertia.sum(), 0.06, 1e-12);  // trace is invariant
+}
+
+TEST(UrdfBullet, NuaaMassesAndInertiasCarriedOver) {
+  const HandModel h = HandModel::Load(kHand);
+  const auto in = BulletInertias(h);
+  ASSERT_EQ(in.size(), h.bodies().size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    const auto& l = h.urdf().links[h.bodies()[i].urdf_link];
+    EXPECT_DOUBLE_EQ(in[i].mass_kg, l.mass_kg) << l.name;
+    EXPECT_NEAR(in[i].inertia.sum(), l.inertia_I.trace(), 1e-15) << l.name;
+  }
+}
+
+void ExpectUrdfError(const std::string& name, const std::string& text, const std::string& needle) {
+  const std::string p = WriteTemp(name, text);
+  try {
+    LoadUrdf(p);
+    ADD_FAILURE() << "no error for " << name;
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(needle), std::string::npos) << what;
+    EXPECT_NE(what.find(p), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(UrdfModel, BadInputIsOneLineErrors) {
+  ExpectUrdfError("malformed.urdf", "<robot name='x'><link name='a'></robot>", "malformed XML");
+  ExpectUrdfError("missing_link.urdf",
+                  "<robot name='x'><link name='a'/>\n<joint name='j' type='fixed'>\n<parent link='a'/><child link='zz'/></joint></robot>",
+                  ":3: joint 'j' refers to a missing child link 'zz'");
+  ExpectUrdfError("zero_mass.urdf",
+                  "<robot name='x'><link name='a'><inertial>\n<mass value='0'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
+                  ":2: link 'a' has mass 0 kg");
+  ExpectUrdfError("neg_mass.urdf",
+                  "<robot name='x'><link name='a'><inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
+                  "must be positive");
+  ExpectUrdfError("missing_mesh.urdf",
+                  "<robot name='x'><link name='a'><collision><geometry><mesh filename='package://p/nope.stl'/></geometry></collision></link></robot>",
+                  "collision mesh 'package://p/nope.stl' not found");
+  ExpectUrdfError("floating.urdf",
+                  "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='floating'><parent link='a'/><child link='b'/></joint></robot>",
+                  "unsupported type 'floating'");
+  EXPECT_THROW(LoadUrdf("/nonexistent/hand.urdf"), InputError);
+}
+
+}  // namespace
+}  // namespace graspsim::sim
