@@ -235,6 +235,14 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const Eigen::
       if (out->colliders[bi]) world->addCollisionObject(out->colliders[bi].get(), kGroupHand, kGroupObject | kGroupStatic);
     }
   }
+  // joint limits (Bullet does not enforce m_jointLower/UpperLimit by itself)
+  for (int i = 1; i <= n_links; ++i) {
+    const UrdfJoint& j = u.joints[bodies[i].urdf_joint];
+    if (!j.has_limits || !j.Moves()) continue;
+    auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(mb, i - 1, j.lower, j.upper);
+    if (world) world->addMultiBodyConstraint(lim.get());
+    out->constraints.push_back(std::move(lim));
+  }
   // mimic joints as gear constraints: q_follower - m * q_leader = offset
   for (int i = 1; i <= n_links; ++i) {
     const UrdfJoint& j = u.joints[bodies[i].urdf_joint];

@@ -5,6 +5,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
@@ -34,7 +35,7 @@ struct BulletHand {
   std::unique_ptr<btMultiBody> mb;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;  ///< per body; null when no geometry
-  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;  ///< mimic gear constraints
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;  ///< joint limits and mimic gear constraints
   /// per body: collision shapes as plain data in the body frame B (for snapshots)
   struct Child {
     int body;

@@ -1,0 +1,799 @@
+#include "sim/trial.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "planner/error.h"
+#include "planner/pose.h"
+#include "sim/bullet_internal.h"
+
+#include <BulletCollision/CollisionShapes/btConvexPolyhedron.h>
+
+namespace graspsim::sim {
+
+namespace {
+
+constexpr double kHullMargin = 0.001;  // m, convex hull margin (Bullet's default 4 cm would inflate objects)
+constexpr double kShapeMargin = 0.001;
+constexpr double kContactForceMin = 1e-4;  // N, a link "touches" above this normal force
+
+// principal frame of a mesh's inertia: X_OB with det +1
+void PrincipalFrameOfMesh(const MassProperties& mp, double mass, double volume_mass_ratio, Eigen::Isometry3d& X_OB,
+                          Eigen::Vector3d& moments) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mp.inertia_com * volume_mass_ratio);
+  Eigen::Matrix3d R = es.eigenvectors();
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  X_OB = Eigen::Isometry3d::Identity();
+  X_OB.linear() = R;
+  X_OB.translation() = mp.com_O;
+  moments = es.eigenvalues().cwiseMax(1e-12 * std::max(mass, 1e-9));
+}
+
+// volume of the convex hull of points (Bullet's hull computer via btConvexHullShape is not exact;
+// use the mesh of the optimised hull through btConvexPolyhedron faces)
+double HullVolume(const btConvexHullShape& hull) {
+  const btConvexPolyhedron* poly = hull.getConvexPolyhedron();
+  if (!poly) return 0.0;
+  double v = 0.0;
+  for (int f = 0; f < poly->m_faces.size(); ++f) {
+    const auto& idx = poly->m_faces[f].m_indices;
+    if (idx.size() < 3) continue;
+    const btVector3& a = poly->m_vertices[idx[0]];
+    for (int k = 1; k + 1 < idx.size(); ++k) {
+      v += a.dot(poly->m_vertices[idx[k]].cross(poly->m_vertices[idx[k + 1]])) / 6.0;
+    }
+  }
+  return std::abs(v);
+}
+
+std::string Fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.4g", v);
+  return buf;
+}
+
+}  // namespace
+
+BodyModel PrepareBody(const SceneObject& o) {
+  BodyModel b;
+  b.name = o.name;
+  b.friction = o.friction;
+  b.X_WO = o.X_WO;
+  MeshLoadOptions lo;
+  lo.scale = o.scale;
+  lo.allow_degenerate = true;
+  b.mesh_O = LoadMesh(o.mesh, lo);
+  const double density = o.density_kg_m3.value_or(1000.0);
+  const auto mp = ComputeMassProperties(b.mesh_O, density);
+  if (!mp) throw InputError(o.mesh, "object '" + o.name + "': mesh is not closed and consistently oriented (no volume for mass properties)");
+  if (!(mp->volume_m3 > 0.0)) throw InputError(o.mesh, "object '" + o.name + "': mesh has zero volume");
+  b.mass_kg = o.mass_kg ? *o.mass_kg : mp->mass_kg;
+  const double ratio = b.mass_kg / mp->mass_kg;  // inertia scales with the mass for a given shape
+  PrincipalFrameOfMesh(*mp, b.mass_kg, ratio, b.X_OB, b.inertia_B);
+  // convex hull in B; its volume against the mesh tells whether the shape is convex
+  std::vector<Eigen::Vector3d> pts_B;
+  pts_B.reserve(b.mesh_O.vertices.size());
+  const Eigen::Isometry3d X_BO = b.X_OB.inverse();
+  for (const auto& p : b.mesh_O.vertices) pts_B.push_back(X_BO * p);
+  auto hull = MakeHullShape(pts_B, kHullMargin);
+  b.hull_volume_ratio = HullVolume(*hull) / mp->volume_m3;
+  b.convex = b.hull_volume_ratio < 1.02;
+  b.parts_B.push_back(pts_B);
+  if (!b.convex) {
+    std::cerr << "warning: " << o.mesh << ": object '" << o.name << "' is concave (hull/mesh volume "
+              << Fmt(b.hull_volume_ratio) << "); simulated with its convex hull\n";
+  }
+  return b;
+}
+
+TargetBody PrepareTarget(const Scene& scene) {
+  TargetBody t;
+  t.target = PrepareBody(scene.target());
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    if (static_cast<int>(i) != scene.target_index) t.others.push_back(PrepareBody(scene.objects[i]));
+  }
+  for (const auto& o : scene.obstacles) {
+    ObstacleModel m;
+    m.spec = o;
+    if (o.kind == SceneObstacle::kMesh) {
+      MeshLoadOptions lo;
+      lo.scale = o.scale;
+      lo.allow_degenerate = true;
+      m.hull_points = LoadMesh(o.mesh, lo).vertices;
+    }
+    t.obstacles.push_back(m);
+  }
+  return t;
+}
+
+void TrialParams::Validate() const {
+  const auto pos = [](double v, const char* what) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw InputError("trial parameters", std::string(what) + " must be positive");
+  };
+  pos(translation_tol_m, "translation tolerance");
+  pos(rotation_tol_rad, "rotation tolerance");
+  pos(approach_s, "approach_s");
+  pos(close_speed, "close_speed");
+  pos(close_max_s, "close_max_s");
+  pos(settle_s, "settle_s");
+  pos(pulse_s, "pulse_s");
+  pos(torque_scale, "torque_scale");
+  pos(hold_scale, "hold_scale");
+  if (linear_accel < 0 || angular_accel < 0) throw InputError("trial parameters", "accelerations must be >= 0");
+  if (backoff_m < 0) throw InputError("trial parameters", "backoff_m must be >= 0");
+}
+
+TrialParams TrialParamsFromScene(const Scene& s) {
+  TrialParams p;
+  p.linear_accel = s.trial.linear_accel;
+  p.angular_accel = s.trial.angular_accel;
+  p.translation_tol_m = s.trial.translation_tol_m;
+  p.rotation_tol_rad = s.trial.rotation_tol_deg * M_PI / 180.0;
+  return p;
+}
+
+namespace {
+
+// The world of one trial: owns every Bullet object; destroyed in reverse order.
+class TrialWorld {
+ public:
+  TrialWorld(const Scene& scene, const HandModel& hand, const TargetBody& target, const Eigen::Isometry3d& X_WH0,
+             const TrialParams& params)
+      : hand_(hand), params_(params), dt_(scene.world.time_step_s) {
+    dispatcher_ = std::make_unique<btCollisionDispatcher>(&config_);
+    world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), &broadphase_, &solver_, &config_);
+    world_->setGravity(ToBt(scene.world.gravity));
+    btContactSolverInfo& info = world_->getSolverInfo();
+    info.m_numIterations = scene.world.solver_iterations;
+    info.m_minimumSolverBatchSize = 1;
+
+    // static obstacles first, then the target, the other objects and the hand (fixed insertion order)
+    for (const auto& o : target.obstacles) AddObstacle(o);
+    object_ = AddBody(target.target);
+    object_model_ = &target.target;
+    for (const auto& b : target.others) AddBody(b);
+    hand_bt_ = BuildBulletHand(hand, X_WH0, world_.get(), kShapeMargin, 1.0);
+    btMultiBody* mb = hand_bt_->mb.get();
+    if (hand_bt_->colliders[0]) {
+      mb->setBaseDynamicType(btCollisionObject::CF_KINEMATIC_OBJECT);
+    }
+    // names of the colliders for diagnostics
+    for (size_t bi = 0; bi < hand_bt_->colliders.size(); ++bi) {
+      if (hand_bt_->colliders[bi]) collider_body_[hand_bt_->colliders[bi].get()] = static_cast<int>(bi);
+    }
+  }
+
+  ~TrialWorld() {
+    hand_bt_.reset();
+    for (auto& b : bodies_) world_->removeRigidBody(b.get());
+    for (auto& c : statics_) world_->removeCollisionObject(c.get());
+  }
+
+  btMultiBodyDynamicsWorld& world() { return *world_; }
+  btMultiBody& mb() { return *hand_bt_->mb; }
+  btRigidBody& object() { return *object_; }
+  BulletHand& hand_bt() { return *hand_bt_; }
+  const HandModel& hand() const { return hand_; }
+  double dt() const { return dt_; }
+  const BodyModel& object_model() const { return *object_model_; }
+
+  /// body index of a hand collider, -1 when the object is not a hand collider
+  int HandBodyOf(const btCollisionObject* o) const {
+    const auto it = collider_body_.find(o);
+    return it == collider_body_.end() ? -1 : it->second;
+  }
+  std::string NameOf(const btCollisionObject* o) const {
+    const int b = HandBodyOf(o);
+    if (b >= 0) return "hand link '" + hand_.urdf().links[hand_.bodies()[b].urdf_link].name + "'";
+    const auto it = names_.find(o);
+    return it == names_.end() ? "a body" : it->second;
+  }
+
+  Eigen::Isometry3d X_WO() const { return ToEigen(object_->getWorldTransform()) * object_model_->X_OB.inverse(); }
+  Eigen::Isometry3d X_WH() const {
+    return BodyPoseW(*hand_bt_->mb, 0) * hand_.bodies()[0].X_LB.inverse();
+  }
+
+  /// drives the kinematic palm: pose at the start of the step and the velocity that reaches X_WH_next
+  void DrivePalm(const Eigen::Isometry3d& X_WH_now, const Eigen::Isometry3d& X_WH_next) {
+    const Eigen::Isometry3d& X_LB = hand_.bodies()[0].X_LB;
+    const Eigen::Isometry3d X_WB0 = X_WH_now * X_LB, X_WB1 = X_WH_next * X_LB;
+    btMultiBody& m = *hand_bt_->mb;
+    m.setBaseWorldTransform(ToBt(X_WB0));
+    m.setInterpolateBaseWorldTransform(ToBt(X_WB0));
+    m.setBaseVel(ToBt(Eigen::Vector3d((X_WB1.translation() - X_WB0.translation()) / dt_)));
+    const Eigen::AngleAxisd aa(X_WB1.linear() * X_WB0.linear().transpose());
+    m.setBaseOmega(ToBt(Eigen::Vector3d(aa.axis() * aa.angle() / dt_)));
+    btAlignedObjectArray<btQuaternion> q;
+    btAlignedObjectArray<btVector3> v;
+    m.updateCollisionObjectWorldTransforms(q, v);
+  }
+
+  void Step() { world_->stepSimulation(dt_, 0, dt_); }
+
+ private:
+  btRigidBody* AddBody(const BodyModel& b) {
+    std::unique_ptr<btCollisionShape> shape;
+    if (b.parts_B.size() == 1) {
+      shape = MakeHullShape(b.parts_B[0], kHullMargin);
+    } else {
+      auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(b.parts_B.size()));
+      for (const auto& part : b.parts_B) {
+        auto h = MakeHullShape(part, kHullMargin);
+        compound->addChildShape(btTransform::getIdentity(), h.get());
+        shapes_.push_back(std::move(h));
+      }
+      shape = std::move(compound);
+    }
+    btRigidBody::btRigidBodyConstructionInfo ci(b.mass_kg, nullptr, shape.get(), ToBt(b.inertia_B));
+    ci.m_startWorldTransform = ToBt(b.X_WO * b.X_OB);
+    ci.m_friction = b.friction;
+    ci.m_restitution = 0.0;
+    ci.m_linearDamping = 0.0;
+    ci.m_angularDamping = 0.0;
+    auto body = std::make_unique<btRigidBody>(ci);
+    body->setActivationState(DISABLE_DEACTIVATION);
+    body->setSleepingThresholds(0.0, 0.0);
+    world_->addRigidBody(body.get(), kGroupObject, kGroupHand | kGroupObject | kGroupStatic);
+    names_[body.get()] = "object '" + b.name + "'";
+    btRigidBody* raw = body.get();
+    shapes_.push_back(std::move(shape));
+    bodies_.push_back(std::move(body));
+    return raw;
+  }
+
+  void AddObstacle(const ObstacleModel& o) {
+    std::unique_ptr<btCollisionShape> shape;
+    switch (o.spec.kind) {
+      case SceneObstacle::kBox:
+        shape = std::make_unique<btBoxShape>(ToBt(Eigen::Vector3d(0.5 * o.spec.box_size)));
+        shape->setMargin(std::min(kShapeMargin, 0.25 * o.spec.box_size.minCoeff()));
+        break;
+      case SceneObstacle::kCylinder:
+        shape = std::make_unique<btCylinderShapeZ>(btVector3(o.spec.radius_m, o.spec.radius_m, 0.5 * o.spec.length_m));
+        shape->setMargin(kShapeMargin);
+        break;
+      case SceneObstacle::kMesh:
+        shape = MakeHullShape(o.hull_points, kHullMargin);
+        break;
+    }
+    auto col = std::make_unique<btCollisionObject>();
+    col->setCollisionShape(shape.get());
+    col->setWorldTransform(ToBt(o.spec.X_W));
+    col->setFriction(o.spec.friction);
+    col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    world_->addCollisionObject(col.get(), kGroupStatic, kGroupHand | kGroupObject);
+    names_[col.get()] = "obstacle '" + o.spec.name + "'";
+    shapes_.push_back(std::move(shape));
+    statics_.push_back(std::move(col));
+  }
+
+  const HandModel& hand_;
+  const TrialParams& params_;
+  double dt_;
+  btDefaultCollisionConfiguration config_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  btDbvtBroadphase broadphase_;
+  btMultiBodyConstraintSolver solver_;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world_;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes_;
+  std::vector<std::unique_ptr<btRigidBody>> bodies_;
+  std::vector<std::unique_ptr<btCollisionObject>> statics_;
+  std::unique_ptr<BulletHand> hand_bt_;
+  btRigidBody* object_ = nullptr;
+  const BodyModel* object_model_ = nullptr;
+  std::map<const btCollisionObject*, int> collider_body_;
+  std::map<const btCollisionObject*, std::string> names_;
+};
+
+// contacts on the object after a step
+struct ContactSummary {
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();   // net contact force on the object, N
+  Eigen::Vector3d torque_W = Eigen::Vector3d::Zero();  // about the object's COM, N·m
+  std::vector<double> normal_by_body;                  // per hand body, N
+  double deepest_m = 0.0;                              // largest penetration of any manifold
+  std::string deepest_pair;
+  int touching_links = 0;
+};
+
+ContactSummary ReadContacts(TrialWorld& tw) {
+  ContactSummary s;
+  s.normal_by_body.assign(tw.hand().bodies().size(), 0.0);
+  const btCollisionObject* obj = &tw.object();
+  const Eigen::Vector3d com = ToEigen(tw.object().getCenterOfMassPosition());
+  btDispatcher* d = tw.world().getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    const btPersistentManifold* man = d->getManifoldByIndexInternal(m);
+    const btCollisionObject* a = man->getBody0();
+    const btCollisionObject* b = man->getBody1();
+    for (int p = 0; p < man->getNumContacts(); ++p) {
+      const btManifoldPoint& pt = man->getContactPoint(p);
+      if (-pt.getDistance() > s.deepest_m) {
+        s.deepest_m = -pt.getDistance();
+        s.deepest_pair = tw.NameOf(a) + " and " + tw.NameOf(b);
+      }
+    }
+    if (a != obj && b != obj) continue;
+    const bool obj_is_a = a == obj;
+    const btCollisionObject* other = obj_is_a ? b : a;
+    const int hb = tw.HandBodyOf(other);
+    for (int p = 0; p < man->getNumContacts(); ++p) {
+      const btManifoldPoint& pt = man->getContactPoint(p);
+      // m_normalWorldOnB points from B to A: the impulse pushes A along it
+      const Eigen::Vector3d n = ToEigen(pt.m_normalWorldOnB);
+      Eigen::Vector3d J = n * pt.m_appliedImpulse + ToEigen(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
+                          ToEigen(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2;
+      if (!obj_is_a) J = -J;
+      const Eigen::Vector3d f = J / tw.dt();
+      const Eigen::Vector3d p_W = ToEigen(obj_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+      s.force_W += f;
+      s.torque_W += (p_W - com).cross(f);
+      if (hb >= 0) s.normal_by_body[hb] += pt.m_appliedImpulse / tw.dt();
+    }
+  }
+  for (double f : s.normal_by_body) s.touching_links += f > kContactForceMin;
+  return s;
+}
+
+// palm trajectory of the disturbance: per axis four quarters +a, -a, -a, +a (returns to rest)
+double PulseDisp(double t, double tau, double a) {
+  // displacement of a bang-bang profile starting at rest
+  if (t <= 0) return 0.0;
+  if (t >= 4 * tau) return 0.0;
+  if (t < tau) return 0.5 * a * t * t;
+  if (t < 3 * tau) {
+    const double u = t - tau;
+    return 0.5 * a * tau * tau + a * tau * u - 0.5 * a * u * u;
+  }
+  const double u = t - 3 * tau;
+  return 0.5 * a * tau * tau + a * tau * 2 * tau - 0.5 * a * 4 * tau * tau - a * tau * u + 0.5 * a * u * u;
+}
+
+double PulseAccel(double t, double tau, double a) {
+  if (t < 0 || t >= 4 * tau) return 0.0;
+  return (t < tau || t >= 3 * tau) ? a : -a;
+}
+
+double SmoothStep(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10 - 15 * s + 6 * s * s);  // zero velocity and acceleration at both ends
+}
+
+struct JointDrive {
+  int link;  // bullet link index
+  int urdf_joint;
+  HandJointRole role;
+  double effort;
+  std::unique_ptr<btMultiBodyJointMotor> motor;
+};
+
+TrialSnapshot Snapshot(TrialWorld& tw, double t) {
+  TrialSnapshot s;
+  s.valid = true;
+  s.time_s = t;
+  s.X_WO = tw.X_WO();
+  s.X_WH = tw.X_WH();
+  for (const auto& c : tw.hand_bt().children) {
+    ShapeInstance si;
+    si.type = static_cast<ShapeInstance::Type>(c.type);
+    si.dims = c.dims;
+    si.X_W = BodyPoseW(tw.mb(), c.body) * c.X_BC;
+    si.link = tw.hand().bodies()[c.body].urdf_link;
+    s.hand_shapes.push_back(si);
+  }
+  return s;
+}
+
+// health: non-finite or exploding state, naming the body
+std::string CheckHealth(TrialWorld& tw, const TrialParams& p, const ContactSummary& cs) {
+  const btRigidBody& o = tw.object();
+  const Eigen::Vector3d x = ToEigen(o.getCenterOfMassPosition()), v = ToEigen(o.getLinearVelocity()),
+                        w = ToEigen(o.getAngularVelocity());
+  if (!x.allFinite() || !v.allFinite() || !w.allFinite()) return "object '" + tw.object_model().name + "' has a non-finite state";
+  if (v.norm() > p.max_speed_m_s || w.norm() > 50.0 * p.max_speed_m_s) {
+    return "object '" + tw.object_model().name + "' exploded (speed " + Fmt(v.norm()) + " m/s, " + Fmt(w.norm()) + " rad/s)";
+  }
+  const btMultiBody& mb = tw.mb();
+  for (int i = 0; i < mb.getNumLinks(); ++i) {
+    const double q = mb.getJointPos(i), qd = mb.getJointVel(i);
+    const auto& name = tw.hand().urdf().links[tw.hand().bodies()[i + 1].urdf_link].name;
+    if (!std::isfinite(q) || !std::isfinite(qd)) return "hand link '" + name + "' has a non-finite joint state";
+    if (std::abs(qd) > 200.0) return "hand link '" + name + "' exploded (joint speed " + Fmt(qd) + ")";
+  }
+  if (cs.deepest_m > p.unstable_penetration_m) {
+    return "penetration " + Fmt(cs.deepest_m * 1000) + " mm between " + cs.deepest_pair;
+  }
+  return "";
+}
+
+}  // namespace
+
+TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
+                     const TrialParams& params) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  params.Validate();
+  if (!hand.has_hand_description()) {
+    throw InputError(hand.urdf().source, "the URDF has no <graspsim> hand description (urdf/README.md)");
+  }
+  TrialResult r;
+  r.grasp_O = grasp_O;
+  const BodyModel& obj = target.target;
+  const Eigen::Isometry3d X_WG = obj.X_WO * grasp_O.X_CG;
+  r.X_WH_grasp = X_WG * hand.X_GH();
+  const auto finish = [&](const std::string& outcome, const std::string& phase, const std::string& detail) {
+    r.outcome = outcome;
+    r.failed_phase = phase;
+    r.detail = detail;
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return r;
+  };
+  for (const auto& f : hand.finger_names()) r.finger_forces_n.emplace_back(f, 0.0);
+
+  // unreachable: the pair is wider than the hand opens
+  const double width = (grasp_O.t - grasp_O.p).norm();
+  if (width > hand.max_opening_m()) {
+    return finish("unreachable", "pre_grasp",
+                  "pair width " + Fmt(width) + " m exceeds the hand's maximum opening " + Fmt(hand.max_opening_m()) + " m");
+  }
+
+  // pre-grasp: palm backed off along -z of G, fingers open
+  const auto X_WH_at = [&](double depth_back) {
+    Eigen::Isometry3d X_GGb = Eigen::Isometry3d::Identity();
+    X_GGb.translation() = Eigen::Vector3d(0, 0, -depth_back);
+    return X_WG * X_GGb * hand.X_GH();
+  };
+  const Eigen::Isometry3d X_WH_pre = X_WH_at(params.backoff_m);
+  TrialWorld tw(scene, hand, target, X_WH_pre, params);
+  btMultiBody& mb = tw.mb();
+  const UrdfModel& u = hand.urdf();
+  const double dt = tw.dt();
+
+  // joint drives: closing joints velocity-driven, held joints position-driven
+  std::vector<JointDrive> drives;
+  for (const auto& role : u.hand.roles) {
+    JointDrive d;
+    d.urdf_joint = u.JointIndex(role.joint);
+    d.link = hand.BodyOfLink(u.joints[d.urdf_joint].child_link) - 1;
+    d.role = role;
+    const double effort = u.joints[d.urdf_joint].effort > 0 ? u.joints[d.urdf_joint].effort : 1.0;
+    d.effort = effort * params.torque_scale;
+    d.motor = std::make_unique<btMultiBodyJointMotor>(&mb, d.link, 0.0, d.effort * dt);
+    if (role.close) {
+      d.motor->setVelocityTarget(0.0, 1.0);
+    } else {
+      d.motor->setPositionTarget(role.open, 0.2);
+      d.motor->setVelocityTarget(0.0, 1.0);
+    }
+    tw.world().addMultiBodyConstraint(d.motor.get());
+    mb.setJointPos(d.link, role.open);
+    drives.push_back(std::move(d));
+  }
+  // mimic followers start consistent with their leaders
+  for (int i = 0; i < mb.getNumLinks(); ++i) {
+    const UrdfJoint& j = u.joints[hand.bodies()[i + 1].urdf_joint];
+    if (j.mimic_joint < 0) continue;
+    const int leader = hand.BodyOfLink(u.joints[j.mimic_joint].child_link) - 1;
+    mb.setJointPos(i, j.mimic_multiplier * mb.getJointPos(leader) + j.mimic_offset);
+  }
+  const auto remove_motors = [&] {
+    for (auto& d : drives) tw.world().removeMultiBodyConstraint(d.motor.get());
+  };
+  tw.DrivePalm(X_WH_pre, X_WH_pre);
+
+  // collision check at the pre-grasp pose
+  tw.world().performDiscreteCollisionDetection();
+  {
+    btDispatcher* disp = tw.world().getDispatcher();
+    for (int m = 0; m < disp->getNumManifolds(); ++m) {
+      const btPersistentManifold* man = disp->getManifoldByIndexInternal(m);
+      for (int p = 0; p < man->getNumContacts(); ++p) {
+        if (-man->getContactPoint(p).getDistance() > params.penetration_tol_m &&
+            (tw.HandBodyOf(man->getBody0()) >= 0 || tw.HandBodyOf(man->getBody1()) >= 0)) {
+          const std::string d = tw.NameOf(man->getBody0()) + " penetrates " + tw.NameOf(man->getBody1()) + " by " +
+                                Fmt(-man->getContactPoint(p).getDistance() * 1000) + " mm at the pre-grasp pose";
+          remove_motors();
+          return finish("collision", "pre_grasp", d);
+        }
+      }
+    }
+  }
+
+  double t = 0.0;
+  std::string unstable;
+  ContactSummary cs;
+  // one step: joint damping and holding torques, palm drive, step, contacts, health
+  const auto step = [&](const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X_next,
+                        const std::vector<std::pair<int, double>>& torques) {
+    for (int i = 0; i < mb.getNumLinks(); ++i) {
+      const double b = u.joints[hand.bodies()[i + 1].urdf_joint].damping;
+      if (b > 0) mb.addJointTorque(i, -b * mb.getJointVel(i));
+    }
+    for (const auto& [link, tau] : torques) mb.addJointTorque(link, tau);
+    tw.DrivePalm(X_now, X_next);
+    tw.Step();
+    t += dt;
+    ++r.steps;
+    cs = ReadContacts(tw);
+    unstable = CheckHealth(tw, params, cs);
+    return unstable.empty();
+  };
+  const auto fail_unstable = [&](const std::string& phase) {
+    remove_motors();
+    r.sim_seconds = t;
+    return finish("unstable", phase, unstable);
+  };
+  const int n_approach = std::max(1, static_cast<int>(std::lround(params.approach_s / dt)));
+
+  // approach: along +z of G to the grasp pose; the hand must not hit an obstacle
+  for (int k = 0; k < n_approach; ++k) {
+    const double s0 = SmoothStep(double(k) / n_approach), s1 = SmoothStep(double(k + 1) / n_approach);
+    if (!step(X_WH_at(params.backoff_m * (1 - s0)), X_WH_at(params.backoff_m * (1 - s1)), {})) return fail_unstable("approach");
+    btDispatcher* disp = tw.world().getDispatcher();
+    for (int m = 0; m < disp->getNumManifolds(); ++m) {
+      const btPersistentManifold* man = disp->getManifoldByIndexInternal(m);
+      const bool hand_a = tw.HandBodyOf(man->getBody0()) >= 0, hand_b = tw.HandBodyOf(man->getBody1()) >= 0;
+      const btCollisionObject* other = hand_a ? man->getBody1() : man->getBody0();
+      if (!(hand_a || hand_b) || !other->isStaticObject()) continue;
+      for (int p = 0; p < man->getNumContacts(); ++p) {
+        if (-man->getContactPoint(p).getDistance() > params.penetration_tol_m) {
+          remove_motors();
+          r.sim_seconds = t;
+          return finish("collision", "approach", tw.NameOf(man->getBody0()) + " hits " + tw.NameOf(man->getBody1()) + " on the approach");
+        }
+      }
+    }
+  }
+  const Eigen::Isometry3d X_WH_g = r.X_WH_grasp;
+
+  // close: closing joints driven at close_speed with torque-limited motors until they stall
+  for (auto& d : drives) {
+    if (d.role.close) d.motor->setVelocityTarget(params.close_speed, 1.0);
+  }
+  const int n_close_max = static_cast<int>(std::lround(params.close_max_s / dt));
+  const int n_close_min = static_cast<int>(std::lround(0.05 / dt));
+  int still = 0;
+  for (int k = 0; k < n_close_max; ++k) {
+    if (!step(X_WH_g, X_WH_g, {})) return fail_unstable("close");
+    bool moving = false;
+    for (const auto& d : drives) {
+      if (!d.role.close) continue;
+      const auto& j = u.joints[d.urdf_joint];
+      const double q = mb.getJointPos(d.link);
+      const bool at_limit = j.has_limits && q > j.upper - 0.01;
+      if (!at_limit && std::abs(mb.getJointVel(d.link)) > 0.05) moving = true;
+    }
+    still = moving ? 0 : still + 1;
+    if (k > n_close_min && still > 20) break;
+  }
+  if (params.record_snapshots) r.after_close = Snapshot(tw, t);
+
+  // gate: thumb contact plus at least one opposing finger
+  const auto finger_normals = [&](const ContactSummary& c) {
+    std::vector<double> f(hand.finger_names().size(), 0.0);
+    for (size_t b = 0; b < c.normal_by_body.size(); ++b) {
+      const int fi = hand.FingerOfLink(hand.bodies()[b].urdf_link);
+      if (fi >= 0) f[fi] += c.normal_by_body[b];
+    }
+    return f;
+  };
+  {
+    const auto f = finger_normals(cs);
+    bool finger = false;
+    for (size_t i = 1; i < f.size(); ++i) finger = finger || f[i] > kContactForceMin;
+    if (!(f[0] > kContactForceMin) || !finger) {
+      remove_motors();
+      r.sim_seconds = t;
+      r.contact_links = cs.touching_links;
+      return finish("no_contact", "close", f[0] > kContactForceMin ? "no finger opposes the thumb" : "the thumb does not touch the object");
+    }
+  }
+
+  // hold: fingers press with a constant torque; the thumb (anvil) is held where it stalled
+  std::vector<std::pair<int, double>> hold;
+  for (auto& d : drives) {
+    if (!d.role.close) continue;
+    if (d.role.anvil) {
+      d.motor->setPositionTarget(mb.getJointPos(d.link), 0.2);
+      d.motor->setVelocityTarget(0.0, 1.0);
+      d.motor->setMaxAppliedImpulse(d.effort * params.hold_scale * dt);
+    } else {
+      d.motor->setMaxAppliedImpulse(0.0);
+      hold.emplace_back(d.link, params.hold_fraction * params.hold_scale * d.effort);
+    }
+  }
+
+  // settle: hold still; average finger forces over the last steps
+  const int n_settle = std::max(1, static_cast<int>(std::lround(params.settle_s / dt)));
+  const int n_avg = std::min(n_settle, 20);
+  std::vector<double> favg(hand.finger_names().size(), 0.0);
+  for (int k = 0; k < n_settle; ++k) {
+    if (!step(X_WH_g, X_WH_g, hold)) return fail_unstable("settle");
+    if (k >= n_settle - n_avg) {
+      const auto f = finger_normals(cs);
+      for (size_t i = 0; i < f.size(); ++i) favg[i] += f[i] / n_avg;
+    }
+  }
+  for (size_t i = 0; i < favg.size(); ++i) r.finger_forces_n[i].second = favg[i];
+  const Eigen::Isometry3d X_HO_ref = X_WH_g.inverse() * tw.X_WO();
+  if (cs.touching_links == 0) {
+    remove_motors();
+    r.sim_seconds = t;
+    return finish("lost", "settle", "the object left the hand while settling");
+  }
+
+  // disturb: per axis of H, linear (x, y, z) then angular (about H's axes through G)
+  const double tau = params.pulse_s;
+  const int n_pulse = static_cast<int>(std::lround(4 * tau / dt));
+  const int n_quarter = n_pulse / 4;
+  const double m = obj.mass_kg;
+  const Eigen::Matrix3d R_WG = X_WG.linear();
+  double min_normal = std::numeric_limits<double>::infinity();
+  bool lost = false;
+  int no_contact_steps = 0;
+  const auto slip = [&]() {
+    const Eigen::Isometry3d X_HO = tw.X_WH().inverse() * tw.X_WO();
+    r.max_slip_m = std::max(r.max_slip_m, (X_HO.translation() - X_HO_ref.translation()).norm());
+    r.max_slip_rad = std::max(r.max_slip_rad, RotationAngleBetween(X_HO_ref, X_HO));
+  };
+  const auto palm_at = [&](int axis, double s) {
+    // palm pose at time s into the pulse of `axis` (0-2 linear, 3-5 angular)
+    Eigen::Isometry3d X = X_WH_g;
+    if (axis < 3) {
+      const double d = PulseDisp(s, tau, params.linear_accel);
+      X.pretranslate(R_WG.col(axis) * d);
+    } else {
+      const double th = PulseDisp(s, tau, params.angular_accel);
+      Eigen::Isometry3d Rot = Eigen::Isometry3d::Identity();
+      Rot.linear() = Eigen::AngleAxisd(th, Eigen::Vector3d::Unit(axis - 3)).toRotationMatrix();
+      X = X_WG * Rot * hand.X_GH();
+    }
+    return X;
+  };
+  for (int axis = 0; axis < 6 && !lost; ++axis) {
+    Eigen::Vector3d J_sum = Eigen::Vector3d::Zero();  // contact impulse over the current quarter
+    for (int k = 0; k < n_pulse; ++k) {
+      const double s0 = k * dt, s1 = (k + 1) * dt;
+      if (!step(palm_at(axis, s0), palm_at(axis, s1), hold)) return fail_unstable("disturb");
+      slip();
+      J_sum += (axis < 3 ? cs.force_W : cs.torque_W) * dt;
+      // commanded acceleration (world) of this step
+      const double acc = PulseAccel(s0 + 0.5 * dt, tau, axis < 3 ? params.linear_accel : params.angular_accel);
+      // wrench residual per constant-acceleration stretch (the middle stretch is two quarters long)
+      const int q_index = k / n_quarter;
+      const bool end_of_stretch = (k + 1) % n_quarter == 0 && (q_index != 1);
+      if (end_of_stretch) {
+        const double len = (q_index == 2 ? 2 : 1) * n_quarter * dt;
+        const Eigen::Vector3d mean = J_sum / len;
+        if (axis < 3) {
+          const Eigen::Vector3d want = m * acc * R_WG.col(axis);
+          const double err = (mean - want).norm();
+          r.wrench.force_n = std::max(r.wrench.force_n, err);
+          if (m * params.linear_accel > 0) r.wrench.force_rel = std::max(r.wrench.force_rel, err / (m * params.linear_accel));
+        } else {
+          const Eigen::Matrix3d R_WB = ToEigen(tw.object().getWorldTransform()).linear();
+          const Eigen::Matrix3d I_W = R_WB * obj.inertia_B.asDiagonal() * R_WB.transpose();
+          const Eigen::Vector3d want = I_W * (acc * R_WG.col(axis - 3));
+          const double err = (mean - want).norm();
+          r.wrench.torque_nm = std::max(r.wrench.torque_nm, err);
+          if (want.norm() > 0) r.wrench.torque_rel = std::max(r.wrench.torque_rel, err / want.norm());
+        }
+        J_sum.setZero();
+      }
+      const auto f = finger_normals(cs);
+      double fingers = 0.0;
+      for (size_t i = 1; i < f.size(); ++i) fingers += f[i];
+      min_normal = std::min(min_normal, std::min(f[0], fingers));
+      no_contact_steps = cs.touching_links == 0 ? no_contact_steps + 1 : 0;
+      const Eigen::Isometry3d X_HO = tw.X_WH().inverse() * tw.X_WO();
+      if ((X_HO.translation() - X_HO_ref.translation()).norm() > params.lost_distance_m ||
+          no_contact_steps * dt > 0.05) {
+        lost = true;
+        if (params.stop_early) break;
+      }
+    }
+  }
+  r.min_normal_force_n = std::isfinite(min_normal) ? min_normal : 0.0;
+  r.contact_links = cs.touching_links;
+  r.sim_seconds = t;
+  if (params.record_snapshots) r.after_disturb = Snapshot(tw, t);
+  remove_motors();
+
+  // verdict
+  if (!lost && r.max_slip_m <= params.translation_tol_m && r.max_slip_rad <= params.rotation_tol_rad && r.contact_links >= 2) {
+    return finish("held", "", "");
+  }
+  if (lost || r.contact_links == 0) {
+    return finish("lost", "disturb", "the object left the hand (slip " + Fmt(r.max_slip_m * 1000) + " mm)");
+  }
+  return finish("slipped", "disturb",
+                "slip " + Fmt(r.max_slip_m * 1000) + " mm, " + Fmt(r.max_slip_rad * 180 / M_PI) + " deg beyond tolerance");
+}
+
+std::vector<TrialResult> RunTrials(const Scene& scene, const HandModel& hand, const TargetBody& target,
+                                   const std::vector<Grasp>& grasps_O, const TrialParams& params, int threads) {
+  std::vector<TrialResult> out(grasps_O.size());
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto worker = [&] {
+    for (size_t i = next++; i < grasps_O.size(); i = next++) {
+      try {
+        out[i] = RunTrial(scene, hand, target, grasps_O[i], params);
+        out[i].index = static_cast<int>(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(grasps_O.size())));
+  std::vector<std::thread> pool;
+  for (int k = 1; k < n; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
+double HoldingMargin(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
+                     const TrialParams& params, double max_accel, int iterations) {
+  TrialParams p = params;
+  p.record_snapshots = false;
+  const auto holds = [&](double a) {
+    p.linear_accel = a;
+    return RunTrial(scene, hand, target, grasp_O, p).outcome == "held";
+  };
+  double lo = params.linear_accel;
+  if (!holds(lo)) return 0.0;
+  double hi = lo;
+  // doubling until it fails (or max_accel holds)
+  while (true) {
+    hi = std::min(2 * hi, max_accel);
+    if (!holds(hi)) break;
+    lo = hi;
+    if (hi >= max_accel) return max_accel;
+  }
+  for (int k = 0; k < iterations; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    if (holds(mid)) lo = mid;
+    else hi = mid;
+  }
+  return lo;
+}
+
+nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
+  nlohmann::json j;
+  j["index"] = r.index;
+  j["grasp"] = GraspToJson(r.grasp_O);
+  j["outcome"] = r.outcome;
+  j["failed_phase"] = r.failed_phase.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failed_phase);
+  j["detail"] = r.detail;
+  j["max_slip_m"] = r.max_slip_m;
+  j["max_slip_rad"] = r.max_slip_rad;
+  nlohmann::json ff = nlohmann::json::object();
+  for (const auto& [name, f] : r.finger_forces_n) ff[name] = f;
+  j["finger_forces_n"] = ff;
+  j["min_normal_force_n"] = r.min_normal_force_n;
+  j["wrench_residual"] = {{"force_n", r.wrench.force_n},
+                          {"force_rel", r.wrench.force_rel},
+                          {"torque_nm", r.wrench.torque_nm},
+                          {"torque_rel", r.wrench.torque_rel}};
+  j["contact_links"] = r.contact_links;
+  j["steps"] = r.steps;
+  j["sim_seconds"] = r.sim_seconds;
+  j["wall_seconds"] = wall_time ? nlohmann::json(r.wall_seconds) : nlohmann::json(nullptr);
+  if (r.margin_m_s2) j["margin_m_s2"] = *r.margin_m_s2;
+  j["X_WH_grasp"] = PoseToJson(r.X_WH_grasp);
+  return j;
+}
+
+}  // namespace graspsim::sim

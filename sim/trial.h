@@ -1,0 +1,153 @@
+#pragma once
+/// Grasp trials in a zero-gravity Bullet world (DESIGN.md §5): pre-grasp
+/// (collision check), approach, close, settle, disturb, verdict. Every trial
+/// builds a fresh world with a fixed insertion order and runs single-threaded
+/// Bullet, so results are bit-identical across repeats and thread counts.
+/// Frames: W world, O object (mesh frame), B a body's principal COM frame,
+/// H palm, G grasp frame.
+#include <Eigen/Geometry>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planner/grasp.h"
+#include "sim/bullet_hand.h"
+#include "sim/mesh.h"
+#include "sim/scene.h"
+
+namespace graspsim::sim {
+
+/// A dynamic body prepared once from a scene object: mesh, convex parts and
+/// mass properties.
+struct BodyModel {
+  std::string name;
+  TriangleMesh mesh_O;                   ///< scaled mesh, frame O
+  double mass_kg = 0.0;
+  Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();  ///< principal COM frame in O
+  Eigen::Vector3d inertia_B = Eigen::Vector3d::Zero();     ///< principal moments, kg·m²
+  /// convex parts (points in B): one hull for a convex mesh, several for a concave one
+  std::vector<std::vector<Eigen::Vector3d>> parts_B;
+  bool convex = true;             ///< hull volume within 2% of the mesh volume
+  double hull_volume_ratio = 1.0;  ///< hull volume / mesh volume
+  double friction = 0.5;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< initial pose from the scene
+};
+
+/// A static obstacle prepared once (mesh obstacles as a convex hull, frame of the obstacle).
+struct ObstacleModel {
+  SceneObstacle spec;
+  std::vector<Eigen::Vector3d> hull_points;  ///< mesh obstacles only
+};
+
+/// Everything of a scene that a trial needs besides the hand, prepared once:
+/// the target, the other objects and the obstacles.
+struct TargetBody {
+  BodyModel target;
+  std::vector<BodyModel> others;
+  std::vector<ObstacleModel> obstacles;
+};
+
+/// Loads meshes and computes mass properties (mass from `mass`, or from the
+/// density and the mesh volume). Throws InputError for a missing or open mesh.
+TargetBody PrepareTarget(const Scene& scene);
+BodyModel PrepareBody(const SceneObject& object);
+
+/// Trial parameters; defaults documented in docs/physics.md.
+struct TrialParams {
+  // disturbance and verdict (DESIGN.md §5 defaults; TrialParamsFromScene copies the scene's)
+  double linear_accel = 2.0;                ///< m/s² palm acceleration along ±x, ±y, ±z of H
+  double angular_accel = 20.0;              ///< rad/s² palm rotation about H's axes through G
+  double translation_tol_m = 0.01;          ///< held: object origin moves at most this in H
+  double rotation_tol_rad = 10.0 * M_PI / 180.0;
+  // phases
+  double backoff_m = 0.06;      ///< pre-grasp: palm backed off along -z of G
+  double approach_s = 0.20;     ///< approach duration (smooth, zero end velocities)
+  double close_speed = 2.0;     ///< rad/s (m/s) target speed of the closing joints
+  double close_max_s = 0.60;    ///< close ends at stall or after this
+  double settle_s = 0.15;       ///< hold before the reference pose is taken
+  double pulse_s = 0.05;        ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis
+  // actuation
+  double torque_scale = 1.0;    ///< multiplies every URDF effort (motor limits and holding torques)
+  double hold_fraction = 0.5;   ///< holding torque of the closing finger joints, fraction of effort
+  /// multiplies the holding torques and the thumb's holding limit after the close
+  /// (a weak grip that still closes: hold_scale << 1)
+  double hold_scale = 1.0;
+  // contact and health
+  double penetration_tol_m = 0.002;      ///< pre-grasp: deeper contact is a collision
+  double unstable_penetration_m = 0.02;  ///< deeper penetration during a trial is unstable
+  double max_speed_m_s = 20.0;           ///< faster bodies are unstable
+  double lost_distance_m = 0.05;         ///< object further than this from its reference: lost (trial stops)
+  bool stop_early = true;                ///< stop a trial whose outcome is decided
+  bool record_snapshots = true;
+  /// Throws InputError when a value is out of range.
+  void Validate() const;
+};
+
+/// Defaults with the scene's trial section (accelerations, tolerances) applied.
+TrialParams TrialParamsFromScene(const Scene& scene);
+
+/// A collision shape instance in the world, for snapshots.
+struct ShapeInstance {
+  enum Type { kBox, kCylinder, kSphere, kMesh } type = kBox;
+  Eigen::Vector3d dims = Eigen::Vector3d::Zero();  ///< box full size; cylinder (radius, length); sphere radius
+  Eigen::Isometry3d X_W = Eigen::Isometry3d::Identity();
+  int link = -1;  ///< URDF link index of the hand
+};
+
+struct TrialSnapshot {
+  bool valid = false;
+  double time_s = 0.0;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WH = Eigen::Isometry3d::Identity();
+  std::vector<ShapeInstance> hand_shapes;
+};
+
+struct WrenchResidual {
+  double force_n = 0.0;     ///< largest |mean contact force - m·a| over the linear pulses, N
+  double force_rel = 0.0;   ///< the same divided by m·|a|
+  double torque_nm = 0.0;   ///< largest |mean contact torque about the COM - I·alpha| over the angular pulses
+  double torque_rel = 0.0;  ///< divided by |I·alpha|
+};
+
+struct TrialResult {
+  int index = 0;  ///< index of the grasp in the input
+  Grasp grasp_O;
+  /// held, slipped, lost, no_contact, collision, unreachable, unstable
+  std::string outcome;
+  std::string failed_phase;  ///< "" when held; pre_grasp, approach, close, settle, disturb
+  std::string detail;        ///< one line: what failed (body names for collisions and instability)
+  double max_slip_m = 0.0;
+  double max_slip_rad = 0.0;
+  std::vector<std::pair<std::string, double>> finger_forces_n;  ///< normal force per finger at the end of settle
+  double min_normal_force_n = 0.0;  ///< smallest of thumb and fingers' total normal force during disturb
+  WrenchResidual wrench;
+  int contact_links = 0;  ///< hand links touching the object at the end
+  double sim_seconds = 0.0;
+  double wall_seconds = 0.0;
+  long steps = 0;
+  std::optional<double> margin_m_s2;  ///< holding margin (largest linear acceleration held)
+  Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
+  TrialSnapshot after_close, after_disturb;
+};
+
+/// Runs one trial of grasp_O (expressed in the target frame O). `hand` needs a
+/// <graspsim> description (InputError otherwise).
+TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
+                     const TrialParams& params);
+
+/// Runs the trials on `threads` threads; result i is grasp i, identical for any thread count.
+std::vector<TrialResult> RunTrials(const Scene& scene, const HandModel& hand, const TargetBody& target,
+                                   const std::vector<Grasp>& grasps_O, const TrialParams& params, int threads);
+
+/// Largest linear acceleration (m/s²) that the grasp holds, by doubling from
+/// params.linear_accel and then bisection (`iterations` halvings); 0 when it
+/// does not hold at params.linear_accel. Angular acceleration stays fixed.
+double HoldingMargin(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
+                     const TrialParams& params, double max_accel = 256.0, int iterations = 4);
+
+/// The per-trial JSON of trials.json (keys in docs/physics.md). With
+/// `wall_time` false, wall_seconds is null (byte-identical reruns).
+nlohmann::json TrialToJson(const TrialResult& r, bool wall_time = true);
+
+}  // namespace graspsim::sim

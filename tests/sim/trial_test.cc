@@ -1,0 +1,107 @@
+// Grasp trials with numbers: the pinched 6 cm, 0.2 kg box (scenes/pinch_test.yaml).
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "planner/grasp.h"
+#include "sim/bullet_hand.h"
+#include "sim/scene.h"
+#include "sim/trial.h"
+
+namespace graspsim::sim {
+namespace {
+
+struct Fixture {
+  Scene scene = LoadScene(std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml");
+  HandModel hand = HandModel::Load(scene.hand_urdf);
+  TargetBody target = PrepareTarget(scene);
+};
+
+const Fixture& F() {
+  static const Fixture f;
+  return f;
+}
+
+// pair on opposite faces x = -+half of the box, approach from above (-z of O: the palm moves down)
+Grasp Pinch(double half_width, const Eigen::Vector3d& approach = -Eigen::Vector3d::UnitZ(), double offset_y = 0.0) {
+  Grasp g;
+  g.p = Eigen::Vector3d(-half_width, offset_y, 0);
+  g.t = Eigen::Vector3d(half_width, offset_y, 0);
+  g.normal_p = -Eigen::Vector3d::UnitX();
+  g.normal_t = Eigen::Vector3d::UnitX();
+  g.angle_rad = M_PI;
+  g.width_m = 2 * half_width;
+  g.approach = approach;
+  g.X_CG = GraspFrame(g.p, g.t, approach);
+  return g;
+}
+
+// short phases keep the test fast (the full defaults are exercised by the CLI test)
+TrialParams Short() {
+  TrialParams p = TrialParamsFromScene(F().scene);
+  p.approach_s = 0.1;
+  p.close_max_s = 0.4;
+  p.settle_s = 0.1;
+  p.pulse_s = 0.04;
+  return p;
+}
+
+void Print(const TrialResult& r) {
+  std::cout << TrialToJson(r).dump() << "\n";
+}
+
+TEST(Trial, PinchedBoxIsHeldAndContactForceMatchesMassTimesAcceleration) {
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03), Short());
+  Print(r);
+  EXPECT_EQ(r.outcome, "held") << r.detail;
+  EXPECT_LT(r.max_slip_m, 0.01);
+  EXPECT_LT(r.max_slip_rad, 10 * M_PI / 180);
+  EXPECT_GE(r.contact_links, 2);
+  EXPECT_GT(r.finger_forces_n[0].second, 0.5);  // the thumb presses
+  EXPECT_GT(r.min_normal_force_n, 0.0);
+  EXPECT_LT(r.wrench.force_rel, 0.10);  // net contact force = m·a within 10 %
+  ASSERT_TRUE(r.after_close.valid);
+  ASSERT_TRUE(r.after_disturb.valid);
+  EXPECT_EQ(r.after_disturb.hand_shapes.size(), 16u);  // knuckles have no collision shape
+}
+
+TEST(Trial, WeakMotorsLoseTheBox) {
+  TrialParams p = Short();
+  p.hold_scale = 0.03;  // closes normally, then holds with 3 % of the holding torques
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03), p);
+  Print(r);
+  EXPECT_TRUE(r.outcome == "slipped" || r.outcome == "lost") << r.outcome << " " << r.detail;
+  EXPECT_EQ(r.failed_phase, "disturb");
+}
+
+TEST(Trial, ClosingOnAirIsNoContact) {
+  // the grasp frame 12 cm beside the box: the fingers close on nothing
+  Grasp g = Pinch(0.03);
+  g.X_CG.translation() += Eigen::Vector3d(0, 0.15, 0);
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, g, Short());
+  Print(r);
+  EXPECT_EQ(r.outcome, "no_contact");
+  EXPECT_EQ(r.failed_phase, "close");
+}
+
+TEST(Trial, PreGraspInsideTheObjectIsCollision) {
+  // approach from below: the pre-grasp palm sits 6 cm under the grasp frame... in the box's own volume
+  TrialParams p = Short();
+  p.backoff_m = -0.0;  // palm at the grasp pose right away
+  Grasp g = Pinch(0.03);
+  g.X_CG.translation() = Eigen::Vector3d(0, 0, -0.07);  // palm centre inside the box
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, g, p);
+  Print(r);
+  EXPECT_EQ(r.outcome, "collision");
+  EXPECT_EQ(r.failed_phase, "pre_grasp");
+}
+
+TEST(Trial, PairWiderThanTheHandIsUnreachable) {
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.5 * (F().hand.max_opening_m() + 0.01)), Short());
+  EXPECT_EQ(r.outcome, "unreachable");
+  EXPECT_EQ(r.steps, 0);
+}
+
+}  // namespace
+}  // namespace graspsim::sim
