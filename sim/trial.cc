@@ -664,14 +664,18 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
       const double s0 = k * dt, s1 = (k + 1) * dt;
       if (!step(palm_at(axis, s0), palm_at(axis, s1), hold)) return fail_unstable("disturb");
       slip();
-      J_sum += (axis < 3 ? cs.force_W : cs.torque_W) * dt;
       // commanded acceleration (world) of this step
       const double acc = PulseAccel(s0 + 0.5 * dt, tau, axis < 3 ? params.linear_accel : params.angular_accel);
-      // wrench residual per constant-acceleration stretch (the middle stretch is two quarters long)
+      // wrench residual per constant-acceleration stretch (the middle stretch is two quarters long),
+      // averaged over its steady part: the first quarter of each stretch (the transient) is skipped
       const int q_index = k / n_quarter;
+      const int stretch_start = q_index == 0 ? 0 : (q_index <= 2 ? n_quarter : 3 * n_quarter);
+      const int stretch_len = (q_index == 1 || q_index == 2 ? 2 : 1) * n_quarter;
+      const int skip = stretch_len / 4;
+      if (k - stretch_start >= skip) J_sum += (axis < 3 ? cs.force_W : cs.torque_W) * dt;
       const bool end_of_stretch = (k + 1) % n_quarter == 0 && (q_index != 1);
       if (end_of_stretch) {
-        const double len = (q_index == 2 ? 2 : 1) * n_quarter * dt;
+        const double len = (stretch_len - skip) * dt;
         const Eigen::Vector3d mean = J_sum / len;
         if (axis < 3) {
           const Eigen::Vector3d want = m * acc * R_WG.col(axis);

@@ -63,7 +63,7 @@ struct TrialParams {
   // phases
   double backoff_m = 0.06;      ///< pre-grasp: palm backed off along -z of G
   double approach_s = 0.20;     ///< approach duration (smooth, zero end velocities)
-  double close_speed = 2.0;     ///< rad/s (m/s) target speed of the closing joints
+  double close_speed = 1.0;     ///< rad/s (m/s) target speed of the closing joints
   double close_max_s = 0.60;    ///< close ends at stall or after this
   double settle_s = 0.15;       ///< hold before the reference pose is taken
   double pulse_s = 0.05;        ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis

@@ -41,9 +41,9 @@ Grasp Pinch(double half_width, const Eigen::Vector3d& approach = -Eigen::Vector3
 TrialParams Short() {
   TrialParams p = TrialParamsFromScene(F().scene);
   p.approach_s = 0.1;
-  p.close_max_s = 0.4;
+  p.close_max_s = 0.6;
   p.settle_s = 0.1;
-  p.pulse_s = 0.04;
+  p.pulse_s = 0.05;
   return p;
 }
 
