@@ -559,24 +559,6 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
     if (d.role.close) d.motor->setVelocityTarget(params.close_speed, 1.0);
   }
   const int n_close_max = static_cast<int>(std::lround(params.close_max_s / dt));
-  const int n_close_min = static_cast<int>(std::lround(0.05 / dt));
-  int still = 0;
-  for (int k = 0; k < n_close_max; ++k) {
-    if (!step(X_WH_g, X_WH_g, {})) return fail_unstable("close");
-    bool moving = false;
-    for (const auto& d : drives) {
-      if (!d.role.close) continue;
-      const auto& j = u.joints[d.urdf_joint];
-      const double q = mb.getJointPos(d.link);
-      const bool at_limit = j.has_limits && q > j.upper - 0.01;
-      if (!at_limit && std::abs(mb.getJointVel(d.link)) > 0.05) moving = true;
-    }
-    still = moving ? 0 : still + 1;
-    if (k > n_close_min && still > 20) break;
-  }
-  if (params.record_snapshots) r.after_close = Snapshot(tw, t);
-
-  // gate: thumb contact plus at least one opposing finger
   const auto finger_normals = [&](const ContactSummary& c) {
     std::vector<double> f(hand.finger_names().size(), 0.0);
     for (size_t b = 0; b < c.normal_by_body.size(); ++b) {
@@ -585,6 +567,25 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
     }
     return f;
   };
+  // the motors of thumb and fingers oppose each other through the object, so the joints never stall
+  // while both squeeze: close ends `squeeze_s` after the thumb and a finger first touch (or at
+  // close_max_s), then the thumb is position-held and the fingers press with a constant torque
+  constexpr double kTouchN = 0.05;
+  const int n_squeeze = std::max(1, static_cast<int>(std::lround(params.squeeze_s / dt)));
+  int gate_step = -1;
+  const double t_close0 = t;
+  for (int k = 0; k < n_close_max; ++k) {
+    if (!step(X_WH_g, X_WH_g, {})) return fail_unstable("close");
+    const auto f = finger_normals(cs);
+    bool finger = false;
+    for (size_t i = 1; i < f.size(); ++i) finger = finger || f[i] > kTouchN;
+    if (gate_step < 0 && f[0] > kTouchN && finger) gate_step = k;
+    if (gate_step >= 0 && k - gate_step >= n_squeeze) break;
+  }
+  r.close_seconds = t - t_close0;
+  if (params.record_snapshots) r.after_close = Snapshot(tw, t);
+
+  // gate: thumb contact plus at least one opposing finger
   {
     const auto f = finger_normals(cs);
     bool finger = false;
@@ -658,6 +659,7 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
     }
     return X;
   };
+  std::vector<double> force_errs, torque_errs;
   for (int axis = 0; axis < 6 && !lost; ++axis) {
     Eigen::Vector3d J_sum = Eigen::Vector3d::Zero();  // contact impulse over the current quarter
     for (int k = 0; k < n_pulse; ++k) {
@@ -681,14 +683,20 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
           const Eigen::Vector3d want = m * acc * R_WG.col(axis);
           const double err = (mean - want).norm();
           r.wrench.force_n = std::max(r.wrench.force_n, err);
-          if (m * params.linear_accel > 0) r.wrench.force_rel = std::max(r.wrench.force_rel, err / (m * params.linear_accel));
+          if (m * params.linear_accel > 0) {
+            r.wrench.force_rel = std::max(r.wrench.force_rel, err / (m * params.linear_accel));
+            force_errs.push_back(err / (m * params.linear_accel));
+          }
         } else {
           const Eigen::Matrix3d R_WB = ToEigen(tw.object().getWorldTransform()).linear();
           const Eigen::Matrix3d I_W = R_WB * obj.inertia_B.asDiagonal() * R_WB.transpose();
           const Eigen::Vector3d want = I_W * (acc * R_WG.col(axis - 3));
           const double err = (mean - want).norm();
           r.wrench.torque_nm = std::max(r.wrench.torque_nm, err);
-          if (want.norm() > 0) r.wrench.torque_rel = std::max(r.wrench.torque_rel, err / want.norm());
+          if (want.norm() > 0) {
+            r.wrench.torque_rel = std::max(r.wrench.torque_rel, err / want.norm());
+            torque_errs.push_back(err / want.norm());
+          }
         }
         J_sum.setZero();
       }
@@ -706,6 +714,13 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
     }
   }
   r.min_normal_force_n = std::isfinite(min_normal) ? min_normal : 0.0;
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  r.wrench.force_rel_median = median(force_errs);
+  r.wrench.torque_rel_median = median(torque_errs);
   r.contact_links = cs.touching_links;
   r.sim_seconds = t;
   if (params.record_snapshots) r.after_disturb = Snapshot(tw, t);
@@ -790,9 +805,12 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   j["wrench_residual"] = {{"force_n", r.wrench.force_n},
                           {"force_rel", r.wrench.force_rel},
                           {"torque_nm", r.wrench.torque_nm},
-                          {"torque_rel", r.wrench.torque_rel}};
+                          {"torque_rel", r.wrench.torque_rel},
+                          {"force_rel_median", r.wrench.force_rel_median},
+                          {"torque_rel_median", r.wrench.torque_rel_median}};
   j["contact_links"] = r.contact_links;
   j["steps"] = r.steps;
+  j["close_seconds"] = r.close_seconds;
   j["sim_seconds"] = r.sim_seconds;
   j["wall_seconds"] = wall_time ? nlohmann::json(r.wall_seconds) : nlohmann::json(nullptr);
   if (r.margin_m_s2) j["margin_m_s2"] = *r.margin_m_s2;

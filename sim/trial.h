@@ -64,7 +64,8 @@ struct TrialParams {
   double backoff_m = 0.06;      ///< pre-grasp: palm backed off along -z of G
   double approach_s = 0.20;     ///< approach duration (smooth, zero end velocities)
   double close_speed = 1.0;     ///< rad/s (m/s) target speed of the closing joints
-  double close_max_s = 0.60;    ///< close ends at stall or after this
+  double close_max_s = 1.00;    ///< close gives up after this (no_contact)
+  double squeeze_s = 0.03;      ///< close continues this long after thumb and a finger first touch
   double settle_s = 0.15;       ///< hold before the reference pose is taken
   double pulse_s = 0.05;        ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis
   // actuation
@@ -103,11 +104,15 @@ struct TrialSnapshot {
   std::vector<ShapeInstance> hand_shapes;
 };
 
+/// Net contact wrench on the object against m·a (I·alpha) of the commanded palm motion, averaged
+/// over the steady part of each constant-acceleration stretch (12 linear, 12 angular stretches).
 struct WrenchResidual {
-  double force_n = 0.0;     ///< largest |mean contact force - m·a| over the linear pulses, N
-  double force_rel = 0.0;   ///< the same divided by m·|a|
-  double torque_nm = 0.0;   ///< largest |mean contact torque about the COM - I·alpha| over the angular pulses
-  double torque_rel = 0.0;  ///< divided by |I·alpha|
+  double force_n = 0.0;         ///< largest |mean contact force - m·a| over the linear stretches, N
+  double force_rel = 0.0;       ///< the same divided by m·|a|
+  double force_rel_median = 0.0;  ///< median over the linear stretches of |mean force - m·a| / (m·|a|)
+  double torque_nm = 0.0;       ///< largest |mean contact torque about the COM - I·alpha|, N·m
+  double torque_rel = 0.0;      ///< divided by |I·alpha|
+  double torque_rel_median = 0.0;  ///< median over the angular stretches
 };
 
 struct TrialResult {
@@ -126,6 +131,7 @@ struct TrialResult {
   double sim_seconds = 0.0;
   double wall_seconds = 0.0;
   long steps = 0;
+  double close_seconds = 0.0;  ///< duration of the close phase (stall or timeout), s
   std::optional<double> margin_m_s2;  ///< holding margin (largest linear acceleration held)
   Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
   TrialSnapshot after_close, after_disturb;

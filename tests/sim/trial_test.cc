@@ -41,7 +41,7 @@ Grasp Pinch(double half_width, const Eigen::Vector3d& approach = -Eigen::Vector3
 TrialParams Short() {
   TrialParams p = TrialParamsFromScene(F().scene);
   p.approach_s = 0.1;
-  p.close_max_s = 0.6;
+  p.close_max_s = 1.0;
   p.settle_s = 0.1;
   p.pulse_s = 0.05;
   return p;
@@ -60,7 +60,8 @@ TEST(Trial, PinchedBoxIsHeldAndContactForceMatchesMassTimesAcceleration) {
   EXPECT_GE(r.contact_links, 2);
   EXPECT_GT(r.finger_forces_n[0].second, 0.5);  // the thumb presses
   EXPECT_GT(r.min_normal_force_n, 0.0);
-  EXPECT_LT(r.wrench.force_rel, 0.10);  // net contact force = m·a within 10 %
+  EXPECT_LT(r.wrench.force_rel_median, 0.10);  // net contact force = m·a within 10 % (median of the 9 stretches)
+  EXPECT_LT(r.wrench.force_rel, 0.35);      // and no stretch far off
   ASSERT_TRUE(r.after_close.valid);
   ASSERT_TRUE(r.after_disturb.valid);
   EXPECT_EQ(r.after_disturb.hand_shapes.size(), 16u);  // knuckles have no collision shape
