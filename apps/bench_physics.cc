@@ -1,6 +1,7 @@
 // bench physics: a full default pinch trial on scenes/pinch_test.yaml — steps/s, trials/s, real-time
 // factor, on one thread and on two (the baseline is the single-thread run of the same invocation).
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <string>
 
@@ -52,7 +53,9 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   double base_trials_per_s = 0.0;
   for (int threads : {1, 2}) {
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const auto results = sim::RunTrials(scene, hand, target, grasps, params, threads);
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads of the process
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     long steps = 0;
     double sim_s = 0.0;
@@ -69,9 +72,11 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
                     {"held", held},
                     {"wall_seconds", wall},
                     {"sim_seconds_per_trial", sim_s / n},
-                    {"wall_seconds_per_trial", wall / n * threads},
+                    {"wall_seconds_per_trial", wall / n},
                     {"steps_per_second", steps / wall},
-                    {"us_per_step_per_core", 1e6 * wall * threads / steps},
+                    {"cpu_us_per_step", 1e6 * cpu / steps},
+                    {"cpu_seconds_per_trial", cpu / n},
+                    {"real_time_factor_per_core_cpu", sim_s / cpu},
                     {"trials_per_second", tps},
                     {"real_time_factor", sim_s / wall},
                     {"speedup_vs_1_thread", tps / base_trials_per_s}});
@@ -80,6 +85,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
           {"time_step_s", scene.world.time_step_s},
           {"solver_iterations", scene.world.solver_iterations},
           {"runs", runs},
+          {"note", "wall figures depend on machine load; cpu figures are process CPU time (std::clock)"},
           {"reference", "notes/bullet.md prototype: 134 us/step, 0.37 s per 2.7 s trial (Bullet, 1 core); MuJoCo 38 us/step"}};
 }
 

@@ -155,6 +155,7 @@ class TrialWorld {
     btContactSolverInfo& info = world_->getSolverInfo();
     info.m_numIterations = scene.world.solver_iterations;
     info.m_minimumSolverBatchSize = 1;
+    info.m_leastSquaresResidualThreshold = params.solver_residual_threshold;
 
     // static obstacles first, then the target, the other objects and the hand (fixed insertion order)
     for (const auto& o : target.obstacles) AddObstacle(o);

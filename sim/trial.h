@@ -80,6 +80,8 @@ struct TrialParams {
   double max_speed_m_s = 20.0;           ///< faster bodies are unstable
   double lost_distance_m = 0.05;         ///< object further than this from its reference: lost (trial stops)
   bool stop_early = true;                ///< stop a trial whose outcome is decided
+  /// solver stops iterating when the squared residual falls below this (0: always all iterations)
+  double solver_residual_threshold = 0.0;
   bool record_snapshots = true;
   /// Throws InputError when a value is out of range.
   void Validate() const;
