@@ -15,8 +15,7 @@
 #include "planner/error.h"
 #include "planner/pose.h"
 #include "sim/bullet_internal.h"
-
-#include <BulletCollision/CollisionShapes/btConvexPolyhedron.h>
+#include "sim/collision_shapes.h"
 
 namespace graspsim::sim {
 
@@ -36,23 +35,6 @@ void PrincipalFrameOfMesh(const MassProperties& mp, double mass, double volume_m
   X_OB.linear() = R;
   X_OB.translation() = mp.com_O;
   moments = es.eigenvalues().cwiseMax(1e-12 * std::max(mass, 1e-9));
-}
-
-// volume of the convex hull of points (Bullet's hull computer via btConvexHullShape is not exact;
-// use the mesh of the optimised hull through btConvexPolyhedron faces)
-double HullVolume(const btConvexHullShape& hull) {
-  const btConvexPolyhedron* poly = hull.getConvexPolyhedron();
-  if (!poly) return 0.0;
-  double v = 0.0;
-  for (int f = 0; f < poly->m_faces.size(); ++f) {
-    const auto& idx = poly->m_faces[f].m_indices;
-    if (idx.size() < 3) continue;
-    const btVector3& a = poly->m_vertices[idx[0]];
-    for (int k = 1; k + 1 < idx.size(); ++k) {
-      v += a.dot(poly->m_vertices[idx[k]].cross(poly->m_vertices[idx[k + 1]])) / 6.0;
-    }
-  }
-  return std::abs(v);
 }
 
 std::string Fmt(double v) {
@@ -79,16 +61,14 @@ BodyModel PrepareBody(const SceneObject& o) {
   b.mass_kg = o.mass_kg ? *o.mass_kg : mp->mass_kg;
   const double ratio = b.mass_kg / mp->mass_kg;  // inertia scales with the mass for a given shape
   PrincipalFrameOfMesh(*mp, b.mass_kg, ratio, b.X_OB, b.inertia_B);
-  // convex hull in B; its volume against the mesh tells whether the shape is convex
-  std::vector<Eigen::Vector3d> pts_B;
-  pts_B.reserve(b.mesh_O.vertices.size());
-  const Eigen::Isometry3d X_BO = b.X_OB.inverse();
-  for (const auto& p : b.mesh_O.vertices) pts_B.push_back(X_BO * p);
-  auto hull = MakeHullShape(pts_B, kHullMargin);
-  b.hull_volume_ratio = HullVolume(*hull) / mp->volume_m3;
-  b.convex = b.hull_volume_ratio < 1.02;
-  b.parts_B.push_back(pts_B);
-  if (!b.convex) {
+  // collision parts in B: the hull when convex, HACD parts when concave
+  const TriangleMesh mesh_B = TransformMesh(b.mesh_O, b.X_OB.inverse());
+  const ConvexDecomposition dec = DecomposeConvex(mesh_B, mp->volume_m3);
+  b.hull_volume_ratio = dec.hull_volume_ratio;
+  b.convex = dec.convex;
+  b.parts_B = dec.parts;
+  b.decomposition = dec.method;
+  if (!b.convex && dec.method != "hacd") {
     std::cerr << "warning: " << o.mesh << ": object '" << o.name << "' is concave (hull/mesh volume "
               << Fmt(b.hull_volume_ratio) << "); simulated with its convex hull\n";
   }

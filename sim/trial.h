@@ -30,6 +30,7 @@ struct BodyModel {
   std::vector<std::vector<Eigen::Vector3d>> parts_B;
   bool convex = true;             ///< hull volume within 2% of the mesh volume
   double hull_volume_ratio = 1.0;  ///< hull volume / mesh volume
+  std::string decomposition;       ///< "hull", "hacd" or "hull (no HACD)"
   double friction = 0.5;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< initial pose from the scene
 };
