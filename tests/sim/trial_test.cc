@@ -98,6 +98,25 @@ TEST(Trial, PreGraspInsideTheObjectIsCollision) {
   EXPECT_EQ(r.failed_phase, "pre_grasp");
 }
 
+TEST(Trial, PreGraspInsideAnObstacleIsCollisionNamingIt) {
+  // approach from below (+z of O): backed off 13 cm, the palm sits in the plate under the box
+  TrialParams p = Short();
+  p.backoff_m = 0.13;
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03, Eigen::Vector3d::UnitZ()), p);
+  EXPECT_EQ(r.outcome, "collision");
+  EXPECT_EQ(r.failed_phase, "pre_grasp");
+  EXPECT_NE(r.detail.find("obstacle 'wall'"), std::string::npos) << r.detail;
+}
+
+TEST(Trial, HoldingMarginExceedsTheDefaultDisturbanceAndIsZeroForAWeakGrip) {
+  TrialParams p = Short();
+  p.approach_s = 0.05;
+  const double strong = HoldingMargin(F().scene, F().hand, F().target, Pinch(0.03), p, 8.0, 1);
+  EXPECT_GE(strong, 4.0);  // held at 2 and 4 m/s² at least
+  p.hold_scale = 0.03;
+  EXPECT_EQ(HoldingMargin(F().scene, F().hand, F().target, Pinch(0.03), p, 8.0, 1), 0.0);
+}
+
 TEST(Trial, PairWiderThanTheHandIsUnreachable) {
   const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.5 * (F().hand.max_opening_m() + 0.01)), Short());
   EXPECT_EQ(r.outcome, "unreachable");
