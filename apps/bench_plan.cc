@@ -1,0 +1,111 @@
+// bench plan: the paper's O(N^2) grasp-pair search against the grid search,
+// on noisy box clouds of growing size, from one run.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "apps/bench.h"
+#include "planner/grasp_search.h"
+#include "sim/mesh.h"
+
+namespace graspsim::app {
+namespace {
+
+PointCloud BenchCloud(size_t n, uint64_t seed) {
+  PointCloud c = sim::SampleSurface(sim::MakeBox({0.12, 0.08, 0.05}), n, seed);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> g(0.f, 1.f);
+  for (size_t i = 0; i < c.size(); ++i) {
+    c.points[i] += 0.0003f * Eigen::Vector3f(g(rng), g(rng), g(rng));
+    c.normals[i] = (c.normals[i] + 0.03f * Eigen::Vector3f(g(rng), g(rng), g(rng))).normalized();
+  }
+  return c;
+}
+
+nlohmann::json RunPlanBench(const BenchContext& ctx) {
+  const std::vector<size_t> sizes = ctx.quick ? std::vector<size_t>{2000, 10000} : std::vector<size_t>{10000, 50000, 200000};
+  const size_t full_reference_limit = ctx.quick ? 10000 : 50000;  // beyond: sampled queries
+  const size_t sampled_queries = 2000;
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<double> t_ref, t_fast1, t_fast;
+  for (size_t n : sizes) {
+    const PointCloud c = BenchCloud(n, ctx.seed + n);
+    nlohmann::json row;
+    row["points"] = n;
+
+    // the resolution once (kd-tree), outside both timings
+    const auto t0 = std::chrono::steady_clock::now();
+    const double res = MeanNearestNeighbourSpacing(c);
+    row["resolution_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    row["resolution_m"] = res;
+
+    // fast search, one thread and all threads
+    const PairSearchResult f1 = FastPairSearch(c, res, 1);
+    const PairSearchResult fn = FastPairSearch(c, res, ctx.threads);
+    row["fast_seconds_1_thread"] = f1.seconds;
+    row["fast_seconds"] = fn.seconds;
+    row["fast_threads"] = ctx.threads;
+    row["fast_pairs_tested"] = f1.pairs_tested;
+    row["threads_identical"] = f1.partner == fn.partner && f1.cos_angle == fn.cos_angle;
+
+    // the reference: full, or on a random subset of query points, extrapolated
+    std::vector<int> queries;
+    const bool full = n <= full_reference_limit;
+    if (!full) {
+      std::mt19937_64 rng(ctx.seed);
+      std::uniform_int_distribution<int> pick(0, static_cast<int>(n) - 1);
+      for (size_t q = 0; q < sampled_queries; ++q) queries.push_back(pick(rng));
+    }
+    const PairSearchResult ref =
+        full ? PaperReferenceSearch(c, res) : PaperReferenceSearchSubset(c, res, queries);
+    const double ref_seconds = full ? ref.seconds : ref.seconds * static_cast<double>(n) / sampled_queries;
+    row["reference_seconds"] = ref_seconds;
+    row["reference_extrapolated"] = !full;
+    if (!full) row["reference_queries"] = sampled_queries;
+    row["reference_pairs_tested"] = ref.pairs_tested;
+
+    // identical results on the points both evaluated
+    size_t compared = 0, mismatches = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!full && ref.partner[i] < 0 && std::find(queries.begin(), queries.end(), static_cast<int>(i)) == queries.end())
+        continue;
+      ++compared;
+      if (ref.partner[i] != f1.partner[i] || ref.cos_angle[i] != f1.cos_angle[i]) ++mismatches;
+    }
+    row["compared_points"] = compared;
+    row["mismatches"] = mismatches;
+    if (full) row["same_best_pair"] = ref.best_p == f1.best_p && ref.best_t == f1.best_t && ref.best_cos == f1.best_cos;
+    row["best_angle_rad"] = f1.best_angle_rad;
+    row["speedup_1_thread"] = ref_seconds / f1.seconds;
+    row["speedup"] = ref_seconds / fn.seconds;
+
+    // the ranked mode's restricted search (inward side, 1-10 cm widths)
+    PairSearchOptions ro;
+    ro.inward_only = true;
+    ro.min_width_m = 0.01;
+    ro.max_width_m = 0.10;
+    row["ranked_search_seconds_1_thread"] = FastPairSearch(c, res, 1, ro).seconds;
+
+    t_ref.push_back(ref_seconds);
+    t_fast1.push_back(f1.seconds);
+    t_fast.push_back(fn.seconds);
+    rows.push_back(row);
+  }
+  // empirical scaling exponents between the smallest and largest size
+  const double span = std::log(static_cast<double>(sizes.back()) / sizes.front());
+  nlohmann::json out;
+  out["baseline"] = "paper §4 all-pairs search (reference), single thread";
+  out["cloud"] = "noisy box 0.12 x 0.08 x 0.05 m (0.3 mm point noise, 0.03 normal noise)";
+  out["sizes"] = rows;
+  out["scaling_exponent_reference"] = std::log(t_ref.back() / t_ref.front()) / span;
+  out["scaling_exponent_fast_1_thread"] = std::log(t_fast1.back() / t_fast1.front()) / span;
+  out["scaling_exponent_fast"] = std::log(t_fast.back() / t_fast.front()) / span;
+  return out;
+}
+
+const bool kRegistered =
+    RegisterBenchStage("plan", "grasp-pair search: paper's all-pairs reference vs grid walk (exact)", RunPlanBench);
+
+}  // namespace
+}  // namespace graspsim::app

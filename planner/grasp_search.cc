@@ -1,0 +1,670 @@
+#include "planner/grasp_search.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "planner/error.h"
+#include "planner/normals.h"
+#include "planner/orient_normals.h"
+
+namespace graspsim {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The cloud in double precision with unit normals, and the candidate tests.
+// Both searches build this the same way and call the same Candidate/Cosine,
+// so their arithmetic is identical bit for bit.
+struct Prepared {
+  std::vector<Eigen::Vector3d> p;
+  std::vector<Eigen::Vector3d> n;
+  double r2 = 0.0;
+  double min2 = 0.0;  // 0: no minimum
+  double max2 = 0.0;  // 0: no maximum
+  bool inward = false;
+};
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void CheckSearchable(const PointCloud& cloud) {
+  if (cloud.empty()) throw InputError("cloud", "is empty");
+  if (cloud.normals.size() != cloud.size()) throw InputError("cloud", "has no normals (one per point needed)");
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.points[i].allFinite()) throw InputError("cloud", "point " + std::to_string(i) + " is not finite");
+    if (!cloud.normals[i].allFinite() || cloud.normals[i].squaredNorm() < 1e-12f)
+      throw InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
+  }
+}
+
+Prepared Prepare(const PointCloud& cloud, double radius_m, const PairSearchOptions& o) {
+  Prepared P;
+  P.p.resize(cloud.size());
+  P.n.resize(cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    P.p[i] = cloud.points[i].cast<double>();
+    Eigen::Vector3d n = cloud.normals[i].cast<double>();
+    P.n[i] = n / n.norm();
+  }
+  P.r2 = radius_m * radius_m;
+  P.min2 = o.min_width_m > 0 ? o.min_width_m * o.min_width_m : 0.0;
+  P.max2 = o.max_width_m > 0 ? o.max_width_m * o.max_width_m : 0.0;
+  P.inward = o.inward_only;
+  return P;
+}
+
+// whether q is a candidate for the line through pi along ni
+inline bool Candidate(const Prepared& P, const Eigen::Vector3d& pi, const Eigen::Vector3d& ni,
+                      const Eigen::Vector3d& q) {
+  const double vx = q.x() - pi.x();
+  const double vy = q.y() - pi.y();
+  const double vz = q.z() - pi.z();
+  const double s = vx * ni.x() + vy * ni.y() + vz * ni.z();
+  const double vv = vx * vx + vy * vy + vz * vz;
+  if (vv - s * s > P.r2) return false;
+  if (P.inward && !(s < 0.0)) return false;
+  if (vv < P.min2) return false;
+  if (P.max2 > 0.0 && vv > P.max2) return false;
+  return true;
+}
+
+inline double Cosine(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a.x() * b.x() + a.y() * b.y() + a.z() * b.z();
+}
+
+// the strict order of candidates: smaller cosine, then smaller index
+inline bool Better(double c, int j, double best_c, int best_j) {
+  return c < best_c || (c == best_c && j < best_j);
+}
+
+double ResolveResolution(const PointCloud& cloud, double resolution_m) {
+  if (resolution_m > 0.0) return resolution_m;
+  const double res = MeanNearestNeighbourSpacing(cloud);
+  if (!(res > 0.0)) throw InputError("cloud", "resolution is zero (fewer than two distinct points)");
+  return res;
+}
+
+void CheckOptions(const PairSearchOptions& o) {
+  if (!(o.radius_factor > 0.0) || !std::isfinite(o.radius_factor))
+    throw InputError("search", "radius factor must be positive, got " + Num(o.radius_factor));
+  if (!(o.min_width_m >= 0.0) || !(o.max_width_m >= 0.0))
+    throw InputError("search", "width limits must be non-negative");
+}
+
+// best pair over the per-point results: smallest cosine, then smallest i
+void Reduce(PairSearchResult& r) {
+  for (size_t i = 0; i < r.partner.size(); ++i) {
+    if (r.partner[i] < 0) continue;
+    if (r.best_p < 0 || r.cos_angle[i] < r.best_cos) {
+      r.best_p = static_cast<int>(i);
+      r.best_t = r.partner[i];
+      r.best_cos = r.cos_angle[i];
+    }
+  }
+  r.best_angle_rad = r.best_p >= 0 ? PairAngle(r.best_cos) : 0.0;
+}
+
+PairSearchResult Reference(const PointCloud& cloud, double resolution_m, const std::vector<int>* queries,
+                           const PairSearchOptions& options) {
+  const auto t0 = Clock::now();
+  CheckSearchable(cloud);
+  CheckOptions(options);
+  PairSearchResult r;
+  r.resolution_m = ResolveResolution(cloud, resolution_m);
+  r.radius_m = options.radius_factor * r.resolution_m;
+  const Prepared P = Prepare(cloud, r.radius_m, options);
+  const int n = static_cast<int>(cloud.size());
+  r.partner.assign(n, -1);
+  r.cos_angle.assign(n, 2.0);
+
+  // every query point against every other point
+  auto query = [&](int i) {
+    double best_c = 2.0;
+    int best_j = -1;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      if (!Candidate(P, P.p[i], P.n[i], P.p[j])) continue;
+      const double c = Cosine(P.n[i], P.n[j]);
+      if (Better(c, j, best_c, best_j)) {
+        best_c = c;
+        best_j = j;
+      }
+    }
+    r.partner[i] = best_j;
+    r.cos_angle[i] = best_j >= 0 ? best_c : 2.0;
+    r.pairs_tested += static_cast<uint64_t>(n - 1);
+  };
+  if (queries) {
+    for (int i : *queries) {
+      if (i < 0 || i >= n) throw InputError("search", "query index " + std::to_string(i) + " out of range");
+      query(i);
+    }
+  } else {
+    for (int i = 0; i < n; ++i) query(i);
+  }
+  Reduce(r);
+  r.seconds = SecondsSince(t0);
+  return r;
+}
+
+// A bounding-volume hierarchy over the points (a kd-tree with tight boxes):
+// median splits on the longest axis, leaves of up to kLeaf points; each node
+// keeps the box of its points and the box of their unit normals. Points are
+// stored in leaf order (bit-identical copies of the prepared values).
+constexpr int kLeaf = 8;
+
+struct Node {
+  double lo[3], hi[3];    // box of the points
+  double nlo[3], nhi[3];  // box of the normals
+  int begin = 0, end = 0;  // points [begin, end)
+  int left = -1, right = -1;
+};
+
+struct Tree {
+  std::vector<Node> nodes;
+  std::vector<Eigen::Vector3d> p, n;
+  std::vector<int> id;
+};
+
+int BuildNode(Tree& T, const Prepared& P, std::vector<int>& order, int begin, int end) {
+  const int me = static_cast<int>(T.nodes.size());
+  T.nodes.emplace_back();
+  Node nd;
+  nd.begin = begin;
+  nd.end = end;
+  for (int a = 0; a < 3; ++a) {
+    nd.lo[a] = nd.nlo[a] = std::numeric_limits<double>::infinity();
+    nd.hi[a] = nd.nhi[a] = -std::numeric_limits<double>::infinity();
+  }
+  for (int m = begin; m < end; ++m) {
+    const int i = order[m];
+    for (int a = 0; a < 3; ++a) {
+      nd.lo[a] = std::min(nd.lo[a], P.p[i][a]);
+      nd.hi[a] = std::max(nd.hi[a], P.p[i][a]);
+      nd.nlo[a] = std::min(nd.nlo[a], P.n[i][a]);
+      nd.nhi[a] = std::max(nd.nhi[a], P.n[i][a]);
+    }
+  }
+  if (end - begin > kLeaf) {
+    // median split on the longest axis (ties by index: deterministic)
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (nd.hi[a] - nd.lo[a] > nd.hi[axis] - nd.lo[axis]) axis = a;
+    const int mid = begin + (end - begin) / 2;
+    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int x, int y) {
+      return P.p[x][axis] < P.p[y][axis] || (P.p[x][axis] == P.p[y][axis] && x < y);
+    });
+    nd.left = BuildNode(T, P, order, begin, mid);
+    nd.right = BuildNode(T, P, order, mid, end);
+  }
+  T.nodes[me] = nd;
+  return me;
+}
+
+Tree BuildTree(const Prepared& P) {
+  Tree T;
+  std::vector<int> order(P.p.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  T.nodes.reserve(2 * P.p.size() / kLeaf + 2);
+  BuildNode(T, P, order, 0, static_cast<int>(order.size()));
+  T.p.resize(order.size());
+  T.n.resize(order.size());
+  T.id = order;
+  for (size_t m = 0; m < order.size(); ++m) {
+    T.p[m] = P.p[order[m]];
+    T.n[m] = P.n[order[m]];
+  }
+  return T;
+}
+
+// Whether the line p + s n, s in [s0, s1], comes within `re` of the box
+// (conservative: the box grown by re, slab test with the reciprocal inv of
+// n; its rounding is far inside the relative margin of re).
+inline bool LineNearBox(const Node& nd, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                        const Eigen::Vector3d& inv, double re, double s0, double s1) {
+  for (int a = 0; a < 3; ++a) {
+    const double lo = nd.lo[a] - re, hi = nd.hi[a] + re;
+    if (n[a] == 0.0) {
+      if (p[a] < lo || p[a] > hi) return false;
+      continue;
+    }
+    double t0 = (lo - p[a]) * inv[a], t1 = (hi - p[a]) * inv[a];
+    if (t0 > t1) std::swap(t0, t1);
+    s0 = std::max(s0, t0);
+    s1 = std::min(s1, t1);
+    if (s0 > s1) return false;
+  }
+  return true;
+}
+
+// A lower bound of n.n_j over the node's normals, computed in Cosine's order
+// (rounding is monotone, so it never exceeds a computed Cosine).
+inline double CosineLowerBound(const Node& nd, const Eigen::Vector3d& n) {
+  const double x = std::min(n.x() * nd.nlo[0], n.x() * nd.nhi[0]);
+  const double y = std::min(n.y() * nd.nlo[1], n.y() * nd.nhi[1]);
+  const double z = std::min(n.z() * nd.nlo[2], n.z() * nd.nhi[2]);
+  return x + y + z;
+}
+
+// One line's query: the nodes whose box the cylinder of radius r around the
+// line can reach, skipping those whose normals cannot beat the best so far.
+// Every point the reference would accept is tested with the reference's tests.
+void QueryLine(const Tree& T, const Prepared& P, int i, const PairSearchOptions& o, double r, int& best_j,
+               double& best_c, uint64_t& tested) {
+  const Eigen::Vector3d& pi = P.p[i];
+  const Eigen::Vector3d& ni = P.n[i];
+  const double re = r * (1.0 + 1e-6) + 1e-12;
+  // parameter range of the closest point on the line: narrowed by the width
+  // limit (|s| <= |v|) and the inward side (s < 0)
+  const double inf = std::numeric_limits<double>::infinity();
+  double s0 = -inf, s1 = inf;
+  if (o.max_width_m > 0) {
+    const double w = o.max_width_m * (1.0 + 1e-9) + 1e-12;
+    s0 = -w;
+    s1 = w;
+  }
+  if (o.inward_only) s1 = std::min(s1, 1e-12);
+  Eigen::Vector3d inv;
+  for (int a = 0; a < 3; ++a) inv[a] = ni[a] != 0.0 ? 1.0 / ni[a] : 0.0;
+
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& nd = T.nodes[stack[--top]];
+    if (!LineNearBox(nd, pi, ni, inv, re, s0, s1)) continue;
+    if (CosineLowerBound(nd, ni) > best_c + 1e-12) continue;
+    if (nd.left < 0) {
+      tested += static_cast<uint64_t>(nd.end - nd.begin);
+      for (int m = nd.begin; m < nd.end; ++m) {
+        const int j = T.id[m];
+        if (j == i) continue;
+        if (!Candidate(P, pi, ni, T.p[m])) continue;
+        const double c = Cosine(ni, T.n[m]);
+        if (Better(c, j, best_c, best_j)) {
+          best_c = c;
+          best_j = j;
+        }
+      }
+      continue;
+    }
+    // children that pass both tests, the one farther from p first (near p
+    // the normals resemble n_i, and a far, good candidate prunes them)
+    int kids[2] = {nd.left, nd.right};
+    double dist[2];
+    for (int c = 0; c < 2; ++c) {
+      const Node& ch = T.nodes[kids[c]];
+      double d2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double m = 0.5 * (ch.lo[a] + ch.hi[a]) - pi[a];
+        d2 += m * m;
+      }
+      dist[c] = d2;
+    }
+    if (dist[0] >= dist[1]) {
+      stack[top++] = kids[1];
+      stack[top++] = kids[0];
+    } else {
+      stack[top++] = kids[0];
+      stack[top++] = kids[1];
+    }
+  }
+}
+
+}  // namespace
+
+double PairAngle(double cos_angle) { return std::acos(std::min(1.0, std::max(-1.0, cos_angle))); }
+
+PairSearchResult PaperReferenceSearch(const PointCloud& cloud, double resolution_m,
+                                      const PairSearchOptions& options) {
+  return Reference(cloud, resolution_m, nullptr, options);
+}
+
+PairSearchResult PaperReferenceSearchSubset(const PointCloud& cloud, double resolution_m,
+                                            const std::vector<int>& queries, const PairSearchOptions& options) {
+  return Reference(cloud, resolution_m, &queries, options);
+}
+
+PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, int threads,
+                                const PairSearchOptions& options) {
+  const auto t0 = Clock::now();
+  CheckSearchable(cloud);
+  CheckOptions(options);
+  PairSearchResult r;
+  r.resolution_m = ResolveResolution(cloud, resolution_m);
+  r.radius_m = options.radius_factor * r.resolution_m;
+  const Prepared P = Prepare(cloud, r.radius_m, options);
+  const int n = static_cast<int>(cloud.size());
+  r.partner.assign(n, -1);
+  r.cos_angle.assign(n, 2.0);
+  const Tree tree = BuildTree(P);
+
+  // points handed out in fixed chunks, in the tree's leaf order (neighbouring
+  // queries walk the same nodes: cache-friendly); each point's result depends
+  // on that point only, so the output is the same for any thread count
+  const int kChunk = 256;
+  std::atomic<int> next{0};
+  std::atomic<uint64_t> tested{0};
+  auto worker = [&] {
+    uint64_t local = 0;
+    for (;;) {
+      const int begin = next.fetch_add(kChunk);
+      if (begin >= n) break;
+      const int end = std::min(n, begin + kChunk);
+      for (int m = begin; m < end; ++m) {
+        const int i = tree.id[m];
+        int best_j = -1;
+        double best_c = 2.0;
+        QueryLine(tree, P, i, options, r.radius_m, best_j, best_c, local);
+        r.partner[i] = best_j;
+        r.cos_angle[i] = best_j >= 0 ? best_c : 2.0;
+      }
+    }
+    tested += local;
+  };
+  const int nt = std::max(1, std::min(threads, 64));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < nt; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  r.pairs_tested = tested.load();
+  Reduce(r);
+  r.seconds = SecondsSince(t0);
+  return r;
+}
+
+}  // namespace graspsim
+
+namespace graspsim {
+
+namespace {
+
+constexpr size_t kMinPlanPoints = 10;
+constexpr double kPaperMinAngle = 3.12;
+
+// the working cloud: finite points with usable normals, and their indices
+// in the caller's cloud
+struct Working {
+  PointCloud cloud;
+  std::vector<int> original;
+};
+
+Working PrepareNormals(const PointCloud& in, int threads, PlanStats& st) {
+  Working w;
+  w.cloud = in;
+  if (in.has_normals()) {
+    st.normals_orientation = "given";
+  } else {
+    // estimate (PCL), then orient outward
+    NormalParams np;
+    np.threads = threads;
+    const bool per_point = in.viewpoints.size() == in.size();
+    np.orientation = per_point ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
+    EstimateNormals(w.cloud, np);
+    if (!per_point) OrientNormalsOutward(w.cloud);
+    st.normals_estimated = true;
+    st.normals_orientation = per_point ? "viewpoints" : "mst";
+  }
+  // drop points whose estimated normal is undefined (too few neighbours)
+  PointCloud kept;
+  kept.sensor_origin = w.cloud.sensor_origin;
+  for (size_t i = 0; i < w.cloud.size(); ++i) {
+    const Eigen::Vector3f& n = w.cloud.normals[i];
+    if (!n.allFinite() || n.squaredNorm() < 1e-12f) continue;
+    kept.points.push_back(w.cloud.points[i]);
+    kept.normals.push_back(n);
+    w.original.push_back(static_cast<int>(i));
+  }
+  w.cloud = std::move(kept);
+  return w;
+}
+
+struct PairCandidate {
+  int i = -1, j = -1;  // working indices
+  double score = 0.0;
+  Eigen::Vector3d mid, axis;
+};
+
+}  // namespace
+
+void PlanParams::Validate() const {
+  const std::string src = "plan";
+  if (mode != "ranked" && mode != "paper") throw InputError(src, "mode must be 'ranked' or 'paper', got '" + mode + "'");
+  if (search != "fast" && search != "reference")
+    throw InputError(src, "search must be 'fast' or 'reference', got '" + search + "'");
+  if (top < 1) throw InputError(src, "--top must be at least 1, got " + std::to_string(top));
+  if (!std::isfinite(friction) || !(friction > 0.0))
+    throw InputError(src, "--friction must be a positive number, got " + Num(friction));
+  if (!std::isfinite(min_angle_rad) || min_angle_rad < 0.0 || min_angle_rad >= M_PI)
+    throw InputError(src, "--min-angle must be in [0, pi) rad, got " + Num(min_angle_rad));
+  if (!std::isfinite(max_width_m) || !(max_width_m > 0.0))
+    throw InputError(src, "--max-width must be positive (the hand's opening, m), got " + Num(max_width_m));
+  if (!std::isfinite(min_width_m) || min_width_m < 0.0)
+    throw InputError(src, "--min-width must be non-negative, got " + Num(min_width_m));
+  if (min_width_m >= max_width_m)
+    throw InputError(src, "--min-width (" + Num(min_width_m) + " m) must be below --max-width (" + Num(max_width_m) + " m)");
+  if (threads < 1) throw InputError(src, "threads must be at least 1");
+  if (!std::isfinite(radius_factor) || !(radius_factor > 0.0))
+    throw InputError(src, "radius factor must be positive, got " + Num(radius_factor));
+  if (!(nms_distance_m >= 0.0) || !(nms_angle_rad >= 0.0)) throw InputError(src, "NMS thresholds must be non-negative");
+  if (approach_samples < 4) throw InputError(src, "approach samples must be at least 4");
+  if (!(approach_corridor_m > 0.0)) throw InputError(src, "approach corridor must be positive");
+}
+
+Eigen::Vector3d ChooseApproach(const PointCloud& cloud_C, const Eigen::Vector3d& p, const Eigen::Vector3d& t,
+                               int samples, double corridor_m) {
+  const Eigen::Vector3d x = (t - p).normalized();
+  // an orthonormal basis (e1, e2) of the plane perpendicular to x
+  int least = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(x[a]) < std::abs(x[least])) least = a;
+  const Eigen::Vector3d e1 = x.cross(Eigen::Vector3d::Unit(least)).normalized();
+  const Eigen::Vector3d e2 = x.cross(e1);
+  const Eigen::Vector3d mid = 0.5 * (p + t);
+
+  // each point in the (e1, e2) plane
+  std::vector<Eigen::Vector2d> ab;
+  ab.reserve(cloud_C.size());
+  for (const auto& q : cloud_C.points) {
+    const Eigen::Vector3d d = q.cast<double>() - mid;
+    ab.emplace_back(d.dot(e1), d.dot(e2));
+  }
+
+  // the direction along which the corridor's points extend least
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d best_z = e1;
+  for (int s = 0; s < samples; ++s) {
+    const double th = 2.0 * M_PI * s / samples;
+    const double c = std::cos(th), sn = std::sin(th);
+    double extent = 0.0;
+    for (const auto& v : ab) {
+      const double across = v.x() * sn - v.y() * c;  // along y = z x x
+      if (std::abs(across) > corridor_m) continue;
+      extent = std::max(extent, v.x() * c + v.y() * sn);
+    }
+    if (extent < best) {
+      best = extent;
+      best_z = c * e1 + sn * e2;
+    }
+  }
+  return best_z.normalized();
+}
+
+GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanStats* stats_out) {
+  const auto t0 = Clock::now();
+  params.Validate();
+  PlanStats st;
+  st.points = cloud_C.size();
+
+  // input checks
+  if (cloud_C.empty()) throw InputError("cloud", "is empty");
+  if (cloud_C.size() < kMinPlanPoints)
+    throw InputError("cloud", "has " + std::to_string(cloud_C.size()) + " points; planning needs at least " +
+                                  std::to_string(kMinPlanPoints));
+  for (size_t i = 0; i < cloud_C.size(); ++i)
+    if (!cloud_C.points[i].allFinite())
+      throw InputError("cloud", "point " + std::to_string(i) + " is not finite (remove non-finite points first)");
+  if (cloud_C.has_normals()) {
+    if (cloud_C.normals.size() != cloud_C.size()) throw InputError("cloud", "has a normal count unlike its point count");
+    for (size_t i = 0; i < cloud_C.size(); ++i)
+      if (!cloud_C.normals[i].allFinite() || cloud_C.normals[i].squaredNorm() < 1e-12f)
+        throw InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
+  }
+  const double res = MeanNearestNeighbourSpacing(cloud_C);
+  if (!(res > 0.0)) throw InputError("cloud", "resolution is zero (all points coincide)");
+
+  // outward normals
+  const Working w = PrepareNormals(cloud_C, params.threads, st);
+  const PointCloud& C = w.cloud;
+  if (C.size() < 2) throw InputError("cloud", "too few points with a defined normal");
+  const int n = static_cast<int>(C.size());
+
+  // the pair search
+  const bool paper = params.mode == "paper";
+  PairSearchOptions so;
+  so.radius_factor = params.radius_factor;
+  if (!paper) {
+    so.min_width_m = params.min_width_m;
+    so.max_width_m = params.max_width_m;
+    so.inward_only = true;
+  }
+  const PairSearchResult sr = params.search == "reference" ? PaperReferenceSearch(C, res, so)
+                                                           : FastPairSearch(C, res, params.threads, so);
+  st.radius_m = sr.radius_m;
+  st.search_seconds = sr.seconds;
+  st.best_angle_rad = sr.best_angle_rad;
+
+  // acceptance: the friction cone, or the normals' angle
+  const double min_angle = params.min_angle_rad > 0 ? params.min_angle_rad : (paper ? kPaperMinAngle : 0.0);
+  const double cone = min_angle > 0 ? 0.0 : std::atan(params.friction);
+  st.cone_half_angle_rad = cone;
+  st.min_angle_rad = min_angle;
+
+  // centre of mass estimate and object size for the score
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lo = C.points[0].cast<double>(), hi = lo;
+  for (const auto& q : C.points) {
+    centroid += q.cast<double>();
+    lo = lo.cwiseMin(q.cast<double>());
+    hi = hi.cwiseMax(q.cast<double>());
+  }
+  centroid /= n;
+  st.centroid_C = centroid;
+  const double half_diag = std::max(1e-9, 0.5 * (hi - lo).norm());
+
+  // accepted pairs with their scores
+  std::vector<PairCandidate> cands;
+  for (int i = 0; i < n; ++i) {
+    const int j = sr.partner[i];
+    if (j < 0) continue;
+    ++st.pairs_found;
+    if (paper && i != sr.best_p) continue;
+    const Eigen::Vector3d p = C.points[i].cast<double>(), t = C.points[j].cast<double>();
+    const Eigen::Vector3d np = C.normals[i].cast<double>().normalized(), nt = C.normals[j].cast<double>().normalized();
+    const double width = (t - p).norm();
+    if (!(width > 0.0)) continue;
+    const Eigen::Vector3d u = (t - p) / width;
+    const double alpha = PairAngle(sr.cos_angle[i]);
+    double margin = 0.0;
+    if (min_angle > 0) {
+      if (!(alpha > min_angle)) continue;
+      margin = (alpha - min_angle) / (M_PI - min_angle);
+    } else {
+      // the axis p->t inside both friction cones (inward normals -n)
+      const double ang_p = std::acos(std::min(1.0, std::max(-1.0, -np.dot(u))));
+      const double ang_t = std::acos(std::min(1.0, std::max(-1.0, nt.dot(u))));
+      const double worst = std::max(ang_p, ang_t);
+      if (!(worst <= cone)) continue;
+      margin = 1.0 - worst / cone;
+    }
+    if (!paper && (width < params.min_width_m || width > params.max_width_m)) continue;
+    // distance of the pair axis from the centre of mass
+    const Eigen::Vector3d d = centroid - p;
+    const double axis_dist = (d - d.dot(u) * u).norm();
+    const double com_term = 1.0 - std::min(1.0, axis_dist / half_diag);
+    PairCandidate c;
+    c.i = i;
+    c.j = j;
+    c.score = 0.5 * margin + 0.5 * com_term;
+    c.mid = 0.5 * (p + t);
+    c.axis = u;
+    cands.push_back(c);
+  }
+  st.pairs_accepted = cands.size();
+
+  // rank, then non-maximum suppression on midpoint and (unsigned) axis
+  std::sort(cands.begin(), cands.end(), [](const PairCandidate& a, const PairCandidate& b) {
+    if (a.score != b.score) return a.score > b.score;
+    if (a.i != b.i) return a.i < b.i;
+    return a.j < b.j;
+  });
+  const double cos_nms = std::cos(params.nms_angle_rad);
+  std::vector<PairCandidate> chosen;
+  const size_t want = paper ? 1 : static_cast<size_t>(params.top);
+  for (const auto& c : cands) {
+    if (chosen.size() >= want) break;
+    bool dup = false;
+    for (const auto& s : chosen)
+      if ((c.mid - s.mid).norm() < params.nms_distance_m && std::abs(c.axis.dot(s.axis)) >= cos_nms) {
+        dup = true;
+        break;
+      }
+    if (!dup) chosen.push_back(c);
+  }
+
+  // the grasps: frame, approach, thumb on p and fingers on t
+  GraspSet out;
+  out.frame = params.frame;
+  out.mode = params.mode;
+  out.seed = params.seed;
+  out.resolution_m = res;
+  for (const auto& c : chosen) {
+    Grasp g;
+    g.p = C.points[c.i].cast<double>();
+    g.t = C.points[c.j].cast<double>();
+    g.normal_p = C.normals[c.i].cast<double>().normalized();
+    g.normal_t = C.normals[c.j].cast<double>().normalized();
+    g.angle_rad = PairAngle(sr.cos_angle[c.i]);
+    g.width_m = (g.t - g.p).norm();
+    g.approach = ChooseApproach(C, g.p, g.t, params.approach_samples, params.approach_corridor_m);
+    g.X_CG = GraspFrame(g.p, g.t, g.approach);
+    g.score = paper ? g.angle_rad : c.score;
+    g.index_p = w.original[c.i];
+    g.index_t = w.original[c.j];
+    out.grasps.push_back(g);
+  }
+  out.graspable = !out.grasps.empty();
+
+  // one-line verdict
+  std::ostringstream v;
+  if (out.graspable) {
+    v << out.grasps.size() << " grasp(s); best width " << out.grasps[0].width_m << " m, angle "
+      << out.grasps[0].angle_rad << " rad";
+  } else if (!sr.found()) {
+    v << (paper ? "no point has a partner on its normal line"
+                : "no antipodal pair within the hand's opening [" + Num(params.min_width_m) + ", " +
+                      Num(params.max_width_m) + "] m");
+  } else if (min_angle > 0) {
+    v << "best pair angle " << sr.best_angle_rad << " rad is not above " << min_angle << " rad";
+  } else {
+    v << "no pair within the widths lies in the friction cone (mu " << params.friction << ", half-angle " << cone
+      << " rad)";
+  }
+  st.verdict = v.str();
+  out.seconds = SecondsSince(t0);
+  if (stats_out) *stats_out = st;
+  return out;
+}
+
+}  // namespace graspsim

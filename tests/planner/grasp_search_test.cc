@@ -1,0 +1,245 @@
+// Grasp-point-pair search (paper §4): reference, fast path, ranked planning.
+#include "planner/grasp_search.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "planner/cloud.h"
+#include "planner/error.h"
+#include "planner/normals.h"
+#include "planner/orient_normals.h"
+#include "sim/mesh.h"
+
+namespace graspsim {
+namespace {
+
+using sim::TriangleMesh;
+
+// surface samples of a mesh with Gaussian noise on points (m) and normals (rad-ish)
+PointCloud Noisy(const TriangleMesh& mesh, size_t n, uint64_t seed, double point_sigma, double normal_sigma) {
+  PointCloud c = sim::SampleSurface(mesh, n, seed);
+  std::mt19937_64 rng(seed * 7919 + 13);
+  std::normal_distribution<float> g(0.f, 1.f);
+  for (size_t i = 0; i < c.size(); ++i) {
+    c.points[i] += static_cast<float>(point_sigma) * Eigen::Vector3f(g(rng), g(rng), g(rng));
+    c.normals[i] = (c.normals[i] + static_cast<float>(normal_sigma) * Eigen::Vector3f(g(rng), g(rng), g(rng))).normalized();
+  }
+  return c;
+}
+
+Eigen::Isometry3d RandomPose(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Quaterniond q(u(rng), u(rng), u(rng), u(rng));
+  q.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.toRotationMatrix();
+  X.translation() = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.3;
+  return X;
+}
+
+void ExpectSameSearch(const PairSearchResult& ref, const PairSearchResult& fast, const std::string& what) {
+  ASSERT_EQ(ref.partner.size(), fast.partner.size()) << what;
+  size_t mismatches = 0;
+  for (size_t i = 0; i < ref.partner.size(); ++i)
+    if (ref.partner[i] != fast.partner[i] || ref.cos_angle[i] != fast.cos_angle[i]) ++mismatches;
+  EXPECT_EQ(mismatches, 0u) << what;
+  EXPECT_EQ(ref.best_p, fast.best_p) << what;
+  EXPECT_EQ(ref.best_t, fast.best_t) << what;
+  EXPECT_EQ(ref.best_cos, fast.best_cos) << what;
+  EXPECT_EQ(ref.best_angle_rad, fast.best_angle_rad) << what;
+}
+
+// ---------------------------------------------------------------- search
+
+TEST(PairSearch, BoxBestPairOnOppositeFaces) {
+  const PointCloud c = Noisy(sim::MakeBox({0.06, 0.06, 0.06}), 3000, 1, 0.0, 0.0);
+  const PairSearchResult r = FastPairSearch(c, 0.0, 1);
+  ASSERT_TRUE(r.found());
+  EXPECT_NEAR(r.best_angle_rad, M_PI, 1e-6);
+  // the pair spans the box's side along the shared normal
+  const Eigen::Vector3f d = c.points[r.best_t] - c.points[r.best_p];
+  EXPECT_NEAR(std::abs(d.dot(c.normals[r.best_p])), 0.06, 1e-4);
+  EXPECT_GT(r.resolution_m, 0.0);
+  EXPECT_NEAR(r.radius_m, 1.5 * r.resolution_m, 1e-15);
+}
+
+TEST(PairSearch, SpherePairsAreDiametric) {
+  const double R = 0.04;
+  const PointCloud c = Noisy(sim::MakeIcosphere(R, 4), 3000, 2, 0.0002, 0.0);
+  // sphere normals: exactly radial from the samples' facets; use radial normals
+  PointCloud radial = c;
+  for (size_t i = 0; i < c.size(); ++i) radial.normals[i] = c.points[i].normalized();
+  const PairSearchResult r = FastPairSearch(radial, 0.0, 2);
+  ASSERT_TRUE(r.found());
+  EXPECT_GT(r.best_angle_rad, 3.12);
+  // the best pair and every pair with opposing normals is diametric; a point
+  // whose line misses every antipodal sample (sparse cloud) keeps a neighbour
+  EXPECT_NEAR((radial.points[r.best_t] - radial.points[r.best_p]).norm(), 2 * R, 0.002);
+  size_t diametric = 0, opposing = 0;
+  for (size_t i = 0; i < radial.size(); ++i) {
+    if (r.partner[i] < 0 || r.cos_angle[i] > 0.0) continue;
+    ++opposing;
+    const double width = (radial.points[r.partner[i]] - radial.points[i]).norm();
+    if (std::abs(width - 2 * R) < 0.002) ++diametric;
+  }
+  EXPECT_GT(opposing, radial.size() * 8 / 10);
+  EXPECT_EQ(diametric, opposing);
+}
+
+TEST(PairSearch, FastEqualsReferenceOnRandomClouds) {
+  std::mt19937_64 rng(42);
+  int clouds = 0;
+  for (int k = 0; k < 60; ++k) {
+    std::uniform_real_distribution<double> u(0.02, 0.12);
+    TriangleMesh m;
+    switch (k % 4) {
+      case 0: m = sim::MakeBox({u(rng), u(rng), u(rng)}); break;
+      case 1: m = sim::MakeIcosphere(u(rng) * 0.5, 3); break;
+      case 2: m = sim::MakeCylinder(u(rng) * 0.4, u(rng) * 1.5, 24); break;
+      default: {
+        m = sim::MakeBox({0.05, 0.02, 0.01});
+        sim::AppendMesh(m, sim::TransformMesh(sim::MakeIcosphere(0.02, 2), RandomPose(rng)));
+      }
+    }
+    m = sim::TransformMesh(m, RandomPose(rng));
+    const size_t n = 300 + (rng() % 1500);
+    PointCloud c = Noisy(m, n, 100 + k, 0.0005 * (k % 3), 0.05 * ((k / 4) % 3));
+    if (k % 10 == 9) {
+      // quantised normals: many exact ties, which the order must break alike
+      for (auto& nn : c.normals) {
+        int a = 0;
+        for (int b = 1; b < 3; ++b)
+          if (std::abs(nn[b]) > std::abs(nn[a])) a = b;
+        nn = Eigen::Vector3f::Unit(a) * (nn[a] > 0 ? 1.f : -1.f);
+      }
+    }
+    PairSearchOptions o;
+    if (k % 3 == 1) {
+      o.inward_only = true;
+      o.min_width_m = 0.01;
+      o.max_width_m = 0.08;
+    } else if (k % 3 == 2) {
+      o.radius_factor = 3.0;
+      o.max_width_m = 0.05;
+    }
+    const PairSearchResult ref = PaperReferenceSearch(c, 0.0, o);
+    const PairSearchResult fast = FastPairSearch(c, 0.0, 1 + k % 3, o);
+    ExpectSameSearch(ref, fast, "cloud " + std::to_string(k));
+    EXPECT_LE(fast.pairs_tested, ref.pairs_tested);
+    ++clouds;
+  }
+  EXPECT_EQ(clouds, 60);
+}
+
+TEST(PairSearch, FastEqualsReferenceOnUniformRandomPoints) {
+  // points filling a volume with random normals: the worst case for the grid
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> u(-0.05f, 0.05f);
+  std::normal_distribution<float> g(0.f, 1.f);
+  for (int k = 0; k < 5; ++k) {
+    PointCloud c;
+    for (int i = 0; i < 800; ++i) {
+      c.points.emplace_back(u(rng), u(rng), u(rng) * (k + 1) * 0.2f);
+      c.normals.push_back(Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized());
+    }
+    ExpectSameSearch(PaperReferenceSearch(c, 0.0), FastPairSearch(c, 0.0, 2), "uniform " + std::to_string(k));
+  }
+}
+
+TEST(PairSearch, SubsetMatchesFullReference) {
+  const PointCloud c = Noisy(sim::MakeBox({0.05, 0.03, 0.02}), 1000, 3, 0.0003, 0.02);
+  const PairSearchResult full = PaperReferenceSearch(c, 0.0);
+  const PairSearchResult sub = PaperReferenceSearchSubset(c, 0.0, {5, 77, 400});
+  for (int i : {5, 77, 400}) {
+    EXPECT_EQ(sub.partner[i], full.partner[i]);
+    EXPECT_EQ(sub.cos_angle[i], full.cos_angle[i]);
+  }
+  EXPECT_EQ(sub.partner[6], -1);
+}
+
+TEST(PairSearch, DeterministicAcrossThreadCounts) {
+  const PointCloud c = Noisy(sim::MakeCylinder(0.02, 0.1, 32), 4000, 9, 0.0005, 0.05);
+  const PairSearchResult one = FastPairSearch(c, 0.0, 1);
+  for (int t : {2, 3, 8}) {
+    const PairSearchResult many = FastPairSearch(c, 0.0, t);
+    ExpectSameSearch(one, many, "threads " + std::to_string(t));
+    EXPECT_EQ(one.pairs_tested, many.pairs_tested);
+  }
+}
+
+TEST(PairSearch, RejectsMissingOrNonFiniteNormals) {
+  PointCloud c = Noisy(sim::MakeBox({0.05, 0.05, 0.05}), 200, 4, 0, 0);
+  PointCloud no_normals = c;
+  no_normals.normals.clear();
+  EXPECT_THROW(FastPairSearch(no_normals, 0.0, 1), InputError);
+  EXPECT_THROW(PaperReferenceSearch(no_normals, 0.0), InputError);
+  PointCloud bad = c;
+  bad.normals[3] = Eigen::Vector3f(NAN, 0, 0);
+  EXPECT_THROW(FastPairSearch(bad, 0.0, 1), InputError);
+  bad = c;
+  bad.points[5].x() = INFINITY;
+  EXPECT_THROW(PaperReferenceSearch(bad, 0.0), InputError);
+  EXPECT_THROW(FastPairSearch(PointCloud{}, 0.0, 1), InputError);
+}
+
+// ------------------------------------------------------------ orientation
+
+// A U channel from three touching, non-overlapping boxes; only the outer
+// surface is kept (samples on a face shared with another box are dropped).
+PointCloud UChannel(size_t per_box, uint64_t seed) {
+  const double W = 0.10, T = 0.015, H = 0.08, D = 0.05;
+  struct B {
+    Eigen::Vector3d lo, hi;
+  };
+  const std::vector<B> boxes = {{{0, 0, 0}, {W, T, D}}, {{0, T, 0}, {T, H, D}}, {{W - T, T, 0}, {W, H, D}}};
+  PointCloud out;
+  for (size_t b = 0; b < boxes.size(); ++b) {
+    const Eigen::Vector3d size = boxes[b].hi - boxes[b].lo;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = 0.5 * (boxes[b].lo + boxes[b].hi);
+    const PointCloud s = sim::SampleSurface(sim::TransformMesh(sim::MakeBox(size), X), per_box, seed + b);
+    for (size_t i = 0; i < s.size(); ++i) {
+      const Eigen::Vector3d q = s.points[i].cast<double>();
+      bool inner = false;
+      for (size_t o = 0; o < boxes.size(); ++o) {
+        if (o == b) continue;
+        const double e = 1e-7;
+        if ((q.array() >= boxes[o].lo.array() - e).all() && (q.array() <= boxes[o].hi.array() + e).all()) inner = true;
+      }
+      if (inner) continue;
+      out.points.push_back(s.points[i]);
+      out.normals.push_back(s.normals[i]);
+    }
+  }
+  return out;
+}
+
+TEST(OrientNormals, MstOrientsAConcaveUChannelOutward) {
+  const PointCloud truth = UChannel(2500, 5);
+  PointCloud c = truth;
+  c.normals.clear();
+  NormalParams np;
+  np.orientation = NormalOrientation::kAwayFromCentroid;
+  EstimateNormals(c, np);
+  // away-from-centroid is wrong inside the channel: the baseline must fail there
+  const double centroid_rule = FractionAgreeing(c, truth.normals);
+  OrientNormalsOutward(c);
+  const double mst = FractionAgreeing(c, truth.normals);
+  EXPECT_LT(centroid_rule, 0.95);
+  EXPECT_GT(mst, 0.97) << "centroid rule " << centroid_rule;
+}
+
+TEST(OrientNormals, ViewpointsOrientEachPointTowardsItsSensor) {
+  const PointCloud truth = UChannel(1500, 6);
+  PointCloud c = truth;
+  c.normals.clear();
+  // each point seen from a sensor 0.5 m out along its true normal
+  for (size_t i = 0; i < c.size(); ++i) c.viewpoints.push_back(c.points[i] + 0.5f * truth.normals[i]);
+  EstimateNormals(c, NormalParams{});
+  EXPECT_GT(FractionAgreeing(c, truth.normals), 0.99);
+}
+
+}  // namespace
+}  // namespace graspsim
