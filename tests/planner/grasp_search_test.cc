@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "planner/cloud.h"
@@ -239,6 +240,228 @@ TEST(OrientNormals, ViewpointsOrientEachPointTowardsItsSensor) {
   for (size_t i = 0; i < c.size(); ++i) c.viewpoints.push_back(c.points[i] + 0.5f * truth.normals[i]);
   EstimateNormals(c, NormalParams{});
   EXPECT_GT(FractionAgreeing(c, truth.normals), 0.99);
+}
+
+// ---------------------------------------------------------------- planning
+
+void ExpectWellFormed(const Grasp& g) {
+  EXPECT_NEAR(g.width_m, (g.t - g.p).norm(), 1e-12);
+  const Eigen::Vector3d x = (g.t - g.p).normalized();
+  EXPECT_NEAR(g.approach.norm(), 1.0, 1e-9);
+  EXPECT_NEAR(g.approach.dot(x), 0.0, 1e-9);
+  const Eigen::Matrix3d R = g.X_CG.linear();
+  EXPECT_TRUE((R.transpose() * R).isApprox(Eigen::Matrix3d::Identity(), 1e-9));
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-9);
+  EXPECT_TRUE(R.col(0).isApprox(x, 1e-9));
+  EXPECT_TRUE(R.col(2).isApprox(g.approach, 1e-9));
+  EXPECT_TRUE(g.X_CG.translation().isApprox(0.5 * (g.p + g.t), 1e-12));
+  // thumb on p, fingers on t: both outward normals face away from the pair
+  EXPECT_LT(g.normal_p.dot(x), 0.0);
+  EXPECT_GT(g.normal_t.dot(x), 0.0);
+}
+
+TEST(PlanGrasps, BoxGraspsSpanOppositeFacesWithTheBoxSides) {
+  const PointCloud c = Noisy(sim::MakeBox({0.08, 0.06, 0.02}), 4000, 11, 0.0002, 0.01);
+  PlanParams pp;
+  pp.top = 10;
+  PlanStats st;
+  const GraspSet s = PlanGrasps(c, pp, &st);
+  ASSERT_TRUE(s.graspable);
+  ASSERT_EQ(s.grasps.size(), 10u);
+  EXPECT_EQ(st.normals_orientation, "given");
+  for (size_t k = 0; k < s.grasps.size(); ++k) {
+    const Grasp& g = s.grasps[k];
+    ExpectWellFormed(g);
+    EXPECT_GT(g.angle_rad, M_PI - 0.1);
+    // opposite faces: the axis is a box axis and the width its side
+    const Eigen::Vector3d x = (g.t - g.p).normalized();
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (std::abs(x[a]) > std::abs(x[axis])) axis = a;
+    EXPECT_GT(std::abs(x[axis]), 0.99);
+    const double side[3] = {0.08, 0.06, 0.02};
+    EXPECT_NEAR(g.width_m, side[axis], 0.002);
+    // across the 6 cm side the palm comes from the thin (z) side
+    if (axis == 1) {
+      EXPECT_GT(std::abs(g.approach.z()), 0.95) << g.approach.transpose();
+    }
+    if (k > 0) {
+      EXPECT_LE(g.score, s.grasps[k - 1].score);
+    }
+    // distinct: no two grasps within both NMS thresholds
+    for (size_t m = 0; m < k; ++m) {
+      const Grasp& h = s.grasps[m];
+      const double d = (0.5 * (g.p + g.t) - 0.5 * (h.p + h.t)).norm();
+      const double cosang = std::abs(x.dot((h.t - h.p).normalized()));
+      EXPECT_TRUE(d >= pp.nms_distance_m || cosang < std::cos(pp.nms_angle_rad)) << k << " vs " << m;
+    }
+  }
+}
+
+TEST(PlanGrasps, SpherePairsAreDiametric) {
+  const double R = 0.035;
+  PointCloud c = Noisy(sim::MakeIcosphere(R, 4), 4000, 12, 0.0, 0.0);
+  for (size_t i = 0; i < c.size(); ++i) c.normals[i] = c.points[i].normalized();
+  const GraspSet s = PlanGrasps(c, PlanParams{});
+  ASSERT_TRUE(s.graspable);
+  for (const auto& g : s.grasps) {
+    ExpectWellFormed(g);
+    EXPECT_NEAR(g.width_m, 2 * R, 0.002);
+    // the axis passes through the centre
+    const Eigen::Vector3d x = (g.t - g.p).normalized();
+    EXPECT_LT((g.p - g.p.dot(x) * x).norm(), 0.002);
+  }
+}
+
+TEST(PlanGrasps, LongCylinderIsGraspedAcrossNotAlong) {
+  const double radius = 0.02, length = 0.2;  // longer than the 0.10 m opening
+  const PointCloud c = Noisy(sim::MakeCylinder(radius, length, 48), 5000, 13, 0.0002, 0.01);
+  const GraspSet s = PlanGrasps(c, PlanParams{});
+  ASSERT_TRUE(s.graspable);
+  ASSERT_GE(s.grasps.size(), 5u);
+  for (const auto& g : s.grasps) {
+    ExpectWellFormed(g);
+    const Eigen::Vector3d x = (g.t - g.p).normalized();
+    EXPECT_LT(std::abs(x.z()), 0.1) << "axis along the cylinder";
+    EXPECT_NEAR(g.width_m, 2 * radius, 0.003);
+    // the palm comes radially, not along the axis (the bulk)
+    EXPECT_LT(std::abs(g.approach.z()), 0.2);
+  }
+}
+
+TEST(PlanGrasps, ObjectWiderThanTheHandIsNotGraspable) {
+  const PointCloud c = sim::SampleSurface(sim::MakeIcosphere(0.15, 3), 4000, 14);  // 30 cm sphere
+  PlanStats st;
+  const GraspSet s = PlanGrasps(c, PlanParams{}, &st);
+  EXPECT_FALSE(s.graspable);
+  EXPECT_TRUE(s.grasps.empty());
+  EXPECT_NE(st.verdict.find("opening"), std::string::npos) << st.verdict;
+  // with a wide enough hand it is
+  PlanParams wide;
+  wide.max_width_m = 0.35;
+  EXPECT_TRUE(PlanGrasps(c, wide).graspable);
+}
+
+// a regular tetrahedron of edge ~`size`, centred at the origin, outward triangles
+TriangleMesh Tetrahedron(double size) {
+  TriangleMesh m;
+  const double a = size / (2.0 * std::sqrt(2.0));
+  m.vertices = {{a, a, a}, {a, -a, -a}, {-a, a, -a}, {-a, -a, a}};
+  m.triangles = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  // make every triangle face away from the centre
+  for (auto& t : m.triangles) {
+    const Eigen::Vector3d n = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
+    if (n.dot(m.vertices[t[0]]) < 0) std::swap(t[1], t[2]);
+  }
+  return m;
+}
+
+TEST(PlanGrasps, SharpEdgedObjectGetsNoGraspNarrowerThanTheMinimumWidth) {
+  // estimated (blurred) normals on a tetrahedron and a thin wedge
+  std::vector<TriangleMesh> shapes = {Tetrahedron(0.06)};
+  TriangleMesh wedge;
+  wedge.vertices = {{0, 0, 0}, {0.05, 0, 0}, {0, 0.004, 0}, {0, 0, 0.04}, {0.05, 0, 0.04}, {0, 0.004, 0.04}};
+  wedge.triangles = {{0, 2, 1}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3}, {1, 2, 5}, {1, 5, 4}, {0, 3, 5}, {0, 5, 2}};
+  shapes.push_back(wedge);
+  for (const auto& m : shapes) {
+    PointCloud c = sim::SampleSurface(m, 4000, 15);
+    c.normals.clear();
+    PlanStats st;
+    const GraspSet s = PlanGrasps(c, PlanParams{}, &st);
+    EXPECT_EQ(st.normals_orientation, "mst");
+    for (const auto& g : s.grasps) EXPECT_GE(g.width_m, 0.01);
+  }
+  // a tetrahedron has no two faces with opposite normals: the paper's 3.12 rad
+  // criterion finds no pair on its estimated-normal cloud
+  PointCloud tet = sim::SampleSurface(shapes[0], 4000, 15);
+  tet.normals.clear();
+  PlanParams paper;
+  paper.mode = "paper";
+  EXPECT_FALSE(PlanGrasps(tet, paper).graspable);
+  // on a 2 mm plate, only the minimum width keeps grasps off its thickness
+  const PointCloud plate = sim::SampleSurface(sim::MakeBox({0.04, 0.04, 0.002}), 4000, 16);
+  PlanParams no_min;
+  no_min.min_width_m = 0.0;
+  size_t thin = 0;
+  for (const auto& g : PlanGrasps(plate, no_min).grasps) thin += g.width_m < 0.01;
+  EXPECT_GT(thin, 0u);
+  for (const auto& g : PlanGrasps(plate, PlanParams{}).grasps) EXPECT_GE(g.width_m, 0.01);
+}
+
+TEST(PlanGrasps, PaperModeReturnsTheSearchBestPair) {
+  const PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 2000, 16, 0.0003, 0.02);
+  PlanParams pp;
+  pp.mode = "paper";
+  const GraspSet s = PlanGrasps(c, pp);
+  const PairSearchResult r = PaperReferenceSearch(c, 0.0);
+  ASSERT_EQ(s.graspable, r.best_angle_rad > 3.12);
+  ASSERT_EQ(s.grasps.size(), s.graspable ? 1u : 0u);
+  if (s.graspable) {
+    EXPECT_EQ(s.grasps[0].index_p, r.best_p);
+    EXPECT_EQ(s.grasps[0].index_t, r.best_t);
+    EXPECT_EQ(s.grasps[0].angle_rad, r.best_angle_rad);
+  }
+}
+
+TEST(PlanGrasps, FrictionConeAndAngleCriteria) {
+  const PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 3000, 17, 0.0003, 0.05);
+  PlanParams cone;
+  PlanStats st_cone;
+  PlanGrasps(c, cone, &st_cone);
+  EXPECT_NEAR(st_cone.cone_half_angle_rad, std::atan(0.5), 1e-12);
+  PlanParams strict;
+  strict.min_angle_rad = 3.12;
+  PlanStats st_strict;
+  const GraspSet s = PlanGrasps(c, strict, &st_strict);
+  for (const auto& g : s.grasps) EXPECT_GT(g.angle_rad, 3.12);
+  // the paper's 1.2 degrees accept far fewer noisy pairs than a mu = 0.5 cone
+  EXPECT_LT(st_strict.pairs_accepted, st_cone.pairs_accepted);
+  PlanParams slippery;
+  slippery.friction = 0.01;
+  PlanStats st_slip;
+  PlanGrasps(c, slippery, &st_slip);
+  EXPECT_LT(st_slip.pairs_accepted, st_cone.pairs_accepted);
+}
+
+TEST(PlanGrasps, SameGraspsForAnyThreadCount) {
+  PointCloud c = Noisy(sim::MakeCylinder(0.025, 0.08, 32), 3000, 18, 0.0003, 0.0);
+  c.normals.clear();  // estimated and oriented too
+  PlanParams a, b;
+  a.threads = 1;
+  b.threads = 3;
+  GraspSet sa = PlanGrasps(c, a), sb = PlanGrasps(c, b);
+  sa.seconds = sb.seconds = 0;
+  EXPECT_EQ(GraspSetToJson(sa).dump(), GraspSetToJson(sb).dump());
+  EXPECT_FALSE(sa.grasps.empty());
+}
+
+TEST(PlanGrasps, BadInputThrowsOneLineErrors) {
+  const PointCloud c = sim::SampleSurface(sim::MakeBox({0.05, 0.05, 0.05}), 500, 19);
+  PlanParams p;
+  p.max_width_m = 0.0;
+  EXPECT_THROW(PlanGrasps(c, p), InputError);
+  p = PlanParams{};
+  p.min_width_m = 0.2;
+  EXPECT_THROW(PlanGrasps(c, p), InputError);
+  p = PlanParams{};
+  p.mode = "best";
+  EXPECT_THROW(PlanGrasps(c, p), InputError);
+  EXPECT_THROW(PlanGrasps(PointCloud{}, PlanParams{}), InputError);
+  PointCloud few;
+  for (int i = 0; i < 5; ++i) few.points.emplace_back(0.01f * i, 0.f, 0.f);
+  EXPECT_THROW(PlanGrasps(few, PlanParams{}), InputError);
+  PointCloud same;
+  for (int i = 0; i < 20; ++i) same.points.emplace_back(0.f, 0.f, 0.f);
+  EXPECT_THROW(PlanGrasps(same, PlanParams{}), InputError);
+  PointCloud bad = c;
+  bad.normals[0] = Eigen::Vector3f::Zero();
+  try {
+    PlanGrasps(bad, PlanParams{});
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("normal 0"), std::string::npos);
+  }
 }
 
 }  // namespace
