@@ -159,55 +159,93 @@ PairSearchResult Reference(const PointCloud& cloud, double resolution_m, const s
 }
 
 // A bounding-volume hierarchy over the points (a kd-tree with tight boxes):
-// median splits on the longest axis, leaves of up to kLeaf points; each node
-// keeps the box of its points and the box of their unit normals. Points are
-// stored in leaf order (bit-identical copies of the prepared values).
-constexpr int kLeaf = 8;
+// median splits on the longest axis, leaves of up to kLeaf points. Each inner
+// node stores, for both children, the box of their points and the box of
+// their unit normals in float, rounded outward (so still bounds), so a visit
+// tests both children from one node. Points are stored in leaf order
+// (bit-identical copies of the prepared values).
+constexpr int kLeaf = 16;
+
+struct Box {
+  double lo[3], hi[3];
+  double nlo[3], nhi[3];
+};
 
 struct Node {
-  double lo[3], hi[3];    // box of the points
-  double nlo[3], nhi[3];  // box of the normals
-  int begin = 0, end = 0;  // points [begin, end)
-  int left = -1, right = -1;
+  float lo[2][3], hi[2][3];    // children's point boxes
+  float nlo[2][3], nhi[2][3];  // children's normal boxes
+  int child[2];                // inner node index, or -1 - leaf index
+};
+
+struct Leaf {
+  int begin = 0, end = 0;
 };
 
 struct Tree {
   std::vector<Node> nodes;
+  std::vector<Leaf> leaves;
+  Box root;
+  int root_ref = 0;  // as Node::child
   std::vector<Eigen::Vector3d> p, n;
   std::vector<int> id;
 };
 
-int BuildNode(Tree& T, const Prepared& P, std::vector<int>& order, int begin, int end) {
-  const int me = static_cast<int>(T.nodes.size());
-  T.nodes.emplace_back();
-  Node nd;
-  nd.begin = begin;
-  nd.end = end;
+float Down(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+float Up(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+Box BoundsOf(const Prepared& P, const std::vector<int>& order, int begin, int end) {
+  Box b;
   for (int a = 0; a < 3; ++a) {
-    nd.lo[a] = nd.nlo[a] = std::numeric_limits<double>::infinity();
-    nd.hi[a] = nd.nhi[a] = -std::numeric_limits<double>::infinity();
+    b.lo[a] = b.nlo[a] = std::numeric_limits<double>::infinity();
+    b.hi[a] = b.nhi[a] = -std::numeric_limits<double>::infinity();
   }
   for (int m = begin; m < end; ++m) {
     const int i = order[m];
     for (int a = 0; a < 3; ++a) {
-      nd.lo[a] = std::min(nd.lo[a], P.p[i][a]);
-      nd.hi[a] = std::max(nd.hi[a], P.p[i][a]);
-      nd.nlo[a] = std::min(nd.nlo[a], P.n[i][a]);
-      nd.nhi[a] = std::max(nd.nhi[a], P.n[i][a]);
+      b.lo[a] = std::min(b.lo[a], P.p[i][a]);
+      b.hi[a] = std::max(b.hi[a], P.p[i][a]);
+      b.nlo[a] = std::min(b.nlo[a], P.n[i][a]);
+      b.nhi[a] = std::max(b.nhi[a], P.n[i][a]);
     }
   }
-  if (end - begin > kLeaf) {
-    // median split on the longest axis (ties by index: deterministic)
-    int axis = 0;
-    for (int a = 1; a < 3; ++a)
-      if (nd.hi[a] - nd.lo[a] > nd.hi[axis] - nd.lo[axis]) axis = a;
-    const int mid = begin + (end - begin) / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int x, int y) {
-      return P.p[x][axis] < P.p[y][axis] || (P.p[x][axis] == P.p[y][axis] && x < y);
-    });
-    nd.left = BuildNode(T, P, order, begin, mid);
-    nd.right = BuildNode(T, P, order, mid, end);
+  return b;
+}
+
+// builds the subtree of points [begin, end) with box `b`; returns its reference
+int BuildNode(Tree& T, const Prepared& P, std::vector<int>& order, int begin, int end, const Box& b) {
+  if (end - begin <= kLeaf) {
+    T.leaves.push_back({begin, end});
+    return -static_cast<int>(T.leaves.size());
   }
+  const int me = static_cast<int>(T.nodes.size());
+  T.nodes.emplace_back();
+  // median split on the longest axis (ties by index: deterministic)
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (b.hi[a] - b.lo[a] > b.hi[axis] - b.lo[axis]) axis = a;
+  const int mid = begin + (end - begin) / 2;
+  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int x, int y) {
+    return P.p[x][axis] < P.p[y][axis] || (P.p[x][axis] == P.p[y][axis] && x < y);
+  });
+  const Box kids[2] = {BoundsOf(P, order, begin, mid), BoundsOf(P, order, mid, end)};
+  Node nd;
+  for (int c = 0; c < 2; ++c)
+    for (int a = 0; a < 3; ++a) {
+      nd.lo[c][a] = Down(kids[c].lo[a]);
+      nd.hi[c][a] = Up(kids[c].hi[a]);
+      nd.nlo[c][a] = Down(kids[c].nlo[a]);
+      nd.nhi[c][a] = Up(kids[c].nhi[a]);
+    }
+  nd.child[0] = BuildNode(T, P, order, begin, mid, kids[0]);
+  nd.child[1] = BuildNode(T, P, order, mid, end, kids[1]);
   T.nodes[me] = nd;
   return me;
 }
@@ -217,7 +255,8 @@ Tree BuildTree(const Prepared& P) {
   std::vector<int> order(P.p.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   T.nodes.reserve(2 * P.p.size() / kLeaf + 2);
-  BuildNode(T, P, order, 0, static_cast<int>(order.size()));
+  T.root = BoundsOf(P, order, 0, static_cast<int>(order.size()));
+  T.root_ref = BuildNode(T, P, order, 0, static_cast<int>(order.size()), T.root);
   T.p.resize(order.size());
   T.n.resize(order.size());
   T.id = order;
@@ -228,97 +267,145 @@ Tree BuildTree(const Prepared& P) {
   return T;
 }
 
-// Whether the line p + s n, s in [s0, s1], comes within `re` of the box
-// (conservative: the box grown by re, slab test with the reciprocal inv of
-// n; its rounding is far inside the relative margin of re).
-inline bool LineNearBox(const Node& nd, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
-                        const Eigen::Vector3d& inv, double re, double s0, double s1) {
+// The query's line p + s n, s in [s0, s1], with reach re and 1/n.
+struct Line {
+  Eigen::Vector3d p, n, inv;
+  double re, s0, s1;
+  bool axis_parallel;  // some n[a] == 0
+};
+
+// Whether the line comes within re of the box [lo, hi] (conservative: the box
+// grown by re, slab test; the rounding of the reciprocal is far inside re's
+// relative margin).
+template <typename T>
+inline bool LineNearBox(const Line& L, const T* lo, const T* hi) {
+  double s0 = L.s0, s1 = L.s1;
   for (int a = 0; a < 3; ++a) {
-    const double lo = nd.lo[a] - re, hi = nd.hi[a] + re;
-    if (n[a] == 0.0) {
-      if (p[a] < lo || p[a] > hi) return false;
+    const double l = static_cast<double>(lo[a]) - L.re, h = static_cast<double>(hi[a]) + L.re;
+    if (L.axis_parallel && L.n[a] == 0.0) {
+      if (L.p[a] < l || L.p[a] > h) return false;
       continue;
     }
-    double t0 = (lo - p[a]) * inv[a], t1 = (hi - p[a]) * inv[a];
-    if (t0 > t1) std::swap(t0, t1);
-    s0 = std::max(s0, t0);
-    s1 = std::min(s1, t1);
-    if (s0 > s1) return false;
+    const double t0 = (l - L.p[a]) * L.inv[a], t1 = (h - L.p[a]) * L.inv[a];
+    s0 = std::max(s0, std::min(t0, t1));
+    s1 = std::min(s1, std::max(t0, t1));
   }
-  return true;
+  return s0 <= s1;
 }
 
-// A lower bound of n.n_j over the node's normals, computed in Cosine's order
+// A lower bound of n.n_j over a normal box, computed in Cosine's order
 // (rounding is monotone, so it never exceeds a computed Cosine).
-inline double CosineLowerBound(const Node& nd, const Eigen::Vector3d& n) {
-  const double x = std::min(n.x() * nd.nlo[0], n.x() * nd.nhi[0]);
-  const double y = std::min(n.y() * nd.nlo[1], n.y() * nd.nhi[1]);
-  const double z = std::min(n.z() * nd.nlo[2], n.z() * nd.nhi[2]);
+template <typename T>
+inline double CosineLowerBound(const Eigen::Vector3d& n, const T* nlo, const T* nhi) {
+  const double x = std::min(n.x() * static_cast<double>(nlo[0]), n.x() * static_cast<double>(nhi[0]));
+  const double y = std::min(n.y() * static_cast<double>(nlo[1]), n.y() * static_cast<double>(nhi[1]));
+  const double z = std::min(n.z() * static_cast<double>(nlo[2]), n.z() * static_cast<double>(nhi[2]));
   return x + y + z;
 }
 
-// One line's query: the nodes whose box the cylinder of radius r around the
-// line can reach, skipping those whose normals cannot beat the best so far.
-// Every point the reference would accept is tested with the reference's tests.
-void QueryLine(const Tree& T, const Prepared& P, int i, const PairSearchOptions& o, double r, int& best_j,
-               double& best_c, uint64_t& tested) {
-  const Eigen::Vector3d& pi = P.p[i];
-  const Eigen::Vector3d& ni = P.n[i];
-  const double re = r * (1.0 + 1e-6) + 1e-12;
-  // parameter range of the closest point on the line: narrowed by the width
-  // limit (|s| <= |v|) and the inward side (s < 0)
-  const double inf = std::numeric_limits<double>::infinity();
-  double s0 = -inf, s1 = inf;
-  if (o.max_width_m > 0) {
-    const double w = o.max_width_m * (1.0 + 1e-9) + 1e-12;
-    s0 = -w;
-    s1 = w;
+// The queries of one leaf (neighbouring points, nearly the same lines) walk
+// the tree together: a subtree is entered with the set of lines (a bit mask)
+// whose cylinder of radius r can reach its box and whose best cosine its
+// normals could still beat; each node's data is loaded once for them all.
+// Every point the reference would accept for a line is tested with the
+// reference's tests. Results go to best_j/best_c[k] for query k of the leaf.
+void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearchOptions& o, double r, int* best_j,
+               double* best_c, uint64_t& tested) {
+  static_assert(kLeaf <= 32, "query masks are 32-bit");
+  const int nq = q.end - q.begin;
+  Line L[kLeaf];
+  int qi[kLeaf];
+  uint32_t all = 0;
+  for (int k = 0; k < nq; ++k) {
+    const int i = T.id[q.begin + k];
+    qi[k] = i;
+    best_j[k] = -1;
+    best_c[k] = 2.0;
+    Line& l = L[k];
+    l.p = P.p[i];
+    l.n = P.n[i];
+    l.re = r * (1.0 + 1e-6) + 1e-12;
+    // parameter range of the closest point on the line: narrowed by the
+    // width limit (|s| <= |v|) and the inward side (s < 0)
+    l.s0 = -std::numeric_limits<double>::infinity();
+    l.s1 = std::numeric_limits<double>::infinity();
+    if (o.max_width_m > 0) {
+      const double w = o.max_width_m * (1.0 + 1e-9) + 1e-12;
+      l.s0 = -w;
+      l.s1 = w;
+    }
+    if (o.inward_only) l.s1 = std::min(l.s1, 1e-12);
+    l.axis_parallel = false;
+    for (int a = 0; a < 3; ++a) {
+      l.inv[a] = l.n[a] != 0.0 ? 1.0 / l.n[a] : 0.0;
+      l.axis_parallel = l.axis_parallel || l.n[a] == 0.0;
+    }
+    if (LineNearBox(l, T.root.lo, T.root.hi)) all |= 1u << k;
   }
-  if (o.inward_only) s1 = std::min(s1, 1e-12);
-  Eigen::Vector3d inv;
-  for (int a = 0; a < 3; ++a) inv[a] = ni[a] != 0.0 ? 1.0 / ni[a] : 0.0;
+  if (all == 0) return;
 
-  int stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& nd = T.nodes[stack[--top]];
-    if (!LineNearBox(nd, pi, ni, inv, re, s0, s1)) continue;
-    if (CosineLowerBound(nd, ni) > best_c + 1e-12) continue;
-    if (nd.left < 0) {
-      tested += static_cast<uint64_t>(nd.end - nd.begin);
-      for (int m = nd.begin; m < nd.end; ++m) {
-        const int j = T.id[m];
-        if (j == i) continue;
-        if (!Candidate(P, pi, ni, T.p[m])) continue;
-        const double c = Cosine(ni, T.n[m]);
-        if (Better(c, j, best_c, best_j)) {
-          best_c = c;
-          best_j = j;
+  // scan one leaf for the lines in `mask`, with the reference's tests
+  auto scan = [&](int leaf, uint32_t mask) {
+    const Leaf& lf = T.leaves[leaf];
+    for (int m = lf.begin; m < lf.end; ++m) {
+      const int j = T.id[m];
+      const Eigen::Vector3d& pj = T.p[m];
+      const Eigen::Vector3d& nj = T.n[m];
+      for (uint32_t bits = mask; bits; bits &= bits - 1) {
+        const int k = __builtin_ctz(bits);
+        ++tested;
+        if (j == qi[k]) continue;
+        if (!Candidate(P, L[k].p, L[k].n, pj)) continue;
+        const double c = Cosine(L[k].n, nj);
+        if (Better(c, j, best_c[k], best_j[k])) {
+          best_c[k] = c;
+          best_j[k] = j;
         }
       }
+    }
+  };
+  if (T.root_ref < 0) {
+    scan(-1 - T.root_ref, all);
+    return;
+  }
+
+  // depth first; of two children, the one with the lower normal bound (more
+  // promising: it can prune the other) first
+  struct Item {
+    int ref;
+    uint32_t mask;
+  };
+  Item stack[128];
+  int top = 0;
+  stack[top++] = {T.root_ref, all};
+  while (top > 0) {
+    const Item it = stack[--top];
+    if (it.ref < 0) {
+      scan(-1 - it.ref, it.mask);
       continue;
     }
-    // children that pass both tests, the one farther from p first (near p
-    // the normals resemble n_i, and a far, good candidate prunes them)
-    int kids[2] = {nd.left, nd.right};
-    double dist[2];
+    const Node& nd = T.nodes[it.ref];
+    Item pass[2];
+    double key[2];
+    int np = 0;
     for (int c = 0; c < 2; ++c) {
-      const Node& ch = T.nodes[kids[c]];
-      double d2 = 0.0;
-      for (int a = 0; a < 3; ++a) {
-        const double m = 0.5 * (ch.lo[a] + ch.hi[a]) - pi[a];
-        d2 += m * m;
+      uint32_t mc = 0;
+      double kmin = std::numeric_limits<double>::infinity();
+      for (uint32_t bits = it.mask; bits; bits &= bits - 1) {
+        const int k = __builtin_ctz(bits);
+        const double bound = CosineLowerBound(L[k].n, nd.nlo[c], nd.nhi[c]);
+        if (bound > best_c[k] + 1e-12) continue;
+        if (!LineNearBox(L[k], nd.lo[c], nd.hi[c])) continue;
+        mc |= 1u << k;
+        kmin = std::min(kmin, bound);
       }
-      dist[c] = d2;
+      if (mc) {
+        pass[np] = {nd.child[c], mc};
+        key[np++] = kmin;
+      }
     }
-    if (dist[0] >= dist[1]) {
-      stack[top++] = kids[1];
-      stack[top++] = kids[0];
-    } else {
-      stack[top++] = kids[0];
-      stack[top++] = kids[1];
-    }
+    if (np == 2 && key[1] > key[0]) std::swap(pass[0], pass[1]);
+    for (int k = 0; k < np; ++k) stack[top++] = pass[k];
   }
 }
 
@@ -350,25 +437,28 @@ PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, in
   r.cos_angle.assign(n, 2.0);
   const Tree tree = BuildTree(P);
 
-  // points handed out in fixed chunks, in the tree's leaf order (neighbouring
-  // queries walk the same nodes: cache-friendly); each point's result depends
-  // on that point only, so the output is the same for any thread count
-  const int kChunk = 256;
+  // leaves handed out in fixed chunks; each point's result depends on that
+  // point only, so the output is the same for any thread count
+  const int kChunk = 16;
+  const int leaves = static_cast<int>(tree.leaves.size());
   std::atomic<int> next{0};
   std::atomic<uint64_t> tested{0};
   auto worker = [&] {
     uint64_t local = 0;
+    int best_j[kLeaf];
+    double best_c[kLeaf];
     for (;;) {
       const int begin = next.fetch_add(kChunk);
-      if (begin >= n) break;
-      const int end = std::min(n, begin + kChunk);
-      for (int m = begin; m < end; ++m) {
-        const int i = tree.id[m];
-        int best_j = -1;
-        double best_c = 2.0;
-        QueryLine(tree, P, i, options, r.radius_m, best_j, best_c, local);
-        r.partner[i] = best_j;
-        r.cos_angle[i] = best_j >= 0 ? best_c : 2.0;
+      if (begin >= leaves) break;
+      const int end = std::min(leaves, begin + kChunk);
+      for (int lf = begin; lf < end; ++lf) {
+        const Leaf& q = tree.leaves[lf];
+        QueryLeaf(tree, P, q, options, r.radius_m, best_j, best_c, local);
+        for (int k = 0; k < q.end - q.begin; ++k) {
+          const int i = tree.id[q.begin + k];
+          r.partner[i] = best_j[k];
+          r.cos_angle[i] = best_j[k] >= 0 ? best_c[k] : 2.0;
+        }
       }
     }
     tested += local;
