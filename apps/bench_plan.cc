@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <random>
 
 #include "apps/bench.h"
@@ -23,6 +24,10 @@ PointCloud BenchCloud(size_t n, uint64_t seed) {
   return c;
 }
 
+// process CPU time, s: for the single-threaded runs, less disturbed than wall
+// time by other processes on a shared machine
+double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
 nlohmann::json RunPlanBench(const BenchContext& ctx) {
   const std::vector<size_t> sizes = ctx.quick ? std::vector<size_t>{2000, 10000} : std::vector<size_t>{10000, 50000, 200000};
   const size_t full_reference_limit = ctx.quick ? 10000 : 50000;  // beyond: sampled queries
@@ -41,7 +46,9 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
     row["resolution_m"] = res;
 
     // fast search, one thread and all threads
+    const double c0 = CpuSeconds();
     const PairSearchResult f1 = FastPairSearch(c, res, 1);
+    const double fast_cpu = CpuSeconds() - c0;
     const PairSearchResult fn = FastPairSearch(c, res, ctx.threads);
     row["fast_seconds_1_thread"] = f1.seconds;
     row["fast_seconds"] = fn.seconds;
@@ -57,9 +64,15 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
       std::uniform_int_distribution<int> pick(0, static_cast<int>(n) - 1);
       for (size_t q = 0; q < sampled_queries; ++q) queries.push_back(pick(rng));
     }
+    const double c1 = CpuSeconds();
     const PairSearchResult ref =
         full ? PaperReferenceSearch(c, res) : PaperReferenceSearchSubset(c, res, queries);
-    const double ref_seconds = full ? ref.seconds : ref.seconds * static_cast<double>(n) / sampled_queries;
+    const double scale = full ? 1.0 : static_cast<double>(n) / sampled_queries;
+    const double ref_cpu = (CpuSeconds() - c1) * scale;
+    const double ref_seconds = ref.seconds * scale;
+    row["reference_cpu_seconds"] = ref_cpu;
+    row["fast_cpu_seconds_1_thread"] = fast_cpu;
+    row["speedup_cpu_1_thread"] = ref_cpu / fast_cpu;
     row["reference_seconds"] = ref_seconds;
     row["reference_extrapolated"] = !full;
     if (!full) row["reference_queries"] = sampled_queries;

@@ -48,14 +48,21 @@ void CheckSearchable(const PointCloud& cloud) {
   }
 }
 
-Prepared Prepare(const PointCloud& cloud, double radius_m, const PairSearchOptions& o) {
+// the unit normal in double, as both searches compute it
+inline Eigen::Vector3d UnitNormal(const Eigen::Vector3f& nf) {
+  const Eigen::Vector3d n = nf.cast<double>();
+  return n / n.norm();
+}
+
+Prepared Prepare(const PointCloud& cloud, double radius_m, const PairSearchOptions& o, bool arrays = true) {
   Prepared P;
-  P.p.resize(cloud.size());
-  P.n.resize(cloud.size());
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    P.p[i] = cloud.points[i].cast<double>();
-    Eigen::Vector3d n = cloud.normals[i].cast<double>();
-    P.n[i] = n / n.norm();
+  if (arrays) {
+    P.p.resize(cloud.size());
+    P.n.resize(cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      P.p[i] = cloud.points[i].cast<double>();
+      P.n[i] = UnitNormal(cloud.normals[i]);
+    }
   }
   P.r2 = radius_m * radius_m;
   P.min2 = o.min_width_m > 0 ? o.min_width_m * o.min_width_m : 0.0;
@@ -201,26 +208,32 @@ float Up(double v) {
   return f;
 }
 
-Box BoundsOf(const Prepared& P, const std::vector<int>& order, int begin, int end) {
+// a point during the build: moved, not indexed, so the splits read memory in order
+struct BuildPoint {
+  Eigen::Vector3d p, n;
+  int id;
+};
+
+Box LeafBounds(const std::vector<BuildPoint>& pts, int begin, int end) {
   Box b;
   for (int a = 0; a < 3; ++a) {
     b.lo[a] = b.nlo[a] = std::numeric_limits<double>::infinity();
     b.hi[a] = b.nhi[a] = -std::numeric_limits<double>::infinity();
   }
-  for (int m = begin; m < end; ++m) {
-    const int i = order[m];
+  for (int m = begin; m < end; ++m)
     for (int a = 0; a < 3; ++a) {
-      b.lo[a] = std::min(b.lo[a], P.p[i][a]);
-      b.hi[a] = std::max(b.hi[a], P.p[i][a]);
-      b.nlo[a] = std::min(b.nlo[a], P.n[i][a]);
-      b.nhi[a] = std::max(b.nhi[a], P.n[i][a]);
+      b.lo[a] = std::min(b.lo[a], pts[m].p[a]);
+      b.hi[a] = std::max(b.hi[a], pts[m].p[a]);
+      b.nlo[a] = std::min(b.nlo[a], pts[m].n[a]);
+      b.nhi[a] = std::max(b.nhi[a], pts[m].n[a]);
     }
-  }
   return b;
 }
 
-// builds the subtree of points [begin, end) with box `b`; returns its reference
-int BuildNode(Tree& T, const Prepared& P, std::vector<int>& order, int begin, int end, const Box& b) {
+// Builds the subtree of points [begin, end) and sets `box` to its bounds
+// (computed on entry over contiguous points, so the split sees the real shape).
+int BuildNode(Tree& T, std::vector<BuildPoint>& pts, int begin, int end, Box& box) {
+  box = LeafBounds(pts, begin, end);
   if (end - begin <= kLeaf) {
     T.leaves.push_back({begin, end});
     return -static_cast<int>(T.leaves.size());
@@ -230,13 +243,16 @@ int BuildNode(Tree& T, const Prepared& P, std::vector<int>& order, int begin, in
   // median split on the longest axis (ties by index: deterministic)
   int axis = 0;
   for (int a = 1; a < 3; ++a)
-    if (b.hi[a] - b.lo[a] > b.hi[axis] - b.lo[axis]) axis = a;
+    if (box.hi[a] - box.lo[a] > box.hi[axis] - box.lo[axis]) axis = a;
   const int mid = begin + (end - begin) / 2;
-  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int x, int y) {
-    return P.p[x][axis] < P.p[y][axis] || (P.p[x][axis] == P.p[y][axis] && x < y);
-  });
-  const Box kids[2] = {BoundsOf(P, order, begin, mid), BoundsOf(P, order, mid, end)};
+  std::nth_element(pts.begin() + begin, pts.begin() + mid, pts.begin() + end,
+                   [axis](const BuildPoint& x, const BuildPoint& y) {
+                     return x.p[axis] < y.p[axis] || (x.p[axis] == y.p[axis] && x.id < y.id);
+                   });
+  Box kids[2];
   Node nd;
+  nd.child[0] = BuildNode(T, pts, begin, mid, kids[0]);
+  nd.child[1] = BuildNode(T, pts, mid, end, kids[1]);
   for (int c = 0; c < 2; ++c)
     for (int a = 0; a < 3; ++a) {
       nd.lo[c][a] = Down(kids[c].lo[a]);
@@ -244,25 +260,29 @@ int BuildNode(Tree& T, const Prepared& P, std::vector<int>& order, int begin, in
       nd.nlo[c][a] = Down(kids[c].nlo[a]);
       nd.nhi[c][a] = Up(kids[c].nhi[a]);
     }
-  nd.child[0] = BuildNode(T, P, order, begin, mid, kids[0]);
-  nd.child[1] = BuildNode(T, P, order, mid, end, kids[1]);
   T.nodes[me] = nd;
   return me;
 }
 
-Tree BuildTree(const Prepared& P) {
+Tree BuildTree(const PointCloud& cloud) {
   Tree T;
-  std::vector<int> order(P.p.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  T.nodes.reserve(2 * P.p.size() / kLeaf + 2);
-  T.root = BoundsOf(P, order, 0, static_cast<int>(order.size()));
-  T.root_ref = BuildNode(T, P, order, 0, static_cast<int>(order.size()), T.root);
-  T.p.resize(order.size());
-  T.n.resize(order.size());
-  T.id = order;
-  for (size_t m = 0; m < order.size(); ++m) {
-    T.p[m] = P.p[order[m]];
-    T.n[m] = P.n[order[m]];
+  const int n = static_cast<int>(cloud.size());
+  std::vector<BuildPoint> pts(n);
+  for (int i = 0; i < n; ++i) {
+    pts[i].p = cloud.points[i].cast<double>();
+    pts[i].n = UnitNormal(cloud.normals[i]);
+    pts[i].id = i;
+  }
+  T.nodes.reserve(2 * cloud.size() / kLeaf + 2);
+  T.leaves.reserve(2 * cloud.size() / kLeaf + 2);
+  T.root_ref = BuildNode(T, pts, 0, n, T.root);
+  T.p.resize(n);
+  T.n.resize(n);
+  T.id.resize(n);
+  for (int m = 0; m < n; ++m) {
+    T.p[m] = pts[m].p;
+    T.n[m] = pts[m].n;
+    T.id[m] = pts[m].id;
   }
   return T;
 }
@@ -322,8 +342,8 @@ void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearch
     best_j[k] = -1;
     best_c[k] = 2.0;
     Line& l = L[k];
-    l.p = P.p[i];
-    l.n = P.n[i];
+    l.p = T.p[q.begin + k];
+    l.n = T.n[q.begin + k];
     l.re = r * (1.0 + 1e-6) + 1e-12;
     // parameter range of the closest point on the line: narrowed by the
     // width limit (|s| <= |v|) and the inward side (s < 0)
@@ -431,11 +451,11 @@ PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, in
   PairSearchResult r;
   r.resolution_m = ResolveResolution(cloud, resolution_m);
   r.radius_m = options.radius_factor * r.resolution_m;
-  const Prepared P = Prepare(cloud, r.radius_m, options);
+  const Prepared P = Prepare(cloud, r.radius_m, options, /*arrays=*/false);
   const int n = static_cast<int>(cloud.size());
   r.partner.assign(n, -1);
   r.cos_angle.assign(n, 2.0);
-  const Tree tree = BuildTree(P);
+  const Tree tree = BuildTree(cloud);
 
   // leaves handed out in fixed chunks; each point's result depends on that
   // point only, so the output is the same for any thread count
