@@ -76,6 +76,8 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       // name the file rather than "cloud"
       throw InputError(o->cloud, e.problem());
     }
+    if (st.normals_orientation == "given" && st.away_from_centroid_fraction < 0.5)
+      Warn("plan: most of the cloud's normals point towards its centroid; the planner expects outward normals");
     nlohmann::json j = GraspSetToJson(set);
     j["cloud"] = o->cloud;
     j["points"] = st.points;
@@ -87,6 +89,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     j["pairs_found"] = st.pairs_found;
     j["pairs_accepted"] = st.pairs_accepted;
     j["verdict"] = st.verdict;
+    j["normals_away_from_centroid"] = st.away_from_centroid_fraction;
     j["params"] = {{"friction", o->params.friction},
                    {"cone_half_angle_rad", st.cone_half_angle_rad},
                    {"min_angle_rad", st.min_angle_rad},

@@ -671,6 +671,11 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   }
   centroid /= n;
   st.centroid_C = centroid;
+  // a sanity figure for given normals: outward ones mostly point away from the centroid
+  size_t away = 0;
+  for (int i = 0; i < n; ++i)
+    if ((C.points[i].cast<double>() - centroid).dot(C.normals[i].cast<double>()) > 0.0) ++away;
+  st.away_from_centroid_fraction = static_cast<double>(away) / n;
   const double half_diag = std::max(1e-9, 0.5 * (hi - lo).norm());
 
   // accepted pairs with their scores

@@ -141,6 +141,9 @@ struct PlanStats {
   double cone_half_angle_rad = 0.0;  ///< 0 when accepting by angle
   double min_angle_rad = 0.0;        ///< the angle criterion used (0: cone)
   Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();  ///< COM estimate (points' mean)
+  /// fraction of normals pointing away from the centroid: well above 0.5 for
+  /// outward normals of most objects; below 0.5 suggests inward-facing normals
+  double away_from_centroid_fraction = 0.0;
   std::string verdict;  ///< one line: why graspable or not
 };
 
