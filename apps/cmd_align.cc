@@ -1,10 +1,79 @@
-// graspsim align: Locate the model in a partial view (paper §3).
+// graspsim align: locate the model in a partial view (paper §3).
+#include <nlohmann/json.hpp>
+
 #include "apps/cli.h"
+#include "planner/align.h"
+#include "planner/cloud.h"
+#include "planner/error.h"
+#include "planner/io.h"
+#include "planner/progress.h"
 
 namespace graspsim::app {
 
+namespace {
+struct AlignOptions {
+  std::string model, view, out, aligned;
+  std::string method = "default";
+  double voxel = 0.0;
+  CommonOptions common;
+};
+}  // namespace
+
 void RegisterAlign(CLI::App& app, int& exit_code) {
-  AddUnavailableCommand(app, "align", "Locate the model in a partial view (paper §3)", exit_code);
+  auto o = std::make_shared<AlignOptions>();
+  auto* sub = app.add_subcommand("align", "Locate the model in a partial view (paper §3)");
+  sub->footer(
+      "Finds X_SM, the pose of the model (frame M) in the view's sensor frame S, and writes it as a\n"
+      "4x4 row-major 'transform' with method, converged, fitness (inlier fraction of the view),\n"
+      "rmse_m, ambiguous, runner_up_score and timings. Both clouds are reduced to a working voxel\n"
+      "(--voxel; 0 = model diagonal / 30), normals are estimated (view: towards the sensor; model:\n"
+      "outward), FPFH radius = 5 voxels, normal radius = 2.5 voxels.\n"
+      "--method default: mutual/ratio-tested FPFH matches, seeded RANSAC with edge-length and normal\n"
+      "  pre-rejection, the best distinct hypotheses refined by point-to-plane ICP and rescored on\n"
+      "  the view (inlier fraction minus the visible model surface the sensor saw through); a\n"
+      "  distinct pose scoring >= 0.9x the best marks the result ambiguous (symmetric objects).\n"
+      "--method sac-ia: the paper's PCL SampleConsensusInitialAlignment (500 iterations, 3 samples,\n"
+      "  5 FPFH neighbours), then the same ICP and score. No runner-up: never flagged ambiguous.\n"
+      "Exit 3 with converged: false when no pose explains the view (fitness < 0.3).");
+  sub->add_option("--model", o->model, "Model cloud (PCD/PLY) in its frame M")->required();
+  sub->add_option("--view", o->view, "Partial view (PCD/PLY) in the sensor frame S (sensor at the origin)")->required();
+  sub->add_option("--out", o->out, "Alignment JSON to write")->required();
+  sub->add_option("--method", o->method, "default or sac-ia (the paper's)")
+      ->check(CLI::IsMember({"default", "sac-ia"}))
+      ->capture_default_str();
+  sub->add_option("--voxel", o->voxel, "Working resolution, m (0: automatic from the model size)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--aligned", o->aligned, "Also write the model placed in the view frame S (PCD/PLY)");
+  AddCommonOptions(sub, o->common);
+  sub->callback([o, &exit_code] {
+    const int threads = ApplyCommonOptions(o->common);
+    CheckWritablePath(o->out);
+    if (!o->aligned.empty()) CheckWritablePath(o->aligned);
+    const PointCloud model = LoadCloud(o->model);
+    const PointCloud view = LoadCloud(o->view);
+    AlignParams p;
+    p.method = o->method;
+    p.voxel_m = o->voxel;
+    p.seed = o->common.seed;
+    p.threads = threads;
+    AlignResult r;
+    try {
+      r = AlignModelToView(model, view, p);
+    } catch (const InputError& e) {
+      // name the file the problem is in
+      if (e.source() == "model") throw InputError(o->model, e.problem());
+      if (e.source() == "view") throw InputError(o->view, e.problem());
+      throw;
+    }
+    nlohmann::json j = AlignResultToJson(r);
+    j["model"] = o->model;
+    j["view"] = o->view;
+    if (!o->aligned.empty()) SaveCloud(o->aligned, TransformCloud(model, r.X_SM.matrix()));
+    WriteJsonAtomic(o->out, j);
+    if (!r.converged) Warn("align: " + r.message);
+    exit_code = r.converged ? kDone : kNegative;
+  });
 }
 
 }  // namespace graspsim::app

@@ -1,0 +1,655 @@
+#include "planner/align.h"
+#include "planner/align_internal.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <random>
+#include <thread>
+#include <unordered_map>
+
+#include "planner/error.h"
+#include "planner/features.h"
+#include "planner/pcl_bridge.h"
+#include "planner/pose.h"
+
+namespace graspsim {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// run fn(i) for i in [0, n) on `threads` workers in fixed contiguous chunks;
+// each i writes only its own slot, so results do not depend on the thread count
+template <typename Fn>
+void ParallelFor(size_t n, int threads, Fn fn) {
+  const size_t workers = std::min<size_t>(std::max(1, threads), std::max<size_t>(1, n));
+  if (workers <= 1) {
+    for (size_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const size_t chunk = (n + workers - 1) / workers;
+  for (size_t w = 0; w < workers; ++w)
+    pool.emplace_back([&, w] {
+      for (size_t i = w * chunk; i < std::min(n, (w + 1) * chunk); ++i) fn(i);
+    });
+  for (auto& t : pool) t.join();
+}
+
+size_t CountFinite(const PointCloud& c) {
+  size_t n = 0;
+  for (const auto& p : c.points) n += p.allFinite() ? 1 : 0;
+  return n;
+}
+
+Eigen::AlignedBox3d FiniteBounds(const PointCloud& c) {
+  Eigen::AlignedBox3d box;
+  for (const auto& p : c.points)
+    if (p.allFinite()) box.extend(p.cast<double>());
+  return box;
+}
+
+// nearest model point of a query (model frame) within a bounded radius: a
+// dense grid of cells of that radius, each listing its points (CSR)
+struct ModelIndex {
+  const PointCloud& model;
+  Eigen::Vector3f lo;
+  float cell = 0.01f, inv = 100.f;
+  Eigen::Vector3i n = Eigen::Vector3i::Ones();
+  std::vector<int> start, items;
+  ModelIndex(const PointCloud& m, double radius_m) : model(m), cell(static_cast<float>(radius_m)), inv(1.f / cell) {
+    Eigen::AlignedBox3f box;
+    for (const auto& p : m.points) box.extend(p);
+    lo = box.min() - Eigen::Vector3f::Constant(cell);
+    n = (((box.max() - lo) * inv).array() + 2).cast<int>().max(1);
+    const size_t cells = static_cast<size_t>(n.x()) * n.y() * n.z();
+    std::vector<int> count(cells + 1, 0), slot(m.size());
+    for (size_t i = 0; i < m.size(); ++i) ++count[slot[i] = CellOf(m.points[i])];
+    start.assign(cells + 1, 0);
+    for (size_t c = 0; c < cells; ++c) start[c + 1] = start[c] + count[c];
+    items.resize(m.size());
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < m.size(); ++i) items[fill[slot[i]]++] = static_cast<int>(i);
+  }
+  int CellOf(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3i c = ((p - lo) * inv).array().floor().cast<int>();
+    return (c.z() * n.y() + c.y()) * n.x() + c.x();
+  }
+  // squared distance and index of the nearest point within the grid's radius
+  // (index -1 and +inf when there is none)
+  std::pair<float, int> Nearest(const Eigen::Vector3f& q) const {
+    std::pair<float, int> best{std::numeric_limits<float>::infinity(), -1};
+    const Eigen::Vector3i c = ((q - lo) * inv).array().floor().cast<int>();
+    if (!q.allFinite() || (c.array() < 0).any() || (c.array() >= n.array()).any()) return best;
+    const float r2 = cell * cell;
+    for (int z = std::max(0, c.z() - 1); z <= std::min(n.z() - 1, c.z() + 1); ++z)
+      for (int y = std::max(0, c.y() - 1); y <= std::min(n.y() - 1, c.y() + 1); ++y)
+        for (int x = std::max(0, c.x() - 1); x <= std::min(n.x() - 1, c.x() + 1); ++x) {
+          const int k = (z * n.y() + y) * n.x() + x;
+          for (int e = start[k]; e < start[k + 1]; ++e) {
+            const float d2 = (model.points[items[e]] - q).squaredNorm();
+            if (d2 < best.first) best = {d2, items[e]};
+          }
+        }
+    if (best.first > r2) return {std::numeric_limits<float>::infinity(), -1};
+    return best;
+  }
+};
+
+// a coarse depth map of the view (normalised image coordinates x/z, y/z):
+// the nearest observed depth per cell, to tell when a placed model would
+// stand in front of what the sensor saw
+struct ViewDepthMap {
+  double cell = 0.01;
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero();
+  int w = 0, h = 0;
+  std::vector<float> depth;  // +inf where nothing was seen
+  std::vector<uint8_t> near;  // within kNear cells of a cell where something was seen
+  static constexpr int kNear = 2;
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+
+  ViewDepthMap(const PointCloud& view, double voxel_m) {
+    origin = view.sensor_origin;
+    std::vector<double> zs;
+    Eigen::AlignedBox2d box;
+    for (const auto& p0 : view.points) {
+      const Eigen::Vector3f p = p0 - origin;
+      if (!(p.z() > 1e-6f)) continue;
+      zs.push_back(p.z());
+      box.extend(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+    }
+    if (zs.empty()) return;
+    std::nth_element(zs.begin(), zs.begin() + zs.size() / 2, zs.end());
+    cell = voxel_m / std::max(1e-3, zs[zs.size() / 2]);
+    lo = box.min() - Eigen::Vector2d::Constant((kNear + 1) * cell);
+    w = std::min(2000, static_cast<int>((box.max().x() - lo.x()) / cell) + kNear + 2);
+    h = std::min(2000, static_cast<int>((box.max().y() - lo.y()) / cell) + kNear + 2);
+    depth.assign(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
+    for (const auto& p0 : view.points) {
+      const Eigen::Vector3f p = p0 - origin;
+      if (!(p.z() > 1e-6f)) continue;
+      const int c = Cell(p);
+      if (c >= 0) depth[c] = std::min(depth[c], p.z());
+    }
+    near.assign(depth.size(), 0);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        if (!std::isfinite(depth[v * w + u])) continue;
+        for (int dv = -kNear; dv <= kNear; ++dv)
+          for (int du = -kNear; du <= kNear; ++du) {
+            const int uu = u + du, vv = v + dv;
+            if (uu >= 0 && vv >= 0 && uu < w && vv < h) near[vv * w + uu] = 1;
+          }
+      }
+  }
+  int Cell(const Eigen::Vector3f& p) const {
+    if (!(p.z() > 1e-6f) || w == 0) return -1;
+    const int u = static_cast<int>(std::floor((p.x() / p.z() - lo.x()) / cell));
+    const int v = static_cast<int>(std::floor((p.y() / p.z() - lo.y()) / cell));
+    if (u < 0 || v < 0 || u >= w || v >= h) return -1;
+    return v * w + u;
+  }
+};
+
+struct Scored {
+  Eigen::Isometry3d X_SM = Eigen::Isometry3d::Identity();
+  double fitness = 0, rmse = 0, seen_through = 0, score = -1;
+};
+
+// everything the refinement and scoring need, built once per alignment
+struct Problem {
+  const FeatureCloud& model;  // M
+  const FeatureCloud& view;   // S
+  const ModelIndex& index;
+  const ViewDepthMap& depth;
+  const AlignParams& p;
+  double voxel = 0.005;
+  double diameter = 0.1;
+};
+
+// fitness, rmse and seen-through fraction of a pose
+Scored Score(const Problem& pr, const Eigen::Isometry3d& X_SM) {
+  Scored s;
+  s.X_SM = X_SM;
+  const Eigen::Isometry3f X_MS = X_SM.inverse().cast<float>();
+  const float inlier = static_cast<float>(pr.p.inlier_factor * pr.voxel);
+
+  // view points explained by the placed model
+  size_t inliers = 0;
+  double sum2 = 0;
+  for (const auto& v : pr.view.cloud.points) {
+    const auto [d2, j] = pr.index.Nearest(X_MS * v);
+    if (j >= 0 && d2 <= inlier * inlier) {
+      ++inliers;
+      sum2 += d2;
+    }
+  }
+  const size_t nv = pr.view.cloud.size();
+  s.fitness = nv ? static_cast<double>(inliers) / nv : 0.0;
+  s.rmse = inliers ? std::sqrt(sum2 / inliers) : 0.0;
+
+  // model points the sensor should see, placed where it saw something farther
+  // away ("seen through") or nothing at all next to what it saw ("missing");
+  // points hidden by the model itself do not count
+  const Eigen::Isometry3f X_SMf = X_SM.cast<float>();
+  const float tol = static_cast<float>(2.0 * pr.voxel);
+  const auto& D = pr.depth;
+  std::vector<std::pair<int, float>> facing;
+  facing.reserve(pr.model.cloud.size());
+  std::vector<float> model_depth(D.depth.size(), std::numeric_limits<float>::infinity());
+  for (size_t i = 0; i < pr.model.cloud.size(); ++i) {
+    const Eigen::Vector3f p = X_SMf * pr.model.cloud.points[i] - D.origin;
+    const Eigen::Vector3f n = X_SMf.linear() * pr.model.cloud.normals[i];
+    const int c = D.Cell(p);
+    if (c < 0) continue;
+    if (n.dot(-p) > 0.f) model_depth[c] = std::min(model_depth[c], p.z());
+    if (n.dot(-p) < 0.3f * p.norm()) continue;  // grazing or facing away
+    facing.emplace_back(c, p.z());
+  }
+  size_t visible = 0, against = 0;
+  for (const auto& [c, z] : facing) {
+    if (z > model_depth[c] + tol) continue;  // behind another part of the model
+    if (std::isfinite(D.depth[c])) {
+      ++visible;
+      if (z < D.depth[c] - tol) ++against;
+    } else if (D.near[c]) {
+      ++visible;
+      ++against;
+    }
+  }
+  s.seen_through = visible ? static_cast<double>(against) / visible : 0.0;
+  s.score = s.fitness - s.seen_through;
+  return s;
+}
+
+// point-to-plane ICP, view points (S) onto model points and normals (M);
+// `stride` subsamples the view for speed
+Eigen::Isometry3d RefineIcp(const Problem& pr, const Eigen::Isometry3d& X_SM0, int iterations, size_t stride) {
+  Eigen::Isometry3d X_MS = X_SM0.inverse();
+  const double d0 = pr.p.icp_start_factor * pr.voxel, d1 = pr.p.icp_end_factor * pr.voxel;
+  int quiet_steps = 0;
+  for (int it = 0; it < iterations; ++it) {
+    const double frac = iterations > 1 ? static_cast<double>(it) / (iterations - 1) : 1.0;
+    const double dmax = d0 * std::pow(d1 / d0, frac);
+    const float dmax2 = static_cast<float>(dmax * dmax);
+
+    // linearised point-to-plane normal equations in the model frame
+    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    size_t used = 0;
+    const Eigen::Isometry3f X_MSf = X_MS.cast<float>();
+    for (size_t i = 0; i < pr.view.cloud.size(); i += stride) {
+      const Eigen::Vector3f q = X_MSf * pr.view.cloud.points[i];
+      const auto [d2, j] = pr.index.Nearest(q);
+      if (j < 0 || d2 > dmax2) continue;
+      const Eigen::Vector3d n = pr.model.cloud.normals[j].cast<double>();
+      const Eigen::Vector3d qd = q.cast<double>();
+      // down-weight view normals that disagree with the model's (other side, clutter)
+      const Eigen::Vector3d nv = (X_MS.linear() * pr.view.cloud.normals[i].cast<double>());
+      if (nv.dot(n) < 0.3) continue;
+      const double r = (qd - pr.model.cloud.points[j].cast<double>()).dot(n);
+      Eigen::Matrix<double, 6, 1> J;
+      J.head<3>() = qd.cross(n);
+      J.tail<3>() = n;
+      A += J * J.transpose();
+      b -= J * r;
+      ++used;
+    }
+    if (used < 6) break;
+    A.diagonal().array() += 1e-9 + 1e-6 * A.trace() / 6.0;
+    const Eigen::Matrix<double, 6, 1> x = A.ldlt().solve(b);
+    if (!x.allFinite()) break;
+
+    // apply the small motion
+    Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+    const double angle = x.head<3>().norm();
+    if (angle > 1e-12) D.linear() = Eigen::AngleAxisd(angle, x.head<3>() / angle).toRotationMatrix();
+    D.translation() = x.tail<3>();
+    X_MS = D * X_MS;
+    quiet_steps = (angle < 1e-5 && x.tail<3>().norm() < 1e-6) ? quiet_steps + 1 : 0;
+    if (quiet_steps >= 3 && frac > 0.5) break;
+  }
+  // re-orthonormalise
+  Eigen::Isometry3d X_SM = X_MS.inverse();
+  X_SM.linear() = Eigen::Quaterniond(X_SM.linear()).normalized().toRotationMatrix();
+  return X_SM;
+}
+
+bool Distinct(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Problem& pr) {
+  return RotationAngleBetween(a, b) > pr.p.distinct_rotation_deg * M_PI / 180.0 ||
+         (a.translation() - b.translation()).norm() > pr.p.distinct_translation_factor * pr.diameter;
+}
+
+// FPFH candidates of every view point: its `k` nearest model descriptors,
+// best first, and whether its best match is distinctive (mutual nearest
+// neighbours, or Lowe's ratio d1/d2 below `ratio`)
+struct Matches {
+  std::vector<std::vector<int>> candidates;  // per view point
+  std::vector<int> distinctive;              // view points
+  size_t count = 0;
+};
+
+Matches MatchFeatures(const FeatureCloud& model, const FeatureCloud& view, int k, double ratio) {
+  auto to_pcl = [](const std::vector<Fpfh>& f) {
+    auto c = std::make_shared<pcl::PointCloud<pcl::FPFHSignature33>>();
+    c->resize(f.size());
+    for (size_t i = 0; i < f.size(); ++i) std::copy(f[i].begin(), f[i].end(), (*c)[i].histogram);
+    return c;
+  };
+  auto fm = to_pcl(model.fpfh), fv = to_pcl(view.fpfh);
+  pcl::KdTreeFLANN<pcl::FPFHSignature33> tm, tv;
+  tm.setInputCloud(fm);
+  tv.setInputCloud(fv);
+  Matches out;
+  out.candidates.resize(fv->size());
+  k = std::max(2, std::min<int>(k, static_cast<int>(fm->size())));
+  pcl::Indices idx(k), back(1);
+  std::vector<float> d2(k), back_d2(1);
+  for (size_t i = 0; i < fv->size(); ++i) {
+    const int found = tm.nearestKSearch((*fv)[i], k, idx, d2);
+    if (found < 1) continue;
+    out.candidates[i].assign(idx.begin(), idx.begin() + found);
+    out.count += found;
+    const bool by_ratio = found >= 2 && d2[1] > 0.f && std::sqrt(d2[0] / d2[1]) < ratio;
+    const bool mutual = tv.nearestKSearch((*fm)[idx[0]], 1, back, back_d2) > 0 && back[0] == static_cast<int>(i);
+    if (by_ratio || mutual) out.distinctive.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+// occupancy of the model surface on a grid (model frame): a constant-time
+// "is this point within about a voxel of the model?" for RANSAC votes
+struct ModelGrid {
+  Eigen::Vector3f lo;
+  float inv = 1.f;
+  Eigen::Vector3i n = Eigen::Vector3i::Zero();
+  std::vector<uint8_t> occ;
+  ModelGrid(const PointCloud& model, double cell) {
+    Eigen::AlignedBox3f box;
+    for (const auto& p : model.points) box.extend(p);
+    lo = box.min() - Eigen::Vector3f::Constant(2 * cell);
+    inv = static_cast<float>(1.0 / cell);
+    n = (((box.max() - lo) * inv).array() + 3).cast<int>();
+    occ.assign(static_cast<size_t>(n.x()) * n.y() * n.z(), 0);
+    for (const auto& p : model.points) {
+      const Eigen::Vector3i c = ((p - lo) * inv).array().floor().cast<int>();
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const Eigen::Vector3i q = c + Eigen::Vector3i(dx, dy, dz);
+            if ((q.array() >= 0).all() && (q.array() < n.array()).all()) occ[(size_t(q.z()) * n.y() + q.y()) * n.x() + q.x()] = 1;
+          }
+    }
+  }
+  bool Near(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3i c = ((p - lo) * inv).array().floor().cast<int>();
+    if ((c.array() < 0).any() || (c.array() >= n.array()).any()) return false;
+    return occ[(size_t(c.z()) * n.y() + c.y()) * n.x() + c.x()] != 0;
+  }
+};
+
+// the default coarse step: seeded RANSAC over the view; each sample takes
+// three spread-out view points, the first matched to one of its FPFH
+// candidates (a distinctive one half of the time), the others to the
+// candidate whose distances to the earlier ones agree best (edge-length
+// pre-rejection), then normal agreement; votes are view points that land on
+// the model. Returns the distinct best-voted poses X_SM, best first.
+std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt, std::mt19937_64& rng) {
+  const auto& P = pr.p;
+  const auto& V = pr.view.cloud;
+  const auto& M = pr.model.cloud;
+  const int nv = static_cast<int>(V.size());
+  if (nv < 3 || mt.count == 0) return {};
+
+  // view extent sets the spread of a sample
+  Eigen::AlignedBox3f vbox;
+  for (const auto& p : V.points) vbox.extend(p);
+  const float min_edge = static_cast<float>(std::max(2.0 * pr.voxel, 0.15 * vbox.diagonal().norm()));
+
+  // draw every random number up front, so that the thread count cannot change them
+  struct Draw {
+    int a, b, c, cand;
+    bool distinctive;
+  };
+  std::vector<Draw> draws(P.ransac_iterations);
+  std::uniform_int_distribution<int> pick(0, nv - 1), cand(0, P.match_neighbours - 1);
+  std::bernoulli_distribution coin(0.5);
+  const int nd = static_cast<int>(mt.distinctive.size());
+  for (auto& d : draws) {
+    d.distinctive = nd > 0 && coin(rng);
+    d.a = d.distinctive ? mt.distinctive[std::uniform_int_distribution<int>(0, nd - 1)(rng)] : pick(rng);
+    d.b = pick(rng);
+    d.c = pick(rng);
+    d.cand = cand(rng);
+  }
+
+  // the votes' view subsample
+  std::vector<int> probe;
+  const int stride = std::max(1, nv / 200);
+  for (int i = 0; i < nv; i += stride) probe.push_back(i);
+  const ModelGrid grid(M, pr.voxel);
+
+  std::vector<int> votes(draws.size(), 0);
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> poses(draws.size());
+  const float sim = static_cast<float>(P.edge_similarity);
+  const float edge_tol = static_cast<float>(pr.voxel);
+  ParallelFor(draws.size(), P.threads, [&](size_t s) {
+    const Draw& d = draws[s];
+    if (d.a == d.b || d.a == d.c || d.b == d.c) return;
+    const Eigen::Vector3f &va = V.points[d.a], &vb = V.points[d.b], &vc = V.points[d.c];
+    const float ab = (va - vb).norm(), ac = (va - vc).norm(), bc = (vb - vc).norm();
+    if (ab < min_edge || ac < min_edge || bc < min_edge) return;
+    if ((vb - va).cross(vc - va).norm() < 0.5f * min_edge * min_edge) return;  // nearly collinear
+    const auto& ca = mt.candidates[d.a];
+    if (ca.empty()) return;
+    const int ma = d.distinctive ? ca[0] : ca[std::min<size_t>(d.cand, ca.size() - 1)];
+    // edge lengths agree within the relative tolerance or a voxel (the
+    // points are voxel centroids of two different grids)
+    auto consistent = [&](float ev, float em) {
+      return std::abs(ev - em) <= std::max(edge_tol, (1.f - sim) * std::max(ev, em));
+    };
+    auto normals_agree = [&](int vi, int mi, int vj, int mj) {
+      return std::abs(V.normals[vi].dot(V.normals[vj]) - M.normals[mi].dot(M.normals[mj])) < 0.25f;
+    };
+    // b: the candidate most consistent with a
+    int mb = -1;
+    float best_b = 1e9f;
+    for (int m : mt.candidates[d.b]) {
+      const float em = (M.points[m] - M.points[ma]).norm();
+      if (!consistent(ab, em) || !normals_agree(d.a, ma, d.b, m)) continue;
+      if (std::abs(em - ab) < best_b) best_b = std::abs(em - ab), mb = m;
+    }
+    if (mb < 0) return;
+    // c: the candidate most consistent with a and b
+    int mc = -1;
+    float best_c = 1e9f;
+    for (int m : mt.candidates[d.c]) {
+      const float ea = (M.points[m] - M.points[ma]).norm(), eb = (M.points[m] - M.points[mb]).norm();
+      if (!consistent(ac, ea)) continue;
+      if (!consistent(bc, eb)) continue;
+      if (!normals_agree(d.a, ma, d.c, m) || !normals_agree(d.b, mb, d.c, m)) continue;
+      const float err = std::abs(ea - ac) + std::abs(eb - bc);
+      if (err < best_c) best_c = err, mc = m;
+    }
+    if (mc < 0) return;
+    Eigen::Matrix3d src, dst;
+    const int vi[3] = {d.a, d.b, d.c}, mi[3] = {ma, mb, mc};
+    for (int k = 0; k < 3; ++k) {
+      src.col(k) = M.points[mi[k]].cast<double>();
+      dst.col(k) = V.points[vi[k]].cast<double>();
+    }
+    const Eigen::Isometry3d X_SM(Eigen::umeyama(src, dst, false));
+    // the sampled normals must agree once placed
+    for (int k = 0; k < 3; ++k)
+      if ((X_SM.linear() * M.normals[mi[k]].cast<double>()).dot(V.normals[vi[k]].cast<double>()) < 0.5) return;
+    // votes: probe points of the view that land on the model
+    const Eigen::Isometry3f X_MS = X_SM.inverse().cast<float>();
+    int count = 0;
+    for (int i : probe) count += grid.Near(X_MS * V.points[i]) ? 1 : 0;
+    votes[s] = count;
+    poses[s] = X_SM;
+  });
+
+  // best voted first; keep distinct poses only
+  std::vector<size_t> order;
+  for (size_t s = 0; s < draws.size(); ++s)
+    if (votes[s] > 0) order.push_back(s);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return votes[a] > votes[b]; });
+  std::vector<Eigen::Isometry3d> out;
+  for (size_t o : order) {
+    const Eigen::Isometry3d& X = poses[o];
+    bool fresh = true;
+    for (const auto& Y : out) fresh = fresh && Distinct(X, Y, pr);
+    if (fresh) out.push_back(X);
+    if (static_cast<int>(out.size()) >= P.hypotheses) break;
+  }
+  return out;
+}
+
+}  // namespace
+
+void AlignParams::Validate() const {
+  auto bad = [](const std::string& field, const std::string& why) { throw InputError("align", field + " " + why); };
+  if (method != "default" && method != "sac-ia") bad("method", "must be 'default' or 'sac-ia', not '" + method + "'");
+  if (!(voxel_m >= 0.0) || !std::isfinite(voxel_m)) bad("voxel_m", "must be >= 0 (0: automatic)");
+  if (threads < 1) bad("threads", "must be >= 1");
+  if (!(normal_radius_factor > 0.5)) bad("normal_radius_factor", "must be > 0.5");
+  if (!(feature_radius_factor > normal_radius_factor)) bad("feature_radius_factor", "must exceed normal_radius_factor");
+  if (ransac_iterations < 1 || ransac_iterations > 10000000) bad("ransac_iterations", "must be in [1, 1e7]");
+  if (hypotheses < 1) bad("hypotheses", "must be >= 1");
+  if (!(edge_similarity > 0.0 && edge_similarity < 1.0)) bad("edge_similarity", "must be in (0, 1)");
+  if (match_neighbours < 1 || match_neighbours > 50) bad("match_neighbours", "must be in [1, 50]");
+  if (!(ratio_test > 0.0 && ratio_test <= 1.0)) bad("ratio_test", "must be in (0, 1]");
+  if (sacia_iterations < 1 || sacia_samples < 3 || sacia_k_correspondences < 1)
+    bad("sacia_*", "need iterations >= 1, samples >= 3, k >= 1");
+  if (!(sacia_min_sample_factor >= 0.0)) bad("sacia_min_sample_factor", "must be >= 0");
+  if (icp_iterations < 0) bad("icp_iterations", "must be >= 0");
+  if (!(icp_start_factor > 0.0 && icp_end_factor > 0.0)) bad("icp_*_factor", "must be > 0");
+  if (!(inlier_factor > 0.0)) bad("inlier_factor", "must be > 0");
+  if (!(min_fitness >= 0.0 && min_fitness <= 1.0)) bad("min_fitness", "must be in [0, 1]");
+  if (!(ambiguity_ratio > 0.0 && ambiguity_ratio <= 1.0)) bad("ambiguity_ratio", "must be in (0, 1]");
+  if (!(distinct_rotation_deg > 0.0) || !(distinct_translation_factor > 0.0)) bad("distinct_*", "must be > 0");
+}
+
+double ModelDiameter(const PointCloud& model) {
+  const auto box = FiniteBounds(model);
+  return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
+
+AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params) {
+  params.Validate();
+  QuietPcl();
+  const auto t_start = Clock::now();
+  AlignResult res;
+  res.method = params.method;
+  res.seed = params.seed;
+  res.threads = params.threads;
+
+  // usable input: enough finite points at comparable scales
+  constexpr size_t kMinPoints = 20;
+  const size_t nm = CountFinite(model_M), nv = CountFinite(view_S);
+  if (nm < kMinPoints)
+    throw InputError("model", "has " + std::to_string(nm) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
+  if (nv < kMinPoints)
+    throw InputError("view", "has " + std::to_string(nv) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
+  const double model_diag = ModelDiameter(model_M), view_diag = ModelDiameter(view_S);
+  if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
+  if (!(view_diag > 1e-6)) throw InputError("view", "all points coincide");
+  const double scale = view_diag / model_diag;
+  if (scale > 50.0 || scale < 0.02)
+    throw InputError("view", "extent " + std::to_string(view_diag) + " m is " + std::to_string(scale) +
+                                 "x the model's " + std::to_string(model_diag) +
+                                 " m: the clouds are at very different scales (units? mm vs m)");
+
+  // working resolution
+  double voxel = params.voxel_m;
+  if (voxel <= 0.0) {
+    voxel = model_diag / 30.0;
+    voxel = std::max(voxel, 1.2 * MeanNearestNeighbourSpacing(view_S));
+  }
+  if (voxel > 0.25 * model_diag)
+    throw InputError("align", "voxel " + std::to_string(voxel) + " m is too coarse for a model of " +
+                                  std::to_string(model_diag) + " m");
+  res.voxel_m = voxel;
+
+  // features on both clouds
+  const auto t_feat = Clock::now();
+  FeatureParams fp;
+  fp.voxel_m = voxel;
+  fp.normal_radius_factor = params.normal_radius_factor;
+  fp.feature_radius_factor = params.feature_radius_factor;
+  fp.threads = params.threads;
+  const FeatureCloud model = ComputeFeatures(model_M, FeatureRole::kModel, fp);
+  const FeatureCloud view = ComputeFeatures(view_S, FeatureRole::kView, fp);
+  res.normal_radius_m = model.normal_radius_m;
+  res.feature_radius_m = model.feature_radius_m;
+  res.model_points = model.cloud.size();
+  res.view_points = view.cloud.size();
+  res.seconds_features = Since(t_feat);
+  auto finish = [&](const std::string& msg) {
+    res.message = msg;
+    res.seconds = Since(t_start);
+    return res;
+  };
+  if (model.cloud.size() < 6 || view.cloud.size() < 6)
+    return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
+                  std::to_string(model.cloud.size()) + ", view " + std::to_string(view.cloud.size()) + ")");
+
+  const ModelIndex index(model.cloud, voxel * std::max({params.icp_start_factor, params.inlier_factor, 1.0}));
+  const ViewDepthMap depth(view.cloud, voxel);
+  Problem pr{model, view, index, depth, params, voxel, model_diag};
+
+  // coarse hypotheses
+  const auto t_coarse = Clock::now();
+  std::vector<Eigen::Isometry3d> hyps;
+  std::string note;
+  if (params.method == "sac-ia") {
+    hyps.push_back(internal::SacIaCoarse(model, view, voxel, params, note));
+    res.correspondences = view.cloud.size() * params.sacia_k_correspondences;
+  } else {
+    const Matches mt = MatchFeatures(model, view, params.match_neighbours, params.ratio_test);
+    res.correspondences = mt.count;
+    std::mt19937_64 rng(params.seed);
+    hyps = CoarseRansac(pr, mt, rng);
+  }
+  res.seconds_coarse = Since(t_coarse);
+  if (hyps.empty()) return finish("no consistent FPFH correspondences found");
+
+  // refine every hypothesis on a subsample, then the best on the whole view
+  const auto t_refine = Clock::now();
+  const size_t stride = std::max<size_t>(1, view.cloud.size() / 300);
+  std::vector<Scored> scored(hyps.size());
+  ParallelFor(hyps.size(), params.threads, [&](size_t h) {
+    scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride));
+  });
+  std::vector<size_t> rank(scored.size());
+  std::iota(rank.begin(), rank.end(), 0);
+  std::stable_sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
+  Scored best = scored[rank[0]];
+  if (stride > 1) {
+    const Scored polished = Score(pr, RefineIcp(pr, best.X_SM, params.icp_iterations / 2 + 1, 1));
+    if (polished.score >= best.score - 1e-9) best = polished;
+  }
+  res.hypotheses_refined = static_cast<int>(hyps.size());
+
+  // the runner-up: the best pose distinct from the chosen one
+  double runner = 0.0;
+  for (size_t r = 1; r < rank.size(); ++r)
+    if (Distinct(scored[rank[r]].X_SM, best.X_SM, pr)) {
+      runner = std::max(0.0, scored[rank[r]].score);
+      break;
+    }
+  res.seconds_refine = Since(t_refine);
+
+  res.X_SM = best.X_SM;
+  res.fitness = best.fitness;
+  res.rmse_m = best.rmse;
+  res.seen_through = best.seen_through;
+  res.score = best.score;
+  res.runner_up_score = runner;
+  res.converged = best.fitness >= params.min_fitness && best.score > 0.0;
+  res.ambiguous = res.converged && runner >= params.ambiguity_ratio * best.score;
+  std::string msg = res.converged ? "aligned" : "no pose explains the view (fitness " + std::to_string(best.fitness) + ")";
+  if (res.ambiguous) msg += "; ambiguous: a distinct pose scores " + std::to_string(runner) + " against " + std::to_string(best.score);
+  if (!note.empty()) msg += "; " + note;
+  return finish(msg);
+}
+
+nlohmann::json AlignResultToJson(const AlignResult& r) {
+  nlohmann::json j;
+  j["transform"] = PoseToJson(r.X_SM);
+  j["frame"] = "X_SM: model frame M into view (sensor) frame S";
+  j["method"] = r.method;
+  j["converged"] = r.converged;
+  j["fitness"] = r.fitness;
+  j["rmse_m"] = r.rmse_m;
+  j["ambiguous"] = r.ambiguous;
+  j["score"] = r.score;
+  j["runner_up_score"] = r.runner_up_score;
+  j["seconds"] = r.seconds;
+  j["seconds_features"] = r.seconds_features;
+  j["seconds_coarse"] = r.seconds_coarse;
+  j["seconds_refine"] = r.seconds_refine;
+  j["seed"] = r.seed;
+  j["threads"] = r.threads;
+  j["message"] = r.message;
+  j["voxel_m"] = r.voxel_m;
+  j["normal_radius_m"] = r.normal_radius_m;
+  j["feature_radius_m"] = r.feature_radius_m;
+  j["model_points"] = r.model_points;
+  j["view_points"] = r.view_points;
+  j["correspondences"] = r.correspondences;
+  j["hypotheses_refined"] = r.hypotheses_refined;
+  j["seen_through"] = r.seen_through;
+  return j;
+}
+
+}  // namespace graspsim

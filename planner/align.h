@@ -1,0 +1,124 @@
+#pragma once
+/// Locating a known object model in a partial view (paper §3).
+///
+/// Frames: the model cloud is in the model frame M (= the object frame O for
+/// a model built by `graspsim scan`); the view is in the sensor frame S with
+/// the sensor at the origin looking along +z. The result X_SM maps model
+/// points into the view: p_S = X_SM * p_M. Units: metres, seconds.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+#include "planner/cloud.h"
+
+namespace graspsim {
+
+struct AlignParams {
+  /// "default" (mutual-FPFH RANSAC with pre-rejection, several hypotheses,
+  /// point-to-plane ICP, view-aware rescoring) or "sac-ia" (the paper's
+  /// method: PCL SampleConsensusInitialAlignment, then the same ICP)
+  std::string method = "default";
+  /// working resolution (voxel side), m; 0: the model's bounding-box diagonal
+  /// / 30 (5 mm for a 15 cm object), but not below 1.2x the view's mean point
+  /// spacing
+  double voxel_m = 0.0;
+  /// seed of every random choice (same seed, same result, any thread count)
+  uint64_t seed = 1;
+  /// worker threads for features and hypothesis refinement (>= 1)
+  int threads = 1;
+
+  /// normal radius = this x voxel
+  double normal_radius_factor = 2.5;
+  /// FPFH radius = this x voxel
+  double feature_radius_factor = 5.0;
+
+  /// default: RANSAC samples drawn over the FPFH correspondences
+  int ransac_iterations = 20000;
+  /// default: refined hypotheses (the best and the alternatives for ambiguity)
+  int hypotheses = 12;
+  /// default: edge-length similarity of a sample's triangle in the view and
+  /// in the model (shorter / longer >= this)
+  double edge_similarity = 0.9;
+  /// default: FPFH candidates per view point (its nearest model descriptors)
+  int match_neighbours = 30;
+  /// default: a view point's best match is distinctive when mutual or when
+  /// d1/d2 < ratio_test (Lowe); half of the samples start from one
+  double ratio_test = 0.9;
+
+  /// sac-ia: iterations, samples per iteration, FPFH neighbours to choose from
+  int sacia_iterations = 500;
+  int sacia_samples = 3;
+  int sacia_k_correspondences = 5;
+  /// sac-ia: minimum distance between samples = this x voxel
+  double sacia_min_sample_factor = 4.0;
+
+  /// ICP (both methods): iterations, and the correspondence distance that
+  /// shrinks from icp_start_factor x voxel to icp_end_factor x voxel
+  int icp_iterations = 30;
+  double icp_start_factor = 3.0;
+  double icp_end_factor = 1.5;
+
+  /// a view point is an inlier when the placed model lies within this x voxel
+  double inlier_factor = 1.5;
+  /// accept the pose (converged) when fitness >= min_fitness
+  double min_fitness = 0.3;
+  /// flag ambiguous when a distinct pose scores >= this x the best score
+  double ambiguity_ratio = 0.9;
+  /// poses are distinct when they differ by more than this rotation (deg) or
+  /// by more than distinct_translation_factor x the model diameter
+  double distinct_rotation_deg = 15.0;
+  double distinct_translation_factor = 0.1;
+
+  /// Throws InputError naming the bad field.
+  void Validate() const;
+};
+
+struct AlignResult {
+  bool converged = false;        ///< a pose was accepted (fitness >= min_fitness)
+  Eigen::Isometry3d X_SM = Eigen::Isometry3d::Identity();  ///< model pose in the view frame
+  double fitness = 0.0;          ///< fraction of the view's points with the placed model within the inlier distance
+  double rmse_m = 0.0;           ///< RMS distance of those inliers
+  bool ambiguous = false;        ///< a distinct pose scores nearly as well (symmetry, too little seen)
+  double score = 0.0;            ///< fitness minus `unexplained` (the chosen pose)
+  double runner_up_score = 0.0;  ///< best score of a distinct pose (0 when there is none)
+  double seconds = 0.0;          ///< whole alignment, features included
+  double seconds_features = 0.0;
+  double seconds_coarse = 0.0;
+  double seconds_refine = 0.0;
+  std::string method;
+  std::string message;           ///< why it did not converge, or a short summary
+  // details
+  double voxel_m = 0.0;
+  double normal_radius_m = 0.0;
+  double feature_radius_m = 0.0;
+  size_t model_points = 0;       ///< at the working resolution, with features
+  size_t view_points = 0;
+  size_t correspondences = 0;    ///< FPFH correspondences used by the coarse step
+  int hypotheses_refined = 0;
+  /// fraction of the model points the sensor should see (facing it, not
+  /// hidden by the model itself) that contradict the view: in front of what
+  /// it saw, or where it saw nothing right next to the view
+  double seen_through = 0.0;
+  uint64_t seed = 1;
+  int threads = 1;
+};
+
+/// Place the model (points in M; normals optional, used only to orient) in
+/// the view (points in S, sensor at S's origin unless view_S.sensor_origin
+/// says otherwise). Non-finite points are ignored. A failed alignment is a
+/// result with converged = false; unusable input (too few finite points, a
+/// view at a very different scale than the model, bad params) throws
+/// InputError.
+AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params);
+
+/// JSON of a result: transform (X_SM, 4x4 row-major), method, converged,
+/// fitness, rmse_m, ambiguous, score, runner_up_score, seconds,
+/// seconds_features, seconds_coarse, seconds_refine, seed, and details.
+nlohmann::json AlignResultToJson(const AlignResult& result);
+
+/// The model's diameter (largest distance between two finite points,
+/// approximated from the bounding box diagonal), m.
+double ModelDiameter(const PointCloud& model);
+
+}  // namespace graspsim

@@ -1,0 +1,53 @@
+// The paper's coarse step (SAC-IA), apart from align.cc: PCL's registration
+// templates are heavy, and Eigen's float Umeyama inside them trips a spurious
+// -Warray-bounds in GCC 12.
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#include <pcl/registration/ia_ransac.h>
+
+#include <cstdlib>
+
+#include "planner/align_internal.h"
+#include "planner/pcl_bridge.h"
+
+namespace graspsim::internal {
+
+namespace {
+pcl::PointCloud<pcl::FPFHSignature33>::Ptr ToPclFpfh(const std::vector<Fpfh>& f) {
+  auto c = std::make_shared<pcl::PointCloud<pcl::FPFHSignature33>>();
+  c->resize(f.size());
+  for (size_t i = 0; i < f.size(); ++i) std::copy(f[i].begin(), f[i].end(), (*c)[i].histogram);
+  return c;
+}
+}  // namespace
+
+Eigen::Isometry3d SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
+                              const AlignParams& params, std::string& note) {
+  QuietPcl();
+  // a fresh object per call: PCL halves min_sample_distance_ in place
+  pcl::SampleConsensusInitialAlignment<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> sac;
+  sac.setInputSource(ToPclXyz(view_S.cloud));
+  sac.setSourceFeatures(ToPclFpfh(view_S.fpfh));
+  sac.setInputTarget(ToPclXyz(model_M.cloud));
+  sac.setTargetFeatures(ToPclFpfh(model_M.fpfh));
+  const double min_sample = params.sacia_min_sample_factor * voxel_m;
+  sac.setMinSampleDistance(static_cast<float>(min_sample));
+  // PCL compares this with squared distances: pass the square of the metres meant
+  const double max_corr = 2.0 * voxel_m;
+  sac.setMaxCorrespondenceDistance(max_corr * max_corr);
+  sac.setMaximumIterations(params.sacia_iterations);
+  sac.setNumberOfSamples(params.sacia_samples);
+  sac.setCorrespondenceRandomness(params.sacia_k_correspondences);
+  pcl::PointCloud<pcl::PointXYZ> aligned;
+  // PCL draws with rand(): seed it right before, for a reproducible baseline
+  std::srand(static_cast<unsigned>(params.seed));
+  sac.align(aligned);
+  // hasConverged() is true after one iteration: the caller judges the pose itself
+  if (sac.getMinSampleDistance() < 0.99 * min_sample)
+    note = "sac-ia halved its minimum sample distance to " + std::to_string(sac.getMinSampleDistance()) + " m";
+  const Eigen::Isometry3d X_MS(sac.getFinalTransformation().cast<double>());
+  Eigen::Isometry3d X_SM = X_MS.inverse();
+  X_SM.linear() = Eigen::Quaterniond(X_SM.linear()).normalized().toRotationMatrix();
+  return X_SM;
+}
+
+}  // namespace graspsim::internal
