@@ -369,10 +369,8 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
   const int nv = static_cast<int>(V.size());
   if (nv < 3 || mt.count == 0) return {};
 
-  // view extent sets the spread of a sample
-  Eigen::AlignedBox3f vbox;
-  for (const auto& p : V.points) vbox.extend(p);
-  const float min_edge = static_cast<float>(std::max(2.0 * pr.voxel, 0.15 * vbox.diagonal().norm()));
+  // the model's size sets the spread of a sample (the view may hold clutter)
+  const float min_edge = static_cast<float>(std::max(2.0 * pr.voxel, 0.1 * pr.diameter));
 
   // draw every random number up front, so that the thread count cannot change them
   struct Draw {

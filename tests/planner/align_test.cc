@@ -1,0 +1,191 @@
+#include "planner/align.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "planner/error.h"
+#include "tests/planner/align_test.h"
+
+namespace graspsim {
+namespace {
+
+using testing::AsymmetricPart;
+using testing::MakeCase;
+using testing::TestPose;
+
+double RotDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) { return RotationAngleBetween(a, b) * 180.0 / M_PI; }
+double TransM(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) { return (a.translation() - b.translation()).norm(); }
+
+void ExpectPoseRecovered(const AlignResult& r, const Eigen::Isometry3d& X_SM) {
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(RotDeg(r.X_SM, X_SM), 2.0) << r.message << " score " << r.score << " runner-up " << r.runner_up_score
+                                       << " fitness " << r.fitness << " seen-through " << r.seen_through;
+  EXPECT_LT(TransM(r.X_SM, X_SM), 0.003) << r.message;
+  EXPECT_TRUE(IsRigid(r.X_SM));
+}
+
+TEST(AlignModelToView, RecoversKnownPoseWithNoise) {
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 7);
+  AlignParams p;
+  const AlignResult r = AlignModelToView(c.model_M, c.view_S, p);
+  ExpectPoseRecovered(r, c.X_SM);
+  EXPECT_FALSE(r.ambiguous) << r.message;
+  EXPECT_GT(r.fitness, 0.8);
+  EXPECT_LT(r.rmse_m, 0.005);
+  EXPECT_GE(r.runner_up_score, 0.0);
+  EXPECT_LT(r.runner_up_score, r.score);
+  EXPECT_GT(r.voxel_m, 0.0);
+  EXPECT_NEAR(r.seconds, r.seconds_features + r.seconds_coarse + r.seconds_refine, 0.05);
+}
+
+TEST(AlignModelToView, RecoversPoseWithHalfTheViewCropped) {
+  auto c = MakeCase(AsymmetricPart(), TestPose(), 8);
+  // keep the half of the view left of its median x
+  std::vector<float> xs;
+  for (const auto& p : c.view_S.points) xs.push_back(p.x());
+  std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+  const float median = xs[xs.size() / 2];
+  PointCloud half;
+  for (const auto& p : c.view_S.points)
+    if (p.x() < median) half.points.push_back(p);
+  ASSERT_NEAR(static_cast<double>(half.size()) / c.view_S.size(), 0.5, 0.01);
+  const AlignResult r = AlignModelToView(c.model_M, half, AlignParams{});
+  ExpectPoseRecovered(r, c.X_SM);
+}
+
+TEST(AlignModelToView, RecoversPoseWithClutterFromAWall) {
+  auto c = MakeCase(AsymmetricPart(), TestPose(), 9);
+  // a wall patch beside and behind the object: 30% of the view's points
+  const size_t object_points = c.view_S.size();
+  const size_t wall_points = object_points * 3 / 7;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::normal_distribution<float> noise(0.f, 0.0015f);
+  const Eigen::Vector3f centre = c.X_SM.translation().cast<float>();
+  for (size_t i = 0; i < wall_points; ++i) {
+    const Eigen::Vector3f p(centre.x() + 0.09f + 0.15f * u(rng), centre.y() - 0.1f + 0.2f * u(rng),
+                            centre.z() + 0.05f + 0.1f * u(rng) + noise(rng));
+    c.view_S.points.push_back(p);
+  }
+  const AlignResult r = AlignModelToView(c.model_M, c.view_S, AlignParams{});
+  ExpectPoseRecovered(r, c.X_SM);
+  EXPECT_LT(r.fitness, 0.85);  // the wall is not explained by the model
+}
+
+TEST(AlignModelToView, SacIaAndDefaultAgreeOnAnEasyCase) {
+  // low noise; SAC-IA itself misses this pose for some view seeds (20, 21)
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 22, 0.0005);
+  AlignParams p;
+  const AlignResult d = AlignModelToView(c.model_M, c.view_S, p);
+  p.method = "sac-ia";
+  const AlignResult s = AlignModelToView(c.model_M, c.view_S, p);
+  EXPECT_EQ(s.method, "sac-ia");
+  ExpectPoseRecovered(d, c.X_SM);
+  ExpectPoseRecovered(s, c.X_SM);
+  EXPECT_LT(RotDeg(d.X_SM, s.X_SM), 1.0);
+  EXPECT_LT(TransM(d.X_SM, s.X_SM), 0.002);
+}
+
+TEST(AlignModelToView, SameSeedSameTransformForAnyThreadCount) {
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 11);
+  AlignParams p;
+  p.seed = 42;
+  p.threads = 1;
+  const AlignResult a = AlignModelToView(c.model_M, c.view_S, p);
+  p.threads = 3;
+  const AlignResult b = AlignModelToView(c.model_M, c.view_S, p);
+  const AlignResult b2 = AlignModelToView(c.model_M, c.view_S, p);
+  EXPECT_EQ(a.X_SM.matrix(), b.X_SM.matrix());
+  EXPECT_EQ(b.X_SM.matrix(), b2.X_SM.matrix());
+  EXPECT_EQ(a.score, b.score);
+  EXPECT_EQ(a.runner_up_score, b.runner_up_score);
+}
+
+TEST(AlignModelToView, CylinderIsFlaggedAmbiguous) {
+  const auto c = MakeCase(sim::MakeCylinder(0.035, 0.14, 48), TestPose(), 12);
+  const AlignResult r = AlignModelToView(c.model_M, c.view_S, AlignParams{});
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_TRUE(r.ambiguous) << r.message;
+  EXPECT_GT(r.runner_up_score, 0.9 * r.score);
+  // whichever symmetric pose was chosen, the surface lies where it should
+  EXPECT_LT(AddSError(c.model_M, r.X_SM, c.X_SM), 0.003);
+}
+
+TEST(AlignModelToView, EmptyTinyAndNanCloudsAreBadInput) {
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 13);
+  PointCloud empty, tiny, nans;
+  for (int i = 0; i < 5; ++i) tiny.points.push_back(c.view_S.points[i]);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  nans.points.assign(500, Eigen::Vector3f::Constant(nan));
+  EXPECT_THROW(AlignModelToView(c.model_M, empty, AlignParams{}), InputError);
+  EXPECT_THROW(AlignModelToView(empty, c.view_S, AlignParams{}), InputError);
+  EXPECT_THROW(AlignModelToView(c.model_M, tiny, AlignParams{}), InputError);
+  EXPECT_THROW(AlignModelToView(c.model_M, nans, AlignParams{}), InputError);
+}
+
+TEST(AlignModelToView, ViewAtADifferentScaleIsBadInputThatSaysSo) {
+  auto c = MakeCase(AsymmetricPart(), TestPose(), 14);
+  for (auto& p : c.view_S.points) p *= 1000.f;  // millimetres
+  try {
+    AlignModelToView(c.model_M, c.view_S, AlignParams{});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scale"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AlignModelToView, NanPointsAndNormalsAreIgnored) {
+  auto c = MakeCase(AsymmetricPart(), TestPose(), 15);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < c.view_S.size(); i += 10) c.view_S.points[i] = Eigen::Vector3f::Constant(nan);
+  for (size_t i = 0; i < c.model_M.size(); i += 7) c.model_M.normals[i] = Eigen::Vector3f::Constant(nan);
+  const AlignResult r = AlignModelToView(c.model_M, c.view_S, AlignParams{});
+  ExpectPoseRecovered(r, c.X_SM);
+}
+
+TEST(AlignModelToView, UnrelatedViewIsANegativeResultNotACrash) {
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 16);
+  // scattered points: no surface, no consistent correspondences
+  PointCloud junk;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  for (int i = 0; i < 400; ++i) junk.points.emplace_back(u(rng), u(rng), 1.0f + u(rng));
+  const AlignResult r = AlignModelToView(c.model_M, junk, AlignParams{});
+  EXPECT_FALSE(r.converged);
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST(AlignParams, ValidateRejectsBadFields) {
+  AlignParams p;
+  EXPECT_NO_THROW(p.Validate());
+  p.method = "icp-only";
+  EXPECT_THROW(p.Validate(), InputError);
+  p = AlignParams{};
+  p.voxel_m = -1;
+  EXPECT_THROW(p.Validate(), InputError);
+  p = AlignParams{};
+  p.threads = 0;
+  EXPECT_THROW(p.Validate(), InputError);
+  p = AlignParams{};
+  p.feature_radius_factor = 1.0;  // below the normal radius
+  EXPECT_THROW(p.Validate(), InputError);
+}
+
+TEST(AlignResultToJson, HasTheContractKeys) {
+  AlignResult r;
+  r.method = "default";
+  r.X_SM.translation() = Eigen::Vector3d(1, 2, 3);
+  const nlohmann::json j = AlignResultToJson(r);
+  for (const char* k : {"transform", "method", "converged", "fitness", "rmse_m", "ambiguous", "runner_up_score",
+                        "seconds", "seconds_features", "seconds_coarse", "seconds_refine", "seed"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["transform"][0][3].get<double>(), 1.0);
+  EXPECT_EQ(j["transform"][2][3].get<double>(), 3.0);
+  EXPECT_EQ(j["transform"][3][3].get<double>(), 1.0);
+}
+
+}  // namespace
+}  // namespace graspsim
