@@ -1,0 +1,85 @@
+// graspsim align on files: outputs, exit codes, bad input.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "planner/cloud.h"
+#include "planner/io.h"
+#include "tests/planner/align_test.h"
+
+namespace graspsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunCli(const std::string& args) {
+  const int rc = std::system((std::string(GRASPSIM_BIN) + " " + args + " --quiet 2>/dev/null").c_str());
+  return WEXITSTATUS(rc);
+}
+
+class AlignCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("align_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    const auto c = testing::MakeCase(testing::AsymmetricPart(), testing::TestPose(), 7);
+    SaveCloud(P("model.pcd"), c.model_M);
+    SaveCloud(P("view.pcd"), c.view_S);
+    X_SM_ = c.X_SM;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string P(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+  Eigen::Isometry3d X_SM_;
+};
+
+TEST_F(AlignCli, WritesTheAlignmentAndTheAlignedModel) {
+  ASSERT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("view.pcd") + " --out " + P("a.json") +
+                " --aligned " + P("aligned.pcd") + " --seed 3 --threads 2"),
+            0);
+  const nlohmann::json j = ReadJsonFile(P("a.json"));
+  for (const char* k : {"transform", "method", "converged", "fitness", "rmse_m", "ambiguous", "runner_up_score",
+                        "seconds", "seconds_features", "seconds_coarse", "seconds_refine", "seed"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["method"], "default");
+  EXPECT_EQ(j["seed"], 3);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  Eigen::Matrix4d T;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T(r, c) = j["transform"][r][c].get<double>();
+  EXPECT_LT((T.block<3, 1>(0, 3) - X_SM_.translation()).norm(), 0.003);
+  const PointCloud aligned = LoadCloud(P("aligned.pcd"));
+  EXPECT_EQ(aligned.size(), LoadCloud(P("model.pcd")).size());
+}
+
+TEST_F(AlignCli, BadInputExitsTwoWithoutOutput) {
+  { std::ofstream(P("empty.pcd")); }
+  EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("empty.pcd") + " --out " + P("b.json")), 2);
+  EXPECT_FALSE(fs::exists(P("b.json")));
+  EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("view.pcd") + " --out " + P("b.json") +
+                " --method icp"),
+            2);
+  // a view in millimetres
+  PointCloud mm = LoadCloud(P("view.pcd"));
+  for (auto& p : mm.points) p *= 1000.f;
+  SaveCloud(P("mm.pcd"), mm);
+  EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("mm.pcd") + " --out " + P("b.json")), 2);
+  EXPECT_FALSE(fs::exists(P("b.json")));
+}
+
+TEST_F(AlignCli, NoPoseFoundExitsThreeWithConvergedFalse) {
+  PointCloud junk;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  for (int i = 0; i < 400; ++i) junk.points.emplace_back(u(rng), u(rng), 1.0f + u(rng));
+  SaveCloud(P("junk.pcd"), junk);
+  EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("junk.pcd") + " --out " + P("c.json")), 3);
+  const nlohmann::json j = ReadJsonFile(P("c.json"));
+  EXPECT_FALSE(j["converged"].get<bool>());
+}
+
+}  // namespace
+}  // namespace graspsim
