@@ -34,7 +34,7 @@ struct AlignParams {
   double feature_radius_factor = 5.0;
 
   /// default: RANSAC samples drawn over the FPFH correspondences
-  int ransac_iterations = 20000;
+  int ransac_iterations = 50000;
   /// default: refined hypotheses (the best and the alternatives for ambiguity)
   int hypotheses = 12;
   /// default: edge-length similarity of a sample's triangle in the view and
