@@ -1,10 +1,72 @@
-// graspsim run: The whole pipeline on a scene (default: the bundled space station).
+// graspsim run: the whole pipeline on a scene (default: the bundled space station).
+#include <unistd.h>
+
+#include <cstdio>
+
 #include "apps/cli.h"
+#include "planner/io.h"
+#include "sim/pipeline.h"
 
 namespace graspsim::app {
 
+namespace {
+
+// the bundled default scene: next to the binary's source tree, or installed
+std::string DefaultScene() {
+  const std::string source = std::string(GRASPSIM_SOURCE_DIR) + "/scenes/space_station.yaml";
+  return source;
+}
+
+}  // namespace
+
 void RegisterRun(CLI::App& app, int& exit_code) {
-  AddUnavailableCommand(app, "run", "The whole pipeline on a scene (default: the bundled space station)", exit_code);
+  struct Options {
+    sim::RunOptions run;
+    std::string scene;
+    CommonOptions common;
+    bool no_snapshots = false;
+    bool no_wall_time = false;
+  };
+  auto o = std::make_shared<Options>();
+  auto* sub = app.add_subcommand("run", "The whole pipeline on a scene (default: the bundled space station)");
+  sub->footer(
+      "Stages: scan the target with the six-sensor rig into a model cloud (paper §2); take the work\n"
+      "sensor's view of the scene and extract the object's partial view (walls and panels removed by\n"
+      "RANSAC planes, then the Euclidean cluster that fits the model); align the model to it (paper §3);\n"
+      "plan grasps on the model placed at the estimated pose (paper §4, ranked, widths limited by the\n"
+      "hand's opening); execute the top grasps in the zero-gravity world against the TRUE object, so\n"
+      "alignment errors show up as physics failures. Writes into --out: model.pcd, scene_view.pcd,\n"
+      "view.pcd, alignment.json, grasps.json, trials.json, report.json and alignment.png (paper Fig. 5),\n"
+      "grasps.png (Fig. 7), hand_closed.png, hand_disturbed.png, scene.png. Exit 0 when a grasp held,\n"
+      "3 when none did (or the object was not found, not located, or not graspable). See docs/pipeline.md.");
+  sub->add_option("scene", o->scene, "Scene file (YAML)")->capture_default_str();
+  sub->add_option("--out", o->run.out_dir, "Output folder (created if missing)")->capture_default_str();
+  sub->add_option("--top", o->run.top, "Grasps to execute (0: the scene's planner.top)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--model", o->run.model_path, "Use this model cloud (frame O) instead of scanning the mesh");
+  sub->add_option("--method", o->run.align_method, "Alignment: default or sac-ia (the paper's)")
+      ->check(CLI::IsMember({"default", "sac-ia"}))
+      ->capture_default_str();
+  sub->add_option("--width", o->run.image_width, "Snapshot width, pixels")->check(CLI::Range(16, 8192))->capture_default_str();
+  sub->add_option("--height", o->run.image_height, "Snapshot height, pixels")->check(CLI::Range(16, 8192))->capture_default_str();
+  sub->add_flag("--no-snapshots", o->no_snapshots, "Skip the PNG snapshots");
+  sub->add_flag("--margin", o->run.margin, "Also find the holding margin of each held grasp (slower)");
+  sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
+  AddCommonOptions(sub, o->common);
+  o->run.out_dir = "graspsim_out";
+  o->scene = DefaultScene();
+  sub->callback([o, &exit_code] {
+    o->run.threads = ApplyCommonOptions(o->common);
+    o->run.seed = o->common.seed;
+    o->run.scene_path = o->scene;
+    o->run.snapshots = !o->no_snapshots;
+    o->run.wall_time = !o->no_wall_time;
+    const sim::RunSummary s = sim::RunPipeline(o->run);
+    std::fputs(s.table.c_str(), stdout);
+    std::fflush(stdout);
+    exit_code = s.exit_code;
+  });
 }
 
 }  // namespace graspsim::app

@@ -1,0 +1,39 @@
+#pragma once
+/// Drawing a scene: its objects, obstacles and a hand's collision shapes, as
+/// meshes for the renderer (snapshots) and the virtual sensors (labels).
+#include <vector>
+
+#include "sim/render.h"
+#include "sim/scene.h"
+#include "sim/trial.h"
+
+namespace graspsim::sim {
+
+/// Label of a scene item in a depth view: objects 0..n-1 in scene order,
+/// obstacles kObstacleLabel0 + i.
+constexpr int kObstacleLabel0 = 1000;
+
+struct SceneDrawOptions {
+  bool objects = true;
+  bool target = true;  ///< with objects: draw the target too
+  bool obstacles = true;
+  Eigen::Vector3f target_rgb{0.85f, 0.55f, 0.15f};
+  Eigen::Vector3f object_rgb{0.55f, 0.6f, 0.7f};
+  Eigen::Vector3f obstacle_rgb{0.78f, 0.8f, 0.82f};
+};
+
+/// Mesh of an obstacle in its own frame (boxes and cylinders tessellated).
+TriangleMesh ObstacleMesh(const SceneObstacle& obstacle);
+
+/// Adds the scene's objects (at their scene poses X_WO, or `X_WO_target`
+/// for the target when given) and obstacles.
+void AddSceneToRenderer(Renderer& renderer, const Scene& scene, const SceneDrawOptions& options,
+                        const std::vector<TriangleMesh>& object_meshes_O, const Eigen::Isometry3d* X_WO_target = nullptr);
+
+/// Loads every object's mesh with its scale (frame O), in scene order.
+std::vector<TriangleMesh> LoadSceneObjectMeshes(const Scene& scene);
+
+/// Adds a hand's collision shapes (world poses from a trial snapshot).
+void AddHandShapes(Renderer& renderer, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb);
+
+}  // namespace graspsim::sim

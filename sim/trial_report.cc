@@ -1,0 +1,80 @@
+#include "sim/trial_report.h"
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace graspsim::sim {
+
+const std::vector<std::string>& TrialOutcomes() {
+  static const std::vector<std::string> k = {"held",      "slipped",     "lost",    "no_contact",
+                                             "collision", "unreachable", "unstable"};
+  return k;
+}
+
+nlohmann::json OutcomeCounts(const std::vector<TrialResult>& trials) {
+  nlohmann::json counts = nlohmann::json::object();
+  for (const auto& k : TrialOutcomes()) counts[k] = 0;
+  for (const auto& r : trials) counts[r.outcome] = counts.value(r.outcome, 0) + 1;
+  return counts;
+}
+
+int BestHeldTrial(const std::vector<TrialResult>& trials) {
+  for (const auto& r : trials)
+    if (r.outcome == "held") return r.index;
+  return -1;
+}
+
+nlohmann::json TrialsDocument(const Scene& scene, const HandModel& hand, const TrialParams& params,
+                              const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
+                              double wall_seconds) {
+  nlohmann::json j;
+  j["scene"] = scene.path;
+  j["hand"] = scene.hand_urdf;
+  j["frame"] = "O";
+  j["seed"] = seed;
+  j["max_opening_m"] = hand.max_opening_m();
+  j["params"] = {{"time_step_s", scene.world.time_step_s},
+                 {"solver_iterations", scene.world.solver_iterations},
+                 {"gravity", {scene.world.gravity.x(), scene.world.gravity.y(), scene.world.gravity.z()}},
+                 {"linear_accel", params.linear_accel},
+                 {"angular_accel", params.angular_accel},
+                 {"translation_tol_m", params.translation_tol_m},
+                 {"rotation_tol_rad", params.rotation_tol_rad},
+                 {"backoff_m", params.backoff_m},
+                 {"approach_s", params.approach_s},
+                 {"close_max_s", params.close_max_s},
+                 {"settle_s", params.settle_s},
+                 {"pulse_s", params.pulse_s},
+                 {"hold_fraction", params.hold_fraction}};
+  nlohmann::json arr = nlohmann::json::array();
+  double sim_total = 0.0;
+  for (const auto& r : trials) {
+    arr.push_back(TrialToJson(r, wall_time));
+    sim_total += r.sim_seconds;
+  }
+  j["trials"] = arr;
+  const int best = BestHeldTrial(trials);
+  j["summary"] = {{"trials", trials.size()},
+                  {"outcomes", OutcomeCounts(trials)},
+                  {"best_held", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)},
+                  {"sim_seconds", sim_total}};
+  j["wall_seconds"] = wall_time ? nlohmann::json(wall_seconds) : nlohmann::json(nullptr);
+  return j;
+}
+
+std::string ForcesCsv(const std::vector<TrialResult>& trials) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "trial,outcome";
+  if (!trials.empty())
+    for (const auto& [name, f] : trials[0].finger_forces_n) s << "," << name << "_n";
+  s << ",min_normal_force_n,max_slip_m,max_slip_rad\n";
+  for (const auto& r : trials) {
+    s << r.index << "," << r.outcome;
+    for (const auto& [name, f] : r.finger_forces_n) s << "," << f;
+    s << "," << r.min_normal_force_n << "," << r.max_slip_m << "," << r.max_slip_rad << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace graspsim::sim

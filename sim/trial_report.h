@@ -1,0 +1,29 @@
+#pragma once
+/// The trials document (trials.json) shared by `simulate` and `run`.
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+#include "sim/trial.h"
+
+namespace graspsim::sim {
+
+/// Outcome names in report order.
+const std::vector<std::string>& TrialOutcomes();
+
+/// Counts per outcome (every outcome present, zero when unseen).
+nlohmann::json OutcomeCounts(const std::vector<TrialResult>& trials);
+
+/// Index of the first held trial, or -1.
+int BestHeldTrial(const std::vector<TrialResult>& trials);
+
+/// trials.json: scene, hand, frame O, seed, params, trials, summary. With
+/// `wall_time` false every wall-clock figure is null (byte-identical reruns).
+nlohmann::json TrialsDocument(const Scene& scene, const HandModel& hand, const TrialParams& params,
+                              const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
+                              double wall_seconds);
+
+/// Per-trial finger forces as CSV (trial, outcome, one column per finger, ...).
+std::string ForcesCsv(const std::vector<TrialResult>& trials);
+
+}  // namespace graspsim::sim
