@@ -16,9 +16,11 @@ struct Grasp {
   Eigen::Vector3d normal_t = Eigen::Vector3d::Zero();  ///< outward surface normal at t (unit)
   double angle_rad = 0.0;  ///< angle between the two normals (pi = exactly antipodal)
   double width_m = 0.0;    ///< |t - p|
-  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();  ///< unit approach direction (grasp frame z)
+  /// unit approach axis (grasp frame z): perpendicular to p->t, pointing from
+  /// the object towards free space; the palm waits on +z and comes in along -z
+  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();
   /// grasp frame G in the cloud frame C: origin at the midpoint, x along p->t,
-  /// z the approach direction (the palm moves along +z to reach G)
+  /// z the approach axis towards free space (the palm moves along -z to reach G)
   Eigen::Isometry3d X_CG = Eigen::Isometry3d::Identity();
   double score = 0.0;  ///< higher is better
   int index_p = -1;    ///< point indices in the cloud (-1 when unknown)
