@@ -55,7 +55,8 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
   sub->footer(
       "Each grasp (thumb on p, the four fingers on t, palm moving along +z of the grasp frame G, all in the\n"
       "target object's frame O) is executed by the URDF hand in a fresh zero-gravity Bullet world:\n"
-      "pre-grasp (collision check), approach, close (torque-limited motors until stall), settle, disturb\n"
+      "pre-grasp (collision check), approach, close (torque-limited motors until thumb and fingers press),\n"
+      "settle, disturb "
       "(palm accelerated along +-x, +-y, +-z and rotated about its axes; magnitudes from the scene's trial\n"
       "section, defaults 2 m/s^2 and 20 rad/s^2), verdict: held, slipped, lost, no_contact, collision,\n"
       "unreachable or unstable. Results are identical for any --threads. Exit 3 when no grasp is held.\n"

@@ -38,6 +38,9 @@ struct SceneObstacle {
   double friction = 0.5;
 };
 
+using Object = SceneObject;      ///< short names
+using Obstacle = SceneObstacle;
+
 struct RigSensorParams {
   double cube_side_m = 1.6;
   double noise_mm = 1.5;
