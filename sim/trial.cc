@@ -553,7 +553,7 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
   // close_max_s), then the thumb is position-held and the fingers press with a constant torque
   constexpr double kTouchN = 0.05;
   const int n_squeeze = std::max(1, static_cast<int>(std::lround(params.squeeze_s / dt)));
-  int gate_step = -1;
+  int gate_step = -1, still = 0;
   const double t_close0 = t;
   for (int k = 0; k < n_close_max; ++k) {
     if (!step(X_WH_g, X_WH_g, {})) return fail_unstable("close");
@@ -562,6 +562,13 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
     for (size_t i = 1; i < f.size(); ++i) finger = finger || f[i] > kTouchN;
     if (gate_step < 0 && f[0] > kTouchN && finger) gate_step = k;
     if (gate_step >= 0 && k - gate_step >= n_squeeze) break;
+    // early end: every closing joint has stopped (at its limit or blocked) without the gate
+    bool moving = false;
+    for (const auto& d : drives) {
+      if (d.role.close && std::abs(mb.getJointVel(d.link)) > 0.05) moving = true;
+    }
+    still = moving ? 0 : still + 1;
+    if (gate_step < 0 && k * dt > 0.1 && still > 20 && params.stop_early) break;
   }
   r.close_seconds = t - t_close0;
   if (params.record_snapshots) r.after_close = Snapshot(tw, t);
