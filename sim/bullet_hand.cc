@@ -208,7 +208,7 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const Eigen::
         }
       }
       compound->addChildShape(ToBt(X_BC), shape.get());
-      out->children.push_back({static_cast<int>(bi), g.type, g.dims, X_BC});
+      out->children.push_back({static_cast<int>(bi), g.type, g.dims, X_BC, g.mesh_path});
       out->shapes.push_back(std::move(shape));
     }
     auto col = std::make_unique<btMultiBodyLinkCollider>(mb, static_cast<int>(bi) - 1);

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "sim/bullet_hand.h"
@@ -42,6 +43,7 @@ struct BulletHand {
     UrdfGeometry::Type type;
     Eigen::Vector3d dims;
     Eigen::Isometry3d X_BC;
+    std::string mesh_path;  ///< meshes only (dims = scale)
   };
   std::vector<Child> children;
   btMultiBodyDynamicsWorld* world = nullptr;

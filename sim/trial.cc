@@ -369,6 +369,7 @@ TrialSnapshot Snapshot(TrialWorld& tw, double t) {
     si.dims = c.dims;
     si.X_W = BodyPoseW(tw.mb(), c.body) * c.X_BC;
     si.link = tw.hand().bodies()[c.body].urdf_link;
+    si.mesh_path = c.mesh_path;
     s.hand_shapes.push_back(si);
   }
   return s;

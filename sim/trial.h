@@ -96,7 +96,8 @@ struct ShapeInstance {
   enum Type { kBox, kCylinder, kSphere, kMesh } type = kBox;
   Eigen::Vector3d dims = Eigen::Vector3d::Zero();  ///< box full size; cylinder (radius, length); sphere radius
   Eigen::Isometry3d X_W = Eigen::Isometry3d::Identity();
-  int link = -1;  ///< URDF link index of the hand
+  int link = -1;          ///< URDF link index of the hand
+  std::string mesh_path;  ///< kMesh only: the mesh file (dims = its scale)
 };
 
 struct TrialSnapshot {
