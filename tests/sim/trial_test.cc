@@ -117,6 +117,17 @@ TEST(Trial, HoldingMarginExceedsTheDefaultDisturbanceAndIsZeroForAWeakGrip) {
   EXPECT_EQ(HoldingMargin(F().scene, F().hand, F().target, Pinch(0.03), p, 8.0, 1), 0.0);
 }
 
+TEST(Trial, PenetrationBeyondTheBoundIsUnstableNamingTheBodies) {
+  // a 10 µm bound: the first squeeze exceeds it
+  TrialParams p = Short();
+  p.unstable_penetration_m = 1e-5;
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03), p);
+  EXPECT_EQ(r.outcome, "unstable");
+  EXPECT_EQ(r.failed_phase, "close");
+  EXPECT_NE(r.detail.find("penetration"), std::string::npos) << r.detail;
+  EXPECT_NE(r.detail.find("object 'box_6cm'"), std::string::npos) << r.detail;
+}
+
 TEST(Trial, PairWiderThanTheHandIsUnreachable) {
   const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.5 * (F().hand.max_opening_m() + 0.01)), Short());
   EXPECT_EQ(r.outcome, "unreachable");
