@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "planner/error.h"
 #include "sim/scene.h"
@@ -14,7 +15,8 @@ const std::string kScenes = std::string(GRASPSIM_SOURCE_DIR) + "/scenes";
 
 std::string WriteScene(const std::string& name, const std::string& text) {
   // next to the real scenes so that ../models paths resolve
-  const auto dir = std::filesystem::temp_directory_path() / "graspsim_scene_test" / "scenes";
+  const auto dir = std::filesystem::temp_directory_path() / ("graspsim_scene_test_" + std::to_string(::getpid()) + "_" +
+                   ::testing::UnitTest::GetInstance()->current_test_info()->name()) / "scenes";
   std::filesystem::create_directories(dir);
   std::filesystem::create_directories(dir.parent_path() / "models");
   std::filesystem::copy_file(std::string(GRASPSIM_SOURCE_DIR) + "/models/box_6cm.stl", dir.parent_path() / "models/box_6cm.stl",

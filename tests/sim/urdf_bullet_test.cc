@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 #include <random>
 
 #include "planner/error.h"
@@ -17,7 +18,7 @@ namespace {
 const std::string kHand = std::string(GRASPSIM_SOURCE_DIR) + "/urdf/nuaa_hand.urdf";
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("graspsim_urdf_test_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("graspsim_urdf_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(p) << text;
   return p.string();
 }
