@@ -172,6 +172,8 @@ PairSearchResult Reference(const PointCloud& cloud, double resolution_m, const s
 // tests both children from one node. Points are stored in leaf order
 // (bit-identical copies of the prepared values).
 constexpr int kLeaf = 16;
+// queries walking the tree together: consecutive points in leaf order
+constexpr int kPacket = 32;
 
 struct Box {
   double lo[3], hi[3];
@@ -323,18 +325,19 @@ inline double CosineLowerBound(const Eigen::Vector3d& n, const T* nlo, const T* 
   return x + y + z;
 }
 
-// The queries of one leaf (neighbouring points, nearly the same lines) walk
+// A packet of queries, consecutive in leaf order (neighbouring points, nearly
+// the same lines), walks
 // the tree together: a subtree is entered with the set of lines (a bit mask)
 // whose cylinder of radius r can reach its box and whose best cosine its
 // normals could still beat; each node's data is loaded once for them all.
 // Every point the reference would accept for a line is tested with the
-// reference's tests. Results go to best_j/best_c[k] for query k of the leaf.
+// reference's tests. Results go to best_j/best_c[k] for query k of the packet.
 void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearchOptions& o, double r, int* best_j,
                double* best_c, uint64_t& tested) {
-  static_assert(kLeaf <= 32, "query masks are 32-bit");
+  static_assert(kPacket <= 32, "query masks are 32-bit");
   const int nq = q.end - q.begin;
-  Line L[kLeaf];
-  int qi[kLeaf];
+  Line L[kPacket];
+  int qi[kPacket];
   uint32_t all = 0;
   for (int k = 0; k < nq; ++k) {
     const int i = T.id[q.begin + k];
@@ -457,22 +460,22 @@ PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, in
   r.cos_angle.assign(n, 2.0);
   const Tree tree = BuildTree(cloud);
 
-  // leaves handed out in fixed chunks; each point's result depends on that
+  // packets handed out in fixed chunks; each point's result depends on that
   // point only, so the output is the same for any thread count
-  const int kChunk = 16;
-  const int leaves = static_cast<int>(tree.leaves.size());
+  const int kChunk = 8;  // packets per hand-out
+  const int packets = (n + kPacket - 1) / kPacket;
   std::atomic<int> next{0};
   std::atomic<uint64_t> tested{0};
   auto worker = [&] {
     uint64_t local = 0;
-    int best_j[kLeaf];
-    double best_c[kLeaf];
+    int best_j[kPacket];
+    double best_c[kPacket];
     for (;;) {
       const int begin = next.fetch_add(kChunk);
-      if (begin >= leaves) break;
-      const int end = std::min(leaves, begin + kChunk);
-      for (int lf = begin; lf < end; ++lf) {
-        const Leaf& q = tree.leaves[lf];
+      if (begin >= packets) break;
+      const int end = std::min(packets, begin + kChunk);
+      for (int pk = begin; pk < end; ++pk) {
+        const Leaf q{pk * kPacket, std::min(n, (pk + 1) * kPacket)};
         QueryLeaf(tree, P, q, options, r.radius_m, best_j, best_c, local);
         for (int k = 0; k < q.end - q.begin; ++k) {
           const int i = tree.id[q.begin + k];
