@@ -326,8 +326,7 @@ inline double CosineLowerBound(const Eigen::Vector3d& n, const T* nlo, const T* 
 }
 
 // A packet of queries, consecutive in leaf order (neighbouring points, nearly
-// the same lines), walks
-// the tree together: a subtree is entered with the set of lines (a bit mask)
+// the same lines), walks the tree together: a subtree is entered with the set of lines (a bit mask)
 // whose cylinder of radius r can reach its box and whose best cosine its
 // normals could still beat; each node's data is loaded once for them all.
 // Every point the reference would accept for a line is tested with the
