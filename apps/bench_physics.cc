@@ -22,7 +22,7 @@ Grasp BoxPinch() {
   g.normal_t = Eigen::Vector3d::UnitX();
   g.angle_rad = M_PI;
   g.width_m = 0.06;
-  g.approach = -Eigen::Vector3d::UnitZ();
+  g.approach = Eigen::Vector3d::UnitZ();
   g.X_CG = GraspFrame(g.p, g.t, g.approach);
   return g;
 }

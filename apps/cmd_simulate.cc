@@ -14,6 +14,7 @@
 #include "sim/bullet_hand.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
+#include "sim/trial_report.h"
 
 namespace graspsim::app {
 
@@ -29,23 +30,6 @@ struct SimulateOptions {
   bool no_wall_time = false;
   CommonOptions common;
 };
-
-const char* kOutcomes[] = {"held", "slipped", "lost", "no_contact", "collision", "unreachable", "unstable"};
-
-std::string ForcesCsv(const std::vector<sim::TrialResult>& trials) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "trial,outcome";
-  if (!trials.empty())
-    for (const auto& [name, f] : trials[0].finger_forces_n) s << "," << name << "_n";
-  s << ",min_normal_force_n,max_slip_m,max_slip_rad\n";
-  for (const auto& r : trials) {
-    s << r.index << "," << r.outcome;
-    for (const auto& [name, f] : r.finger_forces_n) s << "," << f;
-    s << "," << r.min_normal_force_n << "," << r.max_slip_m << "," << r.max_slip_rad << "\n";
-  }
-  return s.str();
-}
 
 }  // namespace
 
@@ -111,47 +95,16 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // output
-    nlohmann::json j;
-    j["scene"] = o->scene;
+    nlohmann::json j = sim::TrialsDocument(scene, hand, params, trials, o->common.seed, !o->no_wall_time, wall);
     j["grasps_file"] = o->grasps;
-    j["hand"] = scene.hand_urdf;
-    j["frame"] = "O";
-    j["seed"] = o->common.seed;
-    j["max_opening_m"] = hand.max_opening_m();
-    j["params"] = {{"time_step_s", scene.world.time_step_s},
-                   {"solver_iterations", scene.world.solver_iterations},
-                   {"gravity", {scene.world.gravity.x(), scene.world.gravity.y(), scene.world.gravity.z()}},
-                   {"linear_accel", params.linear_accel},
-                   {"angular_accel", params.angular_accel},
-                   {"translation_tol_m", params.translation_tol_m},
-                   {"rotation_tol_rad", params.rotation_tol_rad},
-                   {"backoff_m", params.backoff_m},
-                   {"approach_s", params.approach_s},
-                   {"close_max_s", params.close_max_s},
-                   {"settle_s", params.settle_s},
-                   {"pulse_s", params.pulse_s},
-                   {"hold_fraction", params.hold_fraction}};
-    nlohmann::json arr = nlohmann::json::array();
-    std::map<std::string, int> counts;
-    for (const char* k : kOutcomes) counts[k] = 0;
-    nlohmann::json best = nullptr;
-    double sim_total = 0.0;
-    for (const auto& r : trials) {
-      arr.push_back(sim::TrialToJson(r, !o->no_wall_time));
-      ++counts[r.outcome];
-      sim_total += r.sim_seconds;
-      if (best.is_null() && r.outcome == "held") best = r.index;
-    }
-    j["trials"] = arr;
-    j["summary"] = {{"trials", trials.size()}, {"outcomes", counts}, {"best_held", best}, {"sim_seconds", sim_total}};
-    j["wall_seconds"] = o->no_wall_time ? nlohmann::json(nullptr) : nlohmann::json(wall);
-    if (!o->forces.empty()) WriteFileAtomic(o->forces, ForcesCsv(trials));
+    const int held = j["summary"]["outcomes"]["held"].get<int>();
+    if (!o->forces.empty()) WriteFileAtomic(o->forces, sim::ForcesCsv(trials));
     WriteJsonAtomic(o->out, j);
     if (!o->common.quiet) {
-      std::fprintf(stderr, "simulate: %zu trials, %d held, %.2f s simulated in %.2f s\n", trials.size(), counts["held"],
-                   sim_total, wall);
+      std::fprintf(stderr, "simulate: %zu trials, %d held, %.2f s simulated in %.2f s\n", trials.size(), held,
+                   j["summary"]["sim_seconds"].get<double>(), wall);
     }
-    exit_code = counts["held"] > 0 ? kDone : kNegative;
+    exit_code = held > 0 ? kDone : kNegative;
   });
 }
 

@@ -30,7 +30,6 @@ using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 void MakeDirectory(const std::string& dir) {
   struct stat st {};
@@ -60,6 +59,26 @@ double AverageDistance(const PointCloud& model_O, const Eigen::Isometry3d& X_a, 
   double sum = 0.0;
   for (const auto& p : model_O.points) sum += (X_a * p.cast<double>() - X_b * p.cast<double>()).norm();
   return sum / static_cast<double>(model_O.size());
+}
+
+// ADD-S: mean distance from each model point under X_a to the nearest model
+// point under X_b (symmetric objects score 0 for an equivalent pose), on an
+// evenly spaced subset of at most 600 points
+double AverageSymmetricDistance(const PointCloud& model_O, const Eigen::Isometry3d& X_a, const Eigen::Isometry3d& X_b) {
+  if (model_O.empty()) return 0.0;
+  std::vector<Eigen::Vector3d> b;
+  b.reserve(model_O.size());
+  for (const auto& p : model_O.points) b.push_back(X_b * p.cast<double>());
+  const size_t step = std::max<size_t>(1, model_O.size() / 600);
+  double sum = 0.0;
+  size_t n = 0;
+  for (size_t i = 0; i < model_O.size(); i += step, ++n) {
+    const Eigen::Vector3d a = X_a * model_O.points[i].cast<double>();
+    double best = 1e300;
+    for (const auto& q : b) best = std::min(best, (a - q).squaredNorm());
+    sum += std::sqrt(best);
+  }
+  return sum / static_cast<double>(n);
 }
 
 Eigen::AlignedBox3d CloudBounds(const PointCloud& c, const Eigen::Isometry3d& X) {
@@ -221,14 +240,22 @@ RunSummary RunPipeline(const RunOptions& o) {
     const double et = (X_WO_est.translation() - X_WO_true.translation()).norm();
     const double er = RotationAngleBetween(X_WO_est, X_WO_true) * 180.0 / M_PI;
     const double add = AverageDistance(model_O, X_WO_est, X_WO_true);
-    const bool ok = et <= o.align_tol_translation_m && er <= o.align_tol_rotation_deg;
+    const double adds = AverageSymmetricDistance(model_O, X_WO_est, X_WO_true);
+    const double diameter = ModelDiameter(model_O);
+    // correct: the pose itself, or a pose the object's symmetry cannot tell apart
+    const bool ok = (et <= o.align_tol_translation_m && er <= o.align_tol_rotation_deg) ||
+                    adds <= o.align_tol_adds_fraction * diameter;
     aj["X_WS"] = PoseToJson(X_WS);
     aj["X_WO_estimated"] = PoseToJson(X_WO_est);
     aj["X_WO_true"] = PoseToJson(X_WO_true);
     aj["error"] = {{"translation_m", et},
                    {"rotation_deg", er},
                    {"add_m", add},
-                   {"tolerance", {{"translation_m", o.align_tol_translation_m}, {"rotation_deg", o.align_tol_rotation_deg}}},
+                   {"add_s_m", adds},
+                   {"tolerance",
+                    {{"translation_m", o.align_tol_translation_m},
+                     {"rotation_deg", o.align_tol_rotation_deg},
+                     {"add_s_m", o.align_tol_adds_fraction * diameter}}},
                    {"within_tolerance", ok}};
     if (!o.wall_time)
       for (const char* k : {"seconds", "seconds_features", "seconds_coarse", "seconds_refine"}) aj[k] = nullptr;
@@ -242,10 +269,12 @@ RunSummary RunPipeline(const RunOptions& o) {
                        {"error_translation_m", et},
                        {"error_rotation_deg", er},
                        {"add_m", add},
+                       {"add_s_m", adds},
                        {"within_tolerance", ok},
                        {"seconds", seconds(align.seconds)}};
     table << "  align     " << (align.converged ? "converged" : "NOT converged") << ", error " << Fixed(et * 1000, 1)
-          << " mm, " << Fixed(er, 2) << " deg, fitness " << Fixed(align.fitness, 2)
+          << " mm, " << Fixed(er, 2) << " deg, ADD-S " << Fixed(adds * 1000, 1) << " mm"
+          << (ok ? "" : " (outside tolerance)") << ", fitness " << Fixed(align.fitness, 2)
           << (align.ambiguous ? " (ambiguous)" : "") << "\n";
     if (!align.converged) verdict = "object_not_located";
   }

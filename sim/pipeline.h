@@ -25,6 +25,8 @@ struct RunOptions {
   /// alignment is counted as correct within these (documented in docs/pipeline.md)
   double align_tol_translation_m = 0.01;
   double align_tol_rotation_deg = 5.0;
+  /// ... or when ADD-S is below this fraction of the model's diameter (symmetric objects)
+  double align_tol_adds_fraction = 0.02;
 };
 
 struct RunSummary {

@@ -427,10 +427,10 @@ TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody
                   "pair width " + Fmt(width) + " m exceeds the hand's maximum opening " + Fmt(hand.max_opening_m()) + " m");
   }
 
-  // pre-grasp: palm backed off along -z of G, fingers open
+  // pre-grasp: palm backed off along +z of G (towards free space), fingers open
   const auto X_WH_at = [&](double depth_back) {
     Eigen::Isometry3d X_GGb = Eigen::Isometry3d::Identity();
-    X_GGb.translation() = Eigen::Vector3d(0, 0, -depth_back);
+    X_GGb.translation() = Eigen::Vector3d(0, 0, depth_back);
     return X_WG * X_GGb * hand.X_GH();
   };
   const Eigen::Isometry3d X_WH_pre = X_WH_at(params.backoff_m);

@@ -72,7 +72,7 @@ total = link_box("palm", PALM, (0, 0, 0), "0.6 0.6 0.65 1")
 w('  <!-- grasp frame G: where thumb and finger pads meet when closing (frame only, no mass) -->')
 w('  <link name="grasp_frame"/>')
 w('  <joint name="grasp_frame_fixed" type="fixed"><parent link="palm"/><child link="grasp_frame"/>'
-  f'<origin xyz="0 0 {GRASP_DEPTH}" rpy="0 0 0"/></joint>')
+  f'<origin xyz="0 0 {GRASP_DEPTH}" rpy="{math.pi:.17g} 0 0"/></joint>')
 for name, y, lp, lm, ld in FINGERS:
     total += link_knuckle(f"{name}_knuckle")
     joint(f"{name}_abduction", "revolute", "palm", f"{name}_knuckle", (MCP_X, y, 0), (0, 0, 1), -0.25, 0.25, 0.3)

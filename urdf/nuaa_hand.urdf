@@ -26,7 +26,7 @@
   </link>
   <!-- grasp frame G: where thumb and finger pads meet when closing (frame only, no mass) -->
   <link name="grasp_frame"/>
-  <joint name="grasp_frame_fixed" type="fixed"><parent link="palm"/><child link="grasp_frame"/><origin xyz="0 0 0.07" rpy="0 0 0"/></joint>
+  <joint name="grasp_frame_fixed" type="fixed"><parent link="palm"/><child link="grasp_frame"/><origin xyz="0 0 0.07" rpy="3.1415926535897931 0 0"/></joint>
   <link name="index_knuckle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.005"/><inertia ixx="7.2e-08" ixy="0" ixz="0" iyy="7.2e-08" iyz="0" izz="7.2e-08"/></inertial>
     <visual><geometry><sphere radius="0.006"/></geometry></visual>

@@ -23,8 +23,9 @@ const Fixture& F() {
   return f;
 }
 
-// pair on opposite faces x = -+half of the box, approach from above (-z of O: the palm moves down)
-Grasp Pinch(double half_width, const Eigen::Vector3d& approach = -Eigen::Vector3d::UnitZ(), double offset_y = 0.0) {
+// pair on opposite faces x = -+half of the box; approach axis +z of O (free space above: the palm
+// comes down)
+Grasp Pinch(double half_width, const Eigen::Vector3d& approach = Eigen::Vector3d::UnitZ(), double offset_y = 0.0) {
   Grasp g;
   g.p = Eigen::Vector3d(-half_width, offset_y, 0);
   g.t = Eigen::Vector3d(half_width, offset_y, 0);
@@ -99,10 +100,10 @@ TEST(Trial, PreGraspInsideTheObjectIsCollision) {
 }
 
 TEST(Trial, PreGraspInsideAnObstacleIsCollisionNamingIt) {
-  // approach from below (+z of O): backed off 13 cm, the palm sits in the plate under the box
+  // from below (approach axis -z of O): backed off 13 cm, the palm sits in the plate under the box
   TrialParams p = Short();
   p.backoff_m = 0.13;
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03, Eigen::Vector3d::UnitZ()), p);
+  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03, -Eigen::Vector3d::UnitZ()), p);
   EXPECT_EQ(r.outcome, "collision");
   EXPECT_EQ(r.failed_phase, "pre_grasp");
   EXPECT_NE(r.detail.find("obstacle 'wall'"), std::string::npos) << r.detail;

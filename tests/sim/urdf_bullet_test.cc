@@ -38,7 +38,10 @@ TEST(UrdfModel, NuaaHandCounts) {
   const HandModel h = HandModel::FromUrdf(m);
   EXPECT_EQ(h.bodies().size(), 20u);  // the grasp frame is not simulated
   EXPECT_NEAR(h.max_opening_m(), 0.100, 1e-9);
-  EXPECT_NEAR(h.X_GH().translation().z(), -0.070, 1e-12);
+  // the palm sits 7 cm along +z of G (free space) and faces -z of G; x_H = x_G
+  EXPECT_NEAR(h.X_GH().translation().z(), 0.070, 1e-12);
+  EXPECT_NEAR(h.X_GH().linear().col(2).z(), -1.0, 1e-12);
+  EXPECT_NEAR(h.X_GH().linear().col(0).x(), 1.0, 1e-12);
   EXPECT_EQ(h.finger_names().size(), 5u);
   EXPECT_EQ(h.FingerOfLink(m.LinkIndex("thumb_distal")), 0);
   EXPECT_EQ(h.FingerOfLink(m.LinkIndex("little_middle")), 4);
