@@ -259,6 +259,7 @@ RunSummary RunPipeline(const RunOptions& o) {
                    {"within_tolerance", ok}};
     if (!o.wall_time)
       for (const char* k : {"seconds", "seconds_features", "seconds_coarse", "seconds_refine"}) aj[k] = nullptr;
+    aj.erase("threads");  // the result does not depend on it
     WriteJsonAtomic(o.out_dir + "/alignment.json", aj);
     outputs["alignment"] = "alignment.json";
     stages["align"] = {{"method", align.method},
@@ -360,6 +361,8 @@ RunSummary RunPipeline(const RunOptions& o) {
     ReportProgress("run", "snapshots");
     t0 = Clock::now();
     Snapshotter snap(o.image_width, o.image_height);
+    // point sizes follow the image size (3 px at 1280 wide)
+    const float px = std::max(1.0f, static_cast<float>(o.image_width) / 430.0f);
     nlohmann::json pics = nlohmann::json::object();
     const Eigen::Vector3d up_S(0, -1, 0);
     if (!extracted.object.empty() && stages.contains("align")) {
@@ -370,18 +373,18 @@ RunSummary RunPipeline(const RunOptions& o) {
       c_view /= static_cast<double>(extracted.object.size());
       Eigen::Isometry3d X_S_grey = Eigen::Isometry3d::Identity();
       X_S_grey.translation() = c_view + Eigen::Vector3d(-1.4 * d, 0, 0);
-      snap.renderer.AddPoints(model_O, X_S_grey, {0.55f, 0.55f, 0.55f}, 3.0f);
-      snap.renderer.AddPoints(extracted.object, Eigen::Isometry3d::Identity(), {0.9f, 0.1f, 0.1f}, 4.0f);
-      snap.renderer.AddPoints(model_O, align.X_SM, {0.1f, 0.75f, 0.2f}, 2.0f);
+      snap.renderer.AddPoints(model_O, X_S_grey, {0.55f, 0.55f, 0.55f}, px);
+      snap.renderer.AddPoints(extracted.object, Eigen::Isometry3d::Identity(), {0.9f, 0.1f, 0.1f}, 1.3f * px);
+      snap.renderer.AddPoints(model_O, align.X_SM, {0.1f, 0.75f, 0.2f}, 0.7f * px);
       pics["alignment"] = snap.Save(o.out_dir, "alignment.png", SafeView({0.3, -0.35, 1.0}, up_S), up_S);
     }
     if (!grasps_O.grasps.empty()) {
       // Fig. 7: green model cloud, red spheres on the grasp points, black force arrows (in W)
       snap.renderer.SetBackground({1.f, 1.f, 1.f});
-      snap.renderer.AddPoints(model_O, X_WO_est, {0.1f, 0.7f, 0.2f}, 3.0f);
+      snap.renderer.AddPoints(model_O, X_WO_est, {0.1f, 0.7f, 0.2f}, px);
       for (size_t i = 0; i < grasps_O.grasps.size(); ++i) {
         const Grasp g = GraspInObject(grasps_O.grasps[i], X_WO_true.inverse());  // back to W
-        const double r = i == 0 ? 0.005 : 0.003;
+        const double r = (i == 0 ? 0.05 : 0.03) * ModelDiameter(model_O);
         for (const auto& [p, n] : {std::make_pair(g.p, g.normal_p), std::make_pair(g.t, g.normal_t)}) {
           snap.renderer.AddSphere(p, r, {0.9f, 0.05f, 0.05f});
           if (i < 3) snap.renderer.AddArrow(p + 0.05 * n, p + 0.006 * n, 0.0015, {0.05f, 0.05f, 0.05f});
