@@ -1,4 +1,4 @@
-// bench plan: the paper's O(N^2) grasp-pair search against the grid search,
+// bench plan: the paper's O(N^2) grasp-pair search against the BVH line walk,
 // on noisy box clouds of growing size, from one run.
 #include <algorithm>
 #include <chrono>
@@ -118,7 +118,7 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
 }
 
 const bool kRegistered =
-    RegisterBenchStage("plan", "grasp-pair search: paper's all-pairs reference vs grid walk (exact)", RunPlanBench);
+    RegisterBenchStage("plan", "grasp-pair search: paper's all-pairs reference vs line walk in a BVH (exact)", RunPlanBench);
 
 }  // namespace
 }  // namespace graspsim::app

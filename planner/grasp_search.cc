@@ -171,9 +171,9 @@ PairSearchResult Reference(const PointCloud& cloud, double resolution_m, const s
 // their unit normals in float, rounded outward (so still bounds), so a visit
 // tests both children from one node. Points are stored in leaf order
 // (bit-identical copies of the prepared values).
-constexpr int kLeaf = 16;
+constexpr int kLeaf = 32;
 // queries walking the tree together: consecutive points in leaf order
-constexpr int kPacket = 32;
+constexpr int kPacket = 64;
 
 struct Box {
   double lo[3], hi[3];
@@ -190,13 +190,27 @@ struct Leaf {
   int begin = 0, end = 0;
 };
 
+// a point in leaf order: 16 bytes, moved rather than indexed during the
+// build, so the median splits read memory in order. Float coordinates are
+// exact (the reference's doubles are casts of the cloud's floats), so
+// pos() gives the reference's values bit for bit.
+struct BuildPoint {
+  float x[3];
+  int id;
+  Eigen::Vector3d pos() const { return {x[0], x[1], x[2]}; }
+};
+
+// Memory is kept small on purpose: first-touch page faults are a measurable
+// part of a search on a fresh process (about 10 us per 4 KiB page on the CI
+// virtual machines), so points stay in float and only the normals (which
+// the reference normalises in double) are stored in double.
 struct Tree {
   std::vector<Node> nodes;
   std::vector<Leaf> leaves;
   Box root;
   int root_ref = 0;  // as Node::child
-  std::vector<Eigen::Vector3d> p, n;
-  std::vector<int> id;
+  std::vector<BuildPoint> pts;    // leaf order
+  std::vector<Eigen::Vector3d> n;  // unit normals, leaf order
 };
 
 float Down(double v) {
@@ -210,100 +224,191 @@ float Up(double v) {
   return f;
 }
 
-// a point during the build: moved, not indexed, so the splits read memory in order
-struct BuildPoint {
-  Eigen::Vector3d p, n;
-  int id;
-};
-
-Box LeafBounds(const std::vector<BuildPoint>& pts, int begin, int end) {
-  Box b;
-  for (int a = 0; a < 3; ++a) {
-    b.lo[a] = b.nlo[a] = std::numeric_limits<double>::infinity();
-    b.hi[a] = b.nhi[a] = -std::numeric_limits<double>::infinity();
-  }
-  for (int m = begin; m < end; ++m)
-    for (int a = 0; a < 3; ++a) {
-      b.lo[a] = std::min(b.lo[a], pts[m].p[a]);
-      b.hi[a] = std::max(b.hi[a], pts[m].p[a]);
-      b.nlo[a] = std::min(b.nlo[a], pts[m].n[a]);
-      b.nhi[a] = std::max(b.nhi[a], pts[m].n[a]);
-    }
-  return b;
+// Runs fn(0..tasks-1) on `threads` threads (tasks handed out in order).
+template <typename Fn>
+void ParallelFor(int tasks, int threads, const Fn& fn) {
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int t = next.fetch_add(1); t < tasks; t = next.fetch_add(1)) fn(t);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, tasks); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
 }
 
-// Builds the subtree of points [begin, end) and sets `box` to its bounds
-// (computed on entry over contiguous points, so the split sees the real shape).
-int BuildNode(Tree& T, std::vector<BuildPoint>& pts, int begin, int end, Box& box) {
-  box = LeafBounds(pts, begin, end);
-  if (end - begin <= kLeaf) {
-    T.leaves.push_back({begin, end});
-    return -static_cast<int>(T.leaves.size());
-  }
-  const int me = static_cast<int>(T.nodes.size());
-  T.nodes.emplace_back();
-  // median split on the longest axis (ties by index: deterministic)
+// Splits points [begin, end) at the median of the longest axis of their box
+// (ties by index: deterministic); returns the middle.
+int SplitRange(std::vector<BuildPoint>& pts, int begin, int end) {
+  float lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) lo[a] = hi[a] = pts[begin].x[a];
+  for (int m = begin + 1; m < end; ++m)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], pts[m].x[a]);
+      hi[a] = std::max(hi[a], pts[m].x[a]);
+    }
   int axis = 0;
   for (int a = 1; a < 3; ++a)
-    if (box.hi[a] - box.lo[a] > box.hi[axis] - box.lo[axis]) axis = a;
+    if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
   const int mid = begin + (end - begin) / 2;
   std::nth_element(pts.begin() + begin, pts.begin() + mid, pts.begin() + end,
                    [axis](const BuildPoint& x, const BuildPoint& y) {
-                     return x.p[axis] < y.p[axis] || (x.p[axis] == y.p[axis] && x.id < y.id);
+                     return x.x[axis] < y.x[axis] || (x.x[axis] == y.x[axis] && x.id < y.id);
                    });
-  Box kids[2];
-  Node nd;
-  nd.child[0] = BuildNode(T, pts, begin, mid, kids[0]);
-  nd.child[1] = BuildNode(T, pts, mid, end, kids[1]);
-  for (int c = 0; c < 2; ++c)
-    for (int a = 0; a < 3; ++a) {
-      nd.lo[c][a] = Down(kids[c].lo[a]);
-      nd.hi[c][a] = Up(kids[c].hi[a]);
-      nd.nlo[c][a] = Down(kids[c].nlo[a]);
-      nd.nhi[c][a] = Up(kids[c].nhi[a]);
-    }
-  T.nodes[me] = nd;
+  return mid;
+}
+
+// Orders points [begin, end) into leaves by median splits and records the
+// structure in nodes/leaves; the boxes are filled in afterwards by FillBounds.
+int BuildNode(std::vector<Node>& nodes, std::vector<Leaf>& leaves, std::vector<BuildPoint>& pts, int begin,
+              int end) {
+  if (end - begin <= kLeaf) {
+    leaves.push_back({begin, end});
+    return -static_cast<int>(leaves.size());
+  }
+  const int me = static_cast<int>(nodes.size());
+  nodes.emplace_back();
+  const int mid = SplitRange(pts, begin, end);
+  const int c0 = BuildNode(nodes, leaves, pts, begin, mid);
+  const int c1 = BuildNode(nodes, leaves, pts, mid, end);
+  nodes[me].child[0] = c0;
+  nodes[me].child[1] = c1;
   return me;
 }
 
-Tree BuildTree(const PointCloud& cloud) {
+// A subtree built on its own below the top levels (in parallel with the
+// others), then spliced in: its root goes to child[slot] of node `parent`
+// (-1: it is the whole tree).
+struct Part {
+  int begin = 0, end = 0, parent = -1, slot = 0;
+  std::vector<Node> nodes;
+  std::vector<Leaf> leaves;
+  int root = 0;
+};
+
+// The top `depth` levels, split serially; the ranges below become parts.
+void BuildTop(Tree& T, int begin, int end, int depth, int parent, int slot, std::vector<Part>& parts) {
+  if (depth == 0 || end - begin <= kLeaf) {
+    Part p;
+    p.begin = begin;
+    p.end = end;
+    p.parent = parent;
+    p.slot = slot;
+    parts.push_back(std::move(p));
+    return;
+  }
+  const int me = static_cast<int>(T.nodes.size());
+  T.nodes.emplace_back();
+  if (parent >= 0) T.nodes[parent].child[slot] = me;
+  else T.root_ref = me;
+  const int mid = SplitRange(T.pts, begin, end);
+  BuildTop(T, begin, mid, depth - 1, me, 0, parts);
+  BuildTop(T, mid, end, depth - 1, me, 1, parts);
+}
+
+// Exact (double) bounds of the subtree `ref`, bottom-up; each inner node
+// stores its children's point boxes grown by `grow` and their normal boxes,
+// in float rounded outward (so still bounds).
+Box FillBounds(Tree& T, int ref, double grow) {
+  Box b;
+  if (ref < 0) {
+    const Leaf& lf = T.leaves[-1 - ref];
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = b.nlo[a] = std::numeric_limits<double>::infinity();
+      b.hi[a] = b.nhi[a] = -std::numeric_limits<double>::infinity();
+    }
+    for (int m = lf.begin; m < lf.end; ++m)
+      for (int a = 0; a < 3; ++a) {
+        b.lo[a] = std::min(b.lo[a], static_cast<double>(T.pts[m].x[a]));
+        b.hi[a] = std::max(b.hi[a], static_cast<double>(T.pts[m].x[a]));
+        b.nlo[a] = std::min(b.nlo[a], T.n[m][a]);
+        b.nhi[a] = std::max(b.nhi[a], T.n[m][a]);
+      }
+    return b;
+  }
+  const Box k0 = FillBounds(T, T.nodes[ref].child[0], grow);
+  const Box k1 = FillBounds(T, T.nodes[ref].child[1], grow);
+  Node& nd = T.nodes[ref];
+  const Box* kids[2] = {&k0, &k1};
+  for (int c = 0; c < 2; ++c)
+    for (int a = 0; a < 3; ++a) {
+      nd.lo[c][a] = Down(kids[c]->lo[a] - grow);
+      nd.hi[c][a] = Up(kids[c]->hi[a] + grow);
+      nd.nlo[c][a] = Down(kids[c]->nlo[a]);
+      nd.nhi[c][a] = Up(kids[c]->nhi[a]);
+    }
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = std::min(k0.lo[a], k1.lo[a]);
+    b.hi[a] = std::max(k0.hi[a], k1.hi[a]);
+    b.nlo[a] = std::min(k0.nlo[a], k1.nlo[a]);
+    b.nhi[a] = std::max(k0.nhi[a], k1.nhi[a]);
+  }
+  return b;
+}
+
+// The tree over the cloud, its point boxes grown by `grow` (the lines' reach,
+// so that a line-box test needs no widening). The top levels are split
+// serially, the subtrees below them built on `threads` threads; the tree is
+// the same for any thread count.
+Tree BuildTree(const PointCloud& cloud, double grow, int threads) {
+  constexpr int kTopDepth = 3;  // 8 subtrees
   Tree T;
   const int n = static_cast<int>(cloud.size());
-  std::vector<BuildPoint> pts(n);
-  for (int i = 0; i < n; ++i) {
-    pts[i].p = cloud.points[i].cast<double>();
-    pts[i].n = UnitNormal(cloud.normals[i]);
-    pts[i].id = i;
-  }
-  T.nodes.reserve(2 * cloud.size() / kLeaf + 2);
-  T.leaves.reserve(2 * cloud.size() / kLeaf + 2);
-  T.root_ref = BuildNode(T, pts, 0, n, T.root);
-  T.p.resize(n);
+  T.pts.resize(n);
+  ParallelFor(2, threads, [&](int half) {
+    for (int i = half ? n / 2 : 0; i < (half ? n : n / 2); ++i) {
+      for (int a = 0; a < 3; ++a) T.pts[i].x[a] = cloud.points[i][a];
+      T.pts[i].id = i;
+    }
+  });
+  std::vector<Part> parts;
+  BuildTop(T, 0, n, kTopDepth, -1, 0, parts);
   T.n.resize(n);
-  T.id.resize(n);
-  for (int m = 0; m < n; ++m) {
-    T.p[m] = pts[m].p;
-    T.n[m] = pts[m].n;
-    T.id[m] = pts[m].id;
+  ParallelFor(static_cast<int>(parts.size()), threads, [&](int k) {
+    Part& p = parts[k];
+    p.nodes.reserve(2 * (p.end - p.begin) / kLeaf + 2);
+    p.leaves.reserve(2 * (p.end - p.begin) / kLeaf + 2);
+    p.root = BuildNode(p.nodes, p.leaves, T.pts, p.begin, p.end);
+    for (int m = p.begin; m < p.end; ++m) T.n[m] = UnitNormal(cloud.normals[T.pts[m].id]);
+  });
+  // splice the parts in order, renumbering their nodes and leaves
+  for (Part& p : parts) {
+    const int node_off = static_cast<int>(T.nodes.size());
+    const int leaf_off = static_cast<int>(T.leaves.size());
+    auto remap = [&](int ref) { return ref >= 0 ? ref + node_off : -1 - ((-1 - ref) + leaf_off); };
+    for (Node nd : p.nodes) {
+      nd.child[0] = remap(nd.child[0]);
+      nd.child[1] = remap(nd.child[1]);
+      T.nodes.push_back(nd);
+    }
+    T.leaves.insert(T.leaves.end(), p.leaves.begin(), p.leaves.end());
+    if (p.parent >= 0) T.nodes[p.parent].child[p.slot] = remap(p.root);
+    else T.root_ref = remap(p.root);
+  }
+  T.root = FillBounds(T, T.root_ref, grow);
+  for (int a = 0; a < 3; ++a) {
+    T.root.lo[a] -= grow;
+    T.root.hi[a] += grow;
   }
   return T;
 }
 
-// The query's line p + s n, s in [s0, s1], with reach re and 1/n.
+// The query's line p + s n, s in [s0, s1], and 1/n (its reach is in the
+// tree's grown boxes).
 struct Line {
   Eigen::Vector3d p, n, inv;
-  double re, s0, s1;
+  double s0, s1;
   bool axis_parallel;  // some n[a] == 0
 };
 
-// Whether the line comes within re of the box [lo, hi] (conservative: the box
-// grown by re, slab test; the rounding of the reciprocal is far inside re's
-// relative margin).
+// Whether the line meets the box [lo, hi], already grown by the reach re
+// (slab test; the rounding of the reciprocal is far inside re's relative
+// margin).
 template <typename T>
 inline bool LineNearBox(const Line& L, const T* lo, const T* hi) {
   double s0 = L.s0, s1 = L.s1;
   for (int a = 0; a < 3; ++a) {
-    const double l = static_cast<double>(lo[a]) - L.re, h = static_cast<double>(hi[a]) + L.re;
+    const double l = static_cast<double>(lo[a]), h = static_cast<double>(hi[a]);
     if (L.axis_parallel && L.n[a] == 0.0) {
       if (L.p[a] < l || L.p[a] > h) return false;
       continue;
@@ -331,22 +436,21 @@ inline double CosineLowerBound(const Eigen::Vector3d& n, const T* nlo, const T* 
 // normals could still beat; each node's data is loaded once for them all.
 // Every point the reference would accept for a line is tested with the
 // reference's tests. Results go to best_j/best_c[k] for query k of the packet.
-void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearchOptions& o, double r, int* best_j,
+void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearchOptions& o, int* best_j,
                double* best_c, uint64_t& tested) {
-  static_assert(kPacket <= 32, "query masks are 32-bit");
+  static_assert(kPacket <= 64, "query masks are 64-bit");
   const int nq = q.end - q.begin;
   Line L[kPacket];
   int qi[kPacket];
-  uint32_t all = 0;
+  uint64_t all = 0;
   for (int k = 0; k < nq; ++k) {
-    const int i = T.id[q.begin + k];
+    const int i = T.pts[q.begin + k].id;
     qi[k] = i;
     best_j[k] = -1;
     best_c[k] = 2.0;
     Line& l = L[k];
-    l.p = T.p[q.begin + k];
+    l.p = T.pts[q.begin + k].pos();
     l.n = T.n[q.begin + k];
-    l.re = r * (1.0 + 1e-6) + 1e-12;
     // parameter range of the closest point on the line: narrowed by the
     // width limit (|s| <= |v|) and the inward side (s < 0)
     l.s0 = -std::numeric_limits<double>::infinity();
@@ -362,19 +466,19 @@ void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearch
       l.inv[a] = l.n[a] != 0.0 ? 1.0 / l.n[a] : 0.0;
       l.axis_parallel = l.axis_parallel || l.n[a] == 0.0;
     }
-    if (LineNearBox(l, T.root.lo, T.root.hi)) all |= 1u << k;
+    if (LineNearBox(l, T.root.lo, T.root.hi)) all |= uint64_t{1} << k;
   }
   if (all == 0) return;
 
   // scan one leaf for the lines in `mask`, with the reference's tests
-  auto scan = [&](int leaf, uint32_t mask) {
+  auto scan = [&](int leaf, uint64_t mask) {
     const Leaf& lf = T.leaves[leaf];
     for (int m = lf.begin; m < lf.end; ++m) {
-      const int j = T.id[m];
-      const Eigen::Vector3d& pj = T.p[m];
+      const int j = T.pts[m].id;
+      const Eigen::Vector3d pj = T.pts[m].pos();
       const Eigen::Vector3d& nj = T.n[m];
-      for (uint32_t bits = mask; bits; bits &= bits - 1) {
-        const int k = __builtin_ctz(bits);
+      for (uint64_t bits = mask; bits; bits &= bits - 1) {
+        const int k = __builtin_ctzll(bits);
         ++tested;
         if (j == qi[k]) continue;
         if (!Candidate(P, L[k].p, L[k].n, pj)) continue;
@@ -395,7 +499,7 @@ void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearch
   // promising: it can prune the other) first
   struct Item {
     int ref;
-    uint32_t mask;
+    uint64_t mask;
   };
   Item stack[128];
   int top = 0;
@@ -411,14 +515,14 @@ void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearch
     double key[2];
     int np = 0;
     for (int c = 0; c < 2; ++c) {
-      uint32_t mc = 0;
+      uint64_t mc = 0;
       double kmin = std::numeric_limits<double>::infinity();
-      for (uint32_t bits = it.mask; bits; bits &= bits - 1) {
-        const int k = __builtin_ctz(bits);
+      for (uint64_t bits = it.mask; bits; bits &= bits - 1) {
+        const int k = __builtin_ctzll(bits);
         const double bound = CosineLowerBound(L[k].n, nd.nlo[c], nd.nhi[c]);
         if (bound > best_c[k] + 1e-12) continue;
         if (!LineNearBox(L[k], nd.lo[c], nd.hi[c])) continue;
-        mc |= 1u << k;
+        mc |= uint64_t{1} << k;
         kmin = std::min(kmin, bound);
       }
       if (mc) {
@@ -457,7 +561,8 @@ PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, in
   const int n = static_cast<int>(cloud.size());
   r.partner.assign(n, -1);
   r.cos_angle.assign(n, 2.0);
-  const Tree tree = BuildTree(cloud);
+  const int nt = std::max(1, std::min(threads, 64));
+  const Tree tree = BuildTree(cloud, r.radius_m * (1.0 + 1e-6) + 1e-12, nt);
 
   // packets handed out in fixed chunks; each point's result depends on that
   // point only, so the output is the same for any thread count
@@ -475,9 +580,9 @@ PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, in
       const int end = std::min(packets, begin + kChunk);
       for (int pk = begin; pk < end; ++pk) {
         const Leaf q{pk * kPacket, std::min(n, (pk + 1) * kPacket)};
-        QueryLeaf(tree, P, q, options, r.radius_m, best_j, best_c, local);
+        QueryLeaf(tree, P, q, options, best_j, best_c, local);
         for (int k = 0; k < q.end - q.begin; ++k) {
-          const int i = tree.id[q.begin + k];
+          const int i = tree.pts[q.begin + k].id;
           r.partner[i] = best_j[k];
           r.cos_angle[i] = best_j[k] >= 0 ? best_c[k] : 2.0;
         }
@@ -485,7 +590,6 @@ PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, in
     }
     tested += local;
   };
-  const int nt = std::max(1, std::min(threads, 64));
   std::vector<std::thread> pool;
   for (int t = 1; t < nt; ++t) pool.emplace_back(worker);
   worker();

@@ -149,6 +149,25 @@ TEST(PairSearch, FastEqualsReferenceOnUniformRandomPoints) {
   }
 }
 
+TEST(PairSearch, FastEqualsReferenceAroundLeafAndPacketSizes) {
+  // a root that is a leaf, one point past a leaf, one past a query packet
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(-0.03f, 0.03f);
+  std::normal_distribution<float> g(0.f, 1.f);
+  for (int n : {2, 3, 31, 32, 33, 63, 64, 65, 129}) {
+    PointCloud c;
+    for (int i = 0; i < n; ++i) {
+      c.points.emplace_back(u(rng), u(rng), u(rng));
+      c.normals.push_back(Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized());
+    }
+    // a large reach, so that small clouds have candidates at all
+    PairSearchOptions o;
+    o.radius_factor = 6.0;
+    ExpectSameSearch(PaperReferenceSearch(c, 0.0, o), FastPairSearch(c, 0.0, 2, o), "n " + std::to_string(n));
+    EXPECT_TRUE(PaperReferenceSearch(c, 0.0, o).found() || n < 4) << n;
+  }
+}
+
 TEST(PairSearch, SubsetMatchesFullReference) {
   const PointCloud c = Noisy(sim::MakeBox({0.05, 0.03, 0.02}), 1000, 3, 0.0003, 0.02);
   const PairSearchResult full = PaperReferenceSearch(c, 0.0);
