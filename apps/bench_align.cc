@@ -42,11 +42,12 @@ std::vector<Shape> BuiltInShapes() {
   std::vector<Shape> out;
   out.push_back({"box", "flat-faced, symmetric", true, sim::MakeBox({0.12, 0.08, 0.05})});
 
-  // a box with a handle: body plus three bars
+  // a box with a handle: body plus three bars, the handle in the upper half
+  // (centred, it would make the shape symmetric under a half-turn about x)
   sim::TriangleMesh mug = sim::MakeBox({0.08, 0.08, 0.10});
-  sim::AppendMesh(mug, Moved(sim::MakeBox({0.03, 0.015, 0.015}), {0.055, 0, 0.035}));
-  sim::AppendMesh(mug, Moved(sim::MakeBox({0.015, 0.015, 0.085}), {0.0775, 0, 0}));
-  sim::AppendMesh(mug, Moved(sim::MakeBox({0.03, 0.015, 0.015}), {0.055, 0, -0.035}));
+  sim::AppendMesh(mug, Moved(sim::MakeBox({0.03, 0.015, 0.015}), {0.055, 0, 0.040}));
+  sim::AppendMesh(mug, Moved(sim::MakeBox({0.015, 0.015, 0.055}), {0.0775, 0, 0.020}));
+  sim::AppendMesh(mug, Moved(sim::MakeBox({0.03, 0.015, 0.015}), {0.055, 0, 0.000}));
   out.push_back({"box_handle", "mechanical part with a handle", false, mug});
 
   // an L-bracket with unequal arms
@@ -72,6 +73,19 @@ std::vector<Shape> BuiltInShapes() {
   for (auto& v : wedge.vertices)
     if (v.x() > 0 && v.z() > 0) v.z() = -0.03 + 0.008;
   out.push_back({"wedge", "flat-faced polyhedron", false, wedge});
+
+  // a stepped block: two boxes, the upper one set back (flat-faced, asymmetric)
+  sim::TriangleMesh step = Moved(sim::MakeBox({0.12, 0.07, 0.03}), {0, 0, -0.015});
+  sim::AppendMesh(step, Moved(sim::MakeBox({0.06, 0.07, 0.03}), {0.03, 0, 0.015}));
+  sim::AppendMesh(step, Moved(sim::MakeBox({0.03, 0.035, 0.025}), {-0.045, 0.0175, 0.0125}));
+  out.push_back({"stepped_block", "flat-faced, concave, asymmetric", false, step});
+
+  // a flange: a disc on a hub (symmetric mechanical part)
+  sim::TriangleMesh flange = Moved(sim::MakeCylinder(0.05, 0.015, 40), {0, 0, -0.02});
+  sim::AppendMesh(flange, Moved(sim::MakeCylinder(0.02, 0.06, 32), {0, 0, 0.005}));
+  out.push_back({"flange", "symmetric mechanical part", true, flange});
+
+  out.push_back({"tri_prism", "flat-faced polyhedron, symmetric", true, sim::MakeCylinder(0.05, 0.12, 3)});
   return out;
 }
 
@@ -80,7 +94,7 @@ std::vector<Shape> AssimpShapes() {
   std::vector<Shape> out;
   const std::string dir = "/usr/share/assimp/models/";
   const std::vector<std::tuple<std::string, std::string, double, bool>> files = {
-      {"STL/Wuson.stl", "wuson", 0.2, false},
+      {"STL/Wuson.stl", "wuson", 0.2, false}, {"Collada/duck.dae", "duck", 0.15, false},
       {"STL/sphereWithHole.stl", "sphere_with_hole", 0.15, true}, {"STL/Spider_binary.stl", "spider", 0.25, false}};
   for (const auto& [file, name, size, symmetric] : files) {
     if (!std::filesystem::exists(dir + file)) continue;
@@ -93,6 +107,13 @@ std::vector<Shape> AssimpShapes() {
     }
   }
   return out;
+}
+
+// FNV-1a: a stable seed per shape name
+uint64_t NameHash(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
 }
 
 double Median(std::vector<double> v) {
@@ -114,10 +135,11 @@ double Diameter(const PointCloud& c) {
 nlohmann::json RunAlignBench(const BenchContext& ctx) {
   std::vector<Shape> shapes = BuiltInShapes();
   for (auto& s : AssimpShapes()) shapes.push_back(std::move(s));
-  const int poses = ctx.quick ? 1 : 5;
+  const int poses = ctx.quick ? 1 : (std::getenv("GRASPSIM_BENCH_POSES") ? std::atoi(std::getenv("GRASPSIM_BENCH_POSES")) : 8);
   const char* only = std::getenv("GRASPSIM_BENCH_ONLY");
   if (only) shapes.erase(std::remove_if(shapes.begin(), shapes.end(), [&](const Shape& s) { return s.name != only; }), shapes.end());
-  const std::vector<std::string> methods = {"default", "sac-ia"};
+  std::vector<std::string> methods = {"default", "sac-ia"};
+  if (const char* m = std::getenv("GRASPSIM_BENCH_METHOD")) methods = {m};  // development aid
 
   struct Stats {
     std::vector<double> rot_deg, trans_m, seconds;
@@ -126,10 +148,12 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
   };
   std::map<std::string, Stats> stats;
   nlohmann::json cases = nlohmann::json::array();
-  std::mt19937_64 rng(ctx.seed);
   SyntheticCamera cam;
 
-  for (const auto& shape : shapes) {
+  for (size_t si = 0; si < shapes.size(); ++si) {
+    const Shape& shape = shapes[si];
+    // poses of a shape from its own stream: a subset of shapes gives the same cases
+    std::mt19937_64 rng(ctx.seed * 1000003 + NameHash(shape.name));
     const PointCloud model = sim::SampleSurface(shape.mesh, 30000, ctx.seed);
     const double diameter = Diameter(model);
     for (int k = 0; k < poses; ++k) {

@@ -14,6 +14,13 @@ add_library(graspsim_pcl INTERFACE)
 target_include_directories(graspsim_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(graspsim_pcl INTERFACE ${PCL_LIBRARIES})
 target_compile_definitions(graspsim_pcl INTERFACE ${PCL_DEFINITIONS})
+# Debian's PCL and FLANN are built with OpenMP. A TU of ours that instantiates
+# their templates (pcl::search::FlannSearch compiles FLANN's search code
+# inline) must be too: otherwise its OpenMP-free copy of a FLANN function
+# interposes on libpcl's (one definition rule) and silently changes how PCL
+# itself runs in the whole process, the SAC-IA baseline included.
+find_package(OpenMP REQUIRED)
+target_link_libraries(graspsim_pcl INTERFACE OpenMP::OpenMP_CXX)
 
 # Bullet: Debian's config gives no imported targets. Use the double-precision
 # libraries (notes/bullet.md): the define must reach every TU that includes Bullet.

@@ -1,8 +1,10 @@
 #include "planner/align.h"
 #include "planner/align_internal.h"
 
-#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/search/flann_search.h>
+#include <pcl/search/impl/flann_search.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -11,7 +13,6 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <random>
-#include <thread>
 #include <unordered_map>
 
 #include "planner/error.h"
@@ -27,21 +28,20 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // run fn(i) for i in [0, n) on `threads` workers in fixed contiguous chunks;
-// each i writes only its own slot, so results do not depend on the thread count
+// each i writes only its own slot, so results do not depend on the thread
+// count. OpenMP, not std::thread: PCL's feature estimators leave an OpenMP
+// team spinning on the other cores after each region, which would compete
+// with threads of our own; handing the work to that team avoids it.
 template <typename Fn>
 void ParallelFor(size_t n, int threads, Fn fn) {
-  const size_t workers = std::min<size_t>(std::max(1, threads), std::max<size_t>(1, n));
+  const int workers = static_cast<int>(std::min<size_t>(std::max(1, threads), std::max<size_t>(1, n)));
   if (workers <= 1) {
     for (size_t i = 0; i < n; ++i) fn(i);
     return;
   }
-  std::vector<std::thread> pool;
-  const size_t chunk = (n + workers - 1) / workers;
-  for (size_t w = 0; w < workers; ++w)
-    pool.emplace_back([&, w] {
-      for (size_t i = w * chunk; i < std::min(n, (w + 1) * chunk); ++i) fn(i);
-    });
-  for (auto& t : pool) t.join();
+  const long long count = static_cast<long long>(n);
+#pragma omp parallel for num_threads(workers) schedule(static)
+  for (long long i = 0; i < count; ++i) fn(static_cast<size_t>(i));
 }
 
 size_t CountFinite(const PointCloud& c) {
@@ -87,18 +87,40 @@ struct ModelIndex {
   // (index -1 and +inf when there is none)
   std::pair<float, int> Nearest(const Eigen::Vector3f& q) const {
     std::pair<float, int> best{std::numeric_limits<float>::infinity(), -1};
-    const Eigen::Vector3i c = ((q - lo) * inv).array().floor().cast<int>();
+    const Eigen::Vector3f g = (q - lo) * inv;
+    const Eigen::Vector3i c = g.array().floor().cast<int>();
     if (!q.allFinite() || (c.array() < 0).any() || (c.array() >= n.array()).any()) return best;
     const float r2 = cell * cell;
-    for (int z = std::max(0, c.z() - 1); z <= std::min(n.z() - 1, c.z() + 1); ++z)
-      for (int y = std::max(0, c.y() - 1); y <= std::min(n.y() - 1, c.y() + 1); ++y)
-        for (int x = std::max(0, c.x() - 1); x <= std::min(n.x() - 1, c.x() + 1); ++x) {
-          const int k = (z * n.y() + y) * n.x() + x;
-          for (int e = start[k]; e < start[k + 1]; ++e) {
-            const float d2 = (model.points[items[e]] - q).squaredNorm();
-            if (d2 < best.first) best = {d2, items[e]};
-          }
+    // own cell first, then the 26 neighbours, skipping those whose box is
+    // farther from q than the best point so far (exact: a skipped cell cannot
+    // hold a nearer point)
+    auto scan = [&](int x, int y, int z) {
+      const int k = (z * n.y() + y) * n.x() + x;
+      for (int e = start[k]; e < start[k + 1]; ++e) {
+        const float d2 = (model.points[items[e]] - q).squaredNorm();
+        if (d2 < best.first) best = {d2, items[e]};
+      }
+    };
+    scan(c.x(), c.y(), c.z());
+    const Eigen::Vector3f f = g - c.cast<float>();  // position in the cell, [0, 1)
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = c.z() + dz;
+      if (z < 0 || z >= n.z()) continue;
+      const float ez = dz < 0 ? f.z() : dz > 0 ? 1.f - f.z() : 0.f;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = c.y() + dy;
+        if (y < 0 || y >= n.y()) continue;
+        const float ey = dy < 0 ? f.y() : dy > 0 ? 1.f - f.y() : 0.f;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = c.x() + dx;
+          if ((dx | dy | dz) == 0 || x < 0 || x >= n.x()) continue;
+          const float ex = dx < 0 ? f.x() : dx > 0 ? 1.f - f.x() : 0.f;
+          const float gap2 = (ex * ex + ey * ey + ez * ez) * r2;
+          if (gap2 >= best.first || gap2 > r2) continue;
+          scan(x, y, z);
         }
+      }
+    }
     if (best.first > r2) return {std::numeric_limits<float>::infinity(), -1};
     return best;
   }
@@ -168,7 +190,8 @@ struct Scored {
 struct Problem {
   const FeatureCloud& model;  // M
   const FeatureCloud& view;   // S
-  const ModelIndex& index;
+  const ModelIndex& index;  // reach: the largest distance any query needs
+  const ModelIndex& fine;   // reach: the inlier distance (smaller cells, fewer points per query)
   const ViewDepthMap& depth;
   const AlignParams& p;
   double voxel = 0.005;
@@ -186,7 +209,7 @@ Scored Score(const Problem& pr, const Eigen::Isometry3d& X_SM) {
   size_t inliers = 0;
   double sum2 = 0;
   for (const auto& v : pr.view.cloud.points) {
-    const auto [d2, j] = pr.index.Nearest(X_MS * v);
+    const auto [d2, j] = pr.fine.Nearest(X_MS * v);
     if (j >= 0 && d2 <= inlier * inlier) {
       ++inliers;
       sum2 += d2;
@@ -248,7 +271,7 @@ Eigen::Isometry3d RefineIcp(const Problem& pr, const Eigen::Isometry3d& X_SM0, i
     const Eigen::Isometry3f X_MSf = X_MS.cast<float>();
     for (size_t i = 0; i < pr.view.cloud.size(); i += stride) {
       const Eigen::Vector3f q = X_MSf * pr.view.cloud.points[i];
-      const auto [d2, j] = pr.index.Nearest(q);
+      const auto [d2, j] = (dmax <= pr.fine.cell ? pr.fine : pr.index).Nearest(q);
       if (j < 0 || d2 > dmax2) continue;
       const Eigen::Vector3d n = pr.model.cloud.normals[j].cast<double>();
       const Eigen::Vector3d qd = q.cast<double>();
@@ -305,21 +328,25 @@ Matches MatchFeatures(const FeatureCloud& model, const FeatureCloud& view, int k
     return c;
   };
   auto fm = to_pcl(model.fpfh), fv = to_pcl(view.fpfh);
-  pcl::KdTreeFLANN<pcl::FPFHSignature33> tm, tv;
+  // batch queries (one FLANN call each, not one per point: see
+  // MeanNearestNeighbourSpacing)
+  pcl::search::FlannSearch<pcl::FPFHSignature33> tm, tv;
   tm.setInputCloud(fm);
   tv.setInputCloud(fv);
   Matches out;
   out.candidates.resize(fv->size());
   k = std::max(2, std::min<int>(k, static_cast<int>(fm->size())));
-  pcl::Indices idx(k), back(1);
-  std::vector<float> d2(k), back_d2(1);
+  std::vector<pcl::Indices> idx, back;
+  std::vector<std::vector<float>> d2, back_d2;
+  tm.nearestKSearch(*fv, pcl::Indices(), k, idx, d2);
+  tv.nearestKSearch(*fm, pcl::Indices(), 1, back, back_d2);
   for (size_t i = 0; i < fv->size(); ++i) {
-    const int found = tm.nearestKSearch((*fv)[i], k, idx, d2);
+    const int found = static_cast<int>(idx[i].size());
     if (found < 1) continue;
-    out.candidates[i].assign(idx.begin(), idx.begin() + found);
+    out.candidates[i].assign(idx[i].begin(), idx[i].end());
     out.count += found;
-    const bool by_ratio = found >= 2 && d2[1] > 0.f && std::sqrt(d2[0] / d2[1]) < ratio;
-    const bool mutual = tv.nearestKSearch((*fm)[idx[0]], 1, back, back_d2) > 0 && back[0] == static_cast<int>(i);
+    const bool by_ratio = found >= 2 && d2[i][1] > 0.f && std::sqrt(d2[i][0] / d2[i][1]) < ratio;
+    const bool mutual = !back[idx[i][0]].empty() && back[idx[i][0]][0] == static_cast<int>(i);
     if (by_ratio || mutual) out.distinctive.push_back(static_cast<int>(i));
   }
   return out;
@@ -372,22 +399,33 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
   // the model's size sets the spread of a sample (the view may hold clutter)
   const float min_edge = static_cast<float>(std::max(2.0 * pr.voxel, 0.1 * pr.diameter));
 
-  // draw every random number up front, so that the thread count cannot change them
+  // sample s draws its random numbers from its own counter-based stream
+  // (splitmix64 of seed and s), so that neither the thread count nor the
+  // order of evaluation can change them, and nothing is stored per sample
   struct Draw {
     int a, b, c, cand;
     bool distinctive;
   };
-  std::vector<Draw> draws(P.ransac_iterations);
-  std::uniform_int_distribution<int> pick(0, nv - 1), cand(0, P.match_neighbours - 1);
-  std::bernoulli_distribution coin(0.5);
+  const uint64_t seed = rng();
   const int nd = static_cast<int>(mt.distinctive.size());
-  for (auto& d : draws) {
-    d.distinctive = nd > 0 && coin(rng);
-    d.a = d.distinctive ? mt.distinctive[std::uniform_int_distribution<int>(0, nd - 1)(rng)] : pick(rng);
-    d.b = pick(rng);
-    d.c = pick(rng);
-    d.cand = cand(rng);
-  }
+  auto draw = [&](size_t s) {
+    uint64_t x = seed ^ (0x9E3779B97F4A7C15ull * (s + 1));
+    auto next = [&x] {
+      uint64_t z = (x += 0x9E3779B97F4A7C15ull);
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      return z ^ (z >> 31);
+    };
+    // uniform in [0, n) by multiply-shift (n is small, the bias negligible)
+    auto below = [&](int n) { return static_cast<int>((static_cast<unsigned __int128>(next()) * static_cast<unsigned>(n)) >> 64); };
+    Draw d;
+    d.distinctive = nd > 0 && (next() >> 63);
+    d.a = d.distinctive ? mt.distinctive[below(nd)] : below(nv);
+    d.b = below(nv);
+    d.c = below(nv);
+    d.cand = below(P.match_neighbours);
+    return d;
+  };
 
   // the votes' view subsample
   std::vector<int> probe;
@@ -395,19 +433,18 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
   for (int i = 0; i < nv; i += stride) probe.push_back(i);
   const ModelGrid grid(M, pr.voxel);
 
-  std::vector<int> votes(draws.size(), 0);
-  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> poses(draws.size());
   const float sim = static_cast<float>(P.edge_similarity);
   const float edge_tol = static_cast<float>(pr.voxel);
-  ParallelFor(draws.size(), P.threads, [&](size_t s) {
-    const Draw& d = draws[s];
-    if (d.a == d.b || d.a == d.c || d.b == d.c) return;
+  // the pose of sample s and its votes (0: rejected)
+  auto evaluate = [&](size_t s, Eigen::Isometry3d& X_SM) -> int {
+    const Draw d = draw(s);
+    if (d.a == d.b || d.a == d.c || d.b == d.c) return 0;
     const Eigen::Vector3f &va = V.points[d.a], &vb = V.points[d.b], &vc = V.points[d.c];
     const float ab = (va - vb).norm(), ac = (va - vc).norm(), bc = (vb - vc).norm();
-    if (ab < min_edge || ac < min_edge || bc < min_edge) return;
-    if ((vb - va).cross(vc - va).norm() < 0.5f * min_edge * min_edge) return;  // nearly collinear
+    if (ab < min_edge || ac < min_edge || bc < min_edge) return 0;
+    if ((vb - va).cross(vc - va).norm() < 0.5f * min_edge * min_edge) return 0;  // nearly collinear
     const auto& ca = mt.candidates[d.a];
-    if (ca.empty()) return;
+    if (ca.empty()) return 0;
     const int ma = d.distinctive ? ca[0] : ca[std::min<size_t>(d.cand, ca.size() - 1)];
     // edge lengths agree within the relative tolerance or a voxel (the
     // points are voxel centroids of two different grids)
@@ -425,7 +462,7 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
       if (!consistent(ab, em) || !normals_agree(d.a, ma, d.b, m)) continue;
       if (std::abs(em - ab) < best_b) best_b = std::abs(em - ab), mb = m;
     }
-    if (mb < 0) return;
+    if (mb < 0) return 0;
     // c: the candidate most consistent with a and b
     int mc = -1;
     float best_c = 1e9f;
@@ -437,39 +474,60 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
       const float err = std::abs(ea - ac) + std::abs(eb - bc);
       if (err < best_c) best_c = err, mc = m;
     }
-    if (mc < 0) return;
+    if (mc < 0) return 0;
     Eigen::Matrix3d src, dst;
     const int vi[3] = {d.a, d.b, d.c}, mi[3] = {ma, mb, mc};
     for (int k = 0; k < 3; ++k) {
       src.col(k) = M.points[mi[k]].cast<double>();
       dst.col(k) = V.points[vi[k]].cast<double>();
     }
-    const Eigen::Isometry3d X_SM(Eigen::umeyama(src, dst, false));
+    X_SM = Eigen::Isometry3d(Eigen::umeyama(src, dst, false));
     // the sampled normals must agree once placed
     for (int k = 0; k < 3; ++k)
-      if ((X_SM.linear() * M.normals[mi[k]].cast<double>()).dot(V.normals[vi[k]].cast<double>()) < 0.5) return;
+      if ((X_SM.linear() * M.normals[mi[k]].cast<double>()).dot(V.normals[vi[k]].cast<double>()) < 0.5) return 0;
     // votes: probe points of the view that land on the model
     const Eigen::Isometry3f X_MS = X_SM.inverse().cast<float>();
     int count = 0;
     for (int i : probe) count += grid.Near(X_MS * V.points[i]) ? 1 : 0;
-    votes[s] = count;
-    poses[s] = X_SM;
+    return count;
+  };
+
+  std::vector<int> votes(P.ransac_iterations, 0);
+  ParallelFor(votes.size(), P.threads, [&](size_t s) {
+    Eigen::Isometry3d X;
+    votes[s] = evaluate(s, X);
   });
 
   // best voted first; keep distinct poses only
   std::vector<size_t> order;
-  for (size_t s = 0; s < draws.size(); ++s)
+  for (size_t s = 0; s < votes.size(); ++s)
     if (votes[s] > 0) order.push_back(s);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return votes[a] > votes[b]; });
   std::vector<Eigen::Isometry3d> out;
   for (size_t o : order) {
-    const Eigen::Isometry3d& X = poses[o];
+    Eigen::Isometry3d X;
+    evaluate(o, X);  // the same pose again: a sample is a pure function of (seed, s)
     bool fresh = true;
     for (const auto& Y : out) fresh = fresh && Distinct(X, Y, pr);
     if (fresh) out.push_back(X);
     if (static_cast<int>(out.size()) >= P.hypotheses) break;
   }
   return out;
+}
+
+// centroid and principal axes (columns, by decreasing variance) of a cloud
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> PrincipalAxes(const PointCloud& c) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : c.points) mean += p.cast<double>();
+  mean /= std::max<size_t>(1, c.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : c.points) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Matrix3d axes = es.eigenvectors().rowwise().reverse();  // decreasing
+  return {mean, axes};
 }
 
 }  // namespace
@@ -483,6 +541,7 @@ void AlignParams::Validate() const {
   if (!(feature_radius_factor > normal_radius_factor)) bad("feature_radius_factor", "must exceed normal_radius_factor");
   if (ransac_iterations < 1 || ransac_iterations > 10000000) bad("ransac_iterations", "must be in [1, 1e7]");
   if (hypotheses < 1) bad("hypotheses", "must be >= 1");
+  if (flip_hypotheses < 0) bad("flip_hypotheses", "must be >= 0");
   if (!(edge_similarity > 0.0 && edge_similarity < 1.0)) bad("edge_similarity", "must be in (0, 1)");
   if (match_neighbours < 1 || match_neighbours > 50) bad("match_neighbours", "must be in [1, 50]");
   if (!(ratio_test > 0.0 && ratio_test <= 1.0)) bad("ratio_test", "must be in (0, 1]");
@@ -561,9 +620,10 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
                   std::to_string(model.cloud.size()) + ", view " + std::to_string(view.cloud.size()) + ")");
 
-  const ModelIndex index(model.cloud, voxel * std::max({params.icp_start_factor, params.inlier_factor, 1.0}));
+  const ModelIndex index(model.cloud, voxel * std::max({params.icp_start_factor, params.icp_end_factor, params.inlier_factor, 1.0}));
+  const ModelIndex fine(model.cloud, voxel * std::max({params.icp_end_factor, params.inlier_factor}));
   const ViewDepthMap depth(view.cloud, voxel);
-  Problem pr{model, view, index, depth, params, voxel, model_diag};
+  Problem pr{model, view, index, fine, depth, params, voxel, model_diag};
 
   // coarse hypotheses
   const auto t_coarse = Clock::now();
@@ -588,9 +648,42 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   ParallelFor(hyps.size(), params.threads, [&](size_t h) {
     scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride));
   });
-  std::vector<size_t> rank(scored.size());
-  std::iota(rank.begin(), rank.end(), 0);
-  std::stable_sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
+  auto ranking = [&] {
+    std::vector<size_t> rank(scored.size());
+    std::iota(rank.begin(), rank.end(), 0);
+    std::stable_sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
+    return rank;
+  };
+  std::vector<size_t> rank = ranking();
+
+  // Flipped poses: the best refined poses turned by half and quarter turns
+  // about the model's principal axes through its centroid. A view that sees
+  // one or two faces of a part fits such a turn almost as well (the classic
+  // failure on flat-faced and nearly symmetric parts), and the RANSAC votes
+  // cannot tell them apart; the view-aware score can, once each is refined.
+  if (params.flip_hypotheses > 0) {
+    const auto [centre, axes] = PrincipalAxes(model.cloud);
+    std::vector<Eigen::Isometry3d> flips;
+    const int tops = std::min<int>(params.flip_hypotheses, static_cast<int>(rank.size()));
+    for (int t = 0; t < tops; ++t)
+      for (int a = 0; a < 3; ++a)
+        for (double angle : {M_PI, 0.5 * M_PI, -0.5 * M_PI}) {
+          Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
+          F.linear() = Eigen::AngleAxisd(angle, axes.col(a)).toRotationMatrix();
+          F.translation() = centre - F.linear() * centre;
+          const Eigen::Isometry3d X = scored[rank[t]].X_SM * F;
+          bool fresh = true;
+          for (const auto& s : scored) fresh = fresh && Distinct(X, s.X_SM, pr);
+          if (fresh) flips.push_back(X);
+        }
+    const size_t first = scored.size();
+    scored.resize(first + flips.size());
+    ParallelFor(flips.size(), params.threads, [&](size_t h) {
+      scored[first + h] = Score(pr, RefineIcp(pr, flips[h], params.icp_iterations / 2 + 1, stride));
+    });
+    hyps.insert(hyps.end(), flips.begin(), flips.end());
+    rank = ranking();
+  }
   Scored best = scored[rank[0]];
   if (stride > 1) {
     const Scored polished = Score(pr, RefineIcp(pr, best.X_SM, params.icp_iterations / 2 + 1, 1));

@@ -37,6 +37,10 @@ struct AlignParams {
   int ransac_iterations = 50000;
   /// default: refined hypotheses (the best and the alternatives for ambiguity)
   int hypotheses = 12;
+  /// default: the best this many refined poses are also tried turned by
+  /// half and quarter turns about the model's principal axes (through its
+  /// centroid), each refined and scored like the others (0: off)
+  int flip_hypotheses = 1;
   /// default: edge-length similarity of a sample's triangle in the view and
   /// in the model (shorter / longer >= this)
   double edge_similarity = 0.9;

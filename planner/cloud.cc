@@ -6,7 +6,7 @@
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
-#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/search/flann_search.h>
 
 #include <cmath>
 #include <cstdio>
@@ -215,14 +215,17 @@ double MeanNearestNeighbourSpacing(const PointCloud& cloud) {
   for (const auto& p : cloud.points)
     if (p.allFinite()) pc->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   if (pc->size() < 2) return 0.0;
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  // one batch query: FLANN enters an OpenMP region per call, which costs a
+  // futex system call (about 3 us per query on the CI VMs, more than the
+  // search itself), so per-point queries through KdTreeFLANN are avoided
+  pcl::search::FlannSearch<pcl::PointXYZ> tree;
   tree.setInputCloud(pc);
-  std::vector<int> idx(2);
-  std::vector<float> d2(2);
+  std::vector<pcl::Indices> idx;
+  std::vector<std::vector<float>> d2;
+  tree.nearestKSearch(*pc, pcl::Indices(), 2, idx, d2);
   double sum = 0.0;
-  for (size_t i = 0; i < pc->size(); ++i) {
-    if (tree.nearestKSearch((*pc)[i], 2, idx, d2) == 2) sum += std::sqrt(static_cast<double>(d2[1]));
-  }
+  for (size_t i = 0; i < pc->size(); ++i)
+    if (d2[i].size() == 2) sum += std::sqrt(static_cast<double>(d2[i][1]));
   return sum / static_cast<double>(pc->size());
 }
 

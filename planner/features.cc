@@ -1,7 +1,7 @@
 #include "planner/features.h"
 
 #include <pcl/features/fpfh_omp.h>
-#include <pcl/search/kdtree.h>
+#include <pcl/search/octree.h>
 
 #include <cmath>
 #include <limits>
@@ -83,7 +83,7 @@ std::vector<Fpfh> ComputeFpfh(const PointCloud& cloud, double radius_m, int thre
   pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fpfh(std::max(1, threads));
   fpfh.setInputCloud(xyz);
   fpfh.setInputNormals(normals);
-  fpfh.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  fpfh.setSearchMethod(std::make_shared<pcl::search::Octree<pcl::PointXYZ>>(0.5 * radius_m));
   fpfh.setRadiusSearch(radius_m);
   pcl::PointCloud<pcl::FPFHSignature33> hist;
   fpfh.compute(hist);

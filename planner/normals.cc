@@ -1,7 +1,7 @@
 #include "planner/normals.h"
 
 #include <pcl/features/normal_3d_omp.h>
-#include <pcl/search/kdtree.h>
+#include <pcl/search/octree.h>
 
 #include <cmath>
 
@@ -20,7 +20,7 @@ double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
   auto xyz = ToPclXyz(cloud);
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(std::max(1, params.threads));
   ne.setInputCloud(xyz);
-  ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  ne.setSearchMethod(std::make_shared<pcl::search::Octree<pcl::PointXYZ>>(0.5 * radius));
   ne.setRadiusSearch(radius);
   pcl::PointCloud<pcl::Normal> normals;
   ne.compute(normals);

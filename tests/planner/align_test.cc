@@ -75,6 +75,33 @@ TEST(AlignModelToView, RecoversPoseWithClutterFromAWall) {
   EXPECT_LT(r.fitness, 0.85);  // the wall is not explained by the model
 }
 
+// Views of one or two faces of a flat-faced part fit a half or quarter turn of
+// the true pose almost as well; the default must still find the true one in
+// random poses (the flipped-pose hypotheses), not just in a chosen pose.
+// Measured: 12/12 recovered; 10/12 with flip_hypotheses = 0 (two 90 deg turns).
+TEST(AlignModelToView, FlatFacedAsymmetricPartsInRandomPoses) {
+  // an L-bracket with unequal arms and a stepped block: no rotational symmetry
+  sim::TriangleMesh bracket = testing::MovedBox({0.14, 0.05, 0.015}, {0.0, 0.0, -0.035});
+  sim::AppendMesh(bracket, testing::MovedBox({0.015, 0.05, 0.07}, {-0.0625, 0.0, 0.0075}));
+  sim::TriangleMesh step = testing::MovedBox({0.12, 0.07, 0.03}, {0, 0, -0.015});
+  sim::AppendMesh(step, testing::MovedBox({0.06, 0.07, 0.03}, {0.03, 0, 0.015}));
+  sim::AppendMesh(step, testing::MovedBox({0.03, 0.035, 0.025}, {-0.045, 0.0175, 0.0125}));
+  std::mt19937_64 rng(2024);
+  int cases = 0, recovered = 0;
+  std::string failures;
+  for (const auto* mesh : {&bracket, &step})
+    for (int k = 0; k < 6; ++k) {
+      const Eigen::Isometry3d X_SO = RandomObjectPose(rng);
+      const auto c = MakeCase(*mesh, X_SO, 100 + cases);
+      const AlignResult r = AlignModelToView(c.model_M, c.view_S, AlignParams{});
+      const bool ok = r.converged && RotDeg(r.X_SM, X_SO) < 5.0 && TransM(r.X_SM, X_SO) < 0.01;
+      ++cases;
+      recovered += ok;
+      if (!ok) failures += " case " + std::to_string(cases - 1) + ": " + std::to_string(RotDeg(r.X_SM, X_SO)) + " deg;";
+    }
+  EXPECT_GE(recovered, cases - 1) << failures;
+}
+
 TEST(AlignModelToView, SacIaAndDefaultAgreeOnAnEasyCase) {
   // low noise; SAC-IA itself misses this pose for some view seeds (20, 21)
   const auto c = MakeCase(AsymmetricPart(), TestPose(), 22, 0.0005);
