@@ -2,6 +2,7 @@
 // synthetic partial views, in one run (issue 4).
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <random>
@@ -135,11 +136,25 @@ double Diameter(const PointCloud& c) {
 nlohmann::json RunAlignBench(const BenchContext& ctx) {
   std::vector<Shape> shapes = BuiltInShapes();
   for (auto& s : AssimpShapes()) shapes.push_back(std::move(s));
-  const int poses = ctx.quick ? 1 : (std::getenv("GRASPSIM_BENCH_POSES") ? std::atoi(std::getenv("GRASPSIM_BENCH_POSES")) : 8);
-  const char* only = std::getenv("GRASPSIM_BENCH_ONLY");
-  if (only) shapes.erase(std::remove_if(shapes.begin(), shapes.end(), [&](const Shape& s) { return s.name != only; }), shapes.end());
+  // development aids (environment), checked like any other input
+  int poses = ctx.quick ? 1 : 8;
+  if (const char* n = std::getenv("GRASPSIM_BENCH_POSES")) {
+    char* end = nullptr;
+    const long v = std::strtol(n, &end, 10);
+    if (end == n || *end != '\0' || v < 1 || v > 1000)
+      throw InputError("GRASPSIM_BENCH_POSES", std::string("must be a whole number in [1, 1000], got '") + n + "'");
+    poses = static_cast<int>(v);
+  }
+  if (const char* only = std::getenv("GRASPSIM_BENCH_ONLY")) {
+    shapes.erase(std::remove_if(shapes.begin(), shapes.end(), [&](const Shape& s) { return s.name != only; }), shapes.end());
+    if (shapes.empty()) throw InputError("GRASPSIM_BENCH_ONLY", std::string("no shape is named '") + only + "'");
+  }
   std::vector<std::string> methods = {"default", "sac-ia"};
-  if (const char* m = std::getenv("GRASPSIM_BENCH_METHOD")) methods = {m};  // development aid
+  if (const char* m = std::getenv("GRASPSIM_BENCH_METHOD")) {
+    if (std::string(m) != "default" && std::string(m) != "sac-ia")
+      throw InputError("GRASPSIM_BENCH_METHOD", std::string("must be 'default' or 'sac-ia', got '") + m + "'");
+    methods = {m};
+  }
 
   struct Stats {
     std::vector<double> rot_deg, trans_m, seconds;

@@ -169,8 +169,8 @@ PairSearchResult Reference(const PointCloud& cloud, double resolution_m, const s
 // median splits on the longest axis, leaves of up to kLeaf points. Each inner
 // node stores, for both children, the box of their points and the box of
 // their unit normals in float, rounded outward (so still bounds), so a visit
-// tests both children from one node. Points are stored in leaf order
-// (bit-identical copies of the prepared values).
+// tests both children from one node. Points are stored in leaf order (float
+// positions, exact; unit normals in double, as the reference computes them).
 constexpr int kLeaf = 32;
 // queries walking the tree together: consecutive points in leaf order
 constexpr int kPacket = 64;
