@@ -1,0 +1,103 @@
+#pragma once
+/// The compiled world model (the constant half of the MuJoCo mjModel/mjData
+/// split): one scene file plus one hand, turned once per process into
+/// immutable data that the renderer, the virtual sensors and every trial read
+/// and never change. It owns the meshes (scaled, frame O of each object),
+/// mass properties, collision shapes (convex hulls and any convex
+/// decomposition), the obstacles' geometry, the hand and the contact
+/// parameters. A trial takes a `const WorldModel&`, one grasp and its
+/// parameters, and owns only its own Bullet world.
+///
+/// Frames: W world, O an object's mesh frame, B an object's principal
+/// centre-of-mass frame (what Bullet simulates), H palm, G grasp frame.
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/bullet_hand.h"
+#include "sim/mesh.h"
+#include "sim/scene.h"
+
+namespace graspsim::sim {
+
+/// How a contact's friction coefficient follows from its two bodies: Bullet's
+/// rule, the product of the two bodies' coefficients (clamped to 10). The hand's
+/// coefficient is the scene's `hand.friction` (default 1.0), so with the
+/// default hand a finger on an object with `friction: 0.6` has mu = 0.6. The
+/// planner's friction cone uses the same number for the target unless the
+/// scene gives `planner.friction`.
+struct FrictionModel {
+  double hand = 1.0;  ///< coefficient of every hand link
+  /// mu of a contact between bodies with coefficients a and b (Bullet: a * b, at most 10)
+  static double Combine(double a, double b);
+  /// mu between a hand link and a body of coefficient `body`
+  double HandContact(double body) const { return Combine(hand, body); }
+};
+
+/// A dynamic body compiled once from a scene object: mesh, convex parts and
+/// mass properties.
+struct BodyModel {
+  std::string name;
+  std::string mesh_path;
+  TriangleMesh mesh_O;                   ///< scaled mesh, frame O
+  double mass_kg = 0.0;
+  Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();  ///< principal COM frame in O
+  Eigen::Vector3d inertia_B = Eigen::Vector3d::Zero();     ///< principal moments, kg·m²
+  /// convex parts (points in B): one hull for a convex mesh, several for a concave one
+  std::vector<std::vector<Eigen::Vector3d>> parts_B;
+  bool convex = true;              ///< hull volume within 2% of the mesh volume
+  double hull_volume_ratio = 1.0;  ///< hull volume / mesh volume
+  std::string decomposition;       ///< "hull", "hacd" or "hull (no HACD)"
+  double friction = 0.5;           ///< the body's own coefficient (FrictionModel combines)
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< initial pose from the scene
+};
+
+/// A static obstacle compiled once (frame of the obstacle).
+struct ObstacleModel {
+  SceneObstacle spec;
+  TriangleMesh mesh;                         ///< for drawing and sensing (boxes and cylinders tessellated)
+  std::vector<Eigen::Vector3d> hull_points;  ///< mesh obstacles only: the collision hull
+};
+
+/// Counters of the expensive compile steps, process-wide (for tests and
+/// progress): a model compiled once must not redo them per trial or render.
+struct CompileCounters {
+  long mesh_loads = 0;
+  long decompositions = 0;  ///< DecomposeConvex calls
+};
+CompileCounters GetCompileCounters();
+
+class WorldModel {
+ public:
+  /// Loads every mesh of the scene, computes mass properties and collision
+  /// shapes, checks the hand. Throws InputError (file and problem) for a
+  /// missing or unusable mesh, and for a hand without a <graspsim> description.
+  /// `warnings` (optional) receives one line per non-fatal problem.
+  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, const HandModel& hand,
+                                                   std::vector<std::string>* warnings = nullptr);
+  /// Loads the scene's hand URDF, then compiles.
+  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, std::vector<std::string>* warnings = nullptr);
+
+  const Scene& scene() const { return scene_; }
+  const HandModel& hand() const { return hand_; }
+  const FrictionModel& friction() const { return friction_; }
+  /// Every scene object, in scene order; objects()[scene().target_index] is the target.
+  const std::vector<BodyModel>& objects() const { return objects_; }
+  const BodyModel& target() const { return objects_.at(scene_.target_index); }
+  const std::vector<ObstacleModel>& obstacles() const { return obstacles_; }
+  /// The planner's friction coefficient: scene planner.friction when given,
+  /// else friction().HandContact(target().friction).
+  double planner_friction() const { return planner_friction_; }
+
+ private:
+  WorldModel() = default;
+  Scene scene_;
+  HandModel hand_;
+  FrictionModel friction_;
+  std::vector<BodyModel> objects_;
+  std::vector<ObstacleModel> obstacles_;
+  double planner_friction_ = 0.5;
+};
+
+}  // namespace graspsim::sim
