@@ -10,6 +10,7 @@
 #include "sim/bullet_hand.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
+#include "sim/world_model.h"
 
 namespace graspsim::app {
 namespace {
@@ -44,8 +45,7 @@ std::string FindPinchScene() {
 
 nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const sim::Scene scene = sim::LoadScene(FindPinchScene());
-  const sim::HandModel hand = sim::HandModel::Load(scene.hand_urdf);
-  const sim::TargetBody target = sim::PrepareTarget(scene);
+  const auto world = sim::WorldModel::Compile(scene);
   const sim::TrialParams params = sim::TrialParamsFromScene(scene);
   const int n = ctx.quick ? 2 : 6;
   const std::vector<Grasp> grasps(n, BoxPinch());
@@ -54,7 +54,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   for (int threads : {1, 2}) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
-    const auto results = sim::RunTrials(scene, hand, target, grasps, params, threads);
+    const auto results = sim::RunTrials(*world, grasps, params, threads);
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads of the process
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     long steps = 0;
@@ -63,7 +63,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
     for (const auto& r : results) {
       steps += r.steps;
       sim_s += r.sim_seconds;
-      held += r.outcome == "held";
+      held += r.outcome == sim::Outcome::kHeld;
     }
     const double tps = n / wall;
     if (threads == 1) base_trials_per_s = tps;

@@ -15,6 +15,7 @@
 #include "sim/scene.h"
 #include "sim/trial.h"
 #include "sim/trial_report.h"
+#include "sim/world_model.h"
 
 namespace graspsim::app {
 
@@ -59,33 +60,31 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     if (!o->forces.empty()) CheckWritablePath(o->forces);
     // inputs: all validated before any trial runs
     const sim::Scene scene = sim::LoadScene(o->scene);
-    const sim::HandModel hand = sim::HandModel::Load(scene.hand_urdf);
-    if (!hand.has_hand_description()) {
-      throw InputError(scene.hand_urdf, "the URDF has no <graspsim> hand description (urdf/README.md)");
-    }
-    if (!o->common.quiet)
-      for (const auto& w : hand.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
     GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);
     if (set.frame != "O") {
       throw InputError(o->grasps, "grasps are in frame '" + set.frame + "'; simulate needs grasps in the object frame O");
     }
     if (o->top > 0 && static_cast<int>(set.grasps.size()) > o->top) set.grasps.resize(o->top);
-    const sim::TargetBody target = sim::PrepareTarget(scene);
+    // the world model: every mesh loaded and decomposed once, shared by all trials
+    std::vector<std::string> warnings;
+    const std::shared_ptr<const sim::WorldModel> world = sim::WorldModel::Compile(scene, &warnings);
+    if (!o->common.quiet)
+      for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     const sim::TrialParams params = sim::TrialParamsFromScene(scene);
 
     // trials, then margins of the held ones
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<sim::TrialResult> trials = sim::RunTrials(scene, hand, target, set.grasps, params, threads);
+    std::vector<sim::TrialResult> trials = sim::RunTrials(*world, set.grasps, params, threads);
     if (o->margin) {
       std::vector<int> held;
       for (const auto& r : trials)
-        if (r.outcome == "held") held.push_back(r.index);
+        if (r.outcome == sim::Outcome::kHeld) held.push_back(r.index);
       std::vector<double> margins(held.size(), 0.0);
       std::atomic<size_t> next{0};
       std::vector<std::thread> pool;
       const auto worker = [&] {
         for (size_t i = next++; i < held.size(); i = next++)
-          margins[i] = sim::HoldingMargin(scene, hand, target, set.grasps[held[i]], params);
+          margins[i] = sim::HoldingMargin(*world, set.grasps[held[i]], params);
       };
       for (int k = 1; k < std::min<int>(threads, static_cast<int>(held.size())); ++k) pool.emplace_back(worker);
       worker();
@@ -95,9 +94,9 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // output
-    nlohmann::json j = sim::TrialsDocument(scene, hand, params, trials, o->common.seed, !o->no_wall_time, wall);
+    nlohmann::json j = sim::TrialsDocument(*world, params, trials, o->common.seed, !o->no_wall_time, wall);
     j["grasps_file"] = o->grasps;
-    const int held = j["summary"]["outcomes"]["held"].get<int>();
+    const int held = j["summary"]["outcomes"][sim::ToString(sim::Outcome::kHeld)].get<int>();
     if (!o->forces.empty()) WriteFileAtomic(o->forces, sim::ForcesCsv(trials));
     WriteJsonAtomic(o->out, j);
     if (!o->common.quiet) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <stdexcept>
 
 #include "planner/error.h"
 #include "sim/bullet_internal.h"
@@ -125,7 +126,26 @@ BulletHand::~BulletHand() {
   }
 }
 
-std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const Eigen::Isometry3d& X_WH,
+HandMeshHulls LoadHandMeshHulls(const HandModel& hand) {
+  const UrdfModel& u = hand.urdf();
+  HandMeshHulls out;
+  out.points.resize(u.links.size());
+  for (size_t li = 0; li < u.links.size(); ++li) {
+    const auto& collisions = u.links[li].collisions;
+    out.points[li].resize(collisions.size());
+    for (size_t k = 0; k < collisions.size(); ++k) {
+      const UrdfGeometry& g = collisions[k];
+      if (g.type != UrdfGeometry::kMesh) continue;
+      MeshLoadOptions mo;
+      mo.scale = g.dims;
+      mo.allow_degenerate = true;
+      out.points[li][k] = LoadMesh(g.mesh_path, mo).vertices;
+    }
+  }
+  return out;
+}
+
+std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMeshHulls& hulls, const Eigen::Isometry3d& X_WH,
                                             btMultiBodyDynamicsWorld* world, double margin_m, double friction) {
   const UrdfModel& u = hand.urdf();
   const auto& bodies = hand.bodies();
@@ -184,7 +204,8 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const Eigen::
     const UrdfLink& l = u.links[bodies[bi].urdf_link];
     if (l.collisions.empty()) continue;
     auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(l.collisions.size()));
-    for (const UrdfGeometry& g : l.collisions) {
+    for (size_t k = 0; k < l.collisions.size(); ++k) {
+      const UrdfGeometry& g = l.collisions[k];
       const Eigen::Isometry3d X_BC = bodies[bi].X_LB.inverse() * g.X_LC;
       std::unique_ptr<btCollisionShape> shape;
       switch (g.type) {
@@ -200,10 +221,9 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const Eigen::
           shape = std::make_unique<btSphereShape>(g.dims.x());
           break;
         case UrdfGeometry::kMesh: {
-          MeshLoadOptions mo;
-          mo.scale = g.dims;
-          mo.allow_degenerate = true;
-          shape = MakeHullShape(LoadMesh(g.mesh_path, mo).vertices, margin_m);
+          const auto& points = hulls.points.at(bodies[bi].urdf_link).at(k);
+          if (points.empty()) throw std::logic_error("BuildBulletHand: no hull for mesh " + g.mesh_path);
+          shape = MakeHullShape(points, margin_m);
           break;
         }
       }
@@ -280,7 +300,7 @@ Eigen::Isometry3d BodyPoseW(const btMultiBody& mb, int body) {
 std::vector<Eigen::Isometry3d> BulletLinkPoses(const HandModel& hand, const Eigen::Isometry3d& X_WH,
                                                const std::vector<double>& q) {
   const UrdfModel& u = hand.urdf();
-  auto bh = BuildBulletHand(hand, X_WH, nullptr, 0.001, 0.5);
+  auto bh = BuildBulletHand(hand, LoadHandMeshHulls(hand), X_WH, nullptr, 0.001, 0.5);
   const auto& bodies = hand.bodies();
   for (size_t i = 1; i < bodies.size(); ++i) {
     const UrdfJoint& j = u.joints[bodies[i].urdf_joint];
@@ -302,7 +322,7 @@ std::vector<Eigen::Isometry3d> BulletLinkPoses(const HandModel& hand, const Eige
 }
 
 std::vector<BulletBodyInertia> BulletInertias(const HandModel& hand) {
-  auto bh = BuildBulletHand(hand, Eigen::Isometry3d::Identity(), nullptr, 0.001, 0.5);
+  auto bh = BuildBulletHand(hand, LoadHandMeshHulls(hand), Eigen::Isometry3d::Identity(), nullptr, 0.001, 0.5);
   std::vector<BulletBodyInertia> out;
   out.push_back({bh->mb->getBaseMass(), ToEigen(bh->mb->getBaseInertia())});
   for (int i = 0; i < bh->mb->getNumLinks(); ++i) {

@@ -61,6 +61,17 @@ class HandModel {
   std::vector<std::string> warnings_;
 };
 
+/// The convex-hull points of a hand's mesh collision geometry, loaded once
+/// (LoadMesh with the URDF scale): points[urdf_link][k] for the link's k-th
+/// <collision>, in its collision frame C, metres; empty for boxes, cylinders
+/// and spheres. WorldModel::Compile loads them once per process, so that no
+/// trial reads a mesh file.
+struct HandMeshHulls {
+  std::vector<std::vector<std::vector<Eigen::Vector3d>>> points;
+};
+/// Loads every mesh collision of `hand` (InputError naming the file when unusable).
+HandMeshHulls LoadHandMeshHulls(const HandModel& hand);
+
 /// Link frames L of every URDF link in the world, as the Bullet multibody
 /// built from `hand` computes them with the palm at X_WH and joint positions
 /// q (one per URDF joint, mimic entries ignored and derived from their

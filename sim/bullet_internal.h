@@ -50,11 +50,13 @@ struct BulletHand {
   ~BulletHand();
 };
 
-/// Builds the multibody with the palm at X_WH and all joints at zero. When
-/// `world` is given, colliders and constraints are added to it (hand group);
-/// the caller removes them before destruction (BulletHand's destructor does
-/// it when world is set).
-std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const Eigen::Isometry3d& X_WH,
+/// Builds the multibody with the palm at X_WH and all joints at zero; mesh
+/// colliders are hulls of `hulls` (LoadHandMeshHulls of the same hand; no file
+/// is read here). Every link collider gets the coefficient `friction` (Bullet
+/// multiplies it with the other body's, FrictionModel). When `world` is given,
+/// colliders and constraints are added to it (hand group); the caller removes
+/// them before destruction (BulletHand's destructor does it when world is set).
+std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMeshHulls& hulls, const Eigen::Isometry3d& X_WH,
                                             btMultiBodyDynamicsWorld* world, double margin_m, double friction);
 
 /// Pose of body i (0 = base) frame B in the world, from the multibody state.

@@ -8,7 +8,15 @@
 #include <HACD/hacdHACD.h>
 #endif
 
+#include <atomic>
+
 namespace graspsim::sim {
+
+namespace {
+std::atomic<long> g_decompositions{0};
+}  // namespace
+
+long DecomposeConvexCount() { return g_decompositions.load(); }
 
 double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 4) return 0.0;
@@ -29,6 +37,7 @@ double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points) {
 }
 
 ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3, const DecompositionParams& params) {
+  ++g_decompositions;
   ConvexDecomposition out;
   out.hull_volume_ratio = mesh_volume_m3 > 0 ? ConvexHullVolume(mesh.vertices) / mesh_volume_m3 : 1.0;
   out.convex = out.hull_volume_ratio < params.convex_ratio;

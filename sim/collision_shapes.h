@@ -30,4 +30,7 @@ double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points);
 /// One hull when the mesh is convex (within params.convex_ratio), else the HACD parts.
 ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3, const DecompositionParams& params = {});
 
+/// DecomposeConvex calls so far in this process (thread-safe; see GetCompileCounters).
+long DecomposeConvexCount();
+
 }  // namespace graspsim::sim

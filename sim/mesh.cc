@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -118,7 +119,14 @@ void CheckDeclaredCounts(const std::string& path) {
 
 }  // namespace
 
+namespace {
+std::atomic<long> g_mesh_loads{0};
+}  // namespace
+
+long MeshLoadCount() { return g_mesh_loads.load(); }
+
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
+  ++g_mesh_loads;
   CheckReadableFile(path);
   if (!options.scale.allFinite() || (options.scale.array() <= 0).any())
     throw InputError(path, "scale must be positive and finite");

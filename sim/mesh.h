@@ -30,6 +30,9 @@ struct MeshLoadOptions {
 /// zero-area triangles.
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options = {});
 
+/// LoadMesh calls so far in this process (thread-safe; see GetCompileCounters).
+long MeshLoadCount();
+
 /// Topology and geometry checks.
 struct MeshCheck {
   size_t degenerate_triangles = 0;  ///< zero-area (relative to the mesh size)

@@ -21,6 +21,7 @@
 #include "sim/scene_render.h"
 #include "sim/trial.h"
 #include "sim/trial_report.h"
+#include "sim/world_model.h"
 
 namespace graspsim::sim {
 
@@ -129,14 +130,14 @@ RunSummary RunPipeline(const RunOptions& o) {
 
   // inputs, all checked before any long work
   const Scene scene = LoadScene(o.scene_path);
-  const HandModel hand = HandModel::Load(scene.hand_urdf);
-  if (!hand.has_hand_description())
-    throw InputError(scene.hand_urdf, "the URDF has no <graspsim> hand description (urdf/README.md)");
+  std::vector<std::string> warnings;
+  const std::shared_ptr<const WorldModel> world = WorldModel::Compile(scene, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  const HandModel& hand = world->hand();
   MakeDirectory(o.out_dir);
   CheckWritablePath(o.out_dir + "/report.json");
-  const std::vector<TriangleMesh> meshes_O = LoadSceneObjectMeshes(scene);
   const SceneObject& target = scene.target();
-  const TriangleMesh& target_mesh_O = meshes_O.at(scene.target_index);
+  const TriangleMesh& target_mesh_O = world->target().mesh_O;
   const Eigen::Isometry3d X_WO_true = target.X_WO;
   const Eigen::Isometry3d X_WS = scene.work.X_WS;
   report["scene"] = scene.path;
@@ -191,7 +192,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     DepthSensorParams dp;
     dp.noise_mm = scene.work.noise_mm;
     Renderer sensor(dp.width, dp.height);
-    AddSceneToRenderer(sensor, scene, SceneDrawOptions{}, meshes_O);
+    AddSceneToRenderer(sensor, *world, SceneDrawOptions{});
     scene_view = CaptureDepthViewLabelled(sensor, X_WS, dp, o.seed * 7919 + 17);
   }
   SaveCloud(o.out_dir + "/scene_view.pcd", scene_view.cloud);
@@ -287,7 +288,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     t0 = Clock::now();
     const PointCloud model_W = TransformCloud(model_O, X_WO_est.matrix());
     PlanParams pp;
-    pp.friction = scene.planner.friction;
+    pp.friction = world->planner_friction();
     pp.top = o.top > 0 ? o.top : scene.planner.top;
     pp.min_width_m = scene.planner.min_width_m;
     pp.max_width_m = hand.max_opening_m();
@@ -327,14 +328,13 @@ RunSummary RunPipeline(const RunOptions& o) {
   if (verdict == "held") {
     ReportProgress("run", "executing " + std::to_string(grasps_O.grasps.size()) + " grasps in zero gravity");
     t0 = Clock::now();
-    const TargetBody body = PrepareTarget(scene);
     const TrialParams tp = TrialParamsFromScene(scene);
-    trials = RunTrials(scene, hand, body, grasps_O.grasps, tp, o.threads);
+    trials = RunTrials(*world, grasps_O.grasps, tp, o.threads);
     if (o.margin)
       for (auto& r : trials)
-        if (r.outcome == "held") r.margin_m_s2 = HoldingMargin(scene, hand, body, grasps_O.grasps[r.index], tp);
+        if (r.outcome == Outcome::kHeld) r.margin_m_s2 = HoldingMargin(*world, grasps_O.grasps[r.index], tp);
     const double wall = Since(t0);
-    WriteJsonAtomic(o.out_dir + "/trials.json", TrialsDocument(scene, hand, tp, trials, o.seed, o.wall_time, wall));
+    WriteJsonAtomic(o.out_dir + "/trials.json", TrialsDocument(*world, tp, trials, o.seed, o.wall_time, wall));
     outputs["trials"] = "trials.json";
     best = BestHeldTrial(trials);
     double sim_total = 0.0;
@@ -345,13 +345,13 @@ RunSummary RunPipeline(const RunOptions& o) {
                           {"sim_seconds", sim_total},
                           {"seconds", seconds(wall)}};
     if (best < 0) verdict = "none_held";
-    table << "  simulate  " << trials.size() << " trials, " << OutcomeCounts(trials)["held"].get<int>() << " held\n\n";
+    table << "  simulate  " << trials.size() << " trials, " << OutcomeCounts(trials)[ToString(Outcome::kHeld)].get<int>() << " held\n\n";
     table << "  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  phase\n";
     for (const auto& r : trials) {
       char line[256];
-      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index, r.outcome.c_str(),
+      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index, ToString(r.outcome),
                     r.grasp_O.width_m * 1000, r.grasp_O.angle_rad, r.max_slip_m * 1000, r.max_slip_rad * 180 / M_PI,
-                    r.min_normal_force_n, r.failed_phase.empty() ? "-" : r.failed_phase.c_str());
+                    r.min_normal_force_n, r.failed_phase == Phase::kNone ? "-" : ToString(r.failed_phase));
       table << line;
     }
   }
@@ -414,7 +414,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     }
     // the scene: station structure, the object, the sensor and the hand of the shown trial
     {
-      AddSceneToRenderer(snap.renderer, scene, SceneDrawOptions{}, meshes_O);
+      AddSceneToRenderer(snap.renderer, *world, SceneDrawOptions{});
       snap.renderer.AddSphere(X_WS.translation(), 0.03, {0.2f, 0.4f, 0.95f});
       snap.renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, {0.2f, 0.4f, 0.95f});
       if (shown != nullptr && shown->after_close.valid) AddHandShapes(snap.renderer, shown->after_close.hand_shapes, {0.75f, 0.77f, 0.8f});

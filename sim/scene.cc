@@ -126,8 +126,12 @@ Scene LoadScene(const std::string& path) {
   }
   // hand
   if (const YAML::Node h = root["hand"]) {
-    c.Keys(h, "hand", {"urdf"});
+    c.Keys(h, "hand", {"urdf", "friction"});
     if (h["urdf"]) s.hand_urdf = c.File(h["urdf"], "hand.urdf");
+    if (h["friction"]) {
+      s.hand_friction = c.Num(h["friction"], "hand.friction");
+      if (s.hand_friction < 0.0) c.Fail(h["friction"], "hand.friction must be >= 0");
+    }
   }
   if (s.hand_urdf.empty()) s.hand_urdf = (c.dir / "../urdf/nuaa_hand.urdf").lexically_normal().string();
 

@@ -53,7 +53,9 @@ struct WorkSensorParams {
 };
 
 struct ScenePlannerParams {
-  double friction = 0.5;
+  /// planner.friction: the planner's friction-cone coefficient; when absent the
+  /// compiled world derives it from the hand's and the target's (WorldModel::planner_friction)
+  std::optional<double> friction;
   int top = 10;
   double min_width_m = 0.01;
 };
@@ -69,6 +71,7 @@ struct Scene {
   std::string path;  ///< the scene file
   WorldParams world;
   std::string hand_urdf;  ///< resolved; default ../urdf/nuaa_hand.urdf relative to the scene
+  double hand_friction = 1.0;  ///< hand.friction: coefficient of every hand link (>= 0; see FrictionModel)
   std::vector<SceneObject> objects;
   std::vector<SceneObstacle> obstacles;
   RigSensorParams rig;
@@ -81,7 +84,7 @@ struct Scene {
 
 /// Loads and validates a scene. Throws InputError "<file>:<line>: <problem>"
 /// for unknown keys, wrong types, missing required keys, non-positive sizes or
-/// masses, several targets, or missing mesh/URDF files.
+/// masses, negative frictions, several targets, or missing mesh/URDF files.
 Scene LoadScene(const std::string& path);
 
 }  // namespace graspsim::sim

@@ -2,47 +2,23 @@
 
 namespace graspsim::sim {
 
-TriangleMesh ObstacleMesh(const SceneObstacle& o) {
-  switch (o.kind) {
-    case SceneObstacle::kBox:
-      return MakeBox(o.box_size);
-    case SceneObstacle::kCylinder:
-      return MakeCylinder(o.radius_m, o.length_m, 48);
-    case SceneObstacle::kMesh: {
-      MeshLoadOptions lo;
-      lo.scale = o.scale;
-      lo.allow_degenerate = true;
-      return LoadMesh(o.mesh, lo);
-    }
-  }
-  return {};
-}
-
-std::vector<TriangleMesh> LoadSceneObjectMeshes(const Scene& scene) {
-  std::vector<TriangleMesh> meshes;
-  for (const auto& obj : scene.objects) {
-    MeshLoadOptions lo;
-    lo.scale = obj.scale;
-    lo.allow_degenerate = true;
-    meshes.push_back(LoadMesh(obj.mesh, lo));
-  }
-  return meshes;
-}
-
-void AddSceneToRenderer(Renderer& r, const Scene& scene, const SceneDrawOptions& opt,
-                        const std::vector<TriangleMesh>& meshes_O, const Eigen::Isometry3d* X_WO_target) {
+void AddSceneToRenderer(Renderer& r, const WorldModel& world, const SceneDrawOptions& opt,
+                        const Eigen::Isometry3d* X_WO_target) {
+  const Scene& scene = world.scene();
   if (opt.objects) {
-    for (size_t i = 0; i < scene.objects.size() && i < meshes_O.size(); ++i) {
+    for (size_t i = 0; i < world.objects().size(); ++i) {
       const bool is_target = static_cast<int>(i) == scene.target_index;
       if (is_target && !opt.target) continue;
-      const Eigen::Isometry3d X_WO = is_target && X_WO_target ? *X_WO_target : scene.objects[i].X_WO;
-      r.AddMesh(meshes_O[i], X_WO, is_target ? opt.target_rgb : opt.object_rgb, static_cast<int>(i));
+      const BodyModel& b = world.objects()[i];
+      const Eigen::Isometry3d X_WO = is_target && X_WO_target ? *X_WO_target : b.X_WO;
+      r.AddMesh(b.mesh_O, X_WO, is_target ? opt.target_rgb : opt.object_rgb, static_cast<int>(i));
     }
   }
   if (opt.obstacles) {
-    for (size_t i = 0; i < scene.obstacles.size(); ++i)
-      r.AddMesh(ObstacleMesh(scene.obstacles[i]), scene.obstacles[i].X_W, opt.obstacle_rgb,
-                kObstacleLabel0 + static_cast<int>(i));
+    for (size_t i = 0; i < world.obstacles().size(); ++i) {
+      const ObstacleModel& o = world.obstacles()[i];
+      r.AddMesh(o.mesh, o.spec.X_W, opt.obstacle_rgb, kObstacleLabel0 + static_cast<int>(i));
+    }
   }
 }
 

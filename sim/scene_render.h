@@ -1,11 +1,13 @@
 #pragma once
 /// Drawing a scene: its objects, obstacles and a hand's collision shapes, as
-/// meshes for the renderer (snapshots) and the virtual sensors (labels).
+/// meshes for the renderer (snapshots) and the virtual sensors (labels), from
+/// the compiled world model (sim/world_model.h).
 #include <vector>
 
 #include "sim/render.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
+#include "sim/world_model.h"
 
 namespace graspsim::sim {
 
@@ -22,16 +24,10 @@ struct SceneDrawOptions {
   Eigen::Vector3f obstacle_rgb{0.78f, 0.8f, 0.82f};
 };
 
-/// Mesh of an obstacle in its own frame (boxes and cylinders tessellated).
-TriangleMesh ObstacleMesh(const SceneObstacle& obstacle);
-
-/// Adds the scene's objects (at their scene poses X_WO, or `X_WO_target`
-/// for the target when given) and obstacles.
-void AddSceneToRenderer(Renderer& renderer, const Scene& scene, const SceneDrawOptions& options,
-                        const std::vector<TriangleMesh>& object_meshes_O, const Eigen::Isometry3d* X_WO_target = nullptr);
-
-/// Loads every object's mesh with its scale (frame O), in scene order.
-std::vector<TriangleMesh> LoadSceneObjectMeshes(const Scene& scene);
+/// Adds the compiled world's objects (at their scene poses X_WO, or
+/// `X_WO_target` for the target when given) and obstacles; no file is read.
+void AddSceneToRenderer(Renderer& renderer, const WorldModel& world, const SceneDrawOptions& options,
+                        const Eigen::Isometry3d* X_WO_target = nullptr);
 
 /// Adds a hand's collision shapes (world poses from a trial snapshot).
 void AddHandShapes(Renderer& renderer, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb);

@@ -1,11 +1,9 @@
 #include "sim/trial.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <iostream>
 #include <nlohmann/json.hpp>
 #include <limits>
 #include <map>
@@ -15,7 +13,6 @@
 #include "planner/error.h"
 #include "planner/pose.h"
 #include "sim/bullet_internal.h"
-#include "sim/collision_shapes.h"
 
 namespace graspsim::sim {
 
@@ -25,74 +22,44 @@ constexpr double kHullMargin = 0.001;  // m, convex hull margin (Bullet's defaul
 constexpr double kShapeMargin = 0.001;
 constexpr double kContactForceMin = 1e-4;  // N, a link "touches" above this normal force
 
-// principal frame of a mesh's inertia: X_OB with det +1
-void PrincipalFrameOfMesh(const MassProperties& mp, double mass, double volume_mass_ratio, Eigen::Isometry3d& X_OB,
-                          Eigen::Vector3d& moments) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mp.inertia_com * volume_mass_ratio);
-  Eigen::Matrix3d R = es.eigenvectors();
-  if (R.determinant() < 0) R.col(2) = -R.col(2);
-  X_OB = Eigen::Isometry3d::Identity();
-  X_OB.linear() = R;
-  X_OB.translation() = mp.com_O;
-  moments = es.eigenvalues().cwiseMax(1e-12 * std::max(mass, 1e-9));
-}
-
 std::string Fmt(double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.4g", v);
   return buf;
 }
 
+constexpr std::pair<Outcome, const char*> kOutcomeNames[] = {
+    {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},         {Outcome::kLost, "lost"},
+    {Outcome::kNoContact, "no_contact"}, {Outcome::kCollision, "collision"},     {Outcome::kUnreachable, "unreachable"},
+    {Outcome::kUnstable, "unstable"}};
+constexpr std::pair<Phase, const char*> kPhaseNames[] = {{Phase::kNone, ""},         {Phase::kPreGrasp, "pre_grasp"},
+                                                        {Phase::kApproach, "approach"}, {Phase::kClose, "close"},
+                                                        {Phase::kSettle, "settle"},     {Phase::kDisturb, "disturb"}};
+
 }  // namespace
 
-BodyModel PrepareBody(const SceneObject& o) {
-  BodyModel b;
-  b.name = o.name;
-  b.friction = o.friction;
-  b.X_WO = o.X_WO;
-  MeshLoadOptions lo;
-  lo.scale = o.scale;
-  lo.allow_degenerate = true;
-  b.mesh_O = LoadMesh(o.mesh, lo);
-  const double density = o.density_kg_m3.value_or(1000.0);
-  const auto mp = ComputeMassProperties(b.mesh_O, density);
-  if (!mp) throw InputError(o.mesh, "object '" + o.name + "': mesh is not closed and consistently oriented (no volume for mass properties)");
-  if (!(mp->volume_m3 > 0.0)) throw InputError(o.mesh, "object '" + o.name + "': mesh has zero volume");
-  b.mass_kg = o.mass_kg ? *o.mass_kg : mp->mass_kg;
-  const double ratio = b.mass_kg / mp->mass_kg;  // inertia scales with the mass for a given shape
-  PrincipalFrameOfMesh(*mp, b.mass_kg, ratio, b.X_OB, b.inertia_B);
-  // collision parts in B: the hull when convex, HACD parts when concave
-  const TriangleMesh mesh_B = TransformMesh(b.mesh_O, b.X_OB.inverse());
-  const ConvexDecomposition dec = DecomposeConvex(mesh_B, mp->volume_m3);
-  b.hull_volume_ratio = dec.hull_volume_ratio;
-  b.convex = dec.convex;
-  b.parts_B = dec.parts;
-  b.decomposition = dec.method;
-  if (!b.convex && dec.method != "hacd") {
-    std::cerr << "warning: " << o.mesh << ": object '" << o.name << "' is concave (hull/mesh volume "
-              << Fmt(b.hull_volume_ratio) << "); simulated with its convex hull\n";
-  }
-  return b;
+const char* ToString(Outcome o) {
+  for (const auto& [k, name] : kOutcomeNames)
+    if (k == o) return name;
+  return "?";
 }
 
-TargetBody PrepareTarget(const Scene& scene) {
-  TargetBody t;
-  t.target = PrepareBody(scene.target());
-  for (size_t i = 0; i < scene.objects.size(); ++i) {
-    if (static_cast<int>(i) != scene.target_index) t.others.push_back(PrepareBody(scene.objects[i]));
-  }
-  for (const auto& o : scene.obstacles) {
-    ObstacleModel m;
-    m.spec = o;
-    if (o.kind == SceneObstacle::kMesh) {
-      MeshLoadOptions lo;
-      lo.scale = o.scale;
-      lo.allow_degenerate = true;
-      m.hull_points = LoadMesh(o.mesh, lo).vertices;
-    }
-    t.obstacles.push_back(m);
-  }
-  return t;
+const char* ToString(Phase p) {
+  for (const auto& [k, name] : kPhaseNames)
+    if (k == p) return name;
+  return "?";
+}
+
+std::optional<Outcome> OutcomeFromString(const std::string& name) {
+  for (const auto& [k, n] : kOutcomeNames)
+    if (name == n) return k;
+  return std::nullopt;
+}
+
+std::optional<Phase> PhaseFromString(const std::string& name) {
+  for (const auto& [k, n] : kPhaseNames)
+    if (!name.empty() && name == n) return k;
+  return std::nullopt;
 }
 
 void TrialParams::Validate() const {
@@ -123,26 +90,29 @@ TrialParams TrialParamsFromScene(const Scene& s) {
 
 namespace {
 
-// The world of one trial: owns every Bullet object; destroyed in reverse order.
+// The Bullet world of one trial, built from the compiled model: owns every Bullet object; destroyed in
+// reverse order.
 class TrialWorld {
  public:
-  TrialWorld(const Scene& scene, const HandModel& hand, const TargetBody& target, const Eigen::Isometry3d& X_WH0,
-             const TrialParams& params)
-      : hand_(hand), params_(params), dt_(scene.world.time_step_s) {
+  TrialWorld(const WorldModel& model, const Eigen::Isometry3d& X_WH0, const TrialParams& params)
+      : hand_(model.hand()), dt_(model.scene().world.time_step_s) {
+    const WorldParams& wp = model.scene().world;
     dispatcher_ = std::make_unique<btCollisionDispatcher>(&config_);
     world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), &broadphase_, &solver_, &config_);
-    world_->setGravity(ToBt(scene.world.gravity));
+    world_->setGravity(ToBt(wp.gravity));
     btContactSolverInfo& info = world_->getSolverInfo();
-    info.m_numIterations = scene.world.solver_iterations;
+    info.m_numIterations = wp.solver_iterations;
     info.m_minimumSolverBatchSize = 1;
     info.m_leastSquaresResidualThreshold = params.solver_residual_threshold;
 
     // static obstacles first, then the target, the other objects and the hand (fixed insertion order)
-    for (const auto& o : target.obstacles) AddObstacle(o);
-    object_ = AddBody(target.target);
-    object_model_ = &target.target;
-    for (const auto& b : target.others) AddBody(b);
-    hand_bt_ = BuildBulletHand(hand, X_WH0, world_.get(), kShapeMargin, 1.0);
+    for (const auto& o : model.obstacles()) AddObstacle(o);
+    object_model_ = &model.target();
+    object_ = AddBody(*object_model_);
+    for (size_t i = 0; i < model.objects().size(); ++i) {
+      if (static_cast<int>(i) != model.scene().target_index) AddBody(model.objects()[i]);
+    }
+    hand_bt_ = BuildBulletHand(hand_, model.hand_hulls(), X_WH0, world_.get(), kShapeMargin, model.friction().hand);
     btMultiBody* mb = hand_bt_->mb.get();
     if (hand_bt_->colliders[0]) {
       mb->setBaseDynamicType(btCollisionObject::CF_KINEMATIC_OBJECT);
@@ -162,6 +132,7 @@ class TrialWorld {
   btMultiBodyDynamicsWorld& world() { return *world_; }
   btMultiBody& mb() { return *hand_bt_->mb; }
   btRigidBody& object() { return *object_; }
+  const btRigidBody& object() const { return *object_; }
   BulletHand& hand_bt() { return *hand_bt_; }
   const HandModel& hand() const { return hand_; }
   double dt() const { return dt_; }
@@ -259,7 +230,6 @@ class TrialWorld {
   }
 
   const HandModel& hand_;
-  const TrialParams& params_;
   double dt_;
   btDefaultCollisionConfiguration config_;
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
@@ -276,6 +246,35 @@ class TrialWorld {
   std::map<const btCollisionObject*, std::string> names_;
 };
 
+// One contact point as the walker hands it out: the manifold's two bodies, their hand body indices
+// (-1 when not a hand link) and the point.
+struct ContactRef {
+  const btCollisionObject* a;
+  const btCollisionObject* b;
+  int hand_a, hand_b;
+  const btManifoldPoint& pt;
+  double depth_m() const { return -pt.getDistance(); }
+  bool involves_hand() const { return hand_a >= 0 || hand_b >= 0; }
+};
+
+// The one walk over the contact manifolds of the last collision pass: calls f(ContactRef) for every
+// point of every manifold, in the dispatcher's (deterministic) order; stops when f returns true.
+template <class F>
+bool WalkContacts(TrialWorld& tw, F&& f) {
+  btDispatcher* d = tw.world().getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); ++m) {
+    const btPersistentManifold* man = d->getManifoldByIndexInternal(m);
+    if (man->getNumContacts() == 0) continue;
+    const btCollisionObject* a = man->getBody0();
+    const btCollisionObject* b = man->getBody1();
+    const int hand_a = tw.HandBodyOf(a), hand_b = tw.HandBodyOf(b);
+    for (int p = 0; p < man->getNumContacts(); ++p) {
+      if (f(ContactRef{a, b, hand_a, hand_b, man->getContactPoint(p)})) return true;
+    }
+  }
+  return false;
+}
+
 // contacts on the object after a step
 struct ContactSummary {
   Eigen::Vector3d force_W = Eigen::Vector3d::Zero();   // net contact force on the object, N
@@ -286,41 +285,44 @@ struct ContactSummary {
   int touching_links = 0;
 };
 
+// a contact point on the object: the other body, its hand body index (-1 when not a hand link) and the
+// impulse on the object (m_normalWorldOnB points from B to A: the impulse pushes A along it)
+struct ObjectContact {
+  const btCollisionObject* other;
+  int hand_body;
+  Eigen::Vector3d p_W;
+  Eigen::Vector3d J_W;
+};
+std::optional<ObjectContact> OnObject(const TrialWorld& tw, const ContactRef& c) {
+  const btCollisionObject* obj = &tw.object();
+  if (c.a != obj && c.b != obj) return std::nullopt;
+  const bool obj_is_a = c.a == obj;
+  const btManifoldPoint& pt = c.pt;
+  const Eigen::Vector3d n = ToEigen(pt.m_normalWorldOnB);
+  Eigen::Vector3d J = n * pt.m_appliedImpulse + ToEigen(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
+                      ToEigen(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2;
+  if (!obj_is_a) J = -J;
+  return ObjectContact{obj_is_a ? c.b : c.a, obj_is_a ? c.hand_b : c.hand_a,
+                       ToEigen(obj_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB()), J};
+}
+
 ContactSummary ReadContacts(TrialWorld& tw) {
   ContactSummary s;
   s.normal_by_body.assign(tw.hand().bodies().size(), 0.0);
-  const btCollisionObject* obj = &tw.object();
   const Eigen::Vector3d com = ToEigen(tw.object().getCenterOfMassPosition());
-  btDispatcher* d = tw.world().getDispatcher();
-  for (int m = 0; m < d->getNumManifolds(); ++m) {
-    const btPersistentManifold* man = d->getManifoldByIndexInternal(m);
-    const btCollisionObject* a = man->getBody0();
-    const btCollisionObject* b = man->getBody1();
-    for (int p = 0; p < man->getNumContacts(); ++p) {
-      const btManifoldPoint& pt = man->getContactPoint(p);
-      if (-pt.getDistance() > s.deepest_m) {
-        s.deepest_m = -pt.getDistance();
-        s.deepest_pair = tw.NameOf(a) + " and " + tw.NameOf(b);
-      }
+  WalkContacts(tw, [&](const ContactRef& c) {
+    if (c.depth_m() > s.deepest_m) {
+      s.deepest_m = c.depth_m();
+      s.deepest_pair = tw.NameOf(c.a) + " and " + tw.NameOf(c.b);
     }
-    if (a != obj && b != obj) continue;
-    const bool obj_is_a = a == obj;
-    const btCollisionObject* other = obj_is_a ? b : a;
-    const int hb = tw.HandBodyOf(other);
-    for (int p = 0; p < man->getNumContacts(); ++p) {
-      const btManifoldPoint& pt = man->getContactPoint(p);
-      // m_normalWorldOnB points from B to A: the impulse pushes A along it
-      const Eigen::Vector3d n = ToEigen(pt.m_normalWorldOnB);
-      Eigen::Vector3d J = n * pt.m_appliedImpulse + ToEigen(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
-                          ToEigen(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2;
-      if (!obj_is_a) J = -J;
-      const Eigen::Vector3d f = J / tw.dt();
-      const Eigen::Vector3d p_W = ToEigen(obj_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+    if (const auto oc = OnObject(tw, c)) {
+      const Eigen::Vector3d f = oc->J_W / tw.dt();
       s.force_W += f;
-      s.torque_W += (p_W - com).cross(f);
-      if (hb >= 0) s.normal_by_body[hb] += pt.m_appliedImpulse / tw.dt();
+      s.torque_W += (oc->p_W - com).cross(f);
+      if (oc->hand_body >= 0) s.normal_by_body[oc->hand_body] += c.pt.m_appliedImpulse / tw.dt();
     }
-  }
+    return false;
+  });
   for (double f : s.normal_by_body) s.touching_links += f > kContactForceMin;
   return s;
 }
@@ -372,6 +374,18 @@ TrialSnapshot Snapshot(TrialWorld& tw, double t) {
     si.mesh_path = c.mesh_path;
     s.hand_shapes.push_back(si);
   }
+  WalkContacts(tw, [&](const ContactRef& c) {
+    if (const auto oc = OnObject(tw, c)) {
+      SnapshotContact sc;
+      sc.body = tw.NameOf(oc->other);
+      sc.link = oc->hand_body >= 0 ? tw.hand().bodies()[oc->hand_body].urdf_link : -1;
+      sc.p_W = oc->p_W;
+      sc.normal_force_n = c.pt.m_appliedImpulse / tw.dt();
+      sc.friction = c.pt.m_combinedFriction;
+      s.contacts.push_back(sc);
+    }
+    return false;
+  });
   return s;
 }
 
@@ -397,337 +411,376 @@ std::string CheckHealth(TrialWorld& tw, const TrialParams& p, const ContactSumma
   return "";
 }
 
-}  // namespace
+// How a trial ended before its verdict.
+struct Ending {
+  Outcome outcome;
+  Phase phase;
+  std::string detail;
+};
+// what a phase returns: nullopt to go on, else the ending
+using PhaseResult = std::optional<Ending>;
 
-TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
-                     const TrialParams& params) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  params.Validate();
-  if (!hand.has_hand_description()) {
-    throw InputError(hand.urdf().source, "the URDF has no <graspsim> hand description (urdf/README.md)");
+// The state of one trial (the mjData half): its Bullet world built from the const model, the joint
+// drives, the clock, the last contacts, and the result being filled. One member per phase.
+class TrialState {
+ public:
+  TrialState(const WorldModel& model, const Grasp& grasp_O, const TrialParams& params, TrialResult& r)
+      : model_(model), hand_(model.hand()), params_(params), r_(r),
+        X_WG_(model.target().X_WO * grasp_O.X_CG) {
+    r_.grasp_O = grasp_O;
+    r_.X_WH_grasp = X_WG_ * hand_.X_GH();
+    for (const auto& f : hand_.finger_names()) r_.finger_forces_n.emplace_back(f, 0.0);
   }
-  TrialResult r;
-  r.grasp_O = grasp_O;
-  const BodyModel& obj = target.target;
-  const Eigen::Isometry3d X_WG = obj.X_WO * grasp_O.X_CG;
-  r.X_WH_grasp = X_WG * hand.X_GH();
-  const auto finish = [&](const std::string& outcome, const std::string& phase, const std::string& detail) {
-    r.outcome = outcome;
-    r.failed_phase = phase;
-    r.detail = detail;
-    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    return r;
-  };
-  for (const auto& f : hand.finger_names()) r.finger_forces_n.emplace_back(f, 0.0);
-
-  // unreachable: the pair is wider than the hand opens
-  const double width = (grasp_O.t - grasp_O.p).norm();
-  if (width > hand.max_opening_m()) {
-    return finish("unreachable", "pre_grasp",
-                  "pair width " + Fmt(width) + " m exceeds the hand's maximum opening " + Fmt(hand.max_opening_m()) + " m");
+  ~TrialState() {
+    if (tw_)
+      for (auto& d : drives_) tw_->world().removeMultiBodyConstraint(d.motor.get());
   }
+  TrialState(const TrialState&) = delete;
+  TrialState& operator=(const TrialState&) = delete;
 
-  // pre-grasp: palm backed off along +z of G (towards free space), fingers open
-  const auto X_WH_at = [&](double depth_back) {
-    Eigen::Isometry3d X_GGb = Eigen::Isometry3d::Identity();
-    X_GGb.translation() = Eigen::Vector3d(0, 0, depth_back);
-    return X_WG * X_GGb * hand.X_GH();
-  };
-  const Eigen::Isometry3d X_WH_pre = X_WH_at(params.backoff_m);
-  TrialWorld tw(scene, hand, target, X_WH_pre, params);
-  btMultiBody& mb = tw.mb();
-  const UrdfModel& u = hand.urdf();
-  const double dt = tw.dt();
+  double time_s() const { return t_; }
 
-  // joint drives: closing joints velocity-driven, held joints position-driven
-  std::vector<JointDrive> drives;
-  for (const auto& role : u.hand.roles) {
-    JointDrive d;
-    d.urdf_joint = u.JointIndex(role.joint);
-    d.link = hand.BodyOfLink(u.joints[d.urdf_joint].child_link) - 1;
-    d.role = role;
-    const double effort = u.joints[d.urdf_joint].effort > 0 ? u.joints[d.urdf_joint].effort : 1.0;
-    d.effort = effort * params.torque_scale;
-    d.motor = std::make_unique<btMultiBodyJointMotor>(&mb, d.link, 0.0, d.effort * dt);
-    if (role.close) {
-      d.motor->setVelocityTarget(0.0, 1.0);
-    } else {
-      d.motor->setPositionTarget(role.open, 0.2);
-      d.motor->setVelocityTarget(0.0, 1.0);
+  // pre-grasp: reachable width; the world with the palm backed off along +z of G (towards free space),
+  // fingers open; no hand contact deeper than penetration_tol_m
+  PhaseResult PreGrasp() {
+    const Grasp& g = r_.grasp_O;
+    const double width = (g.t - g.p).norm();
+    if (width > hand_.max_opening_m()) {
+      return Ending{Outcome::kUnreachable, Phase::kPreGrasp,
+                    "pair width " + Fmt(width) + " m exceeds the hand's maximum opening " + Fmt(hand_.max_opening_m()) + " m"};
     }
-    tw.world().addMultiBodyConstraint(d.motor.get());
-    mb.setJointPos(d.link, role.open);
-    drives.push_back(std::move(d));
-  }
-  // mimic followers start consistent with their leaders
-  for (int i = 0; i < mb.getNumLinks(); ++i) {
-    const UrdfJoint& j = u.joints[hand.bodies()[i + 1].urdf_joint];
-    if (j.mimic_joint < 0) continue;
-    const int leader = hand.BodyOfLink(u.joints[j.mimic_joint].child_link) - 1;
-    mb.setJointPos(i, j.mimic_multiplier * mb.getJointPos(leader) + j.mimic_offset);
-  }
-  const auto remove_motors = [&] {
-    for (auto& d : drives) tw.world().removeMultiBodyConstraint(d.motor.get());
-  };
-  tw.DrivePalm(X_WH_pre, X_WH_pre);
-
-  // collision check at the pre-grasp pose
-  tw.world().performDiscreteCollisionDetection();
-  {
-    btDispatcher* disp = tw.world().getDispatcher();
-    for (int m = 0; m < disp->getNumManifolds(); ++m) {
-      const btPersistentManifold* man = disp->getManifoldByIndexInternal(m);
-      for (int p = 0; p < man->getNumContacts(); ++p) {
-        if (-man->getContactPoint(p).getDistance() > params.penetration_tol_m &&
-            (tw.HandBodyOf(man->getBody0()) >= 0 || tw.HandBodyOf(man->getBody1()) >= 0)) {
-          const std::string d = tw.NameOf(man->getBody0()) + " penetrates " + tw.NameOf(man->getBody1()) + " by " +
-                                Fmt(-man->getContactPoint(p).getDistance() * 1000) + " mm at the pre-grasp pose";
-          remove_motors();
-          return finish("collision", "pre_grasp", d);
-        }
+    const Eigen::Isometry3d X_WH_pre = X_WH_at(params_.backoff_m);
+    tw_ = std::make_unique<TrialWorld>(model_, X_WH_pre, params_);
+    dt_ = tw_->dt();
+    AddDrives();
+    tw_->DrivePalm(X_WH_pre, X_WH_pre);
+    tw_->world().performDiscreteCollisionDetection();
+    std::optional<Ending> hit;
+    WalkContacts(*tw_, [&](const ContactRef& c) {
+      if (c.depth_m() > params_.penetration_tol_m && c.involves_hand()) {
+        hit = Ending{Outcome::kCollision, Phase::kPreGrasp,
+                     tw_->NameOf(c.a) + " penetrates " + tw_->NameOf(c.b) + " by " + Fmt(c.depth_m() * 1000) +
+                         " mm at the pre-grasp pose"};
+        return true;
       }
-    }
+      return false;
+    });
+    return hit;
   }
 
-  double t = 0.0;
-  std::string unstable;
-  ContactSummary cs;
-  // one step: joint damping and holding torques, palm drive, step, contacts, health
-  const auto step = [&](const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X_next,
-                        const std::vector<std::pair<int, double>>& torques) {
-    for (int i = 0; i < mb.getNumLinks(); ++i) {
-      const double b = u.joints[hand.bodies()[i + 1].urdf_joint].damping;
-      if (b > 0) mb.addJointTorque(i, -b * mb.getJointVel(i));
+  // approach: along -z of G to the grasp pose (quintic smooth step); the hand must not hit an obstacle
+  PhaseResult Approach() {
+    const int n_approach = std::max(1, static_cast<int>(std::lround(params_.approach_s / dt_)));
+    for (int k = 0; k < n_approach; ++k) {
+      const double s0 = SmoothStep(double(k) / n_approach), s1 = SmoothStep(double(k + 1) / n_approach);
+      if (!Step(X_WH_at(params_.backoff_m * (1 - s0)), X_WH_at(params_.backoff_m * (1 - s1)), {}))
+        return Unstable(Phase::kApproach);
+      std::optional<Ending> hit;
+      WalkContacts(*tw_, [&](const ContactRef& c) {
+        const btCollisionObject* other = c.hand_a >= 0 ? c.b : c.a;
+        if (!c.involves_hand() || !other->isStaticObject() || !(c.depth_m() > params_.penetration_tol_m)) return false;
+        hit = Ending{Outcome::kCollision, Phase::kApproach, tw_->NameOf(c.a) + " hits " + tw_->NameOf(c.b) + " on the approach"};
+        return true;
+      });
+      if (hit) return hit;
     }
-    for (const auto& [link, tau] : torques) mb.addJointTorque(link, tau);
-    tw.DrivePalm(X_now, X_next);
-    tw.Step();
-    t += dt;
-    ++r.steps;
-    cs = ReadContacts(tw);
-    unstable = CheckHealth(tw, params, cs);
-    return unstable.empty();
-  };
-  const auto fail_unstable = [&](const std::string& phase) {
-    remove_motors();
-    r.sim_seconds = t;
-    return finish("unstable", phase, unstable);
-  };
-  const int n_approach = std::max(1, static_cast<int>(std::lround(params.approach_s / dt)));
+    return std::nullopt;
+  }
 
-  // approach: along +z of G to the grasp pose; the hand must not hit an obstacle
-  for (int k = 0; k < n_approach; ++k) {
-    const double s0 = SmoothStep(double(k) / n_approach), s1 = SmoothStep(double(k + 1) / n_approach);
-    if (!step(X_WH_at(params.backoff_m * (1 - s0)), X_WH_at(params.backoff_m * (1 - s1)), {})) return fail_unstable("approach");
-    btDispatcher* disp = tw.world().getDispatcher();
-    for (int m = 0; m < disp->getNumManifolds(); ++m) {
-      const btPersistentManifold* man = disp->getManifoldByIndexInternal(m);
-      const bool hand_a = tw.HandBodyOf(man->getBody0()) >= 0, hand_b = tw.HandBodyOf(man->getBody1()) >= 0;
-      const btCollisionObject* other = hand_a ? man->getBody1() : man->getBody0();
-      if (!(hand_a || hand_b) || !other->isStaticObject()) continue;
-      for (int p = 0; p < man->getNumContacts(); ++p) {
-        if (-man->getContactPoint(p).getDistance() > params.penetration_tol_m) {
-          remove_motors();
-          r.sim_seconds = t;
-          return finish("collision", "approach", tw.NameOf(man->getBody0()) + " hits " + tw.NameOf(man->getBody1()) + " on the approach");
-        }
+  // close: closing joints driven at close_speed with torque-limited motors. The motors of thumb and
+  // fingers oppose each other through the object, so the joints never stall while both squeeze: close
+  // ends `squeeze_s` after the thumb and a finger first touch (or at close_max_s); gate: thumb contact
+  // plus at least one opposing finger
+  PhaseResult Close() {
+    btMultiBody& mb = tw_->mb();
+    for (auto& d : drives_) {
+      if (d.role.close) d.motor->setVelocityTarget(params_.close_speed, 1.0);
+    }
+    const int n_close_max = static_cast<int>(std::lround(params_.close_max_s / dt_));
+    constexpr double kTouchN = 0.05;
+    const int n_squeeze = std::max(1, static_cast<int>(std::lround(params_.squeeze_s / dt_)));
+    int gate_step = -1, still = 0;
+    const double t_close0 = t_;
+    for (int k = 0; k < n_close_max; ++k) {
+      if (!Step(r_.X_WH_grasp, r_.X_WH_grasp, {})) return Unstable(Phase::kClose);
+      const auto f = FingerNormals();
+      bool finger = false;
+      for (size_t i = 1; i < f.size(); ++i) finger = finger || f[i] > kTouchN;
+      if (gate_step < 0 && f[0] > kTouchN && finger) gate_step = k;
+      if (gate_step >= 0 && k - gate_step >= n_squeeze) break;
+      // early end: every closing joint has stopped (at its limit or blocked) without the gate
+      bool moving = false;
+      for (const auto& d : drives_) {
+        if (d.role.close && std::abs(mb.getJointVel(d.link)) > 0.05) moving = true;
       }
+      still = moving ? 0 : still + 1;
+      if (gate_step < 0 && k * dt_ > 0.1 && still > 20 && params_.stop_early) break;
     }
-  }
-  const Eigen::Isometry3d X_WH_g = r.X_WH_grasp;
+    r_.close_seconds = t_ - t_close0;
+    if (params_.record_snapshots) r_.after_close = Snapshot(*tw_, t_);
 
-  // close: closing joints driven at close_speed with torque-limited motors until they stall
-  for (auto& d : drives) {
-    if (d.role.close) d.motor->setVelocityTarget(params.close_speed, 1.0);
-  }
-  const int n_close_max = static_cast<int>(std::lround(params.close_max_s / dt));
-  const auto finger_normals = [&](const ContactSummary& c) {
-    std::vector<double> f(hand.finger_names().size(), 0.0);
-    for (size_t b = 0; b < c.normal_by_body.size(); ++b) {
-      const int fi = hand.FingerOfLink(hand.bodies()[b].urdf_link);
-      if (fi >= 0) f[fi] += c.normal_by_body[b];
-    }
-    return f;
-  };
-  // the motors of thumb and fingers oppose each other through the object, so the joints never stall
-  // while both squeeze: close ends `squeeze_s` after the thumb and a finger first touch (or at
-  // close_max_s), then the thumb is position-held and the fingers press with a constant torque
-  constexpr double kTouchN = 0.05;
-  const int n_squeeze = std::max(1, static_cast<int>(std::lround(params.squeeze_s / dt)));
-  int gate_step = -1, still = 0;
-  const double t_close0 = t;
-  for (int k = 0; k < n_close_max; ++k) {
-    if (!step(X_WH_g, X_WH_g, {})) return fail_unstable("close");
-    const auto f = finger_normals(cs);
-    bool finger = false;
-    for (size_t i = 1; i < f.size(); ++i) finger = finger || f[i] > kTouchN;
-    if (gate_step < 0 && f[0] > kTouchN && finger) gate_step = k;
-    if (gate_step >= 0 && k - gate_step >= n_squeeze) break;
-    // early end: every closing joint has stopped (at its limit or blocked) without the gate
-    bool moving = false;
-    for (const auto& d : drives) {
-      if (d.role.close && std::abs(mb.getJointVel(d.link)) > 0.05) moving = true;
-    }
-    still = moving ? 0 : still + 1;
-    if (gate_step < 0 && k * dt > 0.1 && still > 20 && params.stop_early) break;
-  }
-  r.close_seconds = t - t_close0;
-  if (params.record_snapshots) r.after_close = Snapshot(tw, t);
-
-  // gate: thumb contact plus at least one opposing finger
-  {
-    const auto f = finger_normals(cs);
+    const auto f = FingerNormals();
     bool finger = false;
     for (size_t i = 1; i < f.size(); ++i) finger = finger || f[i] > kContactForceMin;
     if (!(f[0] > kContactForceMin) || !finger) {
-      remove_motors();
-      r.sim_seconds = t;
-      r.contact_links = cs.touching_links;
-      return finish("no_contact", "close", f[0] > kContactForceMin ? "no finger opposes the thumb" : "the thumb does not touch the object");
+      r_.contact_links = cs_.touching_links;
+      return Ending{Outcome::kNoContact, Phase::kClose,
+                    f[0] > kContactForceMin ? "no finger opposes the thumb" : "the thumb does not touch the object"};
     }
+    return std::nullopt;
   }
 
-  // hold: fingers press with a constant torque; the thumb (anvil) is held where it stalled
-  std::vector<std::pair<int, double>> hold;
-  for (auto& d : drives) {
-    if (!d.role.close) continue;
-    if (d.role.anvil) {
-      d.motor->setPositionTarget(mb.getJointPos(d.link), 0.2);
-      d.motor->setVelocityTarget(0.0, 1.0);
-      d.motor->setMaxAppliedImpulse(d.effort * params.hold_scale * dt);
-    } else {
-      d.motor->setMaxAppliedImpulse(0.0);
-      hold.emplace_back(d.link, params.hold_fraction * params.hold_scale * d.effort);
+  // hold + settle: the fingers press with a constant torque, the thumb (anvil) is held where it
+  // stalled; hold still, average finger forces over the last steps, take the reference pose X_HO_ref
+  PhaseResult Settle() {
+    btMultiBody& mb = tw_->mb();
+    for (auto& d : drives_) {
+      if (!d.role.close) continue;
+      if (d.role.anvil) {
+        d.motor->setPositionTarget(mb.getJointPos(d.link), 0.2);
+        d.motor->setVelocityTarget(0.0, 1.0);
+        d.motor->setMaxAppliedImpulse(d.effort * params_.hold_scale * dt_);
+      } else {
+        d.motor->setMaxAppliedImpulse(0.0);
+        hold_.emplace_back(d.link, params_.hold_fraction * params_.hold_scale * d.effort);
+      }
     }
+    const int n_settle = std::max(1, static_cast<int>(std::lround(params_.settle_s / dt_)));
+    const int n_avg = std::min(n_settle, 20);
+    std::vector<double> favg(hand_.finger_names().size(), 0.0);
+    for (int k = 0; k < n_settle; ++k) {
+      if (!Step(r_.X_WH_grasp, r_.X_WH_grasp, hold_)) return Unstable(Phase::kSettle);
+      if (k >= n_settle - n_avg) {
+        const auto f = FingerNormals();
+        for (size_t i = 0; i < f.size(); ++i) favg[i] += f[i] / n_avg;
+      }
+    }
+    for (size_t i = 0; i < favg.size(); ++i) r_.finger_forces_n[i].second = favg[i];
+    X_HO_ref_ = r_.X_WH_grasp.inverse() * tw_->X_WO();
+    if (cs_.touching_links == 0) return Ending{Outcome::kLost, Phase::kSettle, "the object left the hand while settling"};
+    return std::nullopt;
   }
 
-  // settle: hold still; average finger forces over the last steps
-  const int n_settle = std::max(1, static_cast<int>(std::lround(params.settle_s / dt)));
-  const int n_avg = std::min(n_settle, 20);
-  std::vector<double> favg(hand.finger_names().size(), 0.0);
-  for (int k = 0; k < n_settle; ++k) {
-    if (!step(X_WH_g, X_WH_g, hold)) return fail_unstable("settle");
-    if (k >= n_settle - n_avg) {
-      const auto f = finger_normals(cs);
-      for (size_t i = 0; i < f.size(); ++i) favg[i] += f[i] / n_avg;
-    }
-  }
-  for (size_t i = 0; i < favg.size(); ++i) r.finger_forces_n[i].second = favg[i];
-  const Eigen::Isometry3d X_HO_ref = X_WH_g.inverse() * tw.X_WO();
-  if (cs.touching_links == 0) {
-    remove_motors();
-    r.sim_seconds = t;
-    return finish("lost", "settle", "the object left the hand while settling");
-  }
-
-  // disturb: per axis of H, linear (x, y, z) then angular (about H's axes through G)
-  const double tau = params.pulse_s;
-  const int n_pulse = static_cast<int>(std::lround(4 * tau / dt));
-  const int n_quarter = n_pulse / 4;
-  const double m = obj.mass_kg;
-  const Eigen::Matrix3d R_WG = X_WG.linear();
-  double min_normal = std::numeric_limits<double>::infinity();
-  bool lost = false;
-  int no_contact_steps = 0;
-  const auto slip = [&]() {
-    const Eigen::Isometry3d X_HO = tw.X_WH().inverse() * tw.X_WO();
-    r.max_slip_m = std::max(r.max_slip_m, (X_HO.translation() - X_HO_ref.translation()).norm());
-    r.max_slip_rad = std::max(r.max_slip_rad, RotationAngleBetween(X_HO_ref, X_HO));
-  };
-  const auto palm_at = [&](int axis, double s) {
-    // palm pose at time s into the pulse of `axis` (0-2 linear, 3-5 angular)
-    Eigen::Isometry3d X = X_WH_g;
-    if (axis < 3) {
-      const double d = PulseDisp(s, tau, params.linear_accel);
-      X.pretranslate(R_WG.col(axis) * d);
-    } else {
-      const double th = PulseDisp(s, tau, params.angular_accel);
-      Eigen::Isometry3d Rot = Eigen::Isometry3d::Identity();
-      Rot.linear() = Eigen::AngleAxisd(th, Eigen::Vector3d::Unit(axis - 3)).toRotationMatrix();
-      X = X_WG * Rot * hand.X_GH();
-    }
-    return X;
-  };
-  std::vector<double> force_errs, torque_errs;
-  for (int axis = 0; axis < 6 && !lost; ++axis) {
-    Eigen::Vector3d J_sum = Eigen::Vector3d::Zero();  // contact impulse over the current quarter
-    for (int k = 0; k < n_pulse; ++k) {
-      const double s0 = k * dt, s1 = (k + 1) * dt;
-      if (!step(palm_at(axis, s0), palm_at(axis, s1), hold)) return fail_unstable("disturb");
-      slip();
-      // commanded acceleration (world) of this step
-      const double acc = PulseAccel(s0 + 0.5 * dt, tau, axis < 3 ? params.linear_accel : params.angular_accel);
-      // wrench residual per constant-acceleration stretch (the middle stretch is two quarters long),
-      // averaged over its steady part: the first quarter of each stretch (the transient) is skipped
-      const int q_index = k / n_quarter;
-      const int stretch_start = q_index == 0 ? 0 : (q_index <= 2 ? n_quarter : 3 * n_quarter);
-      const int stretch_len = (q_index == 1 || q_index == 2 ? 2 : 1) * n_quarter;
-      const int skip = stretch_len / 4;
-      if (k - stretch_start >= skip) J_sum += (axis < 3 ? cs.force_W : cs.torque_W) * dt;
-      const bool end_of_stretch = (k + 1) % n_quarter == 0 && (q_index != 1);
-      if (end_of_stretch) {
-        const double len = (stretch_len - skip) * dt;
-        const Eigen::Vector3d mean = J_sum / len;
-        if (axis < 3) {
-          const Eigen::Vector3d want = m * acc * R_WG.col(axis);
-          const double err = (mean - want).norm();
-          r.wrench.force_n = std::max(r.wrench.force_n, err);
-          if (m * params.linear_accel > 0) {
-            r.wrench.force_rel = std::max(r.wrench.force_rel, err / (m * params.linear_accel));
-            force_errs.push_back(err / (m * params.linear_accel));
+  // disturb: per axis of H, a bang-bang pulse, linear (x, y, z) then angular (about H's axes through G);
+  // slip, wrench residuals, finger forces; lost when the object drifts off or loses all contact
+  PhaseResult Disturb() {
+    const double tau = params_.pulse_s;
+    const int n_pulse = static_cast<int>(std::lround(4 * tau / dt_));
+    const int n_quarter = n_pulse / 4;
+    const BodyModel& obj = tw_->object_model();
+    const double m = obj.mass_kg;
+    const Eigen::Matrix3d R_WG = X_WG_.linear();
+    double min_normal = std::numeric_limits<double>::infinity();
+    int no_contact_steps = 0;
+    const auto slip = [&]() {
+      const Eigen::Isometry3d X_HO = tw_->X_WH().inverse() * tw_->X_WO();
+      r_.max_slip_m = std::max(r_.max_slip_m, (X_HO.translation() - X_HO_ref_.translation()).norm());
+      r_.max_slip_rad = std::max(r_.max_slip_rad, RotationAngleBetween(X_HO_ref_, X_HO));
+    };
+    const auto palm_at = [&](int axis, double s) {
+      // palm pose at time s into the pulse of `axis` (0-2 linear, 3-5 angular)
+      Eigen::Isometry3d X = r_.X_WH_grasp;
+      if (axis < 3) {
+        const double d = PulseDisp(s, tau, params_.linear_accel);
+        X.pretranslate(R_WG.col(axis) * d);
+      } else {
+        const double th = PulseDisp(s, tau, params_.angular_accel);
+        Eigen::Isometry3d Rot = Eigen::Isometry3d::Identity();
+        Rot.linear() = Eigen::AngleAxisd(th, Eigen::Vector3d::Unit(axis - 3)).toRotationMatrix();
+        X = X_WG_ * Rot * hand_.X_GH();
+      }
+      return X;
+    };
+    std::vector<double> force_errs, torque_errs;
+    for (int axis = 0; axis < 6 && !lost_; ++axis) {
+      Eigen::Vector3d J_sum = Eigen::Vector3d::Zero();  // contact impulse over the current quarter
+      for (int k = 0; k < n_pulse; ++k) {
+        const double s0 = k * dt_, s1 = (k + 1) * dt_;
+        if (!Step(palm_at(axis, s0), palm_at(axis, s1), hold_)) return Unstable(Phase::kDisturb);
+        slip();
+        // commanded acceleration (world) of this step
+        const double acc = PulseAccel(s0 + 0.5 * dt_, tau, axis < 3 ? params_.linear_accel : params_.angular_accel);
+        // wrench residual per constant-acceleration stretch (the middle stretch is two quarters long),
+        // averaged over its steady part: the first quarter of each stretch (the transient) is skipped
+        const int q_index = k / n_quarter;
+        const int stretch_start = q_index == 0 ? 0 : (q_index <= 2 ? n_quarter : 3 * n_quarter);
+        const int stretch_len = (q_index == 1 || q_index == 2 ? 2 : 1) * n_quarter;
+        const int skip = stretch_len / 4;
+        if (k - stretch_start >= skip) J_sum += (axis < 3 ? cs_.force_W : cs_.torque_W) * dt_;
+        const bool end_of_stretch = (k + 1) % n_quarter == 0 && (q_index != 1);
+        if (end_of_stretch) {
+          const double len = (stretch_len - skip) * dt_;
+          const Eigen::Vector3d mean = J_sum / len;
+          if (axis < 3) {
+            const Eigen::Vector3d want = m * acc * R_WG.col(axis);
+            const double err = (mean - want).norm();
+            r_.wrench.force_n = std::max(r_.wrench.force_n, err);
+            if (m * params_.linear_accel > 0) {
+              r_.wrench.force_rel = std::max(r_.wrench.force_rel, err / (m * params_.linear_accel));
+              force_errs.push_back(err / (m * params_.linear_accel));
+            }
+          } else {
+            const Eigen::Matrix3d R_WB = ToEigen(tw_->object().getWorldTransform()).linear();
+            const Eigen::Matrix3d I_W = R_WB * obj.inertia_B.asDiagonal() * R_WB.transpose();
+            const Eigen::Vector3d want = I_W * (acc * R_WG.col(axis - 3));
+            const double err = (mean - want).norm();
+            r_.wrench.torque_nm = std::max(r_.wrench.torque_nm, err);
+            if (want.norm() > 0) {
+              r_.wrench.torque_rel = std::max(r_.wrench.torque_rel, err / want.norm());
+              torque_errs.push_back(err / want.norm());
+            }
           }
-        } else {
-          const Eigen::Matrix3d R_WB = ToEigen(tw.object().getWorldTransform()).linear();
-          const Eigen::Matrix3d I_W = R_WB * obj.inertia_B.asDiagonal() * R_WB.transpose();
-          const Eigen::Vector3d want = I_W * (acc * R_WG.col(axis - 3));
-          const double err = (mean - want).norm();
-          r.wrench.torque_nm = std::max(r.wrench.torque_nm, err);
-          if (want.norm() > 0) {
-            r.wrench.torque_rel = std::max(r.wrench.torque_rel, err / want.norm());
-            torque_errs.push_back(err / want.norm());
-          }
+          J_sum.setZero();
         }
-        J_sum.setZero();
-      }
-      const auto f = finger_normals(cs);
-      double fingers = 0.0;
-      for (size_t i = 1; i < f.size(); ++i) fingers += f[i];
-      min_normal = std::min(min_normal, std::min(f[0], fingers));
-      no_contact_steps = cs.touching_links == 0 ? no_contact_steps + 1 : 0;
-      const Eigen::Isometry3d X_HO = tw.X_WH().inverse() * tw.X_WO();
-      if ((X_HO.translation() - X_HO_ref.translation()).norm() > params.lost_distance_m ||
-          no_contact_steps * dt > 0.05) {
-        lost = true;
-        if (params.stop_early) break;
+        const auto f = FingerNormals();
+        double fingers = 0.0;
+        for (size_t i = 1; i < f.size(); ++i) fingers += f[i];
+        min_normal = std::min(min_normal, std::min(f[0], fingers));
+        no_contact_steps = cs_.touching_links == 0 ? no_contact_steps + 1 : 0;
+        const Eigen::Isometry3d X_HO = tw_->X_WH().inverse() * tw_->X_WO();
+        if ((X_HO.translation() - X_HO_ref_.translation()).norm() > params_.lost_distance_m ||
+            no_contact_steps * dt_ > 0.05) {
+          lost_ = true;
+          if (params_.stop_early) break;
+        }
       }
     }
+    r_.min_normal_force_n = std::isfinite(min_normal) ? min_normal : 0.0;
+    const auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    };
+    r_.wrench.force_rel_median = median(force_errs);
+    r_.wrench.torque_rel_median = median(torque_errs);
+    r_.contact_links = cs_.touching_links;
+    if (params_.record_snapshots) r_.after_disturb = Snapshot(*tw_, t_);
+    return std::nullopt;
   }
-  r.min_normal_force_n = std::isfinite(min_normal) ? min_normal : 0.0;
-  const auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-  };
-  r.wrench.force_rel_median = median(force_errs);
-  r.wrench.torque_rel_median = median(torque_errs);
-  r.contact_links = cs.touching_links;
-  r.sim_seconds = t;
-  if (params.record_snapshots) r.after_disturb = Snapshot(tw, t);
-  remove_motors();
 
-  // verdict
-  if (!lost && r.max_slip_m <= params.translation_tol_m && r.max_slip_rad <= params.rotation_tol_rad && r.contact_links >= 2) {
-    return finish("held", "", "");
+  // verdict after a complete disturb
+  Ending Verdict() const {
+    if (!lost_ && r_.max_slip_m <= params_.translation_tol_m && r_.max_slip_rad <= params_.rotation_tol_rad &&
+        r_.contact_links >= 2) {
+      return Ending{Outcome::kHeld, Phase::kNone, ""};
+    }
+    if (lost_ || r_.contact_links == 0) {
+      return Ending{Outcome::kLost, Phase::kDisturb, "the object left the hand (slip " + Fmt(r_.max_slip_m * 1000) + " mm)"};
+    }
+    return Ending{Outcome::kSlipped, Phase::kDisturb,
+                  "slip " + Fmt(r_.max_slip_m * 1000) + " mm, " + Fmt(r_.max_slip_rad * 180 / M_PI) + " deg beyond tolerance"};
   }
-  if (lost || r.contact_links == 0) {
-    return finish("lost", "disturb", "the object left the hand (slip " + Fmt(r.max_slip_m * 1000) + " mm)");
+
+ private:
+  // palm pose with the grasp frame backed off `depth_back` along +z of G
+  Eigen::Isometry3d X_WH_at(double depth_back) const {
+    Eigen::Isometry3d X_GGb = Eigen::Isometry3d::Identity();
+    X_GGb.translation() = Eigen::Vector3d(0, 0, depth_back);
+    return X_WG_ * X_GGb * hand_.X_GH();
   }
-  return finish("slipped", "disturb",
-                "slip " + Fmt(r.max_slip_m * 1000) + " mm, " + Fmt(r.max_slip_rad * 180 / M_PI) + " deg beyond tolerance");
+
+  // joint drives: closing joints velocity-driven, held joints position-driven; fingers open
+  void AddDrives() {
+    btMultiBody& mb = tw_->mb();
+    const UrdfModel& u = hand_.urdf();
+    for (const auto& role : u.hand.roles) {
+      JointDrive d;
+      d.urdf_joint = u.JointIndex(role.joint);
+      d.link = hand_.BodyOfLink(u.joints[d.urdf_joint].child_link) - 1;
+      d.role = role;
+      const double effort = u.joints[d.urdf_joint].effort > 0 ? u.joints[d.urdf_joint].effort : 1.0;
+      d.effort = effort * params_.torque_scale;
+      d.motor = std::make_unique<btMultiBodyJointMotor>(&mb, d.link, 0.0, d.effort * dt_);
+      if (role.close) {
+        d.motor->setVelocityTarget(0.0, 1.0);
+      } else {
+        d.motor->setPositionTarget(role.open, 0.2);
+        d.motor->setVelocityTarget(0.0, 1.0);
+      }
+      tw_->world().addMultiBodyConstraint(d.motor.get());
+      mb.setJointPos(d.link, role.open);
+      drives_.push_back(std::move(d));
+    }
+    // mimic followers start consistent with their leaders
+    for (int i = 0; i < mb.getNumLinks(); ++i) {
+      const UrdfJoint& j = u.joints[hand_.bodies()[i + 1].urdf_joint];
+      if (j.mimic_joint < 0) continue;
+      const int leader = hand_.BodyOfLink(u.joints[j.mimic_joint].child_link) - 1;
+      mb.setJointPos(i, j.mimic_multiplier * mb.getJointPos(leader) + j.mimic_offset);
+    }
+  }
+
+  // one step: joint damping and holding torques, palm drive, step, contacts, health; false when unstable
+  bool Step(const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X_next, const std::vector<std::pair<int, double>>& torques) {
+    btMultiBody& mb = tw_->mb();
+    const UrdfModel& u = hand_.urdf();
+    for (int i = 0; i < mb.getNumLinks(); ++i) {
+      const double b = u.joints[hand_.bodies()[i + 1].urdf_joint].damping;
+      if (b > 0) mb.addJointTorque(i, -b * mb.getJointVel(i));
+    }
+    for (const auto& [link, tau] : torques) mb.addJointTorque(link, tau);
+    tw_->DrivePalm(X_now, X_next);
+    tw_->Step();
+    t_ += dt_;
+    ++r_.steps;
+    cs_ = ReadContacts(*tw_);
+    unstable_ = CheckHealth(*tw_, params_, cs_);
+    return unstable_.empty();
+  }
+
+  Ending Unstable(Phase phase) const { return Ending{Outcome::kUnstable, phase, unstable_}; }
+
+  // normal force per finger (thumb first) of the last contacts
+  std::vector<double> FingerNormals() const {
+    std::vector<double> f(hand_.finger_names().size(), 0.0);
+    for (size_t b = 0; b < cs_.normal_by_body.size(); ++b) {
+      const int fi = hand_.FingerOfLink(hand_.bodies()[b].urdf_link);
+      if (fi >= 0) f[fi] += cs_.normal_by_body[b];
+    }
+    return f;
+  }
+
+  const WorldModel& model_;
+  const HandModel& hand_;
+  const TrialParams& params_;
+  TrialResult& r_;
+  const Eigen::Isometry3d X_WG_;  // grasp frame in W at the object's scene pose
+  std::unique_ptr<TrialWorld> tw_;
+  std::vector<JointDrive> drives_;
+  double dt_ = 0.0;
+  double t_ = 0.0;
+  ContactSummary cs_;     // contacts of the last step
+  std::string unstable_;  // the health problem of the last step
+  std::vector<std::pair<int, double>> hold_;  // holding torques after the close (link, N·m)
+  Eigen::Isometry3d X_HO_ref_ = Eigen::Isometry3d::Identity();
+  bool lost_ = false;
+};
+
+}  // namespace
+
+TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  params.Validate();
+  TrialResult r;
+  std::optional<Ending> end;
+  {
+    TrialState s(world, grasp_O, params, r);
+    for (const auto phase : {&TrialState::PreGrasp, &TrialState::Approach, &TrialState::Close, &TrialState::Settle,
+                             &TrialState::Disturb}) {
+      if ((end = (s.*phase)())) break;
+    }
+    if (!end) end = s.Verdict();
+    r.sim_seconds = s.time_s();
+  }
+  r.outcome = end->outcome;
+  r.failed_phase = end->phase;
+  r.detail = end->detail;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
 }
 
-std::vector<TrialResult> RunTrials(const Scene& scene, const HandModel& hand, const TargetBody& target,
-                                   const std::vector<Grasp>& grasps_O, const TrialParams& params, int threads) {
+std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O, const TrialParams& params,
+                                   int threads) {
   std::vector<TrialResult> out(grasps_O.size());
   std::atomic<size_t> next{0};
   std::exception_ptr error;
@@ -735,7 +788,7 @@ std::vector<TrialResult> RunTrials(const Scene& scene, const HandModel& hand, co
   const auto worker = [&] {
     for (size_t i = next++; i < grasps_O.size(); i = next++) {
       try {
-        out[i] = RunTrial(scene, hand, target, grasps_O[i], params);
+        out[i] = RunTrial(world, grasps_O[i], params);
         out[i].index = static_cast<int>(i);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -752,13 +805,13 @@ std::vector<TrialResult> RunTrials(const Scene& scene, const HandModel& hand, co
   return out;
 }
 
-double HoldingMargin(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
-                     const TrialParams& params, double max_accel, int iterations) {
+double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params, double max_accel,
+                     int iterations) {
   TrialParams p = params;
   p.record_snapshots = false;
   const auto holds = [&](double a) {
     p.linear_accel = a;
-    return RunTrial(scene, hand, target, grasp_O, p).outcome == "held";
+    return RunTrial(world, grasp_O, p).outcome == Outcome::kHeld;
   };
   double lo = params.linear_accel;
   if (!holds(lo)) return 0.0;
@@ -782,8 +835,8 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   nlohmann::json j;
   j["index"] = r.index;
   j["grasp"] = GraspToJson(r.grasp_O);
-  j["outcome"] = r.outcome;
-  j["failed_phase"] = r.failed_phase.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failed_phase);
+  j["outcome"] = ToString(r.outcome);
+  j["failed_phase"] = r.failed_phase == Phase::kNone ? nlohmann::json(nullptr) : nlohmann::json(ToString(r.failed_phase));
   j["detail"] = r.detail;
   j["max_slip_m"] = r.max_slip_m;
   j["max_slip_rad"] = r.max_slip_rad;

@@ -1,8 +1,9 @@
 #pragma once
 /// Grasp trials in a zero-gravity Bullet world (DESIGN.md §5): pre-grasp
 /// (collision check), approach, close, settle, disturb, verdict. Every trial
-/// builds a fresh world with a fixed insertion order and runs single-threaded
-/// Bullet, so results are bit-identical across repeats and thread counts.
+/// builds a fresh Bullet world from the compiled WorldModel (shared, read
+/// only) with a fixed insertion order and runs single-threaded Bullet, so
+/// results are bit-identical across repeats and thread counts.
 /// Frames: W world, O object (mesh frame), B a body's principal COM frame,
 /// H palm, G grasp frame.
 #include <Eigen/Geometry>
@@ -15,44 +16,22 @@
 #include "sim/bullet_hand.h"
 #include "sim/mesh.h"
 #include "sim/scene.h"
+#include "sim/world_model.h"
 
 namespace graspsim::sim {
 
-/// A dynamic body prepared once from a scene object: mesh, convex parts and
-/// mass properties.
-struct BodyModel {
-  std::string name;
-  TriangleMesh mesh_O;                   ///< scaled mesh, frame O
-  double mass_kg = 0.0;
-  Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();  ///< principal COM frame in O
-  Eigen::Vector3d inertia_B = Eigen::Vector3d::Zero();     ///< principal moments, kg·m²
-  /// convex parts (points in B): one hull for a convex mesh, several for a concave one
-  std::vector<std::vector<Eigen::Vector3d>> parts_B;
-  bool convex = true;             ///< hull volume within 2% of the mesh volume
-  double hull_volume_ratio = 1.0;  ///< hull volume / mesh volume
-  std::string decomposition;       ///< "hull", "hacd" or "hull (no HACD)"
-  double friction = 0.5;
-  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< initial pose from the scene
-};
+/// How a trial ended (JSON: "held", "slipped", "lost", "no_contact",
+/// "collision", "unreachable", "unstable"; docs/physics.md).
+enum class Outcome { kHeld, kSlipped, kLost, kNoContact, kCollision, kUnreachable, kUnstable };
+/// The phase a trial failed in (JSON: null, "pre_grasp", "approach", "close", "settle", "disturb").
+enum class Phase { kNone, kPreGrasp, kApproach, kClose, kSettle, kDisturb };
 
-/// A static obstacle prepared once (mesh obstacles as a convex hull, frame of the obstacle).
-struct ObstacleModel {
-  SceneObstacle spec;
-  std::vector<Eigen::Vector3d> hull_points;  ///< mesh obstacles only
-};
-
-/// Everything of a scene that a trial needs besides the hand, prepared once:
-/// the target, the other objects and the obstacles.
-struct TargetBody {
-  BodyModel target;
-  std::vector<BodyModel> others;
-  std::vector<ObstacleModel> obstacles;
-};
-
-/// Loads meshes and computes mass properties (mass from `mass`, or from the
-/// density and the mesh volume). Throws InputError for a missing or open mesh.
-TargetBody PrepareTarget(const Scene& scene);
-BodyModel PrepareBody(const SceneObject& object);
+/// The JSON name of an outcome or a phase ("" for Phase::kNone, written as null).
+const char* ToString(Outcome outcome);
+const char* ToString(Phase phase);
+/// The outcome or phase of a JSON name; nullopt for an unknown name.
+std::optional<Outcome> OutcomeFromString(const std::string& name);
+std::optional<Phase> PhaseFromString(const std::string& name);
 
 /// Trial parameters; defaults documented in docs/physics.md.
 struct TrialParams {
@@ -100,12 +79,22 @@ struct ShapeInstance {
   std::string mesh_path;  ///< kMesh only: the mesh file (dims = its scale)
 };
 
+/// A contact point on the target in a snapshot.
+struct SnapshotContact {
+  std::string body;  ///< the other body: "hand link 'thumb_distal'", "obstacle 'wall'", "object 'b'"
+  int link = -1;     ///< URDF link index when the other body is a hand link, else -1
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< the point on the target, world, m
+  double normal_force_n = 0.0;                    ///< of the last step, N
+  double friction = 0.0;  ///< the coefficient Bullet used (m_combinedFriction; FrictionModel::Combine)
+};
+
 struct TrialSnapshot {
   bool valid = false;
   double time_s = 0.0;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_WH = Eigen::Isometry3d::Identity();
   std::vector<ShapeInstance> hand_shapes;
+  std::vector<SnapshotContact> contacts;  ///< every contact point on the target
 };
 
 /// Net contact wrench on the object against m·a (I·alpha) of the commanded palm motion, averaged
@@ -122,9 +111,8 @@ struct WrenchResidual {
 struct TrialResult {
   int index = 0;  ///< index of the grasp in the input
   Grasp grasp_O;
-  /// held, slipped, lost, no_contact, collision, unreachable, unstable
-  std::string outcome;
-  std::string failed_phase;  ///< "" when held; pre_grasp, approach, close, settle, disturb
+  Outcome outcome = Outcome::kNoContact;  ///< set by every trial
+  Phase failed_phase = Phase::kNone;      ///< kNone when held
   std::string detail;        ///< one line: what failed (body names for collisions and instability)
   double max_slip_m = 0.0;
   double max_slip_rad = 0.0;
@@ -141,20 +129,21 @@ struct TrialResult {
   TrialSnapshot after_close, after_disturb;
 };
 
-/// Runs one trial of grasp_O (expressed in the target frame O). `hand` needs a
-/// <graspsim> description (InputError otherwise).
-TrialResult RunTrial(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
-                     const TrialParams& params);
+/// Runs one trial of grasp_O (expressed in the target frame O) in a fresh
+/// Bullet world built from `world` (read only; nothing is loaded or
+/// decomposed here). Throws InputError for out-of-range params.
+TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params);
 
-/// Runs the trials on `threads` threads; result i is grasp i, identical for any thread count.
-std::vector<TrialResult> RunTrials(const Scene& scene, const HandModel& hand, const TargetBody& target,
-                                   const std::vector<Grasp>& grasps_O, const TrialParams& params, int threads);
+/// Runs the trials on `threads` threads sharing `world`; result i is grasp i,
+/// identical for any thread count.
+std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O, const TrialParams& params,
+                                   int threads);
 
 /// Largest linear acceleration (m/s²) that the grasp holds, by doubling from
 /// params.linear_accel and then bisection (`iterations` halvings); 0 when it
 /// does not hold at params.linear_accel. Angular acceleration stays fixed.
-double HoldingMargin(const Scene& scene, const HandModel& hand, const TargetBody& target, const Grasp& grasp_O,
-                     const TrialParams& params, double max_accel = 256.0, int iterations = 4);
+double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params, double max_accel = 256.0,
+                     int iterations = 4);
 
 /// The per-trial JSON of trials.json (keys in docs/physics.md). With
 /// `wall_time` false, wall_seconds is null (byte-identical reruns).

@@ -5,28 +5,29 @@
 
 namespace graspsim::sim {
 
-const std::vector<std::string>& TrialOutcomes() {
-  static const std::vector<std::string> k = {"held",      "slipped",     "lost",    "no_contact",
-                                             "collision", "unreachable", "unstable"};
+const std::vector<Outcome>& TrialOutcomes() {
+  static const std::vector<Outcome> k = {Outcome::kHeld,      Outcome::kSlipped,     Outcome::kLost,    Outcome::kNoContact,
+                                         Outcome::kCollision, Outcome::kUnreachable, Outcome::kUnstable};
   return k;
 }
 
 nlohmann::json OutcomeCounts(const std::vector<TrialResult>& trials) {
   nlohmann::json counts = nlohmann::json::object();
-  for (const auto& k : TrialOutcomes()) counts[k] = 0;
-  for (const auto& r : trials) counts[r.outcome] = counts.value(r.outcome, 0) + 1;
+  for (const Outcome k : TrialOutcomes()) counts[ToString(k)] = 0;
+  for (const auto& r : trials) counts[ToString(r.outcome)] = counts[ToString(r.outcome)].get<int>() + 1;
   return counts;
 }
 
 int BestHeldTrial(const std::vector<TrialResult>& trials) {
   for (const auto& r : trials)
-    if (r.outcome == "held") return r.index;
+    if (r.outcome == Outcome::kHeld) return r.index;
   return -1;
 }
 
-nlohmann::json TrialsDocument(const Scene& scene, const HandModel& hand, const TrialParams& params,
-                              const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
-                              double wall_seconds) {
+nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params, const std::vector<TrialResult>& trials,
+                              unsigned long long seed, bool wall_time, double wall_seconds) {
+  const Scene& scene = world.scene();
+  const HandModel& hand = world.hand();
   nlohmann::json j;
   j["scene"] = scene.path;
   j["hand"] = scene.hand_urdf;
@@ -70,7 +71,7 @@ std::string ForcesCsv(const std::vector<TrialResult>& trials) {
     for (const auto& [name, f] : trials[0].finger_forces_n) s << "," << name << "_n";
   s << ",min_normal_force_n,max_slip_m,max_slip_rad\n";
   for (const auto& r : trials) {
-    s << r.index << "," << r.outcome;
+    s << r.index << "," << ToString(r.outcome);
     for (const auto& [name, f] : r.finger_forces_n) s << "," << f;
     s << "," << r.min_normal_force_n << "," << r.max_slip_m << "," << r.max_slip_rad << "\n";
   }

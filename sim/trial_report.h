@@ -8,20 +8,20 @@
 
 namespace graspsim::sim {
 
-/// Outcome names in report order.
-const std::vector<std::string>& TrialOutcomes();
+/// Every outcome, in report order.
+const std::vector<Outcome>& TrialOutcomes();
 
-/// Counts per outcome (every outcome present, zero when unseen).
+/// Counts per outcome, keyed by the JSON names (every outcome present, zero when unseen).
 nlohmann::json OutcomeCounts(const std::vector<TrialResult>& trials);
 
 /// Index of the first held trial, or -1.
 int BestHeldTrial(const std::vector<TrialResult>& trials);
 
-/// trials.json: scene, hand, frame O, seed, params, trials, summary. With
+/// trials.json: scene, hand, frame O, seed, params, trials, summary (scene and
+/// hand from the compiled world). With
 /// `wall_time` false every wall-clock figure is null (byte-identical reruns).
-nlohmann::json TrialsDocument(const Scene& scene, const HandModel& hand, const TrialParams& params,
-                              const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
-                              double wall_seconds);
+nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params, const std::vector<TrialResult>& trials,
+                              unsigned long long seed, bool wall_time, double wall_seconds);
 
 /// Per-trial finger forces as CSV (trial, outcome, one column per finger, ...).
 std::string ForcesCsv(const std::vector<TrialResult>& trials);

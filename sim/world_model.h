@@ -21,15 +21,19 @@
 
 namespace graspsim::sim {
 
-/// How a contact's friction coefficient follows from its two bodies: Bullet's
-/// rule, the product of the two bodies' coefficients (clamped to 10). The hand's
-/// coefficient is the scene's `hand.friction` (default 1.0), so with the
+/// How a contact's friction coefficient follows from its two bodies, stated
+/// once. Every body carries a coefficient: each hand link the scene's
+/// `hand.friction` (default 1.0), each object its `objects[].friction`
+/// (default 0.5), each obstacle its `obstacles[].friction` (default 0.5).
+/// Bullet gives a contact the product of its two bodies' coefficients,
+/// clamped to [-10, 10] (btManifoldResult::calculateCombinedFriction, stored as
+/// btManifoldPoint::m_combinedFriction); Combine is exactly that. So with the
 /// default hand a finger on an object with `friction: 0.6` has mu = 0.6. The
-/// planner's friction cone uses the same number for the target unless the
-/// scene gives `planner.friction`.
+/// planner's friction cone uses the hand-on-target mu unless the scene gives
+/// `planner.friction` (WorldModel::planner_friction).
 struct FrictionModel {
-  double hand = 1.0;  ///< coefficient of every hand link
-  /// mu of a contact between bodies with coefficients a and b (Bullet: a * b, at most 10)
+  double hand = 1.0;  ///< coefficient of every hand link (scene hand.friction)
+  /// mu of a contact between bodies with coefficients a and b: a * b clamped to [-10, 10], as Bullet
   static double Combine(double a, double b);
   /// mu between a hand link and a body of coefficient `body`
   double HandContact(double body) const { return Combine(hand, body); }
@@ -60,20 +64,26 @@ struct ObstacleModel {
   std::vector<Eigen::Vector3d> hull_points;  ///< mesh obstacles only: the collision hull
 };
 
+/// Mesh of an obstacle in its own frame (boxes and cylinders tessellated, mesh
+/// obstacles loaded with their scale). WorldModel::Compile calls it once per obstacle.
+TriangleMesh ObstacleMesh(const SceneObstacle& obstacle);
+
 /// Counters of the expensive compile steps, process-wide (for tests and
 /// progress): a model compiled once must not redo them per trial or render.
 struct CompileCounters {
-  long mesh_loads = 0;
+  long mesh_loads = 0;      ///< LoadMesh calls
   long decompositions = 0;  ///< DecomposeConvex calls
 };
 CompileCounters GetCompileCounters();
 
 class WorldModel {
  public:
-  /// Loads every mesh of the scene, computes mass properties and collision
-  /// shapes, checks the hand. Throws InputError (file and problem) for a
+  /// Loads every mesh of the scene (objects, mesh obstacles, hand link meshes)
+  /// once, computes mass properties and collision shapes (one DecomposeConvex
+  /// per object), checks the hand. Throws InputError (file and problem) for a
   /// missing or unusable mesh, and for a hand without a <graspsim> description.
-  /// `warnings` (optional) receives one line per non-fatal problem.
+  /// `warnings` (optional) receives one line per non-fatal problem (the hand's
+  /// clamped masses, a concave object simulated with its hull); nothing is printed.
   static std::shared_ptr<const WorldModel> Compile(const Scene& scene, const HandModel& hand,
                                                    std::vector<std::string>* warnings = nullptr);
   /// Loads the scene's hand URDF, then compiles.
@@ -86,6 +96,8 @@ class WorldModel {
   const std::vector<BodyModel>& objects() const { return objects_; }
   const BodyModel& target() const { return objects_.at(scene_.target_index); }
   const std::vector<ObstacleModel>& obstacles() const { return obstacles_; }
+  /// Hull points of the hand's mesh collision geometry (loaded once here).
+  const HandMeshHulls& hand_hulls() const { return hand_hulls_; }
   /// The planner's friction coefficient: scene planner.friction when given,
   /// else friction().HandContact(target().friction).
   double planner_friction() const { return planner_friction_; }
@@ -97,6 +109,7 @@ class WorldModel {
   FrictionModel friction_;
   std::vector<BodyModel> objects_;
   std::vector<ObstacleModel> obstacles_;
+  HandMeshHulls hand_hulls_;
   double planner_friction_ = 0.5;
 };
 

@@ -8,14 +8,15 @@
 #include "sim/bullet_hand.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
+#include "sim/world_model.h"
 
 namespace graspsim::sim {
 namespace {
 
 struct Fixture {
   Scene scene = LoadScene(std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml");
-  HandModel hand = HandModel::Load(scene.hand_urdf);
-  TargetBody target = PrepareTarget(scene);
+  std::shared_ptr<const WorldModel> world = WorldModel::Compile(scene);
+  const HandModel& hand = world->hand();
 };
 
 const Fixture& F() {
@@ -53,9 +54,9 @@ void Print(const TrialResult& r) {
 }
 
 TEST(Trial, PinchedBoxIsHeldAndContactForceMatchesMassTimesAcceleration) {
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03), Short());
+  const TrialResult r = RunTrial(*F().world, Pinch(0.03), Short());
   Print(r);
-  EXPECT_EQ(r.outcome, "held") << r.detail;
+  EXPECT_EQ(r.outcome, Outcome::kHeld) << r.detail;
   EXPECT_LT(r.max_slip_m, 0.01);
   EXPECT_LT(r.max_slip_rad, 10 * M_PI / 180);
   EXPECT_GE(r.contact_links, 2);
@@ -71,20 +72,20 @@ TEST(Trial, PinchedBoxIsHeldAndContactForceMatchesMassTimesAcceleration) {
 TEST(Trial, WeakMotorsLoseTheBox) {
   TrialParams p = Short();
   p.hold_scale = 0.03;  // closes normally, then holds with 3 % of the holding torques
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03), p);
+  const TrialResult r = RunTrial(*F().world, Pinch(0.03), p);
   Print(r);
-  EXPECT_TRUE(r.outcome == "slipped" || r.outcome == "lost") << r.outcome << " " << r.detail;
-  EXPECT_EQ(r.failed_phase, "disturb");
+  EXPECT_TRUE(r.outcome == Outcome::kSlipped || r.outcome == Outcome::kLost) << ToString(r.outcome) << " " << r.detail;
+  EXPECT_EQ(r.failed_phase, Phase::kDisturb);
 }
 
 TEST(Trial, ClosingOnAirIsNoContact) {
   // the grasp frame 12 cm beside the box: the fingers close on nothing
   Grasp g = Pinch(0.03);
   g.X_CG.translation() += Eigen::Vector3d(0, 0.15, 0);
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, g, Short());
+  const TrialResult r = RunTrial(*F().world, g, Short());
   Print(r);
-  EXPECT_EQ(r.outcome, "no_contact");
-  EXPECT_EQ(r.failed_phase, "close");
+  EXPECT_EQ(r.outcome, Outcome::kNoContact);
+  EXPECT_EQ(r.failed_phase, Phase::kClose);
 }
 
 TEST(Trial, PreGraspInsideTheObjectIsCollision) {
@@ -93,45 +94,45 @@ TEST(Trial, PreGraspInsideTheObjectIsCollision) {
   p.backoff_m = -0.0;  // palm at the grasp pose right away
   Grasp g = Pinch(0.03);
   g.X_CG.translation() = Eigen::Vector3d(0, 0, -0.07);  // palm centre inside the box
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, g, p);
+  const TrialResult r = RunTrial(*F().world, g, p);
   Print(r);
-  EXPECT_EQ(r.outcome, "collision");
-  EXPECT_EQ(r.failed_phase, "pre_grasp");
+  EXPECT_EQ(r.outcome, Outcome::kCollision);
+  EXPECT_EQ(r.failed_phase, Phase::kPreGrasp);
 }
 
 TEST(Trial, PreGraspInsideAnObstacleIsCollisionNamingIt) {
   // from below (approach axis -z of O): backed off 13 cm, the palm sits in the plate under the box
   TrialParams p = Short();
   p.backoff_m = 0.13;
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03, -Eigen::Vector3d::UnitZ()), p);
-  EXPECT_EQ(r.outcome, "collision");
-  EXPECT_EQ(r.failed_phase, "pre_grasp");
+  const TrialResult r = RunTrial(*F().world, Pinch(0.03, -Eigen::Vector3d::UnitZ()), p);
+  EXPECT_EQ(r.outcome, Outcome::kCollision);
+  EXPECT_EQ(r.failed_phase, Phase::kPreGrasp);
   EXPECT_NE(r.detail.find("obstacle 'wall'"), std::string::npos) << r.detail;
 }
 
 TEST(Trial, HoldingMarginExceedsTheDefaultDisturbanceAndIsZeroForAWeakGrip) {
   TrialParams p = Short();
   p.approach_s = 0.05;
-  const double strong = HoldingMargin(F().scene, F().hand, F().target, Pinch(0.03), p, 8.0, 1);
+  const double strong = HoldingMargin(*F().world, Pinch(0.03), p, 8.0, 1);
   EXPECT_GE(strong, 4.0);  // held at 2 and 4 m/s² at least
   p.hold_scale = 0.03;
-  EXPECT_EQ(HoldingMargin(F().scene, F().hand, F().target, Pinch(0.03), p, 8.0, 1), 0.0);
+  EXPECT_EQ(HoldingMargin(*F().world, Pinch(0.03), p, 8.0, 1), 0.0);
 }
 
 TEST(Trial, PenetrationBeyondTheBoundIsUnstableNamingTheBodies) {
   // a 10 µm bound: the first squeeze exceeds it
   TrialParams p = Short();
   p.unstable_penetration_m = 1e-5;
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.03), p);
-  EXPECT_EQ(r.outcome, "unstable");
-  EXPECT_EQ(r.failed_phase, "close");
+  const TrialResult r = RunTrial(*F().world, Pinch(0.03), p);
+  EXPECT_EQ(r.outcome, Outcome::kUnstable);
+  EXPECT_EQ(r.failed_phase, Phase::kClose);
   EXPECT_NE(r.detail.find("penetration"), std::string::npos) << r.detail;
   EXPECT_NE(r.detail.find("object 'box_6cm'"), std::string::npos) << r.detail;
 }
 
 TEST(Trial, PairWiderThanTheHandIsUnreachable) {
-  const TrialResult r = RunTrial(F().scene, F().hand, F().target, Pinch(0.5 * (F().hand.max_opening_m() + 0.01)), Short());
-  EXPECT_EQ(r.outcome, "unreachable");
+  const TrialResult r = RunTrial(*F().world, Pinch(0.5 * (F().hand.max_opening_m() + 0.01)), Short());
+  EXPECT_EQ(r.outcome, Outcome::kUnreachable);
   EXPECT_EQ(r.steps, 0);
 }
 
