@@ -93,5 +93,22 @@ TEST(Scene, ErrorsNameFileAndLine) {
   ExpectSceneError("yaml.yaml", obj + "  - [unclosed\n", ":");
 }
 
+TEST(Scene, HandFrictionDefaultsToOneAndBadValuesNameFileAndLine) {
+  const std::string obj = "objects:\n  - name: b\n    mesh: ../models/box_6cm.stl\n";
+  const Scene d = LoadScene(WriteScene("default.yaml", obj));
+  EXPECT_EQ(d.hand_friction, 1.0);
+  EXPECT_FALSE(d.planner.friction.has_value());  // derived by the compiled world
+  const Scene s = LoadScene(WriteScene("given.yaml", "hand:\n  friction: 0.7\n" + obj + "planner: {friction: 0.4}\n"));
+  EXPECT_EQ(s.hand_friction, 0.7);
+  ASSERT_TRUE(s.planner.friction.has_value());
+  EXPECT_EQ(*s.planner.friction, 0.4);
+  EXPECT_EQ(LoadScene(WriteScene("zero.yaml", "hand: {friction: 0}\n" + obj)).hand_friction, 0.0);
+  ExpectSceneError("negative.yaml", "hand:\n  friction: -0.1\n" + obj, ":2: hand.friction must be >= 0");
+  ExpectSceneError("word.yaml", "hand:\n  friction: slippery\n" + obj, ":2: hand.friction must be a number, got 'slippery'");
+  ExpectSceneError("list.yaml", "hand:\n  friction: [1, 2]\n" + obj, ":2: hand.friction must be a number");
+  ExpectSceneError("inf.yaml", "hand:\n  friction: .inf\n" + obj, ":2: hand.friction must be finite");
+  ExpectSceneError("typo.yaml", "hand:\n  frction: 1\n" + obj, ":2: unknown key 'frction' in hand");
+}
+
 }  // namespace
 }  // namespace graspsim::sim
