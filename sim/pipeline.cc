@@ -132,7 +132,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   const Scene scene = LoadScene(o.scene_path);
   std::vector<std::string> warnings;
   const std::shared_ptr<const WorldModel> world = WorldModel::Compile(scene, &warnings);
-  for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const auto& w : warnings) Warn(w);  // unless --quiet
   const HandModel& hand = world->hand();
   MakeDirectory(o.out_dir);
   CheckWritablePath(o.out_dir + "/report.json");
