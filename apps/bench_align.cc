@@ -11,7 +11,9 @@
 #include "planner/align.h"
 #include "planner/align_synth.h"
 #include "planner/error.h"
+#include "planner/metrics.h"
 #include "planner/pose.h"
+#include "planner/seed.h"
 #include "planner/progress.h"
 #include "sim/mesh.h"
 
@@ -117,22 +119,6 @@ uint64_t NameHash(const std::string& s) {
   return h;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// largest distance between two surface samples
-double Diameter(const PointCloud& c) {
-  double d = 0.0;
-  const size_t step = std::max<size_t>(1, c.size() / 800);
-  for (size_t i = 0; i < c.size(); i += step)
-    for (size_t j = i + step; j < c.size(); j += step) d = std::max(d, double((c.points[i] - c.points[j]).norm()));
-  return d;
-}
-
 nlohmann::json RunAlignBench(const BenchContext& ctx) {
   std::vector<Shape> shapes = BuiltInShapes();
   for (auto& s : AssimpShapes()) shapes.push_back(std::move(s));
@@ -168,8 +154,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
   for (size_t si = 0; si < shapes.size(); ++si) {
     const Shape& shape = shapes[si];
     // poses of a shape from its own stream: a subset of shapes gives the same cases
-    std::mt19937_64 rng(ctx.seed * 1000003 + NameHash(shape.name));
-    const PointCloud model = sim::SampleSurface(shape.mesh, 30000, ctx.seed);
+    std::mt19937_64 rng(StageSeed(ctx.seed, Stream::kBenchPoses, NameHash(shape.name)));
+    const PointCloud model = sim::SampleSurface(shape.mesh, 30000, StageSeed(ctx.seed, Stream::kBenchSurface, NameHash(shape.name)));
     const double diameter = Diameter(model);
     for (int k = 0; k < poses; ++k) {
       // one case: a random pose, its partial view, both methods on it
@@ -179,7 +165,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
       for (const auto& method : methods) {
         AlignParams p;
         p.method = method;
-        p.seed = ctx.seed + k;
+        p.seed = StageSeed(ctx.seed, Stream::kBenchCase, static_cast<uint64_t>(k));
         p.threads = ctx.threads;
         ReportProgress("bench align", shape.name + " #" + std::to_string(k) + " " + method);
         AlignResult r;
@@ -188,7 +174,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
         } catch (const InputError& e) {
           r.message = e.what();
         }
-        const double adds = AddSError(model, r.X_SM, X_SO);
+        const double adds = AddS(model, r.X_SM, X_SO);
         const double rot = RotationAngleBetween(r.X_SM, X_SO) * 180.0 / M_PI;
         const double trans = (r.X_SM.translation() - X_SO.translation()).norm();
         bool ok = r.converged && adds < 0.02 * diameter;
@@ -223,7 +209,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
   out["noise_sigma_m"] = cam.noise_sigma_m;
   out["camera"] = {{"fx", cam.fx}, {"fy", cam.fy}, {"width", cam.width}, {"height", cam.height}};
   out["success_criterion"] =
-      "converged and ADD-S < 2% of the diameter; asymmetric shapes also rotation < 5 deg and translation < 1 cm";
+      "converged and ADD-S < 2% of the diameter (planner/metrics.h); asymmetric shapes also rotation < 5 deg and translation < 1 cm";
   out["shapes"] = nlohmann::json::array();
   for (const auto& s : shapes) out["shapes"].push_back({{"name", s.name}, {"kind", s.kind}, {"symmetric", s.symmetric}});
   for (const auto& method : methods) {

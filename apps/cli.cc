@@ -23,15 +23,6 @@ int ApplyCommonOptions(const CommonOptions& c) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
-void AddUnavailableCommand(CLI::App& app, const std::string& name, const std::string& summary, int& exit_code) {
-  auto* sub = app.add_subcommand(name, summary + " [not yet available]");
-  sub->allow_extras();
-  sub->callback([name, &exit_code] {
-    std::fprintf(stderr, "graspsim %s: not yet available in this version\n", name.c_str());
-    exit_code = kBadInput;
-  });
-}
-
 void PrintLine(const std::string& text) {
   std::fwrite(text.data(), 1, text.size(), stdout);
   std::fputc('\n', stdout);

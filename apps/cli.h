@@ -22,10 +22,6 @@ void AddCommonOptions(CLI::App* sub, CommonOptions& common);
 /// Applies --quiet; returns the thread count to use (>= 1).
 int ApplyCommonOptions(const CommonOptions& common);
 
-/// Registers a command whose issue has not landed yet: listed as not yet
-/// available, and running it prints so and exits 2.
-void AddUnavailableCommand(CLI::App& app, const std::string& name, const std::string& summary, int& exit_code);
-
 /// Prints `text` on stdout with a trailing newline.
 void PrintLine(const std::string& text);
 
@@ -33,6 +29,7 @@ void PrintLine(const std::string& text);
 void RegisterInspect(CLI::App& app, int& exit_code);
 void RegisterScan(CLI::App& app, int& exit_code);
 void RegisterView(CLI::App& app, int& exit_code);
+void RegisterExtract(CLI::App& app, int& exit_code);
 void RegisterAlign(CLI::App& app, int& exit_code);
 void RegisterPlan(CLI::App& app, int& exit_code);
 void RegisterSimulate(CLI::App& app, int& exit_code);

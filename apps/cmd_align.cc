@@ -2,17 +2,21 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
+#include "apps/pipeline/align.h"
+#include "apps/pipeline/world.h"
 #include "planner/align.h"
 #include "planner/cloud.h"
 #include "planner/error.h"
 #include "planner/io.h"
+#include "planner/pose.h"
 #include "planner/progress.h"
 
 namespace graspsim::app {
 
 namespace {
 struct AlignOptions {
-  std::string model, view, out, aligned;
+  std::string model, view, out, aligned, scene, sensor_pose;
+  bool no_wall_time = false;
   std::string method = "default";
   double voxel = 0.0;
   CommonOptions common;
@@ -38,7 +42,12 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
       "  best marks the result ambiguous (symmetry).\n"
       "--method sac-ia: the paper's PCL SampleConsensusInitialAlignment (500 iterations, 3 samples,\n"
       "  5 FPFH neighbours), then the same ICP and score. No runner-up: never flagged ambiguous.\n"
-      "Exit 3 with converged: false when no pose explains the view (fitness < 0.3).");
+      "Exit 3 with converged: false when no pose explains the view (fitness < 0.3).\n"
+      "--sensor-pose X_WS (x,y,z,roll,pitch,yaw; m, deg) or --scene S.yaml (its work sensor's X_WS and\n"
+      "its target's true X_WO) add X_WS and X_WO_estimated = X_WS * X_SM; with --scene also X_WO_true\n"
+      "and 'error' (translation, rotation, ADD, ADD-S of planner/metrics.h, within_tolerance: 10 mm and\n"
+      "5 deg, or ADD-S below 2% of the model's diameter), exactly as `run` writes alignment.json.\n"
+      "`plan --alignment` reads this file.");
   sub->add_option("--model", o->model, "Model cloud (PCD/PLY) in its frame M")->required();
   sub->add_option("--view", o->view, "Partial view (PCD/PLY) in the sensor frame S (sensor at the origin)")->required();
   sub->add_option("--out", o->out, "Alignment JSON to write")->required();
@@ -49,6 +58,9 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--aligned", o->aligned, "Also write the model placed in the view frame S (PCD/PLY)");
+  sub->add_option("--scene", o->scene, "Scene whose work sensor took the view: X_WS, the true X_WO and the error");
+  sub->add_option("--sensor-pose", o->sensor_pose, "Pose X_WS of the view's sensor: x,y,z,roll,pitch,yaw (m, deg)");
+  sub->add_flag("--no-wall-time", o->no_wall_time, "Write the seconds figures as null (byte-identical reruns)");
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     const int threads = ApplyCommonOptions(o->common);
@@ -56,25 +68,32 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
     if (!o->aligned.empty()) CheckWritablePath(o->aligned);
     const PointCloud model = LoadCloud(o->model);
     const PointCloud view = LoadCloud(o->view);
-    AlignParams p;
-    p.method = o->method;
-    p.voxel_m = o->voxel;
-    p.seed = o->common.seed;
-    p.threads = threads;
-    AlignResult r;
+    pipeline::AlignFrames frames;
+    if (!o->scene.empty() && !o->sensor_pose.empty())
+      throw InputError("--sensor-pose", "give --scene or --sensor-pose, not both");
+    if (!o->scene.empty()) {
+      const pipeline::World world = pipeline::LoadWorld(o->scene);
+      frames = {world.X_WS(), world.X_WO()};
+    } else if (!o->sensor_pose.empty()) {
+      frames.X_WS = PoseFromCliString(o->sensor_pose, "--sensor-pose");
+    }
+    pipeline::AlignStageParams p;
+    p.align.method = o->method;
+    p.align.voxel_m = o->voxel;
+    p.align.seed = o->common.seed;
+    p.align.threads = threads;
+    pipeline::AlignStageResult result;
     try {
-      r = AlignModelToView(model, view, p);
+      result = pipeline::Align(model, view, p, frames);
     } catch (const InputError& e) {
       // name the file the problem is in
       if (e.source() == "model") throw InputError(o->model, e.problem());
       if (e.source() == "view") throw InputError(o->view, e.problem());
       throw;
     }
-    nlohmann::json j = AlignResultToJson(r);
-    j["model"] = o->model;
-    j["view"] = o->view;
+    const AlignResult& r = result.result;
     if (!o->aligned.empty()) SaveCloud(o->aligned, TransformCloud(model, r.X_SM.matrix()));
-    WriteJsonAtomic(o->out, j);
+    WriteJsonAtomic(o->out, pipeline::AlignToJson(result, o->model, o->view, !o->no_wall_time));
     if (!r.converged) Warn("align: " + r.message);
     exit_code = r.converged ? kDone : kNegative;
   });

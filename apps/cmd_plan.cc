@@ -1,7 +1,10 @@
 // graspsim plan: grasp-point-pair search on a cloud (paper §4) and ranked grasps.
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "apps/cli.h"
+#include "apps/pipeline/plan.h"
+#include "apps/pipeline/world.h"
 #include "planner/cloud.h"
 #include "planner/error.h"
 #include "planner/grasp.h"
@@ -16,7 +19,13 @@ namespace {
 struct PlanOptions {
   std::string cloud;
   std::string out;
-  PlanParams params;
+  std::string alignment;
+  std::string scene;
+  bool no_wall_time = false;
+  pipeline::PlanStageParams stage;
+  PlanParams& params = stage.planner;
+  CLI::Option *top_given = nullptr, *friction_given = nullptr, *max_width_given = nullptr, *min_width_given = nullptr,
+              *frame_given = nullptr;
   bool drop_nonfinite = false;
   CommonOptions common;
 };
@@ -34,25 +43,37 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       "accepted when its angle exceeds 3.12 rad (a 1.24 deg deviation from exactly opposite normals).\n"
       "The cloud's normals are used when present (they must point outward); otherwise they are\n"
       "estimated and oriented outward (per-point viewpoints, else MST propagation).\n"
-      "Grasps are in the cloud's frame (--frame names it). Exit 3 when nothing is graspable.");
+      "Grasps are in the cloud's frame (--frame names it). Exit 3 when nothing is graspable.\n"
+      "--alignment A.json (from `graspsim align`): plan on the cloud (the model, frame M) placed where\n"
+      "the alignment put it: in W at X_WO_estimated = X_WS * X_SM when the alignment knows X_WS, else in\n"
+      "S at X_SM. --frame then names the frame of the written grasps: O, the object's TRUE frame (needs\n"
+      "X_WO_true: `align --scene`; what `run` writes: planned at the estimated pose, executed against\n"
+      "the real object), W (needs X_WS) or S (default: the planning frame). The file declares the frame's\n"
+      "pose in W as X_W<frame> when known, so `simulate` can place it.\n"
+      "--scene S.yaml: the planner defaults of the scene (planner.friction, planner.top,\n"
+      "planner.min_width) and its hand's opening as --max-width, as `run` plans; explicit options win.");
+  sub->add_option("--alignment", o->alignment, "Alignment JSON: plan on the cloud placed by its X_SM (and X_WS)");
+  sub->add_option("--scene", o->scene, "Scene file: planner defaults and the hand's opening from it");
+  sub->add_flag("--no-wall-time", o->no_wall_time, "Write the seconds figures as null (byte-identical reruns)");
   sub->add_option("--cloud", o->cloud, "Object cloud (PCD/PLY), normals optional")->required();
   sub->add_option("--out", o->out, "Grasps JSON to write (atomically)")->required();
   sub->add_option("--mode", o->params.mode, "ranked or paper")
       ->check(CLI::IsMember({"ranked", "paper"}))
       ->capture_default_str();
-  sub->add_option("--top", o->params.top, "Number of distinct grasps (ranked mode)")->capture_default_str();
-  sub->add_option("--friction", o->params.friction, "Coulomb friction coefficient at the contacts")
+  o->top_given = sub->add_option("--top", o->params.top, "Number of distinct grasps (ranked mode)")->capture_default_str();
+  o->friction_given = sub->add_option("--friction", o->params.friction, "Coulomb friction coefficient at the contacts")
       ->capture_default_str();
   sub->add_option("--min-angle", o->params.min_angle_rad,
                   "Accept by the normals' angle > RAD instead of the friction cone (0: cone; paper mode 3.12)")
       ->capture_default_str();
-  sub->add_option("--max-width", o->params.max_width_m, "Hand opening: widest pair, m")->capture_default_str();
-  sub->add_option("--min-width", o->params.min_width_m, "Narrowest pair, m (about a finger's thickness)")
+  o->max_width_given = sub->add_option("--max-width", o->params.max_width_m, "Hand opening: widest pair, m")->capture_default_str();
+  o->min_width_given = sub->add_option("--min-width", o->params.min_width_m, "Narrowest pair, m (about a finger's thickness)")
       ->capture_default_str();
   sub->add_option("--search", o->params.search, "fast (default) or reference (the O(N^2) scan; same result)")
       ->check(CLI::IsMember({"fast", "reference"}))
       ->capture_default_str();
-  sub->add_option("--frame", o->params.frame, "Name of the cloud's frame, written in the output")
+  o->frame_given = sub->add_option("--frame", o->params.frame,
+                                   "Name of the cloud's frame; with --alignment the frame to write: O, W or S")
       ->capture_default_str();
   sub->add_flag("--drop-nonfinite", o->drop_nonfinite,
                 "Drop non-finite points and normals (with a warning) instead of rejecting the cloud");
@@ -60,45 +81,39 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
   sub->callback([o, &exit_code] {
     o->params.threads = ApplyCommonOptions(o->common);
     o->params.seed = o->common.seed;
-    o->params.Validate();
+    if (!o->scene.empty()) {
+      const pipeline::World world = pipeline::LoadWorld(o->scene);
+      if (o->friction_given->count() == 0) o->params.friction = world.scene.planner.friction;
+      if (o->top_given->count() == 0) o->params.top = world.scene.planner.top;
+      if (o->min_width_given->count() == 0) o->params.min_width_m = world.scene.planner.min_width_m;
+      if (o->max_width_given->count() == 0) o->params.max_width_m = world.hand.max_opening_m();
+    }
+    std::optional<pipeline::Placement> placement;
+    if (!o->alignment.empty()) {
+      placement = pipeline::PlacementFromJson(ReadJsonFile(o->alignment), o->alignment);
+      o->stage.frame = o->frame_given->count() > 0 ? o->params.frame : "";
+    }
+    o->stage.Validate();
     CheckWritablePath(o->out);
     PointCloud cloud = LoadCloud(o->cloud);
     if (o->drop_nonfinite) {
       const size_t dropped = RemoveNonFinite(cloud);
       if (dropped > 0) Warn("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
     }
-    PlanStats st;
-    GraspSet set;
+    pipeline::PlanStageResult r;
     try {
       ReportProgress("plan", "searching " + std::to_string(cloud.size()) + " points");
-      set = PlanGrasps(cloud, o->params, &st);
+      r = pipeline::Plan(cloud, placement, o->stage);
     } catch (const InputError& e) {
       // name the file rather than "cloud"
+      if (e.source() == "--frame") throw;
       throw InputError(o->cloud, e.problem());
     }
+    const PlanStats& st = r.stats;
+    const GraspSet& set = r.grasps;
     if (st.normals_orientation == "given" && st.away_from_centroid_fraction < 0.5)
       Warn("plan: most of the cloud's normals point towards its centroid; the planner expects outward normals");
-    nlohmann::json j = GraspSetToJson(set);
-    j["cloud"] = o->cloud;
-    j["points"] = st.points;
-    j["normals"] = st.normals_orientation;
-    j["search"] = o->params.search;
-    j["radius_m"] = st.radius_m;
-    j["search_seconds"] = st.search_seconds;
-    j["best_angle_rad"] = st.best_angle_rad;
-    j["pairs_found"] = st.pairs_found;
-    j["pairs_accepted"] = st.pairs_accepted;
-    j["verdict"] = st.verdict;
-    j["normals_away_from_centroid"] = st.away_from_centroid_fraction;
-    j["params"] = {{"friction", o->params.friction},
-                   {"cone_half_angle_rad", st.cone_half_angle_rad},
-                   {"min_angle_rad", st.min_angle_rad},
-                   {"max_width_m", o->params.max_width_m},
-                   {"min_width_m", o->params.min_width_m},
-                   {"top", o->params.top},
-                   {"radius_factor", o->params.radius_factor},
-                   {"nms_distance_m", o->params.nms_distance_m},
-                   {"nms_angle_rad", o->params.nms_angle_rad}};
+    const nlohmann::json j = pipeline::PlanToJson(r, o->cloud, !o->no_wall_time);
     WriteJsonAtomic(o->out, j);
     if (!set.graspable) Warn("plan: not graspable: " + st.verdict);
     exit_code = set.graspable ? kDone : kNegative;

@@ -5,7 +5,7 @@
 
 #include "apps/cli.h"
 #include "planner/io.h"
-#include "sim/pipeline.h"
+#include "apps/pipeline/run.h"
 
 namespace graspsim::app {
 
@@ -21,7 +21,7 @@ std::string DefaultScene() {
 
 void RegisterRun(CLI::App& app, int& exit_code) {
   struct Options {
-    sim::RunOptions run;
+    pipeline::RunOptions run;
     std::string scene;
     CommonOptions common;
     bool no_snapshots = false;
@@ -38,7 +38,12 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       "alignment errors show up as physics failures. Writes into --out: model.pcd, scene_view.pcd,\n"
       "view.pcd, alignment.json, grasps.json, trials.json, report.json and alignment.png (paper Fig. 5),\n"
       "grasps.png (Fig. 7), hand_closed.png, hand_disturbed.png, scene.png. Exit 0 when a grasp held,\n"
-      "3 when none did (or the object was not found, not located, or not graspable). See docs/pipeline.md.");
+      "3 when none did (or the object was not found, not located, or not graspable). See docs/pipeline.md.\n"
+      "The same files by hand (same --seed, inside DIR): scan --scene S --out model.pcd; view --scene S\n"
+      "--out scene_view.pcd; extract --view scene_view.pcd --model model.pcd --out view.pcd; align\n"
+      "--model model.pcd --view view.pcd --scene S --out alignment.json; plan --cloud model.pcd\n"
+      "--alignment alignment.json --scene S --frame O --out grasps.json; simulate --scene S --grasps\n"
+      "grasps.json --out trials.json (add --no-wall-time to each for byte-identical files).");
   sub->add_option("scene", o->scene, "Scene file (YAML)")->capture_default_str();
   sub->add_option("--out", o->run.out_dir, "Output folder (created if missing)")->capture_default_str();
   sub->add_option("--top", o->run.top, "Grasps to execute (0: the scene's planner.top)")
@@ -62,7 +67,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     o->run.scene_path = o->scene;
     o->run.snapshots = !o->no_snapshots;
     o->run.wall_time = !o->no_wall_time;
-    const sim::RunSummary s = sim::RunPipeline(o->run);
+    const pipeline::RunSummary s = pipeline::Run(o->run);
     std::fputs(s.table.c_str(), stdout);
     std::fflush(stdout);
     exit_code = s.exit_code;

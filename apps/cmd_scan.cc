@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
+#include "apps/pipeline/scan.h"
+#include "apps/pipeline/world.h"
 #include "planner/cloud.h"
 #include "planner/error.h"
 #include "planner/io.h"
@@ -16,20 +18,16 @@ namespace graspsim::app {
 namespace {
 
 struct ScanOptions {
+  std::string scene;
   std::string mesh;
   std::string out;
   std::string views;
   std::string frame = "O";
   double scale = 1.0;
   sim::ScanParams params;
+  CLI::Option *noise_given = nullptr, *resolution_given = nullptr, *cube_given = nullptr, *scale_given = nullptr;
   CommonOptions common;
 };
-
-nlohmann::json SensorJson(const sim::DepthSensorParams& s) {
-  const sim::Camera c = s.CameraAt(Eigen::Isometry3d::Identity());
-  return {{"width", c.width}, {"height", c.height}, {"fx", c.fx},  {"fy", c.fy},
-          {"cx", c.cx},       {"cy", c.cy},         {"min_range_m", s.min_range_m}, {"max_range_m", s.max_range_m}};
-}
 
 void RunScan(ScanOptions& o) {
   // fail early on unwritable outputs
@@ -42,54 +40,42 @@ void RunScan(ScanOptions& o) {
     if (ec) throw InputError(o.views, "cannot create the views folder: " + ec.message());
     CheckWritablePath(o.views + "/view_A.pcd");
   }
+  const int threads = ApplyCommonOptions(o.common);
+  if (o.scene.empty() == o.mesh.empty()) throw InputError("scan", "give --mesh or --scene (one of them)");
+  // the scene's target and rig (sensors.rig), as `run` scans it
+  sim::TriangleMesh mesh;
+  if (!o.scene.empty()) {
+    for (const auto* given : {o.noise_given, o.resolution_given, o.cube_given, o.scale_given})
+      if (given->count() > 0) throw InputError(given->get_name(), "comes from the scene with --scene");
+    const pipeline::World world = pipeline::LoadWorld(o.scene);
+    o.params = pipeline::ScanParamsFromScene(world.scene, o.common.seed, threads);
+    mesh = world.target_mesh_O();
+    o.mesh = world.target().mesh;
+  } else {
+    sim::MeshLoadOptions lo;
+    lo.scale = Eigen::Vector3d::Constant(o.scale);
+    mesh = sim::LoadMesh(o.mesh, lo);
+  }
   o.params.frame = o.frame[0];
   o.params.seed = o.common.seed;
-  o.params.threads = ApplyCommonOptions(o.common);
+  o.params.threads = threads;
   o.params.Validate();
-
-  sim::MeshLoadOptions lo;
-  lo.scale = Eigen::Vector3d::Constant(o.scale);
-  const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
   ReportProgress("scan", "rendering six views of " + std::to_string(mesh.triangles.size()) + " triangles");
-  const sim::ScanResult r = sim::ScanMesh(mesh, o.params);
+  const sim::ScanResult r = pipeline::Scan(mesh, o.params);
 
   // outputs: the views first, the model last
-  nlohmann::json views = nlohmann::json::array();
-  nlohmann::json poses = nlohmann::json::object();
-  nlohmann::json counts = nlohmann::json::array();
-  for (int i = 0; i < 6; ++i) {
-    const std::string name(1, sim::kRigSensorNames[i]);
-    nlohmann::json v = {{"name", name}, {"points", r.view_points[i]}, {"X_A" + name, PoseToJson(r.X_A_sensor[i])}};
-    if (!o.views.empty()) {
-      const std::string file = o.views + "/view_" + name + ".pcd";
-      SaveCloud(file, r.views_S[i]);
-      v["file"] = file;
-    }
-    views.push_back(v);
-    poses["X_A" + name] = PoseToJson(r.X_A_sensor[i]);
-    counts.push_back(r.view_points[i]);
+  nlohmann::json j = pipeline::ScanToJson(r, o.params);
+  for (int i = 0; i < 6 && !o.views.empty(); ++i) {
+    const std::string file = o.views + "/view_" + std::string(1, sim::kRigSensorNames[i]) + ".pcd";
+    SaveCloud(file, r.views_S[i]);
+    j["views"][i]["file"] = file;
   }
   SaveCloud(o.out, r.model);
-
-  nlohmann::json j;
   j["command"] = "scan";
   j["mesh"] = o.mesh;
+  if (!o.scene.empty()) j["scene"] = o.scene;
   j["scale"] = o.scale;
   j["out"] = o.out;
-  j["frame"] = o.frame;
-  j["cube_side_m"] = o.params.cube_side_m;
-  j["noise_mm"] = o.params.noise_mm;
-  j["resolution_m"] = o.params.resolution_m;
-  j["seed"] = o.common.seed;
-  j["sensor"] = SensorJson(o.params.sensor);
-  j["views"] = views;
-  j["view_points"] = counts;
-  j["poses"] = poses;
-  j["X_AO"] = PoseToJson(r.X_AO);
-  j["fused_points"] = r.fused_points;
-  j["points"] = r.model.size();
-  j["dropped_without_normal"] = r.dropped_without_normal;
-  j["seconds"] = r.seconds;
   PrintLine(j.dump(2));
 }
 
@@ -104,19 +90,22 @@ void RegisterScan(CLI::App& app, int& exit_code) {
       "six depth views, moves them into frame A (paper eq. 1), fuses them, downsamples on a voxel\n"
       "grid and estimates normals oriented towards the sensor that saw each point. The model PCD\n"
       "(points + normals) is in frame O by default, or A with --frame A; X_AO is printed either way.\n"
-      "Prints a JSON summary on stdout. Units: metres, mm for noise.");
-  sub->add_option("--mesh", o->mesh, "Object mesh (STL/OBJ/PLY/DAE/...)")->required();
+      "Prints a JSON summary on stdout. Units: metres, mm for noise.\n"
+      "--scene S.yaml instead of --mesh: the scene's target mesh (with its scale) and the scene's rig\n"
+      "(sensors.rig: cube_side, noise_mm, resolution), as `run` scans it.");
+  sub->add_option("--scene", o->scene, "Scene file (YAML): scan its target with its rig parameters");
+  sub->add_option("--mesh", o->mesh, "Object mesh (STL/OBJ/PLY/DAE/...)");
   sub->add_option("--out", o->out, "Model cloud to write (.pcd or .ply)")->required();
-  sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")
+  o->scale_given = sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_option("--noise-mm", o->params.noise_mm, "Sensor depth noise sigma, mm (0: exact)")
+  o->noise_given = sub->add_option("--noise-mm", o->params.noise_mm, "Sensor depth noise sigma, mm (0: exact)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_option("--resolution", o->params.resolution_m, "Voxel-grid leaf of the model, m (0: no downsampling)")
+  o->resolution_given = sub->add_option("--resolution", o->params.resolution_m, "Voxel-grid leaf of the model, m (0: no downsampling)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_option("--cube-side", o->params.cube_side_m, "Side of the rig cube, m")
+  o->cube_given = sub->add_option("--cube-side", o->params.cube_side_m, "Side of the rig cube, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--frame", o->frame, "Frame of the model: O (object) or A (sensor A, as the paper)")

@@ -1,20 +1,13 @@
 // graspsim simulate: execute planned grasps in the zero-gravity Bullet world (DESIGN.md §5).
-#include <chrono>
 #include <cstdio>
-#include <map>
 #include <nlohmann/json.hpp>
-#include <atomic>
-#include <sstream>
-#include <thread>
 
 #include "apps/cli.h"
+#include "apps/pipeline/simulate.h"
+#include "apps/pipeline/world.h"
 #include "planner/error.h"
 #include "planner/grasp.h"
 #include "planner/io.h"
-#include "sim/bullet_hand.h"
-#include "sim/scene.h"
-#include "sim/trial.h"
-#include "sim/trial_report.h"
 
 namespace graspsim::app {
 
@@ -37,16 +30,18 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<SimulateOptions>();
   auto* sub = app.add_subcommand("simulate", "Execute grasps in the zero-gravity world");
   sub->footer(
-      "Each grasp (thumb on p, the four fingers on t, palm moving along +z of the grasp frame G, all in the\n"
-      "target object's frame O) is executed by the URDF hand in a fresh zero-gravity Bullet world:\n"
+      "Each grasp (thumb on p, the four fingers on t, palm moving along +z of the grasp frame G) is\n"
+      "executed by the URDF hand in a fresh zero-gravity Bullet world. The grasps file's 'frame' says\n"
+      "where the grasps are: O (the target's frame) as they are; W through the scene's target pose;\n"
+      "any other frame F through the file's X_WF (e.g. frame S with X_WS, as `plan --frame S` writes).\n"
       "pre-grasp (collision check), approach, close (torque-limited motors until thumb and fingers press),\n"
       "settle, disturb "
       "(palm accelerated along +-x, +-y, +-z and rotated about its axes; magnitudes from the scene's trial\n"
       "section, defaults 2 m/s^2 and 20 rad/s^2), verdict: held, slipped, lost, no_contact, collision,\n"
       "unreachable or unstable. Results are identical for any --threads. Exit 3 when no grasp is held.\n"
-      "See docs/physics.md.");
+      "See docs/physics.md. trials.json's grasps_file is --grasps as given.");
   sub->add_option("--scene", o->scene, "Scene file (YAML, DESIGN.md §7)")->required();
-  sub->add_option("--grasps", o->grasps, "Grasps file written by `graspsim plan` (frame O)")->required();
+  sub->add_option("--grasps", o->grasps, "Grasps file written by `graspsim plan`: frame O, W (placed by the scene) or F with X_WF")->required();
   sub->add_option("--out", o->out, "Trials JSON (written atomically)")->required();
   sub->add_option("--top", o->top, "Simulate only the first K grasps (0: all)")->check(CLI::NonNegativeNumber)->capture_default_str();
   sub->add_option("--forces", o->forces, "Also write per-trial finger forces as CSV");
@@ -58,53 +53,26 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     CheckWritablePath(o->out);
     if (!o->forces.empty()) CheckWritablePath(o->forces);
     // inputs: all validated before any trial runs
-    const sim::Scene scene = sim::LoadScene(o->scene);
-    const sim::HandModel hand = sim::HandModel::Load(scene.hand_urdf);
-    if (!hand.has_hand_description()) {
-      throw InputError(scene.hand_urdf, "the URDF has no <graspsim> hand description (urdf/README.md)");
-    }
+    const pipeline::World world = pipeline::LoadWorld(o->scene);
     if (!o->common.quiet)
-      for (const auto& w : hand.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);
-    if (set.frame != "O") {
-      throw InputError(o->grasps, "grasps are in frame '" + set.frame + "'; simulate needs grasps in the object frame O");
-    }
-    if (o->top > 0 && static_cast<int>(set.grasps.size()) > o->top) set.grasps.resize(o->top);
-    const sim::TargetBody target = sim::PrepareTarget(scene);
-    const sim::TrialParams params = sim::TrialParamsFromScene(scene);
-
-    // trials, then margins of the held ones
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<sim::TrialResult> trials = sim::RunTrials(scene, hand, target, set.grasps, params, threads);
-    if (o->margin) {
-      std::vector<int> held;
-      for (const auto& r : trials)
-        if (r.outcome == "held") held.push_back(r.index);
-      std::vector<double> margins(held.size(), 0.0);
-      std::atomic<size_t> next{0};
-      std::vector<std::thread> pool;
-      const auto worker = [&] {
-        for (size_t i = next++; i < held.size(); i = next++)
-          margins[i] = sim::HoldingMargin(scene, hand, target, set.grasps[held[i]], params);
-      };
-      for (int k = 1; k < std::min<int>(threads, static_cast<int>(held.size())); ++k) pool.emplace_back(worker);
-      worker();
-      for (auto& th : pool) th.join();
-      for (size_t i = 0; i < held.size(); ++i) trials[held[i]].margin_m_s2 = margins[i];
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (const auto& w : world.hand.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    const GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);
+    pipeline::SimulateParams p;
+    p.top = o->top;
+    p.margin = o->margin;
+    p.threads = threads;
+    p.seed = o->common.seed;
+    const pipeline::SimulateResult r = pipeline::Simulate(world, set, p, o->grasps);
 
     // output
-    nlohmann::json j = sim::TrialsDocument(scene, hand, params, trials, o->common.seed, !o->no_wall_time, wall);
-    j["grasps_file"] = o->grasps;
-    const int held = j["summary"]["outcomes"]["held"].get<int>();
-    if (!o->forces.empty()) WriteFileAtomic(o->forces, sim::ForcesCsv(trials));
+    const nlohmann::json j = pipeline::SimulateToJson(r, world, o->grasps, !o->no_wall_time);
+    if (!o->forces.empty()) WriteFileAtomic(o->forces, pipeline::SimulateForcesCsv(r));
     WriteJsonAtomic(o->out, j);
     if (!o->common.quiet) {
-      std::fprintf(stderr, "simulate: %zu trials, %d held, %.2f s simulated in %.2f s\n", trials.size(), held,
-                   j["summary"]["sim_seconds"].get<double>(), wall);
+      std::fprintf(stderr, "simulate: %zu trials, %d held, %.2f s simulated in %.2f s\n", r.trials.size(), r.held,
+                   j["summary"]["sim_seconds"].get<double>(), r.wall_seconds);
     }
-    exit_code = held > 0 ? kDone : kNegative;
+    exit_code = r.held > 0 ? kDone : kNegative;
   });
 }
 

@@ -3,10 +3,13 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
+#include "apps/pipeline/view.h"
+#include "apps/pipeline/world.h"
 #include "planner/cloud.h"
 #include "planner/error.h"
 #include "planner/io.h"
 #include "planner/pose.h"
+#include "planner/seed.h"
 #include "sim/depth_sensor.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
@@ -16,6 +19,7 @@ namespace graspsim::app {
 namespace {
 
 struct ViewOptions {
+  std::string scene;
   std::string mesh;
   std::string out;
   std::string pose;
@@ -32,6 +36,30 @@ int RunView(ViewOptions& o) {
     throw InputError(o.out, "output must end in .pcd or .ply");
   o.sensor.Validate();
 
+  // the whole scene from its work sensor, as `run` sees it
+  if (!o.scene.empty()) {
+    if (!o.mesh.empty() || !o.pose.empty() || !o.sensor_pose.empty())
+      throw InputError("--scene", "give --scene alone, or --mesh and --pose");
+    const pipeline::World world = pipeline::LoadWorld(o.scene);
+    const sim::DepthView view = pipeline::WorkView(world, o.common.seed);
+    nlohmann::json j = pipeline::WorkViewToJson(view, world, o.common.seed);
+    j["command"] = "view";
+    j["scene"] = o.scene;
+    j["X_WO"] = PoseToJson(world.X_WO());
+    j["X_SO"] = PoseToJson(world.X_WS().inverse() * world.X_WO());
+    if (view.cloud.empty()) {
+      j["out"] = nullptr;
+      PrintLine(j.dump(2));
+      std::fprintf(stderr, "graspsim view: the sensor sees nothing of the scene; nothing written\n");
+      return kNegative;
+    }
+    SaveCloud(o.out, view.cloud);
+    j["out"] = o.out;
+    PrintLine(j.dump(2));
+    return kDone;
+  }
+  if (o.mesh.empty() || o.pose.empty()) throw InputError("view", "give --mesh and --pose, or --scene");
+
   // poses: --pose alone is X_SO; with --sensor-pose it is X_WO and the sensor is X_WS
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_WO = PoseFromCliString(o.pose, "--pose");
@@ -43,7 +71,7 @@ int RunView(ViewOptions& o) {
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
   sim::Renderer renderer(o.sensor.width, o.sensor.height);
   renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
-  const PointCloud view_S = sim::CaptureDepthView(renderer, X_WS, o.sensor, o.common.seed);
+  const PointCloud view_S = sim::CaptureDepthView(renderer, X_WS, o.sensor, StageSeed(o.common.seed, Stream::kWorkView));
 
   nlohmann::json j;
   j["command"] = "view";
@@ -86,10 +114,13 @@ void RegisterView(CLI::App& app, int& exit_code) {
       "--pose x,y,z,roll,pitch,yaw (metres, degrees, R = Rz*Ry*Rx) is X_SO, the object in the\n"
       "sensor frame; with --sensor-pose it is X_WO and --sensor-pose is X_WS. The JSON on stdout\n"
       "gives the ground-truth X_SO so that an alignment can be scored. Exit 3 (nothing written)\n"
-      "when no surface is in view.");
-  sub->add_option("--mesh", o->mesh, "Object mesh (STL/OBJ/PLY/DAE/...)")->required();
-  sub->add_option("--pose", o->pose, "Object pose x,y,z,roll,pitch,yaw (m, deg): X_SO, or X_WO with --sensor-pose")
-      ->required();
+      "when no surface is in view.\n"
+      "--scene S.yaml instead of --mesh/--pose: the whole scene (objects, walls, panels) seen by its\n"
+      "work sensor (the scene's sensors.work pose X_WS and noise_mm, Kinect V2 optics; the sensor\n"
+      "options are not used), as `run` writes scene_view.pcd; the JSON gives X_WS, X_WO and X_SO.");
+  sub->add_option("--scene", o->scene, "Scene file (YAML): view the whole scene from its work sensor");
+  sub->add_option("--mesh", o->mesh, "Object mesh (STL/OBJ/PLY/DAE/...)");
+  sub->add_option("--pose", o->pose, "Object pose x,y,z,roll,pitch,yaw (m, deg): X_SO, or X_WO with --sensor-pose");
   sub->add_option("--out", o->out, "View cloud to write (.pcd or .ply), frame S")->required();
   sub->add_option("--sensor-pose", o->sensor_pose, "Sensor pose X_WS x,y,z,roll,pitch,yaw (m, deg)");
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   RegisterInspect(app, exit_code);
   RegisterScan(app, exit_code);
   RegisterView(app, exit_code);
+  RegisterExtract(app, exit_code);
   RegisterAlign(app, exit_code);
   RegisterPlan(app, exit_code);
   RegisterSimulate(app, exit_code);

@@ -19,6 +19,7 @@
 #include "planner/features.h"
 #include "planner/pcl_bridge.h"
 #include "planner/pose.h"
+#include "planner/seed.h"
 
 namespace graspsim {
 
@@ -556,8 +557,11 @@ void AlignParams::Validate() const {
   if (!(distinct_rotation_deg > 0.0) || !(distinct_translation_factor > 0.0)) bad("distinct_*", "must be > 0");
 }
 
-double ModelDiameter(const PointCloud& model) {
-  const auto box = FiniteBounds(model);
+// the bounding-box diagonal of the finite points: the scale of a cloud for
+// the working resolution and the scale check (not the object's diameter,
+// planner/metrics.h)
+static double BoxDiagonal(const PointCloud& cloud) {
+  const auto box = FiniteBounds(cloud);
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
@@ -577,7 +581,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     throw InputError("model", "has " + std::to_string(nm) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
   if (nv < kMinPoints)
     throw InputError("view", "has " + std::to_string(nv) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
-  const double model_diag = ModelDiameter(model_M), view_diag = ModelDiameter(view_S);
+  const double model_diag = BoxDiagonal(model_M), view_diag = BoxDiagonal(view_S);
   if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
   if (!(view_diag > 1e-6)) throw InputError("view", "all points coincide");
   const double scale = view_diag / model_diag;
@@ -635,7 +639,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   } else {
     const Matches mt = MatchFeatures(model, view, params.match_neighbours, params.ratio_test);
     res.correspondences = mt.count;
-    std::mt19937_64 rng(params.seed);
+    std::mt19937_64 rng(StageSeed(params.seed, Stream::kAlign));
     hyps = CoarseRansac(pr, mt, rng);
   }
   res.seconds_coarse = Since(t_coarse);

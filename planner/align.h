@@ -23,7 +23,8 @@ struct AlignParams {
   /// / 30 (5 mm for a 15 cm object), but not below 1.2x the view's mean point
   /// spacing
   double voxel_m = 0.0;
-  /// seed of every random choice (same seed, same result, any thread count)
+  /// the run seed: random choices draw from StageSeed(seed, Stream::kAlign)
+  /// (planner/seed.h); same seed, same result, any thread count
   uint64_t seed = 1;
   /// worker threads for features and hypothesis refinement (>= 1)
   int threads = 1;
@@ -120,9 +121,5 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
 /// fitness, rmse_m, ambiguous, score, runner_up_score, seconds,
 /// seconds_features, seconds_coarse, seconds_refine, seed, and details.
 nlohmann::json AlignResultToJson(const AlignResult& result);
-
-/// The model's diameter (largest distance between two finite points,
-/// approximated from the bounding box diagonal), m.
-double ModelDiameter(const PointCloud& model);
 
 }  // namespace graspsim

@@ -8,6 +8,7 @@
 
 #include "planner/align_internal.h"
 #include "planner/pcl_bridge.h"
+#include "planner/seed.h"
 
 namespace graspsim::internal {
 
@@ -39,7 +40,7 @@ Eigen::Isometry3d SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& v
   sac.setCorrespondenceRandomness(params.sacia_k_correspondences);
   pcl::PointCloud<pcl::PointXYZ> aligned;
   // PCL draws with rand(): seed it right before, for a reproducible baseline
-  std::srand(static_cast<unsigned>(params.seed));
+  std::srand(static_cast<unsigned>(StageSeed(params.seed, Stream::kAlign, 1)));
   sac.align(aligned);
   // hasConverged() is true after one iteration: the caller judges the pose itself
   if (sac.getMinSampleDistance() < 0.99 * min_sample)

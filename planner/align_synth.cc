@@ -1,12 +1,10 @@
 #include "planner/align_synth.h"
 
-#include <pcl/kdtree/kdtree_flann.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "planner/pcl_bridge.h"
 
 namespace graspsim {
 
@@ -84,36 +82,6 @@ Eigen::Isometry3d RandomObjectPose(std::mt19937_64& rng, double min_range_m, dou
   const double x = lateral(rng), y = lateral(rng), z = range(rng);
   X.translation() = Eigen::Vector3d(x, y, z);
   return X;
-}
-
-double AddError(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true) {
-  double sum = 0.0;
-  size_t n = 0;
-  for (const auto& p : model_M.points) {
-    if (!p.allFinite()) continue;
-    sum += (X_est * p.cast<double>() - X_true * p.cast<double>()).norm();
-    ++n;
-  }
-  return n ? sum / n : 0.0;
-}
-
-double AddSError(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true) {
-  PointCloud placed;
-  for (const auto& p : model_M.points)
-    if (p.allFinite()) placed.points.push_back((X_true * p.cast<double>()).cast<float>());
-  if (placed.empty()) return 0.0;
-  auto cloud = ToPclXyz(placed);
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
-  pcl::Indices idx(1);
-  std::vector<float> d2(1);
-  double sum = 0.0;
-  for (const auto& p : model_M.points) {
-    if (!p.allFinite()) continue;
-    const Eigen::Vector3f q = (X_est * p.cast<double>()).cast<float>();
-    if (tree.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) > 0) sum += std::sqrt(d2[0]);
-  }
-  return sum / placed.size();
 }
 
 }  // namespace graspsim

@@ -1,7 +1,7 @@
 #pragma once
 /// Test and benchmark material for alignment: a simple depth camera that
 /// renders a triangle mesh into a partial view, random object poses, and
-/// pose-error metrics. Used by tests/planner/align_test.cc and
+/// (the pose-error metrics are planner/metrics.h). Used by tests/planner/align_test.cc and
 /// `graspsim bench align` until the virtual sensor of the sensing stage is
 /// wired in. The mesh is given as plain arrays so that the planner does not
 /// depend on graspsim::sim.
@@ -38,12 +38,5 @@ PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
 /// z uniform in [min_range_m, max_range_m], x and y uniform in +-lateral_m.
 Eigen::Isometry3d RandomObjectPose(std::mt19937_64& rng, double min_range_m = 0.8, double max_range_m = 1.2,
                                    double lateral_m = 0.1);
-
-/// ADD: mean distance between the model's points placed by X_est and by X_true, m.
-double AddError(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true);
-
-/// ADD-S: mean distance from each point placed by X_est to the nearest point
-/// of the model placed by X_true (symmetry-aware), m.
-double AddSError(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true);
 
 }  // namespace graspsim

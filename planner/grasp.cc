@@ -33,10 +33,21 @@ double ReadNumber(const nlohmann::json& g, const char* key, const std::string& w
 Eigen::Vector3d ReadUnit(const nlohmann::json& g, const char* key, const std::string& where) {
   const Eigen::Vector3d v = ReadVec(g, key, where);
   if (std::abs(v.norm() - 1.0) > 1e-3) throw InputError(where, std::string("'") + key + "' is not a unit vector");
-  return v.normalized();
+  return v;
 }
 
 }  // namespace
+
+Grasp TransformGrasp(const Grasp& g_A, const Eigen::Isometry3d& X_BA) {
+  Grasp g = g_A;
+  g.p = X_BA * g_A.p;
+  g.t = X_BA * g_A.t;
+  g.normal_p = X_BA.linear() * g_A.normal_p;
+  g.normal_t = X_BA.linear() * g_A.normal_t;
+  g.approach = X_BA.linear() * g_A.approach;
+  g.X_CG = X_BA * g_A.X_CG;
+  return g;
+}
 
 nlohmann::json GraspToJson(const Grasp& g) {
   nlohmann::json j;
@@ -57,6 +68,7 @@ nlohmann::json GraspToJson(const Grasp& g) {
 nlohmann::json GraspSetToJson(const GraspSet& s) {
   nlohmann::json j;
   j["frame"] = s.frame;
+  if (s.X_WF) j["X_W" + s.frame] = PoseToJson(*s.X_WF);
   j["mode"] = s.mode;
   j["graspable"] = s.graspable;
   j["resolution_m"] = s.resolution_m;
@@ -76,6 +88,8 @@ GraspSet GraspSetFromJson(const nlohmann::json& j, const std::string& source) {
     if (!j.at("frame").is_string()) throw InputError(source, "'frame' must be a string");
     s.frame = j.at("frame").get<std::string>();
   }
+  const std::string pose_key = "X_W" + s.frame;
+  if (j.contains(pose_key)) s.X_WF = PoseFromJson(j.at(pose_key), source + ": " + pose_key);
   if (j.contains("graspable") && j.at("graspable").is_boolean()) s.graspable = j.at("graspable").get<bool>();
   if (j.contains("resolution_m") && j.at("resolution_m").is_number()) s.resolution_m = j.at("resolution_m").get<double>();
   if (j.contains("mode") && j.at("mode").is_string()) s.mode = j.at("mode").get<std::string>();

@@ -4,6 +4,7 @@
 /// cloud the grasp was planned on (the "frame" key of grasps.json, DESIGN.md §8).
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,19 +30,28 @@ struct Grasp {
 
 /// The grasps file (grasps.json) as written by `plan` and read by `simulate`.
 struct GraspSet {
-  std::string frame = "O";  ///< frame of every vector and pose in the file
+  std::string frame = "O";  ///< frame F of every vector and pose in the file
   std::vector<Grasp> grasps;
   bool graspable = false;
   double resolution_m = 0.0;
   double seconds = 0.0;
   std::string mode;
   unsigned long long seed = 0;
+  /// X_WF, the pose of frame F in the world W, when the file declares it (key
+  /// "X_W" + frame, e.g. "X_WS"); `simulate` needs it for frames other than O and W
+  std::optional<Eigen::Isometry3d> X_WF;
 };
+
+/// The grasp g_A (every vector and pose in frame A) expressed in frame B:
+/// p_B = X_BA * p_A, directions rotated, X_BG = X_BA * X_AG.
+Grasp TransformGrasp(const Grasp& g_A, const Eigen::Isometry3d& X_BA);
 
 nlohmann::json GraspToJson(const Grasp& g);
 nlohmann::json GraspSetToJson(const GraspSet& s);
 /// Throws InputError naming `source` when the document is not a grasps file
-/// (missing keys, wrong types, non-unit normals, a non-rigid X_CG).
+/// (missing keys, wrong types, non-unit normals, a non-rigid X_CG). Values are
+/// kept as written (unit vectors are checked to 1e-3, not renormalised), so a
+/// set read back from GraspSetToJson equals the one written, bit for bit.
 GraspSet GraspSetFromJson(const nlohmann::json& j, const std::string& source);
 
 /// Grasp frame from a pair: origin at the midpoint, x along p->t, z along the

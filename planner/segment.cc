@@ -11,6 +11,7 @@
 #include <cstdlib>
 
 #include "planner/pcl_bridge.h"
+#include "planner/seed.h"
 
 namespace graspsim {
 
@@ -27,6 +28,13 @@ double Extent(const PointCloud& c, const std::vector<int>& idx) {
 
 }  // namespace
 
+double CloudExtent(const PointCloud& cloud) {
+  std::vector<int> idx;
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.points[i].allFinite()) idx.push_back(static_cast<int>(i));
+  return Extent(cloud, idx);
+}
+
 SegmentResult ExtractObjectView(const PointCloud& view, const SegmentParams& p) {
   QuietPcl();
   SegmentResult r;
@@ -36,7 +44,7 @@ SegmentResult ExtractObjectView(const PointCloud& view, const SegmentParams& p) 
     if (view.points[i].allFinite()) alive.push_back(static_cast<int>(i));
 
   // remove large planes one by one (PCL's RANSAC draws with rand(): seed it)
-  std::srand(static_cast<unsigned>(p.seed));
+  std::srand(static_cast<unsigned>(StageSeed(p.seed, Stream::kExtract)));
   for (int k = 0; k < p.max_planes && alive.size() >= p.min_plane_points; ++k) {
     PointCloud sub;
     sub.points.reserve(alive.size());
@@ -93,7 +101,7 @@ SegmentResult ExtractObjectView(const PointCloud& view, const SegmentParams& p) 
     std::vector<int> idx;
     for (int i : clusters[c].indices) idx.push_back(alive[i]);
     const double extent = Extent(view, idx);
-    const bool fits = p.model_diameter_m <= 0.0 || extent <= 1.2 * p.model_diameter_m + 0.01;
+    const bool fits = p.model_extent_m <= 0.0 || extent <= 1.2 * p.model_extent_m + 0.01;
     const double key = (fits ? 1e9 : 0.0) + static_cast<double>(idx.size());
     if (key > best_key) {
       best_key = key;

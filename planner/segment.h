@@ -20,8 +20,10 @@ struct SegmentParams {
   int max_planes = 6;
   double cluster_tolerance_m = 0.012;  ///< points closer than this join a cluster
   size_t min_cluster_points = 50;
-  /// the model's largest extent (m): clusters are compared with it; 0: keep the largest
-  double model_diameter_m = 0.0;
+  /// the model's extent (CloudExtent of the model cloud, m): a cluster fits
+  /// when its own extent is at most 1.2x this + 1 cm; 0: keep the largest
+  double model_extent_m = 0.0;
+  /// the run seed: RANSAC draws from StageSeed(seed, Stream::kExtract) (planner/seed.h)
   uint64_t seed = 1;
 };
 
@@ -34,6 +36,10 @@ struct SegmentResult {
   double chosen_extent_m = 0.0;
   bool found = false;
 };
+
+/// The extent the segmentation compares sizes by: the diagonal of the
+/// axis-aligned bounding box of the finite points, m (0 when there are none).
+double CloudExtent(const PointCloud& cloud);
 
 /// The input is a view in its sensor frame S (points only are used).
 SegmentResult ExtractObjectView(const PointCloud& scene_view_S, const SegmentParams& params);

@@ -11,6 +11,7 @@
 #include "planner/error.h"
 #include "planner/pcl_bridge.h"
 #include "planner/pose.h"
+#include "planner/seed.h"
 
 namespace graspsim::sim {
 
@@ -28,14 +29,6 @@ Eigen::Isometry3d Snapped(Eigen::Isometry3d X) {
       else if (std::abs(e + 1.0) < 1e-15) e = -1.0;
     }
   return X;
-}
-
-// independent per-view seeds from one seed (splitmix64)
-uint64_t ViewSeed(uint64_t seed, int view) {
-  uint64_t z = seed + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(view + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
 }
 
 }  // namespace
@@ -113,7 +106,7 @@ ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanPa
   PointCloud fused_A;
   for (int i = 0; i < 6; ++i) {
     const Eigen::Isometry3d& X_AS = result.X_A_sensor[i];
-    result.views_S[i] = CaptureDepthView(renderer, X_AS, sensor, ViewSeed(params.seed, i));
+    result.views_S[i] = CaptureDepthView(renderer, X_AS, sensor, StageSeed(params.seed, Stream::kRigView, static_cast<uint64_t>(i)));
     result.view_points[i] = result.views_S[i].size();
     const Eigen::Vector3f origin_A = X_AS.translation().cast<float>();
     for (const auto& p_S : result.views_S[i].points) {

@@ -39,7 +39,7 @@ struct ScanParams {
   double noise_mm = 1.5;          ///< sensor z noise sigma, mm (overrides sensor.noise_mm)
   double resolution_m = 0.0025;   ///< voxel-grid leaf of the fused model, m; 0 keeps every point
   double normal_radius_m = 0.0;   ///< normal estimation radius, m; 0: 4 x resolution (at least 5 mm)
-  uint64_t seed = 1;              ///< view i uses a seed derived from (seed, i)
+  uint64_t seed = 1;              ///< run seed; view i draws from StageSeed(seed, Stream::kRigView, i)
   char frame = 'O';               ///< frame of ScanResult::model: 'O' (object) or 'A' (sensor A, as the paper)
   int threads = 1;                ///< normal estimation threads; the result does not depend on it
   DepthSensorParams sensor;       ///< intrinsics and range of all six sensors (Kinect V2 by default)

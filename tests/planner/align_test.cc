@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/error.h"
+#include "planner/metrics.h"
 #include "tests/planner/align_test.h"
 
 namespace graspsim {
@@ -138,7 +139,7 @@ TEST(AlignModelToView, CylinderIsFlaggedAmbiguous) {
   EXPECT_TRUE(r.ambiguous) << r.message;
   EXPECT_GT(r.runner_up_score, 0.9 * r.score);
   // whichever symmetric pose was chosen, the surface lies where it should
-  EXPECT_LT(AddSError(c.model_M, r.X_SM, c.X_SM), 0.003);
+  EXPECT_LT(AddS(c.model_M, r.X_SM, c.X_SM), 0.003);
 }
 
 TEST(AlignModelToView, EmptyTinyAndNanCloudsAreBadInput) {

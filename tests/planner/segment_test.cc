@@ -33,7 +33,7 @@ TEST(Segment, RemovesTheWallAndKeepsTheObjectNotTheRail) {
   size_t object_points = 0;
   const PointCloud view = StationView(&object_points);
   SegmentParams p;
-  p.model_diameter_m = std::sqrt(0.08 * 0.08 + 0.06 * 0.06 + 0.04 * 0.04);
+  p.model_extent_m = std::sqrt(0.08 * 0.08 + 0.06 * 0.06 + 0.04 * 0.04);
   const SegmentResult r = ExtractObjectView(view, p);
   ASSERT_TRUE(r.found);
   EXPECT_GE(r.planes_removed, 1u);
@@ -50,7 +50,7 @@ TEST(Segment, DeterministicForASeed) {
   size_t n = 0;
   const PointCloud view = StationView(&n);
   SegmentParams p;
-  p.model_diameter_m = 0.11;
+  p.model_extent_m = 0.11;
   EXPECT_EQ(ExtractObjectView(view, p).indices, ExtractObjectView(view, p).indices);
 }
 
@@ -59,7 +59,7 @@ TEST(Segment, NothingButAWallFindsNothing) {
   for (int i = 0; i < 60; ++i)
     for (int j = 0; j < 60; ++j) c.points.emplace_back(0.01f * i, 0.01f * j, 1.0f);
   SegmentParams p;
-  p.model_diameter_m = 0.1;
+  p.model_extent_m = 0.1;
   EXPECT_FALSE(ExtractObjectView(c, p).found);
 }
 

@@ -1,0 +1,62 @@
+// graspsim extract: the object's partial view cut out of a sensor's view of the scene.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "apps/cli.h"
+#include "apps/pipeline/extract.h"
+#include "planner/cloud.h"
+#include "planner/error.h"
+#include "planner/io.h"
+
+namespace graspsim::app {
+
+void RegisterExtract(CLI::App& app, int& exit_code) {
+  struct Options {
+    std::string view, model, out, summary;
+    pipeline::ExtractParams params;
+    CommonOptions common;
+  };
+  auto o = std::make_shared<Options>();
+  auto* sub = app.add_subcommand("extract", "The object's partial view out of a sensor's view of the scene");
+  sub->footer(
+      "Removes large planes (walls, panels: at least --min-plane-points points spanning more than\n"
+      "0.3 m) by seeded RANSAC, splits the rest into Euclidean clusters (--cluster-tolerance) and keeps\n"
+      "the largest cluster no larger than the model (its bounding-box diagonal, 1.2x + 1 cm), as `run`\n"
+      "does. The view is in its sensor frame S and so is the output. Prints a JSON summary on stdout\n"
+      "(found, scene_points, object_points, planes_removed, plane_points_removed, clusters,\n"
+      "chosen_extent_m, seed; also written to --summary). Exit 3 (no cloud written) when no cluster\n"
+      "with at least 30 points fits the model.");
+  sub->add_option("--view", o->view, "Sensor view of the scene (PCD/PLY), frame S (e.g. `view --scene`)")->required();
+  sub->add_option("--model", o->model, "Model cloud (PCD/PLY) of the object: its size bounds the cluster")->required();
+  sub->add_option("--out", o->out, "Partial view to write (.pcd or .ply), frame S")->required();
+  sub->add_option("--summary", o->summary, "Also write the JSON summary to this file");
+  sub->add_option("--cluster-tolerance", o->params.segment.cluster_tolerance_m, "Points closer than this join a cluster, m")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--min-plane-points", o->params.segment.min_plane_points, "A plane with this many points is structure")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  AddCommonOptions(sub, o->common);
+  sub->callback([o, &exit_code] {
+    ApplyCommonOptions(o->common);
+    CheckWritablePath(o->out);
+    if (FileExtension(o->out) != "pcd" && FileExtension(o->out) != "ply")
+      throw InputError(o->out, "output must end in .pcd or .ply");
+    if (!o->summary.empty()) CheckWritablePath(o->summary);
+    const PointCloud view = LoadCloud(o->view);
+    const PointCloud model = LoadCloud(o->model);
+    o->params.segment.seed = o->common.seed;
+    const pipeline::ExtractResult r = pipeline::Extract(view, model, o->params);
+    nlohmann::json j = pipeline::ExtractToJson(r, view.size());
+    j["view"] = o->view;
+    j["model"] = o->model;
+    j["out"] = r.found ? nlohmann::json(o->out) : nlohmann::json(nullptr);
+    if (r.found) SaveCloud(o->out, r.segment.object);
+    if (!o->summary.empty()) WriteJsonAtomic(o->summary, j);
+    PrintLine(j.dump(2));
+    if (!r.found) std::fprintf(stderr, "graspsim extract: no cluster fits the model; nothing written\n");
+    exit_code = r.found ? kDone : kNegative;
+  });
+}
+
+}  // namespace graspsim::app

@@ -1,0 +1,76 @@
+#include "apps/pipeline/align.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "planner/error.h"
+#include "planner/metrics.h"
+#include "planner/pose.h"
+
+namespace graspsim::pipeline {
+
+AlignStageResult Align(const PointCloud& model_M, const PointCloud& view_S, const AlignStageParams& params,
+                       const AlignFrames& frames) {
+  AlignStageResult out;
+  out.frames = frames;
+  out.tolerance = params.tolerance;
+  out.result = AlignModelToView(model_M, view_S, params.align);
+  if (frames.X_WS) out.X_WO_estimated = *frames.X_WS * out.result.X_SM;
+  if (out.X_WO_estimated && frames.X_WO_true) {
+    const Eigen::Isometry3d& X_est = *out.X_WO_estimated;
+    const Eigen::Isometry3d& X_true = *frames.X_WO_true;
+    AlignError e;
+    e.translation_m = (X_est.translation() - X_true.translation()).norm();
+    e.rotation_deg = RotationAngleBetween(X_est, X_true) * 180.0 / M_PI;
+    e.add_m = Add(model_M, X_est, X_true);
+    e.add_s_m = AddS(model_M, X_est, X_true);
+    e.adds_tolerance_m = params.tolerance.adds_fraction * Diameter(model_M);
+    // correct: the pose itself, or a pose the object's symmetry cannot tell apart
+    e.within_tolerance =
+        (e.translation_m <= params.tolerance.translation_m && e.rotation_deg <= params.tolerance.rotation_deg) ||
+        e.add_s_m <= e.adds_tolerance_m;
+    out.error = e;
+  }
+  return out;
+}
+
+nlohmann::json AlignToJson(const AlignStageResult& r, const std::string& model_file, const std::string& view_file,
+                           bool wall_time) {
+  nlohmann::json j = AlignResultToJson(r.result);
+  j.erase("threads");
+  if (!wall_time)
+    for (const char* k : {"seconds", "seconds_features", "seconds_coarse", "seconds_refine"}) j[k] = nullptr;
+  j["model"] = model_file;
+  j["view"] = view_file;
+  if (r.frames.X_WS) j["X_WS"] = PoseToJson(*r.frames.X_WS);
+  if (r.X_WO_estimated) j["X_WO_estimated"] = PoseToJson(*r.X_WO_estimated);
+  if (r.frames.X_WO_true) j["X_WO_true"] = PoseToJson(*r.frames.X_WO_true);
+  if (r.error) {
+    const AlignError& e = *r.error;
+    j["error"] = {{"translation_m", e.translation_m},
+                  {"rotation_deg", e.rotation_deg},
+                  {"add_m", e.add_m},
+                  {"add_s_m", e.add_s_m},
+                  {"tolerance",
+                   {{"translation_m", r.tolerance.translation_m},
+                    {"rotation_deg", r.tolerance.rotation_deg},
+                    {"add_s_m", e.adds_tolerance_m}}},
+                  {"within_tolerance", e.within_tolerance}};
+  }
+  return j;
+}
+
+Placement PlacementFromJson(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object() || !j.contains("transform"))
+    throw InputError(source, "not an alignment file (no 'transform', the X_SM written by `graspsim align`)");
+  Placement p;
+  p.X_SM = PoseFromJson(j.at("transform"), source + ": transform");
+  if (j.contains("X_WS")) p.frames.X_WS = PoseFromJson(j.at("X_WS"), source + ": X_WS");
+  if (j.contains("X_WO_true")) p.frames.X_WO_true = PoseFromJson(j.at("X_WO_true"), source + ": X_WO_true");
+  p.converged = j.value("converged", false);
+  return p;
+}
+
+Placement PlacementOf(const AlignStageResult& r) { return {r.result.X_SM, r.frames, r.result.converged}; }
+
+}  // namespace graspsim::pipeline

@@ -1,0 +1,250 @@
+#include "apps/pipeline/run.h"
+
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "apps/pipeline/extract.h"
+#include "apps/pipeline/plan.h"
+#include "apps/pipeline/report.h"
+#include "apps/pipeline/scan.h"
+#include "apps/pipeline/simulate.h"
+#include "apps/pipeline/view.h"
+#include "apps/pipeline/world.h"
+#include "planner/error.h"
+#include "planner/io.h"
+#include "planner/pose.h"
+#include "planner/progress.h"
+#include "sim/trial_report.h"
+
+namespace graspsim::pipeline {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void MakeDirectory(const std::string& dir) {
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) == 0) {
+    if (!S_ISDIR(st.st_mode)) throw InputError(dir, "exists and is not a folder");
+    return;
+  }
+  if (::mkdir(dir.c_str(), 0775) != 0) throw InputError(dir, "cannot create the output folder");
+}
+
+}  // namespace
+
+const char* VerdictName(Verdict v) {
+  switch (v) {
+    case Verdict::kHeld: return "held";
+    case Verdict::kObjectNotFound: return "object_not_found";
+    case Verdict::kObjectNotLocated: return "object_not_located";
+    case Verdict::kNotGraspable: return "not_graspable";
+    case Verdict::kNoneHeld: return "none_held";
+  }
+  return "?";
+}
+
+RunSummary Run(const RunOptions& o) {
+  const auto t_start = Clock::now();
+  auto seconds = [&](double s) { return o.wall_time ? nlohmann::json(s) : nlohmann::json(nullptr); };
+  // the files of a run are named relative to its folder (as a chain run inside it names them)
+  const std::string dir = o.out_dir + "/";
+
+  // inputs, all checked before any long work
+  const World world = LoadWorld(o.scene_path);
+  MakeDirectory(o.out_dir);
+  CheckWritablePath(dir + "report.json");
+  const sim::Scene& scene = world.scene;
+  nlohmann::json report, stages = nlohmann::json::object(), outputs = nlohmann::json::object();
+  report["scene"] = scene.path;
+  report["seed"] = o.seed;
+  report["target"] = {{"name", world.target().name}, {"mesh", world.target().mesh}, {"X_WO", PoseToJson(world.X_WO())}};
+  report["hand"] = {{"urdf", scene.hand_urdf}, {"max_opening_m", world.hand.max_opening_m()}};
+  Verdict verdict = Verdict::kHeld;
+  std::ostringstream table;
+  table << "graspsim run " << scene.path << " (seed " << o.seed << ")\n";
+
+  // 1. scan: the six-sensor rig (paper §2), or a given model cloud
+  ReportProgress("run", "scanning " + world.target().name + " with the six-sensor rig");
+  auto t0 = Clock::now();
+  PointCloud model_O;
+  if (!o.model_path.empty()) {
+    model_O = LoadModelCloud(o.model_path);
+    stages["scan"] = {{"source", o.model_path}, {"points", model_O.size()}};
+  } else {
+    const sim::ScanParams sp = ScanParamsFromScene(scene, o.seed, o.threads);
+    sim::ScanResult scan = Scan(world.target_mesh_O(), sp);
+    model_O = std::move(scan.model);
+    nlohmann::json per_view = nlohmann::json::object();
+    for (int i = 0; i < 6; ++i) per_view[std::string(1, sim::kRigSensorNames[i])] = scan.view_points[i];
+    stages["scan"] = {{"source", "rig"},          {"points", model_O.size()},      {"fused_points", scan.fused_points},
+                      {"view_points", per_view},  {"resolution_m", sp.resolution_m}, {"noise_mm", sp.noise_mm},
+                      {"X_AO", PoseToJson(scan.X_AO)}};
+  }
+  SaveCloud(dir + "model.pcd", model_O);
+  outputs["model"] = "model.pcd";
+  stages["scan"]["seconds"] = seconds(Since(t0));
+  table << "  scan      " << model_O.size() << " model points (frame O)\n";
+
+  // 2. view and 3. extract: the work sensor's view of the scene, the object's partial view in it
+  ReportProgress("run", "work sensor view and object extraction");
+  t0 = Clock::now();
+  const sim::DepthView scene_view = WorkView(world, o.seed);
+  SaveCloud(dir + "scene_view.pcd", scene_view.cloud);
+  outputs["scene_view"] = "scene_view.pcd";
+  ExtractParams ep;
+  ep.segment.seed = o.seed;
+  const ExtractResult extracted = Extract(scene_view.cloud, model_O, ep);
+  nlohmann::json view_json = ExtractToJson(extracted, scene_view.cloud.size());
+  // against the renderer's labels (ground truth, for scoring only)
+  view_json.update(ScoreExtraction(extracted, scene_view.labels, scene.target_index));
+  view_json["X_WS"] = PoseToJson(world.X_WS());
+  if (extracted.found) {
+    SaveCloud(dir + "view.pcd", extracted.segment.object);
+    outputs["view"] = "view.pcd";
+  }
+  view_json["seconds"] = seconds(Since(t0));
+  stages["view"] = view_json;
+  table << "  view      " << scene_view.cloud.size() << " points seen, " << extracted.segment.object.size()
+        << " on the object (" << extracted.segment.planes_removed << " planes removed)\n";
+
+  // 4. align (paper §3): X_SM, so the model is known in the current pose
+  std::optional<AlignStageResult> align;
+  if (!extracted.found) {
+    verdict = Verdict::kObjectNotFound;
+  } else {
+    ReportProgress("run", "aligning the model to the partial view");
+    AlignStageParams ap;
+    ap.align.method = o.align_method;
+    ap.align.seed = o.seed;
+    ap.align.threads = o.threads;
+    ap.tolerance = o.tolerance;
+    align = Align(model_O, extracted.segment.object, ap, {world.X_WS(), world.X_WO()});
+    WriteJsonAtomic(dir + "alignment.json", AlignToJson(*align, "model.pcd", "view.pcd", o.wall_time));
+    outputs["alignment"] = "alignment.json";
+    const AlignResult& a = align->result;
+    const AlignError& e = *align->error;
+    stages["align"] = {{"method", a.method},
+                       {"converged", a.converged},
+                       {"fitness", a.fitness},
+                       {"rmse_m", a.rmse_m},
+                       {"ambiguous", a.ambiguous},
+                       {"error_translation_m", e.translation_m},
+                       {"error_rotation_deg", e.rotation_deg},
+                       {"add_m", e.add_m},
+                       {"add_s_m", e.add_s_m},
+                       {"within_tolerance", e.within_tolerance},
+                       {"seconds", seconds(a.seconds)}};
+    table << "  align     " << (a.converged ? "converged" : "NOT converged") << ", error "
+          << Fixed(e.translation_m * 1000, 1) << " mm, " << Fixed(e.rotation_deg, 2) << " deg, ADD-S "
+          << Fixed(e.add_s_m * 1000, 1) << " mm" << (e.within_tolerance ? "" : " (outside tolerance)") << ", fitness "
+          << Fixed(a.fitness, 2) << (a.ambiguous ? " (ambiguous)" : "") << "\n";
+    if (!a.converged) verdict = Verdict::kObjectNotLocated;
+  }
+
+  // 5. plan (paper §4) on the model placed where the alignment put it, in W;
+  // the grasps in the TRUE object frame O, so an alignment error shows up in
+  // physics as it would on a station
+  std::optional<PlanStageResult> plan;
+  if (verdict == Verdict::kHeld) {
+    ReportProgress("run", "planning grasps");
+    t0 = Clock::now();
+    PlanStageParams pp;
+    pp.planner.friction = scene.planner.friction;
+    pp.planner.top = o.top > 0 ? o.top : scene.planner.top;
+    pp.planner.min_width_m = scene.planner.min_width_m;
+    pp.planner.max_width_m = world.hand.max_opening_m();
+    pp.planner.threads = o.threads;
+    pp.planner.seed = o.seed;
+    pp.frame = "O";
+    plan = Plan(model_O, PlacementOf(*align), pp);
+    WriteJsonAtomic(dir + "grasps.json", PlanToJson(*plan, "model.pcd", o.wall_time));
+    outputs["grasps"] = "grasps.json";
+    const GraspSet& g = plan->grasps;
+    stages["plan"] = {{"graspable", g.graspable},
+                      {"grasps", g.grasps.size()},
+                      {"best_angle_rad", plan->stats.best_angle_rad},
+                      {"pairs_accepted", plan->stats.pairs_accepted},
+                      {"resolution_m", g.resolution_m},
+                      {"max_width_m", pp.planner.max_width_m},
+                      {"verdict", plan->stats.verdict},
+                      {"seconds", seconds(Since(t0))}};
+    table << "  plan      " << g.grasps.size() << " grasps, best angle " << Fixed(plan->stats.best_angle_rad, 4)
+          << " rad" << (g.graspable ? "" : " (not graspable)") << "\n";
+    if (!g.graspable || g.grasps.empty()) verdict = Verdict::kNotGraspable;
+  }
+
+  // 6. simulate: the trials in the zero-gravity world, against the true object
+  std::optional<SimulateResult> sim;
+  if (verdict == Verdict::kHeld) {
+    ReportProgress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
+    SimulateParams sp;
+    sp.margin = o.margin;
+    sp.threads = o.threads;
+    sp.seed = o.seed;
+    sim = Simulate(world, plan->grasps, sp, dir + "grasps.json");
+    WriteJsonAtomic(dir + "trials.json", SimulateToJson(*sim, world, "grasps.json", o.wall_time));
+    outputs["trials"] = "trials.json";
+    double sim_total = 0.0;
+    for (const auto& r : sim->trials) sim_total += r.sim_seconds;
+    stages["simulate"] = {{"trials", sim->trials.size()},
+                          {"outcomes", sim::OutcomeCounts(sim->trials)},
+                          {"best_held", sim->best_held >= 0 ? nlohmann::json(sim->best_held) : nlohmann::json(nullptr)},
+                          {"sim_seconds", sim_total},
+                          {"seconds", seconds(sim->wall_seconds)}};
+    if (sim->best_held < 0) verdict = Verdict::kNoneHeld;
+    table << "  simulate  " << sim->trials.size() << " trials, " << sim->held << " held\n\n";
+    table << "  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  phase\n";
+    for (const auto& r : sim->trials) {
+      char line[256];
+      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index,
+                    r.outcome.c_str(), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad, r.max_slip_m * 1000,
+                    r.max_slip_rad * 180 / M_PI, r.min_normal_force_n,
+                    r.failed_phase.empty() ? "-" : r.failed_phase.c_str());
+      table << line;
+    }
+  }
+
+  // 7. report: pictures, report.json, the table
+  if (o.snapshots) {
+    ReportProgress("run", "snapshots");
+    t0 = Clock::now();
+    SnapshotInputs si;
+    si.world = &world;
+    si.model_O = &model_O;
+    si.view_S = &extracted.segment.object;
+    si.align = align ? &*align : nullptr;
+    si.plan = plan ? &*plan : nullptr;
+    si.simulate = sim ? &*sim : nullptr;
+    const nlohmann::json pics = SaveSnapshots(o.out_dir, si, {o.image_width, o.image_height});
+    stages["snapshots"] = {{"images", pics}, {"seconds", seconds(Since(t0))}};
+    for (auto& [k, v] : pics.items()) outputs[k + "_png"] = v["file"];
+  }
+  const int best = sim ? sim->best_held : -1;
+  const bool held = verdict == Verdict::kHeld;
+  RunSummary out;
+  out.verdict = verdict;
+  out.exit_code = held ? 0 : 3;
+  report["stages"] = stages;
+  report["outputs"] = outputs;
+  report["verdict"] = {{"result", VerdictName(verdict)},
+                       {"held", held},
+                       {"best_trial", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)},
+                       {"exit_code", out.exit_code}};
+  report["wall_seconds"] = seconds(Since(t_start));
+  WriteJsonAtomic(dir + "report.json", report);
+  table << "\nverdict: " << VerdictName(verdict);
+  if (best >= 0) table << " (grasp #" << best << ")";
+  table << "; outputs in " << o.out_dir << "/\n";
+  out.report = report;
+  out.table = table.str();
+  return out;
+}
+
+}  // namespace graspsim::pipeline

@@ -1,0 +1,61 @@
+#include "apps/pipeline/scan.h"
+
+#include <nlohmann/json.hpp>
+
+#include "planner/pose.h"
+
+namespace graspsim::pipeline {
+
+sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int threads) {
+  sim::ScanParams p;
+  p.cube_side_m = scene.rig.cube_side_m;
+  p.noise_mm = scene.rig.noise_mm;
+  p.resolution_m = scene.rig.resolution_m;
+  p.seed = seed;
+  p.threads = threads;
+  return p;
+}
+
+sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params) {
+  return sim::ScanMesh(mesh_O, params);
+}
+
+PointCloud LoadModelCloud(const std::string& path) {
+  PointCloud model = LoadCloud(path);
+  RemoveNonFinite(model);
+  ValidateCloud(model, path, 100);
+  return model;
+}
+
+nlohmann::json ScanToJson(const sim::ScanResult& r, const sim::ScanParams& p, bool wall_time) {
+  const sim::Camera c = p.sensor.CameraAt(Eigen::Isometry3d::Identity());
+  nlohmann::json views = nlohmann::json::array();
+  nlohmann::json poses = nlohmann::json::object();
+  nlohmann::json counts = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    const std::string name(1, sim::kRigSensorNames[i]);
+    views.push_back({{"name", name}, {"points", r.view_points[i]}, {"X_A" + name, PoseToJson(r.X_A_sensor[i])}});
+    poses["X_A" + name] = PoseToJson(r.X_A_sensor[i]);
+    counts.push_back(r.view_points[i]);
+  }
+  nlohmann::json j;
+  j["frame"] = std::string(1, p.frame);
+  j["cube_side_m"] = p.cube_side_m;
+  j["noise_mm"] = p.noise_mm;
+  j["resolution_m"] = p.resolution_m;
+  j["seed"] = p.seed;
+  j["sensor"] = {{"width", c.width}, {"height", c.height}, {"fx", c.fx},  {"fy", c.fy},
+                 {"cx", c.cx},       {"cy", c.cy},         {"min_range_m", p.sensor.min_range_m},
+                 {"max_range_m", p.sensor.max_range_m}};
+  j["views"] = views;
+  j["view_points"] = counts;
+  j["poses"] = poses;
+  j["X_AO"] = PoseToJson(r.X_AO);
+  j["fused_points"] = r.fused_points;
+  j["points"] = r.model.size();
+  j["dropped_without_normal"] = r.dropped_without_normal;
+  j["seconds"] = wall_time ? nlohmann::json(r.seconds) : nlohmann::json(nullptr);
+  return j;
+}
+
+}  // namespace graspsim::pipeline

@@ -1,0 +1,48 @@
+#pragma once
+/// Stage 6, simulate: each grasp executed by the URDF hand in the zero-g
+/// world against the scene's (true) target (docs/physics.md).
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+#include "apps/pipeline/world.h"
+#include "planner/grasp.h"
+#include "sim/trial.h"
+
+namespace graspsim::pipeline {
+
+struct SimulateParams {
+  int top = 0;             ///< simulate only the first K grasps (0: all)
+  bool margin = false;     ///< also find each held grasp's holding margin (bisection, slower)
+  int threads = 1;         ///< results do not depend on it
+  uint64_t seed = 1;       ///< the run seed, recorded (trials draw nothing at random)
+};
+
+struct SimulateResult {
+  std::vector<Grasp> grasps_O;           ///< the grasps executed, target frame O
+  std::vector<sim::TrialResult> trials;  ///< trial i is grasp i
+  sim::TrialParams trial_params;
+  int best_held = -1;                    ///< index of the first held trial, -1 when none
+  int held = 0;
+  double wall_seconds = 0.0;
+  uint64_t seed = 1;
+};
+
+/// The grasps of a set in the target's frame O: frame O as it is, frame W
+/// through the scene's X_WO, any other frame F through the set's X_WF.
+/// Throws InputError naming `source` for a frame F other than O and W without X_WF.
+std::vector<Grasp> GraspsInTargetFrame(const GraspSet& set, const World& world, const std::string& source);
+
+/// Runs the trials (and margins) of `grasps` (any frame GraspsInTargetFrame accepts).
+SimulateResult Simulate(const World& world, const GraspSet& grasps, const SimulateParams& params,
+                        const std::string& source);
+
+/// trials.json: sim::TrialsDocument's keys and "grasps_file" (the grasps file
+/// as named by the caller). Without wall time every wall-clock figure is null.
+nlohmann::json SimulateToJson(const SimulateResult& result, const World& world, const std::string& grasps_file,
+                              bool wall_time = true);
+
+/// Per-trial finger forces as CSV.
+std::string SimulateForcesCsv(const SimulateResult& result);
+
+}  // namespace graspsim::pipeline

@@ -1,0 +1,19 @@
+#pragma once
+/// Stage 2, view: the work sensor S's depth view of the whole scene (object,
+/// walls, handrail, panel), frame S, with the renderer's labels (ground truth,
+/// for scoring only).
+#include <nlohmann/json_fwd.hpp>
+
+#include "apps/pipeline/world.h"
+#include "sim/depth_sensor.h"
+
+namespace graspsim::pipeline {
+
+/// The work sensor's view of the world from X_WS (scene sensors.work) with the
+/// scene's noise (sensors.work.noise_mm), drawn from StageSeed(seed, Stream::kWorkView).
+sim::DepthView WorkView(const World& world, uint64_t seed);
+
+/// Summary: scene_points, X_WS, noise_mm, seed.
+nlohmann::json WorkViewToJson(const sim::DepthView& view, const World& world, uint64_t seed);
+
+}  // namespace graspsim::pipeline
