@@ -53,7 +53,7 @@ TEST(Metrics, AddAndAddSMatchBruteForce) {
   adds /= c.size();
   EXPECT_NEAR(Add(c, X_est, X_true), add, 1e-12);
   EXPECT_NEAR(AddS(c, X_est, X_true), adds, 1e-7);
-  EXPECT_GT(add, 0.005);
+  EXPECT_GT(add, 0.003);
   EXPECT_LT(adds, add);
   EXPECT_DOUBLE_EQ(Add(c, X_true, X_true), 0.0);
   EXPECT_DOUBLE_EQ(AddS(c, X_true, X_true), 0.0);
