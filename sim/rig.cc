@@ -1,15 +1,11 @@
 #include "sim/rig.h"
 
-#include <pcl/features/normal_3d_omp.h>
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/kdtree/kdtree_flann.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cmath>
 
 #include "planner/error.h"
-#include "planner/pcl_bridge.h"
+#include "planner/fuse.h"
 #include "planner/pose.h"
 #include "planner/seed.h"
 
@@ -102,71 +98,24 @@ ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanPa
   DepthSensorParams sensor = params.sensor;
   sensor.noise_mm = params.noise_mm;
 
-  // six views, each moved into A with its sensor origin as the viewpoint
-  PointCloud fused_A;
+  // sensing: the six views, each in its sensor frame
+  std::vector<PosedView> views(6);
   for (int i = 0; i < 6; ++i) {
     const Eigen::Isometry3d& X_AS = result.X_A_sensor[i];
     result.views_S[i] = CaptureDepthView(renderer, X_AS, sensor, StageSeed(params.seed, Stream::kRigView, static_cast<uint64_t>(i)));
     result.view_points[i] = result.views_S[i].size();
-    const Eigen::Vector3f origin_A = X_AS.translation().cast<float>();
-    for (const auto& p_S : result.views_S[i].points) {
-      fused_A.points.push_back((X_AS * p_S.cast<double>()).cast<float>());
-      fused_A.viewpoints.push_back(origin_A);
-    }
+    views[i] = {result.views_S[i], X_AS};
   }
-  result.fused_points = fused_A.size();
-  if (fused_A.size() < 3) throw InputError("scan", "the sensors saw almost nothing of the mesh (is it tiny or huge?)");
-
-  // voxel grid (centroids), then each voxel's viewpoint from its nearest raw point
-  QuietPcl();
-  const auto raw = ToPclXyz(fused_A);
-  pcl::PointCloud<pcl::PointXYZ>::Ptr down(new pcl::PointCloud<pcl::PointXYZ>);
-  if (params.resolution_m > 0) {
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(raw);
-    const float leaf = static_cast<float>(params.resolution_m);
-    grid.setLeafSize(leaf, leaf, leaf);
-    grid.filter(*down);
-  } else {
-    *down = *raw;
-  }
-  pcl::KdTreeFLANN<pcl::PointXYZ> raw_tree;
-  raw_tree.setInputCloud(raw);
-  std::vector<Eigen::Vector3f> viewpoints(down->size());
-  {
-    std::vector<int> idx(1);
-    std::vector<float> d2(1);
-    for (size_t i = 0; i < down->size(); ++i) {
-      raw_tree.nearestKSearch((*down)[i], 1, idx, d2);
-      viewpoints[i] = fused_A.viewpoints[idx[0]];
-    }
-  }
-
-  // normals by local plane fit, oriented towards the sensor that saw the point
-  const double radius =
-      params.normal_radius_m > 0 ? params.normal_radius_m : std::max(0.005, 4.0 * params.resolution_m);
-  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(params.threads);
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  ne.setInputCloud(down);
-  ne.setSearchMethod(tree);
-  ne.setRadiusSearch(radius);
-  pcl::PointCloud<pcl::Normal> normals;
-  ne.compute(normals);
-
-  PointCloud model_A;
-  for (size_t i = 0; i < down->size(); ++i) {
-    Eigen::Vector3f n(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
-    if (!n.allFinite() || n.norm() < 0.5f) {
-      ++result.dropped_without_normal;
-      continue;
-    }
-    const Eigen::Vector3f p = (*down)[i].getVector3fMap();
-    if (n.dot(viewpoints[i] - p) < 0) n = -n;
-    model_A.points.push_back(p);
-    model_A.normals.push_back(n.normalized());
-    model_A.viewpoints.push_back(viewpoints[i]);
-  }
-  model_A.sensor_origin = Eigen::Vector3f::Zero();
+  // perception: fused in A, voxel grid, normals towards the seeing sensor (planner/fuse.h)
+  FuseParams fp;
+  fp.resolution_m = params.resolution_m;
+  fp.normal_radius_m = params.normal_radius_m;
+  fp.threads = params.threads;
+  FusedCloud fused = FuseViews(views, fp);
+  result.fused_points = fused.fused_points;
+  result.dropped_without_normal = fused.dropped_without_normal;
+  if (result.fused_points < 3) throw InputError("scan", "the sensors saw almost nothing of the mesh (is it tiny or huge?)");
+  PointCloud model_A = std::move(fused.model_A);
 
   // express in O unless the paper's frame A was asked for
   result.model = params.frame == 'A' ? std::move(model_A)

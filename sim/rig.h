@@ -1,9 +1,10 @@
 #pragma once
 /// The six-sensor model-building rig of the paper (§2, Fig. 1, eq. 1-3): six
 /// depth sensors A-F at the face centres of a cube, each looking at the cube
-/// centre where the object sits. The views are transformed into frame A
-/// (paper eq. 1), fused, voxel-grid downsampled and given normals oriented
-/// towards the sensor that saw each point.
+/// centre where the object sits. The rig captures the six views (sensing);
+/// planner/fuse.h moves them into frame A (paper eq. 1), fuses them,
+/// downsamples them on a voxel grid and gives them normals oriented towards
+/// the sensor that saw each point.
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
