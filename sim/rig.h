@@ -1,9 +1,10 @@
 #pragma once
 /// The six-sensor model-building rig of the paper (§2, Fig. 1, eq. 1-3): six
 /// depth sensors A-F at the face centres of a cube, each looking at the cube
-/// centre where the object sits. The views are transformed into frame A
-/// (paper eq. 1), fused, voxel-grid downsampled and given normals oriented
-/// towards the sensor that saw each point.
+/// centre where the object sits. The rig captures the six views (sensing);
+/// planner/fuse.h moves them into frame A (paper eq. 1), fuses them,
+/// downsamples them on a voxel grid and gives them normals oriented towards
+/// the sensor that saw each point.
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
@@ -39,7 +40,7 @@ struct ScanParams {
   double noise_mm = 1.5;          ///< sensor z noise sigma, mm (overrides sensor.noise_mm)
   double resolution_m = 0.0025;   ///< voxel-grid leaf of the fused model, m; 0 keeps every point
   double normal_radius_m = 0.0;   ///< normal estimation radius, m; 0: 4 x resolution (at least 5 mm)
-  uint64_t seed = 1;              ///< view i uses a seed derived from (seed, i)
+  uint64_t seed = 1;              ///< run seed; view i draws from StageSeed(seed, Stream::kRigView, i)
   char frame = 'O';               ///< frame of ScanResult::model: 'O' (object) or 'A' (sensor A, as the paper)
   int threads = 1;                ///< normal estimation threads; the result does not depend on it
   DepthSensorParams sensor;       ///< intrinsics and range of all six sensors (Kinect V2 by default)

@@ -36,10 +36,7 @@ BodyModel CompileBody(const SceneObject& o, std::vector<std::string>& warnings) 
   b.mesh_path = o.mesh;
   b.friction = o.friction;
   b.X_WO = o.X_WO;
-  MeshLoadOptions lo;
-  lo.scale = o.scale;
-  lo.allow_degenerate = true;
-  b.mesh_O = LoadMesh(o.mesh, lo);
+  b.mesh_O = LoadObjectMesh(o);
   const double density = o.density_kg_m3.value_or(1000.0);
   const auto mp = ComputeMassProperties(b.mesh_O, density);
   if (!mp) throw InputError(o.mesh, "object '" + o.name + "': mesh is not closed and consistently oriented (no volume for mass properties)");
@@ -67,6 +64,18 @@ double FrictionModel::Combine(double a, double b) {
   // btManifoldResult::calculateCombinedFriction
   constexpr double kMaxFriction = 10.0;
   return std::clamp(a * b, -kMaxFriction, kMaxFriction);
+}
+
+TriangleMesh LoadObjectMesh(const SceneObject& o) {
+  MeshLoadOptions lo;
+  lo.scale = o.scale;
+  lo.allow_degenerate = true;
+  return LoadMesh(o.mesh, lo);
+}
+
+double PlannerFriction(const Scene& scene) {
+  if (scene.planner.friction) return *scene.planner.friction;
+  return FrictionModel{scene.hand_friction}.HandContact(scene.target().friction);
 }
 
 CompileCounters GetCompileCounters() { return {MeshLoadCount(), DecomposeConvexCount()}; }
@@ -111,7 +120,7 @@ std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const 
     if (o.kind == SceneObstacle::kMesh) m.hull_points = m.mesh.vertices;
     w->obstacles_.push_back(std::move(m));
   }
-  w->planner_friction_ = scene.planner.friction ? *scene.planner.friction : w->friction_.HandContact(w->target().friction);
+  w->planner_friction_ = PlannerFriction(scene);
   if (warnings) warnings->insert(warnings->end(), notes.begin(), notes.end());
   return w;
 }

@@ -76,6 +76,14 @@ struct CompileCounters {
 };
 CompileCounters GetCompileCounters();
 
+/// An object's mesh as the world model loads it: scaled to metres, frame O,
+/// zero-area triangles dropped (with a warning in `warnings`). Throws InputError.
+TriangleMesh LoadObjectMesh(const SceneObject& object);
+
+/// The planner's friction coefficient for a scene: planner.friction when
+/// given, else FrictionModel{hand.friction}.HandContact(target friction).
+double PlannerFriction(const Scene& scene);
+
 class WorldModel {
  public:
   /// Loads every mesh of the scene (objects, mesh obstacles, hand link meshes)

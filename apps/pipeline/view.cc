@@ -1,0 +1,27 @@
+#include "apps/pipeline/view.h"
+
+#include <nlohmann/json.hpp>
+
+#include "planner/pose.h"
+#include "planner/seed.h"
+#include "sim/scene_render.h"
+
+namespace graspsim::pipeline {
+
+sim::DepthView WorkView(const sim::WorldModel& world, uint64_t seed) {
+  sim::DepthSensorParams dp;
+  dp.noise_mm = world.scene().work.noise_mm;
+  sim::Renderer sensor(dp.width, dp.height);
+  sim::AddSceneToRenderer(sensor, world, sim::SceneDrawOptions{});
+  return sim::CaptureDepthViewLabelled(sensor, world.scene().work.X_WS, dp, StageSeed(seed, Stream::kWorkView));
+}
+
+nlohmann::json WorkViewToJson(const sim::DepthView& view, const sim::WorldModel& world, uint64_t seed) {
+  return {{"scene_points", view.cloud.size()},
+          {"X_WS", PoseToJson(world.scene().work.X_WS)},
+          {"noise_mm", world.scene().work.noise_mm},
+          {"frame", "S"},
+          {"seed", seed}};
+}
+
+}  // namespace graspsim::pipeline
