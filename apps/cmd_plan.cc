@@ -91,6 +91,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     std::optional<pipeline::Placement> placement;
     if (!o->alignment.empty()) {
       placement = pipeline::PlacementFromJson(ReadJsonFile(o->alignment), o->alignment);
+      if (!placement->converged) Warn("plan: " + o->alignment + " did not converge; planning at its pose anyway");
       o->stage.frame = o->frame_given->count() > 0 ? o->params.frame : "";
     }
     o->stage.Validate();

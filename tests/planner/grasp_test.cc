@@ -67,3 +67,46 @@ TEST(GraspSet, RejectsFilesOfAnotherFormat) {
 
 }  // namespace
 }  // namespace graspsim
+
+namespace graspsim {
+namespace {
+
+TEST(TransformGrasp, MapsEveryVectorAndPoseAndRoundTrips) {
+  const Grasp g_A = SampleGrasp();
+  Eigen::Isometry3d X_BA = Eigen::Isometry3d::Identity();
+  X_BA.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
+  X_BA.translation() = Eigen::Vector3d(0.3, -0.2, 1.1);
+  const Grasp g_B = TransformGrasp(g_A, X_BA);
+  EXPECT_LT((g_B.p - X_BA * g_A.p).norm(), 1e-15);
+  EXPECT_LT((g_B.t - X_BA * g_A.t).norm(), 1e-15);
+  EXPECT_LT((g_B.normal_p - X_BA.linear() * g_A.normal_p).norm(), 1e-15);
+  EXPECT_LT((g_B.approach - X_BA.linear() * g_A.approach).norm(), 1e-15);
+  EXPECT_LT((g_B.X_CG.matrix() - (X_BA * g_A.X_CG).matrix()).cwiseAbs().maxCoeff(), 1e-15);
+  // widths and angles are frame-free
+  EXPECT_EQ(g_B.width_m, g_A.width_m);
+  EXPECT_NEAR((g_B.t - g_B.p).norm(), (g_A.t - g_A.p).norm(), 1e-12);
+  const Grasp back = TransformGrasp(g_B, X_BA.inverse());
+  EXPECT_LT((back.p - g_A.p).norm(), 1e-12);
+  EXPECT_LT((back.X_CG.matrix() - g_A.X_CG.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(GraspSet, DeclaredFramePoseRoundTripsAndValuesAreKeptAsWritten) {
+  GraspSet s;
+  s.frame = "S";
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  X_WS.translation() = Eigen::Vector3d(0, -0.8, 1.1);
+  s.X_WF = X_WS;
+  Grasp g = SampleGrasp();
+  g.normal_p = Eigen::Vector3d(1.0000001, 0, 0);  // unit within 1e-3: read as written
+  s.grasps = {g};
+  const nlohmann::json j = GraspSetToJson(s);
+  EXPECT_TRUE(j.contains("X_WS"));
+  const GraspSet r = GraspSetFromJson(j, "g.json");
+  ASSERT_TRUE(r.X_WF.has_value());
+  EXPECT_EQ(r.X_WF->matrix(), X_WS.matrix());
+  EXPECT_EQ(r.grasps[0].normal_p, g.normal_p);
+  EXPECT_FALSE(GraspSetFromJson(GraspSetToJson(GraspSet{}), "g.json").X_WF.has_value());
+}
+
+}  // namespace
+}  // namespace graspsim
