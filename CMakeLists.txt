@@ -14,6 +14,7 @@ option(GRASPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRASPSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 include(cmake/Dependencies.cmake)
+include(cmake/Layers.cmake)
 
 add_compile_options(-Wall -Wextra)
 

@@ -1,8 +1,10 @@
-# The graspsim executable: command-line interface only (DESIGN.md §3).
+# The graspsim executable: the command-line interface only (docs/design.md, "Layers").
 add_subdirectory(pipeline)
 file(GLOB GRASPSIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(graspsim ${GRASPSIM_APP_SOURCES})
-target_link_libraries(graspsim PRIVATE graspsim::pipeline graspsim::sim graspsim::planner CLI11::CLI11 Threads::Threads)
+graspsim_include_roots(graspsim apps)
+target_link_libraries(graspsim PRIVATE graspsim::pipeline graspsim::sim graspsim::planner graspsim::base
+                                       CLI11::CLI11 Threads::Threads)
 set_target_properties(graspsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # the bundled scenes and models, for `run`'s default scene
 target_compile_definitions(graspsim PRIVATE GRASPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

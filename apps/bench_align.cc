@@ -10,11 +10,11 @@
 #include "apps/bench.h"
 #include "planner/align.h"
 #include "planner/align_synth.h"
-#include "planner/error.h"
+#include "base/error.h"
 #include "planner/metrics.h"
-#include "planner/pose.h"
-#include "planner/seed.h"
-#include "planner/progress.h"
+#include "base/pose.h"
+#include "base/seed.h"
+#include "base/progress.h"
 #include "sim/mesh.h"
 
 namespace graspsim::app {

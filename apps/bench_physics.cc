@@ -6,7 +6,7 @@
 #include <string>
 
 #include "apps/bench.h"
-#include "planner/grasp.h"
+#include "base/grasp.h"
 #include "sim/bullet_hand.h"
 #include "sim/scene.h"
 #include "sim/trial.h"

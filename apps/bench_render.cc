@@ -7,9 +7,10 @@
 #include <unistd.h>
 
 #include "apps/bench.h"
-#include "planner/io.h"
+#include "base/io.h"
 #include "sim/depth_sensor.h"
 #include "sim/render.h"
+#include "pipeline/scan.h"
 #include "sim/rig.h"
 
 namespace graspsim::app {
@@ -74,7 +75,7 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
   {
     sim::Renderer snap(1280, 960);
     snap.AddMesh(object, Eigen::Isometry3d::Identity(), Eigen::Vector3f(0.72f, 0.72f, 0.72f));
-    const sim::ScanResult scan = sim::ScanMesh(object, sim::ScanParams{});
+    const sim::ScanResult scan = pipeline::Scan(object, sim::ScanParams{});
     snap.AddPoints(scan.model, Eigen::Isometry3d::Identity(), Eigen::Vector3f(0.9f, 0.1f, 0.1f), 3.0f);
     const sim::Camera cam = sim::FramingCamera(snap.Bounds(), 1280, 960);
     snap.RenderColor(cam);
@@ -102,7 +103,7 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     p.seed = ctx.seed;
     p.threads = ctx.threads;
     const auto t0 = std::chrono::steady_clock::now();
-    const sim::ScanResult scan = sim::ScanMesh(object, p);
+    const sim::ScanResult scan = pipeline::Scan(object, p);
     out["scan"] = {{"seconds", Since(t0)}, {"fused_points", scan.fused_points}, {"model_points", scan.model.size()},
                    {"resolution_m", p.resolution_m}};
   }

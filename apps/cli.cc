@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <thread>
 
-#include "planner/error.h"
-#include "planner/progress.h"
+#include "base/error.h"
+#include "base/progress.h"
 
 namespace graspsim::app {
 

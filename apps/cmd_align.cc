@@ -2,14 +2,14 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "apps/pipeline/align.h"
+#include "pipeline/align.h"
 #include "sim/scene.h"
 #include "planner/align.h"
 #include "planner/cloud.h"
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/pose.h"
-#include "planner/progress.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/pose.h"
+#include "base/progress.h"
 
 namespace graspsim::app {
 

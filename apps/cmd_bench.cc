@@ -4,9 +4,9 @@
 #include <cstdio>
 
 #include "apps/bench.h"
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/progress.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/progress.h"
 
 namespace graspsim::app {
 

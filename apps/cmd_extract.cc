@@ -3,10 +3,10 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "apps/pipeline/extract.h"
+#include "pipeline/extract.h"
 #include "planner/cloud.h"
-#include "planner/error.h"
-#include "planner/io.h"
+#include "base/error.h"
+#include "base/io.h"
 
 namespace graspsim::app {
 

@@ -4,8 +4,8 @@
 
 #include "apps/cli.h"
 #include "planner/cloud.h"
-#include "planner/error.h"
-#include "planner/io.h"
+#include "base/error.h"
+#include "base/io.h"
 #include "sim/mesh.h"
 
 namespace graspsim::app {

@@ -3,14 +3,14 @@
 #include <optional>
 
 #include "apps/cli.h"
-#include "apps/pipeline/plan.h"
+#include "pipeline/plan.h"
 #include "sim/world_model.h"
 #include "planner/cloud.h"
-#include "planner/error.h"
-#include "planner/grasp.h"
+#include "base/error.h"
+#include "base/grasp.h"
 #include "planner/grasp_search.h"
-#include "planner/io.h"
-#include "planner/progress.h"
+#include "base/io.h"
+#include "base/progress.h"
 
 namespace graspsim::app {
 

@@ -4,8 +4,8 @@
 #include <cstdio>
 
 #include "apps/cli.h"
-#include "planner/io.h"
-#include "apps/pipeline/run.h"
+#include "base/io.h"
+#include "pipeline/run.h"
 
 namespace graspsim::app {
 

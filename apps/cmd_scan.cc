@@ -3,13 +3,13 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "apps/pipeline/scan.h"
+#include "pipeline/scan.h"
 #include "sim/world_model.h"
 #include "planner/cloud.h"
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/pose.h"
-#include "planner/progress.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/pose.h"
+#include "base/progress.h"
 #include "sim/mesh.h"
 #include "sim/rig.h"
 

@@ -3,12 +3,12 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "apps/pipeline/simulate.h"
+#include "pipeline/simulate.h"
 #include "sim/world_model.h"
-#include "planner/error.h"
-#include "planner/grasp.h"
-#include "planner/io.h"
-#include "planner/progress.h"
+#include "base/error.h"
+#include "base/grasp.h"
+#include "base/io.h"
+#include "base/progress.h"
 
 namespace graspsim::app {
 

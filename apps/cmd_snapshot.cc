@@ -5,9 +5,9 @@
 
 #include "apps/cli.h"
 #include "planner/cloud.h"
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/pose.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
 

@@ -4,7 +4,7 @@
 #include <exception>
 
 #include "apps/cli.h"
-#include "planner/error.h"
+#include "base/error.h"
 
 int main(int argc, char** argv) {
   using namespace graspsim::app;

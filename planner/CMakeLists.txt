@@ -1,9 +1,11 @@
-# graspsim::planner — clouds, features, alignment and grasp search (DESIGN.md §3).
-# Sources are listed by glob so that each module can be added as a file pair.
+# graspsim::planner — perception and planning: cloud files, normals, rig fusion, FPFH, extraction,
+# alignment, grasp-pair search and ranking (docs/design.md, "Layers"). PCL stays inside: the
+# headers that carry PCL types (pcl_bridge.h, pcd_header.h, *_internal.h) are private.
+add_subdirectory(base)
 file(GLOB GRASPSIM_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(graspsim_planner ${GRASPSIM_PLANNER_SOURCES})
 add_library(graspsim::planner ALIAS graspsim_planner)
-target_include_directories(graspsim_planner PUBLIC ${PROJECT_SOURCE_DIR})
+graspsim_include_roots(graspsim_planner planner PRIVATE_HEADERS pcl_bridge.h pcd_header.h)
 target_link_libraries(graspsim_planner
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC graspsim::base
   PRIVATE graspsim_pcl Threads::Threads)

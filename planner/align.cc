@@ -15,11 +15,11 @@
 #include <random>
 #include <unordered_map>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "planner/features.h"
 #include "planner/pcl_bridge.h"
-#include "planner/pose.h"
-#include "planner/seed.h"
+#include "base/pose.h"
+#include "base/seed.h"
 
 namespace graspsim {
 

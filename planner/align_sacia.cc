@@ -8,7 +8,7 @@
 
 #include "planner/align_internal.h"
 #include "planner/pcl_bridge.h"
-#include "planner/seed.h"
+#include "base/seed.h"
 
 namespace graspsim::internal {
 

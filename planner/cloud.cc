@@ -14,11 +14,11 @@
 #include <limits>
 #include <sstream>
 
-#include "planner/error.h"
-#include "planner/io.h"
+#include "base/error.h"
+#include "base/io.h"
 #include "planner/pcl_bridge.h"
 #include "planner/pcd_header.h"
-#include "planner/ply_header.h"
+#include "base/ply_header.h"
 
 namespace graspsim {
 
@@ -267,38 +267,6 @@ void ValidateCloud(const PointCloud& cloud, const std::string& source, size_t mi
       if (n.norm() < 1e-6f) throw InputError(source, "normal " + std::to_string(i) + " has zero length");
     }
   }
-}
-
-size_t RemoveNonFinite(PointCloud& cloud) {
-  size_t kept = 0;
-  const bool nrm = cloud.has_normals();
-  const bool vp = !cloud.viewpoints.empty();
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const bool ok = cloud.points[i].allFinite() && (!nrm || cloud.normals[i].allFinite());
-    if (!ok) continue;
-    cloud.points[kept] = cloud.points[i];
-    if (nrm) cloud.normals[kept] = cloud.normals[i];
-    if (vp) cloud.viewpoints[kept] = cloud.viewpoints[i];
-    ++kept;
-  }
-  const size_t dropped = cloud.size() - kept;
-  cloud.points.resize(kept);
-  if (nrm) cloud.normals.resize(kept);
-  if (vp) cloud.viewpoints.resize(kept);
-  return dropped;
-}
-
-PointCloud TransformCloud(const PointCloud& in, const Eigen::Matrix4d& X_BA) {
-  PointCloud out = in;
-  // in double, so that a rigid transform and its inverse round-trip closely
-  const Eigen::Matrix3d R = X_BA.topLeftCorner<3, 3>();
-  const Eigen::Vector3d t = X_BA.topRightCorner<3, 1>();
-  auto move = [&](const Eigen::Vector3f& p) -> Eigen::Vector3f { return (R * p.cast<double>() + t).cast<float>(); };
-  for (auto& p : out.points) p = move(p);
-  for (auto& n : out.normals) n = (R * n.cast<double>()).cast<float>();
-  for (auto& v : out.viewpoints) v = move(v);
-  out.sensor_origin = move(in.sensor_origin);
-  return out;
 }
 
 }  // namespace graspsim

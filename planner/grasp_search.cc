@@ -8,7 +8,7 @@
 #include <sstream>
 #include <thread>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "planner/normals.h"
 #include "planner/orient_normals.h"
 

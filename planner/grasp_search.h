@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "planner/cloud.h"
-#include "planner/grasp.h"
+#include "base/grasp.h"
 
 namespace graspsim {
 

@@ -6,7 +6,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "planner/cloud.h"
+#include "base/cloud.h"
 
 namespace graspsim {
 

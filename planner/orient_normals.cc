@@ -7,7 +7,7 @@
 #include <queue>
 #include <tuple>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "planner/pcl_bridge.h"
 
 namespace graspsim {

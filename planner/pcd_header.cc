@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "planner/error.h"
+#include "base/error.h"
 
 namespace graspsim {
 

@@ -11,7 +11,7 @@
 #include <cstdlib>
 
 #include "planner/pcl_bridge.h"
-#include "planner/seed.h"
+#include "base/seed.h"
 
 namespace graspsim {
 

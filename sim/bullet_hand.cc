@@ -6,7 +6,7 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "sim/bullet_internal.h"
 
 namespace graspsim::sim {

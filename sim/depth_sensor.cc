@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "planner/error.h"
+#include "base/error.h"
 
 namespace graspsim::sim {
 

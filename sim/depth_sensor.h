@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "planner/cloud.h"
+#include "base/cloud.h"
 #include "sim/render.h"
 
 namespace graspsim::sim {

@@ -15,10 +15,10 @@
 #include <random>
 #include <tuple>
 
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/ply_header.h"
-#include "planner/progress.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/ply_header.h"
+#include "base/progress.h"
 
 namespace graspsim::sim {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/cloud.h"
+#include "base/cloud.h"
 
 namespace graspsim::sim {
 

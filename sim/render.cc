@@ -10,9 +10,9 @@
 #include <cstdlib>
 #include <limits>
 
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/pose.h"
 
 namespace graspsim::sim {
 

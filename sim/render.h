@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/cloud.h"
+#include "base/cloud.h"
 #include "sim/mesh.h"
 
 namespace graspsim::sim {

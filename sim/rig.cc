@@ -4,10 +4,9 @@
 #include <cstdio>
 #include <cmath>
 
-#include "planner/error.h"
-#include "planner/fuse.h"
-#include "planner/pose.h"
-#include "planner/seed.h"
+#include "base/error.h"
+#include "base/pose.h"
+#include "base/seed.h"
 
 namespace graspsim::sim {
 
@@ -66,14 +65,13 @@ void ScanParams::Validate() const {
                                  " m from each sensor) is outside the sensor range");
 }
 
-ScanResult ScanMesh(const TriangleMesh& mesh_O, const ScanParams& params) {
+ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params) {
   params.Validate();
   Renderer renderer(params.sensor.width, params.sensor.height);
-  return ScanMesh(renderer, mesh_O, params);
+  return CaptureRigViews(renderer, mesh_O, params);
 }
 
-ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params) {
-  const auto t0 = std::chrono::steady_clock::now();
+ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params) {
   params.Validate();
   if (mesh_O.triangles.empty()) throw InputError("scan", "mesh has no triangles");
   // every surface must be farther than the minimum range from every sensor
@@ -99,28 +97,11 @@ ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanPa
   sensor.noise_mm = params.noise_mm;
 
   // sensing: the six views, each in its sensor frame
-  std::vector<PosedView> views(6);
   for (int i = 0; i < 6; ++i) {
     const Eigen::Isometry3d& X_AS = result.X_A_sensor[i];
     result.views_S[i] = CaptureDepthView(renderer, X_AS, sensor, StageSeed(params.seed, Stream::kRigView, static_cast<uint64_t>(i)));
     result.view_points[i] = result.views_S[i].size();
-    views[i] = {result.views_S[i], X_AS};
   }
-  // perception: fused in A, voxel grid, normals towards the seeing sensor (planner/fuse.h)
-  FuseParams fp;
-  fp.resolution_m = params.resolution_m;
-  fp.normal_radius_m = params.normal_radius_m;
-  fp.threads = params.threads;
-  FusedCloud fused = FuseViews(views, fp);
-  result.fused_points = fused.fused_points;
-  result.dropped_without_normal = fused.dropped_without_normal;
-  if (result.fused_points < 3) throw InputError("scan", "the sensors saw almost nothing of the mesh (is it tiny or huge?)");
-  PointCloud model_A = std::move(fused.model_A);
-
-  // express in O unless the paper's frame A was asked for
-  result.model = params.frame == 'A' ? std::move(model_A)
-                                     : TransformCloud(model_A, result.X_AO.inverse(Eigen::Isometry).matrix());
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 

@@ -2,14 +2,14 @@
 /// The six-sensor model-building rig of the paper (§2, Fig. 1, eq. 1-3): six
 /// depth sensors A-F at the face centres of a cube, each looking at the cube
 /// centre where the object sits. The rig captures the six views (sensing);
-/// planner/fuse.h moves them into frame A (paper eq. 1), fuses them,
+/// the scan stage (pipeline::Scan with planner/fuse.h) moves them into frame A (paper eq. 1), fuses them,
 /// downsamples them on a voxel grid and gives them normals oriented towards
 /// the sensor that saw each point.
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 
-#include "planner/cloud.h"
+#include "base/cloud.h"
 #include "sim/depth_sensor.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
@@ -50,7 +50,7 @@ struct ScanParams {
 };
 
 struct ScanResult {
-  PointCloud model;                               ///< fused model in ScanParams::frame, points + unit normals
+  PointCloud model;                               ///< fused model in ScanParams::frame, points + unit normals (pipeline::Scan)
   std::array<PointCloud, 6> views_S;              ///< each sensor's raw view in its own frame
   std::array<size_t, 6> view_points{};            ///< points per view
   std::array<Eigen::Isometry3d, 6> X_A_sensor;    ///< X_AA..X_AF
@@ -60,13 +60,15 @@ struct ScanResult {
   double seconds = 0.0;                           ///< wall time
 };
 
-/// Scans a mesh given in its frame O, placed at the cube centre (RigObjectPose_A).
-/// Throws InputError for a mesh without triangles, a mesh reaching closer to a
-/// sensor than its minimum range (|coordinate| >= s/2 - min_range), a mesh the
-/// sensors barely see, or bad parameters.
-ScanResult ScanMesh(const TriangleMesh& mesh_O, const ScanParams& params);
+/// The rig's sensing half: the six raw views of a mesh given in its frame O,
+/// placed at the cube centre (RigObjectPose_A), each in its sensor's frame.
+/// Fills views_S, view_points, X_A_sensor and X_AO; the fused model is
+/// perception (pipeline::Scan fuses the views with planner/fuse.h). Throws
+/// InputError for a mesh without triangles, a mesh reaching closer to a sensor
+/// than its minimum range (|coordinate| >= s/2 - min_range), or bad parameters.
+ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params);
 /// Same, reusing a renderer (its items are replaced by the mesh).
-ScanResult ScanMesh(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params);
+ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params);
 
 /// The bundled object like the paper's (models/paper_object.stl): a box body
 /// 160 x 100 x 80 mm centred at O with a bar handle on top: two 15 x 15 x

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <set>
 
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/pose.h"
 
 namespace graspsim::sim {
 

@@ -10,8 +10,8 @@
 #include <mutex>
 #include <thread>
 
-#include "planner/error.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/pose.h"
 #include "sim/bullet_internal.h"
 
 namespace graspsim::sim {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/grasp.h"
+#include "base/grasp.h"
 #include "sim/bullet_hand.h"
 #include "sim/mesh.h"
 #include "sim/scene.h"

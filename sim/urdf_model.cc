@@ -11,8 +11,8 @@
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
-#include "planner/error.h"
-#include "planner/io.h"
+#include "base/error.h"
+#include "base/io.h"
 
 namespace graspsim::sim {
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "sim/collision_shapes.h"
 
 namespace graspsim::sim {

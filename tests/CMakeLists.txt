@@ -7,7 +7,7 @@ foreach(src ${GRASPSIM_TEST_SOURCES})
   get_filename_component(name ${rel} NAME_WE)
   set(target ${dir}_${name})
   add_executable(${target} ${src})
-  target_link_libraries(${target} PRIVATE graspsim::sim graspsim::planner GTest::gtest GTest::gtest_main Threads::Threads)
+  target_link_libraries(${target} PRIVATE graspsim::pipeline graspsim::sim graspsim::planner graspsim::base GTest::gtest GTest::gtest_main Threads::Threads)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     GRASPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -15,3 +15,6 @@ foreach(src ${GRASPSIM_TEST_SOURCES})
   add_dependencies(${target} graspsim)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
 endforeach()
+
+# include roots enforce the layering: forbidden includes must not compile
+add_subdirectory(layering)

@@ -1,11 +1,11 @@
-#include "apps/pipeline/align.h"
+#include "pipeline/align.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "planner/metrics.h"
-#include "planner/pose.h"
+#include "base/pose.h"
 
 namespace graspsim::pipeline {
 

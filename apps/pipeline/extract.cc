@@ -1,4 +1,4 @@
-#include "apps/pipeline/extract.h"
+#include "pipeline/extract.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,9 +1,9 @@
-#include "apps/pipeline/plan.h"
+#include "pipeline/plan.h"
 
 #include <nlohmann/json.hpp>
 
-#include "planner/error.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/pose.h"
 
 namespace graspsim::pipeline {
 

@@ -6,9 +6,9 @@
 #include <optional>
 #include <string>
 
-#include "apps/pipeline/align.h"
+#include "pipeline/align.h"
 #include "planner/cloud.h"
-#include "planner/grasp.h"
+#include "base/grasp.h"
 #include "planner/grasp_search.h"
 
 namespace graspsim::pipeline {

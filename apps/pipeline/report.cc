@@ -1,11 +1,11 @@
-#include "apps/pipeline/report.h"
+#include "pipeline/report.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "planner/metrics.h"
-#include "planner/pose.h"
+#include "base/pose.h"
 #include "sim/render.h"
 #include "sim/scene_render.h"
 

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "apps/pipeline/align.h"
-#include "apps/pipeline/plan.h"
-#include "apps/pipeline/simulate.h"
+#include "pipeline/align.h"
+#include "pipeline/plan.h"
+#include "pipeline/simulate.h"
 #include "sim/world_model.h"
 
 namespace graspsim::pipeline {

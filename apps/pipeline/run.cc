@@ -1,4 +1,4 @@
-#include "apps/pipeline/run.h"
+#include "pipeline/run.h"
 
 #include <sys/stat.h>
 
@@ -7,17 +7,17 @@
 #include <cstdio>
 #include <sstream>
 
-#include "apps/pipeline/extract.h"
-#include "apps/pipeline/plan.h"
-#include "apps/pipeline/report.h"
-#include "apps/pipeline/scan.h"
-#include "apps/pipeline/simulate.h"
-#include "apps/pipeline/view.h"
+#include "pipeline/extract.h"
+#include "pipeline/plan.h"
+#include "pipeline/report.h"
+#include "pipeline/scan.h"
+#include "pipeline/simulate.h"
+#include "pipeline/view.h"
 #include "sim/world_model.h"
-#include "planner/error.h"
-#include "planner/io.h"
-#include "planner/pose.h"
-#include "planner/progress.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/pose.h"
+#include "base/progress.h"
 #include "sim/trial_report.h"
 
 namespace graspsim::pipeline {

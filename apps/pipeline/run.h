@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "apps/pipeline/align.h"
+#include "pipeline/align.h"
 
 namespace graspsim::pipeline {
 

@@ -1,8 +1,12 @@
-#include "apps/pipeline/scan.h"
+#include "pipeline/scan.h"
 
 #include <nlohmann/json.hpp>
 
-#include "planner/pose.h"
+#include <chrono>
+
+#include "base/error.h"
+#include "base/pose.h"
+#include "planner/fuse.h"
 
 namespace graspsim::pipeline {
 
@@ -17,7 +21,25 @@ sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int 
 }
 
 sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params) {
-  return sim::ScanMesh(mesh_O, params);
+  const auto t0 = std::chrono::steady_clock::now();
+  // sensing: the six views, each in its sensor frame
+  sim::ScanResult result = sim::CaptureRigViews(mesh_O, params);
+  // perception: fused in A (paper eq. 1), voxel grid, normals towards the seeing sensor
+  std::vector<PosedView> views(6);
+  for (int i = 0; i < 6; ++i) views[i] = {result.views_S[i], result.X_A_sensor[i]};
+  FuseParams fp;
+  fp.resolution_m = params.resolution_m;
+  fp.normal_radius_m = params.normal_radius_m;
+  fp.threads = params.threads;
+  FusedCloud fused = FuseViews(views, fp);
+  result.fused_points = fused.fused_points;
+  result.dropped_without_normal = fused.dropped_without_normal;
+  if (result.fused_points < 3) throw InputError("scan", "the sensors saw almost nothing of the mesh (is it tiny or huge?)");
+  // in O unless the paper's frame A was asked for
+  result.model = params.frame == 'A' ? std::move(fused.model_A)
+                                     : TransformCloud(fused.model_A, result.X_AO.inverse(Eigen::Isometry).matrix());
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
 }
 
 PointCloud LoadModelCloud(const std::string& path) {

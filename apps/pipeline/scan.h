@@ -14,8 +14,9 @@ namespace graspsim::pipeline {
 /// with the run's seed and threads; the rest sim::ScanParams' defaults.
 sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int threads);
 
-/// Scans a mesh in its frame O (sim::ScanMesh: InputError for a mesh the rig
-/// cannot scan or bad parameters).
+/// Scans a mesh in its frame O: the rig's six views (sim::CaptureRigViews), fused
+/// into the model (planner/fuse.h). Throws InputError for a mesh the rig
+/// cannot scan or sees almost nothing of, or bad parameters.
 sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params);
 
 /// A model cloud from a file (frame O): non-finite points dropped, then at

@@ -1,11 +1,11 @@
-#include "apps/pipeline/simulate.h"
+#include "pipeline/simulate.h"
 
 #include <atomic>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "sim/trial_report.h"
 
 namespace graspsim::pipeline {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "sim/world_model.h"
-#include "planner/grasp.h"
+#include "base/grasp.h"
 #include "sim/trial.h"
 
 namespace graspsim::pipeline {

@@ -1,9 +1,9 @@
-#include "apps/pipeline/view.h"
+#include "pipeline/view.h"
 
 #include <nlohmann/json.hpp>
 
-#include "planner/pose.h"
-#include "planner/seed.h"
+#include "base/pose.h"
+#include "base/seed.h"
 #include "sim/scene_render.h"
 
 namespace graspsim::pipeline {

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/cloud.h"
-#include "planner/io.h"
+#include "base/io.h"
 #include "tests/planner/align_test.h"
 
 namespace graspsim {

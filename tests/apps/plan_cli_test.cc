@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "planner/cloud.h"
-#include "planner/grasp.h"
+#include "base/grasp.h"
 #include "sim/mesh.h"
 
 namespace graspsim {

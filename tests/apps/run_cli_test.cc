@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/cloud.h"
-#include "planner/grasp.h"
+#include "base/grasp.h"
 #include "sim/render.h"
 #include "tests/fixture.h"
 

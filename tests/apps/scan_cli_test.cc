@@ -12,7 +12,7 @@
 #include <string>
 
 #include "planner/cloud.h"
-#include "planner/pose.h"
+#include "base/pose.h"
 #include "sim/render.h"
 
 namespace {

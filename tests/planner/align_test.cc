@@ -6,7 +6,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "planner/metrics.h"
 #include "tests/planner/align_test.h"
 

@@ -4,7 +4,7 @@
 #include <random>
 
 #include "planner/align_synth.h"
-#include "planner/pose.h"
+#include "base/pose.h"
 #include "sim/mesh.h"
 
 namespace graspsim::testing {

@@ -9,7 +9,7 @@
 #include <limits>
 #include <random>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "tests/fixture.h"
 
 namespace graspsim {

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "planner/cloud.h"
-#include "planner/error.h"
+#include "base/error.h"
 #include "planner/normals.h"
 #include "planner/orient_normals.h"
 #include "sim/mesh.h"

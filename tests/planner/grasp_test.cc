@@ -1,10 +1,10 @@
-#include "planner/grasp.h"
+#include "base/grasp.h"
 
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "planner/error.h"
+#include "base/error.h"
 
 namespace graspsim {
 namespace {

@@ -1,11 +1,11 @@
-#include "planner/io.h"
+#include "base/io.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "tests/fixture.h"
 
 namespace graspsim {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "planner/pose.h"
+#include "base/pose.h"
 
 namespace graspsim {
 namespace {

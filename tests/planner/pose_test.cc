@@ -1,11 +1,11 @@
-#include "planner/pose.h"
+#include "base/pose.h"
 
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "tests/fixture.h"
 
 namespace graspsim {

@@ -1,5 +1,5 @@
 // planner/seed.h: one derivation of every random stream from the run seed.
-#include "planner/seed.h"
+#include "base/seed.h"
 
 #include <gtest/gtest.h>
 

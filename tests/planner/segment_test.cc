@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "planner/pose.h"
+#include "base/pose.h"
 #include "sim/mesh.h"
 
 namespace graspsim {

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "planner/error.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/pose.h"
 #include "sim/mesh.h"
 
 namespace graspsim::sim {

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <limits>
 
-#include "planner/error.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/pose.h"
 #include "tests/fixture.h"
 
 namespace graspsim::sim {

@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "planner/error.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/pose.h"
 #include "sim/mesh.h"
 
 namespace graspsim::sim {

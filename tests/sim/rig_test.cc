@@ -1,5 +1,6 @@
 // Six-sensor rig: paper eq. 3, geometry of the poses, scans of a sphere and a
 // box, determinism, the bundled paper object.
+#include "pipeline/scan.h"
 #include "sim/rig.h"
 
 #include <gtest/gtest.h>
@@ -13,7 +14,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "sim/mesh.h"
 
 namespace graspsim::sim {
@@ -83,7 +84,7 @@ TEST(Rig, PoseTimesInverseIsIdentity) {
 
 TEST(Rig, ScanOfSphereStaysOnTheSphereAndCoversAllSides) {
   const double r = 0.1, sigma = 1.5e-3;
-  const ScanResult s = ScanMesh(MakeIcosphere(r, 4), FastScan(1.5));
+  const ScanResult s = graspsim::pipeline::Scan(MakeIcosphere(r, 4), FastScan(1.5));
   ASSERT_GT(s.model.size(), 1000u);
   ASSERT_EQ(s.model.normals.size(), s.model.size());
   for (int i = 0; i < 6; ++i) EXPECT_GT(s.view_points[i], 1000u) << kRigSensorNames[i];
@@ -108,7 +109,7 @@ TEST(Rig, ScanOfBoxHasAllSixFacesAndNothingInside) {
   const Eigen::Vector3d size(0.2, 0.12, 0.08);
   const Eigen::Vector3d h = 0.5 * size;
   const double sigma = 1.5e-3;
-  const ScanResult s = ScanMesh(MakeBox(size), FastScan(1.5));
+  const ScanResult s = graspsim::pipeline::Scan(MakeBox(size), FastScan(1.5));
   ASSERT_GT(s.model.size(), 500u);
   int on_face[6] = {0, 0, 0, 0, 0, 0};
   std::vector<double> angles_deg;
@@ -147,9 +148,9 @@ TEST(Rig, ScanOfBoxHasAllSixFacesAndNothingInside) {
 
 TEST(Rig, FrameAIsFrameOMovedByX_AO) {
   ScanParams p = FastScan(1.0);
-  const ScanResult o = ScanMesh(MakeBox({0.1, 0.1, 0.1}), p);
+  const ScanResult o = graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p);
   p.frame = 'A';
-  const ScanResult a = ScanMesh(MakeBox({0.1, 0.1, 0.1}), p);
+  const ScanResult a = graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p);
   ASSERT_EQ(o.model.size(), a.model.size());
   for (size_t i = 0; i < o.model.size(); ++i)
     ASSERT_LT(((a.X_AO * o.model.points[i].cast<double>()) - a.model.points[i].cast<double>()).norm(), 1e-6);
@@ -160,11 +161,11 @@ TEST(Rig, SameSeedGivesByteIdenticalPcd) {
   ScanParams p = FastScan(1.5);
   p.seed = 77;
   const std::string a = TempPath("a.pcd"), b = TempPath("b.pcd"), c = TempPath("c.pcd");
-  SaveCloud(a, ScanMesh(MakeIcosphere(0.08, 3), p).model);
+  SaveCloud(a, graspsim::pipeline::Scan(MakeIcosphere(0.08, 3), p).model);
   p.threads = 2;  // the thread count does not matter
-  SaveCloud(b, ScanMesh(MakeIcosphere(0.08, 3), p).model);
+  SaveCloud(b, graspsim::pipeline::Scan(MakeIcosphere(0.08, 3), p).model);
   p.seed = 78;
-  SaveCloud(c, ScanMesh(MakeIcosphere(0.08, 3), p).model);
+  SaveCloud(c, graspsim::pipeline::Scan(MakeIcosphere(0.08, 3), p).model);
   const std::string sa = Slurp(a), sb = Slurp(b), sc = Slurp(c);
   EXPECT_GT(sa.size(), 1000u);
   EXPECT_EQ(sa, sb);
@@ -173,19 +174,19 @@ TEST(Rig, SameSeedGivesByteIdenticalPcd) {
 }
 
 TEST(Rig, BadInputThrows) {
-  EXPECT_THROW(ScanMesh(TriangleMesh{}, FastScan(1.5)), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(TriangleMesh{}, FastScan(1.5)), InputError);
   ScanParams p = FastScan(1.5);
   p.cube_side_m = 0;
-  EXPECT_THROW(ScanMesh(MakeBox({0.1, 0.1, 0.1}), p), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), InputError);
   p = FastScan(1.5);
   p.cube_side_m = 0.6;  // centre 0.3 m away: closer than the 0.5 m minimum range
-  EXPECT_THROW(ScanMesh(MakeBox({0.1, 0.1, 0.1}), p), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), InputError);
   p = FastScan(1.5);
   p.frame = 'X';
-  EXPECT_THROW(ScanMesh(MakeBox({0.1, 0.1, 0.1}), p), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), InputError);
   EXPECT_THROW(RigPoses_A(-1), InputError);
   // too big for the rig: 0.35 m from the centre, closer than 0.5 m to a sensor
-  EXPECT_THROW(ScanMesh(MakeBox({0.7, 0.1, 0.1}), FastScan(1.5)), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.7, 0.1, 0.1}), FastScan(1.5)), InputError);
 }
 
 TEST(PaperObject, BundledStlMatchesTheGenerator) {

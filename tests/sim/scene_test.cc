@@ -5,7 +5,7 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "sim/scene.h"
 
 namespace graspsim::sim {

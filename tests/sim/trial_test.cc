@@ -4,7 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "planner/grasp.h"
+#include "base/grasp.h"
 #include "sim/bullet_hand.h"
 #include "sim/scene.h"
 #include "sim/trial.h"

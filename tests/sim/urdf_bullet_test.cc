@@ -8,7 +8,7 @@
 #include <unistd.h>
 #include <random>
 
-#include "planner/error.h"
+#include "base/error.h"
 #include "sim/bullet_hand.h"
 #include "sim/urdf_model.h"
 

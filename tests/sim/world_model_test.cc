@@ -4,8 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/error.h"
-#include "planner/grasp.h"
+#include "base/error.h"
+#include "base/grasp.h"
 #include "sim/collision_shapes.h"
 #include "sim/render.h"
 #include "sim/scene.h"

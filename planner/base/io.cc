@@ -1,4 +1,4 @@
-#include "planner/io.h"
+#include "base/io.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "planner/error.h"
+#include "base/error.h"
 
 namespace graspsim {
 

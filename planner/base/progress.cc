@@ -1,4 +1,4 @@
-#include "planner/progress.h"
+#include "base/progress.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "planner/ply_header.h"
+#include "base/ply_header.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "planner/error.h"
+#include "base/error.h"
 
 namespace graspsim {
 

@@ -1,4 +1,4 @@
-#include "planner/pose.h"
+#include "base/pose.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-#include "planner/error.h"
+#include "base/error.h"
 
 namespace graspsim {
 

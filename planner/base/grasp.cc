@@ -1,10 +1,10 @@
-#include "planner/grasp.h"
+#include "base/grasp.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "planner/error.h"
-#include "planner/pose.h"
+#include "base/error.h"
+#include "base/pose.h"
 
 namespace graspsim {
 

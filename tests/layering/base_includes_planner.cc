@@ -1,0 +1,2 @@
+// must not compile: base is below planner.
+#include "planner/cloud.h"

@@ -1,0 +1,2 @@
+// must not compile: base is below sim.
+#include "sim/mesh.h"

@@ -1,0 +1,2 @@
+// must not compile: the pipeline is above sim.
+#include "pipeline/run.h"
