@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "apps/cli.h"
+#include "base/diagnostics.h"
 
 namespace graspsim::app {
 
@@ -16,6 +17,7 @@ struct BenchContext {
   uint64_t seed = 1;
   int threads = 1;
   bool quick = false;  ///< smaller sizes, for CI smoke runs
+  Diagnostics* diagnostics = nullptr;  ///< progress and warnings (the command's; never null in a run)
 };
 
 using BenchFn = std::function<nlohmann::json(const BenchContext&)>;

@@ -14,7 +14,7 @@
 #include "planner/metrics.h"
 #include "base/pose.h"
 #include "base/seed.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 #include "sim/mesh.h"
 
 namespace graspsim::app {
@@ -93,7 +93,7 @@ std::vector<Shape> BuiltInShapes() {
 }
 
 // closed-ish meshes bundled with assimp, when present
-std::vector<Shape> AssimpShapes() {
+std::vector<Shape> AssimpShapes(Diagnostics& diag) {
   std::vector<Shape> out;
   const std::string dir = "/usr/share/assimp/models/";
   const std::vector<std::tuple<std::string, std::string, double, bool>> files = {
@@ -106,7 +106,7 @@ std::vector<Shape> AssimpShapes() {
       lo.allow_degenerate = true;
       out.push_back({name, "real mesh (assimp)", symmetric, Normalised(sim::LoadMesh(dir + file, lo), size)});
     } catch (const InputError& e) {
-      Warn(std::string("bench align: skipping ") + e.what());
+      diag.Warning(std::string("bench align: skipping ") + e.what());
     }
   }
   return out;
@@ -121,7 +121,7 @@ uint64_t NameHash(const std::string& s) {
 
 nlohmann::json RunAlignBench(const BenchContext& ctx) {
   std::vector<Shape> shapes = BuiltInShapes();
-  for (auto& s : AssimpShapes()) shapes.push_back(std::move(s));
+  for (auto& s : AssimpShapes(*ctx.diagnostics)) shapes.push_back(std::move(s));
   // development aids (environment), checked like any other input
   int poses = ctx.quick ? 1 : 8;
   if (const char* n = std::getenv("GRASPSIM_BENCH_POSES")) {
@@ -167,7 +167,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
         p.method = method;
         p.seed = StageSeed(ctx.seed, Stream::kBenchCase, static_cast<uint64_t>(k));
         p.threads = ctx.threads;
-        ReportProgress("bench align", shape.name + " #" + std::to_string(k) + " " + method);
+        ctx.diagnostics->Progress("bench align", shape.name + " #" + std::to_string(k) + " " + method);
         AlignResult r;
         try {
           r = AlignModelToView(model, view, p);

@@ -4,7 +4,7 @@
 #include <thread>
 
 #include "base/error.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 
 namespace graspsim::app {
 
@@ -17,7 +17,6 @@ void AddCommonOptions(CLI::App* sub, CommonOptions& c) {
 }
 
 int ApplyCommonOptions(const CommonOptions& c) {
-  SetQuiet(c.quiet);
   if (c.threads > 0) return c.threads;
   const unsigned hw = std::thread::hardware_concurrency();
   return hw == 0 ? 1 : static_cast<int>(hw);

@@ -19,7 +19,8 @@ struct CommonOptions {
 /// Adds the common options to a subcommand.
 void AddCommonOptions(CLI::App* sub, CommonOptions& common);
 
-/// Applies --quiet; returns the thread count to use (>= 1).
+/// The thread count to use (>= 1). --quiet reaches each command through its
+/// Diagnostics (StderrSink(common.quiet)).
 int ApplyCommonOptions(const CommonOptions& common);
 
 /// Prints `text` on stdout with a trailing newline.

@@ -9,7 +9,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 
 namespace graspsim::app {
 
@@ -64,6 +64,7 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     const int threads = ApplyCommonOptions(o->common);
+    Diagnostics diag(StderrSink(o->common.quiet));
     CheckWritablePath(o->out);
     if (!o->aligned.empty()) CheckWritablePath(o->aligned);
     const PointCloud model = LoadCloud(o->model);
@@ -94,7 +95,7 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
     const AlignResult& r = result.result;
     if (!o->aligned.empty()) SaveCloud(o->aligned, TransformCloud(model, r.X_SM.matrix()));
     WriteJsonAtomic(o->out, pipeline::AlignToJson(result, o->model, o->view, !o->no_wall_time));
-    if (!r.converged) Warn("align: " + r.message);
+    if (!r.converged) diag.Warning("align: " + r.message);
     exit_code = r.converged ? kDone : kNegative;
   });
 }

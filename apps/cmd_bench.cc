@@ -6,7 +6,7 @@
 #include "apps/bench.h"
 #include "base/error.h"
 #include "base/io.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 
 namespace graspsim::app {
 
@@ -47,6 +47,7 @@ void RegisterBench(CLI::App& app, int& exit_code) {
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     const int threads = ApplyCommonOptions(o->common);
+    Diagnostics diag(StderrSink(o->common.quiet));
     if (o->list) {
       for (const auto& s : BenchStages()) PrintLine(s.name + "\t" + s.summary);
       exit_code = kDone;
@@ -63,13 +64,13 @@ void RegisterBench(CLI::App& app, int& exit_code) {
     if (o->stages.empty())
       for (const auto& s : BenchStages()) run.push_back(&s);
     if (run.empty()) throw InputError("bench", "no benchmark stages are available in this build");
-    BenchContext ctx{o->common.seed, threads, o->quick};
+    BenchContext ctx{o->common.seed, threads, o->quick, &diag};
     nlohmann::json j;
     j["seed"] = o->common.seed;
     j["threads"] = threads;
     j["quick"] = o->quick;
     for (const auto* s : run) {
-      ReportProgress("bench", s->name);
+      diag.Progress("bench", s->name);
       j[s->name] = s->run(ctx);
     }
     if (o->out.empty()) PrintLine(j.dump(2));

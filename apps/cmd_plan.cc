@@ -10,7 +10,7 @@
 #include "base/grasp.h"
 #include "planner/grasp_search.h"
 #include "base/io.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 
 namespace graspsim::app {
 
@@ -80,6 +80,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     o->params.threads = ApplyCommonOptions(o->common);
+    Diagnostics diag(StderrSink(o->common.quiet));
     o->params.seed = o->common.seed;
     if (!o->scene.empty()) {
       const sim::Scene scene = sim::LoadScene(o->scene);
@@ -91,7 +92,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     std::optional<pipeline::Placement> placement;
     if (!o->alignment.empty()) {
       placement = pipeline::PlacementFromJson(ReadJsonFile(o->alignment), o->alignment);
-      if (!placement->converged) Warn("plan: " + o->alignment + " did not converge; planning at its pose anyway");
+      if (!placement->converged) diag.Warning("plan: " + o->alignment + " did not converge; planning at its pose anyway");
       o->stage.frame = o->frame_given->count() > 0 ? o->params.frame : "";
     }
     o->stage.Validate();
@@ -99,11 +100,11 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     PointCloud cloud = LoadCloud(o->cloud);
     if (o->drop_nonfinite) {
       const size_t dropped = RemoveNonFinite(cloud);
-      if (dropped > 0) Warn("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
+      if (dropped > 0) diag.Warning("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
     }
     pipeline::PlanStageResult r;
     try {
-      ReportProgress("plan", "searching " + std::to_string(cloud.size()) + " points");
+      diag.Progress("plan", "searching " + std::to_string(cloud.size()) + " points");
       r = pipeline::Plan(cloud, placement, o->stage);
     } catch (const InputError& e) {
       // name the file rather than "cloud"
@@ -113,10 +114,10 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     const PlanStats& st = r.stats;
     const GraspSet& set = r.grasps;
     if (st.normals_orientation == "given" && st.away_from_centroid_fraction < 0.5)
-      Warn("plan: most of the cloud's normals point towards its centroid; the planner expects outward normals");
+      diag.Warning("plan: most of the cloud's normals point towards its centroid; the planner expects outward normals");
     const nlohmann::json j = pipeline::PlanToJson(r, o->cloud, !o->no_wall_time);
     WriteJsonAtomic(o->out, j);
-    if (!set.graspable) Warn("plan: not graspable: " + st.verdict);
+    if (!set.graspable) diag.Warning("plan: not graspable: " + st.verdict);
     exit_code = set.graspable ? kDone : kNegative;
   });
 }

@@ -63,11 +63,12 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   o->scene = DefaultScene();
   sub->callback([o, &exit_code] {
     o->run.threads = ApplyCommonOptions(o->common);
+    Diagnostics diag(StderrSink(o->common.quiet));
     o->run.seed = o->common.seed;
     o->run.scene_path = o->scene;
     o->run.snapshots = !o->no_snapshots;
     o->run.wall_time = !o->no_wall_time;
-    const pipeline::RunSummary s = pipeline::Run(o->run);
+    const pipeline::RunSummary s = pipeline::Run(o->run, diag);
     std::fputs(s.table.c_str(), stdout);
     std::fflush(stdout);
     exit_code = s.exit_code;

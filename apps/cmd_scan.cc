@@ -9,7 +9,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 #include "sim/mesh.h"
 #include "sim/rig.h"
 
@@ -41,6 +41,7 @@ void RunScan(ScanOptions& o) {
     CheckWritablePath(o.views + "/view_A.pcd");
   }
   const int threads = ApplyCommonOptions(o.common);
+  Diagnostics diag(StderrSink(o.common.quiet));
   if (o.scene.empty() == o.mesh.empty()) throw InputError("scan", "give --mesh or --scene (one of them)");
   // the scene's target and rig (sensors.rig), as `run` scans it
   sim::TriangleMesh mesh;
@@ -60,7 +61,7 @@ void RunScan(ScanOptions& o) {
   o.params.seed = o.common.seed;
   o.params.threads = threads;
   o.params.Validate();
-  ReportProgress("scan", "rendering six views of " + std::to_string(mesh.triangles.size()) + " triangles");
+  diag.Progress("scan", "rendering six views of " + std::to_string(mesh.triangles.size()) + " triangles");
   const sim::ScanResult r = pipeline::Scan(mesh, o.params);
 
   // outputs: the views first, the model last

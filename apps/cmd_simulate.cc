@@ -8,7 +8,7 @@
 #include "base/error.h"
 #include "base/grasp.h"
 #include "base/io.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 
 namespace graspsim::app {
 
@@ -54,10 +54,9 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     CheckWritablePath(o->out);
     if (!o->forces.empty()) CheckWritablePath(o->forces);
     // inputs: all validated before any trial runs
-    std::vector<std::string> warnings;
-    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o->scene), &warnings);
+    Diagnostics diag(StderrSink(o->common.quiet));
+    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o->scene), &diag);
     const sim::WorldModel& world = *world_model;
-    for (const auto& w : warnings) Warn(w);
     const GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);
     pipeline::SimulateParams p;
     p.top = o->top;

@@ -8,7 +8,7 @@
 #include "planner/cloud.h"
 #include "base/error.h"
 #include "base/io.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 #include "base/pose.h"
 #include "base/seed.h"
 #include "sim/depth_sensor.h"
@@ -41,10 +41,9 @@ int RunView(ViewOptions& o) {
   if (!o.scene.empty()) {
     if (!o.mesh.empty() || !o.pose.empty() || !o.sensor_pose.empty())
       throw InputError("--scene", "give --scene alone, or --mesh and --pose");
-    std::vector<std::string> warnings;
-    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o.scene), &warnings);
+    Diagnostics diag(StderrSink(o.common.quiet));
+    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o.scene), &diag);
     const sim::WorldModel& world = *world_model;
-    for (const auto& w : warnings) Warn(w);
     const sim::DepthView view = pipeline::WorkView(world, o.common.seed);
     nlohmann::json j = pipeline::WorkViewToJson(view, world, o.common.seed);
     j["command"] = "view";

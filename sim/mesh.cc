@@ -18,7 +18,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/ply_header.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 
 namespace graspsim::sim {
 
@@ -156,7 +156,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
       throw InputError(path, std::to_string(degenerate.size()) + " of " + std::to_string(mesh.triangles.size()) +
                                  " triangles have zero area (first: triangle " + std::to_string(degenerate[0]) +
                                  "); repair the mesh or allow dropping them");
-    Warn(path + ": dropped " + std::to_string(degenerate.size()) + " zero-area triangles");
+    if (options.diagnostics)
+      options.diagnostics->Warning(path + ": dropped " + std::to_string(degenerate.size()) + " zero-area triangles");
     std::vector<Eigen::Vector3i> kept;
     size_t d = 0;
     for (size_t i = 0; i < mesh.triangles.size(); ++i) {

@@ -10,6 +10,10 @@
 
 #include "base/cloud.h"
 
+namespace graspsim {
+class Diagnostics;
+}  // namespace graspsim
+
 namespace graspsim::sim {
 
 struct TriangleMesh {
@@ -21,6 +25,8 @@ struct MeshLoadOptions {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh units -> metres, per axis
   /// Drop zero-area triangles (with a warning) instead of rejecting the file.
   bool allow_degenerate = false;
+  /// Receives the warnings (dropped triangles); none: they are not reported.
+  Diagnostics* diagnostics = nullptr;
 };
 
 /// Loads every triangle of every mesh in the file, with node transforms

@@ -30,13 +30,13 @@ std::string Fmt(double v) {
 }
 
 // one scene object: mesh (loaded once), mass properties in its principal frame, convex parts
-BodyModel CompileBody(const SceneObject& o, std::vector<std::string>& warnings) {
+BodyModel CompileBody(const SceneObject& o, Diagnostics* diagnostics) {
   BodyModel b;
   b.name = o.name;
   b.mesh_path = o.mesh;
   b.friction = o.friction;
   b.X_WO = o.X_WO;
-  b.mesh_O = LoadObjectMesh(o);
+  b.mesh_O = LoadObjectMesh(o, diagnostics);
   const double density = o.density_kg_m3.value_or(1000.0);
   const auto mp = ComputeMassProperties(b.mesh_O, density);
   if (!mp) throw InputError(o.mesh, "object '" + o.name + "': mesh is not closed and consistently oriented (no volume for mass properties)");
@@ -51,8 +51,8 @@ BodyModel CompileBody(const SceneObject& o, std::vector<std::string>& warnings) 
   b.convex = dec.convex;
   b.parts_B = dec.parts;
   b.decomposition = dec.method;
-  if (!b.convex && dec.method != "hacd") {
-    warnings.push_back(o.mesh + ": object '" + o.name + "' is concave (hull/mesh volume " + Fmt(b.hull_volume_ratio) +
+  if (!b.convex && dec.method != "hacd" && diagnostics) {
+    diagnostics->Warning(o.mesh + ": object '" + o.name + "' is concave (hull/mesh volume " + Fmt(b.hull_volume_ratio) +
                        "); simulated with its convex hull");
   }
   return b;
@@ -66,10 +66,11 @@ double FrictionModel::Combine(double a, double b) {
   return std::clamp(a * b, -kMaxFriction, kMaxFriction);
 }
 
-TriangleMesh LoadObjectMesh(const SceneObject& o) {
+TriangleMesh LoadObjectMesh(const SceneObject& o, Diagnostics* diagnostics) {
   MeshLoadOptions lo;
   lo.scale = o.scale;
   lo.allow_degenerate = true;
+  lo.diagnostics = diagnostics;
   return LoadMesh(o.mesh, lo);
 }
 
@@ -80,7 +81,7 @@ double PlannerFriction(const Scene& scene) {
 
 CompileCounters GetCompileCounters() { return {MeshLoadCount(), DecomposeConvexCount()}; }
 
-TriangleMesh ObstacleMesh(const SceneObstacle& o) {
+TriangleMesh ObstacleMesh(const SceneObstacle& o, Diagnostics* diagnostics) {
   switch (o.kind) {
     case SceneObstacle::kBox:
       return MakeBox(o.box_size);
@@ -90,38 +91,39 @@ TriangleMesh ObstacleMesh(const SceneObstacle& o) {
       MeshLoadOptions lo;
       lo.scale = o.scale;
       lo.allow_degenerate = true;
+      lo.diagnostics = diagnostics;
       return LoadMesh(o.mesh, lo);
     }
   }
   return {};
 }
 
-std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, std::vector<std::string>* warnings) {
-  return Compile(scene, HandModel::Load(scene.hand_urdf), warnings);
+std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, Diagnostics* diagnostics) {
+  return Compile(scene, HandModel::Load(scene.hand_urdf), diagnostics);
 }
 
 std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const HandModel& hand,
-                                                      std::vector<std::string>* warnings) {
+                                                      Diagnostics* diagnostics) {
   // the hand first: a URDF that cannot run trials fails before any mesh is read
   if (!hand.has_hand_description()) {
     throw InputError(hand.urdf().source, "the URDF has no <graspsim> hand description (urdf/README.md)");
   }
-  std::vector<std::string> notes = hand.warnings();
+  if (diagnostics)
+    for (const auto& w : hand.warnings()) diagnostics->Warning(w);
   std::shared_ptr<WorldModel> w(new WorldModel());
   w->scene_ = scene;
   w->hand_ = hand;
   w->friction_.hand = scene.hand_friction;
   w->hand_hulls_ = LoadHandMeshHulls(hand);
-  for (const auto& o : scene.objects) w->objects_.push_back(CompileBody(o, notes));
+  for (const auto& o : scene.objects) w->objects_.push_back(CompileBody(o, diagnostics));
   for (const auto& o : scene.obstacles) {
     ObstacleModel m;
     m.spec = o;
-    m.mesh = ObstacleMesh(o);
+    m.mesh = ObstacleMesh(o, diagnostics);
     if (o.kind == SceneObstacle::kMesh) m.hull_points = m.mesh.vertices;
     w->obstacles_.push_back(std::move(m));
   }
   w->planner_friction_ = PlannerFriction(scene);
-  if (warnings) warnings->insert(warnings->end(), notes.begin(), notes.end());
   return w;
 }
 

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "base/diagnostics.h"
 #include "sim/bullet_hand.h"
 #include "sim/mesh.h"
 #include "sim/scene.h"
@@ -66,7 +67,7 @@ struct ObstacleModel {
 
 /// Mesh of an obstacle in its own frame (boxes and cylinders tessellated, mesh
 /// obstacles loaded with their scale). WorldModel::Compile calls it once per obstacle.
-TriangleMesh ObstacleMesh(const SceneObstacle& obstacle);
+TriangleMesh ObstacleMesh(const SceneObstacle& obstacle, Diagnostics* diagnostics = nullptr);
 
 /// Counters of the expensive compile steps, process-wide (for tests and
 /// progress): a model compiled once must not redo them per trial or render.
@@ -77,8 +78,8 @@ struct CompileCounters {
 CompileCounters GetCompileCounters();
 
 /// An object's mesh as the world model loads it: scaled to metres, frame O,
-/// zero-area triangles dropped (with a warning in `warnings`). Throws InputError.
-TriangleMesh LoadObjectMesh(const SceneObject& object);
+/// zero-area triangles dropped (a warning to `diagnostics`). Throws InputError.
+TriangleMesh LoadObjectMesh(const SceneObject& object, Diagnostics* diagnostics = nullptr);
 
 /// The planner's friction coefficient for a scene: planner.friction when
 /// given, else FrictionModel{hand.friction}.HandContact(target friction).
@@ -93,9 +94,9 @@ class WorldModel {
   /// `warnings` (optional) receives one line per non-fatal problem (the hand's
   /// clamped masses, a concave object simulated with its hull); nothing is printed.
   static std::shared_ptr<const WorldModel> Compile(const Scene& scene, const HandModel& hand,
-                                                   std::vector<std::string>* warnings = nullptr);
+                                                   Diagnostics* diagnostics = nullptr);
   /// Loads the scene's hand URDF, then compiles.
-  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, std::vector<std::string>* warnings = nullptr);
+  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, Diagnostics* diagnostics = nullptr);
 
   const Scene& scene() const { return scene_; }
   const HandModel& hand() const { return hand_; }

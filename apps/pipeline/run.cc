@@ -17,7 +17,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "base/progress.h"
+#include "base/diagnostics.h"
 #include "sim/trial_report.h"
 
 namespace graspsim::pipeline {
@@ -50,17 +50,16 @@ const char* VerdictName(Verdict v) {
   return "?";
 }
 
-RunSummary Run(const RunOptions& o) {
+RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
   const auto t_start = Clock::now();
   auto seconds = [&](double s) { return o.wall_time ? nlohmann::json(s) : nlohmann::json(nullptr); };
   // the files of a run are named relative to its folder (as a chain run inside it names them)
   const std::string dir = o.out_dir + "/";
 
   // inputs, all checked before any long work
-  std::vector<std::string> warnings;
-  const std::shared_ptr<const sim::WorldModel> world_model = sim::WorldModel::Compile(sim::LoadScene(o.scene_path), &warnings);
+  const std::shared_ptr<const sim::WorldModel> world_model =
+      sim::WorldModel::Compile(sim::LoadScene(o.scene_path), &diagnostics);
   const sim::WorldModel& world = *world_model;
-  for (const auto& w : warnings) Warn(w);
   MakeDirectory(o.out_dir);
   CheckWritablePath(dir + "report.json");
   const sim::Scene& scene = world.scene();
@@ -74,7 +73,7 @@ RunSummary Run(const RunOptions& o) {
   table << "graspsim run " << scene.path << " (seed " << o.seed << ")\n";
 
   // 1. scan: the six-sensor rig (paper §2), or a given model cloud
-  ReportProgress("run", "scanning " + world.target().name + " with the six-sensor rig");
+  diagnostics.Progress("run", "scanning " + world.target().name + " with the six-sensor rig");
   auto t0 = Clock::now();
   PointCloud model_O;
   if (!o.model_path.empty()) {
@@ -96,7 +95,7 @@ RunSummary Run(const RunOptions& o) {
   table << "  scan      " << model_O.size() << " model points (frame O)\n";
 
   // 2. view and 3. extract: the work sensor's view of the scene, the object's partial view in it
-  ReportProgress("run", "work sensor view and object extraction");
+  diagnostics.Progress("run", "work sensor view and object extraction");
   t0 = Clock::now();
   const sim::DepthView scene_view = WorkView(world, o.seed);
   SaveCloud(dir + "scene_view.pcd", scene_view.cloud);
@@ -122,7 +121,7 @@ RunSummary Run(const RunOptions& o) {
   if (!extracted.found) {
     verdict = Verdict::kObjectNotFound;
   } else {
-    ReportProgress("run", "aligning the model to the partial view");
+    diagnostics.Progress("run", "aligning the model to the partial view");
     AlignStageParams ap;
     ap.align.method = o.align_method;
     ap.align.seed = o.seed;
@@ -156,7 +155,7 @@ RunSummary Run(const RunOptions& o) {
   // physics as it would on a station
   std::optional<PlanStageResult> plan;
   if (verdict == Verdict::kHeld) {
-    ReportProgress("run", "planning grasps");
+    diagnostics.Progress("run", "planning grasps");
     t0 = Clock::now();
     PlanStageParams pp;
     pp.planner.friction = world.planner_friction();
@@ -186,7 +185,7 @@ RunSummary Run(const RunOptions& o) {
   // 6. simulate: the trials in the zero-gravity world, against the true object
   std::optional<SimulateResult> sim;
   if (verdict == Verdict::kHeld) {
-    ReportProgress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
+    diagnostics.Progress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
     SimulateParams sp;
     sp.margin = o.margin;
     sp.threads = o.threads;
@@ -216,7 +215,7 @@ RunSummary Run(const RunOptions& o) {
 
   // 7. report: pictures, report.json, the table
   if (o.snapshots) {
-    ReportProgress("run", "snapshots");
+    diagnostics.Progress("run", "snapshots");
     t0 = Clock::now();
     SnapshotInputs si;
     si.world = &world;

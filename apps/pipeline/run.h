@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "base/diagnostics.h"
+
 #include "pipeline/align.h"
 
 namespace graspsim::pipeline {
@@ -44,6 +46,6 @@ struct RunSummary {
 /// Runs the stages and writes every output into out_dir (created if missing;
 /// each file written atomically). Throws InputError for bad input (scene,
 /// meshes, URDF, an unwritable folder) before any long work.
-RunSummary Run(const RunOptions& options);
+RunSummary Run(const RunOptions& options, Diagnostics& diagnostics);
 
 }  // namespace graspsim::pipeline

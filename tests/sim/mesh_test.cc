@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/pose.h"
 #include "tests/fixture.h"
@@ -197,7 +198,13 @@ TEST(MeshBadInput, DegenerateTrianglesRejectedOrDroppedOnRequest) {
   ExpectMeshError(tmp.file("d.obj"), "1 of 2 triangles have zero area");
   MeshLoadOptions o;
   o.allow_degenerate = true;
+  EXPECT_EQ(LoadMesh(tmp.file("d.obj"), o).triangles.size(), 1u);  // no sink: dropped silently
+  // with a sink: one warning naming the file and the count
+  graspsim::Diagnostics diag;
+  o.diagnostics = &diag;
   EXPECT_EQ(LoadMesh(tmp.file("d.obj"), o).triangles.size(), 1u);
+  ASSERT_EQ(diag.warnings().size(), 1u);
+  EXPECT_EQ(diag.warnings()[0], tmp.file("d.obj") + ": dropped 1 zero-area triangles");
 }
 
 TEST(MeshBadInput, AssimpInvalidModelsNeverCrash) {

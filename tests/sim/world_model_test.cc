@@ -139,11 +139,11 @@ TEST(WorldModel, ConcaveTargetIsDecomposedOnceForManyTrialsAndEveryMeshLoadedOnc
                             "    pose: {xyz: [2, 0, 0]}\n");
   const Scene scene = LoadScene(scene_path);
   const long loads0 = Loads(), dec0 = Decompositions();
-  std::vector<std::string> warnings;
-  const auto world = WorldModel::Compile(scene, &warnings);
+  Diagnostics diag;
+  const auto world = WorldModel::Compile(scene, &diag);
   EXPECT_EQ(Loads() - loads0, 2);  // the U and the mesh obstacle
   EXPECT_EQ(Decompositions() - dec0, 1);
-  EXPECT_TRUE(warnings.empty());
+  EXPECT_TRUE(diag.warnings().empty());
   const BodyModel& u = world->target();
   EXPECT_FALSE(u.convex);
   EXPECT_GT(u.hull_volume_ratio, 1.3);
