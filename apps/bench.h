@@ -16,7 +16,7 @@ namespace graspsim::app {
 struct BenchContext {
   uint64_t seed = 1;
   int threads = 1;
-  bool quick = false;  ///< smaller sizes, for CI smoke runs
+  bool quick = false;                  ///< smaller sizes, for CI smoke runs
   Diagnostics* diagnostics = nullptr;  ///< progress and warnings (the command's; never null in a run)
 };
 

@@ -8,13 +8,13 @@
 #include <random>
 
 #include "apps/bench.h"
-#include "planner/align.h"
-#include "planner/align_synth.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
-#include "planner/metrics.h"
 #include "base/pose.h"
 #include "base/seed.h"
-#include "base/diagnostics.h"
+#include "planner/align.h"
+#include "planner/align_synth.h"
+#include "planner/metrics.h"
 #include "sim/mesh.h"
 
 namespace graspsim::app {
@@ -97,8 +97,10 @@ std::vector<Shape> AssimpShapes(Diagnostics& diag) {
   std::vector<Shape> out;
   const std::string dir = "/usr/share/assimp/models/";
   const std::vector<std::tuple<std::string, std::string, double, bool>> files = {
-      {"STL/Wuson.stl", "wuson", 0.2, false}, {"Collada/duck.dae", "duck", 0.15, false},
-      {"STL/sphereWithHole.stl", "sphere_with_hole", 0.15, true}, {"STL/Spider_binary.stl", "spider", 0.25, false}};
+      {"STL/Wuson.stl", "wuson", 0.2, false},
+      {"Collada/duck.dae", "duck", 0.15, false},
+      {"STL/sphereWithHole.stl", "sphere_with_hole", 0.15, true},
+      {"STL/Spider_binary.stl", "spider", 0.25, false}};
   for (const auto& [file, name, size, symmetric] : files) {
     if (!std::filesystem::exists(dir + file)) continue;
     try {
@@ -132,7 +134,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
     poses = static_cast<int>(v);
   }
   if (const char* only = std::getenv("GRASPSIM_BENCH_ONLY")) {
-    shapes.erase(std::remove_if(shapes.begin(), shapes.end(), [&](const Shape& s) { return s.name != only; }), shapes.end());
+    shapes.erase(std::remove_if(shapes.begin(), shapes.end(), [&](const Shape& s) { return s.name != only; }),
+                 shapes.end());
     if (shapes.empty()) throw InputError("GRASPSIM_BENCH_ONLY", std::string("no shape is named '") + only + "'");
   }
   std::vector<std::string> methods = {"default", "sac-ia"};
@@ -155,7 +158,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
     const Shape& shape = shapes[si];
     // poses of a shape from its own stream: a subset of shapes gives the same cases
     std::mt19937_64 rng(StageSeed(ctx.seed, Stream::kBenchPoses, NameHash(shape.name)));
-    const PointCloud model = sim::SampleSurface(shape.mesh, 30000, StageSeed(ctx.seed, Stream::kBenchSurface, NameHash(shape.name)));
+    const PointCloud model =
+        sim::SampleSurface(shape.mesh, 30000, StageSeed(ctx.seed, Stream::kBenchSurface, NameHash(shape.name)));
     const double diameter = Diameter(model);
     for (int k = 0; k < poses; ++k) {
       // one case: a random pose, its partial view, both methods on it
@@ -191,13 +195,23 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
         if (ps.is_null()) ps = {{"success", 0}, {"cases", 0}};
         ps["success"] = ps["success"].get<int>() + ok;
         ps["cases"] = ps["cases"].get<int>() + 1;
-        c[method] = {{"success", ok},           {"adds_m", adds},         {"rotation_deg", rot},
-                     {"translation_m", trans},  {"seconds", r.seconds},   {"fitness", r.fitness},
-                     {"score", r.score},        {"runner_up_score", r.runner_up_score},
-                     {"ambiguous", r.ambiguous}, {"converged", r.converged},
-                     {"correspondences", r.correspondences}, {"hypotheses", r.hypotheses_refined},
-                     {"seconds_features", r.seconds_features}, {"seconds_coarse", r.seconds_coarse},
-                     {"seconds_refine", r.seconds_refine}, {"view_points_used", r.view_points}, {"model_points_used", r.model_points},
+        c[method] = {{"success", ok},
+                     {"adds_m", adds},
+                     {"rotation_deg", rot},
+                     {"translation_m", trans},
+                     {"seconds", r.seconds},
+                     {"fitness", r.fitness},
+                     {"score", r.score},
+                     {"runner_up_score", r.runner_up_score},
+                     {"ambiguous", r.ambiguous},
+                     {"converged", r.converged},
+                     {"correspondences", r.correspondences},
+                     {"hypotheses", r.hypotheses_refined},
+                     {"seconds_features", r.seconds_features},
+                     {"seconds_coarse", r.seconds_coarse},
+                     {"seconds_refine", r.seconds_refine},
+                     {"view_points_used", r.view_points},
+                     {"model_points_used", r.model_points},
                      {"message", r.message}};
       }
       cases.push_back(c);
@@ -209,9 +223,11 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
   out["noise_sigma_m"] = cam.noise_sigma_m;
   out["camera"] = {{"fx", cam.fx}, {"fy", cam.fy}, {"width", cam.width}, {"height", cam.height}};
   out["success_criterion"] =
-      "converged and ADD-S < 2% of the diameter (planner/metrics.h); asymmetric shapes also rotation < 5 deg and translation < 1 cm";
+      "converged and ADD-S < 2% of the diameter (planner/metrics.h); asymmetric shapes also rotation < 5 deg and "
+      "translation < 1 cm";
   out["shapes"] = nlohmann::json::array();
-  for (const auto& s : shapes) out["shapes"].push_back({{"name", s.name}, {"kind", s.kind}, {"symmetric", s.symmetric}});
+  for (const auto& s : shapes)
+    out["shapes"].push_back({{"name", s.name}, {"kind", s.kind}, {"symmetric", s.symmetric}});
   for (const auto& method : methods) {
     const auto& s = stats[method];
     out[method] = {{"cases", s.cases},
@@ -231,7 +247,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
 }
 
 const bool kRegistered = RegisterBenchStage(
-    "align", "default alignment vs the paper's SAC-IA on synthetic partial views (success, error, time)", RunAlignBench);
+    "align", "default alignment vs the paper's SAC-IA on synthetic partial views (success, error, time)",
+    RunAlignBench);
 
 }  // namespace
 }  // namespace graspsim::app

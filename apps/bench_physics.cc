@@ -86,11 +86,12 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
           {"solver_iterations", scene.world.solver_iterations},
           {"runs", runs},
           {"note", "wall figures depend on machine load; cpu figures are process CPU time (std::clock)"},
-          {"reference", "notes/bullet.md prototype: 134 us/step, 0.37 s per 2.7 s trial (Bullet, 1 core); MuJoCo 38 us/step"}};
+          {"reference",
+           "notes/bullet.md prototype: 134 us/step, 0.37 s per 2.7 s trial (Bullet, 1 core); MuJoCo 38 us/step"}};
 }
 
-const bool kRegistered = RegisterBenchStage("physics", "full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 threads)",
-                                            RunPhysicsBench);
+const bool kRegistered = RegisterBenchStage(
+    "physics", "full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 threads)", RunPhysicsBench);
 
 }  // namespace
 }  // namespace graspsim::app

@@ -29,7 +29,8 @@ PointCloud BenchCloud(size_t n, uint64_t seed) {
 double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 nlohmann::json RunPlanBench(const BenchContext& ctx) {
-  const std::vector<size_t> sizes = ctx.quick ? std::vector<size_t>{2000, 10000} : std::vector<size_t>{10000, 50000, 200000};
+  const std::vector<size_t> sizes =
+      ctx.quick ? std::vector<size_t>{2000, 10000} : std::vector<size_t>{10000, 50000, 200000};
   const size_t full_reference_limit = ctx.quick ? 10000 : 50000;  // beyond: sampled queries
   const size_t sampled_queries = 2000;
   nlohmann::json rows = nlohmann::json::array();
@@ -65,8 +66,7 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
       for (size_t q = 0; q < sampled_queries; ++q) queries.push_back(pick(rng));
     }
     const double c1 = CpuSeconds();
-    const PairSearchResult ref =
-        full ? PaperReferenceSearch(c, res) : PaperReferenceSearchSubset(c, res, queries);
+    const PairSearchResult ref = full ? PaperReferenceSearch(c, res) : PaperReferenceSearchSubset(c, res, queries);
     const double scale = full ? 1.0 : static_cast<double>(n) / sampled_queries;
     const double ref_cpu = (CpuSeconds() - c1) * scale;
     const double ref_seconds = ref.seconds * scale;
@@ -81,7 +81,8 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
     // identical results on the points both evaluated
     size_t compared = 0, mismatches = 0;
     for (size_t i = 0; i < n; ++i) {
-      if (!full && ref.partner[i] < 0 && std::find(queries.begin(), queries.end(), static_cast<int>(i)) == queries.end())
+      if (!full && ref.partner[i] < 0 &&
+          std::find(queries.begin(), queries.end(), static_cast<int>(i)) == queries.end())
         continue;
       ++compared;
       if (ref.partner[i] != f1.partner[i] || ref.cos_angle[i] != f1.cos_angle[i]) ++mismatches;
@@ -117,8 +118,8 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
   return out;
 }
 
-const bool kRegistered =
-    RegisterBenchStage("plan", "grasp-pair search: paper's all-pairs reference vs line walk in a BVH (exact)", RunPlanBench);
+const bool kRegistered = RegisterBenchStage(
+    "plan", "grasp-pair search: paper's all-pairs reference vs line walk in a BVH (exact)", RunPlanBench);
 
 }  // namespace
 }  // namespace graspsim::app

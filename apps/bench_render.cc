@@ -2,15 +2,15 @@
 // time at 1280x960 and a six-view rig scan, on the bundled paper object (OSMesa,
 // llvmpipe here). Baselines: a renderer re-created for every frame (measured
 // in the same run) and the real Kinect V2 depth stream, 30 frames/s.
+#include <unistd.h>
 #include <chrono>
 #include <cstdio>
-#include <unistd.h>
 
 #include "apps/bench.h"
 #include "base/io.h"
+#include "pipeline/scan.h"
 #include "sim/depth_sensor.h"
 #include "sim/render.h"
-#include "pipeline/scan.h"
 #include "sim/rig.h"
 
 namespace graspsim::app {
@@ -44,7 +44,8 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     const double raw_s = Since(t0) / frames;
     t0 = std::chrono::steady_clock::now();
     size_t points = 0;
-    for (int i = 0; i < frames; ++i) points = sim::CaptureDepthView(renderer, Eigen::Isometry3d::Identity(), sensor, ctx.seed + i).size();
+    for (int i = 0; i < frames; ++i)
+      points = sim::CaptureDepthView(renderer, Eigen::Isometry3d::Identity(), sensor, ctx.seed + i).size();
     const double capture_s = Since(t0) / frames;
     // baseline in the same run: a new context and scene for every frame
     const int fresh_frames = ctx.quick ? 2 : 5;
@@ -104,7 +105,9 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     p.threads = ctx.threads;
     const auto t0 = std::chrono::steady_clock::now();
     const sim::ScanResult scan = pipeline::Scan(object, p);
-    out["scan"] = {{"seconds", Since(t0)}, {"fused_points", scan.fused_points}, {"model_points", scan.model.size()},
+    out["scan"] = {{"seconds", Since(t0)},
+                   {"fused_points", scan.fused_points},
+                   {"model_points", scan.model.size()},
                    {"resolution_m", p.resolution_m}};
   }
   out["baseline"] = "a new GL context per frame (same run); Kinect V2 depth stream, 30 frames/s";

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <thread>
 
-#include "base/error.h"
 #include "base/diagnostics.h"
+#include "base/error.h"
 
 namespace graspsim::app {
 

@@ -1,12 +1,12 @@
 #pragma once
-/// Shared pieces of the command-line interface (DESIGN.md §4).
+/// Shared pieces of the command-line interface (docs/design.md §4).
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
 
 namespace graspsim::app {
 
-/// Exit codes (contract, DESIGN.md §4).
+/// Exit codes (contract, docs/design.md §4).
 enum ExitCode : int { kDone = 0, kInternal = 1, kBadInput = 2, kNegative = 3 };
 
 /// --seed, --threads, --quiet: on every command.

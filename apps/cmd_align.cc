@@ -2,14 +2,14 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "pipeline/align.h"
-#include "sim/scene.h"
-#include "planner/align.h"
-#include "planner/cloud.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "base/diagnostics.h"
+#include "pipeline/align.h"
+#include "planner/align.h"
+#include "planner/cloud.h"
+#include "sim/scene.h"
 
 namespace graspsim::app {
 

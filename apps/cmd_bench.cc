@@ -4,9 +4,9 @@
 #include <cstdio>
 
 #include "apps/bench.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
-#include "base/diagnostics.h"
 
 namespace graspsim::app {
 
@@ -56,8 +56,8 @@ void RegisterBench(CLI::App& app, int& exit_code) {
     if (!o->out.empty()) CheckWritablePath(o->out);
     std::vector<const BenchStage*> run;
     for (const auto& name : o->stages) {
-      auto it = std::find_if(BenchStages().begin(), BenchStages().end(),
-                             [&](const BenchStage& s) { return s.name == name; });
+      auto it =
+          std::find_if(BenchStages().begin(), BenchStages().end(), [&](const BenchStage& s) { return s.name == name; });
       if (it == BenchStages().end()) throw InputError("bench", "unknown stage '" + name + "' (see --list)");
       run.push_back(&*it);
     }
@@ -73,8 +73,10 @@ void RegisterBench(CLI::App& app, int& exit_code) {
       diag.Progress("bench", s->name);
       j[s->name] = s->run(ctx);
     }
-    if (o->out.empty()) PrintLine(j.dump(2));
-    else WriteJsonAtomic(o->out, j);
+    if (o->out.empty())
+      PrintLine(j.dump(2));
+    else
+      WriteJsonAtomic(o->out, j);
     exit_code = kDone;
   });
 }

@@ -3,10 +3,10 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "pipeline/extract.h"
-#include "planner/cloud.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "pipeline/extract.h"
+#include "planner/cloud.h"
 
 namespace graspsim::app {
 
@@ -30,10 +30,12 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
   sub->add_option("--model", o->model, "Model cloud (PCD/PLY) of the object: its size bounds the cluster")->required();
   sub->add_option("--out", o->out, "Partial view to write (.pcd or .ply), frame S")->required();
   sub->add_option("--summary", o->summary, "Also write the JSON summary to this file");
-  sub->add_option("--cluster-tolerance", o->params.segment.cluster_tolerance_m, "Points closer than this join a cluster, m")
+  sub->add_option("--cluster-tolerance", o->params.segment.cluster_tolerance_m,
+                  "Points closer than this join a cluster, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_option("--min-plane-points", o->params.segment.min_plane_points, "A plane with this many points is structure")
+  sub->add_option("--min-plane-points", o->params.segment.min_plane_points,
+                  "A plane with this many points is structure")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   AddCommonOptions(sub, o->common);

@@ -3,9 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "planner/cloud.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "planner/cloud.h"
 #include "sim/mesh.h"
 
 namespace graspsim::app {
@@ -82,8 +82,8 @@ nlohmann::json InspectMesh(const InspectOptions& o) {
     j["center_of_mass"] = nullptr;
     j["inertia_kg_m2"] = nullptr;
     j["inward_oriented"] = nullptr;
-    j["mass_properties_unavailable"] = !check.closed ? "mesh is not closed (watertight)"
-                                                     : "mesh is not consistently oriented";
+    j["mass_properties_unavailable"] =
+        !check.closed ? "mesh is not closed (watertight)" : "mesh is not consistently oriented";
   }
   return j;
 }
@@ -110,7 +110,8 @@ nlohmann::json InspectCloud(const InspectOptions& o) {
 
 void RegisterInspect(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<InspectOptions>();
-  auto* sub = app.add_subcommand("inspect", "JSON summary of a mesh (STL/OBJ/PLY/DAE/OFF...) or a point cloud (PCD/PLY)");
+  auto* sub =
+      app.add_subcommand("inspect", "JSON summary of a mesh (STL/OBJ/PLY/DAE/OFF...) or a point cloud (PCD/PLY)");
   sub->footer(
       "Meshes: vertex and triangle counts, bounds, surface area, whether the mesh is closed and\n"
       "consistently oriented, and for a closed mesh its volume, mass, centre of mass and inertia\n"
@@ -139,13 +140,18 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
     if (as == "auto") {
       CheckReadableFile(o->file);
       const std::string ext = FileExtension(o->file);
-      if (ext == "pcd") as = "cloud";
-      else if (ext == "ply") as = PlyHasFaces(o->file) ? "mesh" : "cloud";
-      else as = "mesh";
+      if (ext == "pcd")
+        as = "cloud";
+      else if (ext == "ply")
+        as = PlyHasFaces(o->file) ? "mesh" : "cloud";
+      else
+        as = "mesh";
     }
     const nlohmann::json j = as == "cloud" ? InspectCloud(*o) : InspectMesh(*o);
-    if (o->out.empty()) PrintLine(j.dump(2));
-    else WriteJsonAtomic(o->out, j);
+    if (o->out.empty())
+      PrintLine(j.dump(2));
+    else
+      WriteJsonAtomic(o->out, j);
     exit_code = kDone;
   });
 }

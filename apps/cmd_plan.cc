@@ -3,14 +3,14 @@
 #include <optional>
 
 #include "apps/cli.h"
-#include "pipeline/plan.h"
-#include "sim/world_model.h"
-#include "planner/cloud.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/grasp.h"
-#include "planner/grasp_search.h"
 #include "base/io.h"
-#include "base/diagnostics.h"
+#include "pipeline/plan.h"
+#include "planner/cloud.h"
+#include "planner/grasp_search.h"
+#include "sim/world_model.h"
 
 namespace graspsim::app {
 
@@ -60,21 +60,24 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
   sub->add_option("--mode", o->params.mode, "ranked or paper")
       ->check(CLI::IsMember({"ranked", "paper"}))
       ->capture_default_str();
-  o->top_given = sub->add_option("--top", o->params.top, "Number of distinct grasps (ranked mode)")->capture_default_str();
+  o->top_given =
+      sub->add_option("--top", o->params.top, "Number of distinct grasps (ranked mode)")->capture_default_str();
   o->friction_given = sub->add_option("--friction", o->params.friction, "Coulomb friction coefficient at the contacts")
-      ->capture_default_str();
+                          ->capture_default_str();
   sub->add_option("--min-angle", o->params.min_angle_rad,
                   "Accept by the normals' angle > RAD instead of the friction cone (0: cone; paper mode 3.12)")
       ->capture_default_str();
-  o->max_width_given = sub->add_option("--max-width", o->params.max_width_m, "Hand opening: widest pair, m")->capture_default_str();
-  o->min_width_given = sub->add_option("--min-width", o->params.min_width_m, "Narrowest pair, m (about a finger's thickness)")
-      ->capture_default_str();
+  o->max_width_given =
+      sub->add_option("--max-width", o->params.max_width_m, "Hand opening: widest pair, m")->capture_default_str();
+  o->min_width_given =
+      sub->add_option("--min-width", o->params.min_width_m, "Narrowest pair, m (about a finger's thickness)")
+          ->capture_default_str();
   sub->add_option("--search", o->params.search, "fast (default) or reference (the O(N^2) scan; same result)")
       ->check(CLI::IsMember({"fast", "reference"}))
       ->capture_default_str();
   o->frame_given = sub->add_option("--frame", o->params.frame,
                                    "Name of the cloud's frame; with --alignment the frame to write: O, W or S")
-      ->capture_default_str();
+                       ->capture_default_str();
   sub->add_flag("--drop-nonfinite", o->drop_nonfinite,
                 "Drop non-finite points and normals (with a warning) instead of rejecting the cloud");
   AddCommonOptions(sub, o->common);
@@ -87,12 +90,14 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       if (o->friction_given->count() == 0) o->params.friction = sim::PlannerFriction(scene);
       if (o->top_given->count() == 0) o->params.top = scene.planner.top;
       if (o->min_width_given->count() == 0) o->params.min_width_m = scene.planner.min_width_m;
-      if (o->max_width_given->count() == 0) o->params.max_width_m = sim::HandModel::Load(scene.hand_urdf).max_opening_m();
+      if (o->max_width_given->count() == 0)
+        o->params.max_width_m = sim::HandModel::Load(scene.hand_urdf).max_opening_m();
     }
     std::optional<pipeline::Placement> placement;
     if (!o->alignment.empty()) {
       placement = pipeline::PlacementFromJson(ReadJsonFile(o->alignment), o->alignment);
-      if (!placement->converged) diag.Warning("plan: " + o->alignment + " did not converge; planning at its pose anyway");
+      if (!placement->converged)
+        diag.Warning("plan: " + o->alignment + " did not converge; planning at its pose anyway");
       o->stage.frame = o->frame_given->count() > 0 ? o->params.frame : "";
     }
     o->stage.Validate();
@@ -100,7 +105,8 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     PointCloud cloud = LoadCloud(o->cloud);
     if (o->drop_nonfinite) {
       const size_t dropped = RemoveNonFinite(cloud);
-      if (dropped > 0) diag.Warning("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
+      if (dropped > 0)
+        diag.Warning("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
     }
     pipeline::PlanStageResult r;
     try {

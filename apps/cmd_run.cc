@@ -53,8 +53,12 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   sub->add_option("--method", o->run.align_method, "Alignment: default or sac-ia (the paper's)")
       ->check(CLI::IsMember({"default", "sac-ia"}))
       ->capture_default_str();
-  sub->add_option("--width", o->run.image_width, "Snapshot width, pixels")->check(CLI::Range(16, 8192))->capture_default_str();
-  sub->add_option("--height", o->run.image_height, "Snapshot height, pixels")->check(CLI::Range(16, 8192))->capture_default_str();
+  sub->add_option("--width", o->run.image_width, "Snapshot width, pixels")
+      ->check(CLI::Range(16, 8192))
+      ->capture_default_str();
+  sub->add_option("--height", o->run.image_height, "Snapshot height, pixels")
+      ->check(CLI::Range(16, 8192))
+      ->capture_default_str();
   sub->add_flag("--no-snapshots", o->no_snapshots, "Skip the PNG snapshots");
   sub->add_flag("--margin", o->run.margin, "Also find the holding margin of each held grasp (slower)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");

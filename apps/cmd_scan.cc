@@ -3,15 +3,15 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "pipeline/scan.h"
-#include "sim/world_model.h"
-#include "planner/cloud.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "base/diagnostics.h"
+#include "pipeline/scan.h"
+#include "planner/cloud.h"
 #include "sim/mesh.h"
 #include "sim/rig.h"
+#include "sim/world_model.h"
 
 namespace graspsim::app {
 
@@ -98,17 +98,18 @@ void RegisterScan(CLI::App& app, int& exit_code) {
   sub->add_option("--mesh", o->mesh, "Object mesh (STL/OBJ/PLY/DAE/...)");
   sub->add_option("--out", o->out, "Model cloud to write (.pcd or .ply)")->required();
   o->scale_given = sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+                       ->check(CLI::PositiveNumber)
+                       ->capture_default_str();
   o->noise_given = sub->add_option("--noise-mm", o->params.noise_mm, "Sensor depth noise sigma, mm (0: exact)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  o->resolution_given = sub->add_option("--resolution", o->params.resolution_m, "Voxel-grid leaf of the model, m (0: no downsampling)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+                       ->check(CLI::NonNegativeNumber)
+                       ->capture_default_str();
+  o->resolution_given =
+      sub->add_option("--resolution", o->params.resolution_m, "Voxel-grid leaf of the model, m (0: no downsampling)")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
   o->cube_given = sub->add_option("--cube-side", o->params.cube_side_m, "Side of the rig cube, m")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+                      ->check(CLI::PositiveNumber)
+                      ->capture_default_str();
   sub->add_option("--frame", o->frame, "Frame of the model: O (object) or A (sensor A, as the paper)")
       ->check(CLI::IsMember({"O", "A"}))
       ->capture_default_str();

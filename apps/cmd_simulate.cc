@@ -1,14 +1,14 @@
-// graspsim simulate: execute planned grasps in the zero-gravity Bullet world (DESIGN.md §5).
+// graspsim simulate: execute planned grasps in the zero-gravity Bullet world (docs/design.md §5).
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "pipeline/simulate.h"
-#include "sim/world_model.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/grasp.h"
 #include "base/io.h"
-#include "base/diagnostics.h"
+#include "pipeline/simulate.h"
+#include "sim/world_model.h"
 
 namespace graspsim::app {
 
@@ -41,12 +41,17 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
       "section, defaults 2 m/s^2 and 20 rad/s^2), verdict: held, slipped, lost, no_contact, collision,\n"
       "unreachable or unstable. Results are identical for any --threads. Exit 3 when no grasp is held.\n"
       "See docs/physics.md. trials.json's grasps_file is --grasps as given.");
-  sub->add_option("--scene", o->scene, "Scene file (YAML, DESIGN.md §7)")->required();
-  sub->add_option("--grasps", o->grasps, "Grasps file written by `graspsim plan`: frame O, W (placed by the scene) or F with X_WF")->required();
+  sub->add_option("--scene", o->scene, "Scene file (YAML, docs/design.md §7)")->required();
+  sub->add_option("--grasps", o->grasps,
+                  "Grasps file written by `graspsim plan`: frame O, W (placed by the scene) or F with X_WF")
+      ->required();
   sub->add_option("--out", o->out, "Trials JSON (written atomically)")->required();
-  sub->add_option("--top", o->top, "Simulate only the first K grasps (0: all)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  sub->add_option("--top", o->top, "Simulate only the first K grasps (0: all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--forces", o->forces, "Also write per-trial finger forces as CSV");
-  sub->add_flag("--margin", o->margin, "Also find each held grasp's holding margin (largest linear acceleration held, by bisection)");
+  sub->add_flag("--margin", o->margin,
+                "Also find each held grasp's holding margin (largest linear acceleration held, by bisection)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall_seconds as null (byte-identical reruns)");
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {

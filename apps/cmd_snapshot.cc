@@ -4,10 +4,10 @@
 #include <sstream>
 
 #include "apps/cli.h"
-#include "planner/cloud.h"
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "planner/cloud.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
 
@@ -64,12 +64,17 @@ Eigen::Vector3f ParseColour(const std::string& text, const std::string& source) 
 
 // default colours: the paper's figures use a grey model, a red view, a green aligned model
 const Eigen::Vector3f kMeshPalette[] = {{0.72f, 0.72f, 0.72f}, {0.35f, 0.55f, 0.8f}, {0.85f, 0.65f, 0.35f}};
-const Eigen::Vector3f kCloudPalette[] = {{0.9f, 0.1f, 0.1f}, {0.1f, 0.75f, 0.2f}, {0.15f, 0.3f, 0.95f},
-                                         {0.95f, 0.55f, 0.05f}, {0.6f, 0.2f, 0.8f}};
+const Eigen::Vector3f kCloudPalette[] = {
+    {0.9f, 0.1f, 0.1f}, {0.1f, 0.75f, 0.2f}, {0.15f, 0.3f, 0.95f}, {0.95f, 0.55f, 0.05f}, {0.6f, 0.2f, 0.8f}};
 
 nlohmann::json CameraJson(const sim::Camera& c) {
-  return {{"X_WC", PoseToJson(c.X_WC)}, {"width", c.width}, {"height", c.height}, {"fx", c.fx},
-          {"fy", c.fy},                 {"cx", c.cx},       {"cy", c.cy}};
+  return {{"X_WC", PoseToJson(c.X_WC)},
+          {"width", c.width},
+          {"height", c.height},
+          {"fx", c.fx},
+          {"fy", c.fy},
+          {"cx", c.cx},
+          {"cy", c.cy}};
 }
 
 void RunSnapshot(SnapshotOptions& o) {
@@ -95,8 +100,8 @@ void RunSnapshot(SnapshotOptions& o) {
   for (size_t i = 0; i < o.meshes.size(); ++i) {
     const Eigen::Isometry3d X_WO =
         i < o.poses.size() ? PoseFromCliString(o.poses[i], "--pose") : Eigen::Isometry3d::Identity();
-    const Eigen::Vector3f rgb = i < o.mesh_colors.size() ? ParseColour(o.mesh_colors[i], "--color")
-                                                         : kMeshPalette[i % std::size(kMeshPalette)];
+    const Eigen::Vector3f rgb =
+        i < o.mesh_colors.size() ? ParseColour(o.mesh_colors[i], "--color") : kMeshPalette[i % std::size(kMeshPalette)];
     renderer.AddMesh(sim::LoadMesh(o.meshes[i], lo), X_WO, rgb, static_cast<int>(i));
     items.push_back({{"mesh", o.meshes[i]}, {"X_WO", PoseToJson(X_WO)}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
   }

@@ -3,17 +3,17 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
-#include "pipeline/view.h"
-#include "sim/world_model.h"
-#include "planner/cloud.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
-#include "base/diagnostics.h"
 #include "base/pose.h"
 #include "base/seed.h"
+#include "pipeline/view.h"
+#include "planner/cloud.h"
 #include "sim/depth_sensor.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
+#include "sim/world_model.h"
 
 namespace graspsim::app {
 
@@ -74,7 +74,8 @@ int RunView(ViewOptions& o) {
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
   sim::Renderer renderer(o.sensor.width, o.sensor.height);
   renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
-  const PointCloud view_S = sim::CaptureDepthView(renderer, X_WS, o.sensor, StageSeed(o.common.seed, Stream::kWorkView));
+  const PointCloud view_S =
+      sim::CaptureDepthView(renderer, X_WS, o.sensor, StageSeed(o.common.seed, Stream::kWorkView));
 
   nlohmann::json j;
   j["command"] = "view";
@@ -88,8 +89,14 @@ int RunView(ViewOptions& o) {
   j["noise_mm"] = o.sensor.noise_mm;
   j["seed"] = o.common.seed;
   const sim::Camera c = o.sensor.CameraAt(X_WS);
-  j["sensor"] = {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx},
-                 {"cy", c.cy}, {"min_range_m", o.sensor.min_range_m}, {"max_range_m", o.sensor.max_range_m}};
+  j["sensor"] = {{"width", c.width},
+                 {"height", c.height},
+                 {"fx", c.fx},
+                 {"fy", c.fy},
+                 {"cx", c.cx},
+                 {"cy", c.cy},
+                 {"min_range_m", o.sensor.min_range_m},
+                 {"max_range_m", o.sensor.max_range_m}};
   // an empty view is a negative outcome: say so, write nothing
   if (view_S.empty()) {
     j["out"] = nullptr;

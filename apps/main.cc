@@ -1,5 +1,5 @@
 // graspsim: physics-in-the-loop grasp simulator. Command-line entry point:
-// parse, call the libraries, map outcomes to exit codes (DESIGN.md §4).
+// parse, call the libraries, map outcomes to exit codes (docs/design.md §4).
 #include <cstdio>
 #include <exception>
 

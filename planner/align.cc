@@ -16,10 +16,10 @@
 #include <unordered_map>
 
 #include "base/error.h"
-#include "planner/features.h"
-#include "planner/pcl_bridge.h"
 #include "base/pose.h"
 #include "base/seed.h"
+#include "planner/features.h"
+#include "planner/pcl_bridge.h"
 
 namespace graspsim {
 
@@ -134,7 +134,7 @@ struct ViewDepthMap {
   double cell = 0.01;
   Eigen::Vector2d lo = Eigen::Vector2d::Zero();
   int w = 0, h = 0;
-  std::vector<float> depth;  // +inf where nothing was seen
+  std::vector<float> depth;   // +inf where nothing was seen
   std::vector<uint8_t> near;  // within kNear cells of a cell where something was seen
   static constexpr int kNear = 2;
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
@@ -191,8 +191,8 @@ struct Scored {
 struct Problem {
   const FeatureCloud& model;  // M
   const FeatureCloud& view;   // S
-  const ModelIndex& index;  // reach: the largest distance any query needs
-  const ModelIndex& fine;   // reach: the inlier distance (smaller cells, fewer points per query)
+  const ModelIndex& index;    // reach: the largest distance any query needs
+  const ModelIndex& fine;     // reach: the inlier distance (smaller cells, fewer points per query)
   const ViewDepthMap& depth;
   const AlignParams& p;
   double voxel = 0.005;
@@ -373,7 +373,8 @@ struct ModelGrid {
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             const Eigen::Vector3i q = c + Eigen::Vector3i(dx, dy, dz);
-            if ((q.array() >= 0).all() && (q.array() < n.array()).all()) occ[(size_t(q.z()) * n.y() + q.y()) * n.x() + q.x()] = 1;
+            if ((q.array() >= 0).all() && (q.array() < n.array()).all())
+              occ[(size_t(q.z()) * n.y() + q.y()) * n.x() + q.x()] = 1;
           }
     }
   }
@@ -418,7 +419,9 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
       return z ^ (z >> 31);
     };
     // uniform in [0, n) by multiply-shift (n is small, the bias negligible)
-    auto below = [&](int n) { return static_cast<int>((static_cast<unsigned __int128>(next()) * static_cast<unsigned>(n)) >> 64); };
+    auto below = [&](int n) {
+      return static_cast<int>((static_cast<unsigned __int128>(next()) * static_cast<unsigned>(n)) >> 64);
+    };
     Draw d;
     d.distinctive = nd > 0 && (next() >> 63);
     d.a = d.distinctive ? mt.distinctive[below(nd)] : below(nv);
@@ -578,9 +581,11 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   constexpr size_t kMinPoints = 20;
   const size_t nm = CountFinite(model_M), nv = CountFinite(view_S);
   if (nm < kMinPoints)
-    throw InputError("model", "has " + std::to_string(nm) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
+    throw InputError("model", "has " + std::to_string(nm) + " finite points; at least " + std::to_string(kMinPoints) +
+                                  " are needed");
   if (nv < kMinPoints)
-    throw InputError("view", "has " + std::to_string(nv) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
+    throw InputError(
+        "view", "has " + std::to_string(nv) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
   const double model_diag = BoxDiagonal(model_M), view_diag = BoxDiagonal(view_S);
   if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
   if (!(view_diag > 1e-6)) throw InputError("view", "all points coincide");
@@ -624,7 +629,8 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
                   std::to_string(model.cloud.size()) + ", view " + std::to_string(view.cloud.size()) + ")");
 
-  const ModelIndex index(model.cloud, voxel * std::max({params.icp_start_factor, params.icp_end_factor, params.inlier_factor, 1.0}));
+  const ModelIndex index(model.cloud,
+                         voxel * std::max({params.icp_start_factor, params.icp_end_factor, params.inlier_factor, 1.0}));
   const ModelIndex fine(model.cloud, voxel * std::max({params.icp_end_factor, params.inlier_factor}));
   const ViewDepthMap depth(view.cloud, voxel);
   Problem pr{model, view, index, fine, depth, params, voxel, model_diag};
@@ -649,9 +655,8 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   const auto t_refine = Clock::now();
   const size_t stride = std::max<size_t>(1, view.cloud.size() / 300);
   std::vector<Scored> scored(hyps.size());
-  ParallelFor(hyps.size(), params.threads, [&](size_t h) {
-    scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride));
-  });
+  ParallelFor(hyps.size(), params.threads,
+              [&](size_t h) { scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride)); });
   auto ranking = [&] {
     std::vector<size_t> rank(scored.size());
     std::iota(rank.begin(), rank.end(), 0);
@@ -712,8 +717,10 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   res.runner_up_score = runner;
   res.converged = best.fitness >= params.min_fitness && best.score > 0.0;
   res.ambiguous = res.converged && runner >= params.ambiguity_ratio * best.score;
-  std::string msg = res.converged ? "aligned" : "no pose explains the view (fitness " + std::to_string(best.fitness) + ")";
-  if (res.ambiguous) msg += "; ambiguous: a distinct pose scores " + std::to_string(runner) + " against " + std::to_string(best.score);
+  std::string msg =
+      res.converged ? "aligned" : "no pose explains the view (fitness " + std::to_string(best.fitness) + ")";
+  if (res.ambiguous)
+    msg += "; ambiguous: a distinct pose scores " + std::to_string(runner) + " against " + std::to_string(best.score);
   if (!note.empty()) msg += "; " + note;
   return finish(msg);
 }

@@ -24,7 +24,7 @@ struct AlignParams {
   /// spacing
   double voxel_m = 0.0;
   /// the run seed: random choices draw from StageSeed(seed, Stream::kAlign)
-  /// (planner/seed.h); same seed, same result, any thread count
+  /// (base/seed.h); same seed, same result, any thread count
   uint64_t seed = 1;
   /// worker threads for features and hypothesis refinement (>= 1)
   int threads = 1;
@@ -80,7 +80,7 @@ struct AlignParams {
 };
 
 struct AlignResult {
-  bool converged = false;        ///< a pose was accepted (fitness >= min_fitness)
+  bool converged = false;                                  ///< a pose was accepted (fitness >= min_fitness)
   Eigen::Isometry3d X_SM = Eigen::Isometry3d::Identity();  ///< model pose in the view frame
   double fitness = 0.0;          ///< fraction of the view's points with the placed model within the inlier distance
   double rmse_m = 0.0;           ///< RMS distance of those inliers
@@ -92,14 +92,14 @@ struct AlignResult {
   double seconds_coarse = 0.0;
   double seconds_refine = 0.0;
   std::string method;
-  std::string message;           ///< why it did not converge, or a short summary
+  std::string message;  ///< why it did not converge, or a short summary
   // details
   double voxel_m = 0.0;
   double normal_radius_m = 0.0;
   double feature_radius_m = 0.0;
-  size_t model_points = 0;       ///< at the working resolution, with features
+  size_t model_points = 0;  ///< at the working resolution, with features
   size_t view_points = 0;
-  size_t correspondences = 0;    ///< FPFH correspondences used by the coarse step
+  size_t correspondences = 0;  ///< FPFH correspondences used by the coarse step
   int hypotheses_refined = 0;
   /// fraction of the model points the sensor should see (facing it, not
   /// hidden by the model itself) that contradict the view: in front of what

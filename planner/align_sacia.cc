@@ -6,9 +6,9 @@
 
 #include <cstdlib>
 
+#include "base/seed.h"
 #include "planner/align_internal.h"
 #include "planner/pcl_bridge.h"
-#include "base/seed.h"
 
 namespace graspsim::internal {
 

@@ -1,10 +1,8 @@
 #include "planner/align_synth.h"
 
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
 
 namespace graspsim {
 
@@ -75,7 +73,8 @@ Eigen::Isometry3d RandomObjectPose(std::mt19937_64& rng, double min_range_m, dou
   std::uniform_real_distribution<double> range(min_range_m, max_range_m), lateral(-lateral_m, lateral_m);
   // a normalised 4D Gaussian is uniform on the unit quaternions, hence on SO(3)
   Eigen::Quaterniond q;
-  do q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)); while (q.norm() < 1e-6);
+  do q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng));
+  while (q.norm() < 1e-6);
   q.normalize();
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = q.toRotationMatrix();

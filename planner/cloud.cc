@@ -2,8 +2,8 @@
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/common/io.h>
-#include <pcl/conversions.h>
 #include <pcl/console/print.h>
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/search/flann_search.h>
@@ -16,9 +16,9 @@
 
 #include "base/error.h"
 #include "base/io.h"
-#include "planner/pcl_bridge.h"
-#include "planner/pcd_header.h"
 #include "base/ply_header.h"
+#include "planner/pcd_header.h"
+#include "planner/pcl_bridge.h"
 
 namespace graspsim {
 
@@ -131,8 +131,8 @@ void CheckPlyFile(const std::string& path) {
     ++rows;
   }
   if (rows < vertex->count)
-    throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertex->count) +
-                               " vertices, found " + std::to_string(rows));
+    throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertex->count) + " vertices, found " +
+                               std::to_string(rows));
 }
 
 }  // namespace
@@ -187,7 +187,8 @@ PointCloud LoadCloud(const std::string& path) {
 
 void SaveCloud(const std::string& path, const PointCloud& cloud) {
   const std::string ext = FileExtension(path);
-  if (ext != "pcd" && ext != "ply") throw InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
+  if (ext != "pcd" && ext != "ply")
+    throw InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
   if (cloud.has_normals() && cloud.normals.size() != cloud.points.size())
     throw InputError(path, "internal: normals and points differ in count");
   CheckWritablePath(path);
@@ -196,12 +197,16 @@ void SaveCloud(const std::string& path, const PointCloud& cloud) {
   int rc = 0;
   if (cloud.has_normals()) {
     auto pc = ToPclPointNormal(cloud);
-    if (ext == "pcd") rc = pcl::PCDWriter().writeBinary(tmp, *pc);
-    else rc = pcl::PLYWriter().write(tmp, *pc, true, false);
+    if (ext == "pcd")
+      rc = pcl::PCDWriter().writeBinary(tmp, *pc);
+    else
+      rc = pcl::PLYWriter().write(tmp, *pc, true, false);
   } else {
     auto pc = ToPclXyz(cloud);
-    if (ext == "pcd") rc = pcl::PCDWriter().writeBinary(tmp, *pc);
-    else rc = pcl::PLYWriter().write(tmp, *pc, true, false);
+    if (ext == "pcd")
+      rc = pcl::PCDWriter().writeBinary(tmp, *pc);
+    else
+      rc = pcl::PLYWriter().write(tmp, *pc, true, false);
   }
   if (rc != 0) {
     std::remove(tmp.c_str());
@@ -256,8 +261,8 @@ CloudStats ComputeCloudStats(const PointCloud& cloud) {
 
 void ValidateCloud(const PointCloud& cloud, const std::string& source, size_t min_points) {
   if (cloud.size() < min_points)
-    throw InputError(source, "cloud has " + std::to_string(cloud.size()) + " points, need at least " +
-                                 std::to_string(min_points));
+    throw InputError(
+        source, "cloud has " + std::to_string(cloud.size()) + " points, need at least " + std::to_string(min_points));
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (!cloud.points[i].allFinite())
       throw InputError(source, "point " + std::to_string(i) + " has non-finite coordinates");

@@ -61,8 +61,7 @@ PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_m) {
     out.points.push_back((sum_p[k] / count[k]).cast<float>());
     if (with_normals) {
       const double n = sum_n[k].norm();
-      out.normals.push_back(n > 1e-9 ? Eigen::Vector3f((sum_n[k] / n).cast<float>())
-                                     : Eigen::Vector3f::Constant(nan));
+      out.normals.push_back(n > 1e-9 ? Eigen::Vector3f((sum_n[k] / n).cast<float>()) : Eigen::Vector3f::Constant(nan));
     }
     if (with_viewpoints) out.viewpoints.push_back((sum_v[k] / count[k]).cast<float>());
   }
@@ -111,8 +110,8 @@ FeatureCloud ComputeFeatures(const PointCloud& cloud, FeatureRole role, const Fe
   NormalParams np;
   np.radius_m = params.normal_radius_factor * params.voxel_m;
   np.threads = params.threads;
-  np.orientation = role == FeatureRole::kView ? NormalOrientation::kTowardsViewpoint
-                                              : NormalOrientation::kAwayFromCentroid;
+  np.orientation =
+      role == FeatureRole::kView ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
   fc.normal_radius_m = EstimateNormals(down, np);
   if (role == FeatureRole::kModel && given.size() == down.size())
     for (size_t i = 0; i < down.size(); ++i)

@@ -48,11 +48,11 @@ struct FeatureParams {
 /// A cloud at the working resolution with one finite normal and one finite
 /// FPFH per point (points without them are dropped).
 struct FeatureCloud {
-  PointCloud cloud;           ///< points and unit normals, frame of the input
-  std::vector<Fpfh> fpfh;     ///< one per point
+  PointCloud cloud;        ///< points and unit normals, frame of the input
+  std::vector<Fpfh> fpfh;  ///< one per point
   double normal_radius_m = 0.0;
   double feature_radius_m = 0.0;
-  size_t input_points = 0;    ///< finite points of the input
+  size_t input_points = 0;  ///< finite points of the input
 };
 
 /// Downsample, estimate oriented normals (PCL, radius from the resolution),

@@ -91,9 +91,7 @@ inline double Cosine(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 // the strict order of candidates: smaller cosine, then smaller index
-inline bool Better(double c, int j, double best_c, int best_j) {
-  return c < best_c || (c == best_c && j < best_j);
-}
+inline bool Better(double c, int j, double best_c, int best_j) { return c < best_c || (c == best_c && j < best_j); }
 
 double ResolveResolution(const PointCloud& cloud, double resolution_m) {
   if (resolution_m > 0.0) return resolution_m;
@@ -208,8 +206,8 @@ struct Tree {
   std::vector<Node> nodes;
   std::vector<Leaf> leaves;
   Box root;
-  int root_ref = 0;  // as Node::child
-  std::vector<BuildPoint> pts;    // leaf order
+  int root_ref = 0;                // as Node::child
+  std::vector<BuildPoint> pts;     // leaf order
   std::vector<Eigen::Vector3d> n;  // unit normals, leaf order
 };
 
@@ -260,8 +258,7 @@ int SplitRange(std::vector<BuildPoint>& pts, int begin, int end) {
 
 // Orders points [begin, end) into leaves by median splits and records the
 // structure in nodes/leaves; the boxes are filled in afterwards by FillBounds.
-int BuildNode(std::vector<Node>& nodes, std::vector<Leaf>& leaves, std::vector<BuildPoint>& pts, int begin,
-              int end) {
+int BuildNode(std::vector<Node>& nodes, std::vector<Leaf>& leaves, std::vector<BuildPoint>& pts, int begin, int end) {
   if (end - begin <= kLeaf) {
     leaves.push_back({begin, end});
     return -static_cast<int>(leaves.size());
@@ -299,8 +296,10 @@ void BuildTop(Tree& T, int begin, int end, int depth, int parent, int slot, std:
   }
   const int me = static_cast<int>(T.nodes.size());
   T.nodes.emplace_back();
-  if (parent >= 0) T.nodes[parent].child[slot] = me;
-  else T.root_ref = me;
+  if (parent >= 0)
+    T.nodes[parent].child[slot] = me;
+  else
+    T.root_ref = me;
   const int mid = SplitRange(T.pts, begin, end);
   BuildTop(T, begin, mid, depth - 1, me, 0, parts);
   BuildTop(T, mid, end, depth - 1, me, 1, parts);
@@ -382,8 +381,10 @@ Tree BuildTree(const PointCloud& cloud, double grow, int threads) {
       T.nodes.push_back(nd);
     }
     T.leaves.insert(T.leaves.end(), p.leaves.begin(), p.leaves.end());
-    if (p.parent >= 0) T.nodes[p.parent].child[p.slot] = remap(p.root);
-    else T.root_ref = remap(p.root);
+    if (p.parent >= 0)
+      T.nodes[p.parent].child[p.slot] = remap(p.root);
+    else
+      T.root_ref = remap(p.root);
   }
   T.root = FillBounds(T, T.root_ref, grow);
   for (int a = 0; a < 3; ++a) {
@@ -436,8 +437,8 @@ inline double CosineLowerBound(const Eigen::Vector3d& n, const T* nlo, const T* 
 // normals could still beat; each node's data is loaded once for them all.
 // Every point the reference would accept for a line is tested with the
 // reference's tests. Results go to best_j/best_c[k] for query k of the packet.
-void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearchOptions& o, int* best_j,
-               double* best_c, uint64_t& tested) {
+void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearchOptions& o, int* best_j, double* best_c,
+               uint64_t& tested) {
   static_assert(kPacket <= 64, "query masks are 64-bit");
   const int nq = q.end - q.begin;
   Line L[kPacket];
@@ -539,8 +540,7 @@ void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearch
 
 double PairAngle(double cos_angle) { return std::acos(std::min(1.0, std::max(-1.0, cos_angle))); }
 
-PairSearchResult PaperReferenceSearch(const PointCloud& cloud, double resolution_m,
-                                      const PairSearchOptions& options) {
+PairSearchResult PaperReferenceSearch(const PointCloud& cloud, double resolution_m, const PairSearchOptions& options) {
   return Reference(cloud, resolution_m, nullptr, options);
 }
 
@@ -656,7 +656,8 @@ struct PairCandidate {
 
 void PlanParams::Validate() const {
   const std::string src = "plan";
-  if (mode != "ranked" && mode != "paper") throw InputError(src, "mode must be 'ranked' or 'paper', got '" + mode + "'");
+  if (mode != "ranked" && mode != "paper")
+    throw InputError(src, "mode must be 'ranked' or 'paper', got '" + mode + "'");
   if (search != "fast" && search != "reference")
     throw InputError(src, "search must be 'fast' or 'reference', got '" + search + "'");
   if (top < 1) throw InputError(src, "--top must be at least 1, got " + std::to_string(top));
@@ -669,7 +670,8 @@ void PlanParams::Validate() const {
   if (!std::isfinite(min_width_m) || min_width_m < 0.0)
     throw InputError(src, "--min-width must be non-negative, got " + Num(min_width_m));
   if (min_width_m >= max_width_m)
-    throw InputError(src, "--min-width (" + Num(min_width_m) + " m) must be below --max-width (" + Num(max_width_m) + " m)");
+    throw InputError(src,
+                     "--min-width (" + Num(min_width_m) + " m) must be below --max-width (" + Num(max_width_m) + " m)");
   if (threads < 1) throw InputError(src, "threads must be at least 1");
   if (!std::isfinite(radius_factor) || !(radius_factor > 0.0))
     throw InputError(src, "radius factor must be positive, got " + Num(radius_factor));
@@ -732,7 +734,8 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
     if (!cloud_C.points[i].allFinite())
       throw InputError("cloud", "point " + std::to_string(i) + " is not finite (remove non-finite points first)");
   if (cloud_C.has_normals()) {
-    if (cloud_C.normals.size() != cloud_C.size()) throw InputError("cloud", "has a normal count unlike its point count");
+    if (cloud_C.normals.size() != cloud_C.size())
+      throw InputError("cloud", "has a normal count unlike its point count");
     for (size_t i = 0; i < cloud_C.size(); ++i)
       if (!cloud_C.normals[i].allFinite() || cloud_C.normals[i].squaredNorm() < 1e-12f)
         throw InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
@@ -755,8 +758,8 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
     so.max_width_m = params.max_width_m;
     so.inward_only = true;
   }
-  const PairSearchResult sr = params.search == "reference" ? PaperReferenceSearch(C, res, so)
-                                                           : FastPairSearch(C, res, params.threads, so);
+  const PairSearchResult sr =
+      params.search == "reference" ? PaperReferenceSearch(C, res, so) : FastPairSearch(C, res, params.threads, so);
   st.radius_m = sr.radius_m;
   st.search_seconds = sr.seconds;
   st.best_angle_rad = sr.best_angle_rad;

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "planner/cloud.h"
 #include "base/grasp.h"
+#include "planner/cloud.h"
 
 namespace graspsim {
 
@@ -56,8 +56,8 @@ struct PairSearchResult {
   int best_p = -1;  ///< the best pair's p (-1: no pair at all)
   int best_t = -1;
   double best_cos = 2.0;
-  double best_angle_rad = 0.0;    ///< acos(best_cos), 0 when no pair
-  uint64_t pairs_tested = 0;      ///< distance tests done (work counter)
+  double best_angle_rad = 0.0;  ///< acos(best_cos), 0 when no pair
+  uint64_t pairs_tested = 0;    ///< distance tests done (work counter)
   double seconds = 0.0;
   bool found() const { return best_p >= 0; }
 };
@@ -75,8 +75,7 @@ PairSearchResult PaperReferenceSearch(const PointCloud& cloud, double resolution
 /// scanning all points), for timing the O(N^2) search on big clouds by
 /// sampling. Points not queried keep partner -1; best_* is over the queries.
 PairSearchResult PaperReferenceSearchSubset(const PointCloud& cloud, double resolution_m,
-                                            const std::vector<int>& queries,
-                                            const PairSearchOptions& options = {});
+                                            const std::vector<int>& queries, const PairSearchOptions& options = {});
 
 /// The same search through a bounding-volume hierarchy over the points: a
 /// line visits only the nodes whose box, grown by r, it crosses, and skips
@@ -138,8 +137,8 @@ struct PlanStats {
   double best_angle_rad = 0.0;      ///< the search's best alpha
   double radius_m = 0.0;
   double search_seconds = 0.0;
-  double cone_half_angle_rad = 0.0;  ///< 0 when accepting by angle
-  double min_angle_rad = 0.0;        ///< the angle criterion used (0: cone)
+  double cone_half_angle_rad = 0.0;                      ///< 0 when accepting by angle
+  double min_angle_rad = 0.0;                            ///< the angle criterion used (0: cone)
   Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();  ///< COM estimate (points' mean)
   /// fraction of normals pointing away from the centroid: well above 0.5 for
   /// outward normals of most objects; below 0.5 suggests inward-facing normals

@@ -60,8 +60,8 @@ double Diameter(const PointCloud& cloud) {
   const auto pts = FinitePoints(cloud);
   if (pts.size() < 2) return 0.0;
   // a lower bound from the extreme points along 13 directions
-  const Eigen::Vector3d dirs[13] = {{1, 0, 0},  {0, 1, 0},  {0, 0, 1},  {1, 1, 0},  {1, -1, 0}, {1, 0, 1}, {1, 0, -1},
-                                    {0, 1, 1},  {0, 1, -1}, {1, 1, 1},  {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
+  const Eigen::Vector3d dirs[13] = {{1, 0, 0}, {0, 1, 0},  {0, 0, 1}, {1, 1, 0},  {1, -1, 0}, {1, 0, 1}, {1, 0, -1},
+                                    {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
   std::vector<size_t> extremes;
   for (const auto& d : dirs) {
     size_t lo = 0, hi = 0;

@@ -40,8 +40,10 @@ double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
     if (!n.allFinite() || n.norm() < 1e-6f) continue;
     n.normalize();
     Eigen::Vector3f towards;
-    if (params.orientation == NormalOrientation::kAwayFromCentroid) towards = cloud.points[i] - centroid;
-    else towards = (per_point ? cloud.viewpoints[i] : cloud.sensor_origin) - cloud.points[i];
+    if (params.orientation == NormalOrientation::kAwayFromCentroid)
+      towards = cloud.points[i] - centroid;
+    else
+      towards = (per_point ? cloud.viewpoints[i] : cloud.sensor_origin) - cloud.points[i];
     if (n.dot(towards) < 0.f) n = -n;
     cloud.normals[i] = n;
   }

@@ -94,7 +94,8 @@ PcdHeader ReadPcdHeader(const std::string& path) {
     unsigned sizes[2] = {0, 0};
     if (body < 8) throw InputError(path, "PCD is truncated: no compressed data");
     in.read(reinterpret_cast<char*>(sizes), 8);
-    if (static_cast<long long>(sizes[0]) > body - 8) throw InputError(path, "PCD is truncated: compressed data cut short");
+    if (static_cast<long long>(sizes[0]) > body - 8)
+      throw InputError(path, "PCD is truncated: compressed data cut short");
     if (static_cast<long long>(sizes[1]) != h.points * h.point_step())
       throw InputError(path, "PCD compressed data size does not match the header");
   }

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "planner/pcl_bridge.h"
 #include "base/seed.h"
+#include "planner/pcl_bridge.h"
 
 namespace graspsim {
 

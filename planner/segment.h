@@ -23,13 +23,13 @@ struct SegmentParams {
   /// the model's extent (CloudExtent of the model cloud, m): a cluster fits
   /// when its own extent is at most 1.2x this + 1 cm; 0: keep the largest
   double model_extent_m = 0.0;
-  /// the run seed: RANSAC draws from StageSeed(seed, Stream::kExtract) (planner/seed.h)
+  /// the run seed: RANSAC draws from StageSeed(seed, Stream::kExtract) (base/seed.h)
   uint64_t seed = 1;
 };
 
 struct SegmentResult {
-  PointCloud object;                  ///< the extracted partial view, frame of the input
-  std::vector<int> indices;           ///< indices of `object` in the input cloud
+  PointCloud object;         ///< the extracted partial view, frame of the input
+  std::vector<int> indices;  ///< indices of `object` in the input cloud
   size_t planes_removed = 0;
   size_t plane_points_removed = 0;
   size_t clusters = 0;

@@ -145,8 +145,9 @@ HandMeshHulls LoadHandMeshHulls(const HandModel& hand) {
   return out;
 }
 
-std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMeshHulls& hulls, const Eigen::Isometry3d& X_WH,
-                                            btMultiBodyDynamicsWorld* world, double margin_m, double friction) {
+std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMeshHulls& hulls,
+                                            const Eigen::Isometry3d& X_WH, btMultiBodyDynamicsWorld* world,
+                                            double margin_m, double friction) {
   const UrdfModel& u = hand.urdf();
   const auto& bodies = hand.bodies();
   auto out = std::make_unique<BulletHand>();
@@ -171,10 +172,12 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
     switch (j.type) {
       case UrdfJoint::kRevolute:
       case UrdfJoint::kContinuous:
-        mb->setupRevolute(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com, true);
+        mb->setupRevolute(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com,
+                          true);
         break;
       case UrdfJoint::kPrismatic:
-        mb->setupPrismatic(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com, true);
+        mb->setupPrismatic(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com,
+                           true);
         break;
       case UrdfJoint::kFixed:
         mb->setupFixed(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, parent_com_to_pivot, pivot_to_com);
@@ -238,8 +241,10 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
     col->setSpinningFriction(0.0);
     col->setRestitution(0.0);
     out->shapes.push_back(std::move(compound));
-    if (bi == 0) mb->setBaseCollider(col.get());
-    else mb->getLink(static_cast<int>(bi) - 1).m_collider = col.get();
+    if (bi == 0)
+      mb->setBaseCollider(col.get());
+    else
+      mb->getLink(static_cast<int>(bi) - 1).m_collider = col.get();
     out->colliders[bi] = std::move(col);
   }
 
@@ -252,7 +257,8 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
     out->world = world;
     world->addMultiBody(mb);
     for (size_t bi = 0; bi < out->colliders.size(); ++bi) {
-      if (out->colliders[bi]) world->addCollisionObject(out->colliders[bi].get(), kGroupHand, kGroupObject | kGroupStatic);
+      if (out->colliders[bi])
+        world->addCollisionObject(out->colliders[bi].get(), kGroupHand, kGroupObject | kGroupStatic);
     }
   }
   // joint limits (Bullet does not enforce m_jointLower/UpperLimit by itself)
@@ -271,7 +277,7 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
     btMatrix3x3 I;
     I.setIdentity();
     auto gear = std::make_unique<btMultiBodyGearConstraint>(mb, i - 1, mb, leader_body - 1, btVector3(0, 0, 0),
-                                                             btVector3(0, 0, 0), I, I);
+                                                            btVector3(0, 0, 0), I, I);
     gear->setGearRatio(-j.mimic_multiplier);
     gear->setRelativePositionTarget(j.mimic_offset);
     gear->setErp(0.2);
@@ -305,7 +311,8 @@ std::vector<Eigen::Isometry3d> BulletLinkPoses(const HandModel& hand, const Eige
   for (size_t i = 1; i < bodies.size(); ++i) {
     const UrdfJoint& j = u.joints[bodies[i].urdf_joint];
     if (!j.Moves()) continue;
-    const double qi = j.mimic_joint >= 0 ? j.mimic_multiplier * q.at(j.mimic_joint) + j.mimic_offset : q.at(bodies[i].urdf_joint);
+    const double qi =
+        j.mimic_joint >= 0 ? j.mimic_multiplier * q.at(j.mimic_joint) + j.mimic_offset : q.at(bodies[i].urdf_joint);
     bh->mb->setJointPos(static_cast<int>(i) - 1, qi);
   }
   std::vector<Eigen::Isometry3d> X_WL(u.links.size(), Eigen::Isometry3d::Identity());

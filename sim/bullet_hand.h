@@ -15,9 +15,9 @@ namespace graspsim::sim {
 /// One simulated rigid body of a URDF model (the root or a link with a moving
 /// or fixed joint); frame-only leaf links on fixed joints are not simulated.
 struct HandBody {
-  int urdf_link = -1;    ///< index into UrdfModel::links
-  int urdf_joint = -1;   ///< joint to the parent (-1 for the root)
-  int parent_body = -1;  ///< index into HandModel::bodies() (-1 for the root)
+  int urdf_link = -1;                                      ///< index into UrdfModel::links
+  int urdf_joint = -1;                                     ///< joint to the parent (-1 for the root)
+  int parent_body = -1;                                    ///< index into HandModel::bodies() (-1 for the root)
   Eigen::Isometry3d X_LB = Eigen::Isometry3d::Identity();  ///< principal COM frame in the link frame
   double mass_kg = 0.0;
   Eigen::Vector3d inertia_B = Eigen::Vector3d::Zero();  ///< principal moments, kg·m²

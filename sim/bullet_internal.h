@@ -1,13 +1,13 @@
 #pragma once
 /// INTERNAL to graspsim_sim: Bullet types for the hand and bodies. Include only
 /// from sim/*.cc (it pulls in Bullet, compiled with BT_USE_DOUBLE_PRECISION).
-#include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
 
 #include <Eigen/Geometry>
 #include <memory>
@@ -56,8 +56,9 @@ struct BulletHand {
 /// multiplies it with the other body's, FrictionModel). When `world` is given,
 /// colliders and constraints are added to it (hand group); the caller removes
 /// them before destruction (BulletHand's destructor does it when world is set).
-std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMeshHulls& hulls, const Eigen::Isometry3d& X_WH,
-                                            btMultiBodyDynamicsWorld* world, double margin_m, double friction);
+std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMeshHulls& hulls,
+                                            const Eigen::Isometry3d& X_WH, btMultiBodyDynamicsWorld* world,
+                                            double margin_m, double friction);
 
 /// Pose of body i (0 = base) frame B in the world, from the multibody state.
 Eigen::Isometry3d BodyPoseW(const btMultiBody& mb, int body);

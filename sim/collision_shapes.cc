@@ -36,7 +36,8 @@ double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points) {
   return std::abs(v);
 }
 
-ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3, const DecompositionParams& params) {
+ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3,
+                                    const DecompositionParams& params) {
   ++g_decompositions;
   ConvexDecomposition out;
   out.hull_volume_ratio = mesh_volume_m3 > 0 ? ConvexHullVolume(mesh.vertices) / mesh_volume_m3 : 1.0;
@@ -49,9 +50,11 @@ ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume
 #ifdef GRASPSIM_HAVE_HACD
   // HACD works on copies; results are deterministic for a given mesh
   std::vector<HACD::Vec3<HACD::Real>> pts(mesh.vertices.size());
-  for (size_t i = 0; i < pts.size(); ++i) pts[i] = HACD::Vec3<HACD::Real>(mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z());
+  for (size_t i = 0; i < pts.size(); ++i)
+    pts[i] = HACD::Vec3<HACD::Real>(mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z());
   std::vector<HACD::Vec3<long>> tris(mesh.triangles.size());
-  for (size_t i = 0; i < tris.size(); ++i) tris[i] = HACD::Vec3<long>(mesh.triangles[i].x(), mesh.triangles[i].y(), mesh.triangles[i].z());
+  for (size_t i = 0; i < tris.size(); ++i)
+    tris[i] = HACD::Vec3<long>(mesh.triangles[i].x(), mesh.triangles[i].y(), mesh.triangles[i].z());
   HACD::HACD h;
   h.SetPoints(pts.data());
   h.SetNPoints(pts.size());

@@ -19,7 +19,7 @@ struct DecompositionParams {
 
 struct ConvexDecomposition {
   std::vector<std::vector<Eigen::Vector3d>> parts;  ///< convex parts (point sets)
-  double hull_volume_ratio = 1.0;                    ///< hull volume / mesh volume
+  double hull_volume_ratio = 1.0;                   ///< hull volume / mesh volume
   bool convex = true;
   std::string method;  ///< "hull", "hacd", or "hull (no HACD)"
 };
@@ -28,7 +28,8 @@ struct ConvexDecomposition {
 double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points);
 
 /// One hull when the mesh is convex (within params.convex_ratio), else the HACD parts.
-ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3, const DecompositionParams& params = {});
+ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3,
+                                    const DecompositionParams& params = {});
 
 /// DecomposeConvex calls so far in this process (thread-safe; see GetCompileCounters).
 long DecomposeConvexCount();

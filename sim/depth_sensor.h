@@ -1,7 +1,7 @@
 #pragma once
 /// Virtual depth sensor (Kinect V2-like by default): renders the renderer's
 /// scene from a sensor pose, back-projects every pixel with a surface in range
-/// into the sensor's optical frame S (DESIGN.md §2: +z view, +x right, +y
+/// into the sensor's optical frame S (docs/design.md §2: +z view, +x right, +y
 /// down) and adds seeded Gaussian axial noise.
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -15,15 +15,15 @@ namespace graspsim::sim {
 /// Intrinsics, range and noise of a depth sensor. Defaults: Kinect V2 depth
 /// camera (512x424, about 70.6° x 60° field of view).
 struct DepthSensorParams {
-  int width = 512;             ///< pixels
-  int height = 424;            ///< pixels
-  double fx = 365.5;           ///< focal length, pixels
-  double fy = 365.5;           ///< focal length, pixels
-  double cx = -1.0;            ///< principal point, pixels; negative: centre, (width-1)/2
-  double cy = -1.0;            ///< principal point, pixels; negative: centre, (height-1)/2
-  double min_range_m = 0.5;    ///< closer surfaces give no point (they still occlude)
-  double max_range_m = 4.5;    ///< farther surfaces give no point
-  double noise_mm = 1.5;       ///< sigma of the Gaussian noise on z (truncated at 4 sigma), mm; 0: exact
+  int width = 512;           ///< pixels
+  int height = 424;          ///< pixels
+  double fx = 365.5;         ///< focal length, pixels
+  double fy = 365.5;         ///< focal length, pixels
+  double cx = -1.0;          ///< principal point, pixels; negative: centre, (width-1)/2
+  double cy = -1.0;          ///< principal point, pixels; negative: centre, (height-1)/2
+  double min_range_m = 0.5;  ///< closer surfaces give no point (they still occlude)
+  double max_range_m = 4.5;  ///< farther surfaces give no point
+  double noise_mm = 1.5;     ///< sigma of the Gaussian noise on z (truncated at 4 sigma), mm; 0: exact
 
   /// Throws InputError naming the offending field.
   void Validate() const;

@@ -1,8 +1,8 @@
 #include "sim/mesh.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <array>
@@ -10,22 +10,21 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <map>
 #include <random>
+#include <sstream>
 #include <tuple>
 
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
 #include "base/ply_header.h"
-#include "base/diagnostics.h"
 
 namespace graspsim::sim {
 
 namespace {
 
-void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen::Vector3d& scale,
-                      TriangleMesh& out) {
+void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen::Vector3d& scale, TriangleMesh& out) {
   // weld by exact position: formats such as STL repeat each vertex per face
   std::map<std::tuple<double, double, double>, int> index_of;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -34,18 +33,19 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
         const aiVector3D& n = mesh->mNormals[v];
         if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
-          throw InputError(path, "normal of vertex " + std::to_string(v) + " in mesh " + std::to_string(m) +
-                                     " is not finite");
+          throw InputError(
+              path, "normal of vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite");
       }
     }
     std::vector<int> local(mesh->mNumVertices, -1);
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D& a = mesh->mVertices[v];
       if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
-        throw InputError(path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) +
-                                   " has non-finite coordinates");
+        throw InputError(
+            path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " has non-finite coordinates");
       const Eigen::Vector3d p(a.x * scale.x(), a.y * scale.y(), a.z * scale.z());
-      auto [it, inserted] = index_of.emplace(std::make_tuple(p.x(), p.y(), p.z()), static_cast<int>(out.vertices.size()));
+      auto [it, inserted] =
+          index_of.emplace(std::make_tuple(p.x(), p.y(), p.z()), static_cast<int>(out.vertices.size()));
       if (inserted) out.vertices.push_back(p);
       local[v] = it->second;
     }
@@ -92,7 +92,8 @@ void CheckOff(const std::string& path) {
   };
   const double nv = next("the vertex count"), nf = next("the face count");
   next("the edge count");
-  if (nv < 0 || nf < 0 || nv != std::floor(nv) || nf != std::floor(nf)) throw InputError(path, "OFF header has invalid counts");
+  if (nv < 0 || nf < 0 || nv != std::floor(nv) || nf != std::floor(nf))
+    throw InputError(path, "OFF header has invalid counts");
   // an ASCII vertex needs at least "0 0 0\n", a face "3 0 1 2\n"
   if (nv * 6 + nf * 8 > size)
     throw InputError(path, "header declares more elements than the file can hold (truncated or corrupt)");
@@ -211,9 +212,12 @@ MeshCheck CheckMesh(const TriangleMesh& mesh) {
     }
   }
   for (const auto& [key, e] : edges) {
-    if (e.first == 1) ++c.boundary_edges;
-    else if (e.first > 2) ++c.nonmanifold_edges;
-    else if (e.second != 1) ++c.misoriented_edges;
+    if (e.first == 1)
+      ++c.boundary_edges;
+    else if (e.first > 2)
+      ++c.nonmanifold_edges;
+    else if (e.second != 1)
+      ++c.misoriented_edges;
   }
   c.closed = !edges.empty() && c.boundary_edges == 0 && c.nonmanifold_edges == 0;
   c.consistently_oriented = c.closed && c.misoriented_edges == 0;
@@ -237,8 +241,8 @@ std::optional<MassProperties> ComputeMassProperties(const TriangleMesh& mesh, do
   for (const auto& v : mesh.vertices) shift += v;
   shift /= static_cast<double>(mesh.vertices.size());
 
-  auto subexpressions = [](double w0, double w1, double w2, double& f1, double& f2, double& f3, double& g0,
-                           double& g1, double& g2) {
+  auto subexpressions = [](double w0, double w1, double w2, double& f1, double& f2, double& f3, double& g0, double& g1,
+                           double& g2) {
     const double temp0 = w0 + w1;
     f1 = temp0 + w2;
     const double temp1 = w0 * w0;
@@ -272,8 +276,8 @@ std::optional<MassProperties> ComputeMassProperties(const TriangleMesh& mesh, do
     in[8] += d.y() * (p0.z() * g0y + p1.z() * g1y + p2.z() * g2y);
     in[9] += d.z() * (p0.x() * g0z + p1.x() * g1z + p2.x() * g2z);
   }
-  const std::array<double, 10> mult{1.0 / 6,   1.0 / 24,  1.0 / 24,  1.0 / 24,  1.0 / 60,
-                                    1.0 / 60,  1.0 / 60,  1.0 / 120, 1.0 / 120, 1.0 / 120};
+  const std::array<double, 10> mult{1.0 / 6,  1.0 / 24, 1.0 / 24,  1.0 / 24,  1.0 / 60,
+                                    1.0 / 60, 1.0 / 60, 1.0 / 120, 1.0 / 120, 1.0 / 120};
   for (int i = 0; i < 10; ++i) in[i] *= mult[i];
 
   MassProperties mp;
@@ -318,12 +322,12 @@ TriangleMesh MakeBox(const Eigen::Vector3d& s) {
 TriangleMesh MakeIcosphere(double r, int subdivisions) {
   TriangleMesh m;
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  const double base[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                              {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  const double base[12][3] = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                              {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (const auto& b : base) m.vertices.push_back(Eigen::Vector3d(b[0], b[1], b[2]).normalized());
-  const int faces[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                            {11, 10, 2}, {10, 7, 6}, {7, 1, 8},   {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                            {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  const int faces[20][3] = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                            {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                            {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (const auto& f : faces) m.triangles.emplace_back(f[0], f[1], f[2]);
   for (int s = 0; s < subdivisions; ++s) {
     std::map<std::pair<int, int>, int> mid;

@@ -17,7 +17,7 @@ class Diagnostics;
 namespace graspsim::sim {
 
 struct TriangleMesh {
-  std::vector<Eigen::Vector3d> vertices;  ///< p_O, metres
+  std::vector<Eigen::Vector3d> vertices;   ///< p_O, metres
   std::vector<Eigen::Vector3i> triangles;  ///< indices into vertices, counter-clockwise seen from outside
 };
 
@@ -42,10 +42,10 @@ long MeshLoadCount();
 /// Topology and geometry checks.
 struct MeshCheck {
   size_t degenerate_triangles = 0;  ///< zero-area (relative to the mesh size)
-  size_t boundary_edges = 0;         ///< edges used by one triangle
-  size_t nonmanifold_edges = 0;      ///< edges used by more than two triangles
-  size_t misoriented_edges = 0;      ///< manifold edges traversed the same way by both triangles
-  bool closed = false;               ///< every edge used by exactly two triangles
+  size_t boundary_edges = 0;        ///< edges used by one triangle
+  size_t nonmanifold_edges = 0;     ///< edges used by more than two triangles
+  size_t misoriented_edges = 0;     ///< manifold edges traversed the same way by both triangles
+  bool closed = false;              ///< every edge used by exactly two triangles
   bool consistently_oriented = false;
 };
 MeshCheck CheckMesh(const TriangleMesh& mesh);
@@ -57,9 +57,9 @@ std::vector<size_t> DegenerateTriangles(const TriangleMesh& mesh);
 struct MassProperties {
   double volume_m3 = 0.0;
   double mass_kg = 0.0;
-  Eigen::Vector3d com_O = Eigen::Vector3d::Zero();           ///< centre of mass in frame O, m
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();    ///< kg·m², about the COM, axes of O
-  bool inward_oriented = false;  ///< the triangles faced inward (the sign was corrected)
+  Eigen::Vector3d com_O = Eigen::Vector3d::Zero();        ///< centre of mass in frame O, m
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  ///< kg·m², about the COM, axes of O
+  bool inward_oriented = false;                           ///< the triangles faced inward (the sign was corrected)
 };
 
 /// Mass properties of a closed, consistently oriented mesh of uniform

@@ -1,7 +1,7 @@
 #include "sim/render.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
+#include <GL/osmesa.h>
 #include <png.h>
 
 #include <algorithm>
@@ -22,8 +22,8 @@ constexpr int kMaxImageSide = 8192;
 
 void CheckImageSize(int width, int height, const std::string& what) {
   if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
-    throw InputError(what, "image size " + std::to_string(width) + "x" + std::to_string(height) +
-                               " is not within 1.." + std::to_string(kMaxImageSide) + " pixels per side");
+    throw InputError(what, "image size " + std::to_string(width) + "x" + std::to_string(height) + " is not within 1.." +
+                               std::to_string(kMaxImageSide) + " pixels per side");
 }
 
 void CheckCamera(const Camera& c) {
@@ -68,8 +68,10 @@ Item TrianglesItem(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_WO, co
     n = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::UnitZ();
     for (const Eigen::Vector3d* p : {&a, &b, &c}) {
       PushVec(item.xyz, X_WO * *p);
-      if (smooth_center_O != nullptr) PushVec(item.normals, R * (*p - *smooth_center_O).normalized());
-      else PushVec(item.normals, R * n);
+      if (smooth_center_O != nullptr)
+        PushVec(item.normals, R * (*p - *smooth_center_O).normalized());
+      else
+        PushVec(item.normals, R * n);
     }
   }
   return item;
@@ -147,8 +149,10 @@ struct Renderer::Impl {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL);
     glDepthMask(GL_TRUE);
-    if (label_mode) glClearColor(0.f, 0.f, 0.f, 1.f);
-    else glClearColor(background.x(), background.y(), background.z(), 1.f);
+    if (label_mode)
+      glClearColor(0.f, 0.f, 0.f, 1.f);
+    else
+      glClearColor(background.x(), background.y(), background.z(), 1.f);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
@@ -282,8 +286,7 @@ struct Renderer::Impl {
       float* dst = &depth[static_cast<size_t>(v) * width];
       for (int u = 0; u < width; ++u) {
         const double d = src[u];
-        dst[u] = d >= 1.0 ? std::numeric_limits<float>::infinity()
-                          : static_cast<float>(n * f / (f - d * (f - n)));
+        dst[u] = d >= 1.0 ? std::numeric_limits<float>::infinity() : static_cast<float>(n * f / (f - d * (f - n)));
       }
     }
     return depth;
@@ -483,8 +486,7 @@ DepthFrame Renderer::RenderDepthAndLabels(const Camera& camera) {
 }
 
 void SavePng(const std::string& path, const Image& image) {
-  if (image.width <= 0 || image.height <= 0 ||
-      image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3)
+  if (image.width <= 0 || image.height <= 0 || image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3)
     throw InputError(path, "cannot write an empty or malformed image (" + std::to_string(image.width) + "x" +
                                std::to_string(image.height) + ")");
   CheckWritablePath(path);

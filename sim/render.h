@@ -24,21 +24,21 @@ class RenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Pinhole camera in the optical convention of DESIGN.md §2: +z along the
+/// Pinhole camera in the optical convention of docs/design.md §2: +z along the
 /// view direction, +x right, +y down. Pixel (u, v) is column u from the left,
 /// row v from the top, and its centre has image coordinates (u, v), so
 /// p_C = z * ((u - cx) / fx, (v - cy) / fy, 1) back-projects pixel centres
 /// exactly (the principal point of a centred camera is ((w-1)/2, (h-1)/2)).
 struct Camera {
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< optical frame C in world W
-  int width = 640;                                          ///< pixels
-  int height = 480;                                         ///< pixels
-  double fx = 500.0;                                        ///< focal length, pixels
-  double fy = 500.0;                                        ///< focal length, pixels
-  double cx = 319.5;                                        ///< principal point, pixels
-  double cy = 239.5;                                        ///< principal point, pixels
-  double near_m = 0.05;                                     ///< near clipping distance along +z, m
-  double far_m = 20.0;                                      ///< far clipping distance along +z, m
+  int width = 640;                                         ///< pixels
+  int height = 480;                                        ///< pixels
+  double fx = 500.0;                                       ///< focal length, pixels
+  double fy = 500.0;                                       ///< focal length, pixels
+  double cx = 319.5;                                       ///< principal point, pixels
+  double cy = 239.5;                                       ///< principal point, pixels
+  double near_m = 0.05;                                    ///< near clipping distance along +z, m
+  double far_m = 20.0;                                     ///< far clipping distance along +z, m
 };
 
 /// Camera with a centred principal point and the given vertical field of view.

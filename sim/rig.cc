@@ -1,8 +1,8 @@
 #include "sim/rig.h"
 
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 
 #include "base/error.h"
 #include "base/pose.h"
@@ -19,9 +19,12 @@ Eigen::Isometry3d Snapped(Eigen::Isometry3d X) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) {
       double& e = X.linear()(r, c);
-      if (std::abs(e) < 1e-15) e = 0.0;
-      else if (std::abs(e - 1.0) < 1e-15) e = 1.0;
-      else if (std::abs(e + 1.0) < 1e-15) e = -1.0;
+      if (std::abs(e) < 1e-15)
+        e = 0.0;
+      else if (std::abs(e - 1.0) < 1e-15)
+        e = 1.0;
+      else if (std::abs(e + 1.0) < 1e-15)
+        e = -1.0;
     }
   return X;
 }
@@ -99,7 +102,8 @@ ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const
   // sensing: the six views, each in its sensor frame
   for (int i = 0; i < 6; ++i) {
     const Eigen::Isometry3d& X_AS = result.X_A_sensor[i];
-    result.views_S[i] = CaptureDepthView(renderer, X_AS, sensor, StageSeed(params.seed, Stream::kRigView, static_cast<uint64_t>(i)));
+    result.views_S[i] =
+        CaptureDepthView(renderer, X_AS, sensor, StageSeed(params.seed, Stream::kRigView, static_cast<uint64_t>(i)));
     result.view_points[i] = result.views_S[i].size();
   }
   return result;

@@ -36,28 +36,28 @@ std::array<Eigen::Isometry3d, 6> RigPoses_A(double cube_side_m);
 Eigen::Isometry3d RigObjectPose_A(double cube_side_m);
 
 struct ScanParams {
-  double cube_side_m = 1.6;       ///< rig cube side, m (paper: 1.6)
-  double noise_mm = 1.5;          ///< sensor z noise sigma, mm (overrides sensor.noise_mm)
-  double resolution_m = 0.0025;   ///< voxel-grid leaf of the fused model, m; 0 keeps every point
-  double normal_radius_m = 0.0;   ///< normal estimation radius, m; 0: 4 x resolution (at least 5 mm)
-  uint64_t seed = 1;              ///< run seed; view i draws from StageSeed(seed, Stream::kRigView, i)
-  char frame = 'O';               ///< frame of ScanResult::model: 'O' (object) or 'A' (sensor A, as the paper)
-  int threads = 1;                ///< normal estimation threads; the result does not depend on it
-  DepthSensorParams sensor;       ///< intrinsics and range of all six sensors (Kinect V2 by default)
+  double cube_side_m = 1.6;      ///< rig cube side, m (paper: 1.6)
+  double noise_mm = 1.5;         ///< sensor z noise sigma, mm (overrides sensor.noise_mm)
+  double resolution_m = 0.0025;  ///< voxel-grid leaf of the fused model, m; 0 keeps every point
+  double normal_radius_m = 0.0;  ///< normal estimation radius, m; 0: 4 x resolution (at least 5 mm)
+  uint64_t seed = 1;             ///< run seed; view i draws from StageSeed(seed, Stream::kRigView, i)
+  char frame = 'O';              ///< frame of ScanResult::model: 'O' (object) or 'A' (sensor A, as the paper)
+  int threads = 1;               ///< normal estimation threads; the result does not depend on it
+  DepthSensorParams sensor;      ///< intrinsics and range of all six sensors (Kinect V2 by default)
 
   /// Throws InputError naming the offending field.
   void Validate() const;
 };
 
 struct ScanResult {
-  PointCloud model;                               ///< fused model in ScanParams::frame, points + unit normals (pipeline::Scan)
-  std::array<PointCloud, 6> views_S;              ///< each sensor's raw view in its own frame
-  std::array<size_t, 6> view_points{};            ///< points per view
-  std::array<Eigen::Isometry3d, 6> X_A_sensor;    ///< X_AA..X_AF
+  PointCloud model;                     ///< fused model in ScanParams::frame, points + unit normals (pipeline::Scan)
+  std::array<PointCloud, 6> views_S;    ///< each sensor's raw view in its own frame
+  std::array<size_t, 6> view_points{};  ///< points per view
+  std::array<Eigen::Isometry3d, 6> X_A_sensor;  ///< X_AA..X_AF
   Eigen::Isometry3d X_AO = Eigen::Isometry3d::Identity();
-  size_t fused_points = 0;                        ///< before the voxel grid
-  size_t dropped_without_normal = 0;              ///< points whose normal could not be estimated
-  double seconds = 0.0;                           ///< wall time
+  size_t fused_points = 0;            ///< before the voxel grid
+  size_t dropped_without_normal = 0;  ///< points whose normal could not be estimated
+  double seconds = 0.0;               ///< wall time
 };
 
 /// The rig's sensing half: the six raw views of a mesh given in its frame O,

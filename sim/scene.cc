@@ -239,8 +239,10 @@ Scene LoadScene(const std::string& path) {
     if (s.trial.angular_accel < 0) c.Fail(t["angular_accel"], "trial.angular_accel must be >= 0");
     if (const YAML::Node tol = t["tolerance"]) {
       c.Keys(tol, "trial.tolerance", {"translation_m", "rotation_deg"});
-      if (tol["translation_m"]) s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
-      if (tol["rotation_deg"]) s.trial.rotation_tol_deg = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg");
+      if (tol["translation_m"])
+        s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
+      if (tol["rotation_deg"])
+        s.trial.rotation_tol_deg = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg");
     }
   }
   return s;

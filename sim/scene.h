@@ -1,5 +1,5 @@
 #pragma once
-/// Scene files (YAML, DESIGN.md §7): world, hand, objects, obstacles,
+/// Scene files (YAML, docs/design.md §7): world, hand, objects, obstacles,
 /// sensors, planner and trial parameters. Paths are resolved relative to the
 /// scene file; poses are X_W* in metres and radians (rpy_deg in the file).
 #include <Eigen/Geometry>
@@ -17,7 +17,7 @@ struct WorldParams {
 
 struct SceneObject {
   std::string name;
-  std::string mesh;  ///< resolved path
+  std::string mesh;                                 ///< resolved path
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh units -> metres, per axis
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   std::optional<double> mass_kg;        ///< exactly one of mass_kg / density_kg_m3 is set
@@ -38,7 +38,7 @@ struct SceneObstacle {
   double friction = 0.5;
 };
 
-using Object = SceneObject;      ///< short names
+using Object = SceneObject;  ///< short names
 using Obstacle = SceneObstacle;
 
 struct RigSensorParams {
@@ -61,8 +61,8 @@ struct ScenePlannerParams {
 };
 
 struct SceneTrialParams {
-  double linear_accel = 2.0;   ///< m/s², palm disturbance
-  double angular_accel = 20.0; ///< rad/s²
+  double linear_accel = 2.0;    ///< m/s², palm disturbance
+  double angular_accel = 20.0;  ///< rad/s²
   double translation_tol_m = 0.01;
   double rotation_tol_deg = 10.0;
 };
@@ -70,7 +70,7 @@ struct SceneTrialParams {
 struct Scene {
   std::string path;  ///< the scene file
   WorldParams world;
-  std::string hand_urdf;  ///< resolved; default ../urdf/nuaa_hand.urdf relative to the scene
+  std::string hand_urdf;       ///< resolved; default ../urdf/nuaa_hand.urdf relative to the scene
   double hand_friction = 1.0;  ///< hand.friction: coefficient of every hand link (>= 0; see FrictionModel)
   std::vector<SceneObject> objects;
   std::vector<SceneObstacle> obstacles;

@@ -4,10 +4,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <limits>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "base/error.h"
@@ -29,12 +29,13 @@ std::string Fmt(double v) {
 }
 
 constexpr std::pair<Outcome, const char*> kOutcomeNames[] = {
-    {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},         {Outcome::kLost, "lost"},
-    {Outcome::kNoContact, "no_contact"}, {Outcome::kCollision, "collision"},     {Outcome::kUnreachable, "unreachable"},
+    {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},
+    {Outcome::kLost, "lost"},           {Outcome::kNoContact, "no_contact"},
+    {Outcome::kCollision, "collision"}, {Outcome::kUnreachable, "unreachable"},
     {Outcome::kUnstable, "unstable"}};
-constexpr std::pair<Phase, const char*> kPhaseNames[] = {{Phase::kNone, ""},         {Phase::kPreGrasp, "pre_grasp"},
-                                                        {Phase::kApproach, "approach"}, {Phase::kClose, "close"},
-                                                        {Phase::kSettle, "settle"},     {Phase::kDisturb, "disturb"}};
+constexpr std::pair<Phase, const char*> kPhaseNames[] = {
+    {Phase::kNone, ""},       {Phase::kPreGrasp, "pre_grasp"}, {Phase::kApproach, "approach"},
+    {Phase::kClose, "close"}, {Phase::kSettle, "settle"},      {Phase::kDisturb, "disturb"}};
 
 }  // namespace
 
@@ -151,9 +152,7 @@ class TrialWorld {
   }
 
   Eigen::Isometry3d X_WO() const { return ToEigen(object_->getWorldTransform()) * object_model_->X_OB.inverse(); }
-  Eigen::Isometry3d X_WH() const {
-    return BodyPoseW(*hand_bt_->mb, 0) * hand_.bodies()[0].X_LB.inverse();
-  }
+  Eigen::Isometry3d X_WH() const { return BodyPoseW(*hand_bt_->mb, 0) * hand_.bodies()[0].X_LB.inverse(); }
 
   /// drives the kinematic palm: pose at the start of the step and the velocity that reaches X_WH_next
   void DrivePalm(const Eigen::Isometry3d& X_WH_now, const Eigen::Isometry3d& X_WH_next) {
@@ -394,9 +393,11 @@ std::string CheckHealth(TrialWorld& tw, const TrialParams& p, const ContactSumma
   const btRigidBody& o = tw.object();
   const Eigen::Vector3d x = ToEigen(o.getCenterOfMassPosition()), v = ToEigen(o.getLinearVelocity()),
                         w = ToEigen(o.getAngularVelocity());
-  if (!x.allFinite() || !v.allFinite() || !w.allFinite()) return "object '" + tw.object_model().name + "' has a non-finite state";
+  if (!x.allFinite() || !v.allFinite() || !w.allFinite())
+    return "object '" + tw.object_model().name + "' has a non-finite state";
   if (v.norm() > p.max_speed_m_s || w.norm() > 50.0 * p.max_speed_m_s) {
-    return "object '" + tw.object_model().name + "' exploded (speed " + Fmt(v.norm()) + " m/s, " + Fmt(w.norm()) + " rad/s)";
+    return "object '" + tw.object_model().name + "' exploded (speed " + Fmt(v.norm()) + " m/s, " + Fmt(w.norm()) +
+           " rad/s)";
   }
   const btMultiBody& mb = tw.mb();
   for (int i = 0; i < mb.getNumLinks(); ++i) {
@@ -425,8 +426,7 @@ using PhaseResult = std::optional<Ending>;
 class TrialState {
  public:
   TrialState(const WorldModel& model, const Grasp& grasp_O, const TrialParams& params, TrialResult& r)
-      : model_(model), hand_(model.hand()), params_(params), r_(r),
-        X_WG_(model.target().X_WO * grasp_O.X_CG) {
+      : model_(model), hand_(model.hand()), params_(params), r_(r), X_WG_(model.target().X_WO * grasp_O.X_CG) {
     r_.grasp_O = grasp_O;
     r_.X_WH_grasp = X_WG_ * hand_.X_GH();
     for (const auto& f : hand_.finger_names()) r_.finger_forces_n.emplace_back(f, 0.0);
@@ -446,8 +446,9 @@ class TrialState {
     const Grasp& g = r_.grasp_O;
     const double width = (g.t - g.p).norm();
     if (width > hand_.max_opening_m()) {
-      return Ending{Outcome::kUnreachable, Phase::kPreGrasp,
-                    "pair width " + Fmt(width) + " m exceeds the hand's maximum opening " + Fmt(hand_.max_opening_m()) + " m"};
+      return Ending{
+          Outcome::kUnreachable, Phase::kPreGrasp,
+          "pair width " + Fmt(width) + " m exceeds the hand's maximum opening " + Fmt(hand_.max_opening_m()) + " m"};
     }
     const Eigen::Isometry3d X_WH_pre = X_WH_at(params_.backoff_m);
     tw_ = std::make_unique<TrialWorld>(model_, X_WH_pre, params_);
@@ -479,7 +480,8 @@ class TrialState {
       WalkContacts(*tw_, [&](const ContactRef& c) {
         const btCollisionObject* other = c.hand_a >= 0 ? c.b : c.a;
         if (!c.involves_hand() || !other->isStaticObject() || !(c.depth_m() > params_.penetration_tol_m)) return false;
-        hit = Ending{Outcome::kCollision, Phase::kApproach, tw_->NameOf(c.a) + " hits " + tw_->NameOf(c.b) + " on the approach"};
+        hit = Ending{Outcome::kCollision, Phase::kApproach,
+                     tw_->NameOf(c.a) + " hits " + tw_->NameOf(c.b) + " on the approach"};
         return true;
       });
       if (hit) return hit;
@@ -557,7 +559,8 @@ class TrialState {
     }
     for (size_t i = 0; i < favg.size(); ++i) r_.finger_forces_n[i].second = favg[i];
     X_HO_ref_ = r_.X_WH_grasp.inverse() * tw_->X_WO();
-    if (cs_.touching_links == 0) return Ending{Outcome::kLost, Phase::kSettle, "the object left the hand while settling"};
+    if (cs_.touching_links == 0)
+      return Ending{Outcome::kLost, Phase::kSettle, "the object left the hand while settling"};
     return std::nullopt;
   }
 
@@ -665,10 +668,12 @@ class TrialState {
       return Ending{Outcome::kHeld, Phase::kNone, ""};
     }
     if (lost_ || r_.contact_links == 0) {
-      return Ending{Outcome::kLost, Phase::kDisturb, "the object left the hand (slip " + Fmt(r_.max_slip_m * 1000) + " mm)"};
+      return Ending{Outcome::kLost, Phase::kDisturb,
+                    "the object left the hand (slip " + Fmt(r_.max_slip_m * 1000) + " mm)"};
     }
-    return Ending{Outcome::kSlipped, Phase::kDisturb,
-                  "slip " + Fmt(r_.max_slip_m * 1000) + " mm, " + Fmt(r_.max_slip_rad * 180 / M_PI) + " deg beyond tolerance"};
+    return Ending{
+        Outcome::kSlipped, Phase::kDisturb,
+        "slip " + Fmt(r_.max_slip_m * 1000) + " mm, " + Fmt(r_.max_slip_rad * 180 / M_PI) + " deg beyond tolerance"};
   }
 
  private:
@@ -711,7 +716,8 @@ class TrialState {
   }
 
   // one step: joint damping and holding torques, palm drive, step, contacts, health; false when unstable
-  bool Step(const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X_next, const std::vector<std::pair<int, double>>& torques) {
+  bool Step(const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X_next,
+            const std::vector<std::pair<int, double>>& torques) {
     btMultiBody& mb = tw_->mb();
     const UrdfModel& u = hand_.urdf();
     for (int i = 0; i < mb.getNumLinks(); ++i) {
@@ -749,8 +755,8 @@ class TrialState {
   std::vector<JointDrive> drives_;
   double dt_ = 0.0;
   double t_ = 0.0;
-  ContactSummary cs_;     // contacts of the last step
-  std::string unstable_;  // the health problem of the last step
+  ContactSummary cs_;                         // contacts of the last step
+  std::string unstable_;                      // the health problem of the last step
   std::vector<std::pair<int, double>> hold_;  // holding torques after the close (link, N·m)
   Eigen::Isometry3d X_HO_ref_ = Eigen::Isometry3d::Identity();
   bool lost_ = false;
@@ -779,8 +785,8 @@ TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialP
   return r;
 }
 
-std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O, const TrialParams& params,
-                                   int threads) {
+std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O,
+                                   const TrialParams& params, int threads) {
   std::vector<TrialResult> out(grasps_O.size());
   std::atomic<size_t> next{0};
   std::exception_ptr error;
@@ -825,8 +831,10 @@ double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialP
   }
   for (int k = 0; k < iterations; ++k) {
     const double mid = 0.5 * (lo + hi);
-    if (holds(mid)) lo = mid;
-    else hi = mid;
+    if (holds(mid))
+      lo = mid;
+    else
+      hi = mid;
   }
   return lo;
 }
@@ -836,7 +844,8 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   j["index"] = r.index;
   j["grasp"] = GraspToJson(r.grasp_O);
   j["outcome"] = ToString(r.outcome);
-  j["failed_phase"] = r.failed_phase == Phase::kNone ? nlohmann::json(nullptr) : nlohmann::json(ToString(r.failed_phase));
+  j["failed_phase"] =
+      r.failed_phase == Phase::kNone ? nlohmann::json(nullptr) : nlohmann::json(ToString(r.failed_phase));
   j["detail"] = r.detail;
   j["max_slip_m"] = r.max_slip_m;
   j["max_slip_rad"] = r.max_slip_rad;

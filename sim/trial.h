@@ -1,5 +1,5 @@
 #pragma once
-/// Grasp trials in a zero-gravity Bullet world (DESIGN.md §5): pre-grasp
+/// Grasp trials in a zero-gravity Bullet world (docs/design.md §5): pre-grasp
 /// (collision check), approach, close, settle, disturb, verdict. Every trial
 /// builds a fresh Bullet world from the compiled WorldModel (shared, read
 /// only) with a fixed insertion order and runs single-threaded Bullet, so
@@ -35,22 +35,22 @@ std::optional<Phase> PhaseFromString(const std::string& name);
 
 /// Trial parameters; defaults documented in docs/physics.md.
 struct TrialParams {
-  // disturbance and verdict (DESIGN.md §5 defaults; TrialParamsFromScene copies the scene's)
-  double linear_accel = 2.0;                ///< m/s² palm acceleration along ±x, ±y, ±z of H
-  double angular_accel = 20.0;              ///< rad/s² palm rotation about H's axes through G
-  double translation_tol_m = 0.01;          ///< held: object origin moves at most this in H
+  // disturbance and verdict (docs/design.md §5 defaults; TrialParamsFromScene copies the scene's)
+  double linear_accel = 2.0;        ///< m/s² palm acceleration along ±x, ±y, ±z of H
+  double angular_accel = 20.0;      ///< rad/s² palm rotation about H's axes through G
+  double translation_tol_m = 0.01;  ///< held: object origin moves at most this in H
   double rotation_tol_rad = 10.0 * M_PI / 180.0;
   // phases
-  double backoff_m = 0.06;      ///< pre-grasp: palm backed off along -z of G
-  double approach_s = 0.20;     ///< approach duration (smooth, zero end velocities)
-  double close_speed = 1.0;     ///< rad/s (m/s) target speed of the closing joints
-  double close_max_s = 1.00;    ///< close gives up after this (no_contact)
-  double squeeze_s = 0.03;      ///< close continues this long after thumb and a finger first touch
-  double settle_s = 0.15;       ///< hold before the reference pose is taken
-  double pulse_s = 0.05;        ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis
+  double backoff_m = 0.06;    ///< pre-grasp: palm backed off along -z of G
+  double approach_s = 0.20;   ///< approach duration (smooth, zero end velocities)
+  double close_speed = 1.0;   ///< rad/s (m/s) target speed of the closing joints
+  double close_max_s = 1.00;  ///< close gives up after this (no_contact)
+  double squeeze_s = 0.03;    ///< close continues this long after thumb and a finger first touch
+  double settle_s = 0.15;     ///< hold before the reference pose is taken
+  double pulse_s = 0.05;      ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis
   // actuation
-  double torque_scale = 1.0;    ///< multiplies every URDF effort (motor limits and holding torques)
-  double hold_fraction = 0.5;   ///< holding torque of the closing finger joints, fraction of effort
+  double torque_scale = 1.0;   ///< multiplies every URDF effort (motor limits and holding torques)
+  double hold_fraction = 0.5;  ///< holding torque of the closing finger joints, fraction of effort
   /// multiplies the holding torques and the thumb's holding limit after the close
   /// (a weak grip that still closes: hold_scale << 1)
   double hold_scale = 1.0;
@@ -100,11 +100,11 @@ struct TrialSnapshot {
 /// Net contact wrench on the object against m·a (I·alpha) of the commanded palm motion, averaged
 /// over the steady part of each constant-acceleration stretch (12 linear, 12 angular stretches).
 struct WrenchResidual {
-  double force_n = 0.0;         ///< largest |mean contact force - m·a| over the linear stretches, N
-  double force_rel = 0.0;       ///< the same divided by m·|a|
-  double force_rel_median = 0.0;  ///< median over the linear stretches of |mean force - m·a| / (m·|a|)
-  double torque_nm = 0.0;       ///< largest |mean contact torque about the COM - I·alpha|, N·m
-  double torque_rel = 0.0;      ///< divided by |I·alpha|
+  double force_n = 0.0;            ///< largest |mean contact force - m·a| over the linear stretches, N
+  double force_rel = 0.0;          ///< the same divided by m·|a|
+  double force_rel_median = 0.0;   ///< median over the linear stretches of |mean force - m·a| / (m·|a|)
+  double torque_nm = 0.0;          ///< largest |mean contact torque about the COM - I·alpha|, N·m
+  double torque_rel = 0.0;         ///< divided by |I·alpha|
   double torque_rel_median = 0.0;  ///< median over the angular stretches
 };
 
@@ -113,7 +113,7 @@ struct TrialResult {
   Grasp grasp_O;
   Outcome outcome = Outcome::kNoContact;  ///< set by every trial
   Phase failed_phase = Phase::kNone;      ///< kNone when held
-  std::string detail;        ///< one line: what failed (body names for collisions and instability)
+  std::string detail;                     ///< one line: what failed (body names for collisions and instability)
   double max_slip_m = 0.0;
   double max_slip_rad = 0.0;
   std::vector<std::pair<std::string, double>> finger_forces_n;  ///< normal force per finger at the end of settle
@@ -123,7 +123,7 @@ struct TrialResult {
   double sim_seconds = 0.0;
   double wall_seconds = 0.0;
   long steps = 0;
-  double close_seconds = 0.0;  ///< duration of the close phase (stall or timeout), s
+  double close_seconds = 0.0;         ///< duration of the close phase (stall or timeout), s
   std::optional<double> margin_m_s2;  ///< holding margin (largest linear acceleration held)
   Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
   TrialSnapshot after_close, after_disturb;
@@ -136,8 +136,8 @@ TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialP
 
 /// Runs the trials on `threads` threads sharing `world`; result i is grasp i,
 /// identical for any thread count.
-std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O, const TrialParams& params,
-                                   int threads);
+std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O,
+                                   const TrialParams& params, int threads);
 
 /// Largest linear acceleration (m/s²) that the grasp holds, by doubling from
 /// params.linear_accel and then bisection (`iterations` halvings); 0 when it

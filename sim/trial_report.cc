@@ -6,8 +6,9 @@
 namespace graspsim::sim {
 
 const std::vector<Outcome>& TrialOutcomes() {
-  static const std::vector<Outcome> k = {Outcome::kHeld,      Outcome::kSlipped,     Outcome::kLost,    Outcome::kNoContact,
-                                         Outcome::kCollision, Outcome::kUnreachable, Outcome::kUnstable};
+  static const std::vector<Outcome> k = {Outcome::kHeld,      Outcome::kSlipped,   Outcome::kLost,
+                                         Outcome::kNoContact, Outcome::kCollision, Outcome::kUnreachable,
+                                         Outcome::kUnstable};
   return k;
 }
 
@@ -24,8 +25,9 @@ int BestHeldTrial(const std::vector<TrialResult>& trials) {
   return -1;
 }
 
-nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params, const std::vector<TrialResult>& trials,
-                              unsigned long long seed, bool wall_time, double wall_seconds) {
+nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params,
+                              const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
+                              double wall_seconds) {
   const Scene& scene = world.scene();
   const HandModel& hand = world.hand();
   nlohmann::json j;

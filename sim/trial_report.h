@@ -20,8 +20,9 @@ int BestHeldTrial(const std::vector<TrialResult>& trials);
 /// trials.json: scene, hand, frame O, seed, params, trials, summary (scene and
 /// hand from the compiled world). With
 /// `wall_time` false every wall-clock figure is null (byte-identical reruns).
-nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params, const std::vector<TrialResult>& trials,
-                              unsigned long long seed, bool wall_time, double wall_seconds);
+nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params,
+                              const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
+                              double wall_seconds);
 
 /// Per-trial finger forces as CSV (trial, outcome, one column per finger, ...).
 std::string ForcesCsv(const std::vector<TrialResult>& trials);

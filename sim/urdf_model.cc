@@ -3,13 +3,13 @@
 #include <console_bridge/console.h>
 #include <tinyxml.h>
 
+#include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <sstream>
-#include <urdf_parser/urdf_parser.h>
 
 #include "base/error.h"
 #include "base/io.h"
@@ -20,13 +20,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string At(const std::string& path, int row) {
-  return row > 0 ? path + ":" + std::to_string(row) : path;
-}
+std::string At(const std::string& path, int row) { return row > 0 ? path + ":" + std::to_string(row) : path; }
 
 Eigen::Isometry3d ToIso(const urdf::Pose& p) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
+  X.linear() =
+      Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
   X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
   return X;
 }
@@ -52,7 +51,8 @@ std::string ResolveMesh(const std::string& filename, const fs::path& urdf_dir) {
 double ParseDouble(const TiXmlElement* e, const char* attr, const std::string& path, bool required, double def) {
   const char* v = e->Attribute(attr);
   if (!v) {
-    if (required) throw InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + attr + "'");
+    if (required)
+      throw InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + attr + "'");
     return def;
   }
   std::istringstream in(v);
@@ -104,9 +104,11 @@ HandDescription PreCheck(const std::string& xml, const std::string& path) {
     for (const char* tag : {"parent", "child"}) {
       const TiXmlElement* e = j->FirstChildElement(tag);
       const char* link = e ? e->Attribute("link") : nullptr;
-      if (!link) throw InputError(At(path, j->Row()), std::string("joint '") + name + "' has no <" + tag + " link=...>");
+      if (!link)
+        throw InputError(At(path, j->Row()), std::string("joint '") + name + "' has no <" + tag + " link=...>");
       if (!link_rows.count(link)) {
-        throw InputError(At(path, e->Row()), std::string("joint '") + name + "' refers to a missing " + tag + " link '" + link + "'");
+        throw InputError(At(path, e->Row()),
+                         std::string("joint '") + name + "' refers to a missing " + tag + " link '" + link + "'");
       }
     }
     const char* type = j->Attribute("type");
@@ -132,12 +134,14 @@ HandDescription PreCheck(const std::string& xml, const std::string& path) {
   hand.max_opening_m = ParseDouble(g, "max_opening_m", path, true, 0.0);
   if (!(hand.max_opening_m > 0.0)) throw InputError(At(path, g->Row()), "max_opening_m must be positive");
   for (const char* l : {hand.palm.c_str(), hand.grasp_frame.c_str()}) {
-    if (!link_rows.count(l)) throw InputError(At(path, g->Row()), std::string("<graspsim> names a missing link '") + l + "'");
+    if (!link_rows.count(l))
+      throw InputError(At(path, g->Row()), std::string("<graspsim> names a missing link '") + l + "'");
   }
   for (const TiXmlElement* e = g->FirstChildElement(); e; e = e->NextSiblingElement()) {
     HandJointRole r;
     const std::string tag = e->Value();
-    if (tag != "close" && tag != "hold") throw InputError(At(path, e->Row()), "unknown element <" + tag + "> in <graspsim>");
+    if (tag != "close" && tag != "hold")
+      throw InputError(At(path, e->Row()), "unknown element <" + tag + "> in <graspsim>");
     r.joint = req(e, "joint");
     r.close = tag == "close";
     r.open = ParseDouble(e, r.close ? "open" : "position", path, true, 0.0);
@@ -175,7 +179,8 @@ UrdfModel LoadUrdf(const std::string& path) {
   // urdfdom does the real parse; its console messages are silenced (ours are one line).
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   const urdf::ModelInterfaceSharedPtr m = urdf::parseURDF(xml);
-  if (!m) throw InputError(path, "not a valid URDF (urdfdom rejected it: a cycle, several roots or a malformed element)");
+  if (!m)
+    throw InputError(path, "not a valid URDF (urdfdom rejected it: a cycle, several roots or a malformed element)");
   const urdf::LinkConstSharedPtr root = m->getRoot();
   if (!root) throw InputError(path, "URDF has no root link");
 
@@ -231,8 +236,8 @@ UrdfModel LoadUrdf(const std::string& path) {
           g.dims = Eigen::Vector3d(me.scale.x, me.scale.y, me.scale.z);
           g.mesh_path = ResolveMesh(me.filename, dir);
           if (!fs::exists(g.mesh_path)) {
-            throw InputError(path, "link '" + link.name + "' collision mesh '" + me.filename + "' not found (looked for " +
-                                       g.mesh_path + ")");
+            throw InputError(path, "link '" + link.name + "' collision mesh '" + me.filename +
+                                       "' not found (looked for " + g.mesh_path + ")");
           }
           break;
         }
@@ -255,11 +260,20 @@ UrdfModel LoadUrdf(const std::string& path) {
       UrdfJoint joint;
       joint.name = j->name;
       switch (j->type) {
-        case urdf::Joint::REVOLUTE: joint.type = UrdfJoint::kRevolute; break;
-        case urdf::Joint::CONTINUOUS: joint.type = UrdfJoint::kContinuous; break;
-        case urdf::Joint::PRISMATIC: joint.type = UrdfJoint::kPrismatic; break;
-        case urdf::Joint::FIXED: joint.type = UrdfJoint::kFixed; break;
-        default: throw InputError(path, "joint '" + j->name + "' has an unsupported type");
+        case urdf::Joint::REVOLUTE:
+          joint.type = UrdfJoint::kRevolute;
+          break;
+        case urdf::Joint::CONTINUOUS:
+          joint.type = UrdfJoint::kContinuous;
+          break;
+        case urdf::Joint::PRISMATIC:
+          joint.type = UrdfJoint::kPrismatic;
+          break;
+        case urdf::Joint::FIXED:
+          joint.type = UrdfJoint::kFixed;
+          break;
+        default:
+          throw InputError(path, "joint '" + j->name + "' has an unsupported type");
       }
       joint.parent_link = link_index;
       joint.X_PC = ToIso(j->parent_to_joint_origin_transform);
@@ -309,7 +323,8 @@ UrdfModel LoadUrdf(const std::string& path) {
     if (!j->mimic) continue;
     const int self = model.JointIndex(name);
     const int leader = model.JointIndex(j->mimic->joint_name);
-    if (leader < 0) throw InputError(path, "joint '" + name + "' mimics a missing joint '" + j->mimic->joint_name + "'");
+    if (leader < 0)
+      throw InputError(path, "joint '" + name + "' mimics a missing joint '" + j->mimic->joint_name + "'");
     if (leader == self) throw InputError(path, "joint '" + name + "' mimics itself");
     model.joints[self].mimic_joint = leader;
     model.joints[self].mimic_multiplier = j->mimic->multiplier;

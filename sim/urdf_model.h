@@ -25,7 +25,7 @@ struct UrdfLink {
   Eigen::Isometry3d X_LI = Eigen::Isometry3d::Identity();  ///< inertial frame (COM) in the link frame
   Eigen::Matrix3d inertia_I = Eigen::Matrix3d::Zero();     ///< kg·m² about the COM, axes of I
   std::vector<UrdfGeometry> collisions;
-  int parent_joint = -1;         ///< index into UrdfModel::joints, -1 for the root
+  int parent_joint = -1;          ///< index into UrdfModel::joints, -1 for the root
   std::vector<int> child_joints;  ///< in joint-name order
 };
 
@@ -53,9 +53,9 @@ struct UrdfJoint {
 /// One joint of the <graspsim> hand description.
 struct HandJointRole {
   std::string joint;
-  bool close = false;     ///< true: a closing joint (driven toward its upper limit); false: held
-  double open = 0.0;      ///< pre-grasp position (close) or held position (hold), rad or m
-  bool anvil = false;     ///< closing joint that is position-held after stalling (the thumb)
+  bool close = false;  ///< true: a closing joint (driven toward its upper limit); false: held
+  double open = 0.0;   ///< pre-grasp position (close) or held position (hold), rad or m
+  bool anvil = false;  ///< closing joint that is position-held after stalling (the thumb)
 };
 
 /// The optional <graspsim> element of a hand URDF (see urdf/README.md).
@@ -71,7 +71,7 @@ struct HandDescription {
 
 struct UrdfModel {
   std::string name;
-  std::string source;  ///< the file it came from
+  std::string source;             ///< the file it came from
   std::vector<UrdfLink> links;    ///< depth-first from the root, children in joint-name order
   std::vector<UrdfJoint> joints;  ///< joints[k] has child link links[k + 1]
   HandDescription hand;

@@ -39,7 +39,9 @@ BodyModel CompileBody(const SceneObject& o, Diagnostics* diagnostics) {
   b.mesh_O = LoadObjectMesh(o, diagnostics);
   const double density = o.density_kg_m3.value_or(1000.0);
   const auto mp = ComputeMassProperties(b.mesh_O, density);
-  if (!mp) throw InputError(o.mesh, "object '" + o.name + "': mesh is not closed and consistently oriented (no volume for mass properties)");
+  if (!mp)
+    throw InputError(o.mesh, "object '" + o.name +
+                                 "': mesh is not closed and consistently oriented (no volume for mass properties)");
   if (!(mp->volume_m3 > 0.0)) throw InputError(o.mesh, "object '" + o.name + "': mesh has zero volume");
   b.mass_kg = o.mass_kg ? *o.mass_kg : mp->mass_kg;
   const double ratio = b.mass_kg / mp->mass_kg;  // inertia scales with the mass for a given shape
@@ -53,7 +55,7 @@ BodyModel CompileBody(const SceneObject& o, Diagnostics* diagnostics) {
   b.decomposition = dec.method;
   if (!b.convex && dec.method != "hacd" && diagnostics) {
     diagnostics->Warning(o.mesh + ": object '" + o.name + "' is concave (hull/mesh volume " + Fmt(b.hull_volume_ratio) +
-                       "); simulated with its convex hull");
+                         "); simulated with its convex hull");
   }
   return b;
 }

@@ -45,16 +45,16 @@ struct FrictionModel {
 struct BodyModel {
   std::string name;
   std::string mesh_path;
-  TriangleMesh mesh_O;                   ///< scaled mesh, frame O
+  TriangleMesh mesh_O;  ///< scaled mesh, frame O
   double mass_kg = 0.0;
   Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();  ///< principal COM frame in O
   Eigen::Vector3d inertia_B = Eigen::Vector3d::Zero();     ///< principal moments, kg·m²
   /// convex parts (points in B): one hull for a convex mesh, several for a concave one
   std::vector<std::vector<Eigen::Vector3d>> parts_B;
-  bool convex = true;              ///< hull volume within 2% of the mesh volume
-  double hull_volume_ratio = 1.0;  ///< hull volume / mesh volume
-  std::string decomposition;       ///< "hull", "hacd" or "hull (no HACD)"
-  double friction = 0.5;           ///< the body's own coefficient (FrictionModel combines)
+  bool convex = true;                                      ///< hull volume within 2% of the mesh volume
+  double hull_volume_ratio = 1.0;                          ///< hull volume / mesh volume
+  std::string decomposition;                               ///< "hull", "hacd" or "hull (no HACD)"
+  double friction = 0.5;                                   ///< the body's own coefficient (FrictionModel combines)
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< initial pose from the scene
 };
 

@@ -1,4 +1,4 @@
-# One test binary per *_test.cc, mirroring the library folders (STYLE.md §9).
+# One test binary per *_test.cc, mirroring the library folders.
 include(GoogleTest)
 file(GLOB_RECURSE GRASPSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${GRASPSIM_TEST_SOURCES})

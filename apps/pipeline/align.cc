@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "base/error.h"
-#include "planner/metrics.h"
 #include "base/pose.h"
+#include "planner/metrics.h"
 
 namespace graspsim::pipeline {
 

@@ -36,8 +36,8 @@ struct AlignStageParams {
 struct AlignError {
   double translation_m = 0.0;
   double rotation_deg = 0.0;
-  double add_m = 0.0;         ///< metrics Add
-  double add_s_m = 0.0;       ///< metrics AddS
+  double add_m = 0.0;    ///< metrics Add
+  double add_s_m = 0.0;  ///< metrics AddS
   double adds_tolerance_m = 0.0;
   bool within_tolerance = false;
 };
@@ -59,8 +59,8 @@ AlignStageResult Align(const PointCloud& model_M, const PointCloud& view_S, cons
 /// not depend on them), "model" and "view" (the input files as named by the
 /// caller), and when known X_WS, X_WO_estimated, X_WO_true and error. Without
 /// wall time every seconds figure is null.
-nlohmann::json AlignToJson(const AlignStageResult& result, const std::string& model_file,
-                           const std::string& view_file, bool wall_time = true);
+nlohmann::json AlignToJson(const AlignStageResult& result, const std::string& model_file, const std::string& view_file,
+                           bool wall_time = true);
 
 /// What a planner needs from an alignment.json: X_SM and, when present,
 /// X_WS and X_WO_true. Throws InputError naming `source` for a document

@@ -28,7 +28,8 @@ PlanStageResult Plan(const PointCloud& cloud_M, const std::optional<Placement>& 
   if (out_frame == "W" && !f.X_WS)
     throw InputError("--frame", "grasps in W need the alignment's X_WS (align with --scene or --sensor-pose)");
   if (out_frame == "O" && !(f.X_WS && f.X_WO_true))
-    throw InputError("--frame", "grasps in the true object frame O need the alignment's X_WS and X_WO_true (align --scene)");
+    throw InputError("--frame",
+                     "grasps in the true object frame O need the alignment's X_WS and X_WO_true (align --scene)");
   r.placed = true;
   Eigen::Isometry3d X_PM = placement->X_SM;  // P: the planning frame
   r.planned_in = "S";

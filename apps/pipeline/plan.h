@@ -6,9 +6,9 @@
 #include <optional>
 #include <string>
 
+#include "base/grasp.h"
 #include "pipeline/align.h"
 #include "planner/cloud.h"
-#include "base/grasp.h"
 #include "planner/grasp_search.h"
 
 namespace graspsim::pipeline {
@@ -27,7 +27,7 @@ struct PlanStageParams {
 };
 
 struct PlanStageResult {
-  GraspSet grasps;   ///< in grasps.frame, with X_WF when that frame's pose in W is known
+  GraspSet grasps;  ///< in grasps.frame, with X_WF when that frame's pose in W is known
   PlanStats stats;
   PlanParams planner;
   /// with a placement: the planning frame ("W" or "S") and X_WO_estimated (when X_WS is known)

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "planner/metrics.h"
 #include "base/pose.h"
+#include "planner/metrics.h"
 #include "sim/render.h"
 #include "sim/scene_render.h"
 
@@ -90,10 +90,10 @@ nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& i
       }
     }
     const Grasp g0 = TransformGrasp(grasps_W[0], X_WF);
-    pics["grasps"] = snap.Save(out_dir, "grasps.png",
-                               SafeView(-g0.approach + 0.3 * (g0.t - g0.p).normalized().cross(g0.approach),
-                                        Eigen::Vector3d::UnitZ()),
-                               Eigen::Vector3d::UnitZ());
+    pics["grasps"] = snap.Save(
+        out_dir, "grasps.png",
+        SafeView(-g0.approach + 0.3 * (g0.t - g0.p).normalized().cross(g0.approach), Eigen::Vector3d::UnitZ()),
+        Eigen::Vector3d::UnitZ());
     snap.renderer.SetBackground({0.12f, 0.13f, 0.16f});
   }
   const sim::TrialResult* shown = nullptr;

@@ -20,10 +20,10 @@ struct SnapshotParams {
 struct SnapshotInputs {
   const sim::WorldModel* world = nullptr;
   const PointCloud* model_O = nullptr;
-  const PointCloud* view_S = nullptr;             ///< the extracted partial view (Fig. 5)
+  const PointCloud* view_S = nullptr;  ///< the extracted partial view (Fig. 5)
   const AlignStageResult* align = nullptr;
-  const PlanStageResult* plan = nullptr;          ///< grasps in the true frame O (Fig. 7)
-  const SimulateResult* simulate = nullptr;       ///< the shown trial: the best held, else the first
+  const PlanStageResult* plan = nullptr;     ///< grasps in the true frame O (Fig. 7)
+  const SimulateResult* simulate = nullptr;  ///< the shown trial: the best held, else the first
 };
 
 /// Writes alignment.png, grasps.png, hand_closed.png, hand_disturbed.png and

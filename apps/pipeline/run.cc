@@ -7,18 +7,18 @@
 #include <cstdio>
 #include <sstream>
 
+#include "base/diagnostics.h"
+#include "base/error.h"
+#include "base/io.h"
+#include "base/pose.h"
 #include "pipeline/extract.h"
 #include "pipeline/plan.h"
 #include "pipeline/report.h"
 #include "pipeline/scan.h"
 #include "pipeline/simulate.h"
 #include "pipeline/view.h"
-#include "sim/world_model.h"
-#include "base/error.h"
-#include "base/io.h"
-#include "base/pose.h"
-#include "base/diagnostics.h"
 #include "sim/trial_report.h"
+#include "sim/world_model.h"
 
 namespace graspsim::pipeline {
 
@@ -41,11 +41,16 @@ void MakeDirectory(const std::string& dir) {
 
 const char* VerdictName(Verdict v) {
   switch (v) {
-    case Verdict::kHeld: return "held";
-    case Verdict::kObjectNotFound: return "object_not_found";
-    case Verdict::kObjectNotLocated: return "object_not_located";
-    case Verdict::kNotGraspable: return "not_graspable";
-    case Verdict::kNoneHeld: return "none_held";
+    case Verdict::kHeld:
+      return "held";
+    case Verdict::kObjectNotFound:
+      return "object_not_found";
+    case Verdict::kObjectNotLocated:
+      return "object_not_located";
+    case Verdict::kNotGraspable:
+      return "not_graspable";
+    case Verdict::kNoneHeld:
+      return "none_held";
   }
   return "?";
 }
@@ -66,7 +71,9 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
   nlohmann::json report, stages = nlohmann::json::object(), outputs = nlohmann::json::object();
   report["scene"] = scene.path;
   report["seed"] = o.seed;
-  report["target"] = {{"name", world.target().name}, {"mesh", world.target().mesh_path}, {"X_WO", PoseToJson(world.scene().target().X_WO)}};
+  report["target"] = {{"name", world.target().name},
+                      {"mesh", world.target().mesh_path},
+                      {"X_WO", PoseToJson(world.scene().target().X_WO)}};
   report["hand"] = {{"urdf", scene.hand_urdf}, {"max_opening_m", world.hand().max_opening_m()}};
   Verdict verdict = Verdict::kHeld;
   std::ostringstream table;
@@ -85,8 +92,12 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
     model_O = std::move(scan.model);
     nlohmann::json per_view = nlohmann::json::object();
     for (int i = 0; i < 6; ++i) per_view[std::string(1, sim::kRigSensorNames[i])] = scan.view_points[i];
-    stages["scan"] = {{"source", "rig"},          {"points", model_O.size()},      {"fused_points", scan.fused_points},
-                      {"view_points", per_view},  {"resolution_m", sp.resolution_m}, {"noise_mm", sp.noise_mm},
+    stages["scan"] = {{"source", "rig"},
+                      {"points", model_O.size()},
+                      {"fused_points", scan.fused_points},
+                      {"view_points", per_view},
+                      {"resolution_m", sp.resolution_m},
+                      {"noise_mm", sp.noise_mm},
                       {"X_AO", PoseToJson(scan.X_AO)}};
   }
   SaveCloud(dir + "model.pcd", model_O);

@@ -20,15 +20,15 @@ struct RunOptions {
   std::string out_dir;
   uint64_t seed = 1;
   int threads = 1;
-  int top = 0;                   ///< grasps to plan and execute; 0: the scene's planner.top
-  std::string model_path;        ///< use this model cloud (frame O) instead of scanning
+  int top = 0;             ///< grasps to plan and execute; 0: the scene's planner.top
+  std::string model_path;  ///< use this model cloud (frame O) instead of scanning
   std::string align_method = "default";
-  int image_width = 1280;        ///< snapshot size, pixels
+  int image_width = 1280;  ///< snapshot size, pixels
   int image_height = 960;
   bool snapshots = true;
-  bool margin = false;           ///< holding margin of the held grasps (slower)
-  bool wall_time = true;         ///< false: wall-clock figures are null (byte-identical reports)
-  AlignTolerance tolerance;      ///< when the alignment counts as correct
+  bool margin = false;       ///< holding margin of the held grasps (slower)
+  bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
+  AlignTolerance tolerance;  ///< when the alignment counts as correct
 };
 
 /// How a run ended; report.json verdict.result is its name.
@@ -38,9 +38,9 @@ const char* VerdictName(Verdict verdict);
 
 struct RunSummary {
   Verdict verdict = Verdict::kHeld;
-  int exit_code = 0;        ///< 0 a grasp held; 3 otherwise
-  nlohmann::json report;    ///< report.json as written
-  std::string table;        ///< the human summary printed on stdout
+  int exit_code = 0;      ///< 0 a grasp held; 3 otherwise
+  nlohmann::json report;  ///< report.json as written
+  std::string table;      ///< the human summary printed on stdout
 };
 
 /// Runs the stages and writes every output into out_dir (created if missing;

@@ -34,7 +34,8 @@ sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& par
   FusedCloud fused = FuseViews(views, fp);
   result.fused_points = fused.fused_points;
   result.dropped_without_normal = fused.dropped_without_normal;
-  if (result.fused_points < 3) throw InputError("scan", "the sensors saw almost nothing of the mesh (is it tiny or huge?)");
+  if (result.fused_points < 3)
+    throw InputError("scan", "the sensors saw almost nothing of the mesh (is it tiny or huge?)");
   // in O unless the paper's frame A was asked for
   result.model = params.frame == 'A' ? std::move(fused.model_A)
                                      : TransformCloud(fused.model_A, result.X_AO.inverse(Eigen::Isometry).matrix());
@@ -66,8 +67,13 @@ nlohmann::json ScanToJson(const sim::ScanResult& r, const sim::ScanParams& p, bo
   j["noise_mm"] = p.noise_mm;
   j["resolution_m"] = p.resolution_m;
   j["seed"] = p.seed;
-  j["sensor"] = {{"width", c.width}, {"height", c.height}, {"fx", c.fx},  {"fy", c.fy},
-                 {"cx", c.cx},       {"cy", c.cy},         {"min_range_m", p.sensor.min_range_m},
+  j["sensor"] = {{"width", c.width},
+                 {"height", c.height},
+                 {"fx", c.fx},
+                 {"fy", c.fy},
+                 {"cx", c.cx},
+                 {"cy", c.cy},
+                 {"min_range_m", p.sensor.min_range_m},
                  {"max_range_m", p.sensor.max_range_m}};
   j["views"] = views;
   j["view_points"] = counts;

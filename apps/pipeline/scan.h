@@ -4,9 +4,9 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
-#include "sim/world_model.h"
 #include "planner/cloud.h"
 #include "sim/rig.h"
+#include "sim/world_model.h"
 
 namespace graspsim::pipeline {
 

@@ -28,7 +28,8 @@ std::vector<Grasp> GraspsInTargetFrame(const GraspSet& set, const sim::WorldMode
   return out;
 }
 
-SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const SimulateParams& p, const std::string& source) {
+SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const SimulateParams& p,
+                        const std::string& source) {
   SimulateResult r;
   r.seed = p.seed;
   r.grasps_O = GraspsInTargetFrame(set, world, source);
@@ -62,8 +63,7 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
 
 nlohmann::json SimulateToJson(const SimulateResult& r, const sim::WorldModel& world, const std::string& grasps_file,
                               bool wall_time) {
-  nlohmann::json j =
-      sim::TrialsDocument(world, r.trial_params, r.trials, r.seed, wall_time, r.wall_seconds);
+  nlohmann::json j = sim::TrialsDocument(world, r.trial_params, r.trials, r.seed, wall_time, r.wall_seconds);
   j["grasps_file"] = grasps_file;
   return j;
 }

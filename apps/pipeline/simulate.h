@@ -5,24 +5,24 @@
 #include <string>
 #include <vector>
 
-#include "sim/world_model.h"
 #include "base/grasp.h"
 #include "sim/trial.h"
+#include "sim/world_model.h"
 
 namespace graspsim::pipeline {
 
 struct SimulateParams {
-  int top = 0;             ///< simulate only the first K grasps (0: all)
-  bool margin = false;     ///< also find each held grasp's holding margin (bisection, slower)
-  int threads = 1;         ///< results do not depend on it
-  uint64_t seed = 1;       ///< the run seed, recorded (trials draw nothing at random)
+  int top = 0;          ///< simulate only the first K grasps (0: all)
+  bool margin = false;  ///< also find each held grasp's holding margin (bisection, slower)
+  int threads = 1;      ///< results do not depend on it
+  uint64_t seed = 1;    ///< the run seed, recorded (trials draw nothing at random)
 };
 
 struct SimulateResult {
   std::vector<Grasp> grasps_O;           ///< the grasps executed, target frame O
   std::vector<sim::TrialResult> trials;  ///< trial i is grasp i
   sim::TrialParams trial_params;
-  int best_held = -1;                    ///< index of the first held trial, -1 when none
+  int best_held = -1;  ///< index of the first held trial, -1 when none
   int held = 0;
   double wall_seconds = 0.0;
   uint64_t seed = 1;
@@ -39,8 +39,8 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& grasps, co
 
 /// trials.json: sim::TrialsDocument's keys and "grasps_file" (the grasps file
 /// as named by the caller). Without wall time every wall-clock figure is null.
-nlohmann::json SimulateToJson(const SimulateResult& result, const sim::WorldModel& world, const std::string& grasps_file,
-                              bool wall_time = true);
+nlohmann::json SimulateToJson(const SimulateResult& result, const sim::WorldModel& world,
+                              const std::string& grasps_file, bool wall_time = true);
 
 /// Per-trial finger forces as CSV.
 std::string SimulateForcesCsv(const SimulateResult& result);

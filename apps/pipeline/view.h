@@ -4,8 +4,8 @@
 /// for scoring only).
 #include <nlohmann/json_fwd.hpp>
 
-#include "sim/world_model.h"
 #include "sim/depth_sensor.h"
+#include "sim/world_model.h"
 
 namespace graspsim::pipeline {
 

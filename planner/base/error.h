@@ -1,5 +1,5 @@
 #pragma once
-/// Error tiers (STYLE.md §6): a broken invariant aborts; bad input throws
+/// Error tiers: a broken invariant aborts; bad input throws
 /// InputError (exit code 2); an expected negative outcome is a result value.
 #include <stdexcept>
 #include <string>
@@ -11,9 +11,7 @@ namespace graspsim {
 class InputError : public std::runtime_error {
  public:
   InputError(const std::string& source, const std::string& problem)
-      : std::runtime_error(source.empty() ? problem : source + ": " + problem),
-        source_(source),
-        problem_(problem) {}
+      : std::runtime_error(source.empty() ? problem : source + ": " + problem), source_(source), problem_(problem) {}
   const std::string& source() const { return source_; }
   const std::string& problem() const { return problem_; }
 

@@ -91,7 +91,8 @@ GraspSet GraspSetFromJson(const nlohmann::json& j, const std::string& source) {
   const std::string pose_key = "X_W" + s.frame;
   if (j.contains(pose_key)) s.X_WF = PoseFromJson(j.at(pose_key), source + ": " + pose_key);
   if (j.contains("graspable") && j.at("graspable").is_boolean()) s.graspable = j.at("graspable").get<bool>();
-  if (j.contains("resolution_m") && j.at("resolution_m").is_number()) s.resolution_m = j.at("resolution_m").get<double>();
+  if (j.contains("resolution_m") && j.at("resolution_m").is_number())
+    s.resolution_m = j.at("resolution_m").get<double>();
   if (j.contains("mode") && j.at("mode").is_string()) s.mode = j.at("mode").get<std::string>();
   const auto& arr = j.at("grasps");
   for (size_t i = 0; i < arr.size(); ++i) {

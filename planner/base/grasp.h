@@ -1,7 +1,7 @@
 #pragma once
 /// A grasp point pair (paper §4) and its mapping onto the hand: the thumb on
 /// p, the four fingers together on t. All vectors are in the frame of the
-/// cloud the grasp was planned on (the "frame" key of grasps.json, DESIGN.md §8).
+/// cloud the grasp was planned on (the "frame" key of grasps.json, docs/design.md §8).
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -15,8 +15,8 @@ struct Grasp {
   Eigen::Vector3d normal_p = Eigen::Vector3d::Zero();  ///< outward surface normal at p (unit)
   Eigen::Vector3d t = Eigen::Vector3d::Zero();         ///< finger contact, m
   Eigen::Vector3d normal_t = Eigen::Vector3d::Zero();  ///< outward surface normal at t (unit)
-  double angle_rad = 0.0;  ///< angle between the two normals (pi = exactly antipodal)
-  double width_m = 0.0;    ///< |t - p|
+  double angle_rad = 0.0;                              ///< angle between the two normals (pi = exactly antipodal)
+  double width_m = 0.0;                                ///< |t - p|
   /// unit approach axis (grasp frame z): perpendicular to p->t, pointing from
   /// the object towards free space; the palm waits on +z and comes in along -z
   Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();

@@ -28,8 +28,7 @@ std::string ParentDir(const std::string& path) {
 void CheckReadableFile(const std::string& path) {
   struct stat st {};
   if (path.empty()) throw InputError("(empty path)", "no file name given");
-  if (::stat(path.c_str(), &st) != 0)
-    throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+  if (::stat(path.c_str(), &st) != 0) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
   if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory, not a file");
   if (::access(path.c_str(), R_OK) != 0) throw InputError(path, "cannot read: permission denied");
   if (S_ISREG(st.st_mode) && st.st_size == 0) throw InputError(path, "file is empty");
@@ -99,9 +98,7 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   CommitTemporary(tmp, path);
 }
 
-void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
-  WriteFileAtomic(path, j.dump(2) + "\n");
-}
+void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) { WriteFileAtomic(path, j.dump(2) + "\n"); }
 
 nlohmann::json ReadJsonFile(const std::string& path) {
   const std::string text = ReadFileToString(path);

@@ -96,8 +96,10 @@ PlyHeader ReadPlyHeader(const std::string& path) {
   for (const auto& e : h.elements) {
     long double per = 0;
     for (const auto& t : e.property_types) {
-      if (h.format == "ascii") per += 2;  // a digit and a separator
-      else per += t == "list" ? 1 : TypeBytes(t);
+      if (h.format == "ascii")
+        per += 2;  // a digit and a separator
+      else
+        per += t == "list" ? 1 : TypeBytes(t);
     }
     need += per * static_cast<long double>(e.count);
   }
@@ -121,8 +123,8 @@ bool ReadBinary(std::istream& in, const std::string& type, bool big_endian, doub
   } else if (type == "double" || type == "float64") {
     std::memcpy(&out, b, 8);
   } else {
-    const bool is_signed = type == "char" || type == "int8" || type == "short" || type == "int16" || type == "int" ||
-                           type == "int32";
+    const bool is_signed =
+        type == "char" || type == "int8" || type == "short" || type == "int16" || type == "int" || type == "int32";
     uint64_t u = 0;
     for (int i = n - 1; i >= 0; --i) u = (u << 8) | b[i];
     if (is_signed && (b[n - 1] & 0x80)) {
@@ -190,13 +192,13 @@ void CheckPlyBody(const std::string& path, const PlyHeader& h) {
             throw InputError(path, "PLY is truncated in " + where);
           }
           if (indices && !(v >= 0 && v < vertex_count))
-            throw InputError(path, where + " refers to vertex " + std::to_string(static_cast<long long>(v)) +
-                                       " of " + std::to_string(static_cast<long long>(vertex_count)));
+            throw InputError(path, where + " refers to vertex " + std::to_string(static_cast<long long>(v)) + " of " +
+                                       std::to_string(static_cast<long long>(vertex_count)));
         }
       }
       if (ascii && at != values.size() && e.name == "vertex")
-        throw InputError(path, where + " has " + std::to_string(values.size()) + " values, expected " +
-                                   std::to_string(at));
+        throw InputError(path,
+                         where + " has " + std::to_string(values.size()) + " values, expected " + std::to_string(at));
     }
   }
 }

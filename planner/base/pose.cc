@@ -11,8 +11,7 @@
 namespace graspsim {
 
 Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -59,16 +58,14 @@ nlohmann::json PoseToJson(const Eigen::Isometry3d& X) {
 }
 
 Eigen::Isometry3d PoseFromJson(const nlohmann::json& j, const std::string& source) {
-  if (!j.is_array() || j.size() != 4)
-    throw InputError(source, "a pose must be a 4x4 row-major array");
+  if (!j.is_array() || j.size() != 4) throw InputError(source, "a pose must be a 4x4 row-major array");
   Eigen::Matrix4d M;
   for (int r = 0; r < 4; ++r) {
     if (!j[r].is_array() || j[r].size() != 4)
       throw InputError(source, "a pose must be a 4x4 row-major array (row " + std::to_string(r) + ")");
     for (int c = 0; c < 4; ++c) {
       if (!j[r][c].is_number())
-        throw InputError(source, "pose entry [" + std::to_string(r) + "][" + std::to_string(c) +
-                                     "] is not a number");
+        throw InputError(source, "pose entry [" + std::to_string(r) + "][" + std::to_string(c) + "] is not a number");
       M(r, c) = j[r][c].get<double>();
     }
   }
@@ -98,8 +95,8 @@ Eigen::Isometry3d PoseFromCliString(const std::string& text, const std::string& 
     }
   }
   if (v.size() != 6)
-    throw InputError(source, "'" + text + "' is not x,y,z,roll,pitch,yaw (need 6 numbers, got " +
-                                 std::to_string(v.size()) + ")");
+    throw InputError(
+        source, "'" + text + "' is not x,y,z,roll,pitch,yaw (need 6 numbers, got " + std::to_string(v.size()) + ")");
   const double deg = M_PI / 180.0;
   return PoseFromXyzRpy({v[0], v[1], v[2]}, {v[3] * deg, v[4] * deg, v[5] * deg});
 }

@@ -1,5 +1,5 @@
 #pragma once
-/// Poses in monogram notation (DESIGN.md §2): X_AB is the pose of frame B in
+/// Poses in monogram notation (docs/design.md §2): X_AB is the pose of frame B in
 /// frame A, so p_A = X_AB * p_B and X_AC = X_AB * X_BC. Units: metres, radians.
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>

@@ -11,13 +11,13 @@ namespace graspsim {
 /// The random streams of graspsim, one per consumer. Values are part of the
 /// reproducibility contract: do not renumber (append new streams).
 enum class Stream : uint64_t {
-  kRigView = 1,       ///< rig scan: sensor noise of view i (index 0..5 = A..F)
-  kWorkView = 2,      ///< the work sensor's noise (index 0)
-  kExtract = 3,       ///< view extraction: RANSAC plane draws
-  kAlign = 4,         ///< alignment: RANSAC hypotheses (index 0), SAC-IA's rand() (index 1)
-  kBenchPoses = 10,   ///< bench align: object poses and views of a shape (index: shape hash)
-  kBenchSurface = 11, ///< bench align: surface samples of a shape's model (index: shape hash)
-  kBenchCase = 12,    ///< bench align: the run seed given to the alignment of case k (index k)
+  kRigView = 1,        ///< rig scan: sensor noise of view i (index 0..5 = A..F)
+  kWorkView = 2,       ///< the work sensor's noise (index 0)
+  kExtract = 3,        ///< view extraction: RANSAC plane draws
+  kAlign = 4,          ///< alignment: RANSAC hypotheses (index 0), SAC-IA's rand() (index 1)
+  kBenchPoses = 10,    ///< bench align: object poses and views of a shape (index: shape hash)
+  kBenchSurface = 11,  ///< bench align: surface samples of a shape's model (index: shape hash)
+  kBenchCase = 12,     ///< bench align: the run seed given to the alignment of case k (index k)
 };
 
 /// splitmix64's finaliser (Steele, Lea, Flood 2014): a bijection of 64 bits.

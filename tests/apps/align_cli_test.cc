@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "planner/cloud.h"
 #include "base/io.h"
+#include "planner/cloud.h"
 #include "tests/planner/align_test.h"
 
 namespace graspsim {
@@ -38,7 +38,7 @@ class AlignCli : public ::testing::Test {
 
 TEST_F(AlignCli, WritesTheAlignmentAndTheAlignedModel) {
   ASSERT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("view.pcd") + " --out " + P("a.json") +
-                " --aligned " + P("aligned.pcd") + " --seed 3 --threads 2"),
+                   " --aligned " + P("aligned.pcd") + " --seed 3 --threads 2"),
             0);
   const nlohmann::json j = ReadJsonFile(P("a.json"));
   for (const char* k : {"transform", "method", "converged", "fitness", "rmse_m", "ambiguous", "runner_up_score",
@@ -60,7 +60,7 @@ TEST_F(AlignCli, BadInputExitsTwoWithoutOutput) {
   EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("empty.pcd") + " --out " + P("b.json")), 2);
   EXPECT_FALSE(fs::exists(P("b.json")));
   EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("view.pcd") + " --out " + P("b.json") +
-                " --method icp"),
+                   " --method icp"),
             2);
   // a view in millimetres
   PointCloud mm = LoadCloud(P("view.pcd"));

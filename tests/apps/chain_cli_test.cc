@@ -19,8 +19,8 @@ using graspsim::testing::TempDir;
 
 // runs `graspsim args` inside `dir`, so that files are named as `run` names them
 int RunIn(const std::string& dir, const std::string& args) {
-  const std::string cmd = "cd '" + dir + "' && '" + GRASPSIM_BIN + "' " + args + " --quiet >/dev/null 2>>'" + dir +
-                          "/stderr.txt'";
+  const std::string cmd =
+      "cd '" + dir + "' && '" + GRASPSIM_BIN + "' " + args + " --quiet >/dev/null 2>>'" + dir + "/stderr.txt'";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -36,15 +36,18 @@ TEST(Chain, SubcommandsByHandEqualRunByteForByte) {
 
   ASSERT_EQ(RunIn(chain_dir, "scan --scene " + scene + " --out model.pcd" + seed), 0);
   ASSERT_EQ(RunIn(chain_dir, "view --scene " + scene + " --out scene_view.pcd" + seed), 0);
-  ASSERT_EQ(RunIn(chain_dir, "extract --view scene_view.pcd --model model.pcd --out view.pcd --summary extract.json" + seed), 0);
+  ASSERT_EQ(
+      RunIn(chain_dir, "extract --view scene_view.pcd --model model.pcd --out view.pcd --summary extract.json" + seed),
+      0);
   ASSERT_EQ(RunIn(chain_dir, "align --model model.pcd --view view.pcd --scene " + scene +
                                  " --out alignment.json --no-wall-time" + seed),
             0);
   ASSERT_EQ(RunIn(chain_dir, "plan --cloud model.pcd --alignment alignment.json --scene " + scene +
                                  " --frame O --top 2 --out grasps.json --no-wall-time" + seed),
             0);
-  ASSERT_EQ(RunIn(chain_dir, "simulate --scene " + scene + " --grasps grasps.json --out trials.json --no-wall-time" + seed),
-            0)
+  ASSERT_EQ(
+      RunIn(chain_dir, "simulate --scene " + scene + " --grasps grasps.json --out trials.json --no-wall-time" + seed),
+      0)
       << ReadText(chain_dir + "/stderr.txt");
 
   for (const char* f : {"model.pcd", "scene_view.pcd", "view.pcd", "alignment.json", "grasps.json", "trials.json"}) {

@@ -1,18 +1,18 @@
 // graspsim plan: the command line, its JSON and its exit codes.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <cstdio>
-#include <limits>
-#include <sys/wait.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "planner/cloud.h"
 #include "base/grasp.h"
+#include "planner/cloud.h"
 #include "sim/mesh.h"
 
 namespace graspsim {

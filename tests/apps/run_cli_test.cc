@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "planner/cloud.h"
 #include "base/grasp.h"
+#include "planner/cloud.h"
 #include "sim/render.h"
 #include "tests/fixture.h"
 

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <string>
 
-#include "planner/cloud.h"
 #include "base/pose.h"
+#include "planner/cloud.h"
 #include "sim/render.h"
 
 namespace {
@@ -35,9 +35,8 @@ std::string Slurp(const std::string& path) {
 class ScanCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("graspsim_scan_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("graspsim_scan_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -63,7 +62,7 @@ class ScanCli : public ::testing::Test {
 
 TEST_F(ScanCli, ScanWritesModelViewsAndSummary) {
   const CliRun r = Exec("scan --mesh " + Model() + " --out " + Path("model.pcd") + " --views " + Path("views") +
-                     " --resolution 0.004 --seed 5");
+                        " --resolution 0.004 --seed 5");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["seed"], 5);
@@ -128,7 +127,7 @@ TEST_F(ScanCli, ViewPrintsGroundTruthAndEmptyViewExits3) {
 TEST_F(ScanCli, SnapshotHasTheRequestedSizeAndShowsTheCloud) {
   ASSERT_EQ(Exec("view --mesh " + Model() + " --pose 0,0,1,0,0,0 --out " + Path("v.pcd")).code, 0);
   const CliRun r = Exec("snapshot --mesh " + Model() + " --pose 0,0,1,0,0,0 --cloud " + Path("v.pcd") + " --out " +
-                     Path("pic.png") + " --width 200 --height 150");
+                        Path("pic.png") + " --width 200 --height 150");
   ASSERT_EQ(r.code, 0) << r.err;
   const graspsim::sim::Image img = graspsim::sim::LoadPng(Path("pic.png"));
   EXPECT_EQ(img.width, 200);
@@ -148,8 +147,9 @@ TEST_F(ScanCli, SnapshotPlacesAViewAtItsSensorPose) {
                  Path("v.pcd"))
                 .code,
             0);
-  const CliRun r = Exec("snapshot --cloud " + Path("v.pcd") + " --cloud-pose 0.3,0.1,0.5,0,0,0 --look-at 1,-1,2,0.3,0.1,1.5" +
-                        " --out " + Path("pic.png") + " --width 160 --height 120");
+  const CliRun r =
+      Exec("snapshot --cloud " + Path("v.pcd") + " --cloud-pose 0.3,0.1,0.5,0,0,0 --look-at 1,-1,2,0.3,0.1,1.5" +
+           " --out " + Path("pic.png") + " --width 160 --height 120");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   graspsim::sim::Camera cam;
@@ -175,9 +175,7 @@ TEST_F(ScanCli, SnapshotPlacesAViewAtItsSensorPose) {
 
 TEST_F(ScanCli, BadInputIsOneLineAndWritesNothing) {
   // a mesh without triangles
-  {
-    std::ofstream(Path("empty.stl")) << "solid empty\nendsolid empty\n";
-  }
+  { std::ofstream(Path("empty.stl")) << "solid empty\nendsolid empty\n"; }
   CliRun r = Exec("scan --mesh " + Path("empty.stl") + " --out " + Path("m.pcd"));
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -1,8 +1,8 @@
 // graspsim simulate end to end: outcomes, byte-identical reruns, thread independence, bad input.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -24,7 +24,8 @@ fs::path Dir() {
 }
 
 int RunSimulate(const std::string& args) {
-  const std::string cmd = std::string(GRASPSIM_BIN) + " simulate " + args + " --quiet 2>" + (Dir() / "stderr.txt").string();
+  const std::string cmd =
+      std::string(GRASPSIM_BIN) + " simulate " + args + " --quiet 2>" + (Dir() / "stderr.txt").string();
   const int rc = std::system(cmd.c_str());
   return WEXITSTATUS(rc);
 }
@@ -53,7 +54,8 @@ TEST(SimulateCli, OutcomesAreByteIdenticalAcrossRerunsAndThreads) {
   const std::string g = Grasps();
   const fs::path a = Dir() / "a.json", b = Dir() / "b.json", c = Dir() / "c.json", csv = Dir() / "f.csv";
   const std::string common = " --scene " + kScene + " --grasps " + g + " --no-wall-time";
-  ASSERT_EQ(RunSimulate(common + " --out " + a.string() + " --threads 1 --forces " + csv.string()), 0) << Slurp(Dir() / "stderr.txt");
+  ASSERT_EQ(RunSimulate(common + " --out " + a.string() + " --threads 1 --forces " + csv.string()), 0)
+      << Slurp(Dir() / "stderr.txt");
   ASSERT_EQ(RunSimulate(common + " --out " + b.string() + " --threads 1"), 0);
   ASSERT_EQ(RunSimulate(common + " --out " + c.string() + " --threads 2"), 0);
   const std::string ja = Slurp(a);
@@ -67,7 +69,8 @@ TEST(SimulateCli, OutcomesAreByteIdenticalAcrossRerunsAndThreads) {
   EXPECT_EQ(j["trials"][1]["outcome"], "no_contact");
   EXPECT_EQ(j["trials"][2]["outcome"], "unreachable");
   EXPECT_EQ(j["summary"]["outcomes"]["held"], 1);
-  for (const char* k : {"max_slip_m", "max_slip_rad", "min_normal_force_n", "wrench_residual", "sim_seconds", "wall_seconds"}) {
+  for (const char* k :
+       {"max_slip_m", "max_slip_rad", "min_normal_force_n", "wrench_residual", "sim_seconds", "wall_seconds"}) {
     EXPECT_TRUE(j["trials"][0].contains(k)) << k;
   }
   EXPECT_NE(Slurp(csv).find("trial,outcome,thumb_n"), std::string::npos);
@@ -84,7 +87,8 @@ TEST(SimulateCli, NoHeldGraspExitsThree) {
   j["grasps"].erase(0);
   j["grasps"].erase(0);
   std::ofstream(Dir() / "wide.json") << j.dump();
-  EXPECT_EQ(RunSimulate("--scene " + kScene + " --grasps " + (Dir() / "wide.json").string() + " --out " + out.string()), 3);
+  EXPECT_EQ(RunSimulate("--scene " + kScene + " --grasps " + (Dir() / "wide.json").string() + " --out " + out.string()),
+            3);
   EXPECT_TRUE(fs::exists(out));
 }
 
@@ -92,15 +96,20 @@ TEST(SimulateCli, BadInputExitsTwoAndWritesNothing) {
   const fs::path out = Dir() / "bad.json";
   fs::remove(out);
   std::ofstream(Dir() / "notgrasps.json") << R"({"points": [1, 2, 3]})";
-  EXPECT_EQ(RunSimulate("--scene " + kScene + " --grasps " + (Dir() / "notgrasps.json").string() + " --out " + out.string()), 2);
+  EXPECT_EQ(
+      RunSimulate("--scene " + kScene + " --grasps " + (Dir() / "notgrasps.json").string() + " --out " + out.string()),
+      2);
   EXPECT_NE(Slurp(Dir() / "stderr.txt").find("not a grasps file"), std::string::npos);
-  std::ofstream(Dir() / "bad.yaml") << "objects:\n  - name: b\n    mesh: " << GRASPSIM_SOURCE_DIR << "/models/box_6cm.stl\n    mass: heavy\n";
-  EXPECT_EQ(RunSimulate("--scene " + (Dir() / "bad.yaml").string() + " --grasps " + Grasps() + " --out " + out.string()), 2);
+  std::ofstream(Dir() / "bad.yaml") << "objects:\n  - name: b\n    mesh: " << GRASPSIM_SOURCE_DIR
+                                    << "/models/box_6cm.stl\n    mass: heavy\n";
+  EXPECT_EQ(
+      RunSimulate("--scene " + (Dir() / "bad.yaml").string() + " --grasps " + Grasps() + " --out " + out.string()), 2);
   const std::string err = Slurp(Dir() / "stderr.txt");
   EXPECT_NE(err.find("bad.yaml:4"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   std::ofstream(Dir() / "frame.json") << R"({"frame": "S", "grasps": []})";
-  EXPECT_EQ(RunSimulate("--scene " + kScene + " --grasps " + (Dir() / "frame.json").string() + " --out " + out.string()), 2);
+  EXPECT_EQ(
+      RunSimulate("--scene " + kScene + " --grasps " + (Dir() / "frame.json").string() + " --out " + out.string()), 2);
   EXPECT_FALSE(fs::exists(out));
 }
 

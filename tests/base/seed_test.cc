@@ -1,4 +1,4 @@
-// planner/seed.h: one derivation of every random stream from the run seed.
+// base/seed.h: one derivation of every random stream from the run seed.
 #include "base/seed.h"
 
 #include <gtest/gtest.h>

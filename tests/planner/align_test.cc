@@ -17,8 +17,12 @@ using testing::AsymmetricPart;
 using testing::MakeCase;
 using testing::TestPose;
 
-double RotDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) { return RotationAngleBetween(a, b) * 180.0 / M_PI; }
-double TransM(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) { return (a.translation() - b.translation()).norm(); }
+double RotDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return RotationAngleBetween(a, b) * 180.0 / M_PI;
+}
+double TransM(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.translation() - b.translation()).norm();
+}
 
 void ExpectPoseRecovered(const AlignResult& r, const Eigen::Isometry3d& X_SM) {
   EXPECT_TRUE(r.converged) << r.message;

@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "planner/align_synth.h"
 #include "base/pose.h"
+#include "planner/align_synth.h"
 #include "sim/mesh.h"
 
 namespace graspsim::testing {

@@ -12,7 +12,9 @@ namespace {
 
 TEST(VoxelDownsample, AveragesPointsAndNormalsPerCube) {
   PointCloud c;
-  c.points = {{0.001f, 0.001f, 0.001f}, {0.003f, 0.003f, 0.003f}, {0.012f, 0.f, 0.f},
+  c.points = {{0.001f, 0.001f, 0.001f},
+              {0.003f, 0.003f, 0.003f},
+              {0.012f, 0.f, 0.f},
               Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN())};
   c.normals = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 1}};
   const PointCloud d = VoxelDownsample(c, 0.005);

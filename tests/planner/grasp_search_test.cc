@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "planner/cloud.h"
 #include "base/error.h"
+#include "planner/cloud.h"
 #include "planner/normals.h"
 #include "planner/orient_normals.h"
 #include "sim/mesh.h"
@@ -25,7 +25,8 @@ PointCloud Noisy(const TriangleMesh& mesh, size_t n, uint64_t seed, double point
   std::normal_distribution<float> g(0.f, 1.f);
   for (size_t i = 0; i < c.size(); ++i) {
     c.points[i] += static_cast<float>(point_sigma) * Eigen::Vector3f(g(rng), g(rng), g(rng));
-    c.normals[i] = (c.normals[i] + static_cast<float>(normal_sigma) * Eigen::Vector3f(g(rng), g(rng), g(rng))).normalized();
+    c.normals[i] =
+        (c.normals[i] + static_cast<float>(normal_sigma) * Eigen::Vector3f(g(rng), g(rng), g(rng))).normalized();
   }
   return c;
 }
@@ -96,9 +97,15 @@ TEST(PairSearch, FastEqualsReferenceOnRandomClouds) {
     std::uniform_real_distribution<double> u(0.02, 0.12);
     TriangleMesh m;
     switch (k % 4) {
-      case 0: m = sim::MakeBox({u(rng), u(rng), u(rng)}); break;
-      case 1: m = sim::MakeIcosphere(u(rng) * 0.5, 3); break;
-      case 2: m = sim::MakeCylinder(u(rng) * 0.4, u(rng) * 1.5, 24); break;
+      case 0:
+        m = sim::MakeBox({u(rng), u(rng), u(rng)});
+        break;
+      case 1:
+        m = sim::MakeIcosphere(u(rng) * 0.5, 3);
+        break;
+      case 2:
+        m = sim::MakeCylinder(u(rng) * 0.4, u(rng) * 1.5, 24);
+        break;
       default: {
         m = sim::MakeBox({0.05, 0.02, 0.01});
         sim::AppendMesh(m, sim::TransformMesh(sim::MakeIcosphere(0.02, 2), RandomPose(rng)));

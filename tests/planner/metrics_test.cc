@@ -83,8 +83,8 @@ TEST(Metrics, DiameterIsTheLargestPairwiseDistance) {
   for (int i = 0; i < 40; ++i)
     for (int j = 0; j < 40; ++j) {
       const double th = M_PI * (i + 0.5) / 40, ph = 2 * M_PI * j / 40;
-      sphere.points.push_back(Eigen::Vector3f(0.1 * std::sin(th) * std::cos(ph), 0.1 * std::sin(th) * std::sin(ph),
-                                              0.1 * std::cos(th)));
+      sphere.points.push_back(
+          Eigen::Vector3f(0.1 * std::sin(th) * std::cos(ph), 0.1 * std::sin(th) * std::sin(ph), 0.1 * std::cos(th)));
     }
   EXPECT_NEAR(Diameter(sphere), 0.2, 1e-3);
   EXPECT_EQ(Diameter(PointCloud{}), 0.0);

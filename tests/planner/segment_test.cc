@@ -19,11 +19,12 @@ PointCloud StationView(size_t* object_points) {
   std::normal_distribution<float> n(0.f, 0.0015f);
   for (int i = 0; i < 6000; ++i) c.points.emplace_back(u(rng), u(rng), 1.5f + n(rng));  // wall
   const PointCloud rail = sim::SampleSurface(
-      sim::TransformMesh(sim::MakeCylinder(0.015, 0.8, 24), PoseFromXyzRpy({-0.35, 0, 1.3}, {M_PI / 2, 0, 0})), 1500, 2);
+      sim::TransformMesh(sim::MakeCylinder(0.015, 0.8, 24), PoseFromXyzRpy({-0.35, 0, 1.3}, {M_PI / 2, 0, 0})), 1500,
+      2);
   c.points.insert(c.points.end(), rail.points.begin(), rail.points.end());
-  const PointCloud box =
-      sim::SampleSurface(sim::TransformMesh(sim::MakeBox({0.08, 0.06, 0.04}), PoseFromXyzRpy({0.15, 0.05, 1.0}, {0.3, 0.2, 0.1})),
-                         1200, 3);
+  const PointCloud box = sim::SampleSurface(
+      sim::TransformMesh(sim::MakeBox({0.08, 0.06, 0.04}), PoseFromXyzRpy({0.15, 0.05, 1.0}, {0.3, 0.2, 0.1})), 1200,
+      3);
   *object_points = box.size();
   c.points.insert(c.points.end(), box.points.begin(), box.points.end());
   return c;

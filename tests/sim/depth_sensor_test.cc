@@ -104,8 +104,8 @@ TEST(DepthSensor, NoiseIsAxialGaussianWithTheGivenSigma) {
     sum += dz;
     sum2 += dz * dz;
     // along the pixel ray: the direction from the origin is unchanged
-    ray = std::max(ray, static_cast<double>(
-                            (noisy.cloud.points[i].normalized() - exact.cloud.points[i].normalized()).norm()));
+    ray = std::max(
+        ray, static_cast<double>((noisy.cloud.points[i].normalized() - exact.cloud.points[i].normalized()).norm()));
   }
   const double n = static_cast<double>(exact.cloud.size());
   EXPECT_NEAR(sum / n, 0.0, 2e-4);

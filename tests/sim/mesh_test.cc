@@ -193,8 +193,7 @@ TEST(MeshBadInput, StructureOfPlyAndOffIsCheckedBeforeAssimp) {
 
 TEST(MeshBadInput, DegenerateTrianglesRejectedOrDroppedOnRequest) {
   TempDir tmp;
-  graspsim::testing::WriteText(tmp.file("d.obj"),
-                               "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n");
+  graspsim::testing::WriteText(tmp.file("d.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n");
   ExpectMeshError(tmp.file("d.obj"), "1 of 2 triangles have zero area");
   MeshLoadOptions o;
   o.allow_degenerate = true;

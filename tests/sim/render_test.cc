@@ -127,8 +127,7 @@ TEST(Renderer, OpticalFrameConvention) {
   EXPECT_GT(ProjectToPixel(cam, {0.0, 0.2, 1.0}).y(), cam.cy + 20);
   EXPECT_EQ(f.labels[0], -1);
   EXPECT_TRUE(std::isinf(f.depth_m[0]));
-  EXPECT_NEAR(f.depth_m[std::lround(cam.cy) * kW + std::lround(ProjectToPixel(cam, {0.2, 0.0, 1.0}).x())], 0.97,
-              0.002);
+  EXPECT_NEAR(f.depth_m[std::lround(cam.cy) * kW + std::lround(ProjectToPixel(cam, {0.2, 0.0, 1.0}).x())], 0.97, 0.002);
 }
 
 TEST(Renderer, LabelsShowTheNearerItem) {
@@ -205,8 +204,10 @@ TEST(Renderer, NoContextIsOneClearLine) {
     EXPECT_NE(what.find("no off-screen OpenGL context"), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos);
   }
-  if (old != nullptr) ::setenv("GALLIUM_DRIVER", saved.c_str(), 1);
-  else ::unsetenv("GALLIUM_DRIVER");
+  if (old != nullptr)
+    ::setenv("GALLIUM_DRIVER", saved.c_str(), 1);
+  else
+    ::unsetenv("GALLIUM_DRIVER");
 }
 
 TEST(Renderer, FramingCameraSeesTheWholeBox) {

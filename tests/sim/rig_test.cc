@@ -1,7 +1,7 @@
 // Six-sensor rig: paper eq. 3, geometry of the poses, scans of a sphere and a
 // box, determinism, the bundled paper object.
-#include "pipeline/scan.h"
 #include "sim/rig.h"
+#include "pipeline/scan.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -132,7 +132,8 @@ TEST(Rig, ScanOfBoxHasAllSixFacesAndNothingInside) {
     if (sorted[1] < -0.015) {
       Eigen::Vector3d n_true = Eigen::Vector3d::Zero();
       n_true[axis] = p[axis] > 0 ? 1.0 : -1.0;
-      angles_deg.push_back(std::acos(std::clamp(s.model.normals[i].cast<double>().dot(n_true), -1.0, 1.0)) * 180 / M_PI);
+      angles_deg.push_back(std::acos(std::clamp(s.model.normals[i].cast<double>().dot(n_true), -1.0, 1.0)) * 180 /
+                           M_PI);
     }
   }
   for (int f = 0; f < 6; ++f) EXPECT_GT(on_face[f], 30) << "face " << f;

@@ -1,9 +1,9 @@
 // Scene YAML: defaults, resolution of paths, and one-line errors with file:line.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "base/error.h"
 #include "sim/scene.h"
@@ -15,11 +15,14 @@ const std::string kScenes = std::string(GRASPSIM_SOURCE_DIR) + "/scenes";
 
 std::string WriteScene(const std::string& name, const std::string& text) {
   // next to the real scenes so that ../models paths resolve
-  const auto dir = std::filesystem::temp_directory_path() / ("graspsim_scene_test_" + std::to_string(::getpid()) + "_" +
-                   ::testing::UnitTest::GetInstance()->current_test_info()->name()) / "scenes";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("graspsim_scene_test_" + std::to_string(::getpid()) + "_" +
+                    ::testing::UnitTest::GetInstance()->current_test_info()->name()) /
+                   "scenes";
   std::filesystem::create_directories(dir);
   std::filesystem::create_directories(dir.parent_path() / "models");
-  std::filesystem::copy_file(std::string(GRASPSIM_SOURCE_DIR) + "/models/box_6cm.stl", dir.parent_path() / "models/box_6cm.stl",
+  std::filesystem::copy_file(std::string(GRASPSIM_SOURCE_DIR) + "/models/box_6cm.stl",
+                             dir.parent_path() / "models/box_6cm.stl",
                              std::filesystem::copy_options::overwrite_existing);
   const auto p = dir / name;
   std::ofstream(p) << text;
@@ -86,7 +89,8 @@ TEST(Scene, ErrorsNameFileAndLine) {
   ExpectSceneError("type_list.yaml", "world:\n  gravity: [0, 0]\n" + obj, ":2: world.gravity must be a list of 3");
   ExpectSceneError("mass.yaml", obj + "    mass: -1\n", ":4: objects[0].mass must be positive");
   ExpectSceneError("bool.yaml", obj + "    target: maybe\n", ":4: objects[0].target must be true or false");
-  ExpectSceneError("mesh.yaml", "objects:\n  - name: b\n    mesh: nope.stl\n", ":3: objects[0].mesh 'nope.stl' not found");
+  ExpectSceneError("mesh.yaml", "objects:\n  - name: b\n    mesh: nope.stl\n",
+                   ":3: objects[0].mesh 'nope.stl' not found");
   ExpectSceneError("noobj.yaml", "world: {}\n", ":1: the scene has no 'objects'");
   ExpectSceneError("obstacle.yaml", obj + "obstacles:\n  - name: w\n    box: [1, 1, 1]\n    mesh: x.stl\n",
                    ":5: obstacles[0] needs exactly one of box, cylinder, mesh");
@@ -104,7 +108,8 @@ TEST(Scene, HandFrictionDefaultsToOneAndBadValuesNameFileAndLine) {
   EXPECT_EQ(*s.planner.friction, 0.4);
   EXPECT_EQ(LoadScene(WriteScene("zero.yaml", "hand: {friction: 0}\n" + obj)).hand_friction, 0.0);
   ExpectSceneError("negative.yaml", "hand:\n  friction: -0.1\n" + obj, ":2: hand.friction must be >= 0");
-  ExpectSceneError("word.yaml", "hand:\n  friction: slippery\n" + obj, ":2: hand.friction must be a number, got 'slippery'");
+  ExpectSceneError("word.yaml", "hand:\n  friction: slippery\n" + obj,
+                   ":2: hand.friction must be a number, got 'slippery'");
   ExpectSceneError("list.yaml", "hand:\n  friction: [1, 2]\n" + obj, ":2: hand.friction must be a number");
   ExpectSceneError("inf.yaml", "hand:\n  friction: .inf\n" + obj, ":2: hand.friction must be finite");
   ExpectSceneError("typo.yaml", "hand:\n  frction: 1\n" + obj, ":2: unknown key 'frction' in hand");

@@ -49,9 +49,7 @@ TrialParams Short() {
   return p;
 }
 
-void Print(const TrialResult& r) {
-  std::cout << TrialToJson(r).dump() << "\n";
-}
+void Print(const TrialResult& r) { std::cout << TrialToJson(r).dump() << "\n"; }
 
 TEST(Trial, PinchedBoxIsHeldAndContactForceMatchesMassTimesAcceleration) {
   const TrialResult r = RunTrial(*F().world, Pinch(0.03), Short());
@@ -63,7 +61,7 @@ TEST(Trial, PinchedBoxIsHeldAndContactForceMatchesMassTimesAcceleration) {
   EXPECT_GT(r.finger_forces_n[0].second, 0.5);  // the thumb presses
   EXPECT_GT(r.min_normal_force_n, 0.0);
   EXPECT_LT(r.wrench.force_rel_median, 0.10);  // net contact force = m·a within 10 % (median of the 9 stretches)
-  EXPECT_LT(r.wrench.force_rel, 0.35);      // and no stretch far off
+  EXPECT_LT(r.wrench.force_rel, 0.35);         // and no stretch far off
   ASSERT_TRUE(r.after_close.valid);
   ASSERT_TRUE(r.after_disturb.valid);
   EXPECT_EQ(r.after_disturb.hand_shapes.size(), 16u);  // knuckles have no collision shape

@@ -3,9 +3,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 #include <random>
 
 #include "base/error.h"
@@ -18,7 +18,8 @@ namespace {
 const std::string kHand = std::string(GRASPSIM_SOURCE_DIR) + "/urdf/nuaa_hand.urdf";
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("graspsim_urdf_test_" + std::to_string(::getpid()) + "_" + name);
+  const auto p =
+      std::filesystem::temp_directory_path() / ("graspsim_urdf_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(p) << text;
   return p.string();
 }
@@ -146,19 +147,24 @@ void ExpectUrdfError(const std::string& name, const std::string& text, const std
 TEST(UrdfModel, BadInputIsOneLineErrors) {
   ExpectUrdfError("malformed.urdf", "<robot name='x'><link name='a'></robot>", "malformed XML");
   ExpectUrdfError("missing_link.urdf",
-                  "<robot name='x'><link name='a'/>\n<joint name='j' type='fixed'>\n<parent link='a'/><child link='zz'/></joint></robot>",
+                  "<robot name='x'><link name='a'/>\n<joint name='j' type='fixed'>\n<parent link='a'/><child "
+                  "link='zz'/></joint></robot>",
                   ":3: joint 'j' refers to a missing child link 'zz'");
   ExpectUrdfError("zero_mass.urdf",
-                  "<robot name='x'><link name='a'><inertial>\n<mass value='0'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
+                  "<robot name='x'><link name='a'><inertial>\n<mass value='0'/><inertia ixx='1' ixy='0' ixz='0' "
+                  "iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
                   ":2: link 'a' has mass 0 kg");
   ExpectUrdfError("neg_mass.urdf",
-                  "<robot name='x'><link name='a'><inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
+                  "<robot name='x'><link name='a'><inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' "
+                  "iyz='0' izz='1'/></inertial></link></robot>",
                   "must be positive");
   ExpectUrdfError("missing_mesh.urdf",
-                  "<robot name='x'><link name='a'><collision><geometry><mesh filename='package://p/nope.stl'/></geometry></collision></link></robot>",
+                  "<robot name='x'><link name='a'><collision><geometry><mesh "
+                  "filename='package://p/nope.stl'/></geometry></collision></link></robot>",
                   "collision mesh 'package://p/nope.stl' not found");
   ExpectUrdfError("floating.urdf",
-                  "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='floating'><parent link='a'/><child link='b'/></joint></robot>",
+                  "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='floating'><parent "
+                  "link='a'/><child link='b'/></joint></robot>",
                   "unsupported type 'floating'");
   EXPECT_THROW(LoadUrdf("/nonexistent/hand.urdf"), InputError);
 }

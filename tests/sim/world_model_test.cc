@@ -75,7 +75,7 @@ TEST(WorldModel, CompileHoldsTheSceneGeometry) {
   const Scene scene = LoadScene(SourcePath("scenes/space_station.yaml"));
   const long loads0 = Loads(), dec0 = Decompositions();
   const auto world = WorldModel::Compile(scene);
-  EXPECT_EQ(Loads() - loads0, 1);       // the ORU box; the hand has no mesh, the obstacles are primitives
+  EXPECT_EQ(Loads() - loads0, 1);  // the ORU box; the hand has no mesh, the obstacles are primitives
   EXPECT_EQ(Decompositions() - dec0, 1);
   ASSERT_EQ(world->objects().size(), 1u);
   EXPECT_EQ(world->target().name, "oru_box");
@@ -134,7 +134,8 @@ TEST(WorldModel, ConcaveTargetIsDecomposedOnceForManyTrialsAndEveryMeshLoadedOnc
                             "    friction: 0.6\n"
                             "obstacles:\n"
                             "  - name: far_block\n"
-                            "    mesh: " + SourcePath("models/box_6cm.stl") +
+                            "    mesh: " +
+                            SourcePath("models/box_6cm.stl") +
                             "\n"
                             "    pose: {xyz: [2, 0, 0]}\n");
   const Scene scene = LoadScene(scene_path);
@@ -178,7 +179,8 @@ TEST(WorldModel, HandLinkMeshesAreLoadedOnceAtCompile) {
   const std::string box = "<collision><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><geometry><box size=\"0.105 0.085 0.025\"/>";
   const auto at = urdf.find(box);
   ASSERT_NE(at, std::string::npos);
-  urdf.replace(at, box.size(), "<collision><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><geometry><mesh filename=\"palm.stl\"/>");
+  urdf.replace(at, box.size(),
+               "<collision><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><geometry><mesh filename=\"palm.stl\"/>");
   WriteText(tmp.file("hand.urdf"), urdf);
   Scene scene = LoadScene(SourcePath("scenes/pinch_test.yaml"));
   scene.hand_urdf = tmp.file("hand.urdf");
@@ -249,8 +251,8 @@ TEST(Friction, PlannerFrictionFollowsTheHandAndTheTargetUnlessTheSceneGivesIt) {
   EXPECT_EQ(WorldModel::Compile(station)->planner_friction(), 0.5);
   // through the file: hand.friction 0.9 on an object of 0.6, no planner.friction
   TempDir tmp;
-  WriteText(tmp.file("s.yaml"), "hand: {friction: 0.9}\nobjects:\n  - name: b\n    mesh: " + SourcePath("models/box_6cm.stl") +
-                                    "\n    friction: 0.6\n");
+  WriteText(tmp.file("s.yaml"), "hand: {friction: 0.9}\nobjects:\n  - name: b\n    mesh: " +
+                                    SourcePath("models/box_6cm.stl") + "\n    friction: 0.6\n");
   Scene s = LoadScene(tmp.file("s.yaml"));
   s.hand_urdf = SourcePath("urdf/nuaa_hand.urdf");
   EXPECT_EQ(s.hand_friction, 0.9);
@@ -259,15 +261,18 @@ TEST(Friction, PlannerFrictionFollowsTheHandAndTheTargetUnlessTheSceneGivesIt) {
 
 TEST(Outcomes, JsonNamesRoundTrip) {
   const std::vector<std::pair<Outcome, std::string>> outcomes = {
-      {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},     {Outcome::kLost, "lost"},
-      {Outcome::kNoContact, "no_contact"}, {Outcome::kCollision, "collision"}, {Outcome::kUnreachable, "unreachable"},
+      {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},
+      {Outcome::kLost, "lost"},           {Outcome::kNoContact, "no_contact"},
+      {Outcome::kCollision, "collision"}, {Outcome::kUnreachable, "unreachable"},
       {Outcome::kUnstable, "unstable"}};
   for (const auto& [o, name] : outcomes) {
     EXPECT_EQ(ToString(o), name);
     EXPECT_EQ(OutcomeFromString(name), o);
   }
-  const std::vector<std::pair<Phase, std::string>> phases = {{Phase::kPreGrasp, "pre_grasp"}, {Phase::kApproach, "approach"},
-                                                             {Phase::kClose, "close"},        {Phase::kSettle, "settle"},
+  const std::vector<std::pair<Phase, std::string>> phases = {{Phase::kPreGrasp, "pre_grasp"},
+                                                             {Phase::kApproach, "approach"},
+                                                             {Phase::kClose, "close"},
+                                                             {Phase::kSettle, "settle"},
                                                              {Phase::kDisturb, "disturb"}};
   for (const auto& [p, name] : phases) {
     EXPECT_EQ(ToString(p), name);
