@@ -105,7 +105,6 @@ std::vector<Shape> AssimpShapes(Diagnostics& diag) {
     if (!std::filesystem::exists(dir + file)) continue;
     try {
       sim::MeshLoadOptions lo;
-      lo.allow_degenerate = true;
       out.push_back({name, "real mesh (assimp)", symmetric, Normalised(sim::LoadMesh(dir + file, lo), size)});
     } catch (const InputError& e) {
       diag.Warning(std::string("bench align: skipping ") + e.what());

@@ -3,9 +3,11 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
 #include "planner/cloud.h"
+#include "sim/mass_properties.h"
 #include "sim/mesh.h"
 
 namespace graspsim::app {
@@ -18,7 +20,7 @@ struct InspectOptions {
   std::string as = "auto";
   double density = 1000.0;
   double scale = 1.0;
-  bool allow_degenerate = false;
+  bool allow_degenerate = false;  ///< accepted for old scripts; zero-area triangles are always dropped
   CommonOptions common;
 };
 
@@ -43,10 +45,19 @@ bool PlyHasFaces(const std::string& path) {
   return false;
 }
 
-nlohmann::json InspectMesh(const InspectOptions& o) {
+nlohmann::json Matrix(const Eigen::Matrix3d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+
+nlohmann::json InspectMesh(const InspectOptions& o, Diagnostics& diag) {
   sim::MeshLoadOptions lo;
   lo.scale = Eigen::Vector3d::Constant(o.scale);
-  lo.allow_degenerate = o.allow_degenerate;
+  lo.diagnostics = &diag;
+  sim::MeshLoadReport load;
+  lo.report = &load;
+  lo.check_scale = true;
   const sim::TriangleMesh mesh = sim::LoadMesh(o.file, lo);
   const sim::MeshCheck check = sim::CheckMesh(mesh);
   const auto box = sim::Bounds(mesh);
@@ -57,7 +68,15 @@ nlohmann::json InspectMesh(const InspectOptions& o) {
   j["scale"] = o.scale;
   j["vertices"] = mesh.vertices.size();
   j["triangles"] = mesh.triangles.size();
+  j["weld"] = {{"tolerance_m", load.weld_tolerance_m},
+               {"tolerance_relative", sim::kWeldToleranceRelative},
+               {"file_vertices", load.file_vertices},
+               {"welded_vertices", load.welded_vertices}};
+  j["dropped_triangles"] = load.dropped_triangles;
+  j["shells"] = sim::CountShells(mesh);
   j["bounds"] = {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}};
+  const std::string advice = sim::ScaleAdvice(box);
+  j["scale_advice"] = advice.empty() ? nlohmann::json(nullptr) : nlohmann::json(advice);
   j["surface_area_m2"] = sim::SurfaceArea(mesh);
   j["closed"] = check.closed;
   j["consistently_oriented"] = check.consistently_oriented;
@@ -66,14 +85,13 @@ nlohmann::json InspectMesh(const InspectOptions& o) {
   j["misoriented_edges"] = check.misoriented_edges;
   j["degenerate_triangles"] = check.degenerate_triangles;
   j["density_kg_m3"] = o.density;
+  // what the mesh is: mass properties of the mesh itself, when it is a closed solid
   const auto mp = sim::ComputeMassProperties(mesh, o.density);
   if (mp) {
     j["volume_m3"] = mp->volume_m3;
     j["mass_kg"] = mp->mass_kg;
     j["center_of_mass"] = Vec(mp->com_O);
-    nlohmann::json I = nlohmann::json::array();
-    for (int r = 0; r < 3; ++r) I.push_back({mp->inertia_com(r, 0), mp->inertia_com(r, 1), mp->inertia_com(r, 2)});
-    j["inertia_kg_m2"] = I;
+    j["inertia_kg_m2"] = Matrix(mp->inertia_com);
     j["inward_oriented"] = mp->inward_oriented;
     j["mass_properties_unavailable"] = nullptr;
   } else {
@@ -84,6 +102,26 @@ nlohmann::json InspectMesh(const InspectOptions& o) {
     j["inward_oriented"] = nullptr;
     j["mass_properties_unavailable"] =
         !check.closed ? "mesh is not closed (watertight)" : "mesh is not consistently oriented";
+  }
+  // what the simulator uses: the same when closed, else the surrogate solid
+  const auto solid = sim::SolidFromMesh(mesh, o.density);
+  if (solid) {
+    j["simulated"] = {
+        {"surrogate", solid->surrogate},
+        {"note", solid->note.empty() ? nlohmann::json(nullptr) : nlohmann::json(solid->note)},
+        {"volume_m3", solid->mass.volume_m3},
+        {"hull_volume_m3", solid->hull_volume_m3},
+        {"volume_to_hull", solid->hull_volume_m3 > 0 ? solid->mass.volume_m3 / solid->hull_volume_m3 : 0.0},
+        {"holes_capped", solid->holes_capped},
+        {"flipped_triangles", solid->flipped_triangles},
+        {"mass_kg", solid->mass.mass_kg},
+        {"center_of_mass", Vec(solid->mass.com_O)},
+        {"inertia_kg_m2", Matrix(solid->mass.inertia_com)}};
+  } else {
+    j["simulated"] = {{"surrogate", nullptr},
+                      {"note",
+                       "the mesh encloses no volume, not even its hull: a scene must give mass, "
+                       "center_of_mass and inertia"}};
   }
   return j;
 }
@@ -113,10 +151,15 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
   auto* sub =
       app.add_subcommand("inspect", "JSON summary of a mesh (STL/OBJ/PLY/DAE/OFF...) or a point cloud (PCD/PLY)");
   sub->footer(
-      "Meshes: vertex and triangle counts, bounds, surface area, whether the mesh is closed and\n"
-      "consistently oriented, and for a closed mesh its volume, mass, centre of mass and inertia\n"
-      "about the centre of mass (uniform --density). A mesh that is not closed reports them as null\n"
-      "with the reason. Clouds: point count, non-finite points, bounds, mean nearest-neighbour\n"
+      "Meshes: vertex and triangle counts after welding (vertices closer than 1e-5 of the\n"
+      "bounding-box diagonal are one; 'weld' gives the tolerance and how many were merged) and\n"
+      "dropping zero-area triangles, shells, bounds (with a scale suggestion when the size looks\n"
+      "like millimetres or inches), surface area, whether the mesh is closed and consistently\n"
+      "oriented, and for a closed mesh its volume, mass, centre of mass and inertia about the\n"
+      "centre of mass (uniform --density; null with the reason otherwise). 'simulated' is what\n"
+      "physics uses: the mesh itself, or for an open or misoriented mesh a closed surrogate\n"
+      "(reoriented, holes capped, or the convex hull; docs/meshes.md) with its volume against the\n"
+      "hull's. Clouds: point count, non-finite points, bounds, mean nearest-neighbour\n"
       "spacing, normals. A .ply with faces is a mesh, without faces a cloud (override with --as).\n"
       "Units: metres after --scale, kg, kg*m^2.");
   sub->add_option("file", o->file, "Mesh or cloud file")->required();
@@ -130,8 +173,8 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_flag("--allow-degenerate", o->allow_degenerate,
-                "Drop zero-area triangles with a warning instead of rejecting the mesh");
+  // zero-area triangles are always dropped with one warning; the flag stays accepted for old scripts
+  sub->add_flag("--allow-degenerate", o->allow_degenerate)->group("");
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     ApplyCommonOptions(o->common);
@@ -147,7 +190,8 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
       else
         as = "mesh";
     }
-    const nlohmann::json j = as == "cloud" ? InspectCloud(*o) : InspectMesh(*o);
+    Diagnostics diag(StderrSink(o->common.quiet));
+    const nlohmann::json j = as == "cloud" ? InspectCloud(*o) : InspectMesh(*o, diag);
     if (o->out.empty())
       PrintLine(j.dump(2));
     else

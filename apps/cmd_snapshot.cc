@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "apps/cli.h"
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
@@ -95,8 +96,11 @@ void RunSnapshot(SnapshotOptions& o) {
   sim::Renderer renderer(o.width, o.height);
   renderer.SetBackground(ParseColour(o.background, "--background"));
   nlohmann::json items = nlohmann::json::array();
+  Diagnostics diag(StderrSink(o.common.quiet));
   sim::MeshLoadOptions lo;
   lo.scale = Eigen::Vector3d::Constant(o.scale);
+  lo.diagnostics = &diag;
+  lo.check_scale = true;
   for (size_t i = 0; i < o.meshes.size(); ++i) {
     const Eigen::Isometry3d X_WO =
         i < o.poses.size() ? PoseFromCliString(o.poses[i], "--pose") : Eigen::Isometry3d::Identity();

@@ -69,8 +69,11 @@ int RunView(ViewOptions& o) {
   if (!o.sensor_pose.empty()) X_WS = PoseFromCliString(o.sensor_pose, "--sensor-pose");
   const Eigen::Isometry3d X_SO = X_WS.inverse(Eigen::Isometry) * X_WO;
 
+  Diagnostics diag(StderrSink(o.common.quiet));
   sim::MeshLoadOptions lo;
   lo.scale = Eigen::Vector3d::Constant(o.scale);
+  lo.diagnostics = &diag;
+  lo.check_scale = true;
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
   sim::Renderer renderer(o.sensor.width, o.sensor.height);
   renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);

@@ -138,7 +138,6 @@ HandMeshHulls LoadHandMeshHulls(const HandModel& hand) {
       if (g.type != UrdfGeometry::kMesh) continue;
       MeshLoadOptions mo;
       mo.scale = g.dims;
-      mo.allow_degenerate = true;
       out.points[li][k] = LoadMesh(g.mesh_path, mo).vertices;
     }
   }

@@ -8,12 +8,15 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
 #include <tuple>
+#include <unordered_map>
 
 #include "base/diagnostics.h"
 #include "base/error.h"
@@ -25,8 +28,7 @@ namespace graspsim::sim {
 namespace {
 
 void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen::Vector3d& scale, TriangleMesh& out) {
-  // weld by exact position: formats such as STL repeat each vertex per face
-  std::map<std::tuple<double, double, double>, int> index_of;
+  // every mesh's vertices as they are; WeldVertices joins the copies afterwards
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[m];
     if (mesh->HasNormals()) {
@@ -37,17 +39,17 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
               path, "normal of vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite");
       }
     }
-    std::vector<int> local(mesh->mNumVertices, -1);
+    const int base = static_cast<int>(out.vertices.size());
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D& a = mesh->mVertices[v];
       if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
         throw InputError(
             path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " has non-finite coordinates");
       const Eigen::Vector3d p(a.x * scale.x(), a.y * scale.y(), a.z * scale.z());
-      auto [it, inserted] =
-          index_of.emplace(std::make_tuple(p.x(), p.y(), p.z()), static_cast<int>(out.vertices.size()));
-      if (inserted) out.vertices.push_back(p);
-      local[v] = it->second;
+      if (!p.allFinite())
+        throw InputError(
+            path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite after the scale");
+      out.vertices.push_back(p);
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
@@ -56,7 +58,7 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
       for (int k = 0; k < 3; ++k) {
         if (face.mIndices[k] >= mesh->mNumVertices)
           throw InputError(path, "face " + std::to_string(f) + " refers to a missing vertex");
-        t[k] = local[face.mIndices[k]];
+        t[k] = base + static_cast<int>(face.mIndices[k]);
       }
       out.triangles.push_back(t);
     }
@@ -112,10 +114,38 @@ void CheckOff(const std::string& path) {
   }
 }
 
-void CheckDeclaredCounts(const std::string& path) {
+// Checks the declared structure; for a PLY whose header has comment, obj_info or free-text lines,
+// returns the file with those lines removed: assimp 5.2 stops reading an element's properties at a comment
+// between them (assimp issue 4866) and then refuses the file.
+std::string CheckDeclaredCounts(const std::string& path) {
   const std::string ext = FileExtension(path);
   if (ext == "off") CheckOff(path);
-  if (ext == "ply") CheckPlyBody(path, ReadPlyHeader(path));
+  if (ext != "ply") return "";
+  const PlyHeader header = ReadPlyHeader(path);
+  CheckPlyBody(path, header);
+  std::ifstream in(path, std::ios::binary);
+  std::string head(static_cast<size_t>(header.header_bytes), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  std::string kept;
+  bool stripped = false;
+  size_t pos = 0;
+  while (pos < head.size()) {
+    size_t end = head.find('\n', pos);
+    end = end == std::string::npos ? head.size() : end + 1;
+    const std::string line = head.substr(pos, end - pos);
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "ply" || key == "format" || key == "element" || key == "property" || key == "end_header")
+      kept += line;
+    else
+      stripped = true;  // comment, obj_info, or free text such as an old Blender's "Created by ..."
+    pos = end;
+  }
+  if (!stripped) return "";
+  std::ostringstream rest;
+  rest << in.rdbuf();
+  return kept + rest.str();
 }
 
 }  // namespace
@@ -131,11 +161,13 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   CheckReadableFile(path);
   if (!options.scale.allFinite() || (options.scale.array() <= 0).any())
     throw InputError(path, "scale must be positive and finite");
-  CheckDeclaredCounts(path);
+  const std::string without_comments = CheckDeclaredCounts(path);
   Assimp::Importer importer;
-  // node transforms applied; vertices are welded by position afterwards
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices);
+  // node transforms applied; vertices are welded within the tolerance afterwards
+  const unsigned flags = aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices;
+  const aiScene* scene = without_comments.empty() ? importer.ReadFile(path, flags)
+                                                  : importer.ReadFileFromMemory(without_comments.data(),
+                                                                                without_comments.size(), flags, "ply");
   if (scene == nullptr) {
     std::string why = importer.GetErrorString();
     if (why.empty()) why = "unknown error";
@@ -149,28 +181,175 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   TriangleMesh mesh;
   CollectTriangles(scene, path, options.scale, mesh);
   if (mesh.triangles.empty()) throw InputError(path, "mesh has no triangles");
-
-  const auto degenerate = DegenerateTriangles(mesh);
-  if (!degenerate.empty()) {
-    if (degenerate.size() == mesh.triangles.size()) throw InputError(path, "every triangle has zero area");
-    if (!options.allow_degenerate)
-      throw InputError(path, std::to_string(degenerate.size()) + " of " + std::to_string(mesh.triangles.size()) +
-                                 " triangles have zero area (first: triangle " + std::to_string(degenerate[0]) +
-                                 "); repair the mesh or allow dropping them");
-    if (options.diagnostics)
-      options.diagnostics->Warning(path + ": dropped " + std::to_string(degenerate.size()) + " zero-area triangles");
-    std::vector<Eigen::Vector3i> kept;
-    size_t d = 0;
-    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-      if (d < degenerate.size() && degenerate[d] == i) {
-        ++d;
-        continue;
-      }
-      kept.push_back(mesh.triangles[i]);
-    }
-    mesh.triangles = std::move(kept);
+  MeshLoadReport report;
+  report.file_vertices = mesh.vertices.size();
+  report.file_triangles = mesh.triangles.size();
+  const auto box = Bounds(mesh);
+  report.weld_tolerance_m = std::max(0.0, options.weld_tolerance_relative) * box.diagonal().norm();
+  report.welded_vertices = WeldVertices(mesh, report.weld_tolerance_m);
+  report.dropped_triangles = DropDegenerateTriangles(mesh);
+  RemoveUnusedVertices(mesh);
+  if (mesh.triangles.empty())
+    throw InputError(path, "no triangle has a non-zero area (" + std::to_string(report.file_triangles) +
+                               " triangles, all degenerate)");
+  if (report.dropped_triangles > 0 && options.diagnostics)
+    options.diagnostics->Warning(path + ": dropped " + std::to_string(report.dropped_triangles) + " of " +
+                                 std::to_string(report.file_triangles) + " triangles of zero area");
+  if (options.check_scale && options.diagnostics) {
+    const std::string advice = ScaleAdvice(Bounds(mesh));
+    if (!advice.empty()) options.diagnostics->Warning(path + ": " + advice);
   }
+  if (options.report) *options.report = report;
   return mesh;
+}
+
+size_t WeldVertices(TriangleMesh& mesh, double tol) {
+  const size_t n = mesh.vertices.size();
+  std::vector<int> rep(n, -1);
+  std::vector<Eigen::Vector3d> kept;
+  kept.reserve(n);
+  if (!(tol > 0.0)) {
+    // exact positions only
+    std::map<std::tuple<double, double, double>, int> index_of;
+    for (size_t i = 0; i < n; ++i) {
+      const auto& p = mesh.vertices[i];
+      auto [it, inserted] = index_of.emplace(std::make_tuple(p.x(), p.y(), p.z()), static_cast<int>(kept.size()));
+      if (inserted) kept.push_back(p);
+      rep[i] = it->second;
+    }
+  } else {
+    // uniform grid of cell `tol`: a vertex within tol of a kept one lies in one of the 27 cells around it
+    struct KeyHash {
+      size_t operator()(const std::array<long long, 3>& k) const {
+        uint64_t h = 1469598103934665603ull;
+        for (long long v : k) h = (h ^ static_cast<uint64_t>(v)) * 1099511628211ull;
+        return static_cast<size_t>(h);
+      }
+    };
+    std::unordered_map<std::array<long long, 3>, std::vector<int>, KeyHash> cells;
+    cells.reserve(n);
+    const double tol2 = tol * tol;
+    auto cell_of = [&](const Eigen::Vector3d& p) {
+      return std::array<long long, 3>{static_cast<long long>(std::floor(p.x() / tol)),
+                                      static_cast<long long>(std::floor(p.y() / tol)),
+                                      static_cast<long long>(std::floor(p.z() / tol))};
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d& p = mesh.vertices[i];
+      const auto c = cell_of(p);
+      int found = -1;
+      double best = tol2;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto it = cells.find({c[0] + dx, c[1] + dy, c[2] + dz});
+            if (it == cells.end()) continue;
+            for (int k : it->second) {
+              const double d2 = (kept[k] - p).squaredNorm();
+              if (d2 <= best && (found < 0 || d2 < best || k < found)) {
+                best = d2;
+                found = k;
+              }
+            }
+          }
+      if (found < 0) {
+        found = static_cast<int>(kept.size());
+        kept.push_back(p);
+        cells[c].push_back(found);
+      }
+      rep[i] = found;
+    }
+  }
+  for (auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) t[k] = rep[t[k]];
+  const size_t merged = n - kept.size();
+  mesh.vertices = std::move(kept);
+  return merged;
+}
+
+void RemoveUnusedVertices(TriangleMesh& mesh) {
+  std::vector<int> index(mesh.vertices.size(), -1);
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) index[t[k]] = 0;
+  std::vector<Eigen::Vector3d> kept;
+  for (size_t i = 0; i < index.size(); ++i)
+    if (index[i] == 0) {
+      index[i] = static_cast<int>(kept.size());
+      kept.push_back(mesh.vertices[i]);
+    }
+  if (kept.size() == mesh.vertices.size()) return;
+  for (auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) t[k] = index[t[k]];
+  mesh.vertices = std::move(kept);
+}
+
+size_t DropDegenerateTriangles(TriangleMesh& mesh) {
+  const auto degenerate = DegenerateTriangles(mesh);
+  if (degenerate.empty()) return 0;
+  std::vector<Eigen::Vector3i> kept;
+  kept.reserve(mesh.triangles.size() - degenerate.size());
+  size_t d = 0;
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    if (d < degenerate.size() && degenerate[d] == i) {
+      ++d;
+      continue;
+    }
+    kept.push_back(mesh.triangles[i]);
+  }
+  mesh.triangles = std::move(kept);
+  return degenerate.size();
+}
+
+size_t CountShells(const TriangleMesh& mesh) {
+  std::vector<int> parent(mesh.vertices.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (const auto& t : mesh.triangles) {
+    const int a = find(t[0]);
+    parent[find(t[1])] = a;
+    parent[find(t[2])] = a;
+  }
+  std::vector<char> root_seen(mesh.vertices.size(), 0);
+  size_t shells = 0;
+  for (const auto& t : mesh.triangles) {
+    const int r = find(t[0]);
+    if (!root_seen[r]) {
+      root_seen[r] = 1;
+      ++shells;
+    }
+  }
+  return shells;
+}
+
+std::string ScaleAdvice(const Eigen::AlignedBox3d& box) {
+  if (box.isEmpty()) return "";
+  const double size = box.sizes().maxCoeff();
+  constexpr double kMin = 0.01, kMax = 2.0;
+  if (size >= kMin && size <= kMax) return "";
+  auto fmt = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.3g", v);
+    return std::string(buf);
+  };
+  std::string fits;
+  const std::pair<double, const char*> units[] = {{0.001, "millimetres"}, {0.01, "centimetres"}, {0.0254, "inches"}};
+  if (size > kMax) {
+    for (const auto& [s, name] : units) {
+      const double m = size * s;
+      if (m >= kMin && m <= kMax) {
+        if (!fits.empty()) fits += ", or ";
+        fits += std::string("in ") + name + " (scale " + fmt(s) + ": " + fmt(m) + " m)";
+      }
+    }
+  } else {
+    if (size * 1000.0 >= kMin) fits = "in kilometres or mis-scaled (scale 1000: " + fmt(size * 1000.0) + " m)";
+  }
+  std::string out = "the mesh is " + fmt(size) + " m across, outside the 0.01-2 m of parts a hand grasps";
+  if (!fits.empty()) out += "; if it is " + fits + ", set that scale";
+  return out;
 }
 
 Eigen::AlignedBox3d Bounds(const TriangleMesh& mesh) {
@@ -236,6 +415,11 @@ double SurfaceArea(const TriangleMesh& mesh) {
 std::optional<MassProperties> ComputeMassProperties(const TriangleMesh& mesh, double density) {
   const MeshCheck check = CheckMesh(mesh);
   if (!check.closed || !check.consistently_oriented) return std::nullopt;
+  return IntegrateMassProperties(mesh, density);
+}
+
+std::optional<MassProperties> IntegrateMassProperties(const TriangleMesh& mesh, double density) {
+  if (mesh.vertices.empty() || mesh.triangles.empty()) return std::nullopt;
   // integrate about the vertex centroid for accuracy far from the origin
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
   for (const auto& v : mesh.vertices) shift += v;

@@ -21,20 +21,62 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3i> triangles;  ///< indices into vertices, counter-clockwise seen from outside
 };
 
+/// Vertices closer than this fraction of the mesh's bounding-box diagonal are
+/// welded into one (1e-5: 1 µm on a 10 cm part). Exporters write each face's
+/// corners separately, often in float32 and from different computations, so
+/// the copies of a vertex differ by rounding; welding them restores the
+/// topology that closed-ness and mass properties depend on.
+constexpr double kWeldToleranceRelative = 1e-5;
+
+/// What loading did to the file's geometry (MeshLoadOptions::report).
+struct MeshLoadReport {
+  size_t file_vertices = 0;       ///< vertices as assimp delivered them (exact duplicates joined)
+  size_t welded_vertices = 0;     ///< of those, merged into a nearby vertex by the tolerance
+  double weld_tolerance_m = 0.0;  ///< the tolerance used, metres (after the scale)
+  size_t file_triangles = 0;      ///< triangles in the file
+  size_t dropped_triangles = 0;   ///< zero-area triangles (after welding) dropped
+};
+
 struct MeshLoadOptions {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh units -> metres, per axis
-  /// Drop zero-area triangles (with a warning) instead of rejecting the file.
-  bool allow_degenerate = false;
-  /// Receives the warnings (dropped triangles); none: they are not reported.
+  /// Weld tolerance as a fraction of the bounding-box diagonal.
+  double weld_tolerance_relative = kWeldToleranceRelative;
+  /// Receives the one warning for dropped zero-area triangles; none: not reported.
   Diagnostics* diagnostics = nullptr;
+  /// Filled with what loading did, when given.
+  MeshLoadReport* report = nullptr;
+  /// Warn (to `diagnostics`) when the size suggests the units are not metres
+  /// (ScaleAdvice): set for parts, not for obstacles such as walls.
+  bool check_scale = false;
 };
 
 /// Loads every triangle of every mesh in the file, with node transforms
-/// applied, and welds vertices at identical positions. Throws InputError
-/// naming the file when it is missing, empty, unreadable by assimp, has no
-/// triangles, has non-finite coordinates or normals, or (unless allowed) has
-/// zero-area triangles.
+/// applied; welds vertices within the tolerance; drops triangles of zero
+/// area (one warning naming the file and the count: the same for every
+/// command); with check_scale, warns when the size looks like millimetres or inches. Throws InputError naming the file
+/// when it is missing, empty, unreadable by assimp, has non-finite coordinates or normals, a scale that is not positive
+/// and finite, or no triangle of non-zero area.
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options = {});
+
+/// Welds vertices within `tolerance_m` (first come is kept; deterministic),
+/// and remaps the triangles. Returns the number of vertices merged.
+size_t WeldVertices(TriangleMesh& mesh, double tolerance_m);
+
+/// Drops vertices no triangle uses (points and lines in the file), keeping
+/// the order of the others.
+void RemoveUnusedVertices(TriangleMesh& mesh);
+
+/// Removes zero-area triangles (DegenerateTriangles); returns how many.
+size_t DropDegenerateTriangles(TriangleMesh& mesh);
+
+/// Number of connected pieces (triangles sharing vertices).
+size_t CountShells(const TriangleMesh& mesh);
+
+/// A warning when the size suggests the mesh is not in metres: a part this
+/// hand could grasp is between about 1 cm and 2 m across. Empty when the size
+/// is plausible; else a sentence naming the size and the scale that would fit
+/// (0.001 for millimetres, 0.0254 for inches, 0.01 for centimetres).
+std::string ScaleAdvice(const Eigen::AlignedBox3d& bounds_m);
 
 /// LoadMesh calls so far in this process (thread-safe; see GetCompileCounters).
 long MeshLoadCount();
@@ -67,6 +109,12 @@ struct MassProperties {
 /// Returns nullopt when the mesh is not closed or not consistently oriented:
 /// a volume would then be meaningless.
 std::optional<MassProperties> ComputeMassProperties(const TriangleMesh& mesh, double density_kg_m3);
+
+/// The same integrals without the topology check: the caller vouches that the
+/// triangles bound a solid (every directed edge cancelled by its reverse).
+/// A negative total volume is turned positive (inward_oriented); nullopt when
+/// the volume is not positive.
+std::optional<MassProperties> IntegrateMassProperties(const TriangleMesh& mesh, double density_kg_m3);
 
 double SurfaceArea(const TriangleMesh& mesh);
 Eigen::AlignedBox3d Bounds(const TriangleMesh& mesh);

@@ -9,6 +9,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "sim/mass_properties.h"
 
 namespace graspsim::sim {
 
@@ -144,7 +145,8 @@ Scene LoadScene(const std::string& path) {
   for (size_t i = 0; i < objs.size(); ++i) {
     const YAML::Node o = objs[i];
     const std::string where = "objects[" + std::to_string(i) + "]";
-    c.Keys(o, where, {"name", "mesh", "scale", "pose", "mass", "density", "friction", "target"});
+    c.Keys(o, where,
+           {"name", "mesh", "scale", "pose", "mass", "density", "center_of_mass", "inertia", "friction", "target"});
     SceneObject so;
     if (!o["name"]) c.Fail(o, where + " has no name");
     so.name = c.Str(o["name"], where + ".name");
@@ -157,6 +159,27 @@ Scene LoadScene(const std::string& path) {
     if (o["mass"]) so.mass_kg = c.Positive(o["mass"], where + ".mass");
     if (o["density"]) so.density_kg_m3 = c.Positive(o["density"], where + ".density");
     if (!so.mass_kg && !so.density_kg_m3) so.density_kg_m3 = 1000.0;
+    if (o["center_of_mass"]) so.center_of_mass_O = c.Vec3(o["center_of_mass"], where + ".center_of_mass");
+    if (const YAML::Node in = o["inertia"]) {
+      const std::string what = where + ".inertia";
+      Eigen::Matrix3d I;
+      if (in.IsSequence() && in.size() == 3 && in[0].IsSequence()) {
+        for (int r = 0; r < 3; ++r) I.row(r) = c.Vec3(in[r], what + " row " + std::to_string(r + 1)).transpose();
+      } else if (in.IsSequence() && in.size() == 6) {
+        // ixx, iyy, izz, ixy, ixz, iyz (the URDF order)
+        double v[6];
+        for (int k = 0; k < 6; ++k) v[k] = c.Num(in[k], what);
+        I << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+      } else {
+        c.Fail(in, what +
+                       " must be a 3x3 list of rows or [ixx, iyy, izz, ixy, ixz, iyz] (kg m^2, about the centre of "
+                       "mass, axes of the mesh frame)");
+      }
+      const std::string problem = InertiaProblem(I);
+      if (!problem.empty()) c.Fail(in, what + ": " + problem);
+      if (!so.mass_kg) c.Fail(in, what + " needs the object's mass (an inertia belongs to one mass)");
+      so.inertia_com_O = I;
+    }
     if (o["friction"]) {
       so.friction = c.Num(o["friction"], where + ".friction");
       if (so.friction < 0.0) c.Fail(o["friction"], where + ".friction must be >= 0");

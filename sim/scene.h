@@ -22,6 +22,11 @@ struct SceneObject {
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   std::optional<double> mass_kg;        ///< exactly one of mass_kg / density_kg_m3 is set
   std::optional<double> density_kg_m3;  ///< (neither given: density 1000)
+  /// Overrides of the mesh's mass properties (a scan, an open shell, a part
+  /// that is not of uniform density): the centre of mass in O (m) and the
+  /// inertia about it, axes of O (kg·m², symmetric positive definite).
+  std::optional<Eigen::Vector3d> center_of_mass_O;
+  std::optional<Eigen::Matrix3d> inertia_com_O;
   double friction = 0.5;
   bool target = false;
 };

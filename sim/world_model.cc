@@ -6,20 +6,21 @@
 
 #include "base/error.h"
 #include "sim/collision_shapes.h"
+#include "sim/mass_properties.h"
 
 namespace graspsim::sim {
 
 namespace {
 
-// principal frame of a mesh's inertia: X_OB with det +1
-void PrincipalFrameOfMesh(const MassProperties& mp, double mass, double volume_mass_ratio, Eigen::Isometry3d& X_OB,
-                          Eigen::Vector3d& moments) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mp.inertia_com * volume_mass_ratio);
+// principal frame of an inertia about the COM (axes of O): X_OB with det +1
+void PrincipalFrame(const Eigen::Vector3d& com_O, const Eigen::Matrix3d& inertia_O, double mass,
+                    Eigen::Isometry3d& X_OB, Eigen::Vector3d& moments) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(inertia_O);
   Eigen::Matrix3d R = es.eigenvectors();
   if (R.determinant() < 0) R.col(2) = -R.col(2);
   X_OB = Eigen::Isometry3d::Identity();
   X_OB.linear() = R;
-  X_OB.translation() = mp.com_O;
+  X_OB.translation() = com_O;
   moments = es.eigenvalues().cwiseMax(1e-12 * std::max(mass, 1e-9));
 }
 
@@ -29,38 +30,52 @@ std::string Fmt(double v) {
   return buf;
 }
 
-// one scene object: mesh (loaded once), mass properties in its principal frame, convex parts
-BodyModel CompileBody(const SceneObject& o, Diagnostics* diagnostics) {
+}  // namespace
+
+// one scene object: mesh (loaded once), its solid (or the scene's override) in the principal frame, convex parts
+BodyModel CompileObject(const SceneObject& o, const CompileOptions& options, Diagnostics* diagnostics) {
   BodyModel b;
   b.name = o.name;
   b.mesh_path = o.mesh;
   b.friction = o.friction;
   b.X_WO = o.X_WO;
-  b.mesh_O = LoadObjectMesh(o, diagnostics);
+  b.mesh_O = LoadObjectMesh(o, diagnostics, &b.load);
+  const std::string who = o.mesh + ": object '" + o.name + "'";
   const double density = o.density_kg_m3.value_or(1000.0);
-  const auto mp = ComputeMassProperties(b.mesh_O, density);
-  if (!mp)
+  const bool overridden = o.mass_kg && o.center_of_mass_O && o.inertia_com_O;
+  const auto solid = SolidFromMesh(b.mesh_O, density);
+  if (!solid && !overridden)
     throw InputError(o.mesh, "object '" + o.name +
-                                 "': mesh is not closed and consistently oriented (no volume for mass properties)");
-  if (!(mp->volume_m3 > 0.0)) throw InputError(o.mesh, "object '" + o.name + "': mesh has zero volume");
-  b.mass_kg = o.mass_kg ? *o.mass_kg : mp->mass_kg;
-  const double ratio = b.mass_kg / mp->mass_kg;  // inertia scales with the mass for a given shape
-  PrincipalFrameOfMesh(*mp, b.mass_kg, ratio, b.X_OB, b.inertia_B);
-  // collision parts in B: the hull when convex, HACD parts when concave
+                                 "': the mesh encloses no volume (flat or degenerate); give mass, center_of_mass "
+                                 "and inertia in the scene");
+  b.surrogate = solid ? solid->surrogate : "override";
+  b.surrogate_note = solid ? solid->note : "";
+  b.volume_m3 = solid ? solid->mass.volume_m3 : 0.0;
+  if (!overridden && diagnostics && !b.surrogate_note.empty()) diagnostics->Warning(who + ": " + b.surrogate_note);
+  b.mass_kg = o.mass_kg ? *o.mass_kg : solid->mass.mass_kg;
+  const Eigen::Vector3d com_O = o.center_of_mass_O ? *o.center_of_mass_O : solid->mass.com_O;
+  // inertia scales with the mass for a given shape
+  const Eigen::Matrix3d inertia_O =
+      o.inertia_com_O ? *o.inertia_com_O : Eigen::Matrix3d(solid->mass.inertia_com * (b.mass_kg / solid->mass.mass_kg));
+  b.mass_overridden = o.mass_kg.has_value();
+  b.center_of_mass_overridden = o.center_of_mass_O.has_value();
+  b.inertia_overridden = o.inertia_com_O.has_value();
+  PrincipalFrame(com_O, inertia_O, b.mass_kg, b.X_OB, b.inertia_B);
+  // collision parts in B: the hull when convex, decomposition parts when concave
   const TriangleMesh mesh_B = TransformMesh(b.mesh_O, b.X_OB.inverse());
-  const ConvexDecomposition dec = DecomposeConvex(mesh_B, mp->volume_m3);
+  const double volume = b.volume_m3 > 0 ? b.volume_m3 : ConvexHullVolume(mesh_B.vertices);
+  static_cast<void>(options);  // the decomposition cache goes here
+  const ConvexDecomposition dec = DecomposeConvex(mesh_B, volume);
   b.hull_volume_ratio = dec.hull_volume_ratio;
   b.convex = dec.convex;
   b.parts_B = dec.parts;
   b.decomposition = dec.method;
   if (!b.convex && dec.method != "hacd" && diagnostics) {
-    diagnostics->Warning(o.mesh + ": object '" + o.name + "' is concave (hull/mesh volume " + Fmt(b.hull_volume_ratio) +
+    diagnostics->Warning(who + " is concave (hull/mesh volume " + Fmt(b.hull_volume_ratio) +
                          "); simulated with its convex hull");
   }
   return b;
 }
-
-}  // namespace
 
 double FrictionModel::Combine(double a, double b) {
   // btManifoldResult::calculateCombinedFriction
@@ -68,11 +83,12 @@ double FrictionModel::Combine(double a, double b) {
   return std::clamp(a * b, -kMaxFriction, kMaxFriction);
 }
 
-TriangleMesh LoadObjectMesh(const SceneObject& o, Diagnostics* diagnostics) {
+TriangleMesh LoadObjectMesh(const SceneObject& o, Diagnostics* diagnostics, MeshLoadReport* report) {
   MeshLoadOptions lo;
   lo.scale = o.scale;
-  lo.allow_degenerate = true;
   lo.diagnostics = diagnostics;
+  lo.report = report;
+  lo.check_scale = true;
   return LoadMesh(o.mesh, lo);
 }
 
@@ -92,7 +108,6 @@ TriangleMesh ObstacleMesh(const SceneObstacle& o, Diagnostics* diagnostics) {
     case SceneObstacle::kMesh: {
       MeshLoadOptions lo;
       lo.scale = o.scale;
-      lo.allow_degenerate = true;
       lo.diagnostics = diagnostics;
       return LoadMesh(o.mesh, lo);
     }
@@ -100,12 +115,13 @@ TriangleMesh ObstacleMesh(const SceneObstacle& o, Diagnostics* diagnostics) {
   return {};
 }
 
-std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, Diagnostics* diagnostics) {
-  return Compile(scene, HandModel::Load(scene.hand_urdf), diagnostics);
+std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, Diagnostics* diagnostics,
+                                                      const CompileOptions& options) {
+  return Compile(scene, HandModel::Load(scene.hand_urdf), diagnostics, options);
 }
 
 std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const HandModel& hand,
-                                                      Diagnostics* diagnostics) {
+                                                      Diagnostics* diagnostics, const CompileOptions& options) {
   // the hand first: a URDF that cannot run trials fails before any mesh is read
   if (!hand.has_hand_description()) {
     throw InputError(hand.urdf().source, "the URDF has no <graspsim> hand description (urdf/README.md)");
@@ -117,7 +133,7 @@ std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const 
   w->hand_ = hand;
   w->friction_.hand = scene.hand_friction;
   w->hand_hulls_ = LoadHandMeshHulls(hand);
-  for (const auto& o : scene.objects) w->objects_.push_back(CompileBody(o, diagnostics));
+  for (const auto& o : scene.objects) w->objects_.push_back(CompileObject(o, options, diagnostics));
   for (const auto& o : scene.obstacles) {
     ObstacleModel m;
     m.spec = o;

@@ -46,7 +46,15 @@ struct BodyModel {
   std::string name;
   std::string mesh_path;
   TriangleMesh mesh_O;  ///< scaled mesh, frame O
+  MeshLoadReport load;  ///< what loading did (welded vertices, dropped triangles)
+  /// the solid physics uses (sim/mass_properties.h): "none" (the mesh is
+  /// closed), "reoriented", "capped", "hull", or "override" (the scene gives
+  /// mass, center_of_mass and inertia of a mesh with no volume)
+  std::string surrogate = "none";
+  std::string surrogate_note;  ///< the warning that says which surrogate and its volume
+  double volume_m3 = 0.0;      ///< of the solid (0 for "override")
   double mass_kg = 0.0;
+  bool mass_overridden = false, center_of_mass_overridden = false, inertia_overridden = false;  ///< given by the scene
   Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();  ///< principal COM frame in O
   Eigen::Vector3d inertia_B = Eigen::Vector3d::Zero();     ///< principal moments, kg·m²
   /// convex parts (points in B): one hull for a convex mesh, several for a concave one
@@ -79,11 +87,25 @@ CompileCounters GetCompileCounters();
 
 /// An object's mesh as the world model loads it: scaled to metres, frame O,
 /// zero-area triangles dropped (a warning to `diagnostics`). Throws InputError.
-TriangleMesh LoadObjectMesh(const SceneObject& object, Diagnostics* diagnostics = nullptr);
+TriangleMesh LoadObjectMesh(const SceneObject& object, Diagnostics* diagnostics = nullptr,
+                            MeshLoadReport* report = nullptr);
 
 /// The planner's friction coefficient for a scene: planner.friction when
 /// given, else FrictionModel{hand.friction}.HandContact(target friction).
 double PlannerFriction(const Scene& scene);
+
+/// Options of a compile that do not change the result, only how it is reached.
+struct CompileOptions {
+  /// Folder of the convex-decomposition cache (docs/decomposition.md); empty:
+  /// no cache. The command line passes DefaultCacheDir() unless --cache says otherwise.
+  std::string cache_dir;
+};
+
+/// One scene object compiled as WorldModel::Compile does it (the `prepare`
+/// command shows exactly this): mesh loaded once, its solid or the scene's
+/// override, principal frame, convex parts. Throws InputError.
+BodyModel CompileObject(const SceneObject& object, const CompileOptions& options = {},
+                        Diagnostics* diagnostics = nullptr);
 
 class WorldModel {
  public:
@@ -94,9 +116,11 @@ class WorldModel {
   /// `warnings` (optional) receives one line per non-fatal problem (the hand's
   /// clamped masses, a concave object simulated with its hull); nothing is printed.
   static std::shared_ptr<const WorldModel> Compile(const Scene& scene, const HandModel& hand,
-                                                   Diagnostics* diagnostics = nullptr);
+                                                   Diagnostics* diagnostics = nullptr,
+                                                   const CompileOptions& options = {});
   /// Loads the scene's hand URDF, then compiles.
-  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, Diagnostics* diagnostics = nullptr);
+  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, Diagnostics* diagnostics = nullptr,
+                                                   const CompileOptions& options = {});
 
   const Scene& scene() const { return scene_; }
   const HandModel& hand() const { return hand_; }

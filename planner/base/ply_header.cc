@@ -85,7 +85,8 @@ PlyHeader ReadPlyHeader(const std::string& path) {
         h.elements.back().property_names.push_back(name);
       }
     } else {
-      throw InputError(path, where + ": unknown keyword '" + key + "'");
+      // free text: some exporters (Blender 2.4x) write "Created by ..." without the comment keyword
+      ++h.free_text_lines;
     }
   }
   if (!ended) throw InputError(path, "PLY header has no end_header (truncated or not a PLY file)");

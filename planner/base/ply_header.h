@@ -21,13 +21,13 @@ struct PlyHeader {
   std::vector<PlyElement> elements;
   long long header_bytes = 0;  ///< offset of the body
   long long file_bytes = 0;
+  int free_text_lines = 0;  ///< header lines with no keyword, read as comments ("Created by ..." of old Blender)
   const PlyElement* find(const std::string& name) const;
 };
 
-/// Parses and checks the header: 'ply' magic, a known format, known
-/// keywords, end_header within the first 64 KiB, non-negative counts, and
-/// a body large enough for the declared elements. Throws InputError naming
-/// the file.
+/// Parses and checks the header: 'ply' magic, a known format, well-formed
+/// element and property lines (a line with no keyword is free text, like a comment), end_header within the first 64
+/// KiB, non-negative counts, and a body large enough for the declared elements. Throws InputError naming the file.
 PlyHeader ReadPlyHeader(const std::string& path);
 
 /// Reads the whole body against the header: every row has its values

@@ -58,6 +58,31 @@ TEST(Cli, InspectScaleAndOpenMesh) {
   EXPECT_TRUE(j["inertia_kg_m2"].is_null());
   EXPECT_NE(j["mass_properties_unavailable"].get<std::string>().find("not closed"), std::string::npos);
   EXPECT_NEAR(j["bounds"]["size"][0].get<double>(), 0.1, 1e-9);
+  // what physics uses: the box with its missing triangle capped
+  EXPECT_EQ(j["simulated"]["surrogate"], "capped");
+  EXPECT_NEAR(j["simulated"]["volume_m3"].get<double>(), 1e-3, 1e-9);
+  EXPECT_NEAR(j["simulated"]["volume_to_hull"].get<double>(), 1.0, 1e-6);
+  EXPECT_EQ(j["weld"]["tolerance_relative"], 1e-5);
+}
+
+TEST(Cli, ZeroAreaTrianglesGiveTheSameOneWarningInEveryCommand) {
+  TempDir tmp;
+  // a 4 cm cube and one zero-area triangle
+  graspsim::testing::WriteText(
+      tmp.file("cube.obj"),
+      "v 0 0 0\nv 0.04 0 0\nv 0.04 0.04 0\nv 0 0.04 0\nv 0 0 0.04\nv 0.04 0 0.04\nv 0.04 0.04 0.04\nv 0 0.04 0.04\n"
+      "v 0.02 0 0\nf 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\n"
+      "f 4 1 5\nf 4 5 8\nf 1 9 2\n");
+  const std::string line = "warning: " + tmp.file("cube.obj") + ": dropped 1 of 13 triangles of zero area";
+  for (const std::string& args :
+       {"inspect " + tmp.file("cube.obj"),
+        "view --mesh " + tmp.file("cube.obj") + " --pose 0,0,0.6,0,0,0 --out " + tmp.file("v.pcd")}) {
+    const auto r = RunGraspsim(args);
+    ASSERT_EQ(r.exit_code, 0) << args << "\n" << r.err;
+    size_t count = 0;
+    for (size_t at = r.err.find(line); at != std::string::npos; at = r.err.find(line, at + 1)) ++count;
+    EXPECT_EQ(count, 1u) << args << "\n" << r.err;
+  }
 }
 
 TEST(Cli, InspectCloud) {

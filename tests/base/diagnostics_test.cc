@@ -57,7 +57,8 @@ TEST(Diagnostics, QuietSilencesEveryWarningOfACommand) {
   const std::string args = "view --scene " + tmp.file("s.yaml") + " --out " + tmp.file("v.pcd");
   const auto loud = testing::RunGraspsim(args);
   EXPECT_EQ(loud.exit_code, 0) << loud.err;
-  EXPECT_NE(loud.err.find("warning: " + tmp.file("cube.obj") + ": dropped 1 zero-area triangles"), std::string::npos)
+  EXPECT_NE(loud.err.find("warning: " + tmp.file("cube.obj") + ": dropped 1 of 13 triangles of zero area"),
+            std::string::npos)
       << loud.err;
   const auto quiet = testing::RunGraspsim(args + " --quiet");
   EXPECT_EQ(quiet.exit_code, 0) << quiet.err;

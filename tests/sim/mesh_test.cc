@@ -181,7 +181,7 @@ TEST(MeshBadInput, StructureOfPlyAndOffIsCheckedBeforeAssimp) {
   graspsim::testing::WriteText(tmp.file("cut.ply"), ply_head);
   ExpectMeshError(tmp.file("cut.ply"), "truncated");
   graspsim::testing::WriteText(tmp.file("nohead.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nbogus\n");
-  ExpectMeshError(tmp.file("nohead.ply"), "unknown keyword");
+  ExpectMeshError(tmp.file("nohead.ply"), "no end_header");
   const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n";
   graspsim::testing::WriteText(tmp.file("cut.off"), off);
   ExpectMeshError(tmp.file("cut.off"), "truncated");
@@ -191,19 +191,42 @@ TEST(MeshBadInput, StructureOfPlyAndOffIsCheckedBeforeAssimp) {
   EXPECT_EQ(LoadMesh(tmp.file("ok.off")).triangles.size(), 2u);
 }
 
-TEST(MeshBadInput, DegenerateTrianglesRejectedOrDroppedOnRequest) {
+TEST(MeshBadInput, DegenerateTrianglesAreDroppedWithOneWarning) {
   TempDir tmp;
   graspsim::testing::WriteText(tmp.file("d.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n");
-  ExpectMeshError(tmp.file("d.obj"), "1 of 2 triangles have zero area");
-  MeshLoadOptions o;
-  o.allow_degenerate = true;
-  EXPECT_EQ(LoadMesh(tmp.file("d.obj"), o).triangles.size(), 1u);  // no sink: dropped silently
+  EXPECT_EQ(LoadMesh(tmp.file("d.obj")).triangles.size(), 1u);  // no sink: dropped silently
   // with a sink: one warning naming the file and the count
   graspsim::Diagnostics diag;
+  MeshLoadOptions o;
   o.diagnostics = &diag;
-  EXPECT_EQ(LoadMesh(tmp.file("d.obj"), o).triangles.size(), 1u);
+  MeshLoadReport report;
+  o.report = &report;
+  const TriangleMesh m = LoadMesh(tmp.file("d.obj"), o);
+  EXPECT_EQ(m.triangles.size(), 1u);
+  EXPECT_EQ(m.vertices.size(), 3u);  // the collinear vertex no triangle uses is gone
+  EXPECT_EQ(report.dropped_triangles, 1u);
   ASSERT_EQ(diag.warnings().size(), 1u);
-  EXPECT_EQ(diag.warnings()[0], tmp.file("d.obj") + ": dropped 1 zero-area triangles");
+  EXPECT_EQ(diag.warnings()[0], tmp.file("d.obj") + ": dropped 1 of 2 triangles of zero area");
+  // nothing left: an error naming the file
+  graspsim::testing::WriteText(tmp.file("all.obj"), "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  ExpectMeshError(tmp.file("all.obj"), "no triangle has a non-zero area");
+}
+
+TEST(MeshLoad, PlyCommentsAndObjInfoAnywhereInTheHeader) {
+  TempDir tmp;
+  // comment lines between an element's properties made assimp 5.2 refuse the file
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  graspsim::testing::WriteText(
+      tmp.file("c.ply"),
+      "ply\nformat ascii 1.0\ncomment Created by Blender 2.77 - www.blender.org\nCreated by Blender3D 247\n"
+      "obj_info scanner: test\nelement vertex 4\ncomment Points\nproperty float x\n"
+      "property float y\ncomment in between\nproperty float z\nelement face 4\n"
+      "property list uchar int vertex_indices\nend_header\n" +
+          body);
+  const TriangleMesh m = LoadMesh(tmp.file("c.ply"));
+  EXPECT_EQ(m.triangles.size(), 4u);
+  EXPECT_EQ(m.vertices.size(), 4u);
+  EXPECT_TRUE(CheckMesh(m).closed);
 }
 
 TEST(MeshBadInput, AssimpInvalidModelsNeverCrash) {
