@@ -14,3 +14,15 @@ if(BULLET_HACD_LIB)
   target_link_libraries(graspsim_sim PRIVATE ${BULLET_HACD_LIB})
   target_compile_definitions(graspsim_sim PRIVATE GRASPSIM_HAVE_HACD=1)
 endif()
+# V-HACD 4 (single header, BSD-3): the default convex decomposition of concave meshes. Fetched by
+# scripts/install-deps.sh into .deps/vhacd; its implementation is compiled in sim/vhacd_internal.cc
+# only, through a SYSTEM include so that its warnings stay silent. No public header includes it.
+set(GRASPSIM_VHACD_INCLUDE_DIR ${CMAKE_SOURCE_DIR}/.deps/vhacd CACHE PATH
+    "Folder holding V-HACD 4's VHACD.h (scripts/install-deps.sh puts it in .deps/vhacd)")
+if(NOT EXISTS ${GRASPSIM_VHACD_INCLUDE_DIR}/VHACD.h)
+  message(FATAL_ERROR "V-HACD 4 header not found: ${GRASPSIM_VHACD_INCLUDE_DIR}/VHACD.h is missing; "
+                      "run scripts/install-deps.sh (or set GRASPSIM_VHACD_INCLUDE_DIR to a folder holding VHACD.h)")
+endif()
+add_library(graspsim_vhacd INTERFACE)
+target_include_directories(graspsim_vhacd SYSTEM INTERFACE ${GRASPSIM_VHACD_INCLUDE_DIR})
+target_link_libraries(graspsim_sim PRIVATE graspsim_vhacd)
