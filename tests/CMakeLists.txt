@@ -16,5 +16,8 @@ foreach(src ${GRASPSIM_TEST_SOURCES})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
 endforeach()
 
+# the Bullet contact check of sim/collision_shapes_test.cc builds shapes with sim's private bullet_internal.h
+target_link_libraries(sim_collision_shapes_test PRIVATE graspsim_bullet)
+
 # include roots enforce the layering: forbidden includes must not compile
 add_subdirectory(layering)
