@@ -492,7 +492,9 @@ ConvexDecomposition Compute(const TriangleMesh& mesh, double mesh_volume_m3, con
     out.method = "hull (no parts from " + method + ")";
   }
   progress.Report("measuring " + std::to_string(out.parts.size()) + " parts against the mesh", true);
+  const auto t0 = Clock::now();
   MeasureDecomposition(mesh, mesh_volume_m3, out);
+  out.measure_seconds = SecondsSince(t0);
   return out;
 }
 

@@ -56,8 +56,9 @@ struct ConvexDecomposition {
   bool convex = true;  ///< hull_volume_ratio < params.convex_ratio
   /// "hull", "vhacd", "hacd", or "hull (no parts from vhacd)" / "hull (no parts from hacd)"
   std::string method;
-  bool from_cache = false;  ///< read from the cache instead of computed
-  double seconds = 0.0;     ///< wall time of this DecomposeConvex call (cache look-up included)
+  bool from_cache = false;       ///< read from the cache instead of computed
+  double seconds = 0.0;          ///< wall time of this DecomposeConvex call (cache look-up included)
+  double measure_seconds = 0.0;  ///< of which the quality figures took (0 from the cache)
 };
 
 /// Volume (m³) of the convex hull of the points.
@@ -65,7 +66,8 @@ double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points);
 
 /// The mesh's collision parts by params.method (see DecompositionParams) with
 /// the quality figures. `mesh_volume_m3` is the (closed or surrogate) volume
-/// the ratios refer to. With a `cache_dir` (sim/decomposition_cache.h,
+/// the ratios refer to (<= 0: unknown, the ratios are 1 and `auto` takes the
+/// hull). With a `cache_dir` (sim/decomposition_cache.h,
 /// DefaultCacheDir()), an entry keyed by the mesh bytes, the volume and
 /// ParamsKey is read when valid and written after a computation; "" = no
 /// cache. A cache that cannot be used gives one warning and the result is

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 
 namespace graspsim::sim {
 
@@ -64,6 +65,9 @@ std::vector<std::vector<Eigen::Vector3d>> RunVhacd(const TriangleMesh& mesh, con
   p.m_findBestPlane = false;
 
   // CreateVHACD is the synchronous (blocking) implementation.
+  // one V-HACD run at a time per process: VoxelHull numbers its instances with a plain static counter
+  static std::mutex one_at_a_time;
+  std::lock_guard<std::mutex> lock(one_at_a_time);
   std::unique_ptr<VHACD::IVHACD, Releaser> v(VHACD::CreateVHACD());
   std::vector<std::vector<Eigen::Vector3d>> parts;
   if (!v->Compute(points.data(), static_cast<uint32_t>(mesh.vertices.size()), triangles.data(),
