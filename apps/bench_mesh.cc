@@ -1,5 +1,5 @@
 // bench mesh: mass properties of tessellated spheres against the analytic values, and the convex
-// decomposition of concave parts (a 24-tooth gear extruded at about 1k, 10k and 100k triangles,
+// decomposition of concave parts (an L, a 24-tooth gear extruded at about 1k, 10k and 100k triangles,
 // and a real mesh when Debian's assimp-testmodels is installed) by each method: the single hull,
 // Bullet's HACD on the raw mesh (the baseline: it was the only method), HACD on a mesh simplified
 // by vertex clustering, and V-HACD 4; first time and from the cache, with the quality figures
@@ -101,24 +101,30 @@ struct Case {
 
 nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& cache_dir) {
   std::vector<Case> cases;
+  {  // the L of tests/sim/collision_shapes_test.cc (80 mm arms, 20 mm wide and thick): one notch
+    const double a = 0.08, w = 0.02;
+    cases.push_back({"l_part_2k", sim::MakeExtrusion({{0, 0}, {a, 0}, {a, w}, {w, w}, {w, a}, {0, a}},
+                                                     Eigen::Vector2d(w / 2, w / 2), w, 20, 6)});
+  }
   cases.push_back({"gear_1k", Gear(1, 4)});
   cases.push_back({"gear_10k", Gear(5, 10)});
   if (!ctx.quick) cases.push_back({"gear_100k", Gear(16, 32)});
-  const std::string wuson = "/usr/share/assimp/models/STL/Wuson.stl";
-  if (!ctx.quick && std::filesystem::exists(wuson)) {
+  if (!ctx.quick) cases.push_back({"gear_70k", Gear(12, 29)});           // the target size: default params only
+  const std::string duck = "/usr/share/assimp/models/Collada/duck.dae";  // closed and concave (neck, tail)
+  if (!ctx.quick && std::filesystem::exists(duck)) {
     sim::MeshLoadOptions lo;
+    lo.scale = Eigen::Vector3d::Constant(0.1);  // 16.5 cm long
     lo.allow_degenerate = true;
     try {
-      sim::TriangleMesh m = sim::LoadMesh(wuson, lo);
-      if (sim::ComputeMassProperties(m, 1000.0)) cases.push_back({"assimp_wuson", std::move(m)});
+      sim::TriangleMesh m = sim::LoadMesh(duck, lo);
+      if (sim::ComputeMassProperties(m, 1000.0)) cases.push_back({"assimp_duck", std::move(m)});
     } catch (const std::exception&) {
     }
   }
   nlohmann::json out = nlohmann::json::array();
-  // HACD on the raw mesh is skipped on the next (10x larger) size once it took more than 6 s: over 60 s expected
-  const double hacd_limit_s = 6.0;
-  bool hacd_raw_capped = false;
-  double hacd_last_s = 0.0;
+  // HACD on the raw mesh is skipped when its time, scaled linearly from the largest mesh of the same
+  // shape it ran on (it grows faster than that), would exceed 60 s
+  std::map<std::string, std::pair<double, double>> hacd_runs;  // shape family -> (triangles, seconds)
   for (const Case& c : cases) {
     const auto mp = sim::ComputeMassProperties(c.mesh, 1000.0);
     if (!mp) continue;
@@ -136,7 +142,8 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
       sim::ConvexDecomposition d = sim::DecomposeConvex(mesh, volume, p, cache_dir, ctx.diagnostics);
       const double first = Since(t0);
       if (measure_on_original) sim::MeasureDecomposition(c.mesh, volume, d);
-      nlohmann::json j = {{"method", label}, {"params", sim::ParamsKey(p)}, {"first_s", first}};
+      nlohmann::json j = {
+          {"method", label}, {"params", sim::ParamsKey(p)}, {"first_s", first}, {"measure_s", d.measure_seconds}};
       j.update(Figures(d));
       j["hull_volume_ratio"] = d.hull_volume_ratio;
       const auto t1 = Clock::now();
@@ -150,16 +157,28 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
     sim::DecompositionParams hull;
     hull.method = "hull";
     run("hull", c.mesh, hull, false);
+    if (c.name == "gear_70k") {
+      run("default", c.mesh, sim::DecompositionParams{}, false);
+      row["methods"] = methods;
+      out.push_back(row);
+      continue;
+    }
     sim::DecompositionParams hacd;
     hacd.method = "hacd";
-    if (!hacd_raw_capped) {
+    auto& [hacd_triangles, hacd_seconds] = hacd_runs[c.name.substr(0, c.name.rfind('_'))];
+    const double predicted =
+        hacd_triangles > 0 ? hacd_seconds * static_cast<double>(c.mesh.triangles.size()) / hacd_triangles : 0.0;
+    if (predicted <= 60.0) {
       baseline_s = run("hacd_raw", c.mesh, hacd, false);
-      hacd_last_s = baseline_s;
-      if (baseline_s > hacd_limit_s) hacd_raw_capped = true;
+      if (static_cast<double>(c.mesh.triangles.size()) > hacd_triangles) {
+        hacd_triangles = static_cast<double>(c.mesh.triangles.size());
+        hacd_seconds = baseline_s;
+      }
     } else {
       methods.push_back(
           {{"method", "hacd_raw"},
-           {"skipped", "HACD took " + std::to_string(hacd_last_s) + " s on the 10x smaller size: over 60 s expected"}});
+           {"skipped", "HACD took " + std::to_string(hacd_seconds) + " s on " +
+                           std::to_string(static_cast<long>(hacd_triangles)) + " triangles: over 60 s expected"}});
     }
     const sim::TriangleMesh simple = Simplify(c.mesh, 24);
     {
@@ -174,6 +193,12 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
       v.method = "vhacd";
       v.resolution = res;
       run("vhacd_" + std::to_string(res / 1000) + "k", c.mesh, v, false);
+    }
+    if (!ctx.quick) {  // more parts than the gear's 24 tooth gaps
+      sim::DecompositionParams v;
+      v.method = "vhacd";
+      v.max_parts = 64;
+      run("vhacd_100k_64parts", c.mesh, v, false);
     }
     // determinism: two computations without the cache
     {
