@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/pose.h"
 #include "base/seed.h"
@@ -13,6 +14,7 @@ namespace graspsim::sim {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+constexpr double kProgressInterval_s = 0.25;  // at most four progress lines a second
 
 // snap rotation entries that are 0 or ±1 up to rounding (cos 90° = 6e-17)
 Eigen::Isometry3d Snapped(Eigen::Isometry3d X) {
@@ -68,13 +70,14 @@ void ScanParams::Validate() const {
                                  " m from each sensor) is outside the sensor range");
 }
 
-ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params) {
+ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params, Diagnostics* diagnostics) {
   params.Validate();
   Renderer renderer(params.sensor.width, params.sensor.height);
-  return CaptureRigViews(renderer, mesh_O, params);
+  return CaptureRigViews(renderer, mesh_O, params, diagnostics);
 }
 
-ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params) {
+ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params,
+                           Diagnostics* diagnostics) {
   params.Validate();
   if (mesh_O.triangles.empty()) throw InputError("scan", "mesh has no triangles");
   // every surface must be farther than the minimum range from every sensor
@@ -100,11 +103,24 @@ ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const
   sensor.noise_mm = params.noise_mm;
 
   // sensing: the six views, each in its sensor frame
+  const auto t0 = std::chrono::steady_clock::now();
+  double last_report_s = -1.0;
   for (int i = 0; i < 6; ++i) {
     const Eigen::Isometry3d& X_AS = result.X_A_sensor[i];
     result.views_S[i] =
         CaptureDepthView(renderer, X_AS, sensor, StageSeed(params.seed, Stream::kRigView, static_cast<uint64_t>(i)));
     result.view_points[i] = result.views_S[i].size();
+    if (diagnostics != nullptr) {
+      // the first and the last view, and in between at most four lines a second
+      const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (i == 0 || i == 5 || elapsed_s - last_report_s >= kProgressInterval_s) {
+        char line[160];
+        std::snprintf(line, sizeof line, "view %d/6 (%c) done: %zu points, %.1f s", i + 1, kRigSensorNames[i],
+                      result.view_points[i], elapsed_s);
+        diagnostics->Progress("scan", line);
+        last_report_s = elapsed_s;
+      }
+    }
   }
   return result;
 }

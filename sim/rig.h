@@ -14,6 +14,10 @@
 #include "sim/mesh.h"
 #include "sim/render.h"
 
+namespace graspsim {
+class Diagnostics;  // base/diagnostics.h
+}  // namespace graspsim
+
 namespace graspsim::sim {
 
 /// Sensor names, in the order of RigPoses_A.
@@ -66,9 +70,12 @@ struct ScanResult {
 /// perception (pipeline::Scan fuses the views with planner/fuse.h). Throws
 /// InputError for a mesh without triangles, a mesh reaching closer to a sensor
 /// than its minimum range (|coordinate| >= s/2 - min_range), or bad parameters.
-ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params);
+/// With `diagnostics`, reports progress "scan: view 3/6 (C) ..." (at most
+/// about four lines a second; the first and the last view always).
+ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params, Diagnostics* diagnostics = nullptr);
 /// Same, reusing a renderer (its items are replaced by the mesh).
-ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params);
+ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params,
+                           Diagnostics* diagnostics = nullptr);
 
 /// The bundled object like the paper's (models/paper_object.stl): a box body
 /// 160 x 100 x 80 mm centred at O with a bar handle on top: two 15 x 15 x

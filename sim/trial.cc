@@ -786,11 +786,33 @@ TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialP
 }
 
 std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O,
-                                   const TrialParams& params, int threads) {
+                                   const TrialParams& params, int threads, const TrialObserver& observer) {
   std::vector<TrialResult> out(grasps_O.size());
   std::atomic<size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
+  // the observer's state, under report_mutex: which trials are done, how many,
+  // and the first index not yet passed to on_trial_done
+  std::mutex report_mutex;
+  std::vector<char> done(grasps_O.size(), 0);
+  size_t finished = 0, in_order = 0;
+  bool observer_failed = false;
+  const bool observed = observer.on_finished || observer.on_trial_done;
+  const auto report = [&](size_t i) {
+    std::lock_guard<std::mutex> lock(report_mutex);
+    done[i] = 1;
+    ++finished;
+    if (observer_failed) return;
+    try {
+      if (observer.on_finished) observer.on_finished(finished, out[i]);
+      for (; in_order < out.size() && done[in_order]; ++in_order)
+        if (observer.on_trial_done) observer.on_trial_done(in_order, out[in_order]);
+    } catch (...) {
+      observer_failed = true;
+      std::lock_guard<std::mutex> error_lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+  };
   const auto worker = [&] {
     for (size_t i = next++; i < grasps_O.size(); i = next++) {
       try {
@@ -799,7 +821,9 @@ std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Gr
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
+        continue;  // a failed trial is never reported, so neither is any trial after it in index order
       }
+      if (observed) report(i);
     }
   };
   const int n = std::max(1, std::min<int>(threads, static_cast<int>(grasps_O.size())));

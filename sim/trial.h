@@ -7,6 +7,7 @@
 /// Frames: W world, O object (mesh frame), B a body's principal COM frame,
 /// H palm, G grasp frame.
 #include <Eigen/Geometry>
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
@@ -134,10 +135,26 @@ struct TrialResult {
 /// decomposed here). Throws InputError for out-of-range params.
 TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params);
 
+/// What RunTrials tells its caller while it works. Both callbacks are called
+/// from whichever worker thread finished a trial, one call at a time (never
+/// concurrently), so they need no locking of their own. They must not call
+/// RunTrials. An exception thrown by a callback stops further callbacks and is
+/// rethrown by RunTrials once the workers are done. They observe only: the
+/// results do not depend on them.
+struct TrialObserver {
+  /// Each trial as it finishes, in completion order (which depends on the
+  /// thread count); `finished` counts the trials done so far, 1..n.
+  std::function<void(size_t finished, const TrialResult& result)> on_finished;
+  /// Trial k as soon as trials 0..k are all done: called in index order
+  /// 0, 1, ..., n-1 whatever the thread count (a table printed from it is the
+  /// same for any --threads).
+  std::function<void(size_t index, const TrialResult& result)> on_trial_done;
+};
+
 /// Runs the trials on `threads` threads sharing `world`; result i is grasp i,
-/// identical for any thread count.
+/// identical for any thread count. `observer` hears of each trial as it ends.
 std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O,
-                                   const TrialParams& params, int threads);
+                                   const TrialParams& params, int threads, const TrialObserver& observer = {});
 
 /// Largest linear acceleration (m/s²) that the grasp holds, by doubling from
 /// params.linear_accel and then bisection (`iterations` halvings); 0 when it
