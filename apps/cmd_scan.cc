@@ -62,7 +62,7 @@ void RunScan(ScanOptions& o) {
   o.params.threads = threads;
   o.params.Validate();
   diag.Progress("scan", "rendering six views of " + std::to_string(mesh.triangles.size()) + " triangles");
-  const sim::ScanResult r = pipeline::Scan(mesh, o.params);
+  const sim::ScanResult r = pipeline::Scan(mesh, o.params, &diag);
 
   // outputs: the views first, the model last
   nlohmann::json j = pipeline::ScanToJson(r, o.params);

@@ -68,7 +68,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     p.margin = o->margin;
     p.threads = threads;
     p.seed = o->common.seed;
-    const pipeline::SimulateResult r = pipeline::Simulate(world, set, p, o->grasps);
+    const pipeline::SimulateResult r = pipeline::Simulate(world, set, p, o->grasps, &diag);
 
     // output
     const nlohmann::json j = pipeline::SimulateToJson(r, world, o->grasps, !o->no_wall_time);

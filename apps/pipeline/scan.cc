@@ -20,10 +20,15 @@ sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int 
   return p;
 }
 
-sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params) {
+sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params, Diagnostics* diagnostics) {
   const auto t0 = std::chrono::steady_clock::now();
   // sensing: the six views, each in its sensor frame
-  sim::ScanResult result = sim::CaptureRigViews(mesh_O, params);
+  sim::ScanResult result = sim::CaptureRigViews(mesh_O, params, diagnostics);
+  if (diagnostics != nullptr) {
+    size_t seen = 0;
+    for (size_t n : result.view_points) seen += n;
+    diagnostics->Progress("scan", "fusing the six views (" + std::to_string(seen) + " points) and estimating normals");
+  }
   // perception: fused in A (paper eq. 1), voxel grid, normals towards the seeing sensor
   std::vector<PosedView> views(6);
   for (int i = 0; i < 6; ++i) views[i] = {result.views_S[i], result.X_A_sensor[i]};

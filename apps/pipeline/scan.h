@@ -4,6 +4,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
+#include "base/diagnostics.h"
 #include "planner/cloud.h"
 #include "sim/rig.h"
 #include "sim/world_model.h"
@@ -16,8 +17,10 @@ sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int 
 
 /// Scans a mesh in its frame O: the rig's six views (sim::CaptureRigViews), fused
 /// into the model (planner/fuse.h). Throws InputError for a mesh the rig
-/// cannot scan or sees almost nothing of, or bad parameters.
-sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params);
+/// cannot scan or sees almost nothing of, or bad parameters. With
+/// `diagnostics`, reports progress: each view (sim::CaptureRigViews) and the fusion.
+sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params,
+                     Diagnostics* diagnostics = nullptr);
 
 /// A model cloud from a file (frame O): non-finite points dropped, then at
 /// least 100 points and finite normals required (InputError naming the file).

@@ -1,7 +1,11 @@
 #include "pipeline/simulate.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -28,8 +32,67 @@ std::vector<Grasp> GraspsInTargetFrame(const GraspSet& set, const sim::WorldMode
   return out;
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kProgressInterval_s = 0.25;  // at most four progress lines a second
+
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string Seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f s", s);
+  return buf;
+}
+
+// "#5 held (slip 2.47 mm, 5.06 deg)", "#2 slipped in disturb (slip 8.12 mm, 10.21 deg)", "#3 collision in pre_grasp"
+std::string TrialLine(const sim::TrialResult& r) {
+  std::string line = "#" + std::to_string(r.index) + " " + sim::ToString(r.outcome);
+  if (r.failed_phase != sim::Phase::kNone) line += std::string(" in ") + sim::ToString(r.failed_phase);
+  if (r.outcome == sim::Outcome::kHeld || r.outcome == sim::Outcome::kSlipped || r.outcome == sim::Outcome::kLost) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " (slip %.2f mm, %.2f deg)", r.max_slip_m * 1000, r.max_slip_rad * 180 / M_PI);
+    line += buf;
+  }
+  return line;
+}
+
+// Progress of n pieces of work done in any order: "4/10 <what> done: <detail>; 3.1 s elapsed,
+// about 4.6 s left", the first and the last always, in between at most four lines a second.
+class ProgressReporter {
+ public:
+  ProgressReporter(Diagnostics* diagnostics, std::string what, size_t total)
+      : diagnostics_(diagnostics), what_(std::move(what)), total_(total), t0_(Clock::now()) {}
+  // one piece done (any thread)
+  void Done(const std::string& detail) {
+    if (diagnostics_ == nullptr) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const size_t finished = ++finished_;
+    const double elapsed = Since(t0_);
+    if (finished != 1 && finished != total_ && elapsed - last_s_ < kProgressInterval_s) return;
+    last_s_ = elapsed;
+    std::string line = std::to_string(finished) + "/" + std::to_string(total_) + " " + what_ + " done: " + detail +
+                       "; " + Seconds(elapsed) + " elapsed";
+    if (finished < total_)
+      line += ", about " + Seconds(elapsed / static_cast<double>(finished) * static_cast<double>(total_ - finished)) +
+              " left";
+    diagnostics_->Progress("simulate", line);
+  }
+
+ private:
+  Diagnostics* diagnostics_;
+  std::string what_;
+  size_t total_;
+  Clock::time_point t0_;
+  double last_s_ = -1.0;
+  size_t finished_ = 0;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
 SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const SimulateParams& p,
-                        const std::string& source) {
+                        const std::string& source, Diagnostics* diagnostics, const TrialDoneCallback& on_trial_done) {
   SimulateResult r;
   r.seed = p.seed;
   r.grasps_O = GraspsInTargetFrame(set, world, source);
@@ -37,17 +100,33 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
   r.trial_params = sim::TrialParamsFromScene(world.scene());
 
   // trials, then margins of the held ones
-  const auto t0 = std::chrono::steady_clock::now();
-  r.trials = sim::RunTrials(world, r.grasps_O, r.trial_params, p.threads);
+  const auto t0 = Clock::now();
+  const size_t n = r.grasps_O.size();
+  if (diagnostics != nullptr && n > 0) {
+    const int workers = std::max(1, std::min<int>(p.threads, static_cast<int>(n)));
+    diagnostics->Progress("simulate", std::to_string(n) + (n == 1 ? " trial" : " trials") + " on " +
+                                          std::to_string(workers) + (workers == 1 ? " thread" : " threads"));
+  }
+  ProgressReporter trial_progress(diagnostics, "trials", n);
+  sim::TrialObserver observer;
+  if (diagnostics != nullptr)
+    observer.on_finished = [&](size_t, const sim::TrialResult& t) { trial_progress.Done(TrialLine(t)); };
+  observer.on_trial_done = on_trial_done;
+  r.trials = sim::RunTrials(world, r.grasps_O, r.trial_params, p.threads, observer);
   if (p.margin) {
     std::vector<int> held;
     for (const auto& t : r.trials)
       if (t.outcome == sim::Outcome::kHeld) held.push_back(t.index);
     std::vector<double> margins(held.size(), 0.0);
     std::atomic<size_t> next{0};
+    ProgressReporter margin_progress(diagnostics, "margins", held.size());
     const auto worker = [&] {
-      for (size_t i = next++; i < held.size(); i = next++)
+      for (size_t i = next++; i < held.size(); i = next++) {
         margins[i] = sim::HoldingMargin(world, r.grasps_O[held[i]], r.trial_params);
+        char detail[64];
+        std::snprintf(detail, sizeof detail, "#%d holds %.1f m/s^2", held[i], margins[i]);
+        margin_progress.Done(detail);
+      }
     };
     std::vector<std::thread> pool;
     for (int k = 1; k < std::min<int>(p.threads, static_cast<int>(held.size())); ++k) pool.emplace_back(worker);
@@ -55,7 +134,7 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
     for (auto& th : pool) th.join();
     for (size_t i = 0; i < held.size(); ++i) r.trials[held[i]].margin_m_s2 = margins[i];
   }
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_seconds = Since(t0);
   r.best_held = sim::BestHeldTrial(r.trials);
   for (const auto& t : r.trials) r.held += t.outcome == sim::Outcome::kHeld;
   return r;

@@ -1,10 +1,12 @@
 #pragma once
 /// Stage 6, simulate: each grasp executed by the URDF hand in the zero-g
 /// world against the scene's (true) target (docs/physics.md).
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
+#include "base/diagnostics.h"
 #include "base/grasp.h"
 #include "sim/trial.h"
 #include "sim/world_model.h"
@@ -33,9 +35,19 @@ struct SimulateResult {
 /// Throws InputError naming `source` for a frame F other than O and W without X_WF.
 std::vector<Grasp> GraspsInTargetFrame(const GraspSet& set, const sim::WorldModel& world, const std::string& source);
 
+/// Hears of trial k as soon as trials 0..k are done: in index order whatever
+/// the thread count, one call at a time, from a worker thread
+/// (sim::TrialObserver::on_trial_done). Before the margins are found.
+using TrialDoneCallback = std::function<void(size_t index, const sim::TrialResult& result)>;
+
 /// Runs the trials (and margins) of `grasps` (any frame GraspsInTargetFrame accepts).
+/// With `diagnostics`, reports progress: "simulate: 4/10 trials done: #5 held
+/// (...); 3.1 s elapsed, about 4.6 s left" in completion order, at most about
+/// four lines a second (the first and the last trial always), and the same
+/// for margins. `on_trial_done` changes nothing in the result.
 SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& grasps, const SimulateParams& params,
-                        const std::string& source);
+                        const std::string& source, Diagnostics* diagnostics = nullptr,
+                        const TrialDoneCallback& on_trial_done = {});
 
 /// trials.json: sim::TrialsDocument's keys and "grasps_file" (the grasps file
 /// as named by the caller). Without wall time every wall-clock figure is null.
