@@ -72,9 +72,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     o->run.scene_path = o->scene;
     o->run.snapshots = !o->no_snapshots;
     o->run.wall_time = !o->no_wall_time;
-    const pipeline::RunSummary s = pipeline::Run(o->run, diag);
-    std::fputs(s.table.c_str(), stdout);
-    std::fflush(stdout);
+    // the table grows on stdout as the stages end and the trials finish (flushed line by line)
+    const pipeline::RunSummary s = pipeline::Run(o->run, diag, [](const std::string& line) {
+      std::fputs(line.c_str(), stdout);
+      std::fflush(stdout);
+    });
     exit_code = s.exit_code;
   });
 }

@@ -52,18 +52,36 @@ std::string Fixed(double v, int digits) {
   return buf;
 }
 
-nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& in, const SnapshotParams& sp) {
+namespace {
+
+enum Passes : int { kBeforeTrials = 1, kAfterTrials = 2, kBoth = 3 };
+
+// The pictures of `passes`. Both passes together draw exactly what one pass
+// did before the split: the same items in the same order on the same
+// background, so the files are the same. The before pass draws the scene
+// without a hand; the after pass redraws it only when it adds one.
+nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const SnapshotParams& sp, int passes) {
+  const bool before = (passes & kBeforeTrials) != 0, after = (passes & kAfterTrials) != 0;
   const sim::WorldModel& world = *in.world;
   const PointCloud& model_O = *in.model_O;
   const Eigen::Isometry3d& X_WO_true = world.scene().target().X_WO;
   const Eigen::Isometry3d& X_WS = world.scene().work.X_WS;
+  const sim::TrialResult* shown = nullptr;
+  if (after && in.simulate) {
+    for (const auto& r : in.simulate->trials)
+      if (r.index == in.simulate->best_held) shown = &r;
+    if (shown == nullptr && !in.simulate->trials.empty()) shown = &in.simulate->trials.front();
+  }
+  const bool hand_in_scene = shown != nullptr && shown->after_close.valid;
+  nlohmann::json pics = nlohmann::json::object();
+  if (!before && shown == nullptr) return pics;  // nothing the trials add
   const double diameter = Diameter(model_O);
   Snapshotter snap(sp.width, sp.height);
   // point sizes follow the image size (3 px at 1280 wide)
   const float px = std::max(1.0f, static_cast<float>(sp.width) / 430.0f);
-  nlohmann::json pics = nlohmann::json::object();
   const Eigen::Vector3d up_S(0, -1, 0);
-  if (in.view_S && !in.view_S->empty() && in.align) {
+  const Eigen::Vector3f kDark(0.12f, 0.13f, 0.16f);  // background after Fig. 7
+  if (before && in.view_S && !in.view_S->empty() && in.align) {
     // Fig. 5: grey model beside the view, red partial view, green aligned model (frame S)
     Eigen::Vector3d c_view = Eigen::Vector3d::Zero();
     for (const auto& p : in.view_S->points) c_view += p.cast<double>();
@@ -76,31 +94,27 @@ nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& i
     pics["alignment"] = snap.Save(out_dir, "alignment.png", SafeView({0.3, -0.35, 1.0}, up_S), up_S);
   }
   if (in.plan && !in.plan->grasps.grasps.empty() && in.plan->X_WO_estimated) {
-    // Fig. 7: green model cloud at the estimated pose, red spheres on the grasp points, black force arrows (in W)
-    snap.renderer.SetBackground({1.f, 1.f, 1.f});
-    snap.renderer.AddPoints(model_O, *in.plan->X_WO_estimated, {0.1f, 0.7f, 0.2f}, px);
-    const auto grasps_W = in.plan->grasps.grasps;
-    const Eigen::Isometry3d X_WF = in.plan->grasps.X_WF.value_or(Eigen::Isometry3d::Identity());
-    for (size_t i = 0; i < grasps_W.size(); ++i) {
-      const Grasp g = TransformGrasp(grasps_W[i], X_WF);  // back to W
-      const double r = (i == 0 ? 0.05 : 0.03) * diameter;
-      for (const auto& [p, n] : {std::make_pair(g.p, g.normal_p), std::make_pair(g.t, g.normal_t)}) {
-        snap.renderer.AddSphere(p, r, {0.9f, 0.05f, 0.05f});
-        if (i < 3) snap.renderer.AddArrow(p + 0.05 * n, p + 0.006 * n, 0.0015, {0.05f, 0.05f, 0.05f});
+    if (before) {
+      // Fig. 7: green model cloud at the estimated pose, red spheres on the grasp points, black force arrows (in W)
+      snap.renderer.SetBackground({1.f, 1.f, 1.f});
+      snap.renderer.AddPoints(model_O, *in.plan->X_WO_estimated, {0.1f, 0.7f, 0.2f}, px);
+      const auto grasps_W = in.plan->grasps.grasps;
+      const Eigen::Isometry3d X_WF = in.plan->grasps.X_WF.value_or(Eigen::Isometry3d::Identity());
+      for (size_t i = 0; i < grasps_W.size(); ++i) {
+        const Grasp g = TransformGrasp(grasps_W[i], X_WF);  // back to W
+        const double r = (i == 0 ? 0.05 : 0.03) * diameter;
+        for (const auto& [p, n] : {std::make_pair(g.p, g.normal_p), std::make_pair(g.t, g.normal_t)}) {
+          snap.renderer.AddSphere(p, r, {0.9f, 0.05f, 0.05f});
+          if (i < 3) snap.renderer.AddArrow(p + 0.05 * n, p + 0.006 * n, 0.0015, {0.05f, 0.05f, 0.05f});
+        }
       }
+      const Grasp g0 = TransformGrasp(grasps_W[0], X_WF);
+      pics["grasps"] = snap.Save(
+          out_dir, "grasps.png",
+          SafeView(-g0.approach + 0.3 * (g0.t - g0.p).normalized().cross(g0.approach), Eigen::Vector3d::UnitZ()),
+          Eigen::Vector3d::UnitZ());
     }
-    const Grasp g0 = TransformGrasp(grasps_W[0], X_WF);
-    pics["grasps"] = snap.Save(
-        out_dir, "grasps.png",
-        SafeView(-g0.approach + 0.3 * (g0.t - g0.p).normalized().cross(g0.approach), Eigen::Vector3d::UnitZ()),
-        Eigen::Vector3d::UnitZ());
-    snap.renderer.SetBackground({0.12f, 0.13f, 0.16f});
-  }
-  const sim::TrialResult* shown = nullptr;
-  if (in.simulate) {
-    for (const auto& r : in.simulate->trials)
-      if (r.index == in.simulate->best_held) shown = &r;
-    if (shown == nullptr && !in.simulate->trials.empty()) shown = &in.simulate->trials.front();
+    snap.renderer.SetBackground(kDark);
   }
   if (shown != nullptr) {
     const Eigen::Vector3d approach_W = shown->X_WH_grasp.linear() * world.hand().X_GH().inverse().linear().col(2);
@@ -116,16 +130,33 @@ nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& i
     }
   }
   // the scene: station structure, the object, the sensor and the hand of the shown trial
-  sim::AddSceneToRenderer(snap.renderer, world, sim::SceneDrawOptions{});
-  snap.renderer.AddSphere(X_WS.translation(), 0.03, {0.2f, 0.4f, 0.95f});
-  snap.renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, {0.2f, 0.4f, 0.95f});
-  if (shown != nullptr && shown->after_close.valid)
-    sim::AddHandShapes(snap.renderer, shown->after_close.hand_shapes, {0.75f, 0.77f, 0.8f});
-  Eigen::AlignedBox3d box = CloudBounds(model_O, X_WO_true);
-  box.extend(X_WS.translation());
-  pics["scene"] = snap.Save(out_dir, "scene.png", SafeView({0.55, 0.9, -0.5}, Eigen::Vector3d::UnitZ()),
-                            Eigen::Vector3d::UnitZ(), &box);
+  if (before || hand_in_scene) {
+    sim::AddSceneToRenderer(snap.renderer, world, sim::SceneDrawOptions{});
+    snap.renderer.AddSphere(X_WS.translation(), 0.03, {0.2f, 0.4f, 0.95f});
+    snap.renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, {0.2f, 0.4f, 0.95f});
+    if (hand_in_scene) sim::AddHandShapes(snap.renderer, shown->after_close.hand_shapes, {0.75f, 0.77f, 0.8f});
+    Eigen::AlignedBox3d box = CloudBounds(model_O, X_WO_true);
+    box.extend(X_WS.translation());
+    pics["scene"] = snap.Save(out_dir, "scene.png", SafeView({0.55, 0.9, -0.5}, Eigen::Vector3d::UnitZ()),
+                              Eigen::Vector3d::UnitZ(), &box);
+  }
   return pics;
+}
+
+}  // namespace
+
+nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& in, const SnapshotParams& sp) {
+  return Draw(out_dir, in, sp, kBoth);
+}
+
+nlohmann::json SaveSnapshotsBeforeTrials(const std::string& out_dir, const SnapshotInputs& in,
+                                         const SnapshotParams& sp) {
+  return Draw(out_dir, in, sp, kBeforeTrials);
+}
+
+nlohmann::json SaveSnapshotsAfterTrials(const std::string& out_dir, const SnapshotInputs& in,
+                                        const SnapshotParams& sp) {
+  return Draw(out_dir, in, sp, kAfterTrials);
 }
 
 }  // namespace graspsim::pipeline

@@ -31,6 +31,20 @@ struct SnapshotInputs {
 /// width, height, X_WC}}.
 nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& inputs, const SnapshotParams& params);
 
+/// SaveSnapshots in two passes, so that the pictures that do not depend on the
+/// trials exist while they run: before the trials, alignment.png, grasps.png
+/// and scene.png without a hand (inputs.simulate is ignored); after them,
+/// hand_closed.png, hand_disturbed.png and scene.png again with the shown
+/// trial's hand (only when there is one to draw). The two passes write the
+/// same files, pixel for pixel, as SaveSnapshots, and the union of their
+/// returns is its return (the after pass's scene entry equals the before
+/// pass's: the scene's framing does not depend on the hand). One extra
+/// scene render when the trials add the hand.
+nlohmann::json SaveSnapshotsBeforeTrials(const std::string& out_dir, const SnapshotInputs& inputs,
+                                         const SnapshotParams& params);
+nlohmann::json SaveSnapshotsAfterTrials(const std::string& out_dir, const SnapshotInputs& inputs,
+                                        const SnapshotParams& params);
+
 /// "%.*f"
 std::string Fixed(double v, int digits);
 

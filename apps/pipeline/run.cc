@@ -1,11 +1,17 @@
 #include "pipeline/run.h"
 
+#include <dirent.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "base/diagnostics.h"
 #include "base/error.h"
@@ -37,7 +43,55 @@ void MakeDirectory(const std::string& dir) {
   if (::mkdir(dir.c_str(), 0775) != 0) throw InputError(dir, "cannot create the output folder");
 }
 
+// "<digits>" as a pid, or -1
+long ParsePid(const std::string& digits) {
+  if (digits.empty() || digits.size() > 9) return -1;
+  for (char c : digits)
+    if (c < '0' || c > '9') return -1;
+  return std::stol(digits);
+}
+
+bool ProcessExists(long pid) {
+  if (pid <= 0) return true;  // not a pid we can judge: keep the file
+  if (pid == static_cast<long>(::getpid())) return true;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;  // EPERM: someone else's, alive
+}
+
 }  // namespace
+
+const std::vector<std::string>& RunOutputFiles() {
+  static const std::vector<std::string> files = {
+      "model.pcd",   "scene_view.pcd", "view.pcd",   "alignment.json",  "grasps.json",        "trials.json",
+      "report.json", "alignment.png",  "grasps.png", "hand_closed.png", "hand_disturbed.png", "scene.png"};
+  return files;
+}
+
+std::vector<std::string> RemoveStaleTemporaries(const std::string& dir) {
+  std::vector<std::string> removed;
+  DIR* d = ::opendir(dir.c_str());
+  if (d == nullptr) return removed;
+  std::vector<std::string> names;
+  while (const dirent* e = ::readdir(d)) names.emplace_back(e->d_name);
+  ::closedir(d);
+  std::sort(names.begin(), names.end());
+  for (const std::string& name : names) {
+    // ".<file>.tmp<pid>_<n>.<ext of file>", as TemporaryPathFor names it
+    for (const std::string& file : RunOutputFiles()) {
+      const std::string head = "." + file + ".tmp", tail = "." + FileExtension(file);
+      if (name.size() <= head.size() + tail.size() || name.compare(0, head.size(), head) != 0 ||
+          name.compare(name.size() - tail.size(), tail.size(), tail) != 0)
+        continue;
+      const std::string middle = name.substr(head.size(), name.size() - head.size() - tail.size());
+      const auto underscore = middle.find('_');
+      if (underscore == std::string::npos || ParsePid(middle.substr(underscore + 1)) < 0) continue;
+      const long pid = ParsePid(middle.substr(0, underscore));
+      if (pid < 0 || ProcessExists(pid)) continue;
+      if (std::remove((dir + "/" + name).c_str()) == 0) removed.push_back(name);
+      break;
+    }
+  }
+  return removed;
+}
 
 const char* VerdictName(Verdict v) {
   switch (v) {
@@ -55,7 +109,7 @@ const char* VerdictName(Verdict v) {
   return "?";
 }
 
-RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
+RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& on_table) {
   const auto t_start = Clock::now();
   auto seconds = [&](double s) { return o.wall_time ? nlohmann::json(s) : nlohmann::json(nullptr); };
   // the files of a run are named relative to its folder (as a chain run inside it names them)
@@ -67,6 +121,12 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
   const sim::WorldModel& world = *world_model;
   MakeDirectory(o.out_dir);
   CheckWritablePath(dir + "report.json");
+  // what a run killed in the middle of a write left behind
+  const std::vector<std::string> stale = RemoveStaleTemporaries(o.out_dir);
+  if (!stale.empty())
+    diagnostics.Progress("run", "removed " + std::to_string(stale.size()) + " temporary file" +
+                                    (stale.size() == 1 ? "" : "s") + " left by a killed run (" + stale.front() +
+                                    (stale.size() == 1 ? ")" : ", ...)"));
   const sim::Scene& scene = world.scene();
   nlohmann::json report, stages = nlohmann::json::object(), outputs = nlohmann::json::object();
   report["scene"] = scene.path;
@@ -76,8 +136,13 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
                       {"X_WO", PoseToJson(world.scene().target().X_WO)}};
   report["hand"] = {{"urdf", scene.hand_urdf}, {"max_opening_m", world.hand().max_opening_m()}};
   Verdict verdict = Verdict::kHeld;
-  std::ostringstream table;
-  table << "graspsim run " << scene.path << " (seed " << o.seed << ")\n";
+  // the table: each line to on_table as soon as it is known, and kept whole for RunSummary
+  std::string table;
+  const auto emit = [&](const std::string& line) {
+    table += line;
+    if (on_table) on_table(line);
+  };
+  emit("graspsim run " + scene.path + " (seed " + std::to_string(o.seed) + ")\n");
 
   // 1. scan: the six-sensor rig (paper §2), or a given model cloud
   diagnostics.Progress("run", "scanning " + world.target().name + " with the six-sensor rig");
@@ -88,7 +153,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
     stages["scan"] = {{"source", o.model_path}, {"points", model_O.size()}};
   } else {
     const sim::ScanParams sp = ScanParamsFromScene(scene, o.seed, o.threads);
-    sim::ScanResult scan = Scan(world.target().mesh_O, sp);
+    sim::ScanResult scan = Scan(world.target().mesh_O, sp, &diagnostics);
     model_O = std::move(scan.model);
     nlohmann::json per_view = nlohmann::json::object();
     for (int i = 0; i < 6; ++i) per_view[std::string(1, sim::kRigSensorNames[i])] = scan.view_points[i];
@@ -103,7 +168,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
   SaveCloud(dir + "model.pcd", model_O);
   outputs["model"] = "model.pcd";
   stages["scan"]["seconds"] = seconds(Since(t0));
-  table << "  scan      " << model_O.size() << " model points (frame O)\n";
+  emit("  scan      " + std::to_string(model_O.size()) + " model points (frame O)\n");
 
   // 2. view and 3. extract: the work sensor's view of the scene, the object's partial view in it
   diagnostics.Progress("run", "work sensor view and object extraction");
@@ -124,8 +189,9 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
   }
   view_json["seconds"] = seconds(Since(t0));
   stages["view"] = view_json;
-  table << "  view      " << scene_view.cloud.size() << " points seen, " << extracted.segment.object.size()
-        << " on the object (" << extracted.segment.planes_removed << " planes removed)\n";
+  emit("  view      " + std::to_string(scene_view.cloud.size()) + " points seen, " +
+       std::to_string(extracted.segment.object.size()) + " on the object (" +
+       std::to_string(extracted.segment.planes_removed) + " planes removed)\n");
 
   // 4. align (paper §3): X_SM, so the model is known in the current pose
   std::optional<AlignStageResult> align;
@@ -154,10 +220,10 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
                        {"add_s_m", e.add_s_m},
                        {"within_tolerance", e.within_tolerance},
                        {"seconds", seconds(a.seconds)}};
-    table << "  align     " << (a.converged ? "converged" : "NOT converged") << ", error "
-          << Fixed(e.translation_m * 1000, 1) << " mm, " << Fixed(e.rotation_deg, 2) << " deg, ADD-S "
-          << Fixed(e.add_s_m * 1000, 1) << " mm" << (e.within_tolerance ? "" : " (outside tolerance)") << ", fitness "
-          << Fixed(a.fitness, 2) << (a.ambiguous ? " (ambiguous)" : "") << "\n";
+    emit(std::string("  align     ") + (a.converged ? "converged" : "NOT converged") + ", error " +
+         Fixed(e.translation_m * 1000, 1) + " mm, " + Fixed(e.rotation_deg, 2) + " deg, ADD-S " +
+         Fixed(e.add_s_m * 1000, 1) + " mm" + (e.within_tolerance ? "" : " (outside tolerance)") + ", fitness " +
+         Fixed(a.fitness, 2) + (a.ambiguous ? " (ambiguous)" : "") + "\n");
     if (!a.converged) verdict = Verdict::kObjectNotLocated;
   }
 
@@ -188,12 +254,31 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
                       {"max_width_m", pp.planner.max_width_m},
                       {"verdict", plan->stats.verdict},
                       {"seconds", seconds(Since(t0))}};
-    table << "  plan      " << g.grasps.size() << " grasps, best angle " << Fixed(plan->stats.best_angle_rad, 4)
-          << " rad" << (g.graspable ? "" : " (not graspable)") << "\n";
+    emit("  plan      " + std::to_string(g.grasps.size()) + " grasps, best angle " +
+         Fixed(plan->stats.best_angle_rad, 4) + " rad" + (g.graspable ? "" : " (not graspable)") + "\n");
     if (!g.graspable || g.grasps.empty()) verdict = Verdict::kNotGraspable;
   }
 
-  // 6. simulate: the trials in the zero-gravity world, against the true object
+  // the pictures that do not depend on the trials (Fig. 5, Fig. 7, the scene without the hand),
+  // so that a run killed during the trials leaves them
+  SnapshotInputs si;
+  si.world = &world;
+  si.model_O = &model_O;
+  si.view_S = &extracted.segment.object;
+  si.align = align ? &*align : nullptr;
+  si.plan = plan ? &*plan : nullptr;
+  const SnapshotParams snapshot_size{o.image_width, o.image_height};
+  nlohmann::json pics = nlohmann::json::object();
+  double snapshot_seconds = 0.0;
+  if (o.snapshots) {
+    diagnostics.Progress("run", "snapshots of the alignment, the grasps and the scene");
+    t0 = Clock::now();
+    pics = SaveSnapshotsBeforeTrials(o.out_dir, si, snapshot_size);
+    snapshot_seconds += Since(t0);
+  }
+
+  // 6. simulate: the trials in the zero-gravity world, against the true object;
+  // each row of the table as soon as the trials up to it are done, in grasp order
   std::optional<SimulateResult> sim;
   if (verdict == Verdict::kHeld) {
     diagnostics.Progress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
@@ -201,7 +286,16 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
     sp.margin = o.margin;
     sp.threads = o.threads;
     sp.seed = o.seed;
-    sim = Simulate(world, plan->grasps, sp, dir + "grasps.json");
+    emit("\n  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  phase\n");
+    const auto row = [&](size_t, const sim::TrialResult& r) {
+      char line[256];
+      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index,
+                    sim::ToString(r.outcome), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad, r.max_slip_m * 1000,
+                    r.max_slip_rad * 180 / M_PI, r.min_normal_force_n,
+                    r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
+      emit(line);
+    };
+    sim = Simulate(world, plan->grasps, sp, dir + "grasps.json", &diagnostics, row);
     WriteJsonAtomic(dir + "trials.json", SimulateToJson(*sim, world, "grasps.json", o.wall_time));
     outputs["trials"] = "trials.json";
     double sim_total = 0.0;
@@ -212,31 +306,19 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
                           {"sim_seconds", sim_total},
                           {"seconds", seconds(sim->wall_seconds)}};
     if (sim->best_held < 0) verdict = Verdict::kNoneHeld;
-    table << "  simulate  " << sim->trials.size() << " trials, " << sim->held << " held\n\n";
-    table << "  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  phase\n";
-    for (const auto& r : sim->trials) {
-      char line[256];
-      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index,
-                    sim::ToString(r.outcome), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad, r.max_slip_m * 1000,
-                    r.max_slip_rad * 180 / M_PI, r.min_normal_force_n,
-                    r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
-      table << line;
-    }
+    emit("  simulate  " + std::to_string(sim->trials.size()) + " trials, " + std::to_string(sim->held) + " held\n");
   }
 
-  // 7. report: pictures, report.json, the table
+  // 7. report: the pictures of the shown trial (and the scene again, with its hand), report.json
   if (o.snapshots) {
-    diagnostics.Progress("run", "snapshots");
-    t0 = Clock::now();
-    SnapshotInputs si;
-    si.world = &world;
-    si.model_O = &model_O;
-    si.view_S = &extracted.segment.object;
-    si.align = align ? &*align : nullptr;
-    si.plan = plan ? &*plan : nullptr;
-    si.simulate = sim ? &*sim : nullptr;
-    const nlohmann::json pics = SaveSnapshots(o.out_dir, si, {o.image_width, o.image_height});
-    stages["snapshots"] = {{"images", pics}, {"seconds", seconds(Since(t0))}};
+    if (sim) {
+      diagnostics.Progress("run", "snapshots of the hand");
+      t0 = Clock::now();
+      si.simulate = &*sim;
+      pics.update(SaveSnapshotsAfterTrials(o.out_dir, si, snapshot_size));
+      snapshot_seconds += Since(t0);
+    }
+    stages["snapshots"] = {{"images", pics}, {"seconds", seconds(snapshot_seconds)}};
     for (auto& [k, v] : pics.items()) outputs[k + "_png"] = v["file"];
   }
   const int best = sim ? sim->best_held : -1;
@@ -252,11 +334,10 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics) {
                        {"exit_code", out.exit_code}};
   report["wall_seconds"] = seconds(Since(t_start));
   WriteJsonAtomic(dir + "report.json", report);
-  table << "\nverdict: " << VerdictName(verdict);
-  if (best >= 0) table << " (grasp #" << best << ")";
-  table << "; outputs in " << o.out_dir << "/\n";
+  emit(std::string("\nverdict: ") + VerdictName(verdict) + (best >= 0 ? " (grasp #" + std::to_string(best) + ")" : "") +
+       "; outputs in " + o.out_dir + "/\n");
   out.report = report;
-  out.table = table.str();
+  out.table = std::move(table);
   return out;
 }
 

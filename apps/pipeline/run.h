@@ -6,8 +6,10 @@
 /// pictures and the table. Each stage is the function its subcommand calls,
 /// and each file is the stage's ToJson, so a chain of subcommands by hand
 /// writes the same files (docs/pipeline.md).
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "base/diagnostics.h"
 
@@ -43,9 +45,35 @@ struct RunSummary {
   std::string table;      ///< the human summary printed on stdout
 };
 
+/// Receives the table as it grows: one line at a time, each with its '\n'
+/// (the trials' header line starts with the blank line before it). Called on
+/// the calling thread, except the trial rows, which come from a worker
+/// thread, one at a time, in grasp order; the lines together are
+/// RunSummary::table.
+using TableSink = std::function<void(const std::string& line)>;
+
 /// Runs the stages and writes every output into out_dir (created if missing;
 /// each file written atomically). Throws InputError for bad input (scene,
 /// meshes, URDF, an unwritable folder) before any long work.
-RunSummary Run(const RunOptions& options, Diagnostics& diagnostics);
+/// Order (docs/pipeline.md, "What is printed when"): each stage's table line
+/// to `on_table` when the stage ends; alignment.png, grasps.png and scene.png
+/// (without the hand) before the trials; each trial's row when it and all
+/// before it are done; trials.json, then hand_closed.png, hand_disturbed.png
+/// and scene.png with the hand, then report.json and the verdict line.
+/// Progress goes to `diagnostics` (scan views, stages, trials with the time
+/// left). Before any output is written, removes the stale temporaries
+/// (RemoveStaleTemporaries) that a killed run left in out_dir.
+RunSummary Run(const RunOptions& options, Diagnostics& diagnostics, const TableSink& on_table = {});
+
+/// The names of the files `run` writes into its folder (model.pcd ... scene.png).
+const std::vector<std::string>& RunOutputFiles();
+
+/// Removes from `dir` the temporary files of base/io.h's atomic writes
+/// (".<name>.tmp<pid>_<n>.<ext>", TemporaryPathFor) of the files `run` writes
+/// (RunOutputFiles) whose process <pid> no longer exists: what a process
+/// killed in the middle of a write leaves (a rename never happened). A
+/// temporary of a live process (another run writing into the same folder)
+/// and every other file are kept. Returns the names removed.
+std::vector<std::string> RemoveStaleTemporaries(const std::string& dir);
 
 }  // namespace graspsim::pipeline
