@@ -43,7 +43,10 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       "--out scene_view.pcd; extract --view scene_view.pcd --model model.pcd --out view.pcd; align\n"
       "--model model.pcd --view view.pcd --scene S --out alignment.json; plan --cloud model.pcd\n"
       "--alignment alignment.json --scene S --frame O --out grasps.json; simulate --scene S --grasps\n"
-      "grasps.json --out trials.json (add --no-wall-time to each for byte-identical files).");
+      "grasps.json --out trials.json (add --no-wall-time to each for byte-identical files).\n"
+      "The table on stdout grows as the stages end and the trials finish (rows in grasp order); the\n"
+      "pictures that do not depend on the trials are written before them; a killed run leaves only\n"
+      "complete files (docs/pipeline.md, \"What run prints when\").");
   sub->add_option("scene", o->scene, "Scene file (YAML)")->capture_default_str();
   sub->add_option("--out", o->run.out_dir, "Output folder (created if missing)")->capture_default_str();
   sub->add_option("--top", o->run.top, "Grasps to execute (0: the scene's planner.top)")
