@@ -176,6 +176,8 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   const sim::DepthView scene_view = WorkView(world, o.seed);
   SaveCloud(dir + "scene_view.pcd", scene_view.cloud);
   outputs["scene_view"] = "scene_view.pcd";
+  diagnostics.Progress("view", "the work sensor sees " + std::to_string(scene_view.cloud.size()) +
+                                   " points; removing planes, clustering (" + Fixed(Since(t0), 1) + " s)");
   ExtractParams ep;
   ep.segment.seed = o.seed;
   const ExtractResult extracted = Extract(scene_view.cloud, model_O, ep);
