@@ -114,7 +114,6 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
   if (!ctx.quick && std::filesystem::exists(duck)) {
     sim::MeshLoadOptions lo;
     lo.scale = Eigen::Vector3d::Constant(0.1);  // 16.5 cm long
-    lo.allow_degenerate = true;
     try {
       sim::TriangleMesh m = sim::LoadMesh(duck, lo);
       if (sim::ComputeMassProperties(m, 1000.0)) cases.push_back({"assimp_duck", std::move(m)});

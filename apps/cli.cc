@@ -5,6 +5,7 @@
 
 #include "base/diagnostics.h"
 #include "base/error.h"
+#include "sim/decomposition_cache.h"
 
 namespace graspsim::app {
 
@@ -14,6 +15,18 @@ void AddCommonOptions(CLI::App* sub, CommonOptions& c) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--quiet", c.quiet, "No progress or warnings on stderr");
+}
+
+void AddCacheOption(CLI::App* sub, CacheOption& c) {
+  auto* dir = sub->add_option("--cache", c.dir,
+                              "Folder of the convex-decomposition cache (default $XDG_CACHE_HOME/graspsim, else "
+                              "~/.cache/graspsim); entries are keyed by content and checked before use");
+  sub->add_flag("--no-cache", c.none, "Compute every convex decomposition; read and write no cache")->excludes(dir);
+}
+
+std::string CacheOption::Resolve() const {
+  if (none) return "";
+  return dir.empty() ? sim::DefaultCacheDir() : dir;
 }
 
 int ApplyCommonOptions(const CommonOptions& c) {

@@ -16,6 +16,15 @@ struct CommonOptions {
   bool quiet = false;
 };
 
+/// --cache DIR / --no-cache: where convex decompositions are cached.
+struct CacheOption {
+  std::string dir;  ///< empty: the default folder
+  bool none = false;
+  /// The folder to use: "" with --no-cache, else --cache or $XDG_CACHE_HOME/graspsim (~/.cache/graspsim).
+  std::string Resolve() const;
+};
+void AddCacheOption(CLI::App* sub, CacheOption& cache);
+
 /// Adds the common options to a subcommand.
 void AddCommonOptions(CLI::App* sub, CommonOptions& common);
 
@@ -28,6 +37,7 @@ void PrintLine(const std::string& text);
 
 // Each command registers itself on the root app and stores its exit code.
 void RegisterInspect(CLI::App& app, int& exit_code);
+void RegisterPrepare(CLI::App& app, int& exit_code);
 void RegisterScan(CLI::App& app, int& exit_code);
 void RegisterView(CLI::App& app, int& exit_code);
 void RegisterExtract(CLI::App& app, int& exit_code);

@@ -24,6 +24,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     pipeline::RunOptions run;
     std::string scene;
     CommonOptions common;
+    CacheOption cache;
     bool no_snapshots = false;
     bool no_wall_time = false;
   };
@@ -65,6 +66,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   sub->add_flag("--no-snapshots", o->no_snapshots, "Skip the PNG snapshots");
   sub->add_flag("--margin", o->run.margin, "Also find the holding margin of each held grasp (slower)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
+  AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   o->run.out_dir = "graspsim_out";
   o->scene = DefaultScene();
@@ -72,6 +74,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     o->run.threads = ApplyCommonOptions(o->common);
     Diagnostics diag(StderrSink(o->common.quiet));
     o->run.seed = o->common.seed;
+    o->run.cache_dir = o->cache.Resolve();
     o->run.scene_path = o->scene;
     o->run.snapshots = !o->no_snapshots;
     o->run.wall_time = !o->no_wall_time;

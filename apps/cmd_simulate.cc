@@ -23,6 +23,7 @@ struct SimulateOptions {
   bool margin = false;
   bool no_wall_time = false;
   CommonOptions common;
+  CacheOption cache;
 };
 
 }  // namespace
@@ -53,6 +54,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
   sub->add_flag("--margin", o->margin,
                 "Also find each held grasp's holding margin (largest linear acceleration held, by bisection)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall_seconds as null (byte-identical reruns)");
+  AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     const int threads = ApplyCommonOptions(o->common);
@@ -60,7 +62,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     if (!o->forces.empty()) CheckWritablePath(o->forces);
     // inputs: all validated before any trial runs
     Diagnostics diag(StderrSink(o->common.quiet));
-    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o->scene), &diag);
+    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o->scene), &diag, sim::CompileOptions{o->cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);
     pipeline::SimulateParams p;

@@ -28,6 +28,7 @@ struct ViewOptions {
   double scale = 1.0;
   sim::DepthSensorParams sensor;
   CommonOptions common;
+  CacheOption cache;
 };
 
 int RunView(ViewOptions& o) {
@@ -42,7 +43,7 @@ int RunView(ViewOptions& o) {
     if (!o.mesh.empty() || !o.pose.empty() || !o.sensor_pose.empty())
       throw InputError("--scene", "give --scene alone, or --mesh and --pose");
     Diagnostics diag(StderrSink(o.common.quiet));
-    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o.scene), &diag);
+    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o.scene), &diag, sim::CompileOptions{o.cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const sim::DepthView view = pipeline::WorkView(world, o.common.seed);
     nlohmann::json j = pipeline::WorkViewToJson(view, world, o.common.seed);
@@ -148,6 +149,7 @@ void RegisterView(CLI::App& app, int& exit_code) {
   sub->add_option("--max-range", o->sensor.max_range_m, "Maximum sensor range, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] { exit_code = RunView(*o); });
 }

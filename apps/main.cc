@@ -1,5 +1,6 @@
 // graspsim: physics-in-the-loop grasp simulator. Command-line entry point:
 // parse, call the libraries, map outcomes to exit codes (docs/design.md §4).
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -8,6 +9,9 @@
 
 int main(int argc, char** argv) {
   using namespace graspsim::app;
+  // stdout is written as work goes (run's table): a reader that goes away
+  // (`graspsim run | head -3`) must not kill the run before its files are written
+  std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{
       "graspsim: scan a known object with a six-sensor rig, locate it from a partial view,\n"
       "plan thumb-against-fingers grasps and prove them in a zero-gravity Bullet world.\n"
@@ -17,6 +21,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "graspsim 0.1.0");
   int exit_code = kDone;
   RegisterInspect(app, exit_code);
+  RegisterPrepare(app, exit_code);
   RegisterScan(app, exit_code);
   RegisterView(app, exit_code);
   RegisterExtract(app, exit_code);

@@ -90,6 +90,31 @@ struct Ctx {
     }
     return Eigen::Vector3d::Constant(Positive(n, what));
   }
+  DecompositionParams Decomposition(const YAML::Node& n, const std::string& what) const {
+    Keys(n, what,
+         {"method", "convex_ratio", "max_parts", "resolution", "max_error_percent", "max_vertices_per_part",
+          "min_clusters", "concavity", "fill"});
+    DecompositionParams p;
+    if (n["method"]) p.method = Str(n["method"], what + ".method");
+    if (n["convex_ratio"]) p.convex_ratio = Num(n["convex_ratio"], what + ".convex_ratio");
+    if (n["max_parts"]) p.max_parts = Int(n["max_parts"], what + ".max_parts");
+    if (n["resolution"]) p.resolution = Int(n["resolution"], what + ".resolution");
+    if (n["max_error_percent"]) p.max_error_percent = Num(n["max_error_percent"], what + ".max_error_percent");
+    if (n["max_vertices_per_part"])
+      p.max_vertices_per_part = Int(n["max_vertices_per_part"], what + ".max_vertices_per_part");
+    if (n["min_clusters"]) p.min_clusters = Int(n["min_clusters"], what + ".min_clusters");
+    if (n["concavity"]) p.concavity = Num(n["concavity"], what + ".concavity");
+    if (n["fill"]) p.fill = Str(n["fill"], what + ".fill");
+    try {
+      CheckDecompositionParams(p, what);
+    } catch (const InputError& e) {
+      // the check names the field ("decomposition.max_parts ..."); the scene adds its file, line and object
+      std::string problem = e.problem();
+      if (problem.rfind("decomposition.", 0) == 0) problem = what + problem.substr(std::string("decomposition").size());
+      Fail(n, problem);
+    }
+    return p;
+  }
   std::string File(const YAML::Node& n, const std::string& what) const {
     const std::string rel = Str(n, what);
     const fs::path p = fs::path(rel).is_absolute() ? fs::path(rel) : dir / rel;
@@ -146,7 +171,8 @@ Scene LoadScene(const std::string& path) {
     const YAML::Node o = objs[i];
     const std::string where = "objects[" + std::to_string(i) + "]";
     c.Keys(o, where,
-           {"name", "mesh", "scale", "pose", "mass", "density", "center_of_mass", "inertia", "friction", "target"});
+           {"name", "mesh", "scale", "pose", "mass", "density", "center_of_mass", "inertia", "friction", "target",
+            "decomposition"});
     SceneObject so;
     if (!o["name"]) c.Fail(o, where + " has no name");
     so.name = c.Str(o["name"], where + ".name");
@@ -184,6 +210,7 @@ Scene LoadScene(const std::string& path) {
       so.friction = c.Num(o["friction"], where + ".friction");
       if (so.friction < 0.0) c.Fail(o["friction"], where + ".friction must be >= 0");
     }
+    if (o["decomposition"]) so.decomposition = c.Decomposition(o["decomposition"], where + ".decomposition");
     if (o["target"]) so.target = c.Bool(o["target"], where + ".target");
     if (so.target) {
       if (++targets > 1) c.Fail(o["target"], "more than one object has target: true");
@@ -199,7 +226,7 @@ Scene LoadScene(const std::string& path) {
     for (size_t i = 0; i < obs.size(); ++i) {
       const YAML::Node o = obs[i];
       const std::string where = "obstacles[" + std::to_string(i) + "]";
-      c.Keys(o, where, {"name", "box", "cylinder", "mesh", "scale", "pose", "friction"});
+      c.Keys(o, where, {"name", "box", "cylinder", "mesh", "scale", "pose", "friction", "decomposition"});
       SceneObstacle so;
       so.name = o["name"] ? c.Str(o["name"], where + ".name") : where;
       const int kinds = (o["box"] ? 1 : 0) + (o["cylinder"] ? 1 : 0) + (o["mesh"] ? 1 : 0);
@@ -222,6 +249,7 @@ Scene LoadScene(const std::string& path) {
       if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
       if (o["pose"]) so.X_W = c.Pose(o["pose"], where + ".pose");
       if (o["friction"]) so.friction = c.Num(o["friction"], where + ".friction");
+      if (o["decomposition"]) so.decomposition = c.Decomposition(o["decomposition"], where + ".decomposition");
       s.obstacles.push_back(so);
     }
   }

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/collision_shapes.h"
+
 namespace graspsim::sim {
 
 struct WorldParams {
@@ -27,6 +29,8 @@ struct SceneObject {
   /// inertia about it, axes of O (kg·m², symmetric positive definite).
   std::optional<Eigen::Vector3d> center_of_mass_O;
   std::optional<Eigen::Matrix3d> inertia_com_O;
+  /// how a concave mesh is split into convex parts (docs/decomposition.md)
+  DecompositionParams decomposition;
   double friction = 0.5;
   bool target = false;
 };
@@ -41,6 +45,7 @@ struct SceneObstacle {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   Eigen::Isometry3d X_W = Eigen::Isometry3d::Identity();  ///< obstacle frame in W
   double friction = 0.5;
+  DecompositionParams decomposition;  ///< for a mesh obstacle
 };
 
 using Object = SceneObject;  ///< short names

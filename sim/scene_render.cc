@@ -1,5 +1,10 @@
 #include "sim/scene_render.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "sim/mass_properties.h"
+
 namespace graspsim::sim {
 
 void AddSceneToRenderer(Renderer& r, const WorldModel& world, const SceneDrawOptions& opt,
@@ -38,6 +43,72 @@ void AddHandShapes(Renderer& r, const std::vector<ShapeInstance>& shapes, const 
         break;  // hand meshes are not kept in snapshots
     }
   }
+}
+
+namespace {
+
+// the convex hull of a part's points as triangles (the hull Bullet builds from them)
+TriangleMesh PartMesh(const std::vector<Eigen::Vector3d>& points_B, const Eigen::Isometry3d& X_OB) {
+  TriangleMesh hull = ConvexHullMesh(points_B);
+  for (auto& v : hull.vertices) v = X_OB * v;
+  return hull;
+}
+
+void Blit(Image& into, const Image& panel, int u0, int v0) {
+  for (int v = 0; v < panel.height; ++v)
+    std::copy(panel.rgb.begin() + 3 * static_cast<size_t>(v) * panel.width,
+              panel.rgb.begin() + 3 * static_cast<size_t>(v + 1) * panel.width,
+              into.rgb.begin() + 3 * (static_cast<size_t>(v0 + v) * into.width + u0));
+}
+
+}  // namespace
+
+Image RenderConvexParts(Renderer& renderer, const BodyModel& body, int w, int h) {
+  // distinct hues for neighbouring parts (golden-angle steps)
+  auto hue = [](size_t i) {
+    const double t = std::fmod(0.61803398875 * static_cast<double>(i), 1.0) * 6.0;
+    const int k = static_cast<int>(t);
+    const float f = static_cast<float>(t - k), lo = 0.25f, hi = 0.9f, up = lo + (hi - lo) * f,
+                down = hi - (hi - lo) * f;
+    switch (k % 6) {
+      case 0:
+        return Eigen::Vector3f(hi, up, lo);
+      case 1:
+        return Eigen::Vector3f(down, hi, lo);
+      case 2:
+        return Eigen::Vector3f(lo, hi, up);
+      case 3:
+        return Eigen::Vector3f(lo, down, hi);
+      case 4:
+        return Eigen::Vector3f(up, lo, hi);
+      default:
+        return Eigen::Vector3f(hi, lo, down);
+    }
+  };
+  const Eigen::AlignedBox3d box = Bounds(body.mesh_O);
+  const Eigen::Vector3d dirs[2] = {Eigen::Vector3d(-1.0, 0.8, -0.6), Eigen::Vector3d(1.0, -0.8, 0.6)};
+  Image out;
+  out.width = 2 * w;
+  out.height = 2 * h;
+  out.rgb.assign(3 * static_cast<size_t>(out.width) * out.height, 255);
+  for (int row = 0; row < 2; ++row) {
+    renderer.Clear();
+    renderer.SetBackground(Eigen::Vector3f(1, 1, 1));
+    if (row == 0) {
+      renderer.AddMesh(body.mesh_O, Eigen::Isometry3d::Identity(), Eigen::Vector3f(0.72f, 0.72f, 0.72f));
+    } else {
+      for (size_t i = 0; i < body.parts_B.size(); ++i) {
+        const TriangleMesh part = PartMesh(body.parts_B[i], body.X_OB);
+        if (!part.triangles.empty()) renderer.AddMesh(part, Eigen::Isometry3d::Identity(), hue(i));
+      }
+    }
+    for (int col = 0; col < 2; ++col) {
+      const Camera cam = FramingCamera(box, w, h, dirs[col]);
+      Blit(out, renderer.RenderColor(cam), col * w, row * h);
+    }
+  }
+  renderer.Clear();
+  return out;
 }
 
 }  // namespace graspsim::sim

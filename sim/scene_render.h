@@ -32,4 +32,10 @@ void AddSceneToRenderer(Renderer& renderer, const WorldModel& world, const Scene
 /// Adds a hand's collision shapes (world poses from a trial snapshot).
 void AddHandShapes(Renderer& renderer, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb);
 
+/// What the simulator collides with, against the mesh: a 2x2 picture, each
+/// panel `panel_width` x `panel_height`. Top row: the mesh (grey) from two
+/// opposite directions; bottom row: its convex parts from the same cameras,
+/// each part in its own colour. Frame O. Leaves the renderer empty.
+Image RenderConvexParts(Renderer& renderer, const BodyModel& body, int panel_width = 640, int panel_height = 480);
+
 }  // namespace graspsim::sim

@@ -172,19 +172,20 @@ class TrialWorld {
   void Step() { world_->stepSimulation(dt_, 0, dt_); }
 
  private:
-  btRigidBody* AddBody(const BodyModel& b) {
-    std::unique_ptr<btCollisionShape> shape;
-    if (b.parts_B.size() == 1) {
-      shape = MakeHullShape(b.parts_B[0], kHullMargin);
-    } else {
-      auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(b.parts_B.size()));
-      for (const auto& part : b.parts_B) {
-        auto h = MakeHullShape(part, kHullMargin);
-        compound->addChildShape(btTransform::getIdentity(), h.get());
-        shapes_.push_back(std::move(h));
-      }
-      shape = std::move(compound);
+  // one hull, or a compound of hulls (the children are kept in shapes_)
+  std::unique_ptr<btCollisionShape> PartsShape(const std::vector<std::vector<Eigen::Vector3d>>& parts) {
+    if (parts.size() == 1) return MakeHullShape(parts[0], kHullMargin);
+    auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(parts.size()));
+    for (const auto& part : parts) {
+      auto h = MakeHullShape(part, kHullMargin);
+      compound->addChildShape(btTransform::getIdentity(), h.get());
+      shapes_.push_back(std::move(h));
     }
+    return compound;
+  }
+
+  btRigidBody* AddBody(const BodyModel& b) {
+    std::unique_ptr<btCollisionShape> shape = PartsShape(b.parts_B);
     btRigidBody::btRigidBodyConstructionInfo ci(b.mass_kg, nullptr, shape.get(), ToBt(b.inertia_B));
     ci.m_startWorldTransform = ToBt(b.X_WO * b.X_OB);
     ci.m_friction = b.friction;
@@ -214,7 +215,7 @@ class TrialWorld {
         shape->setMargin(kShapeMargin);
         break;
       case SceneObstacle::kMesh:
-        shape = MakeHullShape(o.hull_points, kHullMargin);
+        shape = PartsShape(o.parts);
         break;
     }
     auto col = std::make_unique<btCollisionObject>();

@@ -80,4 +80,19 @@ std::string ForcesCsv(const std::vector<TrialResult>& trials) {
   return s.str();
 }
 
+nlohmann::json BodyModelJson(const BodyModel& b) {
+  const ConvexDecomposition& c = b.collision;
+  return {{"surrogate", b.surrogate},
+          {"volume_m3", b.volume_m3},
+          {"mass_kg", b.mass_kg},
+          {"collision",
+           {{"method", b.decomposition},
+            {"convex", b.convex},
+            {"parts", b.parts_B.size()},
+            {"hull_volume_ratio", b.hull_volume_ratio},
+            {"parts_volume_ratio", c.parts_volume_ratio},
+            {"max_mesh_to_hulls_mm", 1e3 * c.max_mesh_to_hulls_m},
+            {"max_hulls_to_mesh_mm", 1e3 * c.max_hulls_to_mesh_m}}}};
+}
+
 }  // namespace graspsim::sim

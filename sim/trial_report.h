@@ -24,6 +24,13 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
                               const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
                               double wall_seconds);
 
+/// What physics uses for a compiled body, without process-dependent fields
+/// (no timing, no cache use), so reports stay byte-identical: {"surrogate",
+/// "volume_m3", "mass_kg", "collision": {"method", "convex", "parts",
+/// "hull_volume_ratio", "parts_volume_ratio", "max_mesh_to_hulls_mm",
+/// "max_hulls_to_mesh_mm"}}.
+nlohmann::json BodyModelJson(const BodyModel& body);
+
 /// Per-trial finger forces as CSV (trial, outcome, one column per finger, ...).
 std::string ForcesCsv(const std::vector<TrialResult>& trials);
 

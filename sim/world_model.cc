@@ -43,6 +43,9 @@ BodyModel CompileObject(const SceneObject& o, const CompileOptions& options, Dia
   const std::string who = o.mesh + ": object '" + o.name + "'";
   const double density = o.density_kg_m3.value_or(1000.0);
   const bool overridden = o.mass_kg && o.center_of_mass_O && o.inertia_com_O;
+  if (diagnostics && b.mesh_O.triangles.size() > 20000)
+    diagnostics->Progress("compile", "object '" + o.name + "': " + std::to_string(b.mesh_O.triangles.size()) +
+                                         " triangles: solid and collision shapes");
   const auto solid = SolidFromMesh(b.mesh_O, density);
   if (!solid && !overridden)
     throw InputError(o.mesh, "object '" + o.name +
@@ -61,18 +64,21 @@ BodyModel CompileObject(const SceneObject& o, const CompileOptions& options, Dia
   b.center_of_mass_overridden = o.center_of_mass_O.has_value();
   b.inertia_overridden = o.inertia_com_O.has_value();
   PrincipalFrame(com_O, inertia_O, b.mass_kg, b.X_OB, b.inertia_B);
-  // collision parts in B: the hull when convex, decomposition parts when concave
-  const TriangleMesh mesh_B = TransformMesh(b.mesh_O, b.X_OB.inverse());
+  // collision parts in B: the hull when convex, decomposition parts when concave; computed on the
+  // closed solid (an open mesh's caps included), so voxel fills do not leak through holes
+  const TriangleMesh& solid_O = solid ? solid->solid_mesh : b.mesh_O;
+  const TriangleMesh mesh_B = TransformMesh(solid_O, b.X_OB.inverse());
   const double volume = b.volume_m3 > 0 ? b.volume_m3 : ConvexHullVolume(mesh_B.vertices);
-  static_cast<void>(options);  // the decomposition cache goes here
-  const ConvexDecomposition dec = DecomposeConvex(mesh_B, volume);
+  ConvexDecomposition dec = DecomposeConvex(mesh_B, volume, o.decomposition, options.cache_dir, diagnostics);
   b.hull_volume_ratio = dec.hull_volume_ratio;
   b.convex = dec.convex;
-  b.parts_B = dec.parts;
+  b.parts_B = std::move(dec.parts);
+  dec.parts.clear();
   b.decomposition = dec.method;
-  if (!b.convex && dec.method != "hacd" && diagnostics) {
-    diagnostics->Warning(who + " is concave (hull/mesh volume " + Fmt(b.hull_volume_ratio) +
-                         "); simulated with its convex hull");
+  b.collision = std::move(dec);
+  if (!b.convex && b.decomposition.rfind("hull", 0) == 0 && o.decomposition.method != "hull" && diagnostics) {
+    diagnostics->Warning(who + " is concave (hull/solid volume " + Fmt(b.hull_volume_ratio) +
+                         ") but the decomposition found no parts; simulated with its convex hull");
   }
   return b;
 }
@@ -97,7 +103,9 @@ double PlannerFriction(const Scene& scene) {
   return FrictionModel{scene.hand_friction}.HandContact(scene.target().friction);
 }
 
-CompileCounters GetCompileCounters() { return {MeshLoadCount(), DecomposeConvexCount()}; }
+CompileCounters GetCompileCounters() {
+  return {MeshLoadCount(), DecomposeConvexCount(), DecompositionCacheHits(), DecompositionsComputed()};
+}
 
 TriangleMesh ObstacleMesh(const SceneObstacle& o, Diagnostics* diagnostics) {
   switch (o.kind) {
@@ -138,7 +146,14 @@ std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const 
     ObstacleModel m;
     m.spec = o;
     m.mesh = ObstacleMesh(o, diagnostics);
-    if (o.kind == SceneObstacle::kMesh) m.hull_points = m.mesh.vertices;
+    if (o.kind == SceneObstacle::kMesh) {
+      const auto solid = SolidFromMesh(m.mesh, 1.0);
+      const TriangleMesh& solid_mesh = solid ? solid->solid_mesh : m.mesh;
+      const double volume = solid ? solid->mass.volume_m3 : ConvexHullVolume(m.mesh.vertices);
+      m.collision = DecomposeConvex(solid_mesh, volume, o.decomposition, options.cache_dir, diagnostics);
+      m.parts = std::move(m.collision.parts);
+      m.collision.parts.clear();
+    }
     w->obstacles_.push_back(std::move(m));
   }
   w->planner_friction_ = PlannerFriction(scene);

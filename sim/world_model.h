@@ -17,6 +17,7 @@
 
 #include "base/diagnostics.h"
 #include "sim/bullet_hand.h"
+#include "sim/collision_shapes.h"
 #include "sim/mesh.h"
 #include "sim/scene.h"
 
@@ -59,9 +60,11 @@ struct BodyModel {
   Eigen::Vector3d inertia_B = Eigen::Vector3d::Zero();     ///< principal moments, kg·m²
   /// convex parts (points in B): one hull for a convex mesh, several for a concave one
   std::vector<std::vector<Eigen::Vector3d>> parts_B;
-  bool convex = true;                                      ///< hull volume within 2% of the mesh volume
-  double hull_volume_ratio = 1.0;                          ///< hull volume / mesh volume
-  std::string decomposition;                               ///< "hull", "hacd" or "hull (no HACD)"
+  bool convex = true;              ///< hull volume within the decomposition's convex_ratio of the solid's volume
+  double hull_volume_ratio = 1.0;  ///< hull volume / solid volume
+  std::string decomposition;       ///< the method used: "hull", "vhacd", "hacd", or "hull (no parts from ...)"
+  /// the decomposition's quality figures, timing and cache use (parts empty: they are parts_B)
+  ConvexDecomposition collision;
   double friction = 0.5;                                   ///< the body's own coefficient (FrictionModel combines)
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< initial pose from the scene
 };
@@ -69,8 +72,11 @@ struct BodyModel {
 /// A static obstacle compiled once (frame of the obstacle).
 struct ObstacleModel {
   SceneObstacle spec;
-  TriangleMesh mesh;                         ///< for drawing and sensing (boxes and cylinders tessellated)
-  std::vector<Eigen::Vector3d> hull_points;  ///< mesh obstacles only: the collision hull
+  TriangleMesh mesh;  ///< for drawing and sensing (boxes and cylinders tessellated)
+  /// mesh obstacles only: convex parts (points in the obstacle frame), one hull
+  /// when convex, a decomposition when concave (a rack, a hatch frame)
+  std::vector<std::vector<Eigen::Vector3d>> parts;
+  ConvexDecomposition collision;  ///< mesh obstacles: figures of the decomposition
 };
 
 /// Mesh of an obstacle in its own frame (boxes and cylinders tessellated, mesh
@@ -80,8 +86,10 @@ TriangleMesh ObstacleMesh(const SceneObstacle& obstacle, Diagnostics* diagnostic
 /// Counters of the expensive compile steps, process-wide (for tests and
 /// progress): a model compiled once must not redo them per trial or render.
 struct CompileCounters {
-  long mesh_loads = 0;      ///< LoadMesh calls
-  long decompositions = 0;  ///< DecomposeConvex calls
+  long mesh_loads = 0;         ///< LoadMesh calls
+  long decompositions = 0;     ///< DecomposeConvex calls
+  long decomposition_cache_hits = 0;  ///< of those, answered from the cache
+  long decompositions_computed = 0;   ///< of those, computed
 };
 CompileCounters GetCompileCounters();
 

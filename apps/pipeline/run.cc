@@ -117,7 +117,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
 
   // inputs, all checked before any long work
   const std::shared_ptr<const sim::WorldModel> world_model =
-      sim::WorldModel::Compile(sim::LoadScene(o.scene_path), &diagnostics);
+      sim::WorldModel::Compile(sim::LoadScene(o.scene_path), &diagnostics, sim::CompileOptions{o.cache_dir});
   const sim::WorldModel& world = *world_model;
   MakeDirectory(o.out_dir);
   CheckWritablePath(dir + "report.json");
@@ -133,7 +133,8 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   report["seed"] = o.seed;
   report["target"] = {{"name", world.target().name},
                       {"mesh", world.target().mesh_path},
-                      {"X_WO", PoseToJson(world.scene().target().X_WO)}};
+                      {"X_WO", PoseToJson(world.scene().target().X_WO)},
+                      {"body", sim::BodyModelJson(world.target())}};
   report["hand"] = {{"urdf", scene.hand_urdf}, {"max_opening_m", world.hand().max_opening_m()}};
   Verdict verdict = Verdict::kHeld;
   // the table: each line to on_table as soon as it is known, and kept whole for RunSummary

@@ -31,6 +31,7 @@ struct RunOptions {
   bool margin = false;       ///< holding margin of the held grasps (slower)
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
+  std::string cache_dir;     ///< convex-decomposition cache ("": none)
 };
 
 /// How a run ended; report.json verdict.result is its name.

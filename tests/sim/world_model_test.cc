@@ -86,7 +86,7 @@ TEST(WorldModel, CompileHoldsTheSceneGeometry) {
   // boxes and cylinders tessellated for drawing: a box is 12 triangles
   EXPECT_EQ(world->obstacles()[0].mesh.triangles.size(), 12u);
   EXPECT_GT(world->obstacles()[2].mesh.triangles.size(), 48u);
-  EXPECT_TRUE(world->obstacles()[0].hull_points.empty());
+  EXPECT_TRUE(world->obstacles()[0].parts.empty());
 }
 
 TEST(WorldModel, HandWithoutDescriptionIsRejectedAtCompile) {
@@ -143,15 +143,16 @@ TEST(WorldModel, ConcaveTargetIsDecomposedOnceForManyTrialsAndEveryMeshLoadedOnc
   Diagnostics diag;
   const auto world = WorldModel::Compile(scene, &diag);
   EXPECT_EQ(Loads() - loads0, 2);  // the U and the mesh obstacle
-  EXPECT_EQ(Decompositions() - dec0, 1);
+  EXPECT_EQ(Decompositions() - dec0, 2);  // the U and the mesh obstacle, once each
   EXPECT_TRUE(diag.warnings().empty());
   const BodyModel& u = world->target();
   EXPECT_FALSE(u.convex);
   EXPECT_GT(u.hull_volume_ratio, 1.3);
   EXPECT_LT(u.hull_volume_ratio, 1.7);
-  EXPECT_EQ(u.decomposition, "hacd");
+  EXPECT_EQ(u.decomposition, "vhacd");
   EXPECT_GE(u.parts_B.size(), 2u);
-  EXPECT_EQ(world->obstacles()[0].hull_points.size(), world->obstacles()[0].mesh.vertices.size());
+  ASSERT_EQ(world->obstacles()[0].parts.size(), 1u);  // a convex block: its hull
+  EXPECT_EQ(world->obstacles()[0].parts[0].size(), world->obstacles()[0].mesh.vertices.size());
 
   // three trials on two threads: pinch either upright across x from above, the left one from below
   const std::vector<Grasp> grasps = {PinchGrasp({0.028, 0.05, 0}, {0.058, 0.05, 0}, Eigen::Vector3d::UnitZ()),
@@ -289,6 +290,56 @@ TEST(Outcomes, JsonNamesRoundTrip) {
   r.failed_phase = Phase::kClose;
   EXPECT_EQ(TrialToJson(r)["outcome"], "no_contact");
   EXPECT_EQ(TrialToJson(r)["failed_phase"], "close");
+}
+
+}  // namespace
+}  // namespace graspsim::sim
+
+namespace graspsim::sim {
+namespace {
+
+TEST(WorldModel, SceneDecompositionKeysConcaveObstaclesAndTheCache) {
+  TempDir tmp;
+  SaveMeshStl(tmp.file("u.stl"), UShape());
+  const std::string head = "hand: {urdf: " + SourcePath("urdf/nuaa_hand.urdf") +
+                           "}\nobjects:\n  - name: u_part\n    mesh: u.stl\n    pose: {xyz: [0, 0, 1]}\n    mass: 0.1\n";
+  // a concave mesh obstacle is decomposed too; the scene sets the parameters
+  WriteText(tmp.file("s.yaml"), head +
+                                    "    decomposition: {method: vhacd, max_parts: 4}\nobstacles:\n  - name: rack\n"
+                                    "    mesh: u.stl\n    pose: {xyz: [1, 0, 1]}\n    decomposition: {method: hull}\n"
+                                    "  - name: frame\n    mesh: u.stl\n    pose: {xyz: [-1, 0, 1]}\n");
+  const Scene scene = LoadScene(tmp.file("s.yaml"));
+  EXPECT_EQ(scene.objects[0].decomposition.max_parts, 4);
+  const CompileOptions cached{tmp.file("cache")};
+  const CompileCounters c0 = GetCompileCounters();
+  const auto w = WorldModel::Compile(scene, nullptr, cached);
+  const CompileCounters c1 = GetCompileCounters();
+  EXPECT_GE(w->target().parts_B.size(), 2u);
+  EXPECT_LE(w->target().parts_B.size(), 4u);
+  EXPECT_EQ(w->obstacles()[0].parts.size(), 1u);  // method: hull
+  EXPECT_GE(w->obstacles()[1].parts.size(), 2u);  // default: decomposed
+  EXPECT_EQ(c1.decompositions - c0.decompositions, 3);
+  EXPECT_EQ(c1.decomposition_cache_hits - c0.decomposition_cache_hits, 0);
+  // a second compile (as a second process would) reads every decomposition from the cache
+  const auto again = WorldModel::Compile(scene, nullptr, cached);
+  const CompileCounters c2 = GetCompileCounters();
+  EXPECT_EQ(c2.decomposition_cache_hits - c1.decomposition_cache_hits, 3);
+  EXPECT_EQ(c2.decompositions_computed - c1.decompositions_computed, 0);
+  EXPECT_EQ(again->target().parts_B, w->target().parts_B);
+  EXPECT_TRUE(again->target().collision.from_cache);
+
+  // bad parameters: the scene file and line, the key
+  WriteText(tmp.file("bad.yaml"), head + "    decomposition: {max_parts: 0}\n");
+  try {
+    LoadScene(tmp.file("bad.yaml"));
+    FAIL() << "max_parts 0 accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.yaml:7"), std::string::npos) << what;
+    EXPECT_NE(what.find("objects[0].decomposition.max_parts"), std::string::npos) << what;
+  }
+  WriteText(tmp.file("bad2.yaml"), head + "    decomposition: {method: magic}\n");
+  EXPECT_THROW(LoadScene(tmp.file("bad2.yaml")), InputError);
 }
 
 }  // namespace
