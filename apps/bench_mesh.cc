@@ -107,7 +107,7 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
                                                      Eigen::Vector2d(w / 2, w / 2), w, 20, 6)});
   }
   cases.push_back({"gear_1k", Gear(1, 4)});
-  cases.push_back({"gear_10k", Gear(5, 10)});
+  if (!ctx.quick) cases.push_back({"gear_10k", Gear(5, 10)});
   if (!ctx.quick) cases.push_back({"gear_100k", Gear(16, 32)});
   if (!ctx.quick) cases.push_back({"gear_70k", Gear(12, 29)});           // the target size: default params only
   const std::string duck = "/usr/share/assimp/models/Collada/duck.dae";  // closed and concave (neck, tail)
@@ -168,7 +168,9 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
     auto& [hacd_triangles, hacd_seconds] = hacd_runs[c.name.substr(0, c.name.rfind('_'))];
     const double predicted =
         hacd_triangles > 0 ? hacd_seconds * static_cast<double>(c.mesh.triangles.size()) / hacd_triangles : 0.0;
-    if (predicted <= 60.0) {
+    if (ctx.quick && c.name != "gear_1k") {
+      methods.push_back({{"method", "hacd_raw"}, {"skipped", "--quick (HACD took 16 s on this L)"}});
+    } else if (predicted <= 60.0) {
       baseline_s = run("hacd_raw", c.mesh, hacd, false);
       if (static_cast<double>(c.mesh.triangles.size()) > hacd_triangles) {
         hacd_triangles = static_cast<double>(c.mesh.triangles.size());

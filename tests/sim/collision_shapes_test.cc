@@ -155,11 +155,13 @@ TEST(CollisionShapes, ProgressIsReported) {
   Diagnostics diag([&](Diagnostics::Kind k, const std::string& line) {
     if (k == Diagnostics::Kind::kProgress) lines.push_back(line);
   });
-  DecomposeConvex(MakeL(), LVolume(), {}, "", &diag);
-  ASSERT_FALSE(lines.empty());
+  const ConvexDecomposition d = DecomposeConvex(MakeL(), LVolume(), {}, "", &diag);
+  ASSERT_GE(lines.size(), 2u);  // the start and the measurement of the figures, at least
   EXPECT_NE(lines.front().find("decompose"), std::string::npos);
   EXPECT_NE(lines.front().find("vhacd"), std::string::npos);
-  EXPECT_LE(lines.size(), 10u);  // throttled: a fraction of a second of work gives a few lines
+  EXPECT_NE(lines.back().find("measuring"), std::string::npos);
+  // throttled: besides those two, at most one line per 0.5 s of the call (V-HACD reports far more often)
+  EXPECT_LE(lines.size(), 3u + static_cast<size_t>(d.seconds / 0.5));
   EXPECT_TRUE(diag.warnings().empty());
 }
 
