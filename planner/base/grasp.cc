@@ -1,9 +1,14 @@
 #include "base/grasp.h"
 
 #include <cmath>
+#include <cstdint>
+#include <iomanip>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "base/error.h"
+#include "base/io.h"
 #include "base/pose.h"
 
 namespace graspsim {
@@ -11,6 +16,16 @@ namespace graspsim {
 namespace {
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+std::string Num(double d) {
+  std::ostringstream ss;
+  ss << std::setprecision(9) << d;
+  return ss.str();
+}
+
+std::string VecText(const Eigen::Vector3d& v) { return "(" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + ")"; }
+
+bool Present(const nlohmann::json& g, const char* key) { return g.contains(key) && !g.at(key).is_null(); }
 
 Eigen::Vector3d ReadVec(const nlohmann::json& g, const char* key, const std::string& where) {
   if (!g.contains(key)) throw InputError(where, std::string("missing key '") + key + "'");
@@ -32,11 +47,82 @@ double ReadNumber(const nlohmann::json& g, const char* key, const std::string& w
 
 Eigen::Vector3d ReadUnit(const nlohmann::json& g, const char* key, const std::string& where) {
   const Eigen::Vector3d v = ReadVec(g, key, where);
-  if (std::abs(v.norm() - 1.0) > 1e-3) throw InputError(where, std::string("'") + key + "' is not a unit vector");
+  if (std::abs(v.norm() - 1.0) > kGraspUnitTol)
+    throw InputError(
+        where, std::string("'") + key + "' " + VecText(v) + " is not a unit vector (length " + Num(v.norm()) + ")");
   return v;
 }
 
+int ReadIndex(const nlohmann::json& g, const char* key, const std::string& where) {
+  if (!Present(g, key)) return -1;
+  const auto& v = g.at(key);
+  if (v.is_number_unsigned()) {
+    if (v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+      return static_cast<int>(v.get<std::uint64_t>());
+  } else if (v.is_number_integer()) {
+    const std::int64_t i = v.get<std::int64_t>();
+    if (i >= -1 && i <= std::numeric_limits<int>::max()) return static_cast<int>(i);
+  }
+  throw InputError(where, std::string("'") + key + "' must be a point index (an integer from -1 to " +
+                              std::to_string(std::numeric_limits<int>::max()) + "), not " + v.dump());
+}
+
+double LengthTol(double length) { return kGraspLengthTolM + kGraspLengthTolRel * length; }
+
+double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
 }  // namespace
+
+std::string GraspInconsistency(const Grasp& g) {
+  const struct {
+    const char* name;
+    const Eigen::Vector3d& v;
+  } points[] = {{"p", g.p}, {"t", g.t}, {"X_CG origin", g.X_CG.translation()}};
+  for (const auto& [name, v] : points) {
+    if (!v.allFinite()) return std::string(name) + " is not finite";
+    if (v.cwiseAbs().maxCoeff() > kGraspMaxCoordinateM)
+      return std::string(name) + " " + VecText(v) + " is beyond the " + Num(kGraspMaxCoordinateM) +
+             " m from the frame's origin a grasps file may place a point";
+  }
+  const struct {
+    const char* name;
+    const Eigen::Vector3d& v;
+  } units[] = {{"normal_p", g.normal_p}, {"normal_t", g.normal_t}, {"approach", g.approach}};
+  for (const auto& [name, v] : units) {
+    if (!v.allFinite()) return std::string(name) + " is not finite";
+    if (std::abs(v.norm() - 1.0) > kGraspUnitTol)
+      return std::string(name) + " " + VecText(v) + " is not a unit vector (length " + Num(v.norm()) + ")";
+  }
+  const double len = (g.t - g.p).norm();
+  if (!std::isfinite(g.width_m)) return "width_m is not finite";
+  if (std::abs(g.width_m - len) > LengthTol(len))
+    return "width_m " + Num(g.width_m) + " does not match |t - p| = " + Num(len) + " m";
+  if (!std::isfinite(g.angle_rad) || g.angle_rad < 0.0 || g.angle_rad > M_PI + 1e-9)
+    return "angle_rad " + Num(g.angle_rad) + " is not an angle in [0, pi]";
+  if (!IsRigid(g.X_CG, 1e-6)) return "X_CG is not a rigid transform";
+  const Eigen::Vector3d mid = 0.5 * (g.p + g.t);
+  const double off = (g.X_CG.translation() - mid).norm();
+  if (off > LengthTol(std::max(g.p.norm(), g.t.norm())))
+    return "X_CG origin " + VecText(g.X_CG.translation()) + " is " + Num(off) + " m from the midpoint " + VecText(mid) +
+           " of p and t";
+  Eigen::Vector3d x = g.X_CG.linear().col(0);
+  if (len > LengthTol(len)) {
+    const Eigen::Vector3d u = (g.t - g.p) / len;
+    const double a = AngleBetween(x, u);
+    if (a > kGraspAxisTolRad)
+      return "X_CG x axis " + VecText(x) + " does not point from p to t " + VecText(u) + " (" + Num(a) + " rad apart)";
+    x = u;
+  }
+  const Eigen::Vector3d a_perp = g.approach - g.approach.dot(x) * x;
+  if (a_perp.norm() < 1e-3) return "approach " + VecText(g.approach) + " is parallel to p->t";
+  const Eigen::Vector3d z = g.X_CG.linear().col(2);
+  const double az = AngleBetween(z, a_perp);
+  if (az > kGraspAxisTolRad)
+    return "X_CG z axis " + VecText(z) + " is not the approach " + VecText(g.approach) + " (" + Num(az) + " rad apart)";
+  return "";
+}
 
 Grasp TransformGrasp(const Grasp& g_A, const Eigen::Isometry3d& X_BA) {
   Grasp g = g_A;
@@ -84,35 +170,58 @@ GraspSet GraspSetFromJson(const nlohmann::json& j, const std::string& source) {
   if (!j.contains("grasps") || !j.at("grasps").is_array())
     throw InputError(source, "not a grasps file (no 'grasps' array)");
   GraspSet s;
-  if (j.contains("frame")) {
-    if (!j.at("frame").is_string()) throw InputError(source, "'frame' must be a string");
-    s.frame = j.at("frame").get<std::string>();
-  }
-  const std::string pose_key = "X_W" + s.frame;
-  if (j.contains(pose_key)) s.X_WF = PoseFromJson(j.at(pose_key), source + ": " + pose_key);
-  if (j.contains("graspable") && j.at("graspable").is_boolean()) s.graspable = j.at("graspable").get<bool>();
-  if (j.contains("resolution_m") && j.at("resolution_m").is_number())
-    s.resolution_m = j.at("resolution_m").get<double>();
-  if (j.contains("mode") && j.at("mode").is_string()) s.mode = j.at("mode").get<std::string>();
-  const auto& arr = j.at("grasps");
-  for (size_t i = 0; i < arr.size(); ++i) {
-    const std::string where = source + ": grasps[" + std::to_string(i) + "]";
-    const auto& gj = arr[i];
-    if (!gj.is_object()) throw InputError(where, "not an object");
-    Grasp g;
-    g.p = ReadVec(gj, "p", where);
-    g.t = ReadVec(gj, "t", where);
-    g.normal_p = ReadUnit(gj, "normal_p", where);
-    g.normal_t = ReadUnit(gj, "normal_t", where);
-    g.angle_rad = ReadNumber(gj, "angle_rad", where);
-    g.width_m = ReadNumber(gj, "width_m", where);
-    g.approach = ReadUnit(gj, "approach", where);
-    if (!gj.contains("X_CG")) throw InputError(where, "missing key 'X_CG'");
-    g.X_CG = PoseFromJson(gj.at("X_CG"), where + ".X_CG");
-    g.score = gj.contains("score") ? ReadNumber(gj, "score", where) : 0.0;
-    if (gj.contains("index_p") && gj.at("index_p").is_number_integer()) g.index_p = gj.at("index_p").get<int>();
-    if (gj.contains("index_t") && gj.at("index_t").is_number_integer()) g.index_t = gj.at("index_t").get<int>();
-    s.grasps.push_back(g);
+  std::string where = source;
+  try {
+    if (Present(j, "frame")) {
+      if (!j.at("frame").is_string()) throw InputError(source, "'frame' must be a string");
+      s.frame = j.at("frame").get<std::string>();
+      if (s.frame.empty()) throw InputError(source, "'frame' must not be empty");
+    }
+    const std::string pose_key = "X_W" + s.frame;
+    if (Present(j, pose_key.c_str())) s.X_WF = PoseFromJson(j.at(pose_key), source + ": " + pose_key);
+    if (Present(j, "graspable")) {
+      if (!j.at("graspable").is_boolean()) throw InputError(source, "'graspable' must be true or false");
+      s.graspable = j.at("graspable").get<bool>();
+    }
+    if (Present(j, "resolution_m")) {
+      s.resolution_m = ReadNumber(j, "resolution_m", source);
+      if (s.resolution_m < 0.0) throw InputError(source, "'resolution_m' must not be negative");
+    }
+    if (Present(j, "seconds")) s.seconds = ReadNumber(j, "seconds", source);
+    if (Present(j, "mode")) {
+      if (!j.at("mode").is_string()) throw InputError(source, "'mode' must be a string");
+      s.mode = j.at("mode").get<std::string>();
+    }
+    if (Present(j, "seed")) {
+      if (!j.at("seed").is_number_unsigned())
+        throw InputError(source, "'seed' must be a non-negative integer below 2^64, not " + j.at("seed").dump());
+      s.seed = j.at("seed").get<unsigned long long>();
+    }
+    const auto& arr = j.at("grasps");
+    for (size_t i = 0; i < arr.size(); ++i) {
+      where = source + ": grasps[" + std::to_string(i) + "]";
+      const auto& gj = arr[i];
+      if (!gj.is_object()) throw InputError(where, "not an object");
+      Grasp g;
+      g.p = ReadVec(gj, "p", where);
+      g.t = ReadVec(gj, "t", where);
+      g.normal_p = ReadUnit(gj, "normal_p", where);
+      g.normal_t = ReadUnit(gj, "normal_t", where);
+      g.angle_rad = ReadNumber(gj, "angle_rad", where);
+      g.width_m = ReadNumber(gj, "width_m", where);
+      g.approach = ReadUnit(gj, "approach", where);
+      if (!gj.contains("X_CG")) throw InputError(where, "missing key 'X_CG'");
+      g.X_CG = PoseFromJson(gj.at("X_CG"), where + ".X_CG");
+      g.score = Present(gj, "score") ? ReadNumber(gj, "score", where) : 0.0;
+      g.index_p = ReadIndex(gj, "index_p", where);
+      g.index_t = ReadIndex(gj, "index_t", where);
+      const std::string why = GraspInconsistency(g);
+      if (!why.empty()) throw InputError(where, why);
+      s.grasps.push_back(g);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    // a type the checks above missed: still one line naming the file and grasp
+    throw InputError(where, "wrong type: " + JsonExceptionText(e));
   }
   return s;
 }

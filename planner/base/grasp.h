@@ -48,10 +48,37 @@ Grasp TransformGrasp(const Grasp& g_A, const Eigen::Isometry3d& X_BA);
 
 nlohmann::json GraspToJson(const Grasp& g);
 nlohmann::json GraspSetToJson(const GraspSet& s);
-/// Throws InputError naming `source` when the document is not a grasps file
-/// (missing keys, wrong types, non-unit normals, a non-rigid X_CG). Values are
-/// kept as written (unit vectors are checked to 1e-3, not renormalised), so a
-/// set read back from GraspSetToJson equals the one written, bit for bit.
+/// Tolerances of the consistency check (docs/planning.md "Grasps files").
+/// Lengths: kGraspLengthTolM + kGraspLengthTolRel * the length compared.
+inline constexpr double kGraspLengthTolM = 1e-6;
+inline constexpr double kGraspLengthTolRel = 1e-6;
+/// |n| - 1 for normal_p, normal_t and approach
+inline constexpr double kGraspUnitTol = 1e-3;
+/// angle, rad, between an X_CG axis and the direction it must have
+inline constexpr double kGraspAxisTolRad = 1e-3;
+/// largest |coordinate| of p, t and the X_CG origin, m
+inline constexpr double kGraspMaxCoordinateM = 1e4;
+
+/// Empty when the grasp's fields agree, else what disagrees, e.g. "width_m 0.05
+/// does not match |t - p| = 10 m". The checks, in order: p, t, the normals,
+/// approach and X_CG finite and within kGraspMaxCoordinateM; the normals and
+/// approach unit (kGraspUnitTol); width_m = |t - p| (length tolerance);
+/// angle_rad finite in [0, pi]; X_CG rigid (1e-6), its origin the midpoint of p
+/// and t (length tolerance of max(|p|, |t|)), its x axis along p->t (when p and
+/// t are apart by more than the length tolerance) and its z axis along the
+/// approach projected perpendicular to x (kGraspAxisTolRad each); approach not
+/// parallel to p->t. Every grasp built with GraspFrame and width_m = |t - p|
+/// passes, also after TransformGrasp by a rigid transform.
+std::string GraspInconsistency(const Grasp& g);
+
+/// Throws InputError naming `source` (and "grasps[i]" and the key where one is
+/// to blame) when the document is not a consistent grasps file: missing keys,
+/// wrong types (never a json.exception), values out of range, or a grasp whose
+/// fields disagree (GraspInconsistency). Optional keys (frame, X_WF, mode,
+/// graspable, resolution_m, seconds, seed, score, index_p, index_t) may be
+/// absent or null, else must have their type. Values are kept as written (unit
+/// vectors are checked, not renormalised), so a set read back from
+/// GraspSetToJson equals the one written, bit for bit.
 GraspSet GraspSetFromJson(const nlohmann::json& j, const std::string& source);
 
 /// Grasp frame from a pair: origin at the midpoint, x along p->t, z along the
