@@ -1,5 +1,6 @@
 #include "base/io.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -100,12 +101,159 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
 
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) { WriteFileAtomic(path, j.dump(2) + "\n"); }
 
+namespace {
+
+std::string SizeText(std::uint64_t bytes) {
+  char buf[64];
+  if (bytes < (1u << 10)) {
+    std::snprintf(buf, sizeof buf, "%llu bytes", static_cast<unsigned long long>(bytes));
+  } else if (bytes < (1u << 20)) {
+    std::snprintf(buf, sizeof buf, "%.1f KiB", bytes / 1024.0);
+  } else if (bytes < (1ull << 30)) {
+    std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / 1048576.0);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / 1073741824.0);
+  }
+  std::string s = buf;
+  // "256.0 MiB" -> "256 MiB"
+  const auto dot0 = s.find(".0 ");
+  if (dot0 != std::string::npos) s.erase(dot0, 2);
+  return s;
+}
+
+const char* FileKind(mode_t m) {
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a plain file";
+}
+
+struct Fd {
+  int fd = -1;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+// line and column (1-based) of byte offset `byte` in text
+std::string LineColumn(const std::string& text, std::size_t byte) {
+  byte = std::min(byte, text.size());
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < byte; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+// records where the first error is (nlohmann's parse() drops the position of
+// out_of_range errors such as a number overflow)
+struct ErrorPosition : nlohmann::json_sax<nlohmann::json> {
+  std::size_t position = 0;
+  std::string token;
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t pos, const std::string& last_token, const nlohmann::detail::exception&) override {
+    position = pos;
+    token = last_token;
+    return false;
+  }
+};
+
+constexpr int kMaxJsonDepth = 10000;
+struct TooDeep {};
+
+}  // namespace
+
+std::string JsonExceptionText(const std::exception& e) {
+  std::string s = e.what();
+  if (s.rfind("[json.exception.", 0) == 0) {
+    const auto close = s.find("] ");
+    if (close != std::string::npos) s.erase(0, close + 2);
+  }
+  return s;
+}
+
+std::string ReadRegularFile(const std::string& path, std::uint64_t max_bytes, const std::string& what) {
+  if (path.empty()) throw InputError("(empty path)", "no file name given");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory, not a file");
+  if (!S_ISREG(st.st_mode)) throw InputError(path, std::string("is not a regular file (") + FileKind(st.st_mode) + ")");
+  if (st.st_size == 0) throw InputError(path, "file is empty");
+  const auto too_big = [&](std::uint64_t size) {
+    std::string found = SizeText(size);
+    if (found == SizeText(max_bytes)) found = std::to_string(size) + " bytes";  // not "256 MiB is larger than 256 MiB"
+    return InputError(path, found + " is larger than the " + SizeText(max_bytes) + " " + what + " may be");
+  };
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes) throw too_big(static_cast<std::uint64_t>(st.st_size));
+  // O_NONBLOCK: should the path have become a FIFO since the stat, open does not wait for a writer
+  Fd f;
+  f.fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (f.fd < 0) {
+    if (errno == EACCES) throw InputError(path, "cannot read: permission denied");
+    throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+  }
+  if (::fstat(f.fd, &st) != 0) throw InputError(path, std::string("cannot read: ") + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw InputError(path, std::string("is not a regular file (") + FileKind(st.st_mode) + ")");
+  std::string out;
+  out.reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(f.fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(path, std::string("cannot read: ") + std::strerror(errno));
+    }
+    if (n == 0) break;
+    out.append(buf, static_cast<std::size_t>(n));
+    if (out.size() > max_bytes) throw too_big(out.size());
+  }
+  if (out.empty()) throw InputError(path, "file is empty");
+  return out;
+}
+
 nlohmann::json ReadJsonFile(const std::string& path) {
-  const std::string text = ReadFileToString(path);
+  const std::string text = ReadRegularFile(path, kMaxJsonInputBytes, "a JSON input");
+  const nlohmann::json::parser_callback_t depth_limit = [](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    if (depth > kMaxJsonDepth) throw TooDeep{};
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, depth_limit);
+  } catch (const TooDeep&) {
+    throw InputError(path, "not a usable JSON file: nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "not valid JSON (at byte " + std::to_string(e.byte) + ")");
+    throw InputError(path, "not valid JSON at " + LineColumn(text, e.byte == 0 ? 0 : e.byte - 1) + " (byte " +
+                               std::to_string(e.byte) + "): " + JsonExceptionText(e));
+  } catch (const nlohmann::json::exception& e) {
+    // out_of_range.406: a number that overflows a double (1e999); find where
+    ErrorPosition where;
+    nlohmann::json::sax_parse(text, &where);
+    if (e.id == 406) {
+      std::string number = where.token;
+      if (number.size() > 40) number = number.substr(0, 40) + "...";
+      throw InputError(
+          path, "number " + number + " at " +
+                    LineColumn(text, where.position >= where.token.size() ? where.position - where.token.size() : 0) +
+                    " is out of range (not a finite double)");
+    }
+    throw InputError(path, "not valid JSON at " + LineColumn(text, where.position) + ": " + JsonExceptionText(e));
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// File helpers: checked reads and atomic writes (temporary file, then rename),
 /// so that a failed command never leaves a half-written output behind.
+#include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
@@ -35,8 +36,28 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 /// Pretty-printed JSON with a trailing newline, written atomically.
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j);
 
-/// Parse a JSON file; throws InputError naming the file (and the byte offset)
-/// when it is not valid JSON.
+/// Largest JSON input ReadJsonFile reads: 256 MiB (a grasps file of a
+/// thousand grasps is about 1 MiB). Larger files are refused before reading.
+inline constexpr std::uint64_t kMaxJsonInputBytes = 256ull << 20;
+
+/// Whole file as bytes, refusing before reading anything: a missing or
+/// unreadable path, a directory ("is a directory"), anything but a regular file
+/// ("is not a regular file (a FIFO)", devices, sockets; checked without opening
+/// it for blocking reads, so a FIFO never hangs), an empty file, and a file
+/// larger than `max_bytes` ("FILE: 2.0 GiB is larger than the 256 MiB a JSON
+/// input may be"; `what` names the kind of input in that message). A file that
+/// grows past `max_bytes` while read is refused too.
+std::string ReadRegularFile(const std::string& path, std::uint64_t max_bytes, const std::string& what = "an input");
+
+/// Parse a JSON file; every failure is one InputError "FILE: what is wrong",
+/// never a json.exception: the ReadRegularFile checks with kMaxJsonInputBytes,
+/// syntax errors ("not valid JSON at line L, column C (byte B): ..."), numbers
+/// that overflow a double ("number 1e999 at line L, column C is out of range"),
+/// and nesting deeper than 10000 levels.
 nlohmann::json ReadJsonFile(const std::string& path);
+
+/// The message of a nlohmann::json exception without its "[json.exception.x.N] "
+/// prefix, for InputError texts.
+std::string JsonExceptionText(const std::exception& e);
 
 }  // namespace graspsim
