@@ -86,8 +86,8 @@ TriangleMesh ObstacleMesh(const SceneObstacle& obstacle, Diagnostics* diagnostic
 /// Counters of the expensive compile steps, process-wide (for tests and
 /// progress): a model compiled once must not redo them per trial or render.
 struct CompileCounters {
-  long mesh_loads = 0;         ///< LoadMesh calls
-  long decompositions = 0;     ///< DecomposeConvex calls
+  long mesh_loads = 0;                ///< LoadMesh calls
+  long decompositions = 0;            ///< DecomposeConvex calls
   long decomposition_cache_hits = 0;  ///< of those, answered from the cache
   long decompositions_computed = 0;   ///< of those, computed
 };

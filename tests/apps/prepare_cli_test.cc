@@ -42,7 +42,7 @@ TEST(PrepareCli, ConcavePartIsDecomposedPicturedAndCachedAcrossProcesses) {
   EXPECT_FALSE(c["convex"].get<bool>());
   EXPECT_GE(c["parts"].get<int>(), 2);
   EXPECT_NEAR(c["hull_volume_ratio"].get<double>(), 1.5, 1e-3);  // the hull would fill half the notch
-  EXPECT_LT(c["parts_volume_ratio"].get<double>(), 1.2);  // the parts do not
+  EXPECT_LT(c["parts_volume_ratio"].get<double>(), 1.2);         // the parts do not
   EXPECT_LT(c["max_hulls_to_mesh_mm"].get<double>(), 5.0);
   EXPECT_FALSE(c["from_cache"].get<bool>());
   // the summary on disk is the one printed; the picture is 2x2 panels of 640x480

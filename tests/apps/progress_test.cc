@@ -32,6 +32,7 @@
 #include "sim/trial.h"
 #include "sim/world_model.h"
 #include "tests/fixture.h"
+#include "tests/grasp_fixture.h"
 
 namespace graspsim {
 namespace {
@@ -40,19 +41,8 @@ using graspsim::testing::ReadText;
 using graspsim::testing::SourcePath;
 using graspsim::testing::TempDir;
 using graspsim::testing::WriteText;
+using graspsim::testing::PinchGrasp;
 
-Grasp PinchGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& t, const Eigen::Vector3d& approach) {
-  Grasp g;
-  g.p = p;
-  g.t = t;
-  g.normal_p = (p - t).normalized();
-  g.normal_t = (t - p).normalized();
-  g.angle_rad = M_PI;
-  g.width_m = (t - p).norm();
-  g.approach = approach;
-  g.X_CG = GraspFrame(p, t, approach);
-  return g;
-}
 
 // the 6 cm box of pinch_test.yaml pinched across x from above: a whole trial (held)
 Grasp BoxPinch() { return PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::Vector3d::UnitZ()); }
