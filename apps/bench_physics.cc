@@ -1,13 +1,21 @@
-// bench physics: a full default pinch trial on scenes/pinch_test.yaml — steps/s, trials/s, real-time
-// factor, on one thread and on two (the baseline is the single-thread run of the same invocation).
+// bench physics: (1) the prism set (sim/prisms.h): held rate of exact antipodal pinches on generated
+// bars, boxes and hexagonal prisms, the same with the pre-issue-13 hold (every closing joint pressing,
+// the baseline of the same run), verdict stability under 1 mm / 1 deg shifts, and convergence (the
+// verdict at a quarter of the time step with 4x the solver iterations); (2) throughput: a full
+// default pinch trial on scenes/pinch_test.yaml, steps/s, trials/s, real-time factor on one thread and
+// on two (the baseline is the single-thread run of the same invocation).
+#include <unistd.h>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "apps/bench.h"
 #include "base/grasp.h"
 #include "sim/bullet_hand.h"
+#include "sim/mesh.h"
+#include "sim/prisms.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
 #include "sim/world_model.h"
@@ -43,8 +51,117 @@ std::string FindPinchScene() {
   return rel.string();  // LoadScene reports it missing
 }
 
+bool Held(const sim::TrialResult& r) { return r.outcome == sim::Outcome::kHeld; }
+
+// the prism set: every prism as the only object of the pinch scene (no obstacle), in free space
+nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-prisms-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<sim::PrismSpec> prisms = sim::StandardPrismSet();
+  if (ctx.quick) prisms.resize(2);
+  const sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  sim::TrialParams legacy = params;
+  legacy.squeeze_all_joints = true;
+  int total = 0, held = 0, legacy_held = 0, variants = 0, stable = 0, conv_n = 0, conv_same = 0;
+  double wall_trials = 0.0;
+  nlohmann::json per_prism = nlohmann::json::array(), failures = nlohmann::json::array();
+  std::map<std::string, int> outcomes;
+  for (const auto& prism : prisms) {
+    const std::string stl = (dir / (prism.name + ".stl")).string();
+    sim::SaveMeshStl(stl, sim::PrismMesh(prism));
+    sim::Scene scene = pinch_scene;
+    scene.obstacles.clear();
+    sim::SceneObject& o = scene.objects.at(scene.target_index);
+    o.name = prism.name;
+    o.mesh = stl;
+    o.mass_kg = prism.mass_kg;
+    o.density_kg_m3.reset();
+    o.friction = 0.5;
+    const auto world = sim::WorldModel::Compile(scene);
+    const std::vector<Grasp> grasps = sim::PrismPinches(prism, world->hand().max_opening_m());
+    if (ctx.diagnostics)
+      ctx.diagnostics->Progress("bench physics", prism.name + ": " + std::to_string(grasps.size()) + " pinches");
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto results = sim::RunTrials(*world, grasps, params, ctx.threads);
+    wall_trials += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto old = sim::RunTrials(*world, grasps, legacy, ctx.threads);
+    // stability: each grasp shifted +-1 mm along the prism axis and turned +-1 deg about its approach
+    std::vector<Grasp> shifted;
+    for (const auto& g : grasps)
+      for (const auto& [d, a] : {std::pair{0.001, 0.0}, {-0.001, 0.0}, {0.0, M_PI / 180}, {0.0, -M_PI / 180}})
+        shifted.push_back(sim::ShiftedGrasp(g, d, a));
+    const auto shifted_results = sim::RunTrials(*world, shifted, params, ctx.threads);
+    int prism_held = 0, prism_legacy = 0;
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      prism_held += Held(results[i]);
+      prism_legacy += Held(old[i]);
+      ++outcomes[sim::ToString(results[i].outcome)];
+      if (!Held(results[i])) {
+        failures.push_back({{"prism", prism.name},
+                            {"grasp", i},
+                            {"width_m", grasps[i].width_m},
+                            {"outcome", sim::ToString(results[i].outcome)},
+                            {"phase", sim::ToString(results[i].failed_phase)},
+                            {"detail", results[i].detail}});
+      }
+      for (size_t v = 0; v < 4; ++v) {
+        ++variants;
+        stable += Held(shifted_results[4 * i + v]) == Held(results[i]);
+      }
+    }
+    // convergence on every other grasp (every fourth with --quick): dt / 4 and 4x the iterations
+    sim::Scene fine = scene;
+    fine.world.time_step_s /= 4;
+    fine.world.solver_iterations *= 4;
+    const auto fine_world = sim::WorldModel::Compile(fine);
+    std::vector<Grasp> sub;
+    std::vector<size_t> sub_index;
+    for (size_t i = 0; i < grasps.size(); i += ctx.quick ? 4 : 2) {
+      sub.push_back(grasps[i]);
+      sub_index.push_back(i);
+    }
+    const auto fine_results = sim::RunTrials(*fine_world, sub, params, ctx.threads);
+    for (size_t k = 0; k < sub.size(); ++k) {
+      ++conv_n;
+      conv_same += Held(fine_results[k]) == Held(results[sub_index[k]]);
+    }
+    total += static_cast<int>(grasps.size());
+    held += prism_held;
+    legacy_held += prism_legacy;
+    per_prism.push_back({{"prism", prism.name},
+                         {"width_options", grasps.size()},
+                         {"held", prism_held},
+                         {"held_squeeze_all_joints", prism_legacy}});
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  const auto rate = [](int a, int b) { return b > 0 ? double(a) / b : 0.0; };
+  return {{"prisms", prisms.size()},
+          {"trials", total},
+          {"held", held},
+          {"held_rate", rate(held, total)},
+          {"outcomes", outcomes},
+          {"baseline_squeeze_all_joints", {{"held", legacy_held}, {"held_rate", rate(legacy_held, total)}}},
+          {"stability",
+           {{"variants", variants},
+            {"same_verdict", stable},
+            {"rate", rate(stable, variants)},
+            {"what", "each grasp shifted +-1 mm along the prism axis and turned +-1 deg about its approach"}}},
+          {"convergence",
+           {{"trials", conv_n},
+            {"same_verdict", conv_same},
+            {"rate", rate(conv_same, conv_n)},
+            {"what", "verdict at time_step / 4 and solver_iterations x 4 against the default"}}},
+          {"wall_seconds_per_trial", total > 0 ? wall_trials / total : 0.0},
+          {"threads", ctx.threads},
+          {"per_prism", per_prism},
+          {"failures", failures}};
+}
+
 nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const sim::Scene scene = sim::LoadScene(FindPinchScene());
+  const nlohmann::json prism_set = PrismSetBench(scene, ctx);
   const auto world = sim::WorldModel::Compile(scene);
   const sim::TrialParams params = sim::TrialParamsFromScene(scene);
   const int n = ctx.quick ? 2 : 6;
@@ -81,7 +198,8 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
                     {"real_time_factor", sim_s / wall},
                     {"speedup_vs_1_thread", tps / base_trials_per_s}});
   }
-  return {{"scene", "scenes/pinch_test.yaml"},
+  return {{"prism_set", prism_set},
+          {"scene", "scenes/pinch_test.yaml"},
           {"time_step_s", scene.world.time_step_s},
           {"solver_iterations", scene.world.solver_iterations},
           {"runs", runs},
@@ -90,8 +208,11 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
            "notes/bullet.md prototype: 134 us/step, 0.37 s per 2.7 s trial (Bullet, 1 core); MuJoCo 38 us/step"}};
 }
 
-const bool kRegistered = RegisterBenchStage(
-    "physics", "full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 threads)", RunPhysicsBench);
+const bool kRegistered =
+    RegisterBenchStage("physics",
+                       "the prism set (held rate, stability under 1 mm/1 deg shifts, convergence at dt/4) and "
+                       "full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 threads)",
+                       RunPhysicsBench);
 
 }  // namespace
 }  // namespace graspsim::app

@@ -76,6 +76,8 @@ void TrialParams::Validate() const {
   pos(pulse_s, "pulse_s");
   pos(torque_scale, "torque_scale");
   pos(hold_scale, "hold_scale");
+  if (!(min_hold_force_n >= 0) || !std::isfinite(min_hold_force_n))
+    throw InputError("trial parameters", "min_hold_force_n must be >= 0");
   if (linear_accel < 0 || angular_accel < 0) throw InputError("trial parameters", "accelerations must be >= 0");
   if (backoff_m < 0) throw InputError("trial parameters", "backoff_m must be >= 0");
 }
@@ -520,6 +522,8 @@ class TrialState {
       if (gate_step < 0 && k * dt_ > 0.1 && still > 20 && params_.stop_early) break;
     }
     r_.close_seconds = t_ - t_close0;
+    X_HO_close_ = r_.X_WH_grasp.inverse() * tw_->X_WO();
+    close_forces_ = FingerNormals();
     if (params_.record_snapshots) r_.after_close = Snapshot(*tw_, t_);
 
     const auto f = FingerNormals();
@@ -537,9 +541,18 @@ class TrialState {
   // stalled; hold still, average finger forces over the last steps, take the reference pose X_HO_ref
   PhaseResult Settle() {
     btMultiBody& mb = tw_->mb();
+    // each finger's proximal closing joint (the smallest link index: links are depth-first) presses;
+    // the thumb (anvil) and the finger's other closing joints are position-held where the close left them
+    std::map<int, int> proximal;  // finger -> link
+    for (const auto& d : drives_) {
+      if (!d.role.close || d.role.anvil) continue;
+      const int finger = FingerOfDrive(d);
+      const auto it = proximal.find(finger);
+      if (it == proximal.end() || d.link < it->second) proximal[finger] = d.link;
+    }
     for (auto& d : drives_) {
       if (!d.role.close) continue;
-      if (d.role.anvil) {
+      if (d.role.anvil || (!params_.squeeze_all_joints && proximal[FingerOfDrive(d)] != d.link)) {
         d.motor->setPositionTarget(mb.getJointPos(d.link), 0.2);
         d.motor->setVelocityTarget(0.0, 1.0);
         d.motor->setMaxAppliedImpulse(d.effort * params_.hold_scale * dt_);
@@ -553,6 +566,7 @@ class TrialState {
     std::vector<double> favg(hand_.finger_names().size(), 0.0);
     for (int k = 0; k < n_settle; ++k) {
       if (!Step(r_.X_WH_grasp, r_.X_WH_grasp, hold_)) return Unstable(Phase::kSettle);
+      SlipFromClose();
       if (k >= n_settle - n_avg) {
         const auto f = FingerNormals();
         for (size_t i = 0; i < f.size(); ++i) favg[i] += f[i] / n_avg;
@@ -560,8 +574,15 @@ class TrialState {
     }
     for (size_t i = 0; i < favg.size(); ++i) r_.finger_forces_n[i].second = favg[i];
     X_HO_ref_ = r_.X_WH_grasp.inverse() * tw_->X_WO();
-    if (cs_.touching_links == 0)
-      return Ending{Outcome::kLost, Phase::kSettle, "the object left the hand while settling"};
+    if (cs_.touching_links == 0) {
+      double fingers = 0.0;
+      for (size_t i = 1; i < close_forces_.size(); ++i) fingers += close_forces_[i];
+      return Ending{Outcome::kLost, Phase::kSettle,
+                    "the object left the hand while settling: it moved " + Fmt(r_.max_slip_from_close_m * 1000) +
+                        " mm, " + Fmt(r_.max_slip_from_close_rad * 180 / M_PI) +
+                        " deg from where the close left it (thumb " + Fmt(close_forces_[0]) + " N, fingers " +
+                        Fmt(fingers) + " N at the end of close)"};
+    }
     return std::nullopt;
   }
 
@@ -602,6 +623,7 @@ class TrialState {
         const double s0 = k * dt_, s1 = (k + 1) * dt_;
         if (!Step(palm_at(axis, s0), palm_at(axis, s1), hold_)) return Unstable(Phase::kDisturb);
         slip();
+        SlipFromClose();
         // commanded acceleration (world) of this step
         const double acc = PulseAccel(s0 + 0.5 * dt_, tau, axis < 3 ? params_.linear_accel : params_.angular_accel);
         // wrench residual per constant-acceleration stretch (the middle stretch is two quarters long),
@@ -645,6 +667,7 @@ class TrialState {
         if ((X_HO.translation() - X_HO_ref_.translation()).norm() > params_.lost_distance_m ||
             no_contact_steps * dt_ > 0.05) {
           lost_ = true;
+          lost_contact_ = no_contact_steps * dt_ > 0.05;
           if (params_.stop_early) break;
         }
       }
@@ -663,18 +686,36 @@ class TrialState {
   }
 
   // verdict after a complete disturb
+  // held: within the slip tolerances both from the end of settle and from the end of close, at least two
+  // hand links touching at the end, and thumb and opposing fingers each above min_hold_force_n throughout
   Ending Verdict() const {
-    if (!lost_ && r_.max_slip_m <= params_.translation_tol_m && r_.max_slip_rad <= params_.rotation_tol_rad &&
-        r_.contact_links >= 2) {
+    const bool slip_ok = r_.max_slip_m <= params_.translation_tol_m && r_.max_slip_rad <= params_.rotation_tol_rad;
+    const bool slip_close_ok =
+        r_.max_slip_from_close_m <= params_.translation_tol_m && r_.max_slip_from_close_rad <= params_.rotation_tol_rad;
+    const bool grip_ok = r_.min_normal_force_n >= params_.min_hold_force_n;
+    if (!lost_ && slip_ok && slip_close_ok && grip_ok && r_.contact_links >= 2) {
       return Ending{Outcome::kHeld, Phase::kNone, ""};
     }
+    const std::string slip = Fmt(r_.max_slip_m * 1000) + " mm, " + Fmt(r_.max_slip_rad * 180 / M_PI) +
+                             " deg from the end of settle; " + Fmt(r_.max_slip_from_close_m * 1000) + " mm, " +
+                             Fmt(r_.max_slip_from_close_rad * 180 / M_PI) + " deg from the end of close";
     if (lost_ || r_.contact_links == 0) {
       return Ending{Outcome::kLost, Phase::kDisturb,
-                    "the object left the hand (slip " + Fmt(r_.max_slip_m * 1000) + " mm)"};
+                    std::string(lost_contact_ || r_.contact_links == 0 ? "the hand lost all contact with the object"
+                                                                       : "the object left the hand") +
+                        " (slip " + slip + ")"};
+    }
+    if (!slip_ok || !slip_close_ok)
+      return Ending{Outcome::kSlipped, Phase::kDisturb, "slip " + slip + " beyond tolerance"};
+    if (!grip_ok) {
+      return Ending{Outcome::kSlipped, Phase::kDisturb,
+                    "no firm grip: the thumb or the opposing fingers fell to " + Fmt(r_.min_normal_force_n) +
+                        " N during the disturbance (held needs " + Fmt(params_.min_hold_force_n) + " N; slip " + slip +
+                        ")"};
     }
     return Ending{
         Outcome::kSlipped, Phase::kDisturb,
-        "slip " + Fmt(r_.max_slip_m * 1000) + " mm, " + Fmt(r_.max_slip_rad * 180 / M_PI) + " deg beyond tolerance"};
+        "only " + std::to_string(r_.contact_links) + " hand link touches the object at the end (slip " + slip + ")"};
   }
 
  private:
@@ -737,6 +778,16 @@ class TrialState {
 
   Ending Unstable(Phase phase) const { return Ending{Outcome::kUnstable, phase, unstable_}; }
 
+  int FingerOfDrive(const JointDrive& d) const { return hand_.FingerOfLink(hand_.bodies()[d.link + 1].urdf_link); }
+
+  // largest object motion in the palm frame since the end of close
+  void SlipFromClose() {
+    const Eigen::Isometry3d X_HO = tw_->X_WH().inverse() * tw_->X_WO();
+    r_.max_slip_from_close_m =
+        std::max(r_.max_slip_from_close_m, (X_HO.translation() - X_HO_close_.translation()).norm());
+    r_.max_slip_from_close_rad = std::max(r_.max_slip_from_close_rad, RotationAngleBetween(X_HO_close_, X_HO));
+  }
+
   // normal force per finger (thumb first) of the last contacts
   std::vector<double> FingerNormals() const {
     std::vector<double> f(hand_.finger_names().size(), 0.0);
@@ -760,7 +811,10 @@ class TrialState {
   std::string unstable_;                      // the health problem of the last step
   std::vector<std::pair<int, double>> hold_;  // holding torques after the close (link, N·m)
   Eigen::Isometry3d X_HO_ref_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_HO_close_ = Eigen::Isometry3d::Identity();  // object in the palm at the end of close
+  std::vector<double> close_forces_;                              // per finger at the end of close, N
   bool lost_ = false;
+  bool lost_contact_ = false;  // lost because no hand link touched for 50 ms
 };
 
 }  // namespace
@@ -874,6 +928,8 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   j["detail"] = r.detail;
   j["max_slip_m"] = r.max_slip_m;
   j["max_slip_rad"] = r.max_slip_rad;
+  j["max_slip_from_close_m"] = r.max_slip_from_close_m;
+  j["max_slip_from_close_rad"] = r.max_slip_from_close_rad;
   nlohmann::json ff = nlohmann::json::object();
   for (const auto& [name, f] : r.finger_forces_n) ff[name] = f;
   j["finger_forces_n"] = ff;

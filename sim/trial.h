@@ -55,6 +55,16 @@ struct TrialParams {
   /// multiplies the holding torques and the thumb's holding limit after the close
   /// (a weak grip that still closes: hold_scale << 1)
   double hold_scale = 1.0;
+  /// How the fingers hold after the close. false (default): only each finger's proximal closing joint
+  /// presses with the holding torque; its other closing joints are position-held where the close left
+  /// them (limit effort x hold_scale), so the finger pushes along its contact normal and does not curl
+  /// past the object. true: every closing joint presses with a constant torque (before issue 13; the
+  /// torque on the distal joints curls the fingers and drags the contacts, which lost free objects in
+  /// settle). Kept for comparison in `bench physics`.
+  bool squeeze_all_joints = false;
+  /// held needs the thumb and the fingers opposing it each to carry at least this normal force (N) at
+  /// every step of the disturbance (TrialResult::min_normal_force_n)
+  double min_hold_force_n = 0.1;
   // contact and health
   double penetration_tol_m = 0.002;      ///< pre-grasp: deeper contact is a collision
   double unstable_penetration_m = 0.02;  ///< deeper penetration during a trial is unstable
@@ -115,8 +125,12 @@ struct TrialResult {
   Outcome outcome = Outcome::kNoContact;  ///< set by every trial
   Phase failed_phase = Phase::kNone;      ///< kNone when held
   std::string detail;                     ///< one line: what failed (body names for collisions and instability)
-  double max_slip_m = 0.0;
+  double max_slip_m = 0.0;  ///< largest object motion in the palm frame during disturb, from the end of settle
   double max_slip_rad = 0.0;
+  /// the same measured from the end of close (the moment the grasp formed), over settle and disturb:
+  /// what the pictures hand_closed.png -> hand_disturbed.png show
+  double max_slip_from_close_m = 0.0;
+  double max_slip_from_close_rad = 0.0;
   std::vector<std::pair<std::string, double>> finger_forces_n;  ///< normal force per finger at the end of settle
   double min_normal_force_n = 0.0;  ///< smallest of thumb and fingers' total normal force during disturb
   WrenchResidual wrench;

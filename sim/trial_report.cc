@@ -48,7 +48,9 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
                  {"close_max_s", params.close_max_s},
                  {"settle_s", params.settle_s},
                  {"pulse_s", params.pulse_s},
-                 {"hold_fraction", params.hold_fraction}};
+                 {"hold_fraction", params.hold_fraction},
+                 {"min_hold_force_n", params.min_hold_force_n},
+                 {"squeeze_all_joints", params.squeeze_all_joints}};
   nlohmann::json arr = nlohmann::json::array();
   double sim_total = 0.0;
   for (const auto& r : trials) {

@@ -293,8 +293,8 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
     const auto row = [&](size_t, const sim::TrialResult& r) {
       char line[256];
       std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index,
-                    sim::ToString(r.outcome), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad, r.max_slip_m * 1000,
-                    r.max_slip_rad * 180 / M_PI, r.min_normal_force_n,
+                    sim::ToString(r.outcome), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad,
+                    r.max_slip_from_close_m * 1000, r.max_slip_from_close_rad * 180 / M_PI, r.min_normal_force_n,
                     r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
       emit(line);
     };

@@ -1,0 +1,120 @@
+// The NUAA hand on generated flat-faced prisms (sim/prisms.h), with numbers: exact antipodal
+// pinches on a 5 x 3 x 12 cm bar are held with a firm grip on both sides, stay held when shifted by
+// 1 mm or turned by 1 deg, and the pre-issue-13 hold (every closing joint pressing) loses the bar.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <filesystem>
+
+#include "sim/mesh.h"
+#include "sim/prisms.h"
+#include "sim/scene.h"
+#include "sim/trial.h"
+#include "sim/world_model.h"
+
+namespace graspsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Prisms, MeshIsClosedWithTheVolumeOfItsPolygonTimesItsLength) {
+  const PrismSpec hex = RegularPrism("hex", 6, 0.025, 0.10, 0.15);
+  const auto mp = IntegrateMassProperties(PrismMesh(hex), 1000.0);
+  ASSERT_TRUE(mp.has_value());
+  const double area = 1.5 * std::sqrt(3.0) * 0.025 * 0.025;  // regular hexagon of circumradius r
+  EXPECT_NEAR(mp->volume_m3, area * 0.10, 1e-12);
+  EXPECT_LT(mp->com_O.norm(), 1e-12);
+}
+
+TEST(Prisms, PinchesAreExactAntipodalPairsAcrossParallelFaces) {
+  const PrismSpec bar = BoxPrism("bar", {0.05, 0.03, 0.12}, 0.2);
+  const auto grasps = PrismPinches(bar, 0.1);
+  ASSERT_EQ(grasps.size(), 6u);  // 2 face pairs x (2 side approaches + the end)
+  int narrow = 0;
+  for (const auto& g : grasps) {
+    EXPECT_NEAR(g.normal_p.dot(g.normal_t), -1.0, 1e-12);
+    EXPECT_NEAR(g.approach.dot(g.t - g.p), 0.0, 1e-12);
+    narrow += std::abs(g.width_m - 0.03) < 1e-12;
+    EXPECT_TRUE(std::abs(g.width_m - 0.03) < 1e-12 || std::abs(g.width_m - 0.05) < 1e-12) << g.width_m;
+  }
+  EXPECT_EQ(narrow, 3);
+  EXPECT_TRUE(PrismPinches(bar, 0.04).size() == 3u);  // the 5 cm pairs exceed a 4 cm opening
+}
+
+struct BarWorld {
+  fs::path dir = fs::temp_directory_path() / ("graspsim-prism-test-" + std::to_string(::getpid()));
+  PrismSpec bar = BoxPrism("bar_50x30x120", {0.05, 0.03, 0.12}, 0.2);
+  std::shared_ptr<const WorldModel> world;
+  BarWorld() {
+    fs::create_directories(dir);
+    const std::string stl = (dir / "bar.stl").string();
+    SaveMeshStl(stl, PrismMesh(bar));
+    Scene scene = LoadScene(std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml");
+    scene.obstacles.clear();
+    SceneObject& o = scene.objects.at(scene.target_index);
+    o.mesh = stl;
+    o.mass_kg = bar.mass_kg;
+    world = WorldModel::Compile(scene);
+  }
+  ~BarWorld() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+const BarWorld& Bar() {
+  static const BarWorld b;
+  return b;
+}
+
+TEST(PrismTrials, EveryBarPinchIsHeldWithAFirmGripOnBothSides) {
+  const TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto results = RunTrials(*Bar().world, grasps, p, 2);
+  for (const auto& r : results) {
+    EXPECT_EQ(r.outcome, Outcome::kHeld) << "grasp " << r.index << " width " << r.grasp_O.width_m << ": " << r.detail;
+    if (r.outcome != Outcome::kHeld) continue;
+    EXPECT_GE(r.min_normal_force_n, p.min_hold_force_n);
+    EXPECT_GT(r.finger_forces_n[0].second, 1.0);  // the thumb presses with newtons, not a touch
+    EXPECT_LE(r.max_slip_from_close_m, p.translation_tol_m);
+    EXPECT_LE(r.max_slip_from_close_rad, p.rotation_tol_rad);
+    EXPECT_GE(r.contact_links, 2);
+  }
+}
+
+TEST(PrismTrials, VerdictSurvivesAMillimetreAndADegree) {
+  const TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  std::vector<Grasp> shifted;
+  for (const auto& g : {grasps[0], grasps[3]}) {  // a 5 cm and a 3 cm pinch from the side
+    for (const auto& [d, a] : {std::pair{0.001, 0.0}, {-0.001, 0.0}, {0.0, M_PI / 180}, {0.0, -M_PI / 180}})
+      shifted.push_back(ShiftedGrasp(g, d, a));
+  }
+  for (const auto& r : RunTrials(*Bar().world, shifted, p, 2))
+    EXPECT_EQ(r.outcome, Outcome::kHeld) << "variant " << r.index << ": " << r.detail;
+}
+
+TEST(PrismTrials, PressingWithEveryClosingJointCurlsTheFingersAndLosesTheBar) {
+  // the cause of the lost free objects before issue 13: a constant torque on the distal joints curls
+  // the fingers past the object, which is squeezed out while settling
+  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  p.squeeze_all_joints = true;
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const TrialResult r = RunTrial(*Bar().world, grasps[3], p);  // the 3 cm pinch
+  EXPECT_NE(r.outcome, Outcome::kHeld) << r.detail;
+  EXPECT_GT(r.max_slip_from_close_m, p.translation_tol_m) << r.detail;
+}
+
+TEST(PrismTrials, AGripBelowTheRequiredForceIsNotHeldAndSaysWhy) {
+  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  p.min_hold_force_n = 1000.0;  // no grip of this hand reaches a kilonewton
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const TrialResult r = RunTrial(*Bar().world, grasps[0], p);
+  EXPECT_EQ(r.outcome, Outcome::kSlipped);
+  EXPECT_NE(r.detail.find("no firm grip"), std::string::npos) << r.detail;
+  EXPECT_LT(r.min_normal_force_n, 1000.0);
+  EXPECT_GT(r.min_normal_force_n, 1.0);
+}
+
+}  // namespace
+}  // namespace graspsim::sim
