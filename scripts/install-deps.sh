@@ -15,6 +15,7 @@ PACKAGES=(
   liburdfdom-dev libassimp-dev libosmesa6-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpng-dev
   libgtest-dev libbenchmark-dev
+  libqhull-dev  # reentrant qhull (libqhull_r): the Ferrari–Canny ε of sim/grasp_wrench.cc
   assimp-testmodels  # real and invalid meshes the tests read
 )
 # Step 2 also needs npm (any install: Debian's `npm` package or Node's own) and openssl.

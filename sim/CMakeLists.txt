@@ -26,3 +26,12 @@ endif()
 add_library(graspsim_vhacd INTERFACE)
 target_include_directories(graspsim_vhacd SYSTEM INTERFACE ${GRASPSIM_VHACD_INCLUDE_DIR})
 target_link_libraries(graspsim_sim PRIVATE graspsim_vhacd)
+# qhull (reentrant libqhull_r, a PCL dependency; Debian libqhull-dev): the 6-D convex hull of the
+# primitive contact wrenches for the Ferrari–Canny ε (sim/grasp_wrench.cc only; no public header).
+find_path(GRASPSIM_QHULL_R_INCLUDE_DIR libqhull_r/libqhull_r.h)
+find_library(GRASPSIM_QHULL_R_LIB qhull_r)
+if(NOT GRASPSIM_QHULL_R_INCLUDE_DIR OR NOT GRASPSIM_QHULL_R_LIB)
+  message(FATAL_ERROR "qhull (reentrant, libqhull_r) not found; install libqhull-dev (scripts/install-deps.sh)")
+endif()
+target_include_directories(graspsim_sim SYSTEM PRIVATE ${GRASPSIM_QHULL_R_INCLUDE_DIR})
+target_link_libraries(graspsim_sim PRIVATE ${GRASPSIM_QHULL_R_LIB})
