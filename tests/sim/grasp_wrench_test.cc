@@ -312,6 +312,31 @@ TEST(ResistWrench, PatchTorsionAtTheCoulombLimit) {
   }
 }
 
+// The two checks agree: ε is the least over unit wrenches u = [f; tau / rho] of 1 / T(u), T(u) the
+// least total normal force that balances u (the gauge of the hull), so T(u) ε <= 1 for every u,
+// with equality in the worst direction (pure torsion about x for the patches).
+TEST(GraspWrench, EpsilonIsTheWorstCaseTotalNormalForce) {
+  const double rho = 0.03, h = 0.005, mu = 0.5;
+  const auto contacts = Patches(0.03, h, mu, kInf);
+  const double eps = FerrariCannyEpsilon(contacts, kZero, rho);
+  const ResistResult torsion = ResistWrench(contacts, kZero, kZero, Eigen::Vector3d(rho, 0, 0));
+  EXPECT_TRUE(torsion.resisted);
+  EXPECT_NEAR(torsion.total_normal_n * eps, 1.0, 1e-9);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Vector6d u;
+    for (int i = 0; i < 6; ++i) u(i) = normal(rng);
+    u.normalize();
+    const ResistResult r = ResistWrench(contacts, kZero, u.head<3>(), rho * u.tail<3>());
+    ASSERT_TRUE(r.resisted);
+    EXPECT_LE(r.total_normal_n * eps, 1.0 + 1e-9) << "trial " << trial;
+    worst = std::max(worst, r.total_normal_n * eps);
+  }
+  EXPECT_GT(worst, 0.5);  // random directions come near the worst one
+}
+
 TEST(ResistWrench, ForceClosureWithInfiniteBoundsResistsAnyWrench) {
   const auto contacts = Patches(0.03, 0.005, 0.5, kInf);
   const Eigen::Vector3d com(0.001, 0, -0.002);
@@ -361,6 +386,11 @@ TEST(GraspWrench, OneSidedContactsAreNoGrasp) {
   r = ResistWrench(contacts, kZero, Eigen::Vector3d(0, 0, 5), kZero);
   EXPECT_TRUE(r.resisted);
   EXPECT_NEAR(r.total_normal_n, 5.0, 1e-9);
+  // beyond the four 50 N bounds: half of 400 N
+  r = ResistWrench(contacts, kZero, Eigen::Vector3d(0, 0, 400), kZero);
+  EXPECT_FALSE(r.resisted);
+  EXPECT_NEAR(r.scale, 0.5, 1e-9);
+  EXPECT_NEAR(r.total_normal_n, 200.0, 1e-9);
 }
 
 TEST(ResistWrench, ZeroWrenchNeedsNoForce) {
