@@ -203,6 +203,14 @@ TEST(ResistWrench, AntipodalLateralForceAtTheLinearisedCoulombLimit) {
   r = ResistWrench(contacts, kZero, kZero, Eigen::Vector3d(0.01, 0, 0));
   EXPECT_FALSE(r.resisted);
   EXPECT_EQ(r.scale, 0.0);
+  // unbounded normal forces: any lateral force, by squeezing harder (F / mu), but still no torsion
+  const auto unbounded = Antipodal(0.03, mu, kInf);
+  r = ResistWrench(unbounded, kZero, Eigen::Vector3d(0, 1000, 300), kZero);
+  EXPECT_TRUE(r.resisted);
+  // at phi = atan(0.3) in the first octagon face: lateral capacity mu c cos(pi/k) / cos(phi - pi/k)
+  const double phi = std::atan2(300.0, 1000.0);
+  EXPECT_NEAR(r.total_normal_n, std::hypot(1000.0, 300.0) * std::cos(phi - M_PI / k) / (mu * std::cos(M_PI / k)), 1e-9);
+  EXPECT_EQ(ResistWrench(unbounded, kZero, kZero, Eigen::Vector3d(0.01, 0, 0)).scale, 0.0);
 }
 
 TEST(FerrariCannyEpsilon, TwoPatchesHaveForceClosureGrowingWithMu) {
