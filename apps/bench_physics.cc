@@ -5,6 +5,7 @@
 // default pinch trial on scenes/pinch_test.yaml, steps/s, trials/s, real-time factor on one thread and
 // on two (the baseline is the single-thread run of the same invocation).
 #include <unistd.h>
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -64,6 +65,8 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
   sim::TrialParams legacy = params;
   legacy.squeeze_all_joints = true;
   int total = 0, held = 0, legacy_held = 0, variants = 0, stable = 0, conv_n = 0, conv_same = 0;
+  int analytic_agree = 0, analytic_resists = 0, analytic_valid = 0;
+  std::vector<double> eps_held, eps_not_held;
   double wall_trials = 0.0;
   nlohmann::json per_prism = nlohmann::json::array(), failures = nlohmann::json::array();
   std::map<std::string, int> outcomes;
@@ -95,6 +98,11 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
     int prism_held = 0, prism_legacy = 0;
     for (size_t i = 0; i < grasps.size(); ++i) {
       prism_held += Held(results[i]);
+      const sim::AnalyticCheck& an = results[i].analytic;
+      analytic_valid += an.valid;
+      analytic_resists += an.valid && an.resists;
+      analytic_agree += (an.valid && an.resists) == Held(results[i]);
+      if (an.valid) (Held(results[i]) ? eps_held : eps_not_held).push_back(an.epsilon);
       prism_legacy += Held(old[i]);
       ++outcomes[sim::ToString(results[i].outcome)];
       if (!Held(results[i])) {
@@ -137,6 +145,11 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
   std::error_code ec;
   fs::remove_all(dir, ec);
   const auto rate = [](int a, int b) { return b > 0 ? double(a) / b : 0.0; };
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return nlohmann::json(nullptr);
+    std::sort(v.begin(), v.end());
+    return nlohmann::json(v[v.size() / 2]);
+  };
   return {{"prisms", prisms.size()},
           {"trials", total},
           {"held", held},
@@ -148,6 +161,16 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
             {"same_verdict", stable},
             {"rate", rate(stable, variants)},
             {"what", "each grasp shifted +-1 mm along the prism axis and turned +-1 deg about its approach"}}},
+          {"analytic",
+           {{"agreement", analytic_agree},
+            {"rate", rate(analytic_agree, total)},
+            {"checked", analytic_valid},
+            {"resists", analytic_resists},
+            {"median_epsilon_held", median(eps_held)},
+            {"median_epsilon_not_held", median(eps_not_held)},
+            {"what",
+             "analytic verdict (contacts at the end of settle resist all 12 disturbance wrenches within "
+             "the joints' torque bounds; no check = not held) against the simulated one"}}},
           {"convergence",
            {{"trials", conv_n},
             {"same_verdict", conv_same},

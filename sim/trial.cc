@@ -13,6 +13,7 @@
 #include "base/error.h"
 #include "base/pose.h"
 #include "sim/bullet_internal.h"
+#include "sim/grasp_wrench.h"
 
 namespace graspsim::sim {
 
@@ -574,6 +575,7 @@ class TrialState {
     }
     for (size_t i = 0; i < favg.size(); ++i) r_.finger_forces_n[i].second = favg[i];
     X_HO_ref_ = r_.X_WH_grasp.inverse() * tw_->X_WO();
+    if (params_.analytic && cs_.touching_links > 0) Analyze();
     if (cs_.touching_links == 0) {
       double fingers = 0.0;
       for (size_t i = 1; i < close_forces_.size(); ++i) fingers += close_forces_[i];
@@ -778,6 +780,92 @@ class TrialState {
 
   Ending Unstable(Phase phase) const { return Ending{Outcome::kUnstable, phase, unstable_}; }
 
+  // the largest normal force (N) a hand link can press with at p_W along n_W (into the object): over
+  // the joints from the link to the palm, torque limit / the torque a unit force costs at that joint
+  // (each joint on its own: an upper bound when several contacts share a joint)
+  double NormalBound(int body, const Eigen::Vector3d& p_W, const Eigen::Vector3d& n_W) const {
+    const btMultiBody& mb = tw_->mb();
+    double bound = std::numeric_limits<double>::infinity();
+    for (int b = body; b > 0; b = hand_.bodies()[b].parent_body) {
+      const int link = b - 1;
+      const btMultibodyLink& L = mb.getLink(link);
+      if (L.m_jointType != btMultibodyLink::eRevolute) continue;
+      double limit = std::numeric_limits<double>::infinity();
+      for (const auto& [l, tau] : hold_)
+        if (l == link) limit = std::abs(tau);
+      for (const auto& d : drives_)
+        if (d.link == link && !std::isfinite(limit)) limit = d.effort * (d.role.close ? params_.hold_scale : 1.0);
+      if (!std::isfinite(limit)) continue;  // a mimic follower: its torque is the gear constraint's
+      const Eigen::Isometry3d X_WB = BodyPoseW(mb, b);
+      const Eigen::Vector3d pivot = X_WB * Eigen::Vector3d(-ToEigen(L.m_dVector));
+      const Eigen::Vector3d axis = X_WB.linear() * ToEigen(L.getAxisTop(0));
+      const double per_newton = std::abs(axis.dot((p_W - pivot).cross(-n_W)));
+      if (per_newton > 1e-9) bound = std::min(bound, limit / per_newton);
+    }
+    return bound;
+  }
+
+  // the analytic check at the end of settle (AnalyticCheck)
+  void Analyze() {
+    AnalyticCheck& a = r_.analytic;
+    std::vector<WrenchContact> contacts;
+    std::vector<int> body_of;
+    WalkContacts(*tw_, [&](const ContactRef& c) {
+      const auto oc = OnObject(*tw_, c);
+      if (!oc || oc->hand_body < 0 || c.pt.getDistance() > 0.0005) return false;
+      const bool obj_is_a = c.a == &tw_->object();
+      const Eigen::Vector3d n = (obj_is_a ? 1.0 : -1.0) * ToEigen(c.pt.m_normalWorldOnB);
+      for (size_t k = 0; k < contacts.size(); ++k) {  // nearby points of one link: one contact
+        if (body_of[k] == oc->hand_body && (contacts[k].p - oc->p_W).norm() < 0.001) return false;
+      }
+      WrenchContact w;
+      w.p = oc->p_W;
+      w.n = n;
+      w.mu = c.pt.m_combinedFriction;
+      w.max_normal_n = NormalBound(oc->hand_body, oc->p_W, n);
+      contacts.push_back(w);
+      body_of.push_back(oc->hand_body);
+      return false;
+    });
+    const BodyModel& obj = tw_->object_model();
+    const Eigen::Vector3d com = ToEigen(tw_->object().getCenterOfMassPosition());
+    double rho = 0.0;
+    for (const auto& part : obj.parts_B)
+      for (const auto& v : part) rho = std::max(rho, v.norm());
+    a.valid = true;
+    a.contacts = static_cast<int>(contacts.size());
+    a.rho_m = rho;
+    for (const auto& c : contacts) a.bound_sum_n += c.max_normal_n;
+    a.epsilon = rho > 0 ? FerrariCannyEpsilon(contacts, com, rho) : 0.0;
+    // the disturbance wrenches the contacts must supply: m·a along the axes of G; for the rotations
+    // about G's axes through its origin, I·alpha and m·(alpha × (com - origin of G))
+    const Eigen::Matrix3d R_WG = X_WG_.linear();
+    const Eigen::Matrix3d R_WB = ToEigen(tw_->object().getWorldTransform()).linear();
+    const Eigen::Matrix3d I_W = R_WB * obj.inertia_B.asDiagonal() * R_WB.transpose();
+    a.min_scale = 1.0;
+    a.resists = true;
+    static const char* const kNames[] = {"x", "y", "z", "rx", "ry", "rz"};
+    for (int axis = 0; axis < 6; ++axis) {
+      for (const double sign : {1.0, -1.0}) {
+        Eigen::Vector3d f, tau;
+        if (axis < 3) {
+          f = obj.mass_kg * params_.linear_accel * sign * R_WG.col(axis);
+          tau.setZero();
+        } else {
+          const Eigen::Vector3d alpha = params_.angular_accel * sign * R_WG.col(axis - 3);
+          f = obj.mass_kg * alpha.cross(com - X_WG_.translation());
+          tau = I_W * alpha;
+        }
+        const ResistResult rr = ResistWrench(contacts, com, -f, -tau);  // the inertial load on the object
+        if (rr.scale < a.min_scale || (a.weakest.empty() && !rr.resisted)) {
+          a.min_scale = std::min(a.min_scale, rr.scale);
+          a.weakest = std::string(sign > 0 ? "+" : "-") + kNames[axis];
+        }
+        a.resists = a.resists && rr.resisted;
+      }
+    }
+  }
+
   int FingerOfDrive(const JointDrive& d) const { return hand_.FingerOfLink(hand_.bodies()[d.link + 1].urdf_link); }
 
   // largest object motion in the palm frame since the end of close
@@ -947,6 +1035,17 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   j["wall_seconds"] = wall_time ? nlohmann::json(r.wall_seconds) : nlohmann::json(nullptr);
   if (r.margin_m_s2) j["margin_m_s2"] = *r.margin_m_s2;
   j["X_WH_grasp"] = PoseToJson(r.X_WH_grasp);
+  if (r.analytic.valid) {
+    j["analytic"] = {{"contacts", r.analytic.contacts},
+                     {"epsilon", r.analytic.epsilon},
+                     {"rho_m", r.analytic.rho_m},
+                     {"resists_disturbance", r.analytic.resists},
+                     {"min_scale", r.analytic.min_scale},
+                     {"weakest", r.analytic.weakest},
+                     {"bound_sum_n", r.analytic.bound_sum_n}};
+  } else {
+    j["analytic"] = nullptr;
+  }
   return j;
 }
 

@@ -74,6 +74,8 @@ struct TrialParams {
   /// solver stops iterating when the squared residual falls below this (0: always all iterations)
   double solver_residual_threshold = 0.0;
   bool record_snapshots = true;
+  /// run the analytic check at the end of settle (TrialResult::analytic); ε costs about 15-80 ms
+  bool analytic = true;
   /// Throws InputError when a value is out of range.
   void Validate() const;
 };
@@ -119,6 +121,22 @@ struct WrenchResidual {
   double torque_rel_median = 0.0;  ///< median over the angular stretches
 };
 
+/// The analytic check of a trial (docs/physics.md, "Checks that do not depend on Bullet"): from the
+/// hand's contacts on the object at the end of settle alone (points, normals, the friction Bullet
+/// applied, normal-force bounds from the joints' torque limits), can forces inside the linearised
+/// friction cones resist each of the twelve disturbance wrenches (±x, ±y, ±z linear, ±x, ±y, ±z
+/// angular, as the disturb phase commands them)? And the Ferrari–Canny ε of the contact set.
+struct AnalyticCheck {
+  bool valid = false;        ///< false when the trial ended before the end of settle
+  int contacts = 0;          ///< contact points used (nearby points of one link merged)
+  double epsilon = 0.0;      ///< Ferrari–Canny ε (L1, torques over the object's radius from its COM)
+  double rho_m = 0.0;        ///< that radius, m
+  bool resists = false;      ///< every disturbance wrench can be balanced within the bounds
+  double min_scale = 0.0;    ///< smallest fraction of a disturbance wrench that can be balanced, [0, 1]
+  std::string weakest;       ///< the disturbance of min_scale: "+x", "-y", "+rx", ...
+  double bound_sum_n = 0.0;  ///< sum of the contacts' normal-force bounds, N
+};
+
 struct TrialResult {
   int index = 0;  ///< index of the grasp in the input
   Grasp grasp_O;
@@ -142,6 +160,7 @@ struct TrialResult {
   std::optional<double> margin_m_s2;  ///< holding margin (largest linear acceleration held)
   Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
   TrialSnapshot after_close, after_disturb;
+  AnalyticCheck analytic;  ///< the analytic check at the end of settle (TrialParams::analytic)
 };
 
 /// Runs one trial of grasp_O (expressed in the target frame O) in a fresh

@@ -118,3 +118,50 @@ TEST(PrismTrials, AGripBelowTheRequiredForceIsNotHeldAndSaysWhy) {
 
 }  // namespace
 }  // namespace graspsim::sim
+
+namespace graspsim::sim {
+namespace {
+
+TEST(PrismTrials, TorqueLimitsCutTenfoldSlip) {
+  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  p.hold_scale = 0.1;     // the holding torques and the thumb's limit at a tenth of the URDF efforts
+  p.linear_accel = 20.0;  // ten times the default disturbance: the full grip holds it, a tenth of it does not
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  TrialParams full = p;
+  full.hold_scale = 1.0;
+  const TrialResult strong = RunTrial(*Bar().world, grasps[0], full);
+  const TrialResult weak = RunTrial(*Bar().world, grasps[0], p);
+  EXPECT_EQ(strong.outcome, Outcome::kHeld) << strong.detail;
+  EXPECT_NE(weak.outcome, Outcome::kHeld) << weak.detail;
+  EXPECT_GT(weak.max_slip_from_close_m + weak.max_slip_from_close_rad * 0.05, 0.01) << weak.detail;
+}
+
+TEST(PrismTrials, AtAThousandTimesTheDisturbanceNothingHoldsAndTheAnalyticCheckAgrees) {
+  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  p.linear_accel *= 1000;  // 2000 m/s²: 400 N on a 0.2 kg bar
+  p.angular_accel *= 1000;
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  for (const auto& r : RunTrials(*Bar().world, grasps, p, 2)) {
+    EXPECT_NE(r.outcome, Outcome::kHeld) << "grasp " << r.index << ": " << r.detail;
+    if (!r.analytic.valid) continue;
+    EXPECT_FALSE(r.analytic.resists) << "grasp " << r.index;
+    EXPECT_LT(r.analytic.min_scale, 1.0);
+  }
+}
+
+TEST(PrismTrials, TheAnalyticCheckOfAFirmPinchResistsEveryDisturbanceWithForceClosure) {
+  const TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const TrialResult r = RunTrial(*Bar().world, grasps[0], p);
+  ASSERT_EQ(r.outcome, Outcome::kHeld) << r.detail;
+  ASSERT_TRUE(r.analytic.valid);
+  EXPECT_TRUE(r.analytic.resists);
+  EXPECT_DOUBLE_EQ(r.analytic.min_scale, 1.0);
+  EXPECT_GT(r.analytic.epsilon, 0.0);      // patches on both faces: force closure
+  EXPECT_GE(r.analytic.contacts, 4);       // at least a patch per side
+  EXPECT_GT(r.analytic.bound_sum_n, 2.0);  // newtons of grip available, against 0.4 N of load
+  EXPECT_NEAR(r.analytic.rho_m, 0.5 * std::sqrt(0.05 * 0.05 + 0.03 * 0.03 + 0.12 * 0.12), 1e-3);
+}
+
+}  // namespace
+}  // namespace graspsim::sim
