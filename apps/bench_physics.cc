@@ -65,7 +65,9 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
   sim::TrialParams legacy = params;
   legacy.squeeze_all_joints = true;
   int total = 0, held = 0, legacy_held = 0, variants = 0, stable = 0, conv_n = 0, conv_same = 0;
-  int analytic_agree = 0, analytic_resists = 0, analytic_valid = 0;
+  int analytic_agree = 0, analytic_resists = 0, analytic_valid = 0, dgb_n = 0, dgb_held = 0, dgb_agree = 0;
+  sim::TrialParams dgb = params;
+  dgb.protocol = sim::Protocol::kDexGraspBench;
   std::vector<double> eps_held, eps_not_held;
   double wall_trials = 0.0;
   nlohmann::json per_prism = nlohmann::json::array(), failures = nlohmann::json::array();
@@ -134,6 +136,19 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
       ++conv_n;
       conv_same += Held(fine_results[k]) == Held(results[sub_index[k]]);
     }
+    // the DexGraspBench protocol on every third grasp (every sixth with --quick)
+    std::vector<Grasp> dgb_grasps;
+    std::vector<size_t> dgb_index;
+    for (size_t i = 0; i < grasps.size(); i += ctx.quick ? 6 : 3) {
+      dgb_grasps.push_back(grasps[i]);
+      dgb_index.push_back(i);
+    }
+    const auto dgb_results = sim::RunTrials(*world, dgb_grasps, dgb, ctx.threads);
+    for (size_t k = 0; k < dgb_grasps.size(); ++k) {
+      ++dgb_n;
+      dgb_held += Held(dgb_results[k]);
+      dgb_agree += Held(dgb_results[k]) == Held(results[dgb_index[k]]);
+    }
     total += static_cast<int>(grasps.size());
     held += prism_held;
     legacy_held += prism_legacy;
@@ -171,6 +186,14 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
             {"what",
              "analytic verdict (contacts at the end of settle resist all 12 disturbance wrenches within "
              "the joints' torque bounds; no check = not held) against the simulated one"}}},
+          {"dexgraspbench",
+           {{"trials", dgb_n},
+            {"held", dgb_held},
+            {"held_rate", rate(dgb_held, dgb_n)},
+            {"same_verdict_as_graspsim", dgb_agree},
+            {"what",
+             "the DexGraspBench protocol (six world-axis forces of 10 m/s² x mass, 2 s each, 0.10 m / "
+             "180 deg) on every third grasp, against the graspsim protocol's verdict"}}},
           {"convergence",
            {{"trials", conv_n},
             {"same_verdict", conv_same},

@@ -64,6 +64,14 @@ std::optional<Phase> PhaseFromString(const std::string& name) {
   return std::nullopt;
 }
 
+const char* ToString(Protocol protocol) { return protocol == Protocol::kDexGraspBench ? "dexgraspbench" : "graspsim"; }
+
+std::optional<Protocol> ProtocolFromString(const std::string& name) {
+  if (name == "graspsim") return Protocol::kGraspsim;
+  if (name == "dexgraspbench") return Protocol::kDexGraspBench;
+  return std::nullopt;
+}
+
 void TrialParams::Validate() const {
   const auto pos = [](double v, const char* what) {
     if (!(v > 0.0) || !std::isfinite(v)) throw InputError("trial parameters", std::string(what) + " must be positive");
@@ -80,6 +88,11 @@ void TrialParams::Validate() const {
   if (!(min_hold_force_n >= 0) || !std::isfinite(min_hold_force_n))
     throw InputError("trial parameters", "min_hold_force_n must be >= 0");
   if (linear_accel < 0 || angular_accel < 0) throw InputError("trial parameters", "accelerations must be >= 0");
+  if (!(external_accel >= 0) || !std::isfinite(external_accel))
+    throw InputError("trial parameters", "external_accel must be >= 0");
+  pos(external_force_s, "external_force_s");
+  pos(external_translation_tol_m, "external_translation_tol_m");
+  pos(external_rotation_tol_rad, "external_rotation_tol_rad");
   if (backoff_m < 0) throw InputError("trial parameters", "backoff_m must be >= 0");
 }
 
@@ -687,6 +700,47 @@ class TrialState {
     return std::nullopt;
   }
 
+  // the DexGraspBench disturbance of one direction (0..5: -x, +x, -y, +y, -z, +z of W): the palm held
+  // where it is, an external force of external_accel × mass on the object for external_force_s; the
+  // object's translation and rotation from its initial pose (before the approach) decide
+  TrialResult::Direction ExternalForce(int direction) {
+    static const char* const kAxes[] = {"-x", "+x", "-y", "+y", "-z", "+z"};
+    TrialResult::Direction d;
+    d.axis = kAxes[direction];
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[direction / 2] = direction % 2 ? 1.0 : -1.0;
+    ext_force_W_ = tw_->object_model().mass_kg * params_.external_accel * e;
+    const Eigen::Isometry3d X_WO0 = model_.target().X_WO;
+    const int n = std::max(1, static_cast<int>(std::lround(params_.external_force_s / dt_)));
+    double min_normal = std::numeric_limits<double>::infinity();
+    d.passed = true;
+    for (int k = 0; k < n; ++k) {
+      if (!Step(r_.X_WH_grasp, r_.X_WH_grasp, hold_)) {
+        d.passed = false;
+        unstable_phase_ = true;
+        break;
+      }
+      const Eigen::Isometry3d X_WO = tw_->X_WO();
+      d.slip_m = std::max(d.slip_m, (X_WO.translation() - X_WO0.translation()).norm());
+      d.slip_rad = std::max(d.slip_rad, RotationAngleBetween(X_WO0, X_WO));
+      const auto f = FingerNormals();
+      double fingers = 0.0;
+      for (size_t i = 1; i < f.size(); ++i) fingers += f[i];
+      min_normal = std::min(min_normal, std::min(f[0], fingers));
+      if (d.slip_m >= params_.external_translation_tol_m || d.slip_rad >= params_.external_rotation_tol_rad) {
+        d.passed = false;
+        if (params_.stop_early) break;
+      }
+    }
+    ext_force_W_.setZero();
+    r_.min_normal_force_n = std::isfinite(min_normal) ? min_normal : 0.0;
+    r_.contact_links = cs_.touching_links;
+    if (params_.record_snapshots) r_.after_disturb = Snapshot(*tw_, t_);
+    return d;
+  }
+  bool unstable_phase() const { return unstable_phase_; }
+  Ending UnstableEnding() const { return Unstable(Phase::kDisturb); }
+
   // verdict after a complete disturb
   // held: within the slip tolerances both from the end of settle and from the end of close, at least two
   // hand links touching at the end, and thumb and opposing fingers each above min_hold_force_n throughout
@@ -769,6 +823,7 @@ class TrialState {
       if (b > 0) mb.addJointTorque(i, -b * mb.getJointVel(i));
     }
     for (const auto& [link, tau] : torques) mb.addJointTorque(link, tau);
+    if (!ext_force_W_.isZero()) tw_->object().applyCentralForce(ToBt(ext_force_W_));
     tw_->DrivePalm(X_now, X_next);
     tw_->Step();
     t_ += dt_;
@@ -902,14 +957,81 @@ class TrialState {
   Eigen::Isometry3d X_HO_close_ = Eigen::Isometry3d::Identity();  // object in the palm at the end of close
   std::vector<double> close_forces_;                              // per finger at the end of close, N
   bool lost_ = false;
-  bool lost_contact_ = false;  // lost because no hand link touched for 50 ms
+  bool lost_contact_ = false;                              // lost because no hand link touched for 50 ms
+  Eigen::Vector3d ext_force_W_ = Eigen::Vector3d::Zero();  // external force on the object each step, N
+  bool unstable_phase_ = false;                            // ExternalForce ended on an unstable state
 };
+
+}  // namespace
+
+namespace {
+
+// The DexGraspBench protocol: per direction a fresh grasp (pre-grasp, approach, close, settle) and the
+// external force; the first direction that fails ends the trial. The result keeps the first grasp's
+// close snapshot and forces, the last direction's disturb snapshot, and the largest slip.
+TrialResult RunDexGraspBench(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params) {
+  TrialResult r;
+  double sim_seconds = 0.0;
+  long steps = 0;
+  std::optional<Ending> end;
+  for (int direction = 0; direction < 6 && !end; ++direction) {
+    TrialResult rd;
+    {
+      TrialState s(world, grasp_O, params, rd);
+      for (const auto phase : {&TrialState::PreGrasp, &TrialState::Approach, &TrialState::Close, &TrialState::Settle}) {
+        if ((end = (s.*phase)())) break;
+      }
+      if (!end) {
+        const TrialResult::Direction d = s.ExternalForce(direction);
+        rd.directions.push_back(d);
+        if (s.unstable_phase()) {
+          end = s.UnstableEnding();
+        } else if (!d.passed) {
+          end = Ending{Outcome::kLost, Phase::kDisturb,
+                       "DexGraspBench: pushed along " + d.axis + " with " +
+                           Fmt(world.target().mass_kg * params.external_accel) + " N the object moved " +
+                           Fmt(d.slip_m * 1000) + " mm, " + Fmt(d.slip_rad * 180 / M_PI) + " deg (limits " +
+                           Fmt(params.external_translation_tol_m * 1000) + " mm, " +
+                           Fmt(params.external_rotation_tol_rad * 180 / M_PI) + " deg)"};
+        }
+      }
+      sim_seconds += s.time_s();
+    }
+    steps += rd.steps;
+    if (direction == 0) {
+      r = rd;
+    } else {
+      r.directions.insert(r.directions.end(), rd.directions.begin(), rd.directions.end());
+      r.after_disturb = rd.after_disturb;
+      r.min_normal_force_n = std::min(r.min_normal_force_n, rd.min_normal_force_n);
+      r.contact_links = rd.contact_links;
+      r.max_slip_from_close_m = std::max(r.max_slip_from_close_m, rd.max_slip_from_close_m);
+      r.max_slip_from_close_rad = std::max(r.max_slip_from_close_rad, rd.max_slip_from_close_rad);
+    }
+  }
+  for (const auto& d : r.directions) {
+    r.max_slip_m = std::max(r.max_slip_m, d.slip_m);
+    r.max_slip_rad = std::max(r.max_slip_rad, d.slip_rad);
+  }
+  if (!end) end = Ending{Outcome::kHeld, Phase::kNone, ""};
+  r.outcome = end->outcome;
+  r.failed_phase = end->phase;
+  r.detail = end->detail;
+  r.sim_seconds = sim_seconds;
+  r.steps = steps;
+  return r;
+}
 
 }  // namespace
 
 TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params) {
   const auto wall0 = std::chrono::steady_clock::now();
   params.Validate();
+  if (params.protocol == Protocol::kDexGraspBench) {
+    TrialResult r = RunDexGraspBench(world, grasp_O, params);
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return r;
+  }
   TrialResult r;
   std::optional<Ending> end;
   {
@@ -1035,6 +1157,12 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   j["wall_seconds"] = wall_time ? nlohmann::json(r.wall_seconds) : nlohmann::json(nullptr);
   if (r.margin_m_s2) j["margin_m_s2"] = *r.margin_m_s2;
   j["X_WH_grasp"] = PoseToJson(r.X_WH_grasp);
+  if (!r.directions.empty()) {
+    nlohmann::json dirs = nlohmann::json::array();
+    for (const auto& d : r.directions)
+      dirs.push_back({{"axis", d.axis}, {"slip_m", d.slip_m}, {"slip_rad", d.slip_rad}, {"passed", d.passed}});
+    j["directions"] = dirs;
+  }
   if (r.analytic.valid) {
     j["analytic"] = {{"contacts", r.analytic.contacts},
                      {"epsilon", r.analytic.epsilon},

@@ -34,8 +34,26 @@ const char* ToString(Phase phase);
 std::optional<Outcome> OutcomeFromString(const std::string& name);
 std::optional<Phase> PhaseFromString(const std::string& name);
 
+/// The disturbance protocol (docs/physics.md, "Protocols"). kGraspsim: the palm shakes the grasp
+/// along and about the axes of G (bang-bang pulses) and the verdict uses the slip in the palm, the
+/// grip forces and the contacts. kDexGraspBench: the zero-gravity force-closure test of DexGraspBench
+/// (BODex, ICRA 2025): for each of -x, +x, -y, +y, -z, +z of W in turn the grasp is made afresh and
+/// an external force of 10 m/s² × the object's mass pushes the object for 2 s with the palm held
+/// still; a direction passes while the object stays within 0.10 m and 180° of its initial pose, the
+/// grasp passes (held) when all six do, stopping at the first failure.
+enum class Protocol { kGraspsim, kDexGraspBench };
+/// "graspsim", "dexgraspbench"
+const char* ToString(Protocol protocol);
+std::optional<Protocol> ProtocolFromString(const std::string& name);
+
 /// Trial parameters; defaults documented in docs/physics.md.
 struct TrialParams {
+  Protocol protocol = Protocol::kGraspsim;
+  // the DexGraspBench protocol (kDexGraspBench)
+  double external_accel = 10.0;              ///< m/s²: the external force is this × the object's mass
+  double external_force_s = 2.0;             ///< s per direction
+  double external_translation_tol_m = 0.10;  ///< a direction fails beyond this object translation
+  double external_rotation_tol_rad = M_PI;   ///< or this rotation (180°: any rotation passes)
   // disturbance and verdict (docs/design.md §5 defaults; TrialParamsFromScene copies the scene's)
   double linear_accel = 2.0;        ///< m/s² palm acceleration along ±x, ±y, ±z of H
   double angular_accel = 20.0;      ///< rad/s² palm rotation about H's axes through G
@@ -161,6 +179,14 @@ struct TrialResult {
   Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
   TrialSnapshot after_close, after_disturb;
   AnalyticCheck analytic;  ///< the analytic check at the end of settle (TrialParams::analytic)
+  /// kDexGraspBench: per direction tried ("-x", "+x", ...; stops at the first failure), the largest
+  /// object translation (m) and rotation (rad) from its initial pose, and whether it passed
+  struct Direction {
+    std::string axis;
+    double slip_m = 0.0, slip_rad = 0.0;
+    bool passed = false;
+  };
+  std::vector<Direction> directions;
 };
 
 /// Runs one trial of grasp_O (expressed in the target frame O) in a fresh

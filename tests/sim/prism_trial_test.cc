@@ -165,3 +165,35 @@ TEST(PrismTrials, TheAnalyticCheckOfAFirmPinchResistsEveryDisturbanceWithForceCl
 
 }  // namespace
 }  // namespace graspsim::sim
+
+namespace graspsim::sim {
+namespace {
+
+TEST(DexGraspBenchProtocol, AFirmBarPinchPassesAllSixDirectionsAndAWeakOneFailsNamingTheDirection) {
+  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  p.protocol = Protocol::kDexGraspBench;
+  p.external_force_s = 0.5;  // DexGraspBench pushes for 2 s; half a second keeps the test short
+  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const TrialResult firm = RunTrial(*Bar().world, grasps[0], p);
+  EXPECT_EQ(firm.outcome, Outcome::kHeld) << firm.detail;
+  ASSERT_EQ(firm.directions.size(), 6u);
+  for (const auto& d : firm.directions) {
+    EXPECT_TRUE(d.passed) << d.axis;
+    EXPECT_LT(d.slip_m, 0.01) << d.axis;  // 2 N on a firm pinch moves the bar millimetres, not 10 cm
+  }
+  EXPECT_EQ(firm.directions[0].axis, "-x");
+  EXPECT_EQ(firm.directions[5].axis, "+z");
+
+  p.external_accel = 500.0;  // 100 N, five times the thumb's grip: no pinch of this hand resists it
+  const TrialResult weak = RunTrial(*Bar().world, grasps[0], p);
+  EXPECT_EQ(weak.outcome, Outcome::kLost) << weak.detail;
+  ASSERT_EQ(weak.directions.size(), 1u);  // stops at the first failing direction
+  EXPECT_FALSE(weak.directions[0].passed);
+  EXPECT_GE(weak.directions[0].slip_m, p.external_translation_tol_m);
+  EXPECT_NE(weak.detail.find("-x"), std::string::npos) << weak.detail;
+  EXPECT_EQ(ProtocolFromString("dexgraspbench"), Protocol::kDexGraspBench);
+  EXPECT_FALSE(ProtocolFromString("dexnet").has_value());
+}
+
+}  // namespace
+}  // namespace graspsim::sim
