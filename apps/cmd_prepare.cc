@@ -41,15 +41,6 @@ nlohmann::json Matrix(const Eigen::Matrix3d& m) {
   return rows;
 }
 
-void MakeDirectory(const std::string& dir) {
-  struct stat st {};
-  if (::stat(dir.c_str(), &st) == 0) {
-    if (!S_ISDIR(st.st_mode)) throw InputError(dir, "exists and is not a folder");
-    return;
-  }
-  if (::mkdir(dir.c_str(), 0775) != 0) throw InputError(dir, "cannot create the output folder");
-}
-
 nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, double seconds) {
   const sim::MeshCheck check = sim::CheckMesh(b.mesh_O);
   const auto box = sim::Bounds(b.mesh_O);

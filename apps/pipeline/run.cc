@@ -34,15 +34,6 @@ using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-void MakeDirectory(const std::string& dir) {
-  struct stat st {};
-  if (::stat(dir.c_str(), &st) == 0) {
-    if (!S_ISDIR(st.st_mode)) throw InputError(dir, "exists and is not a folder");
-    return;
-  }
-  if (::mkdir(dir.c_str(), 0775) != 0) throw InputError(dir, "cannot create the output folder");
-}
-
 // "<digits>" as a pid, or -1
 long ParsePid(const std::string& digits) {
   if (digits.empty() || digits.size() > 9) return -1;

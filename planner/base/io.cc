@@ -257,4 +257,13 @@ nlohmann::json ReadJsonFile(const std::string& path) {
   }
 }
 
+void MakeDirectory(const std::string& dir) {
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) == 0) {
+    if (!S_ISDIR(st.st_mode)) throw InputError(dir, "exists and is not a folder");
+    return;
+  }
+  if (::mkdir(dir.c_str(), 0775) != 0) throw InputError(dir, "cannot create the output folder");
+}
+
 }  // namespace graspsim

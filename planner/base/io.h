@@ -60,4 +60,8 @@ nlohmann::json ReadJsonFile(const std::string& path);
 /// prefix, for InputError texts.
 std::string JsonExceptionText(const std::exception& e);
 
+/// Creates the output folder `dir` (one level, mode 0775) unless it is already a folder. Throws
+/// InputError(dir, ...) when it exists and is not a folder or cannot be created.
+void MakeDirectory(const std::string& dir);
+
 }  // namespace graspsim
