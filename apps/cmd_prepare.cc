@@ -1,5 +1,4 @@
 // graspsim prepare: what the simulator will use for a mesh, computed by the same code as run.
-#include <sys/stat.h>
 
 #include <chrono>
 #include <cmath>
