@@ -1,6 +1,7 @@
 // graspsim simulate: execute planned grasps in the zero-gravity Bullet world (docs/design.md §5).
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "apps/cli.h"
 #include "base/diagnostics.h"
@@ -8,6 +9,8 @@
 #include "base/grasp.h"
 #include "base/io.h"
 #include "pipeline/simulate.h"
+#include "sim/robustness.h"
+#include "sim/scene.h"
 #include "sim/world_model.h"
 
 namespace graspsim::app {
@@ -22,6 +25,12 @@ struct SimulateOptions {
   int top = 0;
   bool margin = false;
   bool no_wall_time = false;
+  // robustness (docs/robustness.md): each given option overrides the scene's trial.robustness
+  int robustness = 0;
+  double position_sigma_m = 0.0, rotation_sigma_deg = 0.0, friction_range = 0.0, mass_range = 0.0;
+  bool best_by_robustness = false;
+  CLI::Option *robustness_opt = nullptr, *position_sigma_opt = nullptr, *rotation_sigma_opt = nullptr,
+              *friction_range_opt = nullptr, *mass_range_opt = nullptr;
   CommonOptions common;
   CacheOption cache;
 };
@@ -41,6 +50,9 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
       "(palm accelerated along +-x, +-y, +-z and rotated about its axes; magnitudes from the scene's trial\n"
       "section, defaults 2 m/s^2 and 20 rad/s^2), verdict: held, slipped, lost, no_contact, collision,\n"
       "unreachable or unstable. Results are identical for any --threads. Exit 3 when no grasp is held.\n"
+      "With --robustness N each grasp is also repeated N times under seeded perturbations (grasp frame\n"
+      "offset N(0, 2 mm) per axis and turned N(0, 2 deg) about a random axis, target friction and mass\n"
+      "x U(0.8, 1.2)); trials[i].robustness.fraction is the share held (docs/robustness.md).\n"
       "See docs/physics.md. trials.json's grasps_file is --grasps as given.");
   sub->add_option("--scene", o->scene, "Scene file (YAML, docs/design.md §7)")->required();
   sub->add_option("--grasps", o->grasps,
@@ -54,15 +66,57 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
   sub->add_flag("--margin", o->margin,
                 "Also find each held grasp's holding margin (largest linear acceleration held, by bisection)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall_seconds as null (byte-identical reruns)");
+  const std::string limits = std::to_string(sim::kMaxRobustnessSamples);
+  o->robustness_opt = sub->add_option("--robustness", o->robustness,
+                                      "Also repeat each grasp N times (1.." + limits +
+                                          ") under seeded perturbations of the grasp pose, the target's friction "
+                                          "and mass, and report the fraction held (docs/robustness.md)");
+  o->position_sigma_opt = sub->add_option("--robustness-position-sigma-m", o->position_sigma_m,
+                                          "Robustness: standard deviation of the grasp frame's offset along each "
+                                          "of its axes, m (default 0.002)");
+  o->rotation_sigma_opt = sub->add_option("--robustness-rotation-sigma-deg", o->rotation_sigma_deg,
+                                          "Robustness: standard deviation of the grasp frame's rotation about a "
+                                          "random axis, degrees (default 2)");
+  o->friction_range_opt = sub->add_option("--robustness-friction-range", o->friction_range,
+                                          "Robustness: target friction x U(1-r, 1+r), r in [0, 1) (default 0.2)");
+  o->mass_range_opt = sub->add_option("--robustness-mass-range", o->mass_range,
+                                      "Robustness: target mass and inertia x U(1-r, 1+r), r in [0, 1) (default 0.2)");
+  sub->add_flag("--best-by-robustness", o->best_by_robustness,
+                "summary.best_held: the held grasp with the highest robustness (ties: lowest index) instead of "
+                "the first held (needs --robustness or the scene's trial.robustness)");
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     const int threads = ApplyCommonOptions(o->common);
+    // the robustness options alone first (one line naming the option, nothing read or written)
+    const auto check = [](const CLI::Option* opt, sim::RobustnessKey key, double value) {
+      if (opt->count() == 0) return;
+      const std::string problem = sim::RobustnessValueProblem(key, value);
+      if (!problem.empty()) throw InputError(opt->get_name(), problem);
+    };
+    check(o->robustness_opt, sim::RobustnessKey::kSamples, o->robustness);
+    check(o->position_sigma_opt, sim::RobustnessKey::kPositionSigma, o->position_sigma_m);
+    check(o->rotation_sigma_opt, sim::RobustnessKey::kRotationSigma, o->rotation_sigma_deg);
+    check(o->friction_range_opt, sim::RobustnessKey::kFrictionRange, o->friction_range);
+    check(o->mass_range_opt, sim::RobustnessKey::kMassRange, o->mass_range);
     CheckWritablePath(o->out);
     if (!o->forces.empty()) CheckWritablePath(o->forces);
     // inputs: all validated before any trial runs
     Diagnostics diag(StderrSink(o->common.quiet));
-    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o->scene), &diag, sim::CompileOptions{o->cache.Resolve()});
+    const sim::Scene scene = sim::LoadScene(o->scene);
+    sim::RobustnessParams robustness = scene.trial.robustness;
+    if (o->robustness_opt->count()) robustness.samples = o->robustness;
+    if (o->position_sigma_opt->count()) robustness.position_sigma_m = o->position_sigma_m;
+    if (o->rotation_sigma_opt->count()) robustness.rotation_sigma_deg = o->rotation_sigma_deg;
+    if (o->friction_range_opt->count()) robustness.friction_range = o->friction_range;
+    if (o->mass_range_opt->count()) robustness.mass_range = o->mass_range;
+    if (o->best_by_robustness) robustness.best_by_robustness = true;
+    const bool sigma_given = o->position_sigma_opt->count() || o->rotation_sigma_opt->count() ||
+                             o->friction_range_opt->count() || o->mass_range_opt->count();
+    if (robustness.samples == 0 && (o->best_by_robustness || sigma_given))
+      throw InputError(o->best_by_robustness ? "--best-by-robustness" : "--robustness-*",
+                       "needs --robustness N (or trial.robustness.samples in the scene)");
+    const auto world_model = sim::WorldModel::Compile(scene, &diag, sim::CompileOptions{o->cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);
     pipeline::SimulateParams p;
@@ -70,6 +124,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     p.margin = o->margin;
     p.threads = threads;
     p.seed = o->common.seed;
+    p.robustness = robustness;
     const pipeline::SimulateResult r = pipeline::Simulate(world, set, p, o->grasps, &diag);
 
     // output
@@ -79,6 +134,17 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     if (!o->common.quiet) {
       std::fprintf(stderr, "simulate: %zu trials, %d held, %.2f s simulated in %.2f s\n", r.trials.size(), r.held,
                    j["summary"]["sim_seconds"].get<double>(), r.wall_seconds);
+      if (r.robustness) {
+        std::string line = "simulate: robustness (" + std::to_string(r.robustness->params.samples) + " samples):";
+        for (const auto& g : r.robustness->grasps) {
+          char buf[48];
+          std::snprintf(buf, sizeof buf, " #%d %.2f", g.index, g.fraction);
+          line += buf;
+        }
+        if (r.robustness->params.best_by_robustness)
+          line += r.best_held >= 0 ? "; best held by robustness #" + std::to_string(r.best_held) : "; none held";
+        std::fprintf(stderr, "%s\n", line.c_str());
+      }
     }
     exit_code = r.held > 0 ? kDone : kNegative;
   });

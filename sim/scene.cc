@@ -10,6 +10,7 @@
 #include "base/io.h"
 #include "base/pose.h"
 #include "sim/mass_properties.h"
+#include "sim/robustness.h"
 
 namespace graspsim::sim {
 
@@ -283,7 +284,7 @@ Scene LoadScene(const std::string& path) {
   }
   // trial
   if (const YAML::Node t = root["trial"]) {
-    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance"});
+    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness"});
     if (t["linear_accel"]) s.trial.linear_accel = c.Num(t["linear_accel"], "trial.linear_accel");
     if (t["angular_accel"]) s.trial.angular_accel = c.Num(t["angular_accel"], "trial.angular_accel");
     if (s.trial.linear_accel < 0) c.Fail(t["linear_accel"], "trial.linear_accel must be >= 0");
@@ -294,6 +295,28 @@ Scene LoadScene(const std::string& path) {
         s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
       if (tol["rotation_deg"])
         s.trial.rotation_tol_deg = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg");
+    }
+    if (const YAML::Node rb = t["robustness"]) {
+      // docs/robustness.md; the limits are sim/robustness.h's, as for simulate --robustness
+      c.Keys(
+          rb, "trial.robustness",
+          {"samples", "position_sigma_m", "rotation_sigma_deg", "friction_range", "mass_range", "best_by_robustness"});
+      if (!rb["samples"]) c.Fail(rb, "trial.robustness needs samples (perturbed repeats per grasp)");
+      RobustnessParams& r = s.trial.robustness;
+      const auto value = [&](const char* key, RobustnessKey which) {
+        const std::string what = std::string("trial.robustness.") + key;
+        const double v = which == RobustnessKey::kSamples ? c.Int(rb[key], what) : c.Num(rb[key], what);
+        const std::string problem = RobustnessValueProblem(which, v);
+        if (!problem.empty()) c.Fail(rb[key], what + " " + problem);
+        return v;
+      };
+      r.samples = static_cast<int>(value("samples", RobustnessKey::kSamples));
+      if (rb["position_sigma_m"]) r.position_sigma_m = value("position_sigma_m", RobustnessKey::kPositionSigma);
+      if (rb["rotation_sigma_deg"]) r.rotation_sigma_deg = value("rotation_sigma_deg", RobustnessKey::kRotationSigma);
+      if (rb["friction_range"]) r.friction_range = value("friction_range", RobustnessKey::kFrictionRange);
+      if (rb["mass_range"]) r.mass_range = value("mass_range", RobustnessKey::kMassRange);
+      if (rb["best_by_robustness"])
+        r.best_by_robustness = c.Bool(rb["best_by_robustness"], "trial.robustness.best_by_robustness");
     }
   }
   return s;

@@ -70,11 +70,26 @@ struct ScenePlannerParams {
   double min_width_m = 0.01;
 };
 
+/// Robustness sampling (sim/robustness.h, docs/robustness.md): each grasp repeated `samples` times
+/// under seeded perturbations of the grasp pose, the target's friction and its mass. Scene
+/// `trial.robustness`, command line `simulate --robustness N` and its `--robustness-*` options.
+struct RobustnessParams {
+  int samples = 0;                  ///< perturbed repeats per grasp; 0: off (1..kMaxRobustnessSamples when on)
+  double position_sigma_m = 0.002;  ///< standard deviation of the grasp frame's offset along each axis of G, m
+  double rotation_sigma_deg = 2.0;  ///< standard deviation of the grasp frame's rotation angle (random axis), deg
+  double friction_range = 0.2;      ///< target friction x U(1 - r, 1 + r), r in [0, 1)
+  double mass_range = 0.2;          ///< target mass (and inertia) x U(1 - r, 1 + r), r in [0, 1)
+  /// summary.best_held: the held grasp with the highest robustness (ties: lowest index) instead of
+  /// the first held grasp
+  bool best_by_robustness = false;
+};
+
 struct SceneTrialParams {
   double linear_accel = 2.0;    ///< m/s², palm disturbance
   double angular_accel = 20.0;  ///< rad/s²
   double translation_tol_m = 0.01;
   double rotation_tol_deg = 10.0;
+  RobustnessParams robustness;  ///< trial.robustness (samples 0 when the scene has none)
 };
 
 struct Scene {

@@ -25,9 +25,14 @@ int BestHeldTrial(const std::vector<TrialResult>& trials) {
   return -1;
 }
 
+int BestHeldTrial(const std::vector<TrialResult>& trials, const RobustnessRun* robustness) {
+  if (robustness != nullptr && robustness->params.best_by_robustness) return MostRobustHeldTrial(trials, *robustness);
+  return BestHeldTrial(trials);
+}
+
 nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params,
                               const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
-                              double wall_seconds) {
+                              double wall_seconds, const RobustnessRun* robustness) {
   const Scene& scene = world.scene();
   const HandModel& hand = world.hand();
   nlohmann::json j;
@@ -51,33 +56,59 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
                  {"hold_fraction", params.hold_fraction},
                  {"min_hold_force_n", params.min_hold_force_n},
                  {"squeeze_all_joints", params.squeeze_all_joints}};
+  if (robustness != nullptr) j["params"]["robustness"] = RobustnessParamsToJson(robustness->params);
   nlohmann::json arr = nlohmann::json::array();
   double sim_total = 0.0;
   for (const auto& r : trials) {
-    arr.push_back(TrialToJson(r, wall_time));
+    nlohmann::json t = TrialToJson(r, wall_time);
+    if (robustness != nullptr) {
+      const GraspRobustness* g = robustness->Find(r.index);
+      t["robustness"] = g ? GraspRobustnessToJson(*g, wall_time) : nlohmann::json(nullptr);
+    }
+    arr.push_back(std::move(t));
     sim_total += r.sim_seconds;
   }
   j["trials"] = arr;
-  const int best = BestHeldTrial(trials);
+  const int best = BestHeldTrial(trials, robustness);
   j["summary"] = {{"trials", trials.size()},
                   {"outcomes", OutcomeCounts(trials)},
                   {"best_held", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)},
                   {"sim_seconds", sim_total}};
+  if (robustness != nullptr) {
+    int samples = 0, held = 0;
+    double sim_seconds = 0.0;
+    for (const auto& g : robustness->grasps) {
+      samples += g.samples;
+      held += g.held;
+      sim_seconds += g.sim_seconds;
+    }
+    j["summary"]["best_by"] = robustness->params.best_by_robustness ? "robustness" : "first_held";
+    j["summary"]["robustness"] = {
+        {"samples", samples},
+        {"held", held},
+        {"sim_seconds", sim_seconds},
+        {"wall_seconds", wall_time ? nlohmann::json(robustness->wall_seconds) : nlohmann::json(nullptr)}};
+  }
   j["wall_seconds"] = wall_time ? nlohmann::json(wall_seconds) : nlohmann::json(nullptr);
   return j;
 }
 
-std::string ForcesCsv(const std::vector<TrialResult>& trials) {
+std::string ForcesCsv(const std::vector<TrialResult>& trials, const RobustnessRun* robustness) {
   std::ostringstream s;
   s.precision(9);
   s << "trial,outcome";
   if (!trials.empty())
     for (const auto& [name, f] : trials[0].finger_forces_n) s << "," << name << "_n";
-  s << ",min_normal_force_n,max_slip_m,max_slip_rad\n";
+  s << ",min_normal_force_n,max_slip_m,max_slip_rad" << (robustness ? ",robustness" : "") << "\n";
   for (const auto& r : trials) {
     s << r.index << "," << ToString(r.outcome);
     for (const auto& [name, f] : r.finger_forces_n) s << "," << f;
-    s << "," << r.min_normal_force_n << "," << r.max_slip_m << "," << r.max_slip_rad << "\n";
+    s << "," << r.min_normal_force_n << "," << r.max_slip_m << "," << r.max_slip_rad;
+    if (robustness) {
+      s << ",";
+      if (const GraspRobustness* g = robustness->Find(r.index)) s << g->fraction;
+    }
+    s << "\n";
   }
   return s.str();
 }

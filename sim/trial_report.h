@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/robustness.h"
 #include "sim/trial.h"
 
 namespace graspsim::sim {
@@ -17,12 +18,19 @@ nlohmann::json OutcomeCounts(const std::vector<TrialResult>& trials);
 /// Index of the first held trial, or -1.
 int BestHeldTrial(const std::vector<TrialResult>& trials);
 
+/// summary.best_held: the first held trial, or with `robustness` whose params say
+/// best_by_robustness the most robust held trial (MostRobustHeldTrial); -1 when none is held.
+int BestHeldTrial(const std::vector<TrialResult>& trials, const RobustnessRun* robustness);
+
 /// trials.json: scene, hand, frame O, seed, params, trials, summary (scene and
 /// hand from the compiled world). With
 /// `wall_time` false every wall-clock figure is null (byte-identical reruns).
+/// With `robustness` (docs/robustness.md): params.robustness, trials[i].robustness,
+/// summary.best_by ("robustness" or "first_held") and summary.robustness {samples, held,
+/// sim_seconds, wall_seconds}; without it the document is as before.
 nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params,
                               const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
-                              double wall_seconds);
+                              double wall_seconds, const RobustnessRun* robustness = nullptr);
 
 /// What physics uses for a compiled body, without process-dependent fields
 /// (no timing, no cache use), so reports stay byte-identical: {"surrogate",
@@ -31,7 +39,8 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
 /// "max_hulls_to_mesh_mm"}}.
 nlohmann::json BodyModelJson(const BodyModel& body);
 
-/// Per-trial finger forces as CSV (trial, outcome, one column per finger, ...).
-std::string ForcesCsv(const std::vector<TrialResult>& trials);
+/// Per-trial finger forces as CSV (trial, outcome, one column per finger, ...); with
+/// `robustness` a last column `robustness` (the trial's fraction held, empty when it has none).
+std::string ForcesCsv(const std::vector<TrialResult>& trials, const RobustnessRun* robustness = nullptr);
 
 }  // namespace graspsim::sim

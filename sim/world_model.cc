@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "base/error.h"
@@ -157,6 +158,21 @@ std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const 
     w->obstacles_.push_back(std::move(m));
   }
   w->planner_friction_ = PlannerFriction(scene);
+  return w;
+}
+
+std::shared_ptr<const WorldModel> WorldModel::WithTargetScaled(double mass_scale, double friction_scale) const {
+  if (!std::isfinite(mass_scale) || !(mass_scale > 0.0))
+    throw InputError("WorldModel::WithTargetScaled", "mass scale must be positive and finite, got " + Fmt(mass_scale));
+  if (!std::isfinite(friction_scale) || friction_scale < 0.0)
+    throw InputError("WorldModel::WithTargetScaled",
+                     "friction scale must be >= 0 and finite, got " + Fmt(friction_scale));
+  std::shared_ptr<WorldModel> w(new WorldModel(*this));
+  BodyModel& b = w->objects_.at(scene_.target_index);
+  b.mass_kg *= mass_scale;
+  b.inertia_B *= mass_scale;  // same shape and mass distribution: the moments scale with the mass
+  b.friction *= friction_scale;
+  if (!scene_.planner.friction) w->planner_friction_ = w->friction_.HandContact(b.friction);
   return w;
 }
 

@@ -143,6 +143,18 @@ class WorldModel {
   /// else friction().HandContact(target().friction).
   double planner_friction() const { return planner_friction_; }
 
+  /// A perturbed copy for robustness sampling (sim/robustness.h): this model with the target's mass
+  /// multiplied by `mass_scale` (its principal moments with it: the same shape and mass
+  /// distribution, so X_OB stays) and its own friction coefficient by `friction_scale` (contacts
+  /// combine it with the hand's as FrictionModel says; planner_friction() follows unless the scene
+  /// fixes planner.friction). Cheap: nothing is loaded, recompiled or re-decomposed; it copies the
+  /// compiled values (meshes, convex parts, hand: for the 12-triangle bar about 0.1 ms, for a
+  /// 10k-triangle target a few ms, against ~0.3 s for one trial) and changes three fields of the
+  /// target's BodyModel. The convex parts, meshes, obstacles and hand are equal to this model's.
+  /// scene() stays the scene as loaded. Throws InputError unless mass_scale > 0 and
+  /// friction_scale >= 0 (both finite).
+  std::shared_ptr<const WorldModel> WithTargetScaled(double mass_scale, double friction_scale) const;
+
  private:
   WorldModel() = default;
   Scene scene_;

@@ -98,6 +98,10 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
   r.grasps_O = GraspsInTargetFrame(set, world, source);
   if (p.top > 0 && static_cast<int>(r.grasps_O.size()) > p.top) r.grasps_O.resize(p.top);
   r.trial_params = sim::TrialParamsFromScene(world.scene());
+  const sim::RobustnessParams rp = p.robustness.value_or(world.scene().trial.robustness);
+  sim::ValidateRobustnessParams(rp, "robustness");
+  if (rp.best_by_robustness && rp.samples < 1)
+    throw InputError("robustness", "best_by_robustness needs samples >= 1 (perturbed repeats per grasp)");
 
   // trials, then margins of the held ones
   const auto t0 = Clock::now();
@@ -134,19 +138,32 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
     for (auto& th : pool) th.join();
     for (size_t i = 0; i < held.size(); ++i) r.trials[held[i]].margin_m_s2 = margins[i];
   }
+  if (rp.samples > 0) {
+    ProgressReporter sample_progress(diagnostics, "robustness samples", n * static_cast<size_t>(rp.samples));
+    sim::RobustnessObserver on_sample;
+    if (diagnostics != nullptr)
+      on_sample = [&](size_t, size_t, const sim::RobustnessSample& s) {
+        sample_progress.Done("#" + std::to_string(s.perturbation.grasp) + " sample " +
+                             std::to_string(s.perturbation.sample) + " " + sim::ToString(s.outcome));
+      };
+    r.robustness = sim::RunRobustness(world, r.grasps_O, r.trial_params, rp, p.seed, p.threads, on_sample);
+  }
   r.wall_seconds = Since(t0);
-  r.best_held = sim::BestHeldTrial(r.trials);
+  r.best_held = sim::BestHeldTrial(r.trials, r.robustness ? &*r.robustness : nullptr);
   for (const auto& t : r.trials) r.held += t.outcome == sim::Outcome::kHeld;
   return r;
 }
 
 nlohmann::json SimulateToJson(const SimulateResult& r, const sim::WorldModel& world, const std::string& grasps_file,
                               bool wall_time) {
-  nlohmann::json j = sim::TrialsDocument(world, r.trial_params, r.trials, r.seed, wall_time, r.wall_seconds);
+  nlohmann::json j = sim::TrialsDocument(world, r.trial_params, r.trials, r.seed, wall_time, r.wall_seconds,
+                                         r.robustness ? &*r.robustness : nullptr);
   j["grasps_file"] = grasps_file;
   return j;
 }
 
-std::string SimulateForcesCsv(const SimulateResult& r) { return sim::ForcesCsv(r.trials); }
+std::string SimulateForcesCsv(const SimulateResult& r) {
+  return sim::ForcesCsv(r.trials, r.robustness ? &*r.robustness : nullptr);
+}
 
 }  // namespace graspsim::pipeline

@@ -3,11 +3,13 @@
 /// world against the scene's (true) target (docs/physics.md).
 #include <functional>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "base/diagnostics.h"
 #include "base/grasp.h"
+#include "sim/robustness.h"
 #include "sim/trial.h"
 #include "sim/world_model.h"
 
@@ -17,14 +19,21 @@ struct SimulateParams {
   int top = 0;          ///< simulate only the first K grasps (0: all)
   bool margin = false;  ///< also find each held grasp's holding margin (bisection, slower)
   int threads = 1;      ///< results do not depend on it
-  uint64_t seed = 1;    ///< the run seed, recorded (trials draw nothing at random)
+  uint64_t seed = 1;    ///< the run seed, recorded; the robustness samples draw from it (nominal trials draw nothing)
+  /// Robustness sampling (sim/robustness.h, docs/robustness.md): each grasp also repeated `samples`
+  /// times under seeded perturbations. nullopt: the scene's trial.robustness (off when the scene has none).
+  std::optional<sim::RobustnessParams> robustness;
 };
 
 struct SimulateResult {
   std::vector<Grasp> grasps_O;           ///< the grasps executed, target frame O
   std::vector<sim::TrialResult> trials;  ///< trial i is grasp i
   sim::TrialParams trial_params;
-  int best_held = -1;  ///< index of the first held trial, -1 when none
+  /// index of the first held trial, or with robustness.params.best_by_robustness the held trial with
+  /// the highest robustness (ties: the lowest index); -1 when none is held
+  int best_held = -1;
+  /// the robustness of every trial when sampling was on
+  std::optional<sim::RobustnessRun> robustness;
   int held = 0;
   double wall_seconds = 0.0;
   uint64_t seed = 1;
@@ -44,7 +53,9 @@ using TrialDoneCallback = std::function<void(size_t index, const sim::TrialResul
 /// With `diagnostics`, reports progress: "simulate: 4/10 trials done: #5 held
 /// (...); 3.1 s elapsed, about 4.6 s left" in completion order, at most about
 /// four lines a second (the first and the last trial always), and the same
-/// for margins. `on_trial_done` changes nothing in the result.
+/// for margins and robustness samples (after the margins). `on_trial_done`
+/// changes nothing in the result. Throws InputError for robustness params out
+/// of range, or best_by_robustness without samples.
 SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& grasps, const SimulateParams& params,
                         const std::string& source, Diagnostics* diagnostics = nullptr,
                         const TrialDoneCallback& on_trial_done = {});
