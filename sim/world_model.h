@@ -148,9 +148,9 @@ class WorldModel {
   /// distribution, so X_OB stays) and its own friction coefficient by `friction_scale` (contacts
   /// combine it with the hand's as FrictionModel says; planner_friction() follows unless the scene
   /// fixes planner.friction). Cheap: nothing is loaded, recompiled or re-decomposed; it copies the
-  /// compiled values (meshes, convex parts, hand: for the 12-triangle bar about 0.1 ms, for a
-  /// 10k-triangle target a few ms, against ~0.3 s for one trial) and changes three fields of the
-  /// target's BodyModel. The convex parts, meshes, obstacles and hand are equal to this model's.
+  /// compiled values (meshes, convex parts, hand; the time grows with their size: ~10 us for the
+  /// 5 x 3 x 12 cm bar or the 32-part station target, against ~0.3 s for one trial) and changes
+  /// three fields of the target's BodyModel. Convex parts, meshes, obstacles and hand equal this model's.
   /// scene() stays the scene as loaded. Throws InputError unless mass_scale > 0 and
   /// friction_scale >= 0 (both finite).
   std::shared_ptr<const WorldModel> WithTargetScaled(double mass_scale, double friction_scale) const;
