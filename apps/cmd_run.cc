@@ -65,6 +65,10 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   sub->add_flag("--no-snapshots", o->no_snapshots, "Skip the PNG snapshots");
   sub->add_flag("--margin", o->run.margin, "Also find the holding margin of each held grasp (slower)");
+  sub->add_option("--protocol", o->run.protocol,
+                  "Disturbance protocol: graspsim (default, or the scene's trial.protocol) or dexgraspbench "
+                  "(DexGraspBench's six external forces; docs/physics.md)")
+      ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);

@@ -29,6 +29,7 @@ struct SimulateOptions {
   int robustness = 0;
   double position_sigma_m = 0.0, rotation_sigma_deg = 0.0, friction_range = 0.0, mass_range = 0.0;
   bool best_by_robustness = false;
+  std::string protocol;
   CLI::Option *robustness_opt = nullptr, *position_sigma_opt = nullptr, *rotation_sigma_opt = nullptr,
               *friction_range_opt = nullptr, *mass_range_opt = nullptr;
   CommonOptions common;
@@ -84,6 +85,11 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
   sub->add_flag("--best-by-robustness", o->best_by_robustness,
                 "summary.best_held: the held grasp with the highest robustness (ties: lowest index) instead of "
                 "the first held (needs --robustness or the scene's trial.robustness)");
+  sub->add_option("--protocol", o->protocol,
+                  "Disturbance protocol: graspsim (palm shaken along and about the grasp axes; default, or the "
+                  "scene's trial.protocol) or dexgraspbench (DexGraspBench's six external forces of 10 m/s^2 x "
+                  "mass, 2 s each; docs/physics.md)")
+      ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
@@ -125,6 +131,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     p.threads = threads;
     p.seed = o->common.seed;
     p.robustness = robustness;
+    if (!o->protocol.empty()) p.protocol = sim::ProtocolFromString(o->protocol);
     const pipeline::SimulateResult r = pipeline::Simulate(world, set, p, o->grasps, &diag);
 
     // output

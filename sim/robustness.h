@@ -28,9 +28,8 @@ inline constexpr int kMaxRobustnessSamples = 1000;
 inline constexpr double kMaxRobustnessPositionSigmaM = 0.05;
 inline constexpr double kMaxRobustnessRotationSigmaDeg = 45.0;
 
-/// The random stream of the robustness samples (index: grasp i). TODO(lead): append
-/// `kRobustness = 5` to graspsim::Stream in base/seed.h and use it here; the value is the contract.
-inline constexpr Stream kRobustnessStream = static_cast<Stream>(5);
+/// The random stream of the robustness samples (index: grasp i).
+inline constexpr Stream kRobustnessStream = Stream::kRobustness;
 
 /// The values of RobustnessParams, for range checks and their messages.
 enum class RobustnessKey { kSamples, kPositionSigma, kRotationSigma, kFrictionRange, kMassRange };

@@ -284,7 +284,12 @@ Scene LoadScene(const std::string& path) {
   }
   // trial
   if (const YAML::Node t = root["trial"]) {
-    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness"});
+    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness", "protocol"});
+    if (t["protocol"]) {
+      s.trial.protocol = c.Str(t["protocol"], "trial.protocol");
+      if (s.trial.protocol != "graspsim" && s.trial.protocol != "dexgraspbench")
+        c.Fail(t["protocol"], "trial.protocol must be graspsim or dexgraspbench, not '" + s.trial.protocol + "'");
+    }
     if (t["linear_accel"]) s.trial.linear_accel = c.Num(t["linear_accel"], "trial.linear_accel");
     if (t["angular_accel"]) s.trial.angular_accel = c.Num(t["angular_accel"], "trial.angular_accel");
     if (s.trial.linear_accel < 0) c.Fail(t["linear_accel"], "trial.linear_accel must be >= 0");

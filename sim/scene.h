@@ -85,6 +85,8 @@ struct RobustnessParams {
 };
 
 struct SceneTrialParams {
+  /// trial.protocol: "graspsim" (default) or "dexgraspbench" (docs/physics.md, "Protocols")
+  std::string protocol = "graspsim";
   double linear_accel = 2.0;    ///< m/s², palm disturbance
   double angular_accel = 20.0;  ///< rad/s²
   double translation_tol_m = 0.01;

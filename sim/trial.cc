@@ -102,6 +102,7 @@ TrialParams TrialParamsFromScene(const Scene& s) {
   p.angular_accel = s.trial.angular_accel;
   p.translation_tol_m = s.trial.translation_tol_m;
   p.rotation_tol_rad = s.trial.rotation_tol_deg * M_PI / 180.0;
+  p.protocol = ProtocolFromString(s.trial.protocol).value_or(Protocol::kGraspsim);
   return p;
 }
 

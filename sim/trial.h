@@ -98,7 +98,7 @@ struct TrialParams {
   void Validate() const;
 };
 
-/// Defaults with the scene's trial section (accelerations, tolerances) applied.
+/// Defaults with the scene's trial section (accelerations, tolerances, protocol) applied.
 TrialParams TrialParamsFromScene(const Scene& scene);
 
 /// A collision shape instance in the world, for snapshots.

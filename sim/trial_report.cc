@@ -55,6 +55,7 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
                  {"pulse_s", params.pulse_s},
                  {"hold_fraction", params.hold_fraction},
                  {"min_hold_force_n", params.min_hold_force_n},
+                 {"protocol", ToString(params.protocol)},
                  {"squeeze_all_joints", params.squeeze_all_joints}};
   if (robustness != nullptr) j["params"]["robustness"] = RobustnessParamsToJson(robustness->params);
   nlohmann::json arr = nlohmann::json::array();

@@ -277,6 +277,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
     diagnostics.Progress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
     SimulateParams sp;
     sp.margin = o.margin;
+    if (!o.protocol.empty()) sp.protocol = sim::ProtocolFromString(o.protocol);
     sp.threads = o.threads;
     sp.seed = o.seed;
     emit("\n  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  phase\n");

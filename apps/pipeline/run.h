@@ -29,6 +29,7 @@ struct RunOptions {
   int image_height = 960;
   bool snapshots = true;
   bool margin = false;       ///< holding margin of the held grasps (slower)
+  std::string protocol;      ///< "graspsim" or "dexgraspbench"; empty: the scene's trial.protocol
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
   std::string cache_dir;     ///< convex-decomposition cache ("": none)

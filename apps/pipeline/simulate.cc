@@ -98,6 +98,7 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
   r.grasps_O = GraspsInTargetFrame(set, world, source);
   if (p.top > 0 && static_cast<int>(r.grasps_O.size()) > p.top) r.grasps_O.resize(p.top);
   r.trial_params = sim::TrialParamsFromScene(world.scene());
+  if (p.protocol) r.trial_params.protocol = *p.protocol;
   const sim::RobustnessParams rp = p.robustness.value_or(world.scene().trial.robustness);
   sim::ValidateRobustnessParams(rp, "robustness");
   if (rp.best_by_robustness && rp.samples < 1)

@@ -23,6 +23,8 @@ struct SimulateParams {
   /// Robustness sampling (sim/robustness.h, docs/robustness.md): each grasp also repeated `samples`
   /// times under seeded perturbations. nullopt: the scene's trial.robustness (off when the scene has none).
   std::optional<sim::RobustnessParams> robustness;
+  /// The disturbance protocol; nullopt: the scene's trial.protocol (default graspsim).
+  std::optional<sim::Protocol> protocol;
 };
 
 struct SimulateResult {

@@ -15,6 +15,7 @@ enum class Stream : uint64_t {
   kWorkView = 2,       ///< the work sensor's noise (index 0)
   kExtract = 3,        ///< view extraction: RANSAC plane draws
   kAlign = 4,          ///< alignment: RANSAC hypotheses (index 0), SAC-IA's rand() (index 1)
+  kRobustness = 5,     ///< robustness: perturbations of grasp i (index i; sample k: SplitMix64(seed + k))
   kBenchPoses = 10,    ///< bench align: object poses and views of a shape (index: shape hash)
   kBenchSurface = 11,  ///< bench align: surface samples of a shape's model (index: shape hash)
   kBenchCase = 12,     ///< bench align: the run seed given to the alignment of case k (index k)
