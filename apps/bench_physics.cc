@@ -74,15 +74,7 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
   std::map<std::string, int> outcomes;
   for (const auto& prism : prisms) {
     const std::string stl = (dir / (prism.name + ".stl")).string();
-    sim::SaveMeshStl(stl, sim::PrismMesh(prism));
-    sim::Scene scene = pinch_scene;
-    scene.obstacles.clear();
-    sim::SceneObject& o = scene.objects.at(scene.target_index);
-    o.name = prism.name;
-    o.mesh = stl;
-    o.mass_kg = prism.mass_kg;
-    o.density_kg_m3.reset();
-    o.friction = 0.5;
+    const sim::Scene scene = sim::PrismScene(pinch_scene, prism, stl);
     const auto world = sim::WorldModel::Compile(scene);
     const std::vector<Grasp> grasps = sim::PrismPinches(prism, world->hand().max_opening_m());
     if (ctx.diagnostics)

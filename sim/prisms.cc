@@ -85,6 +85,24 @@ std::vector<Grasp> PrismPinches(const PrismSpec& prism, double max_width_m) {
   return out;
 }
 
+Scene PrismScene(const Scene& base, const PrismSpec& prism, const std::string& stl_path) {
+  SaveMeshStl(stl_path, PrismMesh(prism));
+  Scene scene = base;
+  scene.obstacles.clear();
+  SceneObject o = scene.objects.at(scene.target_index);
+  o.name = prism.name;
+  o.mesh = stl_path;
+  o.mass_kg = prism.mass_kg;
+  o.density_kg_m3.reset();
+  o.center_of_mass_O.reset();
+  o.inertia_com_O.reset();
+  o.friction = 0.5;
+  o.target = true;
+  scene.objects = {o};
+  scene.target_index = 0;
+  return scene;
+}
+
 std::vector<PrismSpec> StandardPrismSet() {
   return {BoxPrism("bar_50x30x120", {0.05, 0.03, 0.12}, 0.2),  BoxPrism("bar_40x40x100", {0.04, 0.04, 0.10}, 0.2),
           BoxPrism("box_60", {0.06, 0.06, 0.06}, 0.2),         BoxPrism("box_80x50x40", {0.08, 0.05, 0.04}, 0.3),

@@ -9,6 +9,7 @@
 
 #include "base/grasp.h"
 #include "sim/mesh.h"
+#include "sim/scene.h"
 
 namespace graspsim::sim {
 
@@ -32,6 +33,11 @@ TriangleMesh PrismMesh(const PrismSpec& prism);
 /// directions perpendicular to the pair (the palm facing a side), and from +z with the pair
 /// 0.025 m below the end face (the palm facing the end). Deterministic order.
 std::vector<Grasp> PrismPinches(const PrismSpec& prism, double max_width_m);
+
+/// `base` with the prism as its only object: its target, named after the prism, with the prism's
+/// mass (density cleared), friction 0.5, at the target's pose, the mesh written as STL to
+/// `stl_path`; no obstacles.
+Scene PrismScene(const Scene& base, const PrismSpec& prism, const std::string& stl_path);
 
 /// The bench and test set: bars, boxes and hexagonal prisms inside the NUAA hand's opening.
 std::vector<PrismSpec> StandardPrismSet();

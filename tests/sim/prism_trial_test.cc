@@ -3,19 +3,15 @@
 // 1 mm or turned by 1 deg, and the pre-issue-13 hold (every closing joint pressing) loses the bar.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-#include <filesystem>
-
 #include "sim/mesh.h"
 #include "sim/prisms.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
 #include "sim/world_model.h"
+#include "tests/prism_world.h"
 
 namespace graspsim::sim {
 namespace {
-
-namespace fs = std::filesystem;
 
 TEST(Prisms, MeshIsClosedWithTheVolumeOfItsPolygonTimesItsLength) {
   const PrismSpec hex = RegularPrism("hex", 6, 0.025, 0.10, 0.15);
@@ -41,35 +37,11 @@ TEST(Prisms, PinchesAreExactAntipodalPairsAcrossParallelFaces) {
   EXPECT_TRUE(PrismPinches(bar, 0.04).size() == 3u);  // the 5 cm pairs exceed a 4 cm opening
 }
 
-struct BarWorld {
-  fs::path dir = fs::temp_directory_path() / ("graspsim-prism-test-" + std::to_string(::getpid()));
-  PrismSpec bar = BoxPrism("bar_50x30x120", {0.05, 0.03, 0.12}, 0.2);
-  std::shared_ptr<const WorldModel> world;
-  BarWorld() {
-    fs::create_directories(dir);
-    const std::string stl = (dir / "bar.stl").string();
-    SaveMeshStl(stl, PrismMesh(bar));
-    Scene scene = LoadScene(std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml");
-    scene.obstacles.clear();
-    SceneObject& o = scene.objects.at(scene.target_index);
-    o.mesh = stl;
-    o.mass_kg = bar.mass_kg;
-    world = WorldModel::Compile(scene);
-  }
-  ~BarWorld() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
-
-const BarWorld& Bar() {
-  static const BarWorld b;
-  return b;
-}
+using testing::Bar;
 
 TEST(PrismTrials, EveryBarPinchIsHeldWithAFirmGripOnBothSides) {
   const TrialParams p = TrialParamsFromScene(Bar().world->scene());
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto grasps = Bar().pinches;
   const auto results = RunTrials(*Bar().world, grasps, p, 2);
   for (const auto& r : results) {
     EXPECT_EQ(r.outcome, Outcome::kHeld) << "grasp " << r.index << " width " << r.grasp_O.width_m << ": " << r.detail;
@@ -84,9 +56,9 @@ TEST(PrismTrials, EveryBarPinchIsHeldWithAFirmGripOnBothSides) {
 
 TEST(PrismTrials, VerdictSurvivesAMillimetreAndADegree) {
   const TrialParams p = TrialParamsFromScene(Bar().world->scene());
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto grasps = Bar().pinches;
   std::vector<Grasp> shifted;
-  for (const auto& g : {grasps[0], grasps[3]}) {  // a 5 cm and a 3 cm pinch from the side
+  for (const auto& g : {grasps[0], grasps[3]}) {  // a 3 cm and a 5 cm pinch from the side
     for (const auto& [d, a] : {std::pair{0.001, 0.0}, {-0.001, 0.0}, {0.0, M_PI / 180}, {0.0, -M_PI / 180}})
       shifted.push_back(ShiftedGrasp(g, d, a));
   }
@@ -95,12 +67,12 @@ TEST(PrismTrials, VerdictSurvivesAMillimetreAndADegree) {
 }
 
 TEST(PrismTrials, PressingWithEveryClosingJointCurlsTheFingersAndLosesTheBar) {
-  // the cause of the lost free objects before issue 13: a constant torque on the distal joints curls
-  // the fingers past the object, which is squeezed out while settling
+  // the cause of the lost free objects of earlier versions: a constant torque on the distal joints
+  // curls the fingers past the object, which is squeezed out while settling
   TrialParams p = TrialParamsFromScene(Bar().world->scene());
   p.squeeze_all_joints = true;
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
-  const TrialResult r = RunTrial(*Bar().world, grasps[3], p);  // the 3 cm pinch
+  const auto grasps = Bar().pinches;
+  const TrialResult r = RunTrial(*Bar().world, grasps[3], p);  // the 5 cm pinch from the side
   EXPECT_NE(r.outcome, Outcome::kHeld) << r.detail;
   EXPECT_GT(r.max_slip_from_close_m, p.translation_tol_m) << r.detail;
 }
@@ -108,7 +80,7 @@ TEST(PrismTrials, PressingWithEveryClosingJointCurlsTheFingersAndLosesTheBar) {
 TEST(PrismTrials, AGripBelowTheRequiredForceIsNotHeldAndSaysWhy) {
   TrialParams p = TrialParamsFromScene(Bar().world->scene());
   p.min_hold_force_n = 1000.0;  // no grip of this hand reaches a kilonewton
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto grasps = Bar().pinches;
   const TrialResult r = RunTrial(*Bar().world, grasps[0], p);
   EXPECT_EQ(r.outcome, Outcome::kSlipped);
   EXPECT_NE(r.detail.find("no firm grip"), std::string::npos) << r.detail;
@@ -126,7 +98,7 @@ TEST(PrismTrials, TorqueLimitsCutTenfoldSlip) {
   TrialParams p = TrialParamsFromScene(Bar().world->scene());
   p.hold_scale = 0.1;     // the holding torques and the thumb's limit at a tenth of the URDF efforts
   p.linear_accel = 20.0;  // ten times the default disturbance: the full grip holds it, a tenth of it does not
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto grasps = Bar().pinches;
   TrialParams full = p;
   full.hold_scale = 1.0;
   const TrialResult strong = RunTrial(*Bar().world, grasps[0], full);
@@ -140,7 +112,7 @@ TEST(PrismTrials, AtAThousandTimesTheDisturbanceNothingHoldsAndTheAnalyticCheckA
   TrialParams p = TrialParamsFromScene(Bar().world->scene());
   p.linear_accel *= 1000;  // 2000 m/s²: 400 N on a 0.2 kg bar
   p.angular_accel *= 1000;
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto grasps = Bar().pinches;
   for (const auto& r : RunTrials(*Bar().world, grasps, p, 2)) {
     EXPECT_NE(r.outcome, Outcome::kHeld) << "grasp " << r.index << ": " << r.detail;
     if (!r.analytic.valid) continue;
@@ -151,7 +123,7 @@ TEST(PrismTrials, AtAThousandTimesTheDisturbanceNothingHoldsAndTheAnalyticCheckA
 
 TEST(PrismTrials, TheAnalyticCheckOfAFirmPinchResistsEveryDisturbanceWithForceClosure) {
   const TrialParams p = TrialParamsFromScene(Bar().world->scene());
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto grasps = Bar().pinches;
   const TrialResult r = RunTrial(*Bar().world, grasps[0], p);
   ASSERT_EQ(r.outcome, Outcome::kHeld) << r.detail;
   ASSERT_TRUE(r.analytic.valid);
@@ -173,7 +145,7 @@ TEST(DexGraspBenchProtocol, AFirmBarPinchPassesAllSixDirectionsAndAWeakOneFailsN
   TrialParams p = TrialParamsFromScene(Bar().world->scene());
   p.protocol = Protocol::kDexGraspBench;
   p.external_force_s = 0.5;  // DexGraspBench pushes for 2 s; half a second keeps the test short
-  const auto grasps = PrismPinches(Bar().bar, Bar().world->hand().max_opening_m());
+  const auto grasps = Bar().pinches;
   const TrialResult firm = RunTrial(*Bar().world, grasps[0], p);
   EXPECT_EQ(firm.outcome, Outcome::kHeld) << firm.detail;
   ASSERT_EQ(firm.directions.size(), 6u);

@@ -20,39 +20,14 @@
 #include "sim/trial.h"
 #include "sim/trial_report.h"
 #include "sim/world_model.h"
+#include "tests/prism_world.h"
 
 namespace graspsim::sim {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct BarWorld {
-  fs::path dir = fs::temp_directory_path() / ("graspsim-robustness-test-" + std::to_string(::getpid()));
-  PrismSpec bar = BoxPrism("bar_50x30x120", {0.05, 0.03, 0.12}, 0.2);
-  std::shared_ptr<const WorldModel> world;
-  std::vector<Grasp> pinches;
-  BarWorld() {
-    fs::create_directories(dir);
-    const std::string stl = (dir / "bar.stl").string();
-    SaveMeshStl(stl, PrismMesh(bar));
-    Scene scene = LoadScene(std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml");
-    scene.obstacles.clear();
-    SceneObject& o = scene.objects.at(scene.target_index);
-    o.mesh = stl;
-    o.mass_kg = bar.mass_kg;
-    world = WorldModel::Compile(scene);
-    pinches = PrismPinches(bar, world->hand().max_opening_m());
-  }
-  ~BarWorld() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
-
-const BarWorld& Bar() {
-  static const BarWorld b;
-  return b;
-}
+using testing::Bar;
 
 // short phases keep the test fast (the CLI test runs the full defaults)
 TrialParams Short() {
@@ -182,7 +157,7 @@ TEST(Robustness, ValuesOutOfRangeAreNamed) {
 
 TEST(Robustness, SceneKeyIsParsedAndCheckedWithItsLine) {
   const fs::path dir = Bar().dir;
-  const std::string scene_text = std::string("objects:\n  - name: bar\n    mesh: bar.stl\n    mass: 0.2\n") +
+  const std::string scene_text = std::string("objects:\n  - name: bar\n    mesh: bar_50x30x120.stl\n    mass: 0.2\n") +
                                  "trial:\n  robustness:\n    samples: 12\n    position_sigma_m: 0.003\n";
   std::ofstream(dir / "ok.yaml") << scene_text << "    best_by_robustness: true\n";
   const Scene s = LoadScene((dir / "ok.yaml").string());
@@ -205,10 +180,10 @@ TEST(Robustness, SceneKeyIsParsedAndCheckedWithItsLine) {
   EXPECT_EQ(error_of(scene_text + "    rotation_sigma_deg: -2\n"),
             bad + ":9: trial.robustness.rotation_sigma_deg must be >= 0, got -2");
   EXPECT_NE(
-      error_of(std::string("objects:\n  - name: bar\n    mesh: bar.stl\n") + "trial:\n  robustness:\n    samples: 0\n")
+      error_of(std::string("objects:\n  - name: bar\n    mesh: bar_50x30x120.stl\n") + "trial:\n  robustness:\n    samples: 0\n")
           .find(bad + ":6: trial.robustness.samples must be an integer between 1 and 1000"),
       std::string::npos);
-  EXPECT_NE(error_of(std::string("objects:\n  - name: bar\n    mesh: bar.stl\n") +
+  EXPECT_NE(error_of(std::string("objects:\n  - name: bar\n    mesh: bar_50x30x120.stl\n") +
                      "trial:\n  robustness:\n    position_sigma_m: 0.001\n")
                 .find("trial.robustness needs samples"),
             std::string::npos);
