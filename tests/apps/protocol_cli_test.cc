@@ -3,56 +3,33 @@
 // line, exit 2, nothing written.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <algorithm>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <string>
 
+#include "tests/fixture.h"
+
+namespace graspsim::testing {
 namespace {
 
-namespace fs = std::filesystem;
+const std::string kScene = SourcePath("scenes/pinch_test.yaml");
 
-const std::string kScene = std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml";
-
-fs::path Dir() {
-  const fs::path d = fs::temp_directory_path() / ("graspsim_protocol_cli_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
-int RunSimulate(const std::string& args) {
-  const std::string cmd =
-      std::string(GRASPSIM_BIN) + " simulate " + args + " --quiet 2>" + (Dir() / "stderr.txt").string();
-  return WEXITSTATUS(std::system(cmd.c_str()));
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string Grasps() {
-  const fs::path p = Dir() / "grasps.json";
-  std::ofstream(p) << R"({"frame": "O", "grasps": [
+// a firm pinch of the 6 cm box across its x faces, the palm coming down along -z
+std::string Grasps(const TempDir& dir) {
+  const std::string p = dir.file("grasps.json");
+  WriteText(p, R"({"frame": "O", "grasps": [
  {"p":[-0.03,0,0],"t":[0.03,0,0],"normal_p":[-1,0,0],"normal_t":[1,0,0],"angle_rad":3.14159,"width_m":0.06,
-  "approach":[0,0,1],"X_CG":[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]})";
-  return p.string();
+  "approach":[0,0,1],"X_CG":[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]})");
+  return p;
 }
 
 TEST(ProtocolCli, DexGraspBenchHoldsAFirmPinchInAllSixDirections) {
-  const fs::path out = Dir() / "dgb.json";
-  ASSERT_EQ(RunSimulate("--scene " + kScene + " --grasps " + Grasps() + " --protocol dexgraspbench --out " +
-                        out.string()),
-            0)
-      << Slurp(Dir() / "stderr.txt");
-  const auto j = nlohmann::json::parse(Slurp(out));
+  const TempDir dir;
+  const std::string out = dir.file("dgb.json");
+  const CommandResult r = RunGraspsim("simulate --quiet --scene " + kScene + " --grasps " + Grasps(dir) +
+                                      " --protocol dexgraspbench --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(ReadText(out));
   EXPECT_EQ(j["params"]["protocol"], "dexgraspbench");
   const auto& t = j["trials"][0];
   EXPECT_EQ(t["outcome"], "held") << t["detail"];
@@ -65,29 +42,32 @@ TEST(ProtocolCli, DexGraspBenchHoldsAFirmPinchInAllSixDirections) {
 }
 
 TEST(ProtocolCli, AnUnknownProtocolIsOneLineExitTwoNothingWritten) {
-  const fs::path out = Dir() / "bad.json";
-  EXPECT_EQ(RunSimulate("--scene " + kScene + " --grasps " + Grasps() + " --protocol dexnet --out " + out.string()),
-            2);
-  EXPECT_FALSE(fs::exists(out));
-  EXPECT_NE(Slurp(Dir() / "stderr.txt").find("dexnet"), std::string::npos);
+  const TempDir dir;
+  const std::string out = dir.file("bad.json");
+  CommandResult r = RunGraspsim("simulate --quiet --scene " + kScene + " --grasps " + Grasps(dir) +
+                                " --protocol dexnet --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_NE(r.err.find("dexnet"), std::string::npos) << r.err;
 
-  const fs::path scene = Dir() / "scene.yaml";
-  std::string text = Slurp(kScene);
+  // the same in the scene, its relative paths pointed back at the checkout
+  std::string text = ReadText(kScene);
   const auto pos = text.find("trial:\n");
   ASSERT_NE(pos, std::string::npos);
   text.insert(pos + 7, "  protocol: dexnet\n");
-  // the scene's relative paths resolve against its folder: point them back at the checkout
   for (const std::string rel : {"../urdf/", "../models/"}) {
     for (size_t at = text.find(rel); at != std::string::npos; at = text.find(rel, at))
       text.replace(at, 3, std::string(GRASPSIM_SOURCE_DIR) + "/");
   }
-  std::ofstream(scene) << text;
-  EXPECT_EQ(RunSimulate("--scene " + scene.string() + " --grasps " + Grasps() + " --out " + out.string()), 2);
-  EXPECT_FALSE(fs::exists(out));
-  const std::string err = Slurp(Dir() / "stderr.txt");
-  EXPECT_NE(err.find("scene.yaml:"), std::string::npos) << err;
-  EXPECT_NE(err.find("trial.protocol"), std::string::npos) << err;
-  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  const std::string scene = dir.file("scene.yaml");
+  WriteText(scene, text);
+  r = RunGraspsim("simulate --quiet --scene " + scene + " --grasps " + Grasps(dir) + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_NE(r.err.find("scene.yaml:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("trial.protocol"), std::string::npos) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
 }
 
 }  // namespace
+}  // namespace graspsim::testing
