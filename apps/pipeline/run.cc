@@ -271,7 +271,9 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   }
 
   // 6. simulate: the trials in the zero-gravity world, against the true object;
-  // each row of the table as soon as the trials up to it are done, in grasp order
+  // each row of the table as soon as the trials up to it are done, in grasp order; the slip columns
+  // are the larger of the slip from the end of close (the moment the grasp formed, as the hand
+  // pictures show it) and from the end of settle: the verdict holds both to the tolerances
   std::optional<SimulateResult> sim;
   if (verdict == Verdict::kHeld) {
     diagnostics.Progress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
@@ -285,7 +287,8 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
       char line[256];
       std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index,
                     sim::ToString(r.outcome), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad,
-                    r.max_slip_from_close_m * 1000, r.max_slip_from_close_rad * 180 / M_PI, r.min_normal_force_n,
+                    std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
+                    std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI, r.min_normal_force_n,
                     r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
       emit(line);
     };
