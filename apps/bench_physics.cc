@@ -54,6 +54,13 @@ std::string FindPinchScene() {
 
 bool Held(const sim::TrialResult& r) { return r.outcome == sim::Outcome::kHeld; }
 
+// indices 0, step, 2 step, ... below n
+std::vector<size_t> EveryNth(size_t n, size_t step) {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < n; i += step) out.push_back(i);
+  return out;
+}
+
 // the prism set: every prism as the only object of the pinch scene (no obstacle), in free space
 nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
   namespace fs = std::filesystem;
@@ -117,24 +124,18 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
     fine.world.time_step_s /= 4;
     fine.world.solver_iterations *= 4;
     const auto fine_world = sim::WorldModel::Compile(fine);
+    const std::vector<size_t> sub_index = EveryNth(grasps.size(), ctx.quick ? 4 : 2);
     std::vector<Grasp> sub;
-    std::vector<size_t> sub_index;
-    for (size_t i = 0; i < grasps.size(); i += ctx.quick ? 4 : 2) {
-      sub.push_back(grasps[i]);
-      sub_index.push_back(i);
-    }
+    for (size_t i : sub_index) sub.push_back(grasps[i]);
     const auto fine_results = sim::RunTrials(*fine_world, sub, params, ctx.threads);
     for (size_t k = 0; k < sub.size(); ++k) {
       ++conv_n;
       conv_same += Held(fine_results[k]) == Held(results[sub_index[k]]);
     }
     // the DexGraspBench protocol on every third grasp (every sixth with --quick)
+    const std::vector<size_t> dgb_index = EveryNth(grasps.size(), ctx.quick ? 6 : 3);
     std::vector<Grasp> dgb_grasps;
-    std::vector<size_t> dgb_index;
-    for (size_t i = 0; i < grasps.size(); i += ctx.quick ? 6 : 3) {
-      dgb_grasps.push_back(grasps[i]);
-      dgb_index.push_back(i);
-    }
+    for (size_t i : dgb_index) dgb_grasps.push_back(grasps[i]);
     const auto dgb_results = sim::RunTrials(*world, dgb_grasps, dgb, ctx.threads);
     for (size_t k = 0; k < dgb_grasps.size(); ++k) {
       ++dgb_n;
@@ -243,7 +244,8 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
           {"runs", runs},
           {"note", "wall figures depend on machine load; cpu figures are process CPU time (std::clock)"},
           {"reference",
-           "notes/bullet.md prototype: 134 us/step, 0.37 s per 2.7 s trial (Bullet, 1 core); MuJoCo 38 us/step"}};
+           "a throw-away prototype hand measured on this kind of machine: 134 us/step, 0.37 s per 2.7 s trial (Bullet, "
+           "1 core); MuJoCo 38 us/step"}};
 }
 
 const bool kRegistered =

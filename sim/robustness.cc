@@ -150,6 +150,7 @@ RobustnessRun RunRobustness(const WorldModel& world, const std::vector<Grasp>& g
   std::vector<RobustnessSample> samples(total);
   TrialParams tp = trial_params;
   tp.record_snapshots = false;
+  tp.analytic = false;  // a sample reports its outcome and slip, not the analytic check
 
   std::atomic<size_t> next{0};
   std::mutex mutex;  // guards error, finished and the observer

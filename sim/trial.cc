@@ -913,8 +913,8 @@ class TrialState {
           tau = I_W * alpha;
         }
         const ResistResult rr = ResistWrench(contacts, com, -f, -tau);  // the inertial load on the object
-        if (rr.scale < a.min_scale || (a.weakest.empty() && !rr.resisted)) {
-          a.min_scale = std::min(a.min_scale, rr.scale);
+        if (rr.scale < a.min_scale) {
+          a.min_scale = rr.scale;
           a.weakest = std::string(sign > 0 ? "+" : "-") + kNames[axis];
         }
         a.resists = a.resists && rr.resisted;
@@ -975,10 +975,12 @@ TrialResult RunDexGraspBench(const WorldModel& world, const Grasp& grasp_O, cons
   double sim_seconds = 0.0;
   long steps = 0;
   std::optional<Ending> end;
+  TrialParams later = params;
+  later.analytic = false;  // the result keeps the first grasp's analytic check
   for (int direction = 0; direction < 6 && !end; ++direction) {
     TrialResult rd;
     {
-      TrialState s(world, grasp_O, params, rd);
+      TrialState s(world, grasp_O, direction == 0 ? params : later, rd);
       for (const auto phase : {&TrialState::PreGrasp, &TrialState::Approach, &TrialState::Close, &TrialState::Settle}) {
         if ((end = (s.*phase)())) break;
       }
@@ -1105,6 +1107,7 @@ double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialP
                      int iterations) {
   TrialParams p = params;
   p.record_snapshots = false;
+  p.analytic = false;  // only the outcome of each trial is used
   const auto holds = [&](double a) {
     p.linear_accel = a;
     return RunTrial(world, grasp_O, p).outcome == Outcome::kHeld;
