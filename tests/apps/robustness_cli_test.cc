@@ -2,15 +2,12 @@
 // scene's trial.robustness, --best-by-robustness, and bad values (exit 2, one line, nothing written).
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+
+#include "tests/fixture.h"
 
 namespace {
 
@@ -18,25 +15,21 @@ namespace fs = std::filesystem;
 
 const std::string kScene = std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml";
 
+// one folder for the file's tests, removed at exit
 fs::path Dir() {
-  const fs::path d = fs::temp_directory_path() / ("graspsim_robustness_cli_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  static const graspsim::testing::TempDir dir;
+  return dir.path();
 }
+
+std::string last_err;  // stderr of the last RunSimulate
 
 int RunSimulate(const std::string& args) {
-  const std::string cmd =
-      std::string(GRASPSIM_BIN) + " simulate " + args + " --quiet 2>" + (Dir() / "stderr.txt").string();
-  const int rc = std::system(cmd.c_str());
-  return WEXITSTATUS(rc);
+  const auto r = graspsim::testing::RunGraspsim("simulate " + args + " --quiet");
+  last_err = r.err;
+  return r.exit_code;
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string Slurp(const fs::path& p) { return graspsim::testing::ReadText(p.string()); }
 
 // a held pinch of the 6 cm box and a pair wider than the hand (unreachable: no steps)
 std::string Grasps() {
@@ -55,8 +48,7 @@ TEST(RobustnessCli, FractionsAreByteIdenticalAcrossRerunsAndThreads) {
   const std::string base =
       " --scene " + kScene + " --grasps " + g + " --no-wall-time --robustness 3 --best-by-robustness";
   const std::string common = base + " --seed 5";
-  ASSERT_EQ(RunSimulate(common + " --out " + a.string() + " --threads 1 --forces " + csv.string()), 0)
-      << Slurp(Dir() / "stderr.txt");
+  ASSERT_EQ(RunSimulate(common + " --out " + a.string() + " --threads 1 --forces " + csv.string()), 0) << last_err;
   ASSERT_EQ(RunSimulate(common + " --out " + b.string() + " --threads 1"), 0);
   ASSERT_EQ(RunSimulate(common + " --out " + c.string() + " --threads 2"), 0);
   const std::string ja = Slurp(a);
@@ -98,7 +90,7 @@ TEST(RobustnessCli, FractionsAreByteIdenticalAcrossRerunsAndThreads) {
   ASSERT_EQ(RunSimulate("--scene " + scene.string() + " --grasps " + g + " --no-wall-time --seed 5 --out " +
                         c.string() + " --threads 2"),
             0)
-      << Slurp(Dir() / "stderr.txt");
+      << last_err;
   const auto js = nlohmann::json::parse(Slurp(c));
   EXPECT_EQ(js["trials"][0]["robustness"].dump(), r0.dump());
   EXPECT_EQ(js["summary"]["best_by"], "robustness");
@@ -120,7 +112,7 @@ TEST(RobustnessCli, BadValuesExitTwoWithOneLineAndWriteNothing) {
            {"--best-by-robustness", "--best-by-robustness: needs --robustness N"},
            {"--robustness-mass-range 0.1", "needs --robustness N"}}) {
     EXPECT_EQ(RunSimulate(common + args), 2) << args;
-    const std::string err = Slurp(Dir() / "stderr.txt");
+    const std::string err = last_err;
     EXPECT_NE(err.find(expect), std::string::npos) << args << ": " << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
     EXPECT_FALSE(fs::exists(out)) << args;
@@ -130,7 +122,7 @@ TEST(RobustnessCli, BadValuesExitTwoWithOneLineAndWriteNothing) {
   std::ofstream(scene) << "objects:\n  - name: b\n    mesh: " << GRASPSIM_SOURCE_DIR
                        << "/models/box_6cm.stl\n    mass: 0.2\ntrial:\n  robustness:\n    samples: 2000\n";
   EXPECT_EQ(RunSimulate("--scene " + scene.string() + " --grasps " + g + " --out " + out.string()), 2);
-  const std::string err = Slurp(Dir() / "stderr.txt");
+  const std::string err = last_err;
   EXPECT_NE(err.find("bad_robust.yaml:7: trial.robustness.samples must be an integer between 1 and 1000, got 2000"),
             std::string::npos)
       << err;

@@ -1,15 +1,12 @@
 // graspsim simulate end to end: outcomes, byte-identical reruns, thread independence, bad input.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+
+#include "tests/fixture.h"
 
 namespace {
 
@@ -17,25 +14,21 @@ namespace fs = std::filesystem;
 
 const std::string kScene = std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml";
 
+// one folder for the file's tests, removed at exit
 fs::path Dir() {
-  const fs::path d = fs::temp_directory_path() / ("graspsim_simulate_cli_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  static const graspsim::testing::TempDir dir;
+  return dir.path();
 }
+
+std::string last_err;  // stderr of the last RunSimulate
 
 int RunSimulate(const std::string& args) {
-  const std::string cmd =
-      std::string(GRASPSIM_BIN) + " simulate " + args + " --quiet 2>" + (Dir() / "stderr.txt").string();
-  const int rc = std::system(cmd.c_str());
-  return WEXITSTATUS(rc);
+  const auto r = graspsim::testing::RunGraspsim("simulate " + args + " --quiet");
+  last_err = r.err;
+  return r.exit_code;
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string Slurp(const fs::path& p) { return graspsim::testing::ReadText(p.string()); }
 
 // a held pinch, a pinch on air (12 cm beside the box) and a pair wider than the hand
 std::string Grasps() {
@@ -54,8 +47,7 @@ TEST(SimulateCli, OutcomesAreByteIdenticalAcrossRerunsAndThreads) {
   const std::string g = Grasps();
   const fs::path a = Dir() / "a.json", b = Dir() / "b.json", c = Dir() / "c.json", csv = Dir() / "f.csv";
   const std::string common = " --scene " + kScene + " --grasps " + g + " --no-wall-time";
-  ASSERT_EQ(RunSimulate(common + " --out " + a.string() + " --threads 1 --forces " + csv.string()), 0)
-      << Slurp(Dir() / "stderr.txt");
+  ASSERT_EQ(RunSimulate(common + " --out " + a.string() + " --threads 1 --forces " + csv.string()), 0) << last_err;
   ASSERT_EQ(RunSimulate(common + " --out " + b.string() + " --threads 1"), 0);
   ASSERT_EQ(RunSimulate(common + " --out " + c.string() + " --threads 2"), 0);
   const std::string ja = Slurp(a);
@@ -99,12 +91,12 @@ TEST(SimulateCli, BadInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(
       RunSimulate("--scene " + kScene + " --grasps " + (Dir() / "notgrasps.json").string() + " --out " + out.string()),
       2);
-  EXPECT_NE(Slurp(Dir() / "stderr.txt").find("not a grasps file"), std::string::npos);
+  EXPECT_NE(last_err.find("not a grasps file"), std::string::npos);
   std::ofstream(Dir() / "bad.yaml") << "objects:\n  - name: b\n    mesh: " << GRASPSIM_SOURCE_DIR
                                     << "/models/box_6cm.stl\n    mass: heavy\n";
   EXPECT_EQ(
       RunSimulate("--scene " + (Dir() / "bad.yaml").string() + " --grasps " + Grasps() + " --out " + out.string()), 2);
-  const std::string err = Slurp(Dir() / "stderr.txt");
+  const std::string err = last_err;
   EXPECT_NE(err.find("bad.yaml:4"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   std::ofstream(Dir() / "frame.json") << R"({"frame": "S", "grasps": []})";
