@@ -53,15 +53,61 @@ std::string FileExtension(const std::string& path) {
   return ext;
 }
 
+namespace {
+
+// "a character device", ... for the refusal of an output path that is not a regular file
+const char* OutputNodeKind(mode_t m) {
+  if (S_ISLNK(m)) return "a symbolic link";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a plain file";
+}
+
+// the node at an output path: nothing, a regular file (fine), a directory or anything else (refused);
+// lstat, so a symbolic link is seen as one and never followed
+void CheckOutputNode(const std::string& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;
+    throw InputError(path, std::string("cannot write: ") + std::strerror(errno));
+  }
+  if (S_ISREG(st.st_mode)) return;
+  if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory; give an output file name");
+  throw InputError(path,
+                   std::string("is ") + OutputNodeKind(st.st_mode) + ", not a regular file; refusing to replace it");
+}
+
+// write(2) until all of `data` is written; false with errno set on failure
+bool WriteAll(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    if (n == 0) {  // no progress and no error: treat as a full device rather than loop
+      errno = ENOSPC;
+      return false;
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
 void CheckWritablePath(const std::string& path) {
   if (path.empty()) throw InputError("(empty path)", "no output file name given");
+  CheckOutputNode(path);
   struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
-    throw InputError(path, "is a directory; give an output file name");
   const std::string dir = ParentDir(path);
   if (::stat(dir.c_str(), &st) != 0) throw InputError(path, "cannot write: folder '" + dir + "' does not exist");
   if (!S_ISDIR(st.st_mode)) throw InputError(path, "cannot write: '" + dir + "' is not a folder");
-  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path, "cannot write: folder '" + dir + "' is not writable");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError(path, "cannot write: folder '" + dir + "' is not writable (" + std::strerror(errno) + ")");
 }
 
 std::string TemporaryPathFor(const std::string& final_path) {
@@ -69,34 +115,42 @@ std::string TemporaryPathFor(const std::string& final_path) {
   const std::string dir = ParentDir(final_path);
   const auto slash = final_path.find_last_of('/');
   const std::string base = slash == std::string::npos ? final_path : final_path.substr(slash + 1);
-  // keep the extension last: PCL picks a writer by it
+  // keep the extension last: RemoveStaleTemporaries recognises the files by it
   return dir + "/." + base + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + "." +
          FileExtension(final_path);
-}
-
-void CommitTemporary(const std::string& tmp, const std::string& final_path) {
-  if (std::rename(tmp.c_str(), final_path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw InputError(final_path, "cannot write: " + why);
-  }
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& content) {
   CheckWritablePath(path);
   const std::string tmp = TemporaryPathFor(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, std::string("cannot write: ") + std::strerror(errno));
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw InputError(path, "cannot write: write failed (disk full?)");
-    }
+  // O_EXCL: never write through something that is already there (a planted link or FIFO)
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0666);
+  if (fd < 0) throw InputError(path, std::string("cannot write: ") + std::strerror(errno));
+  const auto fail = [&](int err) {
+    if (fd >= 0) ::close(fd);
+    ::unlink(tmp.c_str());
+    return InputError(path, std::string("cannot write: ") + std::strerror(err));
+  };
+  if (!WriteAll(fd, content.data(), content.size())) throw fail(errno);
+  if (::fsync(fd) != 0 && errno != EINVAL) throw fail(errno);
+  const int closed = ::close(fd);
+  fd = -1;
+  if (closed != 0 && errno != EINTR) throw fail(errno);
+  // what is at `path` now (not what was there when the work began) decides
+  try {
+    CheckOutputNode(path);
+  } catch (const InputError&) {
+    ::unlink(tmp.c_str());
+    throw;
   }
-  CommitTemporary(tmp, path);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) throw fail(errno);
+  // the rename itself survives a power cut only once the folder is synced; a folder that cannot
+  // be synced (some network file systems) still has the complete file under its name
+  const int dir_fd = ::open(ParentDir(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    ::fsync(dir_fd);
+    ::close(dir_fd);
+  }
 }
 
 void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) { WriteFileAtomic(path, j.dump(2) + "\n"); }
@@ -263,7 +317,8 @@ void MakeDirectory(const std::string& dir) {
     if (!S_ISDIR(st.st_mode)) throw InputError(dir, "exists and is not a folder");
     return;
   }
-  if (::mkdir(dir.c_str(), 0775) != 0) throw InputError(dir, "cannot create the output folder");
+  if (::mkdir(dir.c_str(), 0775) != 0)
+    throw InputError(dir, std::string("cannot create the output folder: ") + std::strerror(errno));
 }
 
 }  // namespace graspsim

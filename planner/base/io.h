@@ -1,6 +1,8 @@
 #pragma once
 /// File helpers: checked reads and atomic writes (temporary file, then rename),
-/// so that a failed command never leaves a half-written output behind.
+/// so that a failed command never leaves a half-written output behind. Every
+/// output file graspsim writes goes through WriteFileAtomic (clouds and PNGs are
+/// encoded in memory first); docs/outputs.md.
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
@@ -17,20 +19,27 @@ std::string ReadFileToString(const std::string& path);
 /// Lower-case extension without the dot ("pcd"), or "" when there is none.
 std::string FileExtension(const std::string& path);
 
-/// Throws InputError naming `path` when its folder does not exist, is not a
-/// folder or is not writable, or when `path` itself is a directory.
-/// Call before long work so that an unwritable output fails early.
+/// Throws InputError naming `path` when no output can go there; call it before long work so that
+/// an unwritable output fails at once. Refused: an empty name; a directory ("is a directory; give an
+/// output file name"); anything at `path` that is not a regular file, never followed or replaced
+/// ("is a character device, not a regular file; refusing to replace it"; likewise "a block
+/// device", "a FIFO", "a socket", "a symbolic link"); a folder that is missing, not a folder or not
+/// writable ("cannot write: folder 'D' is not writable (Read-only file system)").
 void CheckWritablePath(const std::string& path);
 
-/// A temporary path in the same folder as `final_path` (same file system, so
-/// rename is atomic).
+/// The temporary path WriteFileAtomic writes before the rename: ".<name>.tmp<pid>_<n>.<ext>" in
+/// the folder of `final_path` (same file system, so the rename is atomic; the extension stays
+/// last). A process killed during a write leaves such a file; pipeline::RemoveStaleTemporaries
+/// recognises them by this name.
 std::string TemporaryPathFor(const std::string& final_path);
 
-/// Rename `tmp` onto `final_path`; on failure removes `tmp` and throws InputError.
-void CommitTemporary(const std::string& tmp, const std::string& final_path);
-
-/// Write `content` to `path` atomically. Throws InputError on failure,
-/// leaving `path` untouched.
+/// The one way graspsim writes an output file. CheckWritablePath, then `content` into a new
+/// temporary file beside `path` (TemporaryPathFor) with write(2), every return value checked
+/// (short writes continued, EINTR retried), fsync, close checked; `path` checked again (a
+/// non-regular file that appeared meanwhile is refused, not replaced); rename onto `path`; fsync
+/// of the folder. On any failure the temporary file is removed, `path` is left as it was, and
+/// InputError(path, "cannot write: <reason>") is thrown, the reason from strerror ("No space
+/// left on device", "Read-only file system", "Permission denied").
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
 /// Pretty-printed JSON with a trailing newline, written atomically.

@@ -1,13 +1,26 @@
 // JSON inputs give one clear line naming the file: overflowing numbers, syntax
-// errors, directories, FIFOs, devices and oversize files (issue 18).
+// errors, directories, FIFOs, devices and oversize files. The one writer
+// (WriteFileAtomic): whole files or nothing, on a full or read-only file system
+// one line with the reason and no temporary left, and outputs that are not
+// regular files (FIFOs, devices, sockets, symbolic links) refused, never replaced.
 #include "base/io.h"
 
 #include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "base/error.h"
 #include "tests/fixture.h"
@@ -100,6 +113,201 @@ TEST(JsonExceptionText, DropsTheLibraryPrefix) {
   } catch (const nlohmann::json::exception& e) {
     EXPECT_EQ(JsonExceptionText(e).find("[json"), std::string::npos) << JsonExceptionText(e);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// the one writer
+
+std::string WriteRefusal(const std::string& path, const std::string& content = "{}\n") {
+  try {
+    WriteFileAtomic(path, content);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::set<std::string> Entries(const std::string& dir) {
+  std::set<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+// a tmpfs of `kib` KiB mounted on a fresh folder for the test (root only; CI runs as root)
+class SmallTmpfs {
+ public:
+  explicit SmallTmpfs(int kib) : options_("size=" + std::to_string(kib) + "k") {
+    if (::mount("tmpfs", dir_.path().c_str(), "tmpfs", 0, options_.c_str()) == 0)
+      mounted_ = true;
+    else
+      why_ = std::strerror(errno);
+  }
+  ~SmallTmpfs() {
+    if (mounted_) ::umount2(dir_.path().c_str(), MNT_DETACH);
+  }
+  bool mounted() const { return mounted_; }
+  const std::string& why() const { return why_; }
+  std::string file(const std::string& name) const { return dir_.file(name); }
+  const std::string& path() const { return dir_.path(); }
+  // fills every block with one file, "filler"; returns the bytes it holds
+  size_t Fill() const {
+    FILE* f = std::fopen(file("filler").c_str(), "wb");
+    if (f == nullptr) return 0;
+    std::setvbuf(f, nullptr, _IONBF, 0);
+    const std::string block(4096, 'x');
+    size_t total = 0;
+    while (std::fwrite(block.data(), 1, block.size(), f) == block.size()) total += block.size();
+    std::fclose(f);
+    return total;
+  }
+  bool RemountReadOnly() const {
+    return ::mount(nullptr, dir_.path().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, options_.c_str()) == 0;
+  }
+
+ private:
+  graspsim::testing::TempDir dir_;
+  std::string options_;
+  bool mounted_ = false;
+  std::string why_;
+};
+
+TEST(WriteFileAtomic, WritesEveryByteAndLeavesNoTemporary) {
+  graspsim::testing::TempDir tmp;
+  const std::string path = tmp.file("big.pcd");
+  std::string content(5u << 20, '\0');
+  for (size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>((i * 2654435761u) >> 24);
+  WriteFileAtomic(path, content);
+  EXPECT_EQ(graspsim::testing::ReadText(path), content);
+  WriteFileAtomic(path, "second");
+  EXPECT_EQ(graspsim::testing::ReadText(path), "second");
+  WriteFileAtomic(tmp.file("empty.json"), "");
+  EXPECT_EQ(std::filesystem::file_size(tmp.file("empty.json")), 0u);
+  EXPECT_EQ(Entries(tmp.path()), (std::set<std::string>{"big.pcd", "empty.json"}));
+}
+
+TEST(WriteFileAtomic, FullFileSystemIsOneLineWithTheReasonAndLeavesNothing) {
+  SmallTmpfs fs(64);
+  if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (" << fs.why() << "): full-disk case not run";
+  // a file larger than the whole file system: the write fails part-way
+  const std::string path = fs.file("out.pcd");
+  EXPECT_EQ(WriteRefusal(path, std::string(200000, 'p')), path + ": cannot write: No space left on device");
+  EXPECT_TRUE(Entries(fs.path()).empty());
+  // an old file under the name stays as it was
+  WriteFileAtomic(fs.file("old.json"), "{\"old\": 1}\n");
+  ASSERT_GT(fs.Fill(), 0u);
+  EXPECT_EQ(WriteRefusal(fs.file("old.json"), "{\"new\": 2}\n"),
+            fs.file("old.json") + ": cannot write: No space left on device");
+  EXPECT_EQ(graspsim::testing::ReadText(fs.file("old.json")), "{\"old\": 1}\n");
+  EXPECT_EQ(Entries(fs.path()), (std::set<std::string>{"filler", "old.json"}));
+}
+
+TEST(WriteFileAtomic, ReadOnlyFileSystemIsRefusedBeforeWriting) {
+  SmallTmpfs fs(64);
+  if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (" << fs.why() << "): read-only case not run";
+  WriteFileAtomic(fs.file("kept.json"), "{}\n");
+  ASSERT_TRUE(fs.RemountReadOnly()) << std::strerror(errno);
+  const std::string path = fs.file("out.json");
+  const std::string expected =
+      path + ": cannot write: folder '" + fs.path() + "' is not writable (Read-only file system)";
+  EXPECT_EQ(WriteRefusal(path), expected);
+  try {
+    CheckWritablePath(path);
+    ADD_FAILURE() << "not refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), expected);
+  }
+  EXPECT_EQ(Entries(fs.path()), (std::set<std::string>{"kept.json"}));
+}
+
+// the node at `path` and what it refers to, to check that a refused write left it as it was
+struct Node {
+  mode_t type = 0;
+  dev_t rdev = 0;
+  ino_t ino = 0;
+  std::string link;
+};
+Node NodeAt(const std::string& path) {
+  struct stat st {};
+  Node n;
+  if (::lstat(path.c_str(), &st) != 0) return n;
+  n.type = st.st_mode & S_IFMT;
+  n.rdev = st.st_rdev;
+  n.ino = st.st_ino;
+  if (S_ISLNK(st.st_mode)) n.link = std::filesystem::read_symlink(path).string();
+  return n;
+}
+bool Same(const Node& a, const Node& b) {
+  return a.type == b.type && a.rdev == b.rdev && a.ino == b.ino && a.link == b.link;
+}
+
+TEST(WriteFileAtomic, RefusesAnythingButARegularFileAndLeavesItAsItWas) {
+  graspsim::testing::TempDir tmp;
+  const std::string tail = ", not a regular file; refusing to replace it";
+  // a FIFO: no reader ever opens it, so a write into it would hang here
+  const std::string fifo = tmp.file("grasps.json");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // a symbolic link to a file elsewhere: neither the link nor its target change
+  const std::string target = tmp.file("target.json"), link = tmp.file("report.json");
+  graspsim::testing::WriteText(target, "target\n");
+  ASSERT_EQ(::symlink(target.c_str(), link.c_str()), 0);
+  const std::string dangling = tmp.file("dangling.png");
+  ASSERT_EQ(::symlink(tmp.file("nowhere.png").c_str(), dangling.c_str()), 0);
+  // a socket
+  const std::string sock = tmp.file("view.pcd");
+  const int sfd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(sfd, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  ASSERT_LT(sock.size(), sizeof addr.sun_path);
+  std::strncpy(addr.sun_path, sock.c_str(), sizeof addr.sun_path - 1);
+  ASSERT_EQ(::bind(sfd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+  std::vector<std::pair<std::string, std::string>> cases = {
+      {fifo, "a FIFO"}, {link, "a symbolic link"}, {dangling, "a symbolic link"}, {sock, "a socket"}};
+  // a character device: a /dev/null of our own where mknod is allowed (root), else /dev/null itself
+  const std::string device = tmp.file("model.ply");
+  if (::mknod(device.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0) cases.push_back({device, "a character device"});
+  cases.push_back({"/dev/null", "a character device"});
+  for (const auto& [path, kind] : cases) {
+    const Node before = NodeAt(path);
+    EXPECT_EQ(WriteRefusal(path, "data"), path + ": is " + kind + tail);
+    try {
+      CheckWritablePath(path);
+      ADD_FAILURE() << path << " not refused";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), path + ": is " + kind + tail);
+    }
+    EXPECT_TRUE(Same(NodeAt(path), before)) << path << " changed";
+  }
+  ::close(sfd);
+  EXPECT_TRUE(S_ISCHR(NodeAt("/dev/null").type));
+  EXPECT_EQ(NodeAt("/dev/null").rdev, makedev(1, 3));
+  EXPECT_EQ(graspsim::testing::ReadText(target), "target\n");
+  EXPECT_FALSE(std::filesystem::exists(tmp.file("nowhere.png")));
+  // nothing else appeared: no temporary file
+  std::set<std::string> expected = {"grasps.json", "target.json", "report.json", "dangling.png", "view.pcd"};
+  if (std::filesystem::exists(device)) expected.insert("model.ply");
+  EXPECT_EQ(Entries(tmp.path()), expected);
+}
+
+TEST(CheckWritablePath, NamesWhatIsWrong) {
+  graspsim::testing::TempDir tmp;
+  const auto refusal = [](const std::string& path) {
+    try {
+      CheckWritablePath(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal(tmp.path()), tmp.path() + ": is a directory; give an output file name");
+  EXPECT_EQ(refusal(tmp.file("missing/out.json")),
+            tmp.file("missing/out.json") + ": cannot write: folder '" + tmp.file("missing") + "' does not exist");
+  graspsim::testing::WriteText(tmp.file("plain"), "x");
+  EXPECT_EQ(refusal(tmp.file("plain/out.json")),
+            tmp.file("plain/out.json") + ": cannot write: '" + tmp.file("plain") + "' is not a folder");
+  EXPECT_EQ(refusal(""), "(empty path): no output file name given");
+  EXPECT_EQ(refusal(tmp.file("plain")), "");  // an existing regular file is replaced
+  EXPECT_EQ(refusal(tmp.file("new.json")), "");
 }
 
 }  // namespace
