@@ -8,11 +8,15 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/search/flann_search.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "base/error.h"
 #include "base/io.h"
@@ -185,6 +189,55 @@ PointCloud LoadCloud(const std::string& path) {
   return c;
 }
 
+namespace {
+
+// The bytes of the file PCL's binary writers write (PCDWriter::writeBinary,
+// PLYWriter::write(binary, no camera)), produced in memory: PCL's own header
+// generators, then each point's named fields, packed, in field order. PCL's
+// writers do not report a short write (a full disk gave a truncated PLY and
+// exit 0), so the bytes go to the one checked writer, WriteFileAtomic.
+template <typename PointT>
+std::string EncodeCloud(const pcl::PointCloud<PointT>& pc, const std::string& ext, const std::string& path) {
+  if (ext == "pcd") {
+    std::ostringstream header;
+    header << pcl::PCDWriter::generateHeader<PointT>(pc) << "DATA binary\n";
+    std::string bytes = header.str();
+    std::vector<std::pair<std::size_t, std::size_t>> fields;  // offset, size
+    std::size_t point_bytes = 0;
+    for (const auto& f : pcl::getFields<PointT>()) {
+      if (f.name == "_") continue;
+      const std::size_t size = std::max<std::size_t>(f.count, 1) * pcl::getFieldSize(f.datatype);
+      fields.emplace_back(f.offset, size);
+      point_bytes += size;
+    }
+    bytes.reserve(bytes.size() + pc.size() * point_bytes);
+    for (const auto& point : pc)
+      for (const auto& [offset, size] : fields) bytes.append(reinterpret_cast<const char*>(&point) + offset, size);
+    return bytes;
+  }
+  if (pc.empty()) throw InputError(path, "cannot write an empty point cloud as PLY");
+  pcl::PCLPointCloud2 blob;
+  pcl::toPCLPointCloud2(pc, blob);
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  std::string bytes = pcl::PLYWriter().generateHeaderBinary(blob, pc.sensor_origin_, pc.sensor_orientation_,
+                                                            static_cast<int>(n), false);
+  std::vector<std::pair<std::size_t, std::size_t>> fields;
+  for (const auto& f : blob.fields) {
+    if (f.name == "_") continue;
+    // xyz and normals: one float each; PLYWriter writes other kinds (lists, colours) differently
+    if (f.count > 1 || f.datatype != pcl::PCLPointField::FLOAT32 || f.name.find("rgb") != std::string::npos)
+      throw std::logic_error("SaveCloud: PLY field '" + f.name + "' is not a plain float");
+    fields.emplace_back(f.offset, sizeof(float));
+  }
+  bytes.reserve(bytes.size() + n * fields.size() * sizeof(float));
+  for (std::size_t i = 0; i < n; ++i)
+    for (const auto& [offset, size] : fields)
+      bytes.append(reinterpret_cast<const char*>(blob.data.data()) + i * blob.point_step + offset, size);
+  return bytes;
+}
+
+}  // namespace
+
 void SaveCloud(const std::string& path, const PointCloud& cloud) {
   const std::string ext = FileExtension(path);
   if (ext != "pcd" && ext != "ply")
@@ -192,27 +245,8 @@ void SaveCloud(const std::string& path, const PointCloud& cloud) {
   if (cloud.has_normals() && cloud.normals.size() != cloud.points.size())
     throw InputError(path, "internal: normals and points differ in count");
   CheckWritablePath(path);
-  QuietPcl();
-  const std::string tmp = TemporaryPathFor(path);
-  int rc = 0;
-  if (cloud.has_normals()) {
-    auto pc = ToPclPointNormal(cloud);
-    if (ext == "pcd")
-      rc = pcl::PCDWriter().writeBinary(tmp, *pc);
-    else
-      rc = pcl::PLYWriter().write(tmp, *pc, true, false);
-  } else {
-    auto pc = ToPclXyz(cloud);
-    if (ext == "pcd")
-      rc = pcl::PCDWriter().writeBinary(tmp, *pc);
-    else
-      rc = pcl::PLYWriter().write(tmp, *pc, true, false);
-  }
-  if (rc != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "cannot write point cloud");
-  }
-  CommitTemporary(tmp, path);
+  WriteFileAtomic(path, cloud.has_normals() ? EncodeCloud(*ToPclPointNormal(cloud), ext, path)
+                                            : EncodeCloud(*ToPclXyz(cloud), ext, path));
 }
 
 double MeanNearestNeighbourSpacing(const PointCloud& cloud) {

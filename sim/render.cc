@@ -490,19 +490,22 @@ void SavePng(const std::string& path, const Image& image) {
     throw InputError(path, "cannot write an empty or malformed image (" + std::to_string(image.width) + "x" +
                                std::to_string(image.height) + ")");
   CheckWritablePath(path);
-  const std::string tmp = TemporaryPathFor(path);
+  // encoded in memory, then the one checked writer (base/io.h): libpng's stdio writer would not
+  // report every short write
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGB;
-  if (!png_image_write_to_file(&png, tmp.c_str(), 0, image.rgb.data(), image.width * 3, nullptr)) {
+  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(png);
+  std::string bytes(static_cast<size_t>(size), '\0');
+  if (!png_image_write_to_memory(&png, bytes.data(), &size, 0, image.rgb.data(), image.width * 3, nullptr)) {
     const std::string why = png.message;
     png_image_free(&png);
-    std::remove(tmp.c_str());
-    throw InputError(path, "cannot write PNG: " + why);
+    throw InputError(path, "cannot encode PNG: " + why);
   }
-  CommitTemporary(tmp, path);
+  bytes.resize(static_cast<size_t>(size));
+  WriteFileAtomic(path, bytes);
 }
 
 Image LoadPng(const std::string& path) {
