@@ -1,7 +1,11 @@
 #include "pipeline/run.h"
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,6 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -83,6 +90,95 @@ std::vector<std::string> RemoveStaleTemporaries(const std::string& dir) {
   return removed;
 }
 
+std::vector<std::string> RemoveRunOutputs(const std::string& dir) {
+  std::vector<std::string> names = RunOutputFiles();
+  // report.json first: a folder with a report.json always holds that run's files
+  std::stable_partition(names.begin(), names.end(), [](const std::string& n) { return n == "report.json"; });
+  std::vector<std::string> removed;
+  for (const std::string& name : names) {
+    const std::string path = dir + "/" + name;
+    struct stat st {};
+    if (::lstat(path.c_str(), &st) != 0) continue;
+    if (!S_ISREG(st.st_mode)) CheckWritablePath(path);  // the refusal of a node that is not a file
+    if (::unlink(path.c_str()) != 0)
+      throw InputError(path, std::string("cannot remove the file of an earlier run: ") + std::strerror(errno));
+    removed.push_back(name);
+  }
+  return removed;
+}
+
+namespace {
+
+// the pid holding a flock on the file `fd` refers to, from /proc/locks ("1: FLOCK  ADVISORY  WRITE
+// <pid> <major>:<minor>:<inode> 0 EOF", device numbers in hex), or -1
+long FlockHolder(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return -1;
+  std::ifstream locks("/proc/locks");
+  std::string line;
+  while (std::getline(locks, line)) {
+    std::istringstream ls(line);
+    std::string id, kind, mode, access, pid, where;
+    if (!(ls >> id >> kind)) continue;
+    if (kind == "->") ls >> kind;  // a waiter's line
+    if (!(ls >> mode >> access >> pid >> where) || kind != "FLOCK") continue;
+    unsigned major_n = 0, minor_n = 0;
+    unsigned long long inode = 0;
+    if (std::sscanf(where.c_str(), "%x:%x:%llu", &major_n, &minor_n, &inode) != 3) continue;
+    if (inode == static_cast<unsigned long long>(st.st_ino) && major_n == major(st.st_dev) &&
+        minor_n == minor(st.st_dev))
+      return ParsePid(pid);
+  }
+  return -1;
+}
+
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+RunFolderLock::RunFolderLock(const std::string& dir, Diagnostics* diagnostics) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw InputError(dir, std::string("cannot open the output folder: ") + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    fd_ = fd;
+    return;
+  }
+  const int err = errno;
+  if (err == EWOULDBLOCK) {
+    const long pid = FlockHolder(fd);
+    ::close(fd);
+    throw InputError(dir, "another graspsim run is writing this folder" +
+                              (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()));
+  }
+  ::close(fd);
+  if (diagnostics != nullptr)
+    diagnostics->Warning(dir + ": cannot lock the folder (" + std::strerror(err) +
+                         "); a second run into it at the same time would not be refused");
+}
+
+RunFolderLock::~RunFolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the only descriptor releases the flock
+}
+
+std::string MakeRunId(const std::string& scene_path, uint64_t seed, bool deterministic) {
+  uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a of the scene path
+  for (unsigned char c : scene_path) h = (h ^ c) * 0x100000001b3ull;
+  uint64_t id = SplitMix64(h ^ SplitMix64(seed));
+  if (!deterministic) {
+    const auto now = std::chrono::system_clock::now().time_since_epoch();
+    id = SplitMix64(id ^ static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(now).count()));
+    id = SplitMix64(id ^ static_cast<uint64_t>(::getpid()));
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(id));
+  return hex;
+}
+
 const char* VerdictName(Verdict v) {
   switch (v) {
     case Verdict::kHeld:
@@ -105,22 +201,41 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   // the files of a run are named relative to its folder (as a chain run inside it names them)
   const std::string dir = o.out_dir + "/";
 
-  // inputs, all checked before any long work
-  const std::shared_ptr<const sim::WorldModel> world_model =
-      sim::WorldModel::Compile(sim::LoadScene(o.scene_path), &diagnostics, sim::CompileOptions{o.cache_dir});
-  const sim::WorldModel& world = *world_model;
+  // inputs, all checked before any long work; the folder locked as soon as the scene reads, so
+  // that a second run into it is refused at once
+  const sim::Scene loaded_scene = sim::LoadScene(o.scene_path);
+  struct stat dir_st {};
+  const bool made_dir = ::stat(o.out_dir.c_str(), &dir_st) != 0;
   MakeDirectory(o.out_dir);
-  CheckWritablePath(dir + "report.json");
-  // what a run killed in the middle of a write left behind
+  std::shared_ptr<const sim::WorldModel> world_model;
+  PointCloud model_O;
+  RunFolderLock lock(o.out_dir, &diagnostics);
+  try {
+    for (const std::string& f : RunOutputFiles()) CheckWritablePath(dir + f);
+    world_model = sim::WorldModel::Compile(loaded_scene, &diagnostics, sim::CompileOptions{o.cache_dir});
+    // before the files of an earlier run go: --model may name the model.pcd of one
+    if (!o.model_path.empty()) model_O = LoadModelCloud(o.model_path);
+  } catch (const InputError&) {
+    if (made_dir) ::rmdir(o.out_dir.c_str());  // only if still empty: a folder made for nothing
+    throw;
+  }
+  const sim::WorldModel& world = *world_model;
+  // the folder holds one run: what an earlier run left goes before the first write (docs/outputs.md)
   const std::vector<std::string> stale = RemoveStaleTemporaries(o.out_dir);
   if (!stale.empty())
     diagnostics.Progress("run", "removed " + std::to_string(stale.size()) + " temporary file" +
                                     (stale.size() == 1 ? "" : "s") + " left by a killed run (" + stale.front() +
                                     (stale.size() == 1 ? ")" : ", ...)"));
+  const std::vector<std::string> earlier = RemoveRunOutputs(o.out_dir);
+  if (!earlier.empty())
+    diagnostics.Progress("run", "removed " + std::to_string(earlier.size()) + " file" +
+                                    (earlier.size() == 1 ? "" : "s") + " of an earlier run (" + earlier.front() +
+                                    (earlier.size() == 1 ? ")" : ", ...)"));
   const sim::Scene& scene = world.scene();
   nlohmann::json report, stages = nlohmann::json::object(), outputs = nlohmann::json::object();
   report["scene"] = scene.path;
   report["seed"] = o.seed;
+  report["run_id"] = MakeRunId(scene.path, o.seed, !o.wall_time);
   report["target"] = {{"name", world.target().name},
                       {"mesh", world.target().mesh_path},
                       {"X_WO", PoseToJson(world.scene().target().X_WO)},
@@ -138,9 +253,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   // 1. scan: the six-sensor rig (paper §2), or a given model cloud
   diagnostics.Progress("run", "scanning " + world.target().name + " with the six-sensor rig");
   auto t0 = Clock::now();
-  PointCloud model_O;
   if (!o.model_path.empty()) {
-    model_O = LoadModelCloud(o.model_path);
     stages["scan"] = {{"source", o.model_path}, {"points", model_O.size()}};
   } else {
     const sim::ScanParams sp = ScanParamsFromScene(scene, o.seed, o.threads);

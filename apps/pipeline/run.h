@@ -6,6 +6,7 @@
 /// pictures and the table. Each stage is the function its subcommand calls,
 /// and each file is the stage's ToJson, so a chain of subcommands by hand
 /// writes the same files (docs/pipeline.md).
+#include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -57,14 +58,20 @@ using TableSink = std::function<void(const std::string& line)>;
 /// Runs the stages and writes every output into out_dir (created if missing;
 /// each file written atomically). Throws InputError for bad input (scene,
 /// meshes, URDF, an unwritable folder) before any long work.
+/// The folder holds one run (docs/outputs.md): right after the scene is read,
+/// the folder is locked (RunFolderLock; a second run into it is refused at
+/// once); when every input has been checked, the files an earlier run left
+/// there (RunOutputFiles, and stale temporaries, RemoveStaleTemporaries) are
+/// removed before the first write; report.json, written last, records the
+/// `run_id`. A folder without report.json holds the files of one unfinished
+/// run. Other files in the folder are kept.
 /// Order (docs/pipeline.md, "What is printed when"): each stage's table line
 /// to `on_table` when the stage ends; alignment.png, grasps.png and scene.png
 /// (without the hand) before the trials; each trial's row when it and all
 /// before it are done; trials.json, then hand_closed.png, hand_disturbed.png
 /// and scene.png with the hand, then report.json and the verdict line.
 /// Progress goes to `diagnostics` (scan views, stages, trials with the time
-/// left). Before any output is written, removes the stale temporaries
-/// (RemoveStaleTemporaries) that a killed run left in out_dir.
+/// left).
 RunSummary Run(const RunOptions& options, Diagnostics& diagnostics, const TableSink& on_table = {});
 
 /// The names of the files `run` writes into its folder (model.pcd ... scene.png).
@@ -77,5 +84,38 @@ const std::vector<std::string>& RunOutputFiles();
 /// temporary of a live process (another run writing into the same folder)
 /// and every other file are kept. Returns the names removed.
 std::vector<std::string> RemoveStaleTemporaries(const std::string& dir);
+
+/// Removes from `dir` the files of RunOutputFiles() that are there (report.json
+/// first, so that a folder is never a finished run with files missing); returns
+/// the names removed. Run calls it holding the RunFolderLock, after checking its
+/// inputs and before its first write. Throws InputError(file, "cannot remove
+/// ...") when one cannot be removed.
+std::vector<std::string> RemoveRunOutputs(const std::string& dir);
+
+/// The exclusive lock of a run folder: flock(2), non-blocking, on the folder
+/// itself (no lock file, so nothing is left behind; the kernel releases the lock
+/// when the process ends, `kill -9` included). While one process holds it,
+/// another RunFolderLock on the same folder throws InputError(dir, "another
+/// graspsim run is writing this folder (pid N)"), the holder's pid from
+/// /proc/locks ("(pid N)" is left out where it cannot be found). A file system
+/// without flock (some network mounts) gives a warning to `diagnostics` and no
+/// lock.
+class RunFolderLock {
+ public:
+  explicit RunFolderLock(const std::string& dir, Diagnostics* diagnostics = nullptr);
+  ~RunFolderLock();
+  RunFolderLock(const RunFolderLock&) = delete;
+  RunFolderLock& operator=(const RunFolderLock&) = delete;
+  bool locked() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+/// report.json's run_id: 16 lower-case hex digits. New for every run (from the
+/// clock, the process id and the seed); with `deterministic` (--no-wall-time,
+/// whose reports are byte-identical on a rerun) from the scene path and the seed
+/// only.
+std::string MakeRunId(const std::string& scene_path, uint64_t seed, bool deterministic);
 
 }  // namespace graspsim::pipeline
