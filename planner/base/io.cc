@@ -70,7 +70,7 @@ const char* OutputNodeKind(mode_t m) {
 void CheckOutputNode(const std::string& path) {
   struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) {
-    if (errno == ENOENT) return;
+    if (errno == ENOENT || errno == ENOTDIR) return;  // nothing there; the folder checks say why
     throw InputError(path, std::string("cannot write: ") + std::strerror(errno));
   }
   if (S_ISREG(st.st_mode)) return;

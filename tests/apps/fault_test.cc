@@ -437,9 +437,7 @@ TEST(RunFolder, ASecondRunIntoTheFolderIsRefusedWhileTheFirstWrites) {
   EXPECT_EQ(folder.marked, 0);
   EXPECT_TRUE(folder.seeds.empty() || folder.seeds == std::set<int>{3});
   for (const auto& t : folder.temporaries) EXPECT_EQ(TemporaryPid(t), first.pid) << t;
-  // the lock went with the killed process: the next run goes ahead
-  const auto third = RunGraspsim("run --out " + Quote(out) + " --top 1 --no-snapshots --threads 1 --seed 5 --quiet");
-  EXPECT_TRUE(third.exit_code == 0 || third.exit_code == 3) << third.err;
+  // (the lock goes with the killed process: RunsKilledAtRandomMoments runs into a folder after kills)
 }
 
 TEST(RunFolder, RunsKilledAtRandomMomentsLeaveCompleteFilesOfOneRun) {
