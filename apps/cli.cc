@@ -1,6 +1,7 @@
 #include "apps/cli.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "base/diagnostics.h"
@@ -10,10 +11,14 @@
 namespace graspsim::app {
 
 void AddCommonOptions(CLI::App* sub, CommonOptions& c) {
-  sub->add_option("--seed", c.seed, "Seed of every random choice; recorded in the output")->capture_default_str();
-  sub->add_option("--threads", c.threads, "Worker threads (0: all cores); results do not depend on it")
+  sub->add_option("--seed", c.seed, "Seed of every random choice (0 .. 2^63-1); recorded in the output")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(IntegerIn(0, kMaxSeed, "a seed"));
+  sub->add_option("--threads", c.threads,
+                  "Worker threads (0: all cores; at most 1024, more than the cores are clamped to them); results "
+                  "do not depend on it")
+      ->capture_default_str()
+      ->check(IntegerIn(0, kMaxThreads, "a thread count"));
   sub->add_flag("--quiet", c.quiet, "No progress or warnings on stderr");
 }
 
@@ -29,10 +34,70 @@ std::string CacheOption::Resolve() const {
   return dir.empty() ? sim::DefaultCacheDir() : dir;
 }
 
-int ApplyCommonOptions(const CommonOptions& c) {
-  if (c.threads > 0) return c.threads;
+CLI::Validator IntegerIn(int64_t lo, uint64_t hi, const std::string& what) {
+  const std::string range = std::to_string(lo) + " .. " + std::to_string(hi);
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        // digits only (an optional sign): CLI11 would wrap "-1" into 2^64-1 for an unsigned option
+        size_t i = (s.size() > 1 && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+        bool digits = i < s.size();
+        for (size_t k = i; k < s.size(); ++k) digits = digits && s[k] >= '0' && s[k] <= '9';
+        if (!digits) return "'" + s + "' is not an integer; expected " + what + " in " + range;
+        if (s[0] == '-') {
+          bool zero = true;
+          for (size_t k = 1; k < s.size(); ++k) zero = zero && s[k] == '0';
+          if (!zero || lo > 0) return s + " is negative; expected " + what + " in " + range;
+          return std::string();
+        }
+        const std::string d = s.substr(i);
+        const std::string h = std::to_string(hi);
+        const size_t first = std::min(d.find_first_not_of('0'), d.size());
+        const std::string v = d.substr(first).empty() ? "0" : d.substr(first);
+        if (v.size() > h.size() || (v.size() == h.size() && v > h))
+          return s + " is above the limit of " + h + "; expected " + what + " in " + range;
+        if (lo > 0 && v.size() < 19 && std::stoll(v) < lo) return s + " is below " + std::to_string(lo);
+        return std::string();
+      },
+      what + " in " + range, "INT in " + range);
+}
+
+int ApplyCommonOptions(const CommonOptions& c, Diagnostics& diag) {
   const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
+  const int cores = hw == 0 ? 1 : static_cast<int>(hw);
+  if (c.threads <= 0) return cores;
+  if (c.threads > cores) {
+    diag.Warning("--threads " + std::to_string(c.threads) + " is more than this machine's " + std::to_string(cores) +
+                 " cores; using " + std::to_string(cores) + " (results do not depend on the thread count)");
+    return cores;
+  }
+  return c.threads;
+}
+
+int ApplyCommonOptions(const CommonOptions& c) {
+  Diagnostics diag(StderrSink(c.quiet));
+  return ApplyCommonOptions(c, diag);
+}
+
+void AddDropOutliersOption(CLI::App* sub, bool& drop) {
+  sub->add_flag("--drop-outliers", drop,
+                "Drop points further than 1000 m from the cloud's median point or with a coordinate beyond "
+                "1e4 m (with a warning) instead of rejecting the cloud (docs/limits.md)");
+}
+
+void CheckCloudInput(PointCloud& cloud, const std::string& path, bool drop, Diagnostics& diag,
+                     const std::string& command, NonFinitePoints nonfinite) {
+  if (drop) {
+    const size_t dropped = DropFarPoints(cloud);
+    if (dropped > 0)
+      diag.Warning(command + ": " + path + ": dropped " + std::to_string(dropped) +
+                   " far outliers (beyond the cloud bounds of docs/limits.md); indices refer to the rest");
+  }
+  CheckCloudBounds(cloud, path, nonfinite, "--drop-outliers");
+}
+
+void CheckNotDirectory(const std::string& path, const std::string& kind) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a " + kind);
 }
 
 void PrintLine(const std::string& text) {

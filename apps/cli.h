@@ -4,10 +4,18 @@
 #include <cstdint>
 #include <string>
 
+#include "base/cloud.h"
+#include "base/diagnostics.h"
+#include "planner/cloud_check.h"
+
 namespace graspsim::app {
 
 /// Exit codes (contract, docs/design.md §4).
 enum ExitCode : int { kDone = 0, kInternal = 1, kBadInput = 2, kNegative = 3 };
+
+/// Bounds of the common options (docs/limits.md).
+inline constexpr uint64_t kMaxSeed = (uint64_t{1} << 63) - 1;  ///< --seed: 0 .. 2^63-1
+inline constexpr int kMaxThreads = 1024;                        ///< --threads: 0 .. 1024
 
 /// --seed, --threads, --quiet: on every command.
 struct CommonOptions {
@@ -28,9 +36,27 @@ void AddCacheOption(CLI::App* sub, CacheOption& cache);
 /// Adds the common options to a subcommand.
 void AddCommonOptions(CLI::App* sub, CommonOptions& common);
 
-/// The thread count to use (>= 1). --quiet reaches each command through its
-/// Diagnostics (StderrSink(common.quiet)).
+/// The thread count to use (>= 1): --threads, 0 for all cores; a count above the machine's
+/// cores is clamped to them with a note through `diag` (results do not depend on it). Without
+/// `diag` the note goes to a Diagnostics on stderr (silent with --quiet).
+int ApplyCommonOptions(const CommonOptions& common, Diagnostics& diag);
 int ApplyCommonOptions(const CommonOptions& common);
+
+/// A CLI11 check of an integer option: a decimal integer in [lo, hi], else one line naming the bound.
+CLI::Validator IntegerIn(int64_t lo, uint64_t hi, const std::string& what);
+
+/// --drop-outliers: on the commands that read clouds (docs/limits.md).
+void AddDropOutliersOption(CLI::App* sub, bool& drop);
+
+/// Checks a cloud read from `path` against the bounds of planner/cloud_check.h before any search
+/// structure is built: an InputError naming `path` and the first far point, or with `drop` the far
+/// points removed with a warning "<command>: <path>: dropped N points ...".
+void CheckCloudInput(PointCloud& cloud, const std::string& path, bool drop, Diagnostics& diag,
+                     const std::string& command, NonFinitePoints nonfinite = NonFinitePoints::kSkip);
+
+/// Throws InputError(path, "is a directory, not a mesh file") for a folder given as a file
+/// (the loaders would say "not found").
+void CheckNotDirectory(const std::string& path, const std::string& kind);
 
 /// Prints `text` on stdout with a trailing newline.
 void PrintLine(const std::string& text);

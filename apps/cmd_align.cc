@@ -17,6 +17,7 @@ namespace {
 struct AlignOptions {
   std::string model, view, out, aligned, scene, sensor_pose;
   bool no_wall_time = false;
+  bool drop_outliers = false;
   std::string method = "default";
   double voxel = 0.0;
   CommonOptions common;
@@ -61,14 +62,17 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
   sub->add_option("--scene", o->scene, "Scene whose work sensor took the view: X_WS, the true X_WO and the error");
   sub->add_option("--sensor-pose", o->sensor_pose, "Pose X_WS of the view's sensor: x,y,z,roll,pitch,yaw (m, deg)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write the seconds figures as null (byte-identical reruns)");
+  AddDropOutliersOption(sub, o->drop_outliers);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    const int threads = ApplyCommonOptions(o->common);
     Diagnostics diag(StderrSink(o->common.quiet));
+    const int threads = ApplyCommonOptions(o->common, diag);
     CheckWritablePath(o->out);
     if (!o->aligned.empty()) CheckWritablePath(o->aligned);
-    const PointCloud model = LoadCloud(o->model);
-    const PointCloud view = LoadCloud(o->view);
+    PointCloud model = LoadCloud(o->model);
+    CheckCloudInput(model, o->model, o->drop_outliers, diag, "align");
+    PointCloud view = LoadCloud(o->view);
+    CheckCloudInput(view, o->view, o->drop_outliers, diag, "align");
     pipeline::AlignFrames frames;
     if (!o->scene.empty() && !o->sensor_pose.empty())
       throw InputError("--sensor-pose", "give --scene or --sensor-pose, not both");

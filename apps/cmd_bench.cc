@@ -46,8 +46,8 @@ void RegisterBench(CLI::App& app, int& exit_code) {
   sub->add_flag("--list", o->list, "List the stages and exit");
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    const int threads = ApplyCommonOptions(o->common);
     Diagnostics diag(StderrSink(o->common.quiet));
+    const int threads = ApplyCommonOptions(o->common, diag);
     if (o->list) {
       for (const auto& s : BenchStages()) PrintLine(s.name + "\t" + s.summary);
       exit_code = kDone;

@@ -13,6 +13,7 @@ namespace graspsim::app {
 void RegisterExtract(CLI::App& app, int& exit_code) {
   struct Options {
     std::string view, model, out, summary;
+    bool drop_outliers = false;
     pipeline::ExtractParams params;
     CommonOptions common;
   };
@@ -38,15 +39,19 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
                   "A plane with this many points is structure")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  AddDropOutliersOption(sub, o->drop_outliers);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    ApplyCommonOptions(o->common);
+    Diagnostics diag(StderrSink(o->common.quiet));
+    ApplyCommonOptions(o->common, diag);
     CheckWritablePath(o->out);
     if (FileExtension(o->out) != "pcd" && FileExtension(o->out) != "ply")
       throw InputError(o->out, "output must end in .pcd or .ply");
     if (!o->summary.empty()) CheckWritablePath(o->summary);
-    const PointCloud view = LoadCloud(o->view);
-    const PointCloud model = LoadCloud(o->model);
+    PointCloud view = LoadCloud(o->view);
+    CheckCloudInput(view, o->view, o->drop_outliers, diag, "extract");
+    PointCloud model = LoadCloud(o->model);
+    CheckCloudInput(model, o->model, o->drop_outliers, diag, "extract");
     o->params.segment.seed = o->common.seed;
     const pipeline::ExtractResult r = pipeline::Extract(view, model, o->params);
     nlohmann::json j = pipeline::ExtractToJson(r, view.size());

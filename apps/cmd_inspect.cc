@@ -58,6 +58,7 @@ nlohmann::json InspectMesh(const InspectOptions& o, Diagnostics& diag) {
   sim::MeshLoadReport load;
   lo.report = &load;
   lo.check_scale = true;
+  CheckNotDirectory(o.file, "mesh file");
   const sim::TriangleMesh mesh = sim::LoadMesh(o.file, lo);
   const sim::MeshCheck check = sim::CheckMesh(mesh);
   const auto box = sim::Bounds(mesh);

@@ -27,6 +27,7 @@ struct PlanOptions {
   CLI::Option *top_given = nullptr, *friction_given = nullptr, *max_width_given = nullptr, *min_width_given = nullptr,
               *frame_given = nullptr;
   bool drop_nonfinite = false;
+  bool drop_outliers = false;
   CommonOptions common;
 };
 
@@ -80,10 +81,11 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
                        ->capture_default_str();
   sub->add_flag("--drop-nonfinite", o->drop_nonfinite,
                 "Drop non-finite points and normals (with a warning) instead of rejecting the cloud");
+  AddDropOutliersOption(sub, o->drop_outliers);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    o->params.threads = ApplyCommonOptions(o->common);
     Diagnostics diag(StderrSink(o->common.quiet));
+    o->params.threads = ApplyCommonOptions(o->common, diag);
     o->params.seed = o->common.seed;
     if (!o->scene.empty()) {
       const sim::Scene scene = sim::LoadScene(o->scene);
@@ -108,6 +110,8 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       if (dropped > 0)
         diag.Warning("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
     }
+    CheckCloudInput(cloud, o->cloud, o->drop_outliers, diag, "plan",
+                    o->drop_nonfinite ? NonFinitePoints::kSkip : NonFinitePoints::kReject);
     pipeline::PlanStageResult r;
     try {
       diag.Progress("plan", "searching " + std::to_string(cloud.size()) + " points");

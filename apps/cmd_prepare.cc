@@ -88,11 +88,12 @@ nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, dou
 }
 
 int RunPrepare(const PrepareOptions& o) {
-  ApplyCommonOptions(o.common);
   Diagnostics diag(StderrSink(o.common.quiet));
+  ApplyCommonOptions(o.common, diag);
   if (!std::isfinite(o.scale) || !(o.scale > 0)) throw InputError("--scale", "must be positive and finite");
   sim::SceneObject object;
   object.name = "part";
+  CheckNotDirectory(o.mesh, "mesh file");
   object.mesh = o.mesh;
   object.scale = Eigen::Vector3d::Constant(o.scale);
   if (o.mass)

@@ -75,8 +75,8 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   o->run.out_dir = "graspsim_out";
   o->scene = DefaultScene();
   sub->callback([o, &exit_code] {
-    o->run.threads = ApplyCommonOptions(o->common);
     Diagnostics diag(StderrSink(o->common.quiet));
+    o->run.threads = ApplyCommonOptions(o->common, diag);
     o->run.seed = o->common.seed;
     o->run.cache_dir = o->cache.Resolve();
     o->run.scene_path = o->scene;

@@ -40,8 +40,8 @@ void RunScan(ScanOptions& o) {
     if (ec) throw InputError(o.views, "cannot create the views folder: " + ec.message());
     CheckWritablePath(o.views + "/view_A.pcd");
   }
-  const int threads = ApplyCommonOptions(o.common);
   Diagnostics diag(StderrSink(o.common.quiet));
+  const int threads = ApplyCommonOptions(o.common, diag);
   if (o.scene.empty() == o.mesh.empty()) throw InputError("scan", "give --mesh or --scene (one of them)");
   // the scene's target and rig (sensors.rig), as `run` scans it
   sim::TriangleMesh mesh;
@@ -55,6 +55,7 @@ void RunScan(ScanOptions& o) {
   } else {
     sim::MeshLoadOptions lo;
     lo.scale = Eigen::Vector3d::Constant(o.scale);
+    CheckNotDirectory(o.mesh, "mesh file");
     mesh = sim::LoadMesh(o.mesh, lo);
   }
   o.params.frame = o.frame[0];

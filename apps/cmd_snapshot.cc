@@ -106,6 +106,7 @@ void RunSnapshot(SnapshotOptions& o) {
         i < o.poses.size() ? PoseFromCliString(o.poses[i], "--pose") : Eigen::Isometry3d::Identity();
     const Eigen::Vector3f rgb =
         i < o.mesh_colors.size() ? ParseColour(o.mesh_colors[i], "--color") : kMeshPalette[i % std::size(kMeshPalette)];
+    CheckNotDirectory(o.meshes[i], "mesh file");
     renderer.AddMesh(sim::LoadMesh(o.meshes[i], lo), X_WO, rgb, static_cast<int>(i));
     items.push_back({{"mesh", o.meshes[i]}, {"X_WO", PoseToJson(X_WO)}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
   }

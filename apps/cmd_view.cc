@@ -75,6 +75,7 @@ int RunView(ViewOptions& o) {
   lo.scale = Eigen::Vector3d::Constant(o.scale);
   lo.diagnostics = &diag;
   lo.check_scale = true;
+  CheckNotDirectory(o.mesh, "mesh file");
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
   sim::Renderer renderer(o.sensor.width, o.sensor.height);
   renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);

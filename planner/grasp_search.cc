@@ -668,10 +668,10 @@ void PlanParams::Validate() const {
   if (!std::isfinite(max_width_m) || !(max_width_m > 0.0))
     throw InputError(src, "--max-width must be positive (the hand's opening, m), got " + Num(max_width_m));
   if (!std::isfinite(min_width_m) || min_width_m < 0.0)
-    throw InputError(src, "--min-width must be non-negative, got " + Num(min_width_m));
+    throw InputError(src, "--min-width (a scene's planner.min_width) must be non-negative, got " + Num(min_width_m));
   if (min_width_m >= max_width_m)
-    throw InputError(src,
-                     "--min-width (" + Num(min_width_m) + " m) must be below --max-width (" + Num(max_width_m) + " m)");
+    throw InputError(src, "--min-width (a scene's planner.min_width) " + Num(min_width_m) +
+                              " m must be below --max-width (the hand's opening) " + Num(max_width_m) + " m");
   if (threads < 1) throw InputError(src, "threads must be at least 1");
   if (!std::isfinite(radius_factor) || !(radius_factor > 0.0))
     throw InputError(src, "radius factor must be positive, got " + Num(radius_factor));

@@ -3,7 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "base/error.h"
@@ -11,12 +13,19 @@
 #include "base/pose.h"
 #include "sim/mass_properties.h"
 #include "sim/robustness.h"
+#include "sim/trial.h"
 
 namespace graspsim::sim {
 
 namespace fs = std::filesystem;
 
 namespace {
+
+std::string G(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 struct Ctx {
   std::string path;
@@ -25,11 +34,15 @@ struct Ctx {
     const YAML::Mark m = n.Mark();
     throw InputError(m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path, what);
   }
-  // every key of `n` must be in `allowed`
+  // every key of `n` must be in `allowed`, and given once (yaml-cpp keeps both and finds the first)
   void Keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
     if (!n.IsMap()) Fail(n, where + " must be a mapping");
+    std::map<std::string, int> seen;  // key -> line of its first occurrence
     for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) Fail(kv.first, "a key in " + where + " must be a plain name");
+      const std::string k = kv.first.Scalar();
+      const auto [it, fresh] = seen.emplace(k, kv.first.Mark().line + 1);
+      if (!fresh) Fail(kv.first, "duplicate key '" + k + "' (first at line " + std::to_string(it->second) + ")");
       if (!allowed.count(k)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -119,7 +132,11 @@ struct Ctx {
   std::string File(const YAML::Node& n, const std::string& what) const {
     const std::string rel = Str(n, what);
     const fs::path p = fs::path(rel).is_absolute() ? fs::path(rel) : dir / rel;
-    if (!fs::is_regular_file(p)) Fail(n, what + " '" + rel + "' not found (looked for " + p.string() + ")");
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) Fail(n, what + " '" + rel + "' is a directory (" + p.string() + "), not a file");
+    if (fs::exists(p, ec) && !fs::is_regular_file(p, ec))
+      Fail(n, what + " '" + rel + "' is not a regular file (" + p.string() + ")");
+    if (!fs::is_regular_file(p, ec)) Fail(n, what + " '" + rel + "' not found (looked for " + p.string() + ")");
     return p.lexically_normal().string();
   }
 };
@@ -148,8 +165,16 @@ Scene LoadScene(const std::string& path) {
     if (w["solver_iterations"]) {
       s.world.solver_iterations = c.Int(w["solver_iterations"], "world.solver_iterations");
       if (s.world.solver_iterations < 1) c.Fail(w["solver_iterations"], "world.solver_iterations must be >= 1");
+      if (s.world.solver_iterations > kMaxSolverIterations)
+        c.Fail(w["solver_iterations"], "world.solver_iterations " + std::to_string(s.world.solver_iterations) +
+                                           " is above the limit of " + std::to_string(kMaxSolverIterations));
     }
-    if (s.world.time_step_s > 0.01) c.Fail(w["time_step"], "world.time_step must be at most 0.01 s");
+    if (s.world.time_step_s > kMaxTimeStepS)
+      c.Fail(w["time_step"], "world.time_step " + G(s.world.time_step_s) + " s is above the limit of " +
+                                 G(kMaxTimeStepS) + " s");
+    if (s.world.time_step_s < kMinTimeStepS)
+      c.Fail(w["time_step"], "world.time_step " + G(s.world.time_step_s) + " s is below the limit of " +
+                                 G(kMinTimeStepS) + " s");
   }
   // hand
   if (const YAML::Node h = root["hand"]) {
@@ -166,6 +191,8 @@ Scene LoadScene(const std::string& path) {
   const YAML::Node objs = root["objects"];
   if (!objs) c.Fail(root, "the scene has no 'objects'");
   if (!objs.IsSequence() || objs.size() == 0) c.Fail(objs, "objects must be a non-empty list");
+  if (objs.size() > static_cast<size_t>(kMaxSceneObjects))
+    c.Fail(objs, std::to_string(objs.size()) + " objects is above the limit of " + std::to_string(kMaxSceneObjects));
   int targets = 0;
   std::set<std::string> names;
   for (size_t i = 0; i < objs.size(); ++i) {
@@ -224,6 +251,9 @@ Scene LoadScene(const std::string& path) {
   // obstacles
   if (const YAML::Node obs = root["obstacles"]) {
     if (!obs.IsSequence()) c.Fail(obs, "obstacles must be a list");
+    if (obs.size() > static_cast<size_t>(kMaxSceneObstacles))
+      c.Fail(obs,
+             std::to_string(obs.size()) + " obstacles is above the limit of " + std::to_string(kMaxSceneObstacles));
     for (size_t i = 0; i < obs.size(); ++i) {
       const YAML::Node o = obs[i];
       const std::string where = "obstacles[" + std::to_string(i) + "]";
@@ -249,7 +279,10 @@ Scene LoadScene(const std::string& path) {
       }
       if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
       if (o["pose"]) so.X_W = c.Pose(o["pose"], where + ".pose");
-      if (o["friction"]) so.friction = c.Num(o["friction"], where + ".friction");
+      if (o["friction"]) {
+        so.friction = c.Num(o["friction"], where + ".friction");
+        if (so.friction < 0.0) c.Fail(o["friction"], where + ".friction must be >= 0");
+      }
       if (o["decomposition"]) so.decomposition = c.Decomposition(o["decomposition"], where + ".decomposition");
       s.obstacles.push_back(so);
     }
@@ -280,7 +313,14 @@ Scene LoadScene(const std::string& path) {
       s.planner.top = c.Int(p["top"], "planner.top");
       if (s.planner.top < 1) c.Fail(p["top"], "planner.top must be >= 1");
     }
-    if (p["min_width"]) s.planner.min_width_m = c.Num(p["min_width"], "planner.min_width");
+    if (p["min_width"]) {
+      s.planner.min_width_m = c.Num(p["min_width"], "planner.min_width");
+      if (s.planner.min_width_m < 0.0)
+        c.Fail(p["min_width"], "planner.min_width must be non-negative, got " + G(s.planner.min_width_m) + " m");
+    }
+    if (s.planner.top > kMaxPlannerTop)
+      c.Fail(p["top"], "planner.top " + std::to_string(s.planner.top) + " is above the limit of " +
+                           std::to_string(kMaxPlannerTop));
   }
   // trial
   if (const YAML::Node t = root["trial"]) {
@@ -324,7 +364,23 @@ Scene LoadScene(const std::string& path) {
         r.best_by_robustness = c.Bool(rb["best_by_robustness"], "trial.robustness.best_by_robustness");
     }
   }
+  // steps per trial: the longest trial the protocol schedules at this time step
+  const double steps = MaxTrialSeconds(s.trial.protocol) / s.world.time_step_s;
+  if (steps > kMaxStepsPerTrial) {
+    const YAML::Node w = root["world"];
+    const YAML::Node at = w && w.IsMap() && w["time_step"] ? w["time_step"] : root;
+    c.Fail(at, "world.time_step " + G(s.world.time_step_s) + " s gives " + G(std::ceil(steps)) +
+                   " steps per trial (" + G(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " +
+                   s.trial.protocol + " protocol), above the limit of " + G(kMaxStepsPerTrial));
+  }
   return s;
+}
+
+double MaxTrialSeconds(const std::string& protocol) {
+  const TrialParams p;  // the schedule's durations (sim/trial.h, docs/physics.md)
+  const double grasp = p.approach_s + p.close_max_s + p.settle_s;
+  if (protocol == "dexgraspbench") return 6.0 * (grasp + p.external_force_s);  // the grasp made afresh per direction
+  return grasp + 6.0 * 4.0 * p.pulse_s;  // six axes, four quarter pulses each
 }
 
 }  // namespace graspsim::sim

@@ -11,6 +11,21 @@
 
 namespace graspsim::sim {
 
+/// Bounds of a scene's values (docs/limits.md): a value beyond them is an error with the scene's
+/// file and line, found when the scene is loaded, before any work.
+inline constexpr int kMaxSolverIterations = 1000;    ///< world.solver_iterations
+inline constexpr double kMinTimeStepS = 1e-5;        ///< world.time_step, s
+inline constexpr double kMaxTimeStepS = 0.01;        ///< world.time_step, s
+inline constexpr double kMaxStepsPerTrial = 2.0e6;   ///< the longest trial of the protocol / world.time_step
+inline constexpr int kMaxSceneObjects = 100;         ///< objects
+inline constexpr int kMaxSceneObstacles = 1000;      ///< obstacles
+inline constexpr int kMaxPlannerTop = 1000;          ///< planner.top
+
+/// Simulated seconds of the longest trial `protocol` ("graspsim" or "dexgraspbench") schedules with
+/// the default phase durations (sim/trial.h): the approach, the whole close, the settle and the
+/// disturbance (DexGraspBench: the grasp made afresh for each of six directions).
+double MaxTrialSeconds(const std::string& protocol);
+
 struct WorldParams {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s², zero in orbit
   double time_step_s = 0.001;                         ///< fixed step, s
@@ -110,8 +125,10 @@ struct Scene {
 };
 
 /// Loads and validates a scene. Throws InputError "<file>:<line>: <problem>"
-/// for unknown keys, wrong types, missing required keys, non-positive sizes or
-/// masses, negative frictions, several targets, or missing mesh/URDF files.
+/// for unknown or duplicate keys, wrong types, numbers that overflow, missing
+/// required keys, non-positive sizes or masses, negative frictions or planner
+/// widths, several targets, values beyond the bounds above, or mesh/URDF files
+/// that are missing or are directories.
 Scene LoadScene(const std::string& path);
 
 }  // namespace graspsim::sim

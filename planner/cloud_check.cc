@@ -1,0 +1,101 @@
+#include "planner/cloud_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "base/error.h"
+
+namespace graspsim {
+
+namespace {
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// per-axis median of the finite points (the upper median for an even count); zero when none
+Eigen::Vector3d MedianPoint(const PointCloud& cloud) {
+  std::vector<double> axis;
+  axis.reserve(cloud.size());
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 3; ++a) {
+    axis.clear();
+    for (const auto& p : cloud.points)
+      if (p.allFinite()) axis.push_back(p[a]);
+    if (axis.empty()) return m;
+    const auto mid = axis.begin() + static_cast<std::ptrdiff_t>(axis.size() / 2);
+    std::nth_element(axis.begin(), mid, axis.end());
+    m[a] = *mid;
+  }
+  return m;
+}
+
+bool IsFar(const Eigen::Vector3f& p, const Eigen::Vector3d& median, double* distance, double* coordinate) {
+  const Eigen::Vector3d q = p.cast<double>();
+  *coordinate = q.cwiseAbs().maxCoeff();
+  *distance = (q - median).norm();
+  return *coordinate > kMaxCloudCoordinateM || *distance > kMaxCloudDistanceM;
+}
+
+}  // namespace
+
+FarPoint FindFarPoint(const PointCloud& cloud) {
+  FarPoint far;
+  const Eigen::Vector3d median = MedianPoint(cloud);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.points[i].allFinite()) continue;
+    if (IsFar(cloud.points[i], median, &far.distance_m, &far.coordinate_m)) {
+      far.index = i;
+      return far;
+    }
+  }
+  return FarPoint{};
+}
+
+void CheckCloudBounds(const PointCloud& cloud, const std::string& source, NonFinitePoints nonfinite,
+                      const std::string& drop_hint) {
+  if (nonfinite == NonFinitePoints::kReject) {
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3f& p = cloud.points[i];
+      if (p.allFinite()) continue;
+      throw InputError(source, "point " + std::to_string(i) + " is not finite (" + Num(p.x()) + ", " + Num(p.y()) +
+                                   ", " + Num(p.z()) + ")" +
+                                   (drop_hint.empty() ? "" : "; --drop-nonfinite drops such points"));
+    }
+  }
+  const FarPoint far = FindFarPoint(cloud);
+  if (!far.found()) return;
+  const std::string hint = drop_hint.empty() ? "" : "; " + drop_hint + " drops such points";
+  const std::string at = "point " + std::to_string(far.index) + " at " + Num(far.distance_m) + " m from the others";
+  if (far.coordinate_m > kMaxCloudCoordinateM)
+    throw InputError(source, at + ": a coordinate of " + Num(far.coordinate_m) + " m is beyond the limit of " +
+                                 Num(kMaxCloudCoordinateM) + " m (float32 resolves about 1 mm there)" + hint);
+  throw InputError(source, at + ": beyond the limit of " + Num(kMaxCloudDistanceM) +
+                               " m from the cloud's median point (the search structures resolve no wider cloud)" +
+                               hint);
+}
+
+size_t DropFarPoints(PointCloud& cloud) {
+  const Eigen::Vector3d median = MedianPoint(cloud);
+  const bool normals = cloud.normals.size() == cloud.size(), viewpoints = cloud.viewpoints.size() == cloud.size();
+  size_t kept = 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    double d = 0.0, c = 0.0;
+    if (cloud.points[i].allFinite() && IsFar(cloud.points[i], median, &d, &c)) continue;
+    cloud.points[kept] = cloud.points[i];
+    if (normals) cloud.normals[kept] = cloud.normals[i];
+    if (viewpoints) cloud.viewpoints[kept] = cloud.viewpoints[i];
+    ++kept;
+  }
+  const size_t dropped = cloud.size() - kept;
+  cloud.points.resize(kept);
+  if (normals) cloud.normals.resize(kept);
+  if (viewpoints) cloud.viewpoints.resize(kept);
+  return dropped;
+}
+
+}  // namespace graspsim
