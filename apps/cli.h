@@ -15,7 +15,7 @@ enum ExitCode : int { kDone = 0, kInternal = 1, kBadInput = 2, kNegative = 3 };
 
 /// Bounds of the common options (docs/limits.md).
 inline constexpr uint64_t kMaxSeed = (uint64_t{1} << 63) - 1;  ///< --seed: 0 .. 2^63-1
-inline constexpr int kMaxThreads = 1024;                        ///< --threads: 0 .. 1024
+inline constexpr int kMaxThreads = 1024;                       ///< --threads: 0 .. 1024
 
 /// --seed, --threads, --quiet: on every command.
 struct CommonOptions {

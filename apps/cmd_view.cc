@@ -43,7 +43,8 @@ int RunView(ViewOptions& o) {
     if (!o.mesh.empty() || !o.pose.empty() || !o.sensor_pose.empty())
       throw InputError("--scene", "give --scene alone, or --mesh and --pose");
     Diagnostics diag(StderrSink(o.common.quiet));
-    const auto world_model = sim::WorldModel::Compile(sim::LoadScene(o.scene), &diag, sim::CompileOptions{o.cache.Resolve()});
+    const auto world_model =
+        sim::WorldModel::Compile(sim::LoadScene(o.scene), &diag, sim::CompileOptions{o.cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const sim::DepthView view = pipeline::WorkView(world, o.common.seed);
     nlohmann::json j = pipeline::WorkViewToJson(view, world, o.common.seed);

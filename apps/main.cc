@@ -40,8 +40,8 @@ std::string Inputs(CLI::App& app, const std::string& sub_name) {
   const CLI::App* sub = app.get_subcommand(sub_name);
   for (const CLI::Option* opt : sub->get_options()) {
     const std::string name = opt->get_name(false, true);
-    static const char* const kInputs[] = {"--cloud", "--model", "--view",   "--scene", "--grasps",
-                                          "--mesh",  "--alignment", "scene", "mesh",    "file"};
+    static const char* const kInputs[] = {"--cloud", "--model",     "--view", "--scene", "--grasps",
+                                          "--mesh",  "--alignment", "scene",  "mesh",    "file"};
     bool input = false;
     for (const char* k : kInputs) input = input || opt->check_name(k);
     if (!input || opt->count() == 0) continue;
@@ -83,6 +83,10 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e) == 0 ? kDone : kBadInput;
     // a usage error: one line naming the program and the subcommand
     const std::string sub = SubcommandName(app, argc, argv);
+    if (sub.empty() && argc > 1 && argv[1][0] != '-') {
+      std::fprintf(stderr, "graspsim: unknown command '%s'; see 'graspsim --help'\n", argv[1]);
+      return kBadInput;
+    }
     const std::string where = sub.empty() ? "" : sub + ": ";
     const std::string help = sub.empty() ? "graspsim --help" : "graspsim " + sub + " --help";
     std::fprintf(stderr, "graspsim: %s%s; see '%s'\n", where.c_str(), OneLine(e.what()).c_str(), help.c_str());

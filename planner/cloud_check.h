@@ -30,8 +30,8 @@ enum class NonFinitePoints {
 struct FarPoint {
   static constexpr size_t npos = static_cast<size_t>(-1);
   size_t index = npos;
-  double distance_m = 0.0;     ///< from the cloud's median point, m
-  double coordinate_m = 0.0;   ///< its largest |coordinate|, m
+  double distance_m = 0.0;    ///< from the cloud's median point, m
+  double coordinate_m = 0.0;  ///< its largest |coordinate|, m
   bool found() const { return index != npos; }
 };
 

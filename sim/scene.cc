@@ -170,11 +170,11 @@ Scene LoadScene(const std::string& path) {
                                            " is above the limit of " + std::to_string(kMaxSolverIterations));
     }
     if (s.world.time_step_s > kMaxTimeStepS)
-      c.Fail(w["time_step"], "world.time_step " + G(s.world.time_step_s) + " s is above the limit of " +
-                                 G(kMaxTimeStepS) + " s");
+      c.Fail(w["time_step"],
+             "world.time_step " + G(s.world.time_step_s) + " s is above the limit of " + G(kMaxTimeStepS) + " s");
     if (s.world.time_step_s < kMinTimeStepS)
-      c.Fail(w["time_step"], "world.time_step " + G(s.world.time_step_s) + " s is below the limit of " +
-                                 G(kMinTimeStepS) + " s");
+      c.Fail(w["time_step"],
+             "world.time_step " + G(s.world.time_step_s) + " s is below the limit of " + G(kMinTimeStepS) + " s");
   }
   // hand
   if (const YAML::Node h = root["hand"]) {
@@ -369,9 +369,9 @@ Scene LoadScene(const std::string& path) {
   if (steps > kMaxStepsPerTrial) {
     const YAML::Node w = root["world"];
     const YAML::Node at = w && w.IsMap() && w["time_step"] ? w["time_step"] : root;
-    c.Fail(at, "world.time_step " + G(s.world.time_step_s) + " s gives " + G(std::ceil(steps)) +
-                   " steps per trial (" + G(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " +
-                   s.trial.protocol + " protocol), above the limit of " + G(kMaxStepsPerTrial));
+    c.Fail(at, "world.time_step " + G(s.world.time_step_s) + " s gives " + G(std::ceil(steps)) + " steps per trial (" +
+                   G(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " + s.trial.protocol +
+                   " protocol), above the limit of " + G(kMaxStepsPerTrial));
   }
   return s;
 }
@@ -380,7 +380,7 @@ double MaxTrialSeconds(const std::string& protocol) {
   const TrialParams p;  // the schedule's durations (sim/trial.h, docs/physics.md)
   const double grasp = p.approach_s + p.close_max_s + p.settle_s;
   if (protocol == "dexgraspbench") return 6.0 * (grasp + p.external_force_s);  // the grasp made afresh per direction
-  return grasp + 6.0 * 4.0 * p.pulse_s;  // six axes, four quarter pulses each
+  return grasp + 6.0 * 4.0 * p.pulse_s;                                        // six axes, four quarter pulses each
 }
 
 }  // namespace graspsim::sim

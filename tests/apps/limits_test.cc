@@ -21,8 +21,7 @@ using testing::SourcePath;
 using testing::TempDir;
 using testing::WriteText;
 
-::testing::AssertionResult OneLineError(const CommandResult& r, const std::string& names,
-                                        const std::string& bound) {
+::testing::AssertionResult OneLineError(const CommandResult& r, const std::string& names, const std::string& bound) {
   if (r.exit_code != 2) return ::testing::AssertionFailure() << "exit " << r.exit_code << ": " << r.err;
   if (CountLines(r.err) != 1) return ::testing::AssertionFailure() << "not one line: " << r.err;
   if (r.err.rfind("graspsim: ", 0) != 0) return ::testing::AssertionFailure() << "no 'graspsim: ': " << r.err;
@@ -56,8 +55,8 @@ TEST(Limits, ThreadsOutsideTheBoundAreUsageErrors) {
     EXPECT_TRUE(OneLineError(r, "plan: --threads", "above the limit of 1024")) << t;
     EXPECT_NE(r.err.find("see 'graspsim plan --help'"), std::string::npos) << r.err;
   }
-  const CommandResult neg = RunGraspsim("scan --mesh " + SourcePath("models/box.stl") + " --out " +
-                                        tmp.file("m.pcd") + " --threads -1");
+  const CommandResult neg =
+      RunGraspsim("scan --mesh " + SourcePath("models/box.stl") + " --out " + tmp.file("m.pcd") + " --threads -1");
   EXPECT_TRUE(OneLineError(neg, "scan: --threads", "-1 is negative")) << neg.err;
   EXPECT_LT(neg.err.size(), 200u) << neg.err;  // no 309-digit range
   EXPECT_FALSE(fs::exists(out));
@@ -89,13 +88,13 @@ TEST(Limits, SeedsOutsideTheRangeAreErrors) {
 }
 
 TEST(Limits, UsageErrorsAreOneLineNamingTheCommand) {
-  CommandResult r = RunGraspsim("plan --bogus");
+  CommandResult r = RunGraspsim("plan --cloud c.pcd --out g.json --bogus");
   EXPECT_TRUE(OneLineError(r, "graspsim: plan: ", "--bogus")) << r.err;
   EXPECT_NE(r.err.find("; see 'graspsim plan --help'"), std::string::npos) << r.err;
   r = RunGraspsim("plan --out x.json");
   EXPECT_TRUE(OneLineError(r, "graspsim: plan: ", "--cloud is required")) << r.err;
   r = RunGraspsim("nosuchcommand");
-  EXPECT_TRUE(OneLineError(r, "graspsim: ", "nosuchcommand")) << r.err;
+  EXPECT_TRUE(OneLineError(r, "graspsim: ", "unknown command 'nosuchcommand'")) << r.err;
   EXPECT_NE(r.err.find("see 'graspsim --help'"), std::string::npos) << r.err;
   r = RunGraspsim("plan --help");
   EXPECT_EQ(r.exit_code, 0);
@@ -123,8 +122,8 @@ TEST(Limits, FarOutlierIsRejectedBeforePclOrDropped) {
 // a scene next to the real models and hand (absolute paths), with `extra` appended
 std::string Scene(const TempDir& tmp, const std::string& body) {
   const std::string p = tmp.file("scene.yaml");
-  WriteText(p, body + "hand: {urdf: " + SourcePath("urdf/nuaa_hand.urdf") + "}\nobjects:\n  - name: box\n    mesh: " +
-                   SourcePath("models/box_6cm.stl") + "\n    mass: 0.2\n");
+  WriteText(p, body + "hand: {urdf: " + SourcePath("urdf/nuaa_hand.urdf") +
+                   "}\nobjects:\n  - name: box\n    mesh: " + SourcePath("models/box_6cm.stl") + "\n    mass: 0.2\n");
   return p;
 }
 
@@ -143,8 +142,8 @@ TEST(Limits, SceneBoundsAreCheckedAtLoadWithFileAndLine) {
       {"world:\n  time_step: 1e-9\n", "scene.yaml:2: world.time_step", "1e-09 s is below the limit of 1e-05 s"},
       {"world:\n  time_step: 1e-5\ntrial:\n  protocol: dexgraspbench\n", "scene.yaml:2: world.time_step",
        "steps per trial"},
-      {"world:\n  gravity: [0, 0, 0]\nworld:\n  gravity: [0, 0, -9.81]\n", "scene.yaml:3:",
-       "duplicate key 'world' (first at line 1)"},
+      {"world:\n  gravity: [0, 0, 0]\nworld:\n  gravity: [0, 0, -9.81]\n",
+       "scene.yaml:3:", "duplicate key 'world' (first at line 1)"},
       {"world:\n  gravity: [0, 0, 1e999]\n", "scene.yaml:2: world.gravity", "1e999"},
       {"world:\n  solver_iterations: many\n", "scene.yaml:2: world.solver_iterations", "must be an integer"},
       {"planner:\n  min_width: -0.01\n", "scene.yaml:2: planner.min_width", "must be non-negative"},

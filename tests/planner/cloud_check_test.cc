@@ -61,8 +61,7 @@ TEST(CloudCheck, CoordinateBoundEvenWhenTheWholeCloudIsFar) {
   const FarPoint far = FindFarPoint(c);
   ASSERT_TRUE(far.found());
   EXPECT_EQ(far.index, 0u);
-  EXPECT_NE(Problem(c).find("a coordinate of 20000 m is beyond the limit of 10000 m"), std::string::npos)
-      << Problem(c);
+  EXPECT_NE(Problem(c).find("a coordinate of 20000 m is beyond the limit of 10000 m"), std::string::npos) << Problem(c);
 }
 
 TEST(CloudCheck, NonFinitePointsSkippedOrRejected) {
@@ -76,7 +75,7 @@ TEST(CloudCheck, NonFinitePointsSkippedOrRejected) {
 
 TEST(CloudCheck, DropFarPointsKeepsTheRestInOrderWithTheirNormals) {
   PointCloud c = ElevenAndOneFar();
-  c.points.emplace_back(0.002f, 0.002f, 0.002f);  // index 12, near
+  c.points.emplace_back(0.002f, 0.002f, 0.002f);                            // index 12, near
   c.points.insert(c.points.begin() + 3, Eigen::Vector3f(0.f, -5e3f, 0.f));  // index 3, far
   for (size_t i = 0; i < c.size(); ++i) c.normals.emplace_back(0.f, 0.f, static_cast<float>(i));
   const PointCloud before = c;

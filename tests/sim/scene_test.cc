@@ -115,5 +115,33 @@ TEST(Scene, HandFrictionDefaultsToOneAndBadValuesNameFileAndLine) {
   ExpectSceneError("typo.yaml", "hand:\n  frction: 1\n" + obj, ":2: unknown key 'frction' in hand");
 }
 
+TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
+  const std::string obj = "objects:\n  - name: b\n    mesh: ../models/box_6cm.stl\n";
+  ExpectSceneError("iter.yaml", "world:\n  solver_iterations: 2000000000\n" + obj,
+                   ":2: world.solver_iterations 2000000000 is above the limit of 1000");
+  EXPECT_EQ(LoadScene(WriteScene("iter1000.yaml", "world: {solver_iterations: 1000}\n" + obj)).world.solver_iterations,
+            1000);
+  ExpectSceneError("dt.yaml", "world:\n  time_step: 1e-9\n" + obj,
+                   ":2: world.time_step 1e-09 s is below the limit of 1e-05 s");
+  EXPECT_EQ(LoadScene(WriteScene("dt5.yaml", "world: {time_step: 1e-5}\n" + obj)).world.time_step_s, 1e-5);
+  // the DexGraspBench protocol simulates 20.1 s per trial: 2.01e6 steps at 1e-5 s
+  EXPECT_NEAR(MaxTrialSeconds("graspsim"), 2.55, 1e-12);
+  EXPECT_NEAR(MaxTrialSeconds("dexgraspbench"), 20.1, 1e-12);
+  ExpectSceneError("steps.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {protocol: dexgraspbench}\n",
+                   ":2: world.time_step 1e-05 s gives 2.01e+06 steps per trial");
+  std::string many = obj + "obstacles:\n";
+  for (int i = 0; i < 1001; ++i) many += "  - {box: [1, 1, 1]}\n";
+  ExpectSceneError("many.yaml", many, ":5: 1001 obstacles is above the limit of 1000");
+  ExpectSceneError("minw.yaml", obj + "planner:\n  min_width: -0.01\n",
+                   ":5: planner.min_width must be non-negative, got -0.01 m");
+  ExpectSceneError("dup.yaml", "world:\n  gravity: [0, 0, 0]\n" + obj + "world:\n  gravity: [0, 0, -9.81]\n",
+                   ":6: duplicate key 'world' (first at line 1)");
+  ExpectSceneError("dup2.yaml", obj + "    mass: 1\n    mass: 2\n", ":5: duplicate key 'mass' (first at line 4)");
+  ExpectSceneError("big.yaml", obj + "    mass: 1e999\n", ":4: objects[0].mass must be a number, got '1e999'");
+  std::filesystem::create_directories(std::filesystem::path(WriteScene("d.yaml", "")).parent_path() / "dir.stl");
+  ExpectSceneError("dir.yaml", "objects:\n  - name: b\n    mesh: dir.stl\n",
+                   ":3: objects[0].mesh 'dir.stl' is a directory");
+}
+
 }  // namespace
 }  // namespace graspsim::sim
