@@ -13,13 +13,13 @@ namespace graspsim::sim {
 
 /// Bounds of a scene's values (docs/limits.md): a value beyond them is an error with the scene's
 /// file and line, found when the scene is loaded, before any work.
-inline constexpr int kMaxSolverIterations = 1000;    ///< world.solver_iterations
-inline constexpr double kMinTimeStepS = 1e-5;        ///< world.time_step, s
-inline constexpr double kMaxTimeStepS = 0.01;        ///< world.time_step, s
-inline constexpr double kMaxStepsPerTrial = 2.0e6;   ///< the longest trial of the protocol / world.time_step
-inline constexpr int kMaxSceneObjects = 100;         ///< objects
-inline constexpr int kMaxSceneObstacles = 1000;      ///< obstacles
-inline constexpr int kMaxPlannerTop = 1000;          ///< planner.top
+inline constexpr int kMaxSolverIterations = 1000;   ///< world.solver_iterations
+inline constexpr double kMinTimeStepS = 1e-5;       ///< world.time_step, s
+inline constexpr double kMaxTimeStepS = 0.01;       ///< world.time_step, s
+inline constexpr double kMaxStepsPerTrial = 2.0e6;  ///< the longest trial of the protocol / world.time_step
+inline constexpr int kMaxSceneObjects = 100;        ///< objects
+inline constexpr int kMaxSceneObstacles = 1000;     ///< obstacles
+inline constexpr int kMaxPlannerTop = 1000;         ///< planner.top
 
 /// Simulated seconds of the longest trial `protocol` ("graspsim" or "dexgraspbench") schedules with
 /// the default phase durations (sim/trial.h): the approach, the whole close, the settle and the
