@@ -84,9 +84,19 @@ PcdHeader ReadPcdHeader(const std::string& path) {
   if (h.sizes.size() != h.fields.size() || h.types.size() != h.fields.size() || h.counts.size() != h.fields.size())
     throw InputError(path, "PCD header: FIELDS, SIZE, TYPE and COUNT differ in length");
   if (!have_width || !have_height) throw InputError(path, "PCD header has no WIDTH or HEIGHT");
+  // products in long double: WIDTH 2^62 x HEIGHT 4 must not wrap around (signed overflow is undefined)
+  const long double wh = static_cast<long double>(h.width) * static_cast<long double>(h.height);
+  if (wh > static_cast<long double>(kMaxPcdPoints))
+    throw InputError(path, "PCD header declares " + std::to_string(h.width) + " x " + std::to_string(h.height) +
+                               " points, more than the " + std::to_string(kMaxPcdPoints) + " a cloud may have");
   if (!have_points) h.points = h.width * h.height;
   if (h.points != h.width * h.height) throw InputError(path, "PCD header: POINTS is not WIDTH x HEIGHT");
   const long long body = h.file_bytes - h.header_bytes;
+  if (static_cast<long double>(h.points) * static_cast<long double>(h.point_step()) > static_cast<long double>(body) &&
+      h.data != "ascii" && h.data != "binary_compressed")
+    throw InputError(path, "PCD is truncated: " + std::to_string(h.points) + " points of " +
+                               std::to_string(h.point_step()) + " bytes do not fit in the " + std::to_string(body) +
+                               " bytes after the header");
   if (h.data == "binary" && body < h.points * h.point_step())
     throw InputError(path, "PCD is truncated: " + std::to_string(h.points) + " points need " +
                                std::to_string(h.points * h.point_step()) + " bytes, file has " + std::to_string(body));
@@ -96,7 +106,8 @@ PcdHeader ReadPcdHeader(const std::string& path) {
     in.read(reinterpret_cast<char*>(sizes), 8);
     if (static_cast<long long>(sizes[0]) > body - 8)
       throw InputError(path, "PCD is truncated: compressed data cut short");
-    if (static_cast<long long>(sizes[1]) != h.points * h.point_step())
+    if (static_cast<long double>(sizes[1]) !=
+        static_cast<long double>(h.points) * static_cast<long double>(h.point_step()))
       throw InputError(path, "PCD compressed data size does not match the header");
   }
   if (h.data == "ascii") {

@@ -18,6 +18,10 @@ struct PcdHeader {
   long long point_step() const;
 };
 
+/// Most points a PCD header may declare (WIDTH x HEIGHT): 2^32, the most PCL's uint32 width holds with height 1.
+/// Beyond it the header is refused before any product of the counts is formed.
+inline constexpr long long kMaxPcdPoints = 1ll << 32;
+
 /// Throws InputError naming the file on a malformed or truncated header or
 /// a body too small for the declared points.
 PcdHeader ReadPcdHeader(const std::string& path);

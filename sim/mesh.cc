@@ -49,6 +49,15 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
       if (!p.allFinite())
         throw InputError(
             path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite after the scale");
+      const double far = p.cwiseAbs().maxCoeff();
+      if (far > kMaxMeshCoordinateM) {
+        char what[160];
+        std::snprintf(what, sizeof(what), "vertex %u%s at %g m is beyond the %g m a mesh coordinate may be", v,
+                      scene->mNumMeshes > 1 ? (" in mesh " + std::to_string(m)).c_str() : "", far, kMaxMeshCoordinateM);
+        std::string message = what;
+        if (scale != Eigen::Vector3d::Ones()) message += " (after the scale)";
+        throw InputError(path, message);
+      }
       out.vertices.push_back(p);
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {

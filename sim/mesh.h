@@ -28,6 +28,12 @@ struct TriangleMesh {
 /// topology that closed-ness and mass properties depend on.
 constexpr double kWeldToleranceRelative = 1e-5;
 
+/// Largest |coordinate| of a mesh vertex, metres after the scale: 1 km. A station module is tens of metres; a
+/// coordinate beyond this is a corrupt value or a wrong unit (a mesh in micrometres), and one such vertex would
+/// make every other triangle look degenerate against the size of the bounding box. LoadMesh refuses it, naming
+/// the vertex ("vertex 3 at 1e+37 m is beyond the 1000 m a mesh coordinate may be").
+constexpr double kMaxMeshCoordinateM = 1000.0;
+
 /// What loading did to the file's geometry (MeshLoadOptions::report).
 struct MeshLoadReport {
   size_t file_vertices = 0;       ///< vertices as assimp delivered them (exact duplicates joined)
@@ -54,8 +60,9 @@ struct MeshLoadOptions {
 /// applied; welds vertices within the tolerance; drops triangles of zero
 /// area (one warning naming the file and the count: the same for every
 /// command); with check_scale, warns when the size looks like millimetres or inches. Throws InputError naming the file
-/// when it is missing, empty, unreadable by assimp, has non-finite coordinates or normals, a scale that is not positive
-/// and finite, or no triangle of non-zero area.
+/// when it is missing, a directory ("is a directory"), empty, unreadable by assimp, has non-finite coordinates or
+/// normals, a coordinate beyond kMaxMeshCoordinateM after the scale, a scale that is not positive and finite, or no
+/// triangle of non-zero area.
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options = {});
 
 /// Welds vertices within `tolerance_m` (first come is kept; deterministic),

@@ -39,8 +39,9 @@ std::string ResolveMesh(const std::string& filename, const fs::path& urdf_dir) {
     const auto slash = rel.find('/');
     const std::string after = slash == std::string::npos ? rel : rel.substr(slash + 1);
     for (const fs::path& base : {urdf_dir, urdf_dir.parent_path(), urdf_dir.parent_path().parent_path()}) {
-      if (fs::exists(base / after)) return (base / after).string();
-      if (fs::exists(base / rel)) return (base / rel).string();
+      std::error_code ec;  // a name too long for the file system is "not found", not an exception
+      if (fs::exists(base / after, ec)) return (base / after).string();
+      if (fs::exists(base / rel, ec)) return (base / rel).string();
     }
     return (urdf_dir / after).string();
   }
@@ -235,7 +236,13 @@ UrdfModel LoadUrdf(const std::string& path) {
           g.type = UrdfGeometry::kMesh;
           g.dims = Eigen::Vector3d(me.scale.x, me.scale.y, me.scale.z);
           g.mesh_path = ResolveMesh(me.filename, dir);
-          if (!fs::exists(g.mesh_path)) {
+          std::error_code ec;
+          const fs::file_status st = fs::status(g.mesh_path, ec);
+          if (fs::is_directory(st)) {
+            throw InputError(path, "link '" + link.name + "' collision mesh '" + me.filename + "' is a directory (" +
+                                       g.mesh_path + ")");
+          }
+          if (!fs::exists(st)) {
             throw InputError(path, "link '" + link.name + "' collision mesh '" + me.filename +
                                        "' not found (looked for " + g.mesh_path + ")");
           }

@@ -92,6 +92,10 @@ PlyHeader ReadPlyHeader(const std::string& path) {
   if (!ended) throw InputError(path, "PLY header has no end_header (truncated or not a PLY file)");
   if (h.format.empty()) throw InputError(path, "PLY header has no format line");
   h.header_bytes = static_cast<long long>(in.tellg());
+  for (const auto& e : h.elements)
+    if (e.count > 0 && e.property_types.empty())
+      // rows of nothing: a reader would loop over a count as large as 2^63 without reading a byte
+      throw InputError(path, "PLY element '" + e.name + "' has " + std::to_string(e.count) + " rows but no properties");
   // the smallest body the declared elements need
   long double need = 0;
   for (const auto& e : h.elements) {

@@ -146,7 +146,7 @@ TEST(MeshBadInput, EachProblemIsNamed) {
   graspsim::testing::WriteText(tmp.file("empty.stl"), "");
   ExpectMeshError(tmp.file("empty.stl"), "empty");
   std::filesystem::create_directory(tmp.file("dir.obj"));
-  ExpectMeshError(tmp.file("dir.obj"), "directory");
+  ExpectMeshError(tmp.file("dir.obj"), "is a directory");
   TriangleMesh with_nan = MakeBox({0.1, 0.1, 0.1});
   with_nan.vertices[3].y() = std::numeric_limits<double>::quiet_NaN();
   SaveMeshStl(tmp.file("nan.stl"), with_nan);
@@ -164,6 +164,24 @@ TEST(MeshBadInput, EachProblemIsNamed) {
   EXPECT_THROW(LoadMesh(tmp.file("cut.stl")), InputError);
   graspsim::testing::WriteText(tmp.file("garbage.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nbogus\n");
   EXPECT_THROW(LoadMesh(tmp.file("garbage.ply")), InputError);
+}
+
+TEST(MeshBadInput, AFarVertexIsNamedNotEveryTriangleDegenerate) {
+  // one vertex of a 6 cm box at 1e37 m made every other triangle "zero area" against the bounding box
+  TempDir tmp;
+  TriangleMesh far = MakeBox({0.06, 0.06, 0.06});
+  far.vertices[3] = Eigen::Vector3d(0.03, 1e37, 0.03);
+  SaveMeshStl(tmp.file("far.stl"), far);
+  ExpectMeshError(tmp.file("far.stl"), "at 1e+37 m is beyond the 1000 m a mesh coordinate may be");
+  // the bound is on metres: 0.06 m x 20000 = 1200 m is refused, and says the scale did it; 600 m loads
+  SaveMeshStl(tmp.file("box.stl"), MakeBox({0.06, 0.06, 0.06}));
+  MeshLoadOptions big;
+  big.scale = Eigen::Vector3d::Constant(40000.0);
+  ExpectMeshError(tmp.file("box.stl"), "at 1200 m is beyond the 1000 m a mesh coordinate may be (after the scale)",
+                  big);
+  MeshLoadOptions fine;
+  fine.scale = Eigen::Vector3d::Constant(20000.0);
+  EXPECT_EQ(LoadMesh(tmp.file("box.stl"), fine).triangles.size(), 12u);
 }
 
 TEST(MeshBadInput, StructureOfPlyAndOffIsCheckedBeforeAssimp) {
