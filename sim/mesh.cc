@@ -55,7 +55,10 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
         std::snprintf(what, sizeof(what), "vertex %u%s at %g m is beyond the %g m a mesh coordinate may be", v,
                       scene->mNumMeshes > 1 ? (" in mesh " + std::to_string(m)).c_str() : "", far, kMaxMeshCoordinateM);
         std::string message = what;
-        if (scale != Eigen::Vector3d::Ones()) message += " (after the scale)";
+        if (scale != Eigen::Vector3d::Ones())
+          message += " (after the scale)";
+        else if (far * 0.001 <= kMaxMeshCoordinateM)
+          message += "; if the mesh is in millimetres, set the scale to 0.001";
         throw InputError(path, message);
       }
       out.vertices.push_back(p);

@@ -301,8 +301,17 @@ const std::map<std::string, std::string>& KnownOutside() {
       {"ply_cloud_binary#16", "plan: PCL octree abort on a far point"},
       {"ply_cloud_binary_normals#13", "plan: PCL octree abort on a far point"},
       {"pcd_binary#11", "plan: PCL octree abort on a far point"},
+      // beyond the CI count (GRASPSIM_FUZZ_CASES=700 finds them)
+      {"ply_cloud_binary#26", "plan: PCL octree abort on a far point"},
+      {"ply_cloud_binary#31", "plan: PCL octree abort on a far point"},
+      {"pcd_ascii#23", "plan: PCL octree abort on a far point"},
+      {"pcd_ascii#36", "plan: PCL octree abort on a far point"},
+      {"pcd_binary#36", "plan: PCL octree abort on a far point"},
       // align's scale check names the view although the model holds the corrupt point (apps/pipeline align)
       {"pcd_binary#14", "align: the scale-mismatch error names --view when --model is at fault"},
+      {"pcd_binary#29", "align: the scale-mismatch error names --view when --model is at fault"},
+      {"pcd_binary#34", "align: the scale-mismatch error names --view when --model is at fault"},
+      {"ply_cloud_binary_normals#24", "align: the scale-mismatch error names --view when --model is at fault"},
   };
   return known;
 }

@@ -179,6 +179,11 @@ TEST(MeshBadInput, AFarVertexIsNamedNotEveryTriangleDegenerate) {
   big.scale = Eigen::Vector3d::Constant(40000.0);
   ExpectMeshError(tmp.file("box.stl"), "at 1200 m is beyond the 1000 m a mesh coordinate may be (after the scale)",
                   big);
+  // in millimetres: 1.2 km of a 2.4 m part in mm says which scale fits
+  SaveMeshStl(tmp.file("mm.stl"), MakeBox({2400, 100, 100}));
+  ExpectMeshError(tmp.file("mm.stl"),
+                  "at 1200 m is beyond the 1000 m a mesh coordinate may be; if the mesh is in "
+                  "millimetres, set the scale to 0.001");
   MeshLoadOptions fine;
   fine.scale = Eigen::Vector3d::Constant(20000.0);
   EXPECT_EQ(LoadMesh(tmp.file("box.stl"), fine).triangles.size(), 12u);
