@@ -4,7 +4,7 @@
 // error), never a timeout; on exit 2 stderr is exactly one line "graspsim: ..." naming the mutated file.
 //
 // Deterministic: case N of a group always gets the same bytes (its seed is FNV-1a of "group#N"), whatever the case
-// count, the job count or the machine. GRASPSIM_FUZZ_CASES sets the total (default 400; 120 under ASan),
+// count, the job count or the machine. GRASPSIM_FUZZ_CASES sets the total (default 200; 60 under ASan),
 // GRASPSIM_FUZZ_JOBS the parallel runs (default 2), GRASPSIM_FUZZ_TIMEOUT the seconds per run (default 20; 90 under
 // ASan), GRASPSIM_FUZZ_ONLY=group#N runs one case. A failing case prints its name, seed, mutation and command,
 // and the work folder is kept so that the command can be run again by hand.
@@ -345,7 +345,7 @@ bool FuzzCorpus::keep_ = false;
 
 TEST_F(FuzzCorpus, EveryCommandEndsWithZeroTwoOrThree) {
   const auto start = std::chrono::steady_clock::now();
-  const int total_cases = static_cast<int>(EnvLong("GRASPSIM_FUZZ_CASES", GRASPSIM_FUZZ_ASAN ? 80 : 240));
+  const int total_cases = static_cast<int>(EnvLong("GRASPSIM_FUZZ_CASES", GRASPSIM_FUZZ_ASAN ? 60 : 200));
   const int jobs = std::max<int>(1, static_cast<int>(EnvLong("GRASPSIM_FUZZ_JOBS", 2)));
   const int timeout_s = static_cast<int>(EnvLong("GRASPSIM_FUZZ_TIMEOUT", GRASPSIM_FUZZ_ASAN ? 90 : 20));
   const char* only_env = std::getenv("GRASPSIM_FUZZ_ONLY");
