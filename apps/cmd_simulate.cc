@@ -122,14 +122,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     if (robustness.samples == 0 && (o->best_by_robustness || sigma_given))
       throw InputError(o->best_by_robustness ? "--best-by-robustness" : "--robustness-*",
                        "needs --robustness N (or trial.robustness.samples in the scene)");
-    if (!o->protocol.empty() && sim::MaxTrialSeconds(o->protocol) / scene.world.time_step_s > sim::kMaxStepsPerTrial) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf,
-                    "%s with the scene's world.time_step %g s gives %.3g steps per trial, above the limit of %g",
-                    o->protocol.c_str(), scene.world.time_step_s,
-                    sim::MaxTrialSeconds(o->protocol) / scene.world.time_step_s, sim::kMaxStepsPerTrial);
-      throw InputError("--protocol", buf);
-    }
+    if (!o->protocol.empty()) sim::CheckProtocolSteps(o->protocol, scene.world.time_step_s, "--protocol");
     const auto world_model = sim::WorldModel::Compile(scene, &diag, sim::CompileOptions{o->cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);

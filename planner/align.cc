@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -590,10 +591,14 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
   if (!(view_diag > 1e-6)) throw InputError("view", "all points coincide");
   const double scale = view_diag / model_diag;
-  if (scale > 50.0 || scale < 0.02)
-    throw InputError("view", "extent " + std::to_string(view_diag) + " m is " + std::to_string(scale) +
-                                 "x the model's " + std::to_string(model_diag) +
-                                 " m: the clouds are at very different scales (units? mm vs m)");
+  if (scale > 50.0 || scale < 0.02) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "extent %.4g m is %.3g x the model's %.4g m: the clouds are at very different scales (units? mm "
+                  "vs m)",
+                  view_diag, scale, model_diag);
+    throw InputError("view", buf);
+  }
 
   // working resolution
   double voxel = params.voxel_m;

@@ -383,4 +383,11 @@ double MaxTrialSeconds(const std::string& protocol) {
   return grasp + 6.0 * 4.0 * p.pulse_s;                                        // six axes, four quarter pulses each
 }
 
+void CheckProtocolSteps(const std::string& protocol, double time_step_s, const std::string& source) {
+  const double steps = MaxTrialSeconds(protocol) / time_step_s;
+  if (steps > kMaxStepsPerTrial)
+    throw InputError(source, protocol + " with the scene's world.time_step " + G(time_step_s) + " s gives " +
+                                 G(std::ceil(steps)) + " steps per trial, above the limit of " + G(kMaxStepsPerTrial));
+}
+
 }  // namespace graspsim::sim

@@ -26,6 +26,10 @@ inline constexpr int kMaxPlannerTop = 1000;         ///< planner.top
 /// disturbance (DexGraspBench: the grasp made afresh for each of six directions).
 double MaxTrialSeconds(const std::string& protocol);
 
+/// Throws InputError(source, ...) when `protocol` (a --protocol given on the command line) with the
+/// scene's world.time_step exceeds kMaxStepsPerTrial.
+void CheckProtocolSteps(const std::string& protocol, double time_step_s, const std::string& source);
+
 struct WorldParams {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s², zero in orbit
   double time_step_s = 0.001;                         ///< fixed step, s

@@ -204,6 +204,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   // inputs, all checked before any long work; the folder locked as soon as the scene reads, so
   // that a second run into it is refused at once
   const sim::Scene loaded_scene = sim::LoadScene(o.scene_path);
+  if (!o.protocol.empty()) sim::CheckProtocolSteps(o.protocol, loaded_scene.world.time_step_s, "--protocol");
   struct stat dir_st {};
   const bool made_dir = ::stat(o.out_dir.c_str(), &dir_st) != 0;
   MakeDirectory(o.out_dir);
@@ -213,6 +214,13 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   try {
     for (const std::string& f : RunOutputFiles()) CheckWritablePath(dir + f);
     world_model = sim::WorldModel::Compile(loaded_scene, &diagnostics, sim::CompileOptions{o.cache_dir});
+    const double opening = world_model->hand().max_opening_m();
+    if (!(loaded_scene.planner.min_width_m < opening)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "planner.min_width %g m must be below the hand's opening of %g m",
+                    loaded_scene.planner.min_width_m, opening);
+      throw InputError(o.scene_path, buf);
+    }
     // before the files of an earlier run go: --model may name the model.pcd of one
     if (!o.model_path.empty()) model_O = LoadModelCloud(o.model_path);
   } catch (const InputError&) {

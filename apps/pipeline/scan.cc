@@ -6,6 +6,7 @@
 
 #include "base/error.h"
 #include "base/pose.h"
+#include "planner/cloud_check.h"
 #include "planner/fuse.h"
 
 namespace graspsim::pipeline {
@@ -51,6 +52,7 @@ sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& par
 PointCloud LoadModelCloud(const std::string& path) {
   PointCloud model = LoadCloud(path);
   RemoveNonFinite(model);
+  CheckCloudBounds(model, path, NonFinitePoints::kSkip, "");
   ValidateCloud(model, path, 100);
   return model;
 }

@@ -24,6 +24,15 @@ std::string ParentDir(const std::string& path) {
   if (slash == 0) return "/";
   return path.substr(0, slash);
 }
+
+const char* FileKind(mode_t m) {
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a plain file";
+}
+
 }  // namespace
 
 void CheckReadableFile(const std::string& path) {
@@ -31,8 +40,10 @@ void CheckReadableFile(const std::string& path) {
   if (path.empty()) throw InputError("(empty path)", "no file name given");
   if (::stat(path.c_str(), &st) != 0) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
   if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory, not a file");
+  // a FIFO or a device would block or never end: refused without opening it
+  if (!S_ISREG(st.st_mode)) throw InputError(path, std::string("is not a regular file (") + FileKind(st.st_mode) + ")");
   if (::access(path.c_str(), R_OK) != 0) throw InputError(path, "cannot read: permission denied");
-  if (S_ISREG(st.st_mode) && st.st_size == 0) throw InputError(path, "file is empty");
+  if (st.st_size == 0) throw InputError(path, "file is empty");
 }
 
 std::string ReadFileToString(const std::string& path) {
@@ -173,14 +184,6 @@ std::string SizeText(std::uint64_t bytes) {
   const auto dot0 = s.find(".0 ");
   if (dot0 != std::string::npos) s.erase(dot0, 2);
   return s;
-}
-
-const char* FileKind(mode_t m) {
-  if (S_ISFIFO(m)) return "a FIFO";
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a plain file";
 }
 
 struct Fd {

@@ -9,8 +9,9 @@
 
 namespace graspsim {
 
-/// Throws InputError naming `path` when it is missing, a directory, unreadable
-/// or empty.
+/// Throws InputError naming `path` when it is missing, a directory, not a
+/// regular file (a FIFO, device or socket: refused without opening it, so a
+/// reader never blocks), unreadable or empty.
 void CheckReadableFile(const std::string& path);
 
 /// Whole file as bytes; same checks as CheckReadableFile.

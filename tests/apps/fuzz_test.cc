@@ -294,19 +294,6 @@ std::string Judge(const Ran& r, const std::string& input) {
 // line when its fix is merged (a listed case that passes is reported so).
 const std::map<std::string, std::string>& KnownOutside() {
   static const std::map<std::string, std::string> known = {
-      // a far point (mutated float) reaches PCL's octree: SIGABRT `depth_arg <= OctreeKey::maxDepth`
-      // (FuzzRegression.DISABLED_PlanOnElevenPointsAndOneAt1e20IsOneLineExitTwo; planner/cloud_check, branch limits)
-      {"ply_cloud_binary#11", "plan: PCL octree abort on a far point"},
-      {"ply_cloud_binary#13", "plan: PCL octree abort on a far point"},
-      {"ply_cloud_binary#16", "plan: PCL octree abort on a far point"},
-      {"ply_cloud_binary_normals#13", "plan: PCL octree abort on a far point"},
-      {"pcd_binary#11", "plan: PCL octree abort on a far point"},
-      // beyond the CI count (GRASPSIM_FUZZ_CASES=700 finds them)
-      {"ply_cloud_binary#26", "plan: PCL octree abort on a far point"},
-      {"ply_cloud_binary#31", "plan: PCL octree abort on a far point"},
-      {"pcd_ascii#23", "plan: PCL octree abort on a far point"},
-      {"pcd_ascii#36", "plan: PCL octree abort on a far point"},
-      {"pcd_binary#36", "plan: PCL octree abort on a far point"},
       // align's scale check names the view although the model holds the corrupt point (apps/pipeline align)
       {"pcd_binary#14", "align: the scale-mismatch error names --view when --model is at fault"},
       {"pcd_binary#29", "align: the scale-mismatch error names --view when --model is at fault"},
@@ -548,9 +535,9 @@ std::string FarOutlierCloud() {
   return Pcd(c, false, false);
 }
 
-// issue 18: `plan` on this cloud aborts (SIGABRT in PCL's octree: assertion `depth_arg <= maxDepth`). The check that
-// refuses it before PCL sees it is planner/cloud_check (branch `limits`): enable after that merge.
-TEST(FuzzRegression, DISABLED_PlanOnElevenPointsAndOneAt1e20IsOneLineExitTwo) {
+// `plan` on this cloud aborted (SIGABRT in PCL's octree: assertion `depth_arg <= maxDepth`); planner/cloud_check
+// refuses it before PCL sees it.
+TEST(FuzzRegression, PlanOnElevenPointsAndOneAt1e20IsOneLineExitTwo) {
   TempDir tmp;
   WriteText(tmp.file("far.pcd"), FarOutlierCloud());
   const Ran r = RunWithTimeout("plan --cloud " + tmp.file("far.pcd") + " --out " + tmp.file("g.json") + " --quiet",
@@ -560,9 +547,8 @@ TEST(FuzzRegression, DISABLED_PlanOnElevenPointsAndOneAt1e20IsOneLineExitTwo) {
   EXPECT_FALSE(fs::exists(tmp.file("g.json")));
 }
 
-// issue 18: a directory given as a scene object's mesh is "not found (looked for DIR)" (sim/scene.cc checks
-// is_regular_file only); `prepare DIR` already says "is a directory". Needs sim/scene.cc (not this branch's file).
-TEST(FuzzRegression, DISABLED_ASceneMeshThatIsADirectorySaysSo) {
+// a directory given as a scene object's mesh was "not found (looked for DIR)"; it says "is a directory"
+TEST(FuzzRegression, ASceneMeshThatIsADirectorySaysSo) {
   TempDir tmp;
   fs::create_directory(tmp.file("part.stl"));
   std::string scene = AbsoluteScene("scenes/pinch_test.yaml", "");
