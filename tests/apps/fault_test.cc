@@ -7,7 +7,6 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/wait.h>
@@ -29,63 +28,21 @@
 #include "planner/cloud.h"
 #include "sim/render.h"
 #include "tests/fixture.h"
+#include "tests/tmpfs_fixture.h"
 
 namespace graspsim {
 namespace {
 
 using graspsim::testing::CountLines;
+using graspsim::testing::Entries;
 using graspsim::testing::ReadText;
 using graspsim::testing::RunGraspsim;
+using graspsim::testing::SmallTmpfs;
 using graspsim::testing::SourcePath;
 using graspsim::testing::TempDir;
 using graspsim::testing::WriteText;
 
 std::string Quote(const std::string& s) { return "'" + s + "'"; }
-
-std::set<std::string> Entries(const std::string& dir) {
-  std::set<std::string> names;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) names.insert(e.path().filename().string());
-  return names;
-}
-
-// a tmpfs of `kib` KiB mounted on a fresh folder (root only)
-class SmallTmpfs {
- public:
-  explicit SmallTmpfs(int kib) : options_("size=" + std::to_string(kib) + "k") {
-    if (::mount("tmpfs", dir_.path().c_str(), "tmpfs", 0, options_.c_str()) == 0)
-      mounted_ = true;
-    else
-      why_ = std::strerror(errno);
-  }
-  ~SmallTmpfs() {
-    if (mounted_) ::umount2(dir_.path().c_str(), MNT_DETACH);
-  }
-  bool mounted() const { return mounted_; }
-  const std::string& why() const { return why_; }
-  std::string file(const std::string& name) const { return dir_.file(name); }
-  const std::string& path() const { return dir_.path(); }
-  // every block taken by one file, "filler"
-  size_t Fill() const {
-    FILE* f = std::fopen(file("filler").c_str(), "wb");
-    if (f == nullptr) return 0;
-    std::setvbuf(f, nullptr, _IONBF, 0);
-    const std::string block(4096, 'x');
-    size_t total = 0;
-    while (std::fwrite(block.data(), 1, block.size(), f) == block.size()) total += block.size();
-    std::fclose(f);
-    return total;
-  }
-  bool RemountReadOnly() const {
-    return ::mount(nullptr, dir_.path().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, options_.c_str()) == 0;
-  }
-
- private:
-  TempDir dir_;
-  std::string options_;
-  bool mounted_ = false;
-  std::string why_;
-};
 
 // inputs made once: the 6 cm box's mesh, its model cloud and a partial view of it
 class Faults : public ::testing::Test {

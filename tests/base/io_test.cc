@@ -6,7 +6,6 @@
 #include "base/io.h"
 
 #include <gtest/gtest.h>
-#include <sys/mount.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -24,9 +23,13 @@
 
 #include "base/error.h"
 #include "tests/fixture.h"
+#include "tests/tmpfs_fixture.h"
 
 namespace graspsim {
 namespace {
+
+using graspsim::testing::Entries;
+using graspsim::testing::SmallTmpfs;
 
 std::string Refusal(const std::string& path) {
   try {
@@ -126,50 +129,6 @@ std::string WriteRefusal(const std::string& path, const std::string& content = "
   }
   return "";
 }
-
-std::set<std::string> Entries(const std::string& dir) {
-  std::set<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) names.insert(e.path().filename().string());
-  return names;
-}
-
-// a tmpfs of `kib` KiB mounted on a fresh folder for the test (root only; CI runs as root)
-class SmallTmpfs {
- public:
-  explicit SmallTmpfs(int kib) : options_("size=" + std::to_string(kib) + "k") {
-    if (::mount("tmpfs", dir_.path().c_str(), "tmpfs", 0, options_.c_str()) == 0)
-      mounted_ = true;
-    else
-      why_ = std::strerror(errno);
-  }
-  ~SmallTmpfs() {
-    if (mounted_) ::umount2(dir_.path().c_str(), MNT_DETACH);
-  }
-  bool mounted() const { return mounted_; }
-  const std::string& why() const { return why_; }
-  std::string file(const std::string& name) const { return dir_.file(name); }
-  const std::string& path() const { return dir_.path(); }
-  // fills every block with one file, "filler"; returns the bytes it holds
-  size_t Fill() const {
-    FILE* f = std::fopen(file("filler").c_str(), "wb");
-    if (f == nullptr) return 0;
-    std::setvbuf(f, nullptr, _IONBF, 0);
-    const std::string block(4096, 'x');
-    size_t total = 0;
-    while (std::fwrite(block.data(), 1, block.size(), f) == block.size()) total += block.size();
-    std::fclose(f);
-    return total;
-  }
-  bool RemountReadOnly() const {
-    return ::mount(nullptr, dir_.path().c_str(), nullptr, MS_REMOUNT | MS_RDONLY, options_.c_str()) == 0;
-  }
-
- private:
-  graspsim::testing::TempDir dir_;
-  std::string options_;
-  bool mounted_ = false;
-  std::string why_;
-};
 
 TEST(WriteFileAtomic, WritesEveryByteAndLeavesNoTemporary) {
   graspsim::testing::TempDir tmp;
