@@ -142,7 +142,7 @@ void CheckPlyFile(const std::string& path) {
 }  // namespace
 
 PointCloud LoadCloud(const std::string& path) {
-  CheckReadableFile(path);
+  CheckReadableFile(path, kMaxCloudInputBytes, "a cloud file");
   QuietPcl();
   const std::string ext = FileExtension(path);
   pcl::PCLPointCloud2 blob;

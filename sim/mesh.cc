@@ -170,7 +170,7 @@ long MeshLoadCount() { return g_mesh_loads.load(); }
 
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   ++g_mesh_loads;
-  CheckReadableFile(path);
+  CheckReadableFile(path, kMaxMeshInputBytes, "a mesh file");
   if (!options.scale.allFinite() || (options.scale.array() <= 0).any())
     throw InputError(path, "scale must be positive and finite");
   const std::string without_comments = CheckDeclaredCounts(path);

@@ -144,7 +144,7 @@ struct Ctx {
 }  // namespace
 
 Scene LoadScene(const std::string& path) {
-  CheckReadableFile(path);
+  CheckReadableFile(path, kMaxSceneInputBytes, "a scene file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);

@@ -174,7 +174,7 @@ int UrdfModel::JointIndex(const std::string& n) const {
 }
 
 UrdfModel LoadUrdf(const std::string& path) {
-  const std::string xml = ReadFileToString(path);
+  const std::string xml = ReadRegularFile(path, kMaxSceneInputBytes, "a URDF file");
   HandDescription hand = PreCheck(xml, path);
 
   // urdfdom does the real parse; its console messages are silenced (ours are one line).

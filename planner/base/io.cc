@@ -35,7 +35,11 @@ const char* FileKind(mode_t m) {
 
 }  // namespace
 
-void CheckReadableFile(const std::string& path) {
+namespace {
+std::string SizeText(std::uint64_t bytes);
+}  // namespace
+
+void CheckReadableFile(const std::string& path, std::uint64_t max_bytes, const std::string& what) {
   struct stat st {};
   if (path.empty()) throw InputError("(empty path)", "no file name given");
   if (::stat(path.c_str(), &st) != 0) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
@@ -44,6 +48,12 @@ void CheckReadableFile(const std::string& path) {
   if (!S_ISREG(st.st_mode)) throw InputError(path, std::string("is not a regular file (") + FileKind(st.st_mode) + ")");
   if (::access(path.c_str(), R_OK) != 0) throw InputError(path, "cannot read: permission denied");
   if (st.st_size == 0) throw InputError(path, "file is empty");
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (max_bytes > 0 && size > max_bytes) {
+    std::string found = SizeText(size);
+    if (found == SizeText(max_bytes)) found = std::to_string(size) + " bytes";
+    throw InputError(path, found + " is larger than the " + SizeText(max_bytes) + " " + what + " may be");
+  }
 }
 
 std::string ReadFileToString(const std::string& path) {

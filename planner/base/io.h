@@ -9,10 +9,18 @@
 
 namespace graspsim {
 
+/// Largest inputs the readers take (docs/limits.md): a file beyond its cap is
+/// refused before anything is read ("FILE: 3.1 GiB is larger than the 2 GiB a
+/// mesh may be").
+inline constexpr std::uint64_t kMaxSceneInputBytes = 16ull << 20;  ///< scene YAML, hand URDF
+inline constexpr std::uint64_t kMaxMeshInputBytes = 2ull << 30;    ///< STL, OBJ, PLY, ... meshes
+inline constexpr std::uint64_t kMaxCloudInputBytes = 4ull << 30;   ///< PCD and PLY clouds
+
 /// Throws InputError naming `path` when it is missing, a directory, not a
 /// regular file (a FIFO, device or socket: refused without opening it, so a
-/// reader never blocks), unreadable or empty.
-void CheckReadableFile(const std::string& path);
+/// reader never blocks), unreadable, empty, or larger than `max_bytes`
+/// (0: no cap; `what` names the kind of input in that message).
+void CheckReadableFile(const std::string& path, std::uint64_t max_bytes = 0, const std::string& what = "an input");
 
 /// Whole file as bytes; same checks as CheckReadableFile.
 std::string ReadFileToString(const std::string& path);

@@ -176,5 +176,29 @@ TEST(Limits, ADirectoryAsAMeshIsADirectory) {
   EXPECT_FALSE(fs::exists(tmp.file("m.pcd")));
 }
 
+// input files beyond their caps (docs/limits.md) are refused before a byte is read: sparse files, so
+// the test writes no data
+TEST(Limits, InputFilesBeyondTheirCapAreRefused) {
+  TempDir tmp;
+  const auto sparse = [&](const std::string& name, unsigned long long bytes) {
+    const std::string p = tmp.file(name);
+    WriteText(p, "x\n");
+    fs::resize_file(p, bytes);
+    return p;
+  };
+  const std::string scene = sparse("scene.yaml", (16ull << 20) + 4096);
+  CommandResult r =
+      RunGraspsim("simulate --scene " + scene + " --grasps " + tmp.file("g.json") + " --out " + tmp.file("t.json"));
+  EXPECT_TRUE(OneLineError(r, scene + ": ", "is larger than the 16 MiB a scene file may be")) << r.err;
+  const std::string mesh = sparse("part.stl", (2ull << 30) + 4096);
+  r = RunGraspsim("inspect " + mesh);
+  EXPECT_TRUE(OneLineError(r, mesh + ": ", "is larger than the 2 GiB a mesh file may be")) << r.err;
+  const std::string cloud = sparse("huge.pcd", (4ull << 30) + 4096);
+  r = RunGraspsim("plan --cloud " + cloud + " --out " + tmp.file("g.json"));
+  EXPECT_TRUE(OneLineError(r, cloud + ": ", "is larger than the 4 GiB a cloud file may be")) << r.err;
+  EXPECT_FALSE(fs::exists(tmp.file("g.json")));
+  EXPECT_FALSE(fs::exists(tmp.file("t.json")));
+}
+
 }  // namespace
 }  // namespace graspsim

@@ -42,6 +42,36 @@ std::string Refusal(const std::string& path) {
 
 bool Has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+// a sparse file of `bytes` (no disk blocks written)
+void Sparse(const std::string& path, off_t bytes) {
+  graspsim::testing::WriteText(path, "solid x\n");
+  ASSERT_EQ(::truncate(path.c_str(), bytes), 0);
+}
+
+TEST(CheckReadableFile, FilesBeyondTheirCapAreRefusedBeforeReading) {
+  graspsim::testing::TempDir tmp;
+  const std::string path = tmp.file("big.yaml");
+  Sparse(path, (16 << 20) + 1);
+  try {
+    CheckReadableFile(path, kMaxSceneInputBytes, "a scene file");
+    FAIL() << "a 16 MiB + 1 byte scene was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": 16777217 bytes is larger than the 16 MiB a scene file may be");
+  }
+  Sparse(path, 40 << 20);
+  try {
+    CheckReadableFile(path, kMaxSceneInputBytes, "a scene file");
+    FAIL() << "a 40 MiB scene was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": 40 MiB is larger than the 16 MiB a scene file may be");
+  }
+  // at the cap, and with no cap, the file passes
+  Sparse(path, 16 << 20);
+  EXPECT_NO_THROW(CheckReadableFile(path, kMaxSceneInputBytes, "a scene file"));
+  Sparse(path, 40 << 20);
+  EXPECT_NO_THROW(CheckReadableFile(path));
+}
+
 TEST(ReadJsonFile, NumberThatOverflowsNamesFileAndLine) {
   graspsim::testing::TempDir tmp;
   const std::string path = tmp.file("g.json");
