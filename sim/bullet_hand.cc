@@ -107,8 +107,38 @@ HandModel HandModel::FromUrdf(UrdfModel model) {
     const auto X_HL = UrdfLinkPoses(u, q0);
     const int g = u.LinkIndex(u.hand.grasp_frame);
     h.X_GH_ = X_HL[g].inverse();
+    // the palm's collision geometry, bounded (boxes, cylinders, spheres; mesh bounds are not known here)
+    for (const UrdfGeometry& c : u.links[0].collisions) {
+      Eigen::Vector3d half = Eigen::Vector3d::Zero();
+      if (c.type == UrdfGeometry::kBox) half = 0.5 * c.dims;
+      if (c.type == UrdfGeometry::kCylinder) half = Eigen::Vector3d(c.dims.x(), c.dims.x(), 0.5 * c.dims.y());
+      if (c.type == UrdfGeometry::kSphere) half = Eigen::Vector3d::Constant(c.dims.x());
+      if (c.type == UrdfGeometry::kMesh) continue;
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d corner((k & 1 ? 1 : -1) * half.x(), (k & 2 ? 1 : -1) * half.y(),
+                                     (k & 4 ? 1 : -1) * half.z());
+        h.palm_box_H_.extend(c.X_LC * corner);
+      }
+    }
+    if (u.hand.pinch.present) {
+      h.X_PH_ = X_HL[u.LinkIndex(u.hand.pinch.grasp_frame)].inverse();
+      for (const auto& name : u.hand.pinch.joints) h.pinch_joints_.push_back(u.JointIndex(name));
+    }
   }
   return h;
+}
+
+std::vector<double> HandModel::PinchPose(double width_m) const {
+  const HandPinch& p = urdf_.hand.pinch;
+  if (!p.present) return {};
+  const auto& w = p.widths_m;
+  if (!(width_m > w.front())) return p.q.front();
+  if (width_m >= w.back()) return p.q.back();
+  const size_t k = std::upper_bound(w.begin(), w.end(), width_m) - w.begin();  // w[k-1] <= width < w[k]
+  const double s = (width_m - w[k - 1]) / (w[k] - w[k - 1]);
+  std::vector<double> q(p.joints.size());
+  for (size_t j = 0; j < q.size(); ++j) q[j] = (1 - s) * p.q[k - 1][j] + s * p.q[k][j];
+  return q;
 }
 
 double HandModel::total_mass_kg() const {

@@ -46,6 +46,21 @@ class HandModel {
   /// Palm frame H in the grasp frame G (fixed, from the URDF's grasp_frame link).
   const Eigen::Isometry3d& X_GH() const { return X_GH_; }
   bool has_hand_description() const { return urdf_.hand.present; }
+  /// The hand has a fingertip pinch (<pinch> in <graspsim>) for pairs up to
+  /// pinch_max_width_m() wide.
+  bool has_pinch() const { return urdf_.hand.pinch.present; }
+  double pinch_max_width_m() const { return urdf_.hand.pinch.max_width_m; }
+  /// Palm frame H in the pinch frame P, where the fingertips meet (the pinch's
+  /// counterpart of X_GH(); identity without a pinch).
+  const Eigen::Isometry3d& X_PH() const { return X_PH_; }
+  /// URDF joint indices of the pinch joints, in <pinch joints> order.
+  const std::vector<int>& pinch_joints() const { return pinch_joints_; }
+  /// Bounding box of the palm link's collision geometry in H (empty without
+  /// any): the face at max z is the one the fingers close toward.
+  const Eigen::AlignedBox3d& palm_box_H() const { return palm_box_H_; }
+  /// Positions of the pinch joints that put the tips `width_m` apart: the
+  /// <pose> table interpolated linearly, clamped to its first and last rows.
+  std::vector<double> PinchPose(double width_m) const;
   /// Total mass of the simulated bodies, kg.
   double total_mass_kg() const;
   /// Warnings issued while loading (clamped masses).
@@ -58,6 +73,9 @@ class HandModel {
   std::vector<int> finger_of_link_;
   std::vector<std::string> finger_names_;
   Eigen::Isometry3d X_GH_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_PH_ = Eigen::Isometry3d::Identity();
+  std::vector<int> pinch_joints_;
+  Eigen::AlignedBox3d palm_box_H_;
   std::vector<std::string> warnings_;
 };
 

@@ -104,10 +104,13 @@ Scene PrismScene(const Scene& base, const PrismSpec& prism, const std::string& s
 }
 
 std::vector<PrismSpec> StandardPrismSet() {
-  return {BoxPrism("bar_50x30x120", {0.05, 0.03, 0.12}, 0.2),  BoxPrism("bar_40x40x100", {0.04, 0.04, 0.10}, 0.2),
-          BoxPrism("box_60", {0.06, 0.06, 0.06}, 0.2),         BoxPrism("box_80x50x40", {0.08, 0.05, 0.04}, 0.3),
-          RegularPrism("hex_r25_100", 6, 0.025, 0.10, 0.15),   RegularPrism("hex_r35_80", 6, 0.035, 0.08, 0.3),
-          BoxPrism("plate_90x20x70", {0.09, 0.02, 0.07}, 0.15)};
+  return {BoxPrism("bar_50x30x120", {0.05, 0.03, 0.12}, 0.2), BoxPrism("bar_40x40x100", {0.04, 0.04, 0.10}, 0.2),
+          BoxPrism("box_60", {0.06, 0.06, 0.06}, 0.2), BoxPrism("box_80x50x40", {0.08, 0.05, 0.04}, 0.3),
+          RegularPrism("hex_r25_100", 6, 0.025, 0.10, 0.15), RegularPrism("hex_r35_80", 6, 0.035, 0.08, 0.3),
+          BoxPrism("plate_90x20x70", {0.09, 0.02, 0.07}, 0.15),
+          // narrow parts (handles and rods, 15-25 mm across): the fingertip pinch
+          BoxPrism("rod_sq18_150", {0.018, 0.018, 0.15}, 0.1), BoxPrism("bar_25x15x150", {0.025, 0.015, 0.15}, 0.1),
+          RegularPrism("hex_r12_150", 6, 0.012, 0.15, 0.1)};
 }
 
 Grasp ShiftedGrasp(const Grasp& g, double shift_m, double angle_rad) {

@@ -39,7 +39,8 @@ std::vector<Grasp> PrismPinches(const PrismSpec& prism, double max_width_m);
 /// `stl_path`; no obstacles.
 Scene PrismScene(const Scene& base, const PrismSpec& prism, const std::string& stl_path);
 
-/// The bench and test set: bars, boxes and hexagonal prisms inside the NUAA hand's opening.
+/// The bench and test set: bars, boxes and hexagonal prisms inside the NUAA hand's opening, and
+/// three narrow parts (15-25 mm across) for the fingertip pinch.
 std::vector<PrismSpec> StandardPrismSet();
 
 /// The grasp moved by `shift_m` along z of O (the prism's axis) and turned by `angle_rad` about its

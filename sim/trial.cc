@@ -64,6 +64,43 @@ std::optional<Phase> PhaseFromString(const std::string& name) {
   return std::nullopt;
 }
 
+const char* ToString(GraspType type) { return type == GraspType::kPinch ? "pinch" : "fingers"; }
+
+double PalmGap(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_OH, const Eigen::AlignedBox3d& palm_box_H) {
+  if (palm_box_H.isEmpty()) return std::numeric_limits<double>::infinity();
+  const Eigen::Isometry3d X_HO = X_OH.inverse();
+  const Eigen::Vector2d lo = palm_box_H.min().head<2>(), hi = palm_box_H.max().head<2>();
+  const double face = palm_box_H.max().z();
+  double gap = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Vector3d> poly, next;
+  for (const auto& t : mesh_O.triangles) {
+    poly = {X_HO * mesh_O.vertices[t[0]], X_HO * mesh_O.vertices[t[1]], X_HO * mesh_O.vertices[t[2]]};
+    // clip the triangle to the palm's outline (Sutherland-Hodgman against x >= lo, x <= hi, y ...)
+    for (int plane = 0; plane < 4 && !poly.empty(); ++plane) {
+      const int axis = plane / 2;
+      const double bound = plane % 2 ? hi[axis] : lo[axis], sign = plane % 2 ? -1.0 : 1.0;
+      const auto inside = [&](const Eigen::Vector3d& p) { return sign * (p[axis] - bound) >= 0; };
+      next.clear();
+      for (size_t i = 0; i < poly.size(); ++i) {
+        const Eigen::Vector3d &a = poly[i], &b = poly[(i + 1) % poly.size()];
+        if (inside(a)) next.push_back(a);
+        if (inside(a) != inside(b)) next.push_back(a + (b - a) * ((bound - a[axis]) / (b[axis] - a[axis])));
+      }
+      poly.swap(next);
+    }
+    for (const auto& p : poly) gap = std::min(gap, p.z() - face);
+  }
+  return gap;
+}
+
+GraspType ChooseGraspType(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params) {
+  const HandModel& hand = world.hand();
+  if (!params.pinch || !hand.has_pinch() || (grasp_O.t - grasp_O.p).norm() > hand.pinch_max_width_m())
+    return GraspType::kFingers;
+  const double gap = PalmGap(world.target().mesh_O, grasp_O.X_CG * hand.X_PH(), hand.palm_box_H());
+  return gap >= params.pinch_palm_gap_m ? GraspType::kPinch : GraspType::kFingers;
+}
+
 const char* ToString(Protocol protocol) { return protocol == Protocol::kDexGraspBench ? "dexgraspbench" : "graspsim"; }
 
 std::optional<Protocol> ProtocolFromString(const std::string& name) {
@@ -94,6 +131,13 @@ void TrialParams::Validate() const {
   pos(external_translation_tol_m, "external_translation_tol_m");
   pos(external_rotation_tol_rad, "external_rotation_tol_rad");
   if (backoff_m < 0) throw InputError("trial parameters", "backoff_m must be >= 0");
+  pos(pinch_speed_m_s, "pinch_speed_m_s");
+  pos(pinch_close_fraction, "pinch_close_fraction");
+  if (!(pinch_palm_gap_m >= 0) || !std::isfinite(pinch_palm_gap_m))
+    throw InputError("trial parameters", "pinch_palm_gap_m must be >= 0");
+  if (!(pinch_clearance_m >= 0) || !(pinch_squeeze_m >= 0) || !std::isfinite(pinch_clearance_m) ||
+      !std::isfinite(pinch_squeeze_m))
+    throw InputError("trial parameters", "pinch_clearance_m and pinch_squeeze_m must be >= 0");
 }
 
 TrialParams TrialParamsFromScene(const Scene& s) {
@@ -374,6 +418,7 @@ struct JointDrive {
   HandJointRole role;
   double effort;
   std::unique_ptr<btMultiBodyJointMotor> motor;
+  int pinch = -1;  // index into the hand's pinch joints, -1 when the pinch does not drive it
 };
 
 TrialSnapshot Snapshot(TrialWorld& tw, double t) {
@@ -444,9 +489,17 @@ using PhaseResult = std::optional<Ending>;
 class TrialState {
  public:
   TrialState(const WorldModel& model, const Grasp& grasp_O, const TrialParams& params, TrialResult& r)
-      : model_(model), hand_(model.hand()), params_(params), r_(r), X_WG_(model.target().X_WO * grasp_O.X_CG) {
+      : model_(model),
+        hand_(model.hand()),
+        params_(params),
+        r_(r),
+        X_WG_(model.target().X_WO * grasp_O.X_CG),
+        width_((grasp_O.t - grasp_O.p).norm()),
+        pinch_(ChooseGraspType(model, grasp_O, params) == GraspType::kPinch),
+        X_GH_(pinch_ ? hand_.X_PH() : hand_.X_GH()) {
     r_.grasp_O = grasp_O;
-    r_.X_WH_grasp = X_WG_ * hand_.X_GH();
+    r_.grasp_type = pinch_ ? GraspType::kPinch : GraspType::kFingers;
+    r_.X_WH_grasp = X_WG_ * X_GH_;
     for (const auto& f : hand_.finger_names()) r_.finger_forces_n.emplace_back(f, 0.0);
   }
   ~TrialState() {
@@ -461,12 +514,10 @@ class TrialState {
   // pre-grasp: reachable width; the world with the palm backed off along +z of G (towards free space),
   // fingers open; no hand contact deeper than penetration_tol_m
   PhaseResult PreGrasp() {
-    const Grasp& g = r_.grasp_O;
-    const double width = (g.t - g.p).norm();
-    if (width > hand_.max_opening_m()) {
+    if (width_ > hand_.max_opening_m()) {
       return Ending{
           Outcome::kUnreachable, Phase::kPreGrasp,
-          "pair width " + Fmt(width) + " m exceeds the hand's maximum opening " + Fmt(hand_.max_opening_m()) + " m"};
+          "pair width " + Fmt(width_) + " m exceeds the hand's maximum opening " + Fmt(hand_.max_opening_m()) + " m"};
     }
     const Eigen::Isometry3d X_WH_pre = X_WH_at(params_.backoff_m);
     tw_ = std::make_unique<TrialWorld>(model_, X_WH_pre, params_);
@@ -514,14 +565,30 @@ class TrialState {
   PhaseResult Close() {
     btMultiBody& mb = tw_->mb();
     for (auto& d : drives_) {
-      if (d.role.close) d.motor->setVelocityTarget(params_.close_speed, 1.0);
+      if (d.role.close && !pinch_) d.motor->setVelocityTarget(params_.close_speed, 1.0);
     }
     const int n_close_max = static_cast<int>(std::lround(params_.close_max_s / dt_));
     constexpr double kTouchN = 0.05;
     const int n_squeeze = std::max(1, static_cast<int>(std::lround(params_.squeeze_s / dt_)));
     int gate_step = -1, still = 0;
     const double t_close0 = t_;
+    // the pinch: the commanded tip separation shrinks from the pre-grasp's to pinch_squeeze_m inside the
+    // pair; the pinch joints follow the hand's table with position targets and velocity feed-forward
+    const double w_end = std::max(width_ - params_.pinch_squeeze_m, 0.0);
+    bool ramping = pinch_;
     for (int k = 0; k < n_close_max; ++k) {
+      if (pinch_) {
+        const double w_now = std::max(w_end, pinch_open_m_ - params_.pinch_speed_m_s * k * dt_);
+        const double w_next = std::max(w_end, pinch_open_m_ - params_.pinch_speed_m_s * (k + 1) * dt_);
+        const auto q_now = hand_.PinchPose(w_now), q_next = hand_.PinchPose(w_next);
+        for (auto& d : drives_) {
+          if (d.pinch < 0) continue;
+          if (k == 0) d.motor->setMaxAppliedImpulse(d.effort * params_.pinch_close_fraction * dt_);
+          d.motor->setPositionTarget(q_next[d.pinch], 0.2);
+          d.motor->setVelocityTarget((q_next[d.pinch] - q_now[d.pinch]) / dt_, 1.0);
+        }
+        ramping = w_now > w_end;
+      }
       if (!Step(r_.X_WH_grasp, r_.X_WH_grasp, {})) return Unstable(Phase::kClose);
       const auto f = FingerNormals();
       bool finger = false;
@@ -534,7 +601,7 @@ class TrialState {
         if (d.role.close && std::abs(mb.getJointVel(d.link)) > 0.05) moving = true;
       }
       still = moving ? 0 : still + 1;
-      if (gate_step < 0 && k * dt_ > 0.1 && still > 20 && params_.stop_early) break;
+      if (gate_step < 0 && !ramping && k * dt_ > 0.1 && still > 20 && params_.stop_early) break;
     }
     r_.close_seconds = t_ - t_close0;
     X_HO_close_ = r_.X_WH_grasp.inverse() * tw_->X_WO();
@@ -566,7 +633,7 @@ class TrialState {
       if (it == proximal.end() || d.link < it->second) proximal[finger] = d.link;
     }
     for (auto& d : drives_) {
-      if (!d.role.close) continue;
+      if (!d.role.close || (pinch_ && d.pinch < 0)) continue;  // not closing: stays where it is held
       if (d.role.anvil || (!params_.squeeze_all_joints && proximal[FingerOfDrive(d)] != d.link)) {
         d.motor->setPositionTarget(mb.getJointPos(d.link), 0.2);
         d.motor->setVelocityTarget(0.0, 1.0);
@@ -628,7 +695,7 @@ class TrialState {
         const double th = PulseDisp(s, tau, params_.angular_accel);
         Eigen::Isometry3d Rot = Eigen::Isometry3d::Identity();
         Rot.linear() = Eigen::AngleAxisd(th, Eigen::Vector3d::Unit(axis - 3)).toRotationMatrix();
-        X = X_WG_ * Rot * hand_.X_GH();
+        X = X_WG_ * Rot * X_GH_;
       }
       return X;
     };
@@ -780,29 +847,37 @@ class TrialState {
   Eigen::Isometry3d X_WH_at(double depth_back) const {
     Eigen::Isometry3d X_GGb = Eigen::Isometry3d::Identity();
     X_GGb.translation() = Eigen::Vector3d(0, 0, depth_back);
-    return X_WG_ * X_GGb * hand_.X_GH();
+    return X_WG_ * X_GGb * X_GH_;
   }
 
   // joint drives: closing joints velocity-driven, held joints position-driven; fingers open
   void AddDrives() {
     btMultiBody& mb = tw_->mb();
     const UrdfModel& u = hand_.urdf();
+    const std::vector<double> q_pinch = pinch_ ? hand_.PinchPose(pinch_open_m_) : std::vector<double>{};
     for (const auto& role : u.hand.roles) {
       JointDrive d;
       d.urdf_joint = u.JointIndex(role.joint);
+      if (pinch_) {
+        const auto& pj = hand_.pinch_joints();
+        const auto it = std::find(pj.begin(), pj.end(), d.urdf_joint);
+        if (it != pj.end()) d.pinch = static_cast<int>(it - pj.begin());
+      }
       d.link = hand_.BodyOfLink(u.joints[d.urdf_joint].child_link) - 1;
       d.role = role;
       const double effort = u.joints[d.urdf_joint].effort > 0 ? u.joints[d.urdf_joint].effort : 1.0;
       d.effort = effort * params_.torque_scale;
       d.motor = std::make_unique<btMultiBodyJointMotor>(&mb, d.link, 0.0, d.effort * dt_);
-      if (role.close) {
+      // the pinch: its joints start at the open pinch pose; closing joints it does not drive stay open
+      const double q0 = d.pinch >= 0 ? q_pinch[d.pinch] : role.open;
+      if (role.close && !pinch_) {
         d.motor->setVelocityTarget(0.0, 1.0);
       } else {
-        d.motor->setPositionTarget(role.open, 0.2);
+        d.motor->setPositionTarget(q0, 0.2);
         d.motor->setVelocityTarget(0.0, 1.0);
       }
       tw_->world().addMultiBodyConstraint(d.motor.get());
-      mb.setJointPos(d.link, role.open);
+      mb.setJointPos(d.link, q0);
       drives_.push_back(std::move(d));
     }
     // mimic followers start consistent with their leaders
@@ -947,6 +1022,11 @@ class TrialState {
   const TrialParams& params_;
   TrialResult& r_;
   const Eigen::Isometry3d X_WG_;  // grasp frame in W at the object's scene pose
+  const double width_;            // the pair's width, m
+  const bool pinch_;              // the grasp type is the fingertip pinch
+  const Eigen::Isometry3d X_GH_;  // palm in the grasp frame: X_GH, or X_PH for the pinch
+  // pinch pre-grasp: tip separation, the pair plus the clearance on each side
+  const double pinch_open_m_ = width_ + 2 * params_.pinch_clearance_m;
   std::unique_ptr<TrialWorld> tw_;
   std::vector<JointDrive> drives_;
   double dt_ = 0.0;
@@ -1157,6 +1237,7 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   j["contact_links"] = r.contact_links;
   j["steps"] = r.steps;
   j["close_seconds"] = r.close_seconds;
+  j["grasp_type"] = ToString(r.grasp_type);
   j["sim_seconds"] = r.sim_seconds;
   j["wall_seconds"] = wall_time ? nlohmann::json(r.wall_seconds) : nlohmann::json(nullptr);
   if (r.margin_m_s2) j["margin_m_s2"] = *r.margin_m_s2;

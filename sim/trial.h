@@ -46,6 +46,14 @@ enum class Protocol { kGraspsim, kDexGraspBench };
 const char* ToString(Protocol protocol);
 std::optional<Protocol> ProtocolFromString(const std::string& name);
 
+/// How the hand closes on a pair (JSON "grasp_type"; docs/physics.md, "Grasp types"): kFingers, the
+/// paper's thumb against the four fingers' pads, for pairs the pads can oppose; kPinch, a fingertip
+/// pinch for narrow pairs (up to the hand's <pinch max_width_m>): thumb and finger tips driven along
+/// the hand's pinch table from open to closed, meeting at the pinch frame P.
+enum class GraspType { kFingers, kPinch };
+/// "fingers", "pinch"
+const char* ToString(GraspType type);
+
 /// Trial parameters; defaults documented in docs/physics.md.
 struct TrialParams {
   Protocol protocol = Protocol::kGraspsim;
@@ -65,8 +73,20 @@ struct TrialParams {
   double close_speed = 1.0;   ///< rad/s (m/s) target speed of the closing joints
   double close_max_s = 1.00;  ///< close gives up after this (no_contact)
   double squeeze_s = 0.03;    ///< close continues this long after thumb and a finger first touch
-  double settle_s = 0.15;     ///< hold before the reference pose is taken
-  double pulse_s = 0.05;      ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis
+  /// Narrow pairs (up to the hand's pinch width) are pinched by the fingertips when the hand has a
+  /// <pinch>; false: every pair is grasped with the fingers' pads (the grasp type before the pinch)
+  bool pinch = true;
+  double pinch_speed_m_s = 0.05;    ///< pinch close: the tips' separation shrinks at this rate
+  double pinch_clearance_m = 0.01;  ///< pinch pre-grasp: each tip this far outside the pair
+  double pinch_squeeze_m = 0.02;    ///< pinch close: the commanded separation ends this far inside the pair
+  /// the pinch is used only when the part leaves at least this gap above the palm's face at the pinch
+  /// pose (within the palm's outline); a part that reaches closer is grasped with the pads at G
+  double pinch_palm_gap_m = 0.005;
+  /// pinch close: the pinch joints' motor limit, fraction of effort (the hold's level, so that the
+  /// close hands over to the hold without a jump in the grip)
+  double pinch_close_fraction = 0.5;
+  double settle_s = 0.15;  ///< hold before the reference pose is taken
+  double pulse_s = 0.05;   ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis
   // actuation
   double torque_scale = 1.0;   ///< multiplies every URDF effort (motor limits and holding torques)
   double hold_fraction = 0.5;  ///< holding torque of the closing finger joints, fraction of effort
@@ -158,9 +178,10 @@ struct AnalyticCheck {
 struct TrialResult {
   int index = 0;  ///< index of the grasp in the input
   Grasp grasp_O;
-  Outcome outcome = Outcome::kNoContact;  ///< set by every trial
-  Phase failed_phase = Phase::kNone;      ///< kNone when held
-  std::string detail;                     ///< one line: what failed (body names for collisions and instability)
+  GraspType grasp_type = GraspType::kFingers;  ///< chosen from the pair's width (TrialParams::pinch)
+  Outcome outcome = Outcome::kNoContact;       ///< set by every trial
+  Phase failed_phase = Phase::kNone;           ///< kNone when held
+  std::string detail;                          ///< one line: what failed (body names for collisions and instability)
   double max_slip_m = 0.0;  ///< largest object motion in the palm frame during disturb, from the end of settle
   double max_slip_rad = 0.0;
   /// the same measured from the end of close (the moment the grasp formed), over settle and disturb:
@@ -188,6 +209,16 @@ struct TrialResult {
   };
   std::vector<Direction> directions;
 };
+
+/// How close (m) the part comes to the palm's face, along the palm normal, within the palm's outline,
+/// when the palm is at X_OH (frame O of the part): the smallest height above the face over the mesh's
+/// triangles clipped to the outline; +infinity when nothing lies over the palm (negative: it
+/// intersects the palm).
+double PalmGap(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_OH, const Eigen::AlignedBox3d& palm_box_H);
+
+/// The grasp type a trial of grasp_O uses (TrialParams::pinch, the hand's pinch width, and the
+/// palm gap of the pinch pose against pinch_palm_gap_m).
+GraspType ChooseGraspType(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params);
 
 /// Runs one trial of grasp_O (expressed in the target frame O) in a fresh
 /// Bullet world built from `world` (read only; nothing is loaded or

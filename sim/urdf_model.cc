@@ -73,6 +73,53 @@ std::vector<std::string> Words(const char* s) {
   return out;
 }
 
+// <pinch grasp_frame max_width_m joints> with <pose width_m q/> rows; the joints are checked against
+// the model once it is built (CheckPinch)
+template <typename Rows>
+HandPinch ParsePinch(const TiXmlElement* e, const std::string& path, const Rows& link_rows) {
+  HandPinch pinch;
+  pinch.present = true;
+  pinch.row = e->Row();
+  const char* frame = e->Attribute("grasp_frame");
+  if (!frame) throw InputError(At(path, e->Row()), "<pinch> misses attribute 'grasp_frame'");
+  pinch.grasp_frame = frame;
+  if (!link_rows.count(pinch.grasp_frame))
+    throw InputError(At(path, e->Row()), "<pinch> names a missing link '" + pinch.grasp_frame + "'");
+  pinch.max_width_m = ParseDouble(e, "max_width_m", path, true, 0.0);
+  if (!(pinch.max_width_m > 0.0)) throw InputError(At(path, e->Row()), "<pinch> max_width_m must be positive");
+  pinch.joints = Words(e->Attribute("joints"));
+  if (pinch.joints.empty()) throw InputError(At(path, e->Row()), "<pinch> names no joints (attribute 'joints')");
+  for (const TiXmlElement* r = e->FirstChildElement(); r; r = r->NextSiblingElement()) {
+    if (std::string(r->Value()) != "pose")
+      throw InputError(At(path, r->Row()), std::string("unknown element <") + r->Value() + "> in <pinch>");
+    const double w = ParseDouble(r, "width_m", path, true, 0.0);
+    if (!(w >= 0.0)) throw InputError(At(path, r->Row()), "<pose> width_m must not be negative");
+    if (!pinch.widths_m.empty() && !(w > pinch.widths_m.back()))
+      throw InputError(At(path, r->Row()), "<pose> widths must increase from row to row");
+    const auto words = Words(r->Attribute("q"));
+    if (words.size() != pinch.joints.size()) {
+      throw InputError(At(path, r->Row()), "<pose> has " + std::to_string(words.size()) + " positions in 'q' for " +
+                                               std::to_string(pinch.joints.size()) + " pinch joints");
+    }
+    std::vector<double> q;
+    for (const auto& word : words) {
+      std::istringstream in(word);
+      double v = 0.0;
+      if (!(in >> v) || !in.eof() || !std::isfinite(v))
+        throw InputError(At(path, r->Row()), "<pose> position '" + word + "' is not a number");
+      q.push_back(v);
+    }
+    pinch.widths_m.push_back(w);
+    pinch.q.push_back(std::move(q));
+  }
+  if (pinch.widths_m.size() < 2) throw InputError(At(path, e->Row()), "<pinch> needs at least two <pose> rows");
+  if (pinch.max_width_m > pinch.widths_m.back()) {
+    throw InputError(At(path, e->Row()),
+                     "<pinch> max_width_m exceeds the widest <pose> (" + std::to_string(pinch.widths_m.back()) + " m)");
+  }
+  return pinch;
+}
+
 // structural checks with line numbers (urdfdom reports none), and <graspsim>.
 HandDescription PreCheck(const std::string& xml, const std::string& path) {
   TiXmlDocument doc;
@@ -141,6 +188,11 @@ HandDescription PreCheck(const std::string& xml, const std::string& path) {
   for (const TiXmlElement* e = g->FirstChildElement(); e; e = e->NextSiblingElement()) {
     HandJointRole r;
     const std::string tag = e->Value();
+    if (tag == "pinch") {
+      if (hand.pinch.present) throw InputError(At(path, e->Row()), "a second <pinch> in <graspsim>");
+      hand.pinch = ParsePinch(e, path, link_rows);
+      continue;
+    }
     if (tag != "close" && tag != "hold")
       throw InputError(At(path, e->Row()), "unknown element <" + tag + "> in <graspsim>");
     r.joint = req(e, "joint");
@@ -353,6 +405,27 @@ UrdfModel LoadUrdf(const std::string& path) {
       if (!model.joints[ji].Moves() || model.joints[ji].mimic_joint >= 0) {
         throw InputError(path, "<graspsim> joint '" + r.joint + "' is fixed or a mimic");
       }
+    }
+    if (hand.pinch.present) {
+      const std::string at = At(path, hand.pinch.row);
+      bool thumb = false, finger = false;
+      for (size_t j = 0; j < hand.pinch.joints.size(); ++j) {
+        const std::string& name = hand.pinch.joints[j];
+        const auto role = std::find_if(hand.roles.begin(), hand.roles.end(),
+                                       [&](const HandJointRole& r) { return r.joint == name && r.close; });
+        if (role == hand.roles.end()) throw InputError(at, "<pinch> joint '" + name + "' is not a <close> joint");
+        const UrdfJoint& uj = model.joints[model.JointIndex(name)];
+        for (const auto& q : hand.pinch.q) {
+          if (uj.type != UrdfJoint::kContinuous && (q[j] < uj.lower - 1e-9 || q[j] > uj.upper + 1e-9))
+            throw InputError(at,
+                             "<pinch> position " + std::to_string(q[j]) + " of '" + name + "' is outside its limits");
+        }
+        const std::string& link = model.links[uj.child_link].name;
+        if (link.rfind(hand.thumb + "_", 0) == 0) thumb = true;
+        for (const auto& f : hand.fingers) finger = finger || link.rfind(f + "_", 0) == 0;
+      }
+      if (!thumb) throw InputError(at, "<pinch> drives no joint of the thumb '" + hand.thumb + "'");
+      if (!finger) throw InputError(at, "<pinch> drives no joint of a finger named in <graspsim fingers>");
     }
   }
   model.hand = hand;

@@ -58,6 +58,18 @@ struct HandJointRole {
   bool anvil = false;  ///< closing joint that is position-held after stalling (the thumb)
 };
 
+/// The optional <pinch> element of <graspsim>: a fingertip pinch for narrow
+/// pairs, closed along a table of joint positions by pair width (urdf/README.md).
+struct HandPinch {
+  bool present = false;
+  std::string grasp_frame;             ///< frame-only link P fixed to the palm: where the tips meet
+  double max_width_m = 0.0;            ///< pairs up to this width are pinched
+  std::vector<std::string> joints;     ///< closing joints the pinch drives (thumb and fingers)
+  std::vector<double> widths_m;        ///< tip separation of each pose, strictly increasing
+  std::vector<std::vector<double>> q;  ///< q[k][j]: position of joints[j] at widths_m[k], rad or m
+  int row = 0;                         ///< line of <pinch> in the URDF (for messages)
+};
+
 /// The optional <graspsim> element of a hand URDF (see urdf/README.md).
 struct HandDescription {
   bool present = false;
@@ -67,6 +79,7 @@ struct HandDescription {
   std::string thumb;                 ///< link-name prefix of the thumb ("thumb" -> "thumb_*")
   std::vector<std::string> fingers;  ///< link-name prefixes of the opposing fingers
   std::vector<HandJointRole> roles;
+  HandPinch pinch;
 };
 
 struct UrdfModel {

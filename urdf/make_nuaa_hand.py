@@ -14,6 +14,60 @@ FINGERS = [("index", -0.0285, 0.045, 0.026, 0.020), ("middle", -0.0095, 0.048, 0
            ("ring", 0.0095, 0.045, 0.027, 0.020), ("little", 0.0285, 0.036, 0.021, 0.018)]
 THUMB = dict(opp_x=-0.035, metacarpal=MCP_X - 0.035, proximal=0.045, distal=0.035, width=0.020)
 MAX_OPENING = 2 * (MCP_X - PAD / 2)  # pads parallel, phalanges perpendicular to the palm
+# fingertip pinch for narrow pairs: the tips' leading end-face edges meet at the pinch frame P,
+# PINCH_DEPTH above the palm frame; a table of joint positions by tip separation, solved below (planar kinematics, x-z of H)
+PINCH_DEPTH = 0.050
+PINCH_MAX_WIDTH = 0.035
+PINCH_WIDTHS = [0.005 * k for k in range(2, 13)]  # 10 .. 60 mm
+
+def thumb_tip(a, b):
+    # the thumb's contact point in H (x, z): the edge of its distal end face that leads toward +x (a
+    # tilted end face meets the pair's face with that edge first); the thumb flexes
+    # about +y, extended along -x, its pad normal is +z of the link
+    t = THUMB
+    x0 = t["opp_x"] - t["metacarpal"]
+    cx = x0 - t["proximal"] * math.cos(a) - t["distal"] * math.cos(a + b)
+    cz = t["proximal"] * math.sin(a) + t["distal"] * math.sin(a + b)
+    nx, nz = math.sin(a + b), math.cos(a + b)
+    return cx + PAD / 2 * nx, cz + PAD / 2 * nz  # the lower edge, leading while the tip points up
+
+def finger_tip(f, a, b):
+    # a finger's contact point in H: the edge of its distal end face that leads toward -x; fingers
+    # flex about -y, extended along +x, the DIP mimics 0.7 PIP, pad normal +z of the link
+    _, _, lp, lm, ld = f
+    phi = a + 1.7 * b
+    cx = MCP_X + lp * math.cos(a) + lm * math.cos(a + b) + ld * math.cos(phi)
+    cz = lp * math.sin(a) + lm * math.sin(a + b) + ld * math.sin(phi)
+    nx, nz = -math.sin(phi), math.cos(phi)
+    return cx - PAD / 2 * nx, cz - PAD / 2 * nz  # the upper edge, leading while the tip points down
+
+def solve_tip(tip, target, amax, bmax):
+    # the joint pair within limits whose tip is nearest the target: a grid, then a finer grid around it
+    best = None
+    lo_a, hi_a, lo_b, hi_b = 0.0, amax, 0.0, bmax
+    for _ in range(4):
+        n = 60
+        for i in range(n + 1):
+            a = lo_a + (hi_a - lo_a) * i / n
+            for j in range(n + 1):
+                b = lo_b + (hi_b - lo_b) * j / n
+                x, z = tip(a, b)
+                e = (x - target[0]) ** 2 + (z - target[1]) ** 2
+                if best is None or e < best[0]:
+                    best = (e, a, b)
+        da, db = (hi_a - lo_a) / n * 2, (hi_b - lo_b) / n * 2
+        lo_a, hi_a = max(0.0, best[1] - da), min(amax, best[1] + da)
+        lo_b, hi_b = max(0.0, best[2] - db), min(bmax, best[2] + db)
+    return best[1], best[2], math.sqrt(best[0])
+
+PINCH_JOINTS = ["thumb_mcp_flex", "thumb_ip_flex"] + [f"{f[0]}_{j}" for f in FINGERS for j in ("mcp_flex", "pip_flex")]
+def pinch_pose(width):
+    a, b, _ = solve_tip(thumb_tip, (-width / 2, PINCH_DEPTH), 2.0, 1.6)
+    q = [a, b]
+    for f in FINGERS:
+        a, b, _ = solve_tip(lambda a, b: finger_tip(f, a, b), (width / 2, PINCH_DEPTH), 2.0, 1.8)
+        q += [a, b]
+    return q
 
 out = []
 def w(s): out.append(s)
@@ -67,12 +121,20 @@ for f in FINGERS:
 w('    <hold joint="thumb_opposition" position="0"/>')
 w('    <close joint="thumb_mcp_flex" open="0.9" anvil="true"/>')
 w('    <close joint="thumb_ip_flex" open="0.1" anvil="true"/>')
+w(f'    <pinch grasp_frame="pinch_frame" max_width_m="{PINCH_MAX_WIDTH:.4f}" joints="{" ".join(PINCH_JOINTS)}">')
+for width in PINCH_WIDTHS:
+    w(f'      <pose width_m="{width:.3f}" q="' + " ".join("%.4f" % v for v in pinch_pose(width)) + '"/>')
+w('    </pinch>')
 w('  </graspsim>')
 total = link_box("palm", PALM, (0, 0, 0), "0.6 0.6 0.65 1")
 w('  <!-- grasp frame G: where thumb and finger pads meet when closing (frame only, no mass) -->')
 w('  <link name="grasp_frame"/>')
 w('  <joint name="grasp_frame_fixed" type="fixed"><parent link="palm"/><child link="grasp_frame"/>'
   f'<origin xyz="0 0 {GRASP_DEPTH}" rpy="{math.pi:.17g} 0 0"/></joint>')
+w('  <!-- pinch frame P: where the fingertips meet in a pinch (frame only, no mass) -->')
+w('  <link name="pinch_frame"/>')
+w('  <joint name="pinch_frame_fixed" type="fixed"><parent link="palm"/><child link="pinch_frame"/>'
+  f'<origin xyz="0 0 {PINCH_DEPTH}" rpy="{math.pi:.17g} 0 0"/></joint>')
 for name, y, lp, lm, ld in FINGERS:
     total += link_knuckle(f"{name}_knuckle")
     joint(f"{name}_abduction", "revolute", "palm", f"{name}_knuckle", (MCP_X, y, 0), (0, 0, 1), -0.25, 0.25, 0.3)

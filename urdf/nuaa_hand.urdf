@@ -18,6 +18,19 @@
     <hold joint="thumb_opposition" position="0"/>
     <close joint="thumb_mcp_flex" open="0.9" anvil="true"/>
     <close joint="thumb_ip_flex" open="0.1" anvil="true"/>
+    <pinch grasp_frame="pinch_frame" max_width_m="0.0350" joints="thumb_mcp_flex thumb_ip_flex index_mcp_flex index_pip_flex middle_mcp_flex middle_pip_flex ring_mcp_flex ring_pip_flex little_mcp_flex little_pip_flex">
+      <pose width_m="0.010" q="1.9873 0.6806 1.7211 1.1195 1.6558 1.2228 1.7003 1.1422 2.0000 0.6853"/>
+      <pose width_m="0.015" q="1.9210 0.7788 1.6679 1.1646 1.6071 1.2622 1.6474 1.1863 1.9515 0.7264"/>
+      <pose width_m="0.020" q="1.8582 0.8668 1.6152 1.2071 1.5586 1.2996 1.5951 1.2279 1.8673 0.8089"/>
+      <pose width_m="0.025" q="1.7978 0.9468 1.5631 1.2472 1.5101 1.3352 1.5432 1.2673 1.7899 0.8802"/>
+      <pose width_m="0.030" q="1.7392 1.0200 1.5112 1.2851 1.4616 1.3690 1.4914 1.3045 1.7171 0.9433"/>
+      <pose width_m="0.035" q="1.6819 1.0875 1.4594 1.3208 1.4129 1.4012 1.4397 1.3398 1.6474 1.0002"/>
+      <pose width_m="0.040" q="1.6254 1.1499 1.4076 1.3546 1.3639 1.4317 1.3880 1.3730 1.5801 1.0518"/>
+      <pose width_m="0.045" q="1.5696 1.2075 1.3557 1.3863 1.3146 1.4605 1.3362 1.4043 1.5145 1.0989"/>
+      <pose width_m="0.050" q="1.5143 1.2609 1.3037 1.4162 1.2650 1.4877 1.2841 1.4337 1.4502 1.1420"/>
+      <pose width_m="0.055" q="1.4592 1.3101 1.2514 1.4440 1.2149 1.5131 1.2318 1.4612 1.3870 1.1815"/>
+      <pose width_m="0.060" q="1.4043 1.3554 1.1988 1.4699 1.1643 1.5369 1.1791 1.4868 1.3247 1.2176"/>
+    </pinch>
   </graspsim>
   <link name="palm">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.334688"/><inertia ixx="0.000218941" ixy="0" ixz="0" iyy="0.000324926" iyz="0" izz="0.000509004"/></inertial>
@@ -27,6 +40,9 @@
   <!-- grasp frame G: where thumb and finger pads meet when closing (frame only, no mass) -->
   <link name="grasp_frame"/>
   <joint name="grasp_frame_fixed" type="fixed"><parent link="palm"/><child link="grasp_frame"/><origin xyz="0 0 0.07" rpy="3.1415926535897931 0 0"/></joint>
+  <!-- pinch frame P: where the fingertips meet in a pinch (frame only, no mass) -->
+  <link name="pinch_frame"/>
+  <joint name="pinch_frame_fixed" type="fixed"><parent link="palm"/><child link="pinch_frame"/><origin xyz="0 0 0.05" rpy="3.1415926535897931 0 0"/></joint>
   <link name="index_knuckle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.005"/><inertia ixx="7.2e-08" ixy="0" ixz="0" iyy="7.2e-08" iyz="0" izz="7.2e-08"/></inertial>
     <visual><geometry><sphere radius="0.006"/></geometry></visual>

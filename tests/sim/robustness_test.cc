@@ -34,6 +34,9 @@ TrialParams Short() {
   TrialParams p = TrialParamsFromScene(Bar().world->scene());
   p.approach_s = 0.1;
   p.settle_s = 0.1;
+  // the pads' grasp for the 3 cm pair too: its edge case below fails with the pads, while the
+  // fingertip pinch (the default for pairs up to 35 mm) holds the bar even 2 mm from its end
+  p.pinch = false;
   return p;
 }
 
@@ -179,10 +182,10 @@ TEST(Robustness, SceneKeyIsParsedAndCheckedWithItsLine) {
             bad + ":9: trial.robustness.friction_range must be in [0, 1), got 1");
   EXPECT_EQ(error_of(scene_text + "    rotation_sigma_deg: -2\n"),
             bad + ":9: trial.robustness.rotation_sigma_deg must be >= 0, got -2");
-  EXPECT_NE(
-      error_of(std::string("objects:\n  - name: bar\n    mesh: bar_50x30x120.stl\n") + "trial:\n  robustness:\n    samples: 0\n")
-          .find(bad + ":6: trial.robustness.samples must be an integer between 1 and 1000"),
-      std::string::npos);
+  EXPECT_NE(error_of(std::string("objects:\n  - name: bar\n    mesh: bar_50x30x120.stl\n") +
+                     "trial:\n  robustness:\n    samples: 0\n")
+                .find(bad + ":6: trial.robustness.samples must be an integer between 1 and 1000"),
+            std::string::npos);
   EXPECT_NE(error_of(std::string("objects:\n  - name: bar\n    mesh: bar_50x30x120.stl\n") +
                      "trial:\n  robustness:\n    position_sigma_m: 0.001\n")
                 .find("trial.robustness needs samples"),

@@ -26,8 +26,8 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
 
 TEST(UrdfModel, NuaaHandCounts) {
   const UrdfModel m = LoadUrdf(kHand);
-  EXPECT_EQ(m.links.size(), 21u);  // palm, grasp frame, 4 x (knuckle + 3 phalanges), thumb x 3
-  EXPECT_EQ(m.joints.size(), 20u);
+  EXPECT_EQ(m.links.size(), 22u);  // palm, grasp and pinch frames, 4 x (knuckle + 3 phalanges), thumb x 3
+  EXPECT_EQ(m.joints.size(), 21u);
   int moving = 0, mimic = 0;
   for (const auto& j : m.joints) {
     moving += j.Moves();
@@ -37,7 +37,7 @@ TEST(UrdfModel, NuaaHandCounts) {
   EXPECT_EQ(mimic, 4);
   EXPECT_EQ(m.links[0].name, "palm");
   const HandModel h = HandModel::FromUrdf(m);
-  EXPECT_EQ(h.bodies().size(), 20u);  // the grasp frame is not simulated
+  EXPECT_EQ(h.bodies().size(), 20u);  // the grasp and pinch frames are not simulated
   EXPECT_NEAR(h.max_opening_m(), 0.100, 1e-9);
   // the palm sits 7 cm along +z of G (free space) and faces -z of G; x_H = x_G
   EXPECT_NEAR(h.X_GH().translation().z(), 0.070, 1e-12);
