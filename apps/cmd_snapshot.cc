@@ -1,5 +1,6 @@
 // graspsim snapshot: off-screen PNG picture of meshes and clouds.
 #include <chrono>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -9,6 +10,7 @@
 #include "base/io.h"
 #include "base/pose.h"
 #include "planner/cloud.h"
+#include "sim/image_text.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
 
@@ -33,6 +35,8 @@ struct SnapshotOptions {
   double fov_deg = 40.0;
   double scale = 1.0;
   float point_size = 3.0f;
+  std::string title;
+  bool no_labels = false;
   CommonOptions common;
 };
 
@@ -94,8 +98,15 @@ void RunSnapshot(SnapshotOptions& o) {
 
   // the scene: meshes at their poses (X_WO), clouds in W
   sim::Renderer renderer(o.width, o.height);
-  renderer.SetBackground(ParseColour(o.background, "--background"));
+  const Eigen::Vector3f background = ParseColour(o.background, "--background");
+  renderer.SetBackground(background);
+  // text on the picture (sim/image_text.h): a title bar and a legend, unless --no-labels or too small
+  const bool labels = !o.no_labels && sim::LabelsFit(o.width, o.height);
+  const int scale = sim::TextScaleFor(o.width, o.height), pad = 3 * scale;
+  const int bar = sim::TextHeight(scale) + 2 * pad;
   nlohmann::json items = nlohmann::json::array();
+  std::vector<sim::LegendEntry> legend;  // one row per mesh and cloud: its colour and file name
+  const auto file_name = [](const std::string& path) { return std::filesystem::path(path).filename().string(); };
   Diagnostics diag(StderrSink(o.common.quiet));
   sim::MeshLoadOptions lo;
   lo.scale = Eigen::Vector3d::Constant(o.scale);
@@ -109,6 +120,7 @@ void RunSnapshot(SnapshotOptions& o) {
     CheckNotDirectory(o.meshes[i], "mesh file");
     renderer.AddMesh(sim::LoadMesh(o.meshes[i], lo), X_WO, rgb, static_cast<int>(i));
     items.push_back({{"mesh", o.meshes[i]}, {"X_WO", PoseToJson(X_WO)}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
+    legend.push_back({sim::ToRgb8(rgb), "mesh " + file_name(o.meshes[i])});
   }
   for (size_t i = 0; i < o.clouds.size(); ++i) {
     const PointCloud cloud = LoadCloud(o.clouds[i]);
@@ -122,6 +134,8 @@ void RunSnapshot(SnapshotOptions& o) {
                      {"points", cloud.size()},
                      {"X_W_cloud", PoseToJson(X_WC)},
                      {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
+    legend.push_back(
+        {sim::ToRgb8(rgb), "cloud " + file_name(o.clouds[i]) + " (" + std::to_string(cloud.size()) + " points)"});
   }
 
   // camera: an explicit optical-frame pose, a look-at, or framing the whole scene
@@ -154,9 +168,29 @@ void RunSnapshot(SnapshotOptions& o) {
   } else {
     const auto d = ParseNumbers(o.view_dir, 3, "--view-dir");
     camera = sim::FramingCamera(bounds, o.width, o.height, {d[0], d[1], d[2]}, Eigen::Vector3d::UnitZ(), o.fov_deg);
+    if (labels) {
+      // room for the title bar: the scene a little smaller, centred below the bar
+      camera.fx *= 0.85;
+      camera.fy *= 0.85;
+      camera.cy += 0.5 * bar;
+    }
   }
 
-  const sim::Image image = renderer.RenderColor(camera);
+  sim::Image image = renderer.RenderColor(camera);
+  if (labels) {
+    // the title (--title, or what is drawn) on a bar matching the background, the legend in the lower left
+    std::string title = o.title;
+    if (title.empty()) {
+      title = "snapshot \u2014 ";
+      for (size_t i = 0; i < legend.size(); ++i) title += (i ? ", " : "") + legend[i].label;
+    }
+    const bool dark = background.sum() < 1.5f;
+    const sim::Rgb8 ink = dark ? sim::Rgb8{232, 232, 236} : sim::Rgb8{50, 52, 60};
+    const sim::Rgb8 bar_rgb = dark ? sim::Rgb8{22, 23, 28} : sim::Rgb8{228, 230, 234};
+    const sim::Rgb8 box = dark ? sim::Rgb8{40, 42, 50} : sim::Rgb8{245, 245, 247};
+    sim::DrawTitleBar(image, title, ink, bar_rgb, scale, pad);
+    sim::DrawLegend(image, legend, sim::Corner::kBottomLeft, ink, box, scale, pad, 0.85);
+  }
   sim::SavePng(o.out, image);
   nlohmann::json j;
   j["command"] = "snapshot";
@@ -165,6 +199,7 @@ void RunSnapshot(SnapshotOptions& o) {
   j["height"] = image.height;
   j["camera"] = CameraJson(camera);
   j["items"] = items;
+  j["labels"] = labels;
   j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   PrintLine(j.dump(2));
 }
@@ -180,7 +215,10 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
       "--pose and --color pair up in order, as do --cloud, --cloud-pose and --cloud-color; clouds\n"
       "are red, green, blue, ... unless --cloud-color is given.\n"
       "The camera frames the whole scene from --view-dir unless --camera (its optical-frame pose\n"
-      "X_WC: +z view, +x right, +y down) or --look-at eye,target is given.");
+      "X_WC: +z view, +x right, +y down) or --look-at eye,target is given.\n"
+      "From 200x150 pixels on the picture carries a title bar (--title, or the files drawn) and a\n"
+      "legend of the colours in its lower left corner, unless --no-labels; with automatic framing the\n"
+      "scene is then framed a little smaller and lower, below the bar.");
   sub->add_option("--mesh", o->meshes, "Mesh to draw (repeatable)");
   sub->add_option("--pose", o->poses, "Pose X_WO of the matching --mesh: x,y,z,roll,pitch,yaw (repeatable)");
   sub->add_option("--color", o->mesh_colors, "Colour r,g,b in [0,1] of the matching --mesh (repeatable)");
@@ -201,6 +239,8 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1.0, 64.0))
       ->capture_default_str();
   sub->add_option("--background", o->background, "Background colour r,g,b in [0,1]")->capture_default_str();
+  sub->add_option("--title", o->title, "Title line on the picture (default: the meshes and clouds drawn)");
+  sub->add_flag("--no-labels", o->no_labels, "No title bar and no legend on the picture");
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for meshes in mm)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

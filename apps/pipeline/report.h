@@ -14,6 +14,11 @@ namespace graspsim::pipeline {
 struct SnapshotParams {
   int width = 1280;  ///< pixels
   int height = 960;
+  /// Text on the pictures: a title bar (picture, scene file, target part, what it shows), a legend of
+  /// the colours, the pair numbers on grasps.png, the trial, its outcome and slip on the hand pictures
+  /// (docs/outputs.md, "Pictures"). With labels the camera frames the items a little smaller and
+  /// lower, to leave room for the title bar.
+  bool labels = true;
 };
 
 /// What the pictures show; null members are skipped.
