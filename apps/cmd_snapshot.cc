@@ -216,7 +216,7 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
       "are red, green, blue, ... unless --cloud-color is given.\n"
       "The camera frames the whole scene from --view-dir unless --camera (its optical-frame pose\n"
       "X_WC: +z view, +x right, +y down) or --look-at eye,target is given.\n"
-      "From 200x150 pixels on the picture carries a title bar (--title, or the files drawn) and a\n"
+      "From 320x240 pixels on the picture carries a title bar (--title, or the files drawn) and a\n"
       "legend of the colours in its lower left corner, unless --no-labels; with automatic framing the\n"
       "scene is then framed a little smaller and lower, below the bar.");
   sub->add_option("--mesh", o->meshes, "Mesh to draw (repeatable)");

@@ -171,7 +171,7 @@ int TextScaleFor(int width, int height) {
   return 1;
 }
 
-bool LabelsFit(int width, int height) { return width >= 200 && height >= 150; }
+bool LabelsFit(int width, int height) { return width >= 320 && height >= 240; }
 
 TextBox DrawText(Image& image, int x, int y, std::string_view text, Rgb8 rgb, int scale) {
   scale = std::max(1, scale);

@@ -47,8 +47,8 @@ int TextHeight(int scale = 1);
 /// 640x480, 3 from 1600x1200.
 int TextScaleFor(int width, int height);
 
-/// Whether a picture of this size gets text at all: from 200x150 on (below
-/// that, one line of text would cover a tenth of it).
+/// Whether a picture of this size gets text at all: from 320x240 on (below
+/// that, a title bar and a legend would cover too much of it).
 bool LabelsFit(int width, int height);
 
 /// Draws one line of `text` with the top-left corner of its first cell at

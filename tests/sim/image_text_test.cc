@@ -54,9 +54,9 @@ TEST(ImageText, WidthAndHeightCountCharactersAndScale) {
   EXPECT_EQ(TextScaleFor(640, 480), 2);
   EXPECT_EQ(TextScaleFor(1280, 960), 2);
   EXPECT_EQ(TextScaleFor(1600, 1200), 3);
-  EXPECT_TRUE(LabelsFit(200, 150));
-  EXPECT_FALSE(LabelsFit(199, 480));
-  EXPECT_FALSE(LabelsFit(640, 149));
+  EXPECT_TRUE(LabelsFit(320, 240));
+  EXPECT_FALSE(LabelsFit(319, 480));
+  EXPECT_FALSE(LabelsFit(640, 239));
 }
 
 TEST(ImageText, GlyphPixelsLieInsideTheReturnedBoxAndNowhereElse) {
