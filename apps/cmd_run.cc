@@ -4,8 +4,10 @@
 #include <cstdio>
 
 #include "apps/cli.h"
+#include "base/error.h"
 #include "base/io.h"
 #include "pipeline/run.h"
+#include "sim/robustness.h"
 
 namespace graspsim::app {
 
@@ -47,7 +49,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       "grasps.json --out trials.json (add --no-wall-time to each for byte-identical files).\n"
       "The table on stdout grows as the stages end and the trials finish (rows in grasp order); the\n"
       "pictures that do not depend on the trials are written before them; a killed run leaves only\n"
-      "complete files (docs/pipeline.md, \"What run prints when\").");
+      "complete files (docs/pipeline.md, \"What run prints when\"). With --robustness N (or the scene's\n"
+      "trial.robustness) each executed grasp is also repeated N times under seeded perturbations (grasp\n"
+      "frame N(0, 2 mm) per axis and N(0, 2 deg), target friction and mass x U(0.8, 1.2)); the table gets\n"
+      "a `robust` column, the fraction held, and its rows come when the samples are done\n"
+      "(docs/robustness.md).");
   sub->add_option("scene", o->scene, "Scene file (YAML)")->capture_default_str();
   sub->add_option("--out", o->run.out_dir, "Output folder (created if missing)")->capture_default_str();
   sub->add_option("--top", o->run.top, "Grasps to execute (0: the scene's planner.top)")
@@ -69,12 +75,27 @@ void RegisterRun(CLI::App& app, int& exit_code) {
                   "Disturbance protocol: graspsim (default, or the scene's trial.protocol) or dexgraspbench "
                   "(DexGraspBench's six external forces; docs/physics.md)")
       ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
+  const std::string limits = std::to_string(sim::kMaxRobustnessSamples);
+  CLI::Option* robustness_opt =
+      sub->add_option("--robustness", o->run.robustness,
+                      "Also repeat each executed grasp N times (1.." + limits +
+                          ") under seeded perturbations of the grasp pose, the target's friction and mass; the "
+                          "table's `robust` column is the fraction held (overrides the scene's "
+                          "trial.robustness.samples; docs/robustness.md)");
+  sub->add_flag("--best-by-robustness", o->run.best_by_robustness,
+                "The best trial (report, pictures) is the held grasp with the highest robustness (ties: lowest "
+                "index) instead of the first held (needs --robustness or the scene's trial.robustness)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   o->run.out_dir = "graspsim_out";
   o->scene = DefaultScene();
-  sub->callback([o, &exit_code] {
+  sub->callback([o, robustness_opt, &exit_code] {
+    // the robustness count alone first (one line naming the option, nothing read or written)
+    if (robustness_opt->count()) {
+      const std::string problem = sim::RobustnessValueProblem(sim::RobustnessKey::kSamples, o->run.robustness);
+      if (!problem.empty()) throw InputError(robustness_opt->get_name(), problem);
+    }
     Diagnostics diag(StderrSink(o->common.quiet));
     o->run.threads = ApplyCommonOptions(o->common, diag);
     o->run.seed = o->common.seed;

@@ -29,6 +29,7 @@
 #include "pipeline/scan.h"
 #include "pipeline/simulate.h"
 #include "pipeline/view.h"
+#include "sim/robustness.h"
 #include "sim/trial_report.h"
 #include "sim/world_model.h"
 
@@ -205,6 +206,18 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   // that a second run into it is refused at once
   const sim::Scene loaded_scene = sim::LoadScene(o.scene_path);
   if (!o.protocol.empty()) sim::CheckProtocolSteps(o.protocol, loaded_scene.world.time_step_s, "--protocol");
+  // robustness: the scene's trial.robustness, the options on top (checked before the folder is made)
+  sim::RobustnessParams robustness = loaded_scene.trial.robustness;
+  if (o.robustness != 0) {
+    const std::string problem = sim::RobustnessValueProblem(sim::RobustnessKey::kSamples, o.robustness);
+    if (!problem.empty()) throw InputError("--robustness", problem);
+    robustness.samples = o.robustness;
+  }
+  if (o.best_by_robustness) robustness.best_by_robustness = true;
+  if (robustness.best_by_robustness && robustness.samples == 0)
+    throw InputError(o.best_by_robustness ? "--best-by-robustness" : o.scene_path,
+                     "needs --robustness N (or trial.robustness.samples in the scene)");
+  const bool robust = robustness.samples > 0;
   struct stat dir_st {};
   const bool made_dir = ::stat(o.out_dir.c_str(), &dir_st) != 0;
   MakeDirectory(o.out_dir);
@@ -403,17 +416,29 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
     if (!o.protocol.empty()) sp.protocol = sim::ProtocolFromString(o.protocol);
     sp.threads = o.threads;
     sp.seed = o.seed;
-    emit("\n  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  phase\n");
-    const auto row = [&](size_t, const sim::TrialResult& r) {
-      char line[256];
-      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s\n", r.index,
+    sp.robustness = robustness;
+    // with robustness a `robust` column (the fraction held); its rows come when the samples are done
+    emit(std::string("\n  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  ") +
+         (robust ? "robust  " : "") + "phase\n");
+    const auto row_text = [](const sim::TrialResult& r, const sim::GraspRobustness* gr) {
+      char line[256], fraction[16] = "";
+      if (gr != nullptr) std::snprintf(fraction, sizeof fraction, "%6.2f  ", gr->fraction);
+      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s%s\n", r.index,
                     sim::ToString(r.outcome), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad,
                     std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
-                    std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI, r.min_normal_force_n,
+                    std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI, r.min_normal_force_n, fraction,
                     r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
-      emit(line);
+      return std::string(line);
     };
+    TrialDoneCallback row;
+    if (!robust) row = [&](size_t, const sim::TrialResult& r) { emit(row_text(r, nullptr)); };
     sim = Simulate(world, plan->grasps, sp, dir + "grasps.json", &diagnostics, row);
+    if (robust) {
+      for (const auto& r : sim->trials) {
+        const sim::GraspRobustness* gr = sim->robustness ? sim->robustness->Find(r.index) : nullptr;
+        emit(row_text(r, gr));
+      }
+    }
     WriteJsonAtomic(dir + "trials.json", SimulateToJson(*sim, world, "grasps.json", o.wall_time));
     outputs["trials"] = "trials.json";
     double sim_total = 0.0;
@@ -424,7 +449,17 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
                           {"sim_seconds", sim_total},
                           {"seconds", seconds(sim->wall_seconds)}};
     if (sim->best_held < 0) verdict = Verdict::kNoneHeld;
-    emit("  simulate  " + std::to_string(sim->trials.size()) + " trials, " + std::to_string(sim->held) + " held\n");
+    std::string robust_note;
+    if (sim->robustness) {
+      int samples_held = 0;
+      for (const auto& g : sim->robustness->grasps) samples_held += g.held;
+      robust_note = "; robustness " + std::to_string(sim->robustness->params.samples) + " samples per grasp, " +
+                    std::to_string(samples_held) + " of " +
+                    std::to_string(sim->robustness->params.samples * sim->trials.size()) + " held" +
+                    (sim->robustness->params.best_by_robustness ? ", best by robustness" : "");
+    }
+    emit("  simulate  " + std::to_string(sim->trials.size()) + " trials, " + std::to_string(sim->held) + " held" +
+         robust_note + "\n");
   }
 
   // 7. report: the pictures of the shown trial (and the scene again, with its hand), report.json

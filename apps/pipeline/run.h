@@ -29,7 +29,13 @@ struct RunOptions {
   int image_width = 1280;  ///< snapshot size, pixels
   int image_height = 960;
   bool snapshots = true;
-  bool margin = false;       ///< holding margin of the held grasps (slower)
+  bool margin = false;  ///< holding margin of the held grasps (slower)
+  /// perturbed repeats per grasp (docs/robustness.md), 1..sim::kMaxRobustnessSamples; 0: the scene's
+  /// trial.robustness (off when the scene has none)
+  int robustness = 0;
+  /// the best trial (report verdict.best_trial, the pictures) is the held one with the highest
+  /// robustness instead of the first held; needs samples (here or in the scene)
+  bool best_by_robustness = false;
   std::string protocol;      ///< "graspsim" or "dexgraspbench"; empty: the scene's trial.protocol
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
@@ -57,7 +63,11 @@ using TableSink = std::function<void(const std::string& line)>;
 
 /// Runs the stages and writes every output into out_dir (created if missing;
 /// each file written atomically). Throws InputError for bad input (scene,
-/// meshes, URDF, an unwritable folder) before any long work.
+/// meshes, URDF, an unwritable folder, robustness out of range or
+/// best_by_robustness without samples) before any long work; the robustness
+/// options are checked before the folder is made.
+/// With robustness samples the trial table gets a `robust` column (the
+/// fraction held) and its rows come when the samples are done.
 /// The folder holds one run (docs/outputs.md): right after the scene is read,
 /// the folder is locked (RunFolderLock; a second run into it is refused at
 /// once); when every input has been checked, the files an earlier run left

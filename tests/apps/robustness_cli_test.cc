@@ -1,5 +1,7 @@
 // graspsim simulate --robustness end to end: byte-identical reruns and thread independence, the
-// scene's trial.robustness, --best-by-robustness, and bad values (exit 2, one line, nothing written).
+// scene's trial.robustness, --best-by-robustness, and bad values (exit 2, one line, nothing written);
+// graspsim run --robustness: the table's `robust` column, trials.json's robustness, and the same bad
+// values (exit 2, one line, no output folder).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -128,6 +130,53 @@ TEST(RobustnessCli, BadValuesExitTwoWithOneLineAndWriteNothing) {
       << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// run --robustness on the default scene, one grasp, two samples: the `robust` column of the table and
+// the robustness of trials.json, the pick by robustness
+TEST(RobustnessRunCli, TableHasTheFractionAndTrialsJsonTheSamples) {
+  const fs::path out = Dir() / "run_out";
+  const auto r = graspsim::testing::RunGraspsim("run --out " + out.string() +
+                                                " --top 1 --robustness 2 --best-by-robustness --no-snapshots "
+                                                "--no-wall-time --seed 1 --threads 2 --quiet");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err << r.out;
+  const auto header = r.out.find("min_force_N  robust  phase\n");
+  ASSERT_NE(header, std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(Slurp(out / "trials.json"));
+  ASSERT_EQ(j["trials"].size(), 1u);
+  const auto& rob = j["trials"][0]["robustness"];
+  EXPECT_EQ(rob["samples"], 2);
+  EXPECT_EQ(rob["runs"].size(), 2u);
+  EXPECT_EQ(j["params"]["robustness"]["samples"], 2);
+  EXPECT_EQ(j["params"]["robustness"]["best_by_robustness"], true);
+  EXPECT_EQ(j["summary"]["best_by"], "robustness");
+  // the row of trial 0: "  0  <outcome> ... <fraction>  <phase>", the fraction as trials.json has it
+  const std::size_t row = r.out.find("\n  0  ", header);
+  ASSERT_NE(row, std::string::npos) << r.out;
+  const std::string line = r.out.substr(row + 1, r.out.find('\n', row + 1) - row - 1);
+  char fraction[16];
+  std::snprintf(fraction, sizeof fraction, "%6.2f  ", rob["fraction"].get<double>());
+  EXPECT_NE(line.find(fraction), std::string::npos) << line;
+  EXPECT_NE(r.out.find("robustness 2 samples per grasp"), std::string::npos) << r.out;
+  const auto report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_EQ(report["verdict"]["best_trial"], j["summary"]["best_held"]);
+}
+
+TEST(RobustnessRunCli, BadValuesExitTwoWithOneLineAndMakeNoFolder) {
+  const fs::path out = Dir() / "run_bad";
+  for (const auto& [args, expect] : std::vector<std::pair<std::string, std::string>>{
+           {"--robustness 0", "--robustness: must be an integer between 1 and 1000, got 0"},
+           {"--robustness 1001", "--robustness: must be an integer between 1 and 1000, got 1001"},
+           {"--robustness -3", "--robustness: must be an integer between 1 and 1000, got -3"},
+           {"--best-by-robustness", "--best-by-robustness: needs --robustness N"}}) {
+    fs::remove_all(out);
+    const auto r = graspsim::testing::RunGraspsim("run --out " + out.string() + " " + args + " --no-snapshots");
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(expect), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
 }
 
 }  // namespace
