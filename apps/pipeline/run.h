@@ -57,7 +57,8 @@ struct RunSummary {
 /// Receives the table as it grows: one line at a time, each with its '\n'
 /// (the trials' header line starts with the blank line before it). Called on
 /// the calling thread, except the trial rows, which come from a worker
-/// thread, one at a time, in grasp order; the lines together are
+/// thread, one at a time, in grasp order (with robustness samples: from the
+/// calling thread once the samples are done); the lines together are
 /// RunSummary::table.
 using TableSink = std::function<void(const std::string& line)>;
 
