@@ -5,18 +5,26 @@
 // default pinch trial on scenes/pinch_test.yaml, steps/s, trials/s, real-time factor on one thread and
 // on two (the baseline is the single-thread run of the same invocation).
 #include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <iterator>
 #include <map>
+#include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "apps/bench.h"
 #include "base/grasp.h"
 #include "sim/bullet_hand.h"
+#include "sim/coulomb.h"
 #include "sim/mesh.h"
 #include "sim/prisms.h"
+#include "sim/robustness.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
 #include "sim/world_model.h"
@@ -198,9 +206,192 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
           {"failures", failures}};
 }
 
+// f(0), ..., f(n - 1) on `threads` threads (each index once)
+template <class F>
+void ParallelFor(size_t n, int threads, F&& f) {
+  std::atomic<size_t> next{0};
+  const auto worker = [&] {
+    for (size_t i = next++; i < n; i = next++) f(i);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < std::min<int>(threads, static_cast<int>(n)); ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// the pinches of the Coulomb and robustness sections: (prism of StandardPrismSet, pinch index)
+struct PinchRef {
+  const char* prism;
+  size_t pinch;
+};
+
+// the holding margin (sim::HoldingMargin, what `simulate --margin` finds) against the Coulomb model of
+// the pinch (sim/coulomb.h) from each trial's recorded grip forces, at the scene's friction and at
+// half of it (WorldModel::WithTargetScaled)
+nlohmann::json CoulombBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  // side pinches (the palm facing a side face: the COM on the grip axis); the end pinches, 25 mm below the
+  // end face, pivot about the grip axis long before friction gives (docs/physics.md)
+  static const PinchRef kPinches[] = {
+      {"bar_50x30x120", 0}, {"bar_50x30x120", 3}, {"bar_40x40x100", 0}, {"box_60", 0}, {"hex_r25_100", 0}};
+  const size_t n_pinches = ctx.quick ? 2 : std::size(kPinches);
+  const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-coulomb-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  // the worlds (one per prism) and the jobs: pinch x {mu, mu / 2}
+  std::map<std::string, std::shared_ptr<const sim::WorldModel>> worlds;
+  std::map<std::string, std::vector<Grasp>> pinches;
+  struct Job {
+    size_t pinch;
+    double friction_scale;
+    std::shared_ptr<const sim::WorldModel> world;
+    Grasp grasp;
+    sim::CoulombLimit limit;
+    double margin = 0.0;
+    sim::Outcome nominal = sim::Outcome::kNoContact;
+  };
+  std::vector<Job> jobs;
+  for (size_t i = 0; i < n_pinches; ++i) {
+    const PinchRef& ref = kPinches[i];
+    auto& world = worlds[ref.prism];
+    if (!world) {
+      for (const auto& prism : sim::StandardPrismSet()) {
+        if (prism.name != ref.prism) continue;
+        world = sim::WorldModel::Compile(sim::PrismScene(pinch_scene, prism, (dir / (prism.name + ".stl")).string()));
+        pinches[ref.prism] = sim::PrismPinches(prism, world->hand().max_opening_m());
+      }
+    }
+    const std::vector<Grasp>& grasps = pinches[ref.prism];
+    for (const double scale : {1.0, 0.5})
+      jobs.push_back(Job{i,
+                         scale,
+                         scale == 1.0 ? world : world->WithTargetScaled(1.0, scale),
+                         grasps[ref.pinch],
+                         {},
+                         0.0,
+                         sim::Outcome::kNoContact});
+  }
+  if (ctx.diagnostics)
+    ctx.diagnostics->Progress("bench physics",
+                              "holding margins of " + std::to_string(n_pinches) + " pinches against the Coulomb limit");
+  const auto t0 = std::chrono::steady_clock::now();
+  ParallelFor(jobs.size(), ctx.threads, [&](size_t k) {
+    Job& j = jobs[k];
+    const sim::TrialResult r = sim::RunTrial(*j.world, j.grasp, params);
+    j.nominal = r.outcome;
+    j.limit = sim::CoulombLimitOf(*j.world, r, params);
+    if (r.outcome == sim::Outcome::kHeld) j.margin = sim::HoldingMargin(*j.world, j.grasp, params);
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<double> ratios, ratios_tangential, halving;
+  for (size_t k = 0; k < jobs.size(); ++k) {
+    const Job& j = jobs[k];
+    const sim::CoulombLimit& c = j.limit;
+    const bool ok = j.nominal == sim::Outcome::kHeld && c.valid && c.predicted_m_s2 > 0;
+    const double ratio = ok ? j.margin / c.predicted_m_s2 : 0.0;
+    const double ratio_two_face = ok ? j.margin / c.tangential_m_s2 : 0.0;
+    if (ok) {
+      ratios.push_back(ratio);
+      ratios_tangential.push_back(ratio_two_face);
+    }
+    nlohmann::json row = {{"prism", kPinches[j.pinch].prism},
+                          {"pinch", kPinches[j.pinch].pinch},
+                          {"width_m", j.grasp.width_m},
+                          {"friction_scale", j.friction_scale},
+                          {"mu", c.mu},
+                          {"mass_kg", c.mass_kg},
+                          {"nominal", sim::ToString(j.nominal)},
+                          {"thumb_n", c.thumb_n},
+                          {"fingers_n", c.fingers_n},
+                          {"min_disturb_n", c.min_disturb_n},
+                          {"coulomb_tangential_m_s2", c.tangential_m_s2},
+                          {"one_face_m_s2", c.one_face_m_s2},
+                          {"one_face_with_slip_m_s2", c.one_face_with_slip_m_s2},
+                          {"grip_axis_m_s2", c.grip_axis_m_s2},
+                          {"predicted_m_s2", c.predicted_m_s2},
+                          {"binding", c.binding},
+                          {"simulated_margin_m_s2", j.margin},
+                          {"ratio_to_predicted", ok ? nlohmann::json(ratio) : nlohmann::json(nullptr)},
+                          {"ratio_to_coulomb", ok ? nlohmann::json(ratio_two_face) : nlohmann::json(nullptr)}};
+    if (j.friction_scale == 0.5 && k > 0 && jobs[k - 1].pinch == j.pinch && jobs[k - 1].margin > 0) {
+      row["margin_over_full_mu_margin"] = j.margin / jobs[k - 1].margin;
+      halving.push_back(j.margin / jobs[k - 1].margin);
+    }
+    rows.push_back(row);
+  }
+  return {{"what",
+           "simulate --margin (sim::HoldingMargin: doubling from linear_accel, 4 bisections; the palm shaken "
+           "along +-x, +-y, +-z of G together) against the Coulomb limit of the pinch from each nominal trial's "
+           "end-of-settle grip forces F = min(thumb, fingers) (sim/coulomb.h): two faces 2 mu F / m "
+           "(ratio_to_coulomb); predicted = min(one face mu F / m with the slip the verdict tolerates over one "
+           "bang-bang pulse, grip axis (F - min_hold_force_n) / m) (ratio_to_predicted); at the scene's mu and "
+           "at mu / 2"},
+          {"pinches", rows},
+          {"median_ratio_to_coulomb",
+           ratios_tangential.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(ratios_tangential))},
+          {"median_ratio_to_predicted", ratios.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(ratios))},
+          {"min_ratio",
+           ratios.empty() ? nlohmann::json(nullptr) : nlohmann::json(*std::min_element(ratios.begin(), ratios.end()))},
+          {"max_ratio",
+           ratios.empty() ? nlohmann::json(nullptr) : nlohmann::json(*std::max_element(ratios.begin(), ratios.end()))},
+          {"median_margin_ratio_half_mu", halving.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(halving))},
+          {"wall_seconds", wall},
+          {"threads", ctx.threads}};
+}
+
+// robustness (sim/robustness.h) of a few pinches of the 5 x 3 x 12 cm bar: a firm 3 cm pinch (near 1),
+// the 5 cm pinch from the end, and the 3 cm pinch moved 58 mm along the bar, 2 mm from its end (near 0)
+nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-robust-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const sim::PrismSpec bar = sim::StandardPrismSet()[0];
+  const auto world = sim::WorldModel::Compile(sim::PrismScene(pinch_scene, bar, (dir / (bar.name + ".stl")).string()));
+  const std::vector<Grasp> pinches = sim::PrismPinches(bar, world->hand().max_opening_m());
+  const std::vector<std::pair<std::string, Grasp>> grasps = {
+      {"3 cm pair, palm from +x, middle of the bar", pinches[0]},
+      {"5 cm pair, palm from the end", pinches[5]},
+      {"3 cm pair, palm from +x, 2 mm from the end of the bar", sim::ShiftedGrasp(pinches[0], 0.058, 0.0)}};
+  sim::RobustnessParams rp;
+  rp.samples = ctx.quick ? 4 : 10;
+  std::vector<Grasp> gs;
+  for (const auto& g : grasps) gs.push_back(g.second);
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::RobustnessRun run =
+      sim::RunRobustness(*world, gs, sim::TrialParamsFromScene(pinch_scene), rp, 1, ctx.threads);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    rows.push_back({{"grasp", grasps[i].first},
+                    {"samples", run.grasps[i].samples},
+                    {"held", run.grasps[i].held},
+                    {"fraction", run.grasps[i].fraction}});
+  }
+  return {{"what",
+           "robustness (docs/robustness.md: grasp frame N(0, 2 mm) per axis and N(0, 2 deg), friction and mass "
+           "x U(0.8, 1.2), seed 1) of three pinches of the 5 x 3 x 12 cm bar"},
+          {"grasps", rows},
+          {"samples_per_grasp", rp.samples},
+          {"wall_seconds", wall},
+          {"threads", ctx.threads}};
+}
+
 nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const sim::Scene scene = sim::LoadScene(FindPinchScene());
   const nlohmann::json prism_set = PrismSetBench(scene, ctx);
+  const nlohmann::json coulomb = CoulombBench(scene, ctx);
+  const nlohmann::json robustness = RobustnessBench(scene, ctx);
   const auto world = sim::WorldModel::Compile(scene);
   const sim::TrialParams params = sim::TrialParamsFromScene(scene);
   const int n = ctx.quick ? 2 : 6;
@@ -238,6 +429,8 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
                     {"speedup_vs_1_thread", tps / base_trials_per_s}});
   }
   return {{"prism_set", prism_set},
+          {"coulomb_margin", coulomb},
+          {"robustness", robustness},
           {"scene", "scenes/pinch_test.yaml"},
           {"time_step_s", scene.world.time_step_s},
           {"solver_iterations", scene.world.solver_iterations},
