@@ -79,7 +79,10 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
   const sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
   sim::TrialParams legacy = params;
   legacy.squeeze_all_joints = true;
+  sim::TrialParams pads = params;  // the pinched grasps again with the pads at G (the type before the pinch)
+  pads.pinch = false;
   int total = 0, held = 0, legacy_held = 0, variants = 0, stable = 0, conv_n = 0, conv_same = 0;
+  int pinched = 0, pinched_held = 0, pinched_pads_held = 0;
   int analytic_agree = 0, analytic_resists = 0, analytic_valid = 0, dgb_n = 0, dgb_held = 0, dgb_agree = 0;
   sim::TrialParams dgb = params;
   dgb.protocol = sim::Protocol::kDexGraspBench;
@@ -98,6 +101,15 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
     const auto results = sim::RunTrials(*world, grasps, params, ctx.threads);
     wall_trials += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto old = sim::RunTrials(*world, grasps, legacy, ctx.threads);
+    std::vector<Grasp> pinch_grasps;
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      if (results[i].grasp_type != sim::GraspType::kPinch) continue;
+      pinch_grasps.push_back(grasps[i]);
+      pinched_held += Held(results[i]);
+    }
+    const auto pads_results = sim::RunTrials(*world, pinch_grasps, pads, ctx.threads);
+    pinched += static_cast<int>(pinch_grasps.size());
+    for (const auto& r : pads_results) pinched_pads_held += Held(r);
     // stability: each grasp shifted +-1 mm along the prism axis and turned +-1 deg about its approach
     std::vector<Grasp> shifted;
     for (const auto& g : grasps)
@@ -118,6 +130,7 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
         failures.push_back({{"prism", prism.name},
                             {"grasp", i},
                             {"width_m", grasps[i].width_m},
+                            {"grasp_type", sim::ToString(results[i].grasp_type)},
                             {"outcome", sim::ToString(results[i].outcome)},
                             {"phase", sim::ToString(results[i].failed_phase)},
                             {"detail", results[i].detail}});
@@ -156,6 +169,7 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
     per_prism.push_back({{"prism", prism.name},
                          {"width_options", grasps.size()},
                          {"held", prism_held},
+                         {"pinched", pinch_grasps.size()},
                          {"held_squeeze_all_joints", prism_legacy}});
   }
   std::error_code ec;
@@ -172,6 +186,13 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
           {"held_rate", rate(held, total)},
           {"outcomes", outcomes},
           {"baseline_squeeze_all_joints", {{"held", legacy_held}, {"held_rate", rate(legacy_held, total)}}},
+          {"pinch",
+           {{"trials", pinched},
+            {"held", pinched_held},
+            {"held_with_pads_only", pinched_pads_held},
+            {"what",
+             "the grasps ChooseGraspType pinches (pairs up to the hand's pinch width with room under the palm), "
+             "held with the fingertip pinch and, as the baseline of the same run, with the pads at G"}}},
           {"stability",
            {{"variants", variants},
             {"same_verdict", stable},
@@ -243,7 +264,8 @@ nlohmann::json CoulombBench(const sim::Scene& pinch_scene, const BenchContext& c
   const size_t n_pinches = ctx.quick ? 2 : std::size(kPinches);
   const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-coulomb-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  params.pinch = false;  // the Coulomb model is of the pads' two-face grasp
   // the worlds (one per prism) and the jobs: pinch x {mu, mu / 2}
   std::map<std::string, std::shared_ptr<const sim::WorldModel>> worlds;
   std::map<std::string, std::vector<Grasp>> pinches;
@@ -366,8 +388,9 @@ nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext
   std::vector<Grasp> gs;
   for (const auto& g : grasps) gs.push_back(g.second);
   const auto t0 = std::chrono::steady_clock::now();
-  const sim::RobustnessRun run =
-      sim::RunRobustness(*world, gs, sim::TrialParamsFromScene(pinch_scene), rp, 1, ctx.threads);
+  sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  params.pinch = false;  // the pads' grasp: its edge pinch fails (the fingertip pinch holds it)
+  const sim::RobustnessRun run = sim::RunRobustness(*world, gs, params, rp, 1, ctx.threads);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::error_code ec;
   fs::remove_all(dir, ec);

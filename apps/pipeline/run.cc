@@ -418,14 +418,14 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
     sp.seed = o.seed;
     sp.robustness = robustness;
     // with robustness a `robust` column (the fraction held); its rows come when the samples are done
-    emit(std::string("\n  #  outcome      width_mm  angle_rad  slip_mm  slip_deg  min_force_N  ") +
+    emit(std::string("\n  #  outcome      width_mm  grasp    angle_rad  slip_mm  slip_deg  min_force_N  ") +
          (robust ? "robust  " : "") + "phase\n");
     const auto row_text = [](const sim::TrialResult& r, const sim::GraspRobustness* gr) {
       char line[256], fraction[16] = "";
       if (gr != nullptr) std::snprintf(fraction, sizeof fraction, "%6.2f  ", gr->fraction);
-      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %9.4f  %7.2f  %8.2f  %11.2f  %s%s\n", r.index,
-                    sim::ToString(r.outcome), r.grasp_O.width_m * 1000, r.grasp_O.angle_rad,
-                    std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
+      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %-7s  %9.4f  %7.2f  %8.2f  %11.2f  %s%s\n", r.index,
+                    sim::ToString(r.outcome), r.grasp_O.width_m * 1000, sim::ToString(r.grasp_type),
+                    r.grasp_O.angle_rad, std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
                     std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI, r.min_normal_force_n, fraction,
                     r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
       return std::string(line);
