@@ -198,11 +198,11 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
   }
   // the hand and scene pictures are dark after the grasps picture, else white
   const TextStyle& style = in.plan && !in.plan->grasps.grasps.empty() && in.plan->X_WO_estimated ? kOnDark : kOnLight;
-  // "trial K  held  slip X mm / Y° from close"
+  // "trial K  pinch  held  slip X mm / Y° from close"
   std::string trial_line;
   if (shown != nullptr) {
-    trial_line = "trial " + std::to_string(shown->index) + "  " + sim::ToString(shown->outcome) + "  slip " +
-                 Fixed(shown->max_slip_from_close_m * 1000, 2) + " mm / " +
+    trial_line = "trial " + std::to_string(shown->index) + "  " + sim::ToString(shown->grasp_type) + "  " +
+                 sim::ToString(shown->outcome) + "  slip " + Fixed(shown->max_slip_from_close_m * 1000, 2) + " mm / " +
                  Fixed(shown->max_slip_from_close_rad * 180 / M_PI, 2) + "\u00b0 from close";
     if (shown->failed_phase != sim::Phase::kNone)
       trial_line += std::string("  (failed in ") + sim::ToString(shown->failed_phase) + ")";
