@@ -168,12 +168,7 @@ void RunSnapshot(SnapshotOptions& o) {
   } else {
     const auto d = ParseNumbers(o.view_dir, 3, "--view-dir");
     camera = sim::FramingCamera(bounds, o.width, o.height, {d[0], d[1], d[2]}, Eigen::Vector3d::UnitZ(), o.fov_deg);
-    if (labels) {
-      // room for the title bar: the scene a little smaller, centred below the bar
-      camera.fx *= 0.85;
-      camera.fy *= 0.85;
-      camera.cy += 0.5 * bar;
-    }
+    if (labels) sim::LeaveRoomForTitleBar(camera, bar);
   }
 
   sim::Image image = renderer.RenderColor(camera);

@@ -210,6 +210,12 @@ TextBox DrawTextOnBox(Image& image, int x, int y, std::string_view text, Rgb8 te
   return box;
 }
 
+void LeaveRoomForTitleBar(Camera& camera, int bar_height_px) {
+  camera.fx *= 0.85;
+  camera.fy *= 0.85;
+  camera.cy += 0.5 * bar_height_px;
+}
+
 TextBox DrawTitleBar(Image& image, std::string_view title, Rgb8 text_rgb, Rgb8 bar, int scale, int pad) {
   scale = std::max(1, scale);
   const int room = image.width - 2 * pad;

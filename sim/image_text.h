@@ -73,6 +73,10 @@ TextBox DrawTextOnBox(Image& image, int x, int y, std::string_view text, Rgb8 te
 /// text is cut with "..." so that it fits. Returns the bar's box.
 TextBox DrawTitleBar(Image& image, std::string_view title, Rgb8 text_rgb, Rgb8 bar, int scale, int pad);
 
+/// Makes room for a title bar `bar_height_px` high on a framing camera: the view a little smaller
+/// (focal lengths x 0.85) and centred below the bar.
+void LeaveRoomForTitleBar(Camera& camera, int bar_height_px);
+
 /// One row of a legend: a square swatch of the colour and its label.
 struct LegendEntry {
   Rgb8 swatch;

@@ -576,6 +576,9 @@ class TrialState {
     // pair; the pinch joints follow the hand's table with position targets and velocity feed-forward
     const double w_end = std::max(width_ - params_.pinch_squeeze_m, 0.0);
     bool ramping = pinch_;
+    for (auto& d : drives_) {
+      if (d.pinch >= 0) d.motor->setMaxAppliedImpulse(d.effort * params_.pinch_close_fraction * dt_);
+    }
     for (int k = 0; k < n_close_max; ++k) {
       if (pinch_) {
         const double w_now = std::max(w_end, pinch_open_m_ - params_.pinch_speed_m_s * k * dt_);
@@ -583,7 +586,6 @@ class TrialState {
         const auto q_now = hand_.PinchPose(w_now), q_next = hand_.PinchPose(w_next);
         for (auto& d : drives_) {
           if (d.pinch < 0) continue;
-          if (k == 0) d.motor->setMaxAppliedImpulse(d.effort * params_.pinch_close_fraction * dt_);
           d.motor->setPositionTarget(q_next[d.pinch], 0.2);
           d.motor->setVelocityTarget((q_next[d.pinch] - q_now[d.pinch]) / dt_, 1.0);
         }

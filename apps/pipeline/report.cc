@@ -61,12 +61,7 @@ struct Snapshotter {
     cam.far_m = std::max(cam.far_m, 8.0);
     const int scale = sim::TextScaleFor(width, height), pad = 3 * scale;
     const int bar = sim::TextHeight(scale) + 2 * pad;
-    if (labels) {
-      // room for the title bar and the legend: the framed box a little smaller, centred below the bar
-      cam.fx *= 0.85;
-      cam.fy *= 0.85;
-      cam.cy += 0.5 * bar;
-    }
+    if (labels) sim::LeaveRoomForTitleBar(cam, bar);
     sim::Image img = renderer.RenderColor(cam);
     if (labels) {
       int top = sim::DrawTitleBar(img, text.title, text.style.text, text.style.bar, scale, pad).height;
