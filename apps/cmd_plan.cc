@@ -1,6 +1,8 @@
 // graspsim plan: grasp-point-pair search on a cloud (paper §4) and ranked grasps.
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
+#include <utility>
 
 #include "apps/cli.h"
 #include "base/diagnostics.h"
@@ -25,11 +27,32 @@ struct PlanOptions {
   pipeline::PlanStageParams stage;
   PlanParams& params = stage.planner;
   CLI::Option *top_given = nullptr, *friction_given = nullptr, *max_width_given = nullptr, *min_width_given = nullptr,
-              *frame_given = nullptr;
+              *frame_given = nullptr, *curvature_given = nullptr;
   bool drop_nonfinite = false;
   bool drop_outliers = false;
   CommonOptions common;
 };
+
+// Each mode refuses the options it would not use, rather than record them as applied.
+void RefuseUnusedOptions(const PlanOptions& o) {
+  if (o.params.mode == "paper") {
+    const std::pair<const CLI::Option*, const char*> ranked_only[] = {{o.top_given, "--top"},
+                                                                      {o.friction_given, "--friction"},
+                                                                      {o.max_width_given, "--max-width"},
+                                                                      {o.min_width_given, "--min-width"}};
+    for (const auto& [opt, name] : ranked_only)
+      if (opt->count() > 0)
+        throw InputError("plan", std::string(name) +
+                                     " is not used by --mode paper (the paper's single best pair over the whole "
+                                     "cloud, no width limits, accepted by the angle)");
+    if (!o.scene.empty())
+      throw InputError("plan",
+                       "--scene supplies ranked-mode defaults (friction, top, widths) that --mode paper "
+                       "does not use");
+  } else if (o.curvature_given->count() > 0) {
+    throw InputError("plan", "--max-curvature is used by --mode paper only");
+  }
+}
 
 }  // namespace
 
@@ -41,7 +64,10 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       "midpoint and axis) whose pair axis lies in both Coulomb friction cones (--friction, default 0.5,\n"
       "half-angle 26.6 deg) or, with --min-angle, whose normals' angle exceeds it; widths must lie in\n"
       "[--min-width, --max-width]. 'paper' is the paper's single best pair over the whole cloud,\n"
-      "accepted when its angle exceeds 3.12 rad (a 1.24 deg deviation from exactly opposite normals).\n"
+      "accepted when its angle exceeds 3.12 rad (a 1.24 deg deviation from exactly opposite normals);\n"
+      "a partner must lie beyond p's normal neighbourhood (3 x resolution: closer points share p's normal\n"
+      "estimate); --max-curvature C also leaves out edge and vertex points (off by default); --top,\n"
+      "--friction, --min-width, --max-width and --scene are refused (paper mode does not use them).\n"
       "The cloud's normals are used when present (they must point outward); otherwise they are\n"
       "estimated and oriented outward (per-point viewpoints, else MST propagation).\n"
       "Grasps are in the cloud's frame (--frame names it). Exit 3 when nothing is graspable.\n"
@@ -73,6 +99,11 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
   o->min_width_given =
       sub->add_option("--min-width", o->params.min_width_m, "Narrowest pair, m (about a finger's thickness)")
           ->capture_default_str();
+  o->curvature_given =
+      sub->add_option("--max-curvature", o->params.paper_max_curvature,
+                      "Paper mode: points whose surface variation exceeds C are edges or vertices, left out "
+                      "(0: keep all; for clean clouds only)")
+          ->capture_default_str();
   sub->add_option("--search", o->params.search, "fast (default) or reference (the O(N^2) scan; same result)")
       ->check(CLI::IsMember({"fast", "reference"}))
       ->capture_default_str();
@@ -87,6 +118,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     Diagnostics diag(StderrSink(o->common.quiet));
     o->params.threads = ApplyCommonOptions(o->common, diag);
     o->params.seed = o->common.seed;
+    RefuseUnusedOptions(*o);
     if (!o->scene.empty()) {
       const sim::Scene scene = sim::LoadScene(o->scene);
       if (o->friction_given->count() == 0) o->params.friction = sim::PlannerFriction(scene);

@@ -608,6 +608,8 @@ namespace {
 
 constexpr size_t kMinPlanPoints = 10;
 constexpr double kPaperMinAngle = 3.12;
+// EstimateNormals' default neighbourhood: 3 x the mean nearest-neighbour spacing
+constexpr double kNormalRadiusFactor = 3.0;
 
 // the working cloud: finite points with usable normals, and their indices
 // in the caller's cloud
@@ -646,6 +648,24 @@ Working PrepareNormals(const PointCloud& in, int threads, PlanStats& st) {
   return w;
 }
 
+// Paper mode: the points on edges and vertices (surface variation above
+// params.paper_max_curvature) have no surface normal for the paper's
+// criterion; they leave the working cloud.
+void LeaveOutEdges(Working& w, double radius_m, const PlanParams& params, PlanStats& st) {
+  if (params.paper_max_curvature <= 0.0) return;
+  const std::vector<float> sv = SurfaceVariation(w.cloud, radius_m, params.threads);
+  Working kept;
+  kept.cloud.sensor_origin = w.cloud.sensor_origin;
+  for (size_t i = 0; i < w.cloud.size(); ++i) {
+    if (!(sv[i] <= params.paper_max_curvature)) continue;
+    kept.cloud.points.push_back(w.cloud.points[i]);
+    kept.cloud.normals.push_back(w.cloud.normals[i]);
+    kept.original.push_back(w.original[i]);
+  }
+  st.edge_points = w.cloud.size() - kept.cloud.size();
+  w = std::move(kept);
+}
+
 struct PairCandidate {
   int i = -1, j = -1;  // working indices
   double score = 0.0;
@@ -678,6 +698,8 @@ void PlanParams::Validate() const {
   if (!(nms_distance_m >= 0.0) || !(nms_angle_rad >= 0.0)) throw InputError(src, "NMS thresholds must be non-negative");
   if (approach_samples < 4) throw InputError(src, "approach samples must be at least 4");
   if (!(approach_corridor_m > 0.0)) throw InputError(src, "approach corridor must be positive");
+  if (!std::isfinite(paper_max_curvature) || paper_max_curvature < 0.0)
+    throw InputError(src, "--max-curvature must be a non-negative number, got " + Num(paper_max_curvature));
 }
 
 Eigen::Vector3d ChooseApproach(const PointCloud& cloud_C, const Eigen::Vector3d& p, const Eigen::Vector3d& t,
@@ -744,16 +766,32 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   if (!(res > 0.0)) throw InputError("cloud", "resolution is zero (all points coincide)");
 
   // outward normals
-  const Working w = PrepareNormals(cloud_C, params.threads, st);
+  Working w = PrepareNormals(cloud_C, params.threads, st);
+  if (w.cloud.size() < 2) throw InputError("cloud", "too few points with a defined normal");
+  const bool paper = params.mode == "paper";
+  if (paper) LeaveOutEdges(w, kNormalRadiusFactor * res, params, st);
   const PointCloud& C = w.cloud;
-  if (C.size() < 2) throw InputError("cloud", "too few points with a defined normal");
   const int n = static_cast<int>(C.size());
+  if (n < 2) {  // paper mode, every point on an edge: nothing to search
+    GraspSet none;
+    none.frame = params.frame;
+    none.mode = params.mode;
+    none.seed = params.seed;
+    none.resolution_m = res;
+    st.verdict =
+        "every point lies on an edge or a vertex (surface variation above " + Num(params.paper_max_curvature) + ")";
+    none.seconds = SecondsSince(t0);
+    if (stats_out) *stats_out = st;
+    return none;
+  }
 
   // the pair search
-  const bool paper = params.mode == "paper";
   PairSearchOptions so;
   so.radius_factor = params.radius_factor;
-  if (!paper) {
+  if (paper) {
+    // a pair is two surface patches: p's neighbours within the normal radius share its normal estimate
+    so.min_width_m = kNormalRadiusFactor * res;
+  } else {
     so.min_width_m = params.min_width_m;
     so.max_width_m = params.max_width_m;
     so.inward_only = true;

@@ -109,6 +109,13 @@ struct PlanParams {
   uint64_t seed = 1;  ///< recorded in the output; the planner draws nothing at random
   /// the paper's 1.5 x resolution reach of the lines
   double radius_factor = 1.5;
+  /// paper mode, off by default (0): a point whose neighbourhood (within 3 x
+  /// resolution) has a surface variation above this lies on an edge or a
+  /// vertex, where a surface normal is not defined, and takes no part in the
+  /// search. A right-angled edge has 0.085; noise raises every point's figure
+  /// (at 1.5 mm scan noise most points of a 6 cm box exceed 0.04), so use it
+  /// on clean clouds only.
+  double paper_max_curvature = 0.0;
   /// non-maximum suppression: a grasp is a duplicate of a better one when its
   /// midpoint is closer than nms_distance_m AND its axis within nms_angle_rad
   double nms_distance_m = 0.02;
@@ -132,6 +139,7 @@ struct PlanStats {
   size_t points = 0;
   bool normals_estimated = false;
   std::string normals_orientation;  ///< "given", "viewpoints" or "mst"
+  size_t edge_points = 0;           ///< paper mode: points left out as edges or vertices
   size_t pairs_found = 0;           ///< points with a partner
   size_t pairs_accepted = 0;        ///< pairs passing angle/cone and widths
   double best_angle_rad = 0.0;      ///< the search's best alpha

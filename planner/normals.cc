@@ -3,11 +3,27 @@
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/search/octree.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "planner/pcl_bridge.h"
 
 namespace graspsim {
+
+namespace {
+// PCL's covariance analysis of every point's neighbours within `radius`
+pcl::PointCloud<pcl::Normal> PclNormals(const PointCloud& cloud, double radius, int threads) {
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(std::max(1, threads));
+  ne.setInputCloud(ToPclXyz(cloud));
+  ne.setSearchMethod(std::make_shared<pcl::search::Octree<pcl::PointXYZ>>(0.5 * radius));
+  ne.setRadiusSearch(radius);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  return normals;
+}
+}  // namespace
 
 double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
   QuietPcl();
@@ -17,13 +33,7 @@ double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
   cloud.normals.assign(cloud.size(), Eigen::Vector3f::Constant(nan));
   if (cloud.size() < 3 || !(radius > 0.0)) return radius;
 
-  auto xyz = ToPclXyz(cloud);
-  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(std::max(1, params.threads));
-  ne.setInputCloud(xyz);
-  ne.setSearchMethod(std::make_shared<pcl::search::Octree<pcl::PointXYZ>>(0.5 * radius));
-  ne.setRadiusSearch(radius);
-  pcl::PointCloud<pcl::Normal> normals;
-  ne.compute(normals);
+  const pcl::PointCloud<pcl::Normal> normals = PclNormals(cloud, radius, params.threads);
 
   // orient each normal
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
@@ -48,6 +58,17 @@ double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
     cloud.normals[i] = n;
   }
   return radius;
+}
+
+std::vector<float> SurfaceVariation(const PointCloud& cloud, double radius_m, int threads) {
+  QuietPcl();
+  double radius = radius_m;
+  if (radius <= 0.0) radius = 3.0 * MeanNearestNeighbourSpacing(cloud);
+  std::vector<float> out(cloud.size(), std::numeric_limits<float>::quiet_NaN());
+  if (cloud.size() < 3 || !(radius > 0.0)) return out;
+  const pcl::PointCloud<pcl::Normal> normals = PclNormals(cloud, radius, threads);
+  for (size_t i = 0; i < cloud.size(); ++i) out[i] = normals[i].curvature;
+  return out;
 }
 
 }  // namespace graspsim

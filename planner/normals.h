@@ -1,5 +1,7 @@
 #pragma once
 /// Surface normals of a cloud (PCL NormalEstimationOMP), oriented consistently.
+#include <vector>
+
 #include "planner/cloud.h"
 
 namespace graspsim {
@@ -23,5 +25,12 @@ struct NormalParams {
 /// get NaN normals: call RemoveNonFinite before FPFH or grasp search.
 /// Returns the radius used. Deterministic for any thread count.
 double EstimateNormals(PointCloud& cloud, const NormalParams& params);
+
+/// Surface variation of each point's neighbourhood within `radius_m` (0: 3x
+/// the mean nearest-neighbour spacing, as EstimateNormals): l0 / (l0 + l1 + l2)
+/// of the neighbours' covariance eigenvalues (PCL's "curvature"). 0 on a plane;
+/// about 0.085 on a right-angled edge and more at a vertex; at most 1/3. NaN
+/// where a point has too few neighbours. Deterministic for any thread count.
+std::vector<float> SurfaceVariation(const PointCloud& cloud, double radius_m, int threads);
 
 }  // namespace graspsim

@@ -76,15 +76,23 @@ nlohmann::json PlanToJson(const PlanStageResult& r, const std::string& cloud_fil
   j["pairs_accepted"] = st.pairs_accepted;
   j["verdict"] = st.verdict;
   j["normals_away_from_centroid"] = st.away_from_centroid_fraction;
-  j["params"] = {{"friction", p.friction},
-                 {"cone_half_angle_rad", st.cone_half_angle_rad},
-                 {"min_angle_rad", st.min_angle_rad},
-                 {"max_width_m", p.max_width_m},
-                 {"min_width_m", p.min_width_m},
-                 {"top", p.top},
-                 {"radius_factor", p.radius_factor},
-                 {"nms_distance_m", p.nms_distance_m},
-                 {"nms_angle_rad", p.nms_angle_rad}};
+  if (p.mode == "paper") {
+    // only what the paper's criterion uses: no widths, cone, count or suppression
+    j["params"] = {{"min_angle_rad", st.min_angle_rad},
+                   {"radius_factor", p.radius_factor},
+                   {"max_curvature", p.paper_max_curvature}};
+    j["edge_points"] = st.edge_points;
+  } else {
+    j["params"] = {{"friction", p.friction},
+                   {"cone_half_angle_rad", st.cone_half_angle_rad},
+                   {"min_angle_rad", st.min_angle_rad},
+                   {"max_width_m", p.max_width_m},
+                   {"min_width_m", p.min_width_m},
+                   {"top", p.top},
+                   {"radius_factor", p.radius_factor},
+                   {"nms_distance_m", p.nms_distance_m},
+                   {"nms_angle_rad", p.nms_angle_rad}};
+  }
   if (r.placed) {
     j["planned_in"] = r.planned_in + ", on the model placed by the alignment" +
                       (r.X_WO_estimated ? std::string(" (at X_WO_estimated)") : std::string(" (at X_SM)")) +

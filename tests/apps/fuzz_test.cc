@@ -382,7 +382,7 @@ TEST_F(FuzzCorpus, EveryCommandEndsWithZeroTwoOrThree) {
   const std::vector<std::string> cloud_cmds = {"inspect {in} --as cloud --quiet",
                                                "plan --cloud {in} --out {out}.json --top 2" + common,
                                                "align --model " + M + " --view {in} --out {out}.json" + common,
-                                               "plan --cloud {in} --out {out}.json --top 2 --mode paper" + common,
+                                               "plan --cloud {in} --out {out}.json --mode paper" + common,
                                                "align --model {in} --view " + V + " --out {out}.json" + common};
   groups.push_back(MakeGroup("stl_ascii", "stl", false, AsciiStl(box), 3, mesh_cmds));
   groups.push_back(MakeGroup("stl_binary", "stl", true, BinaryStl(box), 3, mesh_cmds));

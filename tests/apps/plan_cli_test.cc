@@ -99,6 +99,32 @@ TEST_F(PlanCli, PaperModeGivesOneBestPairAndSameResultForAnyThreads) {
   EXPECT_EQ(a.at("grasps"), c.at("grasps"));
 }
 
+TEST_F(PlanCli, PaperModeRefusesTheOptionsItDoesNotUse) {
+  const std::string cloud = Path("box.pcd");
+  SaveCloud(cloud, sim::SampleSurface(sim::MakeBox({0.05, 0.04, 0.03}), 2000, 2));
+  const std::string out = Path("p.json");
+  for (const std::string opt : {"--top 3", "--friction 0.4", "--min-width 0.005", "--max-width 0.2"}) {
+    const CliRun r = Plan("--cloud " + cloud + " --out " + out + " --mode paper " + opt);
+    EXPECT_EQ(r.code, 2) << opt;
+    EXPECT_NE(r.err.find(opt.substr(0, opt.find(' ')) + " is not used by --mode paper"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << opt;
+  }
+  // and ranked mode refuses the paper-only option
+  const CliRun rk = Plan("--cloud " + cloud + " --out " + out + " --max-curvature 0.04");
+  EXPECT_EQ(rk.code, 2);
+  EXPECT_NE(rk.err.find("--mode paper only"), std::string::npos) << rk.err;
+  EXPECT_FALSE(fs::exists(out));
+  // what paper mode writes as its parameters is what it used
+  ASSERT_EQ(Plan("--cloud " + cloud + " --out " + out + " --mode paper").code, 0);
+  const nlohmann::json j = ReadJson(out);
+  for (const char* unused : {"top", "friction", "min_width_m", "max_width_m", "nms_distance_m", "cone_half_angle_rad"})
+    EXPECT_FALSE(j.at("params").contains(unused)) << unused;
+  EXPECT_DOUBLE_EQ(j.at("params").at("min_angle_rad").get<double>(), 3.12);
+  EXPECT_DOUBLE_EQ(j.at("params").at("max_curvature").get<double>(), 0.0);
+  EXPECT_EQ(j.at("edge_points").get<int>(), 0);
+}
+
 TEST_F(PlanCli, TooWideObjectIsNotGraspableExit3) {
   const std::string cloud = Path("big_sphere.pcd");
   SaveCloud(cloud, sim::SampleSurface(sim::MakeIcosphere(0.15, 3), 3000, 3));

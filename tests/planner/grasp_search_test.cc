@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -419,7 +420,11 @@ TEST(PlanGrasps, PaperModeReturnsTheSearchBestPair) {
   PlanParams pp;
   pp.mode = "paper";
   const GraspSet s = PlanGrasps(c, pp);
-  const PairSearchResult r = PaperReferenceSearch(c, 0.0);
+  // the literal search, with partners beyond the normal neighbourhood (3 x resolution)
+  const double res = MeanNearestNeighbourSpacing(c);
+  PairSearchOptions so;
+  so.min_width_m = 3.0 * res;
+  const PairSearchResult r = PaperReferenceSearch(c, res, so);
   ASSERT_EQ(s.graspable, r.best_angle_rad > 3.12);
   ASSERT_EQ(s.grasps.size(), s.graspable ? 1u : 0u);
   if (s.graspable) {
@@ -427,6 +432,97 @@ TEST(PlanGrasps, PaperModeReturnsTheSearchBestPair) {
     EXPECT_EQ(s.grasps[0].index_t, r.best_t);
     EXPECT_EQ(s.grasps[0].angle_rad, r.best_angle_rad);
   }
+}
+
+TEST(PlanGrasps, PaperModeOnABoxIsFaceToFace) {
+  const std::array<double, 3> side = {0.06, 0.04, 0.03};
+  const PointCloud c = Noisy(sim::MakeBox({side[0], side[1], side[2]}), 3000, 21, 0.0003, 0.0);
+  PlanParams pp;
+  pp.mode = "paper";
+  for (double curvature : {0.0, 0.04}) {
+    pp.paper_max_curvature = curvature;
+    PlanStats st;
+    const GraspSet s = PlanGrasps(c, pp, &st);
+    ASSERT_TRUE(s.graspable) << st.verdict;
+    ASSERT_EQ(s.grasps.size(), 1u);
+    const Grasp& g = s.grasps[0];
+    EXPECT_GT(g.angle_rad, 3.12);
+    // the pair spans the box along one axis, from face to opposite face
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (std::abs(g.normal_p[a]) > std::abs(g.normal_p[axis])) axis = a;
+    EXPECT_GT(std::abs(g.normal_p[axis]), 0.99);
+    EXPECT_NEAR(std::abs(g.p[axis]), 0.5 * side[axis], 1.5e-3);
+    EXPECT_NEAR(std::abs(g.t[axis]), 0.5 * side[axis], 1.5e-3);
+    EXPECT_NEAR(g.width_m, side[axis], 3e-3);
+    EXPECT_EQ(st.edge_points > 0, curvature > 0.0);
+  }
+}
+
+TEST(PlanGrasps, PaperModeIgnoresPairsInsideANormalNeighbourhood) {
+  // a box whose normal is flipped at one point: it and its neighbours are
+  // exactly opposite, a 'pair' on one face the literal criterion would take
+  PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 2000, 22, 0.0, 0.0);
+  c.normals[0] = -c.normals[0];  // index 0: the literal search's ties go to it
+  const double res = MeanNearestNeighbourSpacing(c);
+  PlanParams pp;
+  pp.mode = "paper";
+  const GraspSet s = PlanGrasps(c, pp);
+  ASSERT_TRUE(s.graspable);
+  EXPECT_GT(s.grasps[0].width_m, 3.0 * res);
+  EXPECT_GT(s.grasps[0].width_m, 0.025);  // across the box, not across the flipped point
+  // without the rule the flipped point wins with a pair inside its neighbourhood
+  const PairSearchResult literal = PaperReferenceSearch(c, res);
+  ASSERT_TRUE(literal.found());
+  EXPECT_LT((c.points[literal.best_p] - c.points[literal.best_t]).norm(), 3.0 * res);
+}
+
+TEST(PlanGrasps, PaperModeOnACornerTetrahedronAsDocumented) {
+  // the corner of a cube cut off: three right-angled faces at the origin and a slanted face
+  // sampled with the shape's three-fold symmetry about (1, 1, 1), as a rig scan is
+  const double a = 0.08;
+  TriangleMesh floor, slant;
+  floor.vertices = {{0, 0, 0}, {a, 0, 0}, {0, a, 0}};
+  floor.triangles = {{0, 2, 1}};
+  slant.vertices = {{a, 0, 0}, {0, a, 0}, {0, 0, a}};
+  slant.triangles = {{0, 1, 2}};
+  const PointCloud f = sim::SampleSurface(floor, 1500, 23);
+  PointCloud c = sim::SampleSurface(slant, 1500, 24);
+  const size_t slant_points = c.size();
+  for (const auto& q : f.points)  // the floor and its turns onto the other two right-angled faces
+    for (const Eigen::Vector3f& r : {q, Eigen::Vector3f(q.z(), q.x(), q.y()), Eigen::Vector3f(q.y(), q.z(), q.x())})
+      c.points.push_back(r);
+  c.points.push_back(Eigen::Vector3f::Zero());                               // the apex itself
+  c.points.push_back(Eigen::Vector3f::Constant(static_cast<float>(a / 3)));  // the slanted face's centre
+  c.normals.clear();
+  // each point seen from outside its face, as by the rig's sensors (normals are estimated)
+  const Eigen::Vector3f out_slant = Eigen::Vector3f::Ones().normalized();
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3f& q = c.points[i];
+    Eigen::Vector3f out = out_slant;
+    if (i + 2 == c.size())
+      out = -out_slant;  // the apex
+    else if (i >= slant_points && i + 1 < c.size())
+      out = -Eigen::Vector3f::Unit(q.x() < 1e-9f ? 0 : q.y() < 1e-9f ? 1 : 2);
+    c.viewpoints.push_back(q + 0.5f * out);
+  }
+  PlanParams pp;
+  pp.mode = "paper";
+  // no two faces are opposite; the apex's estimated normal, the mean of its three faces'
+  // normals, is exactly opposite the slanted face's: the paper's criterion takes that pair
+  PlanStats apex_st;
+  const GraspSet apex = PlanGrasps(c, pp, &apex_st);
+  ASSERT_TRUE(apex.graspable) << apex_st.verdict;
+  const Grasp& g = apex.grasps[0];
+  const Eigen::Vector3d apex_end = g.p.norm() < g.t.norm() ? g.p : g.t;
+  const Eigen::Vector3d face_end = g.p.norm() < g.t.norm() ? g.t : g.p;
+  EXPECT_LT(apex_end.norm(), 0.006);
+  EXPECT_NEAR(face_end.sum(), a, 1e-3);  // on the slanted face x + y + z = a
+  // leaving out edges and vertices, nothing is graspable
+  pp.paper_max_curvature = 0.04;
+  PlanStats st;
+  EXPECT_FALSE(PlanGrasps(c, pp, &st).graspable);
+  EXPECT_GT(st.edge_points, 0u);
 }
 
 TEST(PlanGrasps, FrictionConeAndAngleCriteria) {
