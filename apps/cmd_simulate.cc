@@ -126,6 +126,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
       throw InputError(o->best_by_robustness ? "--best-by-robustness" : "--robustness-*",
                        "needs --robustness N (or trial.robustness.samples in the scene)");
     if (!o->protocol.empty()) sim::CheckProtocolSteps(o->protocol, scene.world.time_step_s, "--protocol");
+    pipeline::CheckMarginProtocol(o->margin, o->protocol, scene);
     const auto world_model = sim::WorldModel::Compile(scene, &diag, sim::CompileOptions{o->cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);

@@ -206,6 +206,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   // that a second run into it is refused at once
   const sim::Scene loaded_scene = sim::LoadScene(o.scene_path);
   if (!o.protocol.empty()) sim::CheckProtocolSteps(o.protocol, loaded_scene.world.time_step_s, "--protocol");
+  CheckMarginProtocol(o.margin, o.protocol, loaded_scene);
   // robustness: the scene's trial.robustness, the options on top (checked before the folder is made)
   sim::RobustnessParams robustness = loaded_scene.trial.robustness;
   if (o.robustness != 0) {

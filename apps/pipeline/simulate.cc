@@ -91,6 +91,14 @@ class ProgressReporter {
 
 }  // namespace
 
+void CheckMarginProtocol(bool margin, const std::string& protocol, const sim::Scene& scene) {
+  const std::string used = protocol.empty() ? scene.trial.protocol : protocol;
+  if (margin && used == "dexgraspbench")
+    throw InputError("--margin",
+                     "bisects the palm's disturbance acceleration, which the dexgraspbench protocol " +
+                         std::string("does not use (it pushes with 10 m/s^2 x mass); use --protocol graspsim"));
+}
+
 SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const SimulateParams& p,
                         const std::string& source, Diagnostics* diagnostics, const TrialDoneCallback& on_trial_done) {
   SimulateResult r;
@@ -99,6 +107,7 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
   if (p.top > 0 && static_cast<int>(r.grasps_O.size()) > p.top) r.grasps_O.resize(p.top);
   r.trial_params = sim::TrialParamsFromScene(world.scene());
   if (p.protocol) r.trial_params.protocol = *p.protocol;
+  CheckMarginProtocol(p.margin, sim::ToString(r.trial_params.protocol), world.scene());
   const sim::RobustnessParams rp = p.robustness.value_or(world.scene().trial.robustness);
   sim::ValidateRobustnessParams(rp, "robustness");
   if (rp.best_by_robustness && rp.samples < 1)

@@ -51,13 +51,18 @@ std::vector<Grasp> GraspsInTargetFrame(const GraspSet& set, const sim::WorldMode
 /// (sim::TrialObserver::on_trial_done). Before the margins are found.
 using TrialDoneCallback = std::function<void(size_t index, const sim::TrialResult& result)>;
 
+/// `--margin` bisects the palm's disturbance acceleration, which the DexGraspBench protocol
+/// does not use (it pushes with a fixed force): throws InputError("--margin", ...) when margins
+/// are asked for under it. `protocol` is the option's value ("" : the scene's trial.protocol).
+void CheckMarginProtocol(bool margin, const std::string& protocol, const sim::Scene& scene);
+
 /// Runs the trials (and margins) of `grasps` (any frame GraspsInTargetFrame accepts).
 /// With `diagnostics`, reports progress: "simulate: 4/10 trials done: #5 held
 /// (...); 3.1 s elapsed, about 4.6 s left" in completion order, at most about
 /// four lines a second (the first and the last trial always), and the same
 /// for margins and robustness samples (after the margins). `on_trial_done`
 /// changes nothing in the result. Throws InputError for robustness params out
-/// of range, or best_by_robustness without samples.
+/// of range, best_by_robustness without samples, or margins under the DexGraspBench protocol.
 SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& grasps, const SimulateParams& params,
                         const std::string& source, Diagnostics* diagnostics = nullptr,
                         const TrialDoneCallback& on_trial_done = {});

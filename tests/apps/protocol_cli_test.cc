@@ -1,6 +1,6 @@
 // graspsim simulate --protocol end to end: DexGraspBench's six-direction test on a firm pinch of the
 // 6 cm box, recorded in trials.json; an unknown protocol on the command line or in the scene is one
-// line, exit 2, nothing written.
+// line, exit 2, nothing written; so is --margin under DexGraspBench's protocol.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -66,6 +66,25 @@ TEST(ProtocolCli, AnUnknownProtocolIsOneLineExitTwoNothingWritten) {
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_NE(r.err.find("scene.yaml:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("trial.protocol"), std::string::npos) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+}
+
+TEST(ProtocolCli, AMarginUnderDexGraspBenchIsRefused) {
+  // the margin bisects the palm's acceleration, which that protocol does not use
+  const TempDir dir;
+  const std::string out = dir.file("m.json");
+  CommandResult r = RunGraspsim("simulate --quiet --scene " + kScene + " --grasps " + Grasps(dir) +
+                                " --protocol dexgraspbench --margin --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_NE(r.err.find("--margin"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("dexgraspbench"), std::string::npos) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+  const std::string run_dir = dir.file("run");
+  r = RunGraspsim("run --quiet " + kScene + " --protocol dexgraspbench --margin --out " + run_dir);
+  EXPECT_NE(r.err.find("--margin"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(run_dir));
   EXPECT_EQ(CountLines(r.err), 1) << r.err;
 }
 
