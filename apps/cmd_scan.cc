@@ -9,6 +9,7 @@
 #include "base/pose.h"
 #include "pipeline/scan.h"
 #include "planner/cloud.h"
+#include "sim/depth_sensor.h"
 #include "sim/mesh.h"
 #include "sim/rig.h"
 #include "sim/world_model.h"
@@ -25,6 +26,8 @@ struct ScanOptions {
   std::string frame = "O";
   double scale = 1.0;
   sim::ScanParams params;
+  std::string noise_model = "gaussian";
+  CLI::Option *noise_model_given = nullptr;
   CLI::Option *noise_given = nullptr, *resolution_given = nullptr, *cube_given = nullptr, *scale_given = nullptr;
   CommonOptions common;
 };
@@ -46,13 +49,14 @@ void RunScan(ScanOptions& o) {
   // the scene's target and rig (sensors.rig), as `run` scans it
   sim::TriangleMesh mesh;
   if (!o.scene.empty()) {
-    for (const auto* given : {o.noise_given, o.resolution_given, o.cube_given, o.scale_given})
+    for (const auto* given : {o.noise_given, o.noise_model_given, o.resolution_given, o.cube_given, o.scale_given})
       if (given->count() > 0) throw InputError(given->get_name(), "comes from the scene with --scene");
     const sim::Scene scene = sim::LoadScene(o.scene);
     o.params = pipeline::ScanParamsFromScene(scene, o.common.seed, threads);
     mesh = sim::LoadObjectMesh(scene.target());
     o.mesh = scene.target().mesh;
   } else {
+    o.params.sensor.noise_model = sim::NoiseModelFromString(o.noise_model, "--noise-model");
     sim::MeshLoadOptions lo;
     lo.scale = Eigen::Vector3d::Constant(o.scale);
     CheckNotDirectory(o.mesh, "mesh file");
@@ -104,6 +108,12 @@ void RegisterScan(CLI::App& app, int& exit_code) {
   o->noise_given = sub->add_option("--noise-mm", o->params.noise_mm, "Sensor depth noise sigma, mm (0: exact)")
                        ->check(CLI::NonNegativeNumber)
                        ->capture_default_str();
+  o->noise_model_given =
+      sub->add_option("--noise-model", o->noise_model,
+                      "gaussian or kinect_v2 (sigma by depth and incidence angle, missing returns on grazing "
+                      "surfaces, flying pixels; --noise-mm / 1.5 scales it)")
+          ->check(CLI::IsMember({"gaussian", "kinect_v2"}))
+          ->capture_default_str();
   o->resolution_given =
       sub->add_option("--resolution", o->params.resolution_m, "Voxel-grid leaf of the model, m (0: no downsampling)")
           ->check(CLI::NonNegativeNumber)

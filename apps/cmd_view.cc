@@ -27,11 +27,13 @@ struct ViewOptions {
   std::string sensor_pose;
   double scale = 1.0;
   sim::DepthSensorParams sensor;
+  std::string noise_model = "gaussian";
   CommonOptions common;
   CacheOption cache;
 };
 
 int RunView(ViewOptions& o) {
+  o.sensor.noise_model = sim::NoiseModelFromString(o.noise_model, "--noise-model");
   ApplyCommonOptions(o.common);
   CheckWritablePath(o.out);
   if (FileExtension(o.out) != "pcd" && FileExtension(o.out) != "ply")
@@ -93,6 +95,7 @@ int RunView(ViewOptions& o) {
   j["X_WO"] = PoseToJson(X_WO);
   j["frame"] = "S";
   j["noise_mm"] = o.sensor.noise_mm;
+  j["noise_model"] = sim::ToString(o.sensor.noise_model);
   j["seed"] = o.common.seed;
   const sim::Camera c = o.sensor.CameraAt(X_WS);
   j["sensor"] = {{"width", c.width},
@@ -144,6 +147,11 @@ void RegisterView(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   sub->add_option("--noise-mm", o->sensor.noise_mm, "Depth noise sigma, mm (0: exact)")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--noise-model", o->noise_model,
+                  "gaussian (the same sigma everywhere) or kinect_v2 (sigma by depth and incidence angle, "
+                  "missing returns on grazing surfaces, flying pixels at depth jumps; --noise-mm / 1.5 scales it)")
+      ->check(CLI::IsMember({"gaussian", "kinect_v2"}))
       ->capture_default_str();
   sub->add_option("--min-range", o->sensor.min_range_m, "Minimum sensor range, m")
       ->check(CLI::PositiveNumber)

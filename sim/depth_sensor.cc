@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "base/error.h"
@@ -10,7 +11,73 @@ namespace graspsim::sim {
 
 namespace {
 constexpr double kNoiseTruncation = 4.0;  // in sigmas
+// Kinect V2 model (docs/sensing.md): missing returns from kDropStart (some) to kDropAll (all)
+constexpr double kDropStart = 70.0 * M_PI / 180.0;
+constexpr double kDropAll = 85.0 * M_PI / 180.0;
+// a depth jump to a neighbour of more than this fraction of z is a discontinuity
+constexpr double kJumpFraction = 0.04;
+constexpr double kIncidenceJumpFraction = 0.25;
+constexpr double kFlyingChance = 0.5;
+constexpr double kModelReferenceMm = 1.5;  // the model's sigma at z = 0, theta = 0: noise_mm scales it
+
+// incidence angle of pixel (u, v) (0 when unknown): the normal from one-sided differences to the
+// nearer-in-depth neighbour along u and along v, among those within kIncidenceJumpFraction of z
+// (wider than a flying pixel's jump: a steep surface's neighbours differ by z tan(theta) / f)
+double IncidenceAngle(const DepthFrame& f, const Camera& c, int u, int v) {
+  auto point = [&](int uu, int vv) {
+    const double z = f.depth_m[static_cast<size_t>(vv) * f.width + uu];
+    return Eigen::Vector3d(z * (uu - c.cx) / c.fx, z * (vv - c.cy) / c.fy, z);
+  };
+  const double z = f.depth_m[static_cast<size_t>(v) * f.width + u];
+  // the depth step to a neighbour (infinite when off the image, no surface or beyond the jump)
+  auto step = [&](int uu, int vv) {
+    if (uu < 0 || vv < 0 || uu >= f.width || vv >= f.height) return std::numeric_limits<double>::infinity();
+    const float zn = f.depth_m[static_cast<size_t>(vv) * f.width + uu];
+    const double d = std::abs(zn - z);
+    return std::isfinite(zn) && d <= kIncidenceJumpFraction * z ? d : std::numeric_limits<double>::infinity();
+  };
+  auto tangent = [&](int du, int dv, Eigen::Vector3d& t) {
+    const double ahead = step(u + du, v + dv), behind = step(u - du, v - dv);
+    if (!std::isfinite(ahead) && !std::isfinite(behind)) return false;
+    t = ahead <= behind ? point(u + du, v + dv) - point(u, v) : point(u, v) - point(u - du, v - dv);
+    return true;
+  };
+  Eigen::Vector3d tu, tv;
+  if (!tangent(1, 0, tu) || !tangent(0, 1, tv)) return 0.0;
+  const Eigen::Vector3d n = tu.cross(tv);
+  const Eigen::Vector3d ray = point(u, v);
+  if (!(n.norm() > 0.0) || !(ray.norm() > 0.0)) return 0.0;
+  return std::acos(std::min(1.0, std::abs(n.dot(ray)) / (n.norm() * ray.norm())));
+}
+
+// the farthest neighbour depth beyond a jump (NaN when none): a flying pixel's other surface
+double FarSideDepth(const DepthFrame& f, int u, int v) {
+  const double z = f.depth_m[static_cast<size_t>(v) * f.width + u];
+  double far = std::numeric_limits<double>::quiet_NaN();
+  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+  for (int k = 0; k < 4; ++k) {
+    const int uu = u + du[k], vv = v + dv[k];
+    if (uu < 0 || vv < 0 || uu >= f.width || vv >= f.height) continue;
+    const float zn = f.depth_m[static_cast<size_t>(vv) * f.width + uu];
+    if (std::isfinite(zn) && zn - z > kJumpFraction * z && !(zn <= far)) far = zn;
+  }
+  return far;
+}
 }  // namespace
+
+const char* ToString(NoiseModel model) { return model == NoiseModel::kKinectV2 ? "kinect_v2" : "gaussian"; }
+
+NoiseModel NoiseModelFromString(const std::string& name, const std::string& source) {
+  if (name == "gaussian") return NoiseModel::kGaussian;
+  if (name == "kinect_v2") return NoiseModel::kKinectV2;
+  throw InputError(source, "unknown noise model '" + name + "' (gaussian or kinect_v2)");
+}
+
+double KinectV2AxialSigmaMm(double z_m, double theta_rad) {
+  const double th = std::min(std::abs(theta_rad), 0.5 * M_PI - 1e-3);
+  const double g = th * th / ((0.5 * M_PI - th) * (0.5 * M_PI - th));
+  return 1.5 - 0.5 * z_m + 0.3 * z_m * z_m + 0.1 * std::pow(z_m, 1.5) * g;
+}
 
 void DepthSensorParams::Validate() const {
   if (width < 1 || height < 1 || width > 8192 || height > 8192)
@@ -50,6 +117,7 @@ DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& 
   // along its pixel ray (z scaled, x/z and y/z kept)
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double sigma_m = 1e-3 * params.noise_mm;
   DepthView view;
   for (int v = 0; v < frame.height; ++v) {
@@ -58,11 +126,19 @@ DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& 
       const float z_true = frame.depth_m[i];
       if (!std::isfinite(z_true)) continue;
       double z = z_true;
-      if (sigma_m > 0) {
+      double sigma = sigma_m;
+      if (params.noise_model == NoiseModel::kKinectV2) {
+        const double theta = IncidenceAngle(frame, camera, u, v);
+        if (theta > kDropStart && uniform(rng) < (theta - kDropStart) / (kDropAll - kDropStart)) continue;
+        const double far = FarSideDepth(frame, u, v);
+        if (std::isfinite(far) && uniform(rng) < kFlyingChance) z += uniform(rng) * (far - z_true);
+        sigma = sigma_m / kModelReferenceMm * KinectV2AxialSigmaMm(z_true, theta);
+      }
+      if (sigma > 0) {
         // Gaussian truncated at 4 sigma (redrawn): filtered sensor depth has no gross outliers
         double e = noise(rng);
         while (std::abs(e) > kNoiseTruncation) e = noise(rng);
-        z += sigma_m * e;
+        z += sigma * e;
       }
       if (z < params.min_range_m || z > params.max_range_m) continue;
       view.cloud.points.emplace_back(static_cast<float>(z * (u - camera.cx) / camera.fx),

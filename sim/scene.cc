@@ -11,6 +11,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "sim/depth_sensor.h"
 #include "sim/mass_properties.h"
 #include "sim/robustness.h"
 #include "sim/trial.h"
@@ -140,6 +141,14 @@ struct Ctx {
     return p.lexically_normal().string();
   }
 };
+
+// sensors.*.noise_model: a name sim::NoiseModelFromString knows
+std::string NoiseModelKey(const Ctx& c, const YAML::Node& n, const std::string& what) {
+  const std::string name = c.Str(n, what);
+  if (name != ToString(NoiseModel::kGaussian) && name != ToString(NoiseModel::kKinectV2))
+    c.Fail(n, what + " must be gaussian or kinect_v2, not '" + name + "'");
+  return name;
+}
 
 }  // namespace
 
@@ -292,14 +301,16 @@ Scene LoadScene(const std::string& path) {
   if (const YAML::Node se = root["sensors"]) {
     c.Keys(se, "sensors", {"rig", "work"});
     if (const YAML::Node r = se["rig"]) {
-      c.Keys(r, "sensors.rig", {"cube_side", "noise_mm", "resolution"});
+      c.Keys(r, "sensors.rig", {"cube_side", "noise_mm", "resolution", "noise_model"});
+      if (r["noise_model"]) s.rig.noise_model = NoiseModelKey(c, r["noise_model"], "sensors.rig.noise_model");
       if (r["cube_side"]) s.rig.cube_side_m = c.Positive(r["cube_side"], "sensors.rig.cube_side");
       if (r["noise_mm"]) s.rig.noise_mm = c.Num(r["noise_mm"], "sensors.rig.noise_mm");
       if (r["resolution"]) s.rig.resolution_m = c.Positive(r["resolution"], "sensors.rig.resolution");
       if (s.rig.noise_mm < 0) c.Fail(r["noise_mm"], "sensors.rig.noise_mm must be >= 0");
     }
     if (const YAML::Node w = se["work"]) {
-      c.Keys(w, "sensors.work", {"pose", "noise_mm"});
+      c.Keys(w, "sensors.work", {"pose", "noise_mm", "noise_model"});
+      if (w["noise_model"]) s.work.noise_model = NoiseModelKey(c, w["noise_model"], "sensors.work.noise_model");
       if (w["pose"]) s.work.X_WS = c.Pose(w["pose"], "sensors.work.pose");
       if (w["noise_mm"]) s.work.noise_mm = c.Num(w["noise_mm"], "sensors.work.noise_mm");
       if (s.work.noise_mm < 0) c.Fail(w["noise_mm"], "sensors.work.noise_mm must be >= 0");

@@ -289,6 +289,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
                       {"view_points", per_view},
                       {"resolution_m", sp.resolution_m},
                       {"noise_mm", sp.noise_mm},
+                      {"noise_model", sim::ToString(sp.sensor.noise_model)},
                       {"X_AO", PoseToJson(scan.X_AO)}};
   }
   SaveCloud(dir + "model.pcd", model_O);

@@ -6,6 +6,7 @@
 
 #include "base/error.h"
 #include "base/pose.h"
+#include "sim/depth_sensor.h"
 #include "planner/cloud_check.h"
 #include "planner/fuse.h"
 
@@ -15,6 +16,7 @@ sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int 
   sim::ScanParams p;
   p.cube_side_m = scene.rig.cube_side_m;
   p.noise_mm = scene.rig.noise_mm;
+  p.sensor.noise_model = sim::NoiseModelFromString(scene.rig.noise_model, "sensors.rig.noise_model");
   p.resolution_m = scene.rig.resolution_m;
   p.seed = seed;
   p.threads = threads;
@@ -72,6 +74,7 @@ nlohmann::json ScanToJson(const sim::ScanResult& r, const sim::ScanParams& p, bo
   j["frame"] = std::string(1, p.frame);
   j["cube_side_m"] = p.cube_side_m;
   j["noise_mm"] = p.noise_mm;
+  j["noise_model"] = sim::ToString(p.sensor.noise_model);
   j["resolution_m"] = p.resolution_m;
   j["seed"] = p.seed;
   j["sensor"] = {{"width", c.width},

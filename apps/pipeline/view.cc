@@ -4,6 +4,7 @@
 
 #include "base/pose.h"
 #include "base/seed.h"
+#include "sim/depth_sensor.h"
 #include "sim/scene_render.h"
 
 namespace graspsim::pipeline {
@@ -11,6 +12,7 @@ namespace graspsim::pipeline {
 sim::DepthView WorkView(const sim::WorldModel& world, uint64_t seed) {
   sim::DepthSensorParams dp;
   dp.noise_mm = world.scene().work.noise_mm;
+  dp.noise_model = sim::NoiseModelFromString(world.scene().work.noise_model, "sensors.work.noise_model");
   sim::Renderer sensor(dp.width, dp.height);
   sim::AddSceneToRenderer(sensor, world, sim::SceneDrawOptions{});
   return sim::CaptureDepthViewLabelled(sensor, world.scene().work.X_WS, dp, StageSeed(seed, Stream::kWorkView));
@@ -20,6 +22,7 @@ nlohmann::json WorkViewToJson(const sim::DepthView& view, const sim::WorldModel&
   return {{"scene_points", view.cloud.size()},
           {"X_WS", PoseToJson(world.scene().work.X_WS)},
           {"noise_mm", world.scene().work.noise_mm},
+          {"noise_model", world.scene().work.noise_model},
           {"frame", "S"},
           {"seed", seed}};
 }
