@@ -1,7 +1,10 @@
 #include "sim/scene_render.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
+#include <mutex>
 
 #include "sim/mass_properties.h"
 
@@ -27,22 +30,66 @@ void AddSceneToRenderer(Renderer& r, const WorldModel& world, const SceneDrawOpt
   }
 }
 
-void AddHandShapes(Renderer& r, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb) {
+const char* ToString(HandGeometry g) { return g == HandGeometry::kVisual ? "visual" : "collision"; }
+
+std::optional<HandGeometry> HandGeometryFromString(const std::string& name) {
+  if (name == "visual") return HandGeometry::kVisual;
+  if (name == "collision") return HandGeometry::kCollision;
+  return std::nullopt;
+}
+
+const std::vector<ShapeInstance>& HandShapesOf(const TrialSnapshot& s, HandGeometry g) {
+  return g == HandGeometry::kVisual && !s.hand_visuals.empty() ? s.hand_visuals : s.hand_shapes;
+}
+
+namespace {
+
+// a hand mesh, loaded once per (file, scale) in the process
+const TriangleMesh& HandMesh(const std::string& path, const Eigen::Vector3d& scale) {
+  static std::mutex mutex;
+  static std::map<std::pair<std::string, std::array<double, 3>>, TriangleMesh> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto key = std::make_pair(path, std::array<double, 3>{scale.x(), scale.y(), scale.z()});
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    MeshLoadOptions lo;
+    lo.scale = scale;
+    it = cache.emplace(key, LoadMesh(path, lo)).first;
+  }
+  return it->second;
+}
+
+}  // namespace
+
+void AddHandShapes(Renderer& r, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb, int label) {
+  // the same tessellation for every shape of a kind and size (cylinders fine enough to look round)
   for (const auto& s : shapes) {
+    const Eigen::Vector3f& c = s.rgb ? *s.rgb : rgb;
     switch (s.type) {
       case ShapeInstance::kBox:
-        r.AddMesh(MakeBox(s.dims), s.X_W, rgb);
+        r.AddMesh(MakeBox(s.dims), s.X_W, c, label);
         break;
       case ShapeInstance::kCylinder:
-        r.AddMesh(MakeCylinder(s.dims.x(), s.dims.y(), 20), s.X_W, rgb);
+        r.AddMesh(MakeCylinder(s.dims.x(), s.dims.y(), 32), s.X_W, c, label);
         break;
       case ShapeInstance::kSphere:
-        r.AddMesh(MakeIcosphere(s.dims.x(), 2), s.X_W, rgb);
+        r.AddSphere(s.X_W.translation(), s.dims.x(), c, label);  // smooth shaded
         break;
       case ShapeInstance::kMesh:
-        break;  // hand meshes are not kept in snapshots
+        if (!s.mesh_path.empty()) r.AddMesh(HandMesh(s.mesh_path, s.dims), s.X_W, c, label);
+        break;
     }
   }
+}
+
+std::vector<std::pair<std::string, Eigen::Vector3f>> HandMaterials(const std::vector<ShapeInstance>& shapes) {
+  std::vector<std::pair<std::string, Eigen::Vector3f>> out;
+  for (const auto& s : shapes) {
+    if (!s.rgb) continue;
+    const bool seen = std::any_of(out.begin(), out.end(), [&](const auto& m) { return m.second == *s.rgb; });
+    if (!seen) out.emplace_back(s.material, *s.rgb);
+  }
+  return out;
 }
 
 namespace {

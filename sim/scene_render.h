@@ -1,7 +1,10 @@
 #pragma once
-/// Drawing a scene: its objects, obstacles and a hand's collision shapes, as
+/// Drawing a scene: its objects, obstacles and a hand's visual or collision shapes, as
 /// meshes for the renderer (snapshots) and the virtual sensors (labels), from
 /// the compiled world model (sim/world_model.h).
+#include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/render.h"
@@ -29,8 +32,25 @@ struct SceneDrawOptions {
 void AddSceneToRenderer(Renderer& renderer, const WorldModel& world, const SceneDrawOptions& options,
                         const Eigen::Isometry3d* X_WO_target = nullptr);
 
-/// Adds a hand's collision shapes (world poses from a trial snapshot).
-void AddHandShapes(Renderer& renderer, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb);
+/// What a picture draws of the hand (`--hand-geometry`): its URDF visuals (TrialSnapshot::hand_visuals,
+/// the default) or its collision shapes (TrialSnapshot::hand_shapes).
+enum class HandGeometry { kVisual, kCollision };
+/// "visual", "collision"
+const char* ToString(HandGeometry geometry);
+/// nullopt for another name
+std::optional<HandGeometry> HandGeometryFromString(const std::string& name);
+/// The snapshot's shapes of that kind (the collision shapes of a snapshot without visuals).
+const std::vector<ShapeInstance>& HandShapesOf(const TrialSnapshot& snapshot, HandGeometry geometry);
+
+/// Adds a hand's shapes (world poses from a trial snapshot: hand_shapes or hand_visuals), each in its
+/// own colour (ShapeInstance::rgb) or else `rgb`, with `label` in the label buffer. Mesh shapes are
+/// loaded once per file and scale in the process (sim/mesh.h LoadMesh; InputError when unusable).
+void AddHandShapes(Renderer& renderer, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb,
+                   int label = -1);
+
+/// The distinct material colours among `shapes` in first-seen order, with their names ("" when
+/// unnamed): what a legend lists besides the hand colour.
+std::vector<std::pair<std::string, Eigen::Vector3f>> HandMaterials(const std::vector<ShapeInstance>& shapes);
 
 /// What the simulator collides with, against the mesh: a 2x2 picture, each
 /// panel `panel_width` x `panel_height`. Top row: the mesh (grey) from two

@@ -421,6 +421,47 @@ struct JointDrive {
   int pinch = -1;  // index into the hand's pinch joints, -1 when the pinch does not drive it
 };
 
+// the hand's visual shapes in W: each link's <visual>s at its frame L (a frame-only link's at its
+// parent's frame and joint origin), or its collision shapes when it has no visual
+std::vector<ShapeInstance> HandVisuals(TrialWorld& tw, const std::vector<ShapeInstance>& collisions) {
+  const HandModel& hand = tw.hand();
+  const UrdfModel& urdf = hand.urdf();
+  std::vector<Eigen::Isometry3d> X_WL(urdf.links.size(), Eigen::Isometry3d::Identity());
+  std::vector<bool> placed(urdf.links.size(), false);
+  for (size_t li = 0; li < urdf.links.size(); ++li) {  // parents come before their children
+    const int b = hand.BodyOfLink(static_cast<int>(li));
+    if (b >= 0) {
+      X_WL[li] = BodyPoseW(tw.mb(), b) * hand.bodies()[b].X_LB.inverse();
+      placed[li] = true;
+    } else if (const int j = urdf.links[li].parent_joint; j >= 0 && placed[urdf.joints[j].parent_link]) {
+      X_WL[li] = X_WL[urdf.joints[j].parent_link] * urdf.joints[j].X_PC;
+      placed[li] = true;
+    }
+  }
+  std::vector<ShapeInstance> out;
+  for (size_t li = 0; li < urdf.links.size(); ++li) {
+    const UrdfLink& link = urdf.links[li];
+    if (link.visuals.empty()) {
+      for (const auto& c : collisions)
+        if (c.link == static_cast<int>(li)) out.push_back(c);
+      continue;
+    }
+    if (!placed[li]) continue;
+    for (const auto& v : link.visuals) {
+      ShapeInstance si;
+      si.type = static_cast<ShapeInstance::Type>(v.type);
+      si.dims = v.dims;
+      si.X_W = X_WL[li] * v.X_LC;
+      si.link = static_cast<int>(li);
+      si.mesh_path = v.mesh_path;
+      si.rgb = v.rgb;
+      si.material = v.material;
+      out.push_back(si);
+    }
+  }
+  return out;
+}
+
 TrialSnapshot Snapshot(TrialWorld& tw, double t) {
   TrialSnapshot s;
   s.valid = true;
@@ -436,6 +477,7 @@ TrialSnapshot Snapshot(TrialWorld& tw, double t) {
     si.mesh_path = c.mesh_path;
     s.hand_shapes.push_back(si);
   }
+  s.hand_visuals = HandVisuals(tw, s.hand_shapes);
   WalkContacts(tw, [&](const ContactRef& c) {
     if (const auto oc = OnObject(tw, c)) {
       SnapshotContact sc;

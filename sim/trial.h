@@ -121,13 +121,16 @@ struct TrialParams {
 /// Defaults with the scene's trial section (accelerations, tolerances, protocol) applied.
 TrialParams TrialParamsFromScene(const Scene& scene);
 
-/// A collision shape instance in the world, for snapshots.
+/// A collision or visual shape instance of the hand in the world, for snapshots.
 struct ShapeInstance {
   enum Type { kBox, kCylinder, kSphere, kMesh } type = kBox;
   Eigen::Vector3d dims = Eigen::Vector3d::Zero();  ///< box full size; cylinder (radius, length); sphere radius
   Eigen::Isometry3d X_W = Eigen::Isometry3d::Identity();
   int link = -1;          ///< URDF link index of the hand
   std::string mesh_path;  ///< kMesh only: the mesh file (dims = its scale)
+  /// visuals only: the URDF material's colour and name (UrdfGeometry::rgb); nullopt: the picture's hand colour
+  std::optional<Eigen::Vector3f> rgb;
+  std::string material;
 };
 
 /// A contact point on the target in a snapshot.
@@ -144,7 +147,10 @@ struct TrialSnapshot {
   double time_s = 0.0;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_WH = Eigen::Isometry3d::Identity();
-  std::vector<ShapeInstance> hand_shapes;
+  std::vector<ShapeInstance> hand_shapes;  ///< the hand's collision shapes (what Bullet collides)
+  /// the hand's visual shapes (URDF <visual>, what the pictures draw by default): links without a
+  /// visual contribute their collision shapes; frame-only links their visuals at their frame
+  std::vector<ShapeInstance> hand_visuals;
   std::vector<SnapshotContact> contacts;  ///< every contact point on the target
 };
 

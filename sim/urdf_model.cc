@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "base/error.h"
@@ -120,8 +121,34 @@ HandPinch ParsePinch(const TiXmlElement* e, const std::string& path, const Rows&
   return pinch;
 }
 
-// structural checks with line numbers (urdfdom reports none), and <graspsim>.
-HandDescription PreCheck(const std::string& xml, const std::string& path) {
+// the colour of each <visual> of a link, in file order
+struct VisualColour {
+  std::optional<Eigen::Vector3f> rgb;
+  std::string name;
+};
+using VisualColours = std::map<std::string, std::vector<VisualColour>>;
+
+// <color rgba="r g b a"> (components in [0, 1])
+// `who` names the material in messages
+Eigen::Vector3f ParseRgba(const TiXmlElement* c, const std::string& path, const std::string& who) {
+  const char* text = c->Attribute("rgba");
+  const auto words = Words(text);
+  std::vector<float> v;
+  for (const auto& word : words) {
+    std::istringstream in(word);
+    float x = 0.0f;
+    if (!(in >> x) || !in.eof() || !std::isfinite(x) || x < 0.0f || x > 1.0f) break;
+    v.push_back(x);
+  }
+  if (v.size() != 4 || words.size() != 4) {
+    throw InputError(At(path, c->Row()),
+                     who + " colour rgba='" + (text ? text : "") + "' is not four numbers in [0, 1]");
+  }
+  return Eigen::Vector3f(v[0], v[1], v[2]);
+}
+
+// structural checks with line numbers (urdfdom reports none), <graspsim>, and the visuals' colours.
+HandDescription PreCheck(const std::string& xml, const std::string& path, VisualColours& visual_colours) {
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
@@ -136,6 +163,17 @@ HandDescription PreCheck(const std::string& xml, const std::string& path) {
     if (!link_rows.emplace(name, l->Row()).second) {
       throw InputError(At(path, l->Row()), std::string("duplicate link '") + name + "'");
     }
+    // robot-level materials (a visual may name one) are read below; the visuals' own colours here
+    std::vector<VisualColour>& colours = visual_colours[name];
+    for (const TiXmlElement* v = l->FirstChildElement("visual"); v; v = v->NextSiblingElement("visual")) {
+      VisualColour vc;
+      if (const TiXmlElement* mat = v->FirstChildElement("material")) {
+        if (const char* n = mat->Attribute("name")) vc.name = n;
+        if (const TiXmlElement* c = mat->FirstChildElement("color"))
+          vc.rgb = ParseRgba(c, path, std::string("link '") + name + "' visual material");
+      }
+      colours.push_back(vc);
+    }
     if (const TiXmlElement* in = l->FirstChildElement("inertial")) {
       const TiXmlElement* m = in->FirstChildElement("mass");
       if (!m) throw InputError(At(path, in->Row()), std::string("link '") + name + "': <inertial> without <mass>");
@@ -144,6 +182,20 @@ HandDescription PreCheck(const std::string& xml, const std::string& path) {
         throw InputError(At(path, m->Row()), std::string("link '") + name + "' has mass " + m->Attribute("value") +
                                                  " kg (must be positive)");
       }
+    }
+  }
+  // a visual's material named only: the robot-level <material> of that name gives the colour
+  std::map<std::string, Eigen::Vector3f> named;
+  for (const TiXmlElement* m = robot->FirstChildElement("material"); m; m = m->NextSiblingElement("material")) {
+    const char* n = m->Attribute("name");
+    const TiXmlElement* c = m->FirstChildElement("color");
+    if (n && c) named[n] = ParseRgba(c, path, std::string("material '") + n + "'");
+  }
+  for (auto& [link, colours] : visual_colours) {
+    for (auto& vc : colours) {
+      if (vc.rgb || vc.name.empty()) continue;
+      const auto it = named.find(vc.name);
+      if (it != named.end()) vc.rgb = it->second;
     }
   }
   for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
@@ -205,6 +257,58 @@ HandDescription PreCheck(const std::string& xml, const std::string& path) {
   return hand;
 }
 
+// a <collision> or <visual> geometry; `what` names it in messages ("collision", "visual")
+UrdfGeometry ToGeometry(const urdf::Geometry& geometry, const urdf::Pose& origin, const std::string& path,
+                        const fs::path& dir, const std::string& link, const char* what) {
+  UrdfGeometry g;
+  g.X_LC = ToIso(origin);
+  switch (geometry.type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(geometry);
+      g.type = UrdfGeometry::kBox;
+      g.dims = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cy = static_cast<const urdf::Cylinder&>(geometry);
+      g.type = UrdfGeometry::kCylinder;
+      g.dims = Eigen::Vector3d(cy.radius, cy.length, 0.0);
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      g.type = UrdfGeometry::kSphere;
+      g.dims = Eigen::Vector3d(static_cast<const urdf::Sphere&>(geometry).radius, 0.0, 0.0);
+      break;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& me = static_cast<const urdf::Mesh&>(geometry);
+      g.type = UrdfGeometry::kMesh;
+      g.dims = Eigen::Vector3d(me.scale.x, me.scale.y, me.scale.z);
+      g.mesh_path = ResolveMesh(me.filename, dir);
+      std::error_code ec;
+      const fs::file_status st = fs::status(g.mesh_path, ec);
+      if (fs::is_directory(st)) {
+        throw InputError(
+            path, "link '" + link + "' " + what + " mesh '" + me.filename + "' is a directory (" + g.mesh_path + ")");
+      }
+      if (!fs::exists(st)) {
+        throw InputError(path, "link '" + link + "' " + what + " mesh '" + me.filename + "' not found (looked for " +
+                                   g.mesh_path + ")");
+      }
+      break;
+    }
+  }
+  // visuals also need a cylinder's length and a mesh's scale positive (collisions keep their older rule)
+  const bool visual = std::string(what) == "visual";
+  if (!(g.dims.allFinite()) || (g.type != UrdfGeometry::kMesh && g.dims.maxCoeff() <= 0.0) ||
+      (g.type == UrdfGeometry::kBox && g.dims.minCoeff() <= 0.0) ||
+      (visual && g.type == UrdfGeometry::kCylinder && g.dims.head<2>().minCoeff() <= 0.0) ||
+      (visual && g.type == UrdfGeometry::kMesh && g.dims.minCoeff() <= 0.0)) {
+    throw InputError(path, "link '" + link + "' has a " + what + " shape with non-positive size");
+  }
+  return g;
+}
+
 Eigen::Matrix3d InertiaMatrix(const urdf::Inertial& in) {
   Eigen::Matrix3d I;
   I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
@@ -227,7 +331,8 @@ int UrdfModel::JointIndex(const std::string& n) const {
 
 UrdfModel LoadUrdf(const std::string& path) {
   const std::string xml = ReadRegularFile(path, kMaxSceneInputBytes, "a URDF file");
-  HandDescription hand = PreCheck(xml, path);
+  VisualColours visual_colours;
+  HandDescription hand = PreCheck(xml, path, visual_colours);
 
   // urdfdom does the real parse; its console messages are silenced (ours are one line).
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
@@ -263,49 +368,19 @@ UrdfModel LoadUrdf(const std::string& path) {
     }
     for (const auto& c : l->collision_array) {
       if (!c || !c->geometry) continue;
-      UrdfGeometry g;
-      g.X_LC = ToIso(c->origin);
-      switch (c->geometry->type) {
-        case urdf::Geometry::BOX: {
-          const auto& b = static_cast<const urdf::Box&>(*c->geometry);
-          g.type = UrdfGeometry::kBox;
-          g.dims = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto& cy = static_cast<const urdf::Cylinder&>(*c->geometry);
-          g.type = UrdfGeometry::kCylinder;
-          g.dims = Eigen::Vector3d(cy.radius, cy.length, 0.0);
-          break;
-        }
-        case urdf::Geometry::SPHERE: {
-          g.type = UrdfGeometry::kSphere;
-          g.dims = Eigen::Vector3d(static_cast<const urdf::Sphere&>(*c->geometry).radius, 0.0, 0.0);
-          break;
-        }
-        case urdf::Geometry::MESH: {
-          const auto& me = static_cast<const urdf::Mesh&>(*c->geometry);
-          g.type = UrdfGeometry::kMesh;
-          g.dims = Eigen::Vector3d(me.scale.x, me.scale.y, me.scale.z);
-          g.mesh_path = ResolveMesh(me.filename, dir);
-          std::error_code ec;
-          const fs::file_status st = fs::status(g.mesh_path, ec);
-          if (fs::is_directory(st)) {
-            throw InputError(path, "link '" + link.name + "' collision mesh '" + me.filename + "' is a directory (" +
-                                       g.mesh_path + ")");
-          }
-          if (!fs::exists(st)) {
-            throw InputError(path, "link '" + link.name + "' collision mesh '" + me.filename +
-                                       "' not found (looked for " + g.mesh_path + ")");
-          }
-          break;
-        }
+      link.collisions.push_back(ToGeometry(*c->geometry, c->origin, path, dir, link.name, "collision"));
+    }
+    // visuals: colours from the XML (urdfdom resolves a named material only for the first visual)
+    const auto colours = visual_colours.find(link.name);
+    for (size_t k = 0; k < l->visual_array.size(); ++k) {
+      const auto& v = l->visual_array[k];
+      if (!v || !v->geometry) continue;
+      UrdfGeometry g = ToGeometry(*v->geometry, v->origin, path, dir, link.name, "visual");
+      if (colours != visual_colours.end() && k < colours->second.size()) {
+        g.rgb = colours->second[k].rgb;
+        g.material = colours->second[k].name;
       }
-      if (!(g.dims.allFinite()) || (g.type != UrdfGeometry::kMesh && g.dims.maxCoeff() <= 0.0) ||
-          (g.type == UrdfGeometry::kBox && g.dims.minCoeff() <= 0.0)) {
-        throw InputError(path, "link '" + link.name + "' has a collision shape with non-positive size");
-      }
-      link.collisions.push_back(g);
+      link.visuals.push_back(g);
     }
     const int link_index = static_cast<int>(model.links.size());
     model.links.push_back(link);

@@ -1,9 +1,11 @@
 #pragma once
 /// URDF parsed into a plain model (urdfdom underneath): links, joints, frames,
-/// inertias, collision geometry, mimic couplings, and graspsim's optional
-/// <graspsim> hand description. No Bullet or urdfdom types appear here.
-/// Frames: L = a URDF link frame, I = its inertial frame, C = a collision frame.
+/// inertias, collision and visual geometry, mimic couplings, and graspsim's
+/// optional <graspsim> hand description. No Bullet or urdfdom types appear here.
+/// Frames: L = a URDF link frame, I = its inertial frame, C = a collision (or
+/// visual) geometry frame.
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,7 +17,11 @@ struct UrdfGeometry {
   /// box: full size (x, y, z); cylinder: (radius, length along z, 0); sphere: (radius, 0, 0); mesh: scale
   Eigen::Vector3d dims = Eigen::Vector3d::Zero();
   std::string mesh_path;  ///< resolved absolute or working-directory path (meshes only)
-  Eigen::Isometry3d X_LC = Eigen::Isometry3d::Identity();  ///< collision frame in the link frame
+  Eigen::Isometry3d X_LC = Eigen::Isometry3d::Identity();  ///< geometry (collision or visual) frame in the link frame
+  /// visuals only: the <material>'s <color> (rgb, alpha dropped), inline or from a named robot-level
+  /// <material>; nullopt when the visual gives none (drawn in the picture's hand colour)
+  std::optional<Eigen::Vector3f> rgb;
+  std::string material;  ///< visuals only: the material's name ("" without one)
 };
 
 struct UrdfLink {
@@ -25,6 +31,9 @@ struct UrdfLink {
   Eigen::Isometry3d X_LI = Eigen::Isometry3d::Identity();  ///< inertial frame (COM) in the link frame
   Eigen::Matrix3d inertia_I = Eigen::Matrix3d::Zero();     ///< kg·m² about the COM, axes of I
   std::vector<UrdfGeometry> collisions;
+  /// what pictures draw (<visual> elements, in file order); physics never reads them. Empty: the link
+  /// is drawn with its collisions (urdf/README.md, "Visual geometry")
+  std::vector<UrdfGeometry> visuals;
   int parent_joint = -1;          ///< index into UrdfModel::joints, -1 for the root
   std::vector<int> child_joints;  ///< in joint-name order
 };
@@ -94,7 +103,8 @@ struct UrdfModel {
 
 /// Parses a URDF file. Throws InputError naming the file (and line where
 /// known) for malformed XML, a joint naming a missing link, a link with zero
-/// or negative mass or non-positive-definite inertia, a missing mesh file,
+/// or negative mass or non-positive-definite inertia, a missing mesh file or a
+/// non-positive size of a collision or visual shape (one line naming the link),
 /// unsupported joint types (floating, planar), or a malformed <graspsim> block.
 UrdfModel LoadUrdf(const std::string& path);
 

@@ -72,10 +72,77 @@ def pinch_pose(width):
 out = []
 def w(s): out.append(s)
 
+# ---- visual geometry (urdf/README.md, "Visual geometry"): what the pictures draw; physics never sees it.
+# Every shape lies inside the link's collision box (or, at a joint, inside the hull of the two boxes that
+# meet there), so a picture never shows the hand reaching where its collision shapes do not.
+SKIN_RGBA = None  # no <material>: drawn in the picture's hand colour
+PAD_RGBA = "0.32 0.55 0.78 1"  # the contact pads: the collision box faces that touch (+z of each digit)
+PAD_T = 0.003  # pad thickness, flush with the collision box's pad face
+PALM_R = 0.008  # palm edge radius
+THENAR_R = 0.0105  # the sphere at the thumb's MCP joint
+
+def visual(geom, xyz=(0, 0, 0), rpy=(0, 0, 0), rgba=SKIN_RGBA, material="pads"):
+    o = '<origin xyz="%.6g %.6g %.6g" rpy="%.6g %.6g %.6g"/>' % (tuple(xyz) + tuple(rpy))
+    mat = f'<material name="{material}"><color rgba="{rgba}"/></material>' if rgba else ""
+    return f'    <visual>{o}<geometry>{geom}</geometry>{mat}</visual>'
+
+def cyl_x(r, x0, x1, y=0.0, z=0.0):  # a cylinder along x from x0 to x1
+    return visual(f'<cylinder radius="{r:.6g}" length="{x1 - x0:.6g}"/>', ((x0 + x1) / 2, y, z), (0, math.pi / 2, 0))
+
+def sphere(r, xyz):
+    return visual(f'<sphere radius="{r:.6g}"/>', xyz)
+
+def phalanx_visuals(length, width, sign, tip):
+    # a digit's phalanx along sign*x from its joint (x = 0) to x = sign*length, section width (y) x PAD (z):
+    # rounded sides (one cylinder of radius PAD/2, or two side by side for a wider digit), a sphere at the
+    # far joint, or a rounded fingertip that ends where the box ends, and the pad on +z, flush with the
+    # box's pad face and running to the box's end at the tip (the pinch touches with the tip's pad edge)
+    r = PAD / 2
+    ys = [0.0] if width <= PAD + 1e-9 else [-(width - PAD) / 2, (width - PAD) / 2]
+    end = length - r if tip else length
+    v = []
+    for y in ys:
+        v.append(cyl_x(r, 0.0, sign * end, y) if sign > 0 else cyl_x(r, sign * end, 0.0, y))
+        v.append(sphere(r, (sign * end, y, 0)))
+    x0, x1 = 0.001, length - (0.0 if tip else 0.001)
+    cx = sign * (x0 + x1) / 2
+    v.append(visual('<box size="%.6g %.6g %.6g"/>' % (x1 - x0, width - 0.002, PAD_T), (cx, 0, r - PAD_T / 2),
+                    rgba=PAD_RGBA))
+    return v
+
+def palm_visuals(size, center=(0.0, 0.0, 0.0)):
+    # a box with rounded edges and corners (radius PALM_R): three crossed boxes, a cylinder along each
+    # of the 12 edges and a sphere at each of the 8 corners, all inside the palm box
+    X, Y, Z = size
+    r = PALM_R
+    cx, cy, cz = center
+    v = [visual('<box size="%.6g %.6g %.6g"/>' % (X, Y - 2 * r, Z - 2 * r), center),
+         visual('<box size="%.6g %.6g %.6g"/>' % (X - 2 * r, Y, Z - 2 * r), center),
+         visual('<box size="%.6g %.6g %.6g"/>' % (X - 2 * r, Y - 2 * r, Z), center)]
+    hx, hy, hz = X / 2 - r, Y / 2 - r, Z / 2 - r
+    for sy in (-1, 1):
+        for sz in (-1, 1):
+            v.append(visual(f'<cylinder radius="{r:.6g}" length="{2 * hx:.6g}"/>', (cx, cy + sy * hy, cz + sz * hz),
+                            (0, math.pi / 2, 0)))
+    for sx in (-1, 1):
+        for sz in (-1, 1):
+            v.append(visual(f'<cylinder radius="{r:.6g}" length="{2 * hy:.6g}"/>', (cx + sx * hx, cy, cz + sz * hz),
+                            (math.pi / 2, 0, 0)))
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            v.append(visual(f'<cylinder radius="{r:.6g}" length="{2 * hz:.6g}"/>', (cx + sx * hx, cy + sy * hy, cz)))
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            for sz in (-1, 1):
+                v.append(sphere(r, (cx + sx * hx, cy + sy * hy, cz + sz * hz)))
+    return v
+
+
 def box_inertia(m, x, y, z):
     return (m / 12 * (y * y + z * z), m / 12 * (x * x + z * z), m / 12 * (x * x + y * y))
 
-def link_box(name, size, xyz, visual_rgba="0.8 0.7 0.6 1"):
+def link_box(name, size, xyz, visuals=None):
+    # visuals: the link's <visual> lines (VISUALS below); the collision box and the inertia are the physics
     m = DENSITY * size[0] * size[1] * size[2]
     ixx, iyy, izz = box_inertia(m, *size)
     o = "%.6g %.6g %.6g" % xyz
@@ -83,18 +150,20 @@ def link_box(name, size, xyz, visual_rgba="0.8 0.7 0.6 1"):
     w(f'  <link name="{name}">')
     w(f'    <inertial><origin xyz="{o}" rpy="0 0 0"/><mass value="{m:.6g}"/>'
       f'<inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/></inertial>')
-    w(f'    <visual><origin xyz="{o}" rpy="0 0 0"/><geometry><box size="{s}"/></geometry></visual>')
+    for v in visuals if visuals is not None else [visual(f'<box size="{s}"/>', xyz)]:
+        w(v)
     w(f'    <collision><origin xyz="{o}" rpy="0 0 0"/><geometry><box size="{s}"/></geometry></collision>')
     w('  </link>')
     return m
 
 def link_knuckle(name):
-    m, r = 0.005, 0.006
+    m, r = 0.005, 0.006  # r: the sphere the inertia is computed from (the knuckle has no collision shape)
     i = 0.4 * m * r * r
     w(f'  <link name="{name}">')
     w(f'    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="{m}"/>'
       f'<inertia ixx="{i:.6g}" ixy="0" ixz="0" iyy="{i:.6g}" iyz="0" izz="{i:.6g}"/></inertial>')
-    w(f'    <visual><geometry><sphere radius="{r}"/></geometry></visual>')
+    w('    <!-- visual: the MCP knuckle, as thick as the finger -->')
+    w(visual(f'<sphere radius="{PAD / 2:.6g}"/>'))
     w('  </link>')
     return m
 
@@ -126,7 +195,7 @@ for width in PINCH_WIDTHS:
     w(f'      <pose width_m="{width:.3f}" q="' + " ".join("%.4f" % v for v in pinch_pose(width)) + '"/>')
 w('    </pinch>')
 w('  </graspsim>')
-total = link_box("palm", PALM, (0, 0, 0), "0.6 0.6 0.65 1")
+total = link_box("palm", PALM, (0, 0, 0), palm_visuals(PALM))
 w('  <!-- grasp frame G: where thumb and finger pads meet when closing (frame only, no mass) -->')
 w('  <link name="grasp_frame"/>')
 w('  <joint name="grasp_frame_fixed" type="fixed"><parent link="palm"/><child link="grasp_frame"/>'
@@ -138,19 +207,24 @@ w('  <joint name="pinch_frame_fixed" type="fixed"><parent link="palm"/><child li
 for name, y, lp, lm, ld in FINGERS:
     total += link_knuckle(f"{name}_knuckle")
     joint(f"{name}_abduction", "revolute", "palm", f"{name}_knuckle", (MCP_X, y, 0), (0, 0, 1), -0.25, 0.25, 0.3)
-    total += link_box(f"{name}_proximal", (lp, PAD, PAD), (lp / 2, 0, 0))
+    total += link_box(f"{name}_proximal", (lp, PAD, PAD), (lp / 2, 0, 0), phalanx_visuals(lp, PAD, 1, False))
     joint(f"{name}_mcp_flex", "revolute", f"{name}_knuckle", f"{name}_proximal", (0, 0, 0), (0, -1, 0), 0.0, 2.0, 0.6)
-    total += link_box(f"{name}_middle", (lm, PAD, PAD), (lm / 2, 0, 0))
+    total += link_box(f"{name}_middle", (lm, PAD, PAD), (lm / 2, 0, 0), phalanx_visuals(lm, PAD, 1, False))
     joint(f"{name}_pip_flex", "revolute", f"{name}_proximal", f"{name}_middle", (lp, 0, 0), (0, -1, 0), 0.0, 1.8, 0.4)
-    total += link_box(f"{name}_distal", (ld, PAD, PAD), (ld / 2, 0, 0))
+    total += link_box(f"{name}_distal", (ld, PAD, PAD), (ld / 2, 0, 0), phalanx_visuals(ld, PAD, 1, True))
     joint(f"{name}_dip_flex", "revolute", f"{name}_middle", f"{name}_distal", (lm, 0, 0), (0, -1, 0), 0.0, 1.4, 0.3,
           mimic=(f"{name}_pip_flex", 0.7))
 t = THUMB
-total += link_box("thumb_metacarpal", (t["metacarpal"], t["width"], PAD), (-t["metacarpal"] / 2, 0, -0.004))
+# the thumb's base: its metacarpal lies inside the palm; a sphere at its MCP joint, where it leaves the palm,
+# is the thenar bulge
+total += link_box("thumb_metacarpal", (t["metacarpal"], t["width"], PAD), (-t["metacarpal"] / 2, 0, -0.004),
+                  [sphere(THENAR_R, (-t["metacarpal"], 0, 0))])
 joint("thumb_opposition", "revolute", "palm", "thumb_metacarpal", (t["opp_x"], 0, 0), (1, 0, 0), -0.6, 0.6, 1.5)
-total += link_box("thumb_proximal", (t["proximal"], t["width"], PAD), (-t["proximal"] / 2, 0, 0))
+total += link_box("thumb_proximal", (t["proximal"], t["width"], PAD), (-t["proximal"] / 2, 0, 0),
+                  phalanx_visuals(t["proximal"], t["width"], -1, False))
 joint("thumb_mcp_flex", "revolute", "thumb_metacarpal", "thumb_proximal", (-t["metacarpal"], 0, 0), (0, 1, 0), 0.0, 2.0, 2.0)
-total += link_box("thumb_distal", (t["distal"], t["width"], PAD), (-t["distal"] / 2, 0, 0))
+total += link_box("thumb_distal", (t["distal"], t["width"], PAD), (-t["distal"] / 2, 0, 0),
+                  phalanx_visuals(t["distal"], t["width"], -1, True))
 joint("thumb_ip_flex", "revolute", "thumb_proximal", "thumb_distal", (-t["proximal"], 0, 0), (0, 1, 0), 0.0, 1.6, 1.2)
 w('</robot>')
 open("nuaa_hand.urdf", "w").write("\n".join(out) + "\n")

@@ -34,7 +34,29 @@
   </graspsim>
   <link name="palm">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.334688"/><inertia ixx="0.000218941" ixy="0" ixz="0" iyy="0.000324926" iyz="0" izz="0.000509004"/></inertial>
-    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.105 0.085 0.025"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.105 0.069 0.009"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.089 0.085 0.009"/></geometry></visual>
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.089 0.069 0.025"/></geometry></visual>
+    <visual><origin xyz="0 -0.0345 -0.0045" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.089"/></geometry></visual>
+    <visual><origin xyz="0 -0.0345 0.0045" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.089"/></geometry></visual>
+    <visual><origin xyz="0 0.0345 -0.0045" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.089"/></geometry></visual>
+    <visual><origin xyz="0 0.0345 0.0045" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.089"/></geometry></visual>
+    <visual><origin xyz="-0.0445 0 -0.0045" rpy="1.5708 0 0"/><geometry><cylinder radius="0.008" length="0.069"/></geometry></visual>
+    <visual><origin xyz="-0.0445 0 0.0045" rpy="1.5708 0 0"/><geometry><cylinder radius="0.008" length="0.069"/></geometry></visual>
+    <visual><origin xyz="0.0445 0 -0.0045" rpy="1.5708 0 0"/><geometry><cylinder radius="0.008" length="0.069"/></geometry></visual>
+    <visual><origin xyz="0.0445 0 0.0045" rpy="1.5708 0 0"/><geometry><cylinder radius="0.008" length="0.069"/></geometry></visual>
+    <visual><origin xyz="-0.0445 -0.0345 0" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.009"/></geometry></visual>
+    <visual><origin xyz="-0.0445 0.0345 0" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.009"/></geometry></visual>
+    <visual><origin xyz="0.0445 -0.0345 0" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.009"/></geometry></visual>
+    <visual><origin xyz="0.0445 0.0345 0" rpy="0 0 0"/><geometry><cylinder radius="0.008" length="0.009"/></geometry></visual>
+    <visual><origin xyz="-0.0445 -0.0345 -0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="-0.0445 -0.0345 0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="-0.0445 0.0345 -0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="-0.0445 0.0345 0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0445 -0.0345 -0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0445 -0.0345 0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0445 0.0345 -0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0445 0.0345 0.0045" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.105 0.085 0.025"/></geometry></collision>
   </link>
   <!-- grasp frame G: where thumb and finger pads meet when closing (frame only, no mass) -->
@@ -45,7 +67,8 @@
   <joint name="pinch_frame_fixed" type="fixed"><parent link="palm"/><child link="pinch_frame"/><origin xyz="0 0 0.05" rpy="3.1415926535897931 0 0"/></joint>
   <link name="index_knuckle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.005"/><inertia ixx="7.2e-08" ixy="0" ixz="0" iyy="7.2e-08" iyz="0" izz="7.2e-08"/></inertial>
-    <visual><geometry><sphere radius="0.006"/></geometry></visual>
+    <!-- visual: the MCP knuckle, as thick as the finger -->
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
   </link>
   <joint name="index_abduction" type="revolute">
     <parent link="palm"/><child link="index_knuckle"/>
@@ -56,7 +79,9 @@
   </joint>
   <link name="index_proximal">
     <inertial><origin xyz="0.0225 0 0" rpy="0 0 0"/><mass value="0.01728"/><inertia ixx="7.3728e-07" ixy="0" ixz="0" iyy="3.28464e-06" iyz="0" izz="3.28464e-06"/></inertial>
-    <visual><origin xyz="0.0225 0 0" rpy="0 0 0"/><geometry><box size="0.045 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.0225 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.045"/></geometry></visual>
+    <visual><origin xyz="0.045 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0225 0 0.0065" rpy="0 0 0"/><geometry><box size="0.043 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.0225 0 0" rpy="0 0 0"/><geometry><box size="0.045 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="index_mcp_flex" type="revolute">
@@ -68,7 +93,9 @@
   </joint>
   <link name="index_middle">
     <inertial><origin xyz="0.013 0 0" rpy="0 0 0"/><mass value="0.009984"/><inertia ixx="4.25984e-07" ixy="0" ixz="0" iyy="7.75424e-07" iyz="0" izz="7.75424e-07"/></inertial>
-    <visual><origin xyz="0.013 0 0" rpy="0 0 0"/><geometry><box size="0.026 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.013 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.026"/></geometry></visual>
+    <visual><origin xyz="0.026 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.013 0 0.0065" rpy="0 0 0"/><geometry><box size="0.024 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.013 0 0" rpy="0 0 0"/><geometry><box size="0.026 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="index_pip_flex" type="revolute">
@@ -80,7 +107,9 @@
   </joint>
   <link name="index_distal">
     <inertial><origin xyz="0.01 0 0" rpy="0 0 0"/><mass value="0.00768"/><inertia ixx="3.2768e-07" ixy="0" ixz="0" iyy="4.1984e-07" iyz="0" izz="4.1984e-07"/></inertial>
-    <visual><origin xyz="0.01 0 0" rpy="0 0 0"/><geometry><box size="0.02 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.006 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.012"/></geometry></visual>
+    <visual><origin xyz="0.012 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0105 0 0.0065" rpy="0 0 0"/><geometry><box size="0.019 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.01 0 0" rpy="0 0 0"/><geometry><box size="0.02 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="index_dip_flex" type="revolute">
@@ -93,7 +122,8 @@
   </joint>
   <link name="middle_knuckle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.005"/><inertia ixx="7.2e-08" ixy="0" ixz="0" iyy="7.2e-08" iyz="0" izz="7.2e-08"/></inertial>
-    <visual><geometry><sphere radius="0.006"/></geometry></visual>
+    <!-- visual: the MCP knuckle, as thick as the finger -->
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
   </link>
   <joint name="middle_abduction" type="revolute">
     <parent link="palm"/><child link="middle_knuckle"/>
@@ -104,7 +134,9 @@
   </joint>
   <link name="middle_proximal">
     <inertial><origin xyz="0.024 0 0" rpy="0 0 0"/><mass value="0.018432"/><inertia ixx="7.86432e-07" ixy="0" ixz="0" iyy="3.93216e-06" iyz="0" izz="3.93216e-06"/></inertial>
-    <visual><origin xyz="0.024 0 0" rpy="0 0 0"/><geometry><box size="0.048 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.024 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.048"/></geometry></visual>
+    <visual><origin xyz="0.048 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.024 0 0.0065" rpy="0 0 0"/><geometry><box size="0.046 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.024 0 0" rpy="0 0 0"/><geometry><box size="0.048 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="middle_mcp_flex" type="revolute">
@@ -116,7 +148,9 @@
   </joint>
   <link name="middle_middle">
     <inertial><origin xyz="0.014 0 0" rpy="0 0 0"/><mass value="0.010752"/><inertia ixx="4.58752e-07" ixy="0" ixz="0" iyy="9.3184e-07" iyz="0" izz="9.3184e-07"/></inertial>
-    <visual><origin xyz="0.014 0 0" rpy="0 0 0"/><geometry><box size="0.028 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.014 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.028"/></geometry></visual>
+    <visual><origin xyz="0.028 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.014 0 0.0065" rpy="0 0 0"/><geometry><box size="0.026 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.014 0 0" rpy="0 0 0"/><geometry><box size="0.028 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="middle_pip_flex" type="revolute">
@@ -128,7 +162,9 @@
   </joint>
   <link name="middle_distal">
     <inertial><origin xyz="0.0105 0 0" rpy="0 0 0"/><mass value="0.008064"/><inertia ixx="3.44064e-07" ixy="0" ixz="0" iyy="4.68384e-07" iyz="0" izz="4.68384e-07"/></inertial>
-    <visual><origin xyz="0.0105 0 0" rpy="0 0 0"/><geometry><box size="0.021 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.0065 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.013"/></geometry></visual>
+    <visual><origin xyz="0.013 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.011 0 0.0065" rpy="0 0 0"/><geometry><box size="0.02 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.0105 0 0" rpy="0 0 0"/><geometry><box size="0.021 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="middle_dip_flex" type="revolute">
@@ -141,7 +177,8 @@
   </joint>
   <link name="ring_knuckle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.005"/><inertia ixx="7.2e-08" ixy="0" ixz="0" iyy="7.2e-08" iyz="0" izz="7.2e-08"/></inertial>
-    <visual><geometry><sphere radius="0.006"/></geometry></visual>
+    <!-- visual: the MCP knuckle, as thick as the finger -->
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
   </link>
   <joint name="ring_abduction" type="revolute">
     <parent link="palm"/><child link="ring_knuckle"/>
@@ -152,7 +189,9 @@
   </joint>
   <link name="ring_proximal">
     <inertial><origin xyz="0.0225 0 0" rpy="0 0 0"/><mass value="0.01728"/><inertia ixx="7.3728e-07" ixy="0" ixz="0" iyy="3.28464e-06" iyz="0" izz="3.28464e-06"/></inertial>
-    <visual><origin xyz="0.0225 0 0" rpy="0 0 0"/><geometry><box size="0.045 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.0225 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.045"/></geometry></visual>
+    <visual><origin xyz="0.045 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0225 0 0.0065" rpy="0 0 0"/><geometry><box size="0.043 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.0225 0 0" rpy="0 0 0"/><geometry><box size="0.045 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="ring_mcp_flex" type="revolute">
@@ -164,7 +203,9 @@
   </joint>
   <link name="ring_middle">
     <inertial><origin xyz="0.0135 0 0" rpy="0 0 0"/><mass value="0.010368"/><inertia ixx="4.42368e-07" ixy="0" ixz="0" iyy="8.5104e-07" iyz="0" izz="8.5104e-07"/></inertial>
-    <visual><origin xyz="0.0135 0 0" rpy="0 0 0"/><geometry><box size="0.027 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.0135 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.027"/></geometry></visual>
+    <visual><origin xyz="0.027 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0135 0 0.0065" rpy="0 0 0"/><geometry><box size="0.025 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.0135 0 0" rpy="0 0 0"/><geometry><box size="0.027 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="ring_pip_flex" type="revolute">
@@ -176,7 +217,9 @@
   </joint>
   <link name="ring_distal">
     <inertial><origin xyz="0.01 0 0" rpy="0 0 0"/><mass value="0.00768"/><inertia ixx="3.2768e-07" ixy="0" ixz="0" iyy="4.1984e-07" iyz="0" izz="4.1984e-07"/></inertial>
-    <visual><origin xyz="0.01 0 0" rpy="0 0 0"/><geometry><box size="0.02 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.006 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.012"/></geometry></visual>
+    <visual><origin xyz="0.012 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0105 0 0.0065" rpy="0 0 0"/><geometry><box size="0.019 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.01 0 0" rpy="0 0 0"/><geometry><box size="0.02 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="ring_dip_flex" type="revolute">
@@ -189,7 +232,8 @@
   </joint>
   <link name="little_knuckle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.005"/><inertia ixx="7.2e-08" ixy="0" ixz="0" iyy="7.2e-08" iyz="0" izz="7.2e-08"/></inertial>
-    <visual><geometry><sphere radius="0.006"/></geometry></visual>
+    <!-- visual: the MCP knuckle, as thick as the finger -->
+    <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
   </link>
   <joint name="little_abduction" type="revolute">
     <parent link="palm"/><child link="little_knuckle"/>
@@ -200,7 +244,9 @@
   </joint>
   <link name="little_proximal">
     <inertial><origin xyz="0.018 0 0" rpy="0 0 0"/><mass value="0.013824"/><inertia ixx="5.89824e-07" ixy="0" ixz="0" iyy="1.7879e-06" iyz="0" izz="1.7879e-06"/></inertial>
-    <visual><origin xyz="0.018 0 0" rpy="0 0 0"/><geometry><box size="0.036 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.018 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.036"/></geometry></visual>
+    <visual><origin xyz="0.036 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.018 0 0.0065" rpy="0 0 0"/><geometry><box size="0.034 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.018 0 0" rpy="0 0 0"/><geometry><box size="0.036 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="little_mcp_flex" type="revolute">
@@ -212,7 +258,9 @@
   </joint>
   <link name="little_middle">
     <inertial><origin xyz="0.0105 0 0" rpy="0 0 0"/><mass value="0.008064"/><inertia ixx="3.44064e-07" ixy="0" ixz="0" iyy="4.68384e-07" iyz="0" izz="4.68384e-07"/></inertial>
-    <visual><origin xyz="0.0105 0 0" rpy="0 0 0"/><geometry><box size="0.021 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.0105 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.021"/></geometry></visual>
+    <visual><origin xyz="0.021 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0105 0 0.0065" rpy="0 0 0"/><geometry><box size="0.019 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.0105 0 0" rpy="0 0 0"/><geometry><box size="0.021 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="little_pip_flex" type="revolute">
@@ -224,7 +272,9 @@
   </joint>
   <link name="little_distal">
     <inertial><origin xyz="0.009 0 0" rpy="0 0 0"/><mass value="0.006912"/><inertia ixx="2.94912e-07" ixy="0" ixz="0" iyy="3.3408e-07" iyz="0" izz="3.3408e-07"/></inertial>
-    <visual><origin xyz="0.009 0 0" rpy="0 0 0"/><geometry><box size="0.018 0.016 0.016"/></geometry></visual>
+    <visual><origin xyz="0.005 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.01"/></geometry></visual>
+    <visual><origin xyz="0.01 0 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="0.0095 0 0.0065" rpy="0 0 0"/><geometry><box size="0.017 0.014 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="0.009 0 0" rpy="0 0 0"/><geometry><box size="0.018 0.016 0.016"/></geometry></collision>
   </link>
   <joint name="little_dip_flex" type="revolute">
@@ -237,7 +287,7 @@
   </joint>
   <link name="thumb_metacarpal">
     <inertial><origin xyz="-0.0115 0 -0.004" rpy="0 0 0"/><mass value="0.01104"/><inertia ixx="6.0352e-07" ixy="0" ixz="0" iyy="7.222e-07" iyz="0" izz="8.5468e-07"/></inertial>
-    <visual><origin xyz="-0.0115 0 -0.004" rpy="0 0 0"/><geometry><box size="0.023 0.02 0.016"/></geometry></visual>
+    <visual><origin xyz="-0.023 0 0" rpy="0 0 0"/><geometry><sphere radius="0.0105"/></geometry></visual>
     <collision><origin xyz="-0.0115 0 -0.004" rpy="0 0 0"/><geometry><box size="0.023 0.02 0.016"/></geometry></collision>
   </link>
   <joint name="thumb_opposition" type="revolute">
@@ -249,7 +299,11 @@
   </joint>
   <link name="thumb_proximal">
     <inertial><origin xyz="-0.0225 0 0" rpy="0 0 0"/><mass value="0.0216"/><inertia ixx="1.1808e-06" ixy="0" ixz="0" iyy="4.1058e-06" iyz="0" izz="4.365e-06"/></inertial>
-    <visual><origin xyz="-0.0225 0 0" rpy="0 0 0"/><geometry><box size="0.045 0.02 0.016"/></geometry></visual>
+    <visual><origin xyz="-0.0225 -0.002 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.045"/></geometry></visual>
+    <visual><origin xyz="-0.045 -0.002 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="-0.0225 0.002 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.045"/></geometry></visual>
+    <visual><origin xyz="-0.045 0.002 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="-0.0225 0 0.0065" rpy="0 0 0"/><geometry><box size="0.043 0.018 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="-0.0225 0 0" rpy="0 0 0"/><geometry><box size="0.045 0.02 0.016"/></geometry></collision>
   </link>
   <joint name="thumb_mcp_flex" type="revolute">
@@ -261,7 +315,11 @@
   </joint>
   <link name="thumb_distal">
     <inertial><origin xyz="-0.0175 0 0" rpy="0 0 0"/><mass value="0.0168"/><inertia ixx="9.184e-07" ixy="0" ixz="0" iyy="2.0734e-06" iyz="0" izz="2.275e-06"/></inertial>
-    <visual><origin xyz="-0.0175 0 0" rpy="0 0 0"/><geometry><box size="0.035 0.02 0.016"/></geometry></visual>
+    <visual><origin xyz="-0.0135 -0.002 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.027"/></geometry></visual>
+    <visual><origin xyz="-0.027 -0.002 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="-0.0135 0.002 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.008" length="0.027"/></geometry></visual>
+    <visual><origin xyz="-0.027 0.002 0" rpy="0 0 0"/><geometry><sphere radius="0.008"/></geometry></visual>
+    <visual><origin xyz="-0.018 0 0.0065" rpy="0 0 0"/><geometry><box size="0.034 0.018 0.003"/></geometry><material name="pads"><color rgba="0.32 0.55 0.78 1"/></material></visual>
     <collision><origin xyz="-0.0175 0 0" rpy="0 0 0"/><geometry><box size="0.035 0.02 0.016"/></geometry></collision>
   </link>
   <joint name="thumb_ip_flex" type="revolute">

@@ -79,6 +79,14 @@ struct Snapshotter {
   }
 };
 
+// the hand's rows of a legend: its colour, and each material colour of its visuals ("hand pads")
+void AddHandLegend(std::vector<sim::LegendEntry>& legend, const std::vector<sim::ShapeInstance>& shapes,
+                   sim::HandGeometry geometry) {
+  legend.push_back(Entry(kHand, geometry == sim::HandGeometry::kCollision ? "hand (collision shapes)" : "hand"));
+  for (const auto& [name, rgb] : sim::HandMaterials(shapes))
+    legend.push_back(Entry(rgb, name.empty() ? "hand (material)" : "hand " + name));
+}
+
 // a view direction that is not parallel to `up`
 Eigen::Vector3d SafeView(Eigen::Vector3d d, const Eigen::Vector3d& up) {
   d.normalize();
@@ -215,12 +223,14 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
           std::make_tuple(&shown->after_disturb, "hand_disturbed", "after disturbance")}) {
       if (!snapshot->valid) continue;
       snap.renderer.AddMesh(world.target().mesh_O, snapshot->X_WO, kObject);
-      sim::AddHandShapes(snap.renderer, snapshot->hand_shapes, kHand);
+      const auto& hand_shapes = sim::HandShapesOf(*snapshot, sp.hand_geometry);
+      sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
       Labels text;
       text.style = style;
       text.title = title(name, std::string(phase) + ", t " + Fixed(snapshot->time_s, 3) + " s, " + which);
       text.lines = {trial_line};
-      text.legend = {Entry(kObject, "object (" + world.scene().target().name + ")"), Entry(kHand, "hand")};
+      text.legend = {Entry(kObject, "object (" + world.scene().target().name + ")")};
+      AddHandLegend(text.legend, hand_shapes, sp.hand_geometry);
       pics[name] = snap.Save(out_dir, std::string(name) + ".png", view, Eigen::Vector3d::UnitZ(), text);
     }
   }
@@ -230,7 +240,9 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
     sim::AddSceneToRenderer(snap.renderer, world, scene_colours);
     snap.renderer.AddSphere(X_WS.translation(), 0.03, kSensor);
     snap.renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, kSensor);
-    if (hand_in_scene) sim::AddHandShapes(snap.renderer, shown->after_close.hand_shapes, kHand);
+    static const sim::TrialSnapshot kNoHand;
+    const auto& hand_shapes = sim::HandShapesOf(shown ? shown->after_close : kNoHand, sp.hand_geometry);
+    if (hand_in_scene) sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
     Eigen::AlignedBox3d box = CloudBounds(model_O, X_WO_true);
     box.extend(X_WS.translation());
     Labels text;
@@ -242,7 +254,7 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
     if (world.scene().objects.size() > 1) text.legend.push_back(Entry(scene_colours.object_rgb, "other objects"));
     if (!world.scene().obstacles.empty()) text.legend.push_back(Entry(scene_colours.obstacle_rgb, "obstacles"));
     text.legend.push_back(Entry(kSensor, "work sensor, arrow: view axis"));
-    if (hand_in_scene) text.legend.push_back(Entry(kHand, "hand"));
+    if (hand_in_scene) AddHandLegend(text.legend, hand_shapes, sp.hand_geometry);
     pics["scene"] = snap.Save(out_dir, "scene.png", SafeView({0.55, 0.9, -0.5}, Eigen::Vector3d::UnitZ()),
                               Eigen::Vector3d::UnitZ(), text, &box);
   }

@@ -7,6 +7,7 @@
 #include "pipeline/align.h"
 #include "pipeline/plan.h"
 #include "pipeline/simulate.h"
+#include "sim/scene_render.h"
 #include "sim/world_model.h"
 
 namespace graspsim::pipeline {
@@ -19,6 +20,9 @@ struct SnapshotParams {
   /// (docs/outputs.md, "Pictures"). With labels the camera frames the items a little smaller and
   /// lower, to leave room for the title bar.
   bool labels = true;
+  /// What the hand pictures draw of the hand: its URDF visuals (default) or its collision shapes
+  /// (`--hand-geometry`; docs/outputs.md, "Pictures")
+  sim::HandGeometry hand_geometry = sim::HandGeometry::kVisual;
 };
 
 /// What the pictures show; null members are skipped.
