@@ -394,7 +394,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   si.view_S = &extracted.segment.object;
   si.align = align ? &*align : nullptr;
   si.plan = plan ? &*plan : nullptr;
-  const SnapshotParams snapshot_size{o.image_width, o.image_height};
+  const SnapshotParams snapshot_size{o.image_width, o.image_height, true, o.hand_geometry};
   nlohmann::json pics = nlohmann::json::object();
   double snapshot_seconds = 0.0;
   if (o.snapshots) {

@@ -15,6 +15,7 @@
 #include "base/diagnostics.h"
 
 #include "pipeline/align.h"
+#include "sim/scene_render.h"
 
 namespace graspsim::pipeline {
 
@@ -29,6 +30,8 @@ struct RunOptions {
   int image_width = 1280;  ///< snapshot size, pixels
   int image_height = 960;
   bool snapshots = true;
+  /// what the hand pictures draw of the hand: its URDF visuals or its collision shapes
+  sim::HandGeometry hand_geometry = sim::HandGeometry::kVisual;
   bool margin = false;  ///< holding margin of the held grasps (slower)
   /// perturbed repeats per grasp (docs/robustness.md), 1..sim::kMaxRobustnessSamples; 0: the scene's
   /// trial.robustness (off when the scene has none)
