@@ -8,6 +8,7 @@
 #include "base/io.h"
 #include "pipeline/run.h"
 #include "sim/robustness.h"
+#include "sim/scene_render.h"
 
 namespace graspsim::app {
 
@@ -29,6 +30,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     CacheOption cache;
     bool no_snapshots = false;
     bool no_wall_time = false;
+    std::string hand_geometry = "visual";
   };
   auto o = std::make_shared<Options>();
   auto* sub = app.add_subcommand("run", "The whole pipeline on a scene (default: the bundled space station)");
@@ -70,6 +72,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(16, 8192))
       ->capture_default_str();
   sub->add_flag("--no-snapshots", o->no_snapshots, "Skip the PNG snapshots");
+  sub->add_option("--hand-geometry", o->hand_geometry,
+                  "What the hand pictures draw of the hand: visual (its URDF <visual> shapes: rounded fingers, "
+                  "pads) or collision (the shapes the physics uses: boxes for the NUAA hand)")
+      ->check(CLI::IsMember({"visual", "collision"}))
+      ->capture_default_str();
   sub->add_flag("--margin", o->run.margin, "Also find the holding margin of each held grasp (slower)");
   sub->add_option("--protocol", o->run.protocol,
                   "Disturbance protocol: graspsim (default, or the scene's trial.protocol) or dexgraspbench "
@@ -102,6 +109,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     o->run.cache_dir = o->cache.Resolve();
     o->run.scene_path = o->scene;
     o->run.snapshots = !o->no_snapshots;
+    o->run.hand_geometry = *sim::HandGeometryFromString(o->hand_geometry);
     o->run.wall_time = !o->no_wall_time;
     // the table grows on stdout as the stages end and the trials finish (flushed line by line)
     const pipeline::RunSummary s = pipeline::Run(o->run, diag, [](const std::string& line) {
