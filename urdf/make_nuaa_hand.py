@@ -72,9 +72,10 @@ def pinch_pose(width):
 out = []
 def w(s): out.append(s)
 
-# ---- visual geometry (urdf/README.md, "Visual geometry"): what the pictures draw; physics never sees it.
-# Every shape lies inside the link's collision box (or, at a joint, inside the hull of the two boxes that
-# meet there), so a picture never shows the hand reaching where its collision shapes do not.
+# ---- VISUALS: visual geometry (README.md, "Visual geometry"): what the pictures draw; physics never sees it.
+# Every shape lies inside the link's collision box, except the spheres at the joints (they fill the notch
+# a bent joint's boxes leave on the back of the finger) and the thenar sphere, so a picture does not show
+# the hand reaching where its collision shapes do not (README.md, "Visual geometry").
 SKIN_RGBA = None  # no <material>: drawn in the picture's hand colour
 PAD_RGBA = "0.32 0.55 0.78 1"  # the contact pads: the collision box faces that touch (+z of each digit)
 PAD_T = 0.003  # pad thickness, flush with the collision box's pad face
@@ -142,7 +143,7 @@ def box_inertia(m, x, y, z):
     return (m / 12 * (y * y + z * z), m / 12 * (x * x + z * z), m / 12 * (x * x + y * y))
 
 def link_box(name, size, xyz, visuals=None):
-    # visuals: the link's <visual> lines (VISUALS below); the collision box and the inertia are the physics
+    # visuals: the link's <visual> lines (VISUALS above); the collision box and the inertia are the physics
     m = DENSITY * size[0] * size[1] * size[2]
     ixx, iyy, izz = box_inertia(m, *size)
     o = "%.6g %.6g %.6g" % xyz
