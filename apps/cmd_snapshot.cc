@@ -13,6 +13,8 @@
 #include "sim/image_text.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
+#include "sim/scene_render.h"
+#include "sim/urdf_model.h"
 
 namespace graspsim::app {
 
@@ -37,6 +39,10 @@ struct SnapshotOptions {
   float point_size = 3.0f;
   std::string title;
   bool no_labels = false;
+  std::string hand;  ///< a hand URDF to draw
+  std::string hand_pose;
+  std::vector<std::string> hand_joints;  ///< name=position
+  std::string hand_geometry = "visual";
   CommonOptions common;
 };
 
@@ -90,7 +96,10 @@ void RunSnapshot(SnapshotOptions& o) {
                                              " is not within 1..8192");
   if (FileExtension(o.out) != "png") throw InputError(o.out, "output must end in .png");
   CheckWritablePath(o.out);
-  if (o.meshes.empty() && o.clouds.empty()) throw InputError("snapshot", "nothing to draw: give --mesh or --cloud");
+  if (o.hand.empty() && (!o.hand_pose.empty() || !o.hand_joints.empty()))
+    throw InputError(o.hand_pose.empty() ? "--hand-joints" : "--hand-pose", "needs --hand");
+  if (o.meshes.empty() && o.clouds.empty() && o.hand.empty())
+    throw InputError("snapshot", "nothing to draw: give --mesh, --cloud or --hand");
   if (o.poses.size() > o.meshes.size()) throw InputError("--pose", "more poses than meshes");
   if (o.mesh_colors.size() > o.meshes.size()) throw InputError("--color", "more colours than meshes");
   if (o.cloud_colors.size() > o.clouds.size()) throw InputError("--cloud-color", "more colours than clouds");
@@ -136,6 +145,30 @@ void RunSnapshot(SnapshotOptions& o) {
                      {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
     legend.push_back(
         {sim::ToRgb8(rgb), "cloud " + file_name(o.clouds[i]) + " (" + std::to_string(cloud.size()) + " points)"});
+  }
+
+  if (!o.hand.empty()) {
+    // the hand: its palm at --hand-pose, its joints at 0 unless --hand-joints name=position
+    const sim::UrdfModel urdf = sim::LoadUrdf(o.hand);
+    const Eigen::Isometry3d X_WH =
+        o.hand_pose.empty() ? Eigen::Isometry3d::Identity() : PoseFromCliString(o.hand_pose, "--hand-pose");
+    std::vector<double> q(urdf.joints.size(), 0.0);
+    for (const std::string& nv : o.hand_joints) {
+      const auto eq = nv.find('=');
+      const int j = eq == std::string::npos ? -1 : urdf.JointIndex(nv.substr(0, eq));
+      if (j < 0) throw InputError("--hand-joints", "'" + nv + "' is not JOINT=POSITION with a joint of " + o.hand);
+      q[j] = ParseNumbers(nv.substr(eq + 1), 1, "--hand-joints")[0];
+    }
+    const sim::HandGeometry geometry = *sim::HandGeometryFromString(o.hand_geometry);
+    const auto shapes = sim::HandShapesAt(urdf, X_WH, q, geometry);
+    const Eigen::Vector3f hand_rgb(0.75f, 0.77f, 0.8f);  // the hand colour of run's pictures
+    sim::AddHandShapes(renderer, shapes, hand_rgb, static_cast<int>(o.meshes.size()));
+    items.push_back({{"hand", o.hand}, {"X_WH", PoseToJson(X_WH)}, {"hand_geometry", o.hand_geometry}});
+    legend.push_back(
+        {sim::ToRgb8(hand_rgb),
+         "hand " + file_name(o.hand) + (geometry == sim::HandGeometry::kCollision ? " (collision shapes)" : "")});
+    for (const auto& [name, rgb] : sim::HandMaterials(shapes))
+      legend.push_back({sim::ToRgb8(rgb), name.empty() ? "hand (material)" : "hand " + name});
   }
 
   // camera: an explicit optical-frame pose, a look-at, or framing the whole scene
@@ -213,7 +246,11 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
       "X_WC: +z view, +x right, +y down) or --look-at eye,target is given.\n"
       "From 320x240 pixels on the picture carries a title bar (--title, or the files drawn) and a\n"
       "legend of the colours in its lower left corner, unless --no-labels; with automatic framing the\n"
-      "scene is then framed a little smaller and lower, below the bar.");
+      "scene is then framed a little smaller and lower, below the bar.\n"
+      "--hand URDF draws a hand: its palm (root link) at --hand-pose, its joints at --hand-joints\n"
+      "(default 0: straight fingers), with its URDF visuals (--hand-geometry visual, the default; links\n"
+      "without visuals show their collision shapes) or the collision shapes the physics uses\n"
+      "(--hand-geometry collision), in the hand colour of run's pictures and the URDF materials' colours.");
   sub->add_option("--mesh", o->meshes, "Mesh to draw (repeatable)");
   sub->add_option("--pose", o->poses, "Pose X_WO of the matching --mesh: x,y,z,roll,pitch,yaw (repeatable)");
   sub->add_option("--color", o->mesh_colors, "Colour r,g,b in [0,1] of the matching --mesh (repeatable)");
@@ -236,6 +273,16 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
   sub->add_option("--background", o->background, "Background colour r,g,b in [0,1]")->capture_default_str();
   sub->add_option("--title", o->title, "Title line on the picture (default: the meshes and clouds drawn)");
   sub->add_flag("--no-labels", o->no_labels, "No title bar and no legend on the picture");
+  sub->add_option("--hand", o->hand, "A hand URDF to draw (its palm at --hand-pose, joints at 0 or --hand-joints)");
+  sub->add_option("--hand-pose", o->hand_pose, "Pose X_WH of the --hand's root link: x,y,z,roll,pitch,yaw");
+  sub->add_option("--hand-joints", o->hand_joints,
+                  "Joint position of the --hand, JOINT=POSITION in rad or m (repeatable; others at 0, mimic "
+                  "joints follow their leaders)");
+  sub->add_option("--hand-geometry", o->hand_geometry,
+                  "What to draw of the --hand: visual (its URDF <visual> shapes) or collision (the shapes the "
+                  "physics uses)")
+      ->check(CLI::IsMember({"visual", "collision"}))
+      ->capture_default_str();
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for meshes in mm)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

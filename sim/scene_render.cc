@@ -82,6 +82,28 @@ void AddHandShapes(Renderer& r, const std::vector<ShapeInstance>& shapes, const 
   }
 }
 
+std::vector<ShapeInstance> HandShapesAt(const UrdfModel& urdf, const Eigen::Isometry3d& X_WH,
+                                        const std::vector<double>& q, HandGeometry geometry) {
+  const std::vector<Eigen::Isometry3d> X_HL = UrdfLinkPoses(urdf, q);
+  std::vector<ShapeInstance> out;
+  for (size_t li = 0; li < urdf.links.size(); ++li) {
+    const UrdfLink& link = urdf.links[li];
+    const bool visual = geometry == HandGeometry::kVisual && !link.visuals.empty();
+    for (const UrdfGeometry& g : visual ? link.visuals : link.collisions) {
+      ShapeInstance si;
+      si.type = static_cast<ShapeInstance::Type>(g.type);
+      si.dims = g.dims;
+      si.X_W = X_WH * X_HL[li] * g.X_LC;
+      si.link = static_cast<int>(li);
+      si.mesh_path = g.mesh_path;
+      si.rgb = g.rgb;
+      si.material = g.material;
+      out.push_back(si);
+    }
+  }
+  return out;
+}
+
 std::vector<std::pair<std::string, Eigen::Vector3f>> HandMaterials(const std::vector<ShapeInstance>& shapes) {
   std::vector<std::pair<std::string, Eigen::Vector3f>> out;
   for (const auto& s : shapes) {

@@ -10,6 +10,7 @@
 #include "sim/render.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
+#include "sim/urdf_model.h"
 #include "sim/world_model.h"
 
 namespace graspsim::sim {
@@ -41,6 +42,12 @@ const char* ToString(HandGeometry geometry);
 std::optional<HandGeometry> HandGeometryFromString(const std::string& name);
 /// The snapshot's shapes of that kind (the collision shapes of a snapshot without visuals).
 const std::vector<ShapeInstance>& HandShapesOf(const TrialSnapshot& snapshot, HandGeometry geometry);
+
+/// A hand's shapes in W without a trial: the palm (root link) at X_WH, joint positions q (one per URDF
+/// joint, mimic entries derived from their leaders; UrdfLinkPoses), each link's visuals (or its
+/// collisions when it has none) or its collisions.
+std::vector<ShapeInstance> HandShapesAt(const UrdfModel& urdf, const Eigen::Isometry3d& X_WH,
+                                        const std::vector<double>& q, HandGeometry geometry);
 
 /// Adds a hand's shapes (world poses from a trial snapshot: hand_shapes or hand_visuals), each in its
 /// own colour (ShapeInstance::rgb) or else `rgb`, with `label` in the label buffer. Mesh shapes are

@@ -1,6 +1,8 @@
 // `graspsim run --hand-geometry visual|collision`: what the hand pictures draw of the hand.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <string>
 
 #include "sim/render.h"
@@ -52,6 +54,39 @@ TEST(HandGeometryCli, UnknownValueIsOneLineExit2) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--hand-geometry"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(tmp.file("o")));
+}
+
+TEST(HandGeometryCli, SnapshotDrawsAHandWithItsVisualsOrItsCollisionShapes) {
+  TempDir tmp;
+  const std::string common = " --hand " + testing::SourcePath("urdf/nuaa_hand.urdf") +
+                             " --hand-joints index_mcp_flex=0.6 --hand-joints thumb_mcp_flex=0.8"
+                             " --width 320 --height 240 --quiet --no-labels";
+  auto r = RunGraspsim("snapshot --out " + tmp.file("v.png") + common);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunGraspsim("snapshot --out " + tmp.file("c.png") + common + " --hand-geometry collision");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const sim::Image v = sim::LoadPng(tmp.file("v.png")), c = sim::LoadPng(tmp.file("c.png"));
+  size_t hand_v = 0, hand_c = 0;  // pixels that are not the white background
+  for (size_t k = 0; k < v.rgb.size(); k += 3) {
+    hand_v += v.rgb[k] != 255 || v.rgb[k + 1] != 255 || v.rgb[k + 2] != 255;
+    hand_c += c.rgb[k] != 255 || c.rgb[k + 1] != 255 || c.rgb[k + 2] != 255;
+  }
+  EXPECT_GT(hand_c, 3000u);
+  EXPECT_LT(hand_v, hand_c);  // rounded, inside the boxes
+  EXPECT_GT(hand_v, hand_c * 7 / 10);
+  EXPECT_GT(PadPixels(v), 100u);
+  EXPECT_EQ(PadPixels(c), 0u);
+  // bad input: one line, exit 2, nothing written
+  for (const std::string& bad : {std::string(" --hand-joints wrist=1"), std::string(" --hand-joints index_mcp_flex")}) {
+    r = RunGraspsim("snapshot --out " + tmp.file("bad.png") + common + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--hand-joints"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(tmp.file("bad.png")));
+  }
+  r = RunGraspsim("snapshot --out " + tmp.file("bad.png") + " --hand-pose 0,0,0,0,0,0 --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("needs --hand"), std::string::npos) << r.err;
 }
 
 }  // namespace
