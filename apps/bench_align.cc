@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
 
@@ -113,6 +114,24 @@ std::vector<Shape> AssimpShapes(Diagnostics& diag) {
   return out;
 }
 
+// the 1-minute load average (/proc/loadavg; -1 where there is none): the
+// machine may be shared, and the default's threads suffer more from that than
+// single-threaded SAC-IA does
+double LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double load = -1.0;
+  if (!(in >> load)) return -1.0;
+  return load;
+}
+
+// threads each stage of a method used: features are PCL's OMP estimators for
+// both; the default's RANSAC and refinement split over the workers; PCL's
+// SAC-IA and ICP are single-threaded
+nlohmann::json ThreadsUsed(const std::string& method, int threads) {
+  const int own = method == "sac-ia" ? 1 : threads;
+  return {{"features", threads}, {"coarse", own}, {"refine", own}};
+}
+
 // FNV-1a: a stable seed per shape name
 uint64_t NameHash(const std::string& s) {
   uint64_t h = 1469598103934665603ull;
@@ -150,6 +169,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
     nlohmann::json per_shape = nlohmann::json::object();
   };
   std::map<std::string, Stats> stats;
+  const double load_start = LoadAverage();
   nlohmann::json cases = nlohmann::json::array();
   SyntheticCamera cam;
 
@@ -198,6 +218,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
                      {"adds_m", adds},
                      {"rotation_deg", rot},
                      {"translation_m", trans},
+                     {"coarse_rotation_deg", RotationAngleBetween(r.X_SM_coarse, X_SO) * 180.0 / M_PI},
+                     {"coarse_translation_m", (r.X_SM_coarse.translation() - X_SO.translation()).norm()},
                      {"seconds", r.seconds},
                      {"fitness", r.fitness},
                      {"score", r.score},
@@ -219,6 +241,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
 
   // summary per method and the speed ratio
   nlohmann::json out;
+  out["threads"] = ctx.threads;
+  out["load_average_1min"] = {{"start", load_start}, {"end", LoadAverage()}};
   out["noise_sigma_m"] = cam.noise_sigma_m;
   out["camera"] = {{"fx", cam.fx}, {"fy", cam.fy}, {"width", cam.width}, {"height", cam.height}};
   out["success_criterion"] =
@@ -237,6 +261,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
                    {"median_rotation_deg", Median(s.rot_deg)},
                    {"median_translation_m", Median(s.trans_m)},
                    {"median_seconds", Median(s.seconds)},
+                   {"threads_used", ThreadsUsed(method, ctx.threads)},
                    {"per_shape", s.per_shape}};
   }
   const double md = Median(stats["default"].seconds), ms = Median(stats["sac-ia"].seconds);

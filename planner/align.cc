@@ -553,6 +553,10 @@ void AlignParams::Validate() const {
   if (sacia_iterations < 1 || sacia_samples < 3 || sacia_k_correspondences < 1)
     bad("sacia_*", "need iterations >= 1, samples >= 3, k >= 1");
   if (!(sacia_min_sample_factor >= 0.0)) bad("sacia_min_sample_factor", "must be >= 0");
+  if (!(sacia_max_correspondence_factor > 0.0)) bad("sacia_max_correspondence_factor", "must be > 0");
+  if (!(sacia_icp_max_correspondence_factor > 0.0)) bad("sacia_icp_max_correspondence_factor", "must be > 0");
+  if (!(sacia_icp_transformation_epsilon >= 0.0)) bad("sacia_icp_transformation_epsilon", "must be >= 0");
+  if (!(sacia_icp_fitness_epsilon >= 0.0)) bad("sacia_icp_fitness_epsilon", "must be >= 0");
   if (icp_iterations < 0) bad("icp_iterations", "must be >= 0");
   if (!(icp_start_factor > 0.0 && icp_end_factor > 0.0)) bad("icp_*_factor", "must be > 0");
   if (!(inlier_factor > 0.0)) bad("inlier_factor", "must be > 0");
@@ -640,79 +644,91 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   const ViewDepthMap depth(view.cloud, voxel);
   Problem pr{model, view, index, fine, depth, params, voxel, model_diag};
 
-  // coarse hypotheses
-  const auto t_coarse = Clock::now();
-  std::vector<Eigen::Isometry3d> hyps;
+  Scored best;
+  double runner = 0.0;  // the best score of a distinct pose
   std::string note;
   if (params.method == "sac-ia") {
-    hyps.push_back(internal::SacIaCoarse(model, view, voxel, params, note));
+    // The paper's method and nothing else: PCL's SAC-IA, then one PCL ICP of
+    // the whole working view from its pose; the result is scored like the
+    // default's so that `converged` means the same for both.
+    const auto t_coarse = Clock::now();
+    const Eigen::Matrix4f X_MS_coarse = internal::SacIaCoarse(model, view, voxel, params, note);
     res.correspondences = view.cloud.size() * params.sacia_k_correspondences;
+    res.seconds_coarse = Since(t_coarse);
+    const auto t_refine = Clock::now();
+    const Eigen::Matrix4f X_MS = internal::SacIaIcp(model, view, voxel, params, X_MS_coarse);
+    res.X_SM_coarse = internal::RigidInverse(X_MS_coarse);
+    best = Score(pr, internal::RigidInverse(X_MS));
+    res.hypotheses_refined = 1;
+    res.seconds_refine = Since(t_refine);
   } else {
+    // coarse hypotheses
+    const auto t_coarse = Clock::now();
     const Matches mt = MatchFeatures(model, view, params.match_neighbours, params.ratio_test);
     res.correspondences = mt.count;
     std::mt19937_64 rng(StageSeed(params.seed, Stream::kAlign));
-    hyps = CoarseRansac(pr, mt, rng);
-  }
-  res.seconds_coarse = Since(t_coarse);
-  if (hyps.empty()) return finish("no consistent FPFH correspondences found");
+    std::vector<Eigen::Isometry3d> hyps = CoarseRansac(pr, mt, rng);
+    res.seconds_coarse = Since(t_coarse);
+    if (hyps.empty()) return finish("no consistent FPFH correspondences found");
 
-  // refine every hypothesis on a subsample, then the best on the whole view
-  const auto t_refine = Clock::now();
-  const size_t stride = std::max<size_t>(1, view.cloud.size() / 300);
-  std::vector<Scored> scored(hyps.size());
-  ParallelFor(hyps.size(), params.threads,
-              [&](size_t h) { scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride)); });
-  auto ranking = [&] {
-    std::vector<size_t> rank(scored.size());
-    std::iota(rank.begin(), rank.end(), 0);
-    std::stable_sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
-    return rank;
-  };
-  std::vector<size_t> rank = ranking();
+    // refine every hypothesis on a subsample, then the best on the whole view
+    const auto t_refine = Clock::now();
+    const size_t stride = std::max<size_t>(1, view.cloud.size() / 300);
+    std::vector<Scored> scored(hyps.size());
+    ParallelFor(hyps.size(), params.threads,
+                [&](size_t h) { scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride)); });
+    auto ranking = [&] {
+      std::vector<size_t> rank(scored.size());
+      std::iota(rank.begin(), rank.end(), 0);
+      std::stable_sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
+      return rank;
+    };
+    std::vector<size_t> rank = ranking();
 
-  // Flipped poses: the best refined poses turned by half and quarter turns
-  // about the model's principal axes through its centroid. A view that sees
-  // one or two faces of a part fits such a turn almost as well (the classic
-  // failure on flat-faced and nearly symmetric parts), and the RANSAC votes
-  // cannot tell them apart; the view-aware score can, once each is refined.
-  if (params.flip_hypotheses > 0) {
-    const auto [centre, axes] = PrincipalAxes(model.cloud);
-    std::vector<Eigen::Isometry3d> flips;
-    const int tops = std::min<int>(params.flip_hypotheses, static_cast<int>(rank.size()));
-    for (int t = 0; t < tops; ++t)
-      for (int a = 0; a < 3; ++a)
-        for (double angle : {M_PI, 0.5 * M_PI, -0.5 * M_PI}) {
-          Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
-          F.linear() = Eigen::AngleAxisd(angle, axes.col(a)).toRotationMatrix();
-          F.translation() = centre - F.linear() * centre;
-          const Eigen::Isometry3d X = scored[rank[t]].X_SM * F;
-          bool fresh = true;
-          for (const auto& s : scored) fresh = fresh && Distinct(X, s.X_SM, pr);
-          if (fresh) flips.push_back(X);
-        }
-    const size_t first = scored.size();
-    scored.resize(first + flips.size());
-    ParallelFor(flips.size(), params.threads, [&](size_t h) {
-      scored[first + h] = Score(pr, RefineIcp(pr, flips[h], params.icp_iterations / 2 + 1, stride));
-    });
-    hyps.insert(hyps.end(), flips.begin(), flips.end());
-    rank = ranking();
-  }
-  Scored best = scored[rank[0]];
-  if (stride > 1) {
-    const Scored polished = Score(pr, RefineIcp(pr, best.X_SM, params.icp_iterations / 2 + 1, 1));
-    if (polished.score >= best.score - 1e-9) best = polished;
-  }
-  res.hypotheses_refined = static_cast<int>(hyps.size());
-
-  // the runner-up: the best pose distinct from the chosen one
-  double runner = 0.0;
-  for (size_t r = 1; r < rank.size(); ++r)
-    if (Distinct(scored[rank[r]].X_SM, best.X_SM, pr)) {
-      runner = std::max(0.0, scored[rank[r]].score);
-      break;
+    // Flipped poses: the best refined poses turned by half and quarter turns
+    // about the model's principal axes through its centroid. A view that sees
+    // one or two faces of a part fits such a turn almost as well (the classic
+    // failure on flat-faced and nearly symmetric parts), and the RANSAC votes
+    // cannot tell them apart; the view-aware score can, once each is refined.
+    if (params.flip_hypotheses > 0) {
+      const auto [centre, axes] = PrincipalAxes(model.cloud);
+      std::vector<Eigen::Isometry3d> flips;
+      const int tops = std::min<int>(params.flip_hypotheses, static_cast<int>(rank.size()));
+      for (int t = 0; t < tops; ++t)
+        for (int a = 0; a < 3; ++a)
+          for (double angle : {M_PI, 0.5 * M_PI, -0.5 * M_PI}) {
+            Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
+            F.linear() = Eigen::AngleAxisd(angle, axes.col(a)).toRotationMatrix();
+            F.translation() = centre - F.linear() * centre;
+            const Eigen::Isometry3d X = scored[rank[t]].X_SM * F;
+            bool fresh = true;
+            for (const auto& s : scored) fresh = fresh && Distinct(X, s.X_SM, pr);
+            if (fresh) flips.push_back(X);
+          }
+      const size_t first = scored.size();
+      scored.resize(first + flips.size());
+      ParallelFor(flips.size(), params.threads, [&](size_t h) {
+        scored[first + h] = Score(pr, RefineIcp(pr, flips[h], params.icp_iterations / 2 + 1, stride));
+      });
+      hyps.insert(hyps.end(), flips.begin(), flips.end());  // hyps[i] is the coarse pose of scored[i]
+      rank = ranking();
     }
-  res.seconds_refine = Since(t_refine);
+    best = scored[rank[0]];
+    res.X_SM_coarse = hyps[rank[0]];
+    if (stride > 1) {
+      const Scored polished = Score(pr, RefineIcp(pr, best.X_SM, params.icp_iterations / 2 + 1, 1));
+      if (polished.score >= best.score - 1e-9) best = polished;
+    }
+    res.hypotheses_refined = static_cast<int>(hyps.size());
+
+    // the runner-up: the best pose distinct from the chosen one
+    for (size_t r = 1; r < rank.size(); ++r)
+      if (Distinct(scored[rank[r]].X_SM, best.X_SM, pr)) {
+        runner = std::max(0.0, scored[rank[r]].score);
+        break;
+      }
+    res.seconds_refine = Since(t_refine);
+  }
 
   res.X_SM = best.X_SM;
   res.fitness = best.fitness;
@@ -721,7 +737,8 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   res.score = best.score;
   res.runner_up_score = runner;
   res.converged = best.fitness >= params.min_fitness && best.score > 0.0;
-  res.ambiguous = res.converged && runner >= params.ambiguity_ratio * best.score;
+  // one hypothesis (sac-ia) has no runner-up: never ambiguous
+  res.ambiguous = params.method != "sac-ia" && res.converged && runner >= params.ambiguity_ratio * best.score;
   std::string msg =
       res.converged ? "aligned" : "no pose explains the view (fitness " + std::to_string(best.fitness) + ")";
   if (res.ambiguous)
@@ -733,6 +750,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
 nlohmann::json AlignResultToJson(const AlignResult& r) {
   nlohmann::json j;
   j["transform"] = PoseToJson(r.X_SM);
+  j["coarse_transform"] = PoseToJson(r.X_SM_coarse);
   j["frame"] = "X_SM: model frame M into view (sensor) frame S";
   j["method"] = r.method;
   j["converged"] = r.converged;

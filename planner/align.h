@@ -17,7 +17,8 @@ namespace graspsim {
 struct AlignParams {
   /// "default" (mutual-FPFH RANSAC with pre-rejection, several hypotheses,
   /// point-to-plane ICP, view-aware rescoring) or "sac-ia" (the paper's
-  /// method: PCL SampleConsensusInitialAlignment, then the same ICP)
+  /// method and nothing else: PCL SampleConsensusInitialAlignment, then one
+  /// PCL IterativeClosestPoint; one hypothesis, scored like the default's)
   std::string method = "default";
   /// working resolution (voxel side), m; 0: the model's bounding-box diagonal
   /// / 30 (5 mm for a 15 cm object), but not below 1.2x the view's mean point
@@ -26,7 +27,9 @@ struct AlignParams {
   /// the run seed: random choices draw from StageSeed(seed, Stream::kAlign)
   /// (base/seed.h); same seed, same result, any thread count
   uint64_t seed = 1;
-  /// worker threads for features and hypothesis refinement (>= 1)
+  /// worker threads for features and, in the default method, RANSAC and
+  /// hypothesis refinement (>= 1); sac-ia's coarse step and ICP are PCL's,
+  /// single-threaded
   int threads = 1;
 
   /// normal radius = this x voxel
@@ -57,9 +60,24 @@ struct AlignParams {
   int sacia_k_correspondences = 5;
   /// sac-ia: minimum distance between samples = this x voxel
   double sacia_min_sample_factor = 4.0;
+  /// sac-ia: SAC-IA's truncated error counts a point up to this x voxel (PCL
+  /// is given the square: it compares the value with squared distances)
+  double sacia_max_correspondence_factor = 2.0;
+  /// sac-ia's one ICP (PCL IterativeClosestPoint, point to point, the whole
+  /// working view, at most icp_iterations): pairs farther than this x voxel
+  /// are not used
+  double sacia_icp_max_correspondence_factor = 3.0;
+  /// sac-ia's ICP stops when a step moves less than sqrt(this) m and turns by
+  /// less than acos(1 - this) (PCL's transformation epsilon: 1e-10 is 10 um
+  /// and 0.0008 deg) ...
+  double sacia_icp_transformation_epsilon = 1e-10;
+  /// ... or when the mean squared pair distance changes by less than this
+  /// fraction (PCL's Euclidean fitness epsilon, relative)
+  double sacia_icp_fitness_epsilon = 1e-6;
 
-  /// ICP (both methods): iterations, and the correspondence distance that
-  /// shrinks from icp_start_factor x voxel to icp_end_factor x voxel
+  /// ICP iterations (both methods; for sac-ia PCL's maximum). The default's
+  /// own point-to-plane ICP shrinks its correspondence distance from
+  /// icp_start_factor x voxel to icp_end_factor x voxel
   int icp_iterations = 30;
   double icp_start_factor = 3.0;
   double icp_end_factor = 1.5;
@@ -68,10 +86,11 @@ struct AlignParams {
   double inlier_factor = 1.5;
   /// accept the pose (converged) when fitness >= min_fitness
   double min_fitness = 0.3;
-  /// flag ambiguous when a distinct pose scores >= this x the best score
+  /// default: flag ambiguous when a distinct pose scores >= this x the best
+  /// score (sac-ia has one pose: never ambiguous)
   double ambiguity_ratio = 0.9;
-  /// poses are distinct when they differ by more than this rotation (deg) or
-  /// by more than distinct_translation_factor x the model diameter
+  /// default: poses are distinct when they differ by more than this rotation
+  /// (deg) or by more than distinct_translation_factor x the model diameter
   double distinct_rotation_deg = 15.0;
   double distinct_translation_factor = 0.1;
 
@@ -82,11 +101,15 @@ struct AlignParams {
 struct AlignResult {
   bool converged = false;                                  ///< a pose was accepted (fitness >= min_fitness)
   Eigen::Isometry3d X_SM = Eigen::Isometry3d::Identity();  ///< model pose in the view frame
-  double fitness = 0.0;          ///< fraction of the view's points with the placed model within the inlier distance
-  double rmse_m = 0.0;           ///< RMS distance of those inliers
-  bool ambiguous = false;        ///< a distinct pose scores nearly as well (symmetry, too little seen)
-  double score = 0.0;            ///< fitness minus `unexplained` (the chosen pose)
-  double runner_up_score = 0.0;  ///< best score of a distinct pose (0 when there is none)
+  /// the coarse pose X_SM was refined from: sac-ia, SAC-IA's result; default,
+  /// the hypothesis (a RANSAC pose, or one of its turned variants) whose
+  /// refinement was chosen, which is not always the best-voted one
+  Eigen::Isometry3d X_SM_coarse = Eigen::Isometry3d::Identity();
+  double fitness = 0.0;    ///< fraction of the view's points with the placed model within the inlier distance
+  double rmse_m = 0.0;     ///< RMS distance of those inliers
+  bool ambiguous = false;  ///< a distinct pose scores nearly as well (symmetry, too little seen); never for sac-ia
+  double score = 0.0;      ///< fitness minus `unexplained` (the chosen pose)
+  double runner_up_score = 0.0;  ///< best score of a distinct pose (0 when there is none, always for sac-ia)
   double seconds = 0.0;          ///< whole alignment, features included
   double seconds_features = 0.0;
   double seconds_coarse = 0.0;
@@ -100,7 +123,7 @@ struct AlignResult {
   size_t model_points = 0;  ///< at the working resolution, with features
   size_t view_points = 0;
   size_t correspondences = 0;  ///< FPFH correspondences used by the coarse step
-  int hypotheses_refined = 0;
+  int hypotheses_refined = 0;  ///< coarse poses refined (sac-ia: 1)
   /// fraction of the model points the sensor should see (facing it, not
   /// hidden by the model itself) that contradict the view: in front of what
   /// it saw, or where it saw nothing right next to the view
@@ -117,7 +140,8 @@ struct AlignResult {
 /// InputError.
 AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params);
 
-/// JSON of a result: transform (X_SM, 4x4 row-major), method, converged,
+/// JSON of a result: transform (X_SM, 4x4 row-major), coarse_transform
+/// (X_SM_coarse, likewise), method, converged,
 /// fitness, rmse_m, ambiguous, score, runner_up_score, seconds,
 /// seconds_features, seconds_coarse, seconds_refine, seed, and details.
 nlohmann::json AlignResultToJson(const AlignResult& result);

@@ -1,6 +1,8 @@
 #pragma once
-/// Internal to the alignment module (planner/align*.cc): the paper's SAC-IA
-/// coarse step, kept in its own translation unit (heavy PCL templates).
+/// Internal to the alignment module (planner/align*.cc): the paper's method
+/// (SAC-IA, then one ICP), kept in its own translation unit (heavy PCL
+/// templates).
+#include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
 
@@ -10,10 +12,24 @@
 namespace graspsim::internal {
 
 /// PCL SampleConsensusInitialAlignment with FPFH, samples drawn from the view
-/// and matched into the model as in the paper. Returns X_SM; `note` says when
-/// PCL silently halved the minimum sample distance. Seeds rand() with
-/// params.seed right before (PCL samples with rand()).
-Eigen::Isometry3d SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
-                              const AlignParams& params, std::string& note);
+/// and matched into the model as in the paper. Returns PCL's own result, X_MS
+/// (view into model) in float as PCL computed it; `note` says when PCL
+/// silently halved the minimum sample distance. Seeds rand() with
+/// StageSeed(params.seed, Stream::kAlign, 1) right before (PCL samples with
+/// rand()).
+Eigen::Matrix4f SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
+                            const AlignParams& params, std::string& note);
+
+/// One PCL IterativeClosestPoint (point to point, SVD) of the whole working
+/// view onto the working model from `X_MS_guess`: maximum correspondence
+/// distance sacia_icp_max_correspondence_factor x voxel, at most
+/// icp_iterations, PCL's convergence criteria with
+/// sacia_icp_transformation_epsilon and sacia_icp_fitness_epsilon. Returns
+/// X_MS as PCL computed it.
+Eigen::Matrix4f SacIaIcp(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
+                         const AlignParams& params, const Eigen::Matrix4f& X_MS_guess);
+
+/// X_SM of PCL's float X_MS: inverted in double, rotation re-orthonormalised.
+Eigen::Isometry3d RigidInverse(const Eigen::Matrix4f& X_MS);
 
 }  // namespace graspsim::internal

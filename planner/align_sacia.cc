@@ -1,8 +1,9 @@
-// The paper's coarse step (SAC-IA), apart from align.cc: PCL's registration
-// templates are heavy, and Eigen's float Umeyama inside them trips a spurious
-// -Warray-bounds in GCC 12.
+// The paper's method (SAC-IA, then one ICP), apart from align.cc: PCL's
+// registration templates are heavy, and Eigen's float Umeyama inside them
+// trips a spurious -Warray-bounds in GCC 12.
 #pragma GCC diagnostic ignored "-Warray-bounds"
 #include <pcl/registration/ia_ransac.h>
+#include <pcl/registration/icp.h>
 
 #include <cstdlib>
 
@@ -21,8 +22,8 @@ pcl::PointCloud<pcl::FPFHSignature33>::Ptr ToPclFpfh(const std::vector<Fpfh>& f)
 }
 }  // namespace
 
-Eigen::Isometry3d SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
-                              const AlignParams& params, std::string& note) {
+Eigen::Matrix4f SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
+                            const AlignParams& params, std::string& note) {
   QuietPcl();
   // a fresh object per call: PCL halves min_sample_distance_ in place
   pcl::SampleConsensusInitialAlignment<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> sac;
@@ -33,7 +34,7 @@ Eigen::Isometry3d SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& v
   const double min_sample = params.sacia_min_sample_factor * voxel_m;
   sac.setMinSampleDistance(static_cast<float>(min_sample));
   // PCL compares this with squared distances: pass the square of the metres meant
-  const double max_corr = 2.0 * voxel_m;
+  const double max_corr = params.sacia_max_correspondence_factor * voxel_m;
   sac.setMaxCorrespondenceDistance(max_corr * max_corr);
   sac.setMaximumIterations(params.sacia_iterations);
   sac.setNumberOfSamples(params.sacia_samples);
@@ -45,8 +46,30 @@ Eigen::Isometry3d SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& v
   // hasConverged() is true after one iteration: the caller judges the pose itself
   if (sac.getMinSampleDistance() < 0.99 * min_sample)
     note = "sac-ia halved its minimum sample distance to " + std::to_string(sac.getMinSampleDistance()) + " m";
-  const Eigen::Isometry3d X_MS(sac.getFinalTransformation().cast<double>());
-  Eigen::Isometry3d X_SM = X_MS.inverse();
+  return sac.getFinalTransformation();
+}
+
+Eigen::Matrix4f SacIaIcp(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
+                         const AlignParams& params, const Eigen::Matrix4f& X_MS_guess) {
+  QuietPcl();
+  if (params.icp_iterations == 0) return X_MS_guess;
+  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+  icp.setInputSource(ToPclXyz(view_S.cloud));
+  icp.setInputTarget(ToPclXyz(model_M.cloud));
+  // metres (ICP squares it itself, unlike SAC-IA)
+  icp.setMaxCorrespondenceDistance(params.sacia_icp_max_correspondence_factor * voxel_m);
+  icp.setMaximumIterations(params.icp_iterations);
+  // stop when a step moves less than sqrt(epsilon) m and turns by less than
+  // acos(1 - epsilon), or when the MSE changes by less than this fraction
+  icp.setTransformationEpsilon(params.sacia_icp_transformation_epsilon);
+  icp.setEuclideanFitnessEpsilon(params.sacia_icp_fitness_epsilon);
+  pcl::PointCloud<pcl::PointXYZ> aligned;
+  icp.align(aligned, X_MS_guess);
+  return icp.getFinalTransformation();
+}
+
+Eigen::Isometry3d RigidInverse(const Eigen::Matrix4f& X_MS) {
+  Eigen::Isometry3d X_SM = Eigen::Isometry3d(X_MS.cast<double>()).inverse();
   X_SM.linear() = Eigen::Quaterniond(X_SM.linear()).normalized().toRotationMatrix();
   return X_SM;
 }
