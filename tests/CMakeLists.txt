@@ -20,7 +20,8 @@ foreach(src ${GRASPSIM_TEST_SOURCES})
   if(NOT GRASPSIM_TEST_PCH_OWNER)
     target_precompile_headers(${target} PRIVATE ${GRASPSIM_TEST_PCH})
     set(GRASPSIM_TEST_PCH_OWNER ${target})
-  elseif(NOT target STREQUAL "sim_collision_shapes_test")  # has Bullet's flags: its own parse
+  elseif(NOT target STREQUAL "sim_collision_shapes_test" AND NOT target STREQUAL "planner_sacia_pure_test")
+    # (those two have Bullet's or PCL's flags: their own parse)
     target_precompile_headers(${target} REUSE_FROM ${GRASPSIM_TEST_PCH_OWNER})
   endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
@@ -28,6 +29,8 @@ endforeach()
 
 # the Bullet contact check of sim/collision_shapes_test.cc builds shapes with sim's private bullet_internal.h
 target_link_libraries(sim_collision_shapes_test PRIVATE graspsim_bullet)
+# planner/sacia_pure_test.cc runs PCL's SAC-IA and ICP directly, against align --method sac-ia
+target_link_libraries(planner_sacia_pure_test PRIVATE graspsim_pcl)
 
 # include roots enforce the layering: forbidden includes must not compile
 add_subdirectory(layering)

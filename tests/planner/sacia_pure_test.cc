@@ -18,17 +18,12 @@
 #include "planner/metrics.h"
 #include "tests/planner/align_test.h"
 
-// The direct PCL reference needs PCL's headers and libraries in this test's
-// build (tests/CMakeLists.txt: graspsim_pcl linked to planner_sacia_pure_test).
-#if __has_include(<pcl/registration/ia_ransac.h>)
-#define GRASPSIM_TEST_HAS_PCL 1
+// The direct PCL reference: PCL's headers and libraries are linked to this
+// test alone (tests/CMakeLists.txt: graspsim_pcl).
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/ia_ransac.h>
 #include <pcl/registration/icp.h>
-#else
-#define GRASPSIM_TEST_HAS_PCL 0
-#endif
 
 namespace graspsim {
 namespace {
@@ -110,7 +105,6 @@ TEST(SacIaPure, CoarseTransformInTheJsonForBothMethods) {
   }
 }
 
-#if GRASPSIM_TEST_HAS_PCL
 pcl::PointCloud<pcl::PointXYZ>::Ptr Xyz(const PointCloud& c) {
   auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   for (const auto& p : c.points) out->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
@@ -135,15 +129,10 @@ Eigen::Isometry3d RigidInverseOf(const Eigen::Matrix4f& X_MS) {
 double MaxAbsDiff(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
 }
-#endif
 
 // The reference: the same features, then PCL's classes run here directly with
 // the paper's numbers written out, and rand() seeded as documented.
 TEST(SacIaPure, EqualsPclSampleConsensusInitialAlignmentRunDirectly) {
-#if !GRASPSIM_TEST_HAS_PCL
-  GTEST_SKIP() << "PCL headers are not on this test's include path (tests/CMakeLists.txt must link graspsim_pcl "
-                  "to planner_sacia_pure_test)";
-#else
   for (const uint64_t view_seed : {22, 23}) {
     const auto c = MakeCase(AsymmetricPart(), TestPose(), view_seed);
     const AlignParams p = SacIa(3 + view_seed);
@@ -209,7 +198,6 @@ TEST(SacIaPure, EqualsPclSampleConsensusInitialAlignmentRunDirectly) {
     EXPECT_LT(MaxAbsDiff(r.X_SM, InverseOf(icp.getFinalTransformation())), 1e-5);
     EXPECT_GT(MaxAbsDiff(r.X_SM, r.X_SM_coarse), 1e-6);  // the ICP did something
   }
-#endif
 }
 
 }  // namespace
