@@ -89,17 +89,8 @@ std::vector<ShapeInstance> HandShapesAt(const UrdfModel& urdf, const Eigen::Isom
   for (size_t li = 0; li < urdf.links.size(); ++li) {
     const UrdfLink& link = urdf.links[li];
     const bool visual = geometry == HandGeometry::kVisual && !link.visuals.empty();
-    for (const UrdfGeometry& g : visual ? link.visuals : link.collisions) {
-      ShapeInstance si;
-      si.type = static_cast<ShapeInstance::Type>(g.type);
-      si.dims = g.dims;
-      si.X_W = X_WH * X_HL[li] * g.X_LC;
-      si.link = static_cast<int>(li);
-      si.mesh_path = g.mesh_path;
-      si.rgb = g.rgb;
-      si.material = g.material;
-      out.push_back(si);
-    }
+    for (const UrdfGeometry& g : visual ? link.visuals : link.collisions)
+      out.push_back(ShapeInstanceOf(g, X_WH * X_HL[li], static_cast<int>(li)));
   }
   return out;
 }

@@ -447,17 +447,7 @@ std::vector<ShapeInstance> HandVisuals(TrialWorld& tw, const std::vector<ShapeIn
       continue;
     }
     if (!placed[li]) continue;
-    for (const auto& v : link.visuals) {
-      ShapeInstance si;
-      si.type = static_cast<ShapeInstance::Type>(v.type);
-      si.dims = v.dims;
-      si.X_W = X_WL[li] * v.X_LC;
-      si.link = static_cast<int>(li);
-      si.mesh_path = v.mesh_path;
-      si.rgb = v.rgb;
-      si.material = v.material;
-      out.push_back(si);
-    }
+    for (const auto& v : link.visuals) out.push_back(ShapeInstanceOf(v, X_WL[li], static_cast<int>(li)));
   }
   return out;
 }
@@ -1225,6 +1215,18 @@ std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Gr
   for (auto& th : pool) th.join();
   if (error) std::rethrow_exception(error);
   return out;
+}
+
+ShapeInstance ShapeInstanceOf(const UrdfGeometry& g, const Eigen::Isometry3d& X_WL, int link) {
+  ShapeInstance si;
+  si.type = static_cast<ShapeInstance::Type>(g.type);
+  si.dims = g.dims;
+  si.X_W = X_WL * g.X_LC;
+  si.link = link;
+  si.mesh_path = g.mesh_path;
+  si.rgb = g.rgb;
+  si.material = g.material;
+  return si;
 }
 
 double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params, double max_accel,

@@ -133,6 +133,9 @@ struct ShapeInstance {
   std::string material;
 };
 
+/// URDF geometry `g` of hand link `link` as a shape in W, the link at X_WL.
+ShapeInstance ShapeInstanceOf(const UrdfGeometry& g, const Eigen::Isometry3d& X_WL, int link);
+
 /// A contact point on the target in a snapshot.
 struct SnapshotContact {
   std::string body;  ///< the other body: "hand link 'thumb_distal'", "obstacle 'wall'", "object 'b'"

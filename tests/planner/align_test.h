@@ -45,4 +45,12 @@ inline Eigen::Isometry3d TestPose() {
   return PoseFromXyzRpy({0.03, -0.02, 0.9}, {30.0 * M_PI / 180, 25.0 * M_PI / 180, 40.0 * M_PI / 180});
 }
 
+// the rotation (deg) and translation (m) between two poses
+inline double RotDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return RotationAngleBetween(a, b) * 180.0 / M_PI;
+}
+inline double TransM(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.translation() - b.translation()).norm();
+}
+
 }  // namespace graspsim::testing

@@ -30,14 +30,9 @@ namespace {
 
 using testing::AsymmetricPart;
 using testing::MakeCase;
+using testing::RotDeg;
 using testing::TestPose;
-
-double RotDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return RotationAngleBetween(a, b) * 180.0 / M_PI;
-}
-double TransM(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return (a.translation() - b.translation()).norm();
-}
+using testing::TransM;
 
 AlignParams SacIa(uint64_t seed) {
   AlignParams p;
