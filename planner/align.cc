@@ -737,8 +737,8 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   res.score = best.score;
   res.runner_up_score = runner;
   res.converged = best.fitness >= params.min_fitness && best.score > 0.0;
-  // one hypothesis (sac-ia) has no runner-up: never ambiguous
-  res.ambiguous = params.method != "sac-ia" && res.converged && runner >= params.ambiguity_ratio * best.score;
+  // sac-ia has one hypothesis and no runner-up (0 < ambiguity_ratio x a converged score): never ambiguous
+  res.ambiguous = res.converged && runner >= params.ambiguity_ratio * best.score;
   std::string msg =
       res.converged ? "aligned" : "no pose explains the view (fitness " + std::to_string(best.fitness) + ")";
   if (res.ambiguous)

@@ -666,6 +666,16 @@ void LeaveOutEdges(Working& w, double radius_m, const PlanParams& params, PlanSt
   w = std::move(kept);
 }
 
+// the output set of a plan before its grasps are added
+GraspSet EmptyGraspSet(const PlanParams& params, double resolution_m) {
+  GraspSet set;
+  set.frame = params.frame;
+  set.mode = params.mode;
+  set.seed = params.seed;
+  set.resolution_m = resolution_m;
+  return set;
+}
+
 struct PairCandidate {
   int i = -1, j = -1;  // working indices
   double score = 0.0;
@@ -773,11 +783,7 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   const PointCloud& C = w.cloud;
   const int n = static_cast<int>(C.size());
   if (n < 2) {  // paper mode, every point on an edge: nothing to search
-    GraspSet none;
-    none.frame = params.frame;
-    none.mode = params.mode;
-    none.seed = params.seed;
-    none.resolution_m = res;
+    GraspSet none = EmptyGraspSet(params, res);
     st.verdict =
         "every point lies on an edge or a vertex (surface variation above " + Num(params.paper_max_curvature) + ")";
     none.seconds = SecondsSince(t0);
@@ -886,11 +892,7 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   }
 
   // the grasps: frame, approach, thumb on p and fingers on t
-  GraspSet out;
-  out.frame = params.frame;
-  out.mode = params.mode;
-  out.seed = params.seed;
-  out.resolution_m = res;
+  GraspSet out = EmptyGraspSet(params, res);
   for (const auto& c : chosen) {
     Grasp g;
     g.p = C.points[c.i].cast<double>();

@@ -11,7 +11,6 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "sim/depth_sensor.h"
 #include "sim/mass_properties.h"
 #include "sim/robustness.h"
 #include "sim/trial.h"
@@ -142,12 +141,12 @@ struct Ctx {
   }
 };
 
-// sensors.*.noise_model: a name sim::NoiseModelFromString knows
-std::string NoiseModelKey(const Ctx& c, const YAML::Node& n, const std::string& what) {
+// sensors.*.noise_model: gaussian or kinect_v2 (sim::NoiseModel)
+NoiseModel NoiseModelKey(const Ctx& c, const YAML::Node& n, const std::string& what) {
   const std::string name = c.Str(n, what);
-  if (name != ToString(NoiseModel::kGaussian) && name != ToString(NoiseModel::kKinectV2))
-    c.Fail(n, what + " must be gaussian or kinect_v2, not '" + name + "'");
-  return name;
+  for (const NoiseModel m : {NoiseModel::kGaussian, NoiseModel::kKinectV2})
+    if (name == ToString(m)) return m;
+  c.Fail(n, what + " must be gaussian or kinect_v2, not '" + name + "'");
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/collision_shapes.h"
+#include "sim/depth_sensor.h"
 
 namespace graspsim::sim {
 
@@ -74,13 +75,13 @@ struct RigSensorParams {
   double cube_side_m = 1.6;
   double noise_mm = 1.5;
   double resolution_m = 0.0025;
-  std::string noise_model = "gaussian";  ///< sensors.rig.noise_model: gaussian or kinect_v2 (sim::NoiseModel)
+  NoiseModel noise_model = NoiseModel::kGaussian;  ///< sensors.rig.noise_model: gaussian or kinect_v2
 };
 
 struct WorkSensorParams {
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  ///< default xyz [0,-0.8,1.1], rpy_deg [-90,0,0]
   double noise_mm = 1.5;
-  std::string noise_model = "gaussian";  ///< sensors.work.noise_model: gaussian or kinect_v2 (sim::NoiseModel)
+  NoiseModel noise_model = NoiseModel::kGaussian;  ///< sensors.work.noise_model: gaussian or kinect_v2
 };
 
 struct ScenePlannerParams {

@@ -240,9 +240,9 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
     sim::AddSceneToRenderer(snap.renderer, world, scene_colours);
     snap.renderer.AddSphere(X_WS.translation(), 0.03, kSensor);
     snap.renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, kSensor);
-    static const sim::TrialSnapshot kNoHand;
-    const auto& hand_shapes = sim::HandShapesOf(shown ? shown->after_close : kNoHand, sp.hand_geometry);
-    if (hand_in_scene) sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
+    const std::vector<sim::ShapeInstance> hand_shapes =
+        hand_in_scene ? sim::HandShapesOf(shown->after_close, sp.hand_geometry) : std::vector<sim::ShapeInstance>{};
+    sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
     Eigen::AlignedBox3d box = CloudBounds(model_O, X_WO_true);
     box.extend(X_WS.translation());
     Labels text;

@@ -6,9 +6,9 @@
 
 #include "base/error.h"
 #include "base/pose.h"
-#include "sim/depth_sensor.h"
 #include "planner/cloud_check.h"
 #include "planner/fuse.h"
+#include "sim/depth_sensor.h"
 
 namespace graspsim::pipeline {
 
@@ -16,7 +16,7 @@ sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int 
   sim::ScanParams p;
   p.cube_side_m = scene.rig.cube_side_m;
   p.noise_mm = scene.rig.noise_mm;
-  p.sensor.noise_model = sim::NoiseModelFromString(scene.rig.noise_model, "sensors.rig.noise_model");
+  p.sensor.noise_model = scene.rig.noise_model;
   p.resolution_m = scene.rig.resolution_m;
   p.seed = seed;
   p.threads = threads;

@@ -12,7 +12,7 @@ namespace graspsim::pipeline {
 sim::DepthView WorkView(const sim::WorldModel& world, uint64_t seed) {
   sim::DepthSensorParams dp;
   dp.noise_mm = world.scene().work.noise_mm;
-  dp.noise_model = sim::NoiseModelFromString(world.scene().work.noise_model, "sensors.work.noise_model");
+  dp.noise_model = world.scene().work.noise_model;
   sim::Renderer sensor(dp.width, dp.height);
   sim::AddSceneToRenderer(sensor, world, sim::SceneDrawOptions{});
   return sim::CaptureDepthViewLabelled(sensor, world.scene().work.X_WS, dp, StageSeed(seed, Stream::kWorkView));
@@ -22,7 +22,7 @@ nlohmann::json WorkViewToJson(const sim::DepthView& view, const sim::WorldModel&
   return {{"scene_points", view.cloud.size()},
           {"X_WS", PoseToJson(world.scene().work.X_WS)},
           {"noise_mm", world.scene().work.noise_mm},
-          {"noise_model", world.scene().work.noise_model},
+          {"noise_model", sim::ToString(world.scene().work.noise_model)},
           {"frame", "S"},
           {"seed", seed}};
 }

@@ -97,6 +97,18 @@ TEST(Scene, ErrorsNameFileAndLine) {
   ExpectSceneError("yaml.yaml", obj + "  - [unclosed\n", ":");
 }
 
+TEST(Scene, SensorNoiseModelsParseAndBadNamesNameFileAndLine) {
+  const std::string obj = "objects:\n  - name: b\n    mesh: ../models/box_6cm.stl\n";
+  const Scene d = LoadScene(WriteScene("noise_default.yaml", obj));
+  EXPECT_EQ(d.rig.noise_model, NoiseModel::kGaussian);
+  EXPECT_EQ(d.work.noise_model, NoiseModel::kGaussian);
+  const Scene k = LoadScene(WriteScene("noise_kinect.yaml", obj + "sensors:\n  work: {noise_model: kinect_v2}\n"));
+  EXPECT_EQ(k.work.noise_model, NoiseModel::kKinectV2);
+  EXPECT_EQ(k.rig.noise_model, NoiseModel::kGaussian);
+  ExpectSceneError("noise_bad.yaml", obj + "sensors:\n  rig:\n    noise_model: kinect\n",
+                   ":6: sensors.rig.noise_model must be gaussian or kinect_v2, not 'kinect'");
+}
+
 TEST(Scene, HandFrictionDefaultsToOneAndBadValuesNameFileAndLine) {
   const std::string obj = "objects:\n  - name: b\n    mesh: ../models/box_6cm.stl\n";
   const Scene d = LoadScene(WriteScene("default.yaml", obj));
