@@ -28,10 +28,58 @@ PointCloud BenchCloud(size_t n, uint64_t seed) {
 // time by other processes on a shared machine
 double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
+// PlanGrasps' stage figures as JSON
+nlohmann::json StageJson(const PlanStats& st) {
+  return {{"resolution", st.resolution_seconds},
+          {"normals", st.normals_seconds},
+          {"orient", st.orient_seconds},
+          {"search", st.search_seconds},
+          {"approach", st.approach_seconds}};
+}
+
+// The whole plan, fast and reference search, on `c` without its normals. The
+// reference's whole plan is run when `full`; beyond, it is the fast plan's
+// other stages (the same code) plus the all-pairs reference's search time
+// extrapolated from sampled queries (`ref_search_seconds`: every pair is
+// tested in either mode, so the mode changes little of it).
+nlohmann::json WholePlan(const PointCloud& with_normals, const BenchContext& ctx, bool full,
+                         double ref_search_seconds) {
+  PointCloud c = with_normals;
+  c.normals.clear();
+  PlanParams pp;
+  pp.threads = ctx.threads;
+  pp.seed = ctx.seed;
+  PlanStats fast_st;
+  const GraspSet fast = PlanGrasps(c, pp, &fast_st);
+  nlohmann::json j;
+  j["threads"] = ctx.threads;
+  j["fast_seconds"] = fast.seconds;
+  j["fast_stage_seconds"] = StageJson(fast_st);
+  j["normals"] = fast_st.normals_orientation;
+  j["grasps"] = fast.grasps.size();
+  if (full) {
+    pp.search = "reference";
+    PlanStats ref_st;
+    const GraspSet ref = PlanGrasps(c, pp, &ref_st);
+    j["reference_seconds"] = ref.seconds;
+    j["reference_stage_seconds"] = StageJson(ref_st);
+    bool same = ref.grasps.size() == fast.grasps.size();
+    for (size_t g = 0; same && g < ref.grasps.size(); ++g)
+      same = ref.grasps[g].index_p == fast.grasps[g].index_p && ref.grasps[g].index_t == fast.grasps[g].index_t;
+    j["same_grasps"] = same;
+  } else {
+    const double others = fast.seconds - fast_st.search_seconds;
+    j["reference_seconds"] = others + ref_search_seconds;
+    j["reference_extrapolated"] = true;
+  }
+  j["speedup"] = j["reference_seconds"].get<double>() / fast.seconds;
+  return j;
+}
+
 nlohmann::json RunPlanBench(const BenchContext& ctx) {
   const std::vector<size_t> sizes =
-      ctx.quick ? std::vector<size_t>{2000, 10000} : std::vector<size_t>{10000, 50000, 200000};
-  const size_t full_reference_limit = ctx.quick ? 10000 : 50000;  // beyond: sampled queries
+      ctx.quick ? std::vector<size_t>{2000, 10000} : std::vector<size_t>{10000, 57000, 200000};
+  const size_t full_reference_limit = ctx.quick ? 10000 : 57000;  // beyond: sampled queries
   const size_t sampled_queries = 2000;
   nlohmann::json rows = nlohmann::json::array();
   std::vector<double> t_ref, t_fast1, t_fast;
@@ -101,6 +149,12 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
     ro.max_width_m = 0.10;
     row["ranked_search_seconds_1_thread"] = FastPairSearch(c, res, 1, ro).seconds;
 
+    // the whole plan (what `graspsim plan` does between reading the cloud and
+    // writing the grasps: resolution, normal estimation and MST orientation,
+    // the search, ranking, approach directions) on the cloud without its
+    // normals, default ranked mode, fast against reference search
+    row["whole_plan"] = WholePlan(c, ctx, full, ref_seconds);
+
     t_ref.push_back(ref_seconds);
     t_fast1.push_back(f1.seconds);
     t_fast.push_back(fn.seconds);
@@ -111,6 +165,10 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
   nlohmann::json out;
   out["baseline"] = "paper §4 all-pairs search (reference), single thread";
   out["cloud"] = "noisy box 0.12 x 0.08 x 0.05 m (0.3 mm point noise, 0.03 normal noise)";
+  out["whole_plan"] =
+      "sizes[].whole_plan: PlanGrasps on the cloud without normals (estimated, MST-oriented), ranked mode, "
+      "fast against reference search; beyond the reference limit the reference is the fast plan's other stages "
+      "plus the extrapolated paper-search reference time";
   out["sizes"] = rows;
   out["scaling_exponent_reference"] = std::log(t_ref.back() / t_ref.front()) / span;
   out["scaling_exponent_fast_1_thread"] = std::log(t_fast1.back() / t_fast1.front()) / span;

@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <thread>
 
 #include "base/error.h"
+#include "planner/neighbours.h"
 #include "planner/normals.h"
 #include "planner/orient_normals.h"
 
@@ -618,7 +620,8 @@ struct Working {
   std::vector<int> original;
 };
 
-Working PrepareNormals(const PointCloud& in, int threads, PlanStats& st) {
+Working PrepareNormals(const PointCloud& in, double resolution_m, const NeighbourIndex* index,
+                       const NeighbourLists* nearest, int threads, PlanStats& st) {
   Working w;
   w.cloud = in;
   if (in.has_normals()) {
@@ -627,10 +630,21 @@ Working PrepareNormals(const PointCloud& in, int threads, PlanStats& st) {
     // estimate (PCL), then orient outward
     NormalParams np;
     np.threads = threads;
+    np.radius_m = kNormalRadiusFactor * resolution_m;  // EstimateNormals' default, already measured
+    np.index = index;
     const bool per_point = in.viewpoints.size() == in.size();
     np.orientation = per_point ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
+    auto t0 = Clock::now();
     EstimateNormals(w.cloud, np);
-    if (!per_point) OrientNormalsOutward(w.cloud);
+    st.normals_seconds = SecondsSince(t0);
+    t0 = Clock::now();
+    if (!per_point) {
+      OrientParams op;
+      op.threads = threads;
+      op.nearest = nearest;
+      OrientNormalsOutward(w.cloud, op);
+    }
+    st.orient_seconds = per_point ? 0.0 : SecondsSince(t0);
     st.normals_estimated = true;
     st.normals_orientation = per_point ? "viewpoints" : "mst";
   }
@@ -723,12 +737,30 @@ Eigen::Vector3d ChooseApproach(const PointCloud& cloud_C, const Eigen::Vector3d&
   const Eigen::Vector3d e2 = x.cross(e1);
   const Eigen::Vector3d mid = 0.5 * (p + t);
 
-  // each point in the (e1, e2) plane
-  std::vector<Eigen::Vector2d> ab;
-  ab.reserve(cloud_C.size());
-  for (const auto& q : cloud_C.points) {
-    const Eigen::Vector3d d = q.cast<double>() - mid;
-    ab.emplace_back(d.dot(e1), d.dot(e2));
+  // each point in the (e1, e2) plane, in bands of decreasing distance r from
+  // the axis (a counting sort): a point adds at most r to an extent, so each
+  // direction's scan stops at the first band whose points cannot raise it
+  const size_t n = cloud_C.size();
+  std::vector<Eigen::Vector2d> plane(n);
+  std::vector<double> r(n);
+  double r_max = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = cloud_C.points[i].cast<double>() - mid;
+    plane[i] = Eigen::Vector2d(d.dot(e1), d.dot(e2));
+    r[i] = plane[i].norm();
+    r_max = std::max(r_max, r[i]);
+  }
+  constexpr int kBands = 64;
+  auto band_of = [&](double ri) {
+    return r_max > 0.0 ? std::min(kBands - 1, static_cast<int>(kBands * (1.0 - ri / r_max))) : 0;
+  };
+  std::vector<int> band_start(kBands + 1, 0);
+  for (size_t i = 0; i < n; ++i) ++band_start[band_of(r[i]) + 1];
+  for (int b = 0; b < kBands; ++b) band_start[b + 1] += band_start[b];
+  std::vector<Eigen::Vector2d> ab(n);
+  {
+    std::vector<int> fill(band_start.begin(), band_start.end() - 1);
+    for (size_t i = 0; i < n; ++i) ab[fill[band_of(r[i])]++] = plane[i];
   }
 
   // the direction along which the corridor's points extend least
@@ -738,10 +770,16 @@ Eigen::Vector3d ChooseApproach(const PointCloud& cloud_C, const Eigen::Vector3d&
     const double th = 2.0 * M_PI * s / samples;
     const double c = std::cos(th), sn = std::sin(th);
     double extent = 0.0;
-    for (const auto& v : ab) {
-      const double across = v.x() * sn - v.y() * c;  // along y = z x x
-      if (std::abs(across) > corridor_m) continue;
-      extent = std::max(extent, v.x() * c + v.y() * sn);
+    for (int b = 0; b < kBands; ++b) {
+      // the band's points lie within r_max * (1 - b / kBands) of the axis
+      // (with a margin for the rounding of band_of)
+      if (r_max * (1.0 - static_cast<double>(b) / kBands) * (1.0 + 1e-9) <= extent) break;
+      for (int k = band_start[b]; k < band_start[b + 1]; ++k) {
+        const Eigen::Vector2d& v = ab[k];
+        const double across = v.x() * sn - v.y() * c;  // along y = z x x
+        if (std::abs(across) > corridor_m) continue;
+        extent = std::max(extent, v.x() * c + v.y() * sn);
+      }
     }
     if (extent < best) {
       best = extent;
@@ -772,11 +810,24 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
       if (!cloud_C.normals[i].allFinite() || cloud_C.normals[i].squaredNorm() < 1e-12f)
         throw InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
   }
-  const double res = MeanNearestNeighbourSpacing(cloud_C);
+  // the resolution; when normals must be estimated, from the k-nearest lists
+  // the MST orientation needs too, through one index that also serves the
+  // normals' radius queries
+  const auto t_res = Clock::now();
+  std::unique_ptr<NeighbourIndex> index;
+  NeighbourLists nearest;
+  double res = 0.0;
+  if (cloud_C.has_normals()) {
+    res = MeanNearestNeighbourSpacing(cloud_C);
+  } else {
+    index = std::make_unique<NeighbourIndex>(cloud_C.points);
+    nearest = index->Nearest(OrientParams{}.k + 1, params.threads, &res);
+  }
+  st.resolution_seconds = SecondsSince(t_res);
   if (!(res > 0.0)) throw InputError("cloud", "resolution is zero (all points coincide)");
 
   // outward normals
-  Working w = PrepareNormals(cloud_C, params.threads, st);
+  Working w = PrepareNormals(cloud_C, res, index.get(), &nearest, params.threads, st);
   if (w.cloud.size() < 2) throw InputError("cloud", "too few points with a defined normal");
   const bool paper = params.mode == "paper";
   if (paper) LeaveOutEdges(w, kNormalRadiusFactor * res, params, st);
@@ -893,7 +944,15 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
 
   // the grasps: frame, approach, thumb on p and fingers on t
   GraspSet out = EmptyGraspSet(params, res);
-  for (const auto& c : chosen) {
+  const auto t_approach = Clock::now();
+  // each grasp's approach scans the whole cloud: one task per grasp
+  std::vector<Eigen::Vector3d> approach(chosen.size());
+  ParallelFor(static_cast<int>(chosen.size()), params.threads, [&](int k) {
+    approach[k] = ChooseApproach(C, C.points[chosen[k].i].cast<double>(), C.points[chosen[k].j].cast<double>(),
+                                 params.approach_samples, params.approach_corridor_m);
+  });
+  for (size_t k = 0; k < chosen.size(); ++k) {
+    const PairCandidate& c = chosen[k];
     Grasp g;
     g.p = C.points[c.i].cast<double>();
     g.t = C.points[c.j].cast<double>();
@@ -901,13 +960,14 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
     g.normal_t = C.normals[c.j].cast<double>().normalized();
     g.angle_rad = PairAngle(sr.cos_angle[c.i]);
     g.width_m = (g.t - g.p).norm();
-    g.approach = ChooseApproach(C, g.p, g.t, params.approach_samples, params.approach_corridor_m);
+    g.approach = approach[k];
     g.X_CG = GraspFrame(g.p, g.t, g.approach);
     g.score = paper ? g.angle_rad : c.score;
     g.index_p = w.original[c.i];
     g.index_t = w.original[c.j];
     out.grasps.push_back(g);
   }
+  st.approach_seconds = SecondsSince(t_approach);
   out.graspable = !out.grasps.empty();
 
   // one-line verdict

@@ -145,6 +145,10 @@ struct PlanStats {
   double best_angle_rad = 0.0;      ///< the search's best alpha
   double radius_m = 0.0;
   double search_seconds = 0.0;
+  double resolution_seconds = 0.0;                       ///< the mean nearest-neighbour spacing (kd-tree)
+  double normals_seconds = 0.0;                          ///< normal estimation (0 when given)
+  double orient_seconds = 0.0;                           ///< MST orientation (0 unless normals_orientation is "mst")
+  double approach_seconds = 0.0;                         ///< the approach direction of every returned grasp
   double cone_half_angle_rad = 0.0;                      ///< 0 when accepting by angle
   double min_angle_rad = 0.0;                            ///< the angle criterion used (0: cone)
   Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();  ///< COM estimate (points' mean)

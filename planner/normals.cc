@@ -1,26 +1,45 @@
 #include "planner/normals.h"
 
-#include <pcl/features/normal_3d_omp.h>
-#include <pcl/search/octree.h>
+#include <pcl/features/normal_3d.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
+#include "base/error.h"
+#include "planner/neighbours.h"
 #include "planner/pcl_bridge.h"
 
 namespace graspsim {
 
 namespace {
-// PCL's covariance analysis of every point's neighbours within `radius`
-pcl::PointCloud<pcl::Normal> PclNormals(const PointCloud& cloud, double radius, int threads) {
-  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(std::max(1, threads));
-  ne.setInputCloud(ToPclXyz(cloud));
-  ne.setSearchMethod(std::make_shared<pcl::search::Octree<pcl::PointXYZ>>(0.5 * radius));
-  ne.setRadiusSearch(radius);
+// PCL's plane fit (the covariance of each point's neighbours within `radius`,
+// as NormalEstimation computes it) on neighbour lists found in one batch of
+// kd-tree queries. NormalEstimationOMP searches point by point through an
+// octree, several times slower on the clouds planning gets.
+pcl::PointCloud<pcl::Normal> PclNormals(const PointCloud& cloud, double radius, int threads,
+                                        const NeighbourIndex* index) {
+  const NeighbourLists nbrs = index ? index->Radius(radius, threads) : RadiusNeighbours(cloud.points, radius, threads);
+  const auto xyz = ToPclXyz(cloud);
   pcl::PointCloud<pcl::Normal> normals;
-  ne.compute(normals);
+  normals.resize(cloud.size());
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const long long n = static_cast<long long>(cloud.size());
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(static)
+  for (long long i = 0; i < n; ++i) {
+    pcl::Normal& out = normals[i];
+    out.normal_x = out.normal_y = out.normal_z = out.curvature = nan;
+    if (nbrs.count(i) < 3) continue;  // as NormalEstimation: no plane through fewer than 3 points
+    const pcl::Indices nb(nbrs.begin(i), nbrs.end(i));
+    Eigen::Vector4f plane;
+    float curvature = nan;
+    if (!pcl::computePointNormal(*xyz, nb, plane, curvature)) continue;
+    out.normal_x = plane[0];
+    out.normal_y = plane[1];
+    out.normal_z = plane[2];
+    out.curvature = curvature;
+  }
   return normals;
 }
 }  // namespace
@@ -33,7 +52,9 @@ double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
   cloud.normals.assign(cloud.size(), Eigen::Vector3f::Constant(nan));
   if (cloud.size() < 3 || !(radius > 0.0)) return radius;
 
-  const pcl::PointCloud<pcl::Normal> normals = PclNormals(cloud, radius, params.threads);
+  if (params.index && params.index->size() != cloud.size())
+    throw InputError("normals", "the neighbour index is not over this cloud's points");
+  const pcl::PointCloud<pcl::Normal> normals = PclNormals(cloud, radius, params.threads, params.index);
 
   // orient each normal
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
@@ -66,7 +87,7 @@ std::vector<float> SurfaceVariation(const PointCloud& cloud, double radius_m, in
   if (radius <= 0.0) radius = 3.0 * MeanNearestNeighbourSpacing(cloud);
   std::vector<float> out(cloud.size(), std::numeric_limits<float>::quiet_NaN());
   if (cloud.size() < 3 || !(radius > 0.0)) return out;
-  const pcl::PointCloud<pcl::Normal> normals = PclNormals(cloud, radius, threads);
+  const pcl::PointCloud<pcl::Normal> normals = PclNormals(cloud, radius, threads, nullptr);
   for (size_t i = 0; i < cloud.size(); ++i) out[i] = normals[i].curvature;
   return out;
 }

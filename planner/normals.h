@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "planner/cloud.h"
+#include "planner/neighbours.h"
 
 namespace graspsim {
 
@@ -19,6 +20,9 @@ struct NormalParams {
   double radius_m = 0.0;
   NormalOrientation orientation = NormalOrientation::kTowardsViewpoint;
   int threads = 1;
+  /// an index over cloud.points to query instead of building one (the caller
+  /// shares it with other estimators); null: built here
+  const NeighbourIndex* index = nullptr;
 };
 
 /// Fills cloud.normals (unit, one per point). Points with too few neighbours

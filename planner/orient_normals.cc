@@ -1,14 +1,10 @@
 #include "planner/orient_normals.h"
 
-#include <pcl/kdtree/kdtree_flann.h>
-
 #include <algorithm>
 #include <cmath>
-#include <queue>
-#include <tuple>
 
 #include "base/error.h"
-#include "planner/pcl_bridge.h"
+#include "planner/neighbours.h"
 
 namespace graspsim {
 
@@ -24,75 +20,109 @@ size_t OrientNormalsOutward(PointCloud& cloud, const OrientParams& params) {
   if (cloud.normals.size() != cloud.size()) throw InputError("normals", "cloud has no normals to orient");
   const size_t n = cloud.size();
   if (n == 0) return 0;
-  QuietPcl();
 
-  // the points with usable normals, and a kd-tree over them
+  // the points with usable normals
   std::vector<int> ids;
   for (size_t i = 0; i < n; ++i)
     if (Usable(cloud, i)) ids.push_back(static_cast<int>(i));
   if (ids.size() < 2) return 0;
-  auto xyz = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  xyz->resize(ids.size());
-  for (size_t a = 0; a < ids.size(); ++a) (*xyz)[a].getVector3fMap() = cloud.points[ids[a]];
-  xyz->width = static_cast<uint32_t>(ids.size());
-  xyz->height = 1;
-  xyz->is_dense = true;
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setSortedResults(true);
-  tree.setInputCloud(xyz);
+  std::vector<Eigen::Vector3f> pts(ids.size());
+  for (size_t a = 0; a < ids.size(); ++a) pts[a] = cloud.points[ids[a]];
 
-  // symmetric k-nearest-neighbour graph (local indices)
+  // symmetric k-nearest-neighbour graph (local indices), from one batch of
+  // kd-tree queries
   const int k = std::max(2, std::min<int>(params.k, static_cast<int>(ids.size()) - 1));
-  std::vector<std::vector<int>> adj(ids.size());
-  std::vector<int> nn;
-  std::vector<float> d2;
-  for (size_t a = 0; a < ids.size(); ++a) {
-    tree.nearestKSearch((*xyz)[a], k + 1, nn, d2);
-    for (int b : nn) {
-      if (b == static_cast<int>(a)) continue;
-      adj[a].push_back(b);
-      adj[b].push_back(static_cast<int>(a));
-    }
-  }
-  for (auto& v : adj) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  }
-
+  const bool reuse = params.nearest && ids.size() == n && params.nearest->size() == n;
+  NeighbourLists searched;
+  if (!reuse) searched = NearestNeighbours(pts, k + 1, params.threads);
+  const NeighbourLists& knn = reuse ? *params.nearest : searched;
+  // the first k + 1 of a list (longer lists may be given)
+  auto near = [&](int a) { return std::make_pair(knn.begin(a), knn.begin(a) + std::min<size_t>(knn.count(a), k + 1)); };
+  // the graph's edges, each once (a < b): the k nearest of a, and those of
+  // b's k nearest not already among a's
+  const int m = static_cast<int>(ids.size());
+  std::vector<Eigen::Vector3d> unit(ids.size());
+  for (size_t a = 0; a < ids.size(); ++a) unit[a] = cloud.normals[ids[a]].cast<double>().normalized();
   auto cost = [&](int a, int b) {
-    const Eigen::Vector3d na = cloud.normals[ids[a]].cast<double>().normalized();
-    const Eigen::Vector3d nb = cloud.normals[ids[b]].cast<double>().normalized();
-    const Eigen::Vector3d d = (cloud.points[ids[b]] - cloud.points[ids[a]]).cast<double>();
+    const Eigen::Vector3d& na = unit[a];
+    const Eigen::Vector3d& nb = unit[b];
+    const Eigen::Vector3d d = (pts[b] - pts[a]).cast<double>();
     const double len = d.norm();
-    const double across = len > 0 ? std::abs(d.dot(na)) / len : 0.0;
+    // symmetric (either end's normal may be the one the edge leaves along)
+    const double across = len > 0 ? std::max(std::abs(d.dot(na)), std::abs(d.dot(nb))) / len : 0.0;
     return (1.0 - std::abs(na.dot(nb))) + across;
   };
+  struct Edge {
+    double cost;
+    int a, b;
+  };
+  std::vector<Edge> edges;
+  edges.reserve(static_cast<size_t>(m) * k);
+  for (int a = 0; a < m; ++a)
+    for (auto [it, end] = near(a); it != end; ++it) {
+      const int b = *it;
+      if (b == a) continue;
+      const auto [b_begin, b_end] = near(b);
+      if (b < a && std::find(b_begin, b_end, a) != b_end) continue;  // listed from b
+      const int lo = std::min(a, b), hi = std::max(a, b);
+      edges.push_back({cost(lo, hi), lo, hi});
+    }
+  // Kruskal's minimum spanning forest; ties broken by the nodes' indices
+  // (deterministic). The same tree as Prim's; sorting the edge list once is
+  // several times faster than Prim's heap of every node's edges.
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+    if (x.cost != y.cost) return x.cost < y.cost;
+    if (x.a != y.a) return x.a < y.a;
+    return x.b < y.b;
+  });
+  std::vector<int> root(m);
+  for (int a = 0; a < m; ++a) root[a] = a;
+  auto find = [&](int a) {
+    while (root[a] != a) a = root[a] = root[root[a]];
+    return a;
+  };
+  std::vector<int> degree(m + 1, 0);
+  std::vector<Edge> tree_edges;
+  tree_edges.reserve(m);
+  for (const Edge& e : edges) {
+    const int ra = find(e.a), rb = find(e.b);
+    if (ra == rb) continue;
+    root[std::max(ra, rb)] = std::min(ra, rb);
+    tree_edges.push_back(e);
+    ++degree[e.a];
+    ++degree[e.b];
+  }
+  // the forest as adjacency lists (compressed rows)
+  std::vector<int> first(m + 1, 0);
+  for (int a = 0; a < m; ++a) first[a + 1] = first[a] + degree[a];
+  std::vector<int> fill(first.begin(), first.end() - 1), next(2 * tree_edges.size());
+  for (const Edge& e : tree_edges) {
+    next[fill[e.a]++] = e.b;
+    next[fill[e.b]++] = e.a;
+  }
 
-  // Prim's minimum spanning tree per connected component, flipping children
-  // to agree with their parent; ties broken by the node index (deterministic)
+  // each tree from its lowest-index node: children flipped to agree with
+  // their parent
   size_t flipped = 0;
   std::vector<char> done(ids.size(), 0);
-  using Item = std::tuple<double, int, int>;  // cost, node, parent
-  for (size_t start = 0; start < ids.size(); ++start) {
+  for (int start = 0; start < m; ++start) {
     if (done[start]) continue;
-    std::vector<int> component;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-    heap.emplace(0.0, static_cast<int>(start), -1);
-    while (!heap.empty()) {
-      const auto [c, node, parent] = heap.top();
-      heap.pop();
-      if (done[node]) continue;
-      done[node] = 1;
-      component.push_back(node);
-      if (parent >= 0) {
-        Eigen::Vector3f& nc = cloud.normals[ids[node]];
-        if (nc.dot(cloud.normals[ids[parent]]) < 0.f) {
+    std::vector<int> component{start};
+    done[start] = 1;
+    for (size_t q = 0; q < component.size(); ++q) {
+      const int node = component[q];
+      const Eigen::Vector3f& np = cloud.normals[ids[node]];
+      for (int e = first[node]; e < first[node + 1]; ++e) {
+        const int child = next[e];
+        if (done[child]) continue;
+        done[child] = 1;
+        Eigen::Vector3f& nc = cloud.normals[ids[child]];
+        if (nc.dot(np) < 0.f) {
           nc = -nc;
           ++flipped;
         }
+        component.push_back(child);
       }
-      for (int b : adj[node])
-        if (!done[b]) heap.emplace(cost(node, b), b, node);
     }
 
     // the component's extreme points vote on its global sign

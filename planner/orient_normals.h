@@ -2,21 +2,28 @@
 /// Consistent outward orientation of surface normals for clouds that have no
 /// single viewpoint (a fused model), usable on concave parts.
 #include "planner/cloud.h"
+#include "planner/neighbours.h"
 
 namespace graspsim {
 
 struct OrientParams {
   /// neighbours per point in the propagation graph
   int k = 10;
+  /// threads of the neighbour search; the result does not depend on it
+  int threads = 1;
+  /// the k + 1 nearest points of every point of cloud.points (itself
+  /// included; NeighbourIndex::Nearest), when the caller has them: used when
+  /// every point's normal is usable, else the graph is searched anew
+  const NeighbourLists* nearest = nullptr;
 };
 
 /// Orients cloud.normals outward in place, without a viewpoint:
 ///  1. a k-nearest-neighbour graph over the points with finite normals;
-///  2. the orientation is propagated over its minimum spanning tree (Prim), as
-///     Hoppe et al. 1992, with edge cost (1 - |n_i.n_j|) + |d.n_i|/|d| (d the
-///     edge): the second term keeps the tree off edges that jump across a thin
-///     wall, where the normals are anti-parallel and the first term alone
-///     would be cheapest;
+///  2. the orientation is propagated over its minimum spanning tree, as
+///     Hoppe et al. 1992 (Kruskal's algorithm, ties by index), with edge cost
+///     (1 - |n_i.n_j|) + max(|d.n_i|, |d.n_j|)/|d| (d the edge): the second
+///     term keeps the tree off edges that jump across a thin wall, where the
+///     normals are anti-parallel and the first term alone would be cheapest;
 ///  3. each connected component is then flipped as a whole if its points at
 ///     the six extremes (min/max x, y, z) vote that its normals point inward
 ///     (an extreme point's outward normal has a positive component along the

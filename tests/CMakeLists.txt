@@ -5,6 +5,7 @@ file(GLOB_RECURSE GRASPSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE
 # test targets (a third off each test's compile time on 2 cores).
 set(GRASPSIM_TEST_PCH <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Geometry> <filesystem> <string> <vector>)
 set(GRASPSIM_TEST_PCH_OWNER "")
+set(GRASPSIM_TESTS_WITH_OWN_FLAGS sim_collision_shapes_test planner_sacia_pure_test planner_normals_pcl_test)
 foreach(src ${GRASPSIM_TEST_SOURCES})
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
   get_filename_component(dir ${rel} DIRECTORY)
@@ -20,8 +21,8 @@ foreach(src ${GRASPSIM_TEST_SOURCES})
   if(NOT GRASPSIM_TEST_PCH_OWNER)
     target_precompile_headers(${target} PRIVATE ${GRASPSIM_TEST_PCH})
     set(GRASPSIM_TEST_PCH_OWNER ${target})
-  elseif(NOT target STREQUAL "sim_collision_shapes_test" AND NOT target STREQUAL "planner_sacia_pure_test")
-    # (those two have Bullet's or PCL's flags: their own parse)
+  elseif(NOT target IN_LIST GRASPSIM_TESTS_WITH_OWN_FLAGS)
+    # (those have Bullet's or PCL's flags: their own parse)
     target_precompile_headers(${target} REUSE_FROM ${GRASPSIM_TEST_PCH_OWNER})
   endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
@@ -31,6 +32,8 @@ endforeach()
 target_link_libraries(sim_collision_shapes_test PRIVATE graspsim_bullet)
 # planner/sacia_pure_test.cc runs PCL's SAC-IA and ICP directly, against align --method sac-ia
 target_link_libraries(planner_sacia_pure_test PRIVATE graspsim_pcl)
+# planner/normals_pcl_test.cc runs PCL's NormalEstimation directly, against EstimateNormals
+target_link_libraries(planner_normals_pcl_test PRIVATE graspsim_pcl)
 
 # include roots enforce the layering: forbidden includes must not compile
 add_subdirectory(layering)

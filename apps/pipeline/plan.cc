@@ -71,6 +71,11 @@ nlohmann::json PlanToJson(const PlanStageResult& r, const std::string& cloud_fil
   j["search"] = p.search;
   j["radius_m"] = st.radius_m;
   j["search_seconds"] = st.search_seconds;
+  j["stage_seconds"] = {{"resolution", st.resolution_seconds},
+                        {"normals", st.normals_seconds},
+                        {"orient", st.orient_seconds},
+                        {"search", st.search_seconds},
+                        {"approach", st.approach_seconds}};
   j["best_angle_rad"] = st.best_angle_rad;
   j["pairs_found"] = st.pairs_found;
   j["pairs_accepted"] = st.pairs_accepted;
@@ -102,6 +107,7 @@ nlohmann::json PlanToJson(const PlanStageResult& r, const std::string& cloud_fil
   if (!wall_time) {
     j["seconds"] = nullptr;
     j["search_seconds"] = nullptr;
+    j["stage_seconds"] = nullptr;
   }
   return j;
 }

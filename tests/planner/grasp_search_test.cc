@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -543,6 +544,51 @@ TEST(PlanGrasps, FrictionConeAndAngleCriteria) {
   PlanStats st_slip;
   PlanGrasps(c, slippery, &st_slip);
   EXPECT_LT(st_slip.pairs_accepted, st_cone.pairs_accepted);
+}
+
+// the approach direction by brute force: every point against every sampled direction
+Eigen::Vector3d ReferenceApproach(const PointCloud& c, const Eigen::Vector3d& p, const Eigen::Vector3d& t, int samples,
+                                  double corridor) {
+  const Eigen::Vector3d x = (t - p).normalized();
+  int least = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(x[a]) < std::abs(x[least])) least = a;
+  const Eigen::Vector3d e1 = x.cross(Eigen::Vector3d::Unit(least)).normalized();
+  const Eigen::Vector3d e2 = x.cross(e1);
+  const Eigen::Vector3d mid = 0.5 * (p + t);
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d best_z = e1;
+  for (int s = 0; s < samples; ++s) {
+    const double th = 2.0 * M_PI * s / samples;
+    const Eigen::Vector3d z = std::cos(th) * e1 + std::sin(th) * e2;
+    const Eigen::Vector3d y = z.cross(x);
+    double extent = 0.0;
+    for (const auto& q : c.points) {
+      const Eigen::Vector3d d = q.cast<double>() - mid;
+      if (std::abs(d.dot(y)) > corridor) continue;
+      extent = std::max(extent, d.dot(z));
+    }
+    if (extent < best) {
+      best = extent;
+      best_z = z;
+    }
+  }
+  return best_z.normalized();
+}
+
+TEST(PlanGrasps, ApproachEqualsTheBruteForceReference) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-0.06, 0.06);
+  for (int trial = 0; trial < 12; ++trial) {
+    PointCloud c = trial % 2 ? sim::SampleSurface(sim::MakeBox({0.12, 0.08, 0.05}), 3000, trial)
+                             : sim::SampleSurface(sim::MakeCylinder(0.03, 0.15, 24), 3000, trial);
+    const Eigen::Vector3d p(u(rng), u(rng), u(rng)), t(u(rng), u(rng), u(rng));
+    for (double corridor : {0.01, 0.04}) {
+      const Eigen::Vector3d want = ReferenceApproach(c, p, t, 36, corridor);
+      const Eigen::Vector3d got = ChooseApproach(c, p, t, 36, corridor);
+      EXPECT_LT((got - want).norm(), 1e-9) << "trial " << trial << " corridor " << corridor;
+    }
+  }
 }
 
 TEST(PlanGrasps, SameGraspsForAnyThreadCount) {
