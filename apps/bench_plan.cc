@@ -37,15 +37,16 @@ nlohmann::json StageJson(const PlanStats& st) {
           {"approach", st.approach_seconds}};
 }
 
-// The whole plan, fast and reference search, on `c` without its normals. The
+// The whole plan, fast and reference search, on `c` without its normals (or
+// with them: `keep_normals`). The
 // reference's whole plan is run when `full`; beyond, it is the fast plan's
 // other stages (the same code) plus the all-pairs reference's search time
 // extrapolated from sampled queries (`ref_search_seconds`: every pair is
 // tested in either mode, so the mode changes little of it).
-nlohmann::json WholePlan(const PointCloud& with_normals, const BenchContext& ctx, bool full,
+nlohmann::json WholePlan(const PointCloud& with_normals, bool keep_normals, const BenchContext& ctx, bool full,
                          double ref_search_seconds) {
   PointCloud c = with_normals;
-  c.normals.clear();
+  if (!keep_normals) c.normals.clear();
   PlanParams pp;
   pp.threads = ctx.threads;
   pp.seed = ctx.seed;
@@ -153,7 +154,9 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
     // writing the grasps: resolution, normal estimation and MST orientation,
     // the search, ranking, approach directions) on the cloud without its
     // normals, default ranked mode, fast against reference search
-    row["whole_plan"] = WholePlan(c, ctx, full, ref_seconds);
+    row["whole_plan"] = WholePlan(c, /*keep_normals=*/false, ctx, full, ref_seconds);
+    // and on the cloud with its normals (as `scan` writes a model)
+    row["whole_plan_given_normals"] = WholePlan(c, /*keep_normals=*/true, ctx, full, ref_seconds);
 
     t_ref.push_back(ref_seconds);
     t_fast1.push_back(f1.seconds);
@@ -168,7 +171,8 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
   out["whole_plan"] =
       "sizes[].whole_plan: PlanGrasps on the cloud without normals (estimated, MST-oriented), ranked mode, "
       "fast against reference search; beyond the reference limit the reference is the fast plan's other stages "
-      "plus the extrapolated paper-search reference time";
+      "plus the extrapolated paper-search reference time; sizes[].whole_plan_given_normals: the same with the "
+      "cloud's normals given (a model from scan)";
   out["sizes"] = rows;
   out["scaling_exponent_reference"] = std::log(t_ref.back() / t_ref.front()) / span;
   out["scaling_exponent_fast_1_thread"] = std::log(t_fast1.back() / t_fast1.front()) / span;
