@@ -186,6 +186,10 @@ PointCloud LoadCloud(const std::string& path) {
     c = FromPcl(p);
   }
   c.sensor_origin = origin.head<3>();
+  if (blob.height > 1 && static_cast<size_t>(blob.width) * blob.height == c.size()) {
+    c.width = blob.width;  // an image of points (base/cloud.h)
+    c.height = blob.height;
+  }
   return c;
 }
 
@@ -245,8 +249,16 @@ void SaveCloud(const std::string& path, const PointCloud& cloud) {
   if (cloud.has_normals() && cloud.normals.size() != cloud.points.size())
     throw InputError(path, "internal: normals and points differ in count");
   CheckWritablePath(path);
-  WriteFileAtomic(path, cloud.has_normals() ? EncodeCloud(*ToPclPointNormal(cloud), ext, path)
-                                            : EncodeCloud(*ToPclXyz(cloud), ext, path));
+  // a PCD keeps an organized cloud's image shape (WIDTH, HEIGHT); a PLY is a list
+  auto shaped = [&](auto pc) {
+    if (ext == "pcd" && IsOrganized(cloud)) {
+      pc->width = cloud.width;
+      pc->height = cloud.height;
+    }
+    return pc;
+  };
+  WriteFileAtomic(path, cloud.has_normals() ? EncodeCloud(*shaped(ToPclPointNormal(cloud)), ext, path)
+                                            : EncodeCloud(*shaped(ToPclXyz(cloud)), ext, path));
 }
 
 double MeanNearestNeighbourSpacing(const PointCloud& cloud) {

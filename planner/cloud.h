@@ -13,11 +13,14 @@ namespace graspsim {
 /// Load a PCD (ASCII or binary) or PLY cloud, chosen by extension. Fields
 /// x,y,z are required; normal_x/y/z are read when present. Throws InputError
 /// naming the file on a missing, empty, truncated or malformed file. Non-finite
-/// points are kept (ValidateCloud or RemoveNonFinite deal with them).
+/// points are kept (ValidateCloud or RemoveNonFinite deal with them). A PCD
+/// with HEIGHT > 1 gives an organized cloud (WIDTH, HEIGHT kept, base/cloud.h).
 PointCloud LoadCloud(const std::string& path);
 
 /// Save as binary PCD or binary PLY by extension, atomically. Points (and
-/// normals when present) round-trip bit-exactly through LoadCloud.
+/// normals when present) round-trip bit-exactly through LoadCloud. A PCD of an
+/// organized cloud has its WIDTH and HEIGHT (and round-trips organized); a
+/// PLY is a list of points (unorganized).
 void SaveCloud(const std::string& path, const PointCloud& cloud);
 
 struct CloudStats {

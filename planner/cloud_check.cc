@@ -95,6 +95,7 @@ size_t DropFarPoints(PointCloud& cloud) {
   cloud.points.resize(kept);
   if (normals) cloud.normals.resize(kept);
   if (viewpoints) cloud.viewpoints.resize(kept);
+  if (dropped > 0) cloud.width = cloud.height = 0;  // no longer an image (base/cloud.h)
   return dropped;
 }
 

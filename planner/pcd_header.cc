@@ -90,7 +90,9 @@ PcdHeader ReadPcdHeader(const std::string& path) {
     throw InputError(path, "PCD header declares " + std::to_string(h.width) + " x " + std::to_string(h.height) +
                                " points, more than the " + std::to_string(kMaxPcdPoints) + " a cloud may have");
   if (!have_points) h.points = h.width * h.height;
-  if (h.points != h.width * h.height) throw InputError(path, "PCD header: POINTS is not WIDTH x HEIGHT");
+  if (h.points != h.width * h.height)
+    throw InputError(path, "PCD header: WIDTH " + std::to_string(h.width) + " x HEIGHT " + std::to_string(h.height) +
+                               " = " + std::to_string(h.width * h.height) + " but POINTS " + std::to_string(h.points));
   const long long body = h.file_bytes - h.header_bytes;
   if (static_cast<long double>(h.points) * static_cast<long double>(h.point_step()) > static_cast<long double>(body) &&
       h.data != "ascii" && h.data != "binary_compressed")

@@ -18,6 +18,7 @@ size_t RemoveNonFinite(PointCloud& cloud) {
   cloud.points.resize(kept);
   if (nrm) cloud.normals.resize(kept);
   if (vp) cloud.viewpoints.resize(kept);
+  if (dropped > 0) cloud.width = cloud.height = 0;  // the pixel grid is gone
   return dropped;
 }
 
