@@ -28,6 +28,7 @@ struct ViewOptions {
   double scale = 1.0;
   sim::DepthSensorParams sensor;
   std::string noise_model = "gaussian";
+  bool organized = false;
   CommonOptions common;
   CacheOption cache;
 };
@@ -38,6 +39,8 @@ int RunView(ViewOptions& o) {
   CheckWritablePath(o.out);
   if (FileExtension(o.out) != "pcd" && FileExtension(o.out) != "ply")
     throw InputError(o.out, "output must end in .pcd or .ply");
+  if (o.organized && FileExtension(o.out) != "pcd")
+    throw InputError(o.out, "--organized needs a .pcd output (a PLY has no image shape)");
   o.sensor.Validate();
 
   // the whole scene from its work sensor, as `run` sees it
@@ -60,7 +63,8 @@ int RunView(ViewOptions& o) {
       std::fprintf(stderr, "graspsim view: the sensor sees nothing of the scene; nothing written\n");
       return kNegative;
     }
-    SaveCloud(o.out, view.cloud);
+    // the whole frame as `run` writes scene_view.pcd: organized, NaN where no return
+    SaveCloud(o.out, FileExtension(o.out) == "pcd" ? sim::OrganizedCloud(view) : view.cloud);
     j["out"] = o.out;
     PrintLine(j.dump(2));
     return kDone;
@@ -82,8 +86,9 @@ int RunView(ViewOptions& o) {
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
   sim::Renderer renderer(o.sensor.width, o.sensor.height);
   renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
-  const PointCloud view_S =
-      sim::CaptureDepthView(renderer, X_WS, o.sensor, StageSeed(o.common.seed, Stream::kWorkView));
+  const sim::DepthView view =
+      sim::CaptureDepthViewLabelled(renderer, X_WS, o.sensor, StageSeed(o.common.seed, Stream::kWorkView));
+  const PointCloud& view_S = view.cloud;
 
   nlohmann::json j;
   j["command"] = "view";
@@ -116,7 +121,12 @@ int RunView(ViewOptions& o) {
                  o.sensor.min_range_m, o.sensor.max_range_m);
     return kNegative;
   }
-  SaveCloud(o.out, view_S);
+  if (o.organized) {
+    j["organized"] = {{"width", view.width}, {"height", view.height}};
+    SaveCloud(o.out, sim::OrganizedCloud(view));
+  } else {
+    SaveCloud(o.out, view_S);
+  }
   j["out"] = o.out;
   PrintLine(j.dump(2));
   return kDone;
@@ -136,7 +146,10 @@ void RegisterView(CLI::App& app, int& exit_code) {
       "when no surface is in view.\n"
       "--scene S.yaml instead of --mesh/--pose: the whole scene (objects, walls, panels) seen by its\n"
       "work sensor (the scene's sensors.work pose X_WS and noise_mm, Kinect V2 optics; the sensor\n"
-      "options are not used), as `run` writes scene_view.pcd; the JSON gives X_WS, X_WO and X_SO.");
+      "options are not used), as `run` writes scene_view.pcd; the JSON gives X_WS, X_WO and X_SO.\n"
+      "Organized clouds: --scene writes a .pcd as the sensor's whole image (WIDTH 512 HEIGHT 424,\n"
+      "point v*512+u is pixel (u,v), NaN where it has no return), as scene_view.pcd; --mesh writes\n"
+      "the points with a return (\"points\" in the JSON), or the whole image with --organized.");
   sub->add_option("--scene", o->scene, "Scene file (YAML): view the whole scene from its work sensor");
   sub->add_option("--mesh", o->mesh, "Object mesh (STL/OBJ/PLY/DAE/...)");
   sub->add_option("--pose", o->pose, "Object pose x,y,z,roll,pitch,yaw (m, deg): X_SO, or X_WO with --sensor-pose");
@@ -159,6 +172,8 @@ void RegisterView(CLI::App& app, int& exit_code) {
   sub->add_option("--max-range", o->sensor.max_range_m, "Maximum sensor range, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  sub->add_flag("--organized", o->organized,
+                "With --mesh: write the whole image (WIDTH x HEIGHT, NaN where no return; .pcd only)");
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] { exit_code = RunView(*o); });

@@ -120,6 +120,8 @@ DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& 
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double sigma_m = 1e-3 * params.noise_mm;
   DepthView view;
+  view.width = frame.width;
+  view.height = frame.height;
   for (int v = 0; v < frame.height; ++v) {
     for (int u = 0; u < frame.width; ++u) {
       const size_t i = static_cast<size_t>(v) * frame.width + u;
@@ -150,6 +152,18 @@ DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& 
   view.cloud.viewpoints.assign(view.cloud.points.size(), Eigen::Vector3f::Zero());
   view.cloud.sensor_origin = Eigen::Vector3f::Zero();
   return view;
+}
+
+PointCloud OrganizedCloud(const DepthView& view) {
+  PointCloud out;
+  out.width = static_cast<uint32_t>(std::max(0, view.width));
+  out.height = static_cast<uint32_t>(std::max(0, view.height));
+  out.points.assign(static_cast<size_t>(out.width) * out.height,
+                    Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  for (size_t i = 0; i < view.cloud.size(); ++i)
+    out.points.at(static_cast<size_t>(view.pixels.at(i))) = view.cloud.points[i];
+  out.sensor_origin = view.cloud.sensor_origin;
+  return out;
 }
 
 PointCloud CaptureDepthView(Renderer& renderer, const Eigen::Isometry3d& X_WS, const DepthSensorParams& params,

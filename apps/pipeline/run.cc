@@ -301,7 +301,8 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   diagnostics.Progress("run", "work sensor view and object extraction");
   t0 = Clock::now();
   const sim::DepthView scene_view = WorkView(world, o.seed);
-  SaveCloud(dir + "scene_view.pcd", scene_view.cloud);
+  // the whole frame, organized (WIDTH x HEIGHT, NaN where a pixel has no return)
+  SaveCloud(dir + "scene_view.pcd", sim::OrganizedCloud(scene_view));
   outputs["scene_view"] = "scene_view.pcd";
   diagnostics.Progress("view", "the work sensor sees " + std::to_string(scene_view.cloud.size()) +
                                    " points; removing planes, clustering (" + Fixed(Since(t0), 1) + " s)");

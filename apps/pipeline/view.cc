@@ -20,6 +20,8 @@ sim::DepthView WorkView(const sim::WorldModel& world, uint64_t seed) {
 
 nlohmann::json WorkViewToJson(const sim::DepthView& view, const sim::WorldModel& world, uint64_t seed) {
   return {{"scene_points", view.cloud.size()},
+          {"width", view.width},
+          {"height", view.height},
           {"X_WS", PoseToJson(world.scene().work.X_WS)},
           {"noise_mm", world.scene().work.noise_mm},
           {"noise_model", sim::ToString(world.scene().work.noise_model)},

@@ -13,7 +13,9 @@ namespace graspsim::pipeline {
 /// scene's noise (sensors.work.noise_mm), drawn from StageSeed(seed, Stream::kWorkView).
 sim::DepthView WorkView(const sim::WorldModel& world, uint64_t seed);
 
-/// Summary: scene_points, X_WS, noise_mm, seed.
+/// Summary: scene_points (the pixels with a return), width and height (the
+/// sensor's image: the organized cloud sim::OrganizedCloud writes), X_WS,
+/// noise_mm, noise_model, frame, seed.
 nlohmann::json WorkViewToJson(const sim::DepthView& view, const sim::WorldModel& world, uint64_t seed);
 
 }  // namespace graspsim::pipeline
