@@ -3,15 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace graspsim {
 
-PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
-                               const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
-                               const SyntheticCamera& cam, std::mt19937_64& rng) {
+PointCloud RenderSyntheticOrganizedView(const std::vector<Eigen::Vector3d>& vertices_O,
+                                        const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
+                                        const SyntheticCamera& cam, std::mt19937_64& rng,
+                                        std::vector<Eigen::Vector3f>* true_normals_S) {
   const double inf = std::numeric_limits<double>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<double> depth(static_cast<size_t>(cam.width) * cam.height, inf);
   std::vector<float> cos_incidence(depth.size(), 0.f);
+  std::vector<Eigen::Vector3f> normal(true_normals_S != nullptr ? depth.size() : 0, Eigen::Vector3f::Constant(nan));
   std::vector<Eigen::Vector3d> v_S(vertices_O.size());
   for (size_t i = 0; i < vertices_O.size(); ++i) v_S[i] = X_SO * vertices_O[i];
 
@@ -48,23 +52,41 @@ PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
         if (z > 0.0 && z < depth[k]) {
           depth[k] = z;
           cos_incidence[k] = static_cast<float>(-n.dot(ray) / ray.norm());
+          if (true_normals_S != nullptr) normal[k] = n.cast<float>();
         }
       }
   }
 
   // back-project the hits, with noise along the ray
   PointCloud out;
+  out.points.assign(depth.size(), Eigen::Vector3f::Constant(nan));
+  out.width = static_cast<uint32_t>(cam.width);
+  out.height = static_cast<uint32_t>(cam.height);
   const double min_cos = std::cos(cam.max_incidence_deg * M_PI / 180.0);
   std::normal_distribution<double> noise(0.0, cam.noise_sigma_m);
   for (int v = 0; v < cam.height; ++v)
     for (int u = 0; u < cam.width; ++u) {
       const size_t k = static_cast<size_t>(v) * cam.width + u;
-      if (!std::isfinite(depth[k]) || cos_incidence[k] < min_cos) continue;
+      if (!std::isfinite(depth[k]) || cos_incidence[k] < min_cos) {
+        if (true_normals_S != nullptr) normal[k].setConstant(nan);
+        continue;
+      }
       const Eigen::Vector3d ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
       const Eigen::Vector3d p = depth[k] * ray;
       const double e = cam.noise_sigma_m > 0.0 ? noise(rng) : 0.0;
-      out.points.push_back((p + e * ray.normalized()).cast<float>());
+      out.points[k] = (p + e * ray.normalized()).cast<float>();
     }
+  if (true_normals_S != nullptr) *true_normals_S = std::move(normal);
+  return out;
+}
+
+PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
+                               const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
+                               const SyntheticCamera& cam, std::mt19937_64& rng) {
+  const PointCloud frame = RenderSyntheticOrganizedView(vertices_O, triangles, X_SO, cam, rng);
+  PointCloud out;
+  for (const auto& p : frame.points)
+    if (p.allFinite()) out.points.push_back(p);
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "planner/organized_normals.h"
 #include "planner/pcl_bridge.h"
 
 namespace graspsim {
@@ -26,6 +27,13 @@ pcl::PointCloud<pcl::Normal> PclNormals(const PointCloud& cloud, double radius, 
 }  // namespace
 
 double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
+  // an image of points seen from sensor_origin: integral images, the same radius
+  if (params.use_integral_image && IsOrganized(cloud) && params.orientation == NormalOrientation::kTowardsViewpoint &&
+      cloud.viewpoints.empty()) {
+    OrganizedNormalParams op;
+    op.radius_m = params.radius_m;
+    return EstimateNormalsOrganized(cloud, op);
+  }
   QuietPcl();
   double radius = params.radius_m;
   if (radius <= 0.0) radius = 3.0 * MeanNearestNeighbourSpacing(cloud);

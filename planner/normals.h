@@ -19,11 +19,18 @@ struct NormalParams {
   double radius_m = 0.0;
   NormalOrientation orientation = NormalOrientation::kTowardsViewpoint;
   int threads = 1;
+  /// an organized cloud (base/cloud.h) oriented kTowardsViewpoint without
+  /// per-point viewpoints gets integral-image normals (EstimateNormalsOrganized,
+  /// planner/organized_normals.h, same radius); false forces the radius method
+  bool use_integral_image = true;
 };
 
 /// Fills cloud.normals (unit, one per point). Points with too few neighbours
 /// get NaN normals: call RemoveNonFinite before FPFH or grasp search.
 /// Returns the radius used. Deterministic for any thread count.
+/// An organized cloud oriented towards cloud.sensor_origin (no per-point
+/// viewpoints, use_integral_image) goes to EstimateNormalsOrganized instead:
+/// NaN normals also at depth edges and at pixels without a return.
 double EstimateNormals(PointCloud& cloud, const NormalParams& params);
 
 /// Surface variation of each point's neighbourhood within `radius_m` (0: 3x
