@@ -54,7 +54,10 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
     CheckCloudInput(model, o->model, o->drop_outliers, diag, "extract");
     o->params.segment.seed = o->common.seed;
     const pipeline::ExtractResult r = pipeline::Extract(view, model, o->params);
-    nlohmann::json j = pipeline::ExtractToJson(r, view.size());
+    // the scene's points: its returns (an organized view also holds its pixels without one)
+    size_t returns = 0;
+    for (const auto& p : view.points) returns += p.allFinite() ? 1 : 0;
+    nlohmann::json j = pipeline::ExtractToJson(r, returns);
     j["view"] = o->view;
     j["model"] = o->model;
     j["out"] = r.found ? nlohmann::json(o->out) : nlohmann::json(nullptr);

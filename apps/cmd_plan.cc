@@ -69,7 +69,9 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       "estimate); --max-curvature C also leaves out edge and vertex points (off by default); --top,\n"
       "--friction, --min-width, --max-width and --scene are refused (paper mode does not use them).\n"
       "The cloud's normals are used when present (they must point outward); otherwise they are\n"
-      "estimated and oriented outward (per-point viewpoints, else MST propagation).\n"
+      "estimated and oriented outward (per-point viewpoints, else MST propagation); an organized\n"
+      "cloud (a sensor's image, PCD HEIGHT > 1, NaN where no return) gets integral-image normals\n"
+      "facing its VIEWPOINT, its pixels without a return are skipped and grasp indices are pixels.\n"
       "Grasps are in the cloud's frame (--frame names it). Exit 3 when nothing is graspable.\n"
       "--alignment A.json (from `graspsim align`): plan on the cloud (the model, frame M) placed where\n"
       "the alignment put it: in W at X_WO_estimated = X_WS * X_SM when the alignment knows X_WS, else in\n"
@@ -137,13 +139,17 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     o->stage.Validate();
     CheckWritablePath(o->out);
     PointCloud cloud = LoadCloud(o->cloud);
-    if (o->drop_nonfinite) {
+    // an image of points (a sensor's organized view) without normals keeps its
+    // pixels without a return: the planner skips them and indices are pixels
+    const bool image = IsOrganized(cloud) && !cloud.has_normals();
+    if (o->drop_nonfinite && !image) {
       const size_t dropped = RemoveNonFinite(cloud);
       if (dropped > 0)
         diag.Warning("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
     }
     CheckCloudInput(cloud, o->cloud, o->drop_outliers, diag, "plan",
-                    o->drop_nonfinite ? NonFinitePoints::kSkip : NonFinitePoints::kReject);
+                    o->drop_nonfinite || image ? NonFinitePoints::kSkip : NonFinitePoints::kReject);
+    if (image && !IsOrganized(cloud)) RemoveNonFinite(cloud);  // --drop-outliers dropped pixels: a list now
     pipeline::PlanStageResult r;
     try {
       diag.Progress("plan", "searching " + std::to_string(cloud.size()) + " points");

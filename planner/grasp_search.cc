@@ -633,27 +633,31 @@ Working PrepareNormals(const PointCloud& in, double resolution_m, const Neighbou
     np.radius_m = kNormalRadiusFactor * resolution_m;  // EstimateNormals' default, already measured
     np.index = index;
     const bool per_point = in.viewpoints.size() == in.size();
-    np.orientation = per_point ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
+    // an image of points is one sensor's view: integral-image normals
+    // (EstimateNormals' organized path), facing the sensor; no MST
+    const bool image = !per_point && IsOrganized(in);
+    np.orientation =
+        per_point || image ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
     auto t0 = Clock::now();
     EstimateNormals(w.cloud, np);
     st.normals_seconds = SecondsSince(t0);
     t0 = Clock::now();
-    if (!per_point) {
+    if (!per_point && !image) {
       OrientParams op;
       op.threads = threads;
       op.nearest = nearest;
       OrientNormalsOutward(w.cloud, op);
     }
-    st.orient_seconds = per_point ? 0.0 : SecondsSince(t0);
+    st.orient_seconds = per_point || image ? 0.0 : SecondsSince(t0);
     st.normals_estimated = true;
-    st.normals_orientation = per_point ? "viewpoints" : "mst";
+    st.normals_orientation = per_point ? "viewpoints" : image ? "image" : "mst";
   }
   // drop points whose estimated normal is undefined (too few neighbours)
   PointCloud kept;
   kept.sensor_origin = w.cloud.sensor_origin;
   for (size_t i = 0; i < w.cloud.size(); ++i) {
     const Eigen::Vector3f& n = w.cloud.normals[i];
-    if (!n.allFinite() || n.squaredNorm() < 1e-12f) continue;
+    if (!n.allFinite() || n.squaredNorm() < 1e-12f || !w.cloud.points[i].allFinite()) continue;
     kept.points.push_back(w.cloud.points[i]);
     kept.normals.push_back(n);
     w.original.push_back(static_cast<int>(i));
@@ -800,7 +804,9 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   if (cloud_C.size() < kMinPlanPoints)
     throw InputError("cloud", "has " + std::to_string(cloud_C.size()) + " points; planning needs at least " +
                                   std::to_string(kMinPlanPoints));
-  for (size_t i = 0; i < cloud_C.size(); ++i)
+  // an image of points without normals may have pixels without a return
+  const bool image = IsOrganized(cloud_C) && !cloud_C.has_normals();
+  for (size_t i = 0; i < cloud_C.size() && !image; ++i)
     if (!cloud_C.points[i].allFinite())
       throw InputError("cloud", "point " + std::to_string(i) + " is not finite (remove non-finite points first)");
   if (cloud_C.has_normals()) {
@@ -817,8 +823,8 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   std::unique_ptr<NeighbourIndex> index;
   NeighbourLists nearest;
   double res = 0.0;
-  if (cloud_C.has_normals()) {
-    res = MeanNearestNeighbourSpacing(cloud_C);
+  if (cloud_C.has_normals() || image) {
+    res = MeanNearestNeighbourSpacing(cloud_C);  // (over the finite points)
   } else {
     index = std::make_unique<NeighbourIndex>(cloud_C.points);
     nearest = index->Nearest(OrientParams{}.k + 1, params.threads, &res);
