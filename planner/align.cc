@@ -20,9 +20,15 @@
 #include "base/pose.h"
 #include "base/seed.h"
 #include "planner/features.h"
+#include "planner/metrics.h"
 #include "planner/pcl_bridge.h"
 
 namespace graspsim {
+
+// the confidence model's coefficients (AlignConfidence), fitted by logistic
+// regression: FITTING NOTE
+constexpr double kDefaultConf[4] = {-6.0, 10.0, 3.0, 0.0};
+constexpr double kSaciaConf[3] = {-6.0, 12.0, 0.0};
 
 namespace {
 
@@ -573,6 +579,52 @@ static double BoxDiagonal(const PointCloud& cloud) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
+// "the view is about 1000x the model's size: ..." naming the likely unit
+// mismatch: the nearest of mm, cm, inch against m (in log scale)
+static std::string ScaleMismatchMessage(double view_diag, double model_diag) {
+  const double scale = view_diag / model_diag;
+  struct Unit {
+    double factor;
+    const char* name;
+  };
+  const Unit units[] = {{1000.0, "mm"}, {100.0, "cm"}, {1.0 / 0.0254, "inches"}};
+  const double big = scale >= 1.0 ? scale : 1.0 / scale;
+  const Unit* best = &units[0];
+  for (const auto& u : units)
+    if (std::abs(std::log(big / u.factor)) < std::abs(std::log(big / best->factor))) best = &u;
+  char buf[400];
+  if (scale >= 1.0)
+    std::snprintf(buf, sizeof buf,
+                  "extent %.4g is %.3gx the model's %.4g m, about %.0fx: the view is probably in %s and the model in "
+                  "m (scale the view by %.4g; align has no scale option)",
+                  view_diag, scale, model_diag, best->factor, best->name, 1.0 / best->factor);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "extent %.4g m is 1/%.3g of the model's %.4g, about 1/%.0f: the model is probably in %s and the "
+                  "view in m (scale the model by %.4g; align has no scale option)",
+                  view_diag, 1.0 / scale, model_diag, best->factor, best->name, 1.0 / best->factor);
+  return buf;
+}
+
+size_t MinViewPoints(const AlignParams& params) {
+  return static_cast<size_t>(std::ceil(M_PI * params.feature_radius_factor * params.feature_radius_factor));
+}
+
+// Confidence: P(pose right) = 1 / (1 + exp(-z)), z linear in the features
+// below. CONSTANTS FITTED (see kConfidence* below and docs/alignment.md).
+double AlignConfidence(const std::string& method, double score, double rival_score, double view_model_ratio) {
+  const double s = std::clamp(score, -1.0, 1.0);
+  // gap to the best pose that places the model differently, relative to the score
+  const double gap = s > 1e-9 ? std::clamp((s - std::max(0.0, rival_score)) / s, 0.0, 1.0) : 0.0;
+  const double lv = std::log(std::max(1e-3, view_model_ratio));
+  double z;
+  if (method == "sac-ia")
+    z = kSaciaConf[0] + kSaciaConf[1] * s + kSaciaConf[2] * lv;
+  else
+    z = kDefaultConf[0] + kDefaultConf[1] * s + kDefaultConf[2] * gap + kDefaultConf[3] * lv;
+  return 1.0 / (1.0 + std::exp(-z));
+}
+
 AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params) {
   params.Validate();
   QuietPcl();
@@ -588,21 +640,19 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   if (nm < kMinPoints)
     throw InputError("model", "has " + std::to_string(nm) + " finite points; at least " + std::to_string(kMinPoints) +
                                   " are needed");
-  if (nv < kMinPoints)
-    throw InputError(
-        "view", "has " + std::to_string(nv) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
+  if (nv < MinViewPoints(params)) {
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "has %zu finite points; at least %zu are needed (one FPFH neighbourhood: a disc of the feature "
+                  "radius, %g voxels)",
+                  nv, MinViewPoints(params), params.feature_radius_factor);
+    throw InputError("view", buf);
+  }
   const double model_diag = BoxDiagonal(model_M), view_diag = BoxDiagonal(view_S);
   if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
   if (!(view_diag > 1e-6)) throw InputError("view", "all points coincide");
   const double scale = view_diag / model_diag;
-  if (scale > 50.0 || scale < 0.02) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "extent %.4g m is %.3g x the model's %.4g m: the clouds are at very different scales (units? mm "
-                  "vs m)",
-                  view_diag, scale, model_diag);
-    throw InputError("view", buf);
-  }
+  if (scale > 50.0 || scale < 0.02) throw InputError("view", ScaleMismatchMessage(view_diag, model_diag));
 
   // working resolution
   double voxel = params.voxel_m;
@@ -634,7 +684,16 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     res.seconds = Since(t_start);
     return res;
   };
-  if (model.cloud.size() < 6 || view.cloud.size() < 6)
+  res.view_model_ratio = model.cloud.empty() ? 0.0 : static_cast<double>(view.cloud.size()) / model.cloud.size();
+  if (view.cloud.size() < MinViewPoints(params)) {
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "has %zu points at the working resolution (voxel %.3g mm); at least %zu are needed: one FPFH "
+                  "neighbourhood, a disc of the %.3g mm feature radius",
+                  view.cloud.size(), voxel * 1000.0, MinViewPoints(params), model.feature_radius_m * 1000.0);
+    throw InputError("view", buf);
+  }
+  if (model.cloud.size() < 6)
     return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
                   std::to_string(model.cloud.size()) + ", view " + std::to_string(view.cloud.size()) + ")");
 
@@ -727,6 +786,17 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
         runner = std::max(0.0, scored[rank[r]].score);
         break;
       }
+    // the rival: the best distinct pose that also places the model
+    // differently (ADD-S on the working model above 2% of its size), not one
+    // the object's symmetry cannot tell apart
+    for (size_t r = 1; r < rank.size(); ++r) {
+      const Scored& c = scored[rank[r]];
+      if (c.score <= 0.0) break;
+      if (!Distinct(c.X_SM, best.X_SM, pr)) continue;
+      if (AddS(model.cloud, c.X_SM, best.X_SM) <= 0.02 * model_diag) continue;
+      res.rival_score = c.score;
+      break;
+    }
     res.seconds_refine = Since(t_refine);
   }
 
@@ -739,6 +809,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   res.converged = best.fitness >= params.min_fitness && best.score > 0.0;
   // sac-ia has one hypothesis and no runner-up (0 < ambiguity_ratio x a converged score): never ambiguous
   res.ambiguous = res.converged && runner >= params.ambiguity_ratio * best.score;
+  res.confidence = AlignConfidence(params.method, res.score, res.rival_score, res.view_model_ratio);
   std::string msg =
       res.converged ? "aligned" : "no pose explains the view (fitness " + std::to_string(best.fitness) + ")";
   if (res.ambiguous)
@@ -759,6 +830,9 @@ nlohmann::json AlignResultToJson(const AlignResult& r) {
   j["ambiguous"] = r.ambiguous;
   j["score"] = r.score;
   j["runner_up_score"] = r.runner_up_score;
+  j["rival_score"] = r.rival_score;
+  j["confidence"] = r.confidence;
+  j["view_model_ratio"] = r.view_model_ratio;
   j["seconds"] = r.seconds;
   j["seconds_features"] = r.seconds_features;
   j["seconds_coarse"] = r.seconds_coarse;

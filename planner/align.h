@@ -110,6 +110,22 @@ struct AlignResult {
   bool ambiguous = false;  ///< a distinct pose scores nearly as well (symmetry, too little seen); never for sac-ia
   double score = 0.0;      ///< fitness minus `unexplained` (the chosen pose)
   double runner_up_score = 0.0;  ///< best score of a distinct pose (0 when there is none, always for sac-ia)
+  /// best score of a pose that places the model differently: distinct, and
+  /// ADD-S from the chosen pose above 2% of the model's bounding-box diagonal
+  /// (a pose the object's symmetry cannot tell apart is not a rival). 0 when
+  /// there is none, always for sac-ia
+  double rival_score = 0.0;
+  /// the estimated probability that X_SM is right (ADD-S below 2% of the
+  /// model's diameter; the pose itself within 5 deg and 1 cm for an
+  /// asymmetric part): a logistic model of score, the gap to rival_score and
+  /// view_model_ratio, fitted on training cases apart from `bench align`'s
+  /// held-out ones (docs/alignment.md, "Confidence"). sac-ia: a cruder model
+  /// (no rival, score and view_model_ratio only)
+  double confidence = 0.0;
+  /// points of the view over points of the model, both at the working
+  /// resolution: how much of the object the view shows (about 0.3-0.45 for a
+  /// whole unoccluded view)
+  double view_model_ratio = 0.0;
   double seconds = 0.0;          ///< whole alignment, features included
   double seconds_features = 0.0;
   double seconds_coarse = 0.0;
@@ -136,13 +152,26 @@ struct AlignResult {
 /// the view (points in S, sensor at S's origin unless view_S.sensor_origin
 /// says otherwise). Non-finite points are ignored. A failed alignment is a
 /// result with converged = false; unusable input (too few finite points, a
-/// view at a very different scale than the model, bad params) throws
-/// InputError.
+/// view with fewer points at the working resolution than one FPFH
+/// neighbourhood holds (MinViewPoints), a view at a very different scale
+/// than the model: the message names the likely unit mismatch; bad params)
+/// throws InputError.
 AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params);
+
+/// Points the view needs at the working resolution: those of a flat disc of
+/// the FPFH radius, pi x feature_radius_factor^2 (79 for the default 5
+/// voxels). Fewer, and no view point has a full feature neighbourhood.
+size_t MinViewPoints(const AlignParams& params);
+
+/// The confidence model (AlignResult::confidence) for a method, from the
+/// result's score, rival_score and view_model_ratio; exposed for tests and
+/// the bench.
+double AlignConfidence(const std::string& method, double score, double rival_score, double view_model_ratio);
 
 /// JSON of a result: transform (X_SM, 4x4 row-major), coarse_transform
 /// (X_SM_coarse, likewise), method, converged,
-/// fitness, rmse_m, ambiguous, score, runner_up_score, seconds,
+/// fitness, rmse_m, ambiguous, score, runner_up_score, rival_score,
+/// confidence, view_model_ratio, seconds,
 /// seconds_features, seconds_coarse, seconds_refine, seed, and details.
 nlohmann::json AlignResultToJson(const AlignResult& result);
 

@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "base/io.h"
@@ -18,6 +20,20 @@ namespace fs = std::filesystem;
 int RunCli(const std::string& args) {
   const int rc = std::system((std::string(GRASPSIM_BIN) + " " + args + " --quiet 2>/dev/null").c_str());
   return WEXITSTATUS(rc);
+}
+
+// exit code and stderr of a graspsim command
+std::pair<int, std::string> RunCliErr(const std::string& args, const std::string& err_file) {
+  const int rc = std::system((std::string(GRASPSIM_BIN) + " " + args + " 2>" + err_file).c_str());
+  std::ifstream in(err_file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return {WEXITSTATUS(rc), text};
+}
+
+size_t Lines(const std::string& s) {
+  size_t n = 0;
+  for (char c : s) n += c == '\n';
+  return n + (!s.empty() && s.back() != '\n');
 }
 
 class AlignCli : public ::testing::Test {
@@ -68,6 +84,52 @@ TEST_F(AlignCli, BadInputExitsTwoWithoutOutput) {
   SaveCloud(P("mm.pcd"), mm);
   EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("mm.pcd") + " --out " + P("b.json")), 2);
   EXPECT_FALSE(fs::exists(P("b.json")));
+}
+
+TEST_F(AlignCli, TooSmallViewExitsTwoNamingTheFileAndThePointsNeeded) {
+  // a 1.5 cm disc of the view: fewer points than one FPFH neighbourhood
+  const PointCloud view = LoadCloud(P("view.pcd"));
+  PointCloud small;
+  for (const auto& p : view.points)
+    if ((p - view.points[0]).norm() < 0.015f) small.points.push_back(p);
+  SaveCloud(P("small.pcd"), small);
+  const auto [rc, err] = RunCliErr(
+      "align --model " + P("model.pcd") + " --view " + P("small.pcd") + " --out " + P("s.json"), P("err.txt"));
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_EQ(Lines(err), 1u) << err;
+  EXPECT_NE(err.find(P("small.pcd")), std::string::npos) << err;
+  EXPECT_NE(err.find("at least 79"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(P("s.json")));
+}
+
+TEST_F(AlignCli, UnitMismatchExitsTwoNamingTheLikelyScale) {
+  PointCloud mm = LoadCloud(P("view.pcd"));
+  for (auto& p : mm.points) p *= 1000.f;
+  SaveCloud(P("mm.pcd"), mm);
+  auto [rc, err] =
+      RunCliErr("align --model " + P("model.pcd") + " --view " + P("mm.pcd") + " --out " + P("u.json"), P("e1.txt"));
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_EQ(Lines(err), 1u) << err;
+  EXPECT_NE(err.find(P("mm.pcd")), std::string::npos) << err;
+  EXPECT_NE(err.find("about 1000x"), std::string::npos) << err;
+  EXPECT_NE(err.find("in mm"), std::string::npos) << err;
+  // the model in mm, the view in m
+  PointCloud model_mm = LoadCloud(P("model.pcd"));
+  for (auto& p : model_mm.points) p *= 1000.f;
+  SaveCloud(P("model_mm.pcd"), model_mm);
+  std::tie(rc, err) = RunCliErr(
+      "align --model " + P("model_mm.pcd") + " --view " + P("view.pcd") + " --out " + P("u.json"), P("e2.txt"));
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("the model is probably in mm"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(P("u.json")));
+}
+
+TEST_F(AlignCli, WritesAConfidence) {
+  ASSERT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("view.pcd") + " --out " + P("k.json")), 0);
+  const nlohmann::json j = ReadJsonFile(P("k.json"));
+  ASSERT_TRUE(j.contains("confidence"));
+  EXPECT_GT(j["confidence"].get<double>(), 0.8);
+  EXPECT_LE(j["confidence"].get<double>(), 1.0);
 }
 
 TEST_F(AlignCli, NoPoseFoundExitsThreeWithConvergedFalse) {

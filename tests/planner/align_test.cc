@@ -41,6 +41,53 @@ TEST(AlignModelToView, RecoversKnownPoseWithNoise) {
   EXPECT_NEAR(r.seconds, r.seconds_features + r.seconds_coarse + r.seconds_refine, 0.05);
 }
 
+// a known pose at 3 mm of Gaussian depth noise on a flat-faced part, a round
+// one (symmetric: ADD-S only) and an organic one
+TEST(AlignModelToView, RecoversKnownPoseAtThreeMillimetresOnSeveralKinds) {
+  sim::TriangleMesh blob = sim::MakeIcosphere(1.0, 4);
+  for (auto& v : blob.vertices) {
+    const Eigen::Vector3d u = v.normalized();
+    const double r = 1.0 + 0.12 * std::sin(3.0 * u.x() + 1.0) * std::sin(2.0 * u.y()) + 0.08 * std::cos(4.0 * u.z());
+    v = Eigen::Vector3d(0.075 * u.x(), 0.055 * u.y(), 0.045 * u.z()) * r;
+  }
+  struct Kind {
+    const char* name;
+    sim::TriangleMesh mesh;
+    bool symmetric;
+  };
+  const Kind kinds[] = {{"flat-faced", AsymmetricPart(), false},
+                        {"round", sim::MakeCylinder(0.035, 0.14, 48), true},
+                        {"organic", blob, false}};
+  for (const auto& k : kinds) {
+    const auto c = MakeCase(k.mesh, TestPose(), 21, 0.003);
+    const AlignResult r = AlignModelToView(c.model_M, c.view_S, AlignParams{});
+    EXPECT_TRUE(r.converged) << k.name << ": " << r.message;
+    const double diameter = Diameter(c.model_M);
+    EXPECT_LT(AddS(c.model_M, r.X_SM, c.X_SM), 0.02 * diameter) << k.name;
+    if (!k.symmetric) {
+      EXPECT_LT(RotDeg(r.X_SM, c.X_SM), 5.0) << k.name;
+      EXPECT_LT(TransM(r.X_SM, c.X_SM), 0.01) << k.name;
+    }
+  }
+}
+
+TEST(AlignModelToView, ViewWithFewerPointsThanAFeatureNeedsIsBadInputThatSaysHowMany) {
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 13);
+  // a 1.5 cm disc of the view: a few voxels, fewer than one FPFH neighbourhood
+  PointCloud small;
+  for (const auto& p : c.view_S.points)
+    if ((p - c.view_S.points[0]).norm() < 0.015f) small.points.push_back(p);
+  ASSERT_GT(small.size(), 20u);
+  EXPECT_EQ(MinViewPoints(AlignParams{}), 79u);
+  try {
+    AlignModelToView(c.model_M, small, AlignParams{});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "view");
+    EXPECT_NE(std::string(e.what()).find("at least 79"), std::string::npos) << e.what();
+  }
+}
+
 TEST(AlignModelToView, RecoversPoseWithHalfTheViewCropped) {
   auto c = MakeCase(AsymmetricPart(), TestPose(), 8);
   // keep the half of the view left of its median x
@@ -161,6 +208,17 @@ TEST(AlignModelToView, ViewAtADifferentScaleIsBadInputThatSaysSo) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("scale"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("about 1000x"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("in mm"), std::string::npos) << e.what();
+  }
+  // the model in millimetres instead
+  auto d = MakeCase(AsymmetricPart(), TestPose(), 14);
+  for (auto& p : d.model_M.points) p *= 1000.f;
+  try {
+    AlignModelToView(d.model_M, d.view_S, AlignParams{});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the model is probably in mm"), std::string::npos) << e.what();
   }
 }
 
@@ -207,7 +265,8 @@ TEST(AlignResultToJson, HasTheContractKeys) {
   r.X_SM.translation() = Eigen::Vector3d(1, 2, 3);
   const nlohmann::json j = AlignResultToJson(r);
   for (const char* k : {"transform", "method", "converged", "fitness", "rmse_m", "ambiguous", "runner_up_score",
-                        "seconds", "seconds_features", "seconds_coarse", "seconds_refine", "seed"})
+                        "rival_score", "confidence", "view_model_ratio", "seconds", "seconds_features",
+                        "seconds_coarse", "seconds_refine", "seed"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["transform"][0][3].get<double>(), 1.0);
   EXPECT_EQ(j["transform"][2][3].get<double>(), 3.0);
