@@ -193,11 +193,11 @@ struct Tier {
 };
 
 std::vector<Tier> AllTiers() {
-  return {{"gauss_1.5mm", TierKind::kGaussian, 0.0015, 4, 0,
+  return {{"gauss_1.5mm", TierKind::kGaussian, 0.0015, 3, 0,
            "synthetic pinhole camera, Gaussian noise 1.5 mm along the ray, object 0.8-1.2 m (the cases of the "
            "top-level keys)"},
-          {"gauss_2.5mm", TierKind::kGaussian, 0.0025, 3, 2, "as gauss_1.5mm at 2.5 mm (the same poses)"},
-          {"gauss_3mm", TierKind::kGaussian, 0.003, 3, 2, "as gauss_1.5mm at 3 mm (the same poses)"},
+          {"gauss_2.5mm", TierKind::kGaussian, 0.0025, 2, 2, "as gauss_1.5mm at 2.5 mm (the same poses)"},
+          {"gauss_3mm", TierKind::kGaussian, 0.003, 2, 2, "as gauss_1.5mm at 3 mm (the same poses)"},
           {"kinect_v2", TierKind::kKinect, 0.0, 2, 2,
            "sim::DepthSensor with NoiseModel::kKinectV2 (depth-dependent sigma, missing returns at grazing "
            "angles, flying pixels), object 1-2 m away, a wall 0.35 m behind it; pipeline::Extract first"},
