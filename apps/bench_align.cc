@@ -134,7 +134,7 @@ double LoadAverage() {
 // both; the default's RANSAC and refinement split over the workers; PCL's
 // SAC-IA and ICP are single-threaded
 nlohmann::json ThreadsUsed(const std::string& method, int threads) {
-  const int own = method == "sac-ia" ? 1 : threads;
+  const int own = method == "default" ? threads : 1;
   return {{"features", threads}, {"coarse", own}, {"refine", own}};
 }
 
@@ -377,10 +377,12 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
                  shapes.end());
     if (shapes.empty()) throw InputError("GRASPSIM_BENCH_ONLY", std::string("no shape is named '") + only + "'");
   }
-  std::vector<std::string> methods = {"default", "sac-ia"};
+  // a third method, PCL's SampleConsensusPrerejective (library only, not a CLI method)
+  std::vector<std::string> methods = {"default", "sac-ia", "prerejective"};
   if (const char* m = std::getenv("GRASPSIM_BENCH_METHOD")) {
-    if (std::string(m) != "default" && std::string(m) != "sac-ia")
-      throw InputError("GRASPSIM_BENCH_METHOD", std::string("must be 'default' or 'sac-ia', got '") + m + "'");
+    if (std::string(m) != "default" && std::string(m) != "sac-ia" && std::string(m) != "prerejective")
+      throw InputError("GRASPSIM_BENCH_METHOD",
+                       std::string("must be 'default', 'sac-ia' or 'prerejective', got '") + m + "'");
     methods = {m};
   }
   std::vector<Tier> tiers = AllTiers();
@@ -575,6 +577,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
     for (const auto& method : methods) t[method] = method_summary(stats[tier.name][method], method);
     const double md = Median(stats[tier.name]["default"].seconds), ms = Median(stats[tier.name]["sac-ia"].seconds);
     t["speed_ratio_sacia_over_default"] = md > 0 ? ms / md : 0.0;
+    if (stats[tier.name].count("prerejective"))
+      t["speed_ratio_prerejective_over_default"] = md > 0 ? Median(stats[tier.name]["prerejective"].seconds) / md : 0.0;
     const auto& vis = visible[tier.name];
     t["visible_fraction"] = {{"median", Median(vis)},
                              {"min", vis.empty() ? 0.0 : *std::min_element(vis.begin(), vis.end())},

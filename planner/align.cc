@@ -555,7 +555,9 @@ std::pair<Eigen::Vector3d, Eigen::Matrix3d> PrincipalAxes(const PointCloud& c) {
 
 void AlignParams::Validate() const {
   auto bad = [](const std::string& field, const std::string& why) { throw InputError("align", field + " " + why); };
-  if (method != "default" && method != "sac-ia") bad("method", "must be 'default' or 'sac-ia', not '" + method + "'");
+  if (method != "default" && method != "sac-ia" && method != "prerejective")
+    bad("method", "must be 'default' or 'sac-ia', not '" + method + "'");
+  if (prerejective_iterations < 1) bad("prerejective_iterations", "must be >= 1");
   if (!(voxel_m >= 0.0) || !std::isfinite(voxel_m)) bad("voxel_m", "must be >= 0 (0: automatic)");
   if (threads < 1) bad("threads", "must be >= 1");
   if (!(normal_radius_factor > 0.5)) bad("normal_radius_factor", "must be > 0.5");
@@ -628,7 +630,7 @@ double AlignConfidence(const std::string& method, double score, double rival_sco
   const double gap = s > 1e-9 ? std::clamp((s - std::max(0.0, rival_score)) / s, 0.0, 1.0) : 0.0;
   const double lv = std::log(std::max(1e-3, view_model_ratio));
   double z;
-  if (method == "sac-ia")
+  if (method != "default")  // sac-ia (and the bench's prerejective): one hypothesis, no rival
     z = kSaciaConf[0] + kSaciaConf[1] * s + kSaciaConf[2] * lv;
   else
     z = kDefaultConf[0] + kDefaultConf[1] * s + kDefaultConf[2] * gap + kDefaultConf[3] * lv;
@@ -716,12 +718,14 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   Scored best;
   double runner = 0.0;  // the best score of a distinct pose
   std::string note;
-  if (params.method == "sac-ia") {
+  if (params.method == "sac-ia" || params.method == "prerejective") {
     // The paper's method and nothing else: PCL's SAC-IA, then one PCL ICP of
     // the whole working view from its pose; the result is scored like the
     // default's so that `converged` means the same for both.
     const auto t_coarse = Clock::now();
-    const Eigen::Matrix4f X_MS_coarse = internal::SacIaCoarse(model, view, voxel, params, note);
+    const Eigen::Matrix4f X_MS_coarse = params.method == "sac-ia"
+                                            ? internal::SacIaCoarse(model, view, voxel, params, note)
+                                            : internal::PrerejectiveCoarse(model, view, voxel, params);
     res.correspondences = view.cloud.size() * params.sacia_k_correspondences;
     res.seconds_coarse = Since(t_coarse);
     const auto t_refine = Clock::now();

@@ -18,7 +18,8 @@ struct AlignParams {
   /// "default" (mutual-FPFH RANSAC with pre-rejection, several hypotheses,
   /// point-to-plane ICP, view-aware rescoring) or "sac-ia" (the paper's
   /// method and nothing else: PCL SampleConsensusInitialAlignment, then one
-  /// PCL IterativeClosestPoint; one hypothesis, scored like the default's)
+  /// PCL IterativeClosestPoint; one hypothesis, scored like the default's);
+  /// "prerejective" for the bench (see prerejective_iterations)
   std::string method = "default";
   /// working resolution (voxel side), m; 0: the model's bounding-box diagonal
   /// / 30 (5 mm for a 15 cm object), but not below 1.2x the view's mean point
@@ -53,6 +54,10 @@ struct AlignParams {
   /// default: a view point's best match is distinctive when mutual or when
   /// d1/d2 < ratio_test (Lowe); half of the samples start from one
   double ratio_test = 0.9;
+
+  /// "prerejective" (library and `bench align` only, not a CLI method): PCL
+  /// SampleConsensusPrerejective, then sac-ia's one ICP, scored like the others
+  int prerejective_iterations = 50000;
 
   /// sac-ia: iterations, samples per iteration, FPFH neighbours to choose from
   int sacia_iterations = 500;

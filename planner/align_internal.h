@@ -20,6 +20,14 @@ namespace graspsim::internal {
 Eigen::Matrix4f SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
                             const AlignParams& params, std::string& note);
 
+/// PCL SampleConsensusPrerejective (Buch et al. 2013) with FPFH, view into
+/// model, PCL tutorial settings (3 samples, 5 FPFH neighbours, edge
+/// similarity params.edge_similarity, inliers within inlier_factor x voxel,
+/// inlier fraction 0.25), prerejective_iterations; rand() seeded from the
+/// seed. Returns X_MS (identity when nothing passed). Bench only.
+Eigen::Matrix4f PrerejectiveCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
+                                   const AlignParams& params);
+
 /// One PCL IterativeClosestPoint (point to point, SVD) of the whole working
 /// view onto the working model from `X_MS_guess`: maximum correspondence
 /// distance sacia_icp_max_correspondence_factor x voxel, at most

@@ -4,6 +4,7 @@
 #pragma GCC diagnostic ignored "-Warray-bounds"
 #include <pcl/registration/ia_ransac.h>
 #include <pcl/registration/icp.h>
+#include <pcl/registration/sample_consensus_prerejective.h>
 
 #include <cstdlib>
 
@@ -47,6 +48,27 @@ Eigen::Matrix4f SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& vie
   if (sac.getMinSampleDistance() < 0.99 * min_sample)
     note = "sac-ia halved its minimum sample distance to " + std::to_string(sac.getMinSampleDistance()) + " m";
   return sac.getFinalTransformation();
+}
+
+Eigen::Matrix4f PrerejectiveCoarse(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
+                                   const AlignParams& params) {
+  QuietPcl();
+  // PCL's "robust pose estimation of rigid objects" tutorial settings, in voxels
+  pcl::SampleConsensusPrerejective<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> pr;
+  pr.setInputSource(ToPclXyz(view_S.cloud));
+  pr.setSourceFeatures(ToPclFpfh(view_S.fpfh));
+  pr.setInputTarget(ToPclXyz(model_M.cloud));
+  pr.setTargetFeatures(ToPclFpfh(model_M.fpfh));
+  pr.setMaximumIterations(params.prerejective_iterations);
+  pr.setNumberOfSamples(3);
+  pr.setCorrespondenceRandomness(5);
+  pr.setSimilarityThreshold(static_cast<float>(params.edge_similarity));
+  pr.setMaxCorrespondenceDistance(static_cast<float>(params.inlier_factor * voxel_m));
+  pr.setInlierFraction(0.25f);
+  pcl::PointCloud<pcl::PointXYZ> aligned;
+  std::srand(static_cast<unsigned>(StageSeed(params.seed, Stream::kAlign, 2)));
+  pr.align(aligned);
+  return pr.getFinalTransformation();
 }
 
 Eigen::Matrix4f SacIaIcp(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
