@@ -16,10 +16,10 @@
 #include "base/error.h"
 #include "base/pose.h"
 #include "base/seed.h"
+#include "pipeline/extract.h"
 #include "planner/align.h"
 #include "planner/align_synth.h"
 #include "planner/metrics.h"
-#include "pipeline/extract.h"
 #include "sim/depth_sensor.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
@@ -186,9 +186,9 @@ enum class TierKind { kGaussian, kKinect, kLowCoverage, kClutter };
 struct Tier {
   std::string name;
   TierKind kind;
-  double sigma_m;      // Gaussian tiers and the low-coverage tier
-  int poses_full;      // poses per shape in a full run
-  int shapes_quick;    // shapes in a --quick run (0: all), one pose each
+  double sigma_m;    // Gaussian tiers and the low-coverage tier
+  int poses_full;    // poses per shape in a full run
+  int shapes_quick;  // shapes in a --quick run (0: all), one pose each
   std::string about;
 };
 
@@ -267,7 +267,7 @@ PointCloud CropOutOfFrame(const PointCloud& view, std::mt19937_64& rng) {
 }
 
 struct SceneView {
-  PointCloud scene;  // the whole depth view
+  PointCloud scene;   // the whole depth view
   PointCloud object;  // after extract
   bool found = false;
   double precision = 0.0, recall = 0.0;
@@ -435,8 +435,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
       const Shape& shape = shapes[nshapes == shapes.size() ? si : (si * shapes.size() + 1) / nshapes];
       // poses of a shape from its own stream: a subset of shapes gives the same
       // cases; the Gaussian tiers share it (the same poses at each sigma)
-      const uint64_t stream = tier.kind == TierKind::kGaussian ? NameHash(shape.name)
-                                                               : NameHash(shape.name + "/" + tier.name);
+      const uint64_t stream =
+          tier.kind == TierKind::kGaussian ? NameHash(shape.name) : NameHash(shape.name + "/" + tier.name);
       std::mt19937_64 rng(StageSeed(seed, Stream::kBenchPoses, stream));
       const PointCloud model =
           sim::SampleSurface(shape.mesh, 30000, StageSeed(seed, Stream::kBenchSurface, NameHash(shape.name)));
@@ -475,7 +475,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
           p.method = method;
           p.seed = StageSeed(seed, Stream::kBenchCase, static_cast<uint64_t>(k));
           p.threads = ctx.threads;
-          ctx.diagnostics->Progress("bench align", tier.name + " " + shape.name + " #" + std::to_string(k) + " " + method);
+          ctx.diagnostics->Progress("bench align",
+                                    tier.name + " " + shape.name + " #" + std::to_string(k) + " " + method);
           AlignResult r;
           if (!found) {
             r.message = "extract found no object";

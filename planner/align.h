@@ -131,7 +131,7 @@ struct AlignResult {
   /// resolution: how much of the object the view shows (about 0.3-0.45 for a
   /// whole unoccluded view)
   double view_model_ratio = 0.0;
-  double seconds = 0.0;          ///< whole alignment, features included
+  double seconds = 0.0;  ///< whole alignment, features included
   double seconds_features = 0.0;
   double seconds_coarse = 0.0;
   double seconds_refine = 0.0;

@@ -264,9 +264,9 @@ TEST(AlignResultToJson, HasTheContractKeys) {
   r.method = "default";
   r.X_SM.translation() = Eigen::Vector3d(1, 2, 3);
   const nlohmann::json j = AlignResultToJson(r);
-  for (const char* k : {"transform", "method", "converged", "fitness", "rmse_m", "ambiguous", "runner_up_score",
-                        "rival_score", "confidence", "view_model_ratio", "seconds", "seconds_features",
-                        "seconds_coarse", "seconds_refine", "seed"})
+  for (const char* k :
+       {"transform", "method", "converged", "fitness", "rmse_m", "ambiguous", "runner_up_score", "rival_score",
+        "confidence", "view_model_ratio", "seconds", "seconds_features", "seconds_coarse", "seconds_refine", "seed"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["transform"][0][3].get<double>(), 1.0);
   EXPECT_EQ(j["transform"][2][3].get<double>(), 3.0);
