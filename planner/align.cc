@@ -20,9 +20,25 @@
 #include "base/pose.h"
 #include "base/seed.h"
 #include "planner/features.h"
+#include "planner/metrics.h"
 #include "planner/pcl_bridge.h"
 
 namespace graspsim {
+
+// The confidence model's coefficients (AlignConfidence): P = 1 / (1 + exp(-z)).
+// Fitted by logistic regression (Newton's method, L2 1e-3, unweighted) on the
+// TRAINING cases of `GRASPSIM_BENCH_TRAINING=1 graspsim bench align` (seed 1,
+// --threads 2): 8 training shapes (t_box, t_tee, t_pent_prism, t_can,
+// t_frustum, t_potato, t_corner, t_knob: none of the held-out ones) at
+// training seeds, in all six tiers, 128 cases per method; the label is the
+// bench's success criterion. default: z = c0 + c1 score + c2 gap (gap = (score
+// - rival_score) / score in [0, 1]); 102 of 128 right, log-loss 0.185, Brier
+// 0.064 on the training cases. Adding log(view_model_ratio) gained 0.004 in
+// log-loss with a negative coefficient (not monotone as meant), so it is left
+// out (c3 = 0). sac-ia: z = c0 + c1 score, cruder (one hypothesis, no rival):
+// 61 of 128 right, log-loss 0.256, Brier 0.073.
+constexpr double kDefaultConf[4] = {-9.984, 13.792, 7.901, 0.0};
+constexpr double kSaciaConf[3] = {-9.33, 12.334, 0.0};
 
 namespace {
 
@@ -539,7 +555,9 @@ std::pair<Eigen::Vector3d, Eigen::Matrix3d> PrincipalAxes(const PointCloud& c) {
 
 void AlignParams::Validate() const {
   auto bad = [](const std::string& field, const std::string& why) { throw InputError("align", field + " " + why); };
-  if (method != "default" && method != "sac-ia") bad("method", "must be 'default' or 'sac-ia', not '" + method + "'");
+  if (method != "default" && method != "sac-ia" && method != "prerejective")
+    bad("method", "must be 'default' or 'sac-ia', not '" + method + "'");
+  if (prerejective_iterations < 1) bad("prerejective_iterations", "must be >= 1");
   if (!(voxel_m >= 0.0) || !std::isfinite(voxel_m)) bad("voxel_m", "must be >= 0 (0: automatic)");
   if (threads < 1) bad("threads", "must be >= 1");
   if (!(normal_radius_factor > 0.5)) bad("normal_radius_factor", "must be > 0.5");
@@ -573,6 +591,52 @@ static double BoxDiagonal(const PointCloud& cloud) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
+// "the view is about 1000x the model's size: ..." naming the likely unit
+// mismatch: the nearest of mm, cm, inch against m (in log scale)
+static std::string ScaleMismatchMessage(double view_diag, double model_diag) {
+  const double scale = view_diag / model_diag;
+  struct Unit {
+    double factor;
+    const char* name;
+  };
+  const Unit units[] = {{1000.0, "mm"}, {100.0, "cm"}, {1.0 / 0.0254, "inches"}};
+  const double big = scale >= 1.0 ? scale : 1.0 / scale;
+  const Unit* best = &units[0];
+  for (const auto& u : units)
+    if (std::abs(std::log(big / u.factor)) < std::abs(std::log(big / best->factor))) best = &u;
+  char buf[400];
+  if (scale >= 1.0)
+    std::snprintf(buf, sizeof buf,
+                  "extent %.4g is %.3gx the model's %.4g m, about %.0fx: the view is probably in %s and the model in "
+                  "m (scale the view by %.4g; align has no scale option)",
+                  view_diag, scale, model_diag, best->factor, best->name, 1.0 / best->factor);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "extent %.4g m is 1/%.3g of the model's %.4g, about 1/%.0f: the model is probably in %s and the "
+                  "view in m (scale the model by %.4g; align has no scale option)",
+                  view_diag, 1.0 / scale, model_diag, best->factor, best->name, 1.0 / best->factor);
+  return buf;
+}
+
+size_t MinViewPoints(const AlignParams& params) {
+  return static_cast<size_t>(std::ceil(M_PI * params.feature_radius_factor * params.feature_radius_factor));
+}
+
+// Confidence: P(pose right) = 1 / (1 + exp(-z)), z linear in the features
+// below; the constants and how they were fitted: kDefaultConf, kSaciaConf.
+double AlignConfidence(const std::string& method, double score, double rival_score, double view_model_ratio) {
+  const double s = std::clamp(score, -1.0, 1.0);
+  // gap to the best pose that places the model differently, relative to the score
+  const double gap = s > 1e-9 ? std::clamp((s - std::max(0.0, rival_score)) / s, 0.0, 1.0) : 0.0;
+  const double lv = std::log(std::max(1e-3, view_model_ratio));
+  double z;
+  if (method != "default")  // sac-ia (and the bench's prerejective): one hypothesis, no rival
+    z = kSaciaConf[0] + kSaciaConf[1] * s + kSaciaConf[2] * lv;
+  else
+    z = kDefaultConf[0] + kDefaultConf[1] * s + kDefaultConf[2] * gap + kDefaultConf[3] * lv;
+  return 1.0 / (1.0 + std::exp(-z));
+}
+
 AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params) {
   params.Validate();
   QuietPcl();
@@ -588,21 +652,19 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   if (nm < kMinPoints)
     throw InputError("model", "has " + std::to_string(nm) + " finite points; at least " + std::to_string(kMinPoints) +
                                   " are needed");
-  if (nv < kMinPoints)
-    throw InputError(
-        "view", "has " + std::to_string(nv) + " finite points; at least " + std::to_string(kMinPoints) + " are needed");
+  if (nv < MinViewPoints(params)) {
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "has %zu finite points; at least %zu are needed (one FPFH neighbourhood: a disc of the feature "
+                  "radius, %g voxels)",
+                  nv, MinViewPoints(params), params.feature_radius_factor);
+    throw InputError("view", buf);
+  }
   const double model_diag = BoxDiagonal(model_M), view_diag = BoxDiagonal(view_S);
   if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
   if (!(view_diag > 1e-6)) throw InputError("view", "all points coincide");
   const double scale = view_diag / model_diag;
-  if (scale > 50.0 || scale < 0.02) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "extent %.4g m is %.3g x the model's %.4g m: the clouds are at very different scales (units? mm "
-                  "vs m)",
-                  view_diag, scale, model_diag);
-    throw InputError("view", buf);
-  }
+  if (scale > 50.0 || scale < 0.02) throw InputError("view", ScaleMismatchMessage(view_diag, model_diag));
 
   // working resolution
   double voxel = params.voxel_m;
@@ -634,7 +696,16 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     res.seconds = Since(t_start);
     return res;
   };
-  if (model.cloud.size() < 6 || view.cloud.size() < 6)
+  res.view_model_ratio = model.cloud.empty() ? 0.0 : static_cast<double>(view.cloud.size()) / model.cloud.size();
+  if (view.cloud.size() < MinViewPoints(params)) {
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "has %zu points at the working resolution (voxel %.3g mm); at least %zu are needed: one FPFH "
+                  "neighbourhood, a disc of the %.3g mm feature radius",
+                  view.cloud.size(), voxel * 1000.0, MinViewPoints(params), model.feature_radius_m * 1000.0);
+    throw InputError("view", buf);
+  }
+  if (model.cloud.size() < 6)
     return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
                   std::to_string(model.cloud.size()) + ", view " + std::to_string(view.cloud.size()) + ")");
 
@@ -647,12 +718,14 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   Scored best;
   double runner = 0.0;  // the best score of a distinct pose
   std::string note;
-  if (params.method == "sac-ia") {
+  if (params.method == "sac-ia" || params.method == "prerejective") {
     // The paper's method and nothing else: PCL's SAC-IA, then one PCL ICP of
     // the whole working view from its pose; the result is scored like the
     // default's so that `converged` means the same for both.
     const auto t_coarse = Clock::now();
-    const Eigen::Matrix4f X_MS_coarse = internal::SacIaCoarse(model, view, voxel, params, note);
+    const Eigen::Matrix4f X_MS_coarse = params.method == "sac-ia"
+                                            ? internal::SacIaCoarse(model, view, voxel, params, note)
+                                            : internal::PrerejectiveCoarse(model, view, voxel, params);
     res.correspondences = view.cloud.size() * params.sacia_k_correspondences;
     res.seconds_coarse = Since(t_coarse);
     const auto t_refine = Clock::now();
@@ -727,6 +800,17 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
         runner = std::max(0.0, scored[rank[r]].score);
         break;
       }
+    // the rival: the best distinct pose that also places the model
+    // differently (ADD-S on the working model above 2% of its size), not one
+    // the object's symmetry cannot tell apart
+    for (size_t r = 1; r < rank.size(); ++r) {
+      const Scored& c = scored[rank[r]];
+      if (c.score <= 0.0) break;
+      if (!Distinct(c.X_SM, best.X_SM, pr)) continue;
+      if (AddS(model.cloud, c.X_SM, best.X_SM) <= 0.02 * model_diag) continue;
+      res.rival_score = c.score;
+      break;
+    }
     res.seconds_refine = Since(t_refine);
   }
 
@@ -739,6 +823,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   res.converged = best.fitness >= params.min_fitness && best.score > 0.0;
   // sac-ia has one hypothesis and no runner-up (0 < ambiguity_ratio x a converged score): never ambiguous
   res.ambiguous = res.converged && runner >= params.ambiguity_ratio * best.score;
+  res.confidence = AlignConfidence(params.method, res.score, res.rival_score, res.view_model_ratio);
   std::string msg =
       res.converged ? "aligned" : "no pose explains the view (fitness " + std::to_string(best.fitness) + ")";
   if (res.ambiguous)
@@ -759,6 +844,9 @@ nlohmann::json AlignResultToJson(const AlignResult& r) {
   j["ambiguous"] = r.ambiguous;
   j["score"] = r.score;
   j["runner_up_score"] = r.runner_up_score;
+  j["rival_score"] = r.rival_score;
+  j["confidence"] = r.confidence;
+  j["view_model_ratio"] = r.view_model_ratio;
   j["seconds"] = r.seconds;
   j["seconds_features"] = r.seconds_features;
   j["seconds_coarse"] = r.seconds_coarse;
