@@ -334,7 +334,17 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
     ap.align.seed = o.seed;
     ap.align.threads = o.threads;
     ap.tolerance = o.tolerance;
-    align = Align(model_O, extracted.segment.object, ap, {world.scene().work.X_WS, world.scene().target().X_WO});
+    try {
+      align = Align(model_O, extracted.segment.object, ap, {world.scene().work.X_WS, world.scene().target().X_WO});
+    } catch (const InputError& err) {
+      // the view is what the sensor saw, valid but too little to align (fewer
+      // points than one feature neighbourhood): the object is not located
+      stages["align"] = {{"method", o.align_method}, {"converged", false}, {"error", err.problem()}};
+      emit("  align     not possible: " + err.problem() + "\n");
+      verdict = Verdict::kObjectNotLocated;
+    }
+  }
+  if (align) {
     WriteJsonAtomic(dir + "alignment.json", AlignToJson(*align, "model.pcd", "view.pcd", o.wall_time));
     outputs["alignment"] = "alignment.json";
     const AlignResult& a = align->result;
@@ -344,6 +354,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
                        {"fitness", a.fitness},
                        {"rmse_m", a.rmse_m},
                        {"ambiguous", a.ambiguous},
+                       {"confidence", a.confidence},
                        {"error_translation_m", e.translation_m},
                        {"error_rotation_deg", e.rotation_deg},
                        {"add_m", e.add_m},
