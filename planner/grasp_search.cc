@@ -636,8 +636,7 @@ Working PrepareNormals(const PointCloud& in, double resolution_m, const Neighbou
     // an image of points is one sensor's view: integral-image normals
     // (EstimateNormals' organized path), facing the sensor; no MST
     const bool image = !per_point && IsOrganized(in);
-    np.orientation =
-        per_point || image ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
+    np.orientation = per_point || image ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
     auto t0 = Clock::now();
     EstimateNormals(w.cloud, np);
     st.normals_seconds = SecondsSince(t0);

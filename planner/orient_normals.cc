@@ -32,9 +32,23 @@ size_t OrientNormalsOutward(PointCloud& cloud, const OrientParams& params) {
   // symmetric k-nearest-neighbour graph (local indices), from one batch of
   // kd-tree queries
   const int k = std::max(2, std::min<int>(params.k, static_cast<int>(ids.size()) - 1));
-  const bool reuse = params.nearest && ids.size() == n && params.nearest->size() == n;
+  const bool given = params.nearest && params.nearest->size() == n;
+  const bool reuse = given && ids.size() == n;
   NeighbourLists searched;
-  if (!reuse) searched = NearestNeighbours(pts, k + 1, params.threads);
+  if (given && !reuse) {
+    // the given lists in local indices, without the points whose normal is
+    // unusable (those few lists are shorter than k + 1)
+    std::vector<int> local(n, -1);
+    for (size_t a = 0; a < ids.size(); ++a) local[ids[a]] = static_cast<int>(a);
+    searched.offsets.assign(ids.size() + 1, 0);
+    for (size_t a = 0; a < ids.size(); ++a) {
+      for (const int* it = params.nearest->begin(ids[a]); it != params.nearest->end(ids[a]); ++it)
+        if (local[*it] >= 0) searched.indices.push_back(local[*it]);
+      searched.offsets[a + 1] = searched.indices.size();
+    }
+  } else if (!reuse) {
+    searched = NearestNeighbours(pts, k + 1, params.threads);
+  }
   const NeighbourLists& knn = reuse ? *params.nearest : searched;
   // the first k + 1 of a list (longer lists may be given)
   auto near = [&](int a) { return std::make_pair(knn.begin(a), knn.begin(a) + std::min<size_t>(knn.count(a), k + 1)); };
@@ -56,25 +70,42 @@ size_t OrientNormalsOutward(PointCloud& cloud, const OrientParams& params) {
     double cost;
     int a, b;
   };
-  std::vector<Edge> edges;
-  edges.reserve(static_cast<size_t>(m) * k);
-  for (int a = 0; a < m; ++a)
-    for (auto [it, end] = near(a); it != end; ++it) {
-      const int b = *it;
-      if (b == a) continue;
-      const auto [b_begin, b_end] = near(b);
-      if (b < a && std::find(b_begin, b_end, a) != b_end) continue;  // listed from b
-      const int lo = std::min(a, b), hi = std::max(a, b);
-      edges.push_back({cost(lo, hi), lo, hi});
-    }
-  // Kruskal's minimum spanning forest; ties broken by the nodes' indices
-  // (deterministic). The same tree as Prim's; sorting the edge list once is
-  // several times faster than Prim's heap of every node's edges.
-  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+  auto before = [](const Edge& x, const Edge& y) {
     if (x.cost != y.cost) return x.cost < y.cost;
     if (x.a != y.a) return x.a < y.a;
     return x.b < y.b;
-  });
+  };
+  // each chunk of nodes lists and sorts its edges (in parallel); the sorted
+  // chunks are then merged. (cost, a, b) is a strict total order, so the
+  // result is the same for any number of chunks.
+  const int chunks = std::max(1, std::min(params.threads, m / 4096 + 1));
+  std::vector<std::vector<Edge>> part(chunks);
+#pragma omp parallel for num_threads(chunks) schedule(static)
+  for (int c = 0; c < chunks; ++c) {
+    const int a_begin = static_cast<int>(static_cast<long long>(m) * c / chunks);
+    const int a_end = static_cast<int>(static_cast<long long>(m) * (c + 1) / chunks);
+    std::vector<Edge>& edges = part[c];
+    edges.reserve(static_cast<size_t>(a_end - a_begin) * k);
+    for (int a = a_begin; a < a_end; ++a)
+      for (auto [it, end] = near(a); it != end; ++it) {
+        const int b = *it;
+        if (b == a) continue;
+        const auto [b_begin, b_end] = near(b);
+        if (b < a && std::find(b_begin, b_end, a) != b_end) continue;  // listed from b
+        const int lo = std::min(a, b), hi = std::max(a, b);
+        edges.push_back({cost(lo, hi), lo, hi});
+      }
+    std::sort(edges.begin(), edges.end(), before);
+  }
+  // Kruskal's minimum spanning forest; ties broken by the nodes' indices
+  // (deterministic). The same tree as Prim's; sorting the edge list once is
+  // several times faster than Prim's heap of every node's edges.
+  std::vector<Edge> edges = std::move(part[0]);
+  for (int c = 1; c < chunks; ++c) {
+    const size_t mid = edges.size();
+    edges.insert(edges.end(), part[c].begin(), part[c].end());
+    std::inplace_merge(edges.begin(), edges.begin() + mid, edges.end(), before);
+  }
   std::vector<int> root(m);
   for (int a = 0; a < m; ++a) root[a] = a;
   auto find = [&](int a) {

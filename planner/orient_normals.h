@@ -12,8 +12,9 @@ struct OrientParams {
   /// threads of the neighbour search; the result does not depend on it
   int threads = 1;
   /// the k + 1 nearest points of every point of cloud.points (itself
-  /// included; NeighbourIndex::Nearest), when the caller has them: used when
-  /// every point's normal is usable, else the graph is searched anew
+  /// included; NeighbourIndex::Nearest), when the caller has them: the graph
+  /// is built from them, leaving out the points whose normal is unusable
+  /// (their neighbours' lists are then a little shorter); null: searched here
   const NeighbourLists* nearest = nullptr;
 };
 

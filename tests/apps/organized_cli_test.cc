@@ -119,7 +119,8 @@ TEST_F(OrganizedViews, ReadersOfAViewTakeTheWholeImage) {
   EXPECT_EQ(j["nonfinite_points"].get<size_t>(), 512u * 424u - (*list_json_)["points"].get<size_t>());
   // plan takes the image: integral-image normals facing the sensor, the
   // pixels without a return skipped, grasp indices are pixels with a return
-  const auto planned = RunGraspsim("plan --cloud " + Quote(File("image.pcd")) + " --quiet --out " + Quote(File("g.json")));
+  const auto planned =
+      RunGraspsim("plan --cloud " + Quote(File("image.pcd")) + " --quiet --out " + Quote(File("g.json")));
   ASSERT_TRUE(planned.exit_code == 0 || planned.exit_code == 3) << planned.err;
   const auto g = nlohmann::json::parse(ReadText(File("g.json")));
   EXPECT_EQ(g["normals"], "image");
