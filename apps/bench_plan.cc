@@ -181,7 +181,10 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
 }
 
 const bool kRegistered = RegisterBenchStage(
-    "plan", "grasp-pair search: paper's all-pairs reference vs line walk in a BVH (exact)", RunPlanBench);
+    "plan",
+    "grasp-pair search: paper's all-pairs reference vs line walk in a BVH (exact), at 10k/57k/200k points; "
+    "and the whole plan (normals, orientation, search, approach) fast vs reference",
+    RunPlanBench);
 
 }  // namespace
 }  // namespace graspsim::app
