@@ -44,17 +44,6 @@ TEST(AlignConfidence, LowOnATooSmallPatchOfAFlatFace) {
   EXPECT_LT(s.confidence, 0.5) << "score " << s.score << " view/model " << s.view_model_ratio;
 }
 
-TEST(AlignConfidence, LowOnAFailedAlignment) {
-  const auto c = MakeCase(AsymmetricPart(), TestPose(), 16);
-  PointCloud junk;
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
-  for (int i = 0; i < 400; ++i) junk.points.emplace_back(u(rng), u(rng), 1.0f + u(rng));
-  const AlignResult r = AlignModelToView(c.model_M, junk, AlignParams{});
-  EXPECT_FALSE(r.converged);
-  EXPECT_LT(r.confidence, 0.5);
-}
-
 TEST(AlignConfidence, MonotoneInScoreAndGapAndBounded) {
   for (const std::string m : {"default", "sac-ia"}) {
     double last = 0.0;

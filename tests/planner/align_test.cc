@@ -241,6 +241,7 @@ TEST(AlignModelToView, UnrelatedViewIsANegativeResultNotACrash) {
   const AlignResult r = AlignModelToView(c.model_M, junk, AlignParams{});
   EXPECT_FALSE(r.converged);
   EXPECT_FALSE(r.message.empty());
+  EXPECT_LT(r.confidence, 0.5);  // a failed alignment is not trusted
 }
 
 TEST(AlignParams, ValidateRejectsBadFields) {
