@@ -17,6 +17,8 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   libqhull-dev  # reentrant qhull (libqhull_r): the Ferrari–Canny ε of sim/grasp_wrench.cc
   assimp-testmodels  # real and invalid meshes the tests read
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
+  slurm-wlm munge  # the single-node Slurm cluster of the batch test (scripts/slurm/)
 )
 # Step 2 also needs npm (any install: Debian's `npm` package or Node's own) and openssl.
 
