@@ -412,12 +412,14 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
 
   struct Stats {
     std::vector<double> rot_deg, trans_m, seconds, confidence;
+    int model_features_computed = 0;  // cases whose model features were not in the cache (another voxel)
     int success = 0, cases = 0, converged = 0, ambiguous = 0;
     nlohmann::json per_shape = nlohmann::json::object();
   };
   // [tier][method]
   std::map<std::string, std::map<std::string, Stats>> stats;
   std::map<std::string, std::vector<std::pair<double, bool>>> calibration;  // per method, all tiers
+  std::vector<double> model_feature_seconds;  // per shape, when precomputed
   std::map<std::string, std::vector<double>> visible, precision, recall;    // per tier
   std::map<std::string, int> not_found;
   const double load_start = LoadAverage();
@@ -441,6 +443,16 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
       const PointCloud model =
           sim::SampleSurface(shape.mesh, 30000, StageSeed(seed, Stream::kBenchSurface, NameHash(shape.name)));
       const double diameter = Diameter(model);
+      // a station knows its parts: each shape's features are computed once,
+      // before its cases (at the resolution of views as dense as the model's
+      // voxel; a sparser view's rung is computed on first use), so that the
+      // cases' seconds are those of work time for every method
+      {
+        AlignParams p;
+        p.threads = ctx.threads;
+        const CachedFeatures pre = PrecomputeModelFeatures(model, p);
+        if (pre.source == FeatureSource::kComputed) model_feature_seconds.push_back(pre.seconds);
+      }
       for (int k = 0; k < poses; ++k) {
         // one case: a random pose, its view, both methods on it
         Eigen::Isometry3d X_SO;
@@ -500,6 +512,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
           s.rot_deg.push_back(rot);
           s.trans_m.push_back(trans);
           s.seconds.push_back(r.seconds);
+          s.model_features_computed += r.model_features == "computed" && found ? 1 : 0;
           s.confidence.push_back(r.confidence);
           calibration[method].emplace_back(r.confidence, ok);
           auto& ps = s.per_shape[shape.name];
@@ -529,6 +542,8 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
                        {"seconds_features", r.seconds_features},
                        {"seconds_coarse", r.seconds_coarse},
                        {"seconds_refine", r.seconds_refine},
+                       {"model_features", r.model_features},
+                       {"seconds_model_features", r.seconds_model_features},
                        {"view_points_used", r.view_points},
                        {"model_points_used", r.model_points},
                        {"message", r.message}};
@@ -549,6 +564,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
                           {"median_seconds", Median(s.seconds)},
                           {"p90_seconds", Percentile(s.seconds, 0.9)},
                           {"median_confidence", Median(s.confidence)},
+                          {"model_features_computed", s.model_features_computed},
                           {"threads_used", ThreadsUsed(method, ctx.threads)},
                           {"per_shape", s.per_shape}};
   };
@@ -597,6 +613,13 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
                          "tiers); the model was fitted on training shapes and seeds, not these"}};
   for (const auto& method : methods) cal[method] = Calibration(calibration[method]);
   out["calibration"] = cal;
+  out["model_features"] = {
+      {"about",
+       "each shape's features are precomputed once (PrecomputeModelFeatures, planner/feature_cache.h) and not in the "
+       "cases' seconds; a case at another working voxel computes its rung inside its seconds "
+       "(model_features_computed per tier and method)"},
+      {"shapes_computed", model_feature_seconds.size()},
+      {"median_seconds", Median(model_feature_seconds)}};
   out["load_average_1min"] = {{"start", load_start}, {"end", LoadAverage()}};
   return out;
 }

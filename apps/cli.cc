@@ -24,9 +24,11 @@ void AddCommonOptions(CLI::App* sub, CommonOptions& c) {
 
 void AddCacheOption(CLI::App* sub, CacheOption& c) {
   auto* dir = sub->add_option("--cache", c.dir,
-                              "Folder of the convex-decomposition cache (default $XDG_CACHE_HOME/graspsim, else "
-                              "~/.cache/graspsim); entries are keyed by content and checked before use");
-  sub->add_flag("--no-cache", c.none, "Compute every convex decomposition; read and write no cache")->excludes(dir);
+                              "Folder of the content cache of convex decompositions and models' alignment features "
+                              "(default $XDG_CACHE_HOME/graspsim, else ~/.cache/graspsim); entries are keyed by "
+                              "content and checked before use");
+  sub->add_flag("--no-cache", c.none, "Compute every convex decomposition and model feature set; read and write no cache")
+      ->excludes(dir);
 }
 
 std::string CacheOption::Resolve() const {

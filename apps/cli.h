@@ -24,7 +24,7 @@ struct CommonOptions {
   bool quiet = false;
 };
 
-/// --cache DIR / --no-cache: where convex decompositions are cached.
+/// --cache DIR / --no-cache: where convex decompositions and models' alignment features are cached.
 struct CacheOption {
   std::string dir;  ///< empty: the default folder
   bool none = false;

@@ -20,6 +20,7 @@ struct AlignOptions {
   bool drop_outliers = false;
   std::string method = "default";
   double voxel = 0.0;
+  CacheOption cache;
   CommonOptions common;
 };
 }  // namespace
@@ -60,6 +61,9 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
       "its target's true X_WO) add X_WS and X_WO_estimated = X_WS * X_SM; with --scene also X_WO_true\n"
       "and 'error' (translation, rotation, ADD, ADD-S of planner/metrics.h, within_tolerance: 10 mm and\n"
       "5 deg, or ADD-S below 2% of the model's diameter), exactly as `run` writes alignment.json.\n"
+      "The model's features (its working cloud, normals and FPFH) are computed once per model and\n"
+      "resolution and kept in the content cache (--cache; 'model_features': computed, memory or disk,\n"
+      "with seconds_model_features): a station aligns many views of parts it knows in advance.\n"
       "`plan --alignment` reads this file.");
   sub->add_option("--model", o->model, "Model cloud (PCD/PLY) in its frame M")->required();
   sub->add_option("--view", o->view, "Partial view (PCD/PLY) in the sensor frame S (sensor at the origin)")->required();
@@ -75,6 +79,7 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
   sub->add_option("--sensor-pose", o->sensor_pose, "Pose X_WS of the view's sensor: x,y,z,roll,pitch,yaw (m, deg)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write the seconds figures as null (byte-identical reruns)");
   AddDropOutliersOption(sub, o->drop_outliers);
+  AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     Diagnostics diag(StderrSink(o->common.quiet));
@@ -99,9 +104,10 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
     p.align.voxel_m = o->voxel;
     p.align.seed = o->common.seed;
     p.align.threads = threads;
+    p.align.model_cache.dir = o->cache.Resolve();
     pipeline::AlignStageResult result;
     try {
-      result = pipeline::Align(model, view, p, frames);
+      result = pipeline::Align(model, view, p, frames, &diag);
     } catch (const InputError& e) {
       // name the file the problem is in
       if (e.source() == "model") throw InputError(o->model, e.problem());

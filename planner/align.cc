@@ -76,18 +76,23 @@ Eigen::AlignedBox3d FiniteBounds(const PointCloud& c) {
 }
 
 // nearest model point of a query (model frame) within a bounded radius: a
-// dense grid of cells of that radius, each listing its points (CSR)
+// dense grid of cells about the model's point spacing, each listing its
+// points (CSR), searched ring by ring outwards from the query's cell; exact:
+// the search stops when no unscanned cell can hold a nearer point
 struct ModelIndex {
   const PointCloud& model;
   Eigen::Vector3f lo;
-  float cell = 0.01f, inv = 100.f;
+  float cell = 0.01f, inv = 100.f, reach = 0.01f;
   Eigen::Vector3i n = Eigen::Vector3i::Ones();
   std::vector<int> start, items;
-  ModelIndex(const PointCloud& m, double radius_m) : model(m), cell(static_cast<float>(radius_m)), inv(1.f / cell) {
+  // `reach_m`: the largest radius a query may ask for; `cell_m`: the cell side
+  ModelIndex(const PointCloud& m, double reach_m, double cell_m)
+      : model(m), cell(static_cast<float>(cell_m)), inv(1.f / cell), reach(static_cast<float>(reach_m)) {
     Eigen::AlignedBox3f box;
     for (const auto& p : m.points) box.extend(p);
-    lo = box.min() - Eigen::Vector3f::Constant(cell);
-    n = (((box.max() - lo) * inv).array() + 2).cast<int>().max(1);
+    // a margin of the reach: a query outside the grid has no point within reach
+    lo = box.min() - Eigen::Vector3f::Constant(reach + cell);
+    n = (((box.max() - lo) * inv).array() + (reach * inv + 2.f)).cast<int>().max(1);
     const size_t cells = static_cast<size_t>(n.x()) * n.y() * n.z();
     std::vector<int> count(cells + 1, 0), slot(m.size());
     for (size_t i = 0; i < m.size(); ++i) ++count[slot[i] = CellOf(m.points[i])];
@@ -101,45 +106,50 @@ struct ModelIndex {
     const Eigen::Vector3i c = ((p - lo) * inv).array().floor().cast<int>();
     return (c.z() * n.y() + c.y()) * n.x() + c.x();
   }
-  // squared distance and index of the nearest point within the grid's radius
-  // (index -1 and +inf when there is none)
-  std::pair<float, int> Nearest(const Eigen::Vector3f& q) const {
-    std::pair<float, int> best{std::numeric_limits<float>::infinity(), -1};
+  // squared distance and index of the nearest point within `radius` (<= the
+  // reach; index -1 and +inf when there is none)
+  std::pair<float, int> Nearest(const Eigen::Vector3f& q, float radius) const {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    std::pair<float, int> best{kInf, -1};
     const Eigen::Vector3f g = (q - lo) * inv;
     const Eigen::Vector3i c = g.array().floor().cast<int>();
     if (!q.allFinite() || (c.array() < 0).any() || (c.array() >= n.array()).any()) return best;
-    const float r2 = cell * cell;
-    // own cell first, then the 26 neighbours, skipping those whose box is
-    // farther from q than the best point so far (exact: a skipped cell cannot
-    // hold a nearer point)
-    auto scan = [&](int x, int y, int z) {
+    radius = std::min(radius, reach);
+    const float r2 = radius * radius;
+    const Eigen::Vector3f f = g - c.cast<float>();  // position in the cell, [0, 1)
+    // distance (in cells) from q to the cells at offset d along one axis
+    auto gap = [](float fa, int d) { return d < 0 ? fa + static_cast<float>(-d - 1) : d > 0 ? 1.f - fa + (d - 1) : 0.f; };
+    auto scan = [&](int x, int y, int z, int dx, int dy, int dz) {
+      const float gx = gap(f.x(), dx), gy = gap(f.y(), dy), gz = gap(f.z(), dz);
+      const float gap2 = (gx * gx + gy * gy + gz * gz) * cell * cell;
+      if (gap2 >= best.first || gap2 > r2) return;
       const int k = (z * n.y() + y) * n.x() + x;
       for (int e = start[k]; e < start[k + 1]; ++e) {
         const float d2 = (model.points[items[e]] - q).squaredNorm();
         if (d2 < best.first) best = {d2, items[e]};
       }
     };
-    scan(c.x(), c.y(), c.z());
-    const Eigen::Vector3f f = g - c.cast<float>();  // position in the cell, [0, 1)
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z = c.z() + dz;
-      if (z < 0 || z >= n.z()) continue;
-      const float ez = dz < 0 ? f.z() : dz > 0 ? 1.f - f.z() : 0.f;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = c.y() + dy;
-        if (y < 0 || y >= n.y()) continue;
-        const float ey = dy < 0 ? f.y() : dy > 0 ? 1.f - f.y() : 0.f;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = c.x() + dx;
-          if ((dx | dy | dz) == 0 || x < 0 || x >= n.x()) continue;
-          const float ex = dx < 0 ? f.x() : dx > 0 ? 1.f - f.x() : 0.f;
-          const float gap2 = (ex * ex + ey * ey + ez * ez) * r2;
-          if (gap2 >= best.first || gap2 > r2) continue;
-          scan(x, y, z);
+    const int rings = static_cast<int>(std::ceil(radius * inv));
+    for (int k = 0; k <= rings; ++k) {
+      // every cell of ring k is at least (k - 1) cells from q
+      const float bound = static_cast<float>(std::max(0, k - 1)) * cell;
+      if (bound * bound >= std::min(best.first, r2) && k > 0) break;
+      for (int dz = -k; dz <= k; ++dz) {
+        const int z = c.z() + dz;
+        if (z < 0 || z >= n.z()) continue;
+        for (int dy = -k; dy <= k; ++dy) {
+          const int y = c.y() + dy;
+          if (y < 0 || y >= n.y()) continue;
+          const bool face = std::abs(dz) == k || std::abs(dy) == k;
+          for (int dx = -k; dx <= k; dx += face ? 1 : std::max(1, 2 * k)) {
+            const int x = c.x() + dx;
+            if (x < 0 || x >= n.x()) continue;
+            scan(x, y, z, dx, dy, dz);
+          }
         }
       }
     }
-    if (best.first > r2) return {std::numeric_limits<float>::infinity(), -1};
+    if (best.first > r2) return {kInf, -1};
     return best;
   }
 };
@@ -209,7 +219,6 @@ struct Problem {
   const FeatureCloud& model;  // M
   const FeatureCloud& view;   // S
   const ModelIndex& index;    // reach: the largest distance any query needs
-  const ModelIndex& fine;     // reach: the inlier distance (smaller cells, fewer points per query)
   const ViewDepthMap& depth;
   const AlignParams& p;
   double voxel = 0.005;
@@ -227,7 +236,7 @@ Scored Score(const Problem& pr, const Eigen::Isometry3d& X_SM) {
   size_t inliers = 0;
   double sum2 = 0;
   for (const auto& v : pr.view.cloud.points) {
-    const auto [d2, j] = pr.fine.Nearest(X_MS * v);
+    const auto [d2, j] = pr.index.Nearest(X_MS * v, inlier);
     if (j >= 0 && d2 <= inlier * inlier) {
       ++inliers;
       sum2 += d2;
@@ -289,7 +298,7 @@ Eigen::Isometry3d RefineIcp(const Problem& pr, const Eigen::Isometry3d& X_SM0, i
     const Eigen::Isometry3f X_MSf = X_MS.cast<float>();
     for (size_t i = 0; i < pr.view.cloud.size(); i += stride) {
       const Eigen::Vector3f q = X_MSf * pr.view.cloud.points[i];
-      const auto [d2, j] = (dmax <= pr.fine.cell ? pr.fine : pr.index).Nearest(q);
+      const auto [d2, j] = pr.index.Nearest(q, static_cast<float>(dmax));
       if (j < 0 || d2 > dmax2) continue;
       const Eigen::Vector3d n = pr.model.cloud.normals[j].cast<double>();
       const Eigen::Vector3d qd = q.cast<double>();
@@ -564,6 +573,7 @@ void AlignParams::Validate() const {
   if (!(feature_radius_factor > normal_radius_factor)) bad("feature_radius_factor", "must exceed normal_radius_factor");
   if (ransac_iterations < 1 || ransac_iterations > 10000000) bad("ransac_iterations", "must be in [1, 1e7]");
   if (hypotheses < 1) bad("hypotheses", "must be >= 1");
+  if (refine_points < 10) bad("refine_points", "must be >= 10");
   if (flip_hypotheses < 0) bad("flip_hypotheses", "must be >= 0");
   if (!(edge_similarity > 0.0 && edge_similarity < 1.0)) bad("edge_similarity", "must be in (0, 1)");
   if (match_neighbours < 1 || match_neighbours > 50) bad("match_neighbours", "must be in [1, 50]");
@@ -618,6 +628,26 @@ static std::string ScaleMismatchMessage(double view_diag, double model_diag) {
   return buf;
 }
 
+// the feature parameters of an alignment at working resolution `voxel`
+static FeatureParams FeatureParamsAt(double voxel, const AlignParams& params) {
+  FeatureParams fp;
+  fp.voxel_m = voxel;
+  fp.normal_radius_factor = params.normal_radius_factor;
+  fp.feature_radius_factor = params.feature_radius_factor;
+  fp.threads = params.threads;
+  return fp;
+}
+
+CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params,
+                                       Diagnostics* diagnostics) {
+  params.Validate();
+  QuietPcl();
+  const double model_diag = BoxDiagonal(model_M);
+  if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
+  const double voxel = params.voxel_m > 0.0 ? params.voxel_m : model_diag / 30.0;
+  return ModelFeatures(model_M, FeatureParamsAt(voxel, params), params.model_cache, diagnostics);
+}
+
 size_t MinViewPoints(const AlignParams& params) {
   return static_cast<size_t>(std::ceil(M_PI * params.feature_radius_factor * params.feature_radius_factor));
 }
@@ -637,7 +667,8 @@ double AlignConfidence(const std::string& method, double score, double rival_sco
   return 1.0 / (1.0 + std::exp(-z));
 }
 
-AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params) {
+AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params,
+                             Diagnostics* diagnostics) {
   params.Validate();
   QuietPcl();
   const auto t_start = Clock::now();
@@ -670,7 +701,12 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   double voxel = params.voxel_m;
   if (voxel <= 0.0) {
     voxel = model_diag / 30.0;
-    voxel = std::max(voxel, 1.2 * MeanNearestNeighbourSpacing(view_S));
+    // a view sparser than that sets it, rounded up to a rung of a ladder of
+    // steps of 2^(1/4) from the model's voxel: views at about the same range
+    // share a resolution, so the model's features computed for one serve the
+    // others (planner/feature_cache.h)
+    const double needed = 1.2 * MeanNearestNeighbourSpacing(view_S);
+    if (needed > voxel) voxel *= std::exp2(std::ceil(4.0 * std::log2(needed / voxel) - 1e-9) / 4.0);
   }
   if (voxel > 0.25 * model_diag)
     throw InputError("align", "voxel " + std::to_string(voxel) + " m is too coarse for a model of " +
@@ -679,12 +715,12 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
 
   // features on both clouds
   const auto t_feat = Clock::now();
-  FeatureParams fp;
-  fp.voxel_m = voxel;
-  fp.normal_radius_factor = params.normal_radius_factor;
-  fp.feature_radius_factor = params.feature_radius_factor;
-  fp.threads = params.threads;
-  const FeatureCloud model = ComputeFeatures(model_M, FeatureRole::kModel, fp);
+  const FeatureParams fp = FeatureParamsAt(voxel, params);
+  // the model's side once per model and resolution (planner/feature_cache.h)
+  const CachedFeatures cached = ModelFeatures(model_M, fp, params.model_cache, diagnostics);
+  const FeatureCloud& model = *cached.features;
+  res.model_features = FeatureSourceName(cached.source);
+  res.seconds_model_features = cached.seconds;
   const FeatureCloud view = ComputeFeatures(view_S, FeatureRole::kView, fp);
   res.normal_radius_m = model.normal_radius_m;
   res.feature_radius_m = model.feature_radius_m;
@@ -709,11 +745,10 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
                   std::to_string(model.cloud.size()) + ", view " + std::to_string(view.cloud.size()) + ")");
 
-  const ModelIndex index(model.cloud,
-                         voxel * std::max({params.icp_start_factor, params.icp_end_factor, params.inlier_factor, 1.0}));
-  const ModelIndex fine(model.cloud, voxel * std::max({params.icp_end_factor, params.inlier_factor}));
+  const ModelIndex index(
+      model.cloud, voxel * std::max({params.icp_start_factor, params.icp_end_factor, params.inlier_factor, 1.0}), voxel);
   const ViewDepthMap depth(view.cloud, voxel);
-  Problem pr{model, view, index, fine, depth, params, voxel, model_diag};
+  Problem pr{model, view, index, depth, params, voxel, model_diag};
 
   Scored best;
   double runner = 0.0;  // the best score of a distinct pose
@@ -746,7 +781,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
 
     // refine every hypothesis on a subsample, then the best on the whole view
     const auto t_refine = Clock::now();
-    const size_t stride = std::max<size_t>(1, view.cloud.size() / 300);
+    const size_t stride = std::max<size_t>(1, view.cloud.size() / static_cast<size_t>(params.refine_points));
     std::vector<Scored> scored(hyps.size());
     ParallelFor(hyps.size(), params.threads,
                 [&](size_t h) { scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride)); });
@@ -851,6 +886,8 @@ nlohmann::json AlignResultToJson(const AlignResult& r) {
   j["seconds_features"] = r.seconds_features;
   j["seconds_coarse"] = r.seconds_coarse;
   j["seconds_refine"] = r.seconds_refine;
+  j["model_features"] = r.model_features;
+  j["seconds_model_features"] = r.seconds_model_features;
   j["seed"] = r.seed;
   j["threads"] = r.threads;
   j["message"] = r.message;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "planner/cloud.h"
+#include "planner/feature_cache.h"
 
 namespace graspsim {
 
@@ -23,7 +24,8 @@ struct AlignParams {
   std::string method = "default";
   /// working resolution (voxel side), m; 0: the model's bounding-box diagonal
   /// / 30 (5 mm for a 15 cm object), but not below 1.2x the view's mean point
-  /// spacing
+  /// spacing (then rounded up to that voxel x 2^(k/4), so that views at
+  /// about the same range share the model's cached features)
   double voxel_m = 0.0;
   /// the run seed: random choices draw from StageSeed(seed, Stream::kAlign)
   /// (base/seed.h); same seed, same result, any thread count
@@ -32,6 +34,11 @@ struct AlignParams {
   /// hypothesis refinement (>= 1); sac-ia's coarse step and ICP are PCL's,
   /// single-threaded
   int threads = 1;
+
+  /// where the model's features come from when they were computed before
+  /// (planner/feature_cache.h): this process's memory (on by default) and a
+  /// disk folder ("" by default: none; the command line passes its --cache)
+  FeatureCacheOptions model_cache;
 
   /// normal radius = this x voxel
   double normal_radius_factor = 2.5;
@@ -42,6 +49,9 @@ struct AlignParams {
   int ransac_iterations = 50000;
   /// default: refined hypotheses (the best and the alternatives for ambiguity)
   int hypotheses = 12;
+  /// default: each hypothesis is refined on about this many view points (an
+  /// even subsample), the chosen one then on the whole view
+  int refine_points = 300;
   /// default: the best this many refined poses are also tried turned by
   /// half and quarter turns about the model's principal axes (through its
   /// centroid), each refined and scored like the others (0: off)
@@ -131,8 +141,14 @@ struct AlignResult {
   /// resolution: how much of the object the view shows (about 0.3-0.45 for a
   /// whole unoccluded view)
   double view_model_ratio = 0.0;
-  double seconds = 0.0;  ///< whole alignment, features included
-  double seconds_features = 0.0;
+  /// whole alignment: the view's features, the model's (or their look-up
+  /// in the cache: model_features says which), coarse step and refinement
+  double seconds = 0.0;
+  double seconds_features = 0.0;  ///< the view's and the model's features (or the model's look-up)
+  /// the model's features: "computed", or read from the cache ("memory",
+  /// "disk"; planner/feature_cache.h); seconds_model_features is that part
+  std::string model_features = "computed";
+  double seconds_model_features = 0.0;
   double seconds_coarse = 0.0;
   double seconds_refine = 0.0;
   std::string method;
@@ -160,8 +176,18 @@ struct AlignResult {
 /// view with fewer points at the working resolution than one FPFH
 /// neighbourhood holds (MinViewPoints), a view at a very different scale
 /// than the model: the message names the likely unit mismatch; bad params)
-/// throws InputError.
-AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params);
+/// throws InputError. A model-feature cache entry that cannot be used gives
+/// a warning through `diagnostics` (when given) and is computed again.
+AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params,
+                             Diagnostics* diagnostics = nullptr);
+
+/// A station's preparation: the model's features at the resolution every
+/// view at least as dense as the model's voxel gets (params.voxel_m, or the
+/// model's bounding-box diagonal / 30), looked up in or added to
+/// params.model_cache, so that AlignModelToView then only computes the
+/// view's. Throws InputError for a model AlignModelToView would refuse.
+CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params,
+                                       Diagnostics* diagnostics = nullptr);
 
 /// Points the view needs at the working resolution: those of a flat disc of
 /// the FPFH radius, pi x feature_radius_factor^2 (79 for the default 5
@@ -177,7 +203,8 @@ double AlignConfidence(const std::string& method, double score, double rival_sco
 /// (X_SM_coarse, likewise), method, converged,
 /// fitness, rmse_m, ambiguous, score, runner_up_score, rival_score,
 /// confidence, view_model_ratio, seconds,
-/// seconds_features, seconds_coarse, seconds_refine, seed, and details.
+/// seconds_features, seconds_coarse, seconds_refine, model_features,
+/// seconds_model_features, seed, and details.
 nlohmann::json AlignResultToJson(const AlignResult& result);
 
 }  // namespace graspsim

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "base/content_cache.h"
 #include "sim/collision_shapes.h"
 #include "sim/mesh.h"
 
@@ -24,25 +25,22 @@ constexpr uint32_t kDecompositionCacheFormat = 1;
 /// of the algorithms gives new keys.
 std::string DecompositionCacheVersion();
 
-struct DecompositionKey {
-  uint64_t hi = 0, lo = 0;
-  std::string Hex() const;  ///< 32 lower-case hex digits
-  bool operator==(const DecompositionKey& o) const { return hi == o.hi && lo == o.lo; }
-};
+using DecompositionKey = ContentKey;
 
 /// Hash of the mesh bytes, the volume, ParamsKey(params) and DecompositionCacheVersion().
 DecompositionKey MakeDecompositionKey(const TriangleMesh& mesh, double mesh_volume_m3,
                                       const DecompositionParams& params);
 
 /// `$XDG_CACHE_HOME/graspsim` when XDG_CACHE_HOME is set and not empty, else
-/// `$HOME/.cache/graspsim`, else "" (no cache).
-std::string DefaultCacheDir();
+/// `$HOME/.cache/graspsim`, else "" (no cache): base/content_cache.h's, shared
+/// with the model-feature cache.
+using ::graspsim::DefaultCacheDir;
 
 /// `<dir>/decomp-<key hex>.bin`
 std::string DecompositionEntryPath(const std::string& dir, const DecompositionKey& key);
 
-/// An entry's bytes: magic "GSDECOMP", format, key, payload size, FNV-1a 64
-/// checksum of the payload, then the payload (method, params key, flags,
+/// An entry's bytes (base/content_cache.h's layout): magic "GSDECOMP",
+/// format, key, payload size, FNV-1a 64 checksum of the payload, then the payload (method, params key, flags,
 /// figures, parts). `format` other than kDecompositionCacheFormat is for tests.
 std::string EncodeDecompositionEntry(const DecompositionKey& key, const std::string& params_key,
                                      const ConvexDecomposition& d, uint32_t format = kDecompositionCacheFormat);

@@ -10,11 +10,11 @@
 namespace graspsim::pipeline {
 
 AlignStageResult Align(const PointCloud& model_M, const PointCloud& view_S, const AlignStageParams& params,
-                       const AlignFrames& frames) {
+                       const AlignFrames& frames, Diagnostics* diagnostics) {
   AlignStageResult out;
   out.frames = frames;
   out.tolerance = params.tolerance;
-  out.result = AlignModelToView(model_M, view_S, params.align);
+  out.result = AlignModelToView(model_M, view_S, params.align, diagnostics);
   if (frames.X_WS) out.X_WO_estimated = *frames.X_WS * out.result.X_SM;
   if (out.X_WO_estimated && frames.X_WO_true) {
     const Eigen::Isometry3d& X_est = *out.X_WO_estimated;
@@ -39,7 +39,9 @@ nlohmann::json AlignToJson(const AlignStageResult& r, const std::string& model_f
   nlohmann::json j = AlignResultToJson(r.result);
   j.erase("threads");
   if (!wall_time)
-    for (const char* k : {"seconds", "seconds_features", "seconds_coarse", "seconds_refine"}) j[k] = nullptr;
+    for (const char* k : {"seconds", "seconds_features", "seconds_coarse", "seconds_refine", "model_features",
+                          "seconds_model_features"})
+      j[k] = nullptr;
   j["model"] = model_file;
   j["view"] = view_file;
   if (r.frames.X_WS) j["X_WS"] = PoseToJson(*r.frames.X_WS);

@@ -51,14 +51,18 @@ struct AlignStageResult {
 };
 
 /// Aligns `model_M` to `view_S` (InputError naming "model" or "view" for
-/// unusable clouds, as AlignModelToView) and scores the result when the frames allow.
+/// unusable clouds, as AlignModelToView) and scores the result when the
+/// frames allow. The model's features come from params.align.model_cache when
+/// they were computed before; a cache entry that cannot be used is a warning
+/// through `diagnostics`.
 AlignStageResult Align(const PointCloud& model_M, const PointCloud& view_S, const AlignStageParams& params,
-                       const AlignFrames& frames = {});
+                       const AlignFrames& frames = {}, Diagnostics* diagnostics = nullptr);
 
 /// alignment.json: AlignResultToJson's keys (without threads: the result does
 /// not depend on them), "model" and "view" (the input files as named by the
 /// caller), and when known X_WS, X_WO_estimated, X_WO_true and error. Without
-/// wall time every seconds figure is null.
+/// wall time every seconds figure and model_features (whether the model's
+/// features came from a cache: a rerun differs) are null.
 nlohmann::json AlignToJson(const AlignStageResult& result, const std::string& model_file, const std::string& view_file,
                            bool wall_time = true);
 

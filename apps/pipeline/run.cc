@@ -333,9 +333,11 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
     ap.align.method = o.align_method;
     ap.align.seed = o.seed;
     ap.align.threads = o.threads;
+    ap.align.model_cache.dir = o.cache_dir;
     ap.tolerance = o.tolerance;
     try {
-      align = Align(model_O, extracted.segment.object, ap, {world.scene().work.X_WS, world.scene().target().X_WO});
+      align = Align(model_O, extracted.segment.object, ap, {world.scene().work.X_WS, world.scene().target().X_WO},
+                    &diagnostics);
     } catch (const InputError& err) {
       // the view is what the sensor saw, valid but too little to align (fewer
       // points than one feature neighbourhood): the object is not located

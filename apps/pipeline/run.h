@@ -42,7 +42,7 @@ struct RunOptions {
   std::string protocol;      ///< "graspsim" or "dexgraspbench"; empty: the scene's trial.protocol
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
-  std::string cache_dir;     ///< convex-decomposition cache ("": none)
+  std::string cache_dir;     ///< content cache: convex decompositions, the model's alignment features ("": none)
 };
 
 /// How a run ended; report.json verdict.result is its name.

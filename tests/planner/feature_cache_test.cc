@@ -1,0 +1,163 @@
+// The model-feature cache (planner/feature_cache.h): what comes from memory
+// or disk is exactly what ComputeFeatures gives, a damaged entry is a warning
+// and is recomputed, and an alignment is the same with or without the cache.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "base/diagnostics.h"
+#include "base/io.h"
+#include "planner/align.h"
+#include "planner/feature_cache.h"
+#include "tests/planner/align_test.h"
+
+namespace graspsim {
+namespace {
+
+using testing::AsymmetricPart;
+using testing::MakeCase;
+using testing::TestPose;
+
+namespace fs = std::filesystem;
+
+// a fresh folder under the test's temporary directory
+std::string FreshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("graspsim_feature_cache_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d.string();
+}
+
+FeatureParams Params(double voxel) {
+  FeatureParams fp;
+  fp.voxel_m = voxel;
+  return fp;
+}
+
+void ExpectSameFeatures(const FeatureCloud& a, const FeatureCloud& b) {
+  ASSERT_EQ(a.cloud.size(), b.cloud.size());
+  ASSERT_GT(a.cloud.size(), 100u);
+  EXPECT_EQ(a.normal_radius_m, b.normal_radius_m);
+  EXPECT_EQ(a.feature_radius_m, b.feature_radius_m);
+  EXPECT_EQ(a.input_points, b.input_points);
+  size_t differ = 0;
+  for (size_t i = 0; i < a.cloud.size(); ++i)
+    differ += (a.cloud.points[i] != b.cloud.points[i] || a.cloud.normals[i] != b.cloud.normals[i] ||
+               a.fpfh[i] != b.fpfh[i])
+                  ? 1
+                  : 0;
+  EXPECT_EQ(differ, 0u) << "points whose position, normal or FPFH differ";
+}
+
+TEST(FeatureCache, DiskAndMemoryGiveWhatComputingGives) {
+  const PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 3).model_M;
+  const FeatureCloud direct = ComputeFeatures(model, FeatureRole::kModel, Params(0.005));
+  const std::string dir = FreshDir("disk");
+  ClearFeatureMemoryCache();
+
+  // first: computed and stored
+  const FeatureCacheCounts before = FeatureCacheCounters();
+  const CachedFeatures first = ModelFeatures(model, Params(0.005), {dir, true});
+  EXPECT_EQ(first.source, FeatureSource::kComputed);
+  ExpectSameFeatures(*first.features, direct);
+  const std::string entry = FeatureEntryPath(dir, MakeFeatureKey(model, Params(0.005)));
+  EXPECT_TRUE(fs::is_regular_file(entry));
+
+  // again in this process: the same object from memory
+  const CachedFeatures second = ModelFeatures(model, Params(0.005), {dir, true});
+  EXPECT_EQ(second.source, FeatureSource::kMemory);
+  EXPECT_EQ(second.features.get(), first.features.get());
+
+  // another process (no memory): from disk, bit for bit
+  ClearFeatureMemoryCache();
+  const CachedFeatures third = ModelFeatures(model, Params(0.005), {dir, true});
+  EXPECT_EQ(third.source, FeatureSource::kDisk);
+  ExpectSameFeatures(*third.features, direct);
+
+  const FeatureCacheCounts after = FeatureCacheCounters();
+  EXPECT_EQ(after.computed - before.computed, 1);
+  EXPECT_EQ(after.memory - before.memory, 1);
+  EXPECT_EQ(after.disk - before.disk, 1);
+  fs::remove_all(dir);
+}
+
+TEST(FeatureCache, KeyFollowsTheModelAndTheResolution) {
+  PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 3).model_M;
+  const ContentKey k = MakeFeatureKey(model, Params(0.005));
+  EXPECT_EQ(k, MakeFeatureKey(model, Params(0.005)));
+  EXPECT_NE(k, MakeFeatureKey(model, Params(0.006)));
+  FeatureParams radius = Params(0.005);
+  radius.feature_radius_factor = 6.0;
+  EXPECT_NE(k, MakeFeatureKey(model, radius));
+  FeatureParams threads = Params(0.005);
+  threads.threads = 3;  // the result does not depend on it
+  EXPECT_EQ(k, MakeFeatureKey(model, threads));
+  model.points[17].x() += 1e-6f;  // one point moved by a micrometre
+  EXPECT_NE(k, MakeFeatureKey(model, Params(0.005)));
+}
+
+TEST(FeatureCache, DamagedEntriesAreWarnedAboutAndRecomputed) {
+  const PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 4).model_M;
+  const FeatureCloud direct = ComputeFeatures(model, FeatureRole::kModel, Params(0.006));
+  const std::string dir = FreshDir("damaged");
+  ClearFeatureMemoryCache();
+  ModelFeatures(model, Params(0.006), {dir, false});
+  const std::string entry = FeatureEntryPath(dir, MakeFeatureKey(model, Params(0.006)));
+  const std::string good = ReadFileToString(entry);
+
+  struct Damage {
+    std::string name, bytes, why;
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x5a;
+  const std::vector<Damage> damages = {{"truncated", good.substr(0, good.size() - 100), "truncated"},
+                                       {"flipped byte", flipped, "checksum mismatch"},
+                                       {"other entry", EncodeFeatureEntry(ContentKey{1, 2}, direct), "key mismatch"},
+                                       {"old format", EncodeFeatureEntry(MakeFeatureKey(model, Params(0.006)), direct, 0),
+                                        "format 0, expected 1"},
+                                       {"empty", "", "empty"}};
+  for (const Damage& d : damages) {
+    WriteFileAtomic(entry, d.bytes);
+    std::vector<std::string> warnings;
+    Diagnostics diag([&](Diagnostics::Kind kind, const std::string& text) {
+      if (kind == Diagnostics::Kind::kWarning) warnings.push_back(text);
+    });
+    const CachedFeatures f = ModelFeatures(model, Params(0.006), {dir, false}, &diag);
+    EXPECT_EQ(f.source, FeatureSource::kComputed) << d.name;
+    ExpectSameFeatures(*f.features, direct);
+    ASSERT_EQ(warnings.size(), 1u) << d.name;
+    EXPECT_NE(warnings[0].find(entry), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find(d.why), std::string::npos) << d.name << ": " << warnings[0];
+    // the entry was rewritten whole: the next call reads it
+    EXPECT_EQ(ModelFeatures(model, Params(0.006), {dir, false}).source, FeatureSource::kDisk) << d.name;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(FeatureCache, AnAlignmentIsTheSameWithOrWithoutIt) {
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 7, 0.002);
+  AlignParams none;
+  none.model_cache.memory = false;
+  ClearFeatureMemoryCache();
+  const AlignResult direct = AlignModelToView(c.model_M, c.view_S, none);
+  ASSERT_TRUE(direct.converged) << direct.message;
+  EXPECT_EQ(direct.model_features, "computed");
+
+  AlignParams cached;
+  cached.threads = 2;
+  const CachedFeatures pre = PrecomputeModelFeatures(c.model_M, cached);
+  EXPECT_EQ(pre.source, FeatureSource::kComputed);
+  const AlignResult warm = AlignModelToView(c.model_M, c.view_S, cached);
+  EXPECT_EQ(warm.model_features, "memory");
+  EXPECT_LT(warm.seconds_model_features, pre.seconds);
+  EXPECT_TRUE(warm.X_SM.matrix() == direct.X_SM.matrix()) << "the pose changed with the cache";
+  EXPECT_EQ(warm.score, direct.score);
+  EXPECT_EQ(warm.confidence, direct.confidence);
+  ClearFeatureMemoryCache();
+}
+
+}  // namespace
+}  // namespace graspsim
