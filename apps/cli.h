@@ -72,6 +72,8 @@ void RegisterPlan(CLI::App& app, int& exit_code);
 void RegisterSimulate(CLI::App& app, int& exit_code);
 void RegisterSnapshot(CLI::App& app, int& exit_code);
 void RegisterRun(CLI::App& app, int& exit_code);
+void RegisterBatch(CLI::App& app, int& exit_code);
+void RegisterMerge(CLI::App& app, int& exit_code);
 void RegisterBench(CLI::App& app, int& exit_code);
 
 }  // namespace graspsim::app

@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
   RegisterSimulate(app, exit_code);
   RegisterSnapshot(app, exit_code);
   RegisterRun(app, exit_code);
+  RegisterBatch(app, exit_code);
+  RegisterMerge(app, exit_code);
   RegisterBench(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,342 @@
+// `graspsim batch` and `graspsim merge` through the binary (docs/batch.md): a small manifest of the
+// 6 cm box (two parts x two poses, one grasp each, plan+simulate) gives one table whatever the
+// threads or shards, its items equal the single stage commands, a killed batch resumes to the same
+// files, a bad part fails alone, and bad manifests are refused with exit 2 and nothing written.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pipeline/batch.h"
+#include "tests/fixture.h"
+
+namespace graspsim {
+namespace {
+
+namespace fs = std::filesystem;
+using graspsim::testing::ReadText;
+using graspsim::testing::RunGraspsim;
+using graspsim::testing::SourcePath;
+using graspsim::testing::TempDir;
+using graspsim::testing::WriteText;
+
+nlohmann::json ReadJson(const std::string& path) { return nlohmann::json::parse(ReadText(path)); }
+
+// a manifest next to a copy of nothing: every path absolute
+std::string Manifest(const std::string& stages, const std::string& parts, const std::string& poses,
+                     const std::string& extra = "") {
+  return "scene: " + SourcePath("scenes/pinch_test.yaml") + "\nstages: " + stages + "\ntop: 1\n" + extra + "parts:\n" +
+         parts + "poses:\n" + poses;
+}
+
+std::string Part(const std::string& name, const std::string& mesh, const std::string& more = "") {
+  return "  - {name: " + name + ", mesh: " + mesh + more + "}\n";
+}
+
+const std::string kBox = SourcePath("models/box_6cm.stl");
+const std::string kTwoParts = Part("box", kBox, ", mass: 0.2") + Part("small", kBox, ", scale: 0.8, density: 600");
+const std::string kTwoPoses =
+    "  - {xyz: [0.5, 0.0, 1.0], rpy_deg: [0, 0, 0]}\n  - {xyz: [0.5, 0.0, 1.0], rpy_deg: [0, 0, 40]}\n";
+
+std::vector<std::string> Lines(const std::string& s) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  for (size_t i; (i = s.find('\n', start)) != std::string::npos; start = i + 1)
+    out.push_back(s.substr(start, i - start));
+  return out;
+}
+
+// every temporary left anywhere under `dir`
+std::vector<std::string> Temporaries(const std::string& dir) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) found.push_back(e.path().string());
+  return found;
+}
+
+// one batch of the small manifest on two threads, shared by the tests that compare against it
+class SmallBatch : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    WriteText(dir_->file("m.yaml"), Manifest("plan+simulate", kTwoParts, kTwoPoses));
+    result_ = new graspsim::testing::CommandResult(RunGraspsim(
+        "batch " + dir_->file("m.yaml") + " --out " + dir_->file("one") + " --threads 2 --no-wall-time --quiet"));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete dir_;
+  }
+  static std::string One(const std::string& f) { return dir_->file("one/" + f); }
+  static TempDir* dir_;
+  static graspsim::testing::CommandResult* result_;
+};
+TempDir* SmallBatch::dir_ = nullptr;
+graspsim::testing::CommandResult* SmallBatch::result_ = nullptr;
+
+TEST_F(SmallBatch, OneRowPerTrialAndASummaryPerPart) {
+  ASSERT_TRUE(result_->exit_code == 0 || result_->exit_code == 3) << result_->err;
+  const auto lines = Lines(ReadText(One("results.csv")));
+  ASSERT_EQ(lines.size(), 5u) << ReadText(One("results.csv"));  // header + 4 items x 1 grasp
+  EXPECT_EQ(lines[0].rfind("item,part,pose,seed,", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find(",outcome,"), std::string::npos);
+  EXPECT_NE(lines[0].find(",wall_seconds,"), std::string::npos);
+  // rows in item order: part-major, then pose
+  EXPECT_EQ(lines[1].rfind("00000_box_p0_s1,box,0,1,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[2].rfind("00001_box_p1_s1,box,1,1,", 0), 0u) << lines[2];
+  EXPECT_EQ(lines[3].rfind("00002_small_p0_s1,small,0,1,", 0), 0u) << lines[3];
+  EXPECT_EQ(lines[4].rfind("00003_small_p1_s1,small,1,1,", 0), 0u) << lines[4];
+  const auto s = ReadJson(One("summary.json"));
+  EXPECT_EQ(s["items_total"], 4);
+  EXPECT_EQ(s["overall"]["items"], 4);
+  EXPECT_EQ(s["overall"]["trials"], 4);
+  EXPECT_TRUE(s["overall"]["wall_seconds_items"].is_null());
+  ASSERT_EQ(s["parts"].size(), 2u);
+  EXPECT_EQ(s["parts"][0]["part"], "box");
+  EXPECT_EQ(s["parts"][1]["part"], "small");
+  int held = 0;
+  for (const auto& l : std::vector<std::string>(lines.begin() + 1, lines.end()))
+    held += l.find(",held,") != std::string::npos;
+  EXPECT_EQ(s["overall"]["held"], held);
+  EXPECT_EQ(s["parts"][0]["held"].get<int>() + s["parts"][1]["held"].get<int>(), held);
+  EXPECT_EQ(result_->exit_code, held == 4 ? 0 : 3);
+  const auto [lo, hi] = pipeline::WilsonInterval(held, 4);
+  EXPECT_DOUBLE_EQ(s["overall"]["held_rate_ci95"][0].get<double>(), lo);
+  EXPECT_DOUBLE_EQ(s["overall"]["held_rate_ci95"][1].get<double>(), hi);
+  EXPECT_TRUE(Temporaries(dir_->file("one")).empty());
+}
+
+// each item is the stage commands: its scene simulated by `graspsim simulate` on its grasps gives
+// its trials.json byte for byte
+TEST_F(SmallBatch, ItemEqualsTheSimulateCommand) {
+  const std::string id = "00001_box_p1_s1";
+  const auto r = RunGraspsim("simulate --scene " + One("scenes/" + id + ".yaml") + " --grasps " +
+                             One("items/" + id + "/grasps.json") + " --out " + dir_->file("sim.json") +
+                             " --no-wall-time --quiet --threads 1");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
+  // grasps_file is --grasps as given: the batch names it "grasps.json", relative to the item, as run does
+  auto by_hand = ReadJson(dir_->file("sim.json")), item = ReadJson(One("items/" + id + "/trials.json"));
+  EXPECT_EQ(item["grasps_file"], "grasps.json");
+  by_hand.erase("grasps_file");
+  item.erase("grasps_file");
+  EXPECT_EQ(by_hand.dump(1), item.dump(1));
+}
+
+TEST_F(SmallBatch, ThreeShardsMergeToTheSameFiles) {
+  std::string dirs;
+  for (int i = 0; i < 3; ++i) {
+    const std::string d = dir_->file("shard" + std::to_string(i));
+    const auto r = RunGraspsim("batch " + dir_->file("m.yaml") + " --out " + d + " --shard " + std::to_string(i) +
+                               "/3 --threads 1 --no-wall-time --quiet");
+    ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
+    dirs += " " + d;
+  }
+  EXPECT_EQ(ReadJson(dir_->file("shard0/batch.json"))["items"].size(), 2u);  // items 0 and 3
+  const auto m = RunGraspsim("merge" + dirs + " --out " + dir_->file("merged") + " --no-wall-time --quiet");
+  ASSERT_EQ(m.exit_code, result_->exit_code) << m.err;
+  EXPECT_EQ(ReadText(dir_->file("merged/results.csv")), ReadText(One("results.csv")));
+  EXPECT_EQ(ReadText(dir_->file("merged/summary.json")), ReadText(One("summary.json")));
+
+  // refused: a shard twice, a shard missing, shards of another manifest; nothing written
+  const auto twice = RunGraspsim("merge " + dir_->file("shard0") + " " + dir_->file("shard0") + " " +
+                                 dir_->file("shard1") + " --out " + dir_->file("bad1"));
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_NE(twice.err.find("shard0/batch.json"), std::string::npos) << twice.err;
+  EXPECT_NE(twice.err.find("given twice"), std::string::npos) << twice.err;
+  const auto missing =
+      RunGraspsim("merge " + dir_->file("shard0") + " " + dir_->file("shard2") + " --out " + dir_->file("bad2"));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("shards missing of 3: 1"), std::string::npos) << missing.err;
+  // a shard of another manifest (another seed; shard 5 of 6 of four items: no item, no work)
+  WriteText(dir_->file("m2.yaml"), ReadText(dir_->file("m.yaml")) + "seeds: [2]\n");
+  ASSERT_EQ(RunGraspsim("batch " + dir_->file("m2.yaml") + " --out " + dir_->file("seed2") + " --shard 5/6 --quiet")
+                .exit_code,
+            0);
+  const auto other =
+      RunGraspsim("merge " + dir_->file("shard0") + " " + dir_->file("seed2") + " --out " + dir_->file("bad3"));
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("seed2/batch.json"), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("another manifest"), std::string::npos) << other.err;
+  for (const auto& e : {twice, missing, other}) EXPECT_EQ(Lines(e.err).size(), 1u) << e.err;
+  for (const char* bad : {"bad1", "bad2", "bad3"}) EXPECT_FALSE(fs::exists(dir_->file(bad))) << bad;
+}
+
+// killed (SIGKILL) as soon as its first item is in place, then run again: the same files as the
+// uninterrupted batch, the finished items skipped, no temporary left
+TEST_F(SmallBatch, KilledAndRerunGivesTheSameResults) {
+  const std::string out = dir_->file("killed");
+  const std::string manifest = dir_->file("m.yaml");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 1);
+    ::dup2(devnull, 2);
+    std::vector<std::string> args = {GRASPSIM_BIN, "batch", manifest,         "--out",  out,
+                                     "--threads",  "1",     "--no-wall-time", "--quiet"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  const auto first = out + "/items/00000_box_p0_s1/done.json";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(first) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the batch ended before it was killed";
+  EXPECT_FALSE(fs::exists(out + "/results.csv"));
+  EXPECT_FALSE(ReadJson(out + "/batch.json")["complete"].get<bool>());
+  const auto r = RunGraspsim("batch " + manifest + " --out " + out + " --threads 2 --no-wall-time");
+  ASSERT_EQ(r.exit_code, result_->exit_code) << r.err;
+  EXPECT_NE(r.err.find(" skipped, 0 failed"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("(0 skipped"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadText(out + "/results.csv"), ReadText(One("results.csv")));
+  EXPECT_EQ(ReadText(out + "/summary.json"), ReadText(One("summary.json")));
+  EXPECT_TRUE(Temporaries(out).empty());
+  // a third run redoes nothing
+  const auto again = RunGraspsim("batch " + manifest + " --out " + out + " --no-wall-time");
+  EXPECT_NE(again.err.find("(4 skipped, 0 failed"), std::string::npos) << again.err;
+}
+
+// scripts/slurm/: a real single-node Slurm cluster started on this machine, the small batch as a
+// job array of three shards and a dependent merge: the merged files equal the local run's. Skipped
+// (with the reason) only when Slurm cannot start here (local_cluster.sh exit 77).
+TEST_F(SmallBatch, SlurmJobArrayMergesToTheLocalRun) {
+  const std::string state = dir_->file("slurm_state"), out = dir_->file("slurm_out");
+  const std::string cluster = SourcePath("scripts/slurm/local_cluster.sh");
+  const std::string log = dir_->file("slurm_start.log");
+  const int start = std::system(("'" + cluster + "' start '" + state + "' >'" + log + "' 2>&1").c_str());
+  struct Stop {
+    std::string cmd;
+    ~Stop() { (void)std::system(cmd.c_str()); }
+  } stop{"'" + cluster + "' stop '" + state + "' >/dev/null 2>&1"};
+  if (WIFEXITED(start) && WEXITSTATUS(start) == 77) GTEST_SKIP() << "Slurm cannot start here: " << ReadText(log);
+  ASSERT_TRUE(WIFEXITED(start) && WEXITSTATUS(start) == 0) << ReadText(log);
+  const std::string ids_file = dir_->file("slurm_ids");
+  const int submit =
+      std::system(("GRASPSIM='" + std::string(GRASPSIM_BIN) + "' '" + SourcePath("scripts/slurm/batch_array.sh") +
+                   "' '" + dir_->file("m.yaml") + "' '" + out + "' 3 --no-wall-time >'" + ids_file + "' 2>&1")
+                      .c_str());
+  ASSERT_EQ(submit, 0) << ReadText(ids_file);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(out + "/merged.exit") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300))
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(fs::exists(out + "/merged.exit"))
+      << "the merge job did not run; jobs " << ReadText(ids_file) << ReadText(out + "/logs/shard_0.out");
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(ReadJson(out + "/shard_" + std::to_string(i) + "/batch.json")["shard"]["count"], 3);
+  EXPECT_EQ(ReadText(out + "/merged/results.csv"), ReadText(One("results.csv")));
+  EXPECT_EQ(ReadText(out + "/merged/summary.json"), ReadText(One("summary.json")));
+}
+
+// a part whose mesh is not a mesh fails its item, with its error; the others complete; exit 4
+TEST(BatchCli, ABadPartFailsAloneAndIsReported) {
+  TempDir dir;
+  WriteText(dir.file("bad.stl"), "this is not a mesh\n");
+  WriteText(dir.file("m.yaml"), Manifest("plan+simulate", Part("bad", dir.file("bad.stl")) + Part("box", kBox),
+                                         "  - {rpy_deg: [0, 0, 0]}\n"));
+  const auto r = RunGraspsim("batch " + dir.file("m.yaml") + " --out " + dir.file("out") + " --no-wall-time --quiet");
+  EXPECT_EQ(r.exit_code, pipeline::kBatchItemFailed) << r.err;
+  const auto lines = Lines(ReadText(dir.file("out/results.csv")));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1].rfind("00000_bad_p0_s1,bad,0,1,", 0), 0u) << lines[1];
+  EXPECT_NE(lines[1].find(",failed,error,"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("bad.stl"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[2].find(",ok,"), std::string::npos) << lines[2];
+  const auto s = ReadJson(dir.file("out/summary.json"));
+  EXPECT_EQ(s["overall"]["items_failed"], 1);
+  EXPECT_EQ(s["overall"]["items_ok"], 1);
+  ASSERT_EQ(s["parts"][0]["errors"].size(), 1u);
+  EXPECT_NE(s["parts"][0]["errors"][0].get<std::string>().find("bad.stl"), std::string::npos);
+  EXPECT_EQ(s["parts"][1]["trials"], 1);
+}
+
+// a `run` item is `graspsim run` of its scene: the same stage files byte for byte
+TEST(BatchCli, RunItemEqualsGraspsimRun) {
+  TempDir dir;
+  WriteText(dir.file("m.yaml"), Manifest("run", Part("box", kBox), "  - {rpy_deg: [0, 0, 20]}\n", "seeds: [5]\n"));
+  const auto b = RunGraspsim("batch " + dir.file("m.yaml") + " --out " + dir.file("b") + " --no-wall-time --quiet");
+  ASSERT_TRUE(b.exit_code == 0 || b.exit_code == 3) << b.err;
+  const std::string id = "00000_box_p0_s5";
+  const auto r = RunGraspsim("run " + dir.file("b/scenes/" + id + ".yaml") + " --out " + dir.file("r") +
+                             " --top 1 --seed 5 --no-snapshots --no-wall-time --quiet");
+  ASSERT_EQ(r.exit_code, b.exit_code) << r.err;
+  for (const char* f : {"model.pcd", "scene_view.pcd", "view.pcd", "alignment.json", "grasps.json", "trials.json"}) {
+    ASSERT_EQ(fs::exists(dir.file(std::string("r/") + f)), fs::exists(dir.file("b/items/" + id + "/" + f))) << f;
+    if (fs::exists(dir.file(std::string("r/") + f))) {
+      EXPECT_EQ(ReadText(dir.file(std::string("r/") + f)), ReadText(dir.file("b/items/" + id + "/" + f))) << f;
+    }
+  }
+  const auto report = ReadJson(dir.file("r/report.json"));
+  const auto item = ReadJson(dir.file("b/items/" + id + "/item.json"));
+  EXPECT_EQ(item["verdict"], report["verdict"]["result"]);
+  const auto lines = Lines(ReadText(dir.file("b/results.csv")));
+  ASSERT_GE(lines.size(), 2u);
+  // the alignment error is in the table (mm)
+  char mm[32];
+  std::snprintf(mm, sizeof mm, "%.6g", report["stages"]["align"]["error_translation_m"].get<double>() * 1000);
+  EXPECT_NE(lines[1].find(std::string(",") + mm + ","), std::string::npos) << lines[1] << " vs " << mm;
+  EXPECT_EQ(ReadJson(dir.file("b/summary.json"))["overall"]["alignment"]["items"], 1);
+}
+
+// bad input: one line naming the file and the problem, exit 2, nothing written
+TEST(BatchCli, BadManifestsAreRefusedWithNothingWritten) {
+  TempDir dir;
+  const std::string pose = "  - {rpy_deg: [0, 0, 0]}\n";
+  struct Case {
+    std::string name, text, expect;
+  };
+  const std::vector<Case> cases = {
+      {"unknown_key", Manifest("plan+simulate", Part("box", kBox), pose, "colour: red\n"), "unknown key 'colour'"},
+      {"unknown_part_key", Manifest("plan+simulate", Part("box", kBox, ", colour: red"), pose), "unknown key 'colour'"},
+      {"no_parts", "scene: " + SourcePath("scenes/pinch_test.yaml") + "\nposes:\n" + pose, "missing key 'parts'"},
+      {"empty_parts", "scene: " + SourcePath("scenes/pinch_test.yaml") + "\nparts: []\nposes:\n" + pose,
+       "parts is an empty list"},
+      {"empty_poses", Manifest("plan+simulate", Part("box", kBox), "  []\n"), "poses is an empty list"},
+      {"empty_seeds", Manifest("plan+simulate", Part("box", kBox), pose, "seeds: []\n"), "seeds is an empty list"},
+      {"twice", Manifest("plan+simulate", Part("box", kBox) + Part("box", kBox), pose), "is used twice"},
+      {"stages", Manifest("everything", Part("box", kBox), pose), "stages must be run, plan+simulate or simulate"},
+      {"no_grasps", Manifest("simulate", Part("box", kBox), pose), "needs grasps"},
+  };
+  for (const Case& c : cases) {
+    const std::string m = dir.file(c.name + ".yaml"), out = dir.file("out_" + c.name);
+    WriteText(m, c.text);
+    const auto r = RunGraspsim("batch " + m + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
+    EXPECT_EQ(Lines(r.err).size(), 1u) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(m), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+  }
+  // the line of an unknown key
+  EXPECT_NE(
+      RunGraspsim("batch " + dir.file("unknown_key.yaml") + " --out " + dir.file("x")).err.find("unknown_key.yaml:4:"),
+      std::string::npos);
+  // a shard out of range
+  const auto shard =
+      RunGraspsim("batch " + dir.file("unknown_part_key.yaml") + " --out " + dir.file("s") + " --shard 3/3");
+  EXPECT_EQ(shard.exit_code, 2);
+  EXPECT_NE(shard.err.find("--shard: index 3 is out of range for 3 shards (0..2)"), std::string::npos) << shard.err;
+  EXPECT_FALSE(fs::exists(dir.file("s")));
+  // --help names the exit codes and the manifest keys
+  const auto help = RunGraspsim("batch --help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* s : {"--shard", "--threads", "--no-wall-time", "4 some item failed", "poses:", "results.csv"})
+    EXPECT_NE(help.out.find(s), std::string::npos) << s;
+}
+
+}  // namespace
+}  // namespace graspsim
