@@ -31,6 +31,7 @@
 #include "pipeline/scan.h"
 #include "pipeline/simulate.h"
 #include "planner/cloud.h"
+#include "sim/robustness.h"
 #include "sim/scene.h"
 #include "sim/trial_report.h"
 #include "sim/world_model.h"
@@ -201,7 +202,8 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
     throw InputError(path + ":" + std::to_string(e.mark.line + 1), "malformed YAML: " + e.msg);
   }
   if (!root || root.IsNull()) throw InputError(path, "is empty: a manifest needs scene, parts and poses");
-  c.Keys(root, "the manifest", {"scene", "hand", "stages", "protocol", "top", "margin", "seeds", "poses", "parts"});
+  c.Keys(root, "the manifest",
+         {"scene", "hand", "stages", "protocol", "top", "margin", "robustness", "seeds", "poses", "parts"});
   BatchManifest m;
   m.path = path;
   if (!root["scene"]) throw InputError(path, "missing key 'scene' (the scene template, e.g. ../pinch_test.yaml)");
@@ -229,6 +231,8 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
     if (s != "true" && s != "false") c.Fail(root["margin"], "margin must be true or false");
     m.margin = s == "true";
   }
+  if (root["robustness"])
+    m.robustness = static_cast<int>(c.Int(root["robustness"], "robustness", 1, sim::kMaxRobustnessSamples));
   if (m.margin && m.protocol == "dexgraspbench")
     c.Fail(root["margin"], "margin is not defined under the dexgraspbench protocol");
   // seeds
@@ -340,6 +344,7 @@ std::vector<BatchItem> BatchItems(const BatchManifest& m) {
       .Add(m.protocol)
       .Add(std::to_string(m.top))
       .Add(m.margin ? "margin" : "-")
+      .Add("robustness " + std::to_string(m.robustness))
       .Add(FileContentToken(m.scene))
       .Add(FileContentToken(m.hand));
   std::vector<BatchItem> items;
@@ -480,6 +485,8 @@ nlohmann::json TrialRow(const nlohmann::json& t) {
   r["min_normal_force_n"] = t["min_normal_force_n"];
   r["finger_forces_n"] = t["finger_forces_n"];
   r["margin_m_s2"] = t.contains("margin_m_s2") ? t["margin_m_s2"] : nlohmann::json(nullptr);
+  r["robustness"] =
+      t.contains("robustness") && t["robustness"].is_object() ? t["robustness"]["fraction"] : nlohmann::json(nullptr);
   r["failed_phase"] = t["failed_phase"];
   r["sim_seconds"] = t["sim_seconds"];
   r["wall_seconds"] = t["wall_seconds"];
@@ -513,6 +520,7 @@ nlohmann::json RunItemStages(const ItemContext& ctx, const BatchItem& item, cons
     ro.top = m.top;
     ro.snapshots = false;
     ro.margin = m.margin;
+    ro.robustness = m.robustness;
     ro.protocol = m.protocol;
     ro.wall_time = false;  // the item's stage files byte-identical to `graspsim run --no-wall-time`
     ro.cache_dir = ctx.options->cache_dir;
@@ -541,6 +549,11 @@ nlohmann::json RunItemStages(const ItemContext& ctx, const BatchItem& item, cons
     sp.threads = ctx.stage_threads;
     sp.seed = item.seed;
     if (!m.protocol.empty()) sp.protocol = sim::ProtocolFromString(m.protocol);
+    if (m.robustness > 0) {
+      sim::RobustnessParams rp = scene.trial.robustness;
+      rp.samples = m.robustness;
+      sp.robustness = rp;
+    }
     GraspSet grasps;
     std::string grasps_file;
     if (m.stages == BatchStages::kPlanSimulate) {
@@ -706,7 +719,8 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
   s << "item,part,pose,seed,x_m,y_m,z_m,roll_deg,pitch_deg,yaw_deg,status,verdict,grasp,outcome,grasp_type,width_mm,"
        "slip_mm,slip_deg,min_force_n";
   for (const auto& f : fingers) s << "," << CsvField("force_" + f + "_n");
-  s << ",margin_m_s2,align_translation_mm,align_rotation_deg,align_within_tolerance,failed_phase,sim_seconds,"
+  s << ",margin_m_s2,robustness,align_translation_mm,align_rotation_deg,align_within_tolerance,failed_phase,sim_"
+       "seconds,"
        "wall_seconds,error\n";
   for (const auto& it : items) {
     std::ostringstream head;
@@ -725,7 +739,7 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
       // an item without trials (failed, not found, not graspable): one row saying so
       s << head.str() << ",,,,,,,";
       for (size_t f = 0; f < fingers.size(); ++f) s << ",";
-      s << "," << align_cols << ",,,";
+      s << ",," << align_cols << ",,,";
       s << (wall_time ? CsvNumber(it["wall_seconds"]) : "") << "," << error << "\n";
       continue;
     }
@@ -736,9 +750,9 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
         << CsvNumber(t["min_normal_force_n"]);
       for (const auto& f : fingers)
         s << "," << (t["finger_forces_n"].contains(f) ? CsvNumber(t["finger_forces_n"][f]) : "");
-      s << "," << CsvNumber(t["margin_m_s2"]) << align_cols << ","
-        << (t["failed_phase"].is_string() ? CsvField(t["failed_phase"].get<std::string>()) : "") << ","
-        << CsvNumber(t["sim_seconds"]) << "," << (wall_time ? CsvNumber(t["wall_seconds"]) : "") << "," << error
+      s << "," << CsvNumber(t["margin_m_s2"]) << "," << CsvNumber(t.value("robustness", nlohmann::json(nullptr)))
+        << align_cols << "," << (t["failed_phase"].is_string() ? CsvField(t["failed_phase"].get<std::string>()) : "")
+        << "," << CsvNumber(t["sim_seconds"]) << "," << (wall_time ? CsvNumber(t["wall_seconds"]) : "") << "," << error
         << "\n";
     }
   }

@@ -51,6 +51,9 @@ struct BatchManifest {
   std::string protocol;  ///< "graspsim" or "dexgraspbench"; "" : the template's trial.protocol
   int top = 0;           ///< grasps per item; 0: the template's planner.top
   bool margin = false;   ///< holding margin of each held grasp
+  /// perturbed repeats per grasp (docs/robustness.md), 1..sim::kMaxRobustnessSamples; 0: the
+  /// template's trial.robustness (off when it has none)
+  int robustness = 0;
   std::vector<BatchPart> parts;
   std::vector<BatchPose> poses;
   std::vector<uint64_t> seeds;

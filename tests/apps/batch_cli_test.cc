@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -55,6 +56,17 @@ std::vector<std::string> Lines(const std::string& s) {
   return out;
 }
 
+// the fields of one CSV line (RFC 4180: commas inside quotes do not count)
+int CsvColumns(const std::string& line) {
+  int n = 1;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    n += c == ',' && !quoted;
+  }
+  return n;
+}
+
 // every temporary left anywhere under `dir`
 std::vector<std::string> Temporaries(const std::string& dir) {
   std::vector<std::string> found;
@@ -90,6 +102,7 @@ TEST_F(SmallBatch, OneRowPerTrialAndASummaryPerPart) {
   EXPECT_EQ(lines[0].rfind("item,part,pose,seed,", 0), 0u) << lines[0];
   EXPECT_NE(lines[0].find(",outcome,"), std::string::npos);
   EXPECT_NE(lines[0].find(",wall_seconds,"), std::string::npos);
+  for (const auto& l : lines) EXPECT_EQ(CsvColumns(l), CsvColumns(lines[0])) << l;
   // rows in item order: part-major, then pose
   EXPECT_EQ(lines[1].rfind("00000_box_p0_s1,box,0,1,", 0), 0u) << lines[1];
   EXPECT_EQ(lines[2].rfind("00001_box_p1_s1,box,1,1,", 0), 0u) << lines[2];
@@ -256,6 +269,8 @@ TEST(BatchCli, ABadPartFailsAloneAndIsReported) {
   EXPECT_NE(lines[1].find(",failed,error,"), std::string::npos) << lines[1];
   EXPECT_NE(lines[1].find("bad.stl"), std::string::npos) << lines[1];
   EXPECT_NE(lines[2].find(",ok,"), std::string::npos) << lines[2];
+  // the same columns in the error row and the trial row
+  for (const auto& l : lines) EXPECT_EQ(CsvColumns(l), CsvColumns(lines[0])) << l;
   const auto s = ReadJson(dir.file("out/summary.json"));
   EXPECT_EQ(s["overall"]["items_failed"], 1);
   EXPECT_EQ(s["overall"]["items_ok"], 1);
