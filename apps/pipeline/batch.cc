@@ -26,6 +26,7 @@
 #include "base/grasp.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "base/seed.h"
 #include "pipeline/plan.h"
 #include "pipeline/run.h"
 #include "pipeline/scan.h"
@@ -45,12 +46,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-uint64_t Mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
+// splitmix64, the seed derivation of every stream (base/seed.h)
+constexpr uint64_t Mix(uint64_t x) { return SplitMix64(x); }
 
 // FNV-1a, 64 bits
 struct Hasher {
