@@ -419,7 +419,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
   // [tier][method]
   std::map<std::string, std::map<std::string, Stats>> stats;
   std::map<std::string, std::vector<std::pair<double, bool>>> calibration;  // per method, all tiers
-  std::vector<double> model_feature_seconds;  // per shape, when precomputed
+  std::vector<double> model_feature_seconds;                                // per shape, when precomputed
   std::map<std::string, std::vector<double>> visible, precision, recall;    // per tier
   std::map<std::string, int> not_found;
   const double load_start = LoadAverage();

@@ -27,7 +27,8 @@ void AddCacheOption(CLI::App* sub, CacheOption& c) {
                               "Folder of the content cache of convex decompositions and models' alignment features "
                               "(default $XDG_CACHE_HOME/graspsim, else ~/.cache/graspsim); entries are keyed by "
                               "content and checked before use");
-  sub->add_flag("--no-cache", c.none, "Compute every convex decomposition and model feature set; read and write no cache")
+  sub->add_flag("--no-cache", c.none,
+                "Compute every convex decomposition and model feature set; read and write no cache")
       ->excludes(dir);
 }
 

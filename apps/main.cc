@@ -40,8 +40,8 @@ std::string Inputs(CLI::App& app, const std::string& sub_name) {
   const CLI::App* sub = app.get_subcommand(sub_name);
   for (const CLI::Option* opt : sub->get_options()) {
     const std::string name = opt->get_name(false, true);
-    static const char* const kInputs[] = {"--cloud", "--model",     "--view", "--scene", "--grasps",
-                                          "--mesh",  "--alignment", "scene",  "mesh",    "file"};
+    static const char* const kInputs[] = {"--cloud",     "--model", "--view", "--scene", "--grasps", "--mesh",
+                                          "--alignment", "scene",   "mesh",   "file",    "manifest", "dirs"};
     bool input = false;
     for (const char* k : kInputs) input = input || opt->check_name(k);
     if (!input || opt->count() == 0) continue;

@@ -118,7 +118,9 @@ struct ModelIndex {
     const float r2 = radius * radius;
     const Eigen::Vector3f f = g - c.cast<float>();  // position in the cell, [0, 1)
     // distance (in cells) from q to the cells at offset d along one axis
-    auto gap = [](float fa, int d) { return d < 0 ? fa + static_cast<float>(-d - 1) : d > 0 ? 1.f - fa + (d - 1) : 0.f; };
+    auto gap = [](float fa, int d) {
+      return d < 0 ? fa + static_cast<float>(-d - 1) : d > 0 ? 1.f - fa + (d - 1) : 0.f;
+    };
     auto scan = [&](int x, int y, int z, int dx, int dy, int dz) {
       const float gx = gap(f.x(), dx), gy = gap(f.y(), dy), gz = gap(f.z(), dz);
       const float gap2 = (gx * gx + gy * gy + gz * gz) * cell * cell;
@@ -638,8 +640,7 @@ static FeatureParams FeatureParamsAt(double voxel, const AlignParams& params) {
   return fp;
 }
 
-CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params,
-                                       Diagnostics* diagnostics) {
+CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params, Diagnostics* diagnostics) {
   params.Validate();
   QuietPcl();
   const double model_diag = BoxDiagonal(model_M);
@@ -745,8 +746,9 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
                   std::to_string(model.cloud.size()) + ", view " + std::to_string(view.cloud.size()) + ")");
 
-  const ModelIndex index(
-      model.cloud, voxel * std::max({params.icp_start_factor, params.icp_end_factor, params.inlier_factor, 1.0}), voxel);
+  const ModelIndex index(model.cloud,
+                         voxel * std::max({params.icp_start_factor, params.icp_end_factor, params.inlier_factor, 1.0}),
+                         voxel);
   const ViewDepthMap depth(view.cloud, voxel);
   Problem pr{model, view, index, depth, params, voxel, model_diag};
 

@@ -146,8 +146,8 @@ std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes,
   return f;
 }
 
-CachedFeatures ModelFeatures(const PointCloud& model_M, const FeatureParams& params,
-                             const FeatureCacheOptions& options, Diagnostics* diagnostics) {
+CachedFeatures ModelFeatures(const PointCloud& model_M, const FeatureParams& params, const FeatureCacheOptions& options,
+                             Diagnostics* diagnostics) {
   const auto t0 = std::chrono::steady_clock::now();
   CachedFeatures out;
   const bool cached = options.memory || !options.dir.empty();
@@ -199,8 +199,7 @@ CachedFeatures ModelFeatures(const PointCloud& model_M, const FeatureParams& par
         why = e.problem();
       }
     }
-    if (!why.empty() && diagnostics)
-      diagnostics->Warning(options.dir + ": model-feature cache not used (" + why + ")");
+    if (!why.empty() && diagnostics) diagnostics->Warning(options.dir + ": model-feature cache not used (" + why + ")");
   }
   out.seconds = SecondsSince(t0);
   return out;

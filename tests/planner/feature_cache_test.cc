@@ -45,10 +45,10 @@ void ExpectSameFeatures(const FeatureCloud& a, const FeatureCloud& b) {
   EXPECT_EQ(a.input_points, b.input_points);
   size_t differ = 0;
   for (size_t i = 0; i < a.cloud.size(); ++i)
-    differ += (a.cloud.points[i] != b.cloud.points[i] || a.cloud.normals[i] != b.cloud.normals[i] ||
-               a.fpfh[i] != b.fpfh[i])
-                  ? 1
-                  : 0;
+    differ +=
+        (a.cloud.points[i] != b.cloud.points[i] || a.cloud.normals[i] != b.cloud.normals[i] || a.fpfh[i] != b.fpfh[i])
+            ? 1
+            : 0;
   EXPECT_EQ(differ, 0u) << "points whose position, normal or FPFH differ";
 }
 
@@ -113,12 +113,12 @@ TEST(FeatureCache, DamagedEntriesAreWarnedAboutAndRecomputed) {
   };
   std::string flipped = good;
   flipped[good.size() / 2] ^= 0x5a;
-  const std::vector<Damage> damages = {{"truncated", good.substr(0, good.size() - 100), "truncated"},
-                                       {"flipped byte", flipped, "checksum mismatch"},
-                                       {"other entry", EncodeFeatureEntry(ContentKey{1, 2}, direct), "key mismatch"},
-                                       {"old format", EncodeFeatureEntry(MakeFeatureKey(model, Params(0.006)), direct, 0),
-                                        "format 0, expected 1"},
-                                       {"empty", "", "empty"}};
+  const std::vector<Damage> damages = {
+      {"truncated", good.substr(0, good.size() - 100), "truncated"},
+      {"flipped byte", flipped, "checksum mismatch"},
+      {"other entry", EncodeFeatureEntry(ContentKey{1, 2}, direct), "key mismatch"},
+      {"old format", EncodeFeatureEntry(MakeFeatureKey(model, Params(0.006)), direct, 0), "format 0, expected 1"},
+      {"empty", "", "empty"}};
   for (const Damage& d : damages) {
     WriteFileAtomic(entry, d.bytes);
     std::vector<std::string> warnings;
