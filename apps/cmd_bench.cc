@@ -7,6 +7,7 @@
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "base/version.h"
 
 namespace graspsim::app {
 
@@ -74,7 +75,7 @@ void RegisterBench(CLI::App& app, int& exit_code) {
       j[s->name] = s->run(ctx);
     }
     if (o->out.empty())
-      PrintLine(j.dump(2));
+      PrintLine(WithVersion(j).dump(2));
     else
       WriteJsonAtomic(o->out, j);
     exit_code = kDone;

@@ -5,6 +5,7 @@
 #include "apps/cli.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "base/version.h"
 #include "pipeline/extract.h"
 #include "planner/cloud.h"
 
@@ -63,7 +64,7 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
     j["out"] = r.found ? nlohmann::json(o->out) : nlohmann::json(nullptr);
     if (r.found) SaveCloud(o->out, r.segment.object);
     if (!o->summary.empty()) WriteJsonAtomic(o->summary, j);
-    PrintLine(j.dump(2));
+    PrintLine(WithVersion(j).dump(2));
     if (!r.found) std::fprintf(stderr, "graspsim extract: no cluster fits the model; nothing written\n");
     exit_code = r.found ? kDone : kNegative;
   });

@@ -6,6 +6,7 @@
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "base/version.h"
 #include "planner/cloud.h"
 #include "sim/mass_properties.h"
 #include "sim/mesh.h"
@@ -194,7 +195,7 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
     Diagnostics diag(StderrSink(o->common.quiet));
     const nlohmann::json j = as == "cloud" ? InspectCloud(*o) : InspectMesh(*o, diag);
     if (o->out.empty())
-      PrintLine(j.dump(2));
+      PrintLine(WithVersion(j).dump(2));
     else
       WriteJsonAtomic(o->out, j);
     exit_code = kDone;

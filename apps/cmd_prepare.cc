@@ -10,6 +10,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "base/version.h"
 #include "sim/collision_shapes.h"
 #include "sim/render.h"
 #include "sim/scene_render.h"
@@ -113,14 +114,14 @@ int RunPrepare(const PrepareOptions& o) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j = PrepareJson(o, body, seconds);
   if (o.out_dir.empty()) {
-    PrintLine(j.dump(2));
+    PrintLine(WithVersion(j).dump(2));
     return kDone;
   }
   sim::Renderer renderer(640, 480);
   sim::SavePng(o.out_dir + "/parts.png", sim::RenderConvexParts(renderer, body));
   j["outputs"] = {{"summary", "prepare.json"}, {"picture", "parts.png"}};
   WriteJsonAtomic(o.out_dir + "/prepare.json", j);
-  PrintLine(j.dump(2));
+  PrintLine(WithVersion(j).dump(2));
   return kDone;
 }
 

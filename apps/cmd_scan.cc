@@ -7,6 +7,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "base/version.h"
 #include "pipeline/scan.h"
 #include "planner/cloud.h"
 #include "sim/depth_sensor.h"
@@ -82,7 +83,7 @@ void RunScan(ScanOptions& o) {
   if (!o.scene.empty()) j["scene"] = o.scene;
   j["scale"] = o.scale;
   j["out"] = o.out;
-  PrintLine(j.dump(2));
+  PrintLine(WithVersion(j).dump(2));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "base/version.h"
 #include "planner/cloud.h"
 #include "sim/image_text.h"
 #include "sim/mesh.h"
@@ -229,7 +230,7 @@ void RunSnapshot(SnapshotOptions& o) {
   j["items"] = items;
   j["labels"] = labels;
   j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  PrintLine(j.dump(2));
+  PrintLine(WithVersion(j).dump(2));
 }
 
 }  // namespace

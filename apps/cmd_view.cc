@@ -8,6 +8,7 @@
 #include "base/io.h"
 #include "base/pose.h"
 #include "base/seed.h"
+#include "base/version.h"
 #include "pipeline/view.h"
 #include "planner/cloud.h"
 #include "sim/depth_sensor.h"
@@ -59,14 +60,14 @@ int RunView(ViewOptions& o) {
     j["X_SO"] = PoseToJson(world.scene().work.X_WS.inverse() * world.scene().target().X_WO);
     if (view.cloud.empty()) {
       j["out"] = nullptr;
-      PrintLine(j.dump(2));
+      PrintLine(WithVersion(j).dump(2));
       std::fprintf(stderr, "graspsim view: the sensor sees nothing of the scene; nothing written\n");
       return kNegative;
     }
     // the whole frame as `run` writes scene_view.pcd: organized, NaN where no return
     SaveCloud(o.out, FileExtension(o.out) == "pcd" ? sim::OrganizedCloud(view) : view.cloud);
     j["out"] = o.out;
-    PrintLine(j.dump(2));
+    PrintLine(WithVersion(j).dump(2));
     return kDone;
   }
   if (o.mesh.empty() || o.pose.empty()) throw InputError("view", "give --mesh and --pose, or --scene");
@@ -114,7 +115,7 @@ int RunView(ViewOptions& o) {
   // an empty view is a negative outcome: say so, write nothing
   if (view_S.empty()) {
     j["out"] = nullptr;
-    PrintLine(j.dump(2));
+    PrintLine(WithVersion(j).dump(2));
     std::fprintf(stderr,
                  "graspsim view: the object is not in the sensor's view (no surface within %.2f-%.2f m); "
                  "nothing written\n",
@@ -128,7 +129,7 @@ int RunView(ViewOptions& o) {
     SaveCloud(o.out, view_S);
   }
   j["out"] = o.out;
-  PrintLine(j.dump(2));
+  PrintLine(WithVersion(j).dump(2));
   return kDone;
 }
 

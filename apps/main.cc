@@ -8,6 +8,7 @@
 
 #include "apps/cli.h"
 #include "base/error.h"
+#include "base/version.h"
 
 namespace {
 
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
       "Exit codes: 0 done; 2 bad input or usage; 3 done, negative verdict; 1 internal error.",
       "graspsim"};
   app.require_subcommand(1, 1);
-  app.set_version_flag("--version", "graspsim 0.1.0");
+  app.set_version_flag("--version", std::string("graspsim ") + graspsim::kVersion);
   int exit_code = kDone;
   RegisterInspect(app, exit_code);
   RegisterPrepare(app, exit_code);

@@ -23,6 +23,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "base/version.h"
 #include "pipeline/extract.h"
 #include "pipeline/plan.h"
 #include "pipeline/report.h"
@@ -500,6 +501,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
                        {"best_trial", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)},
                        {"exit_code", out.exit_code}};
   report["wall_seconds"] = seconds(Since(t_start));
+  report = WithVersion(std::move(report));  // RunSummary::report is report.json as written
   WriteJsonAtomic(dir + "report.json", report);
   emit(std::string("\nverdict: ") + VerdictName(verdict) + (best >= 0 ? " (grasp #" + std::to_string(best) + ")" : "") +
        "; outputs in " + o.out_dir + "/\n");

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "base/version.h"
 
 namespace graspsim {
 
@@ -174,7 +175,14 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
-void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) { WriteFileAtomic(path, j.dump(2) + "\n"); }
+nlohmann::json WithVersion(nlohmann::json j) {
+  if (j.is_object()) j[kVersionKey] = kVersion;
+  return j;
+}
+
+void WriteJsonAtomic(const std::string& path, const nlohmann::json& j) {
+  WriteFileAtomic(path, (j.is_object() ? WithVersion(j) : j).dump(2) + "\n");
+}
 
 namespace {
 
