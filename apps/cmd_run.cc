@@ -2,6 +2,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <system_error>
 
 #include "apps/cli.h"
 #include "base/error.h"
@@ -14,10 +16,17 @@ namespace graspsim::app {
 
 namespace {
 
-// the bundled default scene: next to the binary's source tree, or installed
+// the bundled default scene: installed beside the executable (PREFIX/bin/graspsim ->
+// PREFIX/share/graspsim/scenes, cmake/Install.cmake) first, else in the source tree it was built from
 std::string DefaultScene() {
-  const std::string source = std::string(GRASPSIM_SOURCE_DIR) + "/scenes/space_station.yaml";
-  return source;
+  const std::string rel = "scenes/space_station.yaml";
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = (exe.parent_path() / ".." / "share" / "graspsim" / rel).lexically_normal();
+    if (std::filesystem::is_regular_file(installed, ec)) return installed.string();
+  }
+  return std::string(GRASPSIM_SOURCE_DIR) + "/" + rel;
 }
 
 }  // namespace
@@ -56,6 +65,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       "frame N(0, 2 mm) per axis and N(0, 2 deg), target friction and mass x U(0.8, 1.2)); the table gets\n"
       "a `robust` column, the fraction held, and its rows come when the samples are done\n"
       "(docs/robustness.md).");
+  o->scene = DefaultScene();  // before the option, so that --help shows which file it is
   sub->add_option("scene", o->scene, "Scene file (YAML)")->capture_default_str();
   sub->add_option("--out", o->run.out_dir, "Output folder (created if missing)")->capture_default_str();
   sub->add_option("--top", o->run.top, "Grasps to execute (0: the scene's planner.top)")
@@ -96,7 +106,6 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   o->run.out_dir = "graspsim_out";
-  o->scene = DefaultScene();
   sub->callback([o, robustness_opt, &exit_code] {
     // the robustness count alone first (one line naming the option, nothing read or written)
     if (robustness_opt->count()) {

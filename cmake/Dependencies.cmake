@@ -11,7 +11,9 @@ find_package(urdfdom REQUIRED)
 # PCL: only the components we use; its config drags VTK in, quietly.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features registration filters sample_consensus segmentation)
 add_library(graspsim_pcl INTERFACE)
-target_include_directories(graspsim_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+# (include directories for the build tree only: the installed package exports these
+# helpers for the link of its static libraries alone; cmake/Install.cmake)
+target_include_directories(graspsim_pcl SYSTEM INTERFACE "$<BUILD_INTERFACE:${PCL_INCLUDE_DIRS}>")
 target_link_libraries(graspsim_pcl INTERFACE ${PCL_LIBRARIES})
 target_compile_definitions(graspsim_pcl INTERFACE ${PCL_DEFINITIONS})
 # Debian's PCL and FLANN are built with OpenMP. A TU of ours that instantiates
@@ -31,15 +33,15 @@ foreach(lib BulletDynamics BulletCollision LinearMath)
 endforeach()
 find_library(BULLET_HACD_LIB NAMES HACD-float64 HACD)
 add_library(graspsim_bullet INTERFACE)
-target_include_directories(graspsim_bullet SYSTEM INTERFACE ${BULLET_INCLUDE_DIR})
+target_include_directories(graspsim_bullet SYSTEM INTERFACE $<BUILD_INTERFACE:${BULLET_INCLUDE_DIR}>)
 target_link_libraries(graspsim_bullet INTERFACE ${BULLET_DP_LIBS})
-target_compile_definitions(graspsim_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
+target_compile_definitions(graspsim_bullet INTERFACE $<BUILD_INTERFACE:BT_USE_DOUBLE_PRECISION>)
 
 # OSMesa: off-screen software GL, no display needed.
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
 find_library(OSMESA_LIB OSMesa REQUIRED)
 add_library(graspsim_osmesa INTERFACE)
-target_include_directories(graspsim_osmesa SYSTEM INTERFACE ${OSMESA_INCLUDE_DIR})
+target_include_directories(graspsim_osmesa SYSTEM INTERFACE $<BUILD_INTERFACE:${OSMESA_INCLUDE_DIR}>)
 target_link_libraries(graspsim_osmesa INTERFACE ${OSMESA_LIB})
 
 if(GRASPSIM_BUILD_TESTS)

@@ -25,7 +25,8 @@ if(NOT EXISTS ${GRASPSIM_VHACD_INCLUDE_DIR}/VHACD.h)
 endif()
 add_library(graspsim_vhacd INTERFACE)
 target_include_directories(graspsim_vhacd SYSTEM INTERFACE ${GRASPSIM_VHACD_INCLUDE_DIR})
-target_link_libraries(graspsim_sim PRIVATE graspsim_vhacd)
+# header-only and compiled into sim: nothing of it at link time ($<BUILD_INTERFACE>: not exported)
+target_link_libraries(graspsim_sim PRIVATE $<BUILD_INTERFACE:graspsim_vhacd>)
 # qhull (reentrant libqhull_r, a PCL dependency; Debian libqhull-dev): the 6-D convex hull of the
 # primitive contact wrenches for the Ferrari–Canny ε (sim/grasp_wrench.cc only; no public header).
 find_path(GRASPSIM_QHULL_R_INCLUDE_DIR libqhull_r/libqhull_r.h)
