@@ -12,7 +12,16 @@ endif()
 
 option(GRASPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRASPSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GRASPSIM_BUILD_PYTHON "Build the Python module graspsim (pybind11, numpy; python/); compiles the libraries as PIC" OFF)
 option(GRASPSIM_TEST_INSTALL "CTest: install into a temporary prefix and build examples/cpp against it (label install)" ON)
+
+if(GRASPSIM_BUILD_PYTHON)
+  # The libraries are linked into the Python extension module, a shared object: position-independent
+  # code. -fno-semantic-interposition keeps the optimiser free to inline across the libraries' own
+  # functions as in a non-PIC build (they are never interposed).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 include(cmake/Dependencies.cmake)
 include(cmake/Layers.cmake)
@@ -22,6 +31,9 @@ add_compile_options(-Wall -Wextra)
 add_subdirectory(planner)
 add_subdirectory(sim)
 add_subdirectory(apps)
+if(GRASPSIM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 include(cmake/Install.cmake)
 
 if(GRASPSIM_BUILD_TESTS)
@@ -29,4 +41,7 @@ if(GRASPSIM_BUILD_TESTS)
   add_subdirectory(tests)
   # the installed package and examples/cpp built against it (label install; GRASPSIM_TEST_INSTALL)
   add_subdirectory(tests/install)
+  if(GRASPSIM_BUILD_PYTHON)
+    add_subdirectory(tests/python)
+  endif()
 endif()
