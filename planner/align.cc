@@ -705,9 +705,13 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     // a view sparser than that sets it, rounded up to a rung of a ladder of
     // steps of 2^(1/4) from the model's voxel: views at about the same range
     // share a resolution, so the model's features computed for one serve the
-    // others (planner/feature_cache.h)
+    // others (planner/feature_cache.h); unless the rung leaves the view too
+    // few points for one feature neighbourhood, where the unrounded voxel does not
     const double needed = 1.2 * MeanNearestNeighbourSpacing(view_S);
-    if (needed > voxel) voxel *= std::exp2(std::ceil(4.0 * std::log2(needed / voxel) - 1e-9) / 4.0);
+    if (needed > voxel) {
+      const double rung = voxel * std::exp2(std::ceil(4.0 * std::log2(needed / voxel) - 1e-9) / 4.0);
+      voxel = VoxelDownsample(view_S, rung).size() >= MinViewPoints(params) ? rung : needed;
+    }
   }
   if (voxel > 0.25 * model_diag)
     throw InputError("align", "voxel " + std::to_string(voxel) + " m is too coarse for a model of " +
