@@ -803,7 +803,7 @@ struct Stats {
                         {"within_tolerance", align_ok},
                         {"rate", align_items > 0 ? nlohmann::json(static_cast<double>(align_ok) / align_items)
                                                  : nlohmann::json(nullptr)}};
-    j["sim_seconds"] = std::round(sim_seconds * 1e6) / 1e6;  // simulated time: a sum of step counts x dt
+    j["sim_seconds"] = sim_seconds;
     j["wall_seconds_items"] = wall_time ? nlohmann::json(wall_seconds) : nlohmann::json(nullptr);
     j["errors"] = errors;
     return j;
