@@ -6,5 +6,9 @@ graspsim_include_roots(graspsim apps)
 target_link_libraries(graspsim PRIVATE graspsim::pipeline graspsim::sim graspsim::planner graspsim::base
                                        CLI11::CLI11 Threads::Threads)
 set_target_properties(graspsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# The heavy headers every subcommand parses (CLI11, JSON, Eigen), precompiled once for the ~25
+# sources of the executable: each of them parsed these on its own before.
+target_precompile_headers(graspsim PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Geometry> <filesystem> <string>
+                                           <vector>)
 # the bundled scenes and models, for `run`'s default scene
 target_compile_definitions(graspsim PRIVATE GRASPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

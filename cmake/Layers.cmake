@@ -10,9 +10,11 @@
 # So `#include "planner/align.h"` in sim/ fails to compile ("No such file or directory"): sim does
 # not link planner. tests/layering/ checks that it does.
 
-# graspsim_include_roots(<target> <prefix> [PRIVATE_HEADERS h...])
+# graspsim_include_roots(<target> <prefix> [PRIVATE_HEADERS h...] [UNINSTALLED_HEADERS h...])
+# UNINSTALLED_HEADERS are public inside the build (the layers above see them) but not installed:
+# graspsim's own helpers whose types belong to a private dependency (yaml-cpp).
 function(graspsim_include_roots target prefix)
-  cmake_parse_arguments(ARG "" "" "PRIVATE_HEADERS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "PRIVATE_HEADERS;UNINSTALLED_HEADERS" ${ARGN})
   set(public_root ${PROJECT_BINARY_DIR}/include/${prefix})
   set(private_root ${PROJECT_BINARY_DIR}/private/${prefix})
   file(REMOVE_RECURSE ${public_root} ${private_root})
@@ -24,7 +26,9 @@ function(graspsim_include_roots target prefix)
       continue()
     endif()
     file(CREATE_LINK ${h} ${public_root}/${prefix}/${name} SYMBOLIC)
-    list(APPEND public_headers ${h})
+    if(NOT name IN_LIST ARG_UNINSTALLED_HEADERS)
+      list(APPEND public_headers ${h})
+    endif()
   endforeach()
   # installed as include/graspsim/<prefix>/name.h (cmake/Install.cmake)
   set_property(TARGET ${target} PROPERTY GRASPSIM_PUBLIC_HEADERS ${public_headers})

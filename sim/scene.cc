@@ -14,6 +14,7 @@
 #include "sim/mass_properties.h"
 #include "sim/robustness.h"
 #include "sim/trial.h"
+#include "sim/yaml_check.h"
 
 namespace graspsim::sim {
 
@@ -27,44 +28,7 @@ std::string G(double v) {
   return buf;
 }
 
-struct Ctx {
-  std::string path;
-  fs::path dir;
-  [[noreturn]] void Fail(const YAML::Node& n, const std::string& what) const {
-    const YAML::Mark m = n.Mark();
-    throw InputError(m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path, what);
-  }
-  // every key of `n` must be in `allowed`, and given once (yaml-cpp keeps both and finds the first)
-  void Keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
-    if (!n.IsMap()) Fail(n, where + " must be a mapping");
-    std::map<std::string, int> seen;  // key -> line of its first occurrence
-    for (const auto& kv : n) {
-      if (!kv.first.IsScalar()) Fail(kv.first, "a key in " + where + " must be a plain name");
-      const std::string k = kv.first.Scalar();
-      const auto [it, fresh] = seen.emplace(k, kv.first.Mark().line + 1);
-      if (!fresh) Fail(kv.first, "duplicate key '" + k + "' (first at line " + std::to_string(it->second) + ")");
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(kv.first, "unknown key '" + k + "' in " + where + " (expected one of: " + list + ")");
-      }
-    }
-  }
-  double Num(const YAML::Node& n, const std::string& what) const {
-    if (!n.IsScalar()) Fail(n, what + " must be a number");
-    try {
-      const double d = n.as<double>();
-      if (!std::isfinite(d)) Fail(n, what + " must be finite");
-      return d;
-    } catch (const YAML::BadConversion&) {
-      Fail(n, what + " must be a number, got '" + n.Scalar() + "'");
-    }
-  }
-  double Positive(const YAML::Node& n, const std::string& what) const {
-    const double d = Num(n, what);
-    if (!(d > 0.0)) Fail(n, what + " must be positive");
-    return d;
-  }
+struct Ctx : YamlCheck {
   int Int(const YAML::Node& n, const std::string& what) const {
     if (!n.IsScalar()) Fail(n, what + " must be an integer");
     try {
@@ -159,7 +123,7 @@ Scene LoadScene(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1), "malformed YAML: " + e.msg);
   }
-  Ctx c{path, fs::path(path).parent_path()};
+  Ctx c{{path, fs::path(path).parent_path()}};
   Scene s;
   s.path = path;
   if (!root.IsMap()) c.Fail(root, "a scene must be a mapping with world, hand, objects, ...");

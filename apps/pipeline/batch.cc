@@ -36,6 +36,7 @@
 #include "sim/scene.h"
 #include "sim/trial_report.h"
 #include "sim/world_model.h"
+#include "sim/yaml_check.h"
 
 namespace graspsim::pipeline {
 
@@ -97,44 +98,7 @@ std::string Absolute(const fs::path& base_dir, const std::string& p) {
 // ---------------------------------------------------------------------------------------------
 // the manifest
 
-struct Ctx {
-  std::string path;
-  fs::path dir;
-  [[noreturn]] void Fail(const YAML::Node& n, const std::string& what) const {
-    const YAML::Mark m = n.Mark();
-    throw InputError(m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path, what);
-  }
-  void Keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
-    if (!n.IsMap()) Fail(n, where + " must be a mapping");
-    std::map<std::string, int> seen;
-    for (const auto& kv : n) {
-      if (!kv.first.IsScalar()) Fail(kv.first, "a key in " + where + " must be a plain name");
-      const std::string k = kv.first.Scalar();
-      const auto [it, fresh] = seen.emplace(k, kv.first.Mark().line + 1);
-      if (!fresh) Fail(kv.first, "duplicate key '" + k + "' (first at line " + std::to_string(it->second) + ")");
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(kv.first, "unknown key '" + k + "' in " + where + " (expected one of: " + list + ")");
-      }
-    }
-  }
-  double Num(const YAML::Node& n, const std::string& what) const {
-    if (!n.IsScalar()) Fail(n, what + " must be a number");
-    double d = 0;
-    try {
-      d = n.as<double>();
-    } catch (const YAML::BadConversion&) {
-      Fail(n, what + " must be a number, got '" + n.Scalar() + "'");
-    }
-    if (!std::isfinite(d)) Fail(n, what + " must be finite");
-    return d;
-  }
-  double Positive(const YAML::Node& n, const std::string& what) const {
-    const double d = Num(n, what);
-    if (!(d > 0)) Fail(n, what + " must be positive");
-    return d;
-  }
+struct Ctx : sim::YamlCheck {
   int64_t Int(const YAML::Node& n, const std::string& what, int64_t lo, int64_t hi) const {
     if (!n.IsScalar()) Fail(n, what + " must be an integer");
     const std::string s = n.Scalar();
@@ -150,10 +114,6 @@ struct Ctx {
   std::string Str(const YAML::Node& n, const std::string& what) const {
     if (!n.IsScalar() || n.Scalar().empty()) Fail(n, what + " must be a non-empty string");
     return n.Scalar();
-  }
-  Eigen::Vector3d Vec3(const YAML::Node& n, const std::string& what) const {
-    if (!n.IsSequence() || n.size() != 3) Fail(n, what + " must be a list of 3 numbers");
-    return {Num(n[0], what), Num(n[1], what), Num(n[2], what)};
   }
   // a non-empty list
   void List(const YAML::Node& n, const std::string& what) const {
@@ -191,7 +151,7 @@ const char* BatchStagesName(BatchStages s) {
 
 BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) {
   CheckReadableFile(path, 1 << 24, "a batch manifest");
-  Ctx c{path, fs::absolute(fs::path(path)).parent_path()};
+  Ctx c{{path, fs::absolute(fs::path(path)).parent_path()}};
   YAML::Node root;
   try {
     root = YAML::Load(ReadFileToString(path));
@@ -803,7 +763,7 @@ struct Stats {
                         {"within_tolerance", align_ok},
                         {"rate", align_items > 0 ? nlohmann::json(static_cast<double>(align_ok) / align_items)
                                                  : nlohmann::json(nullptr)}};
-    j["sim_seconds"] = sim_seconds;
+    j["sim_seconds"] = std::round(sim_seconds * 1e6) / 1e6;  // simulated time: a sum of step counts x dt
     j["wall_seconds_items"] = wall_time ? nlohmann::json(wall_seconds) : nlohmann::json(nullptr);
     j["errors"] = errors;
     return j;
