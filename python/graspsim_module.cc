@@ -6,18 +6,26 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstring>
+#include <initializer_list>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "base/cloud.h"
 #include "base/error.h"
 #include "base/grasp.h"
+#include "base/pose.h"
 #include "base/version.h"
+#include "pipeline/align.h"
+#include "pipeline/extract.h"
 #include "pipeline/plan.h"
 #include "pipeline/scan.h"
 #include "pipeline/simulate.h"
+#include "pipeline/view.h"
 #include "planner/cloud_check.h"
 #include "sim/mesh.h"
 #include "sim/scene.h"
@@ -96,54 +104,132 @@ nlohmann::json FromPython(const py::handle& o, const std::string& what) {
   throw py::type_error(what + ": cannot take a " + std::string(py::str(o.get_type().attr("__name__"))));
 }
 
-// An (N, 3) float64 C-contiguous numpy array into Vector3f rows; ValueError/TypeError naming `what`.
+// ---- numpy in and out ----------------------------------------------------------------------
+// In: an (N, 3) float32 or float64 C-contiguous array. float32 is the clouds' own storage
+// (Eigen::Vector3f rows, 12 bytes each, no padding): one memcpy; float64 is converted in one pass.
+// Anything else is refused naming the argument: not an array or another dtype TypeError, another
+// shape or a non-contiguous layout ValueError (no hidden copy: numpy.ascontiguousarray is the
+// caller's choice and cost).
+static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "Eigen::Vector3f rows are packed");
+
+std::string ShapeOf(const py::array& a) {
+  std::string shape = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+  return shape + (a.ndim() == 1 ? ",)" : ")");
+}
+
 std::vector<Eigen::Vector3f> Rows3(const py::handle& o, const std::string& what) {
-  if (!py::isinstance<py::array>(o)) throw py::type_error(what + " must be a numpy array of shape (N, 3), float64");
+  if (!py::isinstance<py::array>(o))
+    throw py::type_error(what + " must be a numpy array of shape (N, 3), float32 or float64, not a " +
+                         std::string(py::str(o.get_type().attr("__name__"))));
   const py::array a = py::reinterpret_borrow<py::array>(o);
-  if (!py::isinstance<py::array_t<double>>(a))
-    throw py::type_error(what + " must have dtype float64, not " + std::string(py::str(a.dtype())));
-  if (a.ndim() != 2 || a.shape(1) != 3) {
-    std::string shape = "(";
-    for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
-    throw py::value_error(what + " must have shape (N, 3), not " + shape + (a.ndim() == 1 ? ",)" : ")"));
-  }
+  const bool f32 = py::isinstance<py::array_t<float>>(a);
+  const bool f64 = py::isinstance<py::array_t<double>>(a);
+  if (!f32 && !f64) throw py::type_error(what + " must have dtype float32 or float64, not " + std::string(py::str(a.dtype())));
+  if (a.ndim() != 2 || a.shape(1) != 3) throw py::value_error(what + " must have shape (N, 3), not " + ShapeOf(a));
   if (!(a.flags() & py::array::c_style))
-    throw py::value_error(what + " must be C-contiguous (numpy.ascontiguousarray)");
-  const py::ssize_t n = a.shape(0);
-  const double* d = static_cast<const double*>(a.data());
-  std::vector<Eigen::Vector3f> rows(static_cast<size_t>(n));
-  for (py::ssize_t i = 0; i < n; ++i)
-    rows[i] = Eigen::Vector3f(static_cast<float>(d[3 * i]), static_cast<float>(d[3 * i + 1]),
-                              static_cast<float>(d[3 * i + 2]));
+    throw py::value_error(what + " must be C-contiguous (numpy.ascontiguousarray copies it)");
+  const size_t n = static_cast<size_t>(a.shape(0));
+  std::vector<Eigen::Vector3f> rows(n);
+  if (n == 0) return rows;
+  if (f32) {
+    std::memcpy(static_cast<void*>(rows.data()), a.data(), n * sizeof(Eigen::Vector3f));
+  } else {
+    const double* d = static_cast<const double*>(a.data());
+    float* out = rows.data()->data();
+    for (size_t i = 0; i < 3 * n; ++i) out[i] = static_cast<float>(d[i]);
+  }
   return rows;
 }
 
-// rows as an (N, 3) float64 array
-py::array_t<double> Array3(const std::vector<Eigen::Vector3f>& rows) {
-  py::array_t<double> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(3)});
+// Out: the vector moved to the heap and handed to numpy with a capsule that frees it: the array
+// owns the data the stage wrote, nothing is copied.
+template <class T>
+py::capsule Owner(std::vector<T>* v) {
+  return py::capsule(v, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+}
+
+// rows as an (N, 3) float32 array over their own storage
+py::array_t<float> Array3(std::vector<Eigen::Vector3f>&& rows) {
+  auto* v = new std::vector<Eigen::Vector3f>(std::move(rows));
+  py::capsule owner = Owner(v);
+  const py::ssize_t n = static_cast<py::ssize_t>(v->size());
+  return py::array_t<float>({n, py::ssize_t{3}}, {py::ssize_t{3 * sizeof(float)}, py::ssize_t{sizeof(float)}},
+                            v->empty() ? nullptr : v->data()->data(), owner);
+}
+
+// a vector of ints as an (N,) int32 array over its own storage
+py::array_t<int> Array1(std::vector<int>&& values) {
+  auto* v = new std::vector<int>(std::move(values));
+  py::capsule owner = Owner(v);
+  return py::array_t<int>({static_cast<py::ssize_t>(v->size())}, {py::ssize_t{sizeof(int)}},
+                          v->empty() ? nullptr : v->data(), owner);
+}
+
+// a pose as a 4x4 float64 array (p_A = X_AB @ [p_B, 1])
+py::array_t<double> Pose4(const Eigen::Isometry3d& X) {
+  py::array_t<double> a({py::ssize_t{4}, py::ssize_t{4}});
   auto m = a.mutable_unchecked<2>();
-  for (size_t i = 0; i < rows.size(); ++i)
-    for (int k = 0; k < 3; ++k) m(i, k) = rows[i][k];
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = X.matrix()(r, c);
   return a;
 }
 
-// The cloud of plan(): points (N, 3) and optional normals (N, 3), refused as `plan --cloud` refuses
-// a cloud file (non-finite points or normals, zero normals, far points), naming the argument.
-gs::PointCloud CloudOf(const py::handle& points, const py::handle& normals) {
+// a 4x4 pose argument (numpy array or nested lists), checked as a rigid transform
+Eigen::Isometry3d PoseArg(const py::handle& o, const std::string& what) {
+  return gs::PoseFromJson(FromPython(o, what), what);
+}
+
+// the pose keys of an alignment.json dict as 4x4 arrays
+void PosesAsArrays(py::dict& d, const nlohmann::json& j) {
+  for (const char* k : {"transform", "coarse_transform", "X_WS", "X_WO_estimated", "X_WO_true"})
+    if (j.contains(k)) d[k] = Pose4(gs::PoseFromJson(j.at(k), k));
+}
+
+// ---- messages in Python's names ------------------------------------------------------------
+// The stages validate (one rule, one place) and name the command line's options ("--top"); a
+// Python caller gets the same message with the argument it passed ("top"). `names` pairs each
+// option as the stages spell it with the Python argument, longest spelling first.
+using Names = std::initializer_list<std::pair<const char*, const char*>>;
+
+std::string Renamed(std::string text, Names names) {
+  for (const auto& [cli, python] : names) {
+    const std::string from = cli, to = python;
+    for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+      text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+template <class F>
+auto WithPythonNames(Names names, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const gs::InputError& e) {
+    throw gs::InputError(Renamed(e.source(), names), Renamed(e.problem(), names));
+  }
+}
+
+// A cloud argument: points (N, 3) and optional normals (N, 3), refused as the command line refuses
+// a cloud file (far points; non-finite points under kReject, which plan uses; non-finite or zero
+// normals), naming the arguments.
+gs::PointCloud CloudOf(const py::handle& points, const py::handle& normals, const std::string& points_name,
+                       const std::string& normals_name, gs::NonFinitePoints nonfinite) {
   gs::PointCloud cloud;
-  cloud.points = Rows3(points, "points");
+  cloud.points = Rows3(points, points_name);
   if (!normals.is_none()) {
-    cloud.normals = Rows3(normals, "normals");
+    cloud.normals = Rows3(normals, normals_name);
     if (cloud.normals.size() != cloud.points.size())
-      throw py::value_error("normals must have one row per point: " + std::to_string(cloud.normals.size()) +
+      throw py::value_error(normals_name + " must have one row per point: " + std::to_string(cloud.normals.size()) +
                             " rows for " + std::to_string(cloud.points.size()) + " points");
     for (size_t i = 0; i < cloud.normals.size(); ++i) {
-      if (!cloud.normals[i].allFinite()) throw gs::InputError("normals", "row " + std::to_string(i) + " is not finite");
+      if (!cloud.normals[i].allFinite())
+        throw gs::InputError(normals_name, "row " + std::to_string(i) + " is not finite");
       if (cloud.normals[i].norm() < 1e-6f)
-        throw gs::InputError("normals", "row " + std::to_string(i) + " has zero length");
+        throw gs::InputError(normals_name, "row " + std::to_string(i) + " has zero length");
     }
   }
-  gs::CheckCloudBounds(cloud, "points", gs::NonFinitePoints::kReject, "");
+  gs::CheckCloudBounds(cloud, points_name, nonfinite, "");
   return cloud;
 }
 
@@ -169,33 +255,52 @@ World LoadScene(const std::string& path, const std::string& cache_dir) {
 }
 
 py::object Plan(const py::object& points, const py::object& normals, int top, std::optional<double> friction,
-                double max_width_m, double min_width_m, const std::string& mode, int threads, const std::string& frame,
-                std::optional<World> world) {
-  gs::PointCloud cloud = CloudOf(points, normals);
+                double max_width_m, double min_width_m, const std::string& mode, int threads,
+                std::optional<std::string> frame, std::optional<World> world, const py::object& alignment) {
+  gs::PointCloud cloud = CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject);
+  std::optional<gs::pipeline::Placement> placement;
+  if (!alignment.is_none()) {
+    if (!py::isinstance<py::dict>(alignment)) throw py::type_error("alignment must be a dict (an align() result)");
+    placement = gs::pipeline::PlacementFromJson(FromPython(alignment, "alignment"), "alignment");
+  }
   gs::pipeline::PlanStageParams params;
   params.planner.top = top;
   params.planner.mode = mode;
   params.planner.max_width_m = max_width_m;
   params.planner.min_width_m = min_width_m;
   params.planner.threads = threads;
-  params.planner.frame = frame;
+  if (placement)
+    params.frame = frame.value_or("");  // the frame of the written grasps ("": the planning frame)
+  else
+    params.planner.frame = frame.value_or("O");  // the cloud's frame
   if (world) {
     params.planner.friction = world->get().planner_friction();
     params.planner.max_width_m = world->get().hand().max_opening_m();
   }
   if (friction) params.planner.friction = *friction;
-  nlohmann::json j;
-  {
-    py::gil_scoped_release release;
-    const gs::pipeline::PlanStageResult r = gs::pipeline::Plan(cloud, std::nullopt, params);
-    j = gs::pipeline::PlanToJson(r, "<numpy>", false);
-  }
+  nlohmann::json j = WithPythonNames(
+      {{"(align with --scene or --sensor-pose)", "(align() with world= or X_WS=)"},
+       {"(align --scene)", "(align() with world=)"},
+       {"--min-width (a scene's planner.min_width)", "min_width_m"},
+       {"--max-width (the hand's opening)", "max_width_m (the hand's opening)"},
+       {"--max-width", "max_width_m"},
+       {"--min-width", "min_width_m"},
+       {"--top", "top"},
+       {"--friction", "friction"},
+       {"--frame", "frame"}},
+      [&] {
+        py::gil_scoped_release release;
+        const gs::pipeline::PlanStageResult r = gs::pipeline::Plan(cloud, placement, params);
+        return gs::pipeline::PlanToJson(r, "<numpy>", false);
+      });
   return ToPython(gs::WithVersion(std::move(j)));
 }
 
 py::object Simulate(const World& world, const py::object& grasps, int top, int threads, unsigned long long seed,
                     bool margin) {
   const gs::sim::WorldModel& model = world.get();
+  if (top < 0) throw gs::InputError("simulate", "top must be at least 0 (0: all), got " + std::to_string(top));
+  if (threads < 1) throw gs::InputError("simulate", "threads must be at least 1, got " + std::to_string(threads));
   // a plan() result, a grasps.json document, or a list of grasp dicts (frame O)
   nlohmann::json doc;
   if (py::isinstance<py::dict>(grasps)) {
@@ -211,12 +316,12 @@ py::object Simulate(const World& world, const py::object& grasps, int top, int t
   params.threads = threads;
   params.seed = seed;
   params.margin = margin;
-  nlohmann::json j;
-  {
-    py::gil_scoped_release release;
-    const gs::pipeline::SimulateResult r = gs::pipeline::Simulate(model, set, params, "grasps");
-    j = gs::pipeline::SimulateToJson(r, model, "<python>", false);
-  }
+  nlohmann::json j = WithPythonNames(
+      {{"--margin", "margin"}, {"use --protocol graspsim", "use a scene with trial.protocol graspsim"}}, [&] {
+        py::gil_scoped_release release;
+        const gs::pipeline::SimulateResult r = gs::pipeline::Simulate(model, set, params, "grasps");
+        return gs::pipeline::SimulateToJson(r, model, "<python>", false);
+      });
   return ToPython(gs::WithVersion(std::move(j)));
 }
 
@@ -233,10 +338,99 @@ py::dict Scan(const std::string& mesh_path, double scale, unsigned long long see
     r = gs::pipeline::Scan(mesh, params);
   }
   py::dict d;
-  d["points"] = Array3(r.model.points);
-  d["normals"] = Array3(r.model.normals);
   d["summary"] = ToPython(gs::WithVersion(gs::pipeline::ScanToJson(r, params, false)));
+  d["points"] = Array3(std::move(r.model.points));
+  d["normals"] = Array3(std::move(r.model.normals));
   return d;
+}
+
+// view: the scene's work sensor S sees the whole scene (`graspsim view`)
+py::dict View(const World& world, unsigned long long seed) {
+  const gs::sim::WorldModel& model = world.get();
+  gs::sim::DepthView v;
+  {
+    py::gil_scoped_release release;
+    v = gs::pipeline::WorkView(model, seed);
+  }
+  const nlohmann::json j = gs::WithVersion(gs::pipeline::WorkViewToJson(v, model, seed));
+  py::dict d = ToPython(j).cast<py::dict>();
+  d["X_WS"] = Pose4(model.scene().work.X_WS);
+  d["target_label"] = model.scene().target_index;
+  d["points"] = Array3(std::move(v.cloud.points));
+  d["labels"] = Array1(std::move(v.labels));
+  d["pixels"] = Array1(std::move(v.pixels));
+  return d;
+}
+
+// The model an extraction sizes clusters by: a model cloud (N, 3), or a World (its target's mesh)
+gs::PointCloud ModelOf(const py::handle& model, const std::string& what) {
+  if (py::isinstance<World>(model)) {
+    gs::PointCloud c;
+    for (const auto& v : model.cast<const World&>().get().target().mesh_O.vertices) c.points.push_back(v.cast<float>());
+    return c;
+  }
+  return CloudOf(model, py::none(), what, "", gs::NonFinitePoints::kSkip);
+}
+
+py::dict Extract(const py::object& view_points, const py::object& model, double cluster_tolerance_m,
+                 size_t min_plane_points, unsigned long long seed) {
+  const gs::PointCloud view = CloudOf(view_points, py::none(), "view_points", "", gs::NonFinitePoints::kSkip);
+  const gs::PointCloud model_M = ModelOf(model, "model");
+  if (!(cluster_tolerance_m > 0.0) || !std::isfinite(cluster_tolerance_m))
+    throw gs::InputError("extract", "cluster_tolerance_m must be a positive number (m)");
+  if (min_plane_points < 1) throw gs::InputError("extract", "min_plane_points must be at least 1");
+  gs::pipeline::ExtractParams params;
+  params.segment.cluster_tolerance_m = cluster_tolerance_m;
+  params.segment.min_plane_points = min_plane_points;
+  params.segment.seed = seed;
+  gs::pipeline::ExtractResult r;
+  {
+    py::gil_scoped_release release;
+    r = gs::pipeline::Extract(view, model_M, params);
+  }
+  size_t returns = 0;  // the view's points with a return (an organized view also holds NaN pixels)
+  for (const auto& p : view.points) returns += p.allFinite() ? 1 : 0;
+  py::dict d = ToPython(gs::WithVersion(gs::pipeline::ExtractToJson(r, returns))).cast<py::dict>();
+  d["points"] = Array3(std::move(r.segment.object.points));
+  d["indices"] = Array1(std::move(r.segment.indices));
+  return d;
+}
+
+py::dict Align(const py::object& model_points, const py::object& view_points, const py::object& model_normals,
+               const std::string& method, double voxel_m, unsigned long long seed, int threads,
+               std::optional<World> world, const py::object& X_WS, const std::string& cache_dir) {
+  const gs::PointCloud model_M =
+      CloudOf(model_points, model_normals, "model_points", "model_normals", gs::NonFinitePoints::kSkip);
+  const gs::PointCloud view_S = CloudOf(view_points, py::none(), "view_points", "", gs::NonFinitePoints::kSkip);
+  if (method != "default" && method != "sac-ia")
+    throw gs::InputError("align", "method must be 'default' or 'sac-ia', not '" + method + "'");
+  gs::pipeline::AlignFrames frames;
+  if (world && !X_WS.is_none()) throw gs::InputError("align", "give world or X_WS, not both");
+  if (world) frames = {world->get().scene().work.X_WS, world->get().target().X_WO};
+  if (!X_WS.is_none()) frames.X_WS = PoseArg(X_WS, "X_WS");
+  gs::pipeline::AlignStageParams params;
+  params.align.method = method;
+  params.align.voxel_m = voxel_m;
+  params.align.seed = seed;
+  params.align.threads = threads;
+  params.align.model_cache.dir = cache_dir;
+  nlohmann::json j;
+  try {
+    py::gil_scoped_release release;
+    j = gs::pipeline::AlignToJson(gs::pipeline::Align(model_M, view_S, params, frames), "<numpy>", "<numpy>", false);
+  } catch (const gs::InputError& e) {  // the stage names the clouds "model" and "view" (the CLI: their files)
+    if (e.source() == "model") throw gs::InputError("model_points", e.problem());
+    if (e.source() == "view") throw gs::InputError("view_points", e.problem());
+    throw;
+  }
+  py::dict d = ToPython(gs::WithVersion(j)).cast<py::dict>();
+  PosesAsArrays(d, j);
+  return d;
+}
+
+// The conversion plan() does of its arguments, alone (for measuring it): the number of points
+size_t ConvertCloud(const py::object& points, const py::object& normals) {
+  return CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject).size();
 }
 
 }  // namespace
@@ -258,22 +452,37 @@ PYBIND11_MODULE(_graspsim, m) {
       .def(
           "target_surface",
           [](const World& w, size_t count, unsigned long long seed) {
-            const gs::PointCloud c = gs::sim::SampleSurface(w.get().target().mesh_O, count, seed);
-            return py::make_tuple(Array3(c.points), Array3(c.normals));
+            gs::PointCloud c = gs::sim::SampleSurface(w.get().target().mesh_O, count, seed);
+            return py::make_tuple(Array3(std::move(c.points)), Array3(std::move(c.normals)));
           },
           py::arg("count") = 4000, py::arg("seed") = 1,
-          "(points, normals): `count` points sampled on the target's surface, frame O, metres");
+          "(points, normals): `count` points sampled on the target's surface, (N, 3) float32, frame O, metres");
 
   m.def("load_scene", &LoadScene, py::arg("path"), py::arg("cache_dir") = "",
         "Reads and compiles a scene file (YAML); InputError naming the file on bad input");
+  m.def("view", &View, py::arg("world"), py::kw_only(), py::arg("seed") = 1,
+        "The scene's work sensor's view, frame S: {points (N, 3) float32, labels, pixels, X_WS, target_label, ...}");
+  m.def("extract", &Extract, py::arg("view_points"), py::arg("model"), py::kw_only(),
+        py::arg("cluster_tolerance_m") = 0.012, py::arg("min_plane_points") = 1500, py::arg("seed") = 1,
+        "The object's partial view cut out of a scene view (frame S); `model` an (N, 3) cloud or a World: "
+        "{found, points, indices, planes_removed, ...}");
+  m.def("align", &Align, py::arg("model_points"), py::arg("view_points"), py::kw_only(),
+        py::arg("model_normals") = py::none(), py::arg("method") = "default", py::arg("voxel_m") = 0.0,
+        py::arg("seed") = 1, py::arg("threads") = 1, py::arg("world") = py::none(), py::arg("X_WS") = py::none(),
+        py::arg("cache_dir") = "",
+        "X_SM, the model (frame M) located in the view (frame S): alignment.json as a dict, poses as 4x4 arrays");
   m.def("plan", &Plan, py::arg("points"), py::arg("normals") = py::none(), py::kw_only(), py::arg("top") = 10,
         py::arg("friction") = py::none(), py::arg("max_width_m") = 0.10, py::arg("min_width_m") = 0.01,
-        py::arg("mode") = "ranked", py::arg("threads") = 1, py::arg("frame") = "O", py::arg("world") = py::none(),
-        "Grasp pairs on an (N, 3) float64 cloud (m) with optional (N, 3) outward normals; grasps.json as a dict");
+        py::arg("mode") = "ranked", py::arg("threads") = 1, py::arg("frame") = py::none(),
+        py::arg("world") = py::none(), py::arg("alignment") = py::none(),
+        "Grasp pairs on an (N, 3) float32/float64 cloud (m) with optional (N, 3) outward normals, or on the model "
+        "placed by an align() result; grasps.json as a dict");
   m.def("simulate", &Simulate, py::arg("world"), py::arg("grasps"), py::kw_only(), py::arg("top") = 0,
         py::arg("threads") = 1, py::arg("seed") = 1, py::arg("margin") = false,
         "Executes grasps (frame O, or as the document says) in the world; trials.json as a dict");
   m.def("scan", &Scan, py::arg("mesh"), py::kw_only(), py::arg("scale") = 1.0, py::arg("seed") = 1,
         py::arg("threads") = 1,
         "The six-sensor rig scan of a mesh fused into the model cloud, frame O: {points, normals, summary}");
+  m.def("_convert_cloud", &ConvertCloud, py::arg("points"), py::arg("normals") = py::none(),
+        "plan()'s conversion and checks of its cloud arguments alone (for measuring them): the point count");
 }

@@ -26,7 +26,7 @@ def main():
     scene = sys.argv[1] if len(sys.argv) > 1 else default_scene()
     world = graspsim.load_scene(scene)
     # a cloud of the target with outward normals: here sampled from its mesh (frame O, metres);
-    # a real program passes its sensor's (N, 3) float64 points (and normals, if it has them)
+    # a real program passes its sensor's (N, 3) float32 or float64 points (and normals, if it has them)
     points, normals = world.target_surface(4000, 1)
     assert isinstance(points, np.ndarray) and points.shape[1] == 3
     plan = graspsim.plan(points, normals, world=world, top=1)

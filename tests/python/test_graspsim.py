@@ -2,6 +2,8 @@
 PYTHONPATH set to the build tree's python/ folder and GRASPSIM_SOURCE_DIR to the source tree."""
 import math
 import os
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -10,6 +12,7 @@ import graspsim
 
 SOURCE = os.environ.get("GRASPSIM_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 PINCH_SCENE = os.path.join(SOURCE, "scenes", "pinch_test.yaml")
+T_HANDLE_SCENE = os.path.join(SOURCE, "scenes", "t_handle_tool_station.yaml")
 
 
 def box_cloud(size=(0.06, 0.04, 0.02), per_face=24):
@@ -91,7 +94,7 @@ def test_a_simulated_firm_pinch_is_held(world):
 
 def test_plan_then_simulate_the_best(world):
     points, normals = world.target_surface(4000, 1)
-    assert points.shape == (4000, 3) and points.dtype == np.float64
+    assert points.shape == (4000, 3) and points.dtype == np.float32
     plan = graspsim.plan(points, normals, world=world, top=1)
     trials = graspsim.simulate(world, plan, top=1)
     assert trials["trials"][0]["outcome"] in ("held", "slipped", "lost", "no_contact", "collision",
@@ -143,11 +146,15 @@ def test_bad_shapes_dtypes_and_layouts_are_refused():
     with pytest.raises(ValueError, match="points"):
         graspsim.plan(points.reshape(-1))
     with pytest.raises(TypeError, match="points"):
-        graspsim.plan(points.astype(np.float32))
+        graspsim.plan(points.astype(np.float16))
     with pytest.raises(TypeError, match="points"):
         graspsim.plan(points.tolist())
     with pytest.raises(ValueError, match="points"):
         graspsim.plan(np.asfortranarray(points))
+    with pytest.raises(ValueError, match="points must be C-contiguous"):
+        graspsim.plan(np.vstack([points, points])[::2])  # a strided view: refused, not copied behind your back
+    with pytest.raises(ValueError, match="normals must be C-contiguous"):
+        graspsim.plan(points, np.asfortranarray(normals.astype(np.float32)))
     with pytest.raises(ValueError, match="normals"):
         graspsim.plan(points, normals[:-1].copy())
     with pytest.raises(TypeError, match="normals"):
@@ -164,3 +171,183 @@ def test_bad_grasps_and_a_closed_world_are_refused():
     assert world.closed
     with pytest.raises(ValueError, match="closed"):
         graspsim.simulate(world, [firm_pinch()])
+
+
+# ---- numpy in and out -------------------------------------------------------------------------
+
+def test_float32_and_float64_clouds_give_the_same_plan():
+    points, normals = box_cloud()
+    p32, n32 = points.astype(np.float32), normals.astype(np.float32)
+    a = graspsim.plan(p32, n32, top=3)
+    b = graspsim.plan(p32.astype(np.float64), n32.astype(np.float64), top=3)  # the same values, as float64
+    assert a["grasps"] and a["grasps"] == b["grasps"]
+
+
+def test_arrays_out_own_their_data(world):
+    points, normals = world.target_surface(1000, 3)
+    assert points.dtype == np.float32 and points.shape == (1000, 3) and points.flags["C_CONTIGUOUS"]
+    assert points.flags["WRITEABLE"] and not np.shares_memory(points, normals)
+    # the stage's own storage handed over (a capsule frees it with the array), not a copy owned by numpy
+    assert type(points.base).__name__ == "PyCapsule"
+    again, _ = world.target_surface(1000, 3)
+    assert np.array_equal(points, again) and not np.shares_memory(points, again)
+    norms = np.linalg.norm(normals, axis=1)
+    assert np.all(np.abs(norms - 1) < 1e-5)
+    # and they round-trip into plan() (float32: one memcpy)
+    assert graspsim._graspsim._convert_cloud(points, normals) == 1000
+
+
+def test_converting_a_100k_cloud_is_cheap():
+    """plan()'s conversion of 100k points and normals alone: float32 is one memcpy, float64 one pass
+    (docs/api.md has the figures). A bound loose enough for a loaded machine, but far below what a
+    per-element Python conversion costs (about 100 ms)."""
+    rng = np.random.default_rng(1)
+    points = rng.uniform(-0.1, 0.1, (100_000, 3))
+    normals = points / np.linalg.norm(points, axis=1, keepdims=True)
+    for dtype in (np.float32, np.float64):
+        p, n = points.astype(dtype), normals.astype(dtype)
+        best = min(_timed(lambda: graspsim._graspsim._convert_cloud(p, n)) for _ in range(5))
+        assert best < 0.02, (dtype, best)
+
+
+def _timed(f):
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
+
+
+# ---- the GIL ----------------------------------------------------------------------------------
+
+def test_simulate_releases_the_gil(world):
+    """A Python thread keeps counting while another is inside simulate(): the call does not hold the GIL."""
+    grasps = [firm_pinch(0.03 + 0.0002 * k) for k in range(6)]
+    state = {"inside": False, "done": False, "seconds": 0.0}
+
+    def work():
+        state["inside"] = True
+        t0 = time.perf_counter()
+        graspsim.simulate(world, grasps)
+        state["seconds"] = time.perf_counter() - t0
+        state["inside"] = False
+        state["done"] = True
+
+    counted = 0
+    worker = threading.Thread(target=work)
+    worker.start()
+    while not state["done"]:
+        if state["inside"]:
+            counted += 1
+    worker.join()
+    assert state["seconds"] > 0.05
+    # held GIL: the counter would stand still for the whole call (a few counts at most, before the call)
+    assert counted > 10_000, (counted, state["seconds"])
+
+
+# ---- view, extract, align ---------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def t_handle():
+    return graspsim.load_scene(T_HANDLE_SCENE)
+
+
+def rotation(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
+def pose_error(X, Y):
+    """(translation m, rotation deg) between two 4x4 poses"""
+    R = X[:3, :3].T @ Y[:3, :3]
+    angle = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(R) - 1) / 2))))
+    return float(np.linalg.norm(X[:3, 3] - Y[:3, 3])), angle
+
+
+def test_align_recovers_a_known_pose(t_handle):
+    model, model_normals = t_handle.target_surface(6000, 1)
+    # the view: another sample of the surface placed at a known X_SM 0.6 m in front of the sensor,
+    # the side facing it only, with 0.5 mm of noise
+    X_SM = np.eye(4)
+    X_SM[:3, :3] = rotation([0.3, -0.5, 0.8], 0.7)
+    X_SM[:3, 3] = [0.03, -0.02, 0.6]
+    points, normals = t_handle.target_surface(6000, 2)
+    p_S = points.astype(np.float64) @ X_SM[:3, :3].T + X_SM[:3, 3]
+    n_S = normals.astype(np.float64) @ X_SM[:3, :3].T
+    facing = np.einsum("ij,ij->i", n_S, -p_S) > 0
+    view = p_S[facing] + np.random.default_rng(3).normal(0, 0.0005, (int(facing.sum()), 3))
+    a = graspsim.align(model, view, model_normals=model_normals, seed=1, threads=2)
+    assert a["converged"] is True, a["message"]
+    assert isinstance(a["transform"], np.ndarray) and a["transform"].shape == (4, 4)
+    translation_m, rotation_deg = pose_error(a["transform"], X_SM)
+    assert translation_m < 0.002 and rotation_deg < 2.0, (translation_m, rotation_deg)
+    assert a["fitness"] > 0.8 and 0.0 <= a["confidence"] <= 1.0 and a["rmse_m"] < 0.005  # to the model at its working voxel
+    for key in ("ambiguous", "score", "rival_score", "view_model_ratio", "method", "seed"):
+        assert key in a
+    assert a["seconds"] is None  # no wall-clock figures: the same dict on every call
+    # the result does not depend on threads
+    b = graspsim.align(model, view, model_normals=model_normals, seed=1, threads=1)
+    assert np.array_equal(a["transform"], b["transform"]) and a["fitness"] == b["fitness"]
+
+
+def test_view_extract_align_plan_on_a_scene(t_handle):
+    v = graspsim.view(t_handle, seed=1)
+    assert v["points"].dtype == np.float32 and v["points"].shape == (v["scene_points"], 3)
+    assert v["labels"].shape == (v["scene_points"],) and v["frame"] == "S"
+    assert np.allclose(v["X_WS"][3], [0, 0, 0, 1])
+    e = graspsim.extract(v["points"], t_handle, seed=1)
+    assert e["found"] is True and e["planes_removed"] >= 1
+    indices = e["indices"]
+    assert e["object_points"] == len(indices) == len(e["points"])
+    assert np.array_equal(e["points"], v["points"][indices])
+    on_target = v["labels"] == v["target_label"]
+    precision = on_target[indices].mean()
+    recall = on_target[indices].sum() / on_target.sum()
+    assert precision > 0.95 and recall > 0.9, (precision, recall)
+
+    model, model_normals = t_handle.target_surface(6000, 1)
+    a = graspsim.align(model, e["points"], model_normals=model_normals, world=t_handle)
+    assert np.allclose(a["X_WO_estimated"], a["X_WS"] @ a["transform"], atol=1e-9)
+    assert set(a["error"]) >= {"translation_m", "rotation_deg", "add_m", "add_s_m", "within_tolerance"}
+    plan = graspsim.plan(model, model_normals, alignment=a, world=t_handle, frame="O", top=2)
+    assert plan["frame"] == "O" and plan["grasps"]
+    assert "X_WO_estimated" in plan
+
+
+def test_extract_and_align_refuse_bad_input(t_handle):
+    with pytest.raises(graspsim.InputError, match="cluster_tolerance_m"):
+        graspsim.extract(np.zeros((10, 3), np.float32), t_handle, cluster_tolerance_m=0)
+    with pytest.raises(TypeError, match="view_points"):
+        graspsim.extract([[0, 0, 0]], t_handle)
+    model, _ = t_handle.target_surface(2000, 1)
+    with pytest.raises(graspsim.InputError, match="view_points"):
+        graspsim.align(model, model[:20])  # too few points for one feature neighbourhood
+    with pytest.raises(graspsim.InputError, match="method"):
+        graspsim.align(model, model, method="icp")
+    with pytest.raises(ValueError, match="X_WS"):
+        graspsim.align(model, model, X_WS=np.ones((4, 4)))
+
+
+# ---- messages name Python's arguments ---------------------------------------------------------
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"top": 0}, "plan: top must be at least 1, got 0"),
+    ({"friction": -1.0}, "plan: friction must be a positive number"),
+    ({"max_width_m": 0.0}, "plan: max_width_m must be positive"),
+    ({"min_width_m": -0.01}, "plan: min_width_m must be non-negative"),
+    ({"min_width_m": 0.2, "max_width_m": 0.1}, "plan: min_width_m 0.2 m must be below max_width_m"),
+    ({"threads": 0}, "plan: threads must be at least 1"),
+    ({"mode": "best"}, "plan: mode must be 'ranked' or 'paper'"),
+])
+def test_plan_messages_name_python_arguments(kwargs, message):
+    points, normals = box_cloud(per_face=6)
+    with pytest.raises(graspsim.InputError) as e:
+        graspsim.plan(points, normals, **kwargs)
+    assert str(e.value).startswith(message), str(e.value)
+    assert "--" not in str(e.value)
+
+
+def test_simulate_messages_name_python_arguments(world):
+    with pytest.raises(graspsim.InputError, match="^simulate: top must be at least 0"):
+        graspsim.simulate(world, [firm_pinch()], top=-1)
+    with pytest.raises(graspsim.InputError, match="^simulate: threads must be at least 1"):
+        graspsim.simulate(world, [firm_pinch()], threads=0)
