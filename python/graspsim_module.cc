@@ -428,9 +428,15 @@ py::dict Align(const py::object& model_points, const py::object& view_points, co
   return d;
 }
 
-// The conversion plan() does of its arguments, alone (for measuring it): the number of points
-size_t ConvertCloud(const py::object& points, const py::object& normals) {
-  return CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject).size();
+// What plan() does with its cloud arguments before planning, alone (for measuring it): with `checks`
+// the conversion and the checks, without them the conversion into the planner's storage only.
+// Returns the number of points.
+size_t ConvertCloud(const py::object& points, const py::object& normals, bool checks) {
+  if (checks) return CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject).size();
+  gs::PointCloud cloud;
+  cloud.points = Rows3(points, "points");
+  if (!normals.is_none()) cloud.normals = Rows3(normals, "normals");
+  return cloud.size();
 }
 
 }  // namespace
@@ -483,6 +489,7 @@ PYBIND11_MODULE(_graspsim, m) {
   m.def("scan", &Scan, py::arg("mesh"), py::kw_only(), py::arg("scale") = 1.0, py::arg("seed") = 1,
         py::arg("threads") = 1,
         "The six-sensor rig scan of a mesh fused into the model cloud, frame O: {points, normals, summary}");
-  m.def("_convert_cloud", &ConvertCloud, py::arg("points"), py::arg("normals") = py::none(),
-        "plan()'s conversion and checks of its cloud arguments alone (for measuring them): the point count");
+  m.def("_convert_cloud", &ConvertCloud, py::arg("points"), py::arg("normals") = py::none(), py::kw_only(),
+        py::arg("checks") = true,
+        "plan()'s conversion (and with `checks` its checks) of its cloud arguments alone, for measuring: the count");
 }

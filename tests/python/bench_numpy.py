@@ -36,11 +36,12 @@ def main():
     print(f"graspsim {graspsim.__version__}: {n} points + normals")
     for dtype in (np.float32, np.float64):
         p, q = points.astype(dtype), normals.astype(dtype)
-        convert = median_seconds(lambda: graspsim._graspsim._convert_cloud(p, q))
+        convert = median_seconds(lambda: graspsim._graspsim._convert_cloud(p, q, checks=False))
+        checked = median_seconds(lambda: graspsim._graspsim._convert_cloud(p, q))
         copy = median_seconds(lambda: (p.copy(), q.copy()))
         plan = median_seconds(lambda: graspsim.plan(p, q, top=1), repeats=3)
-        print(f"  {np.dtype(dtype).name}: conversion+checks {convert * 1e3:.2f} ms "
-              f"(numpy's copy of both arrays {copy * 1e3:.2f} ms); plan(top=1) {plan * 1e3:.0f} ms")
+        print(f"  {np.dtype(dtype).name}: conversion {convert * 1e3:.2f} ms, with the checks {checked * 1e3:.2f} ms "
+              f"(numpy's own copy of both arrays {copy * 1e3:.2f} ms); plan(top=1) {plan * 1e3:.0f} ms")
 
 
 if __name__ == "__main__":
