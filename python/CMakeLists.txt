@@ -21,9 +21,16 @@ set_target_properties(graspsim_python PROPERTIES OUTPUT_NAME _graspsim
 target_link_libraries(graspsim_python PRIVATE graspsim::pipeline graspsim::sim graspsim::planner graspsim::base)
 configure_file(graspsim/__init__.py ${PROJECT_BINARY_DIR}/python/graspsim/__init__.py COPYONLY)
 
-# Debian's python3 reads PREFIX/lib/python3/dist-packages for PREFIX=/usr (python3-* packages);
-# for /usr/local it reads lib/python3.X/dist-packages: give that with -DGRASPSIM_PYTHON_INSTALL_DIR.
-set(GRASPSIM_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+# Where `cmake --install` puts the package, relative to the prefix: the interpreter's own layout, so
+# that it finds the module without PYTHONPATH for the usual prefixes. Debian's python3 (it reads
+# dist-packages): lib/python3.X/dist-packages, on its path for PREFIX=/usr and /usr/local (the
+# default prefix); another Python: lib/python3.X/site-packages, on its path for PREFIX=sys.prefix
+# (a virtual environment's folder, for instance). Any other prefix: PYTHONPATH=PREFIX/<this>.
+execute_process(COMMAND ${Python3_EXECUTABLE} -c
+                "import sys; print('dist' if any(p.endswith('dist-packages') for p in sys.path) else 'site')"
+                OUTPUT_VARIABLE python_site_kind OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(GRASPSIM_PYTHON_INSTALL_DIR
+    lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${python_site_kind}-packages CACHE STRING
     "Where `cmake --install` puts the graspsim Python package, relative to the prefix")
 install(TARGETS graspsim_python LIBRARY DESTINATION ${GRASPSIM_PYTHON_INSTALL_DIR}/graspsim)
 install(FILES graspsim/__init__.py DESTINATION ${GRASPSIM_PYTHON_INSTALL_DIR}/graspsim)

@@ -22,3 +22,20 @@ add_test(NAME install_cpp_example
                  ${python_args}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
 set_tests_properties(install_cpp_example PROPERTIES LABELS install TIMEOUT 600)
+
+# install_python (cmake --install) and install_python_pip (pip install --no-build-isolation . into a
+# virtual environment): the installed Python module imported away from the source and build trees,
+# and examples/python run with it (check_install_python.cmake).
+if(GRASPSIM_BUILD_PYTHON)
+  foreach(mode cmake pip)
+    set(name install_python)
+    if(mode STREQUAL "pip")
+      set(name install_python_pip)
+    endif()
+    add_test(NAME ${name}
+             COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DVERSION=${PROJECT_VERSION} -DPYTHON=${Python3_EXECUTABLE}
+                     -DPYTHON_DIR=${GRASPSIM_PYTHON_INSTALL_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install_python.cmake)
+    set_tests_properties(${name} PROPERTIES LABELS install TIMEOUT 600)
+  endforeach()
+endif()
