@@ -103,6 +103,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
                 "The best trial (report, pictures) is the held grasp with the highest robustness (ties: lowest "
                 "index) instead of the first held (needs --robustness or the scene's trial.robustness)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
+  sub->add_option("--timeline-dt", o->run.timeline_dt_s,
+                  "Interval of trials.json's timeline (object and palm poses, joints, phase), s of simulated time; "
+                  "0: no timeline (docs/physics.md, \"Timeline\")")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   o->run.out_dir = "graspsim_out";

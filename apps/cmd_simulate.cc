@@ -30,6 +30,7 @@ struct SimulateOptions {
   double position_sigma_m = 0.0, rotation_sigma_deg = 0.0, friction_range = 0.0, mass_range = 0.0;
   bool best_by_robustness = false;
   std::string protocol;
+  double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;
   CLI::Option *robustness_opt = nullptr, *position_sigma_opt = nullptr, *rotation_sigma_opt = nullptr,
               *friction_range_opt = nullptr, *mass_range_opt = nullptr;
   CommonOptions common;
@@ -57,6 +58,9 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
       "With --robustness N each grasp is also repeated N times under seeded perturbations (grasp frame\n"
       "offset N(0, 2 mm) per axis and turned N(0, 2 deg) about a random axis, target friction and mass\n"
       "x U(0.8, 1.2)); trials[i].robustness.fraction is the share held (docs/robustness.md).\n"
+      "Each trial records where the object, the palm and the joints were at the end of close and after\n"
+      "the disturbance (trials[i].states, with the contacts) and every --timeline-dt of simulated time\n"
+      "(trials[i].timeline); `graspsim snapshot --scene S --trials trials.json --trial K` draws a state.\n"
       "See docs/physics.md. trials.json's grasps_file is --grasps as given.");
   sub->add_option("--scene", o->scene, "Scene file (YAML, docs/design.md §7)")->required();
   sub->add_option("--grasps", o->grasps,
@@ -93,6 +97,11 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
                   "scene's trial.protocol) or dexgraspbench (DexGraspBench's six external forces of 10 m/s^2 x "
                   "mass, 2 s each; docs/physics.md)")
       ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
+  sub->add_option("--timeline-dt", o->timeline_dt_s,
+                  "Interval of the trials' timeline (object and palm poses, joints, phase), s of simulated time; "
+                  "0: no timeline (docs/physics.md, \"Timeline\")")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
@@ -136,6 +145,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     p.threads = threads;
     p.seed = o->common.seed;
     p.robustness = robustness;
+    p.timeline_dt_s = o->timeline_dt_s;
     if (!o->protocol.empty()) p.protocol = sim::ProtocolFromString(o->protocol);
     const pipeline::SimulateResult r = pipeline::Simulate(world, set, p, o->grasps, &diag);
 

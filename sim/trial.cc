@@ -64,6 +64,11 @@ std::optional<Phase> PhaseFromString(const std::string& name) {
   return std::nullopt;
 }
 
+const std::vector<std::string>& TimelinePhases() {
+  static const std::vector<std::string> k = {"approach", "close", "settle", "disturb"};
+  return k;
+}
+
 const char* ToString(GraspType type) { return type == GraspType::kPinch ? "pinch" : "fingers"; }
 
 double PalmGap(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_OH, const Eigen::AlignedBox3d& palm_box_H) {
@@ -131,6 +136,8 @@ void TrialParams::Validate() const {
   pos(external_translation_tol_m, "external_translation_tol_m");
   pos(external_rotation_tol_rad, "external_rotation_tol_rad");
   if (backoff_m < 0) throw InputError("trial parameters", "backoff_m must be >= 0");
+  if (!(timeline_dt_s >= 0) || !std::isfinite(timeline_dt_s))
+    throw InputError("trial parameters", "timeline_dt_s must be >= 0 (0: no timeline)");
   pos(pinch_speed_m_s, "pinch_speed_m_s");
   pos(pinch_close_fraction, "pinch_close_fraction");
   if (!(pinch_palm_gap_m >= 0) || !std::isfinite(pinch_palm_gap_m))
@@ -452,6 +459,41 @@ std::vector<ShapeInstance> HandVisuals(TrialWorld& tw, const std::vector<ShapeIn
   return out;
 }
 
+// the positions of the hand's moving URDF joints, URDF order (0 for a joint without a simulated child)
+std::vector<double> MovingJointPositions(TrialWorld& tw) {
+  const HandModel& hand = tw.hand();
+  const UrdfModel& u = hand.urdf();
+  std::vector<double> q;
+  for (const auto& j : u.joints) {
+    if (!j.Moves()) continue;
+    const int b = hand.BodyOfLink(j.child_link);
+    q.push_back(b > 0 ? tw.mb().getJointPos(b - 1) : 0.0);
+  }
+  return q;
+}
+
+std::vector<std::string> MovingJointNames(const UrdfModel& u) {
+  std::vector<std::string> names;
+  for (const auto& j : u.joints)
+    if (j.Moves()) names.push_back(j.name);
+  return names;
+}
+
+// v rounded to 1e-6 (no negative zero): the timeline's numbers
+double Micro(double v) {
+  const double r = std::round(v * 1e6) / 1e6;
+  return r == 0.0 ? 0.0 : r;
+}
+
+// x, y, z, qw, qx, qy, qz of X (unit quaternion with qw >= 0), rounded to 1e-6
+void AppendPose(std::vector<double>& row, const Eigen::Isometry3d& X) {
+  Eigen::Quaterniond q(X.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  for (int i = 0; i < 3; ++i) row.push_back(Micro(X.translation()[i]));
+  for (const double c : {q.w(), q.x(), q.y(), q.z()}) row.push_back(Micro(c));
+}
+
 TrialSnapshot Snapshot(TrialWorld& tw, double t) {
   TrialSnapshot s;
   s.valid = true;
@@ -473,6 +515,8 @@ TrialSnapshot Snapshot(TrialWorld& tw, double t) {
       SnapshotContact sc;
       sc.body = tw.NameOf(oc->other);
       sc.link = oc->hand_body >= 0 ? tw.hand().bodies()[oc->hand_body].urdf_link : -1;
+      if (sc.link >= 0) sc.link_name = tw.hand().urdf().links[sc.link].name;
+      sc.n_W = (c.a == &tw.object() ? 1.0 : -1.0) * ToEigen(c.pt.m_normalWorldOnB);
       sc.p_W = oc->p_W;
       sc.normal_force_n = c.pt.m_appliedImpulse / tw.dt();
       sc.friction = c.pt.m_combinedFriction;
@@ -480,6 +524,9 @@ TrialSnapshot Snapshot(TrialWorld& tw, double t) {
     }
     return false;
   });
+  const std::vector<std::string> names = MovingJointNames(tw.hand().urdf());
+  const std::vector<double> q = MovingJointPositions(tw);
+  for (size_t i = 0; i < names.size(); ++i) s.joints.emplace_back(names[i], q[i]);
   return s;
 }
 
@@ -533,6 +580,11 @@ class TrialState {
     r_.grasp_type = pinch_ ? GraspType::kPinch : GraspType::kFingers;
     r_.X_WH_grasp = X_WG_ * X_GH_;
     for (const auto& f : hand_.finger_names()) r_.finger_forces_n.emplace_back(f, 0.0);
+    r_.states_recorded = params.record_snapshots;
+    if (timeline_) {
+      r_.timeline.dt_s = params.timeline_dt_s;
+      r_.timeline.joint_names = MovingJointNames(hand_.urdf());
+    }
   }
   ~TrialState() {
     if (tw_)
@@ -542,6 +594,11 @@ class TrialState {
   TrialState& operator=(const TrialState&) = delete;
 
   double time_s() const { return t_; }
+
+  // the timeline's last sample: the state after the last step, unless it was just sampled
+  void FinishTimeline() {
+    if (timeline_ && tw_ && sampled_ && last_sample_step_ != r_.steps) Sample();
+  }
 
   // pre-grasp: reachable width; the world with the palm backed off along +z of G (towards free space),
   // fingers open; no hand contact deeper than penetration_tol_m
@@ -572,6 +629,8 @@ class TrialState {
 
   // approach: along -z of G to the grasp pose (quintic smooth step); the hand must not hit an obstacle
   PhaseResult Approach() {
+    phase_ = 0;
+    if (timeline_) Sample();  // t = 0: the palm at the pre-grasp pose
     const int n_approach = std::max(1, static_cast<int>(std::lround(params_.approach_s / dt_)));
     for (int k = 0; k < n_approach; ++k) {
       const double s0 = SmoothStep(double(k) / n_approach), s1 = SmoothStep(double(k + 1) / n_approach);
@@ -595,6 +654,7 @@ class TrialState {
   // ends `squeeze_s` after the thumb and a finger first touch (or at close_max_s); gate: thumb contact
   // plus at least one opposing finger
   PhaseResult Close() {
+    phase_ = 1;
     btMultiBody& mb = tw_->mb();
     for (auto& d : drives_) {
       if (d.role.close && !pinch_) d.motor->setVelocityTarget(params_.close_speed, 1.0);
@@ -656,6 +716,7 @@ class TrialState {
   // hold + settle: the fingers press with a constant torque, the thumb (anvil) is held where it
   // stalled; hold still, average finger forces over the last steps, take the reference pose X_HO_ref
   PhaseResult Settle() {
+    phase_ = 2;
     btMultiBody& mb = tw_->mb();
     // each finger's proximal closing joint (the smallest link index: links are depth-first) presses;
     // the thumb (anvil) and the finger's other closing joints are position-held where the close left them
@@ -706,6 +767,7 @@ class TrialState {
   // disturb: per axis of H, a bang-bang pulse, linear (x, y, z) then angular (about H's axes through G);
   // slip, wrench residuals, finger forces; lost when the object drifts off or loses all contact
   PhaseResult Disturb() {
+    phase_ = 3;
     const double tau = params_.pulse_s;
     const int n_pulse = static_cast<int>(std::lround(4 * tau / dt_));
     const int n_quarter = n_pulse / 4;
@@ -806,6 +868,7 @@ class TrialState {
   // where it is, an external force of external_accel × mass on the object for external_force_s; the
   // object's translation and rotation from its initial pose (before the approach) decide
   TrialResult::Direction ExternalForce(int direction) {
+    phase_ = 3;
     static const char* const kAxes[] = {"-x", "+x", "-y", "+y", "-z", "+z"};
     TrialResult::Direction d;
     d.axis = kAxes[direction];
@@ -940,7 +1003,24 @@ class TrialState {
     ++r_.steps;
     cs_ = ReadContacts(*tw_);
     unstable_ = CheckHealth(*tw_, params_, cs_);
+    if (timeline_ && t_ + 1e-9 * dt_ >= next_sample_k_ * params_.timeline_dt_s) Sample();
     return unstable_.empty();
+  }
+
+  // one timeline row of the state after the last step (TrialTimeline::samples)
+  void Sample() {
+    std::vector<double> row;
+    row.reserve(16 + r_.timeline.joint_names.size());
+    row.push_back(Micro(t_));
+    AppendPose(row, tw_->X_WO());
+    AppendPose(row, tw_->X_WH());
+    for (const double q : MovingJointPositions(*tw_)) row.push_back(Micro(q));
+    row.push_back(phase_);
+    r_.timeline.samples.push_back(std::move(row));
+    sampled_ = true;
+    last_sample_step_ = r_.steps;
+    // the next sample at the first multiple of dt_s after now
+    while (next_sample_k_ * params_.timeline_dt_s <= t_ + 1e-9 * dt_) ++next_sample_k_;
   }
 
   Ending Unstable(Phase phase) const { return Ending{Outcome::kUnstable, phase, unstable_}; }
@@ -1075,6 +1155,12 @@ class TrialState {
   bool lost_contact_ = false;                              // lost because no hand link touched for 50 ms
   Eigen::Vector3d ext_force_W_ = Eigen::Vector3d::Zero();  // external force on the object each step, N
   bool unstable_phase_ = false;                            // ExternalForce ended on an unstable state
+  // the timeline (TrialParams::timeline_dt_s)
+  const bool timeline_ = params_.record_snapshots && params_.timeline_dt_s > 0;
+  int phase_ = 0;               // the timeline's phase index of the current phase
+  long next_sample_k_ = 0;      // the next sample is due at next_sample_k_ * timeline_dt_s
+  long last_sample_step_ = -1;  // r_.steps at the last sample
+  bool sampled_ = false;
 };
 
 }  // namespace
@@ -1093,6 +1179,7 @@ TrialResult RunDexGraspBench(const WorldModel& world, const Grasp& grasp_O, cons
   later.analytic = false;  // the result keeps the first grasp's analytic check
   for (int direction = 0; direction < 6 && !end; ++direction) {
     TrialResult rd;
+    double rd_time = 0.0;
     {
       TrialState s(world, grasp_O, direction == 0 ? params : later, rd);
       for (const auto phase : {&TrialState::PreGrasp, &TrialState::Approach, &TrialState::Close, &TrialState::Settle}) {
@@ -1112,8 +1199,14 @@ TrialResult RunDexGraspBench(const WorldModel& world, const Grasp& grasp_O, cons
                            Fmt(params.external_rotation_tol_rad * 180 / M_PI) + " deg)"};
         }
       }
-      sim_seconds += s.time_s();
+      rd_time = s.time_s();
+      s.FinishTimeline();
     }
+    // one timeline over the directions: each direction's samples after the earlier ones' time
+    for (auto& row : rd.timeline.samples) row[0] = Micro(row[0] + sim_seconds);
+    if (direction > 0)
+      r.timeline.samples.insert(r.timeline.samples.end(), rd.timeline.samples.begin(), rd.timeline.samples.end());
+    sim_seconds += rd_time;
     steps += rd.steps;
     if (direction == 0) {
       r = rd;
@@ -1158,6 +1251,7 @@ TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialP
       if ((end = (s.*phase)())) break;
     }
     if (!end) end = s.Verdict();
+    s.FinishTimeline();
     r.sim_seconds = s.time_s();
   }
   r.outcome = end->outcome;
@@ -1304,6 +1398,42 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
                      {"bound_sum_n", r.analytic.bound_sum_n}};
   } else {
     j["analytic"] = nullptr;
+  }
+  // where everything was: the states at the end of close and after the disturbance, and the timeline
+  const auto state = [](const TrialSnapshot& snap) -> nlohmann::json {
+    if (!snap.valid) return nullptr;
+    nlohmann::json joints = nlohmann::json::object();
+    for (const auto& [name, q] : snap.joints) joints[name] = q;
+    nlohmann::json contacts = nlohmann::json::array();
+    for (const auto& c : snap.contacts)
+      contacts.push_back({{"body", c.body},
+                          {"link", c.link >= 0 ? nlohmann::json(c.link_name) : nlohmann::json(nullptr)},
+                          {"p_W", {c.p_W.x(), c.p_W.y(), c.p_W.z()}},
+                          {"n_W", {c.n_W.x(), c.n_W.y(), c.n_W.z()}},
+                          {"normal_force_n", c.normal_force_n}});
+    return {{"t_s", snap.time_s},
+            {"X_WO", PoseToJson(snap.X_WO)},
+            {"X_WH", PoseToJson(snap.X_WH)},
+            {"joints", joints},
+            {"contacts", contacts}};
+  };
+  j["states"] = r.states_recorded ? nlohmann::json{{"closed", state(r.after_close)},
+                                                   {"disturbed", state(r.after_disturb)}}
+                                  : nlohmann::json(nullptr);
+  if (r.timeline.samples.empty()) {
+    j["timeline"] = nullptr;
+  } else {
+    nlohmann::json samples = nlohmann::json::array();
+    for (const auto& row : r.timeline.samples) {
+      nlohmann::json a = nlohmann::json::array();
+      for (size_t k = 0; k + 1 < row.size(); ++k) a.push_back(row[k]);
+      a.push_back(static_cast<int>(row.back()));  // the phase index
+      samples.push_back(std::move(a));
+    }
+    j["timeline"] = {{"dt_s", r.timeline.dt_s},
+                     {"joint_names", r.timeline.joint_names},
+                     {"phases", TimelinePhases()},
+                     {"samples", std::move(samples)}};
   }
   return j;
 }

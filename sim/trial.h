@@ -111,7 +111,11 @@ struct TrialParams {
   bool stop_early = true;                ///< stop a trial whose outcome is decided
   /// solver stops iterating when the squared residual falls below this (0: always all iterations)
   double solver_residual_threshold = 0.0;
+  /// record the states at the end of close and after the disturbance (TrialResult::after_close,
+  /// after_disturb) and, with timeline_dt_s > 0, the timeline (TrialResult::timeline)
   bool record_snapshots = true;
+  /// the timeline's sampling interval of simulated time, s (docs/physics.md, "Timeline"); 0: no timeline
+  double timeline_dt_s = 0.01;
   /// run the analytic check at the end of settle (TrialResult::analytic); ε costs about 15-80 ms
   bool analytic = true;
   /// Throws InputError when a value is out of range.
@@ -141,6 +145,9 @@ struct SnapshotContact {
   std::string body;  ///< the other body: "hand link 'thumb_distal'", "obstacle 'wall'", "object 'b'"
   int link = -1;     ///< URDF link index when the other body is a hand link, else -1
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< the point on the target, world, m
+  std::string link_name;                          ///< that hand link's URDF name, "" when not a hand link
+  /// unit normal along which the normal force pushes the target (into it), world
+  Eigen::Vector3d n_W = Eigen::Vector3d::Zero();
   double normal_force_n = 0.0;                    ///< of the last step, N
   double friction = 0.0;  ///< the coefficient Bullet used (m_combinedFriction; FrictionModel::Combine)
 };
@@ -155,7 +162,22 @@ struct TrialSnapshot {
   /// visual contribute their collision shapes; frame-only links their visuals at their frame
   std::vector<ShapeInstance> hand_visuals;
   std::vector<SnapshotContact> contacts;  ///< every contact point on the target
+  /// every moving (non-fixed) URDF joint of the hand in URDF order: its name and position, rad or m
+  std::vector<std::pair<std::string, double>> joints;
 };
+
+/// Where everything was during a trial, sampled every dt_s of simulated time from the start of the
+/// approach to the end of the trial (and at its last step), inside the trial's own step loop
+/// (docs/physics.md, "Timeline"). Numbers are rounded to 1e-6.
+struct TrialTimeline {
+  double dt_s = 0.0;
+  std::vector<std::string> joint_names;  ///< the moving URDF joints, URDF order
+  /// one row per sample: t_s, X_WO (x, y, z, qw, qx, qy, qz), X_WH (the same), the joints'
+  /// positions (joint_names order), and the phase index (0 approach, 1 close, 2 settle, 3 disturb)
+  std::vector<std::vector<double>> samples;
+};
+/// The timeline's phase names, by phase index: "approach", "close", "settle", "disturb".
+const std::vector<std::string>& TimelinePhases();
 
 /// Net contact wrench on the object against m·a (I·alpha) of the commanded palm motion, averaged
 /// over the steady part of each constant-acceleration stretch (12 linear, 12 angular stretches).
@@ -208,6 +230,8 @@ struct TrialResult {
   std::optional<double> margin_m_s2;  ///< holding margin (largest linear acceleration held)
   Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
   TrialSnapshot after_close, after_disturb;
+  bool states_recorded = false;  ///< TrialParams::record_snapshots was on (trials.json "states" is not null)
+  TrialTimeline timeline;        ///< empty samples: no timeline (off, or the trial ended before the approach)
   AnalyticCheck analytic;  ///< the analytic check at the end of settle (TrialParams::analytic)
   /// kDexGraspBench: per direction tried ("-x", "+x", ...; stops at the first failure), the largest
   /// object translation (m) and rotation (rad) from its initial pose, and whether it passed

@@ -1,7 +1,13 @@
 #include "sim/trial_report.h"
 
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "base/content_cache.h"
 
 namespace graspsim::sim {
 
@@ -37,6 +43,8 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
   const HandModel& hand = world.hand();
   nlohmann::json j;
   j["scene"] = scene.path;
+  const std::string scene_hash = FileContentHash(scene.path);
+  j["scene_hash"] = scene_hash.empty() ? nlohmann::json(nullptr) : nlohmann::json(scene_hash);
   j["hand"] = scene.hand_urdf;
   j["frame"] = "O";
   j["seed"] = seed;
@@ -56,7 +64,8 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
                  {"hold_fraction", params.hold_fraction},
                  {"min_hold_force_n", params.min_hold_force_n},
                  {"protocol", ToString(params.protocol)},
-                 {"squeeze_all_joints", params.squeeze_all_joints}};
+                 {"squeeze_all_joints", params.squeeze_all_joints},
+                 {"timeline_dt_s", params.record_snapshots ? params.timeline_dt_s : 0.0}};
   if (robustness != nullptr) j["params"]["robustness"] = RobustnessParamsToJson(robustness->params);
   nlohmann::json arr = nlohmann::json::array();
   double sim_total = 0.0;
@@ -92,6 +101,31 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
   }
   j["wall_seconds"] = wall_time ? nlohmann::json(wall_seconds) : nlohmann::json(nullptr);
   return j;
+}
+
+std::string FileContentHash(const std::string& path) {
+  if (path.empty()) return "";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return "";
+  ContentHasher h;
+  h.Add(bytes.data(), bytes.size());
+  return h.Finish().Hex();
+}
+
+std::string TrialPictureLine(int index, const std::string& grasp_type, const std::string& outcome,
+                             double slip_from_close_m, double slip_from_close_rad, const std::string& failed_phase) {
+  const auto fixed2 = [](double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.2f", v);
+    return std::string(buf);
+  };
+  std::string line = "trial " + std::to_string(index) + "  " + grasp_type + "  " + outcome + "  slip " +
+                     fixed2(slip_from_close_m * 1000) + " mm / " + fixed2(slip_from_close_rad * 180 / M_PI) +
+                     "\u00b0 from close";
+  if (!failed_phase.empty()) line += "  (failed in " + failed_phase + ")";
+  return line;
 }
 
 std::string ForcesCsv(const std::vector<TrialResult>& trials, const RobustnessRun* robustness) {

@@ -22,8 +22,8 @@ int BestHeldTrial(const std::vector<TrialResult>& trials);
 /// best_by_robustness the most robust held trial (MostRobustHeldTrial); -1 when none is held.
 int BestHeldTrial(const std::vector<TrialResult>& trials, const RobustnessRun* robustness);
 
-/// trials.json: scene, hand, frame O, seed, params, trials, summary (scene and
-/// hand from the compiled world). With
+/// trials.json: scene, scene_hash (FileContentHash of the scene file; null when it cannot be read),
+/// hand, frame O, seed, params, trials, summary (scene and hand from the compiled world). With
 /// `wall_time` false every wall-clock figure is null (byte-identical reruns).
 /// With `robustness` (docs/robustness.md): params.robustness, trials[i].robustness,
 /// summary.best_by ("robustness" or "first_held") and summary.robustness {samples, held,
@@ -31,6 +31,16 @@ int BestHeldTrial(const std::vector<TrialResult>& trials, const RobustnessRun* r
 nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params,
                               const std::vector<TrialResult>& trials, unsigned long long seed, bool wall_time,
                               double wall_seconds, const RobustnessRun* robustness = nullptr);
+
+/// The hex hash (32 digits, base/content_cache.h ContentHasher) of a file's bytes: trials.json's
+/// "scene_hash", by which `snapshot --trials` knows that a trials file was written for a scene.
+/// Empty when the file cannot be read.
+std::string FileContentHash(const std::string& path);
+
+/// The trial line of the hand pictures: "trial 3  fingers  slipped  slip 7.66 mm / 27.97° from close
+/// (failed in disturb)" (the phase part only when it failed).
+std::string TrialPictureLine(int index, const std::string& grasp_type, const std::string& outcome,
+                             double slip_from_close_m, double slip_from_close_rad, const std::string& failed_phase);
 
 /// What physics uses for a compiled body, without process-dependent fields
 /// (no timing, no cache use), so reports stay byte-identical: {"surrogate",

@@ -434,6 +434,7 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
     sp.threads = o.threads;
     sp.seed = o.seed;
     sp.robustness = robustness;
+    sp.timeline_dt_s = o.timeline_dt_s;
     // with robustness a `robust` column (the fraction held); its rows come when the samples are done
     emit(std::string("\n  #  outcome      width_mm  grasp    angle_rad  slip_mm  slip_deg  min_force_N  ") +
          (robust ? "robust  " : "") + "phase\n");

@@ -43,6 +43,7 @@ struct RunOptions {
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
   std::string cache_dir;     ///< content cache: convex decompositions, the model's alignment features ("": none)
+  double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;  ///< trials.json's timeline interval, s (0: none)
 };
 
 /// How a run ended; report.json verdict.result is its name.

@@ -107,6 +107,7 @@ SimulateResult Simulate(const sim::WorldModel& world, const GraspSet& set, const
   if (p.top > 0 && static_cast<int>(r.grasps_O.size()) > p.top) r.grasps_O.resize(p.top);
   r.trial_params = sim::TrialParamsFromScene(world.scene());
   if (p.protocol) r.trial_params.protocol = *p.protocol;
+  r.trial_params.timeline_dt_s = p.timeline_dt_s;
   CheckMarginProtocol(p.margin, sim::ToString(r.trial_params.protocol), world.scene());
   const sim::RobustnessParams rp = p.robustness.value_or(world.scene().trial.robustness);
   sim::ValidateRobustnessParams(rp, "robustness");

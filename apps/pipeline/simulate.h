@@ -25,6 +25,8 @@ struct SimulateParams {
   std::optional<sim::RobustnessParams> robustness;
   /// The disturbance protocol; nullopt: the scene's trial.protocol (default graspsim).
   std::optional<sim::Protocol> protocol;
+  /// the trials' timeline interval, s (sim::TrialParams::timeline_dt_s; 0: no timeline)
+  double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;
 };
 
 struct SimulateResult {
