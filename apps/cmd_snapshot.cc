@@ -1,6 +1,10 @@
 // graspsim snapshot: off-screen PNG picture of meshes and clouds.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,8 +18,11 @@
 #include "sim/image_text.h"
 #include "sim/mesh.h"
 #include "sim/render.h"
+#include "sim/scene.h"
 #include "sim/scene_render.h"
+#include "sim/trial_report.h"
 #include "sim/urdf_model.h"
+#include "sim/world_model.h"
 
 namespace graspsim::app {
 
@@ -44,7 +51,14 @@ struct SnapshotOptions {
   std::string hand_pose;
   std::vector<std::string> hand_joints;  ///< name=position
   std::string hand_geometry = "visual";
+  // a trial of a trials.json (--scene, --trials, --trial, --phase)
+  std::string scene;
+  std::string trials;
+  int trial = -1;
+  std::string phase = "closed";
+  bool trial_given = false, phase_given = false, view_dir_given = false, background_given = false;
   CommonOptions common;
+  CacheOption cache;
 };
 
 // comma-separated numbers, exactly n of them
@@ -89,6 +103,103 @@ nlohmann::json CameraJson(const sim::Camera& c) {
           {"cy", c.cy}};
 }
 
+// colours of the trial pictures: those of run's hand pictures, the station in a warm grey that is not
+// the hand's, the contacts in yellow
+const Eigen::Vector3f kTrialObject(0.85f, 0.55f, 0.15f), kTrialHand(0.75f, 0.77f, 0.8f),
+    kTrialBackground(0.12f, 0.13f, 0.16f), kTrialObstacle(0.56f, 0.5f, 0.44f), kContact(1.0f, 0.86f, 0.1f);
+
+// one state of one trial of a trials.json (trials[K].states.closed or .disturbed)
+struct TrialState {
+  int index = 0;
+  std::string phase;  // "closed" or "disturbed"
+  double t_s = 0.0;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity(), X_WH = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d p_O = Eigen::Vector3d::Zero(), t_O = Eigen::Vector3d::UnitX();  // the pair, frame O
+  std::vector<std::pair<std::string, double>> joints;
+  struct Contact {
+    Eigen::Vector3d p_W, n_W;
+    double force_n;
+  };
+  std::vector<Contact> contacts;
+  std::string line;  // "trial K  fingers  held  slip ..."
+  size_t trials = 0;
+};
+
+std::string Fixed3(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+Eigen::Vector3d Vec3(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 3) throw std::invalid_argument("a 3-vector must be an array of 3 numbers");
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
+
+// trial o.trial, state o.phase of o.trials, checked against the scene file's bytes; every problem is
+// one InputError naming the trials file
+TrialState ReadTrialState(const SnapshotOptions& o, const sim::UrdfModel& urdf) {
+  const std::string& file = o.trials;
+  const nlohmann::json doc = ReadJsonFile(file);
+  if (!doc.is_object() || !doc.contains("trials") || !doc["trials"].is_array())
+    throw InputError(file, "is not a trials file: it has no \"trials\" list (graspsim simulate or run writes one)");
+  const size_t n = doc["trials"].size();
+  const std::string this_hash = sim::FileContentHash(o.scene);
+  if (!doc.contains("scene_hash") || !doc["scene_hash"].is_string())
+    throw InputError(file, "has no scene_hash, so it cannot be matched to " + o.scene +
+                               " (written by an older graspsim? rerun simulate or run)");
+  const std::string hash = doc["scene_hash"];
+  if (hash != this_hash)
+    throw InputError(file, "was written for another scene (scene hash " + hash + ", this scene " + o.scene + " " +
+                               this_hash + ")");
+  if (o.trial < 0 || static_cast<size_t>(o.trial) >= n)
+    throw InputError(file, "--trial " + std::to_string(o.trial) + " is out of range: the file has " +
+                               (n == 0 ? std::string("no trials")
+                                       : std::to_string(n) + (n == 1 ? " trial (0)" : " trials (0.." +
+                                                                                          std::to_string(n - 1) + ")")));
+  const std::string what = "trial " + std::to_string(o.trial);
+  TrialState st;
+  st.index = o.trial;
+  st.phase = o.phase;
+  st.trials = n;
+  try {
+    const nlohmann::json& t = doc["trials"][o.trial];
+    const std::string outcome = t.at("outcome");
+    const std::string failed = t.at("failed_phase").is_null() ? "" : t.at("failed_phase").get<std::string>();
+    const std::string ended = "(outcome " + outcome + (failed.empty() ? "" : " in " + failed) + ")";
+    if (!t.contains("states") || t["states"].is_null())
+      throw InputError(file, what + " has no recorded states (states is null: the run did not record snapshots)");
+    const nlohmann::json& s = t["states"].at(o.phase);
+    if (s.is_null())
+      throw InputError(file, what + " has no " + o.phase + " state: the trial ended before " +
+                                 (o.phase == "closed" ? "the end of the close " : "the disturbance ") + ended);
+    st.t_s = s.at("t_s");
+    st.X_WO = PoseFromJson(s.at("X_WO"), file + ": " + what + " states." + o.phase + ".X_WO");
+    st.X_WH = PoseFromJson(s.at("X_WH"), file + ": " + what + " states." + o.phase + ".X_WH");
+    st.X_WH_grasp = PoseFromJson(t.at("X_WH_grasp"), file + ": " + what + " X_WH_grasp");
+    st.p_O = Vec3(t.at("grasp").at("p"));
+    st.t_O = Vec3(t.at("grasp").at("t"));
+    for (const auto& [name, q] : s.at("joints").items()) {
+      if (urdf.JointIndex(name) < 0)
+        throw InputError(file, what + " states." + o.phase + ": joint '" + name + "' is not a joint of " + urdf.source);
+      st.joints.emplace_back(name, q.get<double>());
+    }
+    for (const auto& c : s.at("contacts"))
+      st.contacts.push_back({Vec3(c.at("p_W")), Vec3(c.at("n_W")), c.at("normal_force_n").get<double>()});
+    st.line = sim::TrialPictureLine(o.trial, t.at("grasp_type"), outcome, t.at("max_slip_from_close_m"),
+                                    t.at("max_slip_from_close_rad"), failed);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(file, what + ": " + JsonExceptionText(e));
+  }
+  const auto finite = [](const Eigen::Isometry3d& X) { return X.matrix().allFinite(); };
+  if (!finite(st.X_WO) || !finite(st.X_WH) || !std::isfinite(st.t_s))
+    throw InputError(file, what + " states." + o.phase + " has a non-finite number");
+  return st;
+}
+
 void RunSnapshot(SnapshotOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   ApplyCommonOptions(o.common);
@@ -99,16 +210,34 @@ void RunSnapshot(SnapshotOptions& o) {
   CheckWritablePath(o.out);
   if (o.hand.empty() && (!o.hand_pose.empty() || !o.hand_joints.empty()))
     throw InputError(o.hand_pose.empty() ? "--hand-joints" : "--hand-pose", "needs --hand");
-  if (o.meshes.empty() && o.clouds.empty() && o.hand.empty())
-    throw InputError("snapshot", "nothing to draw: give --mesh, --cloud or --hand");
+  // a trial: --scene and --trials together, with --trial K
+  const bool trial_mode = !o.trials.empty();
+  if (trial_mode && o.scene.empty())
+    throw InputError(o.trials, "--trials needs --scene, the scene file the trials were run in");
+  if (!trial_mode && !o.scene.empty()) throw InputError(o.scene, "--scene needs --trials FILE and --trial K");
+  if (!trial_mode && (o.trial_given || o.phase_given))
+    throw InputError(o.trial_given ? "--trial" : "--phase", "needs --trials FILE and --scene S.yaml");
+  if (trial_mode && !o.trial_given) throw InputError(o.trials, "--trials needs --trial K, the trial to draw");
+  if (trial_mode && !o.hand.empty()) throw InputError("--hand", "give --hand or --trials, not both");
+  if (o.meshes.empty() && o.clouds.empty() && o.hand.empty() && !trial_mode)
+    throw InputError("snapshot", "nothing to draw: give --mesh, --cloud, --hand or --trials");
   if (o.poses.size() > o.meshes.size()) throw InputError("--pose", "more poses than meshes");
   if (o.mesh_colors.size() > o.meshes.size()) throw InputError("--color", "more colours than meshes");
   if (o.cloud_colors.size() > o.clouds.size()) throw InputError("--cloud-color", "more colours than clouds");
   if (o.cloud_poses.size() > o.clouds.size()) throw InputError("--cloud-pose", "more poses than clouds");
 
+  // a trial: its state read and checked before anything is drawn
+  std::optional<sim::Scene> scene;
+  std::optional<TrialState> trial;
+  if (trial_mode) {
+    scene = sim::LoadScene(o.scene);
+    trial = ReadTrialState(o, sim::LoadUrdf(scene->hand_urdf));
+  }
+
   // the scene: meshes at their poses (X_WO), clouds in W
   sim::Renderer renderer(o.width, o.height);
-  const Eigen::Vector3f background = ParseColour(o.background, "--background");
+  const Eigen::Vector3f background = trial_mode && !o.background_given ? kTrialBackground
+                                                                       : ParseColour(o.background, "--background");
   renderer.SetBackground(background);
   // text on the picture (sim/image_text.h): a title bar and a legend, unless --no-labels or too small
   const bool labels = !o.no_labels && sim::LabelsFit(o.width, o.height);
@@ -172,6 +301,65 @@ void RunSnapshot(SnapshotOptions& o) {
       legend.push_back({sim::ToRgb8(rgb), name.empty() ? "hand (material)" : "hand " + name});
   }
 
+  // the trial: the object at the state's X_WO, the hand at its X_WH with the recorded joints, the contacts
+  // with their normal forces; then the station (not framed: the camera frames object and hand)
+  std::vector<std::string> lines;
+  Eigen::AlignedBox3d frame_box;
+  Eigen::Vector3d trial_view = Eigen::Vector3d::Zero();
+  std::string trial_title;
+  if (trial_mode) {
+    Diagnostics compile_diag(StderrSink(o.common.quiet));
+    const auto world_model = sim::WorldModel::Compile(*scene, &compile_diag, sim::CompileOptions{o.cache.Resolve()});
+    const sim::WorldModel& world = *world_model;
+    const sim::UrdfModel& urdf = world.hand().urdf();
+    renderer.AddMesh(world.target().mesh_O, trial->X_WO, kTrialObject, static_cast<int>(o.meshes.size()));
+    std::vector<double> q(urdf.joints.size(), 0.0);
+    for (const auto& [name, value] : trial->joints) q[urdf.JointIndex(name)] = value;
+    const sim::HandGeometry geometry = *sim::HandGeometryFromString(o.hand_geometry);
+    const auto shapes = sim::HandShapesAt(urdf, trial->X_WH, q, geometry);
+    sim::AddHandShapes(renderer, shapes, kTrialHand, static_cast<int>(o.meshes.size()) + 1);
+    // a point on each contact, an arrow of its normal force into the object (1 cm per N, 5 mm to 6 cm)
+    for (const auto& c : trial->contacts) {
+      renderer.AddSphere(c.p_W, 0.003, kContact);
+      if (c.force_n > 1e-3) {
+        const double len = std::clamp(0.01 * c.force_n, 0.005, 0.06);
+        renderer.AddArrow(c.p_W - len * c.n_W.normalized(), c.p_W, 0.0012, kContact);
+      }
+    }
+    frame_box = renderer.Bounds();
+    sim::SceneDrawOptions colours;
+    colours.target = false;
+    colours.obstacle_rgb = kTrialObstacle;
+    sim::AddSceneToRenderer(renderer, world, colours);
+    // the view of run's hand pictures: across the pair and a little along the approach
+    const Eigen::Vector3d approach_W = trial->X_WH_grasp.linear() * world.hand().X_GH().inverse().linear().col(2);
+    const Eigen::Vector3d side_W = world.target().X_WO.linear() * (trial->t_O - trial->p_O).normalized();
+    trial_view = side_W.cross(approach_W) + 0.5 * approach_W - 0.3 * Eigen::Vector3d::UnitZ();
+    if (std::abs(trial_view.normalized().z()) > 0.95) trial_view = (trial_view.normalized() + 0.5 * Eigen::Vector3d::UnitX());
+    const bool closed = trial->phase == "closed";
+    trial_title = "trial " + std::to_string(trial->index) + " \u2014 scene " + file_name(o.scene) + ", part " +
+                  world.scene().target().name + " \u2014 " + (closed ? "end of close" : "after disturbance") +
+                  ", t " + Fixed3(trial->t_s) + " s, " + file_name(o.trials);
+    lines.push_back(trial->line);
+    legend.push_back({sim::ToRgb8(kTrialObject), "object (" + world.scene().target().name + ")"});
+    legend.push_back({sim::ToRgb8(kTrialHand), geometry == sim::HandGeometry::kCollision ? "hand (collision shapes)"
+                                                                                          : "hand"});
+    for (const auto& [name, rgb] : sim::HandMaterials(shapes))
+      legend.push_back({sim::ToRgb8(rgb), name.empty() ? "hand (material)" : "hand " + name});
+    legend.push_back({sim::ToRgb8(kContact), "contacts, arrows: normal force (1 cm per N)"});
+    if (world.scene().objects.size() > 1) legend.push_back({sim::ToRgb8(colours.object_rgb), "other objects"});
+    if (!world.scene().obstacles.empty()) legend.push_back({sim::ToRgb8(kTrialObstacle), "obstacles"});
+    items.push_back({{"trials", o.trials},
+                     {"scene", o.scene},
+                     {"trial", trial->index},
+                     {"phase", trial->phase},
+                     {"t_s", trial->t_s},
+                     {"X_WO", PoseToJson(trial->X_WO)},
+                     {"X_WH", PoseToJson(trial->X_WH)},
+                     {"contacts", trial->contacts.size()},
+                     {"hand_geometry", o.hand_geometry}});
+  }
+
   // camera: an explicit optical-frame pose, a look-at, or framing the whole scene
   sim::Camera camera;
   if (!o.camera.empty() && !o.look_at.empty()) throw InputError("--camera", "give --camera or --look-at, not both");
@@ -199,6 +387,16 @@ void RunSnapshot(SnapshotOptions& o) {
     }
     camera.far_m = std::max(zmax * 1.05 + 0.01, 0.1);
     camera.near_m = std::max({1e-3, 0.9 * zmin, camera.far_m * 1e-5});
+  } else if (trial_mode) {
+    // object and hand framed as run's hand pictures frame them, the station behind them visible
+    Eigen::Vector3d d = trial_view;
+    if (o.view_dir_given) {
+      const auto v = ParseNumbers(o.view_dir, 3, "--view-dir");
+      d = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+    camera = sim::FramingCamera(frame_box, o.width, o.height, d, Eigen::Vector3d::UnitZ(), o.fov_deg);
+    camera.far_m = std::max(camera.far_m, 8.0);
+    if (labels) sim::LeaveRoomForTitleBar(camera, bar);
   } else {
     const auto d = ParseNumbers(o.view_dir, 3, "--view-dir");
     camera = sim::FramingCamera(bounds, o.width, o.height, {d[0], d[1], d[2]}, Eigen::Vector3d::UnitZ(), o.fov_deg);
@@ -208,7 +406,7 @@ void RunSnapshot(SnapshotOptions& o) {
   sim::Image image = renderer.RenderColor(camera);
   if (labels) {
     // the title (--title, or what is drawn) on a bar matching the background, the legend in the lower left
-    std::string title = o.title;
+    std::string title = o.title.empty() ? trial_title : o.title;
     if (title.empty()) {
       title = "snapshot \u2014 ";
       for (size_t i = 0; i < legend.size(); ++i) title += (i ? ", " : "") + legend[i].label;
@@ -217,7 +415,11 @@ void RunSnapshot(SnapshotOptions& o) {
     const sim::Rgb8 ink = dark ? sim::Rgb8{232, 232, 236} : sim::Rgb8{50, 52, 60};
     const sim::Rgb8 bar_rgb = dark ? sim::Rgb8{22, 23, 28} : sim::Rgb8{228, 230, 234};
     const sim::Rgb8 box = dark ? sim::Rgb8{40, 42, 50} : sim::Rgb8{245, 245, 247};
-    sim::DrawTitleBar(image, title, ink, bar_rgb, scale, pad);
+    int top = sim::DrawTitleBar(image, title, ink, bar_rgb, scale, pad).height;
+    for (const auto& line : lines) {  // the trial line under the title, as on run's hand pictures
+      const sim::TextBox b = sim::DrawTextOnBox(image, pad, top + pad, line, ink, box, scale, pad, 0.85);
+      top = b.y + b.height;
+    }
     sim::DrawLegend(image, legend, sim::Corner::kBottomLeft, ink, box, scale, pad, 0.85);
   }
   sim::SavePng(o.out, image);
@@ -251,7 +453,14 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
       "--hand URDF draws a hand: its palm (root link) at --hand-pose, its joints at --hand-joints\n"
       "(default 0: straight fingers), with its URDF visuals (--hand-geometry visual, the default; links\n"
       "without visuals show their collision shapes) or the collision shapes the physics uses\n"
-      "(--hand-geometry collision), in the hand colour of run's pictures and the URDF materials' colours.");
+      "(--hand-geometry collision), in the hand colour of run's pictures and the URDF materials' colours.\n"
+      "--scene S.yaml --trials trials.json --trial K [--phase closed|disturbed] draws trial K of a\n"
+      "`simulate` or `run` in that scene at a recorded state (trials[K].states: the end of close, default,\n"
+      "or after the disturbance): the station, the object at the state's X_WO, the hand at its X_WH with\n"
+      "the recorded joints, the contact points and their normal forces (yellow arrows, 1 cm per N), with\n"
+      "the title and trial line of run's hand pictures, framed as they are (--view-dir, --camera,\n"
+      "--look-at override). A trials file written for other scene bytes (its scene_hash), a trial out of\n"
+      "range or without that state is refused (exit 2, nothing written).");
   sub->add_option("--mesh", o->meshes, "Mesh to draw (repeatable)");
   sub->add_option("--pose", o->poses, "Pose X_WO of the matching --mesh: x,y,z,roll,pitch,yaw (repeatable)");
   sub->add_option("--color", o->mesh_colors, "Colour r,g,b in [0,1] of the matching --mesh (repeatable)");
@@ -284,11 +493,26 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
                   "physics uses)")
       ->check(CLI::IsMember({"visual", "collision"}))
       ->capture_default_str();
+  sub->add_option("--scene", o->scene, "Scene file of --trials (YAML): the station, the object, the hand");
+  sub->add_option("--trials", o->trials,
+                  "trials.json of `simulate` or `run` in --scene: draw its --trial K at a recorded state");
+  sub->add_option("--trial", o->trial, "The trial of --trials to draw (its index, 0..)")
+      ->each([o](const std::string&) { o->trial_given = true; });
+  sub->add_option("--phase", o->phase,
+                  "The state of the --trial: closed (end of close, default) or disturbed (after the disturbance)")
+      ->check(CLI::IsMember({"closed", "disturbed"}))
+      ->each([o](const std::string&) { o->phase_given = true; })
+      ->capture_default_str();
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for meshes in mm)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
-  sub->callback([o, &exit_code] {
+  CLI::Option* view_dir_opt = sub->get_option("--view-dir");
+  CLI::Option* background_opt = sub->get_option("--background");
+  sub->callback([o, view_dir_opt, background_opt, &exit_code] {
+    o->view_dir_given = view_dir_opt->count() > 0;
+    o->background_given = background_opt->count() > 0;
     RunSnapshot(*o);
     exit_code = kDone;
   });
