@@ -115,7 +115,7 @@ struct TrialParams {
   /// after_disturb) and, with timeline_dt_s > 0, the timeline (TrialResult::timeline)
   bool record_snapshots = true;
   /// the timeline's sampling interval of simulated time, s (docs/physics.md, "Timeline"); 0: no timeline
-  double timeline_dt_s = 0.01;
+  double timeline_dt_s = 0.02;
   /// run the analytic check at the end of settle (TrialResult::analytic); ε costs about 15-80 ms
   bool analytic = true;
   /// Throws InputError when a value is out of range.

@@ -129,7 +129,7 @@ TEST(TrialRecord, TimelineSamplesTheWholeTrialEveryDt) {
   const nlohmann::json& tl = Held().j["timeline"];
   ASSERT_TRUE(tl.is_object());
   const double dt = tl["dt_s"];
-  EXPECT_DOUBLE_EQ(dt, 0.01);
+  EXPECT_DOUBLE_EQ(dt, 0.02);  // the default
   const UrdfModel& u = F().world->hand().urdf();
   std::vector<std::string> names;
   for (const auto& jt : u.joints)
@@ -214,10 +214,16 @@ TEST(TrialRecord, TimelineDtAndSnapshotsSwitchTheRecordsOff) {
   EXPECT_EQ(j.dump(), held.dump());
 
   p = Short();
-  p.timeline_dt_s = 0.05;
-  const nlohmann::json coarse = TrialToJson(RunTrial(*F().world, Pinch(0.03), p), false);
-  const double ratio = static_cast<double>(Held().j["timeline"]["samples"].size()) / coarse["timeline"]["samples"].size();
-  EXPECT_NEAR(ratio, 5.0, 0.3);
+  p.timeline_dt_s = 0.1;
+  const TrialResult coarse_r = RunTrial(*F().world, Pinch(0.03), p);
+  const nlohmann::json coarse = TrialToJson(coarse_r, false);
+  // t = 0, every 0.1 s, and the last step: 5 times fewer samples than at the default 0.02 s
+  const double n = std::floor(coarse_r.sim_seconds / 0.1 + 1e-6);
+  EXPECT_GE(static_cast<double>(coarse["timeline"]["samples"].size()), n + 1);
+  EXPECT_LE(static_cast<double>(coarse["timeline"]["samples"].size()), n + 2);
+  EXPECT_EQ(coarse["timeline"]["dt_s"], 0.1);
+  EXPECT_LT(static_cast<double>(coarse["timeline"]["samples"].size()),
+            0.3 * static_cast<double>(Held().j["timeline"]["samples"].size()));
 
   p.record_snapshots = false;
   j = TrialToJson(RunTrial(*F().world, Pinch(0.03), p), false);
@@ -261,7 +267,7 @@ TEST(TrialRecord, RecordsAreTheSameForAnyThreadCount) {
   EXPECT_EQ(a.dump(), b.dump());
   EXPECT_TRUE(a["trials"][0]["timeline"].is_object());
   EXPECT_EQ(a["trials"][0]["timeline"].dump(), a["trials"][2]["timeline"].dump());  // the same grasp twice
-  EXPECT_EQ(a["params"]["timeline_dt_s"], 0.01);
+  EXPECT_EQ(a["params"]["timeline_dt_s"], 0.02);
 }
 
 TEST(TrialRecord, SceneHashIsTheHashOfTheSceneFilesBytes) {
@@ -299,7 +305,7 @@ TEST(TrialRecord, DexGraspBenchTimelineRunsOnOverTheDirections) {
   EXPECT_NEAR(s.back()[0].get<double>(), r.sim_seconds, 1e-6);
   if (r.outcome == Outcome::kHeld) {
     EXPECT_EQ(r.directions.size(), 6u);
-    EXPECT_NEAR(static_cast<double>(s.size()), r.sim_seconds / 0.01, 6 * 2 + 1);
+    EXPECT_NEAR(static_cast<double>(s.size()), r.sim_seconds / 0.02, 6 * 2 + 1);
   }
   EXPECT_LT(PoseDistance(PoseOfRow(s.back(), 1), r.after_disturb.X_WO), 1e-5);
 }
