@@ -3,7 +3,7 @@ add_subdirectory(pipeline)
 file(GLOB GRASPSIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(graspsim ${GRASPSIM_APP_SOURCES})
 graspsim_include_roots(graspsim apps)
-target_link_libraries(graspsim PRIVATE graspsim::pipeline graspsim::sim graspsim::planner graspsim::base
+target_link_libraries(graspsim PRIVATE graspsim_report_html graspsim::pipeline graspsim::sim graspsim::planner graspsim::base
                                        CLI11::CLI11 Threads::Threads)
 set_target_properties(graspsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # the bundled scenes and models, for `run`'s default scene

@@ -6,6 +6,7 @@
 #include "apps/cli.h"
 #include "base/error.h"
 #include "pipeline/batch.h"
+#include "pipeline/report_html.h"
 
 namespace graspsim::app {
 
@@ -64,6 +65,8 @@ void RegisterBatch(CLI::App& app, int& exit_code) {
     bo.threads = threads;
     bo.wall_time = !o->no_wall_time;
     bo.cache_dir = o->cache.Resolve();
+    bo.report_page = pipeline::WriteReportPage;  // run items: report.html; DIR/index.html links every item
+    bo.index_page = pipeline::BatchIndexHtml;
     const pipeline::BatchOutcome r = pipeline::RunBatch(manifest, bo, diag);
     if (!o->common.quiet)
       std::fprintf(stderr, "batch: %d items (%d skipped, %d failed, %d negative), %d trials, %d held; %s/results.csv\n",

@@ -8,6 +8,7 @@
 #include "apps/cli.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "pipeline/report_html.h"
 #include "pipeline/run.h"
 #include "sim/robustness.h"
 #include "sim/scene_render.h"
@@ -39,6 +40,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     CacheOption cache;
     bool no_snapshots = false;
     bool no_wall_time = false;
+    bool no_report_page = false;
     std::string hand_geometry = "visual";
   };
   auto o = std::make_shared<Options>();
@@ -51,7 +53,9 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       "hand's opening); execute the top grasps in the zero-gravity world against the TRUE object, so\n"
       "alignment errors show up as physics failures. Writes into --out: model.pcd, scene_view.pcd,\n"
       "view.pcd, alignment.json, grasps.json, trials.json, report.json and alignment.png (paper Fig. 5),\n"
-      "grasps.png (Fig. 7), hand_closed.png, hand_disturbed.png, scene.png. Exit 0 when a grasp held,\n"
+      "grasps.png (Fig. 7), hand_closed.png, hand_disturbed.png, scene.png, and report.html (an\n"
+      "interactive page: the scene, clouds, grasps and each trial's hand in 3D, the trials' table, a\n"
+      "timeline; one file that opens offline; docs/report.md). Exit 0 when a grasp held,\n"
       "3 when none did (or the object was not found, not located, or not graspable). See docs/pipeline.md.\n"
       "The same files by hand (same --seed, inside DIR): scan --scene S --out model.pcd; view --scene S\n"
       "--out scene_view.pcd; extract --view scene_view.pcd --model model.pcd --out view.pcd; align\n"
@@ -102,6 +106,8 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   sub->add_flag("--best-by-robustness", o->run.best_by_robustness,
                 "The best trial (report, pictures) is the held grasp with the highest robustness (ties: lowest "
                 "index) instead of the first held (needs --robustness or the scene's trial.robustness)");
+  sub->add_flag("--no-report-page", o->no_report_page,
+                "Do not write report.html, the interactive page of the run (docs/report.md)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
@@ -120,6 +126,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     o->run.snapshots = !o->no_snapshots;
     o->run.hand_geometry = *sim::HandGeometryFromString(o->hand_geometry);
     o->run.wall_time = !o->no_wall_time;
+    if (!o->no_report_page) o->run.report_page = pipeline::WriteReportPage;
     // the table grows on stdout as the stages end and the trials finish (flushed line by line)
     const pipeline::RunSummary s = pipeline::Run(o->run, diag, [](const std::string& line) {
       std::fputs(line.c_str(), stdout);

@@ -37,3 +37,6 @@ target_link_libraries(planner_normals_pcl_test PRIVATE graspsim_pcl)
 
 # include roots enforce the layering: forbidden includes must not compile
 add_subdirectory(layering)
+
+# report.html in a real browser (label browser)
+add_subdirectory(browser)

@@ -521,6 +521,7 @@ nlohmann::json RunItemStages(const ItemContext& ctx, const BatchItem& item, cons
     ro.protocol = m.protocol;
     ro.wall_time = false;  // the item's stage files byte-identical to `graspsim run --no-wall-time`
     ro.cache_dir = ctx.options->cache_dir;
+    ro.report_page = ctx.options->report_page;
     const RunSummary s = Run(ro, diag);
     verdict = VerdictName(s.verdict);
     const nlohmann::json& stages = s.report["stages"];
@@ -968,6 +969,7 @@ BatchOutcome RunBatch(const BatchManifest& m, const BatchOptions& o, Diagnostics
   if (failure) std::rethrow_exception(failure);
 
   BatchOutcome out = WriteTables(m, results, o.out_dir, o.wall_time, static_cast<int>(all.size()));
+  if (o.index_page) WriteFileAtomic(o.out_dir + "/index.html", o.index_page(o.out_dir, results));
   out.items_skipped = skipped;
   nlohmann::json bj = BatchJson(m, o, mine, all.size(), true);
   bj["exit_code"] = out.exit_code;

@@ -7,12 +7,14 @@
 /// resumable; `--shard I/N` slices that `merge` joins into the same files.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "base/diagnostics.h"
+#include "pipeline/report.h"
 
 namespace graspsim::pipeline {
 
@@ -94,6 +96,11 @@ struct BatchOptions {
   int shard_index = 0, shard_count = 1;
   bool wall_time = true;  ///< false: every wall-clock figure in results.csv/summary.json is empty/null
   std::string cache_dir;  ///< convex-decomposition cache ("" : none)
+  /// `run` items: their report page (RunOptions::report_page); empty: none
+  std::function<std::string(const std::string&, const SnapshotInputs&, const nlohmann::json&)> report_page;
+  /// the batch's index.html (out_dir, the item.json documents in item order) -> its text; written
+  /// after results.csv and summary.json; empty: none (`graspsim batch` sets BatchIndexHtml)
+  std::function<std::string(const std::string&, const std::vector<nlohmann::json>&)> index_page;
 };
 
 struct BatchOutcome {

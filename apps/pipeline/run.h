@@ -15,6 +15,7 @@
 #include "base/diagnostics.h"
 
 #include "pipeline/align.h"
+#include "pipeline/report.h"
 #include "sim/scene_render.h"
 
 namespace graspsim::pipeline {
@@ -43,6 +44,10 @@ struct RunOptions {
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
   std::string cache_dir;     ///< content cache: convex decompositions, the model's alignment features ("": none)
+  /// Writes the run's page into the folder (out_dir, what there is to draw, {scene, seed, verdict,
+  /// best_trial}) and returns its file name; called after the pictures, before report.json, which lists
+  /// it as outputs.report_html. Empty: no page. `graspsim run` sets WriteReportPage (report_html.h).
+  std::function<std::string(const std::string&, const SnapshotInputs&, const nlohmann::json&)> report_page;
 };
 
 /// How a run ended; report.json verdict.result is its name.

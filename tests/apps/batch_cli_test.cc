@@ -289,7 +289,8 @@ TEST(BatchCli, RunItemEqualsGraspsimRun) {
   const auto r = RunGraspsim("run " + dir.file("b/scenes/" + id + ".yaml") + " --out " + dir.file("r") +
                              " --top 1 --seed 5 --no-snapshots --no-wall-time --quiet");
   ASSERT_EQ(r.exit_code, b.exit_code) << r.err;
-  for (const char* f : {"model.pcd", "scene_view.pcd", "view.pcd", "alignment.json", "grasps.json", "trials.json"}) {
+  for (const char* f :
+       {"model.pcd", "scene_view.pcd", "view.pcd", "alignment.json", "grasps.json", "trials.json", "report.html"}) {
     ASSERT_EQ(fs::exists(dir.file(std::string("r/") + f)), fs::exists(dir.file("b/items/" + id + "/" + f))) << f;
     if (fs::exists(dir.file(std::string("r/") + f))) {
       EXPECT_EQ(ReadText(dir.file(std::string("r/") + f)), ReadText(dir.file("b/items/" + id + "/" + f))) << f;

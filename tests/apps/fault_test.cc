@@ -293,7 +293,8 @@ struct Folder {
 Folder CheckFolder(const std::string& dir, const std::string& context) {
   static const std::set<std::string> kRunFiles = {
       "model.pcd",   "scene_view.pcd", "view.pcd",   "alignment.json",  "grasps.json",        "trials.json",
-      "report.json", "alignment.png",  "grasps.png", "hand_closed.png", "hand_disturbed.png", "scene.png"};
+      "report.json", "alignment.png",  "grasps.png", "hand_closed.png", "hand_disturbed.png", "scene.png",
+      "report.html"};
   Folder f;
   for (const auto& name : Entries(dir)) {
     const std::string path = dir + "/" + name;
@@ -314,6 +315,9 @@ Folder CheckFolder(const std::string& dir, const std::string& context) {
       EXPECT_TRUE(CompletePng(path));
     } else if (ext == "pcd") {
       EXPECT_GT(LoadCloud(path).size(), 0u);
+    } else if (ext == "html") {  // the report page: whole (its closing tag written)
+      const std::string text = ReadText(path);
+      EXPECT_NE(text.rfind("</html>"), std::string::npos);
     } else {
       nlohmann::json j;
       EXPECT_NO_THROW(j = nlohmann::json::parse(ReadText(path)));

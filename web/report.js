@@ -1,0 +1,599 @@
+// graspsim's report page (docs/report.md): the run's scene, clouds, grasp pairs and trials in 3D
+// (three.js), the trials' table, a phase switch and a timeline. All data is in the page.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+const D = JSON.parse(document.getElementById('graspsim-data').textContent);
+const TRIALS_DOC = JSON.parse(document.getElementById('graspsim-trials').textContent);
+const TRIALS = TRIALS_DOC && Array.isArray(TRIALS_DOC.trials) ? TRIALS_DOC.trials : [];
+const U = D.unit_m;
+
+// colours: the pictures' (sim/scene_render.h, pipeline/report.cc) and one per outcome
+const OUTCOME_COLOURS = {
+  held: '#2e9e4f', slipped: '#e0a526', lost: '#d23c3c', no_contact: '#8a8f98',
+  collision: '#8e44ad', unreachable: '#4a78c2', unstable: '#d0359b',
+};
+const srgb = (r, g, b) => new THREE.Color().setRGB(r, g, b, THREE.SRGBColorSpace);  // colours as sRGB, like the pictures'
+const C = {
+  background: srgb(0.12, 0.13, 0.16), sensor: srgb(0.2, 0.4, 0.95),
+  model: srgb(0.55, 0.55, 0.55), view: srgb(0.9, 0.1, 0.1), aligned: srgb(0.1, 0.75, 0.2),
+  thumb: srgb(0.9, 0.05, 0.05), finger: srgb(0.15, 0.35, 0.95), arrow: srgb(0.92, 0.92, 0.92),
+  contact: srgb(1.0, 0.92, 0.2), force: srgb(0.2, 0.95, 0.95), object: srgb(0.85, 0.55, 0.15),
+};
+const rgb = (a) => srgb(a[0], a[1], a[2]);
+const css = (c) => '#' + c.getHexString();
+
+// ---- poses and kinematics --------------------------------------------------------------------
+function poseMatrix(P) {  // PoseToJson: 4x4 row-major nested arrays
+  const m = new THREE.Matrix4();
+  m.set(P[0][0], P[0][1], P[0][2], P[0][3], P[1][0], P[1][1], P[1][2], P[1][3],
+    P[2][0], P[2][1], P[2][2], P[2][3], P[3][0], P[3][1], P[3][2], P[3][3]);
+  return m;
+}
+function originMatrix(o) {  // URDF <origin xyz rpy>: R = Rz(yaw) Ry(pitch) Rx(roll)
+  const m = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(o.rpy[0], o.rpy[1], o.rpy[2], 'ZYX'));
+  m.setPosition(o.xyz[0], o.xyz[1], o.xyz[2]);
+  return m;
+}
+function poseFromSample(s, k) {  // x, y, z, qw, qx, qy, qz at s[k..k+6]
+  const q = new THREE.Quaternion(s[k + 4], s[k + 5], s[k + 6], s[k + 3]).normalize();
+  return new THREE.Matrix4().compose(new THREE.Vector3(s[k], s[k + 1], s[k + 2]), q, new THREE.Vector3(1, 1, 1));
+}
+
+const HAND = D.hand;
+const LINK_INDEX = new Map(HAND.links.map((l, i) => [l.name, i]));
+const JOINT_ORIGINS = HAND.joints.map((j) => originMatrix(j.origin));
+// link poses in W: the root (palm, frame H) at X_WH, each joint's child at parent * origin * motion(q);
+// a mimic joint follows its leader (q = multiplier * q_leader + offset), as sim/urdf_model.h does
+function linkPoses(X_WH, joints) {
+  const X = new Array(HAND.links.length);
+  X[LINK_INDEX.get(HAND.root)] = X_WH.clone();
+  const value = (j) => {
+    if (j.mimic) return j.mimic.multiplier * (joints[j.mimic.joint] ?? 0) + j.mimic.offset;
+    return joints[j.name] ?? 0;
+  };
+  HAND.joints.forEach((j, k) => {
+    const parent = X[LINK_INDEX.get(j.parent)];
+    if (!parent) return;
+    const m = parent.clone().multiply(JOINT_ORIGINS[k]);
+    const q = j.type === 'fixed' ? 0 : value(j);
+    const axis = new THREE.Vector3(j.axis[0], j.axis[1], j.axis[2]).normalize();
+    if (j.type === 'revolute' || j.type === 'continuous') m.multiply(new THREE.Matrix4().makeRotationAxis(axis, q));
+    else if (j.type === 'prismatic') m.multiply(new THREE.Matrix4().makeTranslation(axis.x * q, axis.y * q, axis.z * q));
+    X[LINK_INDEX.get(j.child)] = m;
+  });
+  return X;
+}
+
+// ---- geometry ---------------------------------------------------------------------------------
+function meshGeometry(m) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(Float32Array.from(m.v, (x) => x * U), 3));
+  g.setIndex(m.f);
+  g.computeVertexNormals();
+  g.computeBoundingSphere();
+  return g;
+}
+function cloudPoints(cloud, colour, size, label) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(Float32Array.from(cloud.p, (x) => x * U), 3));
+  g.computeBoundingSphere();
+  const pts = new THREE.Points(g, new THREE.PointsMaterial({ color: colour, size, sizeAttenuation: false }));
+  pts.userData.label = label;
+  return pts;
+}
+function standard(colour, extra = {}) {
+  return new THREE.MeshStandardMaterial(Object.assign({ color: colour, roughness: 0.6, metalness: 0.05 }, extra));
+}
+function placed(object, X) {
+  object.matrixAutoUpdate = false;
+  object.matrix.copy(X);
+  return object;
+}
+function arrow(from, to, colour, radius, label) {  // a shaft and a cone, from -> to
+  const dir = new THREE.Vector3().subVectors(to, from);
+  const len = dir.length();
+  const group = new THREE.Group();
+  if (len < 1e-9) return group;
+  const head = Math.min(0.4 * len, 6 * radius);
+  const mat = new THREE.MeshBasicMaterial({ color: colour });
+  const shaft = new THREE.Mesh(new THREE.CylinderGeometry(radius, radius, len - head, 8), mat);
+  shaft.position.y = (len - head) / 2;
+  const cone = new THREE.Mesh(new THREE.ConeGeometry(2.5 * radius, head, 12), mat);
+  cone.position.y = len - head / 2;
+  group.add(shaft, cone);
+  group.position.copy(from);
+  group.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), dir.normalize());
+  group.userData.label = label;
+  return group;
+}
+function textSprite(text, colour, height) {
+  const canvas = document.createElement('canvas');
+  const ctx = canvas.getContext('2d');
+  ctx.font = 'bold 40px sans-serif';
+  const w = Math.ceil(ctx.measureText(text).width) + 16;
+  canvas.width = w;
+  canvas.height = 52;
+  ctx.fillStyle = 'rgba(20,21,26,0.75)';
+  ctx.fillRect(0, 0, w, 52);
+  ctx.font = 'bold 40px sans-serif';
+  ctx.fillStyle = colour;
+  ctx.textBaseline = 'middle';
+  ctx.fillText(text, 8, 27);
+  const tex = new THREE.CanvasTexture(canvas);
+  tex.colorSpace = THREE.SRGBColorSpace;
+  const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: tex, depthTest: false }));
+  s.scale.set(height * w / 52, height, 1);
+  s.renderOrder = 10;
+  return s;
+}
+
+// ---- the view ---------------------------------------------------------------------------------
+const box = document.getElementById('canvas-box');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(1);
+box.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = C.background;
+const camera = new THREE.PerspectiveCamera(40, 1, 0.005, 50);
+camera.up.set(0, 0, 1);
+scene.add(camera);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x444455, 1.6));
+const headlight = new THREE.DirectionalLight(0xffffff, 1.8);
+headlight.position.set(0.3, 0.6, 1);
+camera.add(headlight);
+const controls = new OrbitControls(camera, renderer.domElement);
+
+const layers = {};
+function layer(key, label, on) {
+  const g = new THREE.Group();
+  g.visible = on;
+  scene.add(g);
+  layers[key] = { group: g, label };
+  return g;
+}
+const sceneLayer = layer('scene', 'scene', true);
+const modelLayer = layer('model', 'model cloud (true pose)', false);
+const viewLayer = layer('view', 'partial view', true);
+const alignedLayer = layer('aligned', 'aligned model', true);
+const graspLayer = layer('grasps', 'grasp pairs', true);
+const trialLayer = layer('trial', 'trial: hand, contacts', true);
+
+const X_WO_true = poseMatrix(D.X_WO_true);
+const X_WS = poseMatrix(D.X_WS);
+let staticTarget = null;
+D.scene_meshes.forEach((m) => {
+  const mesh = placed(new THREE.Mesh(meshGeometry(m), standard(rgb(m.rgb), { flatShading: true, side: THREE.DoubleSide })),
+    poseMatrix(m.X_W));
+  mesh.userData.label = (m.kind === 'target' ? 'target' : m.kind) + " '" + m.name + "'";
+  if (m.kind === 'target') staticTarget = mesh;
+  sceneLayer.add(mesh);
+});
+const sensorPos = new THREE.Vector3().setFromMatrixPosition(X_WS);
+{
+  const s = new THREE.Mesh(new THREE.SphereGeometry(0.03, 20, 14), standard(C.sensor));
+  s.position.copy(sensorPos);
+  s.userData.label = 'work sensor S';
+  sceneLayer.add(s);
+  const axis = new THREE.Vector3(0, 0, 0.25).applyMatrix4(X_WS);
+  sceneLayer.add(arrow(sensorPos, axis, C.sensor, 0.006, 'work sensor S: view axis'));
+}
+if (D.model_O) modelLayer.add(placed(cloudPoints(D.model_O, C.model, 2, 'model cloud (frame O, drawn at the true pose)'), X_WO_true));
+if (D.view_S) viewLayer.add(placed(cloudPoints(D.view_S, C.view, 3, 'partial view (sensor frame S, drawn in W)'), X_WS));
+if (D.model_O && D.X_WO_estimated)
+  alignedLayer.add(placed(cloudPoints(D.model_O, C.aligned, 2, 'aligned model (estimated pose)'), poseMatrix(D.X_WO_estimated)));
+
+const targetGeometry = meshGeometry(D.target_mesh_O);
+targetGeometry.computeBoundingBox();
+const diameter = targetGeometry.boundingBox.min.distanceTo(targetGeometry.boundingBox.max);
+D.grasps_W.forEach((g) => {
+  const r = (g.index === 0 ? 0.05 : 0.03) * diameter;
+  for (const [p, n, colour, what] of [[g.p, g.normal_p, C.thumb, 'thumb point'], [g.t, g.normal_t, C.finger, 'finger point']]) {
+    const P = new THREE.Vector3(...p), N = new THREE.Vector3(...n);
+    const s = new THREE.Mesh(new THREE.SphereGeometry(r, 16, 12), standard(colour));
+    s.position.copy(P);
+    s.userData.label = 'grasp pair ' + g.index + ': ' + what + ' (width ' + (g.width_m * 1000).toFixed(1) + ' mm, angle ' +
+      g.angle_rad.toFixed(4) + ' rad)';
+    graspLayer.add(s);
+    graspLayer.add(arrow(P.clone().addScaledVector(N, 0.05), P.clone().addScaledVector(N, 0.006), C.arrow, 0.0012,
+      'grasp pair ' + g.index + ': force direction at the ' + what));
+    const label = textSprite(String(g.index), '#ffffff', 0.012);
+    label.position.copy(P.clone().addScaledVector(N, 0.056));
+    label.userData.label = 'grasp pair ' + g.index;
+    graspLayer.add(label);
+  }
+});
+
+// the hand: a group per link, its URDF visuals (collisions when it has none)
+const handRoot = new THREE.Group();
+trialLayer.add(handRoot);
+const handMaterial = standard(srgb(0.75, 0.77, 0.8));
+const materialsByColour = new Map();
+const linkGroups = HAND.links.map((l) => {
+  const group = new THREE.Group();
+  group.matrixAutoUpdate = false;
+  const shapes = l.visuals.length ? l.visuals : l.collisions;
+  for (const v of shapes) {
+    let geom = null;
+    if (v.type === 'box') geom = new THREE.BoxGeometry(v.size[0], v.size[1], v.size[2]);
+    else if (v.type === 'cylinder') geom = new THREE.CylinderGeometry(v.radius, v.radius, v.length, 24).rotateX(Math.PI / 2);
+    else if (v.type === 'sphere') geom = new THREE.SphereGeometry(v.radius, 18, 12);
+    else if (v.type === 'mesh' && v.mesh) geom = meshGeometry(v.mesh);
+    if (!geom) continue;
+    let mat = handMaterial;
+    if (v.rgb) {
+      const key = v.rgb.join(',');
+      if (!materialsByColour.has(key)) materialsByColour.set(key, standard(rgb(v.rgb)));
+      mat = materialsByColour.get(key);
+    }
+    const mesh = new THREE.Mesh(geom, mat);
+    mesh.matrixAutoUpdate = false;
+    mesh.matrix.copy(originMatrix(v.origin));
+    mesh.userData.label = "hand link '" + l.name + "'" + (v.material ? ' (' + v.material + ')' : '');
+    group.add(mesh);
+  }
+  handRoot.add(group);
+  return group;
+});
+const trialObject = new THREE.Mesh(targetGeometry, standard(C.object, { flatShading: true }));
+trialObject.matrixAutoUpdate = false;
+trialLayer.add(trialObject);
+const contactGroup = new THREE.Group();
+trialLayer.add(contactGroup);
+
+// the target's surface normal nearest to a point of O (the contact force's line: normal forces push
+// into the surface)
+const TRI_NORMALS = [], TRI_CENTRES = [];
+{
+  const v = D.target_mesh_O.v, f = D.target_mesh_O.f;
+  const P = (i) => new THREE.Vector3(v[3 * i] * U, v[3 * i + 1] * U, v[3 * i + 2] * U);
+  const tri = new THREE.Triangle();
+  for (let k = 0; k < f.length; k += 3) {
+    tri.set(P(f[k]), P(f[k + 1]), P(f[k + 2]));
+    TRI_NORMALS.push(tri.getNormal(new THREE.Vector3()));
+    TRI_CENTRES.push(tri.clone());
+  }
+}
+function surfaceNormalO(p_O) {
+  let best = Infinity, n = null;
+  const q = new THREE.Vector3();
+  TRI_CENTRES.forEach((t, k) => {
+    t.closestPointToPoint(p_O, q);
+    const d = q.distanceToSquared(p_O);
+    if (d < best) { best = d; n = TRI_NORMALS[k]; }
+  });
+  return n;
+}
+
+// ---- state of the page --------------------------------------------------------------------------
+const state = { trial: -1, phase: 'closed', sample: -1, source: null, playing: false };
+function trialStates(i) {  // trials.json's states, else the states of the trial's snapshots
+  const t = TRIALS[i];
+  if (t && t.states && (t.states.closed || t.states.disturbed)) return { states: t.states, source: 'trials.json states' };
+  const s = D.snapshot_states.find((x) => x.index === (t ? t.index : i));
+  if (s && (s.closed || s.disturbed)) return { states: s, source: 'trial snapshots' };
+  return { states: null, source: null };
+}
+function timelineOf(i) {
+  const t = TRIALS[i];
+  return t && t.timeline && Array.isArray(t.timeline.samples) && t.timeline.samples.length ? t.timeline : null;
+}
+function outcomeColour(i) { return new THREE.Color(OUTCOME_COLOURS[TRIALS[i].outcome] || '#999999'); }
+
+function showHand(X_WH, joints, colour) {
+  const X = linkPoses(X_WH, joints);
+  linkGroups.forEach((g, k) => {
+    g.visible = !!X[k];
+    if (X[k]) g.matrix.copy(X[k]);
+    g.matrixWorldNeedsUpdate = true;
+  });
+  handMaterial.color.copy(colour).lerp(srgb(0.75, 0.77, 0.8), 0.35);
+  handRoot.visible = true;
+}
+function clearContacts() {
+  for (const c of [...contactGroup.children]) {
+    contactGroup.remove(c);
+    c.traverse((o) => { if (o.geometry) o.geometry.dispose(); });
+  }
+}
+function showContacts(st, X_WO) {
+  clearContacts();
+  if (!st.contacts) return;
+  const X_OW = X_WO.clone().invert();
+  const R_WO = new THREE.Matrix3().setFromMatrix4(X_WO);
+  for (const c of st.contacts) {
+    const p = new THREE.Vector3(...c.p_W);
+    const who = c.link ? "hand link '" + c.link + "'" : c.body;
+    const s = new THREE.Mesh(new THREE.SphereGeometry(0.0025, 10, 8), new THREE.MeshBasicMaterial({ color: C.contact }));
+    s.position.copy(p);
+    s.userData.label = 'contact with ' + who + ': ' + c.normal_force_n.toFixed(2) + ' N';
+    contactGroup.add(s);
+    // the force's line: trials.json's n_W (into the object) when recorded, else the object's surface
+    // normal nearest the point (a normal force pushes into the surface)
+    let into = null;
+    if (Array.isArray(c.n_W)) into = new THREE.Vector3(...c.n_W).normalize();
+    else {
+      const n_O = surfaceNormalO(p.clone().applyMatrix4(X_OW));
+      if (n_O) into = n_O.clone().applyMatrix3(R_WO).normalize().negate();
+    }
+    if (into && c.normal_force_n > 0) {
+      const len = Math.min(0.08, Math.max(0.006, 0.004 * c.normal_force_n));
+      contactGroup.add(arrow(p.clone().addScaledVector(into, -len), p, C.force, 0.0009,
+        'contact force on the object from ' + who + ': ' + c.normal_force_n.toFixed(2) + ' N'));
+    }
+  }
+}
+
+function applyState(st, i) {
+  const X_WO = poseMatrix(st.X_WO);
+  trialObject.matrix.copy(X_WO);
+  trialObject.matrixWorldNeedsUpdate = true;
+  trialObject.visible = true;
+  trialObject.userData.label = "target '" + D.part + "' in trial " + TRIALS[i].index + ' (' + state.phase + ', t ' +
+    st.t_s.toFixed(3) + ' s)';
+  if (staticTarget) staticTarget.visible = false;
+  showHand(poseMatrix(st.X_WH), st.joints || {}, outcomeColour(i));
+  showContacts(st, X_WO);
+}
+function applySample(i, k) {
+  const tl = timelineOf(i);
+  const s = tl.samples[k];
+  const joints = {};
+  tl.joint_names.forEach((name, j) => { joints[name] = s[15 + j]; });
+  const X_WO = poseFromSample(s, 1);
+  trialObject.matrix.copy(X_WO);
+  trialObject.matrixWorldNeedsUpdate = true;
+  trialObject.visible = true;
+  const phase = tl.phases[s[15 + tl.joint_names.length]] ?? '?';
+  trialObject.userData.label = "target '" + D.part + "' in trial " + TRIALS[i].index + ' (' + phase + ', t ' + s[0].toFixed(3) + ' s)';
+  if (staticTarget) staticTarget.visible = false;
+  showHand(poseFromSample(s, 8), joints, outcomeColour(i));
+  clearContacts();
+  document.getElementById('timeline-label').textContent = 't ' + s[0].toFixed(3) + ' s, ' + phase;
+}
+function hideTrial() {
+  handRoot.visible = false;
+  trialObject.visible = false;
+  clearContacts();
+  if (staticTarget) staticTarget.visible = true;
+}
+
+function showTrial(i, phase) {
+  if (phase) state.phase = phase;
+  state.trial = i;
+  state.sample = -1;
+  stop();
+  document.querySelectorAll('#trials tbody tr').forEach((tr) => tr.classList.toggle('selected', Number(tr.dataset.trial) === i));
+  document.getElementById('shown-trial').textContent = i >= 0 ? '#' + TRIALS[i].index + ' ' + TRIALS[i].outcome : '\u2013';
+  const { states, source } = i >= 0 ? trialStates(i) : { states: null, source: null };
+  state.source = source;
+  const st = states ? states[state.phase] : null;
+  if (st) applyState(st, i);
+  else hideTrial();
+  document.querySelectorAll('input[name=phase]').forEach((r) => {
+    r.checked = r.value === state.phase;
+    r.disabled = !(states && states[r.value]);
+  });
+  const tl = i >= 0 ? timelineOf(i) : null;
+  document.getElementById('timeline-box').hidden = !tl;
+  document.getElementById('no-timeline').hidden = !!tl || i < 0;
+  if (tl) {
+    const slider = document.getElementById('timeline');
+    slider.max = String(tl.samples.length - 1);
+    let k = 0;  // the sample nearest the shown state's time
+    if (st) tl.samples.forEach((s, j) => { if (Math.abs(s[0] - st.t_s) < Math.abs(tl.samples[k][0] - st.t_s)) k = j; });
+    slider.value = String(k);
+    document.getElementById('timeline-label').textContent = 't ' + tl.samples[k][0].toFixed(3) + ' s';
+  }
+  detail(i, st, source);
+  render();
+}
+function showSample(k) {
+  if (state.trial < 0 || !timelineOf(state.trial)) return;
+  state.sample = k;
+  document.getElementById('timeline').value = String(k);
+  applySample(state.trial, k);
+  render();
+}
+
+// the timeline's play: the recorded samples at their own pace (dt_s per sample)
+let playTimer = null;
+function stop() {
+  if (playTimer) clearInterval(playTimer);
+  playTimer = null;
+  state.playing = false;
+  document.getElementById('play').textContent = '\u25b6 play';
+}
+function play() {
+  const tl = timelineOf(state.trial);
+  if (!tl) return;
+  if (state.playing) { stop(); return; }
+  state.playing = true;
+  document.getElementById('play').textContent = '\u23f8 pause';
+  let k = Number(document.getElementById('timeline').value);
+  if (k >= tl.samples.length - 1) k = 0;
+  const stride = Math.max(1, Math.round(0.033 / (tl.dt_s || 0.01)));
+  playTimer = setInterval(() => {
+    showSample(k);
+    k += stride;
+    if (k >= tl.samples.length) { showSample(tl.samples.length - 1); stop(); }
+  }, 33);
+}
+
+// ---- table, details, legend, layers ---------------------------------------------------------------
+const fmt = (v, d) => (typeof v === 'number' && isFinite(v) ? v.toFixed(d) : '\u2013');
+const robust = TRIALS.some((t) => t.robustness && typeof t.robustness === 'object');
+function buildTable() {
+  const head = ['#', 'outcome', 'width_mm', 'grasp', 'angle_rad', 'slip_mm', 'slip_deg', 'min_force_N']
+    .concat(robust ? ['robust'] : []).concat(['phase']);
+  document.querySelector('#trials thead').innerHTML = '<tr>' + head.map((h) => '<th>' + h + '</th>').join('') + '</tr>';
+  const body = document.querySelector('#trials tbody');
+  if (!TRIALS.length) {
+    body.innerHTML = '<tr><td colspan="' + head.length + '" style="text-align:left">no trials (verdict ' +
+      D.info.verdict + ')</td></tr>';
+    return;
+  }
+  TRIALS.forEach((t, i) => {
+    const tr = document.createElement('tr');
+    tr.dataset.trial = String(i);
+    const slipM = Math.max(t.max_slip_m, t.max_slip_from_close_m), slipR = Math.max(t.max_slip_rad, t.max_slip_from_close_rad);
+    const cells = [t.index, '<span style="background:' + (OUTCOME_COLOURS[t.outcome] || '#999') + '"></span>' + t.outcome,
+      fmt(t.grasp.width_m * 1000, 1), t.grasp_type, fmt(t.grasp.angle_rad, 4), fmt(slipM * 1000, 2), fmt(slipR * 180 / Math.PI, 2),
+      fmt(t.min_normal_force_n, 2)].concat(robust ? [t.robustness ? fmt(t.robustness.fraction, 2) : '\u2013'] : [])
+      .concat([t.failed_phase || '-']);
+    tr.innerHTML = cells.map((c, k) => '<td' + (k === 1 ? ' class="outcome"' : '') + '>' + c + '</td>').join('');
+    tr.addEventListener('click', () => showTrial(i));
+    body.appendChild(tr);
+  });
+}
+function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c])); }
+function detail(i, st, source) {
+  const el = document.getElementById('trial-detail');
+  if (i < 0) { el.innerHTML = ''; return; }
+  const t = TRIALS[i];
+  const rows = [['trial', '#' + t.index + ' (' + t.grasp_type + ')'], ['outcome', t.outcome + (t.failed_phase ? ' in ' + t.failed_phase : '')],
+    ['detail', t.detail || '\u2013'],
+    ['shown', st ? (state.phase === 'closed' ? 'end of close' : 'after disturbance') + ', t ' + st.t_s.toFixed(3) + ' s (' + source + ')'
+      : 'no ' + state.phase + ' state recorded'],
+    ['contacts', st && st.contacts ? String(st.contacts.length) + ' points, ' +
+      st.contacts.reduce((a, c) => a + c.normal_force_n, 0).toFixed(2) + ' N in all' : '\u2013'],
+    ['finger forces', Object.entries(t.finger_forces_n || {}).map(([k, v]) => k + ' ' + fmt(v, 2)).join(', ') || '\u2013']];
+  el.innerHTML = '<table>' + rows.map(([k, v]) => '<tr><td>' + k + '</td><td>' + esc(v) + '</td></tr>').join('') + '</table>';
+}
+function buildLegend() {
+  const entries = [[rgb(D.scene_meshes[D.target_index].rgb), "target '" + D.part + "'"]];
+  if (D.scene_meshes.some((m) => m.kind === 'object')) entries.push([rgb(D.scene_meshes.find((m) => m.kind === 'object').rgb), 'other objects']);
+  if (D.scene_meshes.some((m) => m.kind === 'obstacle')) entries.push([rgb(D.scene_meshes.find((m) => m.kind === 'obstacle').rgb), 'obstacles']);
+  entries.push([C.sensor, 'work sensor, arrow: view axis'], [C.model, 'model cloud'], [C.view, 'partial view'],
+    [C.aligned, 'aligned model'], [C.thumb, 'thumb point'], [C.finger, 'finger point'], [C.arrow, 'force direction (pair)'],
+    [C.object, 'object in the trial'], [C.contact, 'contact point'], [C.force, 'contact normal force']);
+  for (const [k, v] of Object.entries(OUTCOME_COLOURS)) entries.push([new THREE.Color(v), 'hand: ' + k]);
+  for (const m of materialsByColour.keys()) {
+    const l = HAND.links.flatMap((x) => x.visuals).find((v) => v.rgb && v.rgb.join(',') === m);
+    entries.push([materialsByColour.get(m).color, 'hand ' + (l && l.material ? l.material : 'material')]);
+  }
+  document.getElementById('legend').innerHTML = entries.map(([c, t]) =>
+    '<span><span class="sw" style="background:' + css(c) + '"></span>' + esc(t) + '</span>').join('');
+}
+function buildLayers() {
+  const el = document.getElementById('layers');
+  for (const [key, l] of Object.entries(layers)) {
+    const lab = document.createElement('label');
+    lab.innerHTML = '<input type="checkbox" data-layer="' + key + '"' + (l.group.visible ? ' checked' : '') + '> ' + l.label;
+    lab.querySelector('input').addEventListener('change', (e) => { l.group.visible = e.target.checked; render(); });
+    el.appendChild(lab);
+  }
+}
+
+// ---- camera, picking, rendering ---------------------------------------------------------------------
+function frame() {  // the target and the hand around it, looked at from where scene.png looks (docs/outputs.md)
+  const b = new THREE.Box3().setFromObject(staticTarget || trialObject);
+  const centre = b.getCenter(new THREE.Vector3());
+  const radius = Math.max(0.05, 1.4 * b.getSize(new THREE.Vector3()).length());
+  const dir = new THREE.Vector3(0.55, 0.9, -0.5).normalize();
+  const dist = radius / Math.sin((camera.fov * Math.PI) / 360) * 1.05;
+  camera.position.copy(centre).addScaledVector(dir, -dist);
+  controls.target.copy(centre);
+  camera.near = dist / 200;
+  camera.far = dist * 20;
+  camera.updateProjectionMatrix();
+  controls.update();
+}
+function resize() {
+  const w = Math.max(1, box.clientWidth), h = Math.max(1, box.clientHeight);
+  renderer.setSize(w, h, false);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+  render();
+}
+function render() { renderer.render(scene, camera); }
+
+const raycaster = new THREE.Raycaster();
+raycaster.params.Points.threshold = 0.003;
+const tooltip = document.getElementById('tooltip');
+function labelOf(o) {
+  for (; o; o = o.parent) if (o.userData && o.userData.label) return o.userData.label;
+  return null;
+}
+function visibleChain(o) {
+  for (; o; o = o.parent) if (!o.visible) return false;
+  return true;
+}
+function pick(clientX, clientY) {
+  const r = renderer.domElement.getBoundingClientRect();
+  const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+  raycaster.setFromCamera(ndc, camera);
+  const hit = raycaster.intersectObjects(scene.children, true).find((h) => visibleChain(h.object) && labelOf(h.object));
+  return hit ? { label: labelOf(hit.object), point: hit.point } : null;
+}
+let downAt = null;
+renderer.domElement.addEventListener('pointerdown', (e) => { downAt = [e.clientX, e.clientY]; });
+renderer.domElement.addEventListener('pointerup', (e) => {
+  if (!downAt || Math.hypot(e.clientX - downAt[0], e.clientY - downAt[1]) > 4) return;  // a drag orbits
+  const hit = pick(e.clientX, e.clientY);
+  const r = box.getBoundingClientRect();
+  tooltip.hidden = !hit;
+  if (hit) {
+    const p = hit.point;
+    tooltip.textContent = hit.label + '  @ (' + p.x.toFixed(3) + ', ' + p.y.toFixed(3) + ', ' + p.z.toFixed(3) + ') m';
+    tooltip.style.left = e.clientX - r.left + 12 + 'px';
+    tooltip.style.top = e.clientY - r.top + 12 + 'px';
+  }
+  window.__report.picked = hit ? hit.label : null;
+});
+controls.addEventListener('change', () => { tooltip.hidden = true; render(); });
+window.addEventListener('resize', resize);
+
+// ---- start ----------------------------------------------------------------------------------------
+const held = TRIALS.filter((t) => t.outcome === 'held').length;
+document.getElementById('summary').textContent = 'scene ' + D.scene_file + ', part ' + D.part + ', seed ' + D.info.seed +
+  ' \u2014 verdict ' + D.info.verdict + (D.info.best_trial != null ? ' (grasp #' + D.info.best_trial + ')' : '') + ' \u2014 ' +
+  TRIALS.length + ' trials, ' + held + ' held' + (TRIALS_DOC && TRIALS_DOC.scene_hash ? ' \u2014 scene hash ' + TRIALS_DOC.scene_hash : '');
+document.getElementById('cap').textContent = String(D.cloud_cap);
+document.querySelectorAll('input[name=phase]').forEach((r) => r.addEventListener('change', () => showTrial(state.trial, r.value)));
+document.getElementById('timeline').addEventListener('input', (e) => { stop(); showSample(Number(e.target.value)); });
+document.getElementById('play').addEventListener('click', play);
+buildTable();
+buildLegend();
+buildLayers();
+frame();
+resize();
+const first = TRIALS.length ? Math.max(0, TRIALS.findIndex((t) => t.index === D.info.best_trial)) : -1;
+showTrial(first, 'closed');
+document.getElementById('status').hidden = true;
+
+// for tests and benchmarks (tests/browser/): the shown state, pixels, screen positions
+function readPixels(x, y, w, h) {  // CSS pixels from the canvas's top left; RGB rows from the top
+  render();
+  const gl = renderer.getContext();
+  const H = renderer.domElement.height;
+  const out = new Uint8Array(4 * w * h);
+  gl.readPixels(x, H - y - h, w, h, gl.RGBA, gl.UNSIGNED_BYTE, out);
+  const rows = [];
+  for (let r = h - 1; r >= 0; --r) for (let c = 0; c < w; ++c) rows.push(out[4 * (r * w + c)], out[4 * (r * w + c) + 1], out[4 * (r * w + c) + 2]);
+  return rows;
+}
+window.__report = {
+  data: D, trials: TRIALS_DOC, state, showTrial, showSample, render, readPixels, picked: null,
+  linkPoses: (X_WH, joints) => linkPoses(poseMatrix(X_WH), joints).map((m) => (m ? m.elements.slice() : null)),
+  size: () => [renderer.domElement.width, renderer.domElement.height],
+  screenOf: (p) => {  // a point of W in canvas pixels from the top left
+    const v = new THREE.Vector3(p[0], p[1], p[2]).project(camera);
+    return [(v.x + 1) / 2 * renderer.domElement.width, (1 - v.y) / 2 * renderer.domElement.height];
+  },
+  objectCentre: () => {  // the shown object's centre in W
+    const o = trialObject.visible ? trialObject : staticTarget;
+    const b = new THREE.Box3().setFromObject(o);
+    return b.getCenter(new THREE.Vector3()).toArray();
+  },
+  objectColour: () => css(C.object),
+  hash: () => {  // a checksum of the whole canvas
+    const [w, h] = [renderer.domElement.width, renderer.domElement.height];
+    const px = readPixels(0, 0, w, h);
+    let a = 1, b = 0;
+    for (let k = 0; k < px.length; ++k) { a = (a + px[k]) % 65521; b = (b + a) % 65521; }
+    return b * 65536 + a;
+  },
+};
+window.__report.firstFrameMs = performance.now();
+window.__report.ready = true;
