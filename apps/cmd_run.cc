@@ -109,6 +109,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   sub->add_flag("--no-report-page", o->no_report_page,
                 "Do not write report.html, the interactive page of the run (docs/report.md)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
+  sub->add_option("--timeline-dt", o->run.timeline_dt_s,
+                  "Interval of trials.json's timeline (object and palm poses, joints, phase), s of simulated time; "
+                  "0: no timeline (docs/physics.md, \"Timeline\")")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   o->run.out_dir = "graspsim_out";

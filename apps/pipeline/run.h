@@ -44,6 +44,7 @@ struct RunOptions {
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
   std::string cache_dir;     ///< content cache: convex decompositions, the model's alignment features ("": none)
+  double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;  ///< trials.json's timeline interval, s (0: none)
   /// Writes the run's page into the folder (out_dir, what there is to draw, {scene, seed, verdict,
   /// best_trial}) and returns its file name; called after the pictures, before report.json, which lists
   /// it as outputs.report_html. Empty: no page. `graspsim run` sets WriteReportPage (report_html.h).
