@@ -154,8 +154,8 @@ function layer(key, label, on) {
 }
 const sceneLayer = layer('scene', 'scene', true);
 const modelLayer = layer('model', 'model cloud (true pose)', false);
-const viewLayer = layer('view', 'partial view', true);
-const alignedLayer = layer('aligned', 'aligned model', true);
+const viewLayer = layer('view', 'partial view', false);
+const alignedLayer = layer('aligned', 'aligned model', false);
 const graspLayer = layer('grasps', 'grasp pairs', true);
 const trialLayer = layer('trial', 'trial: hand, contacts', true);
 
@@ -486,11 +486,11 @@ function buildLayers() {
 }
 
 // ---- camera, picking, rendering ---------------------------------------------------------------------
-function frame() {  // the target and the hand around it, looked at from where scene.png looks (docs/outputs.md)
+function frame() {  // the target and the hand around it, looked at as hand_closed.png looks (else as scene.png)
   const b = new THREE.Box3().setFromObject(staticTarget || trialObject);
   const centre = b.getCenter(new THREE.Vector3());
   const radius = Math.max(0.05, 1.4 * b.getSize(new THREE.Vector3()).length());
-  const dir = new THREE.Vector3(0.55, 0.9, -0.5).normalize();
+  const dir = (D.view_dir_W ? new THREE.Vector3(...D.view_dir_W) : new THREE.Vector3(0.55, 0.9, -0.5)).normalize();
   const dist = radius / Math.sin((camera.fov * Math.PI) / 360) * 1.05;
   camera.position.copy(centre).addScaledVector(dir, -dist);
   controls.target.copy(centre);

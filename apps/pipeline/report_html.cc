@@ -317,6 +317,21 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
                         {"closed", StateJson(r.after_close, urdf)},
                         {"disturbed", StateJson(r.after_disturb, urdf)}});
   d["snapshot_states"] = states;
+  // the first view: from where hand_closed.png looks at the shown trial (the best held, else the first)
+  d["view_dir_W"] = nullptr;
+  if (in.simulate && !in.simulate->trials.empty()) {
+    const sim::TrialResult* shown = &in.simulate->trials.front();
+    for (const auto& r : in.simulate->trials)
+      if (r.index == in.simulate->best_held) shown = &r;
+    const Eigen::Vector3d approach_W = shown->X_WH_grasp.linear() * world.hand().X_GH().inverse().linear().col(2);
+    const Eigen::Vector3d side_W = scene.target().X_WO.linear() * (shown->grasp_O.t - shown->grasp_O.p).normalized();
+    Eigen::Vector3d v = side_W.cross(approach_W) + 0.5 * approach_W - 0.3 * Eigen::Vector3d::UnitZ();
+    if (v.norm() > 1e-9) {
+      v.normalize();
+      if (std::abs(v.z()) > 0.95) v = (v + 0.5 * Eigen::Vector3d::UnitX()).normalized();
+      d["view_dir_W"] = Vec(v);
+    }
+  }
   return d;
 }
 

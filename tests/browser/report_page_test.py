@@ -157,6 +157,14 @@ def case_default(a):
     check(report["outputs"].get("report_html") == "report.html", "report.json lists outputs.report_html")
     trials_doc, data = check_embedded_trials(out)
     trials = trials_doc["trials"]
+    # the page's own states (from the trials' snapshots) against the states trials.json records
+    diffs = [abs(s[ph]["joints"].get(k, float("inf")) - v)
+             for s, t in zip(data["snapshot_states"], trials) if t.get("states")
+             for ph in ("closed", "disturbed") if s.get(ph) and t["states"].get(ph)
+             for k, v in t["states"][ph]["joints"].items()]
+    if diffs:
+        check(max(diffs) < 1e-9, "the snapshots' joint positions equal trials.json's states (%d values, largest "
+              "difference %.3g rad)" % (len(diffs), max(diffs)))
     size = os.path.getsize(os.path.join(out, "report.html"))
     print("info report.html %d bytes, %d trials" % (size, len(trials)))
     check(size < 5 * 1024 * 1024, "report.html is below 5 MB (%d bytes)" % size)
@@ -251,7 +259,8 @@ def case_none_held(a):
     strict = os.path.join(a.work, "strict_station.yaml")
     with open(strict, "w") as f:
         f.write(text)
-    cases = [("none_held", [strict, "--top", "3"], "none_held"),
+    # (no timeline recorded: the page must say so)
+    cases = [("none_held", [strict, "--top", "3", "--timeline-dt", "0"], "none_held"),
              ("no_trials", [os.path.join(a.source, "scenes", "too_large_sphere.yaml")], "not_graspable")]
     with webdriver.Browser(CHROMIUM, CHROMEDRIVER) as b:
         for name, args, verdict in cases:
@@ -268,7 +277,14 @@ def case_none_held(a):
                 continue
             rows = b.js("return document.querySelectorAll('#trials tbody tr[data-trial]').length")
             check(rows == (len(trials_doc["trials"]) if trials_doc else 0), "%s: one row per trial (%d)" % (name, rows))
-            if not trials_doc:
+            if trials_doc:
+                check(not any(t.get("timeline") for t in trials_doc["trials"]), "%s: no timeline in trials.json" % name)
+                hidden = b.js("return [document.getElementById('timeline-box').hidden, "
+                              "document.getElementById('no-timeline').hidden, "
+                              "document.getElementById('no-timeline').textContent]")
+                check(hidden == [True, False, "no timeline recorded"],
+                      "%s: the slider is hidden and the page says 'no timeline recorded' (%s)" % (name, hidden))
+            else:
                 check("no trials" in b.js("return document.querySelector('#trials tbody').textContent"),
                       "%s: the table says there are no trials" % name)
             n, total, c = object_pixels(b)
