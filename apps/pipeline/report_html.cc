@@ -36,9 +36,7 @@ long Q(double v_m) { return std::lround(v_m / kUnitM); }
 
 double Round(double v, double step) { return std::round(v / step) * step; }
 
-nlohmann::json Rgb(const Eigen::Vector3f& c) {
-  return {Round(c.x(), 1e-3), Round(c.y(), 1e-3), Round(c.z(), 1e-3)};
-}
+nlohmann::json Rgb(const Eigen::Vector3f& c) { return {Round(c.x(), 1e-3), Round(c.y(), 1e-3), Round(c.z(), 1e-3)}; }
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -146,9 +144,8 @@ nlohmann::json HandJson(const sim::UrdfModel& u) {
                         {"axis", Vec(jt.axis_C)}};
     if (jt.has_limits) j["limit"] = {{"lower", jt.lower}, {"upper", jt.upper}};
     if (jt.mimic_joint >= 0)
-      j["mimic"] = {{"joint", u.joints[jt.mimic_joint].name},
-                    {"multiplier", jt.mimic_multiplier},
-                    {"offset", jt.mimic_offset}};
+      j["mimic"] = {
+          {"joint", u.joints[jt.mimic_joint].name}, {"multiplier", jt.mimic_multiplier}, {"offset", jt.mimic_offset}};
     joints.push_back(j);
   }
   return {{"name", u.name},
@@ -287,7 +284,7 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
   d["X_WS"] = PoseToJson(scene.work.X_WS);
   d["model_O"] = in.model_O ? CloudJson(*in.model_O) : nlohmann::json(nullptr);
   d["view_S"] = in.view_S && !in.view_S->empty() ? CloudJson(*in.view_S) : nlohmann::json(nullptr);
-  d["X_WO_estimated"] = in.plan && in.plan->X_WO_estimated ? PoseToJson(*in.plan->X_WO_estimated)
+  d["X_WO_estimated"] = in.plan && in.plan->X_WO_estimated     ? PoseToJson(*in.plan->X_WO_estimated)
                         : in.align && in.align->X_WO_estimated ? PoseToJson(*in.align->X_WO_estimated)
                                                                : nlohmann::json(nullptr);
   // the grasp pairs in W, as grasps.png draws them

@@ -60,9 +60,9 @@ bool ProcessExists(long pid) {
 
 const std::vector<std::string>& RunOutputFiles() {
   static const std::vector<std::string> files = {
-      "model.pcd",   "scene_view.pcd", "view.pcd",   "alignment.json",  "grasps.json",        "trials.json",
-      "report.json", "alignment.png",  "grasps.png", "hand_closed.png", "hand_disturbed.png", "scene.png",
-      "report.html"};
+      "model.pcd",          "scene_view.pcd", "view.pcd",      "alignment.json", "grasps.json",
+      "trials.json",        "report.json",    "alignment.png", "grasps.png",     "hand_closed.png",
+      "hand_disturbed.png", "scene.png",      "report.html"};
   return files;
 }
 
@@ -497,11 +497,12 @@ RunSummary Run(const RunOptions& o, Diagnostics& diagnostics, const TableSink& o
   const bool held = verdict == Verdict::kHeld;
   if (o.report_page) {  // the interactive page (docs/report.md), from what the pictures draw
     si.simulate = sim ? &*sim : nullptr;
-    outputs["report_html"] = o.report_page(o.out_dir, si,
-                                           {{"scene", scene.path},
-                                            {"seed", o.seed},
-                                            {"verdict", VerdictName(verdict)},
-                                            {"best_trial", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)}});
+    outputs["report_html"] =
+        o.report_page(o.out_dir, si,
+                      {{"scene", scene.path},
+                       {"seed", o.seed},
+                       {"verdict", VerdictName(verdict)},
+                       {"best_trial", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)}});
   }
   RunSummary out;
   out.verdict = verdict;

@@ -292,9 +292,9 @@ struct Folder {
 
 Folder CheckFolder(const std::string& dir, const std::string& context) {
   static const std::set<std::string> kRunFiles = {
-      "model.pcd",   "scene_view.pcd", "view.pcd",   "alignment.json",  "grasps.json",        "trials.json",
-      "report.json", "alignment.png",  "grasps.png", "hand_closed.png", "hand_disturbed.png", "scene.png",
-      "report.html"};
+      "model.pcd",          "scene_view.pcd", "view.pcd",      "alignment.json", "grasps.json",
+      "trials.json",        "report.json",    "alignment.png", "grasps.png",     "hand_closed.png",
+      "hand_disturbed.png", "scene.png",      "report.html"};
   Folder f;
   for (const auto& name : Entries(dir)) {
     const std::string path = dir + "/" + name;
