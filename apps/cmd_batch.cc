@@ -6,6 +6,7 @@
 #include "apps/cli.h"
 #include "base/error.h"
 #include "pipeline/batch.h"
+#include "pipeline/report_html.h"
 
 namespace graspsim::app {
 
@@ -37,9 +38,11 @@ void RegisterBatch(CLI::App& app, int& exit_code) {
       "files). Then DIR/results.csv (one row per trial; an item without trials has one row with its\n"
       "verdict or error; RFC 4180 quoting, header row), DIR/summary.json (per part and overall: held\n"
       "rate with its Wilson 95% interval, outcome counts, verdicts, alignment success, times) and\n"
-      "DIR/batch.json. Items run in parallel on --threads (default all cores); the files do not depend\n"
-      "on it. Rerunning the same command skips the items already complete (done.json with the hash of\n"
-      "the item's inputs: settings, part, mesh and template contents, pose, seed) and redoes the rest.\n"
+      "DIR/batch.json, and DIR/index.html (a row per item: part, pose, seed, held trials, verdict, a link\n"
+      "to the item's report.html, which `run` items write; docs/report.md). Items run in parallel on\n"
+      "--threads (default all cores); the files do not depend on it. Rerunning the same command skips\n"
+      "the items already complete (done.json with the hash of the item's inputs: settings, part, mesh\n"
+      "and template contents, pose, seed) and redoes the rest.\n"
       "A failing item (a bad mesh: its stage's bad-input error) is recorded and the others go on.\n"
       "--shard I/N runs the items whose index mod N is I; `graspsim merge` joins the N folders.\n"
       "Wall times are only in the columns/keys named wall_seconds*; --no-wall-time leaves them empty.\n"
@@ -64,6 +67,8 @@ void RegisterBatch(CLI::App& app, int& exit_code) {
     bo.threads = threads;
     bo.wall_time = !o->no_wall_time;
     bo.cache_dir = o->cache.Resolve();
+    bo.report_page = pipeline::WriteReportPage;  // run items: report.html; DIR/index.html links every item
+    bo.index_page = pipeline::BatchIndexHtml;
     const pipeline::BatchOutcome r = pipeline::RunBatch(manifest, bo, diag);
     if (!o->common.quiet)
       std::fprintf(stderr, "batch: %d items (%d skipped, %d failed, %d negative), %d trials, %d held; %s/results.csv\n",
