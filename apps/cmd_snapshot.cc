@@ -106,7 +106,8 @@ nlohmann::json CameraJson(const sim::Camera& c) {
 // colours of the trial pictures: those of run's hand pictures, the station in a warm grey that is not
 // the hand's, the contacts in yellow
 const Eigen::Vector3f kTrialObject(0.85f, 0.55f, 0.15f), kTrialHand(0.75f, 0.77f, 0.8f),
-    kTrialBackground(0.12f, 0.13f, 0.16f), kTrialObstacle(0.56f, 0.5f, 0.44f), kContact(1.0f, 0.86f, 0.1f);
+    kTrialBackground(0.12f, 0.13f, 0.16f), kTrialObstacle(0.56f, 0.5f, 0.44f), kContact(1.0f, 0.86f, 0.1f),
+    kSensor(0.2f, 0.4f, 0.95f);  // the work sensor, as scene.png draws it
 
 // one state of one trial of a trials.json (trials[K].states.closed or .disturbed)
 struct TrialState {
@@ -214,13 +215,14 @@ void RunSnapshot(SnapshotOptions& o) {
   const bool trial_mode = !o.trials.empty();
   if (trial_mode && o.scene.empty())
     throw InputError(o.trials, "--trials needs --scene, the scene file the trials were run in");
-  if (!trial_mode && !o.scene.empty()) throw InputError(o.scene, "--scene needs --trials FILE and --trial K");
+  // the scene alone: --scene without --trials draws the station and its work sensor, as scene.png does
+  const bool scene_mode = !trial_mode && !o.scene.empty();
   if (!trial_mode && (o.trial_given || o.phase_given))
     throw InputError(o.trial_given ? "--trial" : "--phase", "needs --trials FILE and --scene S.yaml");
   if (trial_mode && !o.trial_given) throw InputError(o.trials, "--trials needs --trial K, the trial to draw");
   if (trial_mode && !o.hand.empty()) throw InputError("--hand", "give --hand or --trials, not both");
-  if (o.meshes.empty() && o.clouds.empty() && o.hand.empty() && !trial_mode)
-    throw InputError("snapshot", "nothing to draw: give --mesh, --cloud, --hand or --trials");
+  if (o.meshes.empty() && o.clouds.empty() && o.hand.empty() && !trial_mode && !scene_mode)
+    throw InputError("snapshot", "nothing to draw: give --mesh, --cloud, --hand, --scene or --trials");
   if (o.poses.size() > o.meshes.size()) throw InputError("--pose", "more poses than meshes");
   if (o.mesh_colors.size() > o.meshes.size()) throw InputError("--color", "more colours than meshes");
   if (o.cloud_colors.size() > o.clouds.size()) throw InputError("--cloud-color", "more colours than clouds");
@@ -229,10 +231,8 @@ void RunSnapshot(SnapshotOptions& o) {
   // a trial: its state read and checked before anything is drawn
   std::optional<sim::Scene> scene;
   std::optional<TrialState> trial;
-  if (trial_mode) {
-    scene = sim::LoadScene(o.scene);
-    trial = ReadTrialState(o, sim::LoadUrdf(scene->hand_urdf));
-  }
+  if (trial_mode || scene_mode) scene = sim::LoadScene(o.scene);
+  if (trial_mode) trial = ReadTrialState(o, sim::LoadUrdf(scene->hand_urdf));
 
   // the scene: meshes at their poses (X_WO), clouds in W
   sim::Renderer renderer(o.width, o.height);
@@ -360,6 +360,33 @@ void RunSnapshot(SnapshotOptions& o) {
                      {"hand_geometry", o.hand_geometry}});
   }
 
+  if (scene_mode) {
+    // the station as run's scene.png draws it before the trials: objects (the target orange),
+    // obstacles, the work sensor (a sphere, its arrow the view axis)
+    Diagnostics compile_diag(StderrSink(o.common.quiet));
+    const auto world_model = sim::WorldModel::Compile(*scene, &compile_diag, sim::CompileOptions{o.cache.Resolve()});
+    const sim::WorldModel& world = *world_model;
+    sim::SceneDrawOptions colours{};
+    const Eigen::Isometry3d& X_WS = world.scene().work.X_WS;
+    renderer.AddMesh(world.target().mesh_O, world.scene().target().X_WO, colours.target_rgb);
+    renderer.AddSphere(X_WS.translation(), 0.03, kSensor);
+    renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, kSensor);
+    // framed as scene.png is: the target, the sensor and what --mesh/--cloud/--hand added, the rest
+    // of the station behind them
+    frame_box = renderer.Bounds();
+    colours.target = false;
+    sim::AddSceneToRenderer(renderer, world, colours);
+    trial_view = Eigen::Vector3d(0.55, 0.9, -0.5);  // scene.png's direction
+    trial_title = "scene " + file_name(o.scene) + ", part " + world.scene().target().name + " \u2014 station and sensor";
+    legend.push_back({sim::ToRgb8(colours.target_rgb), "target (" + world.scene().target().name + ")"});
+    if (world.scene().objects.size() > 1) legend.push_back({sim::ToRgb8(colours.object_rgb), "other objects"});
+    if (!world.scene().obstacles.empty()) legend.push_back({sim::ToRgb8(colours.obstacle_rgb), "obstacles"});
+    legend.push_back({sim::ToRgb8(kSensor), "work sensor, arrow: view axis"});
+    items.push_back({{"scene", o.scene},
+                     {"X_WO_target", PoseToJson(world.scene().target().X_WO)},
+                     {"X_WS", PoseToJson(X_WS)}});
+  }
+
   // camera: an explicit optical-frame pose, a look-at, or framing the whole scene
   sim::Camera camera;
   if (!o.camera.empty() && !o.look_at.empty()) throw InputError("--camera", "give --camera or --look-at, not both");
@@ -387,8 +414,8 @@ void RunSnapshot(SnapshotOptions& o) {
     }
     camera.far_m = std::max(zmax * 1.05 + 0.01, 0.1);
     camera.near_m = std::max({1e-3, 0.9 * zmin, camera.far_m * 1e-5});
-  } else if (trial_mode) {
-    // object and hand framed as run's hand pictures frame them, the station behind them visible
+  } else if (trial_mode || scene_mode) {
+    // object and hand (or target and sensor) framed as run's pictures frame them, the station behind them visible
     Eigen::Vector3d d = trial_view;
     if (o.view_dir_given) {
       const auto v = ParseNumbers(o.view_dir, 3, "--view-dir");
@@ -460,7 +487,11 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
       "the recorded joints, the contact points and their normal forces (yellow arrows, 1 cm per N), with\n"
       "the title and trial line of run's hand pictures, framed as they are (--view-dir, --camera,\n"
       "--look-at override). A trials file written for other scene bytes (its scene_hash), a trial out of\n"
-      "range or without that state is refused (exit 2, nothing written).");
+      "range or without that state is refused (exit 2, nothing written).\n"
+      "--scene S.yaml alone draws the station as run's scene.png does before the trials: the objects\n"
+      "(the target orange), the obstacles and the work sensor (blue, its arrow the view axis), framed\n"
+      "on the target and the sensor as scene.png is (--view-dir, --camera, --look-at override);\n"
+      "--mesh, --cloud and --hand add to it (all in W).");
   sub->add_option("--mesh", o->meshes, "Mesh to draw (repeatable)");
   sub->add_option("--pose", o->poses, "Pose X_WO of the matching --mesh: x,y,z,roll,pitch,yaw (repeatable)");
   sub->add_option("--color", o->mesh_colors, "Colour r,g,b in [0,1] of the matching --mesh (repeatable)");
@@ -493,7 +524,7 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
                   "physics uses)")
       ->check(CLI::IsMember({"visual", "collision"}))
       ->capture_default_str();
-  sub->add_option("--scene", o->scene, "Scene file of --trials (YAML): the station, the object, the hand");
+  sub->add_option("--scene", o->scene, "Scene file (YAML): alone, its station and sensor; with --trials, the scene they ran in");
   sub->add_option("--trials", o->trials,
                   "trials.json of `simulate` or `run` in --scene: draw its --trial K at a recorded state");
   sub->add_option("--trial", o->trial, "The trial of --trials to draw (its index, 0..)")

@@ -216,5 +216,39 @@ TEST(SnapshotTrial, BadInputIsOneLineNamingTheFileAndNothingIsWritten) {
   expect_refused(scene + " --trials " + tmp.file("pose.json") + " --trial 0", tmp.file("pose.json"), "4x4");
 }
 
+// --scene alone: the station and its work sensor, where the scene file puts them
+bool IsSensor(const uint8_t* p) {  // the sensor's blue (0.2, 0.4, 0.95)
+  if (p[2] < 60) return false;
+  const double r = double(p[0]) / p[2], g = double(p[1]) / p[2];
+  return r < 0.35 && g > 0.3 && g < 0.55;
+}
+
+TEST(SnapshotScene, TheStationAndItsSensorAreWhereTheSceneFileSaysTheyAre) {
+  TempDir tmp;
+  const std::string scene = SourcePath("scenes/space_station.yaml");
+  const auto r = RunGraspsim("snapshot --scene '" + scene + "' --out " + tmp.file("s.png") +
+                             " --width 640 --height 480 --quiet --no-labels");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json out = nlohmann::json::parse(r.out);
+  ASSERT_EQ(out["items"].size(), 1u);
+  const Eigen::Isometry3d X_WS = PoseFromJson(out["items"][0]["X_WS"], "X_WS");
+  const Eigen::Isometry3d X_WO = PoseFromJson(out["items"][0]["X_WO_target"], "X_WO_target");
+  const sim::Camera cam = CameraOf(out);
+  const sim::Image img = sim::LoadPng(tmp.file("s.png"));
+  // the sensor's sphere (3 cm) at X_WS, the target orange in the picture, near its projected origin
+  EXPECT_GT(ShareAt(img, cam, X_WS.translation(), IsSensor), 0.8);
+  EXPECT_GT(Count(img, IsObject), 100u);
+  const Eigen::Vector2d uv = sim::ProjectToPixel(cam, X_WO.translation());
+  size_t near = 0;
+  for (int v = 0; v < img.height; ++v)
+    for (int u = 0; u < img.width; ++u)
+      if (IsObject(img.at(u, v)) && (Eigen::Vector2d(u, v) - uv).norm() < 100) ++near;
+  EXPECT_GT(near, 0.8 * Count(img, IsObject));
+  // --scene with --trial but no --trials is refused
+  const auto bad = RunGraspsim("snapshot --scene '" + scene + "' --trial 0 --out " + tmp.file("x.png"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp.file("x.png")));
+}
+
 }  // namespace
 }  // namespace graspsim
