@@ -2,12 +2,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "planner/metrics.h"
+
 namespace graspsim::pipeline {
 
 ExtractResult Extract(const PointCloud& scene_view_S, const PointCloud& model_M, const ExtractParams& params) {
   ExtractResult r;
   SegmentParams seg = params.segment;
   seg.model_extent_m = CloudExtent(model_M);
+  seg.model_diameter_m = Diameter(model_M);
   r.segment = ExtractObjectView(scene_view_S, seg);
   r.found = r.segment.found && r.segment.object.size() >= params.min_object_points;
   r.seed = seg.seed;

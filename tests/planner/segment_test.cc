@@ -2,10 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
 #include <random>
 
 #include "base/pose.h"
+#include "planner/align_synth.h"
+#include "planner/metrics.h"
+#include "sim/depth_sensor.h"
 #include "sim/mesh.h"
+#include "sim/render.h"
 
 namespace graspsim {
 namespace {
@@ -62,6 +68,140 @@ TEST(Segment, NothingButAWallFindsNothing) {
   SegmentParams p;
   p.model_extent_m = 0.1;
   EXPECT_FALSE(ExtractObjectView(c, p).found);
+}
+
+// A depth view (Gaussian 1.5 mm) of `mesh` at X_SO, a wall 0.3 m behind it,
+// a handrail bar (r 16 mm, 0.4 m) under it and a 6 cm box beside it, both
+// touching it (1 mm overlap); labels: 0 part, 1 wall, 2 bar, 3 box
+sim::DepthView ClutterView(sim::Renderer& renderer, const sim::TriangleMesh& mesh, const Eigen::Isometry3d& X_SO,
+                           uint64_t seed) {
+  renderer.Clear();
+  const Eigen::Vector3f grey(0.7f, 0.7f, 0.7f);
+  renderer.AddMesh(mesh, X_SO, grey, 0);
+  Eigen::Vector3d low = X_SO * mesh.vertices[0], right = low;
+  double far_z = low.z();
+  for (const auto& v0 : mesh.vertices) {
+    const Eigen::Vector3d v = X_SO * v0;
+    if (v.y() > low.y()) low = v;
+    if (v.x() > right.x()) right = v;
+    far_z = std::max(far_z, v.z());
+  }
+  Eigen::Isometry3d X_wall = Eigen::Isometry3d::Identity();
+  X_wall.translation() = Eigen::Vector3d(0, 0, far_z + 0.3);
+  renderer.AddMesh(sim::MakeBox({4.0, 4.0, 0.04}), X_wall, grey, 1);
+  const double r = 0.016;
+  Eigen::Isometry3d X_bar = Eigen::Isometry3d::Identity();
+  X_bar.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  X_bar.translation() = Eigen::Vector3d(low.x(), low.y() + r - 0.001, low.z());
+  renderer.AddMesh(sim::MakeCylinder(r, 0.4, 32), X_bar, grey, 2);
+  Eigen::Isometry3d X_box = Eigen::Isometry3d::Identity();
+  X_box.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  X_box.translation() = Eigen::Vector3d(right.x() + 0.03 - 0.001, right.y(), right.z());
+  renderer.AddMesh(sim::MakeBox({0.06, 0.06, 0.06}), X_box, grey, 3);
+  sim::DepthSensorParams dp;
+  dp.noise_mm = 1.5;
+  return sim::CaptureDepthViewLabelled(renderer, Eigen::Isometry3d::Identity(), dp, seed);
+}
+
+struct Score {
+  double precision = 0.0, recall = 0.0;
+};
+
+Score Scored(const SegmentResult& r, const std::vector<int>& labels) {
+  size_t in_view = 0, kept = 0;
+  for (int l : labels) in_view += l == 0;
+  for (int i : r.indices) kept += labels.at(i) == 0;
+  return {r.indices.empty() ? 0.0 : double(kept) / double(r.indices.size()),
+          in_view == 0 ? 0.0 : double(kept) / double(in_view)};
+}
+
+SegmentParams ParamsFor(const PointCloud& model, uint64_t seed) {
+  SegmentParams p;
+  p.model_extent_m = CloudExtent(model);
+  p.model_diameter_m = Diameter(model);
+  p.seed = seed;
+  return p;
+}
+
+struct NamedShape {
+  std::string name;
+  sim::TriangleMesh mesh;
+};
+
+std::vector<NamedShape> ClutterShapes() {
+  std::vector<NamedShape> out;
+  out.push_back({"box", sim::MakeBox({0.12, 0.08, 0.05})});
+  out.push_back({"cylinder", sim::MakeCylinder(0.035, 0.14, 48)});
+  // a bumpy ellipsoid (smooth, organic)
+  sim::TriangleMesh blob = sim::MakeIcosphere(1.0, 4);
+  for (auto& v : blob.vertices) {
+    const Eigen::Vector3d u = v.normalized();
+    const double k = 1.0 + 0.12 * std::sin(3.0 * u.x() + 1.0) * std::sin(2.0 * u.y()) + 0.08 * std::cos(4.0 * u.z());
+    v = Eigen::Vector3d(0.075 * u.x(), 0.055 * u.y(), 0.045 * u.z()) * k;
+  }
+  out.push_back({"ellipsoid", blob});
+  return out;
+}
+
+// the part touching a handrail and a box: the extracted view is the part's
+// (high recall and precision against the rendered labels), for shapes of
+// different kinds (flat-faced, round, organic) and several poses; the
+// cluster test alone (split_touching false) keeps the wrong thing
+TEST(Segment, ThePartTouchingAHandrailAndABoxIsCutOutOfThem) {
+  sim::Renderer renderer(512, 424);
+  int good = 0, cases = 0, good_unsplit = 0;
+  double seconds = 0.0, seconds_unsplit = 0.0;
+  for (const auto& shape : ClutterShapes()) {
+    const PointCloud model = sim::SampleSurface(shape.mesh, 20000, 7);
+    std::mt19937_64 rng(11);
+    std::vector<double> precision, recall;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Isometry3d X_SO = RandomObjectPose(rng);
+      const sim::DepthView view = ClutterView(renderer, shape.mesh, X_SO, 100 + k);
+      SegmentParams p = ParamsFor(model, 3);
+      const auto t0 = std::chrono::steady_clock::now();
+      const SegmentResult r = ExtractObjectView(view.cloud, p);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const Score s = Scored(r, view.labels);
+      precision.push_back(s.precision);
+      recall.push_back(s.recall);
+      EXPECT_GE(r.clusters_split, 1u) << shape.name << " pose " << k;
+      EXPECT_GE(r.bars_removed, 1u) << shape.name << " pose " << k;
+      p.split_touching = false;
+      const auto t1 = std::chrono::steady_clock::now();
+      const Score u = Scored(ExtractObjectView(view.cloud, p), view.labels);
+      seconds_unsplit += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      std::printf("%s pose %d: precision %.3f recall %.3f (cluster test only: %.3f %.3f), bars %zu, pieces %zu\n",
+                  shape.name.c_str(), k, s.precision, s.recall, u.precision, u.recall, r.bars_removed, r.pieces);
+      ++cases;
+      good += s.precision >= 0.9 && s.recall >= 0.8;
+      good_unsplit += u.precision >= 0.9 && u.recall >= 0.8;
+    }
+    std::sort(precision.begin(), precision.end());
+    std::sort(recall.begin(), recall.end());
+    // the median pose of each shape
+    EXPECT_GE(recall[1], 0.8) << shape.name;
+    EXPECT_GE(precision[1], 0.9) << shape.name;
+  }
+  std::printf("%d of %d cases with precision >= 0.9 and recall >= 0.8 (cluster test only: %d); %.3f s per extract "
+              "(cluster test only: %.3f s)\n",
+              good, cases, good_unsplit, seconds / cases, seconds_unsplit / cases);
+  EXPECT_GE(good, cases - 2);
+  EXPECT_LE(good_unsplit, cases / 3);
+}
+
+TEST(Segment, TheSplitIsDeterministicForASeed) {
+  sim::Renderer renderer(512, 424);
+  const auto shapes = ClutterShapes();
+  const PointCloud model = sim::SampleSurface(shapes[0].mesh, 20000, 7);
+  std::mt19937_64 rng(4);
+  const sim::DepthView view = ClutterView(renderer, shapes[0].mesh, RandomObjectPose(rng), 9);
+  const SegmentParams p = ParamsFor(model, 5);
+  const SegmentResult a = ExtractObjectView(view.cloud, p);
+  const SegmentResult b = ExtractObjectView(view.cloud, p);
+  EXPECT_EQ(a.indices, b.indices);
+  EXPECT_EQ(a.bars_removed, b.bars_removed);
+  EXPECT_EQ(a.pieces, b.pieces);
 }
 
 }  // namespace
