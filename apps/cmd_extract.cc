@@ -22,12 +22,16 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
   auto* sub = app.add_subcommand("extract", "The object's partial view out of a sensor's view of the scene");
   sub->footer(
       "Removes large planes (walls, panels: at least --min-plane-points points spanning more than\n"
-      "0.3 m) by seeded RANSAC, splits the rest into Euclidean clusters (--cluster-tolerance) and keeps\n"
-      "the largest cluster no larger than the model (its bounding-box diagonal, 1.2x + 1 cm), as `run`\n"
-      "does. The view is in its sensor frame S and so is the output. Prints a JSON summary on stdout\n"
-      "(found, scene_points, object_points, planes_removed, plane_points_removed, clusters,\n"
-      "chosen_extent_m, seed; also written to --summary). Exit 3 (no cloud written) when no cluster\n"
-      "with at least 30 points fits the model.");
+      "0.3 m both ways) by seeded RANSAC, splits the rest into Euclidean clusters (--cluster-tolerance)\n"
+      "and keeps the largest cluster no larger than the model (its bounding-box diagonal, 1.2x + 1 cm,\n"
+      "and its diameter + 12 mm), as `run` does. A larger cluster (the part touching a handrail, a\n"
+      "neighbour object) is split: cylinders longer than the model removed (seeded RANSAC), the rest cut\n"
+      "into smooth regions joined across convex creases; pieces that fit the model compete with the\n"
+      "clusters, and other pieces join the kept one while it still fits. The view is in its sensor\n"
+      "frame S and so is the output. Prints a JSON summary on stdout (found, scene_points,\n"
+      "object_points, planes_removed, plane_points_removed, clusters, chosen_extent_m, clusters_split,\n"
+      "bars_removed, pieces_joined, seed; also written to --summary). Exit 3 (no cloud written) when no\n"
+      "cluster with at least 30 points fits the model.");
   sub->add_option("--view", o->view, "Sensor view of the scene (PCD/PLY), frame S (e.g. `view --scene`)")->required();
   sub->add_option("--model", o->model, "Model cloud (PCD/PLY) of the object: its size bounds the cluster")->required();
   sub->add_option("--out", o->out, "Partial view to write (.pcd or .ply), frame S")->required();

@@ -25,6 +25,9 @@ nlohmann::json ExtractToJson(const ExtractResult& r, size_t scene_points) {
           {"plane_points_removed", r.segment.plane_points_removed},
           {"clusters", r.segment.clusters},
           {"chosen_extent_m", r.segment.chosen_extent_m},
+          {"clusters_split", r.segment.clusters_split},
+          {"bars_removed", r.segment.bars_removed},
+          {"pieces_joined", r.segment.pieces_joined},
           {"seed", r.seed}};
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// Stage 3, extract: the object's partial view cut out of a sensor's view of
 /// the scene (planner/segment.h: RANSAC planes removed, Euclidean clusters,
-/// the largest cluster that fits the model kept). Frame S in and out.
+/// a cluster too large for the model split where the part touches other
+/// things, the largest piece that fits the model kept). Frame S in and out.
 #include <nlohmann/json_fwd.hpp>
 #include <vector>
 
@@ -11,7 +12,7 @@
 namespace graspsim::pipeline {
 
 struct ExtractParams {
-  SegmentParams segment;          ///< model_extent_m is set from the model by Extract
+  SegmentParams segment;          ///< model_extent_m, model_diameter_m are set from the model by Extract
   size_t min_object_points = 30;  ///< fewer points on the object: not found
 };
 
@@ -26,7 +27,8 @@ struct ExtractResult {
 ExtractResult Extract(const PointCloud& scene_view_S, const PointCloud& model_M, const ExtractParams& params);
 
 /// Summary: found, scene_points, object_points, planes_removed,
-/// plane_points_removed, clusters, chosen_extent_m, seed.
+/// plane_points_removed, clusters, chosen_extent_m, clusters_split,
+/// bars_removed, pieces_joined, seed.
 nlohmann::json ExtractToJson(const ExtractResult& result, size_t scene_points);
 
 /// Precision and recall of the extraction against per-point labels of the
