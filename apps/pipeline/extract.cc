@@ -2,12 +2,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "planner/metrics.h"
+
 namespace graspsim::pipeline {
 
 ExtractResult Extract(const PointCloud& scene_view_S, const PointCloud& model_M, const ExtractParams& params) {
   ExtractResult r;
   SegmentParams seg = params.segment;
   seg.model_extent_m = CloudExtent(model_M);
+  seg.model_diameter_m = Diameter(model_M);
   r.segment = ExtractObjectView(scene_view_S, seg);
   r.found = r.segment.found && r.segment.object.size() >= params.min_object_points;
   r.seed = seg.seed;
@@ -22,6 +25,9 @@ nlohmann::json ExtractToJson(const ExtractResult& r, size_t scene_points) {
           {"plane_points_removed", r.segment.plane_points_removed},
           {"clusters", r.segment.clusters},
           {"chosen_extent_m", r.segment.chosen_extent_m},
+          {"clusters_split", r.segment.clusters_split},
+          {"bars_removed", r.segment.bars_removed},
+          {"pieces_joined", r.segment.pieces_joined},
           {"seed", r.seed}};
 }
 
