@@ -1,6 +1,7 @@
 #include "planner/fuse.h"
 
-#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/search/flann_search.h>
+#include <pcl/search/impl/flann_search.hpp>
 
 #include <algorithm>
 
@@ -31,16 +32,14 @@ FusedCloud FuseViews(const std::vector<PosedView>& views, const FuseParams& para
     points_only.points = fused_A.points;
     down = VoxelDownsample(points_only, params.resolution_m);
     QuietPcl();
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    // one batch query (per-point KdTreeFLANN queries cost a futex round each)
+    pcl::search::FlannSearch<pcl::PointXYZ> tree;
     tree.setInputCloud(ToPclXyz(points_only));
-    pcl::Indices idx(1);
-    std::vector<float> d2(1);
+    std::vector<pcl::Indices> idx;
+    std::vector<std::vector<float>> d2;
+    tree.nearestKSearch(*ToPclXyz(down), pcl::Indices(), 1, idx, d2);
     down.viewpoints.resize(down.size());
-    for (size_t i = 0; i < down.size(); ++i) {
-      const Eigen::Vector3f& p = down.points[i];
-      tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, idx, d2);
-      down.viewpoints[i] = fused_A.viewpoints[idx[0]];
-    }
+    for (size_t i = 0; i < down.size(); ++i) down.viewpoints[i] = fused_A.viewpoints[idx[i][0]];
   } else {
     down = fused_A;
   }

@@ -1,6 +1,7 @@
 #include "planner/metrics.h"
 
-#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/search/flann_search.h>
+#include <pcl/search/impl/flann_search.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -42,17 +43,18 @@ double AddS(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eig
     placed[i] = X_true * pts[i];
     cloud.points.push_back(placed[i].cast<float>());
   }
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  PointCloud queries;
+  queries.points.reserve(pts.size());
+  for (const auto& p : pts) queries.points.push_back((X_est * p).cast<float>());
+  // one batch query: a per-point KdTreeFLANN query enters an OpenMP region
+  // each time (a futex wake and wait per point; see MeanNearestNeighbourSpacing)
+  pcl::search::FlannSearch<pcl::PointXYZ> tree;
   tree.setInputCloud(ToPclXyz(cloud));
-  pcl::Indices idx(1);
-  std::vector<float> d2(1);
+  std::vector<pcl::Indices> idx;
+  std::vector<std::vector<float>> d2;
+  tree.nearestKSearch(*ToPclXyz(queries), pcl::Indices(), 1, idx, d2);
   double sum = 0.0;
-  for (const auto& p : pts) {
-    const Eigen::Vector3d q = X_est * p;
-    const Eigen::Vector3f qf = q.cast<float>();
-    tree.nearestKSearch(pcl::PointXYZ(qf.x(), qf.y(), qf.z()), 1, idx, d2);
-    sum += (q - placed[idx[0]]).norm();
-  }
+  for (size_t i = 0; i < pts.size(); ++i) sum += (X_est * pts[i] - placed[idx[i][0]]).norm();
   return sum / static_cast<double>(pts.size());
 }
 
