@@ -1,16 +1,15 @@
 #include "planner/align.h"
 #include "planner/align_internal.h"
 
-#include <pcl/search/flann_search.h>
-#include <pcl/search/impl/flann_search.hpp>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <random>
@@ -227,24 +226,25 @@ struct Problem {
   double diameter = 0.1;
 };
 
-// fitness, rmse and seen-through fraction of a pose
-Scored Score(const Problem& pr, const Eigen::Isometry3d& X_SM) {
+// fitness, rmse and seen-through fraction of a pose; `stride` > 1 counts
+// every stride-th view point only (the screening score of the refinement)
+Scored Score(const Problem& pr, const Eigen::Isometry3d& X_SM, size_t stride = 1) {
   Scored s;
   s.X_SM = X_SM;
   const Eigen::Isometry3f X_MS = X_SM.inverse().cast<float>();
   const float inlier = static_cast<float>(pr.p.inlier_factor * pr.voxel);
 
   // view points explained by the placed model
-  size_t inliers = 0;
+  size_t inliers = 0, nv = 0;
   double sum2 = 0;
-  for (const auto& v : pr.view.cloud.points) {
-    const auto [d2, j] = pr.index.Nearest(X_MS * v, inlier);
+  const auto& V = pr.view.cloud.points;
+  for (size_t i = 0; i < V.size(); i += stride, ++nv) {
+    const auto [d2, j] = pr.index.Nearest(X_MS * V[i], inlier);
     if (j >= 0 && d2 <= inlier * inlier) {
       ++inliers;
       sum2 += d2;
     }
   }
-  const size_t nv = pr.view.cloud.size();
   s.fitness = nv ? static_cast<double>(inliers) / nv : 0.0;
   s.rmse = inliers ? std::sqrt(sum2 / inliers) : 0.0;
 
@@ -283,13 +283,16 @@ Scored Score(const Problem& pr, const Eigen::Isometry3d& X_SM) {
 }
 
 // point-to-plane ICP, view points (S) onto model points and normals (M);
-// `stride` subsamples the view for speed
-Eigen::Isometry3d RefineIcp(const Problem& pr, const Eigen::Isometry3d& X_SM0, int iterations, size_t stride) {
+// `stride` subsamples the view for speed. The correspondence distance
+// shrinks over a schedule of `schedule` iterations, of which this call runs
+// [first, last): a refinement can stop after a few and go on later
+Eigen::Isometry3d RefineIcp(const Problem& pr, const Eigen::Isometry3d& X_SM0, int first, int last, int schedule,
+                            size_t stride) {
   Eigen::Isometry3d X_MS = X_SM0.inverse();
   const double d0 = pr.p.icp_start_factor * pr.voxel, d1 = pr.p.icp_end_factor * pr.voxel;
   int quiet_steps = 0;
-  for (int it = 0; it < iterations; ++it) {
-    const double frac = iterations > 1 ? static_cast<double>(it) / (iterations - 1) : 1.0;
+  for (int it = first; it < std::min(last, schedule); ++it) {
+    const double frac = schedule > 1 ? static_cast<double>(it) / (schedule - 1) : 1.0;
     const double dmax = d0 * std::pow(d1 / d0, frac);
     const float dmax2 = static_cast<float>(dmax * dmax);
 
@@ -340,46 +343,90 @@ bool Distinct(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Prob
          (a.translation() - b.translation()).norm() > pr.p.distinct_translation_factor * pr.diameter;
 }
 
-// FPFH candidates of every view point: its `k` nearest model descriptors,
-// best first, and whether its best match is distinctive (mutual nearest
-// neighbours, or Lowe's ratio d1/d2 below `ratio`)
-struct Matches {
-  std::vector<std::vector<int>> candidates;  // per view point
-  std::vector<int> distinctive;              // view points
-  size_t count = 0;
-};
+}  // namespace
 
-Matches MatchFeatures(const FeatureCloud& model, const FeatureCloud& view, int k, double ratio) {
-  auto to_pcl = [](const std::vector<Fpfh>& f) {
-    auto c = std::make_shared<pcl::PointCloud<pcl::FPFHSignature33>>();
-    c->resize(f.size());
-    for (size_t i = 0; i < f.size(); ++i) std::copy(f[i].begin(), f[i].end(), (*c)[i].histogram);
-    return c;
-  };
-  auto fm = to_pcl(model.fpfh), fv = to_pcl(view.fpfh);
-  // batch queries (one FLANN call each, not one per point: see
-  // MeanNearestNeighbourSpacing)
-  pcl::search::FlannSearch<pcl::FPFHSignature33> tm, tv;
-  tm.setInputCloud(fm);
-  tv.setInputCloud(fv);
+namespace internal {
+
+// Exact nearest descriptors by brute force: the squared distances of a block
+// of 32 view descriptors to every model descriptor are |v|^2 + |m|^2 - 2 v.m,
+// the products one matrix product. With a few hundred to a few thousand
+// 33-bin histograms this beats a kd-tree, which in 33 dimensions visits most
+// of its leaves anyway. The block's fixed 32 rows keep Eigen's product
+// single-threaded: its own OpenMP team per call would cost many times the
+// product on a busy machine. Each block is computed the same way whatever
+// the thread count.
+Matches MatchFeatures(const FeatureCloud& model, const FeatureCloud& view, int k, double ratio, int threads) {
+  constexpr int kBlock = 32;
+  using Block = Eigen::Matrix<float, kBlock, Eigen::Dynamic, Eigen::RowMajor>;
+  const int nm = static_cast<int>(model.fpfh.size()), nv = static_cast<int>(view.fpfh.size());
   Matches out;
-  out.candidates.resize(fv->size());
-  k = std::max(2, std::min<int>(k, static_cast<int>(fm->size())));
-  std::vector<pcl::Indices> idx, back;
-  std::vector<std::vector<float>> d2, back_d2;
-  tm.nearestKSearch(*fv, pcl::Indices(), k, idx, d2);
-  tv.nearestKSearch(*fm, pcl::Indices(), 1, back, back_d2);
-  for (size_t i = 0; i < fv->size(); ++i) {
-    const int found = static_cast<int>(idx[i].size());
-    if (found < 1) continue;
-    out.candidates[i].assign(idx[i].begin(), idx[i].end());
-    out.count += found;
-    const bool by_ratio = found >= 2 && d2[i][1] > 0.f && std::sqrt(d2[i][0] / d2[i][1]) < ratio;
-    const bool mutual = !back[idx[i][0]].empty() && back[idx[i][0]][0] == static_cast<int>(i);
-    if (by_ratio || mutual) out.distinctive.push_back(static_cast<int>(i));
+  out.candidates.resize(nv);
+  if (nm == 0 || nv == 0) return out;
+  const int blocks = (nv + kBlock - 1) / kBlock;
+  // descriptors as columns; the view's padded with zeros to whole blocks
+  Eigen::MatrixXf M(33, nm), V = Eigen::MatrixXf::Zero(33, blocks * kBlock);
+  for (int j = 0; j < nm; ++j) M.col(j) = Eigen::Map<const Eigen::Matrix<float, 33, 1>>(model.fpfh[j].data());
+  for (int i = 0; i < nv; ++i) V.col(i) = Eigen::Map<const Eigen::Matrix<float, 33, 1>>(view.fpfh[i].data());
+  const Eigen::RowVectorXf mn = M.colwise().squaredNorm();
+  k = std::max(1, std::min(k, nm));
+  std::vector<std::array<float, 2>> best_d2(nv);
+  // per block, the nearest view descriptor of every model descriptor
+  std::vector<std::vector<std::pair<float, int>>> back(blocks);
+  ParallelFor(static_cast<size_t>(blocks), threads, [&](size_t b) {
+    const int v0 = static_cast<int>(b) * kBlock, rows = std::min(kBlock, nv - v0);
+    const auto Vb = V.middleCols(v0, kBlock);
+    Block D(kBlock, nm);
+    D.noalias() = Vb.transpose() * M;
+    const Eigen::Matrix<float, kBlock, 1> vn = Vb.colwise().squaredNorm().transpose();
+    auto& bk = back[b];
+    bk.assign(nm, {std::numeric_limits<float>::infinity(), -1});
+    std::vector<std::pair<float, int>> near(k);
+    for (int r = 0; r < rows; ++r) {
+      float* d = D.row(r).data();
+      // the k nearest by insertion into a sorted list (ties: the lower index
+      // first); most distances are rejected by one comparison
+      int n = 0;
+      float worst = std::numeric_limits<float>::infinity();
+      for (int j = 0; j < nm; ++j) {
+        const float x = vn[r] + mn[j] - 2.f * d[j];
+        d[j] = x;
+        if (x < bk[j].first) bk[j] = {x, v0 + r};
+        if (n == k && !(x < worst)) continue;
+        int pos = n < k ? n++ : k - 1;
+        while (pos > 0 && near[pos - 1].first > x) {
+          near[pos] = near[pos - 1];
+          --pos;
+        }
+        near[pos] = {x, j};
+        if (n == k) worst = near[k - 1].first;
+      }
+      auto& cand = out.candidates[v0 + r];
+      cand.resize(k);
+      for (int q = 0; q < k; ++q) cand[q] = near[q].second;
+      best_d2[v0 + r] = {std::max(0.f, near[0].first), k > 1 ? std::max(0.f, near[1].first) : 0.f};
+    }
+  });
+  // the nearest view descriptor of each model descriptor over all blocks (in
+  // block order: the lower index wins a tie)
+  std::vector<std::pair<float, int>> nearest_view(nm, {std::numeric_limits<float>::infinity(), -1});
+  for (const auto& bk : back)
+    for (int j = 0; j < nm; ++j)
+      if (bk[j].first < nearest_view[j].first) nearest_view[j] = bk[j];
+  for (int i = 0; i < nv; ++i) {
+    out.count += out.candidates[i].size();
+    const float d0 = best_d2[i][0], d1 = best_d2[i][1];
+    const bool by_ratio = k >= 2 && d1 > 0.f && std::sqrt(d0 / d1) < ratio;
+    const bool mutual = nearest_view[out.candidates[i][0]].second == i;
+    if (by_ratio || mutual) out.distinctive.push_back(i);
   }
   return out;
 }
+
+}  // namespace internal
+
+namespace {
+
+using internal::Matches;
 
 // occupancy of the model surface on a grid (model frame): a constant-time
 // "is this point within about a voxel of the model?" for RANSAC votes
@@ -576,6 +623,10 @@ void AlignParams::Validate() const {
   if (ransac_iterations < 1 || ransac_iterations > 10000000) bad("ransac_iterations", "must be in [1, 1e7]");
   if (hypotheses < 1) bad("hypotheses", "must be >= 1");
   if (refine_points < 10) bad("refine_points", "must be >= 10");
+  if (screen_points < 10) bad("screen_points", "must be >= 10");
+  if (screen_iterations < 0) bad("screen_iterations", "must be >= 0");
+  if (refine_best < 1) bad("refine_best", "must be >= 1");
+  if (polish_iterations < 0) bad("polish_iterations", "must be >= 0");
   if (flip_hypotheses < 0) bad("flip_hypotheses", "must be >= 0");
   if (!(edge_similarity > 0.0 && edge_similarity < 1.0)) bad("edge_similarity", "must be in (0, 1)");
   if (match_neighbours < 1 || match_neighbours > 50) bad("match_neighbours", "must be in [1, 50]");
@@ -778,19 +829,55 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   } else {
     // coarse hypotheses
     const auto t_coarse = Clock::now();
-    const Matches mt = MatchFeatures(model, view, params.match_neighbours, params.ratio_test);
+    const Matches mt = internal::MatchFeatures(model, view, params.match_neighbours, params.ratio_test, params.threads);
     res.correspondences = mt.count;
     std::mt19937_64 rng(StageSeed(params.seed, Stream::kAlign));
     std::vector<Eigen::Isometry3d> hyps = CoarseRansac(pr, mt, rng);
     res.seconds_coarse = Since(t_coarse);
     if (hyps.empty()) return finish("no consistent FPFH correspondences found");
 
-    // refine every hypothesis on a subsample, then the best on the whole view
+    // Refinement in two stages. Every hypothesis gets the first
+    // screen_iterations of its ICP schedule on about screen_points view
+    // points, scored on those; the refine_best best distinct ones go on with
+    // the rest of the schedule on about refine_points and get the full score.
+    // The chosen pose is then polished on the whole view.
     const auto t_refine = Clock::now();
-    const size_t stride = std::max<size_t>(1, view.cloud.size() / static_cast<size_t>(params.refine_points));
-    std::vector<Scored> scored(hyps.size());
-    ParallelFor(hyps.size(), params.threads,
-                [&](size_t h) { scored[h] = Score(pr, RefineIcp(pr, hyps[h], params.icp_iterations, stride)); });
+    const size_t nw = view.cloud.size();
+    // strides that leave at most about that many points
+    auto stride_for = [nw](int points) {
+      return std::max<size_t>(1, (nw + static_cast<size_t>(points) - 1) / static_cast<size_t>(points));
+    };
+    const size_t stride = stride_for(params.refine_points), screen_stride = stride_for(params.screen_points);
+    std::vector<Scored> scored;                 // fully refined ...
+    std::vector<Eigen::Isometry3d> coarse_of;   // ... and the coarse pose each came from
+    int screened_count = 0;
+    auto refine = [&](const std::vector<Eigen::Isometry3d>& poses, int schedule, int keep) {
+      const int screen = std::min(params.screen_iterations, schedule);
+      std::vector<Scored> screened(poses.size());
+      ParallelFor(poses.size(), params.threads, [&](size_t h) {
+        screened[h] = Score(pr, RefineIcp(pr, poses[h], 0, screen, schedule, screen_stride), screen_stride);
+      });
+      screened_count += static_cast<int>(poses.size());
+      std::vector<size_t> order(poses.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](size_t x, size_t y) { return screened[x].score > screened[y].score; });
+      std::vector<size_t> chosen;
+      for (size_t o : order) {
+        if (static_cast<int>(chosen.size()) >= keep) break;
+        bool fresh = true;
+        for (size_t c : chosen) fresh = fresh && Distinct(screened[o].X_SM, screened[c].X_SM, pr);
+        for (const auto& r : scored) fresh = fresh && Distinct(screened[o].X_SM, r.X_SM, pr);
+        if (fresh) chosen.push_back(o);
+      }
+      const size_t first = scored.size();
+      scored.resize(first + chosen.size());
+      ParallelFor(chosen.size(), params.threads, [&](size_t k) {
+        scored[first + k] = Score(pr, RefineIcp(pr, screened[chosen[k]].X_SM, screen, schedule, schedule, stride));
+      });
+      for (size_t c : chosen) coarse_of.push_back(poses[c]);
+    };
+    refine(hyps, params.icp_iterations, params.refine_best);
     auto ranking = [&] {
       std::vector<size_t> rank(scored.size());
       std::iota(rank.begin(), rank.end(), 0);
@@ -819,21 +906,17 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
             for (const auto& s : scored) fresh = fresh && Distinct(X, s.X_SM, pr);
             if (fresh) flips.push_back(X);
           }
-      const size_t first = scored.size();
-      scored.resize(first + flips.size());
-      ParallelFor(flips.size(), params.threads, [&](size_t h) {
-        scored[first + h] = Score(pr, RefineIcp(pr, flips[h], params.icp_iterations / 2 + 1, stride));
-      });
-      hyps.insert(hyps.end(), flips.begin(), flips.end());  // hyps[i] is the coarse pose of scored[i]
+      refine(flips, params.icp_iterations / 2 + 1, std::max(1, params.refine_best / 2));
       rank = ranking();
     }
     best = scored[rank[0]];
-    res.X_SM_coarse = hyps[rank[0]];
+    res.X_SM_coarse = coarse_of[rank[0]];
     if (stride > 1) {
-      const Scored polished = Score(pr, RefineIcp(pr, best.X_SM, params.icp_iterations / 2 + 1, 1));
+      const Scored polished = Score(pr, RefineIcp(pr, best.X_SM, 0, params.polish_iterations,
+                                                  params.polish_iterations, 1));
       if (polished.score >= best.score - 1e-9) best = polished;
     }
-    res.hypotheses_refined = static_cast<int>(hyps.size());
+    res.hypotheses_refined = screened_count;
 
     // the runner-up: the best pose distinct from the chosen one
     for (size_t r = 1; r < rank.size(); ++r)

@@ -46,12 +46,19 @@ struct AlignParams {
   double feature_radius_factor = 5.0;
 
   /// default: RANSAC samples drawn over the FPFH correspondences
-  int ransac_iterations = 50000;
+  int ransac_iterations = 20000;
   /// default: refined hypotheses (the best and the alternatives for ambiguity)
   int hypotheses = 12;
-  /// default: each hypothesis is refined on about this many view points (an
-  /// even subsample), the chosen one then on the whole view
+  /// default: every hypothesis first gets the first screen_iterations of its
+  /// ICP schedule on about screen_points view points (an even subsample) and
+  /// a score on those; the refine_best best distinct ones then the rest of
+  /// the schedule on about refine_points and the full score; the chosen pose
+  /// is polished with polish_iterations on the whole view
+  int screen_iterations = 8;
+  int screen_points = 150;
+  int refine_best = 4;
   int refine_points = 300;
+  int polish_iterations = 8;
   /// default: the best this many refined poses are also tried turned by
   /// half and quarter turns about the model's principal axes (through its
   /// centroid), each refined and scored like the others (0: off)

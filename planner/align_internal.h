@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
+#include <vector>
 
 #include "planner/align.h"
 #include "planner/features.h"
@@ -36,6 +37,18 @@ Eigen::Matrix4f PrerejectiveCoarse(const FeatureCloud& model_M, const FeatureClo
 /// X_MS as PCL computed it.
 Eigen::Matrix4f SacIaIcp(const FeatureCloud& model_M, const FeatureCloud& view_S, double voxel_m,
                          const AlignParams& params, const Eigen::Matrix4f& X_MS_guess);
+
+/// FPFH candidates of every view point: its `k` nearest model descriptors
+/// (exact, squared Euclidean distance; ties by the lower index), best first,
+/// and whether its best match is distinctive: mutual nearest neighbours, or
+/// Lowe's ratio d1/d2 < `ratio` (distances, not squares). The default
+/// method's coarse step; the same result for any thread count.
+struct Matches {
+  std::vector<std::vector<int>> candidates;  ///< per view point
+  std::vector<int> distinctive;              ///< view points, ascending
+  size_t count = 0;                          ///< candidates in all
+};
+Matches MatchFeatures(const FeatureCloud& model_M, const FeatureCloud& view_S, int k, double ratio, int threads);
 
 /// X_SM of PCL's float X_MS: inverted in double, rotation re-orthonormalised.
 Eigen::Isometry3d RigidInverse(const Eigen::Matrix4f& X_MS);

@@ -138,8 +138,9 @@ TEST(Run, SameSeedSameReportWhateverTheThreads) {
   const std::string common = " --top 2 --no-snapshots --no-wall-time --seed 5 --quiet";
   const auto a = RunGraspsim("run --out " + tmp.file("a") + " --threads 1" + common);
   const auto b = RunGraspsim("run --out " + tmp.file("b") + " --threads 2" + common);
-  ASSERT_EQ(a.exit_code, 0) << a.err;
-  ASSERT_EQ(b.exit_code, 0) << b.err;
+  // a finished run: a grasp held (0) or none did (3); every output is written either way
+  ASSERT_TRUE(a.exit_code == 0 || a.exit_code == 3) << a.exit_code << " " << a.err;
+  EXPECT_EQ(a.exit_code, b.exit_code);
   for (const char* f : {"report.json", "alignment.json", "grasps.json", "trials.json", "model.pcd", "view.pcd"})
     EXPECT_EQ(ReadText(tmp.file(std::string("a/") + f)), ReadText(tmp.file(std::string("b/") + f))) << f;
 }

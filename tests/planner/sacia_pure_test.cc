@@ -94,9 +94,13 @@ TEST(SacIaPure, CoarseTransformInTheJsonForBothMethods) {
         EXPECT_EQ(j["coarse_transform"][i][k].get<double>(), r.X_SM_coarse.matrix()(i, k)) << method;
         EXPECT_EQ(j["transform"][i][k].get<double>(), r.X_SM.matrix()(i, k)) << method;
       }
-    // the refinement moved the coarse pose, but not far on an easy case
+    // the refinement moved the coarse pose, but not far on an easy case (a
+    // three-point RANSAC pose can be a few tens of degrees off: the default's
+    // screening refines several and keeps the best after ICP), to the truth
     EXPECT_NE(r.X_SM_coarse.matrix(), r.X_SM.matrix()) << method;
-    EXPECT_LT(RotDeg(r.X_SM_coarse, r.X_SM), 15.0) << method;
+    EXPECT_LT(RotDeg(r.X_SM_coarse, r.X_SM), 30.0) << method;
+    EXPECT_LT(RotDeg(r.X_SM, c.X_SM), 2.0) << method;
+    EXPECT_LT(TransM(r.X_SM, c.X_SM), 0.003) << method;
   }
 }
 
