@@ -22,6 +22,7 @@
 #include "planner/metrics.h"
 #include "sim/depth_sensor.h"
 #include "sim/mesh.h"
+#include "sim/scene_render.h"
 #include "sim/render.h"
 
 namespace graspsim::app {
@@ -277,34 +278,7 @@ struct SceneView {
 // handrail under it and a box beside it (both touching it), then extract
 SceneView RenderScene(sim::Renderer& renderer, const sim::TriangleMesh& mesh, const Eigen::Isometry3d& X_SO,
                       const PointCloud& model, bool clutter, uint64_t seed) {
-  renderer.Clear();
-  const Eigen::Vector3f grey(0.7f, 0.7f, 0.7f);
-  renderer.AddMesh(mesh, X_SO, grey, 0);
-  // extremes of the placed mesh: lowest in the image (max y) and rightmost (max x)
-  Eigen::Vector3d low = X_SO * mesh.vertices[0], right = low;
-  double far_z = low.z();
-  for (const auto& v0 : mesh.vertices) {
-    const Eigen::Vector3d v = X_SO * v0;
-    if (v.y() > low.y()) low = v;
-    if (v.x() > right.x()) right = v;
-    far_z = std::max(far_z, v.z());
-  }
-  Eigen::Isometry3d X_wall = Eigen::Isometry3d::Identity();
-  X_wall.translation() = Eigen::Vector3d(0, 0, far_z + (clutter ? 0.3 : 0.35));
-  renderer.AddMesh(sim::MakeBox({4.0, 4.0, 0.04}), X_wall, grey, 1);
-  if (clutter) {
-    // a handrail along x under the part, touching it (1 mm overlap)
-    const double r = 0.016;
-    Eigen::Isometry3d X_bar = Eigen::Isometry3d::Identity();
-    X_bar.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    X_bar.translation() = Eigen::Vector3d(low.x(), low.y() + r - 0.001, low.z());
-    renderer.AddMesh(sim::MakeCylinder(r, 0.4, 32), X_bar, grey, 2);
-    // a 6 cm box beside it, touching it
-    Eigen::Isometry3d X_box = Eigen::Isometry3d::Identity();
-    X_box.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-    X_box.translation() = Eigen::Vector3d(right.x() + 0.03 - 0.001, right.y(), right.z());
-    renderer.AddMesh(sim::MakeBox({0.06, 0.06, 0.06}), X_box, grey, 3);
-  }
+  sim::AddTouchingClutterScene(renderer, mesh, X_SO, clutter ? 0.3 : 0.35, clutter);
   sim::DepthSensorParams dp;
   dp.noise_mm = 1.5;
   dp.noise_model = clutter ? sim::NoiseModel::kGaussian : sim::NoiseModel::kKinectV2;

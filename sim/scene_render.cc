@@ -171,4 +171,33 @@ Image RenderConvexParts(Renderer& renderer, const BodyModel& body, int w, int h)
   return out;
 }
 
+void AddTouchingClutterScene(Renderer& renderer, const TriangleMesh& mesh, const Eigen::Isometry3d& X_SO,
+                             double wall_gap_m, bool clutter) {
+  renderer.Clear();
+  const Eigen::Vector3f grey(0.7f, 0.7f, 0.7f);
+  renderer.AddMesh(mesh, X_SO, grey, 0);
+  // extremes of the placed mesh: lowest in the image (max y), rightmost (max x), farthest (max z)
+  Eigen::Vector3d low = X_SO * mesh.vertices[0], right = low;
+  double far_z = low.z();
+  for (const auto& v0 : mesh.vertices) {
+    const Eigen::Vector3d v = X_SO * v0;
+    if (v.y() > low.y()) low = v;
+    if (v.x() > right.x()) right = v;
+    far_z = std::max(far_z, v.z());
+  }
+  Eigen::Isometry3d X_wall = Eigen::Isometry3d::Identity();
+  X_wall.translation() = Eigen::Vector3d(0, 0, far_z + wall_gap_m);
+  renderer.AddMesh(MakeBox({4.0, 4.0, 0.04}), X_wall, grey, 1);
+  if (!clutter) return;
+  const double r = 0.016;
+  Eigen::Isometry3d X_bar = Eigen::Isometry3d::Identity();
+  X_bar.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  X_bar.translation() = Eigen::Vector3d(low.x(), low.y() + r - 0.001, low.z());
+  renderer.AddMesh(MakeCylinder(r, 0.4, 32), X_bar, grey, 2);
+  Eigen::Isometry3d X_box = Eigen::Isometry3d::Identity();
+  X_box.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  X_box.translation() = Eigen::Vector3d(right.x() + 0.03 - 0.001, right.y(), right.z());
+  renderer.AddMesh(MakeBox({0.06, 0.06, 0.06}), X_box, grey, 3);
+}
+
 }  // namespace graspsim::sim

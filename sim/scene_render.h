@@ -33,6 +33,15 @@ struct SceneDrawOptions {
 void AddSceneToRenderer(Renderer& renderer, const WorldModel& world, const SceneDrawOptions& options,
                         const Eigen::Isometry3d* X_WO_target = nullptr);
 
+/// The bench's and tests' clutter scene, in the sensor frame S: `mesh` at
+/// X_SO (label 0, grey), a 4 x 4 m wall `wall_gap_m` behind the mesh's
+/// farthest point (label 1) and, with `clutter`, a handrail bar (radius
+/// 16 mm, 0.4 m long, along x) under the mesh's lowest point in the image and
+/// a 6 cm box beside its rightmost point, both touching it with 1 mm of
+/// overlap (labels 2 and 3). Clears the renderer first.
+void AddTouchingClutterScene(Renderer& renderer, const TriangleMesh& mesh, const Eigen::Isometry3d& X_SO,
+                             double wall_gap_m, bool clutter);
+
 /// What a picture draws of the hand (`--hand-geometry`): its URDF visuals (TrialSnapshot::hand_visuals,
 /// the default) or its collision shapes (TrialSnapshot::hand_shapes).
 enum class HandGeometry { kVisual, kCollision };

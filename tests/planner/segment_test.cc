@@ -11,6 +11,7 @@
 #include "planner/metrics.h"
 #include "sim/depth_sensor.h"
 #include "sim/mesh.h"
+#include "sim/scene_render.h"
 #include "sim/render.h"
 
 namespace graspsim {
@@ -75,29 +76,7 @@ TEST(Segment, NothingButAWallFindsNothing) {
 // touching it (1 mm overlap); labels: 0 part, 1 wall, 2 bar, 3 box
 sim::DepthView ClutterView(sim::Renderer& renderer, const sim::TriangleMesh& mesh, const Eigen::Isometry3d& X_SO,
                            uint64_t seed) {
-  renderer.Clear();
-  const Eigen::Vector3f grey(0.7f, 0.7f, 0.7f);
-  renderer.AddMesh(mesh, X_SO, grey, 0);
-  Eigen::Vector3d low = X_SO * mesh.vertices[0], right = low;
-  double far_z = low.z();
-  for (const auto& v0 : mesh.vertices) {
-    const Eigen::Vector3d v = X_SO * v0;
-    if (v.y() > low.y()) low = v;
-    if (v.x() > right.x()) right = v;
-    far_z = std::max(far_z, v.z());
-  }
-  Eigen::Isometry3d X_wall = Eigen::Isometry3d::Identity();
-  X_wall.translation() = Eigen::Vector3d(0, 0, far_z + 0.3);
-  renderer.AddMesh(sim::MakeBox({4.0, 4.0, 0.04}), X_wall, grey, 1);
-  const double r = 0.016;
-  Eigen::Isometry3d X_bar = Eigen::Isometry3d::Identity();
-  X_bar.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  X_bar.translation() = Eigen::Vector3d(low.x(), low.y() + r - 0.001, low.z());
-  renderer.AddMesh(sim::MakeCylinder(r, 0.4, 32), X_bar, grey, 2);
-  Eigen::Isometry3d X_box = Eigen::Isometry3d::Identity();
-  X_box.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-  X_box.translation() = Eigen::Vector3d(right.x() + 0.03 - 0.001, right.y(), right.z());
-  renderer.AddMesh(sim::MakeBox({0.06, 0.06, 0.06}), X_box, grey, 3);
+  sim::AddTouchingClutterScene(renderer, mesh, X_SO, 0.3, true);
   sim::DepthSensorParams dp;
   dp.noise_mm = 1.5;
   return sim::CaptureDepthViewLabelled(renderer, Eigen::Isometry3d::Identity(), dp, seed);
