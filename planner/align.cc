@@ -382,14 +382,13 @@ Matches MatchFeatures(const FeatureCloud& model, const FeatureCloud& view, int k
     bk.assign(nm, {std::numeric_limits<float>::infinity(), -1});
     std::vector<std::pair<float, int>> near(k);
     for (int r = 0; r < rows; ++r) {
-      float* d = D.row(r).data();
+      const float* d = D.row(r).data();
       // the k nearest by insertion into a sorted list (ties: the lower index
       // first); most distances are rejected by one comparison
       int n = 0;
       float worst = std::numeric_limits<float>::infinity();
       for (int j = 0; j < nm; ++j) {
         const float x = vn[r] + mn[j] - 2.f * d[j];
-        d[j] = x;
         if (x < bk[j].first) bk[j] = {x, v0 + r};
         if (n == k && !(x < worst)) continue;
         int pos = n < k ? n++ : k - 1;

@@ -47,7 +47,8 @@ struct AlignParams {
 
   /// default: RANSAC samples drawn over the FPFH correspondences
   int ransac_iterations = 20000;
-  /// default: refined hypotheses (the best and the alternatives for ambiguity)
+  /// default: distinct coarse poses taken from RANSAC, each screened by a
+  /// short ICP (the best and the alternatives for ambiguity)
   int hypotheses = 12;
   /// default: every hypothesis first gets the first screen_iterations of its
   /// ICP schedule on about screen_points view points (an even subsample) and
@@ -167,7 +168,7 @@ struct AlignResult {
   size_t model_points = 0;  ///< at the working resolution, with features
   size_t view_points = 0;
   size_t correspondences = 0;  ///< FPFH correspondences used by the coarse step
-  int hypotheses_refined = 0;  ///< coarse poses refined (sac-ia: 1)
+  int hypotheses_refined = 0;  ///< coarse poses that got ICP, screened ones and turned variants included (sac-ia: 1)
   /// fraction of the model points the sensor should see (facing it, not
   /// hidden by the model itself) that contradict the view: in front of what
   /// it saw, or where it saw nothing right next to the view

@@ -1,13 +1,10 @@
 #include "planner/fuse.h"
 
-#include <pcl/search/flann_search.h>
-#include <pcl/search/impl/flann_search.hpp>
-
 #include <algorithm>
 
 #include "planner/features.h"
+#include "planner/neighbours.h"
 #include "planner/normals.h"
-#include "planner/pcl_bridge.h"
 
 namespace graspsim {
 
@@ -31,15 +28,10 @@ FusedCloud FuseViews(const std::vector<PosedView>& views, const FuseParams& para
     PointCloud points_only;
     points_only.points = fused_A.points;
     down = VoxelDownsample(points_only, params.resolution_m);
-    QuietPcl();
     // one batch query (per-point KdTreeFLANN queries cost a futex round each)
-    pcl::search::FlannSearch<pcl::PointXYZ> tree;
-    tree.setInputCloud(ToPclXyz(points_only));
-    std::vector<pcl::Indices> idx;
-    std::vector<std::vector<float>> d2;
-    tree.nearestKSearch(*ToPclXyz(down), pcl::Indices(), 1, idx, d2);
+    const std::vector<int> nearest = NeighbourIndex(points_only.points).NearestTo(down.points);
     down.viewpoints.resize(down.size());
-    for (size_t i = 0; i < down.size(); ++i) down.viewpoints[i] = fused_A.viewpoints[idx[i][0]];
+    for (size_t i = 0; i < down.size(); ++i) down.viewpoints[i] = fused_A.viewpoints[nearest[i]];
   } else {
     down = fused_A;
   }

@@ -1,13 +1,10 @@
 #include "planner/metrics.h"
 
-#include <pcl/search/flann_search.h>
-#include <pcl/search/impl/flann_search.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
-#include "planner/pcl_bridge.h"
+#include "planner/neighbours.h"
 
 namespace graspsim {
 
@@ -32,29 +29,22 @@ double Add(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eige
 }
 
 double AddS(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true) {
-  QuietPcl();
   const auto pts = FinitePoints(model_M);
   if (pts.empty()) return 0.0;
-  // the true placement in a kd-tree (float), each distance then in double
-  std::vector<Eigen::Vector3d> placed(pts.size());
-  PointCloud cloud;
-  cloud.points.reserve(pts.size());
+  // the true placement in a kd-tree (float), each distance then in double;
+  // one batch query (a per-point KdTreeFLANN query enters an OpenMP region
+  // each time: a futex wake and wait per point)
+  std::vector<Eigen::Vector3d> placed(pts.size()), estimated(pts.size());
+  std::vector<Eigen::Vector3f> placed_f(pts.size()), estimated_f(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) {
     placed[i] = X_true * pts[i];
-    cloud.points.push_back(placed[i].cast<float>());
+    estimated[i] = X_est * pts[i];
+    placed_f[i] = placed[i].cast<float>();
+    estimated_f[i] = estimated[i].cast<float>();
   }
-  PointCloud queries;
-  queries.points.reserve(pts.size());
-  for (const auto& p : pts) queries.points.push_back((X_est * p).cast<float>());
-  // one batch query: a per-point KdTreeFLANN query enters an OpenMP region
-  // each time (a futex wake and wait per point; see MeanNearestNeighbourSpacing)
-  pcl::search::FlannSearch<pcl::PointXYZ> tree;
-  tree.setInputCloud(ToPclXyz(cloud));
-  std::vector<pcl::Indices> idx;
-  std::vector<std::vector<float>> d2;
-  tree.nearestKSearch(*ToPclXyz(queries), pcl::Indices(), 1, idx, d2);
+  const std::vector<int> nearest = NeighbourIndex(placed_f).NearestTo(estimated_f);
   double sum = 0.0;
-  for (size_t i = 0; i < pts.size(); ++i) sum += (X_est * pts[i] - placed[idx[i][0]]).norm();
+  for (size_t i = 0; i < pts.size(); ++i) sum += (estimated[i] - placed[nearest[i]]).norm();
   return sum / static_cast<double>(pts.size());
 }
 

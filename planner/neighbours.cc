@@ -105,6 +105,27 @@ NeighbourLists NeighbourIndex::Nearest(int k, int threads, double* spacing_m) co
           std::vector<std::vector<float>>& d2) { impl_->tree.nearestKSearch(q, pcl::Indices(), kk, idx, d2); });
 }
 
+std::vector<int> NeighbourIndex::NearestTo(const std::vector<Eigen::Vector3f>& queries) const {
+  std::vector<int> out(queries.size(), -1);
+  if (impl_->xyz->empty()) return out;
+  pcl::PointCloud<pcl::PointXYZ> q;
+  std::vector<size_t> at;  // query of each finite point
+  for (size_t i = 0; i < queries.size(); ++i)
+    if (queries[i].allFinite()) {
+      q.push_back(pcl::PointXYZ(queries[i].x(), queries[i].y(), queries[i].z()));
+      at.push_back(i);
+    }
+  if (q.empty()) return out;
+  q.is_dense = true;
+  std::vector<pcl::Indices> idx;
+  std::vector<std::vector<float>> d2;
+  impl_->tree.setSortedResults(true);
+  impl_->tree.nearestKSearch(q, pcl::Indices(), 1, idx, d2);
+  for (size_t a = 0; a < at.size(); ++a)
+    if (!idx[a].empty()) out[at[a]] = impl_->original[idx[a][0]];
+  return out;
+}
+
 NeighbourLists RadiusNeighbours(const std::vector<Eigen::Vector3f>& points, double radius_m, int threads) {
   return NeighbourIndex(points).Radius(radius_m, threads);
 }

@@ -48,6 +48,10 @@ class NeighbourIndex {
   /// (MeanNearestNeighbourSpacing; needs k >= 2).
   NeighbourLists Nearest(int k, int threads, double* spacing_m = nullptr) const;
 
+  /// The nearest indexed point (its index in the list) of each of other
+  /// points, in one batch query; -1 for a non-finite query or an empty index.
+  std::vector<int> NearestTo(const std::vector<Eigen::Vector3f>& queries) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

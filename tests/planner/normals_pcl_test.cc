@@ -125,5 +125,26 @@ TEST(NormalsPcl, NeighbourListsEqualPclKdTreeQueries) {
   EXPECT_EQ(NearestNeighbours(c.points, 6, 5), knn_lists);
 }
 
+// NearestTo (other points queried in one batch) against a brute-force scan
+TEST(NormalsPcl, NearestToOtherPointsIsTheBruteForceNearest) {
+  const PointCloud c = TestCloud();
+  std::vector<Eigen::Vector3f> queries;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(-0.05f, 0.2f);
+  for (int k = 0; k < 300; ++k) queries.emplace_back(u(rng), u(rng), u(rng));
+  queries.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f);
+  const std::vector<int> got = NeighbourIndex(c.points).NearestTo(queries);
+  ASSERT_EQ(got.size(), queries.size());
+  for (size_t q = 0; q + 1 < queries.size(); ++q) {
+    float best = std::numeric_limits<float>::infinity();
+    for (const auto& p : c.points)
+      if (p.allFinite()) best = std::min(best, (p - queries[q]).squaredNorm());
+    ASSERT_GE(got[q], 0) << "query " << q;
+    EXPECT_FLOAT_EQ((c.points[got[q]] - queries[q]).squaredNorm(), best) << "query " << q;
+  }
+  EXPECT_EQ(got.back(), -1);  // the non-finite query
+  EXPECT_EQ(NeighbourIndex({}).NearestTo(queries), std::vector<int>(queries.size(), -1));
+}
+
 }  // namespace
 }  // namespace graspsim
