@@ -28,6 +28,10 @@
 namespace graspsim::app {
 namespace {
 
+// resolutions each shape's features are precomputed at: the model's voxel and
+// the coarser rungs of AlignModelToView's ladder (steps of 2^(1/4))
+constexpr int kPrecomputedRungs = 4;
+
 struct Shape {
   std::string name;
   std::string kind;  // what it stands for in the held-out set
@@ -417,14 +421,16 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
       const PointCloud model =
           sim::SampleSurface(shape.mesh, 30000, StageSeed(seed, Stream::kBenchSurface, NameHash(shape.name)));
       const double diameter = Diameter(model);
-      // a station knows its parts: each shape's features are computed once,
-      // before its cases (at the resolution of views as dense as the model's
-      // voxel; a sparser view's rung is computed on first use), so that the
-      // cases' seconds are those of work time for every method
+      // a station knows its parts and its sensors' range: each shape's
+      // features are computed once, before its cases, at the resolution of
+      // views as dense as the model's voxel and the next kPrecomputedRungs - 1
+      // coarser rungs (views up to 2^(3/4) sparser: farther away; a still
+      // sparser view's rung is computed on first use), so that the cases'
+      // seconds are those of work time for every method
       {
         AlignParams p;
         p.threads = ctx.threads;
-        const CachedFeatures pre = PrecomputeModelFeatures(model, p);
+        const CachedFeatures pre = PrecomputeModelFeatures(model, p, kPrecomputedRungs);
         if (pre.source == FeatureSource::kComputed) model_feature_seconds.push_back(pre.seconds);
       }
       for (int k = 0; k < poses; ++k) {
@@ -513,6 +519,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
                        {"converged", r.converged},
                        {"correspondences", r.correspondences},
                        {"hypotheses", r.hypotheses_refined},
+                       {"ransac_samples", r.ransac_samples},
                        {"seconds_features", r.seconds_features},
                        {"seconds_coarse", r.seconds_coarse},
                        {"seconds_refine", r.seconds_refine},
@@ -589,9 +596,11 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
   out["calibration"] = cal;
   out["model_features"] = {
       {"about",
-       "each shape's features are precomputed once (PrecomputeModelFeatures, planner/feature_cache.h) and not in the "
-       "cases' seconds; a case at another working voxel computes its rung inside its seconds "
-       "(model_features_computed per tier and method)"},
+       "each shape's features are precomputed once (PrecomputeModelFeatures, planner/feature_cache.h) at the model's "
+       "voxel and the next 3 coarser rungs of the ladder, and not in the cases' seconds; a case at a still coarser "
+       "voxel computes its rung inside its seconds (model_features_computed per tier and method); median_seconds: "
+       "the model's own rung"},
+      {"rungs_precomputed", kPrecomputedRungs},
       {"shapes_computed", model_feature_seconds.size()},
       {"median_seconds", Median(model_feature_seconds)}};
   out["load_average_1min"] = {{"start", load_start}, {"end", LoadAverage()}};

@@ -84,6 +84,10 @@ struct ModelIndex {
   float cell = 0.01f, inv = 100.f, reach = 0.01f;
   Eigen::Vector3i n = Eigen::Vector3i::Ones();
   std::vector<int> start, items;
+  std::vector<Eigen::Vector3f> cell_points;  // the points in items' order: a cell's points side by side
+  // per cell, the Chebyshev distance (in cells, capped) to the nearest cell
+  // that holds a point: the rings a query there need not scan
+  std::vector<uint8_t> empty_rings;
   // `reach_m`: the largest radius a query may ask for; `cell_m`: the cell side
   ModelIndex(const PointCloud& m, double reach_m, double cell_m)
       : model(m), cell(static_cast<float>(cell_m)), inv(1.f / cell), reach(static_cast<float>(reach_m)) {
@@ -100,6 +104,42 @@ struct ModelIndex {
     items.resize(m.size());
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (size_t i = 0; i < m.size(); ++i) items[fill[slot[i]]++] = static_cast<int>(i);
+    cell_points.resize(m.size());
+    for (size_t e = 0; e < items.size(); ++e) cell_points[e] = m.points[items[e]];
+
+    // grow the occupied cells by one cell in every direction (a separable
+    // dilation: along x, then y, then z), once per ring up to one past the
+    // farthest ring a query scans
+    const int cap = std::min(250, static_cast<int>(std::ceil(reach * inv)) + 1);
+    empty_rings.assign(cells, static_cast<uint8_t>(cap));
+    std::vector<uint8_t> mask(cells), next(cells);
+    for (size_t c = 0; c < cells; ++c) mask[c] = count[c] > 0;
+    const size_t nx = static_cast<size_t>(n.x()), ny = static_cast<size_t>(n.y()), nz = static_cast<size_t>(n.z());
+    // out = in | in shifted by +-`step` within runs of `len` steps (rows, columns or planes)
+    auto dilate = [&](size_t step, size_t len) {
+      for (size_t c = 0; c < cells; ++c) next[c] = mask[c];
+      const size_t block = step * len;
+      for (size_t b0 = 0; b0 < cells; b0 += block)
+        for (size_t i = 0; i < len; ++i) {
+          uint8_t* out = next.data() + b0 + i * step;
+          if (i > 0) {
+            const uint8_t* prev = mask.data() + b0 + (i - 1) * step;
+            for (size_t j = 0; j < step; ++j) out[j] |= prev[j];
+          }
+          if (i + 1 < len) {
+            const uint8_t* after = mask.data() + b0 + (i + 1) * step;
+            for (size_t j = 0; j < step; ++j) out[j] |= after[j];
+          }
+        }
+      mask.swap(next);
+    };
+    for (int k = 0; k < cap; ++k) {
+      for (size_t c = 0; c < cells; ++c)
+        empty_rings[c] = mask[c] ? std::min<uint8_t>(empty_rings[c], static_cast<uint8_t>(k)) : empty_rings[c];
+      dilate(1, nx);
+      dilate(nx, ny);
+      dilate(nx * ny, nz);
+    }
   }
   int CellOf(const Eigen::Vector3f& p) const {
     const Eigen::Vector3i c = ((p - lo) * inv).array().floor().cast<int>();
@@ -120,18 +160,51 @@ struct ModelIndex {
     auto gap = [](float fa, int d) {
       return d < 0 ? fa + static_cast<float>(-d - 1) : d > 0 ? 1.f - fa + (d - 1) : 0.f;
     };
-    auto scan = [&](int x, int y, int z, int dx, int dy, int dz) {
-      const float gx = gap(f.x(), dx), gy = gap(f.y(), dy), gz = gap(f.z(), dz);
-      const float gap2 = (gx * gx + gy * gy + gz * gz) * cell * cell;
+    auto scan_cell = [&](int k, float gap2) {
       if (gap2 >= best.first || gap2 > r2) return;
-      const int k = (z * n.y() + y) * n.x() + x;
       for (int e = start[k]; e < start[k + 1]; ++e) {
-        const float d2 = (model.points[items[e]] - q).squaredNorm();
+        const float d2 = (cell_points[e] - q).squaredNorm();
         if (d2 < best.first) best = {d2, items[e]};
       }
     };
+    auto scan = [&](int x, int y, int z, int dx, int dy, int dz) {
+      const float gx = gap(f.x(), dx), gy = gap(f.y(), dy), gz = gap(f.z(), dz);
+      scan_cell((z * n.y() + y) * n.x() + x, (gx * gx + gy * gy + gz * gz) * cell * cell);
+    };
     const int rings = static_cast<int>(std::ceil(radius * inv));
-    for (int k = 0; k <= rings; ++k) {
+    // rings nearer than the nearest occupied cell hold nothing
+    const int k0 = empty_rings[(c.z() * n.y() + c.y()) * n.x() + c.x()];
+    if (k0 > rings) return best;
+    int from = k0;
+    if (k0 <= 1) {
+      // the common case, rings 0 and 1 at once: the 27 cells around q's,
+      // each axis' gap squared once (the same sums as scan's)
+      float g2[3][3];
+      for (int a = 0; a < 3; ++a) {
+        const float lo_gap = f[a], hi_gap = 1.f - f[a];
+        g2[a][0] = lo_gap * lo_gap;
+        g2[a][1] = 0.f;
+        g2[a][2] = hi_gap * hi_gap;
+      }
+      const bool inner = (c.array() >= 1).all() && (c.array() < n.array() - 1).all();
+      scan_cell((c.z() * n.y() + c.y()) * n.x() + c.x(), 0.f);  // q's own cell first, as ring 0
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = c.z() + dz;
+        if (!inner && (z < 0 || z >= n.z())) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = c.y() + dy;
+          if (!inner && (y < 0 || y >= n.y())) continue;
+          const int row = (z * n.y() + y) * n.x();
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = c.x() + dx;
+            if ((dx | dy | dz) == 0 || (!inner && (x < 0 || x >= n.x()))) continue;
+            scan_cell(row + x, (g2[0][dx + 1] + g2[1][dy + 1] + g2[2][dz + 1]) * cell * cell);
+          }
+        }
+      }
+      from = 2;
+    }
+    for (int k = from; k <= rings; ++k) {
       // every cell of ring k is at least (k - 1) cells from q
       const float bound = static_cast<float>(std::max(0, k - 1)) * cell;
       if (bound * bound >= std::min(best.first, r2) && k > 0) break;
@@ -338,6 +411,28 @@ Eigen::Isometry3d RefineIcp(const Problem& pr, const Eigen::Isometry3d& X_SM0, i
   return X_SM;
 }
 
+// ADD-S (planner/metrics.h) of placement a against placement b of the
+// working model is above `limit`: decided on the model's own grid, where a
+// point whose nearest lies past the grid's reach counts the reach (a lower
+// bound); the full ADD-S only when that bound leaves it open
+bool AddSAbove(const Problem& pr, const Eigen::Isometry3d& X_a, const Eigen::Isometry3d& X_b, double limit) {
+  const auto& P = pr.model.cloud.points;
+  if (P.empty()) return false;
+  const Eigen::Isometry3f X_ba = (X_b.inverse() * X_a).cast<float>();
+  const double total = limit * static_cast<double>(P.size());
+  double sum = 0.0;
+  bool clamped = false;
+  for (const auto& p : P) {
+    const auto [d2, j] = pr.index.Nearest(X_ba * p, pr.index.reach);
+    clamped = clamped || j < 0;
+    sum += j < 0 ? pr.index.reach : std::sqrt(static_cast<double>(d2));
+    if (sum > total) return true;  // the bound alone is above
+  }
+  const double bound = sum / static_cast<double>(P.size());
+  if (bound > limit || !clamped) return bound > limit;
+  return AddS(pr.model.cloud, X_a, X_b) > limit;
+}
+
 bool Distinct(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Problem& pr) {
   return RotationAngleBetween(a, b) > pr.p.distinct_rotation_deg * M_PI / 180.0 ||
          (a.translation() - b.translation()).norm() > pr.p.distinct_translation_factor * pr.diameter;
@@ -465,7 +560,8 @@ struct ModelGrid {
 // candidate whose distances to the earlier ones agree best (edge-length
 // pre-rejection), then normal agreement; votes are view points that land on
 // the model. Returns the distinct best-voted poses X_SM, best first.
-std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt, std::mt19937_64& rng) {
+std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt, std::mt19937_64& rng,
+                                            int* samples) {
   const auto& P = pr.p;
   const auto& V = pr.view.cloud;
   const auto& M = pr.model.cloud;
@@ -570,11 +666,25 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
     return count;
   };
 
+  // samples in blocks of ransac_block: after each block, stop once the best
+  // pose so far lands ransac_stop_votes of the probes on the model (a clear
+  // view; a cluttered or ambiguous one goes on to ransac_iterations). The
+  // blocks are fixed, so the thread count cannot change where it stops.
   std::vector<int> votes(P.ransac_iterations, 0);
-  ParallelFor(votes.size(), P.threads, [&](size_t s) {
-    Eigen::Isometry3d X;
-    votes[s] = evaluate(s, X);
-  });
+  size_t done = 0;
+  int most = 0;
+  while (done < votes.size()) {
+    const size_t n = std::min<size_t>(static_cast<size_t>(P.ransac_block), votes.size() - done);
+    ParallelFor(n, P.threads, [&](size_t k) {
+      Eigen::Isometry3d X;
+      votes[done + k] = evaluate(done + k, X);
+    });
+    most = std::max(most, *std::max_element(votes.begin() + done, votes.begin() + done + n));
+    done += n;
+    if (most >= P.ransac_stop_votes * static_cast<double>(probe.size())) break;
+  }
+  votes.resize(done);
+  if (samples) *samples = static_cast<int>(done);
 
   // best voted first; keep distinct poses only
   std::vector<size_t> order;
@@ -620,6 +730,8 @@ void AlignParams::Validate() const {
   if (!(normal_radius_factor > 0.5)) bad("normal_radius_factor", "must be > 0.5");
   if (!(feature_radius_factor > normal_radius_factor)) bad("feature_radius_factor", "must exceed normal_radius_factor");
   if (ransac_iterations < 1 || ransac_iterations > 10000000) bad("ransac_iterations", "must be in [1, 1e7]");
+  if (ransac_block < 1) bad("ransac_block", "must be >= 1");
+  if (!(ransac_stop_votes > 0.0)) bad("ransac_stop_votes", "must be > 0 (> 1: never stop early)");
   if (hypotheses < 1) bad("hypotheses", "must be >= 1");
   if (refine_points < 10) bad("refine_points", "must be >= 10");
   if (screen_points < 10) bad("screen_points", "must be >= 10");
@@ -690,13 +802,21 @@ static FeatureParams FeatureParamsAt(double voxel, const AlignParams& params) {
   return fp;
 }
 
-CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params, Diagnostics* diagnostics) {
+CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params, int rungs,
+                                       Diagnostics* diagnostics) {
   params.Validate();
+  if (rungs < 1) throw InputError("rungs", "must be at least 1, got " + std::to_string(rungs));
   QuietPcl();
   const double model_diag = BoxDiagonal(model_M);
   if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
   const double voxel = params.voxel_m > 0.0 ? params.voxel_m : model_diag / 30.0;
-  return ModelFeatures(model_M, FeatureParamsAt(voxel, params), params.model_cache, diagnostics);
+  const CachedFeatures first = ModelFeatures(model_M, FeatureParamsAt(voxel, params), params.model_cache, diagnostics);
+  // the coarser rungs of AlignModelToView's ladder (steps of 2^(1/4)), the
+  // resolutions of sparser views; only when the voxel is chosen per view
+  if (params.voxel_m <= 0.0)
+    for (int r = 1; r < rungs; ++r)
+      ModelFeatures(model_M, FeatureParamsAt(voxel * std::exp2(r / 4.0), params), params.model_cache, diagnostics);
+  return first;
 }
 
 size_t MinViewPoints(const AlignParams& params) {
@@ -831,7 +951,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     const Matches mt = internal::MatchFeatures(model, view, params.match_neighbours, params.ratio_test, params.threads);
     res.correspondences = mt.count;
     std::mt19937_64 rng(StageSeed(params.seed, Stream::kAlign));
-    std::vector<Eigen::Isometry3d> hyps = CoarseRansac(pr, mt, rng);
+    std::vector<Eigen::Isometry3d> hyps = CoarseRansac(pr, mt, rng, &res.ransac_samples);
     res.seconds_coarse = Since(t_coarse);
     if (hyps.empty()) return finish("no consistent FPFH correspondences found");
 
@@ -930,7 +1050,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
       const Scored& c = scored[rank[r]];
       if (c.score <= 0.0) break;
       if (!Distinct(c.X_SM, best.X_SM, pr)) continue;
-      if (AddS(model.cloud, c.X_SM, best.X_SM) <= 0.02 * model_diag) continue;
+      if (!AddSAbove(pr, c.X_SM, best.X_SM, 0.02 * model_diag)) continue;
       res.rival_score = c.score;
       break;
     }
@@ -986,6 +1106,7 @@ nlohmann::json AlignResultToJson(const AlignResult& r) {
   j["view_points"] = r.view_points;
   j["correspondences"] = r.correspondences;
   j["hypotheses_refined"] = r.hypotheses_refined;
+  j["ransac_samples"] = r.ransac_samples;
   j["seen_through"] = r.seen_through;
   return j;
 }

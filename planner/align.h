@@ -45,8 +45,13 @@ struct AlignParams {
   /// FPFH radius = this x voxel
   double feature_radius_factor = 5.0;
 
-  /// default: RANSAC samples drawn over the FPFH correspondences
+  /// default: RANSAC samples drawn over the FPFH correspondences, at most
   int ransac_iterations = 20000;
+  /// default: the samples are drawn in blocks of ransac_block; after each
+  /// block RANSAC stops once its best pose lands at least ransac_stop_votes
+  /// (a fraction) of the vote probes on the model (> 1: never stops early)
+  int ransac_block = 2000;
+  double ransac_stop_votes = 0.95;
   /// default: distinct coarse poses taken from RANSAC, each screened by a
   /// short ICP (the best and the alternatives for ambiguity)
   int hypotheses = 12;
@@ -169,6 +174,7 @@ struct AlignResult {
   size_t view_points = 0;
   size_t correspondences = 0;  ///< FPFH correspondences used by the coarse step
   int hypotheses_refined = 0;  ///< coarse poses that got ICP, screened ones and turned variants included (sac-ia: 1)
+  int ransac_samples = 0;      ///< default: RANSAC samples drawn before it stopped (sac-ia: 0)
   /// fraction of the model points the sensor should see (facing it, not
   /// hidden by the model itself) that contradict the view: in front of what
   /// it saw, or where it saw nothing right next to the view
@@ -193,8 +199,11 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
 /// view at least as dense as the model's voxel gets (params.voxel_m, or the
 /// model's bounding-box diagonal / 30), looked up in or added to
 /// params.model_cache, so that AlignModelToView then only computes the
-/// view's. Throws InputError for a model AlignModelToView would refuse.
-CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params,
+/// view's. With `rungs` > 1 (and params.voxel_m 0) also the next rungs - 1
+/// coarser resolutions of the ladder sparser views are rounded to (each a
+/// factor 2^(1/4)): views from farther away. Returns the first rung's
+/// features. Throws InputError for a model AlignModelToView would refuse.
+CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params, int rungs = 1,
                                        Diagnostics* diagnostics = nullptr);
 
 /// Points the view needs at the working resolution: those of a flat disc of

@@ -40,12 +40,10 @@ void ToMemory(const ContentKey& key, std::shared_ptr<const FeatureCloud> f) {
   while (g_memory.size() > kMemoryEntries) g_memory.pop_front();
 }
 
-void AddVectors(ContentHasher& h, const std::vector<Eigen::Vector3f>& v) {
+void AddVectors(WordHasher& h, const std::vector<Eigen::Vector3f>& v) {
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "x, y, z packed");
   h.AddValue(static_cast<uint64_t>(v.size()));
-  for (const auto& p : v) {
-    const float xyz[3] = {p.x(), p.y(), p.z()};
-    h.Add(xyz, sizeof(xyz));
-  }
+  h.Add(v.data(), v.size() * sizeof(Eigen::Vector3f));
 }
 
 void PutVector(ByteWriter& w, const Eigen::Vector3f& p) {
@@ -74,7 +72,7 @@ std::string FeatureCacheVersion() {
 }
 
 ContentKey MakeFeatureKey(const PointCloud& model_M, const FeatureParams& params) {
-  ContentHasher h;
+  WordHasher h;
   h.AddString(FeatureCacheVersion());
   h.AddString("model");  // FeatureRole::kModel
   h.AddValue(params.voxel_m);

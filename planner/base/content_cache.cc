@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 namespace graspsim {
 
@@ -56,6 +57,40 @@ void ContentHasher::Flush() {
   mix_ = ((mix_ << 27) | (mix_ >> 37)) * 0x9e3779b97f4a7c15ull;
   word_ = 0;
   fill_ = 0;
+}
+
+void WordHasher::Word(uint64_t w) {
+  const auto rotl = [](uint64_t x, int r) { return (x << r) | (x >> (64 - r)); };
+  a_ = rotl(a_ ^ w, 29) * 0x9e3779b97f4a7c15ull;
+  b_ = rotl(b_ + w * 0xc2b2ae3d27d4eb4full, 31) * 0x165667b19e3779f9ull;
+}
+
+void WordHasher::Add(const void* data, size_t n) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  length_ += n;
+  // complete a word begun by an earlier call, then whole words, then the rest
+  for (; n > 0 && fill_ > 0; ++p, --n) {
+    word_ |= static_cast<uint64_t>(*p) << (8 * fill_);
+    if (++fill_ == 8) {
+      Word(word_);
+      word_ = 0;
+      fill_ = 0;
+    }
+  }
+  for (; n >= 8; p += 8, n -= 8) {
+    uint64_t w;
+    std::memcpy(&w, p, 8);
+    Word(w);
+  }
+  for (; n > 0; ++p, --n) word_ |= static_cast<uint64_t>(*p) << (8 * fill_++);
+}
+
+ContentKey WordHasher::Finish() {
+  if (fill_) Word(word_ ^ (static_cast<uint64_t>(fill_) << 59));
+  ContentKey k;
+  k.hi = Mix64(a_ ^ Mix64(length_));
+  k.lo = Mix64(b_ + 0x9e3779b97f4a7c15ull * length_);
+  return k;
 }
 
 bool ByteReader::GetString(std::string& s, size_t max) {

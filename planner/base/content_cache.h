@@ -48,6 +48,31 @@ class ContentHasher {
   int fill_ = 0;
 };
 
+/// Two independent 64-bit multiply-rotate lanes over the stream's 8-byte
+/// words: a content key at a few cycles per word where ContentHasher's
+/// FNV-1a takes a multiply per byte; for large inputs hashed often (the
+/// model cloud behind every feature-cache look-up). Not interchangeable
+/// with ContentHasher: the same bytes give another key.
+class WordHasher {
+ public:
+  void Add(const void* data, size_t n);
+  template <typename T>
+  void AddValue(const T& v) {
+    Add(&v, sizeof(T));
+  }
+  void AddString(const std::string& s) {
+    AddValue(static_cast<uint64_t>(s.size()));
+    Add(s.data(), s.size());
+  }
+  ContentKey Finish();
+
+ private:
+  void Word(uint64_t w);
+  uint64_t a_ = 0x243f6a8885a308d3ull, b_ = 0x13198a2e03707344ull;
+  uint64_t word_ = 0, length_ = 0;
+  int fill_ = 0;
+};
+
 /// Little helpers to lay out a payload (host byte order; the header's mark
 /// refuses entries of another byte order).
 class ByteWriter {

@@ -244,6 +244,34 @@ TEST(AlignModelToView, UnrelatedViewIsANegativeResultNotACrash) {
   EXPECT_LT(r.confidence, 0.5);  // a failed alignment is not trusted
 }
 
+// RANSAC stops after a block once its best pose explains the view: on a clear
+// view that is well before ransac_iterations, and the pose it finds is the
+// one all the samples give; a threshold above 1 draws them all. (At the
+// default 0.95 a clear view of this part stops after 2k-20k samples, seed by
+// seed; at 0.8 within 4k on every seed tried.)
+TEST(AlignModelToView, RansacStopsEarlyOnAClearViewWithTheSamePose) {
+  const auto c = MakeCase(AsymmetricPart(), TestPose(), 5);
+  AlignParams p;
+  p.threads = 2;
+  p.ransac_stop_votes = 0.8;
+  const AlignResult early = AlignModelToView(c.model_M, c.view_S, p);
+  ASSERT_TRUE(early.converged) << early.message;
+  EXPECT_LT(early.ransac_samples, p.ransac_iterations);
+  EXPECT_EQ(early.ransac_samples % p.ransac_block, 0);
+  p.ransac_stop_votes = 2.0;  // never
+  const AlignResult all = AlignModelToView(c.model_M, c.view_S, p);
+  ASSERT_TRUE(all.converged) << all.message;
+  EXPECT_EQ(all.ransac_samples, p.ransac_iterations);
+  EXPECT_LT(RotDeg(early.X_SM, c.X_SM), 3.0);
+  EXPECT_LT(TransM(early.X_SM, c.X_SM), 0.005);
+  EXPECT_LT(RotDeg(early.X_SM, all.X_SM), 1.0);
+  EXPECT_LT(TransM(early.X_SM, all.X_SM), 0.002);
+  // where it stops does not depend on the thread count
+  p.ransac_stop_votes = 0.8;
+  p.threads = 1;
+  EXPECT_EQ(AlignModelToView(c.model_M, c.view_S, p).ransac_samples, early.ransac_samples);
+}
+
 TEST(AlignParams, ValidateRejectsBadFields) {
   AlignParams p;
   EXPECT_NO_THROW(p.Validate());
@@ -257,6 +285,12 @@ TEST(AlignParams, ValidateRejectsBadFields) {
   EXPECT_THROW(p.Validate(), InputError);
   p = AlignParams{};
   p.feature_radius_factor = 1.0;  // below the normal radius
+  EXPECT_THROW(p.Validate(), InputError);
+  p = AlignParams{};
+  p.ransac_block = 0;
+  EXPECT_THROW(p.Validate(), InputError);
+  p = AlignParams{};
+  p.ransac_stop_votes = 0.0;
   EXPECT_THROW(p.Validate(), InputError);
 }
 

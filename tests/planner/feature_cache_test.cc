@@ -3,13 +3,19 @@
 // and is recomputed, and an alignment is the same with or without the cache.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
+#include <Eigen/Geometry>
+
 #include "base/diagnostics.h"
+#include "base/error.h"
+#include "base/content_cache.h"
 #include "base/io.h"
 #include "planner/align.h"
 #include "planner/feature_cache.h"
@@ -84,6 +90,33 @@ TEST(FeatureCache, DiskAndMemoryGiveWhatComputingGives) {
   fs::remove_all(dir);
 }
 
+// the key's hash: a pure function of the byte stream, whatever the pieces it
+// arrives in; any changed, added or trailing byte changes it
+TEST(FeatureCache, WordHasherSeesTheStreamNotItsPieces) {
+  std::string bytes;
+  for (int i = 0; i < 203; ++i) bytes.push_back(static_cast<char>((i * 37 + 11) & 0xff));
+  auto whole = [](const std::string& b) {
+    WordHasher h;
+    h.Add(b.data(), b.size());
+    return h.Finish();
+  };
+  const ContentKey k = whole(bytes);
+  for (size_t piece : {1, 3, 5, 8, 13}) {
+    WordHasher h;
+    for (size_t at = 0; at < bytes.size(); at += piece) h.Add(bytes.data() + at, std::min(piece, bytes.size() - at));
+    EXPECT_EQ(h.Finish(), k) << "pieces of " << piece;
+  }
+  for (size_t at : {0, 7, 8, 100, 202}) {
+    std::string b = bytes;
+    b[at] ^= 1;  // one bit
+    EXPECT_NE(whole(b), k) << "byte " << at;
+  }
+  EXPECT_NE(whole(bytes + std::string(1, '\0')), k);  // a trailing zero byte
+  EXPECT_NE(whole(bytes.substr(0, 200)), whole(bytes.substr(0, 200) + std::string(3, '\0')));
+  EXPECT_NE(whole(""), whole(std::string(8, '\0')));
+  EXPECT_NE(k.hi, k.lo);
+}
+
 TEST(FeatureCache, KeyFollowsTheModelAndTheResolution) {
   PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 3).model_M;
   const ContentKey k = MakeFeatureKey(model, Params(0.005));
@@ -135,6 +168,38 @@ TEST(FeatureCache, DamagedEntriesAreWarnedAboutAndRecomputed) {
     EXPECT_EQ(ModelFeatures(model, Params(0.006), {dir, false}).source, FeatureSource::kDisk) << d.name;
   }
   fs::remove_all(dir);
+}
+
+// a station that knows its sensors' range precomputes the coarser rungs too:
+// a sparser view (from farther away) then finds its rung in memory
+TEST(FeatureCache, PrecomputedRungsServeSparserViews) {
+  const sim::TriangleMesh part = AsymmetricPart();
+  Eigen::Isometry3d far = TestPose();
+  far.translation().z() = 2.2;  // about 2.4x the test pose's range: a view about 6x sparser
+  const auto c = MakeCase(part, far, 9, 0.002);
+  AlignParams p;
+  p.threads = 2;
+  ClearFeatureMemoryCache();
+  EXPECT_THROW(PrecomputeModelFeatures(c.model_M, p, 0), InputError);
+  ASSERT_EQ(PrecomputeModelFeatures(c.model_M, p, 1).source, FeatureSource::kComputed);
+  const AlignResult one = AlignModelToView(c.model_M, c.view_S, p);
+  ASSERT_EQ(one.model_features, "computed") << "the view is not sparser than the model's voxel: " << one.voxel_m;
+  // the view's rung of the ladder above the model's voxel (box diagonal / 30)
+  Eigen::AlignedBox3f box;
+  for (const auto& q : c.model_M.points) box.extend(q);
+  const double steps = 4.0 * std::log2(one.voxel_m / (box.diagonal().norm() / 30.0));
+  const int rung = static_cast<int>(std::lround(steps));
+  ASSERT_NEAR(steps, rung, 1e-6) << "the view's voxel is not on the ladder";
+  ASSERT_GE(rung, 1);
+  ASSERT_LE(rung, 7);
+  ClearFeatureMemoryCache();
+  const FeatureCacheCounts before = FeatureCacheCounters();
+  PrecomputeModelFeatures(c.model_M, p, rung + 1);
+  EXPECT_EQ(FeatureCacheCounters().computed - before.computed, rung + 1);
+  const AlignResult warm = AlignModelToView(c.model_M, c.view_S, p);
+  EXPECT_EQ(warm.model_features, "memory");
+  EXPECT_TRUE(warm.X_SM.matrix() == one.X_SM.matrix()) << "the pose changed with the cache";
+  ClearFeatureMemoryCache();
 }
 
 TEST(FeatureCache, AnAlignmentIsTheSameWithOrWithoutIt) {
