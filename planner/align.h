@@ -43,7 +43,7 @@ struct AlignParams {
   /// normal radius = this x voxel
   double normal_radius_factor = 2.5;
   /// FPFH radius = this x voxel
-  double feature_radius_factor = 5.0;
+  double feature_radius_factor = 4.0;
 
   /// default: RANSAC samples drawn over the FPFH correspondences, at most
   int ransac_iterations = 20000;
@@ -207,7 +207,7 @@ CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignPar
                                        Diagnostics* diagnostics = nullptr);
 
 /// Points the view needs at the working resolution: those of a flat disc of
-/// the FPFH radius, pi x feature_radius_factor^2 (79 for the default 5
+/// the FPFH radius, pi x feature_radius_factor^2 (51 for the default 4
 /// voxels). Fewer, and no view point has a full feature neighbourhood.
 size_t MinViewPoints(const AlignParams& params);
 

@@ -39,9 +39,9 @@ struct FeatureParams {
   double voxel_m = 0.005;
   /// normal radius = normal_radius_factor * voxel_m (default 12.5 mm at 5 mm)
   double normal_radius_factor = 2.5;
-  /// FPFH radius = feature_radius_factor * voxel_m (default 25 mm at 5 mm);
+  /// FPFH radius = feature_radius_factor * voxel_m (default 20 mm at 5 mm);
   /// must exceed the normal radius (Rusu et al. 2009)
-  double feature_radius_factor = 5.0;
+  double feature_radius_factor = 4.0;
   int threads = 1;
 };
 

@@ -98,7 +98,7 @@ TEST_F(AlignCli, TooSmallViewExitsTwoNamingTheFileAndThePointsNeeded) {
   EXPECT_EQ(rc, 2) << err;
   EXPECT_EQ(Lines(err), 1u) << err;
   EXPECT_NE(err.find(P("small.pcd")), std::string::npos) << err;
-  EXPECT_NE(err.find("at least 79"), std::string::npos) << err;
+  EXPECT_NE(err.find("at least 51"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(P("s.json")));
 }
 

@@ -78,13 +78,13 @@ TEST(AlignModelToView, ViewWithFewerPointsThanAFeatureNeedsIsBadInputThatSaysHow
   for (const auto& p : c.view_S.points)
     if ((p - c.view_S.points[0]).norm() < 0.015f) small.points.push_back(p);
   ASSERT_GT(small.size(), 20u);
-  EXPECT_EQ(MinViewPoints(AlignParams{}), 79u);
+  EXPECT_EQ(MinViewPoints(AlignParams{}), 51u);
   try {
     AlignModelToView(c.model_M, small, AlignParams{});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "view");
-    EXPECT_NE(std::string(e.what()).find("at least 79"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at least 51"), std::string::npos) << e.what();
   }
 }
 

@@ -32,7 +32,7 @@ TEST(ComputeFeatures, ModelNormalsPointOutwardAndEveryPointHasAFiniteHistogram) 
   ASSERT_GT(f.cloud.size(), 200u);
   ASSERT_EQ(f.fpfh.size(), f.cloud.size());
   EXPECT_DOUBLE_EQ(f.normal_radius_m, 2.5 * 0.006);
-  EXPECT_DOUBLE_EQ(f.feature_radius_m, 5.0 * 0.006);
+  EXPECT_DOUBLE_EQ(f.feature_radius_m, 4.0 * 0.006);
   size_t outward = 0;
   for (size_t i = 0; i < f.cloud.size(); ++i) {
     outward += f.cloud.normals[i].dot(f.cloud.points[i]) > 0.f;
