@@ -864,9 +864,12 @@ BatchOutcome RunBatch(const BatchManifest& m, const BatchOptions& o, Diagnostics
   RunFolderLock lock(o.out_dir, &diagnostics);
   MakeDirectory(o.out_dir + "/items");
   MakeDirectory(o.out_dir + "/scenes");
-  // temporaries of a killed batch (the lock says no other batch writes here)
+  // temporaries of a killed batch (the lock says no other batch writes here):
+  // item folders in the making, and the atomic writes of its own files
   for (const auto& e : fs::directory_iterator(o.out_dir + "/items", ec))
     if (e.path().filename().string().rfind(".tmp-", 0) == 0) RemoveTree(e.path().string());
+  RemoveAllStaleTemporaries(o.out_dir);
+  RemoveAllStaleTemporaries(o.out_dir + "/scenes");
   WriteJsonAtomic(batch_file, BatchJson(m, o, mine, all.size(), false));
 
   // the items complete from an earlier run

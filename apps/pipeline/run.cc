@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -66,7 +67,26 @@ const std::vector<std::string>& RunOutputFiles() {
   return files;
 }
 
-std::vector<std::string> RemoveStaleTemporaries(const std::string& dir) {
+namespace {
+
+// the file a temporary ".<file>.tmp<pid>_<n>.<ext of file>" (TemporaryPathFor)
+// stands for, when `name` is one and its process no longer exists; "" otherwise
+std::string StaleTemporaryOf(const std::string& name) {
+  const auto at = name.rfind(".tmp");
+  if (name.size() < 2 || name[0] != '.' || at == std::string::npos || at < 2) return "";
+  const std::string file = name.substr(1, at - 1);
+  const std::string tail = "." + FileExtension(file), rest = name.substr(at + 4);
+  if (rest.size() <= tail.size() || rest.compare(rest.size() - tail.size(), tail.size(), tail) != 0) return "";
+  const std::string middle = rest.substr(0, rest.size() - tail.size());
+  const auto underscore = middle.find('_');
+  if (underscore == std::string::npos || ParsePid(middle.substr(underscore + 1)) < 0) return "";
+  const long pid = ParsePid(middle.substr(0, underscore));
+  if (pid < 0 || ProcessExists(pid)) return "";
+  return file;
+}
+
+std::vector<std::string> RemoveStaleTemporariesIf(const std::string& dir,
+                                                  const std::function<bool(const std::string&)>& of_file) {
   std::vector<std::string> removed;
   DIR* d = ::opendir(dir.c_str());
   if (d == nullptr) return removed;
@@ -75,22 +95,23 @@ std::vector<std::string> RemoveStaleTemporaries(const std::string& dir) {
   ::closedir(d);
   std::sort(names.begin(), names.end());
   for (const std::string& name : names) {
-    // ".<file>.tmp<pid>_<n>.<ext of file>", as TemporaryPathFor names it
-    for (const std::string& file : RunOutputFiles()) {
-      const std::string head = "." + file + ".tmp", tail = "." + FileExtension(file);
-      if (name.size() <= head.size() + tail.size() || name.compare(0, head.size(), head) != 0 ||
-          name.compare(name.size() - tail.size(), tail.size(), tail) != 0)
-        continue;
-      const std::string middle = name.substr(head.size(), name.size() - head.size() - tail.size());
-      const auto underscore = middle.find('_');
-      if (underscore == std::string::npos || ParsePid(middle.substr(underscore + 1)) < 0) continue;
-      const long pid = ParsePid(middle.substr(0, underscore));
-      if (pid < 0 || ProcessExists(pid)) continue;
-      if (std::remove((dir + "/" + name).c_str()) == 0) removed.push_back(name);
-      break;
-    }
+    const std::string file = StaleTemporaryOf(name);
+    if (file.empty() || !of_file(file)) continue;
+    if (std::remove((dir + "/" + name).c_str()) == 0) removed.push_back(name);
   }
   return removed;
+}
+
+}  // namespace
+
+std::vector<std::string> RemoveStaleTemporaries(const std::string& dir) {
+  const auto& files = RunOutputFiles();
+  return RemoveStaleTemporariesIf(
+      dir, [&](const std::string& f) { return std::find(files.begin(), files.end(), f) != files.end(); });
+}
+
+std::vector<std::string> RemoveAllStaleTemporaries(const std::string& dir) {
+  return RemoveStaleTemporariesIf(dir, [](const std::string&) { return true; });
 }
 
 std::vector<std::string> RemoveRunOutputs(const std::string& dir) {

@@ -105,6 +105,10 @@ const std::vector<std::string>& RunOutputFiles();
 /// and every other file are kept. Returns the names removed.
 std::vector<std::string> RemoveStaleTemporaries(const std::string& dir);
 
+/// The same for the temporaries of any file in `dir`, for a folder whose
+/// every file the caller writes (batch's output folder and its scenes/).
+std::vector<std::string> RemoveAllStaleTemporaries(const std::string& dir);
+
 /// Removes from `dir` the files of RunOutputFiles() that are there (report.json
 /// first, so that a folder is never a finished run with files missing); returns
 /// the names removed. Run calls it holding the RunFolderLock, after checking its

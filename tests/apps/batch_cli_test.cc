@@ -218,10 +218,37 @@ TEST_F(SmallBatch, KilledAndRerunGivesTheSameResults) {
   EXPECT_EQ(r.err.find("(0 skipped"), std::string::npos) << r.err;
   EXPECT_EQ(ReadText(out + "/results.csv"), ReadText(One("results.csv")));
   EXPECT_EQ(ReadText(out + "/summary.json"), ReadText(One("summary.json")));
-  EXPECT_TRUE(Temporaries(out).empty());
+  EXPECT_EQ(Temporaries(out), std::vector<std::string>{});
   // a third run redoes nothing
   const auto again = RunGraspsim("batch " + manifest + " --out " + out + " --no-wall-time");
   EXPECT_NE(again.err.find("(4 skipped, 0 failed"), std::string::npos) << again.err;
+}
+
+// what a batch killed in the middle of an atomic write leaves (the write's
+// temporary, of a process that is gone) is removed by the next run, in the
+// output folder and in scenes/; a temporary of a live process is kept
+TEST_F(SmallBatch, ARerunRemovesTheTemporariesOfAKilledOne) {
+  const std::string out = dir_->file("stale");
+  fs::create_directories(out + "/scenes");
+  // a pid no process has: a child that has ended and been reaped
+  const pid_t gone = ::fork();
+  ASSERT_GE(gone, 0);
+  if (gone == 0) ::_exit(0);
+  ::waitpid(gone, nullptr, 0);
+  const std::string dead = std::to_string(gone), live = std::to_string(::getpid());
+  const std::vector<std::string> stale = {out + "/scenes/.00001_box_p1_s1.yaml.tmp" + dead + "_7.yaml",
+                                          out + "/.summary.json.tmp" + dead + "_0.json",
+                                          out + "/.results.csv.tmp" + dead + "_12.csv"};
+  const std::string kept = out + "/scenes/.00001_box_p1_s1.yaml.tmp" + live + "_3.yaml";
+  for (const auto& f : stale) WriteText(f, "half");
+  WriteText(kept, "half");
+  const auto r = RunGraspsim("batch " + dir_->file("m.yaml") + " --out " + out + " --threads 2 --no-wall-time --quiet");
+  ASSERT_EQ(r.exit_code, result_->exit_code) << r.err;
+  for (const auto& f : stale) EXPECT_FALSE(fs::exists(f)) << f;
+  EXPECT_TRUE(fs::exists(kept));
+  EXPECT_EQ(ReadText(out + "/results.csv"), ReadText(One("results.csv")));
+  fs::remove(kept);
+  EXPECT_EQ(Temporaries(out), std::vector<std::string>{});
 }
 
 // scripts/slurm/: a real single-node Slurm cluster started on this machine, the small batch as a
