@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(GRASPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(GRASPSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GRASPSIM_BUILD_BENCH "Build the stage benchmarks (bench/) into the CLI as `graspsim bench`" ON)
 option(GRASPSIM_BUILD_PYTHON "Build the Python module graspsim (pybind11, numpy; python/); compiles the libraries as PIC" OFF)
 option(GRASPSIM_TEST_INSTALL "CTest: install into a temporary prefix and build examples/cpp against it (label install)" ON)
 
@@ -28,8 +28,15 @@ include(cmake/Layers.cmake)
 
 add_compile_options(-Wall -Wextra)
 
+# the layers, bottom up (docs/design.md, "Layers"): base; planner and sim side by side on it;
+# pipeline above both; the benchmarks and the CLI (apps) on top, with the Python module
+add_subdirectory(base)
 add_subdirectory(planner)
 add_subdirectory(sim)
+add_subdirectory(pipeline)
+if(GRASPSIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(apps)
 if(GRASPSIM_BUILD_PYTHON)
   add_subdirectory(python)

@@ -64,7 +64,7 @@ CLI::Validator IntegerIn(int64_t lo, uint64_t hi, const std::string& what) {
       what + " in " + range, "INT in " + range);
 }
 
-int ApplyCommonOptions(const CommonOptions& c, Diagnostics& diag) {
+int ApplyCommonOptions(const CommonOptions& c, base::Diagnostics& diag) {
   const unsigned hw = std::thread::hardware_concurrency();
   const int cores = hw == 0 ? 1 : static_cast<int>(hw);
   if (c.threads <= 0) return cores;
@@ -77,7 +77,7 @@ int ApplyCommonOptions(const CommonOptions& c, Diagnostics& diag) {
 }
 
 int ApplyCommonOptions(const CommonOptions& c) {
-  Diagnostics diag(StderrSink(c.quiet));
+  base::Diagnostics diag(base::StderrSink(c.quiet));
   return ApplyCommonOptions(c, diag);
 }
 
@@ -87,7 +87,7 @@ void AddDropOutliersOption(CLI::App* sub, bool& drop) {
                 "1e4 m (with a warning) instead of rejecting the cloud (docs/limits.md)");
 }
 
-void CheckCloudInput(PointCloud& cloud, const std::string& path, bool drop, Diagnostics& diag,
+void CheckCloudInput(base::PointCloud& cloud, const std::string& path, bool drop, base::Diagnostics& diag,
                      const std::string& command, NonFinitePoints nonfinite) {
   if (drop) {
     const size_t dropped = DropFarPoints(cloud);
@@ -100,7 +100,7 @@ void CheckCloudInput(PointCloud& cloud, const std::string& path, bool drop, Diag
 
 void CheckNotDirectory(const std::string& path, const std::string& kind) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a " + kind);
+  if (std::filesystem::is_directory(path, ec)) throw base::InputError(path, "is a directory, not a " + kind);
 }
 
 void PrintLine(const std::string& text) {

@@ -39,7 +39,7 @@ void AddCommonOptions(CLI::App* sub, CommonOptions& common);
 /// The thread count to use (>= 1): --threads, 0 for all cores; a count above the machine's
 /// cores is clamped to them with a note through `diag` (results do not depend on it). Without
 /// `diag` the note goes to a Diagnostics on stderr (silent with --quiet).
-int ApplyCommonOptions(const CommonOptions& common, Diagnostics& diag);
+int ApplyCommonOptions(const CommonOptions& common, base::Diagnostics& diag);
 int ApplyCommonOptions(const CommonOptions& common);
 
 /// A CLI11 check of an integer option: a decimal integer in [lo, hi], else one line naming the bound.
@@ -51,7 +51,7 @@ void AddDropOutliersOption(CLI::App* sub, bool& drop);
 /// Checks a cloud read from `path` against the bounds of planner/cloud_check.h before any search
 /// structure is built: an InputError naming `path` and the first far point, or with `drop` the far
 /// points removed with a warning "<command>: <path>: dropped N points ...".
-void CheckCloudInput(PointCloud& cloud, const std::string& path, bool drop, Diagnostics& diag,
+void CheckCloudInput(base::PointCloud& cloud, const std::string& path, bool drop, base::Diagnostics& diag,
                      const std::string& command, NonFinitePoints nonfinite = NonFinitePoints::kSkip);
 
 /// Throws InputError(path, "is a directory, not a mesh file") for a folder given as a file

@@ -84,22 +84,22 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const int threads = ApplyCommonOptions(o->common, diag);
-    CheckWritablePath(o->out);
-    if (!o->aligned.empty()) CheckWritablePath(o->aligned);
-    PointCloud model = LoadCloud(o->model);
+    base::CheckWritablePath(o->out);
+    if (!o->aligned.empty()) base::CheckWritablePath(o->aligned);
+    base::PointCloud model = LoadCloud(o->model);
     CheckCloudInput(model, o->model, o->drop_outliers, diag, "align");
-    PointCloud view = LoadCloud(o->view);
+    base::PointCloud view = LoadCloud(o->view);
     CheckCloudInput(view, o->view, o->drop_outliers, diag, "align");
     pipeline::AlignFrames frames;
     if (!o->scene.empty() && !o->sensor_pose.empty())
-      throw InputError("--sensor-pose", "give --scene or --sensor-pose, not both");
+      throw base::InputError("--sensor-pose", "give --scene or --sensor-pose, not both");
     if (!o->scene.empty()) {
       const sim::Scene scene = sim::LoadScene(o->scene);
       frames = {scene.work.X_WS, scene.target().X_WO};
     } else if (!o->sensor_pose.empty()) {
-      frames.X_WS = PoseFromCliString(o->sensor_pose, "--sensor-pose");
+      frames.X_WS = base::PoseFromCliString(o->sensor_pose, "--sensor-pose");
     }
     pipeline::AlignStageParams p;
     p.align.method = o->method;
@@ -110,15 +110,15 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
     pipeline::AlignStageResult result;
     try {
       result = pipeline::Align(model, view, p, frames, &diag);
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       // name the file the problem is in
-      if (e.source() == "model") throw InputError(o->model, e.problem());
-      if (e.source() == "view") throw InputError(o->view, e.problem());
+      if (e.source() == "model") throw base::InputError(o->model, e.problem());
+      if (e.source() == "view") throw base::InputError(o->view, e.problem());
       throw;
     }
     const AlignResult& r = result.result;
-    if (!o->aligned.empty()) SaveCloud(o->aligned, TransformCloud(model, r.X_SM.matrix()));
-    WriteJsonAtomic(o->out, pipeline::AlignToJson(result, o->model, o->view, !o->no_wall_time));
+    if (!o->aligned.empty()) SaveCloud(o->aligned, base::TransformCloud(model, r.X_SM.matrix()));
+    base::WriteJsonAtomic(o->out, pipeline::AlignToJson(result, o->model, o->view, !o->no_wall_time));
     if (!r.converged) diag.Warning("align: " + r.message);
     exit_code = r.converged ? kDone : kNegative;
   });

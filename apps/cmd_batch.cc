@@ -58,7 +58,7 @@ void RegisterBatch(CLI::App& app, int& exit_code) {
   AddCacheOption(sub, o->cache);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const int threads = ApplyCommonOptions(o->common, diag);
     pipeline::BatchOptions bo;
     if (!o->shard.empty()) std::tie(bo.shard_index, bo.shard_count) = pipeline::ParseShard(o->shard);

@@ -3,29 +3,18 @@
 #include <chrono>
 #include <cstdio>
 
-#include "apps/bench.h"
+#include "apps/cli.h"
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
 #include "base/version.h"
+#include "bench/bench.h"
 
 namespace graspsim::app {
 
-namespace {
-std::vector<BenchStage>& Registry() {
-  static std::vector<BenchStage> stages;
-  return stages;
-}
-}  // namespace
-
-bool RegisterBenchStage(const std::string& name, const std::string& summary, BenchFn run) {
-  Registry().push_back({name, summary, std::move(run)});
-  std::sort(Registry().begin(), Registry().end(),
-            [](const BenchStage& a, const BenchStage& b) { return a.name < b.name; });
-  return true;
-}
-
-const std::vector<BenchStage>& BenchStages() { return Registry(); }
+using bench::BenchContext;
+using bench::BenchStage;
+using bench::BenchStages;
 
 void RegisterBench(CLI::App& app, int& exit_code) {
   struct Options {
@@ -47,24 +36,24 @@ void RegisterBench(CLI::App& app, int& exit_code) {
   sub->add_flag("--list", o->list, "List the stages and exit");
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const int threads = ApplyCommonOptions(o->common, diag);
     if (o->list) {
       for (const auto& s : BenchStages()) PrintLine(s.name + "\t" + s.summary);
       exit_code = kDone;
       return;
     }
-    if (!o->out.empty()) CheckWritablePath(o->out);
+    if (!o->out.empty()) base::CheckWritablePath(o->out);
     std::vector<const BenchStage*> run;
     for (const auto& name : o->stages) {
       auto it =
           std::find_if(BenchStages().begin(), BenchStages().end(), [&](const BenchStage& s) { return s.name == name; });
-      if (it == BenchStages().end()) throw InputError("bench", "unknown stage '" + name + "' (see --list)");
+      if (it == BenchStages().end()) throw base::InputError("bench", "unknown stage '" + name + "' (see --list)");
       run.push_back(&*it);
     }
     if (o->stages.empty())
       for (const auto& s : BenchStages()) run.push_back(&s);
-    if (run.empty()) throw InputError("bench", "no benchmark stages are available in this build");
+    if (run.empty()) throw base::InputError("bench", "no benchmark stages are available in this build");
     BenchContext ctx{o->common.seed, threads, o->quick, &diag};
     nlohmann::json j;
     j["seed"] = o->common.seed;
@@ -75,9 +64,9 @@ void RegisterBench(CLI::App& app, int& exit_code) {
       j[s->name] = s->run(ctx);
     }
     if (o->out.empty())
-      PrintLine(WithVersion(j).dump(2));
+      PrintLine(base::WithVersion(j).dump(2));
     else
-      WriteJsonAtomic(o->out, j);
+      base::WriteJsonAtomic(o->out, j);
     exit_code = kDone;
   });
 }

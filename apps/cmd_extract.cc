@@ -47,15 +47,15 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
   AddDropOutliersOption(sub, o->drop_outliers);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     ApplyCommonOptions(o->common, diag);
-    CheckWritablePath(o->out);
-    if (FileExtension(o->out) != "pcd" && FileExtension(o->out) != "ply")
-      throw InputError(o->out, "output must end in .pcd or .ply");
-    if (!o->summary.empty()) CheckWritablePath(o->summary);
-    PointCloud view = LoadCloud(o->view);
+    base::CheckWritablePath(o->out);
+    if (base::FileExtension(o->out) != "pcd" && base::FileExtension(o->out) != "ply")
+      throw base::InputError(o->out, "output must end in .pcd or .ply");
+    if (!o->summary.empty()) base::CheckWritablePath(o->summary);
+    base::PointCloud view = LoadCloud(o->view);
     CheckCloudInput(view, o->view, o->drop_outliers, diag, "extract");
-    PointCloud model = LoadCloud(o->model);
+    base::PointCloud model = LoadCloud(o->model);
     CheckCloudInput(model, o->model, o->drop_outliers, diag, "extract");
     o->params.segment.seed = o->common.seed;
     const pipeline::ExtractResult r = pipeline::Extract(view, model, o->params);
@@ -67,8 +67,8 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
     j["model"] = o->model;
     j["out"] = r.found ? nlohmann::json(o->out) : nlohmann::json(nullptr);
     if (r.found) SaveCloud(o->out, r.segment.object);
-    if (!o->summary.empty()) WriteJsonAtomic(o->summary, j);
-    PrintLine(WithVersion(j).dump(2));
+    if (!o->summary.empty()) base::WriteJsonAtomic(o->summary, j);
+    PrintLine(base::WithVersion(j).dump(2));
     if (!r.found) std::fprintf(stderr, "graspsim extract: no cluster fits the model; nothing written\n");
     exit_code = r.found ? kDone : kNegative;
   });

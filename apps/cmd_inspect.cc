@@ -38,7 +38,7 @@ bool PlyHasFaces(const std::string& path) {
       try {
         n = std::stoll(line.substr(12));
       } catch (const std::exception&) {
-        throw InputError(path, "malformed PLY header line '" + line + "'");
+        throw base::InputError(path, "malformed PLY header line '" + line + "'");
       }
       return n > 0;
     }
@@ -52,7 +52,7 @@ nlohmann::json Matrix(const Eigen::Matrix3d& m) {
   return rows;
 }
 
-nlohmann::json InspectMesh(const InspectOptions& o, Diagnostics& diag) {
+nlohmann::json InspectMesh(const InspectOptions& o, base::Diagnostics& diag) {
   sim::MeshLoadOptions lo;
   lo.scale = Eigen::Vector3d::Constant(o.scale);
   lo.diagnostics = &diag;
@@ -66,7 +66,7 @@ nlohmann::json InspectMesh(const InspectOptions& o, Diagnostics& diag) {
   nlohmann::json j;
   j["file"] = o.file;
   j["kind"] = "mesh";
-  j["format"] = FileExtension(o.file);
+  j["format"] = base::FileExtension(o.file);
   j["scale"] = o.scale;
   j["vertices"] = mesh.vertices.size();
   j["triangles"] = mesh.triangles.size();
@@ -129,12 +129,12 @@ nlohmann::json InspectMesh(const InspectOptions& o, Diagnostics& diag) {
 }
 
 nlohmann::json InspectCloud(const InspectOptions& o) {
-  const PointCloud cloud = LoadCloud(o.file);
+  const base::PointCloud cloud = LoadCloud(o.file);
   const CloudStats s = ComputeCloudStats(cloud);
   nlohmann::json j;
   j["file"] = o.file;
   j["kind"] = "cloud";
-  j["format"] = FileExtension(o.file);
+  j["format"] = base::FileExtension(o.file);
   j["points"] = s.points;
   j["finite_points"] = s.points - s.nonfinite_points;
   j["nonfinite_points"] = s.nonfinite_points;
@@ -180,11 +180,11 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     ApplyCommonOptions(o->common);
-    if (!o->out.empty()) CheckWritablePath(o->out);
+    if (!o->out.empty()) base::CheckWritablePath(o->out);
     std::string as = o->as;
     if (as == "auto") {
-      CheckReadableFile(o->file);
-      const std::string ext = FileExtension(o->file);
+      base::CheckReadableFile(o->file);
+      const std::string ext = base::FileExtension(o->file);
       if (ext == "pcd")
         as = "cloud";
       else if (ext == "ply")
@@ -192,12 +192,12 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
       else
         as = "mesh";
     }
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const nlohmann::json j = as == "cloud" ? InspectCloud(*o) : InspectMesh(*o, diag);
     if (o->out.empty())
-      PrintLine(WithVersion(j).dump(2));
+      PrintLine(base::WithVersion(j).dump(2));
     else
-      WriteJsonAtomic(o->out, j);
+      base::WriteJsonAtomic(o->out, j);
     exit_code = kDone;
   });
 }

@@ -32,7 +32,7 @@ void RegisterMerge(CLI::App& app, int& exit_code) {
   sub->add_flag("--no-wall-time", o->no_wall_time, "Leave the wall-clock columns and keys empty/null");
   sub->add_flag("--quiet", o->quiet, "No summary line on stderr");
   sub->callback([o, &exit_code] {
-    Diagnostics diag(StderrSink(o->quiet));
+    base::Diagnostics diag(base::StderrSink(o->quiet));
     const pipeline::BatchOutcome r = pipeline::MergeBatches(o->dirs, o->out, !o->no_wall_time, diag);
     if (!o->quiet)
       std::fprintf(stderr, "merge: %d items (%d failed, %d negative), %d trials, %d held; %s/results.csv\n", r.items,

@@ -42,15 +42,15 @@ void RefuseUnusedOptions(const PlanOptions& o) {
                                                                       {o.min_width_given, "--min-width"}};
     for (const auto& [opt, name] : ranked_only)
       if (opt->count() > 0)
-        throw InputError("plan", std::string(name) +
-                                     " is not used by --mode paper (the paper's single best pair over the whole "
-                                     "cloud, no width limits, accepted by the angle)");
+        throw base::InputError("plan", std::string(name) +
+                                           " is not used by --mode paper (the paper's single best pair over the whole "
+                                           "cloud, no width limits, accepted by the angle)");
     if (!o.scene.empty())
-      throw InputError("plan",
-                       "--scene supplies ranked-mode defaults (friction, top, widths) that --mode paper "
-                       "does not use");
+      throw base::InputError("plan",
+                             "--scene supplies ranked-mode defaults (friction, top, widths) that --mode paper "
+                             "does not use");
   } else if (o.curvature_given->count() > 0) {
-    throw InputError("plan", "--max-curvature is used by --mode paper only");
+    throw base::InputError("plan", "--max-curvature is used by --mode paper only");
   }
 }
 
@@ -117,7 +117,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
   AddDropOutliersOption(sub, o->drop_outliers);
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     o->params.threads = ApplyCommonOptions(o->common, diag);
     o->params.seed = o->common.seed;
     RefuseUnusedOptions(*o);
@@ -131,40 +131,40 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
     }
     std::optional<pipeline::Placement> placement;
     if (!o->alignment.empty()) {
-      placement = pipeline::PlacementFromJson(ReadJsonFile(o->alignment), o->alignment);
+      placement = pipeline::PlacementFromJson(base::ReadJsonFile(o->alignment), o->alignment);
       if (!placement->converged)
         diag.Warning("plan: " + o->alignment + " did not converge; planning at its pose anyway");
       o->stage.frame = o->frame_given->count() > 0 ? o->params.frame : "";
     }
     o->stage.Validate();
-    CheckWritablePath(o->out);
-    PointCloud cloud = LoadCloud(o->cloud);
+    base::CheckWritablePath(o->out);
+    base::PointCloud cloud = LoadCloud(o->cloud);
     // an image of points (a sensor's organized view) without normals keeps its
     // pixels without a return: the planner skips them and indices are pixels
-    const bool image = IsOrganized(cloud) && !cloud.has_normals();
+    const bool image = base::IsOrganized(cloud) && !cloud.has_normals();
     if (o->drop_nonfinite && !image) {
-      const size_t dropped = RemoveNonFinite(cloud);
+      const size_t dropped = base::RemoveNonFinite(cloud);
       if (dropped > 0)
         diag.Warning("plan: dropped " + std::to_string(dropped) + " non-finite points; indices refer to the rest");
     }
     CheckCloudInput(cloud, o->cloud, o->drop_outliers, diag, "plan",
                     o->drop_nonfinite || image ? NonFinitePoints::kSkip : NonFinitePoints::kReject);
-    if (image && !IsOrganized(cloud)) RemoveNonFinite(cloud);  // --drop-outliers dropped pixels: a list now
+    if (image && !base::IsOrganized(cloud)) base::RemoveNonFinite(cloud);  // --drop-outliers dropped pixels: a list now
     pipeline::PlanStageResult r;
     try {
       diag.Progress("plan", "searching " + std::to_string(cloud.size()) + " points");
       r = pipeline::Plan(cloud, placement, o->stage);
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       // name the file rather than "cloud"
       if (e.source() == "--frame") throw;
-      throw InputError(o->cloud, e.problem());
+      throw base::InputError(o->cloud, e.problem());
     }
     const PlanStats& st = r.stats;
-    const GraspSet& set = r.grasps;
+    const base::GraspSet& set = r.grasps;
     if (st.normals_orientation == "given" && st.away_from_centroid_fraction < 0.5)
       diag.Warning("plan: most of the cloud's normals point towards its centroid; the planner expects outward normals");
     const nlohmann::json j = pipeline::PlanToJson(r, o->cloud, !o->no_wall_time);
-    WriteJsonAtomic(o->out, j);
+    base::WriteJsonAtomic(o->out, j);
     if (!set.graspable) diag.Warning("plan: not graspable: " + st.verdict);
     exit_code = set.graspable ? kDone : kNegative;
   });

@@ -72,7 +72,7 @@ nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, dou
                 {"center_of_mass", Vec(b.X_OB.translation())},
                 {"inertia_kg_m2", Matrix(inertia_O)},
                 {"principal_moments_kg_m2", Vec(b.inertia_B)},
-                {"X_OB", PoseToJson(b.X_OB)}};
+                {"X_OB", base::PoseToJson(b.X_OB)}};
   nlohmann::json collision = sim::BodyModelJson(b)["collision"];
   collision["from_cache"] = b.collision.from_cache;
   collision["seconds"] = o.no_wall_time ? nlohmann::json(nullptr) : nlohmann::json(b.collision.seconds);
@@ -89,9 +89,9 @@ nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, dou
 }
 
 int RunPrepare(const PrepareOptions& o) {
-  Diagnostics diag(StderrSink(o.common.quiet));
+  base::Diagnostics diag(base::StderrSink(o.common.quiet));
   ApplyCommonOptions(o.common, diag);
-  if (!std::isfinite(o.scale) || !(o.scale > 0)) throw InputError("--scale", "must be positive and finite");
+  if (!std::isfinite(o.scale) || !(o.scale > 0)) throw base::InputError("--scale", "must be positive and finite");
   sim::SceneObject object;
   object.name = "part";
   CheckNotDirectory(o.mesh, "mesh file");
@@ -106,22 +106,22 @@ int RunPrepare(const PrepareOptions& o) {
   sim::CompileOptions co;
   co.cache_dir = o.cache.Resolve();
   if (!o.out_dir.empty()) {
-    MakeDirectory(o.out_dir);
-    CheckWritablePath(o.out_dir + "/prepare.json");
+    base::MakeDirectory(o.out_dir);
+    base::CheckWritablePath(o.out_dir + "/prepare.json");
   }
   const auto t0 = std::chrono::steady_clock::now();
   const sim::BodyModel body = sim::CompileObject(object, co, &diag);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j = PrepareJson(o, body, seconds);
   if (o.out_dir.empty()) {
-    PrintLine(WithVersion(j).dump(2));
+    PrintLine(base::WithVersion(j).dump(2));
     return kDone;
   }
   sim::Renderer renderer(640, 480);
   sim::SavePng(o.out_dir + "/parts.png", sim::RenderConvexParts(renderer, body));
   j["outputs"] = {{"summary", "prepare.json"}, {"picture", "parts.png"}};
-  WriteJsonAtomic(o.out_dir + "/prepare.json", j);
-  PrintLine(WithVersion(j).dump(2));
+  base::WriteJsonAtomic(o.out_dir + "/prepare.json", j);
+  PrintLine(base::WithVersion(j).dump(2));
   return kDone;
 }
 

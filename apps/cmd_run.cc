@@ -121,9 +121,9 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     // the robustness count alone first (one line naming the option, nothing read or written)
     if (robustness_opt->count()) {
       const std::string problem = sim::RobustnessValueProblem(sim::RobustnessKey::kSamples, o->run.robustness);
-      if (!problem.empty()) throw InputError(robustness_opt->get_name(), problem);
+      if (!problem.empty()) throw base::InputError(robustness_opt->get_name(), problem);
     }
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     o->run.threads = ApplyCommonOptions(o->common, diag);
     o->run.seed = o->common.seed;
     o->run.cache_dir = o->cache.Resolve();

@@ -35,23 +35,23 @@ struct ScanOptions {
 
 void RunScan(ScanOptions& o) {
   // fail early on unwritable outputs
-  CheckWritablePath(o.out);
-  if (FileExtension(o.out) != "pcd" && FileExtension(o.out) != "ply")
-    throw InputError(o.out, "output must end in .pcd or .ply");
+  base::CheckWritablePath(o.out);
+  if (base::FileExtension(o.out) != "pcd" && base::FileExtension(o.out) != "ply")
+    throw base::InputError(o.out, "output must end in .pcd or .ply");
   if (!o.views.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.views, ec);
-    if (ec) throw InputError(o.views, "cannot create the views folder: " + ec.message());
-    CheckWritablePath(o.views + "/view_A.pcd");
+    if (ec) throw base::InputError(o.views, "cannot create the views folder: " + ec.message());
+    base::CheckWritablePath(o.views + "/view_A.pcd");
   }
-  Diagnostics diag(StderrSink(o.common.quiet));
+  base::Diagnostics diag(base::StderrSink(o.common.quiet));
   const int threads = ApplyCommonOptions(o.common, diag);
-  if (o.scene.empty() == o.mesh.empty()) throw InputError("scan", "give --mesh or --scene (one of them)");
+  if (o.scene.empty() == o.mesh.empty()) throw base::InputError("scan", "give --mesh or --scene (one of them)");
   // the scene's target and rig (sensors.rig), as `run` scans it
   sim::TriangleMesh mesh;
   if (!o.scene.empty()) {
     for (const auto* given : {o.noise_given, o.noise_model_given, o.resolution_given, o.cube_given, o.scale_given})
-      if (given->count() > 0) throw InputError(given->get_name(), "comes from the scene with --scene");
+      if (given->count() > 0) throw base::InputError(given->get_name(), "comes from the scene with --scene");
     const sim::Scene scene = sim::LoadScene(o.scene);
     o.params = pipeline::ScanParamsFromScene(scene, o.common.seed, threads);
     mesh = sim::LoadObjectMesh(scene.target());
@@ -83,7 +83,7 @@ void RunScan(ScanOptions& o) {
   if (!o.scene.empty()) j["scene"] = o.scene;
   j["scale"] = o.scale;
   j["out"] = o.out;
-  PrintLine(WithVersion(j).dump(2));
+  PrintLine(base::WithVersion(j).dump(2));
 }
 
 }  // namespace

@@ -110,17 +110,17 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     const auto check = [](const CLI::Option* opt, sim::RobustnessKey key, double value) {
       if (opt->count() == 0) return;
       const std::string problem = sim::RobustnessValueProblem(key, value);
-      if (!problem.empty()) throw InputError(opt->get_name(), problem);
+      if (!problem.empty()) throw base::InputError(opt->get_name(), problem);
     };
     check(o->robustness_opt, sim::RobustnessKey::kSamples, o->robustness);
     check(o->position_sigma_opt, sim::RobustnessKey::kPositionSigma, o->position_sigma_m);
     check(o->rotation_sigma_opt, sim::RobustnessKey::kRotationSigma, o->rotation_sigma_deg);
     check(o->friction_range_opt, sim::RobustnessKey::kFrictionRange, o->friction_range);
     check(o->mass_range_opt, sim::RobustnessKey::kMassRange, o->mass_range);
-    CheckWritablePath(o->out);
-    if (!o->forces.empty()) CheckWritablePath(o->forces);
+    base::CheckWritablePath(o->out);
+    if (!o->forces.empty()) base::CheckWritablePath(o->forces);
     // inputs: all validated before any trial runs
-    Diagnostics diag(StderrSink(o->common.quiet));
+    base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const sim::Scene scene = sim::LoadScene(o->scene);
     sim::RobustnessParams robustness = scene.trial.robustness;
     if (o->robustness_opt->count()) robustness.samples = o->robustness;
@@ -132,13 +132,13 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     const bool sigma_given = o->position_sigma_opt->count() || o->rotation_sigma_opt->count() ||
                              o->friction_range_opt->count() || o->mass_range_opt->count();
     if (robustness.samples == 0 && (o->best_by_robustness || sigma_given))
-      throw InputError(o->best_by_robustness ? "--best-by-robustness" : "--robustness-*",
-                       "needs --robustness N (or trial.robustness.samples in the scene)");
+      throw base::InputError(o->best_by_robustness ? "--best-by-robustness" : "--robustness-*",
+                             "needs --robustness N (or trial.robustness.samples in the scene)");
     if (!o->protocol.empty()) sim::CheckProtocolSteps(o->protocol, scene.world.time_step_s, "--protocol");
     pipeline::CheckMarginProtocol(o->margin, o->protocol, scene);
     const auto world_model = sim::WorldModel::Compile(scene, &diag, sim::CompileOptions{o->cache.Resolve()});
     const sim::WorldModel& world = *world_model;
-    const GraspSet set = GraspSetFromJson(ReadJsonFile(o->grasps), o->grasps);
+    const base::GraspSet set = base::GraspSetFromJson(base::ReadJsonFile(o->grasps), o->grasps);
     pipeline::SimulateParams p;
     p.top = o->top;
     p.margin = o->margin;
@@ -151,8 +151,8 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
 
     // output
     const nlohmann::json j = pipeline::SimulateToJson(r, world, o->grasps, !o->no_wall_time);
-    if (!o->forces.empty()) WriteFileAtomic(o->forces, pipeline::SimulateForcesCsv(r));
-    WriteJsonAtomic(o->out, j);
+    if (!o->forces.empty()) base::WriteFileAtomic(o->forces, pipeline::SimulateForcesCsv(r));
+    base::WriteJsonAtomic(o->out, j);
     if (!o->common.quiet) {
       std::fprintf(stderr, "simulate: %zu trials, %d held, %.2f s simulated in %.2f s\n", r.trials.size(), r.held,
                    j["summary"]["sim_seconds"].get<double>(), r.wall_seconds);

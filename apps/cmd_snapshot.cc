@@ -72,19 +72,19 @@ std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::s
       values.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw InputError(source, "'" + text + "' is not " + std::to_string(n) + " comma-separated numbers");
+      throw base::InputError(source, "'" + text + "' is not " + std::to_string(n) + " comma-separated numbers");
     }
-    if (!std::isfinite(values.back())) throw InputError(source, "'" + text + "' has a non-finite number");
+    if (!std::isfinite(values.back())) throw base::InputError(source, "'" + text + "' has a non-finite number");
   }
   if (values.size() != n)
-    throw InputError(source, "'" + text + "' is not " + std::to_string(n) + " comma-separated numbers");
+    throw base::InputError(source, "'" + text + "' is not " + std::to_string(n) + " comma-separated numbers");
   return values;
 }
 
 Eigen::Vector3f ParseColour(const std::string& text, const std::string& source) {
   const auto v = ParseNumbers(text, 3, source);
   for (double c : v)
-    if (c < 0 || c > 1) throw InputError(source, "colour components must be within [0, 1]: '" + text + "'");
+    if (c < 0 || c > 1) throw base::InputError(source, "colour components must be within [0, 1]: '" + text + "'");
   return Eigen::Vector3d(v[0], v[1], v[2]).cast<float>();
 }
 
@@ -94,7 +94,7 @@ const Eigen::Vector3f kCloudPalette[] = {
     {0.9f, 0.1f, 0.1f}, {0.1f, 0.75f, 0.2f}, {0.15f, 0.3f, 0.95f}, {0.95f, 0.55f, 0.05f}, {0.6f, 0.2f, 0.8f}};
 
 nlohmann::json CameraJson(const sim::Camera& c) {
-  return {{"X_WC", PoseToJson(c.X_WC)},
+  return {{"X_WC", base::PoseToJson(c.X_WC)},
           {"width", c.width},
           {"height", c.height},
           {"fx", c.fx},
@@ -142,23 +142,25 @@ Eigen::Vector3d Vec3(const nlohmann::json& j) {
 // one InputError naming the trials file
 TrialState ReadTrialState(const SnapshotOptions& o, const sim::UrdfModel& urdf) {
   const std::string& file = o.trials;
-  const nlohmann::json doc = ReadJsonFile(file);
+  const nlohmann::json doc = base::ReadJsonFile(file);
   if (!doc.is_object() || !doc.contains("trials") || !doc["trials"].is_array())
-    throw InputError(file, "is not a trials file: it has no \"trials\" list (graspsim simulate or run writes one)");
+    throw base::InputError(file,
+                           "is not a trials file: it has no \"trials\" list (graspsim simulate or run writes one)");
   const size_t n = doc["trials"].size();
   const std::string this_hash = sim::FileContentHash(o.scene);
   if (!doc.contains("scene_hash") || !doc["scene_hash"].is_string())
-    throw InputError(file, "has no scene_hash, so it cannot be matched to " + o.scene +
-                               " (written by an older graspsim? rerun simulate or run)");
+    throw base::InputError(file, "has no scene_hash, so it cannot be matched to " + o.scene +
+                                     " (written by an older graspsim? rerun simulate or run)");
   const std::string hash = doc["scene_hash"];
   if (hash != this_hash)
-    throw InputError(file, "was written for another scene (scene hash " + hash + ", this scene " + o.scene + " " +
-                               this_hash + ")");
+    throw base::InputError(
+        file, "was written for another scene (scene hash " + hash + ", this scene " + o.scene + " " + this_hash + ")");
   if (o.trial < 0 || static_cast<size_t>(o.trial) >= n)
-    throw InputError(file, "--trial " + std::to_string(o.trial) + " is out of range: the file has " +
-                               (n == 0 ? std::string("no trials")
-                                       : std::to_string(n) + (n == 1 ? " trial (0)" : " trials (0.." +
-                                                                                          std::to_string(n - 1) + ")")));
+    throw base::InputError(
+        file,
+        "--trial " + std::to_string(o.trial) + " is out of range: the file has " +
+            (n == 0 ? std::string("no trials")
+                    : std::to_string(n) + (n == 1 ? " trial (0)" : " trials (0.." + std::to_string(n - 1) + ")")));
   const std::string what = "trial " + std::to_string(o.trial);
   TrialState st;
   st.index = o.trial;
@@ -170,34 +172,35 @@ TrialState ReadTrialState(const SnapshotOptions& o, const sim::UrdfModel& urdf) 
     const std::string failed = t.at("failed_phase").is_null() ? "" : t.at("failed_phase").get<std::string>();
     const std::string ended = "(outcome " + outcome + (failed.empty() ? "" : " in " + failed) + ")";
     if (!t.contains("states") || t["states"].is_null())
-      throw InputError(file, what + " has no recorded states (states is null: the run did not record snapshots)");
+      throw base::InputError(file, what + " has no recorded states (states is null: the run did not record snapshots)");
     const nlohmann::json& s = t["states"].at(o.phase);
     if (s.is_null())
-      throw InputError(file, what + " has no " + o.phase + " state: the trial ended before " +
-                                 (o.phase == "closed" ? "the end of the close " : "the disturbance ") + ended);
+      throw base::InputError(file, what + " has no " + o.phase + " state: the trial ended before " +
+                                       (o.phase == "closed" ? "the end of the close " : "the disturbance ") + ended);
     st.t_s = s.at("t_s");
-    st.X_WO = PoseFromJson(s.at("X_WO"), file + ": " + what + " states." + o.phase + ".X_WO");
-    st.X_WH = PoseFromJson(s.at("X_WH"), file + ": " + what + " states." + o.phase + ".X_WH");
-    st.X_WH_grasp = PoseFromJson(t.at("X_WH_grasp"), file + ": " + what + " X_WH_grasp");
+    st.X_WO = base::PoseFromJson(s.at("X_WO"), file + ": " + what + " states." + o.phase + ".X_WO");
+    st.X_WH = base::PoseFromJson(s.at("X_WH"), file + ": " + what + " states." + o.phase + ".X_WH");
+    st.X_WH_grasp = base::PoseFromJson(t.at("X_WH_grasp"), file + ": " + what + " X_WH_grasp");
     st.p_O = Vec3(t.at("grasp").at("p"));
     st.t_O = Vec3(t.at("grasp").at("t"));
     for (const auto& [name, q] : s.at("joints").items()) {
       if (urdf.JointIndex(name) < 0)
-        throw InputError(file, what + " states." + o.phase + ": joint '" + name + "' is not a joint of " + urdf.source);
+        throw base::InputError(file,
+                               what + " states." + o.phase + ": joint '" + name + "' is not a joint of " + urdf.source);
       st.joints.emplace_back(name, q.get<double>());
     }
     for (const auto& c : s.at("contacts"))
       st.contacts.push_back({Vec3(c.at("p_W")), Vec3(c.at("n_W")), c.at("normal_force_n").get<double>()});
     st.line = sim::TrialPictureLine(o.trial, t.at("grasp_type"), outcome, t.at("max_slip_from_close_m"),
                                     t.at("max_slip_from_close_rad"), failed);
-  } catch (const InputError&) {
+  } catch (const base::InputError&) {
     throw;
   } catch (const std::exception& e) {
-    throw InputError(file, what + ": " + JsonExceptionText(e));
+    throw base::InputError(file, what + ": " + base::JsonExceptionText(e));
   }
   const auto finite = [](const Eigen::Isometry3d& X) { return X.matrix().allFinite(); };
   if (!finite(st.X_WO) || !finite(st.X_WH) || !std::isfinite(st.t_s))
-    throw InputError(file, what + " states." + o.phase + " has a non-finite number");
+    throw base::InputError(file, what + " states." + o.phase + " has a non-finite number");
   return st;
 }
 
@@ -205,28 +208,28 @@ void RunSnapshot(SnapshotOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   ApplyCommonOptions(o.common);
   if (o.width < 1 || o.height < 1 || o.width > 8192 || o.height > 8192)
-    throw InputError("--width/--height", "image size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-                                             " is not within 1..8192");
-  if (FileExtension(o.out) != "png") throw InputError(o.out, "output must end in .png");
-  CheckWritablePath(o.out);
+    throw base::InputError("--width/--height", "image size " + std::to_string(o.width) + "x" +
+                                                   std::to_string(o.height) + " is not within 1..8192");
+  if (base::FileExtension(o.out) != "png") throw base::InputError(o.out, "output must end in .png");
+  base::CheckWritablePath(o.out);
   if (o.hand.empty() && (!o.hand_pose.empty() || !o.hand_joints.empty()))
-    throw InputError(o.hand_pose.empty() ? "--hand-joints" : "--hand-pose", "needs --hand");
+    throw base::InputError(o.hand_pose.empty() ? "--hand-joints" : "--hand-pose", "needs --hand");
   // a trial: --scene and --trials together, with --trial K
   const bool trial_mode = !o.trials.empty();
   if (trial_mode && o.scene.empty())
-    throw InputError(o.trials, "--trials needs --scene, the scene file the trials were run in");
+    throw base::InputError(o.trials, "--trials needs --scene, the scene file the trials were run in");
   // the scene alone: --scene without --trials draws the station and its work sensor, as scene.png does
   const bool scene_mode = !trial_mode && !o.scene.empty();
   if (!trial_mode && (o.trial_given || o.phase_given))
-    throw InputError(o.trial_given ? "--trial" : "--phase", "needs --trials FILE and --scene S.yaml");
-  if (trial_mode && !o.trial_given) throw InputError(o.trials, "--trials needs --trial K, the trial to draw");
-  if (trial_mode && !o.hand.empty()) throw InputError("--hand", "give --hand or --trials, not both");
+    throw base::InputError(o.trial_given ? "--trial" : "--phase", "needs --trials FILE and --scene S.yaml");
+  if (trial_mode && !o.trial_given) throw base::InputError(o.trials, "--trials needs --trial K, the trial to draw");
+  if (trial_mode && !o.hand.empty()) throw base::InputError("--hand", "give --hand or --trials, not both");
   if (o.meshes.empty() && o.clouds.empty() && o.hand.empty() && !trial_mode && !scene_mode)
-    throw InputError("snapshot", "nothing to draw: give --mesh, --cloud, --hand, --scene or --trials");
-  if (o.poses.size() > o.meshes.size()) throw InputError("--pose", "more poses than meshes");
-  if (o.mesh_colors.size() > o.meshes.size()) throw InputError("--color", "more colours than meshes");
-  if (o.cloud_colors.size() > o.clouds.size()) throw InputError("--cloud-color", "more colours than clouds");
-  if (o.cloud_poses.size() > o.clouds.size()) throw InputError("--cloud-pose", "more poses than clouds");
+    throw base::InputError("snapshot", "nothing to draw: give --mesh, --cloud, --hand, --scene or --trials");
+  if (o.poses.size() > o.meshes.size()) throw base::InputError("--pose", "more poses than meshes");
+  if (o.mesh_colors.size() > o.meshes.size()) throw base::InputError("--color", "more colours than meshes");
+  if (o.cloud_colors.size() > o.clouds.size()) throw base::InputError("--cloud-color", "more colours than clouds");
+  if (o.cloud_poses.size() > o.clouds.size()) throw base::InputError("--cloud-pose", "more poses than clouds");
 
   // a trial: its state read and checked before anything is drawn
   std::optional<sim::Scene> scene;
@@ -246,32 +249,32 @@ void RunSnapshot(SnapshotOptions& o) {
   nlohmann::json items = nlohmann::json::array();
   std::vector<sim::LegendEntry> legend;  // one row per mesh and cloud: its colour and file name
   const auto file_name = [](const std::string& path) { return std::filesystem::path(path).filename().string(); };
-  Diagnostics diag(StderrSink(o.common.quiet));
+  base::Diagnostics diag(base::StderrSink(o.common.quiet));
   sim::MeshLoadOptions lo;
   lo.scale = Eigen::Vector3d::Constant(o.scale);
   lo.diagnostics = &diag;
   lo.check_scale = true;
   for (size_t i = 0; i < o.meshes.size(); ++i) {
     const Eigen::Isometry3d X_WO =
-        i < o.poses.size() ? PoseFromCliString(o.poses[i], "--pose") : Eigen::Isometry3d::Identity();
+        i < o.poses.size() ? base::PoseFromCliString(o.poses[i], "--pose") : Eigen::Isometry3d::Identity();
     const Eigen::Vector3f rgb =
         i < o.mesh_colors.size() ? ParseColour(o.mesh_colors[i], "--color") : kMeshPalette[i % std::size(kMeshPalette)];
     CheckNotDirectory(o.meshes[i], "mesh file");
     renderer.AddMesh(sim::LoadMesh(o.meshes[i], lo), X_WO, rgb, static_cast<int>(i));
-    items.push_back({{"mesh", o.meshes[i]}, {"X_WO", PoseToJson(X_WO)}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
+    items.push_back({{"mesh", o.meshes[i]}, {"X_WO", base::PoseToJson(X_WO)}, {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
     legend.push_back({sim::ToRgb8(rgb), "mesh " + file_name(o.meshes[i])});
   }
   for (size_t i = 0; i < o.clouds.size(); ++i) {
-    const PointCloud cloud = LoadCloud(o.clouds[i]);
-    if (cloud.empty()) throw InputError(o.clouds[i], "cloud has no points");
+    const base::PointCloud cloud = LoadCloud(o.clouds[i]);
+    if (cloud.empty()) throw base::InputError(o.clouds[i], "cloud has no points");
     const Eigen::Vector3f rgb = i < o.cloud_colors.size() ? ParseColour(o.cloud_colors[i], "--cloud-color")
                                                           : kCloudPalette[i % std::size(kCloudPalette)];
-    const Eigen::Isometry3d X_WC =
-        i < o.cloud_poses.size() ? PoseFromCliString(o.cloud_poses[i], "--cloud-pose") : Eigen::Isometry3d::Identity();
+    const Eigen::Isometry3d X_WC = i < o.cloud_poses.size() ? base::PoseFromCliString(o.cloud_poses[i], "--cloud-pose")
+                                                            : Eigen::Isometry3d::Identity();
     renderer.AddPoints(cloud, X_WC, rgb, o.point_size);
     items.push_back({{"cloud", o.clouds[i]},
                      {"points", cloud.size()},
-                     {"X_W_cloud", PoseToJson(X_WC)},
+                     {"X_W_cloud", base::PoseToJson(X_WC)},
                      {"rgb", {rgb.x(), rgb.y(), rgb.z()}}});
     legend.push_back(
         {sim::ToRgb8(rgb), "cloud " + file_name(o.clouds[i]) + " (" + std::to_string(cloud.size()) + " points)"});
@@ -281,19 +284,20 @@ void RunSnapshot(SnapshotOptions& o) {
     // the hand: its palm at --hand-pose, its joints at 0 unless --hand-joints name=position
     const sim::UrdfModel urdf = sim::LoadUrdf(o.hand);
     const Eigen::Isometry3d X_WH =
-        o.hand_pose.empty() ? Eigen::Isometry3d::Identity() : PoseFromCliString(o.hand_pose, "--hand-pose");
+        o.hand_pose.empty() ? Eigen::Isometry3d::Identity() : base::PoseFromCliString(o.hand_pose, "--hand-pose");
     std::vector<double> q(urdf.joints.size(), 0.0);
     for (const std::string& nv : o.hand_joints) {
       const auto eq = nv.find('=');
       const int j = eq == std::string::npos ? -1 : urdf.JointIndex(nv.substr(0, eq));
-      if (j < 0) throw InputError("--hand-joints", "'" + nv + "' is not JOINT=POSITION with a joint of " + o.hand);
+      if (j < 0)
+        throw base::InputError("--hand-joints", "'" + nv + "' is not JOINT=POSITION with a joint of " + o.hand);
       q[j] = ParseNumbers(nv.substr(eq + 1), 1, "--hand-joints")[0];
     }
     const sim::HandGeometry geometry = *sim::HandGeometryFromString(o.hand_geometry);
     const auto shapes = sim::HandShapesAt(urdf, X_WH, q, geometry);
     const Eigen::Vector3f hand_rgb(0.75f, 0.77f, 0.8f);  // the hand colour of run's pictures
     sim::AddHandShapes(renderer, shapes, hand_rgb, static_cast<int>(o.meshes.size()));
-    items.push_back({{"hand", o.hand}, {"X_WH", PoseToJson(X_WH)}, {"hand_geometry", o.hand_geometry}});
+    items.push_back({{"hand", o.hand}, {"X_WH", base::PoseToJson(X_WH)}, {"hand_geometry", o.hand_geometry}});
     legend.push_back(
         {sim::ToRgb8(hand_rgb),
          "hand " + file_name(o.hand) + (geometry == sim::HandGeometry::kCollision ? " (collision shapes)" : "")});
@@ -308,7 +312,7 @@ void RunSnapshot(SnapshotOptions& o) {
   Eigen::Vector3d trial_view = Eigen::Vector3d::Zero();
   std::string trial_title;
   if (trial_mode) {
-    Diagnostics compile_diag(StderrSink(o.common.quiet));
+    base::Diagnostics compile_diag(base::StderrSink(o.common.quiet));
     const auto world_model = sim::WorldModel::Compile(*scene, &compile_diag, sim::CompileOptions{o.cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const sim::UrdfModel& urdf = world.hand().urdf();
@@ -354,8 +358,8 @@ void RunSnapshot(SnapshotOptions& o) {
                      {"trial", trial->index},
                      {"phase", trial->phase},
                      {"t_s", trial->t_s},
-                     {"X_WO", PoseToJson(trial->X_WO)},
-                     {"X_WH", PoseToJson(trial->X_WH)},
+                     {"X_WO", base::PoseToJson(trial->X_WO)},
+                     {"X_WH", base::PoseToJson(trial->X_WH)},
                      {"contacts", trial->contacts.size()},
                      {"hand_geometry", o.hand_geometry}});
   }
@@ -363,7 +367,7 @@ void RunSnapshot(SnapshotOptions& o) {
   if (scene_mode) {
     // the station as run's scene.png draws it before the trials: objects (the target orange),
     // obstacles, the work sensor (a sphere, its arrow the view axis)
-    Diagnostics compile_diag(StderrSink(o.common.quiet));
+    base::Diagnostics compile_diag(base::StderrSink(o.common.quiet));
     const auto world_model = sim::WorldModel::Compile(*scene, &compile_diag, sim::CompileOptions{o.cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     sim::SceneDrawOptions colours{};
@@ -383,19 +387,20 @@ void RunSnapshot(SnapshotOptions& o) {
     if (!world.scene().obstacles.empty()) legend.push_back({sim::ToRgb8(colours.obstacle_rgb), "obstacles"});
     legend.push_back({sim::ToRgb8(kSensor), "work sensor, arrow: view axis"});
     items.push_back({{"scene", o.scene},
-                     {"X_WO_target", PoseToJson(world.scene().target().X_WO)},
-                     {"X_WS", PoseToJson(X_WS)}});
+                     {"X_WO_target", base::PoseToJson(world.scene().target().X_WO)},
+                     {"X_WS", base::PoseToJson(X_WS)}});
   }
 
   // camera: an explicit optical-frame pose, a look-at, or framing the whole scene
   sim::Camera camera;
-  if (!o.camera.empty() && !o.look_at.empty()) throw InputError("--camera", "give --camera or --look-at, not both");
+  if (!o.camera.empty() && !o.look_at.empty())
+    throw base::InputError("--camera", "give --camera or --look-at, not both");
   const auto bounds = renderer.Bounds();
-  if (bounds.isEmpty()) throw InputError("snapshot", "nothing to draw (all clouds are non-finite)");
+  if (bounds.isEmpty()) throw base::InputError("snapshot", "nothing to draw (all clouds are non-finite)");
   if (!o.camera.empty() || !o.look_at.empty()) {
     Eigen::Isometry3d X_WC;
     if (!o.camera.empty()) {
-      X_WC = PoseFromCliString(o.camera, "--camera");
+      X_WC = base::PoseFromCliString(o.camera, "--camera");
     } else {
       const auto v = ParseNumbers(o.look_at, 6, "--look-at");
       const Eigen::Vector3d eye(v[0], v[1], v[2]), target(v[3], v[4], v[5]);
@@ -459,7 +464,7 @@ void RunSnapshot(SnapshotOptions& o) {
   j["items"] = items;
   j["labels"] = labels;
   j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  PrintLine(WithVersion(j).dump(2));
+  PrintLine(base::WithVersion(j).dump(2));
 }
 
 }  // namespace

@@ -37,18 +37,18 @@ struct ViewOptions {
 int RunView(ViewOptions& o) {
   o.sensor.noise_model = sim::NoiseModelFromString(o.noise_model, "--noise-model");
   ApplyCommonOptions(o.common);
-  CheckWritablePath(o.out);
-  if (FileExtension(o.out) != "pcd" && FileExtension(o.out) != "ply")
-    throw InputError(o.out, "output must end in .pcd or .ply");
-  if (o.organized && FileExtension(o.out) != "pcd")
-    throw InputError(o.out, "--organized needs a .pcd output (a PLY has no image shape)");
+  base::CheckWritablePath(o.out);
+  if (base::FileExtension(o.out) != "pcd" && base::FileExtension(o.out) != "ply")
+    throw base::InputError(o.out, "output must end in .pcd or .ply");
+  if (o.organized && base::FileExtension(o.out) != "pcd")
+    throw base::InputError(o.out, "--organized needs a .pcd output (a PLY has no image shape)");
   o.sensor.Validate();
 
   // the whole scene from its work sensor, as `run` sees it
   if (!o.scene.empty()) {
     if (!o.mesh.empty() || !o.pose.empty() || !o.sensor_pose.empty())
-      throw InputError("--scene", "give --scene alone, or --mesh and --pose");
-    Diagnostics diag(StderrSink(o.common.quiet));
+      throw base::InputError("--scene", "give --scene alone, or --mesh and --pose");
+    base::Diagnostics diag(base::StderrSink(o.common.quiet));
     const auto world_model =
         sim::WorldModel::Compile(sim::LoadScene(o.scene), &diag, sim::CompileOptions{o.cache.Resolve()});
     const sim::WorldModel& world = *world_model;
@@ -56,29 +56,29 @@ int RunView(ViewOptions& o) {
     nlohmann::json j = pipeline::WorkViewToJson(view, world, o.common.seed);
     j["command"] = "view";
     j["scene"] = o.scene;
-    j["X_WO"] = PoseToJson(world.scene().target().X_WO);
-    j["X_SO"] = PoseToJson(world.scene().work.X_WS.inverse() * world.scene().target().X_WO);
+    j["X_WO"] = base::PoseToJson(world.scene().target().X_WO);
+    j["X_SO"] = base::PoseToJson(world.scene().work.X_WS.inverse() * world.scene().target().X_WO);
     if (view.cloud.empty()) {
       j["out"] = nullptr;
-      PrintLine(WithVersion(j).dump(2));
+      PrintLine(base::WithVersion(j).dump(2));
       std::fprintf(stderr, "graspsim view: the sensor sees nothing of the scene; nothing written\n");
       return kNegative;
     }
     // the whole frame as `run` writes scene_view.pcd: organized, NaN where no return
-    SaveCloud(o.out, FileExtension(o.out) == "pcd" ? sim::OrganizedCloud(view) : view.cloud);
+    SaveCloud(o.out, base::FileExtension(o.out) == "pcd" ? sim::OrganizedCloud(view) : view.cloud);
     j["out"] = o.out;
-    PrintLine(WithVersion(j).dump(2));
+    PrintLine(base::WithVersion(j).dump(2));
     return kDone;
   }
-  if (o.mesh.empty() || o.pose.empty()) throw InputError("view", "give --mesh and --pose, or --scene");
+  if (o.mesh.empty() || o.pose.empty()) throw base::InputError("view", "give --mesh and --pose, or --scene");
 
   // poses: --pose alone is X_SO; with --sensor-pose it is X_WO and the sensor is X_WS
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d X_WO = PoseFromCliString(o.pose, "--pose");
-  if (!o.sensor_pose.empty()) X_WS = PoseFromCliString(o.sensor_pose, "--sensor-pose");
+  Eigen::Isometry3d X_WO = base::PoseFromCliString(o.pose, "--pose");
+  if (!o.sensor_pose.empty()) X_WS = base::PoseFromCliString(o.sensor_pose, "--sensor-pose");
   const Eigen::Isometry3d X_SO = X_WS.inverse(Eigen::Isometry) * X_WO;
 
-  Diagnostics diag(StderrSink(o.common.quiet));
+  base::Diagnostics diag(base::StderrSink(o.common.quiet));
   sim::MeshLoadOptions lo;
   lo.scale = Eigen::Vector3d::Constant(o.scale);
   lo.diagnostics = &diag;
@@ -88,17 +88,17 @@ int RunView(ViewOptions& o) {
   sim::Renderer renderer(o.sensor.width, o.sensor.height);
   renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
   const sim::DepthView view =
-      sim::CaptureDepthViewLabelled(renderer, X_WS, o.sensor, StageSeed(o.common.seed, Stream::kWorkView));
-  const PointCloud& view_S = view.cloud;
+      sim::CaptureDepthViewLabelled(renderer, X_WS, o.sensor, base::StageSeed(o.common.seed, base::Stream::kWorkView));
+  const base::PointCloud& view_S = view.cloud;
 
   nlohmann::json j;
   j["command"] = "view";
   j["mesh"] = o.mesh;
   j["scale"] = o.scale;
   j["points"] = view_S.size();
-  j["X_SO"] = PoseToJson(X_SO);
-  j["X_WS"] = PoseToJson(X_WS);
-  j["X_WO"] = PoseToJson(X_WO);
+  j["X_SO"] = base::PoseToJson(X_SO);
+  j["X_WS"] = base::PoseToJson(X_WS);
+  j["X_WO"] = base::PoseToJson(X_WO);
   j["frame"] = "S";
   j["noise_mm"] = o.sensor.noise_mm;
   j["noise_model"] = sim::ToString(o.sensor.noise_model);
@@ -115,7 +115,7 @@ int RunView(ViewOptions& o) {
   // an empty view is a negative outcome: say so, write nothing
   if (view_S.empty()) {
     j["out"] = nullptr;
-    PrintLine(WithVersion(j).dump(2));
+    PrintLine(base::WithVersion(j).dump(2));
     std::fprintf(stderr,
                  "graspsim view: the object is not in the sensor's view (no surface within %.2f-%.2f m); "
                  "nothing written\n",
@@ -129,7 +129,7 @@ int RunView(ViewOptions& o) {
     SaveCloud(o.out, view_S);
   }
   j["out"] = o.out;
-  PrintLine(WithVersion(j).dump(2));
+  PrintLine(base::WithVersion(j).dump(2));
   return kDone;
 }
 

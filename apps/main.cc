@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
       "Exit codes: 0 done; 2 bad input or usage; 3 done, negative verdict; 1 internal error.",
       "graspsim"};
   app.require_subcommand(1, 1);
-  app.set_version_flag("--version", std::string("graspsim ") + graspsim::kVersion);
+  app.set_version_flag("--version", std::string("graspsim ") + graspsim::base::kVersion);
   int exit_code = kDone;
   RegisterInspect(app, exit_code);
   RegisterPrepare(app, exit_code);
@@ -78,7 +78,9 @@ int main(int argc, char** argv) {
   RegisterRun(app, exit_code);
   RegisterBatch(app, exit_code);
   RegisterMerge(app, exit_code);
+#ifdef GRASPSIM_HAVE_BENCH
   RegisterBench(app, exit_code);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -94,7 +96,7 @@ int main(int argc, char** argv) {
     const std::string help = sub.empty() ? "graspsim --help" : "graspsim " + sub + " --help";
     std::fprintf(stderr, "graspsim: %s%s; see '%s'\n", where.c_str(), OneLine(e.what()).c_str(), help.c_str());
     return kBadInput;
-  } catch (const graspsim::InputError& e) {
+  } catch (const graspsim::base::InputError& e) {
     std::fprintf(stderr, "graspsim: %s\n", OneLine(e.what()).c_str());
     return kBadInput;
   } catch (const std::bad_alloc&) {

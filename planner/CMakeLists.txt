@@ -1,7 +1,6 @@
 # graspsim::planner — perception and planning: cloud files, normals, rig fusion, FPFH, extraction,
 # alignment, grasp-pair search and ranking (docs/design.md, "Layers"). PCL stays inside: the
 # headers that carry PCL types (pcl_bridge.h, pcd_header.h, *_internal.h) are private.
-add_subdirectory(base)
 file(GLOB GRASPSIM_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(graspsim_planner ${GRASPSIM_PLANNER_SOURCES})
 add_library(graspsim::planner ALIAS graspsim_planner)

@@ -61,13 +61,13 @@ void ParallelFor(size_t n, int threads, Fn fn) {
   for (long long i = 0; i < count; ++i) fn(static_cast<size_t>(i));
 }
 
-size_t CountFinite(const PointCloud& c) {
+size_t CountFinite(const base::PointCloud& c) {
   size_t n = 0;
   for (const auto& p : c.points) n += p.allFinite() ? 1 : 0;
   return n;
 }
 
-Eigen::AlignedBox3d FiniteBounds(const PointCloud& c) {
+Eigen::AlignedBox3d FiniteBounds(const base::PointCloud& c) {
   Eigen::AlignedBox3d box;
   for (const auto& p : c.points)
     if (p.allFinite()) box.extend(p.cast<double>());
@@ -79,7 +79,7 @@ Eigen::AlignedBox3d FiniteBounds(const PointCloud& c) {
 // points (CSR), searched ring by ring outwards from the query's cell; exact:
 // the search stops when no unscanned cell can hold a nearer point
 struct ModelIndex {
-  const PointCloud& model;
+  const base::PointCloud& model;
   Eigen::Vector3f lo;
   float cell = 0.01f, inv = 100.f, reach = 0.01f;
   Eigen::Vector3i n = Eigen::Vector3i::Ones();
@@ -89,7 +89,7 @@ struct ModelIndex {
   // that holds a point: the rings a query there need not scan
   std::vector<uint8_t> empty_rings;
   // `reach_m`: the largest radius a query may ask for; `cell_m`: the cell side
-  ModelIndex(const PointCloud& m, double reach_m, double cell_m)
+  ModelIndex(const base::PointCloud& m, double reach_m, double cell_m)
       : model(m), cell(static_cast<float>(cell_m)), inv(1.f / cell), reach(static_cast<float>(reach_m)) {
     Eigen::AlignedBox3f box;
     for (const auto& p : m.points) box.extend(p);
@@ -240,7 +240,7 @@ struct ViewDepthMap {
   static constexpr int kNear = 2;
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
 
-  ViewDepthMap(const PointCloud& view, double voxel_m) {
+  ViewDepthMap(const base::PointCloud& view, double voxel_m) {
     origin = view.sensor_origin;
     std::vector<double> zs;
     Eigen::AlignedBox2d box;
@@ -434,7 +434,7 @@ bool AddSAbove(const Problem& pr, const Eigen::Isometry3d& X_a, const Eigen::Iso
 }
 
 bool Distinct(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Problem& pr) {
-  return RotationAngleBetween(a, b) > pr.p.distinct_rotation_deg * M_PI / 180.0 ||
+  return base::RotationAngleBetween(a, b) > pr.p.distinct_rotation_deg * M_PI / 180.0 ||
          (a.translation() - b.translation()).norm() > pr.p.distinct_translation_factor * pr.diameter;
 }
 
@@ -529,7 +529,7 @@ struct ModelGrid {
   float inv = 1.f;
   Eigen::Vector3i n = Eigen::Vector3i::Zero();
   std::vector<uint8_t> occ;
-  ModelGrid(const PointCloud& model, double cell) {
+  ModelGrid(const base::PointCloud& model, double cell) {
     Eigen::AlignedBox3f box;
     for (const auto& p : model.points) box.extend(p);
     lo = box.min() - Eigen::Vector3f::Constant(2 * cell);
@@ -704,7 +704,7 @@ std::vector<Eigen::Isometry3d> CoarseRansac(const Problem& pr, const Matches& mt
 }
 
 // centroid and principal axes (columns, by decreasing variance) of a cloud
-std::pair<Eigen::Vector3d, Eigen::Matrix3d> PrincipalAxes(const PointCloud& c) {
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> PrincipalAxes(const base::PointCloud& c) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& p : c.points) mean += p.cast<double>();
   mean /= std::max<size_t>(1, c.size());
@@ -721,7 +721,9 @@ std::pair<Eigen::Vector3d, Eigen::Matrix3d> PrincipalAxes(const PointCloud& c) {
 }  // namespace
 
 void AlignParams::Validate() const {
-  auto bad = [](const std::string& field, const std::string& why) { throw InputError("align", field + " " + why); };
+  auto bad = [](const std::string& field, const std::string& why) {
+    throw base::InputError("align", field + " " + why);
+  };
   if (method != "default" && method != "sac-ia" && method != "prerejective")
     bad("method", "must be 'default' or 'sac-ia', not '" + method + "'");
   if (prerejective_iterations < 1) bad("prerejective_iterations", "must be >= 1");
@@ -760,7 +762,7 @@ void AlignParams::Validate() const {
 // the bounding-box diagonal of the finite points: the scale of a cloud for
 // the working resolution and the scale check (not the object's diameter,
 // planner/metrics.h)
-static double BoxDiagonal(const PointCloud& cloud) {
+static double BoxDiagonal(const base::PointCloud& cloud) {
   const auto box = FiniteBounds(cloud);
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
@@ -802,13 +804,13 @@ static FeatureParams FeatureParamsAt(double voxel, const AlignParams& params) {
   return fp;
 }
 
-CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params, int rungs,
-                                       Diagnostics* diagnostics) {
+CachedFeatures PrecomputeModelFeatures(const base::PointCloud& model_M, const AlignParams& params, int rungs,
+                                       base::Diagnostics* diagnostics) {
   params.Validate();
-  if (rungs < 1) throw InputError("rungs", "must be at least 1, got " + std::to_string(rungs));
+  if (rungs < 1) throw base::InputError("rungs", "must be at least 1, got " + std::to_string(rungs));
   QuietPcl();
   const double model_diag = BoxDiagonal(model_M);
-  if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
+  if (!(model_diag > 1e-6)) throw base::InputError("model", "all points coincide");
   const double voxel = params.voxel_m > 0.0 ? params.voxel_m : model_diag / 30.0;
   const CachedFeatures first = ModelFeatures(model_M, FeatureParamsAt(voxel, params), params.model_cache, diagnostics);
   // the coarser rungs of AlignModelToView's ladder (steps of 2^(1/4)), the
@@ -838,8 +840,8 @@ double AlignConfidence(const std::string& method, double score, double rival_sco
   return 1.0 / (1.0 + std::exp(-z));
 }
 
-AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params,
-                             Diagnostics* diagnostics) {
+AlignResult AlignModelToView(const base::PointCloud& model_M, const base::PointCloud& view_S, const AlignParams& params,
+                             base::Diagnostics* diagnostics) {
   params.Validate();
   QuietPcl();
   const auto t_start = Clock::now();
@@ -852,21 +854,21 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
   constexpr size_t kMinPoints = 20;
   const size_t nm = CountFinite(model_M), nv = CountFinite(view_S);
   if (nm < kMinPoints)
-    throw InputError("model", "has " + std::to_string(nm) + " finite points; at least " + std::to_string(kMinPoints) +
-                                  " are needed");
+    throw base::InputError("model", "has " + std::to_string(nm) + " finite points; at least " +
+                                        std::to_string(kMinPoints) + " are needed");
   if (nv < MinViewPoints(params)) {
     char buf[300];
     std::snprintf(buf, sizeof buf,
                   "has %zu finite points; at least %zu are needed (one FPFH neighbourhood: a disc of the feature "
                   "radius, %g voxels)",
                   nv, MinViewPoints(params), params.feature_radius_factor);
-    throw InputError("view", buf);
+    throw base::InputError("view", buf);
   }
   const double model_diag = BoxDiagonal(model_M), view_diag = BoxDiagonal(view_S);
-  if (!(model_diag > 1e-6)) throw InputError("model", "all points coincide");
-  if (!(view_diag > 1e-6)) throw InputError("view", "all points coincide");
+  if (!(model_diag > 1e-6)) throw base::InputError("model", "all points coincide");
+  if (!(view_diag > 1e-6)) throw base::InputError("view", "all points coincide");
   const double scale = view_diag / model_diag;
-  if (scale > 50.0 || scale < 0.02) throw InputError("view", ScaleMismatchMessage(view_diag, model_diag));
+  if (scale > 50.0 || scale < 0.02) throw base::InputError("view", ScaleMismatchMessage(view_diag, model_diag));
 
   // working resolution
   double voxel = params.voxel_m;
@@ -884,8 +886,8 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     }
   }
   if (voxel > 0.25 * model_diag)
-    throw InputError("align", "voxel " + std::to_string(voxel) + " m is too coarse for a model of " +
-                                  std::to_string(model_diag) + " m");
+    throw base::InputError("align", "voxel " + std::to_string(voxel) + " m is too coarse for a model of " +
+                                        std::to_string(model_diag) + " m");
   res.voxel_m = voxel;
 
   // features on both clouds
@@ -914,7 +916,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
                   "has %zu points at the working resolution (voxel %.3g mm); at least %zu are needed: one FPFH "
                   "neighbourhood, a disc of the %.3g mm feature radius",
                   view.cloud.size(), voxel * 1000.0, MinViewPoints(params), model.feature_radius_m * 1000.0);
-    throw InputError("view", buf);
+    throw base::InputError("view", buf);
   }
   if (model.cloud.size() < 6)
     return finish("too few points with features at voxel " + std::to_string(voxel) + " m (model " +
@@ -950,7 +952,7 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
     const auto t_coarse = Clock::now();
     const Matches mt = internal::MatchFeatures(model, view, params.match_neighbours, params.ratio_test, params.threads);
     res.correspondences = mt.count;
-    std::mt19937_64 rng(StageSeed(params.seed, Stream::kAlign));
+    std::mt19937_64 rng(base::StageSeed(params.seed, base::Stream::kAlign));
     std::vector<Eigen::Isometry3d> hyps = CoarseRansac(pr, mt, rng, &res.ransac_samples);
     res.seconds_coarse = Since(t_coarse);
     if (hyps.empty()) return finish("no consistent FPFH correspondences found");
@@ -1077,8 +1079,8 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
 
 nlohmann::json AlignResultToJson(const AlignResult& r) {
   nlohmann::json j;
-  j["transform"] = PoseToJson(r.X_SM);
-  j["coarse_transform"] = PoseToJson(r.X_SM_coarse);
+  j["transform"] = base::PoseToJson(r.X_SM);
+  j["coarse_transform"] = base::PoseToJson(r.X_SM_coarse);
   j["frame"] = "X_SM: model frame M into view (sensor) frame S";
   j["method"] = r.method;
   j["converged"] = r.converged;

@@ -192,8 +192,8 @@ struct AlignResult {
 /// than the model: the message names the likely unit mismatch; bad params)
 /// throws InputError. A model-feature cache entry that cannot be used gives
 /// a warning through `diagnostics` (when given) and is computed again.
-AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S, const AlignParams& params,
-                             Diagnostics* diagnostics = nullptr);
+AlignResult AlignModelToView(const base::PointCloud& model_M, const base::PointCloud& view_S, const AlignParams& params,
+                             base::Diagnostics* diagnostics = nullptr);
 
 /// A station's preparation: the model's features at the resolution every
 /// view at least as dense as the model's voxel gets (params.voxel_m, or the
@@ -203,8 +203,8 @@ AlignResult AlignModelToView(const PointCloud& model_M, const PointCloud& view_S
 /// coarser resolutions of the ladder sparser views are rounded to (each a
 /// factor 2^(1/4)): views from farther away. Returns the first rung's
 /// features. Throws InputError for a model AlignModelToView would refuse.
-CachedFeatures PrecomputeModelFeatures(const PointCloud& model_M, const AlignParams& params, int rungs = 1,
-                                       Diagnostics* diagnostics = nullptr);
+CachedFeatures PrecomputeModelFeatures(const base::PointCloud& model_M, const AlignParams& params, int rungs = 1,
+                                       base::Diagnostics* diagnostics = nullptr);
 
 /// Points the view needs at the working resolution: those of a flat disc of
 /// the FPFH radius, pi x feature_radius_factor^2 (51 for the default 4

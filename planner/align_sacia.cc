@@ -42,7 +42,7 @@ Eigen::Matrix4f SacIaCoarse(const FeatureCloud& model_M, const FeatureCloud& vie
   sac.setCorrespondenceRandomness(params.sacia_k_correspondences);
   pcl::PointCloud<pcl::PointXYZ> aligned;
   // PCL draws with rand(): seed it right before, for a reproducible baseline
-  std::srand(static_cast<unsigned>(StageSeed(params.seed, Stream::kAlign, 1)));
+  std::srand(static_cast<unsigned>(base::StageSeed(params.seed, base::Stream::kAlign, 1)));
   sac.align(aligned);
   // hasConverged() is true after one iteration: the caller judges the pose itself
   if (sac.getMinSampleDistance() < 0.99 * min_sample)
@@ -66,7 +66,7 @@ Eigen::Matrix4f PrerejectiveCoarse(const FeatureCloud& model_M, const FeatureClo
   pr.setMaxCorrespondenceDistance(static_cast<float>(params.inlier_factor * voxel_m));
   pr.setInlierFraction(0.25f);
   pcl::PointCloud<pcl::PointXYZ> aligned;
-  std::srand(static_cast<unsigned>(StageSeed(params.seed, Stream::kAlign, 2)));
+  std::srand(static_cast<unsigned>(base::StageSeed(params.seed, base::Stream::kAlign, 2)));
   pr.align(aligned);
   return pr.getFinalTransformation();
 }

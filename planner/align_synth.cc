@@ -7,10 +7,10 @@
 
 namespace graspsim {
 
-PointCloud RenderSyntheticOrganizedView(const std::vector<Eigen::Vector3d>& vertices_O,
-                                        const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
-                                        const SyntheticCamera& cam, std::mt19937_64& rng,
-                                        std::vector<Eigen::Vector3f>* true_normals_S) {
+base::PointCloud RenderSyntheticOrganizedView(const std::vector<Eigen::Vector3d>& vertices_O,
+                                              const std::vector<Eigen::Vector3i>& triangles,
+                                              const Eigen::Isometry3d& X_SO, const SyntheticCamera& cam,
+                                              std::mt19937_64& rng, std::vector<Eigen::Vector3f>* true_normals_S) {
   const double inf = std::numeric_limits<double>::infinity();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<double> depth(static_cast<size_t>(cam.width) * cam.height, inf);
@@ -58,7 +58,7 @@ PointCloud RenderSyntheticOrganizedView(const std::vector<Eigen::Vector3d>& vert
   }
 
   // back-project the hits, with noise along the ray
-  PointCloud out;
+  base::PointCloud out;
   out.points.assign(depth.size(), Eigen::Vector3f::Constant(nan));
   out.width = static_cast<uint32_t>(cam.width);
   out.height = static_cast<uint32_t>(cam.height);
@@ -80,11 +80,11 @@ PointCloud RenderSyntheticOrganizedView(const std::vector<Eigen::Vector3d>& vert
   return out;
 }
 
-PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
-                               const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
-                               const SyntheticCamera& cam, std::mt19937_64& rng) {
-  const PointCloud frame = RenderSyntheticOrganizedView(vertices_O, triangles, X_SO, cam, rng);
-  PointCloud out;
+base::PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
+                                     const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
+                                     const SyntheticCamera& cam, std::mt19937_64& rng) {
+  const base::PointCloud frame = RenderSyntheticOrganizedView(vertices_O, triangles, X_SO, cam, rng);
+  base::PointCloud out;
   for (const auto& p : frame.points)
     if (p.allFinite()) out.points.push_back(p);
   return out;

@@ -30,19 +30,20 @@ struct SyntheticCamera {
 /// with outward (counter-clockwise) triangles given in its frame O and placed
 /// at X_SO: one point per pixel whose ray hits the mesh first on a
 /// front-facing triangle (a z-buffer, so concave parts hide each other).
-PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
-                               const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
-                               const SyntheticCamera& camera, std::mt19937_64& rng);
+base::PointCloud RenderSyntheticView(const std::vector<Eigen::Vector3d>& vertices_O,
+                                     const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
+                                     const SyntheticCamera& camera, std::mt19937_64& rng);
 
 /// As RenderSyntheticView (the same points, the same draws from `rng`), but the
 /// whole image: an organized cloud (base/cloud.h) of width x height points,
 /// point v * width + u the return of pixel (u, v), NaN where there is none.
 /// `true_normals_S`, when given, gets per pixel the outward normal (frame S) of
 /// the triangle hit, NaN where there is no return.
-PointCloud RenderSyntheticOrganizedView(const std::vector<Eigen::Vector3d>& vertices_O,
-                                        const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& X_SO,
-                                        const SyntheticCamera& camera, std::mt19937_64& rng,
-                                        std::vector<Eigen::Vector3f>* true_normals_S = nullptr);
+base::PointCloud RenderSyntheticOrganizedView(const std::vector<Eigen::Vector3d>& vertices_O,
+                                              const std::vector<Eigen::Vector3i>& triangles,
+                                              const Eigen::Isometry3d& X_SO, const SyntheticCamera& camera,
+                                              std::mt19937_64& rng,
+                                              std::vector<Eigen::Vector3f>* true_normals_S = nullptr);
 
 /// A rotation uniform on SO(3) and a position in front of the sensor:
 /// z uniform in [min_range_m, max_range_m], x and y uniform in +-lateral_m.

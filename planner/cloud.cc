@@ -28,7 +28,7 @@ namespace graspsim {
 
 void QuietPcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const PointCloud& c) {
+pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const base::PointCloud& c) {
   auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   out->resize(c.size());
   bool dense = true;
@@ -43,7 +43,7 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const PointCloud& c) {
   return out;
 }
 
-pcl::PointCloud<pcl::PointNormal>::Ptr ToPclPointNormal(const PointCloud& c) {
+pcl::PointCloud<pcl::PointNormal>::Ptr ToPclPointNormal(const base::PointCloud& c) {
   auto out = std::make_shared<pcl::PointCloud<pcl::PointNormal>>();
   out->resize(c.size());
   bool dense = true;
@@ -65,7 +65,7 @@ pcl::PointCloud<pcl::PointNormal>::Ptr ToPclPointNormal(const PointCloud& c) {
   return out;
 }
 
-pcl::PointCloud<pcl::Normal>::Ptr ToPclNormals(const PointCloud& c) {
+pcl::PointCloud<pcl::Normal>::Ptr ToPclNormals(const base::PointCloud& c) {
   auto out = std::make_shared<pcl::PointCloud<pcl::Normal>>();
   out->resize(c.size());
   for (size_t i = 0; i < c.size(); ++i) {
@@ -77,16 +77,16 @@ pcl::PointCloud<pcl::Normal>::Ptr ToPclNormals(const PointCloud& c) {
   return out;
 }
 
-PointCloud FromPcl(const pcl::PointCloud<pcl::PointXYZ>& in) {
-  PointCloud c;
+base::PointCloud FromPcl(const pcl::PointCloud<pcl::PointXYZ>& in) {
+  base::PointCloud c;
   c.points.reserve(in.size());
   for (const auto& q : in) c.points.push_back(q.getVector3fMap());
   c.sensor_origin = in.sensor_origin_.head<3>();
   return c;
 }
 
-PointCloud FromPcl(const pcl::PointCloud<pcl::PointNormal>& in) {
-  PointCloud c;
+base::PointCloud FromPcl(const pcl::PointCloud<pcl::PointNormal>& in) {
+  base::PointCloud c;
   c.points.reserve(in.size());
   c.normals.reserve(in.size());
   for (const auto& q : in) {
@@ -108,10 +108,10 @@ bool HasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
 // PCL's PLY reader does not check that the body holds what the header
 // promises: check the header strictly, and each ASCII vertex row.
 void CheckPlyFile(const std::string& path) {
-  const PlyHeader h = ReadPlyHeader(path);
-  const PlyElement* vertex = h.find("vertex");
-  if (vertex == nullptr) throw InputError(path, "PLY has no vertex element");
-  if (vertex->count == 0) throw InputError(path, "PLY has no vertices");
+  const base::PlyHeader h = base::ReadPlyHeader(path);
+  const base::PlyElement* vertex = h.find("vertex");
+  if (vertex == nullptr) throw base::InputError(path, "PLY has no vertex element");
+  if (vertex->count == 0) throw base::InputError(path, "PLY has no vertices");
   if (h.format != "ascii" || h.elements.front().name != "vertex") return;
   std::ifstream in(path, std::ios::binary);
   in.seekg(h.header_bytes);
@@ -126,25 +126,25 @@ void CheckPlyFile(const std::string& path) {
       char* end = nullptr;
       std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0')
-        throw InputError(path, "PLY vertex " + std::to_string(rows) + " has a malformed number '" + tok + "'");
+        throw base::InputError(path, "PLY vertex " + std::to_string(rows) + " has a malformed number '" + tok + "'");
       ++count;
     }
     if (count < vertex->property_types.size())
-      throw InputError(path, "PLY vertex " + std::to_string(rows) + " has " + std::to_string(count) +
-                                 " values, expected " + std::to_string(vertex->property_types.size()));
+      throw base::InputError(path, "PLY vertex " + std::to_string(rows) + " has " + std::to_string(count) +
+                                       " values, expected " + std::to_string(vertex->property_types.size()));
     ++rows;
   }
   if (rows < vertex->count)
-    throw InputError(path, "PLY is truncated: header promises " + std::to_string(vertex->count) + " vertices, found " +
-                               std::to_string(rows));
+    throw base::InputError(path, "PLY is truncated: header promises " + std::to_string(vertex->count) +
+                                     " vertices, found " + std::to_string(rows));
 }
 
 }  // namespace
 
-PointCloud LoadCloud(const std::string& path) {
-  CheckReadableFile(path, kMaxCloudInputBytes, "a cloud file");
+base::PointCloud LoadCloud(const std::string& path) {
+  base::CheckReadableFile(path, base::kMaxCloudInputBytes, "a cloud file");
   QuietPcl();
-  const std::string ext = FileExtension(path);
+  const std::string ext = base::FileExtension(path);
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
@@ -161,21 +161,21 @@ PointCloud LoadCloud(const std::string& path) {
       int version = 0;
       rc = reader.read(path, blob, origin, orientation, version);
     } else {
-      throw InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
+      throw base::InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
     }
-  } catch (const InputError&) {
+  } catch (const base::InputError&) {
     throw;
   } catch (const std::exception& e) {
-    throw InputError(path, std::string("cannot read point cloud: ") + e.what());
+    throw base::InputError(path, std::string("cannot read point cloud: ") + e.what());
   }
-  if (rc < 0) throw InputError(path, "malformed or truncated " + ext + " file");
+  if (rc < 0) throw base::InputError(path, "malformed or truncated " + ext + " file");
   if (!HasField(blob, "x") || !HasField(blob, "y") || !HasField(blob, "z"))
-    throw InputError(path, "cloud has no x, y, z fields");
-  if (blob.width * blob.height == 0) throw InputError(path, "cloud has no points");
+    throw base::InputError(path, "cloud has no x, y, z fields");
+  if (blob.width * blob.height == 0) throw base::InputError(path, "cloud has no points");
   const size_t expected = static_cast<size_t>(blob.width) * blob.height * blob.point_step;
-  if (blob.data.size() < expected) throw InputError(path, "cloud data is truncated");
+  if (blob.data.size() < expected) throw base::InputError(path, "cloud data is truncated");
 
-  PointCloud c;
+  base::PointCloud c;
   if (HasField(blob, "normal_x") && HasField(blob, "normal_y") && HasField(blob, "normal_z")) {
     pcl::PointCloud<pcl::PointNormal> pn;
     pcl::fromPCLPointCloud2(blob, pn);
@@ -219,7 +219,7 @@ std::string EncodeCloud(const pcl::PointCloud<PointT>& pc, const std::string& ex
       for (const auto& [offset, size] : fields) bytes.append(reinterpret_cast<const char*>(&point) + offset, size);
     return bytes;
   }
-  if (pc.empty()) throw InputError(path, "cannot write an empty point cloud as PLY");
+  if (pc.empty()) throw base::InputError(path, "cannot write an empty point cloud as PLY");
   pcl::PCLPointCloud2 blob;
   pcl::toPCLPointCloud2(pc, blob);
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
@@ -242,26 +242,26 @@ std::string EncodeCloud(const pcl::PointCloud<PointT>& pc, const std::string& ex
 
 }  // namespace
 
-void SaveCloud(const std::string& path, const PointCloud& cloud) {
-  const std::string ext = FileExtension(path);
+void SaveCloud(const std::string& path, const base::PointCloud& cloud) {
+  const std::string ext = base::FileExtension(path);
   if (ext != "pcd" && ext != "ply")
-    throw InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
+    throw base::InputError(path, "unknown point cloud format '." + ext + "' (use .pcd or .ply)");
   if (cloud.has_normals() && cloud.normals.size() != cloud.points.size())
-    throw InputError(path, "internal: normals and points differ in count");
-  CheckWritablePath(path);
+    throw base::InputError(path, "internal: normals and points differ in count");
+  base::CheckWritablePath(path);
   // a PCD keeps an organized cloud's image shape (WIDTH, HEIGHT); a PLY is a list
   auto shaped = [&](auto pc) {
-    if (ext == "pcd" && IsOrganized(cloud)) {
+    if (ext == "pcd" && base::IsOrganized(cloud)) {
       pc->width = cloud.width;
       pc->height = cloud.height;
     }
     return pc;
   };
-  WriteFileAtomic(path, cloud.has_normals() ? EncodeCloud(*shaped(ToPclPointNormal(cloud)), ext, path)
-                                            : EncodeCloud(*shaped(ToPclXyz(cloud)), ext, path));
+  base::WriteFileAtomic(path, cloud.has_normals() ? EncodeCloud(*shaped(ToPclPointNormal(cloud)), ext, path)
+                                                  : EncodeCloud(*shaped(ToPclXyz(cloud)), ext, path));
 }
 
-double MeanNearestNeighbourSpacing(const PointCloud& cloud) {
+double MeanNearestNeighbourSpacing(const base::PointCloud& cloud) {
   auto pc = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   for (const auto& p : cloud.points)
     if (p.allFinite()) pc->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
@@ -280,7 +280,7 @@ double MeanNearestNeighbourSpacing(const PointCloud& cloud) {
   return sum / static_cast<double>(pc->size());
 }
 
-CloudStats ComputeCloudStats(const PointCloud& cloud) {
+CloudStats ComputeCloudStats(const base::PointCloud& cloud) {
   CloudStats s;
   s.points = cloud.size();
   s.has_normals = cloud.has_normals();
@@ -305,17 +305,17 @@ CloudStats ComputeCloudStats(const PointCloud& cloud) {
   return s;
 }
 
-void ValidateCloud(const PointCloud& cloud, const std::string& source, size_t min_points) {
+void ValidateCloud(const base::PointCloud& cloud, const std::string& source, size_t min_points) {
   if (cloud.size() < min_points)
-    throw InputError(
+    throw base::InputError(
         source, "cloud has " + std::to_string(cloud.size()) + " points, need at least " + std::to_string(min_points));
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (!cloud.points[i].allFinite())
-      throw InputError(source, "point " + std::to_string(i) + " has non-finite coordinates");
+      throw base::InputError(source, "point " + std::to_string(i) + " has non-finite coordinates");
     if (cloud.has_normals()) {
       const auto& n = cloud.normals[i];
-      if (!n.allFinite()) throw InputError(source, "normal " + std::to_string(i) + " is not finite");
-      if (n.norm() < 1e-6f) throw InputError(source, "normal " + std::to_string(i) + " has zero length");
+      if (!n.allFinite()) throw base::InputError(source, "normal " + std::to_string(i) + " is not finite");
+      if (n.norm() < 1e-6f) throw base::InputError(source, "normal " + std::to_string(i) + " has zero length");
     }
   }
 }

@@ -15,13 +15,13 @@ namespace graspsim {
 /// naming the file on a missing, empty, truncated or malformed file. Non-finite
 /// points are kept (ValidateCloud or RemoveNonFinite deal with them). A PCD
 /// with HEIGHT > 1 gives an organized cloud (WIDTH, HEIGHT kept, base/cloud.h).
-PointCloud LoadCloud(const std::string& path);
+base::PointCloud LoadCloud(const std::string& path);
 
 /// Save as binary PCD or binary PLY by extension, atomically. Points (and
 /// normals when present) round-trip bit-exactly through LoadCloud. A PCD of an
 /// organized cloud has its WIDTH and HEIGHT (and round-trips organized); a
 /// PLY is a list of points (unorganized).
-void SaveCloud(const std::string& path, const PointCloud& cloud);
+void SaveCloud(const std::string& path, const base::PointCloud& cloud);
 
 struct CloudStats {
   size_t points = 0;
@@ -33,14 +33,14 @@ struct CloudStats {
   double mean_spacing_m = 0.0;  ///< mean distance to the nearest other finite point
 };
 
-CloudStats ComputeCloudStats(const PointCloud& cloud);
+CloudStats ComputeCloudStats(const base::PointCloud& cloud);
 
 /// Mean nearest-neighbour distance over finite points (kd-tree); 0 when fewer
 /// than two finite points.
-double MeanNearestNeighbourSpacing(const PointCloud& cloud);
+double MeanNearestNeighbourSpacing(const base::PointCloud& cloud);
 
 /// Throws InputError naming `source` when the cloud has fewer than
 /// `min_points` points, non-finite points, or non-finite/zero normals.
-void ValidateCloud(const PointCloud& cloud, const std::string& source, size_t min_points);
+void ValidateCloud(const base::PointCloud& cloud, const std::string& source, size_t min_points);
 
 }  // namespace graspsim

@@ -6,19 +6,14 @@
 #include <vector>
 
 #include "base/error.h"
+#include "base/format.h"
 
 namespace graspsim {
 
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 // per-axis median of the finite points (the upper median for an even count); zero when none
-Eigen::Vector3d MedianPoint(const PointCloud& cloud) {
+Eigen::Vector3d MedianPoint(const base::PointCloud& cloud) {
   std::vector<double> axis;
   axis.reserve(cloud.size());
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
@@ -43,7 +38,7 @@ bool IsFar(const Eigen::Vector3f& p, const Eigen::Vector3d& median, double* dist
 
 }  // namespace
 
-FarPoint FindFarPoint(const PointCloud& cloud) {
+FarPoint FindFarPoint(const base::PointCloud& cloud) {
   FarPoint far;
   const Eigen::Vector3d median = MedianPoint(cloud);
   for (size_t i = 0; i < cloud.size(); ++i) {
@@ -56,30 +51,32 @@ FarPoint FindFarPoint(const PointCloud& cloud) {
   return FarPoint{};
 }
 
-void CheckCloudBounds(const PointCloud& cloud, const std::string& source, NonFinitePoints nonfinite,
+void CheckCloudBounds(const base::PointCloud& cloud, const std::string& source, NonFinitePoints nonfinite,
                       const std::string& drop_hint) {
   if (nonfinite == NonFinitePoints::kReject) {
     for (size_t i = 0; i < cloud.size(); ++i) {
       const Eigen::Vector3f& p = cloud.points[i];
       if (p.allFinite()) continue;
-      throw InputError(source, "point " + std::to_string(i) + " is not finite (" + Num(p.x()) + ", " + Num(p.y()) +
-                                   ", " + Num(p.z()) + ")" +
-                                   (drop_hint.empty() ? "" : "; --drop-nonfinite drops such points"));
+      throw base::InputError(source, "point " + std::to_string(i) + " is not finite (" + base::FormatG(p.x()) + ", " +
+                                         base::FormatG(p.y()) + ", " + base::FormatG(p.z()) + ")" +
+                                         (drop_hint.empty() ? "" : "; --drop-nonfinite drops such points"));
     }
   }
   const FarPoint far = FindFarPoint(cloud);
   if (!far.found()) return;
   const std::string hint = drop_hint.empty() ? "" : "; " + drop_hint + " drops such points";
-  const std::string at = "point " + std::to_string(far.index) + " at " + Num(far.distance_m) + " m from the others";
+  const std::string at =
+      "point " + std::to_string(far.index) + " at " + base::FormatG(far.distance_m) + " m from the others";
   if (far.coordinate_m > kMaxCloudCoordinateM)
-    throw InputError(source, at + ": a coordinate of " + Num(far.coordinate_m) + " m is beyond the limit of " +
-                                 Num(kMaxCloudCoordinateM) + " m (float32 resolves about 1 mm there)" + hint);
-  throw InputError(source, at + ": beyond the limit of " + Num(kMaxCloudDistanceM) +
-                               " m from the cloud's median point (the search structures resolve no wider cloud)" +
-                               hint);
+    throw base::InputError(source, at + ": a coordinate of " + base::FormatG(far.coordinate_m) +
+                                       " m is beyond the limit of " + base::FormatG(kMaxCloudCoordinateM) +
+                                       " m (float32 resolves about 1 mm there)" + hint);
+  throw base::InputError(source, at + ": beyond the limit of " + base::FormatG(kMaxCloudDistanceM) +
+                                     " m from the cloud's median point (the search structures resolve no wider cloud)" +
+                                     hint);
 }
 
-size_t DropFarPoints(PointCloud& cloud) {
+size_t DropFarPoints(base::PointCloud& cloud) {
   const Eigen::Vector3d median = MedianPoint(cloud);
   const bool normals = cloud.normals.size() == cloud.size(), viewpoints = cloud.viewpoints.size() == cloud.size();
   size_t kept = 0;

@@ -37,17 +37,17 @@ struct FarPoint {
 
 /// The first point (lowest index) beyond kMaxCloudDistanceM from the median point or with a
 /// coordinate beyond kMaxCloudCoordinateM; non-finite points are not far points.
-FarPoint FindFarPoint(const PointCloud& cloud);
+FarPoint FindFarPoint(const base::PointCloud& cloud);
 
 /// Throws InputError(source, "point I at D m from the others: ...") for the first far point, and
 /// InputError(source, "point I is not finite ...") for the first non-finite point under kReject.
 /// `drop_hint`: the option that drops such points, named in the message ("" for none).
-void CheckCloudBounds(const PointCloud& cloud, const std::string& source,
+void CheckCloudBounds(const base::PointCloud& cloud, const std::string& source,
                       NonFinitePoints nonfinite = NonFinitePoints::kSkip,
                       const std::string& drop_hint = "--drop-outliers");
 
 /// Removes every far point (FindFarPoint's test, against the median of the whole cloud) and the
 /// matching normals and viewpoints; returns how many were removed. Non-finite points stay.
-size_t DropFarPoints(PointCloud& cloud);
+size_t DropFarPoints(base::PointCloud& cloud);
 
 }  // namespace graspsim

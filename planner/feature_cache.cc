@@ -22,17 +22,17 @@ constexpr char kMagic[8] = {'G', 'S', 'F', 'E', 'A', 'T', 'U', 'R'};
 constexpr size_t kMemoryEntries = 8;
 
 std::mutex g_memory_mutex;
-std::deque<std::pair<ContentKey, std::shared_ptr<const FeatureCloud>>> g_memory;  // newest last
+std::deque<std::pair<base::ContentKey, std::shared_ptr<const FeatureCloud>>> g_memory;  // newest last
 std::atomic<long> g_memory_hits{0}, g_disk_hits{0}, g_computed{0};
 
-std::shared_ptr<const FeatureCloud> FromMemory(const ContentKey& key) {
+std::shared_ptr<const FeatureCloud> FromMemory(const base::ContentKey& key) {
   std::lock_guard<std::mutex> lock(g_memory_mutex);
   for (const auto& [k, f] : g_memory)
     if (k == key) return f;
   return nullptr;
 }
 
-void ToMemory(const ContentKey& key, std::shared_ptr<const FeatureCloud> f) {
+void ToMemory(const base::ContentKey& key, std::shared_ptr<const FeatureCloud> f) {
   std::lock_guard<std::mutex> lock(g_memory_mutex);
   for (const auto& e : g_memory)
     if (e.first == key) return;
@@ -40,18 +40,18 @@ void ToMemory(const ContentKey& key, std::shared_ptr<const FeatureCloud> f) {
   while (g_memory.size() > kMemoryEntries) g_memory.pop_front();
 }
 
-void AddVectors(WordHasher& h, const std::vector<Eigen::Vector3f>& v) {
+void AddVectors(base::WordHasher& h, const std::vector<Eigen::Vector3f>& v) {
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "x, y, z packed");
   h.AddValue(static_cast<uint64_t>(v.size()));
   h.Add(v.data(), v.size() * sizeof(Eigen::Vector3f));
 }
 
-void PutVector(ByteWriter& w, const Eigen::Vector3f& p) {
+void PutVector(base::ByteWriter& w, const Eigen::Vector3f& p) {
   const float xyz[3] = {p.x(), p.y(), p.z()};
   w.PutBytes(xyz, sizeof(xyz));
 }
 
-bool GetVector(ByteReader& r, Eigen::Vector3f& p) {
+bool GetVector(base::ByteReader& r, Eigen::Vector3f& p) {
   float xyz[3];
   if (!r.GetBytes(xyz, sizeof(xyz))) return false;
   p = Eigen::Vector3f(xyz[0], xyz[1], xyz[2]);
@@ -71,8 +71,8 @@ std::string FeatureCacheVersion() {
          " voxel/1 normals/1 fpfh/1";
 }
 
-ContentKey MakeFeatureKey(const PointCloud& model_M, const FeatureParams& params) {
-  WordHasher h;
+base::ContentKey MakeFeatureKey(const base::PointCloud& model_M, const FeatureParams& params) {
+  base::WordHasher h;
   h.AddString(FeatureCacheVersion());
   h.AddString("model");  // FeatureRole::kModel
   h.AddValue(params.voxel_m);
@@ -85,7 +85,7 @@ ContentKey MakeFeatureKey(const PointCloud& model_M, const FeatureParams& params
   return h.Finish();
 }
 
-std::string FeatureEntryPath(const std::string& dir, const ContentKey& key) {
+std::string FeatureEntryPath(const std::string& dir, const base::ContentKey& key) {
   return dir + "/features-" + key.Hex() + ".bin";
 }
 
@@ -101,8 +101,8 @@ const char* FeatureSourceName(FeatureSource s) {
   return "computed";
 }
 
-std::string EncodeFeatureEntry(const ContentKey& key, const FeatureCloud& f, uint32_t format) {
-  ByteWriter w;
+std::string EncodeFeatureEntry(const base::ContentKey& key, const FeatureCloud& f, uint32_t format) {
+  base::ByteWriter w;
   w.Put(f.normal_radius_m);
   w.Put(f.feature_radius_m);
   w.Put(static_cast<uint64_t>(f.input_points));
@@ -113,18 +113,18 @@ std::string EncodeFeatureEntry(const ContentKey& key, const FeatureCloud& f, uin
     PutVector(w, f.cloud.normals[i]);
     w.PutBytes(f.fpfh[i].data(), sizeof(Fpfh));
   }
-  return EncodeCacheEntry(kMagic, format, key, w.str());
+  return base::EncodeCacheEntry(kMagic, format, key, w.str());
 }
 
-std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes, const ContentKey& key,
+std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes, const base::ContentKey& key,
                                                        std::string* why) {
-  const std::optional<std::string> payload = DecodeCacheEntry(bytes, kMagic, kFeatureCacheFormat, key, why);
+  const std::optional<std::string> payload = base::DecodeCacheEntry(bytes, kMagic, kFeatureCacheFormat, key, why);
   if (!payload) return nullptr;
   auto fail = [&](const char* reason) -> std::shared_ptr<const FeatureCloud> {
     if (why) *why = reason;
     return nullptr;
   };
-  ByteReader r(payload->data(), payload->size());
+  base::ByteReader r(payload->data(), payload->size());
   auto f = std::make_shared<FeatureCloud>();
   uint64_t input = 0, n = 0;
   if (!r.Get(f->normal_radius_m) || !r.Get(f->feature_radius_m) || !r.Get(input) ||
@@ -144,12 +144,12 @@ std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes,
   return f;
 }
 
-CachedFeatures ModelFeatures(const PointCloud& model_M, const FeatureParams& params, const FeatureCacheOptions& options,
-                             Diagnostics* diagnostics) {
+CachedFeatures ModelFeatures(const base::PointCloud& model_M, const FeatureParams& params,
+                             const FeatureCacheOptions& options, base::Diagnostics* diagnostics) {
   const auto t0 = std::chrono::steady_clock::now();
   CachedFeatures out;
   const bool cached = options.memory || !options.dir.empty();
-  const ContentKey key = cached ? MakeFeatureKey(model_M, params) : ContentKey{};
+  const base::ContentKey key = cached ? MakeFeatureKey(model_M, params) : base::ContentKey{};
   if (options.memory) {
     if ((out.features = FromMemory(key))) {
       ++g_memory_hits;
@@ -165,8 +165,8 @@ CachedFeatures ModelFeatures(const PointCloud& model_M, const FeatureParams& par
     if (std::filesystem::is_regular_file(entry, ec)) {
       std::string why;
       try {
-        out.features = DecodeFeatureEntry(ReadFileToString(entry), key, &why);
-      } catch (const InputError& e) {
+        out.features = DecodeFeatureEntry(base::ReadFileToString(entry), key, &why);
+      } catch (const base::InputError& e) {
         why = e.problem();
       }
       if (out.features) {
@@ -192,8 +192,8 @@ CachedFeatures ModelFeatures(const PointCloud& model_M, const FeatureParams& par
       why = "cannot create the folder: " + ec.message();
     } else {
       try {
-        WriteFileAtomic(entry, EncodeFeatureEntry(key, *out.features));
-      } catch (const InputError& e) {
+        base::WriteFileAtomic(entry, EncodeFeatureEntry(key, *out.features));
+      } catch (const base::InputError& e) {
         why = e.problem();
       }
     }

@@ -17,9 +17,11 @@
 #include "base/content_cache.h"
 #include "planner/features.h"
 
-namespace graspsim {
+namespace graspsim::base {
+class Diagnostics;  // base/diagnostics.h
+}  // namespace graspsim::base
 
-class Diagnostics;
+namespace graspsim {
 
 /// Entry file format; an entry of another format is stale.
 constexpr uint32_t kFeatureCacheFormat = 1;
@@ -29,18 +31,18 @@ constexpr uint32_t kFeatureCacheFormat = 1;
 std::string FeatureCacheVersion();
 
 /// The key of a model's features at `params`.
-ContentKey MakeFeatureKey(const PointCloud& model_M, const FeatureParams& params);
+base::ContentKey MakeFeatureKey(const base::PointCloud& model_M, const FeatureParams& params);
 
 /// `<dir>/features-<key hex>.bin`
-std::string FeatureEntryPath(const std::string& dir, const ContentKey& key);
+std::string FeatureEntryPath(const std::string& dir, const base::ContentKey& key);
 
 /// An entry's bytes (magic "GSFEATUR"); `format` other than kFeatureCacheFormat is for tests.
-std::string EncodeFeatureEntry(const ContentKey& key, const FeatureCloud& features,
+std::string EncodeFeatureEntry(const base::ContentKey& key, const FeatureCloud& features,
                                uint32_t format = kFeatureCacheFormat);
 
 /// The features in `bytes` when they are a valid entry for `key`; otherwise
 /// nullptr and `why` says what is wrong.
-std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes, const ContentKey& key,
+std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes, const base::ContentKey& key,
                                                        std::string* why);
 
 struct FeatureCacheOptions {
@@ -68,8 +70,8 @@ struct CachedFeatures {
 /// `diagnostics` and the features are computed; never an error. Equal to
 /// ComputeFeatures(model_M, FeatureRole::kModel, params) bit for bit,
 /// whatever the source.
-CachedFeatures ModelFeatures(const PointCloud& model_M, const FeatureParams& params,
-                             const FeatureCacheOptions& options = {}, Diagnostics* diagnostics = nullptr);
+CachedFeatures ModelFeatures(const base::PointCloud& model_M, const FeatureParams& params,
+                             const FeatureCacheOptions& options = {}, base::Diagnostics* diagnostics = nullptr);
 
 /// Calls of ModelFeatures answered from memory, from disk, and computed, in
 /// this process (tests, the bench).

@@ -23,8 +23,8 @@ struct VoxelKeyHash {
 
 }  // namespace
 
-PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_m) {
-  PointCloud out;
+base::PointCloud VoxelDownsample(const base::PointCloud& cloud, double voxel_m) {
+  base::PointCloud out;
   out.sensor_origin = cloud.sensor_origin;
   if (!(voxel_m > 0.0)) return out;
   const bool with_normals = cloud.normals.size() == cloud.size();
@@ -68,7 +68,7 @@ PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_m) {
   return out;
 }
 
-std::vector<Fpfh> ComputeFpfh(const PointCloud& cloud, double radius_m, int threads) {
+std::vector<Fpfh> ComputeFpfh(const base::PointCloud& cloud, double radius_m, int threads) {
   QuietPcl();
   std::vector<Fpfh> out(cloud.size());
   Fpfh nan_hist;
@@ -97,12 +97,12 @@ std::vector<Fpfh> ComputeFpfh(const PointCloud& cloud, double radius_m, int thre
   return out;
 }
 
-FeatureCloud ComputeFeatures(const PointCloud& cloud, FeatureRole role, const FeatureParams& params) {
+FeatureCloud ComputeFeatures(const base::PointCloud& cloud, FeatureRole role, const FeatureParams& params) {
   FeatureCloud fc;
   for (const auto& p : cloud.points) fc.input_points += p.allFinite() ? 1 : 0;
 
   // working resolution; given normals are kept only to orient the estimated ones
-  PointCloud down = VoxelDownsample(cloud, params.voxel_m);
+  base::PointCloud down = VoxelDownsample(cloud, params.voxel_m);
   const std::vector<Eigen::Vector3f> given = down.normals;
   down.normals.clear();
 
@@ -119,7 +119,7 @@ FeatureCloud ComputeFeatures(const PointCloud& cloud, FeatureRole role, const Fe
         down.normals[i] = -down.normals[i];
 
   // drop points without a normal: FPFH is undefined there
-  PointCloud with_normals;
+  base::PointCloud with_normals;
   with_normals.sensor_origin = down.sensor_origin;
   for (size_t i = 0; i < down.size(); ++i) {
     if (!down.normals[i].allFinite()) continue;

@@ -17,12 +17,12 @@ using Fpfh = std::array<float, 33>;
 /// are summed over the cube and renormalised (NaN when they cancel or none of
 /// them is finite). Non-finite points are skipped. Output order is the order
 /// in which cubes are first met, so the result is deterministic.
-PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_m);
+base::PointCloud VoxelDownsample(const base::PointCloud& cloud, double voxel_m);
 
 /// FPFH of every point of `cloud` (which must have finite normals) over
 /// neighbours within `radius_m`, searched in the same cloud. A point without
 /// neighbours gets a histogram of NaN. Deterministic for any thread count.
-std::vector<Fpfh> ComputeFpfh(const PointCloud& cloud, double radius_m, int threads);
+std::vector<Fpfh> ComputeFpfh(const base::PointCloud& cloud, double radius_m, int threads);
 
 /// What a cloud is, which decides how its normals are oriented.
 enum class FeatureRole {
@@ -48,7 +48,7 @@ struct FeatureParams {
 /// A cloud at the working resolution with one finite normal and one finite
 /// FPFH per point (points without them are dropped).
 struct FeatureCloud {
-  PointCloud cloud;        ///< points and unit normals, frame of the input
+  base::PointCloud cloud;  ///< points and unit normals, frame of the input
   std::vector<Fpfh> fpfh;  ///< one per point
   double normal_radius_m = 0.0;
   double feature_radius_m = 0.0;
@@ -58,6 +58,6 @@ struct FeatureCloud {
 /// Downsample, estimate oriented normals (PCL, radius from the resolution),
 /// then FPFH. The input may hold non-finite points and normals; they are
 /// ignored. Deterministic for any thread count.
-FeatureCloud ComputeFeatures(const PointCloud& cloud, FeatureRole role, const FeatureParams& params);
+FeatureCloud ComputeFeatures(const base::PointCloud& cloud, FeatureRole role, const FeatureParams& params);
 
 }  // namespace graspsim

@@ -11,7 +11,7 @@ namespace graspsim {
 FusedCloud FuseViews(const std::vector<PosedView>& views, const FuseParams& params) {
   FusedCloud out;
   // every view moved into A (paper eq. 1), its sensor origin as the viewpoint
-  PointCloud fused_A;
+  base::PointCloud fused_A;
   for (const auto& v : views) {
     const Eigen::Vector3f origin_A = v.X_AS.translation().cast<float>();
     for (const auto& p_S : v.cloud_S.points) {
@@ -23,9 +23,9 @@ FusedCloud FuseViews(const std::vector<PosedView>& views, const FuseParams& para
   if (fused_A.size() < 3) return out;
 
   // voxel grid (centroids); each voxel's viewpoint from its nearest raw point
-  PointCloud down;
+  base::PointCloud down;
   if (params.resolution_m > 0) {
-    PointCloud points_only;
+    base::PointCloud points_only;
     points_only.points = fused_A.points;
     down = VoxelDownsample(points_only, params.resolution_m);
     // one batch query (per-point KdTreeFLANN queries cost a futex round each)

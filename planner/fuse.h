@@ -12,7 +12,7 @@ namespace graspsim {
 
 /// One sensor's view: points in its frame S_i, and the sensor's pose X_AS_i.
 struct PosedView {
-  PointCloud cloud_S;
+  base::PointCloud cloud_S;
   Eigen::Isometry3d X_AS = Eigen::Isometry3d::Identity();
 };
 
@@ -24,7 +24,7 @@ struct FuseParams {
 
 struct FusedCloud {
   /// frame A: points, unit normals towards the seeing sensor, per-point viewpoints
-  PointCloud model_A;
+  base::PointCloud model_A;
   size_t fused_points = 0;            ///< before the voxel grid
   size_t dropped_without_normal = 0;  ///< voxels whose normal could not be estimated
 };

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "planner/neighbours.h"
 #include "planner/normals.h"
 #include "planner/orient_normals.h"
@@ -34,19 +35,13 @@ struct Prepared {
   bool inward = false;
 };
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-void CheckSearchable(const PointCloud& cloud) {
-  if (cloud.empty()) throw InputError("cloud", "is empty");
-  if (cloud.normals.size() != cloud.size()) throw InputError("cloud", "has no normals (one per point needed)");
+void CheckSearchable(const base::PointCloud& cloud) {
+  if (cloud.empty()) throw base::InputError("cloud", "is empty");
+  if (cloud.normals.size() != cloud.size()) throw base::InputError("cloud", "has no normals (one per point needed)");
   for (size_t i = 0; i < cloud.size(); ++i) {
-    if (!cloud.points[i].allFinite()) throw InputError("cloud", "point " + std::to_string(i) + " is not finite");
+    if (!cloud.points[i].allFinite()) throw base::InputError("cloud", "point " + std::to_string(i) + " is not finite");
     if (!cloud.normals[i].allFinite() || cloud.normals[i].squaredNorm() < 1e-12f)
-      throw InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
+      throw base::InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
   }
 }
 
@@ -56,7 +51,7 @@ inline Eigen::Vector3d UnitNormal(const Eigen::Vector3f& nf) {
   return n / n.norm();
 }
 
-Prepared Prepare(const PointCloud& cloud, double radius_m, const PairSearchOptions& o, bool arrays = true) {
+Prepared Prepare(const base::PointCloud& cloud, double radius_m, const PairSearchOptions& o, bool arrays = true) {
   Prepared P;
   if (arrays) {
     P.p.resize(cloud.size());
@@ -95,18 +90,18 @@ inline double Cosine(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 // the strict order of candidates: smaller cosine, then smaller index
 inline bool Better(double c, int j, double best_c, int best_j) { return c < best_c || (c == best_c && j < best_j); }
 
-double ResolveResolution(const PointCloud& cloud, double resolution_m) {
+double ResolveResolution(const base::PointCloud& cloud, double resolution_m) {
   if (resolution_m > 0.0) return resolution_m;
   const double res = MeanNearestNeighbourSpacing(cloud);
-  if (!(res > 0.0)) throw InputError("cloud", "resolution is zero (fewer than two distinct points)");
+  if (!(res > 0.0)) throw base::InputError("cloud", "resolution is zero (fewer than two distinct points)");
   return res;
 }
 
 void CheckOptions(const PairSearchOptions& o) {
   if (!(o.radius_factor > 0.0) || !std::isfinite(o.radius_factor))
-    throw InputError("search", "radius factor must be positive, got " + Num(o.radius_factor));
+    throw base::InputError("search", "radius factor must be positive, got " + base::FormatG(o.radius_factor));
   if (!(o.min_width_m >= 0.0) || !(o.max_width_m >= 0.0))
-    throw InputError("search", "width limits must be non-negative");
+    throw base::InputError("search", "width limits must be non-negative");
 }
 
 // best pair over the per-point results: smallest cosine, then smallest i
@@ -122,7 +117,7 @@ void Reduce(PairSearchResult& r) {
   r.best_angle_rad = r.best_p >= 0 ? PairAngle(r.best_cos) : 0.0;
 }
 
-PairSearchResult Reference(const PointCloud& cloud, double resolution_m, const std::vector<int>* queries,
+PairSearchResult Reference(const base::PointCloud& cloud, double resolution_m, const std::vector<int>* queries,
                            const PairSearchOptions& options) {
   const auto t0 = Clock::now();
   CheckSearchable(cloud);
@@ -154,7 +149,7 @@ PairSearchResult Reference(const PointCloud& cloud, double resolution_m, const s
   };
   if (queries) {
     for (int i : *queries) {
-      if (i < 0 || i >= n) throw InputError("search", "query index " + std::to_string(i) + " out of range");
+      if (i < 0 || i >= n) throw base::InputError("search", "query index " + std::to_string(i) + " out of range");
       query(i);
     }
   } else {
@@ -351,7 +346,7 @@ Box FillBounds(Tree& T, int ref, double grow) {
 // so that a line-box test needs no widening). The top levels are split
 // serially, the subtrees below them built on `threads` threads; the tree is
 // the same for any thread count.
-Tree BuildTree(const PointCloud& cloud, double grow, int threads) {
+Tree BuildTree(const base::PointCloud& cloud, double grow, int threads) {
   constexpr int kTopDepth = 3;  // 8 subtrees
   Tree T;
   const int n = static_cast<int>(cloud.size());
@@ -542,16 +537,17 @@ void QueryLeaf(const Tree& T, const Prepared& P, const Leaf& q, const PairSearch
 
 double PairAngle(double cos_angle) { return std::acos(std::min(1.0, std::max(-1.0, cos_angle))); }
 
-PairSearchResult PaperReferenceSearch(const PointCloud& cloud, double resolution_m, const PairSearchOptions& options) {
+PairSearchResult PaperReferenceSearch(const base::PointCloud& cloud, double resolution_m,
+                                      const PairSearchOptions& options) {
   return Reference(cloud, resolution_m, nullptr, options);
 }
 
-PairSearchResult PaperReferenceSearchSubset(const PointCloud& cloud, double resolution_m,
+PairSearchResult PaperReferenceSearchSubset(const base::PointCloud& cloud, double resolution_m,
                                             const std::vector<int>& queries, const PairSearchOptions& options) {
   return Reference(cloud, resolution_m, &queries, options);
 }
 
-PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, int threads,
+PairSearchResult FastPairSearch(const base::PointCloud& cloud, double resolution_m, int threads,
                                 const PairSearchOptions& options) {
   const auto t0 = Clock::now();
   CheckSearchable(cloud);
@@ -616,11 +612,11 @@ constexpr double kNormalRadiusFactor = 3.0;
 // the working cloud: finite points with usable normals, and their indices
 // in the caller's cloud
 struct Working {
-  PointCloud cloud;
+  base::PointCloud cloud;
   std::vector<int> original;
 };
 
-Working PrepareNormals(const PointCloud& in, double resolution_m, const NeighbourIndex* index,
+Working PrepareNormals(const base::PointCloud& in, double resolution_m, const NeighbourIndex* index,
                        const NeighbourLists* nearest, int threads, PlanStats& st) {
   Working w;
   w.cloud = in;
@@ -635,7 +631,7 @@ Working PrepareNormals(const PointCloud& in, double resolution_m, const Neighbou
     const bool per_point = in.viewpoints.size() == in.size();
     // an image of points is one sensor's view: integral-image normals
     // (EstimateNormals' organized path), facing the sensor; no MST
-    const bool image = !per_point && IsOrganized(in);
+    const bool image = !per_point && base::IsOrganized(in);
     np.orientation = per_point || image ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kAwayFromCentroid;
     auto t0 = Clock::now();
     EstimateNormals(w.cloud, np);
@@ -652,7 +648,7 @@ Working PrepareNormals(const PointCloud& in, double resolution_m, const Neighbou
     st.normals_orientation = per_point ? "viewpoints" : image ? "image" : "mst";
   }
   // drop points whose estimated normal is undefined (too few neighbours)
-  PointCloud kept;
+  base::PointCloud kept;
   kept.sensor_origin = w.cloud.sensor_origin;
   for (size_t i = 0; i < w.cloud.size(); ++i) {
     const Eigen::Vector3f& n = w.cloud.normals[i];
@@ -684,8 +680,8 @@ void LeaveOutEdges(Working& w, double radius_m, const PlanParams& params, PlanSt
 }
 
 // the output set of a plan before its grasps are added
-GraspSet EmptyGraspSet(const PlanParams& params, double resolution_m) {
-  GraspSet set;
+base::GraspSet EmptyGraspSet(const PlanParams& params, double resolution_m) {
+  base::GraspSet set;
   set.frame = params.frame;
   set.mode = params.mode;
   set.seed = params.seed;
@@ -704,32 +700,37 @@ struct PairCandidate {
 void PlanParams::Validate() const {
   const std::string src = "plan";
   if (mode != "ranked" && mode != "paper")
-    throw InputError(src, "mode must be 'ranked' or 'paper', got '" + mode + "'");
+    throw base::InputError(src, "mode must be 'ranked' or 'paper', got '" + mode + "'");
   if (search != "fast" && search != "reference")
-    throw InputError(src, "search must be 'fast' or 'reference', got '" + search + "'");
-  if (top < 1) throw InputError(src, "--top must be at least 1, got " + std::to_string(top));
+    throw base::InputError(src, "search must be 'fast' or 'reference', got '" + search + "'");
+  if (top < 1) throw base::InputError(src, "--top must be at least 1, got " + std::to_string(top));
   if (!std::isfinite(friction) || !(friction > 0.0))
-    throw InputError(src, "--friction must be a positive number, got " + Num(friction));
+    throw base::InputError(src, "--friction must be a positive number, got " + base::FormatG(friction));
   if (!std::isfinite(min_angle_rad) || min_angle_rad < 0.0 || min_angle_rad >= M_PI)
-    throw InputError(src, "--min-angle must be in [0, pi) rad, got " + Num(min_angle_rad));
+    throw base::InputError(src, "--min-angle must be in [0, pi) rad, got " + base::FormatG(min_angle_rad));
   if (!std::isfinite(max_width_m) || !(max_width_m > 0.0))
-    throw InputError(src, "--max-width must be positive (the hand's opening, m), got " + Num(max_width_m));
+    throw base::InputError(src,
+                           "--max-width must be positive (the hand's opening, m), got " + base::FormatG(max_width_m));
   if (!std::isfinite(min_width_m) || min_width_m < 0.0)
-    throw InputError(src, "--min-width (a scene's planner.min_width) must be non-negative, got " + Num(min_width_m));
+    throw base::InputError(
+        src, "--min-width (a scene's planner.min_width) must be non-negative, got " + base::FormatG(min_width_m));
   if (min_width_m >= max_width_m)
-    throw InputError(src, "--min-width (a scene's planner.min_width) " + Num(min_width_m) +
-                              " m must be below --max-width (the hand's opening) " + Num(max_width_m) + " m");
-  if (threads < 1) throw InputError(src, "threads must be at least 1");
+    throw base::InputError(src, "--min-width (a scene's planner.min_width) " + base::FormatG(min_width_m) +
+                                    " m must be below --max-width (the hand's opening) " + base::FormatG(max_width_m) +
+                                    " m");
+  if (threads < 1) throw base::InputError(src, "threads must be at least 1");
   if (!std::isfinite(radius_factor) || !(radius_factor > 0.0))
-    throw InputError(src, "radius factor must be positive, got " + Num(radius_factor));
-  if (!(nms_distance_m >= 0.0) || !(nms_angle_rad >= 0.0)) throw InputError(src, "NMS thresholds must be non-negative");
-  if (approach_samples < 4) throw InputError(src, "approach samples must be at least 4");
-  if (!(approach_corridor_m > 0.0)) throw InputError(src, "approach corridor must be positive");
+    throw base::InputError(src, "radius factor must be positive, got " + base::FormatG(radius_factor));
+  if (!(nms_distance_m >= 0.0) || !(nms_angle_rad >= 0.0))
+    throw base::InputError(src, "NMS thresholds must be non-negative");
+  if (approach_samples < 4) throw base::InputError(src, "approach samples must be at least 4");
+  if (!(approach_corridor_m > 0.0)) throw base::InputError(src, "approach corridor must be positive");
   if (!std::isfinite(paper_max_curvature) || paper_max_curvature < 0.0)
-    throw InputError(src, "--max-curvature must be a non-negative number, got " + Num(paper_max_curvature));
+    throw base::InputError(src,
+                           "--max-curvature must be a non-negative number, got " + base::FormatG(paper_max_curvature));
 }
 
-Eigen::Vector3d ChooseApproach(const PointCloud& cloud_C, const Eigen::Vector3d& p, const Eigen::Vector3d& t,
+Eigen::Vector3d ChooseApproach(const base::PointCloud& cloud_C, const Eigen::Vector3d& p, const Eigen::Vector3d& t,
                                int samples, double corridor_m) {
   const Eigen::Vector3d x = (t - p).normalized();
   // an orthonormal basis (e1, e2) of the plane perpendicular to x
@@ -792,28 +793,28 @@ Eigen::Vector3d ChooseApproach(const PointCloud& cloud_C, const Eigen::Vector3d&
   return best_z.normalized();
 }
 
-GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanStats* stats_out) {
+base::GraspSet PlanGrasps(const base::PointCloud& cloud_C, const PlanParams& params, PlanStats* stats_out) {
   const auto t0 = Clock::now();
   params.Validate();
   PlanStats st;
   st.points = cloud_C.size();
 
   // input checks
-  if (cloud_C.empty()) throw InputError("cloud", "is empty");
+  if (cloud_C.empty()) throw base::InputError("cloud", "is empty");
   if (cloud_C.size() < kMinPlanPoints)
-    throw InputError("cloud", "has " + std::to_string(cloud_C.size()) + " points; planning needs at least " +
-                                  std::to_string(kMinPlanPoints));
+    throw base::InputError("cloud", "has " + std::to_string(cloud_C.size()) + " points; planning needs at least " +
+                                        std::to_string(kMinPlanPoints));
   // an image of points without normals may have pixels without a return
-  const bool image = IsOrganized(cloud_C) && !cloud_C.has_normals();
+  const bool image = base::IsOrganized(cloud_C) && !cloud_C.has_normals();
   for (size_t i = 0; i < cloud_C.size() && !image; ++i)
     if (!cloud_C.points[i].allFinite())
-      throw InputError("cloud", "point " + std::to_string(i) + " is not finite (remove non-finite points first)");
+      throw base::InputError("cloud", "point " + std::to_string(i) + " is not finite (remove non-finite points first)");
   if (cloud_C.has_normals()) {
     if (cloud_C.normals.size() != cloud_C.size())
-      throw InputError("cloud", "has a normal count unlike its point count");
+      throw base::InputError("cloud", "has a normal count unlike its point count");
     for (size_t i = 0; i < cloud_C.size(); ++i)
       if (!cloud_C.normals[i].allFinite() || cloud_C.normals[i].squaredNorm() < 1e-12f)
-        throw InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
+        throw base::InputError("cloud", "normal " + std::to_string(i) + " is not finite or zero");
   }
   // the resolution; when normals must be estimated, from the k-nearest lists
   // the MST orientation needs too, through one index that also serves the
@@ -829,19 +830,19 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
     nearest = index->Nearest(OrientParams{}.k + 1, params.threads, &res);
   }
   st.resolution_seconds = SecondsSince(t_res);
-  if (!(res > 0.0)) throw InputError("cloud", "resolution is zero (all points coincide)");
+  if (!(res > 0.0)) throw base::InputError("cloud", "resolution is zero (all points coincide)");
 
   // outward normals
   Working w = PrepareNormals(cloud_C, res, index.get(), &nearest, params.threads, st);
-  if (w.cloud.size() < 2) throw InputError("cloud", "too few points with a defined normal");
+  if (w.cloud.size() < 2) throw base::InputError("cloud", "too few points with a defined normal");
   const bool paper = params.mode == "paper";
   if (paper) LeaveOutEdges(w, kNormalRadiusFactor * res, params, st);
-  const PointCloud& C = w.cloud;
+  const base::PointCloud& C = w.cloud;
   const int n = static_cast<int>(C.size());
   if (n < 2) {  // paper mode, every point on an edge: nothing to search
-    GraspSet none = EmptyGraspSet(params, res);
-    st.verdict =
-        "every point lies on an edge or a vertex (surface variation above " + Num(params.paper_max_curvature) + ")";
+    base::GraspSet none = EmptyGraspSet(params, res);
+    st.verdict = "every point lies on an edge or a vertex (surface variation above " +
+                 base::FormatG(params.paper_max_curvature) + ")";
     none.seconds = SecondsSince(t0);
     if (stats_out) *stats_out = st;
     return none;
@@ -948,7 +949,7 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   }
 
   // the grasps: frame, approach, thumb on p and fingers on t
-  GraspSet out = EmptyGraspSet(params, res);
+  base::GraspSet out = EmptyGraspSet(params, res);
   const auto t_approach = Clock::now();
   // each grasp's approach scans the whole cloud: one task per grasp
   std::vector<Eigen::Vector3d> approach(chosen.size());
@@ -958,7 +959,7 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
   });
   for (size_t k = 0; k < chosen.size(); ++k) {
     const PairCandidate& c = chosen[k];
-    Grasp g;
+    base::Grasp g;
     g.p = C.points[c.i].cast<double>();
     g.t = C.points[c.j].cast<double>();
     g.normal_p = C.normals[c.i].cast<double>().normalized();
@@ -966,7 +967,7 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
     g.angle_rad = PairAngle(sr.cos_angle[c.i]);
     g.width_m = (g.t - g.p).norm();
     g.approach = approach[k];
-    g.X_CG = GraspFrame(g.p, g.t, g.approach);
+    g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
     g.score = paper ? g.angle_rad : c.score;
     g.index_p = w.original[c.i];
     g.index_t = w.original[c.j];
@@ -982,8 +983,8 @@ GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanSta
       << out.grasps[0].angle_rad << " rad";
   } else if (!sr.found()) {
     v << (paper ? "no point has a partner on its normal line"
-                : "no antipodal pair within the hand's opening [" + Num(params.min_width_m) + ", " +
-                      Num(params.max_width_m) + "] m");
+                : "no antipodal pair within the hand's opening [" + base::FormatG(params.min_width_m) + ", " +
+                      base::FormatG(params.max_width_m) + "] m");
   } else if (min_angle > 0) {
     v << "best pair angle " << sr.best_angle_rad << " rad is not above " << min_angle << " rad";
   } else {

@@ -68,13 +68,13 @@ double PairAngle(double cos_angle);
 /// The paper's search, literal: for every point, every other point (O(N^2)).
 /// The cloud needs finite points and finite non-zero normals (InputError
 /// otherwise). `resolution_m` <= 0 computes it (MeanNearestNeighbourSpacing).
-PairSearchResult PaperReferenceSearch(const PointCloud& cloud, double resolution_m,
+PairSearchResult PaperReferenceSearch(const base::PointCloud& cloud, double resolution_m,
                                       const PairSearchOptions& options = {});
 
 /// The reference evaluated only for the query points `queries` (each still
 /// scanning all points), for timing the O(N^2) search on big clouds by
 /// sampling. Points not queried keep partner -1; best_* is over the queries.
-PairSearchResult PaperReferenceSearchSubset(const PointCloud& cloud, double resolution_m,
+PairSearchResult PaperReferenceSearchSubset(const base::PointCloud& cloud, double resolution_m,
                                             const std::vector<int>& queries, const PairSearchOptions& options = {});
 
 /// The same search through a bounding-volume hierarchy over the points: a
@@ -83,7 +83,7 @@ PairSearchResult PaperReferenceSearchSubset(const PointCloud& cloud, double reso
 /// exact under floating-point rounding). Multi-threaded (`threads` >= 1).
 /// Returns exactly the reference's partner, cos_angle and best pair for any
 /// thread count.
-PairSearchResult FastPairSearch(const PointCloud& cloud, double resolution_m, int threads,
+PairSearchResult FastPairSearch(const base::PointCloud& cloud, double resolution_m, int threads,
                                 const PairSearchOptions& options = {});
 
 /// Planner parameters (graspsim plan; the scene's `planner:` block).
@@ -165,14 +165,14 @@ struct PlanStats {
 /// on an empty or too small cloud (< 10 points), non-finite points or normals,
 /// a degenerate resolution, or bad parameters. No grasp is not an error:
 /// graspable = false. Grasps are sorted by score (best first).
-GraspSet PlanGrasps(const PointCloud& cloud_C, const PlanParams& params, PlanStats* stats = nullptr);
+base::GraspSet PlanGrasps(const base::PointCloud& cloud_C, const PlanParams& params, PlanStats* stats = nullptr);
 
 /// The approach direction for a pair (used by PlanGrasps): among
 /// `samples` unit directions perpendicular to p->t, the one along which the
 /// cloud's points inside a corridor of half-width `corridor_m` extend least
 /// beyond the midpoint (towards free space, away from the bulk); ties to the
 /// first sample. The palm comes from +approach.
-Eigen::Vector3d ChooseApproach(const PointCloud& cloud_C, const Eigen::Vector3d& p, const Eigen::Vector3d& t,
+Eigen::Vector3d ChooseApproach(const base::PointCloud& cloud_C, const Eigen::Vector3d& p, const Eigen::Vector3d& t,
                                int samples, double corridor_m);
 
 }  // namespace graspsim

@@ -10,7 +10,7 @@ namespace graspsim {
 
 namespace {
 
-std::vector<Eigen::Vector3d> FinitePoints(const PointCloud& c) {
+std::vector<Eigen::Vector3d> FinitePoints(const base::PointCloud& c) {
   std::vector<Eigen::Vector3d> out;
   out.reserve(c.size());
   for (const auto& p : c.points)
@@ -20,7 +20,7 @@ std::vector<Eigen::Vector3d> FinitePoints(const PointCloud& c) {
 
 }  // namespace
 
-double Add(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true) {
+double Add(const base::PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true) {
   const auto pts = FinitePoints(model_M);
   if (pts.empty()) return 0.0;
   double sum = 0.0;
@@ -28,7 +28,7 @@ double Add(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eige
   return sum / static_cast<double>(pts.size());
 }
 
-double AddS(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true) {
+double AddS(const base::PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eigen::Isometry3d& X_true) {
   const auto pts = FinitePoints(model_M);
   if (pts.empty()) return 0.0;
   // the true placement in a kd-tree (float), each distance then in double;
@@ -48,7 +48,7 @@ double AddS(const PointCloud& model_M, const Eigen::Isometry3d& X_est, const Eig
   return sum / static_cast<double>(pts.size());
 }
 
-double Diameter(const PointCloud& cloud) {
+double Diameter(const base::PointCloud& cloud) {
   const auto pts = FinitePoints(cloud);
   if (pts.size() < 2) return 0.0;
   // a lower bound from the extreme points along 13 directions

@@ -12,17 +12,17 @@ namespace graspsim {
 
 /// ADD (Hinterstoisser et al. 2012): mean over the model's points of
 /// |X_AM_est * p - X_AM_true * p|. 0 for a cloud without finite points.
-double Add(const PointCloud& model_M, const Eigen::Isometry3d& X_AM_est, const Eigen::Isometry3d& X_AM_true);
+double Add(const base::PointCloud& model_M, const Eigen::Isometry3d& X_AM_est, const Eigen::Isometry3d& X_AM_true);
 
 /// ADD-S: mean over the model's points p of the distance from X_AM_est * p to
 /// the nearest point of the whole model placed by X_AM_true (exact nearest
 /// neighbour, kd-tree). Zero for a pose that a symmetry of the sampled object
 /// cannot tell apart from the true one. 0 for a cloud without finite points.
-double AddS(const PointCloud& model_M, const Eigen::Isometry3d& X_AM_est, const Eigen::Isometry3d& X_AM_true);
+double AddS(const base::PointCloud& model_M, const Eigen::Isometry3d& X_AM_est, const Eigen::Isometry3d& X_AM_true);
 
 /// Diameter: the largest distance between two finite points (exact; pruned
 /// all-pairs search). 0 for fewer than two finite points.
-double Diameter(const PointCloud& cloud);
+double Diameter(const base::PointCloud& cloud);
 
 /// Median: the middle value, the mean of the two middle values for an even
 /// count; 0 for an empty list.

@@ -19,7 +19,7 @@ namespace {
 // as NormalEstimation computes it) on neighbour lists found in one batch of
 // kd-tree queries. NormalEstimationOMP searches point by point through an
 // octree, several times slower on the clouds planning gets.
-pcl::PointCloud<pcl::Normal> PclNormals(const PointCloud& cloud, double radius, int threads,
+pcl::PointCloud<pcl::Normal> PclNormals(const base::PointCloud& cloud, double radius, int threads,
                                         const NeighbourIndex* index) {
   const NeighbourLists nbrs = index ? index->Radius(radius, threads) : RadiusNeighbours(cloud.points, radius, threads);
   const auto xyz = ToPclXyz(cloud);
@@ -45,10 +45,10 @@ pcl::PointCloud<pcl::Normal> PclNormals(const PointCloud& cloud, double radius, 
 }
 }  // namespace
 
-double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
+double EstimateNormals(base::PointCloud& cloud, const NormalParams& params) {
   // an image of points seen from sensor_origin: integral images, the same radius
-  if (params.use_integral_image && IsOrganized(cloud) && params.orientation == NormalOrientation::kTowardsViewpoint &&
-      cloud.viewpoints.empty()) {
+  if (params.use_integral_image && base::IsOrganized(cloud) &&
+      params.orientation == NormalOrientation::kTowardsViewpoint && cloud.viewpoints.empty()) {
     OrganizedNormalParams op;
     op.radius_m = params.radius_m;
     return EstimateNormalsOrganized(cloud, op);
@@ -61,7 +61,7 @@ double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
   if (cloud.size() < 3 || !(radius > 0.0)) return radius;
 
   if (params.index && params.index->size() != cloud.size())
-    throw InputError("normals", "the neighbour index is not over this cloud's points");
+    throw base::InputError("normals", "the neighbour index is not over this cloud's points");
   const pcl::PointCloud<pcl::Normal> normals = PclNormals(cloud, radius, params.threads, params.index);
 
   // orient each normal
@@ -89,7 +89,7 @@ double EstimateNormals(PointCloud& cloud, const NormalParams& params) {
   return radius;
 }
 
-std::vector<float> SurfaceVariation(const PointCloud& cloud, double radius_m, int threads) {
+std::vector<float> SurfaceVariation(const base::PointCloud& cloud, double radius_m, int threads) {
   QuietPcl();
   double radius = radius_m;
   if (radius <= 0.0) radius = 3.0 * MeanNearestNeighbourSpacing(cloud);

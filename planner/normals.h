@@ -35,13 +35,13 @@ struct NormalParams {
 /// An organized cloud oriented towards cloud.sensor_origin (no per-point
 /// viewpoints, use_integral_image) goes to EstimateNormalsOrganized instead:
 /// NaN normals also at depth edges and at pixels without a return.
-double EstimateNormals(PointCloud& cloud, const NormalParams& params);
+double EstimateNormals(base::PointCloud& cloud, const NormalParams& params);
 
 /// Surface variation of each point's neighbourhood within `radius_m` (0: 3x
 /// the mean nearest-neighbour spacing, as EstimateNormals): l0 / (l0 + l1 + l2)
 /// of the neighbours' covariance eigenvalues (PCL's "curvature"). 0 on a plane;
 /// about 0.085 on a right-angled edge and more at a vertex; at most 1/3. NaN
 /// where a point has too few neighbours. Deterministic for any thread count.
-std::vector<float> SurfaceVariation(const PointCloud& cloud, double radius_m, int threads);
+std::vector<float> SurfaceVariation(const base::PointCloud& cloud, double radius_m, int threads);
 
 }  // namespace graspsim

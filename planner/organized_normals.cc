@@ -25,13 +25,13 @@ double Median(std::vector<float>& v) {
 
 }  // namespace
 
-double EstimateNormalsOrganized(PointCloud& cloud, const OrganizedNormalParams& params) {
-  if (!IsOrganized(cloud))
-    throw InputError("cloud",
-                     "integral-image normals need an organized cloud (an image of points, HEIGHT > 1); this "
-                     "one is " +
-                         std::to_string(cloud.width) + " x " + std::to_string(cloud.height) + " with " +
-                         std::to_string(cloud.size()) + " points");
+double EstimateNormalsOrganized(base::PointCloud& cloud, const OrganizedNormalParams& params) {
+  if (!base::IsOrganized(cloud))
+    throw base::InputError("cloud",
+                           "integral-image normals need an organized cloud (an image of points, HEIGHT > 1); this "
+                           "one is " +
+                               std::to_string(cloud.width) + " x " + std::to_string(cloud.height) + " with " +
+                               std::to_string(cloud.size()) + " points");
   QuietPcl();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   cloud.normals.assign(cloud.size(), Eigen::Vector3f::Constant(nan));

@@ -45,6 +45,6 @@ struct OrganizedNormalParams {
 /// the normals are rotated back. Returns the radius, m (half side x pitch).
 /// Throws InputError("cloud", ...) when the cloud is not organized.
 /// Deterministic.
-double EstimateNormalsOrganized(PointCloud& cloud, const OrganizedNormalParams& params);
+double EstimateNormalsOrganized(base::PointCloud& cloud, const OrganizedNormalParams& params);
 
 }  // namespace graspsim

@@ -10,14 +10,14 @@ namespace graspsim {
 
 namespace {
 
-bool Usable(const PointCloud& c, size_t i) {
+bool Usable(const base::PointCloud& c, size_t i) {
   return c.points[i].allFinite() && c.normals[i].allFinite() && c.normals[i].squaredNorm() > 1e-12f;
 }
 
 }  // namespace
 
-size_t OrientNormalsOutward(PointCloud& cloud, const OrientParams& params) {
-  if (cloud.normals.size() != cloud.size()) throw InputError("normals", "cloud has no normals to orient");
+size_t OrientNormalsOutward(base::PointCloud& cloud, const OrientParams& params) {
+  if (cloud.normals.size() != cloud.size()) throw base::InputError("normals", "cloud has no normals to orient");
   const size_t n = cloud.size();
   if (n == 0) return 0;
 
@@ -176,7 +176,7 @@ size_t OrientNormalsOutward(PointCloud& cloud, const OrientParams& params) {
   return flipped;
 }
 
-double FractionAgreeing(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& reference_normals) {
+double FractionAgreeing(const base::PointCloud& cloud, const std::vector<Eigen::Vector3f>& reference_normals) {
   if (cloud.normals.size() != reference_normals.size() || reference_normals.empty()) return 0.0;
   size_t agree = 0;
   for (size_t i = 0; i < reference_normals.size(); ++i)

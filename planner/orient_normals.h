@@ -31,10 +31,10 @@ struct OrientParams {
 ///     direction of extremity).
 /// Non-finite normals are left as they are. Deterministic. Returns the number
 /// of normals flipped. Throws InputError when normals are missing.
-size_t OrientNormalsOutward(PointCloud& cloud, const OrientParams& params = {});
+size_t OrientNormalsOutward(base::PointCloud& cloud, const OrientParams& params = {});
 
 /// Fraction of points whose normal has a positive dot product with the
 /// reference normal (one per point); for tests and diagnostics.
-double FractionAgreeing(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& reference_normals);
+double FractionAgreeing(const base::PointCloud& cloud, const std::vector<Eigen::Vector3f>& reference_normals);
 
 }  // namespace graspsim

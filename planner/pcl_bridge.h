@@ -8,11 +8,11 @@
 
 namespace graspsim {
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const PointCloud& cloud);
-pcl::PointCloud<pcl::PointNormal>::Ptr ToPclPointNormal(const PointCloud& cloud);
-pcl::PointCloud<pcl::Normal>::Ptr ToPclNormals(const PointCloud& cloud);
-PointCloud FromPcl(const pcl::PointCloud<pcl::PointXYZ>& cloud);
-PointCloud FromPcl(const pcl::PointCloud<pcl::PointNormal>& cloud);
+pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const base::PointCloud& cloud);
+pcl::PointCloud<pcl::PointNormal>::Ptr ToPclPointNormal(const base::PointCloud& cloud);
+pcl::PointCloud<pcl::Normal>::Ptr ToPclNormals(const base::PointCloud& cloud);
+base::PointCloud FromPcl(const pcl::PointCloud<pcl::PointXYZ>& cloud);
+base::PointCloud FromPcl(const pcl::PointCloud<pcl::PointNormal>& cloud);
 
 /// Silence PCL's console output (we report errors ourselves).
 void QuietPcl();

@@ -24,7 +24,7 @@ namespace graspsim {
 
 namespace {
 
-double Extent(const PointCloud& c, const std::vector<int>& idx) {
+double Extent(const base::PointCloud& c, const std::vector<int>& idx) {
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e30f), hi = Eigen::Vector3f::Constant(-1e30f);
   for (int i : idx) {
     lo = lo.cwiseMin(c.points[i]);
@@ -35,7 +35,7 @@ double Extent(const PointCloud& c, const std::vector<int>& idx) {
 
 // the narrower in-plane side of a plane's inliers: their range along the
 // second principal axis, m
-double PlaneWidth(const PointCloud& c, const std::vector<int>& idx) {
+double PlaneWidth(const base::PointCloud& c, const std::vector<int>& idx) {
   if (idx.size() < 3) return 0.0;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (int i : idx) mean += c.points[i].cast<double>();
@@ -55,8 +55,8 @@ double PlaneWidth(const PointCloud& c, const std::vector<int>& idx) {
   return hi - lo;
 }
 
-PointCloud Gather(const PointCloud& c, const std::vector<int>& idx) {
-  PointCloud out;
+base::PointCloud Gather(const base::PointCloud& c, const std::vector<int>& idx) {
+  base::PointCloud out;
   out.points.reserve(idx.size());
   for (int i : idx) out.points.push_back(c.points[i]);
   out.sensor_origin = c.sensor_origin;
@@ -64,7 +64,7 @@ PointCloud Gather(const PointCloud& c, const std::vector<int>& idx) {
 }
 
 // Euclidean clusters of c.points[idx] (indices into c), min_points each
-std::vector<std::vector<int>> Clusters(const PointCloud& c, const std::vector<int>& idx, double tolerance,
+std::vector<std::vector<int>> Clusters(const base::PointCloud& c, const std::vector<int>& idx, double tolerance,
                                        size_t min_points) {
   std::vector<std::vector<int>> out;
   if (idx.size() < min_points || idx.empty()) return out;
@@ -102,12 +102,12 @@ struct UnionFind {
 };
 
 struct Splitter {
-  const PointCloud& view;
+  const base::PointCloud& view;
   const SegmentParams& p;
   double limit_extent;  // the cluster test
   SegmentResult& r;
 
-  Splitter(const PointCloud& v, const SegmentParams& params, double limit, SegmentResult& result)
+  Splitter(const base::PointCloud& v, const SegmentParams& params, double limit, SegmentResult& result)
       : view(v), p(params), limit_extent(limit), r(result) {}
 
   // a piece fits the model when its diameter is at most the model's (+ noise)
@@ -200,7 +200,7 @@ struct Splitter {
   // pieces of a cluster: smooth regions joined across convex creases; then
   // the greedy unions across concave ones that fit. Appends candidates.
   void ConvexPieces(const std::vector<int>& idx, std::vector<std::vector<int>>* candidates) {
-    PointCloud c = Gather(view, idx);
+    base::PointCloud c = Gather(view, idx);
     NormalParams np;
     np.radius_m = 4.0 * spacing;
     EstimateNormals(c, np);
@@ -344,7 +344,7 @@ struct Splitter {
   std::vector<std::vector<int>> Split(const std::vector<int>& cluster) {
     ++r.clusters_split;
     std::vector<std::vector<int>> out;
-    PointCloud c = Gather(view, cluster);
+    base::PointCloud c = Gather(view, cluster);
     NormalParams np;
     spacing = MeanNearestNeighbourSpacing(c);
     normal_radius = std::max(0.015, 4.0 * spacing);
@@ -364,14 +364,14 @@ struct Splitter {
 
 }  // namespace
 
-double CloudExtent(const PointCloud& cloud) {
+double CloudExtent(const base::PointCloud& cloud) {
   std::vector<int> idx;
   for (size_t i = 0; i < cloud.size(); ++i)
     if (cloud.points[i].allFinite()) idx.push_back(static_cast<int>(i));
   return Extent(cloud, idx);
 }
 
-SegmentResult ExtractObjectView(const PointCloud& view, const SegmentParams& p) {
+SegmentResult ExtractObjectView(const base::PointCloud& view, const SegmentParams& p) {
   QuietPcl();
   SegmentResult r;
   // work on the finite points, remembering their indices in the input
@@ -380,9 +380,9 @@ SegmentResult ExtractObjectView(const PointCloud& view, const SegmentParams& p) 
     if (view.points[i].allFinite()) alive.push_back(static_cast<int>(i));
 
   // remove large planes one by one (PCL's RANSAC draws with rand(): seed it)
-  std::srand(static_cast<unsigned>(StageSeed(p.seed, Stream::kExtract)));
+  std::srand(static_cast<unsigned>(base::StageSeed(p.seed, base::Stream::kExtract)));
   for (int k = 0; k < p.max_planes && alive.size() >= p.min_plane_points; ++k) {
-    PointCloud sub;
+    base::PointCloud sub;
     sub.points.reserve(alive.size());
     for (int i : alive) sub.points.push_back(view.points[i]);
     auto xyz = ToPclXyz(sub);
@@ -416,7 +416,7 @@ SegmentResult ExtractObjectView(const PointCloud& view, const SegmentParams& p) 
   if (alive.empty()) return r;
 
   // Euclidean clusters of what is left
-  PointCloud sub;
+  base::PointCloud sub;
   for (int i : alive) sub.points.push_back(view.points[i]);
   auto xyz = ToPclXyz(sub);
   auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();

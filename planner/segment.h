@@ -54,7 +54,7 @@ struct SegmentParams {
 };
 
 struct SegmentResult {
-  PointCloud object;         ///< the extracted partial view, frame of the input
+  base::PointCloud object;   ///< the extracted partial view, frame of the input
   std::vector<int> indices;  ///< indices of `object` in the input cloud
   size_t planes_removed = 0;
   size_t plane_points_removed = 0;
@@ -71,9 +71,9 @@ struct SegmentResult {
 
 /// The extent the segmentation compares sizes by: the diagonal of the
 /// axis-aligned bounding box of the finite points, m (0 when there are none).
-double CloudExtent(const PointCloud& cloud);
+double CloudExtent(const base::PointCloud& cloud);
 
 /// The input is a view in its sensor frame S (points only are used).
-SegmentResult ExtractObjectView(const PointCloud& scene_view_S, const SegmentParams& params);
+SegmentResult ExtractObjectView(const base::PointCloud& scene_view_S, const SegmentParams& params);
 
 }  // namespace graspsim

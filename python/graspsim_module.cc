@@ -177,13 +177,13 @@ py::array_t<double> Pose4(const Eigen::Isometry3d& X) {
 
 // a 4x4 pose argument (numpy array or nested lists), checked as a rigid transform
 Eigen::Isometry3d PoseArg(const py::handle& o, const std::string& what) {
-  return gs::PoseFromJson(FromPython(o, what), what);
+  return gs::base::PoseFromJson(FromPython(o, what), what);
 }
 
 // the pose keys of an alignment.json dict as 4x4 arrays
 void PosesAsArrays(py::dict& d, const nlohmann::json& j) {
   for (const char* k : {"transform", "coarse_transform", "X_WS", "X_WO_estimated", "X_WO_true"})
-    if (j.contains(k)) d[k] = Pose4(gs::PoseFromJson(j.at(k), k));
+    if (j.contains(k)) d[k] = Pose4(gs::base::PoseFromJson(j.at(k), k));
 }
 
 // ---- messages in Python's names ------------------------------------------------------------
@@ -205,17 +205,17 @@ template <class F>
 auto WithPythonNames(Names names, F&& f) -> decltype(f()) {
   try {
     return f();
-  } catch (const gs::InputError& e) {
-    throw gs::InputError(Renamed(e.source(), names), Renamed(e.problem(), names));
+  } catch (const gs::base::InputError& e) {
+    throw gs::base::InputError(Renamed(e.source(), names), Renamed(e.problem(), names));
   }
 }
 
 // A cloud argument: points (N, 3) and optional normals (N, 3), refused as the command line refuses
 // a cloud file (far points; non-finite points under kReject, which plan uses; non-finite or zero
 // normals), naming the arguments.
-gs::PointCloud CloudOf(const py::handle& points, const py::handle& normals, const std::string& points_name,
-                       const std::string& normals_name, gs::NonFinitePoints nonfinite) {
-  gs::PointCloud cloud;
+gs::base::PointCloud CloudOf(const py::handle& points, const py::handle& normals, const std::string& points_name,
+                             const std::string& normals_name, gs::NonFinitePoints nonfinite) {
+  gs::base::PointCloud cloud;
   cloud.points = Rows3(points, points_name);
   if (!normals.is_none()) {
     cloud.normals = Rows3(normals, normals_name);
@@ -224,9 +224,9 @@ gs::PointCloud CloudOf(const py::handle& points, const py::handle& normals, cons
                             " rows for " + std::to_string(cloud.points.size()) + " points");
     for (size_t i = 0; i < cloud.normals.size(); ++i) {
       if (!cloud.normals[i].allFinite())
-        throw gs::InputError(normals_name, "row " + std::to_string(i) + " is not finite");
+        throw gs::base::InputError(normals_name, "row " + std::to_string(i) + " is not finite");
       if (cloud.normals[i].norm() < 1e-6f)
-        throw gs::InputError(normals_name, "row " + std::to_string(i) + " has zero length");
+        throw gs::base::InputError(normals_name, "row " + std::to_string(i) + " has zero length");
     }
   }
   gs::CheckCloudBounds(cloud, points_name, nonfinite, "");
@@ -257,7 +257,7 @@ World LoadScene(const std::string& path, const std::string& cache_dir) {
 py::object Plan(const py::object& points, const py::object& normals, int top, std::optional<double> friction,
                 double max_width_m, double min_width_m, const std::string& mode, int threads,
                 std::optional<std::string> frame, std::optional<World> world, const py::object& alignment) {
-  gs::PointCloud cloud = CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject);
+  gs::base::PointCloud cloud = CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject);
   std::optional<gs::pipeline::Placement> placement;
   if (!alignment.is_none()) {
     if (!py::isinstance<py::dict>(alignment)) throw py::type_error("alignment must be a dict (an align() result)");
@@ -293,14 +293,14 @@ py::object Plan(const py::object& points, const py::object& normals, int top, st
         const gs::pipeline::PlanStageResult r = gs::pipeline::Plan(cloud, placement, params);
         return gs::pipeline::PlanToJson(r, "<numpy>", false);
       });
-  return ToPython(gs::WithVersion(std::move(j)));
+  return ToPython(gs::base::WithVersion(std::move(j)));
 }
 
 py::object Simulate(const World& world, const py::object& grasps, int top, int threads, unsigned long long seed,
                     bool margin) {
   const gs::sim::WorldModel& model = world.get();
-  if (top < 0) throw gs::InputError("simulate", "top must be at least 0 (0: all), got " + std::to_string(top));
-  if (threads < 1) throw gs::InputError("simulate", "threads must be at least 1, got " + std::to_string(threads));
+  if (top < 0) throw gs::base::InputError("simulate", "top must be at least 0 (0: all), got " + std::to_string(top));
+  if (threads < 1) throw gs::base::InputError("simulate", "threads must be at least 1, got " + std::to_string(threads));
   // a plan() result, a grasps.json document, or a list of grasp dicts (frame O)
   nlohmann::json doc;
   if (py::isinstance<py::dict>(grasps)) {
@@ -310,7 +310,7 @@ py::object Simulate(const World& world, const py::object& grasps, int top, int t
   } else {
     throw py::type_error("grasps must be a dict (a plan() result or a grasps.json document) or a list of grasps");
   }
-  const gs::GraspSet set = gs::GraspSetFromJson(doc, "grasps");
+  const gs::base::GraspSet set = gs::base::GraspSetFromJson(doc, "grasps");
   gs::pipeline::SimulateParams params;
   params.top = top;
   params.threads = threads;
@@ -322,7 +322,7 @@ py::object Simulate(const World& world, const py::object& grasps, int top, int t
         const gs::pipeline::SimulateResult r = gs::pipeline::Simulate(model, set, params, "grasps");
         return gs::pipeline::SimulateToJson(r, model, "<python>", false);
       });
-  return ToPython(gs::WithVersion(std::move(j)));
+  return ToPython(gs::base::WithVersion(std::move(j)));
 }
 
 py::dict Scan(const std::string& mesh_path, double scale, unsigned long long seed, int threads) {
@@ -338,7 +338,7 @@ py::dict Scan(const std::string& mesh_path, double scale, unsigned long long see
     r = gs::pipeline::Scan(mesh, params);
   }
   py::dict d;
-  d["summary"] = ToPython(gs::WithVersion(gs::pipeline::ScanToJson(r, params, false)));
+  d["summary"] = ToPython(gs::base::WithVersion(gs::pipeline::ScanToJson(r, params, false)));
   d["points"] = Array3(std::move(r.model.points));
   d["normals"] = Array3(std::move(r.model.normals));
   return d;
@@ -352,7 +352,7 @@ py::dict View(const World& world, unsigned long long seed) {
     py::gil_scoped_release release;
     v = gs::pipeline::WorkView(model, seed);
   }
-  const nlohmann::json j = gs::WithVersion(gs::pipeline::WorkViewToJson(v, model, seed));
+  const nlohmann::json j = gs::base::WithVersion(gs::pipeline::WorkViewToJson(v, model, seed));
   py::dict d = ToPython(j).cast<py::dict>();
   d["X_WS"] = Pose4(model.scene().work.X_WS);
   d["target_label"] = model.scene().target_index;
@@ -363,9 +363,9 @@ py::dict View(const World& world, unsigned long long seed) {
 }
 
 // The model an extraction sizes clusters by: a model cloud (N, 3), or a World (its target's mesh)
-gs::PointCloud ModelOf(const py::handle& model, const std::string& what) {
+gs::base::PointCloud ModelOf(const py::handle& model, const std::string& what) {
   if (py::isinstance<World>(model)) {
-    gs::PointCloud c;
+    gs::base::PointCloud c;
     for (const auto& v : model.cast<const World&>().get().target().mesh_O.vertices) c.points.push_back(v.cast<float>());
     return c;
   }
@@ -374,11 +374,11 @@ gs::PointCloud ModelOf(const py::handle& model, const std::string& what) {
 
 py::dict Extract(const py::object& view_points, const py::object& model, double cluster_tolerance_m,
                  size_t min_plane_points, unsigned long long seed) {
-  const gs::PointCloud view = CloudOf(view_points, py::none(), "view_points", "", gs::NonFinitePoints::kSkip);
-  const gs::PointCloud model_M = ModelOf(model, "model");
+  const gs::base::PointCloud view = CloudOf(view_points, py::none(), "view_points", "", gs::NonFinitePoints::kSkip);
+  const gs::base::PointCloud model_M = ModelOf(model, "model");
   if (!(cluster_tolerance_m > 0.0) || !std::isfinite(cluster_tolerance_m))
-    throw gs::InputError("extract", "cluster_tolerance_m must be a positive number (m)");
-  if (min_plane_points < 1) throw gs::InputError("extract", "min_plane_points must be at least 1");
+    throw gs::base::InputError("extract", "cluster_tolerance_m must be a positive number (m)");
+  if (min_plane_points < 1) throw gs::base::InputError("extract", "min_plane_points must be at least 1");
   gs::pipeline::ExtractParams params;
   params.segment.cluster_tolerance_m = cluster_tolerance_m;
   params.segment.min_plane_points = min_plane_points;
@@ -390,7 +390,7 @@ py::dict Extract(const py::object& view_points, const py::object& model, double 
   }
   size_t returns = 0;  // the view's points with a return (an organized view also holds NaN pixels)
   for (const auto& p : view.points) returns += p.allFinite() ? 1 : 0;
-  py::dict d = ToPython(gs::WithVersion(gs::pipeline::ExtractToJson(r, returns))).cast<py::dict>();
+  py::dict d = ToPython(gs::base::WithVersion(gs::pipeline::ExtractToJson(r, returns))).cast<py::dict>();
   d["points"] = Array3(std::move(r.segment.object.points));
   d["indices"] = Array1(std::move(r.segment.indices));
   return d;
@@ -399,13 +399,13 @@ py::dict Extract(const py::object& view_points, const py::object& model, double 
 py::dict Align(const py::object& model_points, const py::object& view_points, const py::object& model_normals,
                const std::string& method, double voxel_m, unsigned long long seed, int threads,
                std::optional<World> world, const py::object& X_WS, const std::string& cache_dir) {
-  const gs::PointCloud model_M =
+  const gs::base::PointCloud model_M =
       CloudOf(model_points, model_normals, "model_points", "model_normals", gs::NonFinitePoints::kSkip);
-  const gs::PointCloud view_S = CloudOf(view_points, py::none(), "view_points", "", gs::NonFinitePoints::kSkip);
+  const gs::base::PointCloud view_S = CloudOf(view_points, py::none(), "view_points", "", gs::NonFinitePoints::kSkip);
   if (method != "default" && method != "sac-ia")
-    throw gs::InputError("align", "method must be 'default' or 'sac-ia', not '" + method + "'");
+    throw gs::base::InputError("align", "method must be 'default' or 'sac-ia', not '" + method + "'");
   gs::pipeline::AlignFrames frames;
-  if (world && !X_WS.is_none()) throw gs::InputError("align", "give world or X_WS, not both");
+  if (world && !X_WS.is_none()) throw gs::base::InputError("align", "give world or X_WS, not both");
   if (world) frames = {world->get().scene().work.X_WS, world->get().target().X_WO};
   if (!X_WS.is_none()) frames.X_WS = PoseArg(X_WS, "X_WS");
   gs::pipeline::AlignStageParams params;
@@ -418,12 +418,12 @@ py::dict Align(const py::object& model_points, const py::object& view_points, co
   try {
     py::gil_scoped_release release;
     j = gs::pipeline::AlignToJson(gs::pipeline::Align(model_M, view_S, params, frames), "<numpy>", "<numpy>", false);
-  } catch (const gs::InputError& e) {  // the stage names the clouds "model" and "view" (the CLI: their files)
-    if (e.source() == "model") throw gs::InputError("model_points", e.problem());
-    if (e.source() == "view") throw gs::InputError("view_points", e.problem());
+  } catch (const gs::base::InputError& e) {  // the stage names the clouds "model" and "view" (the CLI: their files)
+    if (e.source() == "model") throw gs::base::InputError("model_points", e.problem());
+    if (e.source() == "view") throw gs::base::InputError("view_points", e.problem());
     throw;
   }
-  py::dict d = ToPython(gs::WithVersion(j)).cast<py::dict>();
+  py::dict d = ToPython(gs::base::WithVersion(j)).cast<py::dict>();
   PosesAsArrays(d, j);
   return d;
 }
@@ -433,7 +433,7 @@ py::dict Align(const py::object& model_points, const py::object& view_points, co
 // Returns the number of points.
 size_t ConvertCloud(const py::object& points, const py::object& normals, bool checks) {
   if (checks) return CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject).size();
-  gs::PointCloud cloud;
+  gs::base::PointCloud cloud;
   cloud.points = Rows3(points, "points");
   if (!normals.is_none()) cloud.normals = Rows3(normals, "normals");
   return cloud.size();
@@ -443,9 +443,9 @@ size_t ConvertCloud(const py::object& points, const py::object& normals, bool ch
 
 PYBIND11_MODULE(_graspsim, m) {
   m.doc() = "graspsim: plan grasps on point clouds and prove them in a zero-gravity Bullet world";
-  m.attr("__version__") = gs::kVersion;
+  m.attr("__version__") = gs::base::kVersion;
   // graspsim.InputError: bad input, "FILE[:LINE]: what is wrong" (a ValueError)
-  py::register_exception<gs::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<gs::base::InputError>(m, "InputError", PyExc_ValueError);
 
   py::class_<World>(m, "World", "A compiled scene (graspsim.load_scene): meshes, mass properties, convex parts, hand")
       .def_property_readonly("path", [](const World& w) { return w.path; })
@@ -458,7 +458,7 @@ PYBIND11_MODULE(_graspsim, m) {
       .def(
           "target_surface",
           [](const World& w, size_t count, unsigned long long seed) {
-            gs::PointCloud c = gs::sim::SampleSurface(w.get().target().mesh_O, count, seed);
+            gs::base::PointCloud c = gs::sim::SampleSurface(w.get().target().mesh_O, count, seed);
             return py::make_tuple(Array3(std::move(c.points)), Array3(std::move(c.normals)));
           },
           py::arg("count") = 4000, py::arg("seed") = 1,

@@ -17,7 +17,7 @@ PACKAGES=(
   libeigen3-dev libpcl-dev libbullet-dev libbullet-extras-dev
   liburdfdom-dev libassimp-dev libosmesa6-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpng-dev
-  libgtest-dev libbenchmark-dev
+  libgtest-dev
   libqhull-dev  # reentrant qhull (libqhull_r): the Ferrari–Canny ε of sim/grasp_wrench.cc
   assimp-testmodels  # real and invalid meshes the tests read
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests

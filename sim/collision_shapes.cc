@@ -7,6 +7,7 @@
 
 #include "base/diagnostics.h"
 #include "base/error.h"
+#include "base/format.h"
 #include "base/io.h"
 #include "sim/bullet_internal.h"
 #include "sim/decomposition_cache.h"
@@ -37,21 +38,10 @@ std::atomic<long> g_computed{0};
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-std::string Short(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.3g", v);
-  return buf;
-}
-
 // Progress lines "decompose: ..." at most every 0.5 s (the first one at once).
 class ProgressThrottle {
  public:
-  explicit ProgressThrottle(Diagnostics* d) : d_(d) {}
+  explicit ProgressThrottle(base::Diagnostics* d) : d_(d) {}
   void Report(const std::string& message, bool force = false) {
     if (!d_) return;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -63,7 +53,7 @@ class ProgressThrottle {
   }
 
  private:
-  Diagnostics* d_;
+  base::Diagnostics* d_;
   std::mutex mutex_;
   Clock::time_point last_;
   bool reported_ = false;
@@ -410,7 +400,7 @@ bool HacdCallback(const char* msg, double progress, double /*concavity*/, size_t
   if (t_hacd_progress) {
     std::string m = msg ? msg : "";
     while (!m.empty() && (m.back() == '\n' || m.back() == ' ')) m.pop_back();
-    t_hacd_progress->Report("hacd " + Short(progress) + "% " + m);
+    t_hacd_progress->Report("hacd " + base::FormatG(progress, 3) + "% " + m);
   }
   return true;
 }
@@ -456,7 +446,7 @@ std::vector<std::vector<Eigen::Vector3d>> RunHacd(const TriangleMesh& mesh, cons
 #endif
 
 ConvexDecomposition Compute(const TriangleMesh& mesh, double mesh_volume_m3, const DecompositionParams& params,
-                            Diagnostics* diagnostics) {
+                            base::Diagnostics* diagnostics) {
   ProgressThrottle progress(diagnostics);
   ConvexDecomposition out;
   out.hull_volume_ratio = mesh_volume_m3 > 0 ? ConvexHullVolume(mesh.vertices) / mesh_volume_m3 : 1.0;
@@ -471,8 +461,9 @@ ConvexDecomposition Compute(const TriangleMesh& mesh, double mesh_volume_m3, con
     o.max_error_percent = params.max_error_percent;
     o.max_vertices_per_hull = params.max_vertices_per_part;
     o.fill = params.fill;
-    out.parts = RunVhacd(
-        mesh, o, [&](double percent, const char* stage) { progress.Report("vhacd " + Short(percent) + "% " + stage); });
+    out.parts = RunVhacd(mesh, o, [&](double percent, const char* stage) {
+      progress.Report("vhacd " + base::FormatG(percent, 3) + "% " + stage);
+    });
     out.method = "vhacd";
   } else if (method == "hacd") {
     progress.Report("hacd on " + size, true);
@@ -523,15 +514,17 @@ double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points) {
 }
 
 std::string ParamsKey(const DecompositionParams& p) {
-  return "method=" + p.method + ";convex_ratio=" + Num(p.convex_ratio) + ";max_parts=" + std::to_string(p.max_parts) +
-         ";resolution=" + std::to_string(p.resolution) + ";max_error_percent=" + Num(p.max_error_percent) +
+  return "method=" + p.method + ";convex_ratio=" + base::FormatG(p.convex_ratio, base::kRoundTripDigits) +
+         ";max_parts=" + std::to_string(p.max_parts) + ";resolution=" + std::to_string(p.resolution) +
+         ";max_error_percent=" + base::FormatG(p.max_error_percent, base::kRoundTripDigits) +
          ";max_vertices_per_part=" + std::to_string(p.max_vertices_per_part) +
-         ";min_clusters=" + std::to_string(p.min_clusters) + ";concavity=" + Num(p.concavity) + ";fill=" + p.fill;
+         ";min_clusters=" + std::to_string(p.min_clusters) +
+         ";concavity=" + base::FormatG(p.concavity, base::kRoundTripDigits) + ";fill=" + p.fill;
 }
 
 void CheckDecompositionParams(const DecompositionParams& p, const std::string& source) {
   auto bad = [&](const std::string& field, const std::string& rule, const std::string& got) {
-    throw InputError(source, "decomposition." + field + " must be " + rule + ", got " + got);
+    throw base::InputError(source, "decomposition." + field + " must be " + rule + ", got " + got);
   };
   if (p.method != "auto" && p.method != "vhacd" && p.method != "hacd" && p.method != "hull")
     bad("method", "one of auto, vhacd, hacd, hull", "'" + p.method + "'");
@@ -539,7 +532,8 @@ void CheckDecompositionParams(const DecompositionParams& p, const std::string& s
     bad("fill", "one of flood, raycast, surface", "'" + p.fill + "'");
   auto range_d = [&](const std::string& field, double v, double lo, double hi, bool open_lo) {
     if (!std::isfinite(v) || v > hi || v < lo || (open_lo && v == lo))
-      bad(field, std::string("in ") + (open_lo ? "(" : "[") + Short(lo) + ", " + Short(hi) + "]", Num(v));
+      bad(field, std::string("in ") + (open_lo ? "(" : "[") + base::FormatG(lo, 3) + ", " + base::FormatG(hi, 3) + "]",
+          base::FormatG(v, base::kRoundTripDigits));
   };
   auto range_i = [&](const std::string& field, long v, long lo, long hi) {
     if (v < lo || v > hi) bad(field, "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", std::to_string(v));
@@ -622,7 +616,7 @@ double SignedDistanceToParts(const std::vector<std::vector<Eigen::Vector3d>>& pa
 }
 
 ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3, const DecompositionParams& params,
-                                    const std::string& cache_dir, Diagnostics* diagnostics) {
+                                    const std::string& cache_dir, base::Diagnostics* diagnostics) {
   const auto t0 = Clock::now();
   ++g_decompositions;
   CheckDecompositionParams(params, "decomposition");
@@ -636,8 +630,8 @@ ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume
       std::string why;
       std::optional<ConvexDecomposition> d;
       try {
-        d = DecodeDecompositionEntry(ReadFileToString(entry), key, &why);
-      } catch (const InputError& e) {
+        d = DecodeDecompositionEntry(base::ReadFileToString(entry), key, &why);
+      } catch (const base::InputError& e) {
         why = e.problem();
       }
       if (d) {
@@ -659,8 +653,8 @@ ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume
       why = "cannot create the folder: " + ec.message();
     } else {
       try {
-        WriteFileAtomic(entry, EncodeDecompositionEntry(key, ParamsKey(params), out));
-      } catch (const InputError& e) {
+        base::WriteFileAtomic(entry, EncodeDecompositionEntry(key, ParamsKey(params), out));
+      } catch (const base::InputError& e) {
         why = e.problem();
       }
     }

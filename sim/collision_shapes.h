@@ -10,9 +10,9 @@
 
 #include "sim/mesh.h"
 
-namespace graspsim {
-class Diagnostics;
-}  // namespace graspsim
+namespace graspsim::base {
+class Diagnostics;  // base/diagnostics.h
+}  // namespace graspsim::base
 
 namespace graspsim::sim {
 
@@ -76,7 +76,7 @@ double ConvexHullVolume(const std::vector<Eigen::Vector3d>& points);
 /// Throws InputError for invalid params (CheckDecompositionParams, source "decomposition").
 ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume_m3,
                                     const DecompositionParams& params = {}, const std::string& cache_dir = "",
-                                    Diagnostics* diagnostics = nullptr);
+                                    base::Diagnostics* diagnostics = nullptr);
 
 /// DecomposeConvex calls so far in this process (thread-safe; see GetCompileCounters).
 long DecomposeConvexCount();

@@ -18,7 +18,7 @@ std::string DecompositionCacheVersion() {
 
 DecompositionKey MakeDecompositionKey(const TriangleMesh& mesh, double mesh_volume_m3,
                                       const DecompositionParams& params) {
-  ContentHasher h;
+  base::ContentHasher h;
   h.AddString(DecompositionCacheVersion());
   h.AddString(ParamsKey(params));
   h.AddValue(mesh_volume_m3);
@@ -41,7 +41,7 @@ std::string DecompositionEntryPath(const std::string& dir, const DecompositionKe
 
 std::string EncodeDecompositionEntry(const DecompositionKey& key, const std::string& params_key,
                                      const ConvexDecomposition& d, uint32_t format) {
-  ByteWriter payload;
+  base::ByteWriter payload;
   payload.PutString(d.method);
   payload.PutString(params_key);
   payload.Put(static_cast<uint8_t>(d.convex ? 1 : 0));
@@ -58,7 +58,7 @@ std::string EncodeDecompositionEntry(const DecompositionKey& key, const std::str
       payload.Put(p.z());
     }
   }
-  return EncodeCacheEntry(kMagic, format, key, payload.str());
+  return base::EncodeCacheEntry(kMagic, format, key, payload.str());
 }
 
 std::optional<ConvexDecomposition> DecodeDecompositionEntry(const std::string& bytes, const DecompositionKey& key,
@@ -67,9 +67,9 @@ std::optional<ConvexDecomposition> DecodeDecompositionEntry(const std::string& b
     if (why) *why = reason;
     return std::nullopt;
   };
-  const std::optional<std::string> payload = DecodeCacheEntry(bytes, kMagic, kDecompositionCacheFormat, key, why);
+  const std::optional<std::string> payload = base::DecodeCacheEntry(bytes, kMagic, kDecompositionCacheFormat, key, why);
   if (!payload) return std::nullopt;
-  ByteReader r(payload->data(), payload->size());
+  base::ByteReader r(payload->data(), payload->size());
   ConvexDecomposition d;
   std::string params_key;
   uint8_t convex = 0;

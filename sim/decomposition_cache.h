@@ -25,7 +25,7 @@ constexpr uint32_t kDecompositionCacheFormat = 1;
 /// of the algorithms gives new keys.
 std::string DecompositionCacheVersion();
 
-using DecompositionKey = ContentKey;
+using DecompositionKey = base::ContentKey;
 
 /// Hash of the mesh bytes, the volume, ParamsKey(params) and DecompositionCacheVersion().
 DecompositionKey MakeDecompositionKey(const TriangleMesh& mesh, double mesh_volume_m3,
@@ -34,7 +34,7 @@ DecompositionKey MakeDecompositionKey(const TriangleMesh& mesh, double mesh_volu
 /// `$XDG_CACHE_HOME/graspsim` when XDG_CACHE_HOME is set and not empty, else
 /// `$HOME/.cache/graspsim`, else "" (no cache): base/content_cache.h's, shared
 /// with the model-feature cache.
-using ::graspsim::DefaultCacheDir;
+using ::graspsim::base::DefaultCacheDir;
 
 /// `<dir>/decomp-<key hex>.bin`
 std::string DecompositionEntryPath(const std::string& dir, const DecompositionKey& key);

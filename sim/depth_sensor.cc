@@ -70,7 +70,7 @@ const char* ToString(NoiseModel model) { return model == NoiseModel::kKinectV2 ?
 NoiseModel NoiseModelFromString(const std::string& name, const std::string& source) {
   if (name == "gaussian") return NoiseModel::kGaussian;
   if (name == "kinect_v2") return NoiseModel::kKinectV2;
-  throw InputError(source, "unknown noise model '" + name + "' (gaussian or kinect_v2)");
+  throw base::InputError(source, "unknown noise model '" + name + "' (gaussian or kinect_v2)");
 }
 
 double KinectV2AxialSigmaMm(double z_m, double theta_rad) {
@@ -81,14 +81,15 @@ double KinectV2AxialSigmaMm(double z_m, double theta_rad) {
 
 void DepthSensorParams::Validate() const {
   if (width < 1 || height < 1 || width > 8192 || height > 8192)
-    throw InputError("depth sensor", "image size " + std::to_string(width) + "x" + std::to_string(height) +
-                                         " is not within 1..8192 pixels per side");
+    throw base::InputError("depth sensor", "image size " + std::to_string(width) + "x" + std::to_string(height) +
+                                               " is not within 1..8192 pixels per side");
   if (!(fx > 0 && fy > 0 && std::isfinite(fx) && std::isfinite(fy)))
-    throw InputError("depth sensor", "focal lengths must be positive");
-  if (!(std::isfinite(cx) && std::isfinite(cy))) throw InputError("depth sensor", "principal point must be finite");
+    throw base::InputError("depth sensor", "focal lengths must be positive");
+  if (!(std::isfinite(cx) && std::isfinite(cy)))
+    throw base::InputError("depth sensor", "principal point must be finite");
   if (!(min_range_m > 0 && max_range_m > min_range_m && std::isfinite(max_range_m)))
-    throw InputError("depth sensor", "range needs 0 < min_range < max_range");
-  if (!(noise_mm >= 0 && std::isfinite(noise_mm))) throw InputError("depth sensor", "noise must be >= 0 mm");
+    throw base::InputError("depth sensor", "range needs 0 < min_range < max_range");
+  if (!(noise_mm >= 0 && std::isfinite(noise_mm))) throw base::InputError("depth sensor", "noise must be >= 0 mm");
 }
 
 Camera DepthSensorParams::CameraAt(const Eigen::Isometry3d& X_WS) const {
@@ -154,8 +155,8 @@ DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& 
   return view;
 }
 
-PointCloud OrganizedCloud(const DepthView& view) {
-  PointCloud out;
+base::PointCloud OrganizedCloud(const DepthView& view) {
+  base::PointCloud out;
   out.width = static_cast<uint32_t>(std::max(0, view.width));
   out.height = static_cast<uint32_t>(std::max(0, view.height));
   out.points.assign(static_cast<size_t>(out.width) * out.height,
@@ -166,8 +167,8 @@ PointCloud OrganizedCloud(const DepthView& view) {
   return out;
 }
 
-PointCloud CaptureDepthView(Renderer& renderer, const Eigen::Isometry3d& X_WS, const DepthSensorParams& params,
-                            uint64_t seed) {
+base::PointCloud CaptureDepthView(Renderer& renderer, const Eigen::Isometry3d& X_WS, const DepthSensorParams& params,
+                                  uint64_t seed) {
   return CaptureDepthViewLabelled(renderer, X_WS, params, seed).cloud;
 }
 

@@ -60,7 +60,7 @@ struct DepthSensorParams {
 /// A captured view: the cloud in frame S and, per point, the label of the
 /// renderer item it came from (-1 for unlabelled items).
 struct DepthView {
-  PointCloud cloud;         ///< points p_S (m), the pixels with a return; viewpoints all zero, sensor_origin zero
+  base::PointCloud cloud;   ///< points p_S (m), the pixels with a return; viewpoints all zero, sensor_origin zero
   std::vector<int> labels;  ///< one per point
   std::vector<int> pixels;  ///< one per point: v * width + u
   int width = 0;            ///< the sensor's image, pixels
@@ -71,7 +71,7 @@ struct DepthView {
 /// points, point v * width + u the return of pixel (u, v) or NaN where the pixel
 /// has none; sensor_origin zero, no viewpoints. The points with a return are
 /// view.cloud's, in the same (row-major) order.
-PointCloud OrganizedCloud(const DepthView& view);
+base::PointCloud OrganizedCloud(const DepthView& view);
 
 /// Renders the scene from X_WS and returns the view in the sensor frame S.
 /// Pixels are visited row by row; with kGaussian each valid pixel's z gets N(0, noise)
@@ -84,7 +84,7 @@ DepthView CaptureDepthViewLabelled(Renderer& renderer, const Eigen::Isometry3d& 
                                    uint64_t seed);
 
 /// As CaptureDepthViewLabelled, the cloud only.
-PointCloud CaptureDepthView(Renderer& renderer, const Eigen::Isometry3d& X_WS, const DepthSensorParams& params,
-                            uint64_t seed);
+base::PointCloud CaptureDepthView(Renderer& renderer, const Eigen::Isometry3d& X_WS, const DepthSensorParams& params,
+                                  uint64_t seed);
 
 }  // namespace graspsim::sim

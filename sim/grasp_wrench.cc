@@ -28,19 +28,19 @@ std::string Where(size_t i) { return "contact " + std::to_string(i) + ": "; }
 void Validate(const std::vector<WrenchContact>& contacts, const Eigen::Vector3d& com,
               const WrenchCheckOptions& options) {
   if (options.cone_edges < 3)
-    throw InputError(kSource, "cone_edges must be at least 3, got " + std::to_string(options.cone_edges));
-  if (!Finite(com)) throw InputError(kSource, "centre of mass is not finite");
+    throw base::InputError(kSource, "cone_edges must be at least 3, got " + std::to_string(options.cone_edges));
+  if (!Finite(com)) throw base::InputError(kSource, "centre of mass is not finite");
   for (size_t i = 0; i < contacts.size(); ++i) {
     const WrenchContact& c = contacts[i];
-    if (!Finite(c.p)) throw InputError(kSource, Where(i) + "point is not finite");
-    if (!Finite(c.n)) throw InputError(kSource, Where(i) + "normal is not finite");
-    if (!(c.n.norm() > 1e-12)) throw InputError(kSource, Where(i) + "normal has zero length");
-    if (!Finite(c.tangent)) throw InputError(kSource, Where(i) + "tangent is not finite");
+    if (!Finite(c.p)) throw base::InputError(kSource, Where(i) + "point is not finite");
+    if (!Finite(c.n)) throw base::InputError(kSource, Where(i) + "normal is not finite");
+    if (!(c.n.norm() > 1e-12)) throw base::InputError(kSource, Where(i) + "normal has zero length");
+    if (!Finite(c.tangent)) throw base::InputError(kSource, Where(i) + "tangent is not finite");
     if (!std::isfinite(c.mu) || c.mu < 0.0)
-      throw InputError(kSource, Where(i) + "mu must be finite and >= 0, got " + std::to_string(c.mu));
+      throw base::InputError(kSource, Where(i) + "mu must be finite and >= 0, got " + std::to_string(c.mu));
     if (std::isnan(c.max_normal_n) || c.max_normal_n < 0.0)
-      throw InputError(kSource,
-                       Where(i) + "max_normal_n must be >= 0 (or +inf), got " + std::to_string(c.max_normal_n));
+      throw base::InputError(kSource,
+                             Where(i) + "max_normal_n must be >= 0 (or +inf), got " + std::to_string(c.max_normal_n));
   }
 }
 
@@ -270,7 +270,7 @@ double FerrariCannyEpsilon(const std::vector<WrenchContact>& contacts, const Eig
                            const WrenchCheckOptions& options) {
   Validate(contacts, com, options);
   if (!std::isfinite(rho) || !(rho > 0.0))
-    throw InputError(kSource, "rho must be finite and > 0, got " + std::to_string(rho));
+    throw base::InputError(kSource, "rho must be finite and > 0, got " + std::to_string(rho));
   const int k = options.cone_edges;
   const int count = static_cast<int>(contacts.size()) * k;
   if (count < 7) return 0.0;  // 7 affinely independent points span 6-D at the least
@@ -302,7 +302,7 @@ ResistResult ResistWrench(const std::vector<WrenchContact>& contacts, const Eige
                           const Eigen::Vector3d& force, const Eigen::Vector3d& torque,
                           const WrenchCheckOptions& options) {
   Validate(contacts, com, options);
-  if (!Finite(force) || !Finite(torque)) throw InputError(kSource, "external wrench is not finite");
+  if (!Finite(force) || !Finite(torque)) throw base::InputError(kSource, "external wrench is not finite");
   const int k = options.cone_edges;
   const int nc = static_cast<int>(contacts.size());
   ResistResult result;

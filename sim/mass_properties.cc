@@ -10,6 +10,8 @@
 #include <deque>
 #include <unordered_map>
 
+#include "base/format.h"
+
 namespace graspsim::sim {
 
 namespace {
@@ -60,12 +62,6 @@ double SignedVolume(const TriangleMesh& m, const std::vector<int>& tris) {
     v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]])) / 6.0;
   }
   return v;
-}
-
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.3g", v);
-  return buf;
 }
 
 // every hole closed by a fan from its loop's centroid; each shell then turned outward
@@ -238,7 +234,8 @@ std::optional<SolidModel> SolidFromMesh(const TriangleMesh& mesh, double density
         s.surrogate = "capped";
         s.note = "mesh is not closed (" + std::to_string(check.boundary_edges) + " boundary edges in " +
                  std::to_string(s.holes_capped) + " holes); mass properties from the mesh with its holes capped (" +
-                 Fmt(mp->volume_m3 * 1e6) + " cm^3, " + Fmt(100.0 * ratio) + "% of its convex hull's volume)";
+                 base::FormatG(mp->volume_m3 * 1e6, 3) + " cm^3, " + base::FormatG(100.0 * ratio, 3) +
+                 "% of its convex hull's volume)";
       }
       return s;
     }
@@ -251,7 +248,7 @@ std::optional<SolidModel> SolidFromMesh(const TriangleMesh& mesh, double density
                               : "capping its holes gives no sane volume (overlapping or self-intersecting shells)";
   s.note = std::string("mesh is not a closed solid (") + std::to_string(check.boundary_edges) + " boundary edges, " +
            std::to_string(check.nonmanifold_edges) + " non-manifold) and " + why +
-           "; mass properties from its convex hull (" + Fmt(s.hull_volume_m3 * 1e6) + " cm^3)";
+           "; mass properties from its convex hull (" + base::FormatG(s.hull_volume_m3 * 1e6, 3) + " cm^3)";
   return s;
 }
 
@@ -263,13 +260,13 @@ std::string InertiaProblem(const Eigen::Matrix3d& I) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
   const Eigen::Vector3d m = es.eigenvalues();
   if (!(m.minCoeff() > 0))
-    return "inertia is not positive definite (principal moments " + Fmt(m[0]) + ", " + Fmt(m[1]) + ", " + Fmt(m[2]) +
-           ")";
+    return "inertia is not positive definite (principal moments " + base::FormatG(m[0], 3) + ", " +
+           base::FormatG(m[1], 3) + ", " + base::FormatG(m[2], 3) + ")";
   const double slack = 1e-6 * m.sum();
   for (int k = 0; k < 3; ++k)
     if (m[k] > m[(k + 1) % 3] + m[(k + 2) % 3] + slack)
-      return "inertia violates the triangle inequality (principal moments " + Fmt(m[0]) + ", " + Fmt(m[1]) + ", " +
-             Fmt(m[2]) + ": no rigid body has them)";
+      return "inertia violates the triangle inequality (principal moments " + base::FormatG(m[0], 3) + ", " +
+             base::FormatG(m[1], 3) + ", " + base::FormatG(m[2], 3) + ": no rigid body has them)";
   return "";
 }
 

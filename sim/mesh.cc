@@ -35,7 +35,7 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
         const aiVector3D& n = mesh->mNormals[v];
         if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
-          throw InputError(
+          throw base::InputError(
               path, "normal of vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite");
       }
     }
@@ -43,11 +43,11 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D& a = mesh->mVertices[v];
       if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
-        throw InputError(
+        throw base::InputError(
             path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " has non-finite coordinates");
       const Eigen::Vector3d p(a.x * scale.x(), a.y * scale.y(), a.z * scale.z());
       if (!p.allFinite())
-        throw InputError(
+        throw base::InputError(
             path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite after the scale");
       const double far = p.cwiseAbs().maxCoeff();
       if (far > kMaxMeshCoordinateM) {
@@ -59,7 +59,7 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
           message += " (after the scale)";
         else if (far * 0.001 <= kMaxMeshCoordinateM)
           message += "; if the mesh is in millimetres, set the scale to 0.001";
-        throw InputError(path, message);
+        throw base::InputError(path, message);
       }
       out.vertices.push_back(p);
     }
@@ -69,7 +69,7 @@ void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen
       Eigen::Vector3i t;
       for (int k = 0; k < 3; ++k) {
         if (face.mIndices[k] >= mesh->mNumVertices)
-          throw InputError(path, "face " + std::to_string(f) + " refers to a missing vertex");
+          throw base::InputError(path, "face " + std::to_string(f) + " refers to a missing vertex");
         t[k] = base + static_cast<int>(face.mIndices[k]);
       }
       out.triangles.push_back(t);
@@ -97,29 +97,30 @@ void CheckOff(const std::string& path) {
       std::getline(in, rest);
       token.clear();
     }
-    if (token.empty()) throw InputError(path, std::string("OFF is truncated: ") + what + " is missing");
+    if (token.empty()) throw base::InputError(path, std::string("OFF is truncated: ") + what + " is missing");
     char* end = nullptr;
     const double d = std::strtod(token.c_str(), &end);
     if (end == token.c_str() || *end != '\0')
-      throw InputError(path, std::string("OFF has a malformed number '") + token.substr(0, 20) + "' in " + what);
+      throw base::InputError(path, std::string("OFF has a malformed number '") + token.substr(0, 20) + "' in " + what);
     return d;
   };
   const double nv = next("the vertex count"), nf = next("the face count");
   next("the edge count");
   if (nv < 0 || nf < 0 || nv != std::floor(nv) || nf != std::floor(nf))
-    throw InputError(path, "OFF header has invalid counts");
+    throw base::InputError(path, "OFF header has invalid counts");
   // an ASCII vertex needs at least "0 0 0\n", a face "3 0 1 2\n"
   if (nv * 6 + nf * 8 > size)
-    throw InputError(path, "header declares more elements than the file can hold (truncated or corrupt)");
+    throw base::InputError(path, "header declares more elements than the file can hold (truncated or corrupt)");
   for (long long v = 0; v < static_cast<long long>(nv); ++v)
     for (int k = 0; k < 3; ++k) next(("vertex " + std::to_string(v)).c_str());
   for (long long f = 0; f < static_cast<long long>(nf); ++f) {
     const std::string what = "face " + std::to_string(f);
     const double n = next(what.c_str());
-    if (n < 3 || n > 1e6 || n != std::floor(n)) throw InputError(path, "OFF " + what + " has an invalid vertex count");
+    if (n < 3 || n > 1e6 || n != std::floor(n))
+      throw base::InputError(path, "OFF " + what + " has an invalid vertex count");
     for (long long k = 0; k < static_cast<long long>(n); ++k) {
       const double idx = next(what.c_str());
-      if (!(idx >= 0 && idx < nv)) throw InputError(path, "OFF " + what + " refers to a missing vertex");
+      if (!(idx >= 0 && idx < nv)) throw base::InputError(path, "OFF " + what + " refers to a missing vertex");
     }
     std::string rest;
     std::getline(in, rest);  // optional colour
@@ -130,11 +131,11 @@ void CheckOff(const std::string& path) {
 // returns the file with those lines removed: assimp 5.2 stops reading an element's properties at a comment
 // between them (assimp issue 4866) and then refuses the file.
 std::string CheckDeclaredCounts(const std::string& path) {
-  const std::string ext = FileExtension(path);
+  const std::string ext = base::FileExtension(path);
   if (ext == "off") CheckOff(path);
   if (ext != "ply") return "";
-  const PlyHeader header = ReadPlyHeader(path);
-  CheckPlyBody(path, header);
+  const base::PlyHeader header = base::ReadPlyHeader(path);
+  base::CheckPlyBody(path, header);
   std::ifstream in(path, std::ios::binary);
   std::string head(static_cast<size_t>(header.header_bytes), '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
@@ -170,9 +171,9 @@ long MeshLoadCount() { return g_mesh_loads.load(); }
 
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   ++g_mesh_loads;
-  CheckReadableFile(path, kMaxMeshInputBytes, "a mesh file");
+  base::CheckReadableFile(path, base::kMaxMeshInputBytes, "a mesh file");
   if (!options.scale.allFinite() || (options.scale.array() <= 0).any())
-    throw InputError(path, "scale must be positive and finite");
+    throw base::InputError(path, "scale must be positive and finite");
   const std::string without_comments = CheckDeclaredCounts(path);
   Assimp::Importer importer;
   // node transforms applied; vertices are welded within the tolerance afterwards
@@ -186,13 +187,13 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
     // one line
     for (auto& ch : why)
       if (ch == '\n' || ch == '\r') ch = ' ';
-    throw InputError(path, "cannot read mesh: " + why);
+    throw base::InputError(path, "cannot read mesh: " + why);
   }
   if (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE && scene->mNumMeshes == 0)
-    throw InputError(path, "mesh file is incomplete (no meshes)");
+    throw base::InputError(path, "mesh file is incomplete (no meshes)");
   TriangleMesh mesh;
   CollectTriangles(scene, path, options.scale, mesh);
-  if (mesh.triangles.empty()) throw InputError(path, "mesh has no triangles");
+  if (mesh.triangles.empty()) throw base::InputError(path, "mesh has no triangles");
   MeshLoadReport report;
   report.file_vertices = mesh.vertices.size();
   report.file_triangles = mesh.triangles.size();
@@ -202,8 +203,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   report.dropped_triangles = DropDegenerateTriangles(mesh);
   RemoveUnusedVertices(mesh);
   if (mesh.triangles.empty())
-    throw InputError(path, "no triangle has a non-zero area (" + std::to_string(report.file_triangles) +
-                               " triangles, all degenerate)");
+    throw base::InputError(path, "no triangle has a non-zero area (" + std::to_string(report.file_triangles) +
+                                     " triangles, all degenerate)");
   if (report.dropped_triangles > 0 && options.diagnostics)
     options.diagnostics->Warning(path + ": dropped " + std::to_string(report.dropped_triangles) + " of " +
                                  std::to_string(report.file_triangles) + " triangles of zero area");
@@ -585,8 +586,8 @@ void AppendMesh(TriangleMesh& into, const TriangleMesh& more) {
   for (const auto& t : more.triangles) into.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
 }
 
-PointCloud SampleSurface(const TriangleMesh& mesh, size_t count, unsigned long long seed) {
-  PointCloud out;
+base::PointCloud SampleSurface(const TriangleMesh& mesh, size_t count, unsigned long long seed) {
+  base::PointCloud out;
   std::vector<double> cumulative;
   cumulative.reserve(mesh.triangles.size());
   double total = 0.0;
@@ -634,7 +635,7 @@ void SaveMeshStl(const std::string& path, const TriangleMesh& mesh) {
       for (int k = 0; k < 3; ++k) put_f(static_cast<float>((*v)[k]));
     buf.append(2, '\0');
   }
-  WriteFileAtomic(path, buf);
+  base::WriteFileAtomic(path, buf);
 }
 
 }  // namespace graspsim::sim

@@ -10,9 +10,9 @@
 
 #include "base/cloud.h"
 
-namespace graspsim {
-class Diagnostics;
-}  // namespace graspsim
+namespace graspsim::base {
+class Diagnostics;  // base/diagnostics.h
+}  // namespace graspsim::base
 
 namespace graspsim::sim {
 
@@ -48,7 +48,7 @@ struct MeshLoadOptions {
   /// Weld tolerance as a fraction of the bounding-box diagonal.
   double weld_tolerance_relative = kWeldToleranceRelative;
   /// Receives the one warning for dropped zero-area triangles; none: not reported.
-  Diagnostics* diagnostics = nullptr;
+  base::Diagnostics* diagnostics = nullptr;
   /// Filled with what loading did, when given.
   MeshLoadReport* report = nullptr;
   /// Warn (to `diagnostics`) when the size suggests the units are not metres
@@ -139,7 +139,7 @@ void AppendMesh(TriangleMesh& into, const TriangleMesh& more);
 /// Area-weighted random samples of the surface with the triangles' normals
 /// (outward for an outward-oriented mesh), in the mesh frame. Deterministic
 /// for a given seed.
-PointCloud SampleSurface(const TriangleMesh& mesh, size_t count, unsigned long long seed);
+base::PointCloud SampleSurface(const TriangleMesh& mesh, size_t count, unsigned long long seed);
 
 /// Binary STL, written atomically.
 void SaveMeshStl(const std::string& path, const TriangleMesh& mesh);

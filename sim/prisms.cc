@@ -38,9 +38,9 @@ TriangleMesh PrismMesh(const PrismSpec& prism) {
 }
 
 namespace {
-Grasp MakeGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& t, const Eigen::Vector3d& n_p,
-                const Eigen::Vector3d& approach) {
-  Grasp g;
+base::Grasp MakeGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& t, const Eigen::Vector3d& n_p,
+                      const Eigen::Vector3d& approach) {
+  base::Grasp g;
   g.p = p;
   g.t = t;
   g.normal_p = n_p;
@@ -48,13 +48,13 @@ Grasp MakeGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& t, const Eigen:
   g.angle_rad = M_PI;
   g.width_m = (t - p).norm();
   g.approach = approach;
-  g.X_CG = GraspFrame(p, t, approach);
+  g.X_CG = base::GraspFrame(p, t, approach);
   return g;
 }
 }  // namespace
 
-std::vector<Grasp> PrismPinches(const PrismSpec& prism, double max_width_m) {
-  std::vector<Grasp> out;
+std::vector<base::Grasp> PrismPinches(const PrismSpec& prism, double max_width_m) {
+  std::vector<base::Grasp> out;
   const auto& P = prism.polygon;
   const int n = static_cast<int>(P.size());
   const auto normal = [&](int i) {
@@ -113,16 +113,16 @@ std::vector<PrismSpec> StandardPrismSet() {
           RegularPrism("hex_r12_150", 6, 0.012, 0.15, 0.1)};
 }
 
-Grasp ShiftedGrasp(const Grasp& g, double shift_m, double angle_rad) {
+base::Grasp ShiftedGrasp(const base::Grasp& g, double shift_m, double angle_rad) {
   const Eigen::Vector3d c = 0.5 * (g.p + g.t);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(angle_rad, g.approach.normalized()).toRotationMatrix();
   const Eigen::Vector3d d(0, 0, shift_m);
-  Grasp s = g;
+  base::Grasp s = g;
   s.p = c + R * (g.p - c) + d;
   s.t = c + R * (g.t - c) + d;
   s.normal_p = R * g.normal_p;
   s.normal_t = R * g.normal_t;
-  s.X_CG = GraspFrame(s.p, s.t, s.approach);
+  s.X_CG = base::GraspFrame(s.p, s.t, s.approach);
   return s;
 }
 

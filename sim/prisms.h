@@ -32,7 +32,7 @@ TriangleMesh PrismMesh(const PrismSpec& prism);
 /// in frame O: points at the middle of the two faces (z = 0), approached from both in-plane
 /// directions perpendicular to the pair (the palm facing a side), and from +z with the pair
 /// 0.025 m below the end face (the palm facing the end). Deterministic order.
-std::vector<Grasp> PrismPinches(const PrismSpec& prism, double max_width_m);
+std::vector<base::Grasp> PrismPinches(const PrismSpec& prism, double max_width_m);
 
 /// `base` with the prism as its only object: its target, named after the prism, with the prism's
 /// mass (density cleared), friction 0.5, at the target's pose, the mesh written as STL to
@@ -45,6 +45,6 @@ std::vector<PrismSpec> StandardPrismSet();
 
 /// The grasp moved by `shift_m` along z of O (the prism's axis) and turned by `angle_rad` about its
 /// approach axis through the grasp centre (the width and normals stay consistent).
-Grasp ShiftedGrasp(const Grasp& g, double shift_m, double angle_rad);
+base::Grasp ShiftedGrasp(const base::Grasp& g, double shift_m, double angle_rad);
 
 }  // namespace graspsim::sim

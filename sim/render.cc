@@ -22,18 +22,18 @@ constexpr int kMaxImageSide = 8192;
 
 void CheckImageSize(int width, int height, const std::string& what) {
   if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
-    throw InputError(what, "image size " + std::to_string(width) + "x" + std::to_string(height) + " is not within 1.." +
-                               std::to_string(kMaxImageSide) + " pixels per side");
+    throw base::InputError(what, "image size " + std::to_string(width) + "x" + std::to_string(height) +
+                                     " is not within 1.." + std::to_string(kMaxImageSide) + " pixels per side");
 }
 
 void CheckCamera(const Camera& c) {
   CheckImageSize(c.width, c.height, "camera");
   if (!(std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx > 0 && c.fy > 0 && std::isfinite(c.cx) &&
         std::isfinite(c.cy)))
-    throw InputError("camera", "intrinsics must be finite with positive focal lengths");
+    throw base::InputError("camera", "intrinsics must be finite with positive focal lengths");
   if (!(c.near_m > 0 && std::isfinite(c.far_m) && c.far_m > c.near_m))
-    throw InputError("camera", "clipping planes need 0 < near < far");
-  if (!IsRigid(c.X_WC)) throw InputError("camera", "pose X_WC is not a rigid transform");
+    throw base::InputError("camera", "clipping planes need 0 < near < far");
+  if (!base::IsRigid(c.X_WC)) throw base::InputError("camera", "pose X_WC is not a rigid transform");
 }
 
 // one drawable: vertices (and normals) in W, unrolled per primitive
@@ -296,7 +296,7 @@ struct Renderer::Impl {
 Camera MakeCamera(const Eigen::Isometry3d& X_WC, int width, int height, double vertical_fov_deg) {
   CheckImageSize(width, height, "camera");
   if (!(vertical_fov_deg > 0 && vertical_fov_deg < 179))
-    throw InputError("camera", "vertical field of view must be within (0, 179) degrees");
+    throw base::InputError("camera", "vertical field of view must be within (0, 179) degrees");
   Camera c;
   c.X_WC = X_WC;
   c.width = width;
@@ -310,11 +310,11 @@ Camera MakeCamera(const Eigen::Isometry3d& X_WC, int width, int height, double v
 
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W, const Eigen::Vector3d& up_W) {
   const Eigen::Vector3d d = target_W - eye_W;
-  if (!(d.norm() > 1e-12)) throw InputError("camera", "eye and target coincide");
+  if (!(d.norm() > 1e-12)) throw base::InputError("camera", "eye and target coincide");
   const Eigen::Vector3d z = d.normalized();
   Eigen::Vector3d x = z.cross(up_W);  // right = forward x up
   if (!(x.norm() > 1e-9 * std::max(1.0, up_W.norm())))
-    throw InputError("camera", "up direction is parallel to the view direction");
+    throw base::InputError("camera", "up direction is parallel to the view direction");
   x.normalize();
   const Eigen::Vector3d y = z.cross(x);  // down
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -327,7 +327,7 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& ta
 
 Camera FramingCamera(const Eigen::AlignedBox3d& box_W, int width, int height, const Eigen::Vector3d& view_dir_W,
                      const Eigen::Vector3d& up_W, double vertical_fov_deg) {
-  if (box_W.isEmpty()) throw InputError("camera", "nothing to frame (empty scene)");
+  if (box_W.isEmpty()) throw base::InputError("camera", "nothing to frame (empty scene)");
   const Eigen::Vector3d center = box_W.center();
   const double radius = std::max(0.5 * box_W.diagonal().norm(), 1e-3);
   Camera c = MakeCamera(Eigen::Isometry3d::Identity(), width, height, vertical_fov_deg);
@@ -380,18 +380,18 @@ void Renderer::SetBackground(const Eigen::Vector3f& rgb) { impl_->background = r
 
 void Renderer::AddMesh(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_WO, const Eigen::Vector3f& rgb,
                        int label) {
-  if (mesh_O.triangles.empty()) throw InputError("renderer", "mesh has no triangles");
+  if (mesh_O.triangles.empty()) throw base::InputError("renderer", "mesh has no triangles");
   for (const auto& t : mesh_O.triangles)
     for (int k = 0; k < 3; ++k)
       if (t[k] < 0 || static_cast<size_t>(t[k]) >= mesh_O.vertices.size())
-        throw InputError("renderer", "mesh triangle refers to a missing vertex");
+        throw base::InputError("renderer", "mesh triangle refers to a missing vertex");
   Item item = TrianglesItem(mesh_O, X_WO, nullptr);
   item.rgb = rgb;
   item.label = label;
   impl_->Add(std::move(item));
 }
 
-void Renderer::AddPoints(const PointCloud& cloud_C, const Eigen::Isometry3d& X_WC, const Eigen::Vector3f& rgb,
+void Renderer::AddPoints(const base::PointCloud& cloud_C, const Eigen::Isometry3d& X_WC, const Eigen::Vector3f& rgb,
                          float point_size_px, int label) {
   Item item;
   item.mode = GL_POINTS;
@@ -411,7 +411,7 @@ void Renderer::AddPoints(const PointCloud& cloud_C, const Eigen::Isometry3d& X_W
 }
 
 void Renderer::AddSphere(const Eigen::Vector3d& center_W, double radius_m, const Eigen::Vector3f& rgb, int label) {
-  if (!(radius_m > 0)) throw InputError("renderer", "sphere radius must be positive");
+  if (!(radius_m > 0)) throw base::InputError("renderer", "sphere radius must be positive");
   static const TriangleMesh unit = MakeIcosphere(1.0, 3);
   TriangleMesh m = unit;
   for (auto& v : m.vertices) v *= radius_m;
@@ -429,7 +429,7 @@ void Renderer::AddArrow(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to
   const Eigen::Vector3d d = to_W - from_W;
   const double length = d.norm();
   if (!(length > 0)) return;
-  if (!(shaft_radius_m > 0)) throw InputError("renderer", "arrow shaft radius must be positive");
+  if (!(shaft_radius_m > 0)) throw base::InputError("renderer", "arrow shaft radius must be positive");
   // head: a cone of 2.2 radii, at most half the arrow long
   const double head_length = std::min(0.5 * length, 7.0 * shaft_radius_m);
   const double shaft_length = length - head_length;
@@ -487,9 +487,9 @@ DepthFrame Renderer::RenderDepthAndLabels(const Camera& camera) {
 
 void SavePng(const std::string& path, const Image& image) {
   if (image.width <= 0 || image.height <= 0 || image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3)
-    throw InputError(path, "cannot write an empty or malformed image (" + std::to_string(image.width) + "x" +
-                               std::to_string(image.height) + ")");
-  CheckWritablePath(path);
+    throw base::InputError(path, "cannot write an empty or malformed image (" + std::to_string(image.width) + "x" +
+                                     std::to_string(image.height) + ")");
+  base::CheckWritablePath(path);
   // encoded in memory, then the one checked writer (base/io.h): libpng's stdio writer would not
   // report every short write
   png_image png{};
@@ -502,18 +502,18 @@ void SavePng(const std::string& path, const Image& image) {
   if (!png_image_write_to_memory(&png, bytes.data(), &size, 0, image.rgb.data(), image.width * 3, nullptr)) {
     const std::string why = png.message;
     png_image_free(&png);
-    throw InputError(path, "cannot encode PNG: " + why);
+    throw base::InputError(path, "cannot encode PNG: " + why);
   }
   bytes.resize(static_cast<size_t>(size));
-  WriteFileAtomic(path, bytes);
+  base::WriteFileAtomic(path, bytes);
 }
 
 Image LoadPng(const std::string& path) {
-  CheckReadableFile(path);
+  base::CheckReadableFile(path);
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&png, path.c_str()))
-    throw InputError(path, std::string("cannot read PNG: ") + png.message);
+    throw base::InputError(path, std::string("cannot read PNG: ") + png.message);
   png.format = PNG_FORMAT_RGB;
   Image image;
   image.width = static_cast<int>(png.width);
@@ -522,7 +522,7 @@ Image LoadPng(const std::string& path) {
   if (!png_image_finish_read(&png, nullptr, image.rgb.data(), 0, nullptr)) {
     const std::string why = png.message;
     png_image_free(&png);
-    throw InputError(path, "cannot read PNG: " + why);
+    throw base::InputError(path, "cannot read PNG: " + why);
   }
   return image;
 }

@@ -110,7 +110,7 @@ class Renderer {
   /// `point_size_px` pixels in one colour: shaded when the cloud has normals,
   /// unlit otherwise (shaded points facing away from the camera are not drawn
   /// in colour renders). Non-finite points are skipped.
-  void AddPoints(const PointCloud& cloud_C, const Eigen::Isometry3d& X_WC, const Eigen::Vector3f& rgb,
+  void AddPoints(const base::PointCloud& cloud_C, const Eigen::Isometry3d& X_WC, const Eigen::Vector3f& rgb,
                  float point_size_px = 3.0f, int label = -1);
   /// A smooth-shaded sphere (e.g. a grasp point), metres.
   void AddSphere(const Eigen::Vector3d& center_W, double radius_m, const Eigen::Vector3f& rgb, int label = -1);

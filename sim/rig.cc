@@ -34,7 +34,7 @@ Eigen::Isometry3d Snapped(Eigen::Isometry3d X) {
 }  // namespace
 
 std::array<Eigen::Isometry3d, 6> RigPoses_A(double s) {
-  if (!(s > 0 && std::isfinite(s))) throw InputError("rig", "cube side must be positive");
+  if (!(s > 0 && std::isfinite(s))) throw base::InputError("rig", "cube side must be positive");
   const double h = 0.5 * s;
   const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 6> xyz_rpy = {{
       {{0, 0, 0}, {0, 0, 0}},
@@ -45,7 +45,7 @@ std::array<Eigen::Isometry3d, 6> RigPoses_A(double s) {
       {{-h, 0, h}, {0, 90 * kDeg, 0}},
   }};
   std::array<Eigen::Isometry3d, 6> X;
-  for (int i = 0; i < 6; ++i) X[i] = Snapped(PoseFromXyzRpy(xyz_rpy[i].first, xyz_rpy[i].second));
+  for (int i = 0; i < 6; ++i) X[i] = Snapped(base::PoseFromXyzRpy(xyz_rpy[i].first, xyz_rpy[i].second));
   return X;
 }
 
@@ -56,30 +56,31 @@ Eigen::Isometry3d RigObjectPose_A(double s) {
 }
 
 void ScanParams::Validate() const {
-  if (!(cube_side_m > 0 && std::isfinite(cube_side_m))) throw InputError("scan", "cube side must be positive");
-  if (!(noise_mm >= 0 && std::isfinite(noise_mm))) throw InputError("scan", "noise must be >= 0 mm");
-  if (!(resolution_m >= 0 && std::isfinite(resolution_m))) throw InputError("scan", "resolution must be >= 0 m");
-  if (resolution_m > 0 && resolution_m < 1e-4) throw InputError("scan", "resolution below 0.1 mm is not supported");
+  if (!(cube_side_m > 0 && std::isfinite(cube_side_m))) throw base::InputError("scan", "cube side must be positive");
+  if (!(noise_mm >= 0 && std::isfinite(noise_mm))) throw base::InputError("scan", "noise must be >= 0 mm");
+  if (!(resolution_m >= 0 && std::isfinite(resolution_m))) throw base::InputError("scan", "resolution must be >= 0 m");
+  if (resolution_m > 0 && resolution_m < 1e-4)
+    throw base::InputError("scan", "resolution below 0.1 mm is not supported");
   if (!(normal_radius_m >= 0 && std::isfinite(normal_radius_m)))
-    throw InputError("scan", "normal radius must be >= 0 m");
-  if (frame != 'O' && frame != 'A') throw InputError("scan", "frame must be O or A");
-  if (threads < 1) throw InputError("scan", "threads must be >= 1");
+    throw base::InputError("scan", "normal radius must be >= 0 m");
+  if (frame != 'O' && frame != 'A') throw base::InputError("scan", "frame must be O or A");
+  if (threads < 1) throw base::InputError("scan", "threads must be >= 1");
   sensor.Validate();
   if (0.5 * cube_side_m <= sensor.min_range_m || 0.5 * cube_side_m >= sensor.max_range_m)
-    throw InputError("scan", "the cube centre (" + std::to_string(0.5 * cube_side_m) +
-                                 " m from each sensor) is outside the sensor range");
+    throw base::InputError("scan", "the cube centre (" + std::to_string(0.5 * cube_side_m) +
+                                       " m from each sensor) is outside the sensor range");
 }
 
-ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params, Diagnostics* diagnostics) {
+ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params, base::Diagnostics* diagnostics) {
   params.Validate();
   Renderer renderer(params.sensor.width, params.sensor.height);
   return CaptureRigViews(renderer, mesh_O, params, diagnostics);
 }
 
 ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params,
-                           Diagnostics* diagnostics) {
+                           base::Diagnostics* diagnostics) {
   params.Validate();
-  if (mesh_O.triangles.empty()) throw InputError("scan", "mesh has no triangles");
+  if (mesh_O.triangles.empty()) throw base::InputError("scan", "mesh has no triangles");
   // every surface must be farther than the minimum range from every sensor
   const Eigen::AlignedBox3d box_O = Bounds(mesh_O);
   const double reach = std::max(box_O.min().cwiseAbs().maxCoeff(), box_O.max().cwiseAbs().maxCoeff());
@@ -90,7 +91,7 @@ ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const
                   "mesh reaches %.3f m from its origin; with a %.2f m cube and %.2f m minimum range it must stay "
                   "within %.3f m (check --scale)",
                   reach, params.cube_side_m, params.sensor.min_range_m, limit);
-    throw InputError("scan", buf);
+    throw base::InputError("scan", buf);
   }
   ScanResult result;
   result.X_A_sensor = RigPoses_A(params.cube_side_m);
@@ -107,8 +108,8 @@ ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const
   double last_report_s = -1.0;
   for (int i = 0; i < 6; ++i) {
     const Eigen::Isometry3d& X_AS = result.X_A_sensor[i];
-    result.views_S[i] =
-        CaptureDepthView(renderer, X_AS, sensor, StageSeed(params.seed, Stream::kRigView, static_cast<uint64_t>(i)));
+    result.views_S[i] = CaptureDepthView(
+        renderer, X_AS, sensor, base::StageSeed(params.seed, base::Stream::kRigView, static_cast<uint64_t>(i)));
     result.view_points[i] = result.views_S[i].size();
     if (diagnostics != nullptr) {
       // the first and the last view, and in between at most four lines a second

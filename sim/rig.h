@@ -14,9 +14,9 @@
 #include "sim/mesh.h"
 #include "sim/render.h"
 
-namespace graspsim {
+namespace graspsim::base {
 class Diagnostics;  // base/diagnostics.h
-}  // namespace graspsim
+}  // namespace graspsim::base
 
 namespace graspsim::sim {
 
@@ -54,8 +54,8 @@ struct ScanParams {
 };
 
 struct ScanResult {
-  PointCloud model;                     ///< fused model in ScanParams::frame, points + unit normals (pipeline::Scan)
-  std::array<PointCloud, 6> views_S;    ///< each sensor's raw view in its own frame
+  base::PointCloud model;  ///< fused model in ScanParams::frame, points + unit normals (pipeline::Scan)
+  std::array<base::PointCloud, 6> views_S;  ///< each sensor's raw view in its own frame
   std::array<size_t, 6> view_points{};  ///< points per view
   std::array<Eigen::Isometry3d, 6> X_A_sensor;  ///< X_AA..X_AF
   Eigen::Isometry3d X_AO = Eigen::Isometry3d::Identity();
@@ -72,10 +72,11 @@ struct ScanResult {
 /// than its minimum range (|coordinate| >= s/2 - min_range), or bad parameters.
 /// With `diagnostics`, reports progress "scan: view 3/6 (C) ..." (at most
 /// about four lines a second; the first and the last view always).
-ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params, Diagnostics* diagnostics = nullptr);
+ScanResult CaptureRigViews(const TriangleMesh& mesh_O, const ScanParams& params,
+                           base::Diagnostics* diagnostics = nullptr);
 /// Same, reusing a renderer (its items are replaced by the mesh).
 ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const ScanParams& params,
-                           Diagnostics* diagnostics = nullptr);
+                           base::Diagnostics* diagnostics = nullptr);
 
 /// The bundled object like the paper's (models/paper_object.stl): a box body
 /// 160 x 100 x 80 mm centred at O with a bar handle on top: two 15 x 15 x

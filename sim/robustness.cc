@@ -12,17 +12,12 @@
 #include <thread>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "sim/trial_report.h"
 
 namespace graspsim::sim {
 
 namespace {
-
-std::string Fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
 
 const char* KeyName(RobustnessKey key) {
   switch (key) {
@@ -55,25 +50,26 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 std::string RobustnessValueProblem(RobustnessKey key, double v) {
-  if (!std::isfinite(v)) return "must be finite, got " + Fmt(v);
+  if (!std::isfinite(v)) return "must be finite, got " + base::FormatG(v);
   switch (key) {
     case RobustnessKey::kSamples:
       if (v != std::floor(v) || v < 1 || v > kMaxRobustnessSamples)
-        return "must be an integer between 1 and " + std::to_string(kMaxRobustnessSamples) + ", got " + Fmt(v);
+        return "must be an integer between 1 and " + std::to_string(kMaxRobustnessSamples) + ", got " +
+               base::FormatG(v);
       return "";
     case RobustnessKey::kPositionSigma:
-      if (v < 0) return "must be >= 0, got " + Fmt(v);
+      if (v < 0) return "must be >= 0, got " + base::FormatG(v);
       if (v > kMaxRobustnessPositionSigmaM)
-        return "must be at most " + Fmt(kMaxRobustnessPositionSigmaM) + " m, got " + Fmt(v);
+        return "must be at most " + base::FormatG(kMaxRobustnessPositionSigmaM) + " m, got " + base::FormatG(v);
       return "";
     case RobustnessKey::kRotationSigma:
-      if (v < 0) return "must be >= 0, got " + Fmt(v);
+      if (v < 0) return "must be >= 0, got " + base::FormatG(v);
       if (v > kMaxRobustnessRotationSigmaDeg)
-        return "must be at most " + Fmt(kMaxRobustnessRotationSigmaDeg) + " deg, got " + Fmt(v);
+        return "must be at most " + base::FormatG(kMaxRobustnessRotationSigmaDeg) + " deg, got " + base::FormatG(v);
       return "";
     case RobustnessKey::kFrictionRange:
     case RobustnessKey::kMassRange:
-      if (!(v >= 0 && v < 1)) return "must be in [0, 1), got " + Fmt(v);
+      if (!(v >= 0 && v < 1)) return "must be in [0, 1), got " + base::FormatG(v);
       return "";
   }
   return "";
@@ -86,20 +82,20 @@ void ValidateRobustnessParams(const RobustnessParams& p, const std::string& sour
                                                      {RobustnessKey::kMassRange, p.mass_range}};
   if (p.samples != 0) {
     const std::string problem = RobustnessValueProblem(RobustnessKey::kSamples, p.samples);
-    if (!problem.empty()) throw InputError(source, std::string("robustness samples ") + problem);
+    if (!problem.empty()) throw base::InputError(source, std::string("robustness samples ") + problem);
   }
   for (const auto& [key, value] : values) {
     const std::string problem = RobustnessValueProblem(key, value);
-    if (!problem.empty()) throw InputError(source, std::string("robustness ") + KeyName(key) + " " + problem);
+    if (!problem.empty()) throw base::InputError(source, std::string("robustness ") + KeyName(key) + " " + problem);
   }
 }
 
 uint64_t RobustnessGraspSeed(uint64_t run_seed, int grasp) {
-  return StageSeed(run_seed, kRobustnessStream, static_cast<uint64_t>(grasp));
+  return base::StageSeed(run_seed, kRobustnessStream, static_cast<uint64_t>(grasp));
 }
 
 uint64_t RobustnessSampleSeed(uint64_t run_seed, int grasp, int sample) {
-  return SplitMix64(RobustnessGraspSeed(run_seed, grasp) + static_cast<uint64_t>(sample));
+  return base::SplitMix64(RobustnessGraspSeed(run_seed, grasp) + static_cast<uint64_t>(sample));
 }
 
 Perturbation DrawPerturbation(const RobustnessParams& p, uint64_t run_seed, int grasp, int sample) {
@@ -119,14 +115,14 @@ Perturbation DrawPerturbation(const RobustnessParams& p, uint64_t run_seed, int 
   return d;
 }
 
-Grasp PerturbedGrasp(const Grasp& g, const Perturbation& d) {
+base::Grasp PerturbedGrasp(const base::Grasp& g, const Perturbation& d) {
   if (d.offset_G.isZero(0.0) && d.angle_rad == 0.0) return g;
   Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
   delta.translation() = d.offset_G;
   delta.linear() = Eigen::AngleAxisd(d.angle_rad, d.axis_G).toRotationMatrix();
   // the rigid motion of O that takes G to G' = G · delta
   const Eigen::Isometry3d motion_O = g.X_CG * delta * g.X_CG.inverse();
-  return TransformGrasp(g, motion_O);
+  return base::TransformGrasp(g, motion_O);
 }
 
 const GraspRobustness* RobustnessRun::Find(int index) const {
@@ -135,11 +131,11 @@ const GraspRobustness* RobustnessRun::Find(int index) const {
   return nullptr;
 }
 
-RobustnessRun RunRobustness(const WorldModel& world, const std::vector<Grasp>& grasps_O,
+RobustnessRun RunRobustness(const WorldModel& world, const std::vector<base::Grasp>& grasps_O,
                             const TrialParams& trial_params, const RobustnessParams& params, uint64_t run_seed,
                             int threads, const RobustnessObserver& observer) {
   ValidateRobustnessParams(params, "robustness");
-  if (params.samples < 1) throw InputError("robustness", "samples must be at least 1");
+  if (params.samples < 1) throw base::InputError("robustness", "samples must be at least 1");
   trial_params.Validate();
   const auto t0 = Clock::now();
   RobustnessRun run;

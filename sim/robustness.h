@@ -29,7 +29,7 @@ inline constexpr double kMaxRobustnessPositionSigmaM = 0.05;
 inline constexpr double kMaxRobustnessRotationSigmaDeg = 45.0;
 
 /// The random stream of the robustness samples (index: grasp i).
-inline constexpr Stream kRobustnessStream = Stream::kRobustness;
+inline constexpr base::Stream kRobustnessStream = base::Stream::kRobustness;
 
 /// The values of RobustnessParams, for range checks and their messages.
 enum class RobustnessKey { kSamples, kPositionSigma, kRotationSigma, kFrictionRange, kMassRange };
@@ -72,7 +72,7 @@ Perturbation DrawPerturbation(const RobustnessParams& params, uint64_t run_seed,
 /// The grasp (frame O) with its frame moved to X_OG' = X_OG · translation(offset_G) · rotation(axis_G,
 /// angle): p, t, the normals, the approach and X_CG moved rigidly together (a consistent grasp of the
 /// same width). The grasp itself, unchanged, when offset and angle are zero.
-Grasp PerturbedGrasp(const Grasp& grasp_O, const Perturbation& perturbation);
+base::Grasp PerturbedGrasp(const base::Grasp& grasp_O, const Perturbation& perturbation);
 
 /// One perturbed repeat of a grasp.
 struct RobustnessSample {
@@ -117,7 +117,7 @@ using RobustnessObserver = std::function<void(size_t finished, size_t total, con
 /// world.WithTargetScaled(mass_scale, friction_scale) (the world itself when both are 1) with the
 /// PerturbedGrasp and `trial_params` (snapshots off). Results do not depend on `threads`. Throws
 /// InputError for params out of range or samples 0.
-RobustnessRun RunRobustness(const WorldModel& world, const std::vector<Grasp>& grasps_O,
+RobustnessRun RunRobustness(const WorldModel& world, const std::vector<base::Grasp>& grasps_O,
                             const TrialParams& trial_params, const RobustnessParams& params, uint64_t run_seed,
                             int threads, const RobustnessObserver& observer = {});
 

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "base/io.h"
 #include "base/pose.h"
 #include "sim/mass_properties.h"
@@ -21,12 +22,6 @@ namespace graspsim::sim {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string G(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 struct Ctx : YamlCheck {
   int Int(const YAML::Node& n, const std::string& what) const {
@@ -58,7 +53,7 @@ struct Ctx : YamlCheck {
     Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
     if (n["xyz"]) xyz = Vec3(n["xyz"], what + ".xyz");
     if (n["rpy_deg"]) rpy = Vec3(n["rpy_deg"], what + ".rpy_deg") * (M_PI / 180.0);
-    return PoseFromXyzRpy(xyz, rpy);
+    return base::PoseFromXyzRpy(xyz, rpy);
   }
   Eigen::Vector3d Scale(const YAML::Node& n, const std::string& what) const {
     if (n.IsSequence()) {
@@ -85,7 +80,7 @@ struct Ctx : YamlCheck {
     if (n["fill"]) p.fill = Str(n["fill"], what + ".fill");
     try {
       CheckDecompositionParams(p, what);
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       // the check names the field ("decomposition.max_parts ..."); the scene adds its file, line and object
       std::string problem = e.problem();
       if (problem.rfind("decomposition.", 0) == 0) problem = what + problem.substr(std::string("decomposition").size());
@@ -116,12 +111,12 @@ NoiseModel NoiseModelKey(const Ctx& c, const YAML::Node& n, const std::string& w
 }  // namespace
 
 Scene LoadScene(const std::string& path) {
-  CheckReadableFile(path, kMaxSceneInputBytes, "a scene file");
+  base::CheckReadableFile(path, base::kMaxSceneInputBytes, "a scene file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1), "malformed YAML: " + e.msg);
+    throw base::InputError(path + ":" + std::to_string(e.mark.line + 1), "malformed YAML: " + e.msg);
   }
   Ctx c{{path, fs::path(path).parent_path()}};
   Scene s;
@@ -142,11 +137,11 @@ Scene LoadScene(const std::string& path) {
                                            " is above the limit of " + std::to_string(kMaxSolverIterations));
     }
     if (s.world.time_step_s > kMaxTimeStepS)
-      c.Fail(w["time_step"],
-             "world.time_step " + G(s.world.time_step_s) + " s is above the limit of " + G(kMaxTimeStepS) + " s");
+      c.Fail(w["time_step"], "world.time_step " + base::FormatG(s.world.time_step_s) + " s is above the limit of " +
+                                 base::FormatG(kMaxTimeStepS) + " s");
     if (s.world.time_step_s < kMinTimeStepS)
-      c.Fail(w["time_step"],
-             "world.time_step " + G(s.world.time_step_s) + " s is below the limit of " + G(kMinTimeStepS) + " s");
+      c.Fail(w["time_step"], "world.time_step " + base::FormatG(s.world.time_step_s) + " s is below the limit of " +
+                                 base::FormatG(kMinTimeStepS) + " s");
   }
   // hand
   if (const YAML::Node h = root["hand"]) {
@@ -260,7 +255,7 @@ Scene LoadScene(const std::string& path) {
     }
   }
   // sensors
-  s.work.X_WS = PoseFromXyzRpy(Eigen::Vector3d(0, -0.8, 1.1), Eigen::Vector3d(-M_PI / 2, 0, 0));
+  s.work.X_WS = base::PoseFromXyzRpy(Eigen::Vector3d(0, -0.8, 1.1), Eigen::Vector3d(-M_PI / 2, 0, 0));
   if (const YAML::Node se = root["sensors"]) {
     c.Keys(se, "sensors", {"rig", "work"});
     if (const YAML::Node r = se["rig"]) {
@@ -290,7 +285,8 @@ Scene LoadScene(const std::string& path) {
     if (p["min_width"]) {
       s.planner.min_width_m = c.Num(p["min_width"], "planner.min_width");
       if (s.planner.min_width_m < 0.0)
-        c.Fail(p["min_width"], "planner.min_width must be non-negative, got " + G(s.planner.min_width_m) + " m");
+        c.Fail(p["min_width"],
+               "planner.min_width must be non-negative, got " + base::FormatG(s.planner.min_width_m) + " m");
     }
     if (s.planner.top > kMaxPlannerTop)
       c.Fail(p["top"], "planner.top " + std::to_string(s.planner.top) + " is above the limit of " +
@@ -343,9 +339,9 @@ Scene LoadScene(const std::string& path) {
   if (steps > kMaxStepsPerTrial) {
     const YAML::Node w = root["world"];
     const YAML::Node at = w && w.IsMap() && w["time_step"] ? w["time_step"] : root;
-    c.Fail(at, "world.time_step " + G(s.world.time_step_s) + " s gives " + G(std::ceil(steps)) + " steps per trial (" +
-                   G(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " + s.trial.protocol +
-                   " protocol), above the limit of " + G(kMaxStepsPerTrial));
+    c.Fail(at, "world.time_step " + base::FormatG(s.world.time_step_s) + " s gives " + base::FormatG(std::ceil(steps)) +
+                   " steps per trial (" + base::FormatG(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " +
+                   s.trial.protocol + " protocol), above the limit of " + base::FormatG(kMaxStepsPerTrial));
   }
   return s;
 }
@@ -360,8 +356,9 @@ double MaxTrialSeconds(const std::string& protocol) {
 void CheckProtocolSteps(const std::string& protocol, double time_step_s, const std::string& source) {
   const double steps = MaxTrialSeconds(protocol) / time_step_s;
   if (steps > kMaxStepsPerTrial)
-    throw InputError(source, protocol + " with the scene's world.time_step " + G(time_step_s) + " s gives " +
-                                 G(std::ceil(steps)) + " steps per trial, above the limit of " + G(kMaxStepsPerTrial));
+    throw base::InputError(source, protocol + " with the scene's world.time_step " + base::FormatG(time_step_s) +
+                                       " s gives " + base::FormatG(std::ceil(steps)) +
+                                       " steps per trial, above the limit of " + base::FormatG(kMaxStepsPerTrial));
 }
 
 }  // namespace graspsim::sim

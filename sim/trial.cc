@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "base/pose.h"
 #include "sim/bullet_internal.h"
 #include "sim/grasp_wrench.h"
@@ -22,12 +23,6 @@ namespace {
 constexpr double kHullMargin = 0.001;  // m, convex hull margin (Bullet's default 4 cm would inflate objects)
 constexpr double kShapeMargin = 0.001;
 constexpr double kContactForceMin = 1e-4;  // N, a link "touches" above this normal force
-
-std::string Fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.4g", v);
-  return buf;
-}
 
 constexpr std::pair<Outcome, const char*> kOutcomeNames[] = {
     {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},
@@ -98,7 +93,7 @@ double PalmGap(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_OH, const 
   return gap;
 }
 
-GraspType ChooseGraspType(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params) {
+GraspType ChooseGraspType(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
   const HandModel& hand = world.hand();
   if (!params.pinch || !hand.has_pinch() || (grasp_O.t - grasp_O.p).norm() > hand.pinch_max_width_m())
     return GraspType::kFingers;
@@ -116,7 +111,8 @@ std::optional<Protocol> ProtocolFromString(const std::string& name) {
 
 void TrialParams::Validate() const {
   const auto pos = [](double v, const char* what) {
-    if (!(v > 0.0) || !std::isfinite(v)) throw InputError("trial parameters", std::string(what) + " must be positive");
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw base::InputError("trial parameters", std::string(what) + " must be positive");
   };
   pos(translation_tol_m, "translation tolerance");
   pos(rotation_tol_rad, "rotation tolerance");
@@ -128,23 +124,23 @@ void TrialParams::Validate() const {
   pos(torque_scale, "torque_scale");
   pos(hold_scale, "hold_scale");
   if (!(min_hold_force_n >= 0) || !std::isfinite(min_hold_force_n))
-    throw InputError("trial parameters", "min_hold_force_n must be >= 0");
-  if (linear_accel < 0 || angular_accel < 0) throw InputError("trial parameters", "accelerations must be >= 0");
+    throw base::InputError("trial parameters", "min_hold_force_n must be >= 0");
+  if (linear_accel < 0 || angular_accel < 0) throw base::InputError("trial parameters", "accelerations must be >= 0");
   if (!(external_accel >= 0) || !std::isfinite(external_accel))
-    throw InputError("trial parameters", "external_accel must be >= 0");
+    throw base::InputError("trial parameters", "external_accel must be >= 0");
   pos(external_force_s, "external_force_s");
   pos(external_translation_tol_m, "external_translation_tol_m");
   pos(external_rotation_tol_rad, "external_rotation_tol_rad");
-  if (backoff_m < 0) throw InputError("trial parameters", "backoff_m must be >= 0");
+  if (backoff_m < 0) throw base::InputError("trial parameters", "backoff_m must be >= 0");
   if (!(timeline_dt_s >= 0) || !std::isfinite(timeline_dt_s))
-    throw InputError("trial parameters", "timeline_dt_s must be >= 0 (0: no timeline)");
+    throw base::InputError("trial parameters", "timeline_dt_s must be >= 0 (0: no timeline)");
   pos(pinch_speed_m_s, "pinch_speed_m_s");
   pos(pinch_close_fraction, "pinch_close_fraction");
   if (!(pinch_palm_gap_m >= 0) || !std::isfinite(pinch_palm_gap_m))
-    throw InputError("trial parameters", "pinch_palm_gap_m must be >= 0");
+    throw base::InputError("trial parameters", "pinch_palm_gap_m must be >= 0");
   if (!(pinch_clearance_m >= 0) || !(pinch_squeeze_m >= 0) || !std::isfinite(pinch_clearance_m) ||
       !std::isfinite(pinch_squeeze_m))
-    throw InputError("trial parameters", "pinch_clearance_m and pinch_squeeze_m must be >= 0");
+    throw base::InputError("trial parameters", "pinch_clearance_m and pinch_squeeze_m must be >= 0");
 }
 
 TrialParams TrialParamsFromScene(const Scene& s) {
@@ -538,18 +534,18 @@ std::string CheckHealth(TrialWorld& tw, const TrialParams& p, const ContactSumma
   if (!x.allFinite() || !v.allFinite() || !w.allFinite())
     return "object '" + tw.object_model().name + "' has a non-finite state";
   if (v.norm() > p.max_speed_m_s || w.norm() > 50.0 * p.max_speed_m_s) {
-    return "object '" + tw.object_model().name + "' exploded (speed " + Fmt(v.norm()) + " m/s, " + Fmt(w.norm()) +
-           " rad/s)";
+    return "object '" + tw.object_model().name + "' exploded (speed " + base::FormatG(v.norm(), 4) + " m/s, " +
+           base::FormatG(w.norm(), 4) + " rad/s)";
   }
   const btMultiBody& mb = tw.mb();
   for (int i = 0; i < mb.getNumLinks(); ++i) {
     const double q = mb.getJointPos(i), qd = mb.getJointVel(i);
     const auto& name = tw.hand().urdf().links[tw.hand().bodies()[i + 1].urdf_link].name;
     if (!std::isfinite(q) || !std::isfinite(qd)) return "hand link '" + name + "' has a non-finite joint state";
-    if (std::abs(qd) > 200.0) return "hand link '" + name + "' exploded (joint speed " + Fmt(qd) + ")";
+    if (std::abs(qd) > 200.0) return "hand link '" + name + "' exploded (joint speed " + base::FormatG(qd, 4) + ")";
   }
   if (cs.deepest_m > p.unstable_penetration_m) {
-    return "penetration " + Fmt(cs.deepest_m * 1000) + " mm between " + cs.deepest_pair;
+    return "penetration " + base::FormatG(cs.deepest_m * 1000, 4) + " mm between " + cs.deepest_pair;
   }
   return "";
 }
@@ -567,7 +563,7 @@ using PhaseResult = std::optional<Ending>;
 // drives, the clock, the last contacts, and the result being filled. One member per phase.
 class TrialState {
  public:
-  TrialState(const WorldModel& model, const Grasp& grasp_O, const TrialParams& params, TrialResult& r)
+  TrialState(const WorldModel& model, const base::Grasp& grasp_O, const TrialParams& params, TrialResult& r)
       : model_(model),
         hand_(model.hand()),
         params_(params),
@@ -604,9 +600,9 @@ class TrialState {
   // fingers open; no hand contact deeper than penetration_tol_m
   PhaseResult PreGrasp() {
     if (width_ > hand_.max_opening_m()) {
-      return Ending{
-          Outcome::kUnreachable, Phase::kPreGrasp,
-          "pair width " + Fmt(width_) + " m exceeds the hand's maximum opening " + Fmt(hand_.max_opening_m()) + " m"};
+      return Ending{Outcome::kUnreachable, Phase::kPreGrasp,
+                    "pair width " + base::FormatG(width_, 4) + " m exceeds the hand's maximum opening " +
+                        base::FormatG(hand_.max_opening_m(), 4) + " m"};
     }
     const Eigen::Isometry3d X_WH_pre = X_WH_at(params_.backoff_m);
     tw_ = std::make_unique<TrialWorld>(model_, X_WH_pre, params_);
@@ -618,8 +614,8 @@ class TrialState {
     WalkContacts(*tw_, [&](const ContactRef& c) {
       if (c.depth_m() > params_.penetration_tol_m && c.involves_hand()) {
         hit = Ending{Outcome::kCollision, Phase::kPreGrasp,
-                     tw_->NameOf(c.a) + " penetrates " + tw_->NameOf(c.b) + " by " + Fmt(c.depth_m() * 1000) +
-                         " mm at the pre-grasp pose"};
+                     tw_->NameOf(c.a) + " penetrates " + tw_->NameOf(c.b) + " by " +
+                         base::FormatG(c.depth_m() * 1000, 4) + " mm at the pre-grasp pose"};
         return true;
       }
       return false;
@@ -756,10 +752,11 @@ class TrialState {
       double fingers = 0.0;
       for (size_t i = 1; i < close_forces_.size(); ++i) fingers += close_forces_[i];
       return Ending{Outcome::kLost, Phase::kSettle,
-                    "the object left the hand while settling: it moved " + Fmt(r_.max_slip_from_close_m * 1000) +
-                        " mm, " + Fmt(r_.max_slip_from_close_rad * 180 / M_PI) +
-                        " deg from where the close left it (thumb " + Fmt(close_forces_[0]) + " N, fingers " +
-                        Fmt(fingers) + " N at the end of close)"};
+                    "the object left the hand while settling: it moved " +
+                        base::FormatG(r_.max_slip_from_close_m * 1000, 4) + " mm, " +
+                        base::FormatG(r_.max_slip_from_close_rad * 180 / M_PI, 4) +
+                        " deg from where the close left it (thumb " + base::FormatG(close_forces_[0], 4) +
+                        " N, fingers " + base::FormatG(fingers, 4) + " N at the end of close)"};
     }
     return std::nullopt;
   }
@@ -779,7 +776,7 @@ class TrialState {
     const auto slip = [&]() {
       const Eigen::Isometry3d X_HO = tw_->X_WH().inverse() * tw_->X_WO();
       r_.max_slip_m = std::max(r_.max_slip_m, (X_HO.translation() - X_HO_ref_.translation()).norm());
-      r_.max_slip_rad = std::max(r_.max_slip_rad, RotationAngleBetween(X_HO_ref_, X_HO));
+      r_.max_slip_rad = std::max(r_.max_slip_rad, base::RotationAngleBetween(X_HO_ref_, X_HO));
     };
     const auto palm_at = [&](int axis, double s) {
       // palm pose at time s into the pulse of `axis` (0-2 linear, 3-5 angular)
@@ -887,7 +884,7 @@ class TrialState {
       }
       const Eigen::Isometry3d X_WO = tw_->X_WO();
       d.slip_m = std::max(d.slip_m, (X_WO.translation() - X_WO0.translation()).norm());
-      d.slip_rad = std::max(d.slip_rad, RotationAngleBetween(X_WO0, X_WO));
+      d.slip_rad = std::max(d.slip_rad, base::RotationAngleBetween(X_WO0, X_WO));
       const auto f = FingerNormals();
       double fingers = 0.0;
       for (size_t i = 1; i < f.size(); ++i) fingers += f[i];
@@ -917,9 +914,10 @@ class TrialState {
     if (!lost_ && slip_ok && slip_close_ok && grip_ok && r_.contact_links >= 2) {
       return Ending{Outcome::kHeld, Phase::kNone, ""};
     }
-    const std::string slip = Fmt(r_.max_slip_m * 1000) + " mm, " + Fmt(r_.max_slip_rad * 180 / M_PI) +
-                             " deg from the end of settle; " + Fmt(r_.max_slip_from_close_m * 1000) + " mm, " +
-                             Fmt(r_.max_slip_from_close_rad * 180 / M_PI) + " deg from the end of close";
+    const std::string slip = base::FormatG(r_.max_slip_m * 1000, 4) + " mm, " +
+                             base::FormatG(r_.max_slip_rad * 180 / M_PI, 4) + " deg from the end of settle; " +
+                             base::FormatG(r_.max_slip_from_close_m * 1000, 4) + " mm, " +
+                             base::FormatG(r_.max_slip_from_close_rad * 180 / M_PI, 4) + " deg from the end of close";
     if (lost_ || r_.contact_links == 0) {
       return Ending{Outcome::kLost, Phase::kDisturb,
                     std::string(lost_contact_ || r_.contact_links == 0 ? "the hand lost all contact with the object"
@@ -930,9 +928,9 @@ class TrialState {
       return Ending{Outcome::kSlipped, Phase::kDisturb, "slip " + slip + " beyond tolerance"};
     if (!grip_ok) {
       return Ending{Outcome::kSlipped, Phase::kDisturb,
-                    "no firm grip: the thumb or the opposing fingers fell to " + Fmt(r_.min_normal_force_n) +
-                        " N during the disturbance (held needs " + Fmt(params_.min_hold_force_n) + " N; slip " + slip +
-                        ")"};
+                    "no firm grip: the thumb or the opposing fingers fell to " +
+                        base::FormatG(r_.min_normal_force_n, 4) + " N during the disturbance (held needs " +
+                        base::FormatG(params_.min_hold_force_n, 4) + " N; slip " + slip + ")"};
     }
     return Ending{
         Outcome::kSlipped, Phase::kDisturb,
@@ -1118,7 +1116,7 @@ class TrialState {
     const Eigen::Isometry3d X_HO = tw_->X_WH().inverse() * tw_->X_WO();
     r_.max_slip_from_close_m =
         std::max(r_.max_slip_from_close_m, (X_HO.translation() - X_HO_close_.translation()).norm());
-    r_.max_slip_from_close_rad = std::max(r_.max_slip_from_close_rad, RotationAngleBetween(X_HO_close_, X_HO));
+    r_.max_slip_from_close_rad = std::max(r_.max_slip_from_close_rad, base::RotationAngleBetween(X_HO_close_, X_HO));
   }
 
   // normal force per finger (thumb first) of the last contacts
@@ -1170,7 +1168,7 @@ namespace {
 // The DexGraspBench protocol: per direction a fresh grasp (pre-grasp, approach, close, settle) and the
 // external force; the first direction that fails ends the trial. The result keeps the first grasp's
 // close snapshot and forces, the last direction's disturb snapshot, and the largest slip.
-TrialResult RunDexGraspBench(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params) {
+TrialResult RunDexGraspBench(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
   TrialResult r;
   double sim_seconds = 0.0;
   long steps = 0;
@@ -1193,10 +1191,10 @@ TrialResult RunDexGraspBench(const WorldModel& world, const Grasp& grasp_O, cons
         } else if (!d.passed) {
           end = Ending{Outcome::kLost, Phase::kDisturb,
                        "DexGraspBench: pushed along " + d.axis + " with " +
-                           Fmt(world.target().mass_kg * params.external_accel) + " N the object moved " +
-                           Fmt(d.slip_m * 1000) + " mm, " + Fmt(d.slip_rad * 180 / M_PI) + " deg (limits " +
-                           Fmt(params.external_translation_tol_m * 1000) + " mm, " +
-                           Fmt(params.external_rotation_tol_rad * 180 / M_PI) + " deg)"};
+                           base::FormatG(world.target().mass_kg * params.external_accel, 4) + " N the object moved " +
+                           base::FormatG(d.slip_m * 1000, 4) + " mm, " + base::FormatG(d.slip_rad * 180 / M_PI, 4) +
+                           " deg (limits " + base::FormatG(params.external_translation_tol_m * 1000, 4) + " mm, " +
+                           base::FormatG(params.external_rotation_tol_rad * 180 / M_PI, 4) + " deg)"};
         }
       }
       rd_time = s.time_s();
@@ -1234,7 +1232,7 @@ TrialResult RunDexGraspBench(const WorldModel& world, const Grasp& grasp_O, cons
 
 }  // namespace
 
-TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params) {
+TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
   const auto wall0 = std::chrono::steady_clock::now();
   params.Validate();
   if (params.protocol == Protocol::kDexGraspBench) {
@@ -1261,7 +1259,7 @@ TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialP
   return r;
 }
 
-std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O,
+std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<base::Grasp>& grasps_O,
                                    const TrialParams& params, int threads, const TrialObserver& observer) {
   std::vector<TrialResult> out(grasps_O.size());
   std::atomic<size_t> next{0};
@@ -1323,7 +1321,7 @@ ShapeInstance ShapeInstanceOf(const UrdfGeometry& g, const Eigen::Isometry3d& X_
   return si;
 }
 
-double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params, double max_accel,
+double HoldingMargin(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params, double max_accel,
                      int iterations) {
   TrialParams p = params;
   p.record_snapshots = false;
@@ -1355,7 +1353,7 @@ double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialP
 nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   nlohmann::json j;
   j["index"] = r.index;
-  j["grasp"] = GraspToJson(r.grasp_O);
+  j["grasp"] = base::GraspToJson(r.grasp_O);
   j["outcome"] = ToString(r.outcome);
   j["failed_phase"] =
       r.failed_phase == Phase::kNone ? nlohmann::json(nullptr) : nlohmann::json(ToString(r.failed_phase));
@@ -1381,7 +1379,7 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   j["sim_seconds"] = r.sim_seconds;
   j["wall_seconds"] = wall_time ? nlohmann::json(r.wall_seconds) : nlohmann::json(nullptr);
   if (r.margin_m_s2) j["margin_m_s2"] = *r.margin_m_s2;
-  j["X_WH_grasp"] = PoseToJson(r.X_WH_grasp);
+  j["X_WH_grasp"] = base::PoseToJson(r.X_WH_grasp);
   if (!r.directions.empty()) {
     nlohmann::json dirs = nlohmann::json::array();
     for (const auto& d : r.directions)
@@ -1412,8 +1410,8 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
                           {"n_W", {c.n_W.x(), c.n_W.y(), c.n_W.z()}},
                           {"normal_force_n", c.normal_force_n}});
     return {{"t_s", snap.time_s},
-            {"X_WO", PoseToJson(snap.X_WO)},
-            {"X_WH", PoseToJson(snap.X_WH)},
+            {"X_WO", base::PoseToJson(snap.X_WO)},
+            {"X_WH", base::PoseToJson(snap.X_WH)},
             {"joints", joints},
             {"contacts", contacts}};
   };

@@ -208,7 +208,7 @@ struct AnalyticCheck {
 
 struct TrialResult {
   int index = 0;  ///< index of the grasp in the input
-  Grasp grasp_O;
+  base::Grasp grasp_O;
   GraspType grasp_type = GraspType::kFingers;  ///< chosen from the pair's width (TrialParams::pinch)
   Outcome outcome = Outcome::kNoContact;       ///< set by every trial
   Phase failed_phase = Phase::kNone;           ///< kNone when held
@@ -251,12 +251,12 @@ double PalmGap(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_OH, const 
 
 /// The grasp type a trial of grasp_O uses (TrialParams::pinch, the hand's pinch width, and the
 /// palm gap of the pinch pose against pinch_palm_gap_m).
-GraspType ChooseGraspType(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params);
+GraspType ChooseGraspType(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params);
 
 /// Runs one trial of grasp_O (expressed in the target frame O) in a fresh
 /// Bullet world built from `world` (read only; nothing is loaded or
 /// decomposed here). Throws InputError for out-of-range params.
-TrialResult RunTrial(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params);
+TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params);
 
 /// What RunTrials tells its caller while it works. Both callbacks are called
 /// from whichever worker thread finished a trial, one call at a time (never
@@ -276,14 +276,14 @@ struct TrialObserver {
 
 /// Runs the trials on `threads` threads sharing `world`; result i is grasp i,
 /// identical for any thread count. `observer` hears of each trial as it ends.
-std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<Grasp>& grasps_O,
+std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<base::Grasp>& grasps_O,
                                    const TrialParams& params, int threads, const TrialObserver& observer = {});
 
 /// Largest linear acceleration (m/s²) that the grasp holds, by doubling from
 /// params.linear_accel and then bisection (`iterations` halvings); 0 when it
 /// does not hold at params.linear_accel. Angular acceleration stays fixed.
-double HoldingMargin(const WorldModel& world, const Grasp& grasp_O, const TrialParams& params, double max_accel = 256.0,
-                     int iterations = 4);
+double HoldingMargin(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params,
+                     double max_accel = 256.0, int iterations = 4);
 
 /// The per-trial JSON of trials.json (keys in docs/physics.md). With
 /// `wall_time` false, wall_seconds is null (byte-identical reruns).

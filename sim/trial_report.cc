@@ -109,7 +109,7 @@ std::string FileContentHash(const std::string& path) {
   if (!in) return "";
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return "";
-  ContentHasher h;
+  base::ContentHasher h;
   h.Add(bytes.data(), bytes.size());
   return h.Finish().Hex();
 }

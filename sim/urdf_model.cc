@@ -54,13 +54,13 @@ double ParseDouble(const TiXmlElement* e, const char* attr, const std::string& p
   const char* v = e->Attribute(attr);
   if (!v) {
     if (required)
-      throw InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + attr + "'");
+      throw base::InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + attr + "'");
     return def;
   }
   std::istringstream in(v);
   double d = 0.0;
   if (!(in >> d) || !std::isfinite(d)) {
-    throw InputError(At(path, e->Row()), std::string("attribute ") + attr + "='" + v + "' is not a number");
+    throw base::InputError(At(path, e->Row()), std::string("attribute ") + attr + "='" + v + "' is not a number");
   }
   return d;
 }
@@ -82,41 +82,42 @@ HandPinch ParsePinch(const TiXmlElement* e, const std::string& path, const Rows&
   pinch.present = true;
   pinch.row = e->Row();
   const char* frame = e->Attribute("grasp_frame");
-  if (!frame) throw InputError(At(path, e->Row()), "<pinch> misses attribute 'grasp_frame'");
+  if (!frame) throw base::InputError(At(path, e->Row()), "<pinch> misses attribute 'grasp_frame'");
   pinch.grasp_frame = frame;
   if (!link_rows.count(pinch.grasp_frame))
-    throw InputError(At(path, e->Row()), "<pinch> names a missing link '" + pinch.grasp_frame + "'");
+    throw base::InputError(At(path, e->Row()), "<pinch> names a missing link '" + pinch.grasp_frame + "'");
   pinch.max_width_m = ParseDouble(e, "max_width_m", path, true, 0.0);
-  if (!(pinch.max_width_m > 0.0)) throw InputError(At(path, e->Row()), "<pinch> max_width_m must be positive");
+  if (!(pinch.max_width_m > 0.0)) throw base::InputError(At(path, e->Row()), "<pinch> max_width_m must be positive");
   pinch.joints = Words(e->Attribute("joints"));
-  if (pinch.joints.empty()) throw InputError(At(path, e->Row()), "<pinch> names no joints (attribute 'joints')");
+  if (pinch.joints.empty()) throw base::InputError(At(path, e->Row()), "<pinch> names no joints (attribute 'joints')");
   for (const TiXmlElement* r = e->FirstChildElement(); r; r = r->NextSiblingElement()) {
     if (std::string(r->Value()) != "pose")
-      throw InputError(At(path, r->Row()), std::string("unknown element <") + r->Value() + "> in <pinch>");
+      throw base::InputError(At(path, r->Row()), std::string("unknown element <") + r->Value() + "> in <pinch>");
     const double w = ParseDouble(r, "width_m", path, true, 0.0);
-    if (!(w >= 0.0)) throw InputError(At(path, r->Row()), "<pose> width_m must not be negative");
+    if (!(w >= 0.0)) throw base::InputError(At(path, r->Row()), "<pose> width_m must not be negative");
     if (!pinch.widths_m.empty() && !(w > pinch.widths_m.back()))
-      throw InputError(At(path, r->Row()), "<pose> widths must increase from row to row");
+      throw base::InputError(At(path, r->Row()), "<pose> widths must increase from row to row");
     const auto words = Words(r->Attribute("q"));
     if (words.size() != pinch.joints.size()) {
-      throw InputError(At(path, r->Row()), "<pose> has " + std::to_string(words.size()) + " positions in 'q' for " +
-                                               std::to_string(pinch.joints.size()) + " pinch joints");
+      throw base::InputError(At(path, r->Row()), "<pose> has " + std::to_string(words.size()) +
+                                                     " positions in 'q' for " + std::to_string(pinch.joints.size()) +
+                                                     " pinch joints");
     }
     std::vector<double> q;
     for (const auto& word : words) {
       std::istringstream in(word);
       double v = 0.0;
       if (!(in >> v) || !in.eof() || !std::isfinite(v))
-        throw InputError(At(path, r->Row()), "<pose> position '" + word + "' is not a number");
+        throw base::InputError(At(path, r->Row()), "<pose> position '" + word + "' is not a number");
       q.push_back(v);
     }
     pinch.widths_m.push_back(w);
     pinch.q.push_back(std::move(q));
   }
-  if (pinch.widths_m.size() < 2) throw InputError(At(path, e->Row()), "<pinch> needs at least two <pose> rows");
+  if (pinch.widths_m.size() < 2) throw base::InputError(At(path, e->Row()), "<pinch> needs at least two <pose> rows");
   if (pinch.max_width_m > pinch.widths_m.back()) {
-    throw InputError(At(path, e->Row()),
-                     "<pinch> max_width_m exceeds the widest <pose> (" + std::to_string(pinch.widths_m.back()) + " m)");
+    throw base::InputError(At(path, e->Row()), "<pinch> max_width_m exceeds the widest <pose> (" +
+                                                   std::to_string(pinch.widths_m.back()) + " m)");
   }
   return pinch;
 }
@@ -141,8 +142,8 @@ Eigen::Vector3f ParseRgba(const TiXmlElement* c, const std::string& path, const 
     v.push_back(x);
   }
   if (v.size() != 4 || words.size() != 4) {
-    throw InputError(At(path, c->Row()),
-                     who + " colour rgba='" + (text ? text : "") + "' is not four numbers in [0, 1]");
+    throw base::InputError(At(path, c->Row()),
+                           who + " colour rgba='" + (text ? text : "") + "' is not four numbers in [0, 1]");
   }
   return Eigen::Vector3f(v[0], v[1], v[2]);
 }
@@ -152,16 +153,16 @@ HandDescription PreCheck(const std::string& xml, const std::string& path, Visual
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
-    throw InputError(At(path, doc.ErrorRow()), std::string("malformed XML: ") + doc.ErrorDesc());
+    throw base::InputError(At(path, doc.ErrorRow()), std::string("malformed XML: ") + doc.ErrorDesc());
   }
   const TiXmlElement* robot = doc.RootElement();
-  if (!robot || std::string(robot->Value()) != "robot") throw InputError(path, "the root element is not <robot>");
+  if (!robot || std::string(robot->Value()) != "robot") throw base::InputError(path, "the root element is not <robot>");
   std::map<std::string, int> link_rows;
   for (const TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
     const char* name = l->Attribute("name");
-    if (!name) throw InputError(At(path, l->Row()), "<link> without a name");
+    if (!name) throw base::InputError(At(path, l->Row()), "<link> without a name");
     if (!link_rows.emplace(name, l->Row()).second) {
-      throw InputError(At(path, l->Row()), std::string("duplicate link '") + name + "'");
+      throw base::InputError(At(path, l->Row()), std::string("duplicate link '") + name + "'");
     }
     // robot-level materials (a visual may name one) are read below; the visuals' own colours here
     std::vector<VisualColour>& colours = visual_colours[name];
@@ -176,11 +177,12 @@ HandDescription PreCheck(const std::string& xml, const std::string& path, Visual
     }
     if (const TiXmlElement* in = l->FirstChildElement("inertial")) {
       const TiXmlElement* m = in->FirstChildElement("mass");
-      if (!m) throw InputError(At(path, in->Row()), std::string("link '") + name + "': <inertial> without <mass>");
+      if (!m)
+        throw base::InputError(At(path, in->Row()), std::string("link '") + name + "': <inertial> without <mass>");
       const double mass = ParseDouble(m, "value", path, true, 0.0);
       if (!(mass > 0.0)) {
-        throw InputError(At(path, m->Row()), std::string("link '") + name + "' has mass " + m->Attribute("value") +
-                                                 " kg (must be positive)");
+        throw base::InputError(At(path, m->Row()), std::string("link '") + name + "' has mass " +
+                                                       m->Attribute("value") + " kg (must be positive)");
       }
     }
   }
@@ -200,21 +202,21 @@ HandDescription PreCheck(const std::string& xml, const std::string& path, Visual
   }
   for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
     const char* name = j->Attribute("name");
-    if (!name) throw InputError(At(path, j->Row()), "<joint> without a name");
+    if (!name) throw base::InputError(At(path, j->Row()), "<joint> without a name");
     for (const char* tag : {"parent", "child"}) {
       const TiXmlElement* e = j->FirstChildElement(tag);
       const char* link = e ? e->Attribute("link") : nullptr;
       if (!link)
-        throw InputError(At(path, j->Row()), std::string("joint '") + name + "' has no <" + tag + " link=...>");
+        throw base::InputError(At(path, j->Row()), std::string("joint '") + name + "' has no <" + tag + " link=...>");
       if (!link_rows.count(link)) {
-        throw InputError(At(path, e->Row()),
-                         std::string("joint '") + name + "' refers to a missing " + tag + " link '" + link + "'");
+        throw base::InputError(At(path, e->Row()),
+                               std::string("joint '") + name + "' refers to a missing " + tag + " link '" + link + "'");
       }
     }
     const char* type = j->Attribute("type");
     const std::string t = type ? type : "";
     if (t == "floating" || t == "planar") {
-      throw InputError(At(path, j->Row()), "joint '" + std::string(name) + "' has unsupported type '" + t + "'");
+      throw base::InputError(At(path, j->Row()), "joint '" + std::string(name) + "' has unsupported type '" + t + "'");
     }
   }
   // the hand description
@@ -224,7 +226,8 @@ HandDescription PreCheck(const std::string& xml, const std::string& path, Visual
   hand.present = true;
   const auto req = [&](const TiXmlElement* e, const char* a) {
     const char* v = e->Attribute(a);
-    if (!v) throw InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + a + "'");
+    if (!v)
+      throw base::InputError(At(path, e->Row()), std::string("<") + e->Value() + "> misses attribute '" + a + "'");
     return std::string(v);
   };
   hand.palm = req(g, "palm");
@@ -232,21 +235,21 @@ HandDescription PreCheck(const std::string& xml, const std::string& path, Visual
   hand.thumb = req(g, "thumb");
   hand.fingers = Words(g->Attribute("fingers"));
   hand.max_opening_m = ParseDouble(g, "max_opening_m", path, true, 0.0);
-  if (!(hand.max_opening_m > 0.0)) throw InputError(At(path, g->Row()), "max_opening_m must be positive");
+  if (!(hand.max_opening_m > 0.0)) throw base::InputError(At(path, g->Row()), "max_opening_m must be positive");
   for (const char* l : {hand.palm.c_str(), hand.grasp_frame.c_str()}) {
     if (!link_rows.count(l))
-      throw InputError(At(path, g->Row()), std::string("<graspsim> names a missing link '") + l + "'");
+      throw base::InputError(At(path, g->Row()), std::string("<graspsim> names a missing link '") + l + "'");
   }
   for (const TiXmlElement* e = g->FirstChildElement(); e; e = e->NextSiblingElement()) {
     HandJointRole r;
     const std::string tag = e->Value();
     if (tag == "pinch") {
-      if (hand.pinch.present) throw InputError(At(path, e->Row()), "a second <pinch> in <graspsim>");
+      if (hand.pinch.present) throw base::InputError(At(path, e->Row()), "a second <pinch> in <graspsim>");
       hand.pinch = ParsePinch(e, path, link_rows);
       continue;
     }
     if (tag != "close" && tag != "hold")
-      throw InputError(At(path, e->Row()), "unknown element <" + tag + "> in <graspsim>");
+      throw base::InputError(At(path, e->Row()), "unknown element <" + tag + "> in <graspsim>");
     r.joint = req(e, "joint");
     r.close = tag == "close";
     r.open = ParseDouble(e, r.close ? "open" : "position", path, true, 0.0);
@@ -288,12 +291,12 @@ UrdfGeometry ToGeometry(const urdf::Geometry& geometry, const urdf::Pose& origin
       std::error_code ec;
       const fs::file_status st = fs::status(g.mesh_path, ec);
       if (fs::is_directory(st)) {
-        throw InputError(
+        throw base::InputError(
             path, "link '" + link + "' " + what + " mesh '" + me.filename + "' is a directory (" + g.mesh_path + ")");
       }
       if (!fs::exists(st)) {
-        throw InputError(path, "link '" + link + "' " + what + " mesh '" + me.filename + "' not found (looked for " +
-                                   g.mesh_path + ")");
+        throw base::InputError(path, "link '" + link + "' " + what + " mesh '" + me.filename +
+                                         "' not found (looked for " + g.mesh_path + ")");
       }
       break;
     }
@@ -304,7 +307,7 @@ UrdfGeometry ToGeometry(const urdf::Geometry& geometry, const urdf::Pose& origin
       (g.type == UrdfGeometry::kBox && g.dims.minCoeff() <= 0.0) ||
       (visual && g.type == UrdfGeometry::kCylinder && g.dims.head<2>().minCoeff() <= 0.0) ||
       (visual && g.type == UrdfGeometry::kMesh && g.dims.minCoeff() <= 0.0)) {
-    throw InputError(path, "link '" + link + "' has a " + what + " shape with non-positive size");
+    throw base::InputError(path, "link '" + link + "' has a " + what + " shape with non-positive size");
   }
   return g;
 }
@@ -330,7 +333,7 @@ int UrdfModel::JointIndex(const std::string& n) const {
 }
 
 UrdfModel LoadUrdf(const std::string& path) {
-  const std::string xml = ReadRegularFile(path, kMaxSceneInputBytes, "a URDF file");
+  const std::string xml = base::ReadRegularFile(path, base::kMaxSceneInputBytes, "a URDF file");
   VisualColours visual_colours;
   HandDescription hand = PreCheck(xml, path, visual_colours);
 
@@ -338,9 +341,10 @@ UrdfModel LoadUrdf(const std::string& path) {
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   const urdf::ModelInterfaceSharedPtr m = urdf::parseURDF(xml);
   if (!m)
-    throw InputError(path, "not a valid URDF (urdfdom rejected it: a cycle, several roots or a malformed element)");
+    throw base::InputError(path,
+                           "not a valid URDF (urdfdom rejected it: a cycle, several roots or a malformed element)");
   const urdf::LinkConstSharedPtr root = m->getRoot();
-  if (!root) throw InputError(path, "URDF has no root link");
+  if (!root) throw base::InputError(path, "URDF has no root link");
 
   UrdfModel model;
   model.name = m->getName();
@@ -363,7 +367,8 @@ UrdfModel LoadUrdf(const std::string& path) {
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(link.inertia_I);
       const Eigen::Vector3d ev = es.eigenvalues();
       if (!(ev.minCoeff() >= 0.0) || !(ev.maxCoeff() > 0.0) || !link.inertia_I.allFinite()) {
-        throw InputError(path, "link '" + link.name + "' has an inertia tensor that is not positive semi-definite");
+        throw base::InputError(path,
+                               "link '" + link.name + "' has an inertia tensor that is not positive semi-definite");
       }
     }
     for (const auto& c : l->collision_array) {
@@ -407,13 +412,13 @@ UrdfModel LoadUrdf(const std::string& path) {
           joint.type = UrdfJoint::kFixed;
           break;
         default:
-          throw InputError(path, "joint '" + j->name + "' has an unsupported type");
+          throw base::InputError(path, "joint '" + j->name + "' has an unsupported type");
       }
       joint.parent_link = link_index;
       joint.X_PC = ToIso(j->parent_to_joint_origin_transform);
       joint.axis_C = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
       if (joint.Moves()) {
-        if (!(joint.axis_C.norm() > 1e-9)) throw InputError(path, "joint '" + j->name + "' has a zero axis");
+        if (!(joint.axis_C.norm() > 1e-9)) throw base::InputError(path, "joint '" + j->name + "' has a zero axis");
         joint.axis_C.normalize();
       }
       if (j->limits) {
@@ -423,7 +428,7 @@ UrdfModel LoadUrdf(const std::string& path) {
         joint.effort = j->limits->effort;
         joint.velocity = j->limits->velocity;
         if (joint.has_limits && joint.lower > joint.upper) {
-          throw InputError(path, "joint '" + j->name + "' has lower limit above upper limit");
+          throw base::InputError(path, "joint '" + j->name + "' has lower limit above upper limit");
         }
       }
       if (j->dynamics) {
@@ -458,27 +463,29 @@ UrdfModel LoadUrdf(const std::string& path) {
     const int self = model.JointIndex(name);
     const int leader = model.JointIndex(j->mimic->joint_name);
     if (leader < 0)
-      throw InputError(path, "joint '" + name + "' mimics a missing joint '" + j->mimic->joint_name + "'");
-    if (leader == self) throw InputError(path, "joint '" + name + "' mimics itself");
+      throw base::InputError(path, "joint '" + name + "' mimics a missing joint '" + j->mimic->joint_name + "'");
+    if (leader == self) throw base::InputError(path, "joint '" + name + "' mimics itself");
     model.joints[self].mimic_joint = leader;
     model.joints[self].mimic_multiplier = j->mimic->multiplier;
     model.joints[self].mimic_offset = j->mimic->offset;
   }
   for (const auto& j : model.joints) {
     if (j.mimic_joint >= 0 && model.joints[j.mimic_joint].mimic_joint >= 0) {
-      throw InputError(path, "joint '" + j.name + "' mimics a joint that is itself a mimic (chains are not supported)");
+      throw base::InputError(path,
+                             "joint '" + j.name + "' mimics a joint that is itself a mimic (chains are not supported)");
     }
   }
   // hand description references
   if (hand.present) {
     if (model.links[0].name != hand.palm) {
-      throw InputError(path, "<graspsim palm='" + hand.palm + "'> is not the root link '" + model.links[0].name + "'");
+      throw base::InputError(path,
+                             "<graspsim palm='" + hand.palm + "'> is not the root link '" + model.links[0].name + "'");
     }
     for (const auto& r : hand.roles) {
       const int ji = model.JointIndex(r.joint);
-      if (ji < 0) throw InputError(path, "<graspsim> names a missing joint '" + r.joint + "'");
+      if (ji < 0) throw base::InputError(path, "<graspsim> names a missing joint '" + r.joint + "'");
       if (!model.joints[ji].Moves() || model.joints[ji].mimic_joint >= 0) {
-        throw InputError(path, "<graspsim> joint '" + r.joint + "' is fixed or a mimic");
+        throw base::InputError(path, "<graspsim> joint '" + r.joint + "' is fixed or a mimic");
       }
     }
     if (hand.pinch.present) {
@@ -488,19 +495,19 @@ UrdfModel LoadUrdf(const std::string& path) {
         const std::string& name = hand.pinch.joints[j];
         const auto role = std::find_if(hand.roles.begin(), hand.roles.end(),
                                        [&](const HandJointRole& r) { return r.joint == name && r.close; });
-        if (role == hand.roles.end()) throw InputError(at, "<pinch> joint '" + name + "' is not a <close> joint");
+        if (role == hand.roles.end()) throw base::InputError(at, "<pinch> joint '" + name + "' is not a <close> joint");
         const UrdfJoint& uj = model.joints[model.JointIndex(name)];
         for (const auto& q : hand.pinch.q) {
           if (uj.type != UrdfJoint::kContinuous && (q[j] < uj.lower - 1e-9 || q[j] > uj.upper + 1e-9))
-            throw InputError(at,
-                             "<pinch> position " + std::to_string(q[j]) + " of '" + name + "' is outside its limits");
+            throw base::InputError(
+                at, "<pinch> position " + std::to_string(q[j]) + " of '" + name + "' is outside its limits");
         }
         const std::string& link = model.links[uj.child_link].name;
         if (link.rfind(hand.thumb + "_", 0) == 0) thumb = true;
         for (const auto& f : hand.fingers) finger = finger || link.rfind(f + "_", 0) == 0;
       }
-      if (!thumb) throw InputError(at, "<pinch> drives no joint of the thumb '" + hand.thumb + "'");
-      if (!finger) throw InputError(at, "<pinch> drives no joint of a finger named in <graspsim fingers>");
+      if (!thumb) throw base::InputError(at, "<pinch> drives no joint of the thumb '" + hand.thumb + "'");
+      if (!finger) throw base::InputError(at, "<pinch> drives no joint of a finger named in <graspsim fingers>");
     }
   }
   model.hand = hand;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "sim/collision_shapes.h"
 #include "sim/mass_properties.h"
 
@@ -25,16 +26,10 @@ void PrincipalFrame(const Eigen::Vector3d& com_O, const Eigen::Matrix3d& inertia
   moments = es.eigenvalues().cwiseMax(1e-12 * std::max(mass, 1e-9));
 }
 
-std::string Fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.4g", v);
-  return buf;
-}
-
 }  // namespace
 
 // one scene object: mesh (loaded once), its solid (or the scene's override) in the principal frame, convex parts
-BodyModel CompileObject(const SceneObject& o, const CompileOptions& options, Diagnostics* diagnostics) {
+BodyModel CompileObject(const SceneObject& o, const CompileOptions& options, base::Diagnostics* diagnostics) {
   BodyModel b;
   b.name = o.name;
   b.mesh_path = o.mesh;
@@ -49,9 +44,9 @@ BodyModel CompileObject(const SceneObject& o, const CompileOptions& options, Dia
                                          " triangles: solid and collision shapes");
   const auto solid = SolidFromMesh(b.mesh_O, density);
   if (!solid && !overridden)
-    throw InputError(o.mesh, "object '" + o.name +
-                                 "': the mesh encloses no volume (flat or degenerate); give mass, center_of_mass "
-                                 "and inertia in the scene");
+    throw base::InputError(o.mesh, "object '" + o.name +
+                                       "': the mesh encloses no volume (flat or degenerate); give mass, center_of_mass "
+                                       "and inertia in the scene");
   b.surrogate = solid ? solid->surrogate : "override";
   b.surrogate_note = solid ? solid->note : "";
   b.volume_m3 = solid ? solid->mass.volume_m3 : 0.0;
@@ -78,7 +73,7 @@ BodyModel CompileObject(const SceneObject& o, const CompileOptions& options, Dia
   b.decomposition = dec.method;
   b.collision = std::move(dec);
   if (!b.convex && b.decomposition.rfind("hull", 0) == 0 && o.decomposition.method != "hull" && diagnostics) {
-    diagnostics->Warning(who + " is concave (hull/solid volume " + Fmt(b.hull_volume_ratio) +
+    diagnostics->Warning(who + " is concave (hull/solid volume " + base::FormatG(b.hull_volume_ratio, 4) +
                          ") but the decomposition found no parts; simulated with its convex hull");
   }
   return b;
@@ -90,7 +85,7 @@ double FrictionModel::Combine(double a, double b) {
   return std::clamp(a * b, -kMaxFriction, kMaxFriction);
 }
 
-TriangleMesh LoadObjectMesh(const SceneObject& o, Diagnostics* diagnostics, MeshLoadReport* report) {
+TriangleMesh LoadObjectMesh(const SceneObject& o, base::Diagnostics* diagnostics, MeshLoadReport* report) {
   MeshLoadOptions lo;
   lo.scale = o.scale;
   lo.diagnostics = diagnostics;
@@ -108,7 +103,7 @@ CompileCounters GetCompileCounters() {
   return {MeshLoadCount(), DecomposeConvexCount(), DecompositionCacheHits(), DecompositionsComputed()};
 }
 
-TriangleMesh ObstacleMesh(const SceneObstacle& o, Diagnostics* diagnostics) {
+TriangleMesh ObstacleMesh(const SceneObstacle& o, base::Diagnostics* diagnostics) {
   switch (o.kind) {
     case SceneObstacle::kBox:
       return MakeBox(o.box_size);
@@ -124,16 +119,16 @@ TriangleMesh ObstacleMesh(const SceneObstacle& o, Diagnostics* diagnostics) {
   return {};
 }
 
-std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, Diagnostics* diagnostics,
+std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, base::Diagnostics* diagnostics,
                                                       const CompileOptions& options) {
   return Compile(scene, HandModel::Load(scene.hand_urdf), diagnostics, options);
 }
 
 std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const HandModel& hand,
-                                                      Diagnostics* diagnostics, const CompileOptions& options) {
+                                                      base::Diagnostics* diagnostics, const CompileOptions& options) {
   // the hand first: a URDF that cannot run trials fails before any mesh is read
   if (!hand.has_hand_description()) {
-    throw InputError(hand.urdf().source, "the URDF has no <graspsim> hand description (urdf/README.md)");
+    throw base::InputError(hand.urdf().source, "the URDF has no <graspsim> hand description (urdf/README.md)");
   }
   if (diagnostics)
     for (const auto& w : hand.warnings()) diagnostics->Warning(w);
@@ -163,10 +158,11 @@ std::shared_ptr<const WorldModel> WorldModel::Compile(const Scene& scene, const 
 
 std::shared_ptr<const WorldModel> WorldModel::WithTargetScaled(double mass_scale, double friction_scale) const {
   if (!std::isfinite(mass_scale) || !(mass_scale > 0.0))
-    throw InputError("WorldModel::WithTargetScaled", "mass scale must be positive and finite, got " + Fmt(mass_scale));
+    throw base::InputError("WorldModel::WithTargetScaled",
+                           "mass scale must be positive and finite, got " + base::FormatG(mass_scale, 4));
   if (!std::isfinite(friction_scale) || friction_scale < 0.0)
-    throw InputError("WorldModel::WithTargetScaled",
-                     "friction scale must be >= 0 and finite, got " + Fmt(friction_scale));
+    throw base::InputError("WorldModel::WithTargetScaled",
+                           "friction scale must be >= 0 and finite, got " + base::FormatG(friction_scale, 4));
   std::shared_ptr<WorldModel> w(new WorldModel(*this));
   BodyModel& b = w->objects_.at(scene_.target_index);
   b.mass_kg *= mass_scale;

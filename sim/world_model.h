@@ -81,7 +81,7 @@ struct ObstacleModel {
 
 /// Mesh of an obstacle in its own frame (boxes and cylinders tessellated, mesh
 /// obstacles loaded with their scale). WorldModel::Compile calls it once per obstacle.
-TriangleMesh ObstacleMesh(const SceneObstacle& obstacle, Diagnostics* diagnostics = nullptr);
+TriangleMesh ObstacleMesh(const SceneObstacle& obstacle, base::Diagnostics* diagnostics = nullptr);
 
 /// Counters of the expensive compile steps, process-wide (for tests and
 /// progress): a model compiled once must not redo them per trial or render.
@@ -95,7 +95,7 @@ CompileCounters GetCompileCounters();
 
 /// An object's mesh as the world model loads it: scaled to metres, frame O,
 /// zero-area triangles dropped (a warning to `diagnostics`). Throws InputError.
-TriangleMesh LoadObjectMesh(const SceneObject& object, Diagnostics* diagnostics = nullptr,
+TriangleMesh LoadObjectMesh(const SceneObject& object, base::Diagnostics* diagnostics = nullptr,
                             MeshLoadReport* report = nullptr);
 
 /// The planner's friction coefficient for a scene: planner.friction when
@@ -113,7 +113,7 @@ struct CompileOptions {
 /// command shows exactly this): mesh loaded once, its solid or the scene's
 /// override, principal frame, convex parts. Throws InputError.
 BodyModel CompileObject(const SceneObject& object, const CompileOptions& options = {},
-                        Diagnostics* diagnostics = nullptr);
+                        base::Diagnostics* diagnostics = nullptr);
 
 class WorldModel {
  public:
@@ -124,10 +124,10 @@ class WorldModel {
   /// `warnings` (optional) receives one line per non-fatal problem (the hand's
   /// clamped masses, a concave object simulated with its hull); nothing is printed.
   static std::shared_ptr<const WorldModel> Compile(const Scene& scene, const HandModel& hand,
-                                                   Diagnostics* diagnostics = nullptr,
+                                                   base::Diagnostics* diagnostics = nullptr,
                                                    const CompileOptions& options = {});
   /// Loads the scene's hand URDF, then compiles.
-  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, Diagnostics* diagnostics = nullptr,
+  static std::shared_ptr<const WorldModel> Compile(const Scene& scene, base::Diagnostics* diagnostics = nullptr,
                                                    const CompileOptions& options = {});
 
   const Scene& scene() const { return scene_; }

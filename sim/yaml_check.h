@@ -26,7 +26,7 @@ struct YamlCheck {
   /// Throws InputError at "path:line" of node n (or at "path" when n has no position).
   [[noreturn]] void Fail(const YAML::Node& n, const std::string& what) const {
     const YAML::Mark m = n.Mark();
-    throw InputError(m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path, what);
+    throw base::InputError(m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path, what);
   }
   /// n is a mapping whose every key is in `allowed`, each given once (yaml-cpp keeps both copies of a
   /// duplicate and finds the first).

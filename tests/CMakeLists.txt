@@ -40,3 +40,10 @@ add_subdirectory(layering)
 
 # report.html in a real browser (label browser)
 add_subdirectory(browser)
+
+# `graspsim bench --list`: every stage's benchmark is linked into the CLI and registered (label bench)
+if(GRASPSIM_BUILD_BENCH)
+  add_test(NAME bench_list COMMAND graspsim bench --list)
+  set_tests_properties(bench_list PROPERTIES LABELS bench
+                       PASS_REGULAR_EXPRESSION "align\t[^\n]*\nmesh\t[^\n]*\nphysics\t[^\n]*\nplan\t[^\n]*\nprepare\t[^\n]*\nrender\t")
+endif()

@@ -8,8 +8,8 @@
 
 namespace graspsim::testing {
 
-inline Grasp PinchGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& t, const Eigen::Vector3d& approach) {
-  Grasp g;
+inline base::Grasp PinchGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& t, const Eigen::Vector3d& approach) {
+  base::Grasp g;
   g.p = p;
   g.t = t;
   g.normal_p = (p - t).normalized();
@@ -17,7 +17,7 @@ inline Grasp PinchGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& t, cons
   g.angle_rad = M_PI;
   g.width_m = (t - p).norm();
   g.approach = approach;
-  g.X_CG = GraspFrame(p, t, approach);
+  g.X_CG = base::GraspFrame(p, t, approach);
   return g;
 }
 

@@ -19,7 +19,7 @@ struct PrismWorld {
   std::filesystem::path dir;
   sim::PrismSpec prism;
   std::shared_ptr<const sim::WorldModel> world;
-  std::vector<Grasp> pinches;  ///< sim::PrismPinches within the hand's opening
+  std::vector<base::Grasp> pinches;  ///< sim::PrismPinches within the hand's opening
   explicit PrismWorld(sim::PrismSpec spec) : prism(std::move(spec)) {
     dir = std::filesystem::temp_directory_path() / ("graspsim-test-" + prism.name + "-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);

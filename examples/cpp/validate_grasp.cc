@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     const gs::sim::BodyModel& target = world->target();
 
     // a cloud of the target with normals, frame O, metres (a real program would use a sensor's cloud)
-    const gs::PointCloud cloud_O = gs::sim::SampleSurface(target.mesh_O, 4000, 1);
+    const gs::base::PointCloud cloud_O = gs::sim::SampleSurface(target.mesh_O, 4000, 1);
 
     gs::pipeline::PlanStageParams plan_params;
     plan_params.planner.top = 1;
@@ -32,10 +32,10 @@ int main(int argc, char** argv) {
     plan_params.planner.max_width_m = world->hand().max_opening_m();
     plan_params.planner.frame = "O";
     const gs::pipeline::PlanStageResult plan = gs::pipeline::Plan(cloud_O, std::nullopt, plan_params);
-    std::printf("graspsim %s: %zu points of %s, %zu grasp(s) planned\n", gs::kVersion, cloud_O.size(),
+    std::printf("graspsim %s: %zu points of %s, %zu grasp(s) planned\n", gs::base::kVersion, cloud_O.size(),
                 target.name.c_str(), plan.grasps.grasps.size());
     if (plan.grasps.grasps.empty()) return 3;
-    const gs::Grasp& g = plan.grasps.grasps[0];
+    const gs::base::Grasp& g = plan.grasps.grasps[0];
     std::printf("best pair: width %.4f m, angle %.4f rad\n", g.width_m, g.angle_rad);
 
     gs::pipeline::SimulateParams sim_params;
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     std::printf("trial 0: %s (slip %.2f mm, %d hand links in contact)\n", gs::sim::ToString(trial.outcome),
                 trial.max_slip_m * 1e3, trial.contact_links);
     return trial.outcome == gs::sim::Outcome::kHeld ? 0 : 3;
-  } catch (const gs::InputError& e) {
+  } catch (const gs::base::InputError& e) {
     std::fprintf(stderr, "validate_grasp: %s\n", e.what());
     return 2;
   }

@@ -56,7 +56,7 @@ TEST_F(AlignCli, WritesTheAlignmentAndTheAlignedModel) {
   ASSERT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("view.pcd") + " --out " + P("a.json") +
                    " --aligned " + P("aligned.pcd") + " --seed 3 --threads 2"),
             0);
-  const nlohmann::json j = ReadJsonFile(P("a.json"));
+  const nlohmann::json j = base::ReadJsonFile(P("a.json"));
   for (const char* k : {"transform", "method", "converged", "fitness", "rmse_m", "ambiguous", "runner_up_score",
                         "seconds", "seconds_features", "seconds_coarse", "seconds_refine", "seed"})
     EXPECT_TRUE(j.contains(k)) << k;
@@ -67,7 +67,7 @@ TEST_F(AlignCli, WritesTheAlignmentAndTheAlignedModel) {
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) T(r, c) = j["transform"][r][c].get<double>();
   EXPECT_LT((T.block<3, 1>(0, 3) - X_SM_.translation()).norm(), 0.003);
-  const PointCloud aligned = LoadCloud(P("aligned.pcd"));
+  const base::PointCloud aligned = LoadCloud(P("aligned.pcd"));
   EXPECT_EQ(aligned.size(), LoadCloud(P("model.pcd")).size());
 }
 
@@ -79,7 +79,7 @@ TEST_F(AlignCli, BadInputExitsTwoWithoutOutput) {
                    " --method icp"),
             2);
   // a view in millimetres
-  PointCloud mm = LoadCloud(P("view.pcd"));
+  base::PointCloud mm = LoadCloud(P("view.pcd"));
   for (auto& p : mm.points) p *= 1000.f;
   SaveCloud(P("mm.pcd"), mm);
   EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("mm.pcd") + " --out " + P("b.json")), 2);
@@ -88,8 +88,8 @@ TEST_F(AlignCli, BadInputExitsTwoWithoutOutput) {
 
 TEST_F(AlignCli, TooSmallViewExitsTwoNamingTheFileAndThePointsNeeded) {
   // a 1.5 cm disc of the view: fewer points than one FPFH neighbourhood
-  const PointCloud view = LoadCloud(P("view.pcd"));
-  PointCloud small;
+  const base::PointCloud view = LoadCloud(P("view.pcd"));
+  base::PointCloud small;
   for (const auto& p : view.points)
     if ((p - view.points[0]).norm() < 0.015f) small.points.push_back(p);
   SaveCloud(P("small.pcd"), small);
@@ -103,7 +103,7 @@ TEST_F(AlignCli, TooSmallViewExitsTwoNamingTheFileAndThePointsNeeded) {
 }
 
 TEST_F(AlignCli, UnitMismatchExitsTwoNamingTheLikelyScale) {
-  PointCloud mm = LoadCloud(P("view.pcd"));
+  base::PointCloud mm = LoadCloud(P("view.pcd"));
   for (auto& p : mm.points) p *= 1000.f;
   SaveCloud(P("mm.pcd"), mm);
   auto [rc, err] =
@@ -114,7 +114,7 @@ TEST_F(AlignCli, UnitMismatchExitsTwoNamingTheLikelyScale) {
   EXPECT_NE(err.find("about 1000x"), std::string::npos) << err;
   EXPECT_NE(err.find("in mm"), std::string::npos) << err;
   // the model in mm, the view in m
-  PointCloud model_mm = LoadCloud(P("model.pcd"));
+  base::PointCloud model_mm = LoadCloud(P("model.pcd"));
   for (auto& p : model_mm.points) p *= 1000.f;
   SaveCloud(P("model_mm.pcd"), model_mm);
   std::tie(rc, err) = RunCliErr(
@@ -126,20 +126,20 @@ TEST_F(AlignCli, UnitMismatchExitsTwoNamingTheLikelyScale) {
 
 TEST_F(AlignCli, WritesAConfidence) {
   ASSERT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("view.pcd") + " --out " + P("k.json")), 0);
-  const nlohmann::json j = ReadJsonFile(P("k.json"));
+  const nlohmann::json j = base::ReadJsonFile(P("k.json"));
   ASSERT_TRUE(j.contains("confidence"));
   EXPECT_GT(j["confidence"].get<double>(), 0.8);
   EXPECT_LE(j["confidence"].get<double>(), 1.0);
 }
 
 TEST_F(AlignCli, NoPoseFoundExitsThreeWithConvergedFalse) {
-  PointCloud junk;
+  base::PointCloud junk;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<float> u(-0.1f, 0.1f);
   for (int i = 0; i < 400; ++i) junk.points.emplace_back(u(rng), u(rng), 1.0f + u(rng));
   SaveCloud(P("junk.pcd"), junk);
   EXPECT_EQ(RunCli("align --model " + P("model.pcd") + " --view " + P("junk.pcd") + " --out " + P("c.json")), 3);
-  const nlohmann::json j = ReadJsonFile(P("c.json"));
+  const nlohmann::json j = base::ReadJsonFile(P("c.json"));
   EXPECT_FALSE(j["converged"].get<bool>());
 }
 

@@ -310,7 +310,7 @@ Folder CheckFolder(const std::string& dir, const std::string& context) {
     struct stat st {};
     EXPECT_EQ(::stat(path.c_str(), &st), 0);
     ++(st.st_mtime == kMarkedMtime ? f.marked : f.fresh);
-    const std::string ext = FileExtension(name);
+    const std::string ext = base::FileExtension(name);
     if (ext == "png") {
       EXPECT_TRUE(CompletePng(path));
     } else if (ext == "pcd") {

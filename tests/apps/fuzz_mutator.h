@@ -12,14 +12,13 @@
 #include <utility>
 #include <vector>
 
+#include "base/hash.h"
+
 namespace graspsim::testing {
 
-/// FNV-1a of a text: a portable seed from a case's name.
-inline uint64_t Fnv1a(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
+/// FNV-1a of a text: a portable seed from a case's name. The start value is FNV's offset basis with
+/// its last digit lost (1469598103934665603), kept so that every case keeps its mutations.
+inline uint64_t Fnv1a(const std::string& s) { return base::Fnv1a64(s.data(), s.size(), 1469598103934665603ull); }
 
 struct Mutation {
   std::string data;         ///< the mutated bytes

@@ -174,7 +174,7 @@ std::string PlyMesh(const sim::TriangleMesh& m, bool binary) {
   return s;
 }
 
-std::string PlyCloud(const PointCloud& c, bool binary, bool normals) {
+std::string PlyCloud(const base::PointCloud& c, bool binary, bool normals) {
   std::string s = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") + " 1.0\nelement vertex " +
                   std::to_string(c.size()) + "\nproperty float x\nproperty float y\nproperty float z\n";
   if (normals) s += "property float nx\nproperty float ny\nproperty float nz\n";
@@ -191,7 +191,7 @@ std::string PlyCloud(const PointCloud& c, bool binary, bool normals) {
   return s;
 }
 
-std::string Pcd(const PointCloud& c, bool binary, bool normals) {
+std::string Pcd(const base::PointCloud& c, bool binary, bool normals) {
   const int fields = normals ? 6 : 3;
   std::string s = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z";
   s += normals ? " normal_x normal_y normal_z\n" : "\n";
@@ -294,7 +294,7 @@ std::string Judge(const Ran& r, const std::string& input) {
 // line when its fix is merged (a listed case that passes is reported so).
 const std::map<std::string, std::string>& KnownOutside() {
   static const std::map<std::string, std::string> known = {
-      // align's scale check names the view although the model holds the corrupt point (apps/pipeline align)
+      // align's scale check names the view although the model holds the corrupt point (pipeline/align.cc)
       {"pcd_binary#14", "align: the scale-mismatch error names --view when --model is at fault"},
       {"pcd_binary#29", "align: the scale-mismatch error names --view when --model is at fault"},
       {"pcd_binary#34", "align: the scale-mismatch error names --view when --model is at fault"},
@@ -340,16 +340,16 @@ TEST_F(FuzzCorpus, EveryCommandEndsWithZeroTwoOrThree) {
 
   // ---- valid inputs, and the fixed companions of the commands
   const sim::TriangleMesh box = sim::MakeBox({0.06, 0.06, 0.06});
-  const PointCloud model = sim::SampleSurface(box, 300, 7);
-  PointCloud model_xyz = model;
+  const base::PointCloud model = sim::SampleSurface(box, 300, 7);
+  base::PointCloud model_xyz = model;
   model_xyz.normals.clear();
   // a partial view in a sensor frame S half a metre in front of the box: the points facing the sensor
-  PointCloud view;
+  base::PointCloud view;
   {
     const Eigen::Matrix4d X_SM =
         (Eigen::Translation3d(0.01, -0.02, 0.5) * Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, 0.1).normalized()))
             .matrix();
-    const PointCloud placed = TransformCloud(model, X_SM);
+    const base::PointCloud placed = base::TransformCloud(model, X_SM);
     for (size_t i = 0; i < placed.size(); ++i)
       if (placed.normals[i].dot(-placed.points[i]) > 0) view.points.push_back(placed.points[i]);
   }
@@ -527,7 +527,7 @@ TEST_F(FuzzCorpus, EveryCommandEndsWithZeroTwoOrThree) {
 
 // eleven points inside 1 cm and one at 1e20 m
 std::string FarOutlierCloud() {
-  PointCloud c;
+  base::PointCloud c;
   for (int i = 0; i < 11; ++i)
     c.points.emplace_back(0.004f * static_cast<float>(i % 3), 0.004f * static_cast<float>((i / 3) % 3),
                           0.004f * static_cast<float>(i / 9));

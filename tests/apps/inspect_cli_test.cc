@@ -87,7 +87,7 @@ TEST(Cli, ZeroAreaTrianglesGiveTheSameOneWarningInEveryCommand) {
 
 TEST(Cli, InspectCloud) {
   TempDir tmp;
-  PointCloud c;
+  base::PointCloud c;
   for (int i = 0; i < 10; ++i)
     for (int j = 0; j < 10; ++j) c.points.emplace_back(0.01f * i, 0.01f * j, 0.5f);
   SaveCloud(tmp.file("grid.pcd"), c);

@@ -39,7 +39,7 @@ std::string BoxCloud(const TempDir& tmp) {
 
 // eleven points inside 1 cm and one at 1e20 m: PCL's octree aborted on it (`depth_arg <= maxDepth`)
 std::string FarCloud(const TempDir& tmp) {
-  PointCloud c;
+  base::PointCloud c;
   for (int i = 0; i < 11; ++i) c.points.emplace_back(0.0009f * i, 0.0005f * (i % 3), 0.0003f * (i % 5));
   c.points.emplace_back(1e20f, 0.f, 0.f);
   const std::string p = tmp.file("far.pcd");

@@ -21,7 +21,7 @@ using graspsim::testing::WriteText;
 
 std::string Quote(const std::string& s) { return "'" + s + "'"; }
 
-size_t Finite(const PointCloud& c) {
+size_t Finite(const base::PointCloud& c) {
   size_t n = 0;
   for (const auto& p : c.points) n += p.allFinite();
   return n;
@@ -87,10 +87,10 @@ TEST_F(OrganizedViews, TheWholeImageHoldsTheListsPointsInPixelOrder) {
   EXPECT_EQ((*image_json_)["organized"]["width"], 512);
   EXPECT_EQ((*image_json_)["organized"]["height"], 424);
   EXPECT_FALSE(list_json_->contains("organized"));
-  const PointCloud image = LoadCloud(File("image.pcd")), list = LoadCloud(File("list.pcd"));
-  ASSERT_TRUE(IsOrganized(image));
+  const base::PointCloud image = LoadCloud(File("image.pcd")), list = LoadCloud(File("list.pcd"));
+  ASSERT_TRUE(base::IsOrganized(image));
   EXPECT_EQ(image.size(), 512u * 424u);
-  EXPECT_FALSE(IsOrganized(list));
+  EXPECT_FALSE(base::IsOrganized(list));
   EXPECT_EQ(list.size(), (*list_json_)["points"].get<size_t>());
   EXPECT_EQ((*image_json_)["points"], (*list_json_)["points"]);  // "points": the returns, either way
   ASSERT_EQ(Finite(image), list.size());
@@ -124,7 +124,7 @@ TEST_F(OrganizedViews, ReadersOfAViewTakeTheWholeImage) {
   ASSERT_TRUE(planned.exit_code == 0 || planned.exit_code == 3) << planned.err;
   const auto g = nlohmann::json::parse(ReadText(File("g.json")));
   EXPECT_EQ(g["normals"], "image");
-  const PointCloud image = LoadCloud(File("image.pcd"));
+  const base::PointCloud image = LoadCloud(File("image.pcd"));
   for (const auto& grasp : g["grasps"]) {
     const int p = grasp["index_p"].get<int>(), t = grasp["index_t"].get<int>();
     ASSERT_TRUE(image.points.at(p).allFinite());
@@ -156,8 +156,8 @@ TEST(OrganizedCli, OrganizedNeedsAPcdAndTheSceneViewIsTheWholeImage) {
   EXPECT_EQ(j["width"], 512);
   EXPECT_EQ(j["height"], 424);
   EXPECT_NE(Header(tmp.file("scene.pcd")).find("\nWIDTH 512\nHEIGHT 424\n"), std::string::npos);
-  const PointCloud c = LoadCloud(tmp.file("scene.pcd"));
-  EXPECT_TRUE(IsOrganized(c));
+  const base::PointCloud c = LoadCloud(tmp.file("scene.pcd"));
+  EXPECT_TRUE(base::IsOrganized(c));
   EXPECT_EQ(Finite(c), j["scene_points"].get<size_t>());
 }
 

@@ -77,7 +77,7 @@ TEST_F(PlanCli, RankedBoxWritesGraspsTheSimulatorCanRead) {
     EXPECT_EQ(g.at("X_CG").size(), 4u);
   }
   // the contract reader accepts it
-  const GraspSet s = GraspSetFromJson(j, out);
+  const base::GraspSet s = base::GraspSetFromJson(j, out);
   EXPECT_EQ(s.grasps.size(), j.at("grasps").size());
   // widths are the box's sides that fit the default 0.10 m opening
   for (const auto& g : s.grasps) {
@@ -144,7 +144,7 @@ TEST_F(PlanCli, BadInputIsOneLineExit2WithoutOutput) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   // too few points
-  PointCloud tiny;
+  base::PointCloud tiny;
   for (int i = 0; i < 4; ++i) tiny.points.emplace_back(0.01f * i, 0.f, 0.f);
   SaveCloud(Path("tiny.pcd"), tiny);
   r = Plan("--cloud " + Path("tiny.pcd") + " --out " + out);
@@ -163,7 +163,7 @@ TEST_F(PlanCli, BadInputIsOneLineExit2WithoutOutput) {
   r = Plan("--cloud " + cloud + " --out " + out + " --top 0");
   EXPECT_EQ(r.code, 2);
   // non-finite points: an error, or dropped on request
-  PointCloud nan_cloud = sim::SampleSurface(sim::MakeBox({0.05, 0.05, 0.05}), 500, 5);
+  base::PointCloud nan_cloud = sim::SampleSurface(sim::MakeBox({0.05, 0.05, 0.05}), 500, 5);
   nan_cloud.points[10].x() = std::numeric_limits<float>::quiet_NaN();
   SaveCloud(Path("nan.pcd"), nan_cloud);
   r = Plan("--cloud " + Path("nan.pcd") + " --out " + out);
@@ -175,7 +175,7 @@ TEST_F(PlanCli, BadInputIsOneLineExit2WithoutOutput) {
 }
 
 TEST_F(PlanCli, CloudWithoutNormalsGetsOutwardEstimatedNormals) {
-  PointCloud c = sim::SampleSurface(sim::MakeCylinder(0.02, 0.06, 32), 3000, 6);
+  base::PointCloud c = sim::SampleSurface(sim::MakeCylinder(0.02, 0.06, 32), 3000, 6);
   c.normals.clear();
   SaveCloud(Path("cyl.pcd"), c);
   const std::string out = Path("grasps.json");
@@ -183,7 +183,7 @@ TEST_F(PlanCli, CloudWithoutNormalsGetsOutwardEstimatedNormals) {
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = ReadJson(out);
   EXPECT_EQ(j.at("normals"), "mst");
-  const GraspSet s = GraspSetFromJson(j, out);
+  const base::GraspSet s = base::GraspSetFromJson(j, out);
   ASSERT_FALSE(s.grasps.empty());
   for (const auto& g : s.grasps) {
     // outward normals: each points away from the other contact

@@ -45,9 +45,9 @@ using graspsim::testing::PinchGrasp;
 
 
 // the 6 cm box of pinch_test.yaml pinched across x from above: a whole trial (held)
-Grasp BoxPinch() { return PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::Vector3d::UnitZ()); }
+base::Grasp BoxPinch() { return PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::Vector3d::UnitZ()); }
 // wider than the hand opens: unreachable at once, before any physics
-Grasp TooWide() { return PinchGrasp({-0.25, 0, 0}, {0.25, 0, 0}, Eigen::Vector3d::UnitZ()); }
+base::Grasp TooWide() { return PinchGrasp({-0.25, 0, 0}, {0.25, 0, 0}, Eigen::Vector3d::UnitZ()); }
 
 sim::TrialParams ShortParams(const sim::Scene& scene) {
   sim::TrialParams p = sim::TrialParamsFromScene(scene);
@@ -75,7 +75,7 @@ TEST(RunTrialsObserver, ReportsEveryTrialOnceAndTheTableInIndexOrder) {
   const auto world = sim::WorldModel::Compile(scene);
   const sim::TrialParams params = ShortParams(scene);
   // a whole trial before instant ones, so that on two threads the later trials finish first
-  const std::vector<Grasp> grasps = {BoxPinch(), TooWide(), TooWide(), TooWide(), TooWide()};
+  const std::vector<base::Grasp> grasps = {BoxPinch(), TooWide(), TooWide(), TooWide(), TooWide()};
   const auto plain = sim::RunTrials(*world, grasps, params, 1);
   for (int threads : {1, 2, 3}) {
     std::vector<size_t> finished_counts, finished_indices, in_order;
@@ -109,7 +109,7 @@ TEST(RunTrialsObserver, ReportsEveryTrialOnceAndTheTableInIndexOrder) {
 TEST(RunTrialsObserver, AnExceptionInTheObserverStopsItAndIsRethrown) {
   const sim::Scene scene = sim::LoadScene(SourcePath("scenes/pinch_test.yaml"));
   const auto world = sim::WorldModel::Compile(scene);
-  const std::vector<Grasp> grasps(6, TooWide());
+  const std::vector<base::Grasp> grasps(6, TooWide());
   std::vector<size_t> seen;
   sim::TrialObserver observer;
   observer.on_trial_done = [&](size_t index, const sim::TrialResult&) {
@@ -124,15 +124,15 @@ TEST(RunTrialsObserver, AnExceptionInTheObserverStopsItAndIsRethrown) {
 // progress lines (what StderrSink prints on a terminal)
 
 // a sink that keeps the progress lines
-Diagnostics::Sink KeepProgress(std::vector<std::string>& lines) {
-  return [&lines](Diagnostics::Kind kind, const std::string& line) {
-    if (kind == Diagnostics::Kind::kProgress) lines.push_back(line);
+base::Diagnostics::Sink KeepProgress(std::vector<std::string>& lines) {
+  return [&lines](base::Diagnostics::Kind kind, const std::string& line) {
+    if (kind == base::Diagnostics::Kind::kProgress) lines.push_back(line);
   };
 }
 
 TEST(Progress, ScanReportsTheFirstAndLastViewAndTheFusion) {
   std::vector<std::string> lines;
-  Diagnostics diag(KeepProgress(lines));
+  base::Diagnostics diag(KeepProgress(lines));
   sim::ScanParams p;
   p.sensor.width = 128;
   p.sensor.height = 106;
@@ -152,13 +152,13 @@ TEST(Progress, ScanReportsTheFirstAndLastViewAndTheFusion) {
 TEST(Progress, SimulateReportsTrialsWithTheTimeLeftAndTheTableRowsInOrder) {
   const sim::Scene scene = sim::LoadScene(SourcePath("scenes/pinch_test.yaml"));
   const auto world = sim::WorldModel::Compile(scene);
-  GraspSet set;
+  base::GraspSet set;
   set.frame = "O";
   set.grasps = {BoxPinch(), TooWide(), BoxPinch(), TooWide()};
   pipeline::SimulateParams p;
   p.threads = 2;
   std::vector<std::string> lines;
-  Diagnostics diag(KeepProgress(lines));
+  base::Diagnostics diag(KeepProgress(lines));
   std::vector<size_t> rows;
   const pipeline::SimulateResult r =
       pipeline::Simulate(*world, set, p, "test", &diag, [&](size_t i, const sim::TrialResult&) { rows.push_back(i); });
@@ -326,7 +326,7 @@ TEST(KilledRun, LeavesThePicturesAndTheTableSoFarAndOnlyCompleteFiles) {
   EXPECT_TRUE(files.count(live));
   for (const auto& f : files) {
     const std::string path = out + "/" + f;
-    const std::string ext = FileExtension(f);
+    const std::string ext = base::FileExtension(f);
     if (f == live) continue;
     EXPECT_NE(f[0], '.') << "left over: " << f;
     if (ext == "png") {

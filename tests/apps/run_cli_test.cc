@@ -86,11 +86,11 @@ TEST_F(RunDefaultScene, AlignmentWithinTolerance) {
 
 TEST_F(RunDefaultScene, EveryOutputIsValid) {
   for (const char* f : {"model.pcd", "scene_view.pcd", "view.pcd"}) {
-    const PointCloud c = LoadCloud(Out(f));
+    const base::PointCloud c = LoadCloud(Out(f));
     EXPECT_GT(c.size(), 500u) << f;
   }
   EXPECT_TRUE(LoadCloud(Out("model.pcd")).has_normals());
-  const GraspSet g = GraspSetFromJson(ReadJson(Out("grasps.json")), "grasps.json");
+  const base::GraspSet g = base::GraspSetFromJson(ReadJson(Out("grasps.json")), "grasps.json");
   EXPECT_EQ(g.frame, "O");
   EXPECT_TRUE(g.graspable);
   EXPECT_EQ(g.grasps.size(), 3u);

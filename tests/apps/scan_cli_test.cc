@@ -70,13 +70,13 @@ TEST_F(ScanCli, ScanWritesModelViewsAndSummary) {
   EXPECT_DOUBLE_EQ(j["resolution_m"].get<double>(), 0.004);
   ASSERT_EQ(j["view_points"].size(), 6u);
   for (const auto& n : j["view_points"]) EXPECT_GT(n.get<int>(), 500);
-  const Eigen::Isometry3d X_AB = graspsim::PoseFromJson(j["poses"]["X_AB"], "X_AB");
+  const Eigen::Isometry3d X_AB = graspsim::base::PoseFromJson(j["poses"]["X_AB"], "X_AB");
   Eigen::Matrix4d expected;
   expected << 1, 0, 0, 0, 0, 0, -1, 0.8, 0, 1, 0, 0.8, 0, 0, 0, 1;
   EXPECT_EQ(X_AB.matrix(), expected);
   EXPECT_EQ(j["views"].size(), 6u);
   EXPECT_NEAR(j["X_AO"][2][3].get<double>(), 0.8, 1e-15);
-  const graspsim::PointCloud model = graspsim::LoadCloud(Path("model.pcd"));
+  const graspsim::base::PointCloud model = graspsim::LoadCloud(Path("model.pcd"));
   EXPECT_EQ(model.size(), j["points"].get<size_t>());
   EXPECT_TRUE(model.has_normals());
   for (char c : std::string("ABCDEF"))
@@ -97,10 +97,10 @@ TEST_F(ScanCli, ViewPrintsGroundTruthAndEmptyViewExits3) {
   CliRun r = Exec("view --mesh " + Model() + " --pose 0.05,0,1.0,20,30,40 --out " + Path("v.pcd") + " --noise-mm 0");
   ASSERT_EQ(r.code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
-  const Eigen::Isometry3d X_SO = graspsim::PoseFromJson(j["X_SO"], "X_SO");
-  const Eigen::Isometry3d expected = graspsim::PoseFromCliString("0.05,0,1.0,20,30,40", "pose");
+  const Eigen::Isometry3d X_SO = graspsim::base::PoseFromJson(j["X_SO"], "X_SO");
+  const Eigen::Isometry3d expected = graspsim::base::PoseFromCliString("0.05,0,1.0,20,30,40", "pose");
   EXPECT_LT((X_SO.matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12);
-  const graspsim::PointCloud v = graspsim::LoadCloud(Path("v.pcd"));
+  const graspsim::base::PointCloud v = graspsim::LoadCloud(Path("v.pcd"));
   EXPECT_EQ(v.size(), j["points"].get<size_t>());
   EXPECT_GT(v.size(), 1000u);
   // every point lies within the object's bounds in O
@@ -153,7 +153,7 @@ TEST_F(ScanCli, SnapshotPlacesAViewAtItsSensorPose) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   graspsim::sim::Camera cam;
-  cam.X_WC = graspsim::PoseFromJson(j["camera"]["X_WC"], "X_WC");
+  cam.X_WC = graspsim::base::PoseFromJson(j["camera"]["X_WC"], "X_WC");
   cam.width = 160;
   cam.height = 120;
   cam.fx = j["camera"]["fx"];

@@ -30,11 +30,11 @@ struct Trials {
   std::string file = tmp.file("trials.json");
   nlohmann::json doc;
   Trials() {
-    GraspSet set;
+    base::GraspSet set;
     set.frame = "O";
     set.grasps = {graspsim::testing::PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::Vector3d::UnitZ()),
                   graspsim::testing::PinchGrasp({-0.03, 0.2, 0}, {0.03, 0.2, 0}, Eigen::Vector3d::UnitZ())};
-    WriteText(tmp.file("grasps.json"), GraspSetToJson(set).dump(1));
+    WriteText(tmp.file("grasps.json"), base::GraspSetToJson(set).dump(1));
     const auto r = RunGraspsim("simulate --scene '" + kScene + "' --grasps " + tmp.file("grasps.json") + " --out " +
                                file + " --no-wall-time --quiet --threads 2");
     EXPECT_TRUE(r.exit_code == 0) << r.err;
@@ -50,7 +50,7 @@ const Trials& T() {
 sim::Camera CameraOf(const nlohmann::json& out) {
   const nlohmann::json& c = out["camera"];
   sim::Camera cam;
-  cam.X_WC = PoseFromJson(c["X_WC"], "camera");
+  cam.X_WC = base::PoseFromJson(c["X_WC"], "camera");
   cam.width = c["width"];
   cam.height = c["height"];
   cam.fx = c["fx"];
@@ -95,7 +95,7 @@ size_t Count(const sim::Image& img, bool (*test)(const uint8_t*)) {
 }
 
 Eigen::Vector3d PalmOf(const nlohmann::json& doc, int k, const char* phase = "closed") {
-  return PoseFromJson(doc["trials"][k]["states"][phase]["X_WH"], "X_WH").translation();
+  return base::PoseFromJson(doc["trials"][k]["states"][phase]["X_WH"], "X_WH").translation();
 }
 
 TEST(SnapshotTrial, TheHandIsWhereTrialsJsonSaysThePalmIs) {
@@ -138,7 +138,8 @@ TEST(SnapshotTrial, MovingThePalmInTrialsJsonMovesTheHandInThePicture) {
   X[1][3] = X[1][3].get<double>() + 0.15;
   WriteText(tmp.file("moved.json"), moved.dump(1));
   const Eigen::Vector3d old_palm = PalmOf(T().doc, 0), new_palm = PalmOf(moved, 0);
-  const Eigen::Vector3d object = PoseFromJson(T().doc["trials"][0]["states"]["closed"]["X_WO"], "X_WO").translation();
+  const Eigen::Vector3d object =
+      base::PoseFromJson(T().doc["trials"][0]["states"]["closed"]["X_WO"], "X_WO").translation();
   // one camera for both pictures: above the box, looking down
   const Eigen::Vector3d mid = 0.5 * (old_palm + new_palm), eye = mid + Eigen::Vector3d(0.02, 0, 0.7);
   char look[256];
@@ -231,8 +232,8 @@ TEST(SnapshotScene, TheStationAndItsSensorAreWhereTheSceneFileSaysTheyAre) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json out = nlohmann::json::parse(r.out);
   ASSERT_EQ(out["items"].size(), 1u);
-  const Eigen::Isometry3d X_WS = PoseFromJson(out["items"][0]["X_WS"], "X_WS");
-  const Eigen::Isometry3d X_WO = PoseFromJson(out["items"][0]["X_WO_target"], "X_WO_target");
+  const Eigen::Isometry3d X_WS = base::PoseFromJson(out["items"][0]["X_WS"], "X_WS");
+  const Eigen::Isometry3d X_WO = base::PoseFromJson(out["items"][0]["X_WO_target"], "X_WO_target");
   const sim::Camera cam = CameraOf(out);
   const sim::Image img = sim::LoadPng(tmp.file("s.png"));
   // the sensor's sphere (3 cm) at X_WS, the target orange in the picture, near its projected origin

@@ -13,8 +13,8 @@ namespace graspsim {
 namespace {
 
 TEST(Diagnostics, KeepsWarningsInOrderAndPassesEveryLineToTheSink) {
-  std::vector<std::pair<Diagnostics::Kind, std::string>> seen;
-  Diagnostics diag([&](Diagnostics::Kind k, const std::string& line) { seen.emplace_back(k, line); });
+  std::vector<std::pair<base::Diagnostics::Kind, std::string>> seen;
+  base::Diagnostics diag([&](base::Diagnostics::Kind k, const std::string& line) { seen.emplace_back(k, line); });
   diag.Warning("a.stl: first");
   diag.Progress("scan", "six views");
   diag.Warning("b.stl: second");
@@ -22,14 +22,14 @@ TEST(Diagnostics, KeepsWarningsInOrderAndPassesEveryLineToTheSink) {
   EXPECT_EQ(diag.warnings()[0], "a.stl: first");
   EXPECT_EQ(diag.warnings()[1], "b.stl: second");
   ASSERT_EQ(seen.size(), 3u);
-  EXPECT_EQ(seen[1].first, Diagnostics::Kind::kProgress);
+  EXPECT_EQ(seen[1].first, base::Diagnostics::Kind::kProgress);
   EXPECT_EQ(seen[1].second, "scan: six views");
-  EXPECT_EQ(seen[2].first, Diagnostics::Kind::kWarning);
+  EXPECT_EQ(seen[2].first, base::Diagnostics::Kind::kWarning);
 }
 
 TEST(Diagnostics, SerialisesTheSinkAcrossThreads) {
   long calls = 0;  // not atomic: the sink is called under the lock
-  Diagnostics diag([&](Diagnostics::Kind, const std::string&) { ++calls; });
+  base::Diagnostics diag([&](base::Diagnostics::Kind, const std::string&) { ++calls; });
   std::vector<std::thread> pool;
   for (int t = 0; t < 4; ++t)
     pool.emplace_back([&diag, t] {

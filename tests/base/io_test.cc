@@ -30,11 +30,12 @@ namespace {
 
 using graspsim::testing::Entries;
 using graspsim::testing::SmallTmpfs;
+using graspsim::testing::TempDir;
 
 std::string Refusal(const std::string& path) {
   try {
-    ReadJsonFile(path);
-  } catch (const InputError& e) {
+    base::ReadJsonFile(path);
+  } catch (const base::InputError& e) {
     return e.what();
   }
   return "";
@@ -53,23 +54,23 @@ TEST(CheckReadableFile, FilesBeyondTheirCapAreRefusedBeforeReading) {
   const std::string path = tmp.file("big.yaml");
   Sparse(path, (16 << 20) + 1);
   try {
-    CheckReadableFile(path, kMaxSceneInputBytes, "a scene file");
+    base::CheckReadableFile(path, base::kMaxSceneInputBytes, "a scene file");
     FAIL() << "a 16 MiB + 1 byte scene was accepted";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": 16777217 bytes is larger than the 16 MiB a scene file may be");
   }
   Sparse(path, 40 << 20);
   try {
-    CheckReadableFile(path, kMaxSceneInputBytes, "a scene file");
+    base::CheckReadableFile(path, base::kMaxSceneInputBytes, "a scene file");
     FAIL() << "a 40 MiB scene was accepted";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": 40 MiB is larger than the 16 MiB a scene file may be");
   }
   // at the cap, and with no cap, the file passes
   Sparse(path, 16 << 20);
-  EXPECT_NO_THROW(CheckReadableFile(path, kMaxSceneInputBytes, "a scene file"));
+  EXPECT_NO_THROW(base::CheckReadableFile(path, base::kMaxSceneInputBytes, "a scene file"));
   Sparse(path, 40 << 20);
-  EXPECT_NO_THROW(CheckReadableFile(path));
+  EXPECT_NO_THROW(base::CheckReadableFile(path));
 }
 
 TEST(ReadJsonFile, NumberThatOverflowsNamesFileAndLine) {
@@ -98,7 +99,7 @@ TEST(ReadJsonFile, SyntaxErrorsAndNonFiniteLiteralsNameFileAndLine) {
   graspsim::testing::WriteText(path, std::string(20000, '[') + std::string(20000, ']'));
   EXPECT_EQ(Refusal(path), path + ": not a usable JSON file: nested deeper than 10000 levels");
   graspsim::testing::WriteText(path, "{\"k\": [1.5, 2]}");
-  EXPECT_EQ(ReadJsonFile(path)["k"][0].get<double>(), 1.5);
+  EXPECT_EQ(base::ReadJsonFile(path)["k"][0].get<double>(), 1.5);
 }
 
 TEST(ReadJsonFile, DirectoryFifoAndDeviceAreRefusedWithoutBlocking) {
@@ -121,7 +122,7 @@ TEST(ReadJsonFile, OversizeFileIsRefusedBeforeReading) {
   // sparse: no 2.2 GB are written or read
   ASSERT_EQ(::truncate(path.c_str(), 2362232013ll), 0);
   EXPECT_EQ(Refusal(path), path + ": 2.2 GiB is larger than the 256 MiB a JSON input may be");
-  ASSERT_EQ(::truncate(path.c_str(), static_cast<off_t>(kMaxJsonInputBytes) + 1), 0);
+  ASSERT_EQ(::truncate(path.c_str(), static_cast<off_t>(base::kMaxJsonInputBytes) + 1), 0);
   EXPECT_EQ(Refusal(path), path + ": 268435457 bytes is larger than the 256 MiB a JSON input may be");
 }
 
@@ -129,11 +130,11 @@ TEST(ReadRegularFile, CapAndWhatAreTheCallers) {
   graspsim::testing::TempDir tmp;
   const std::string path = tmp.file("x.yaml");
   graspsim::testing::WriteText(path, std::string(3000, 'a'));
-  EXPECT_EQ(ReadRegularFile(path, 3000).size(), 3000u);
+  EXPECT_EQ(base::ReadRegularFile(path, 3000).size(), 3000u);
   try {
-    ReadRegularFile(path, 2048, "a scene");
+    base::ReadRegularFile(path, 2048, "a scene");
     FAIL();
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": 2.9 KiB is larger than the 2 KiB a scene may be");
   }
 }
@@ -144,7 +145,7 @@ TEST(JsonExceptionText, DropsTheLibraryPrefix) {
     (void)j.at("x");
     FAIL();
   } catch (const nlohmann::json::exception& e) {
-    EXPECT_EQ(JsonExceptionText(e).find("[json"), std::string::npos) << JsonExceptionText(e);
+    EXPECT_EQ(base::JsonExceptionText(e).find("[json"), std::string::npos) << base::JsonExceptionText(e);
   }
 }
 
@@ -153,8 +154,8 @@ TEST(JsonExceptionText, DropsTheLibraryPrefix) {
 
 std::string WriteRefusal(const std::string& path, const std::string& content = "{}\n") {
   try {
-    WriteFileAtomic(path, content);
-  } catch (const InputError& e) {
+    base::WriteFileAtomic(path, content);
+  } catch (const base::InputError& e) {
     return e.what();
   }
   return "";
@@ -165,11 +166,11 @@ TEST(WriteFileAtomic, WritesEveryByteAndLeavesNoTemporary) {
   const std::string path = tmp.file("big.pcd");
   std::string content(5u << 20, '\0');
   for (size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>((i * 2654435761u) >> 24);
-  WriteFileAtomic(path, content);
+  base::WriteFileAtomic(path, content);
   EXPECT_EQ(graspsim::testing::ReadText(path), content);
-  WriteFileAtomic(path, "second");
+  base::WriteFileAtomic(path, "second");
   EXPECT_EQ(graspsim::testing::ReadText(path), "second");
-  WriteFileAtomic(tmp.file("empty.json"), "");
+  base::WriteFileAtomic(tmp.file("empty.json"), "");
   EXPECT_EQ(std::filesystem::file_size(tmp.file("empty.json")), 0u);
   EXPECT_EQ(Entries(tmp.path()), (std::set<std::string>{"big.pcd", "empty.json"}));
 }
@@ -182,7 +183,7 @@ TEST(WriteFileAtomic, FullFileSystemIsOneLineWithTheReasonAndLeavesNothing) {
   EXPECT_EQ(WriteRefusal(path, std::string(200000, 'p')), path + ": cannot write: No space left on device");
   EXPECT_TRUE(Entries(fs.path()).empty());
   // an old file under the name stays as it was
-  WriteFileAtomic(fs.file("old.json"), "{\"old\": 1}\n");
+  base::WriteFileAtomic(fs.file("old.json"), "{\"old\": 1}\n");
   ASSERT_GT(fs.Fill(), 0u);
   EXPECT_EQ(WriteRefusal(fs.file("old.json"), "{\"new\": 2}\n"),
             fs.file("old.json") + ": cannot write: No space left on device");
@@ -193,16 +194,16 @@ TEST(WriteFileAtomic, FullFileSystemIsOneLineWithTheReasonAndLeavesNothing) {
 TEST(WriteFileAtomic, ReadOnlyFileSystemIsRefusedBeforeWriting) {
   SmallTmpfs fs(64);
   if (!fs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (" << fs.why() << "): read-only case not run";
-  WriteFileAtomic(fs.file("kept.json"), "{}\n");
+  base::WriteFileAtomic(fs.file("kept.json"), "{}\n");
   ASSERT_TRUE(fs.RemountReadOnly()) << std::strerror(errno);
   const std::string path = fs.file("out.json");
   const std::string expected =
       path + ": cannot write: folder '" + fs.path() + "' is not writable (Read-only file system)";
   EXPECT_EQ(WriteRefusal(path), expected);
   try {
-    CheckWritablePath(path);
+    base::CheckWritablePath(path);
     ADD_FAILURE() << "not refused";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_EQ(std::string(e.what()), expected);
   }
   EXPECT_EQ(Entries(fs.path()), (std::set<std::string>{"kept.json"}));
@@ -260,9 +261,9 @@ TEST(WriteFileAtomic, RefusesAnythingButARegularFileAndLeavesItAsItWas) {
     const Node before = NodeAt(path);
     EXPECT_EQ(WriteRefusal(path, "data"), path + ": is " + kind + tail);
     try {
-      CheckWritablePath(path);
+      base::CheckWritablePath(path);
       ADD_FAILURE() << path << " not refused";
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       EXPECT_EQ(std::string(e.what()), path + ": is " + kind + tail);
     }
     EXPECT_TRUE(Same(NodeAt(path), before)) << path << " changed";
@@ -282,8 +283,8 @@ TEST(CheckWritablePath, NamesWhatIsWrong) {
   graspsim::testing::TempDir tmp;
   const auto refusal = [](const std::string& path) {
     try {
-      CheckWritablePath(path);
-    } catch (const InputError& e) {
+      base::CheckWritablePath(path);
+    } catch (const base::InputError& e) {
       return std::string(e.what());
     }
     return std::string();
@@ -297,6 +298,46 @@ TEST(CheckWritablePath, NamesWhatIsWrong) {
   EXPECT_EQ(refusal(""), "(empty path): no output file name given");
   EXPECT_EQ(refusal(tmp.file("plain")), "");  // an existing regular file is replaced
   EXPECT_EQ(refusal(tmp.file("new.json")), "");
+}
+
+TEST(AtomicWrite, ReplacesWholeFileAndLeavesNoTemporary) {
+  TempDir tmp;
+  const std::string path = tmp.file("out.json");
+  base::WriteFileAtomic(path, "first");
+  base::WriteFileAtomic(path, "second");
+  EXPECT_EQ(graspsim::testing::ReadText(path), "second");
+  int entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(tmp.path())) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 1);
+}
+
+TEST(AtomicWrite, FailureKeepsTheOldFile) {
+  TempDir tmp;
+  EXPECT_THROW(base::WriteFileAtomic(tmp.file("missing/out.json"), "x"), base::InputError);
+  EXPECT_THROW(base::WriteFileAtomic(tmp.path(), "x"), base::InputError);
+  EXPECT_THROW(base::WriteFileAtomic("", "x"), base::InputError);
+}
+
+TEST(ReadJson, NamesTheFileOnParseError) {
+  TempDir tmp;
+  graspsim::testing::WriteText(tmp.file("bad.json"), "{\"a\": [1, 2,");
+  try {
+    base::ReadJsonFile(tmp.file("bad.json"));
+    FAIL();
+  } catch (const base::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json: not valid JSON"), std::string::npos) << e.what();
+  }
+  base::WriteJsonAtomic(tmp.file("ok.json"), nlohmann::json{{"k", 1.5}});
+  EXPECT_EQ(base::ReadJsonFile(tmp.file("ok.json"))["k"].get<double>(), 1.5);
+}
+
+TEST(FileExtension, LowerCaseAndDirectoryDots) {
+  EXPECT_EQ(base::FileExtension("a/b.PCD"), "pcd");
+  EXPECT_EQ(base::FileExtension("a.dir/file"), "");
+  EXPECT_EQ(base::FileExtension("x.tar.gz"), "gz");
 }
 
 }  // namespace

@@ -2,4 +2,4 @@
 #include "base/cloud.h"
 #include "base/error.h"
 #include "base/grasp.h"
-int LayeringBaseOk() { return graspsim::PointCloud{}.empty() ? 0 : 1; }
+int LayeringBaseOk() { return graspsim::base::PointCloud{}.empty() ? 0 : 1; }

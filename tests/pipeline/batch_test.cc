@@ -51,7 +51,7 @@ TEST(BatchShard, ParsesAndRefuses) {
   EXPECT_EQ(pipeline::ParseShard("0/1"), std::make_pair(0, 1));
   EXPECT_EQ(pipeline::ParseShard("2/3"), std::make_pair(2, 3));
   for (const char* bad : {"3/3", "1", "-1/3", "a/b", "1/0", "0/99999"})
-    EXPECT_THROW(pipeline::ParseShard(bad), InputError) << bad;
+    EXPECT_THROW(pipeline::ParseShard(bad), base::InputError) << bad;
 }
 
 TEST(BatchManifest, ItemsArePartPoseSeedInOrderWithStableHashes) {
@@ -91,8 +91,8 @@ TEST(BatchManifest, RandomPosesAreSeededRotations) {
   for (size_t i = 0; i < a.poses.size(); ++i) {
     EXPECT_EQ(a.poses[i].rpy_deg, b.poses[i].rpy_deg);  // the pose seed, not --seed
     EXPECT_LE((a.poses[i].xyz_m - Eigen::Vector3d(0.5, 0, 1.0)).cwiseAbs().maxCoeff(), 0.01);
-    const Eigen::Matrix3d R = RotationFromRpy(a.poses[i].rpy_deg.x() * M_PI / 180, a.poses[i].rpy_deg.y() * M_PI / 180,
-                                              a.poses[i].rpy_deg.z() * M_PI / 180);
+    const Eigen::Matrix3d R = base::RotationFromRpy(
+        a.poses[i].rpy_deg.x() * M_PI / 180, a.poses[i].rpy_deg.y() * M_PI / 180, a.poses[i].rpy_deg.z() * M_PI / 180);
     mean_cos += R(2, 2) / a.poses.size();
   }
   EXPECT_NEAR(mean_cos, 0.0, 0.25);  // uniform rotations: the z axis's z has mean 0
@@ -115,7 +115,7 @@ TEST(BatchManifest, ItemSceneIsTheTemplateWithThePartAtThePose) {
   EXPECT_FALSE(s.target().mass_kg.has_value());
   EXPECT_DOUBLE_EQ(*s.target().density_kg_m3, 700);
   EXPECT_DOUBLE_EQ(s.target().friction, 0.9);
-  const Eigen::Isometry3d X = PoseFromXyzRpy({0.4, 0.1, 1.2}, Eigen::Vector3d(10, 20, 30) * M_PI / 180);
+  const Eigen::Isometry3d X = base::PoseFromXyzRpy({0.4, 0.1, 1.2}, Eigen::Vector3d(10, 20, 30) * M_PI / 180);
   EXPECT_TRUE(s.target().X_WO.isApprox(X, 1e-12));
   EXPECT_EQ(s.hand_urdf, t.hand_urdf);
   ASSERT_EQ(s.obstacles.size(), t.obstacles.size());
@@ -129,7 +129,7 @@ TEST(BatchManifest, RefusesWithFileAndLine) {
     WriteText(m, text);
     try {
       LoadBatchManifest(m, 1);
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       return e.what();
     }
     return "(accepted)";

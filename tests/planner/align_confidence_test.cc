@@ -31,7 +31,7 @@ TEST(AlignConfidence, LowOnATooSmallPatchOfAFlatFace) {
   Eigen::Vector3f seed = c.view_S.points[0];
   for (const auto& p : c.view_S.points)
     if ((p - centre).squaredNorm() < (seed - centre).squaredNorm()) seed = p;
-  PointCloud patch;
+  base::PointCloud patch;
   for (const auto& p : c.view_S.points)
     if ((p - seed).norm() < 0.035f) patch.points.push_back(p);
   ASSERT_GT(patch.size(), 150u);

@@ -24,7 +24,7 @@ void ExpectPoseRecovered(const AlignResult& r, const Eigen::Isometry3d& X_SM) {
   EXPECT_LT(RotDeg(r.X_SM, X_SM), 2.0) << r.message << " score " << r.score << " runner-up " << r.runner_up_score
                                        << " fitness " << r.fitness << " seen-through " << r.seen_through;
   EXPECT_LT(TransM(r.X_SM, X_SM), 0.003) << r.message;
-  EXPECT_TRUE(IsRigid(r.X_SM));
+  EXPECT_TRUE(base::IsRigid(r.X_SM));
 }
 
 TEST(AlignModelToView, RecoversKnownPoseWithNoise) {
@@ -74,7 +74,7 @@ TEST(AlignModelToView, RecoversKnownPoseAtThreeMillimetresOnSeveralKinds) {
 TEST(AlignModelToView, ViewWithFewerPointsThanAFeatureNeedsIsBadInputThatSaysHowMany) {
   const auto c = MakeCase(AsymmetricPart(), TestPose(), 13);
   // a 1.5 cm disc of the view: a few voxels, fewer than one FPFH neighbourhood
-  PointCloud small;
+  base::PointCloud small;
   for (const auto& p : c.view_S.points)
     if ((p - c.view_S.points[0]).norm() < 0.015f) small.points.push_back(p);
   ASSERT_GT(small.size(), 20u);
@@ -82,7 +82,7 @@ TEST(AlignModelToView, ViewWithFewerPointsThanAFeatureNeedsIsBadInputThatSaysHow
   try {
     AlignModelToView(c.model_M, small, AlignParams{});
     FAIL() << "expected InputError";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_EQ(e.source(), "view");
     EXPECT_NE(std::string(e.what()).find("at least 51"), std::string::npos) << e.what();
   }
@@ -95,7 +95,7 @@ TEST(AlignModelToView, RecoversPoseWithHalfTheViewCropped) {
   for (const auto& p : c.view_S.points) xs.push_back(p.x());
   std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
   const float median = xs[xs.size() / 2];
-  PointCloud half;
+  base::PointCloud half;
   for (const auto& p : c.view_S.points)
     if (p.x() < median) half.points.push_back(p);
   ASSERT_NEAR(static_cast<double>(half.size()) / c.view_S.size(), 0.5, 0.01);
@@ -190,14 +190,14 @@ TEST(AlignModelToView, CylinderIsFlaggedAmbiguous) {
 
 TEST(AlignModelToView, EmptyTinyAndNanCloudsAreBadInput) {
   const auto c = MakeCase(AsymmetricPart(), TestPose(), 13);
-  PointCloud empty, tiny, nans;
+  base::PointCloud empty, tiny, nans;
   for (int i = 0; i < 5; ++i) tiny.points.push_back(c.view_S.points[i]);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   nans.points.assign(500, Eigen::Vector3f::Constant(nan));
-  EXPECT_THROW(AlignModelToView(c.model_M, empty, AlignParams{}), InputError);
-  EXPECT_THROW(AlignModelToView(empty, c.view_S, AlignParams{}), InputError);
-  EXPECT_THROW(AlignModelToView(c.model_M, tiny, AlignParams{}), InputError);
-  EXPECT_THROW(AlignModelToView(c.model_M, nans, AlignParams{}), InputError);
+  EXPECT_THROW(AlignModelToView(c.model_M, empty, AlignParams{}), base::InputError);
+  EXPECT_THROW(AlignModelToView(empty, c.view_S, AlignParams{}), base::InputError);
+  EXPECT_THROW(AlignModelToView(c.model_M, tiny, AlignParams{}), base::InputError);
+  EXPECT_THROW(AlignModelToView(c.model_M, nans, AlignParams{}), base::InputError);
 }
 
 TEST(AlignModelToView, ViewAtADifferentScaleIsBadInputThatSaysSo) {
@@ -206,7 +206,7 @@ TEST(AlignModelToView, ViewAtADifferentScaleIsBadInputThatSaysSo) {
   try {
     AlignModelToView(c.model_M, c.view_S, AlignParams{});
     FAIL() << "expected InputError";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("scale"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("about 1000x"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("in mm"), std::string::npos) << e.what();
@@ -217,7 +217,7 @@ TEST(AlignModelToView, ViewAtADifferentScaleIsBadInputThatSaysSo) {
   try {
     AlignModelToView(d.model_M, d.view_S, AlignParams{});
     FAIL() << "expected InputError";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("the model is probably in mm"), std::string::npos) << e.what();
   }
 }
@@ -234,7 +234,7 @@ TEST(AlignModelToView, NanPointsAndNormalsAreIgnored) {
 TEST(AlignModelToView, UnrelatedViewIsANegativeResultNotACrash) {
   const auto c = MakeCase(AsymmetricPart(), TestPose(), 16);
   // scattered points: no surface, no consistent correspondences
-  PointCloud junk;
+  base::PointCloud junk;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<float> u(-0.1f, 0.1f);
   for (int i = 0; i < 400; ++i) junk.points.emplace_back(u(rng), u(rng), 1.0f + u(rng));
@@ -276,22 +276,22 @@ TEST(AlignParams, ValidateRejectsBadFields) {
   AlignParams p;
   EXPECT_NO_THROW(p.Validate());
   p.method = "icp-only";
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(p.Validate(), base::InputError);
   p = AlignParams{};
   p.voxel_m = -1;
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(p.Validate(), base::InputError);
   p = AlignParams{};
   p.threads = 0;
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(p.Validate(), base::InputError);
   p = AlignParams{};
   p.feature_radius_factor = 1.0;  // below the normal radius
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(p.Validate(), base::InputError);
   p = AlignParams{};
   p.ransac_block = 0;
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(p.Validate(), base::InputError);
   p = AlignParams{};
   p.ransac_stop_votes = 0.0;
-  EXPECT_THROW(p.Validate(), InputError);
+  EXPECT_THROW(p.Validate(), base::InputError);
 }
 
 TEST(AlignResultToJson, HasTheContractKeys) {

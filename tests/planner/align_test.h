@@ -24,8 +24,8 @@ inline sim::TriangleMesh AsymmetricPart() {
 }
 
 struct Case {
-  PointCloud model_M;  // dense surface samples with outward normals
-  PointCloud view_S;
+  base::PointCloud model_M;  // dense surface samples with outward normals
+  base::PointCloud view_S;
   Eigen::Isometry3d X_SM;
 };
 
@@ -42,12 +42,12 @@ inline Case MakeCase(const sim::TriangleMesh& mesh, const Eigen::Isometry3d& X_S
 }
 
 inline Eigen::Isometry3d TestPose() {
-  return PoseFromXyzRpy({0.03, -0.02, 0.9}, {30.0 * M_PI / 180, 25.0 * M_PI / 180, 40.0 * M_PI / 180});
+  return base::PoseFromXyzRpy({0.03, -0.02, 0.9}, {30.0 * M_PI / 180, 25.0 * M_PI / 180, 40.0 * M_PI / 180});
 }
 
 // the rotation (deg) and translation (m) between two poses
 inline double RotDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return RotationAngleBetween(a, b) * 180.0 / M_PI;
+  return base::RotationAngleBetween(a, b) * 180.0 / M_PI;
 }
 inline double TransM(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.translation() - b.translation()).norm();

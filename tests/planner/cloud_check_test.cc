@@ -12,17 +12,17 @@ namespace graspsim {
 namespace {
 
 // eleven points inside 1 cm, then one at 1e20 m (index 11): the cloud that aborted PCL's octree
-PointCloud ElevenAndOneFar() {
-  PointCloud c;
+base::PointCloud ElevenAndOneFar() {
+  base::PointCloud c;
   for (int i = 0; i < 11; ++i) c.points.emplace_back(0.001f * i * 0.9f, 0.0005f * (i % 3), 0.0003f * (i % 5));
   c.points.emplace_back(1e20f, 0.f, 0.f);
   return c;
 }
 
-std::string Problem(const PointCloud& c, NonFinitePoints nf = NonFinitePoints::kSkip) {
+std::string Problem(const base::PointCloud& c, NonFinitePoints nf = NonFinitePoints::kSkip) {
   try {
     CheckCloudBounds(c, "far.pcd", nf);
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_EQ(e.source(), "far.pcd");
     return e.problem();
   }
@@ -30,7 +30,7 @@ std::string Problem(const PointCloud& c, NonFinitePoints nf = NonFinitePoints::k
 }
 
 TEST(CloudCheck, FarPointNamedByIndexAndDistance) {
-  const PointCloud c = ElevenAndOneFar();
+  const base::PointCloud c = ElevenAndOneFar();
   const FarPoint far = FindFarPoint(c);
   ASSERT_TRUE(far.found());
   EXPECT_EQ(far.index, 11u);
@@ -42,7 +42,7 @@ TEST(CloudCheck, FarPointNamedByIndexAndDistance) {
 }
 
 TEST(CloudCheck, DistanceFromTheMedianBound) {
-  PointCloud c;
+  base::PointCloud c;
   for (int i = 0; i < 20; ++i) c.points.emplace_back(0.01f * i, 0.f, 0.f);
   c.points.emplace_back(0.f, 999.f, 0.f);  // within 1000 m of the median point (0.1, 0, 0)
   EXPECT_FALSE(FindFarPoint(c).found());
@@ -56,7 +56,7 @@ TEST(CloudCheck, DistanceFromTheMedianBound) {
 }
 
 TEST(CloudCheck, CoordinateBoundEvenWhenTheWholeCloudIsFar) {
-  PointCloud c;
+  base::PointCloud c;
   for (int i = 0; i < 5; ++i) c.points.emplace_back(2e4f + i, 0.f, 0.f);
   const FarPoint far = FindFarPoint(c);
   ASSERT_TRUE(far.found());
@@ -65,7 +65,7 @@ TEST(CloudCheck, CoordinateBoundEvenWhenTheWholeCloudIsFar) {
 }
 
 TEST(CloudCheck, NonFinitePointsSkippedOrRejected) {
-  PointCloud c = ElevenAndOneFar();
+  base::PointCloud c = ElevenAndOneFar();
   c.points.back() = Eigen::Vector3f(std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f);
   c.points.emplace_back(std::numeric_limits<float>::infinity(), 0.f, 0.f);
   EXPECT_EQ(Problem(c, NonFinitePoints::kSkip), "");
@@ -74,11 +74,11 @@ TEST(CloudCheck, NonFinitePointsSkippedOrRejected) {
 }
 
 TEST(CloudCheck, DropFarPointsKeepsTheRestInOrderWithTheirNormals) {
-  PointCloud c = ElevenAndOneFar();
+  base::PointCloud c = ElevenAndOneFar();
   c.points.emplace_back(0.002f, 0.002f, 0.002f);                            // index 12, near
   c.points.insert(c.points.begin() + 3, Eigen::Vector3f(0.f, -5e3f, 0.f));  // index 3, far
   for (size_t i = 0; i < c.size(); ++i) c.normals.emplace_back(0.f, 0.f, static_cast<float>(i));
-  const PointCloud before = c;
+  const base::PointCloud before = c;
   EXPECT_EQ(DropFarPoints(c), 2u);
   ASSERT_EQ(c.size(), 12u);
   ASSERT_EQ(c.normals.size(), 12u);

@@ -59,7 +59,7 @@ void ExpectSameFeatures(const FeatureCloud& a, const FeatureCloud& b) {
 }
 
 TEST(FeatureCache, DiskAndMemoryGiveWhatComputingGives) {
-  const PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 3).model_M;
+  const base::PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 3).model_M;
   const FeatureCloud direct = ComputeFeatures(model, FeatureRole::kModel, Params(0.005));
   const std::string dir = FreshDir("disk");
   ClearFeatureMemoryCache();
@@ -96,13 +96,13 @@ TEST(FeatureCache, WordHasherSeesTheStreamNotItsPieces) {
   std::string bytes;
   for (int i = 0; i < 203; ++i) bytes.push_back(static_cast<char>((i * 37 + 11) & 0xff));
   auto whole = [](const std::string& b) {
-    WordHasher h;
+    base::WordHasher h;
     h.Add(b.data(), b.size());
     return h.Finish();
   };
-  const ContentKey k = whole(bytes);
+  const base::ContentKey k = whole(bytes);
   for (size_t piece : {1, 3, 5, 8, 13}) {
-    WordHasher h;
+    base::WordHasher h;
     for (size_t at = 0; at < bytes.size(); at += piece) h.Add(bytes.data() + at, std::min(piece, bytes.size() - at));
     EXPECT_EQ(h.Finish(), k) << "pieces of " << piece;
   }
@@ -118,8 +118,8 @@ TEST(FeatureCache, WordHasherSeesTheStreamNotItsPieces) {
 }
 
 TEST(FeatureCache, KeyFollowsTheModelAndTheResolution) {
-  PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 3).model_M;
-  const ContentKey k = MakeFeatureKey(model, Params(0.005));
+  base::PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 3).model_M;
+  const base::ContentKey k = MakeFeatureKey(model, Params(0.005));
   EXPECT_EQ(k, MakeFeatureKey(model, Params(0.005)));
   EXPECT_NE(k, MakeFeatureKey(model, Params(0.006)));
   FeatureParams radius = Params(0.005);
@@ -133,13 +133,13 @@ TEST(FeatureCache, KeyFollowsTheModelAndTheResolution) {
 }
 
 TEST(FeatureCache, DamagedEntriesAreWarnedAboutAndRecomputed) {
-  const PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 4).model_M;
+  const base::PointCloud model = MakeCase(AsymmetricPart(), TestPose(), 4).model_M;
   const FeatureCloud direct = ComputeFeatures(model, FeatureRole::kModel, Params(0.006));
   const std::string dir = FreshDir("damaged");
   ClearFeatureMemoryCache();
   ModelFeatures(model, Params(0.006), {dir, false});
   const std::string entry = FeatureEntryPath(dir, MakeFeatureKey(model, Params(0.006)));
-  const std::string good = ReadFileToString(entry);
+  const std::string good = base::ReadFileToString(entry);
 
   struct Damage {
     std::string name, bytes, why;
@@ -149,14 +149,14 @@ TEST(FeatureCache, DamagedEntriesAreWarnedAboutAndRecomputed) {
   const std::vector<Damage> damages = {
       {"truncated", good.substr(0, good.size() - 100), "truncated"},
       {"flipped byte", flipped, "checksum mismatch"},
-      {"other entry", EncodeFeatureEntry(ContentKey{1, 2}, direct), "key mismatch"},
+      {"other entry", EncodeFeatureEntry(base::ContentKey{1, 2}, direct), "key mismatch"},
       {"old format", EncodeFeatureEntry(MakeFeatureKey(model, Params(0.006)), direct, 0), "format 0, expected 1"},
       {"empty", "", "empty"}};
   for (const Damage& d : damages) {
-    WriteFileAtomic(entry, d.bytes);
+    base::WriteFileAtomic(entry, d.bytes);
     std::vector<std::string> warnings;
-    Diagnostics diag([&](Diagnostics::Kind kind, const std::string& text) {
-      if (kind == Diagnostics::Kind::kWarning) warnings.push_back(text);
+    base::Diagnostics diag([&](base::Diagnostics::Kind kind, const std::string& text) {
+      if (kind == base::Diagnostics::Kind::kWarning) warnings.push_back(text);
     });
     const CachedFeatures f = ModelFeatures(model, Params(0.006), {dir, false}, &diag);
     EXPECT_EQ(f.source, FeatureSource::kComputed) << d.name;
@@ -180,7 +180,7 @@ TEST(FeatureCache, PrecomputedRungsServeSparserViews) {
   AlignParams p;
   p.threads = 2;
   ClearFeatureMemoryCache();
-  EXPECT_THROW(PrecomputeModelFeatures(c.model_M, p, 0), InputError);
+  EXPECT_THROW(PrecomputeModelFeatures(c.model_M, p, 0), base::InputError);
   ASSERT_EQ(PrecomputeModelFeatures(c.model_M, p, 1).source, FeatureSource::kComputed);
   const AlignResult one = AlignModelToView(c.model_M, c.view_S, p);
   ASSERT_EQ(one.model_features, "computed") << "the view is not sparser than the model's voxel: " << one.voxel_m;

@@ -11,13 +11,13 @@ namespace graspsim {
 namespace {
 
 TEST(VoxelDownsample, AveragesPointsAndNormalsPerCube) {
-  PointCloud c;
+  base::PointCloud c;
   c.points = {{0.001f, 0.001f, 0.001f},
               {0.003f, 0.003f, 0.003f},
               {0.012f, 0.f, 0.f},
               Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN())};
   c.normals = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 1}};
-  const PointCloud d = VoxelDownsample(c, 0.005);
+  const base::PointCloud d = VoxelDownsample(c, 0.005);
   ASSERT_EQ(d.size(), 2u);
   EXPECT_TRUE(d.points[0].isApprox(Eigen::Vector3f(0.002f, 0.002f, 0.002f), 1e-5f));
   EXPECT_TRUE(d.normals[0].isApprox(Eigen::Vector3f(1, 1, 0).normalized(), 1e-5f));
@@ -25,7 +25,7 @@ TEST(VoxelDownsample, AveragesPointsAndNormalsPerCube) {
 }
 
 TEST(ComputeFeatures, ModelNormalsPointOutwardAndEveryPointHasAFiniteHistogram) {
-  const PointCloud dense = sim::SampleSurface(sim::MakeBox({0.1, 0.08, 0.06}), 20000, 3);
+  const base::PointCloud dense = sim::SampleSurface(sim::MakeBox({0.1, 0.08, 0.06}), 20000, 3);
   FeatureParams p;
   p.voxel_m = 0.006;
   const FeatureCloud f = ComputeFeatures(dense, FeatureRole::kModel, p);
@@ -48,7 +48,7 @@ TEST(ComputeFeatures, ModelNormalsPointOutwardAndEveryPointHasAFiniteHistogram) 
 
 TEST(ComputeFeatures, ViewNormalsFaceTheSensorAndFlatAndCurvedDiffer) {
   // a plane and a sphere cap seen from the origin
-  PointCloud plane, sphere;
+  base::PointCloud plane, sphere;
   for (int i = -30; i <= 30; ++i)
     for (int j = -30; j <= 30; ++j) {
       plane.points.emplace_back(0.002f * i, 0.002f * j, 1.0f);
@@ -76,7 +76,7 @@ TEST(ComputeFeatures, ViewNormalsFaceTheSensorAndFlatAndCurvedDiffer) {
 }
 
 TEST(ComputeFeatures, DeterministicForAnyThreadCount) {
-  const PointCloud dense = sim::SampleSurface(sim::MakeCylinder(0.04, 0.1, 32), 15000, 4);
+  const base::PointCloud dense = sim::SampleSurface(sim::MakeCylinder(0.04, 0.1, 32), 15000, 4);
   FeatureParams p;
   p.voxel_m = 0.006;
   p.threads = 1;

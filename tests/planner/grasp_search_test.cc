@@ -21,8 +21,8 @@ namespace {
 using sim::TriangleMesh;
 
 // surface samples of a mesh with Gaussian noise on points (m) and normals (rad-ish)
-PointCloud Noisy(const TriangleMesh& mesh, size_t n, uint64_t seed, double point_sigma, double normal_sigma) {
-  PointCloud c = sim::SampleSurface(mesh, n, seed);
+base::PointCloud Noisy(const TriangleMesh& mesh, size_t n, uint64_t seed, double point_sigma, double normal_sigma) {
+  base::PointCloud c = sim::SampleSurface(mesh, n, seed);
   std::mt19937_64 rng(seed * 7919 + 13);
   std::normal_distribution<float> g(0.f, 1.f);
   for (size_t i = 0; i < c.size(); ++i) {
@@ -58,7 +58,7 @@ void ExpectSameSearch(const PairSearchResult& ref, const PairSearchResult& fast,
 // ---------------------------------------------------------------- search
 
 TEST(PairSearch, BoxBestPairOnOppositeFaces) {
-  const PointCloud c = Noisy(sim::MakeBox({0.06, 0.06, 0.06}), 3000, 1, 0.0, 0.0);
+  const base::PointCloud c = Noisy(sim::MakeBox({0.06, 0.06, 0.06}), 3000, 1, 0.0, 0.0);
   const PairSearchResult r = FastPairSearch(c, 0.0, 1);
   ASSERT_TRUE(r.found());
   EXPECT_NEAR(r.best_angle_rad, M_PI, 1e-6);
@@ -71,9 +71,9 @@ TEST(PairSearch, BoxBestPairOnOppositeFaces) {
 
 TEST(PairSearch, SpherePairsAreDiametric) {
   const double R = 0.04;
-  const PointCloud c = Noisy(sim::MakeIcosphere(R, 4), 3000, 2, 0.0002, 0.0);
+  const base::PointCloud c = Noisy(sim::MakeIcosphere(R, 4), 3000, 2, 0.0002, 0.0);
   // sphere normals: exactly radial from the samples' facets; use radial normals
-  PointCloud radial = c;
+  base::PointCloud radial = c;
   for (size_t i = 0; i < c.size(); ++i) radial.normals[i] = c.points[i].normalized();
   const PairSearchResult r = FastPairSearch(radial, 0.0, 2);
   ASSERT_TRUE(r.found());
@@ -115,7 +115,7 @@ TEST(PairSearch, FastEqualsReferenceOnRandomClouds) {
     }
     m = sim::TransformMesh(m, RandomPose(rng));
     const size_t n = 300 + (rng() % 1500);
-    PointCloud c = Noisy(m, n, 100 + k, 0.0005 * (k % 3), 0.05 * ((k / 4) % 3));
+    base::PointCloud c = Noisy(m, n, 100 + k, 0.0005 * (k % 3), 0.05 * ((k / 4) % 3));
     if (k % 10 == 9) {
       // quantised normals: many exact ties, which the order must break alike
       for (auto& nn : c.normals) {
@@ -149,7 +149,7 @@ TEST(PairSearch, FastEqualsReferenceOnUniformRandomPoints) {
   std::uniform_real_distribution<float> u(-0.05f, 0.05f);
   std::normal_distribution<float> g(0.f, 1.f);
   for (int k = 0; k < 5; ++k) {
-    PointCloud c;
+    base::PointCloud c;
     for (int i = 0; i < 800; ++i) {
       c.points.emplace_back(u(rng), u(rng), u(rng) * (k + 1) * 0.2f);
       c.normals.push_back(Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized());
@@ -164,7 +164,7 @@ TEST(PairSearch, FastEqualsReferenceAroundLeafAndPacketSizes) {
   std::uniform_real_distribution<float> u(-0.03f, 0.03f);
   std::normal_distribution<float> g(0.f, 1.f);
   for (int n : {2, 3, 31, 32, 33, 63, 64, 65, 129}) {
-    PointCloud c;
+    base::PointCloud c;
     for (int i = 0; i < n; ++i) {
       c.points.emplace_back(u(rng), u(rng), u(rng));
       c.normals.push_back(Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized());
@@ -178,7 +178,7 @@ TEST(PairSearch, FastEqualsReferenceAroundLeafAndPacketSizes) {
 }
 
 TEST(PairSearch, SubsetMatchesFullReference) {
-  const PointCloud c = Noisy(sim::MakeBox({0.05, 0.03, 0.02}), 1000, 3, 0.0003, 0.02);
+  const base::PointCloud c = Noisy(sim::MakeBox({0.05, 0.03, 0.02}), 1000, 3, 0.0003, 0.02);
   const PairSearchResult full = PaperReferenceSearch(c, 0.0);
   const PairSearchResult sub = PaperReferenceSearchSubset(c, 0.0, {5, 77, 400});
   for (int i : {5, 77, 400}) {
@@ -189,7 +189,7 @@ TEST(PairSearch, SubsetMatchesFullReference) {
 }
 
 TEST(PairSearch, DeterministicAcrossThreadCounts) {
-  const PointCloud c = Noisy(sim::MakeCylinder(0.02, 0.1, 32), 4000, 9, 0.0005, 0.05);
+  const base::PointCloud c = Noisy(sim::MakeCylinder(0.02, 0.1, 32), 4000, 9, 0.0005, 0.05);
   const PairSearchResult one = FastPairSearch(c, 0.0, 1);
   for (int t : {2, 3, 8}) {
     const PairSearchResult many = FastPairSearch(c, 0.0, t);
@@ -199,36 +199,36 @@ TEST(PairSearch, DeterministicAcrossThreadCounts) {
 }
 
 TEST(PairSearch, RejectsMissingOrNonFiniteNormals) {
-  PointCloud c = Noisy(sim::MakeBox({0.05, 0.05, 0.05}), 200, 4, 0, 0);
-  PointCloud no_normals = c;
+  base::PointCloud c = Noisy(sim::MakeBox({0.05, 0.05, 0.05}), 200, 4, 0, 0);
+  base::PointCloud no_normals = c;
   no_normals.normals.clear();
-  EXPECT_THROW(FastPairSearch(no_normals, 0.0, 1), InputError);
-  EXPECT_THROW(PaperReferenceSearch(no_normals, 0.0), InputError);
-  PointCloud bad = c;
+  EXPECT_THROW(FastPairSearch(no_normals, 0.0, 1), base::InputError);
+  EXPECT_THROW(PaperReferenceSearch(no_normals, 0.0), base::InputError);
+  base::PointCloud bad = c;
   bad.normals[3] = Eigen::Vector3f(NAN, 0, 0);
-  EXPECT_THROW(FastPairSearch(bad, 0.0, 1), InputError);
+  EXPECT_THROW(FastPairSearch(bad, 0.0, 1), base::InputError);
   bad = c;
   bad.points[5].x() = INFINITY;
-  EXPECT_THROW(PaperReferenceSearch(bad, 0.0), InputError);
-  EXPECT_THROW(FastPairSearch(PointCloud{}, 0.0, 1), InputError);
+  EXPECT_THROW(PaperReferenceSearch(bad, 0.0), base::InputError);
+  EXPECT_THROW(FastPairSearch(base::PointCloud{}, 0.0, 1), base::InputError);
 }
 
 // ------------------------------------------------------------ orientation
 
 // A U channel from three touching, non-overlapping boxes; only the outer
 // surface is kept (samples on a face shared with another box are dropped).
-PointCloud UChannel(size_t per_box, uint64_t seed) {
+base::PointCloud UChannel(size_t per_box, uint64_t seed) {
   const double W = 0.10, T = 0.015, H = 0.08, D = 0.05;
   struct B {
     Eigen::Vector3d lo, hi;
   };
   const std::vector<B> boxes = {{{0, 0, 0}, {W, T, D}}, {{0, T, 0}, {T, H, D}}, {{W - T, T, 0}, {W, H, D}}};
-  PointCloud out;
+  base::PointCloud out;
   for (size_t b = 0; b < boxes.size(); ++b) {
     const Eigen::Vector3d size = boxes[b].hi - boxes[b].lo;
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.translation() = 0.5 * (boxes[b].lo + boxes[b].hi);
-    const PointCloud s = sim::SampleSurface(sim::TransformMesh(sim::MakeBox(size), X), per_box, seed + b);
+    const base::PointCloud s = sim::SampleSurface(sim::TransformMesh(sim::MakeBox(size), X), per_box, seed + b);
     for (size_t i = 0; i < s.size(); ++i) {
       const Eigen::Vector3d q = s.points[i].cast<double>();
       bool inner = false;
@@ -246,8 +246,8 @@ PointCloud UChannel(size_t per_box, uint64_t seed) {
 }
 
 TEST(OrientNormals, MstOrientsAConcaveUChannelOutward) {
-  const PointCloud truth = UChannel(2500, 5);
-  PointCloud c = truth;
+  const base::PointCloud truth = UChannel(2500, 5);
+  base::PointCloud c = truth;
   c.normals.clear();
   NormalParams np;
   np.orientation = NormalOrientation::kAwayFromCentroid;
@@ -261,8 +261,8 @@ TEST(OrientNormals, MstOrientsAConcaveUChannelOutward) {
 }
 
 TEST(OrientNormals, ViewpointsOrientEachPointTowardsItsSensor) {
-  const PointCloud truth = UChannel(1500, 6);
-  PointCloud c = truth;
+  const base::PointCloud truth = UChannel(1500, 6);
+  base::PointCloud c = truth;
   c.normals.clear();
   // each point seen from a sensor 0.5 m out along its true normal
   for (size_t i = 0; i < c.size(); ++i) c.viewpoints.push_back(c.points[i] + 0.5f * truth.normals[i]);
@@ -272,7 +272,7 @@ TEST(OrientNormals, ViewpointsOrientEachPointTowardsItsSensor) {
 
 // ---------------------------------------------------------------- planning
 
-void ExpectWellFormed(const Grasp& g) {
+void ExpectWellFormed(const base::Grasp& g) {
   EXPECT_NEAR(g.width_m, (g.t - g.p).norm(), 1e-12);
   const Eigen::Vector3d x = (g.t - g.p).normalized();
   EXPECT_NEAR(g.approach.norm(), 1.0, 1e-9);
@@ -289,16 +289,16 @@ void ExpectWellFormed(const Grasp& g) {
 }
 
 TEST(PlanGrasps, BoxGraspsSpanOppositeFacesWithTheBoxSides) {
-  const PointCloud c = Noisy(sim::MakeBox({0.08, 0.06, 0.02}), 4000, 11, 0.0002, 0.01);
+  const base::PointCloud c = Noisy(sim::MakeBox({0.08, 0.06, 0.02}), 4000, 11, 0.0002, 0.01);
   PlanParams pp;
   pp.top = 10;
   PlanStats st;
-  const GraspSet s = PlanGrasps(c, pp, &st);
+  const base::GraspSet s = PlanGrasps(c, pp, &st);
   ASSERT_TRUE(s.graspable);
   ASSERT_EQ(s.grasps.size(), 10u);
   EXPECT_EQ(st.normals_orientation, "given");
   for (size_t k = 0; k < s.grasps.size(); ++k) {
-    const Grasp& g = s.grasps[k];
+    const base::Grasp& g = s.grasps[k];
     ExpectWellFormed(g);
     EXPECT_GT(g.angle_rad, M_PI - 0.1);
     // opposite faces: the axis is a box axis and the width its side
@@ -318,7 +318,7 @@ TEST(PlanGrasps, BoxGraspsSpanOppositeFacesWithTheBoxSides) {
     }
     // distinct: no two grasps within both NMS thresholds
     for (size_t m = 0; m < k; ++m) {
-      const Grasp& h = s.grasps[m];
+      const base::Grasp& h = s.grasps[m];
       const double d = (0.5 * (g.p + g.t) - 0.5 * (h.p + h.t)).norm();
       const double cosang = std::abs(x.dot((h.t - h.p).normalized()));
       EXPECT_TRUE(d >= pp.nms_distance_m || cosang < std::cos(pp.nms_angle_rad)) << k << " vs " << m;
@@ -328,9 +328,9 @@ TEST(PlanGrasps, BoxGraspsSpanOppositeFacesWithTheBoxSides) {
 
 TEST(PlanGrasps, SpherePairsAreDiametric) {
   const double R = 0.035;
-  PointCloud c = Noisy(sim::MakeIcosphere(R, 4), 4000, 12, 0.0, 0.0);
+  base::PointCloud c = Noisy(sim::MakeIcosphere(R, 4), 4000, 12, 0.0, 0.0);
   for (size_t i = 0; i < c.size(); ++i) c.normals[i] = c.points[i].normalized();
-  const GraspSet s = PlanGrasps(c, PlanParams{});
+  const base::GraspSet s = PlanGrasps(c, PlanParams{});
   ASSERT_TRUE(s.graspable);
   for (const auto& g : s.grasps) {
     ExpectWellFormed(g);
@@ -343,8 +343,8 @@ TEST(PlanGrasps, SpherePairsAreDiametric) {
 
 TEST(PlanGrasps, LongCylinderIsGraspedAcrossNotAlong) {
   const double radius = 0.02, length = 0.2;  // longer than the 0.10 m opening
-  const PointCloud c = Noisy(sim::MakeCylinder(radius, length, 48), 5000, 13, 0.0002, 0.01);
-  const GraspSet s = PlanGrasps(c, PlanParams{});
+  const base::PointCloud c = Noisy(sim::MakeCylinder(radius, length, 48), 5000, 13, 0.0002, 0.01);
+  const base::GraspSet s = PlanGrasps(c, PlanParams{});
   ASSERT_TRUE(s.graspable);
   ASSERT_GE(s.grasps.size(), 5u);
   for (const auto& g : s.grasps) {
@@ -358,9 +358,9 @@ TEST(PlanGrasps, LongCylinderIsGraspedAcrossNotAlong) {
 }
 
 TEST(PlanGrasps, ObjectWiderThanTheHandIsNotGraspable) {
-  const PointCloud c = sim::SampleSurface(sim::MakeIcosphere(0.15, 3), 4000, 14);  // 30 cm sphere
+  const base::PointCloud c = sim::SampleSurface(sim::MakeIcosphere(0.15, 3), 4000, 14);  // 30 cm sphere
   PlanStats st;
-  const GraspSet s = PlanGrasps(c, PlanParams{}, &st);
+  const base::GraspSet s = PlanGrasps(c, PlanParams{}, &st);
   EXPECT_FALSE(s.graspable);
   EXPECT_TRUE(s.grasps.empty());
   EXPECT_NE(st.verdict.find("opening"), std::string::npos) << st.verdict;
@@ -392,22 +392,22 @@ TEST(PlanGrasps, SharpEdgedObjectGetsNoGraspNarrowerThanTheMinimumWidth) {
   wedge.triangles = {{0, 2, 1}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3}, {1, 2, 5}, {1, 5, 4}, {0, 3, 5}, {0, 5, 2}};
   shapes.push_back(wedge);
   for (const auto& m : shapes) {
-    PointCloud c = sim::SampleSurface(m, 4000, 15);
+    base::PointCloud c = sim::SampleSurface(m, 4000, 15);
     c.normals.clear();
     PlanStats st;
-    const GraspSet s = PlanGrasps(c, PlanParams{}, &st);
+    const base::GraspSet s = PlanGrasps(c, PlanParams{}, &st);
     EXPECT_EQ(st.normals_orientation, "mst");
     for (const auto& g : s.grasps) EXPECT_GE(g.width_m, 0.01);
   }
   // a tetrahedron has no two faces with opposite normals: the paper's 3.12 rad
   // criterion finds no pair on its estimated-normal cloud
-  PointCloud tet = sim::SampleSurface(shapes[0], 4000, 15);
+  base::PointCloud tet = sim::SampleSurface(shapes[0], 4000, 15);
   tet.normals.clear();
   PlanParams paper;
   paper.mode = "paper";
   EXPECT_FALSE(PlanGrasps(tet, paper).graspable);
   // on a 2 mm plate, only the minimum width keeps grasps off its thickness
-  const PointCloud plate = sim::SampleSurface(sim::MakeBox({0.04, 0.04, 0.002}), 4000, 16);
+  const base::PointCloud plate = sim::SampleSurface(sim::MakeBox({0.04, 0.04, 0.002}), 4000, 16);
   PlanParams no_min;
   no_min.min_width_m = 0.0;
   size_t thin = 0;
@@ -417,10 +417,10 @@ TEST(PlanGrasps, SharpEdgedObjectGetsNoGraspNarrowerThanTheMinimumWidth) {
 }
 
 TEST(PlanGrasps, PaperModeReturnsTheSearchBestPair) {
-  const PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 2000, 16, 0.0003, 0.02);
+  const base::PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 2000, 16, 0.0003, 0.02);
   PlanParams pp;
   pp.mode = "paper";
-  const GraspSet s = PlanGrasps(c, pp);
+  const base::GraspSet s = PlanGrasps(c, pp);
   // the literal search, with partners beyond the normal neighbourhood (3 x resolution)
   const double res = MeanNearestNeighbourSpacing(c);
   PairSearchOptions so;
@@ -437,16 +437,16 @@ TEST(PlanGrasps, PaperModeReturnsTheSearchBestPair) {
 
 TEST(PlanGrasps, PaperModeOnABoxIsFaceToFace) {
   const std::array<double, 3> side = {0.06, 0.04, 0.03};
-  const PointCloud c = Noisy(sim::MakeBox({side[0], side[1], side[2]}), 3000, 21, 0.0003, 0.0);
+  const base::PointCloud c = Noisy(sim::MakeBox({side[0], side[1], side[2]}), 3000, 21, 0.0003, 0.0);
   PlanParams pp;
   pp.mode = "paper";
   for (double curvature : {0.0, 0.04}) {
     pp.paper_max_curvature = curvature;
     PlanStats st;
-    const GraspSet s = PlanGrasps(c, pp, &st);
+    const base::GraspSet s = PlanGrasps(c, pp, &st);
     ASSERT_TRUE(s.graspable) << st.verdict;
     ASSERT_EQ(s.grasps.size(), 1u);
-    const Grasp& g = s.grasps[0];
+    const base::Grasp& g = s.grasps[0];
     EXPECT_GT(g.angle_rad, 3.12);
     // the pair spans the box along one axis, from face to opposite face
     int axis = 0;
@@ -463,12 +463,12 @@ TEST(PlanGrasps, PaperModeOnABoxIsFaceToFace) {
 TEST(PlanGrasps, PaperModeIgnoresPairsInsideANormalNeighbourhood) {
   // a box whose normal is flipped at one point: it and its neighbours are
   // exactly opposite, a 'pair' on one face the literal criterion would take
-  PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 2000, 22, 0.0, 0.0);
+  base::PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 2000, 22, 0.0, 0.0);
   c.normals[0] = -c.normals[0];  // index 0: the literal search's ties go to it
   const double res = MeanNearestNeighbourSpacing(c);
   PlanParams pp;
   pp.mode = "paper";
-  const GraspSet s = PlanGrasps(c, pp);
+  const base::GraspSet s = PlanGrasps(c, pp);
   ASSERT_TRUE(s.graspable);
   EXPECT_GT(s.grasps[0].width_m, 3.0 * res);
   EXPECT_GT(s.grasps[0].width_m, 0.025);  // across the box, not across the flipped point
@@ -487,8 +487,8 @@ TEST(PlanGrasps, PaperModeOnACornerTetrahedronAsDocumented) {
   floor.triangles = {{0, 2, 1}};
   slant.vertices = {{a, 0, 0}, {0, a, 0}, {0, 0, a}};
   slant.triangles = {{0, 1, 2}};
-  const PointCloud f = sim::SampleSurface(floor, 1500, 23);
-  PointCloud c = sim::SampleSurface(slant, 1500, 24);
+  const base::PointCloud f = sim::SampleSurface(floor, 1500, 23);
+  base::PointCloud c = sim::SampleSurface(slant, 1500, 24);
   const size_t slant_points = c.size();
   for (const auto& q : f.points)  // the floor and its turns onto the other two right-angled faces
     for (const Eigen::Vector3f& r : {q, Eigen::Vector3f(q.z(), q.x(), q.y()), Eigen::Vector3f(q.y(), q.z(), q.x())})
@@ -512,9 +512,9 @@ TEST(PlanGrasps, PaperModeOnACornerTetrahedronAsDocumented) {
   // no two faces are opposite; the apex's estimated normal, the mean of its three faces'
   // normals, is exactly opposite the slanted face's: the paper's criterion takes that pair
   PlanStats apex_st;
-  const GraspSet apex = PlanGrasps(c, pp, &apex_st);
+  const base::GraspSet apex = PlanGrasps(c, pp, &apex_st);
   ASSERT_TRUE(apex.graspable) << apex_st.verdict;
-  const Grasp& g = apex.grasps[0];
+  const base::Grasp& g = apex.grasps[0];
   const Eigen::Vector3d apex_end = g.p.norm() < g.t.norm() ? g.p : g.t;
   const Eigen::Vector3d face_end = g.p.norm() < g.t.norm() ? g.t : g.p;
   EXPECT_LT(apex_end.norm(), 0.006);
@@ -527,7 +527,7 @@ TEST(PlanGrasps, PaperModeOnACornerTetrahedronAsDocumented) {
 }
 
 TEST(PlanGrasps, FrictionConeAndAngleCriteria) {
-  const PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 3000, 17, 0.0003, 0.05);
+  const base::PointCloud c = Noisy(sim::MakeBox({0.05, 0.04, 0.03}), 3000, 17, 0.0003, 0.05);
   PlanParams cone;
   PlanStats st_cone;
   PlanGrasps(c, cone, &st_cone);
@@ -535,7 +535,7 @@ TEST(PlanGrasps, FrictionConeAndAngleCriteria) {
   PlanParams strict;
   strict.min_angle_rad = 3.12;
   PlanStats st_strict;
-  const GraspSet s = PlanGrasps(c, strict, &st_strict);
+  const base::GraspSet s = PlanGrasps(c, strict, &st_strict);
   for (const auto& g : s.grasps) EXPECT_GT(g.angle_rad, 3.12);
   // the paper's 1.2 degrees accept far fewer noisy pairs than a mu = 0.5 cone
   EXPECT_LT(st_strict.pairs_accepted, st_cone.pairs_accepted);
@@ -547,8 +547,8 @@ TEST(PlanGrasps, FrictionConeAndAngleCriteria) {
 }
 
 // the approach direction by brute force: every point against every sampled direction
-Eigen::Vector3d ReferenceApproach(const PointCloud& c, const Eigen::Vector3d& p, const Eigen::Vector3d& t, int samples,
-                                  double corridor) {
+Eigen::Vector3d ReferenceApproach(const base::PointCloud& c, const Eigen::Vector3d& p, const Eigen::Vector3d& t,
+                                  int samples, double corridor) {
   const Eigen::Vector3d x = (t - p).normalized();
   int least = 0;
   for (int a = 1; a < 3; ++a)
@@ -580,8 +580,8 @@ TEST(PlanGrasps, ApproachEqualsTheBruteForceReference) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-0.06, 0.06);
   for (int trial = 0; trial < 12; ++trial) {
-    PointCloud c = trial % 2 ? sim::SampleSurface(sim::MakeBox({0.12, 0.08, 0.05}), 3000, trial)
-                             : sim::SampleSurface(sim::MakeCylinder(0.03, 0.15, 24), 3000, trial);
+    base::PointCloud c = trial % 2 ? sim::SampleSurface(sim::MakeBox({0.12, 0.08, 0.05}), 3000, trial)
+                                   : sim::SampleSurface(sim::MakeCylinder(0.03, 0.15, 24), 3000, trial);
     const Eigen::Vector3d p(u(rng), u(rng), u(rng)), t(u(rng), u(rng), u(rng));
     for (double corridor : {0.01, 0.04}) {
       const Eigen::Vector3d want = ReferenceApproach(c, p, t, 36, corridor);
@@ -592,41 +592,41 @@ TEST(PlanGrasps, ApproachEqualsTheBruteForceReference) {
 }
 
 TEST(PlanGrasps, SameGraspsForAnyThreadCount) {
-  PointCloud c = Noisy(sim::MakeCylinder(0.025, 0.08, 32), 3000, 18, 0.0003, 0.0);
+  base::PointCloud c = Noisy(sim::MakeCylinder(0.025, 0.08, 32), 3000, 18, 0.0003, 0.0);
   c.normals.clear();  // estimated and oriented too
   PlanParams a, b;
   a.threads = 1;
   b.threads = 3;
-  GraspSet sa = PlanGrasps(c, a), sb = PlanGrasps(c, b);
+  base::GraspSet sa = PlanGrasps(c, a), sb = PlanGrasps(c, b);
   sa.seconds = sb.seconds = 0;
-  EXPECT_EQ(GraspSetToJson(sa).dump(), GraspSetToJson(sb).dump());
+  EXPECT_EQ(base::GraspSetToJson(sa).dump(), base::GraspSetToJson(sb).dump());
   EXPECT_FALSE(sa.grasps.empty());
 }
 
 TEST(PlanGrasps, BadInputThrowsOneLineErrors) {
-  const PointCloud c = sim::SampleSurface(sim::MakeBox({0.05, 0.05, 0.05}), 500, 19);
+  const base::PointCloud c = sim::SampleSurface(sim::MakeBox({0.05, 0.05, 0.05}), 500, 19);
   PlanParams p;
   p.max_width_m = 0.0;
-  EXPECT_THROW(PlanGrasps(c, p), InputError);
+  EXPECT_THROW(PlanGrasps(c, p), base::InputError);
   p = PlanParams{};
   p.min_width_m = 0.2;
-  EXPECT_THROW(PlanGrasps(c, p), InputError);
+  EXPECT_THROW(PlanGrasps(c, p), base::InputError);
   p = PlanParams{};
   p.mode = "best";
-  EXPECT_THROW(PlanGrasps(c, p), InputError);
-  EXPECT_THROW(PlanGrasps(PointCloud{}, PlanParams{}), InputError);
-  PointCloud few;
+  EXPECT_THROW(PlanGrasps(c, p), base::InputError);
+  EXPECT_THROW(PlanGrasps(base::PointCloud{}, PlanParams{}), base::InputError);
+  base::PointCloud few;
   for (int i = 0; i < 5; ++i) few.points.emplace_back(0.01f * i, 0.f, 0.f);
-  EXPECT_THROW(PlanGrasps(few, PlanParams{}), InputError);
-  PointCloud same;
+  EXPECT_THROW(PlanGrasps(few, PlanParams{}), base::InputError);
+  base::PointCloud same;
   for (int i = 0; i < 20; ++i) same.points.emplace_back(0.f, 0.f, 0.f);
-  EXPECT_THROW(PlanGrasps(same, PlanParams{}), InputError);
-  PointCloud bad = c;
+  EXPECT_THROW(PlanGrasps(same, PlanParams{}), base::InputError);
+  base::PointCloud bad = c;
   bad.normals[0] = Eigen::Vector3f::Zero();
   try {
     PlanGrasps(bad, PlanParams{});
     ADD_FAILURE() << "no throw";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("normal 0"), std::string::npos);
   }

@@ -11,17 +11,17 @@
 namespace graspsim {
 namespace {
 
-PointCloud RandomCloud(size_t n, uint64_t seed) {
+base::PointCloud RandomCloud(size_t n, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(-0.05f, 0.05f);
-  PointCloud c;
+  base::PointCloud c;
   for (size_t i = 0; i < n; ++i) c.points.emplace_back(u(rng), 0.6f * u(rng), 0.4f * u(rng));
   return c;
 }
 
 // the surface of a 12 x 8 x 5 cm box, on a regular grid (symmetric under half turns)
-PointCloud BoxSurface() {
-  PointCloud c;
+base::PointCloud BoxSurface() {
+  base::PointCloud c;
   const Eigen::Vector3f h(0.06f, 0.04f, 0.025f);
   const int n = 12;
   for (int axis = 0; axis < 3; ++axis)
@@ -38,9 +38,9 @@ PointCloud BoxSurface() {
 }
 
 TEST(Metrics, AddAndAddSMatchBruteForce) {
-  const PointCloud c = RandomCloud(400, 3);
-  const Eigen::Isometry3d X_true = PoseFromXyzRpy({0.1, -0.2, 0.9}, {0.3, -0.5, 1.2});
-  const Eigen::Isometry3d X_est = PoseFromXyzRpy({0.103, -0.198, 0.902}, {0.32, -0.47, 1.25});
+  const base::PointCloud c = RandomCloud(400, 3);
+  const Eigen::Isometry3d X_true = base::PoseFromXyzRpy({0.1, -0.2, 0.9}, {0.3, -0.5, 1.2});
+  const Eigen::Isometry3d X_est = base::PoseFromXyzRpy({0.103, -0.198, 0.902}, {0.32, -0.47, 1.25});
   double add = 0.0, adds = 0.0;
   for (const auto& p : c.points) {
     const Eigen::Vector3d a = X_est * p.cast<double>();
@@ -60,8 +60,8 @@ TEST(Metrics, AddAndAddSMatchBruteForce) {
 }
 
 TEST(Metrics, BoxUnderAHalfTurnHasLargeAddAndZeroAddS) {
-  const PointCloud box = BoxSurface();
-  const Eigen::Isometry3d X_true = PoseFromXyzRpy({0.2, 0.1, 1.0}, {0.2, 0.4, -0.3});
+  const base::PointCloud box = BoxSurface();
+  const Eigen::Isometry3d X_true = base::PoseFromXyzRpy({0.2, 0.1, 1.0}, {0.2, 0.4, -0.3});
   Eigen::Isometry3d half = Eigen::Isometry3d::Identity();
   half.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Isometry3d X_est = X_true * half;
@@ -71,7 +71,7 @@ TEST(Metrics, BoxUnderAHalfTurnHasLargeAddAndZeroAddS) {
 
 TEST(Metrics, DiameterIsTheLargestPairwiseDistance) {
   for (uint64_t seed : {1, 2, 3}) {
-    const PointCloud c = RandomCloud(700, seed);
+    const base::PointCloud c = RandomCloud(700, seed);
     double best = 0.0;
     for (const auto& p : c.points)
       for (const auto& q : c.points) best = std::max(best, (p.cast<double>() - q.cast<double>()).norm());
@@ -79,7 +79,7 @@ TEST(Metrics, DiameterIsTheLargestPairwiseDistance) {
   }
   // a box's diameter is its diagonal; a sphere's twice its radius
   EXPECT_NEAR(Diameter(BoxSurface()), std::sqrt(0.12 * 0.12 + 0.08 * 0.08 + 0.05 * 0.05), 1e-6);
-  PointCloud sphere;
+  base::PointCloud sphere;
   for (int i = 0; i < 40; ++i)
     for (int j = 0; j < 40; ++j) {
       const double th = M_PI * (i + 0.5) / 40, ph = 2 * M_PI * j / 40;
@@ -87,7 +87,7 @@ TEST(Metrics, DiameterIsTheLargestPairwiseDistance) {
           Eigen::Vector3f(0.1 * std::sin(th) * std::cos(ph), 0.1 * std::sin(th) * std::sin(ph), 0.1 * std::cos(th)));
     }
   EXPECT_NEAR(Diameter(sphere), 0.2, 1e-3);
-  EXPECT_EQ(Diameter(PointCloud{}), 0.0);
+  EXPECT_EQ(Diameter(base::PointCloud{}), 0.0);
 }
 
 TEST(Metrics, MedianOfOddAndEvenCounts) {

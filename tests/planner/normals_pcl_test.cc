@@ -21,9 +21,9 @@ namespace {
 
 // a noisy box and sphere side by side, with a few stray points (fewer than 3
 // neighbours: no normal) and non-finite points
-PointCloud TestCloud() {
-  PointCloud c = sim::SampleSurface(sim::MakeBox({0.10, 0.06, 0.04}), 6000, 5);
-  PointCloud s = sim::SampleSurface(sim::MakeIcosphere(0.03, 3), 3000, 6);
+base::PointCloud TestCloud() {
+  base::PointCloud c = sim::SampleSurface(sim::MakeBox({0.10, 0.06, 0.04}), 6000, 5);
+  base::PointCloud s = sim::SampleSurface(sim::MakeIcosphere(0.03, 3), 3000, 6);
   for (auto& p : s.points) c.points.push_back(p + Eigen::Vector3f(0.12f, 0.f, 0.f));
   std::mt19937_64 rng(7);
   std::normal_distribution<float> g(0.f, 0.0004f);
@@ -37,7 +37,7 @@ PointCloud TestCloud() {
 }
 
 // PCL's NormalEstimation, one radius query per point through a kd-tree
-pcl::PointCloud<pcl::Normal> PclReference(const PointCloud& c, double radius) {
+pcl::PointCloud<pcl::Normal> PclReference(const base::PointCloud& c, double radius) {
   auto xyz = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   for (const auto& p : c.points) xyz->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   xyz->is_dense = false;
@@ -51,12 +51,12 @@ pcl::PointCloud<pcl::Normal> PclReference(const PointCloud& c, double radius) {
 }
 
 TEST(NormalsPcl, EstimateNormalsEqualsPclNormalEstimation) {
-  const PointCloud input = TestCloud();
+  const base::PointCloud input = TestCloud();
   const double radius = 3.0 * MeanNearestNeighbourSpacing(input);
   const pcl::PointCloud<pcl::Normal> ref = PclReference(input, radius);
   ASSERT_EQ(ref.size(), input.size());
   for (int threads : {1, 3}) {
-    PointCloud c = input;
+    base::PointCloud c = input;
     NormalParams p;
     p.radius_m = radius;
     p.threads = threads;
@@ -83,7 +83,7 @@ TEST(NormalsPcl, EstimateNormalsEqualsPclNormalEstimation) {
 }
 
 TEST(NormalsPcl, NeighbourListsEqualPclKdTreeQueries) {
-  const PointCloud c = TestCloud();
+  const base::PointCloud c = TestCloud();
   auto xyz = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   std::vector<int> finite;
   for (size_t i = 0; i < c.size(); ++i)
@@ -127,7 +127,7 @@ TEST(NormalsPcl, NeighbourListsEqualPclKdTreeQueries) {
 
 // NearestTo (other points queried in one batch) against a brute-force scan
 TEST(NormalsPcl, NearestToOtherPointsIsTheBruteForceNearest) {
-  const PointCloud c = TestCloud();
+  const base::PointCloud c = TestCloud();
   std::vector<Eigen::Vector3f> queries;
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> u(-0.05f, 0.2f);

@@ -10,7 +10,7 @@ namespace graspsim {
 namespace {
 
 TEST(Normals, SphereNormalsPointOutwardFromTheCentroid) {
-  PointCloud c = sim::SampleSurface(sim::MakeIcosphere(0.05, 4), 3000, 1);
+  base::PointCloud c = sim::SampleSurface(sim::MakeIcosphere(0.05, 4), 3000, 1);
   c.normals.clear();
   NormalParams p;
   p.orientation = NormalOrientation::kAwayFromCentroid;
@@ -23,7 +23,7 @@ TEST(Normals, SphereNormalsPointOutwardFromTheCentroid) {
 
 TEST(Normals, PlaneViewNormalsFaceTheSensor) {
   // a plane 1 m in front of a sensor at the origin, seen along +z
-  PointCloud c;
+  base::PointCloud c;
   std::mt19937_64 rng(3);
   std::normal_distribution<float> noise(0.f, 0.0005f);
   for (int i = -20; i <= 20; ++i)
@@ -36,7 +36,7 @@ TEST(Normals, PlaneViewNormalsFaceTheSensor) {
     EXPECT_LT(c.normals[i].z(), -0.95f);
   }
   // thread count does not change the result
-  PointCloud d = c;
+  base::PointCloud d = c;
   p.threads = 1;
   EstimateNormals(d, p);
   EXPECT_EQ(c.normals, d.normals);
@@ -45,7 +45,7 @@ TEST(Normals, PlaneViewNormalsFaceTheSensor) {
 TEST(Normals, PerPointViewpointsOrientAConcaveChannel) {
   // a U channel seen from inside: the floor's normals must face up (into the
   // channel), although the centroid lies above the floor
-  PointCloud c;
+  base::PointCloud c;
   for (int i = -15; i <= 15; ++i)
     for (int j = -15; j <= 15; ++j) {
       c.points.emplace_back(0.004f * i, 0.004f * j, 0.f);

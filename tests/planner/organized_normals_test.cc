@@ -22,7 +22,7 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 struct SyntheticView {
-  PointCloud cloud;                           // organized, frame S
+  base::PointCloud cloud;                     // organized, frame S
   std::vector<Eigen::Vector3f> true_normals;  // per pixel, outward, NaN where no return
 };
 
@@ -87,9 +87,11 @@ struct Shape {
 
 std::vector<Shape> Shapes() {
   return {
-      {"box", sim::MakeBox({0.2, 0.15, 0.12}), PoseFromXyzRpy({0.02, -0.01, 0.8}, {30 * kDeg, 25 * kDeg, 40 * kDeg})},
-      {"sphere", sim::MakeIcosphere(0.06, 4), PoseFromXyzRpy({-0.03, 0.02, 0.8}, {0, 0, 0})},
-      {"cylinder", sim::MakeCylinder(0.04, 0.16, 64), PoseFromXyzRpy({0.0, 0.0, 0.85}, {70 * kDeg, 0, 20 * kDeg})},
+      {"box", sim::MakeBox({0.2, 0.15, 0.12}),
+       base::PoseFromXyzRpy({0.02, -0.01, 0.8}, {30 * kDeg, 25 * kDeg, 40 * kDeg})},
+      {"sphere", sim::MakeIcosphere(0.06, 4), base::PoseFromXyzRpy({-0.03, 0.02, 0.8}, {0, 0, 0})},
+      {"cylinder", sim::MakeCylinder(0.04, 0.16, 64),
+       base::PoseFromXyzRpy({0.0, 0.0, 0.85}, {70 * kDeg, 0, 20 * kDeg})},
   };
 }
 
@@ -99,15 +101,15 @@ TEST(OrganizedNormals, EqualTheRadiusMethodAndTheTrueNormalsAwayFromEdges) {
   for (const Shape& s : Shapes()) {
     SCOPED_TRACE(s.name);
     const SyntheticView v = Render(s.mesh, s.X_SO, 0.0005, 7);
-    ASSERT_TRUE(IsOrganized(v.cloud));
+    ASSERT_TRUE(base::IsOrganized(v.cloud));
     size_t returns = 0;
     for (const auto& p : v.cloud.points) returns += p.allFinite();
     ASSERT_GT(returns, 1500u);
 
-    PointCloud organized = v.cloud;
+    base::PointCloud organized = v.cloud;
     NormalParams np;  // kTowardsViewpoint, no per-point viewpoints: integral images
     const double radius = EstimateNormals(organized, np);
-    PointCloud direct = v.cloud;
+    base::PointCloud direct = v.cloud;
     EXPECT_EQ(EstimateNormalsOrganized(direct, OrganizedNormalParams{}), radius);
     // EstimateNormals delegated: bit for bit the same normals (NaN included)
     ASSERT_EQ(direct.normals.size(), organized.normals.size());
@@ -115,7 +117,7 @@ TEST(OrganizedNormals, EqualTheRadiusMethodAndTheTrueNormalsAwayFromEdges) {
         std::memcmp(direct.normals.data(), organized.normals.data(), direct.normals.size() * sizeof(Eigen::Vector3f)),
         0);
 
-    PointCloud by_radius = v.cloud;
+    base::PointCloud by_radius = v.cloud;
     np.use_integral_image = false;
     const double r_radius = EstimateNormals(by_radius, np);
     // the same neighbourhood: 3 pixel pitches against 3 mean nearest-neighbour spacings
@@ -163,12 +165,12 @@ TEST(OrganizedNormals, EqualTheRadiusMethodAndTheTrueNormalsAwayFromEdges) {
 TEST(OrganizedNormals, AnyFrameGivesTheRotatedNormalsTowardsTheSensor) {
   const Shape s = Shapes()[0];
   const SyntheticView v = Render(s.mesh, s.X_SO, 0.001, 3);
-  PointCloud in_S = v.cloud;
+  base::PointCloud in_S = v.cloud;
   EstimateNormalsOrganized(in_S, OrganizedNormalParams{});
   // the view in a world frame W where the sensor is elsewhere and z is up
-  const Eigen::Isometry3d X_WS = PoseFromXyzRpy({0.5, -0.8, 1.1}, {-90 * kDeg, 0, 30 * kDeg});
-  PointCloud in_W = TransformCloud(v.cloud, X_WS.matrix());
-  ASSERT_TRUE(IsOrganized(in_W));
+  const Eigen::Isometry3d X_WS = base::PoseFromXyzRpy({0.5, -0.8, 1.1}, {-90 * kDeg, 0, 30 * kDeg});
+  base::PointCloud in_W = base::TransformCloud(v.cloud, X_WS.matrix());
+  ASSERT_TRUE(base::IsOrganized(in_W));
   EstimateNormalsOrganized(in_W, OrganizedNormalParams{});
   size_t both = 0, only_one = 0;
   std::vector<double> angles;
@@ -190,30 +192,30 @@ TEST(OrganizedNormals, AnyFrameGivesTheRotatedNormalsTowardsTheSensor) {
 }
 
 TEST(OrganizedNormals, RefusesAListAndEstimateNormalsKeepsTheRadiusMethodForIt) {
-  PointCloud list;
+  base::PointCloud list;
   for (int i = 0; i < 20; ++i)
     for (int j = 0; j < 20; ++j) list.points.emplace_back(0.005f * i, 0.005f * j, 1.0f);
   try {
     EstimateNormalsOrganized(list, OrganizedNormalParams{});
     ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("organized"), std::string::npos) << e.what();
   }
   // the same points as a 20 x 20 image: integral images; with per-point viewpoints or
   // away from the centroid: the radius method, as for a list
-  PointCloud image = list;
+  base::PointCloud image = list;
   image.width = image.height = 20;
-  PointCloud by_radius = list;
+  base::PointCloud by_radius = list;
   NormalParams np;
   EstimateNormals(by_radius, np);
-  PointCloud with_viewpoints = image;
+  base::PointCloud with_viewpoints = image;
   with_viewpoints.viewpoints.assign(image.size(), Eigen::Vector3f::Zero());
   EstimateNormals(with_viewpoints, np);
   for (size_t i = 0; i < image.size(); ++i) {
     ASSERT_TRUE(with_viewpoints.normals[i].allFinite());
     EXPECT_EQ(with_viewpoints.normals[i], by_radius.normals[i]);
   }
-  PointCloud organized = image;
+  base::PointCloud organized = image;
   EstimateNormals(organized, np);
   size_t finite = 0;
   for (const auto& n : organized.normals)
@@ -223,7 +225,7 @@ TEST(OrganizedNormals, RefusesAListAndEstimateNormalsKeepsTheRadiusMethodForIt) 
     }
   EXPECT_GT(finite, 300u);
   // a view without two adjacent returns: no normals, no error
-  PointCloud sparse;
+  base::PointCloud sparse;
   sparse.width = sparse.height = 4;
   sparse.points.assign(16, Eigen::Vector3f::Constant(NAN));
   sparse.points[0] = Eigen::Vector3f(0, 0, 1);
@@ -236,10 +238,10 @@ TEST(OrganizedNormals, RefusesAListAndEstimateNormalsKeepsTheRadiusMethodForIt) 
 TEST(OrganizedNormals, TheAverageGradientMethodAgreesOnAPlane) {
   // a plane tilted 30 deg, 1 m in front of the sensor
   const sim::TriangleMesh plane = sim::MakeBox({0.4, 0.4, 0.01});
-  const SyntheticView v = Render(plane, PoseFromXyzRpy({0, 0, 1.0}, {30 * kDeg, 0, 0}), 0.0005, 5);
+  const SyntheticView v = Render(plane, base::PoseFromXyzRpy({0, 0, 1.0}, {30 * kDeg, 0, 0}), 0.0005, 5);
   for (OrganizedNormalMethod m :
        {OrganizedNormalMethod::kCovarianceMatrix, OrganizedNormalMethod::kAverage3dGradient}) {
-    PointCloud c = v.cloud;
+    base::PointCloud c = v.cloud;
     OrganizedNormalParams p;
     p.method = m;
     p.radius_m = 0.01;
@@ -254,7 +256,7 @@ TEST(OrganizedNormals, TheAverageGradientMethodAgreesOnAPlane) {
 TEST(OrganizedNormals, ASensorsWholeFrameIsOrganized) {
   // the depth sensor's view and its whole frame (sim::OrganizedCloud)
   sim::Renderer renderer(128, 96);
-  renderer.AddMesh(sim::MakeBox({0.2, 0.2, 0.2}), PoseFromXyzRpy({0, 0, 1.0}, {20 * kDeg, 30 * kDeg, 0}),
+  renderer.AddMesh(sim::MakeBox({0.2, 0.2, 0.2}), base::PoseFromXyzRpy({0, 0, 1.0}, {20 * kDeg, 30 * kDeg, 0}),
                    Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
   sim::DepthSensorParams dp;
   dp.width = 128;
@@ -263,8 +265,8 @@ TEST(OrganizedNormals, ASensorsWholeFrameIsOrganized) {
   const sim::DepthView view = sim::CaptureDepthViewLabelled(renderer, Eigen::Isometry3d::Identity(), dp, 1);
   EXPECT_EQ(view.width, 128);
   EXPECT_EQ(view.height, 96);
-  const PointCloud frame = sim::OrganizedCloud(view);
-  ASSERT_TRUE(IsOrganized(frame));
+  const base::PointCloud frame = sim::OrganizedCloud(view);
+  ASSERT_TRUE(base::IsOrganized(frame));
   EXPECT_EQ(frame.width, 128u);
   EXPECT_EQ(frame.height, 96u);
   size_t finite = 0;

@@ -53,8 +53,8 @@ TEST(SacIaPure, OneHypothesisOneRefinementNeverAmbiguous) {
   // the score is the project's, so converged means what it means for the default
   EXPECT_EQ(r.converged, r.fitness >= AlignParams{}.min_fitness && r.score > 0.0) << r.message;
   EXPECT_NEAR(r.score, r.fitness - r.seen_through, 1e-12);
-  EXPECT_TRUE(IsRigid(r.X_SM));
-  EXPECT_TRUE(IsRigid(r.X_SM_coarse));
+  EXPECT_TRUE(base::IsRigid(r.X_SM));
+  EXPECT_TRUE(base::IsRigid(r.X_SM_coarse));
 }
 
 TEST(SacIaPure, SameSeedSameResultForAnyThreadCount) {
@@ -104,7 +104,7 @@ TEST(SacIaPure, CoarseTransformInTheJsonForBothMethods) {
   }
 }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr Xyz(const PointCloud& c) {
+pcl::PointCloud<pcl::PointXYZ>::Ptr Xyz(const base::PointCloud& c) {
   auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   for (const auto& p : c.points) out->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   return out;
@@ -170,7 +170,7 @@ TEST(SacIaPure, EqualsPclSampleConsensusInitialAlignmentRunDirectly) {
     sac.setNumberOfSamples(3);
     sac.setCorrespondenceRandomness(5);
     pcl::PointCloud<pcl::PointXYZ> out;
-    std::srand(static_cast<unsigned>(StageSeed(p.seed, Stream::kAlign, 1)));
+    std::srand(static_cast<unsigned>(base::StageSeed(p.seed, base::Stream::kAlign, 1)));
     sac.align(out);
     const Eigen::Matrix4f X_MS_coarse = sac.getFinalTransformation();
     EXPECT_LT(MaxAbsDiff(r.X_SM_coarse, InverseOf(X_MS_coarse)), 1e-6) << "view seed " << view_seed << "\nours:\n"

@@ -19,19 +19,19 @@ namespace {
 
 // a wall, a handrail (a long thin cylinder) and a box object, as a sensor
 // would see them (points only)
-PointCloud StationView(size_t* object_points) {
-  PointCloud c;
+base::PointCloud StationView(size_t* object_points) {
+  base::PointCloud c;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<float> u(-0.6f, 0.6f);
   std::normal_distribution<float> n(0.f, 0.0015f);
   for (int i = 0; i < 6000; ++i) c.points.emplace_back(u(rng), u(rng), 1.5f + n(rng));  // wall
-  const PointCloud rail = sim::SampleSurface(
-      sim::TransformMesh(sim::MakeCylinder(0.015, 0.8, 24), PoseFromXyzRpy({-0.35, 0, 1.3}, {M_PI / 2, 0, 0})), 1500,
-      2);
+  const base::PointCloud rail = sim::SampleSurface(
+      sim::TransformMesh(sim::MakeCylinder(0.015, 0.8, 24), base::PoseFromXyzRpy({-0.35, 0, 1.3}, {M_PI / 2, 0, 0})),
+      1500, 2);
   c.points.insert(c.points.end(), rail.points.begin(), rail.points.end());
-  const PointCloud box = sim::SampleSurface(
-      sim::TransformMesh(sim::MakeBox({0.08, 0.06, 0.04}), PoseFromXyzRpy({0.15, 0.05, 1.0}, {0.3, 0.2, 0.1})), 1200,
-      3);
+  const base::PointCloud box = sim::SampleSurface(
+      sim::TransformMesh(sim::MakeBox({0.08, 0.06, 0.04}), base::PoseFromXyzRpy({0.15, 0.05, 1.0}, {0.3, 0.2, 0.1})),
+      1200, 3);
   *object_points = box.size();
   c.points.insert(c.points.end(), box.points.begin(), box.points.end());
   return c;
@@ -39,7 +39,7 @@ PointCloud StationView(size_t* object_points) {
 
 TEST(Segment, RemovesTheWallAndKeepsTheObjectNotTheRail) {
   size_t object_points = 0;
-  const PointCloud view = StationView(&object_points);
+  const base::PointCloud view = StationView(&object_points);
   SegmentParams p;
   p.model_extent_m = std::sqrt(0.08 * 0.08 + 0.06 * 0.06 + 0.04 * 0.04);
   const SegmentResult r = ExtractObjectView(view, p);
@@ -56,14 +56,14 @@ TEST(Segment, RemovesTheWallAndKeepsTheObjectNotTheRail) {
 
 TEST(Segment, DeterministicForASeed) {
   size_t n = 0;
-  const PointCloud view = StationView(&n);
+  const base::PointCloud view = StationView(&n);
   SegmentParams p;
   p.model_extent_m = 0.11;
   EXPECT_EQ(ExtractObjectView(view, p).indices, ExtractObjectView(view, p).indices);
 }
 
 TEST(Segment, NothingButAWallFindsNothing) {
-  PointCloud c;
+  base::PointCloud c;
   for (int i = 0; i < 60; ++i)
     for (int j = 0; j < 60; ++j) c.points.emplace_back(0.01f * i, 0.01f * j, 1.0f);
   SegmentParams p;
@@ -94,7 +94,7 @@ Score Scored(const SegmentResult& r, const std::vector<int>& labels) {
           in_view == 0 ? 0.0 : double(kept) / double(in_view)};
 }
 
-SegmentParams ParamsFor(const PointCloud& model, uint64_t seed) {
+SegmentParams ParamsFor(const base::PointCloud& model, uint64_t seed) {
   SegmentParams p;
   p.model_extent_m = CloudExtent(model);
   p.model_diameter_m = Diameter(model);
@@ -131,7 +131,7 @@ TEST(Segment, ThePartTouchingAHandrailAndABoxIsCutOutOfThem) {
   int good = 0, cases = 0, good_unsplit = 0;
   double seconds = 0.0, seconds_unsplit = 0.0;
   for (const auto& shape : ClutterShapes()) {
-    const PointCloud model = sim::SampleSurface(shape.mesh, 20000, 7);
+    const base::PointCloud model = sim::SampleSurface(shape.mesh, 20000, 7);
     std::mt19937_64 rng(11);
     std::vector<double> precision, recall;
     for (int k = 0; k < 3; ++k) {
@@ -172,7 +172,7 @@ TEST(Segment, ThePartTouchingAHandrailAndABoxIsCutOutOfThem) {
 TEST(Segment, TheSplitIsDeterministicForASeed) {
   sim::Renderer renderer(512, 424);
   const auto shapes = ClutterShapes();
-  const PointCloud model = sim::SampleSurface(shapes[0].mesh, 20000, 7);
+  const base::PointCloud model = sim::SampleSurface(shapes[0].mesh, 20000, 7);
   std::mt19937_64 rng(4);
   const sim::DepthView view = ClutterView(renderer, shapes[0].mesh, RandomObjectPose(rng), 9);
   const SegmentParams p = ParamsFor(model, 5);

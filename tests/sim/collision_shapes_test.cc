@@ -96,7 +96,7 @@ TEST(CollisionShapes, ConcaveLShapeWithVhacdFollowsTheMesh) {
   EXPECT_LT(d.max_hulls_to_mesh_m, 0.002);
 
   // an independent sample of the surface lies within the reported distance (+0.5 mm: another sample)
-  const PointCloud samples = SampleSurface(l, 4000, 11);
+  const base::PointCloud samples = SampleSurface(l, 4000, 11);
   for (size_t i = 0; i < samples.size(); ++i) {
     const Eigen::Vector3d p = samples.points[i].cast<double>();
     ASSERT_LE(SignedDistanceToParts(d.parts, p), d.max_mesh_to_hulls_m + 0.0005) << p.transpose();
@@ -152,8 +152,8 @@ TEST(CollisionShapes, VhacdIsDeterministic) {
 
 TEST(CollisionShapes, ProgressIsReported) {
   std::vector<std::string> lines;
-  Diagnostics diag([&](Diagnostics::Kind k, const std::string& line) {
-    if (k == Diagnostics::Kind::kProgress) lines.push_back(line);
+  base::Diagnostics diag([&](base::Diagnostics::Kind k, const std::string& line) {
+    if (k == base::Diagnostics::Kind::kProgress) lines.push_back(line);
   });
   const ConvexDecomposition d = DecomposeConvex(MakeL(), LVolume(), {}, "", &diag);
   ASSERT_GE(lines.size(), 2u);  // the start and the measurement of the figures, at least
@@ -195,12 +195,12 @@ TEST(CollisionShapes, ParamsKeyAndChecks) {
     try {
       CheckDecompositionParams(p, "scene.yaml");
       ADD_FAILURE() << "accepted " << ParamsKey(p);
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       EXPECT_EQ(e.source(), "scene.yaml");
       EXPECT_EQ(std::string(e.problem()).rfind("decomposition.", 0), 0u) << e.what();
     }
   }
-  EXPECT_THROW(DecomposeConvex(MakeL(), LVolume(), invalid[0]), InputError);
+  EXPECT_THROW(DecomposeConvex(MakeL(), LVolume(), invalid[0]), base::InputError);
 }
 
 // Contacts of a 4 mm sphere pushed 0.5 mm into both inner faces of the L's corner, against the parts

@@ -40,7 +40,7 @@ struct Measured {
 
 // the nominal trial (its record gives the limit) and the margin, from 16 m/s² (the same doubling and
 // bisection points as from the default 2 m/s²: 16, 32, 64, then 4 halvings)
-Measured Measure(const WorldModel& world, const Grasp& g) {
+Measured Measure(const WorldModel& world, const base::Grasp& g) {
   TrialParams p = TrialParamsFromScene(world.scene());
   // the pads' two-face grasp, which the Coulomb model describes (the 3 cm pair would be pinched by
   // the fingertips by default; that grasp's margin barely depends on mu: 48 against 52 m/s² at mu / 2)
@@ -57,7 +57,7 @@ Measured Measure(const WorldModel& world, const Grasp& g) {
 
 TEST(CoulombMargin, SidePinchHoldsHalfTheTwoFaceLimitAndHalvingMuRoughlyHalvesIt) {
   const auto& world = *Bar().world;
-  const Grasp& g = Bar().pinches[0];  // the 3 cm pair, palm from +x, middle of the bar
+  const base::Grasp& g = Bar().pinches[0];  // the 3 cm pair, palm from +x, middle of the bar
   const auto half_mu = world.WithTargetScaled(1.0, 0.5);
   Measured full, half;
   std::thread t([&] { half = Measure(*half_mu, g); });

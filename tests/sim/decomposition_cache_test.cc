@@ -69,7 +69,7 @@ bool SameParts(const ConvexDecomposition& a, const ConvexDecomposition& b) {
 TEST_F(CacheTest, SecondDecompositionComesFromTheCache) {
   const TriangleMesh u = MakeU();
   const long hits0 = DecompositionCacheHits(), computed0 = DecompositionsComputed(), calls0 = DecomposeConvexCount();
-  Diagnostics diag;
+  base::Diagnostics diag;
   const ConvexDecomposition first = DecomposeConvex(u, Volume(u), Fast(), dir_, &diag);
   EXPECT_FALSE(first.from_cache);
   EXPECT_EQ(first.method, "vhacd");
@@ -105,11 +105,11 @@ TEST_F(CacheTest, AnotherParameterScaleOrVolumeMisses) {
 void ExpectDetectedAndRebuilt(const TriangleMesh& u, const std::string& dir, const std::string& path,
                               const std::function<void(std::string&)>& damage, const std::string& reason) {
   const ConvexDecomposition good = DecomposeConvex(u, Volume(u), Fast(), dir);
-  std::string bytes = ReadFileToString(path);
+  std::string bytes = base::ReadFileToString(path);
   damage(bytes);
-  WriteFileAtomic(path, bytes);
+  base::WriteFileAtomic(path, bytes);
   const long computed0 = DecompositionsComputed(), hits0 = DecompositionCacheHits();
-  Diagnostics diag;
+  base::Diagnostics diag;
   const ConvexDecomposition again = DecomposeConvex(u, Volume(u), Fast(), dir, &diag);
   EXPECT_FALSE(again.from_cache) << reason;
   EXPECT_EQ(DecompositionsComputed() - computed0, 1) << reason;
@@ -169,7 +169,7 @@ TEST_F(CacheTest, UnusableFolderFallsBackWithOneWarning) {
   const std::string dir = root_ + "/file/cache";  // cannot be created
   for (int round = 0; round < 2; ++round) {
     const long computed0 = DecompositionsComputed();
-    Diagnostics diag;
+    base::Diagnostics diag;
     const ConvexDecomposition d = DecomposeConvex(u, Volume(u), Fast(), dir, &diag);
     EXPECT_FALSE(d.from_cache);
     EXPECT_GE(d.parts.size(), 2u);
@@ -179,7 +179,7 @@ TEST_F(CacheTest, UnusableFolderFallsBackWithOneWarning) {
     EXPECT_NE(diag.warnings()[0].find("cache not used"), std::string::npos) << diag.warnings()[0];
   }
   // no cache at all: no warning
-  Diagnostics diag;
+  base::Diagnostics diag;
   EXPECT_FALSE(DecomposeConvex(u, Volume(u), Fast(), "", &diag).from_cache);
   EXPECT_TRUE(diag.warnings().empty());
 }
@@ -197,7 +197,7 @@ TEST_F(CacheTest, TwoProcessesAtOnceBothSucceedWithOneValidEntry) {
       char c;
       if (::read(go[0], &c, 1) != 0) ::_exit(3);  // wait until the parent closes the pipe: start together
       try {
-        Diagnostics diag;
+        base::Diagnostics diag;
         const ConvexDecomposition d = DecomposeConvex(u, Volume(u), Fast(), dir_, &diag);
         ::_exit(!d.from_cache && d.parts.size() >= 2 && diag.warnings().empty() ? 0 : 1);
       } catch (...) {
@@ -218,7 +218,7 @@ TEST_F(CacheTest, TwoProcessesAtOnceBothSucceedWithOneValidEntry) {
   const std::string path = EntryPath(u);
   EXPECT_EQ(Entries(), std::vector<std::string>{fs::path(path).filename().string()});
   std::string why;
-  EXPECT_TRUE(DecodeDecompositionEntry(ReadFileToString(path), MakeDecompositionKey(u, Volume(u), Fast()), &why))
+  EXPECT_TRUE(DecodeDecompositionEntry(base::ReadFileToString(path), MakeDecompositionKey(u, Volume(u), Fast()), &why))
       << why;
   const long hits0 = DecompositionCacheHits();
   const ConvexDecomposition d = DecomposeConvex(u, Volume(u), Fast(), dir_);
@@ -232,13 +232,13 @@ TEST(DecompositionCache, DefaultDirFollowsXdgThenHome) {
   const char* home = std::getenv("HOME");
   const std::string xdg0 = xdg ? xdg : "", home0 = home ? home : "";
   ::setenv("XDG_CACHE_HOME", "/x/cache", 1);
-  EXPECT_EQ(DefaultCacheDir(), "/x/cache/graspsim");
+  EXPECT_EQ(base::DefaultCacheDir(), "/x/cache/graspsim");
   ::setenv("XDG_CACHE_HOME", "", 1);
   ::setenv("HOME", "/home/u", 1);
-  EXPECT_EQ(DefaultCacheDir(), "/home/u/.cache/graspsim");
+  EXPECT_EQ(base::DefaultCacheDir(), "/home/u/.cache/graspsim");
   ::unsetenv("XDG_CACHE_HOME");
   ::unsetenv("HOME");
-  EXPECT_EQ(DefaultCacheDir(), "");
+  EXPECT_EQ(base::DefaultCacheDir(), "");
   if (xdg) ::setenv("XDG_CACHE_HOME", xdg0.c_str(), 1);
   if (home) ::setenv("HOME", home0.c_str(), 1);
 }

@@ -43,7 +43,7 @@ TEST(DepthSensor, DefaultsAreKinectV2) {
 
 TEST(DepthSensor, BoxViewLiesOnVisibleFacesOnly) {
   const Eigen::Vector3d size(0.2, 0.15, 0.1);
-  const Eigen::Isometry3d X_SO = PoseFromXyzRpy({0.03, -0.02, 1.1}, {0.6, -0.5, 0.4});
+  const Eigen::Isometry3d X_SO = base::PoseFromXyzRpy({0.03, -0.02, 1.1}, {0.6, -0.5, 0.4});
   Renderer r(8, 8);
   r.AddMesh(MakeBox(size), X_SO, {1, 1, 1}, 4);
   const DepthView view = CaptureDepthViewLabelled(r, Eigen::Isometry3d::Identity(), SmallSensor(0.0), 1);
@@ -140,8 +140,8 @@ TEST(DepthSensor, OutOfRangeSurfacesGiveNoPoints) {
 TEST(DepthSensor, SensorPoseMovesTheView) {
   // the same relative pose seen from a moved sensor gives the same points in S
   Renderer r(8, 8);
-  const Eigen::Isometry3d X_SO = PoseFromXyzRpy({0.0, 0.05, 1.0}, {0.3, 0.2, 0.1});
-  const Eigen::Isometry3d X_WS = PoseFromXyzRpy({1.0, -2.0, 0.5}, {-1.2, 0.4, 2.0});
+  const Eigen::Isometry3d X_SO = base::PoseFromXyzRpy({0.0, 0.05, 1.0}, {0.3, 0.2, 0.1});
+  const Eigen::Isometry3d X_WS = base::PoseFromXyzRpy({1.0, -2.0, 0.5}, {-1.2, 0.4, 2.0});
   r.AddMesh(MakeBox({0.2, 0.1, 0.1}), X_SO, {1, 1, 1});
   const auto a = CaptureDepthView(r, Eigen::Isometry3d::Identity(), SmallSensor(0), 1);
   r.Clear();
@@ -160,12 +160,12 @@ TEST(DepthSensor, BadParamsThrow) {
   Renderer r(8, 8);
   DepthSensorParams p = SmallSensor(0);
   p.width = 0;
-  EXPECT_THROW(CaptureDepthView(r, Eigen::Isometry3d::Identity(), p, 1), InputError);
+  EXPECT_THROW(CaptureDepthView(r, Eigen::Isometry3d::Identity(), p, 1), base::InputError);
   p = SmallSensor(-1);
-  EXPECT_THROW(CaptureDepthView(r, Eigen::Isometry3d::Identity(), p, 1), InputError);
+  EXPECT_THROW(CaptureDepthView(r, Eigen::Isometry3d::Identity(), p, 1), base::InputError);
   p = SmallSensor(0);
   p.max_range_m = 0.4;
-  EXPECT_THROW(CaptureDepthView(r, Eigen::Isometry3d::Identity(), p, 1), InputError);
+  EXPECT_THROW(CaptureDepthView(r, Eigen::Isometry3d::Identity(), p, 1), base::InputError);
 }
 
 }  // namespace

@@ -447,22 +447,22 @@ TEST(GraspWrench, BadInputThrowsInputError) {
   auto contacts = Patches(0.03, 0.005, 0.5, 10);
   auto bad = contacts;
   bad[2].p.x() = nan;
-  EXPECT_THROW(FerrariCannyEpsilon(bad, kZero, 0.03), InputError);
-  EXPECT_THROW(ResistWrench(bad, kZero, kZero, kZero), InputError);
+  EXPECT_THROW(FerrariCannyEpsilon(bad, kZero, 0.03), base::InputError);
+  EXPECT_THROW(ResistWrench(bad, kZero, kZero, kZero), base::InputError);
   bad = contacts;
   bad[0].n.setZero();
-  EXPECT_THROW(FerrariCannyEpsilon(bad, kZero, 0.03), InputError);
+  EXPECT_THROW(FerrariCannyEpsilon(bad, kZero, 0.03), base::InputError);
   bad = contacts;
   bad[1].mu = -0.1;
-  EXPECT_THROW(ResistWrench(bad, kZero, kZero, kZero), InputError);
+  EXPECT_THROW(ResistWrench(bad, kZero, kZero, kZero), base::InputError);
   bad = contacts;
   bad[1].max_normal_n = nan;
-  EXPECT_THROW(ResistWrench(bad, kZero, kZero, kZero), InputError);
-  EXPECT_THROW(FerrariCannyEpsilon(contacts, Eigen::Vector3d(nan, 0, 0), 0.03), InputError);
-  EXPECT_THROW(FerrariCannyEpsilon(contacts, kZero, 0.0), InputError);
-  EXPECT_THROW(FerrariCannyEpsilon(contacts, kZero, 0.03, {2}), InputError);
-  EXPECT_THROW(ResistWrench(contacts, kZero, Eigen::Vector3d(nan, 0, 0), kZero), InputError);
-  EXPECT_THROW(ResistWrench(contacts, kZero, kZero, Eigen::Vector3d(0, kInf, 0)), InputError);
+  EXPECT_THROW(ResistWrench(bad, kZero, kZero, kZero), base::InputError);
+  EXPECT_THROW(FerrariCannyEpsilon(contacts, Eigen::Vector3d(nan, 0, 0), 0.03), base::InputError);
+  EXPECT_THROW(FerrariCannyEpsilon(contacts, kZero, 0.0), base::InputError);
+  EXPECT_THROW(FerrariCannyEpsilon(contacts, kZero, 0.03, {2}), base::InputError);
+  EXPECT_THROW(ResistWrench(contacts, kZero, Eigen::Vector3d(nan, 0, 0), kZero), base::InputError);
+  EXPECT_THROW(ResistWrench(contacts, kZero, kZero, Eigen::Vector3d(0, kInf, 0)), base::InputError);
 }
 
 }  // namespace

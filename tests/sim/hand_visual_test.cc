@@ -160,7 +160,7 @@ void ExpectOneLineError(const std::string& name, const std::string& link_xml, co
   try {
     LoadUrdf(path);
     ADD_FAILURE() << name << ": no error";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find(path), std::string::npos) << msg;
     EXPECT_NE(msg.find("link 'finger'"), std::string::npos) << msg;
@@ -193,7 +193,7 @@ struct Fixture {
   Scene scene = LoadScene(std::string(GRASPSIM_SOURCE_DIR) + "/scenes/pinch_test.yaml");
   std::shared_ptr<const WorldModel> world = WorldModel::Compile(scene);
   TrialResult trial = [this] {
-    Grasp g;
+    base::Grasp g;
     g.p = Eigen::Vector3d(-0.03, 0, 0);
     g.t = Eigen::Vector3d(0.03, 0, 0);
     g.normal_p = -Eigen::Vector3d::UnitX();
@@ -201,7 +201,7 @@ struct Fixture {
     g.angle_rad = M_PI;
     g.width_m = 0.06;
     g.approach = Eigen::Vector3d::UnitZ();
-    g.X_CG = GraspFrame(g.p, g.t, g.approach);
+    g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
     TrialParams p = TrialParamsFromScene(scene);
     p.approach_s = 0.1;
     p.settle_s = 0.1;

@@ -36,7 +36,7 @@ TEST(KinectNoise, AxialSigmaGrowsWithDepthAndIncidence) {
   EXPECT_NEAR(KinectV2AxialSigmaMm(1.0, M_PI / 3), 1.7, 1e-12);  // (pi/3)^2 / (pi/6)^2 = 4
   EXPECT_GT(KinectV2AxialSigmaMm(1.0, 1.5), 10.0);
   EXPECT_EQ(NoiseModelFromString("kinect_v2", "x"), NoiseModel::kKinectV2);
-  EXPECT_THROW(NoiseModelFromString("kinect", "x"), InputError);
+  EXPECT_THROW(NoiseModelFromString("kinect", "x"), base::InputError);
 }
 
 TEST(KinectNoise, PlaneNoiseFollowsTheModelPixelByPixel) {
@@ -88,7 +88,7 @@ TEST(KinectNoise, DepthJumpsGiveFlyingPixelsBetweenTheSurfaces) {
   r.AddMesh(MakeBox({10, 10, 0.01}), At(1.505), {1, 1, 1});   // a wall at 1.5 m
   DepthSensorParams gauss = Kinect(1.5);
   gauss.noise_model = NoiseModel::kGaussian;
-  auto between = [](const PointCloud& c) {
+  auto between = [](const base::PointCloud& c) {
     size_t n = 0;
     for (const auto& p : c.points) n += p.z() > 1.02f && p.z() < 1.48f;
     return n;

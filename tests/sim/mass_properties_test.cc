@@ -248,7 +248,7 @@ TEST(WorldModelSolid, OpenMeshSimulatesWithOneWarningAndSceneInertiaOverrides) {
   open.triangles.erase(open.triangles.begin(), open.triangles.begin() + 2);
   SaveMeshStl(tmp.file("open.stl"), open);
   WriteText(tmp.file("s.yaml"), SceneWith(tmp.file("open.stl"), "    density: 1000\n"));
-  Diagnostics diag;
+  base::Diagnostics diag;
   const auto w = WorldModel::Compile(LoadScene(tmp.file("s.yaml")), &diag);
   EXPECT_EQ(w->target().surrogate, "capped");
   EXPECT_NEAR(w->target().mass_kg, 0.04 * 0.06 * 0.1 * 1000.0, 1e-6);  // float32 STL
@@ -283,7 +283,7 @@ TEST(WorldModelSolid, FlatMeshNeedsTheScenesMassProperties) {
   try {
     WorldModel::Compile(LoadScene(tmp.file("s.yaml")));
     FAIL() << "a flat mesh compiled";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("encloses no volume"), std::string::npos) << e.what();
   }
 }
@@ -301,14 +301,14 @@ TEST(SceneInertia, BadInertiaIsRefusedWithFileAndLine) {
     try {
       LoadScene(tmp.file("s.yaml"));
       FAIL() << c.inertia << " accepted";
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("s.yaml:"), std::string::npos) << e.what();
     }
   }
   // an inertia without a mass is ambiguous
   WriteText(tmp.file("s.yaml"), SceneWith(mesh, "    inertia: [0.001, 0.001, 0.001, 0, 0, 0]\n"));
-  EXPECT_THROW(LoadScene(tmp.file("s.yaml")), InputError);
+  EXPECT_THROW(LoadScene(tmp.file("s.yaml")), base::InputError);
 }
 
 TEST(RealMeshes, AssimpOpenMeshesGetASurrogate) {

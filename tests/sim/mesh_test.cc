@@ -36,7 +36,7 @@ TEST(MassProperties, BoxIsExact) {
 
 TEST(MassProperties, MovedAndRotatedBoxTransformsCovariantly) {
   const Eigen::Vector3d s(0.1, 0.03, 0.05);
-  const Eigen::Isometry3d X_WB = PoseFromXyzRpy({1.5, -2.0, 0.7}, {0.3, -0.8, 2.1});
+  const Eigen::Isometry3d X_WB = base::PoseFromXyzRpy({1.5, -2.0, 0.7}, {0.3, -0.8, 2.1});
   const auto local = ComputeMassProperties(MakeBox(s), 1000.0);
   const auto moved = ComputeMassProperties(TransformMesh(MakeBox(s), X_WB), 1000.0);
   ASSERT_TRUE(local && moved);
@@ -132,7 +132,7 @@ void ExpectMeshError(const std::string& path, const std::string& fragment, const
   try {
     LoadMesh(path, o);
     ADD_FAILURE() << "no error for " << path;
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     const std::string what = e.what();
     EXPECT_EQ(what.rfind(path, 0), 0u) << what;
     EXPECT_NE(what.find(fragment), std::string::npos) << what;
@@ -161,9 +161,9 @@ TEST(MeshBadInput, EachProblemIsNamed) {
   SaveMeshStl(tmp.file("box.stl"), MakeBox({0.1, 0.1, 0.1}));
   const std::string bytes = graspsim::testing::ReadText(tmp.file("box.stl"));
   graspsim::testing::WriteText(tmp.file("cut.stl"), bytes.substr(0, 84 + 6 * 50));
-  EXPECT_THROW(LoadMesh(tmp.file("cut.stl")), InputError);
+  EXPECT_THROW(LoadMesh(tmp.file("cut.stl")), base::InputError);
   graspsim::testing::WriteText(tmp.file("garbage.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nbogus\n");
-  EXPECT_THROW(LoadMesh(tmp.file("garbage.ply")), InputError);
+  EXPECT_THROW(LoadMesh(tmp.file("garbage.ply")), base::InputError);
 }
 
 TEST(MeshBadInput, AFarVertexIsNamedNotEveryTriangleDegenerate) {
@@ -219,7 +219,7 @@ TEST(MeshBadInput, DegenerateTrianglesAreDroppedWithOneWarning) {
   graspsim::testing::WriteText(tmp.file("d.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n");
   EXPECT_EQ(LoadMesh(tmp.file("d.obj")).triangles.size(), 1u);  // no sink: dropped silently
   // with a sink: one warning naming the file and the count
-  graspsim::Diagnostics diag;
+  graspsim::base::Diagnostics diag;
   MeshLoadOptions o;
   o.diagnostics = &diag;
   MeshLoadReport report;
@@ -260,7 +260,7 @@ TEST(MeshBadInput, AssimpInvalidModelsNeverCrash) {
     if (e.path().extension() == ".txt") continue;
     try {
       LoadMesh(e.path().string());
-    } catch (const InputError&) {
+    } catch (const base::InputError&) {
       ++errors;
     }
   }
@@ -269,13 +269,13 @@ TEST(MeshBadInput, AssimpInvalidModelsNeverCrash) {
 }
 
 TEST(SampleSurface, PointsLieOnTheSurfaceWithOutwardNormals) {
-  const PointCloud c = SampleSurface(MakeIcosphere(0.05, 3), 2000, 11);
+  const base::PointCloud c = SampleSurface(MakeIcosphere(0.05, 3), 2000, 11);
   ASSERT_EQ(c.size(), 2000u);
   for (size_t i = 0; i < c.size(); ++i) {
     EXPECT_NEAR(c.points[i].norm(), 0.05f, 0.0015f);
     EXPECT_GT(c.normals[i].dot(c.points[i].normalized()), 0.99f);
   }
-  const PointCloud again = SampleSurface(MakeIcosphere(0.05, 3), 2000, 11);
+  const base::PointCloud again = SampleSurface(MakeIcosphere(0.05, 3), 2000, 11);
   EXPECT_EQ(again.points, c.points);
 }
 

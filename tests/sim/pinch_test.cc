@@ -79,8 +79,8 @@ TrialParams Short() {
 }
 
 // the first exact pinch of the prism (sim::PrismPinches) across its narrowest pair
-const Grasp& Narrowest(const testing::PrismWorld& w) {
-  const Grasp* best = &w.pinches.at(0);
+const base::Grasp& Narrowest(const testing::PrismWorld& w) {
+  const base::Grasp* best = &w.pinches.at(0);
   for (const auto& g : w.pinches)
     if (g.width_m < best->width_m - 1e-9) best = &g;
   return *best;
@@ -94,7 +94,7 @@ TEST(Pinch, NarrowPrismsArePinchedAndHeld) {
   const testing::PrismWorld hex(RegularPrism("hex_r12_150", 6, 0.012, 0.15, 0.1));  // 20.8 mm across flats
   int pads_held = 0;
   for (const auto* w : {&square, &flat, &hex}) {
-    const Grasp& g = Narrowest(*w);
+    const base::Grasp& g = Narrowest(*w);
     ASSERT_LT(g.width_m, 0.026) << w->prism.name;
     const TrialResult r = RunTrial(*w->world, g, Short());
     EXPECT_EQ(r.grasp_type, GraspType::kPinch) << w->prism.name;
@@ -154,7 +154,7 @@ TEST(Pinch, ChosenByWidthAndTheRoomUnderThePalm) {
     EXPECT_GT(PalmGap(plate.world->target().mesh_O, g.X_CG * h.X_GH(), h.palm_box_H()), 0.005);
   }
   EXPECT_GT(plate_narrow, 0);
-  const Grasp& side = Narrowest(square);
+  const base::Grasp& side = Narrowest(square);
   // the bar's 18 mm section stands 9 mm toward the palm from the pair: 37.5 - 9 = 28.5 mm of room
   EXPECT_NEAR(PalmGap(square.world->target().mesh_O, side.X_CG * h.X_PH(), h.palm_box_H()), 0.0285, 1e-6);
   EXPECT_EQ(ChooseGraspType(*square.world, side, p), GraspType::kPinch);
@@ -180,7 +180,7 @@ std::string LoadError(const std::function<std::string(std::string)>& edit) {
   const EditedHand h(edit);
   try {
     LoadUrdf(h.path.string());
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     return e.what();
   }
   return "";

@@ -57,7 +57,7 @@ TEST(PrismTrials, EveryBarPinchIsHeldWithAFirmGripOnBothSides) {
 TEST(PrismTrials, VerdictSurvivesAMillimetreAndADegree) {
   const TrialParams p = TrialParamsFromScene(Bar().world->scene());
   const auto grasps = Bar().pinches;
-  std::vector<Grasp> shifted;
+  std::vector<base::Grasp> shifted;
   for (const auto& g : {grasps[0], grasps[3]}) {  // a 3 cm and a 5 cm pinch from the side
     for (const auto& [d, a] : {std::pair{0.001, 0.0}, {-0.001, 0.0}, {0.0, M_PI / 180}, {0.0, -M_PI / 180}})
       shifted.push_back(ShiftedGrasp(g, d, a));

@@ -59,7 +59,7 @@ TEST(Renderer, TiltedPlaneBackProjectsOntoThePlane) {
   // pixel-centre exactness: a half-pixel error would move points off a tilted plane by millimetres
   Renderer r(kW, kH);
   const Camera cam = SmallCamera(Eigen::Isometry3d::Identity());
-  const Eigen::Isometry3d X_WP = PoseFromXyzRpy({0.05, -0.02, 1.2}, {0.5, -0.6, 0.3});
+  const Eigen::Isometry3d X_WP = base::PoseFromXyzRpy({0.05, -0.02, 1.2}, {0.5, -0.6, 0.3});
   r.AddMesh(MakeBox({10, 10, 0.01}), X_WP * Translation(0, 0, 0.005), {1, 1, 1});
   const std::vector<float> depth = r.RenderDepth(cam);
   const Eigen::Vector3d n_W = X_WP.linear().col(2);
@@ -148,7 +148,7 @@ TEST(Renderer, ReusedAcrossFramesAndDeterministic) {
   Renderer r(kW, kH);
   r.AddMesh(MakeIcosphere(0.1, 2), Translation(0, 0, 1), {0.2f, 0.5f, 0.9f});
   r.AddArrow({-0.2, 0, 0.9}, {0.2, 0.1, 0.9}, 0.01, {0, 0, 0});
-  PointCloud cloud;
+  base::PointCloud cloud;
   cloud.points = {{0.1f, -0.1f, 0.8f}, {-0.1f, 0.1f, 0.8f}};
   r.AddPoints(cloud, Eigen::Isometry3d::Identity(), {0, 1, 0}, 4.0f);
   EXPECT_EQ(r.item_count(), 3u);
@@ -176,19 +176,19 @@ TEST(Renderer, ReusedAcrossFramesAndDeterministic) {
 }
 
 TEST(Renderer, BadInputThrows) {
-  EXPECT_THROW(Renderer(0, 10), InputError);
-  EXPECT_THROW(Renderer(10, -1), InputError);
+  EXPECT_THROW(Renderer(0, 10), base::InputError);
+  EXPECT_THROW(Renderer(10, -1), base::InputError);
   Renderer r(8, 8);
-  EXPECT_THROW(r.AddMesh(TriangleMesh{}, Eigen::Isometry3d::Identity(), {1, 1, 1}), InputError);
+  EXPECT_THROW(r.AddMesh(TriangleMesh{}, Eigen::Isometry3d::Identity(), {1, 1, 1}), base::InputError);
   Camera cam = SmallCamera(Eigen::Isometry3d::Identity());
   cam.width = 0;
-  EXPECT_THROW(r.RenderColor(cam), InputError);
+  EXPECT_THROW(r.RenderColor(cam), base::InputError);
   cam = SmallCamera(Eigen::Isometry3d::Identity());
   cam.near_m = 0;
-  EXPECT_THROW(r.RenderDepth(cam), InputError);
-  EXPECT_THROW(LookAt({1, 1, 1}, {1, 1, 1}), InputError);
-  EXPECT_THROW(LookAt({0, 0, 0}, {0, 0, 1}, {0, 0, 1}), InputError);
-  EXPECT_THROW(FramingCamera(Eigen::AlignedBox3d(), 10, 10), InputError);
+  EXPECT_THROW(r.RenderDepth(cam), base::InputError);
+  EXPECT_THROW(LookAt({1, 1, 1}, {1, 1, 1}), base::InputError);
+  EXPECT_THROW(LookAt({0, 0, 0}, {0, 0, 1}, {0, 0, 1}), base::InputError);
+  EXPECT_THROW(FramingCamera(Eigen::AlignedBox3d(), 10, 10), base::InputError);
 }
 
 TEST(Renderer, NoContextIsOneClearLine) {
@@ -212,7 +212,7 @@ TEST(Renderer, NoContextIsOneClearLine) {
 
 TEST(Renderer, FramingCameraSeesTheWholeBox) {
   Renderer r(kW, kH);
-  r.AddMesh(MakeBox({0.3, 0.2, 0.1}), PoseFromXyzRpy({1, 2, 3}, {0.1, 0.2, 0.3}), {0.5f, 0.5f, 0.5f}, 1);
+  r.AddMesh(MakeBox({0.3, 0.2, 0.1}), base::PoseFromXyzRpy({1, 2, 3}, {0.1, 0.2, 0.3}), {0.5f, 0.5f, 0.5f}, 1);
   const Camera cam = FramingCamera(r.Bounds(), kW, kH);
   const DepthFrame f = r.RenderDepthAndLabels(cam);
   int seen = 0;
@@ -239,12 +239,12 @@ TEST(Png, RoundTripAndAtomicFailure) {
   EXPECT_EQ(back.rgb, img.rgb);
   std::remove(path.c_str());
 
-  EXPECT_THROW(SavePng("/nonexistent_dir_graspsim/x.png", img), InputError);
+  EXPECT_THROW(SavePng("/nonexistent_dir_graspsim/x.png", img), base::InputError);
   Image empty;
   const std::string empty_path = TempPath("empty.png");
-  EXPECT_THROW(SavePng(empty_path, empty), InputError);
+  EXPECT_THROW(SavePng(empty_path, empty), base::InputError);
   EXPECT_FALSE(std::filesystem::exists(empty_path));
-  EXPECT_THROW(LoadPng(TempPath("missing.png")), InputError);
+  EXPECT_THROW(LoadPng(TempPath("missing.png")), base::InputError);
 }
 
 }  // namespace

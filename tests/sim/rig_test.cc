@@ -175,19 +175,19 @@ TEST(Rig, SameSeedGivesByteIdenticalPcd) {
 }
 
 TEST(Rig, BadInputThrows) {
-  EXPECT_THROW(graspsim::pipeline::Scan(TriangleMesh{}, FastScan(1.5)), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(TriangleMesh{}, FastScan(1.5)), base::InputError);
   ScanParams p = FastScan(1.5);
   p.cube_side_m = 0;
-  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), base::InputError);
   p = FastScan(1.5);
   p.cube_side_m = 0.6;  // centre 0.3 m away: closer than the 0.5 m minimum range
-  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), base::InputError);
   p = FastScan(1.5);
   p.frame = 'X';
-  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), InputError);
-  EXPECT_THROW(RigPoses_A(-1), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.1, 0.1, 0.1}), p), base::InputError);
+  EXPECT_THROW(RigPoses_A(-1), base::InputError);
   // too big for the rig: 0.35 m from the centre, closer than 0.5 m to a sensor
-  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.7, 0.1, 0.1}), FastScan(1.5)), InputError);
+  EXPECT_THROW(graspsim::pipeline::Scan(MakeBox({0.7, 0.1, 0.1}), FastScan(1.5)), base::InputError);
 }
 
 TEST(PaperObject, BundledStlMatchesTheGenerator) {

@@ -41,10 +41,10 @@ TrialParams Short() {
 }
 
 // the 3 cm pinch from the side at the middle of the bar (held with newtons on both sides)
-Grasp Firm() { return Bar().pinches.at(0); }
+base::Grasp Firm() { return Bar().pinches.at(0); }
 // the same pinch moved 58 mm along the bar: the pair 2 mm from the end face, the fingers mostly off
 // the bar (nominal: lost in disturb)
-Grasp Edge() { return ShiftedGrasp(Bar().pinches.at(0), 0.058, 0.0); }
+base::Grasp Edge() { return ShiftedGrasp(Bar().pinches.at(0), 0.058, 0.0); }
 
 RobustnessParams Defaults(int samples) {
   RobustnessParams r;
@@ -103,10 +103,10 @@ TEST(Robustness, DrawsAreSeededPerGraspAndSampleWithTheDocumentedSpread) {
 }
 
 TEST(Robustness, PerturbedGraspMovesTheWholeGraspRigidly) {
-  const Grasp g = Firm();
+  const base::Grasp g = Firm();
   const Perturbation d = DrawPerturbation(Defaults(1), 3, 0, 0);
-  const Grasp q = PerturbedGrasp(g, d);
-  EXPECT_EQ(GraspInconsistency(q), "");
+  const base::Grasp q = PerturbedGrasp(g, d);
+  EXPECT_EQ(base::GraspInconsistency(q), "");
   EXPECT_NEAR(q.width_m, g.width_m, 1e-12);
   EXPECT_NEAR((q.t - q.p).norm(), g.width_m, 1e-12);
   Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
@@ -116,7 +116,7 @@ TEST(Robustness, PerturbedGraspMovesTheWholeGraspRigidly) {
   EXPECT_NEAR((q.X_CG.translation() - g.X_CG.translation()).norm(), d.offset_G.norm(), 1e-12);
   // no offset and no angle: the grasp itself, bit for bit
   Perturbation none;
-  const Grasp same = PerturbedGrasp(g, none);
+  const base::Grasp same = PerturbedGrasp(g, none);
   EXPECT_EQ(same.X_CG.matrix(), g.X_CG.matrix());
   EXPECT_EQ(same.p, g.p);
 }
@@ -136,8 +136,8 @@ TEST(Robustness, PerturbedWorldCopyScalesMassInertiaAndFrictionAndKeepsTheParts)
   EXPECT_EQ(copy->obstacles().size(), w.obstacles().size());
   EXPECT_EQ(copy->hand().urdf().source, w.hand().urdf().source);
   EXPECT_DOUBLE_EQ(copy->friction().hand, w.friction().hand);
-  EXPECT_THROW(w.WithTargetScaled(0.0, 1.0), InputError);
-  EXPECT_THROW(w.WithTargetScaled(1.0, -0.1), InputError);
+  EXPECT_THROW(w.WithTargetScaled(0.0, 1.0), base::InputError);
+  EXPECT_THROW(w.WithTargetScaled(1.0, -0.1), base::InputError);
 }
 
 TEST(Robustness, ValuesOutOfRangeAreNamed) {
@@ -152,10 +152,10 @@ TEST(Robustness, ValuesOutOfRangeAreNamed) {
   EXPECT_NE(RobustnessValueProblem(RobustnessKey::kMassRange, NAN), "");
   EXPECT_EQ(RobustnessValueProblem(RobustnessKey::kFrictionRange, 0.0), "");
   RobustnessParams p = Defaults(0);
-  EXPECT_THROW(RunRobustness(*Bar().world, {Firm()}, Short(), p, 1, 1), InputError);
+  EXPECT_THROW(RunRobustness(*Bar().world, {Firm()}, Short(), p, 1, 1), base::InputError);
   p.samples = 2;
   p.mass_range = 1.5;
-  EXPECT_THROW(RunRobustness(*Bar().world, {Firm()}, Short(), p, 1, 1), InputError);
+  EXPECT_THROW(RunRobustness(*Bar().world, {Firm()}, Short(), p, 1, 1), base::InputError);
 }
 
 TEST(Robustness, SceneKeyIsParsedAndCheckedWithItsLine) {
@@ -172,7 +172,7 @@ TEST(Robustness, SceneKeyIsParsedAndCheckedWithItsLine) {
     std::ofstream(dir / "bad.yaml") << text;
     try {
       LoadScene((dir / "bad.yaml").string());
-    } catch (const InputError& e) {
+    } catch (const base::InputError& e) {
       return e.what();
     }
     return "";

@@ -74,7 +74,7 @@ void ExpectSceneError(const std::string& name, const std::string& text, const st
   try {
     LoadScene(p);
     ADD_FAILURE() << "no error for " << name;
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(p + needle), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;

@@ -29,8 +29,8 @@ const Fixture& F() {
 }
 
 // pair on the faces x = -+half of the box, the palm coming down along -z of O
-Grasp Pinch(double half_width) {
-  Grasp g;
+base::Grasp Pinch(double half_width) {
+  base::Grasp g;
   g.p = Eigen::Vector3d(-half_width, 0, 0);
   g.t = Eigen::Vector3d(half_width, 0, 0);
   g.normal_p = -Eigen::Vector3d::UnitX();
@@ -38,7 +38,7 @@ Grasp Pinch(double half_width) {
   g.angle_rad = M_PI;
   g.width_m = 2 * half_width;
   g.approach = Eigen::Vector3d::UnitZ();
-  g.X_CG = GraspFrame(g.p, g.t, g.approach);
+  g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
   return g;
 }
 
@@ -85,11 +85,11 @@ TEST(TrialRecord, StatesAreTheSnapshotsOfCloseAndDisturbance) {
   ASSERT_TRUE(closed.is_object());
   ASSERT_TRUE(disturbed.is_object());
   // the closed state is the close snapshot: palm, object and time
-  EXPECT_LT(PoseDistance(PoseFromJson(closed["X_WH"], "X_WH"), r.after_close.X_WH), 1e-12);
-  EXPECT_LT(PoseDistance(PoseFromJson(closed["X_WO"], "X_WO"), r.after_close.X_WO), 1e-12);
+  EXPECT_LT(PoseDistance(base::PoseFromJson(closed["X_WH"], "X_WH"), r.after_close.X_WH), 1e-12);
+  EXPECT_LT(PoseDistance(base::PoseFromJson(closed["X_WO"], "X_WO"), r.after_close.X_WO), 1e-12);
   EXPECT_DOUBLE_EQ(closed["t_s"].get<double>(), r.after_close.time_s);
   EXPECT_NEAR(closed["t_s"].get<double>(), Short().approach_s + r.close_seconds, 1e-9);
-  EXPECT_LT(PoseDistance(PoseFromJson(disturbed["X_WO"], "X_WO"), r.after_disturb.X_WO), 1e-12);
+  EXPECT_LT(PoseDistance(base::PoseFromJson(disturbed["X_WO"], "X_WO"), r.after_disturb.X_WO), 1e-12);
   EXPECT_NEAR(disturbed["t_s"].get<double>(), r.sim_seconds, 1e-9);
   // the palm holds still from the close on: the closed palm is the grasp pose
   EXPECT_LT(PoseDistance(r.after_close.X_WH, r.X_WH_grasp), 1e-9);
@@ -232,7 +232,7 @@ TEST(TrialRecord, TimelineDtAndSnapshotsSwitchTheRecordsOff) {
 
   p = Short();
   p.timeline_dt_s = -0.01;
-  EXPECT_THROW(RunTrial(*F().world, Pinch(0.03), p), InputError);
+  EXPECT_THROW(RunTrial(*F().world, Pinch(0.03), p), base::InputError);
 }
 
 TEST(TrialRecord, ATrialThatEndsBeforeTheDisturbanceHasNoDisturbedState) {
@@ -244,9 +244,9 @@ TEST(TrialRecord, ATrialThatEndsBeforeTheDisturbanceHasNoDisturbedState) {
   EXPECT_TRUE(j["states"]["disturbed"].is_null());
   EXPECT_TRUE(j["timeline"].is_null());
   // a pair beside the box: the close finds nothing
-  Grasp beside = Pinch(0.03);
+  base::Grasp beside = Pinch(0.03);
   for (auto* v : {&beside.p, &beside.t}) v->y() += 0.2;
-  beside.X_CG = GraspFrame(beside.p, beside.t, beside.approach);
+  beside.X_CG = base::GraspFrame(beside.p, beside.t, beside.approach);
   const TrialResult miss = RunTrial(*F().world, beside, Short());
   ASSERT_EQ(miss.outcome, Outcome::kNoContact) << miss.detail;
   j = TrialToJson(miss, false);
@@ -258,7 +258,7 @@ TEST(TrialRecord, ATrialThatEndsBeforeTheDisturbanceHasNoDisturbedState) {
 }
 
 TEST(TrialRecord, RecordsAreTheSameForAnyThreadCount) {
-  const std::vector<Grasp> grasps = {Pinch(0.03), Pinch(0.5), Pinch(0.03), Pinch(0.03)};
+  const std::vector<base::Grasp> grasps = {Pinch(0.03), Pinch(0.5), Pinch(0.03), Pinch(0.03)};
   TrialParams p = Short();
   p.analytic = false;
   const auto one = RunTrials(*F().world, grasps, p, 1), two = RunTrials(*F().world, grasps, p, 2);

@@ -26,8 +26,9 @@ const Fixture& F() {
 
 // pair on opposite faces x = -+half of the box; approach axis +z of O (free space above: the palm
 // comes down)
-Grasp Pinch(double half_width, const Eigen::Vector3d& approach = Eigen::Vector3d::UnitZ(), double offset_y = 0.0) {
-  Grasp g;
+base::Grasp Pinch(double half_width, const Eigen::Vector3d& approach = Eigen::Vector3d::UnitZ(),
+                  double offset_y = 0.0) {
+  base::Grasp g;
   g.p = Eigen::Vector3d(-half_width, offset_y, 0);
   g.t = Eigen::Vector3d(half_width, offset_y, 0);
   g.normal_p = -Eigen::Vector3d::UnitX();
@@ -35,7 +36,7 @@ Grasp Pinch(double half_width, const Eigen::Vector3d& approach = Eigen::Vector3d
   g.angle_rad = M_PI;
   g.width_m = 2 * half_width;
   g.approach = approach;
-  g.X_CG = GraspFrame(g.p, g.t, approach);
+  g.X_CG = base::GraspFrame(g.p, g.t, approach);
   return g;
 }
 
@@ -78,7 +79,7 @@ TEST(Trial, WeakMotorsLoseTheBox) {
 
 TEST(Trial, ClosingOnAirIsNoContact) {
   // the grasp frame 12 cm beside the box: the fingers close on nothing
-  Grasp g = Pinch(0.03);
+  base::Grasp g = Pinch(0.03);
   g.X_CG.translation() += Eigen::Vector3d(0, 0.15, 0);
   const TrialResult r = RunTrial(*F().world, g, Short());
   Print(r);
@@ -90,7 +91,7 @@ TEST(Trial, PreGraspInsideTheObjectIsCollision) {
   // approach from below: the pre-grasp palm sits 6 cm under the grasp frame... in the box's own volume
   TrialParams p = Short();
   p.backoff_m = -0.0;  // palm at the grasp pose right away
-  Grasp g = Pinch(0.03);
+  base::Grasp g = Pinch(0.03);
   g.X_CG.translation() = Eigen::Vector3d(0, 0, -0.07);  // palm centre inside the box
   const TrialResult r = RunTrial(*F().world, g, p);
   Print(r);

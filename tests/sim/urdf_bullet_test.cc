@@ -136,7 +136,7 @@ void ExpectUrdfError(const std::string& name, const std::string& text, const std
   try {
     LoadUrdf(p);
     ADD_FAILURE() << "no error for " << name;
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(needle), std::string::npos) << what;
     EXPECT_NE(what.find(p), std::string::npos) << what;
@@ -166,7 +166,7 @@ TEST(UrdfModel, BadInputIsOneLineErrors) {
                   "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='floating'><parent "
                   "link='a'/><child link='b'/></joint></robot>",
                   "unsupported type 'floating'");
-  EXPECT_THROW(LoadUrdf("/nonexistent/hand.urdf"), InputError);
+  EXPECT_THROW(LoadUrdf("/nonexistent/hand.urdf"), base::InputError);
 }
 
 }  // namespace

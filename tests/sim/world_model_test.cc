@@ -25,7 +25,7 @@ using graspsim::testing::PinchGrasp;
 
 
 // the 6 cm box of pinch_test.yaml pinched across x from above
-Grasp BoxPinch() { return PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::Vector3d::UnitZ()); }
+base::Grasp BoxPinch() { return PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::Vector3d::UnitZ()); }
 
 TrialParams ShortParams(const Scene& scene) {
   TrialParams p = TrialParamsFromScene(scene);
@@ -90,7 +90,7 @@ TEST(WorldModel, HandWithoutDescriptionIsRejectedAtCompile) {
   try {
     WorldModel::Compile(scene, HandModel::Load(urdf));
     ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     EXPECT_NE(std::string(e.what()).find(urdf), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("no <graspsim> hand description"), std::string::npos) << e.what();
   }
@@ -130,7 +130,7 @@ TEST(WorldModel, ConcaveTargetIsDecomposedOnceForManyTrialsAndEveryMeshLoadedOnc
                             "    pose: {xyz: [2, 0, 0]}\n");
   const Scene scene = LoadScene(scene_path);
   const long loads0 = Loads(), dec0 = Decompositions();
-  Diagnostics diag;
+  base::Diagnostics diag;
   const auto world = WorldModel::Compile(scene, &diag);
   EXPECT_EQ(Loads() - loads0, 2);  // the U and the mesh obstacle
   EXPECT_EQ(Decompositions() - dec0, 2);  // the U and the mesh obstacle, once each
@@ -145,9 +145,9 @@ TEST(WorldModel, ConcaveTargetIsDecomposedOnceForManyTrialsAndEveryMeshLoadedOnc
   EXPECT_EQ(world->obstacles()[0].parts[0].size(), world->obstacles()[0].mesh.vertices.size());
 
   // three trials on two threads: pinch either upright across x from above, the left one from below
-  const std::vector<Grasp> grasps = {PinchGrasp({0.028, 0.05, 0}, {0.058, 0.05, 0}, Eigen::Vector3d::UnitZ()),
-                                     PinchGrasp({-0.028, 0.05, 0}, {-0.058, 0.05, 0}, Eigen::Vector3d::UnitZ()),
-                                     PinchGrasp({-0.028, 0.05, 0}, {-0.058, 0.05, 0}, -Eigen::Vector3d::UnitZ())};
+  const std::vector<base::Grasp> grasps = {PinchGrasp({0.028, 0.05, 0}, {0.058, 0.05, 0}, Eigen::Vector3d::UnitZ()),
+                                           PinchGrasp({-0.028, 0.05, 0}, {-0.058, 0.05, 0}, Eigen::Vector3d::UnitZ()),
+                                           PinchGrasp({-0.028, 0.05, 0}, {-0.058, 0.05, 0}, -Eigen::Vector3d::UnitZ())};
   const long loads1 = Loads(), dec1 = Decompositions();
   const auto trials = RunTrials(*world, grasps, ShortParams(scene), 2);
   ASSERT_EQ(trials.size(), 3u);
@@ -323,13 +323,13 @@ TEST(WorldModel, SceneDecompositionKeysConcaveObstaclesAndTheCache) {
   try {
     LoadScene(tmp.file("bad.yaml"));
     FAIL() << "max_parts 0 accepted";
-  } catch (const InputError& e) {
+  } catch (const base::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("bad.yaml:7"), std::string::npos) << what;
     EXPECT_NE(what.find("objects[0].decomposition.max_parts"), std::string::npos) << what;
   }
   WriteText(tmp.file("bad2.yaml"), head + "    decomposition: {method: magic}\n");
-  EXPECT_THROW(LoadScene(tmp.file("bad2.yaml")), InputError);
+  EXPECT_THROW(LoadScene(tmp.file("bad2.yaml")), base::InputError);
 }
 
 }  // namespace

@@ -1,0 +1,474 @@
+// bench physics: (1) the prism set (sim/prisms.h): held rate of exact antipodal pinches on generated
+// bars, boxes and hexagonal prisms, the same with the pre-issue-13 hold (every closing joint pressing,
+// the baseline of the same run), verdict stability under 1 mm / 1 deg shifts, and convergence (the
+// verdict at a quarter of the time step with 4x the solver iterations); (2) throughput: a full
+// default pinch trial on scenes/pinch_test.yaml, steps/s, trials/s, real-time factor on one thread and
+// on two (the baseline is the single-thread run of the same invocation).
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <iterator>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "base/grasp.h"
+#include "bench/bench.h"
+#include "sim/bullet_hand.h"
+#include "sim/coulomb.h"
+#include "sim/mesh.h"
+#include "sim/prisms.h"
+#include "sim/robustness.h"
+#include "sim/scene.h"
+#include "sim/trial.h"
+#include "sim/world_model.h"
+
+namespace graspsim::bench {
+namespace {
+
+base::Grasp BoxPinch() {
+  base::Grasp g;
+  g.p = Eigen::Vector3d(-0.03, 0, 0);
+  g.t = Eigen::Vector3d(0.03, 0, 0);
+  g.normal_p = -Eigen::Vector3d::UnitX();
+  g.normal_t = Eigen::Vector3d::UnitX();
+  g.angle_rad = M_PI;
+  g.width_m = 0.06;
+  g.approach = Eigen::Vector3d::UnitZ();
+  g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
+  return g;
+}
+
+// the scene from the working directory (a checkout) or next to the build tree (build/<preset>/bin)
+std::string FindPinchScene() {
+  namespace fs = std::filesystem;
+  const fs::path rel = "scenes/pinch_test.yaml";
+  if (fs::exists(rel)) return rel.string();
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    for (fs::path d = exe.parent_path(); !d.empty() && d != d.root_path(); d = d.parent_path()) {
+      if (fs::exists(d / rel)) return (d / rel).string();
+    }
+  }
+  return rel.string();  // LoadScene reports it missing
+}
+
+bool Held(const sim::TrialResult& r) { return r.outcome == sim::Outcome::kHeld; }
+
+// indices 0, step, 2 step, ... below n
+std::vector<size_t> EveryNth(size_t n, size_t step) {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < n; i += step) out.push_back(i);
+  return out;
+}
+
+// the prism set: every prism as the only object of the pinch scene (no obstacle), in free space
+nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-prisms-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<sim::PrismSpec> prisms = sim::StandardPrismSet();
+  if (ctx.quick) prisms.resize(2);
+  const sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  sim::TrialParams legacy = params;
+  legacy.squeeze_all_joints = true;
+  sim::TrialParams pads = params;  // the pinched grasps again with the pads at G (the type before the pinch)
+  pads.pinch = false;
+  int total = 0, held = 0, legacy_held = 0, variants = 0, stable = 0, conv_n = 0, conv_same = 0;
+  int pinched = 0, pinched_held = 0, pinched_pads_held = 0;
+  int analytic_agree = 0, analytic_resists = 0, analytic_valid = 0, dgb_n = 0, dgb_held = 0, dgb_agree = 0;
+  sim::TrialParams dgb = params;
+  dgb.protocol = sim::Protocol::kDexGraspBench;
+  std::vector<double> eps_held, eps_not_held;
+  double wall_trials = 0.0;
+  nlohmann::json per_prism = nlohmann::json::array(), failures = nlohmann::json::array();
+  std::map<std::string, int> outcomes;
+  for (const auto& prism : prisms) {
+    const std::string stl = (dir / (prism.name + ".stl")).string();
+    const sim::Scene scene = sim::PrismScene(pinch_scene, prism, stl);
+    const auto world = sim::WorldModel::Compile(scene);
+    const std::vector<base::Grasp> grasps = sim::PrismPinches(prism, world->hand().max_opening_m());
+    if (ctx.diagnostics)
+      ctx.diagnostics->Progress("bench physics", prism.name + ": " + std::to_string(grasps.size()) + " pinches");
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto results = sim::RunTrials(*world, grasps, params, ctx.threads);
+    wall_trials += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto old = sim::RunTrials(*world, grasps, legacy, ctx.threads);
+    std::vector<base::Grasp> pinch_grasps;
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      if (results[i].grasp_type != sim::GraspType::kPinch) continue;
+      pinch_grasps.push_back(grasps[i]);
+      pinched_held += Held(results[i]);
+    }
+    const auto pads_results = sim::RunTrials(*world, pinch_grasps, pads, ctx.threads);
+    pinched += static_cast<int>(pinch_grasps.size());
+    for (const auto& r : pads_results) pinched_pads_held += Held(r);
+    // stability: each grasp shifted +-1 mm along the prism axis and turned +-1 deg about its approach
+    std::vector<base::Grasp> shifted;
+    for (const auto& g : grasps)
+      for (const auto& [d, a] : {std::pair{0.001, 0.0}, {-0.001, 0.0}, {0.0, M_PI / 180}, {0.0, -M_PI / 180}})
+        shifted.push_back(sim::ShiftedGrasp(g, d, a));
+    const auto shifted_results = sim::RunTrials(*world, shifted, params, ctx.threads);
+    int prism_held = 0, prism_legacy = 0;
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      prism_held += Held(results[i]);
+      const sim::AnalyticCheck& an = results[i].analytic;
+      analytic_valid += an.valid;
+      analytic_resists += an.valid && an.resists;
+      analytic_agree += (an.valid && an.resists) == Held(results[i]);
+      if (an.valid) (Held(results[i]) ? eps_held : eps_not_held).push_back(an.epsilon);
+      prism_legacy += Held(old[i]);
+      ++outcomes[sim::ToString(results[i].outcome)];
+      if (!Held(results[i])) {
+        failures.push_back({{"prism", prism.name},
+                            {"grasp", i},
+                            {"width_m", grasps[i].width_m},
+                            {"grasp_type", sim::ToString(results[i].grasp_type)},
+                            {"outcome", sim::ToString(results[i].outcome)},
+                            {"phase", sim::ToString(results[i].failed_phase)},
+                            {"detail", results[i].detail}});
+      }
+      for (size_t v = 0; v < 4; ++v) {
+        ++variants;
+        stable += Held(shifted_results[4 * i + v]) == Held(results[i]);
+      }
+    }
+    // convergence on every other grasp (every fourth with --quick): dt / 4 and 4x the iterations
+    sim::Scene fine = scene;
+    fine.world.time_step_s /= 4;
+    fine.world.solver_iterations *= 4;
+    const auto fine_world = sim::WorldModel::Compile(fine);
+    const std::vector<size_t> sub_index = EveryNth(grasps.size(), ctx.quick ? 4 : 2);
+    std::vector<base::Grasp> sub;
+    for (size_t i : sub_index) sub.push_back(grasps[i]);
+    const auto fine_results = sim::RunTrials(*fine_world, sub, params, ctx.threads);
+    for (size_t k = 0; k < sub.size(); ++k) {
+      ++conv_n;
+      conv_same += Held(fine_results[k]) == Held(results[sub_index[k]]);
+    }
+    // the DexGraspBench protocol on every third grasp (every sixth with --quick)
+    const std::vector<size_t> dgb_index = EveryNth(grasps.size(), ctx.quick ? 6 : 3);
+    std::vector<base::Grasp> dgb_grasps;
+    for (size_t i : dgb_index) dgb_grasps.push_back(grasps[i]);
+    const auto dgb_results = sim::RunTrials(*world, dgb_grasps, dgb, ctx.threads);
+    for (size_t k = 0; k < dgb_grasps.size(); ++k) {
+      ++dgb_n;
+      dgb_held += Held(dgb_results[k]);
+      dgb_agree += Held(dgb_results[k]) == Held(results[dgb_index[k]]);
+    }
+    total += static_cast<int>(grasps.size());
+    held += prism_held;
+    legacy_held += prism_legacy;
+    per_prism.push_back({{"prism", prism.name},
+                         {"width_options", grasps.size()},
+                         {"held", prism_held},
+                         {"pinched", pinch_grasps.size()},
+                         {"held_squeeze_all_joints", prism_legacy}});
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  const auto rate = [](int a, int b) { return b > 0 ? double(a) / b : 0.0; };
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return nlohmann::json(nullptr);
+    std::sort(v.begin(), v.end());
+    return nlohmann::json(v[v.size() / 2]);
+  };
+  return {{"prisms", prisms.size()},
+          {"trials", total},
+          {"held", held},
+          {"held_rate", rate(held, total)},
+          {"outcomes", outcomes},
+          {"baseline_squeeze_all_joints", {{"held", legacy_held}, {"held_rate", rate(legacy_held, total)}}},
+          {"pinch",
+           {{"trials", pinched},
+            {"held", pinched_held},
+            {"held_with_pads_only", pinched_pads_held},
+            {"what",
+             "the grasps ChooseGraspType pinches (pairs up to the hand's pinch width with room under the palm), "
+             "held with the fingertip pinch and, as the baseline of the same run, with the pads at G"}}},
+          {"stability",
+           {{"variants", variants},
+            {"same_verdict", stable},
+            {"rate", rate(stable, variants)},
+            {"what", "each grasp shifted +-1 mm along the prism axis and turned +-1 deg about its approach"}}},
+          {"analytic",
+           {{"agreement", analytic_agree},
+            {"rate", rate(analytic_agree, total)},
+            {"checked", analytic_valid},
+            {"resists", analytic_resists},
+            {"median_epsilon_held", median(eps_held)},
+            {"median_epsilon_not_held", median(eps_not_held)},
+            {"what",
+             "analytic verdict (contacts at the end of settle resist all 12 disturbance wrenches within "
+             "the joints' torque bounds; no check = not held) against the simulated one"}}},
+          {"dexgraspbench",
+           {{"trials", dgb_n},
+            {"held", dgb_held},
+            {"held_rate", rate(dgb_held, dgb_n)},
+            {"same_verdict_as_graspsim", dgb_agree},
+            {"what",
+             "the DexGraspBench protocol (six world-axis forces of 10 m/s² x mass, 2 s each, 0.10 m / "
+             "180 deg) on every third grasp, against the graspsim protocol's verdict"}}},
+          {"convergence",
+           {{"trials", conv_n},
+            {"same_verdict", conv_same},
+            {"rate", rate(conv_same, conv_n)},
+            {"what", "verdict at time_step / 4 and solver_iterations x 4 against the default"}}},
+          {"wall_seconds_per_trial", total > 0 ? wall_trials / total : 0.0},
+          {"threads", ctx.threads},
+          {"per_prism", per_prism},
+          {"failures", failures}};
+}
+
+// f(0), ..., f(n - 1) on `threads` threads (each index once)
+template <class F>
+void ParallelFor(size_t n, int threads, F&& f) {
+  std::atomic<size_t> next{0};
+  const auto worker = [&] {
+    for (size_t i = next++; i < n; i = next++) f(i);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < std::min<int>(threads, static_cast<int>(n)); ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// the pinches of the Coulomb and robustness sections: (prism of StandardPrismSet, pinch index)
+struct PinchRef {
+  const char* prism;
+  size_t pinch;
+};
+
+// the holding margin (sim::HoldingMargin, what `simulate --margin` finds) against the Coulomb model of
+// the pinch (sim/coulomb.h) from each trial's recorded grip forces, at the scene's friction and at
+// half of it (WorldModel::WithTargetScaled)
+nlohmann::json CoulombBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  // side pinches (the palm facing a side face: the COM on the grip axis); the end pinches, 25 mm below the
+  // end face, pivot about the grip axis long before friction gives (docs/physics.md)
+  static const PinchRef kPinches[] = {
+      {"bar_50x30x120", 0}, {"bar_50x30x120", 3}, {"bar_40x40x100", 0}, {"box_60", 0}, {"hex_r25_100", 0}};
+  const size_t n_pinches = ctx.quick ? 2 : std::size(kPinches);
+  const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-coulomb-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  params.pinch = false;  // the Coulomb model is of the pads' two-face grasp
+  // the worlds (one per prism) and the jobs: pinch x {mu, mu / 2}
+  std::map<std::string, std::shared_ptr<const sim::WorldModel>> worlds;
+  std::map<std::string, std::vector<base::Grasp>> pinches;
+  struct Job {
+    size_t pinch;
+    double friction_scale;
+    std::shared_ptr<const sim::WorldModel> world;
+    base::Grasp grasp;
+    sim::CoulombLimit limit;
+    double margin = 0.0;
+    sim::Outcome nominal = sim::Outcome::kNoContact;
+  };
+  std::vector<Job> jobs;
+  for (size_t i = 0; i < n_pinches; ++i) {
+    const PinchRef& ref = kPinches[i];
+    auto& world = worlds[ref.prism];
+    if (!world) {
+      for (const auto& prism : sim::StandardPrismSet()) {
+        if (prism.name != ref.prism) continue;
+        world = sim::WorldModel::Compile(sim::PrismScene(pinch_scene, prism, (dir / (prism.name + ".stl")).string()));
+        pinches[ref.prism] = sim::PrismPinches(prism, world->hand().max_opening_m());
+      }
+    }
+    const std::vector<base::Grasp>& grasps = pinches[ref.prism];
+    for (const double scale : {1.0, 0.5})
+      jobs.push_back(Job{i,
+                         scale,
+                         scale == 1.0 ? world : world->WithTargetScaled(1.0, scale),
+                         grasps[ref.pinch],
+                         {},
+                         0.0,
+                         sim::Outcome::kNoContact});
+  }
+  if (ctx.diagnostics)
+    ctx.diagnostics->Progress("bench physics",
+                              "holding margins of " + std::to_string(n_pinches) + " pinches against the Coulomb limit");
+  const auto t0 = std::chrono::steady_clock::now();
+  ParallelFor(jobs.size(), ctx.threads, [&](size_t k) {
+    Job& j = jobs[k];
+    const sim::TrialResult r = sim::RunTrial(*j.world, j.grasp, params);
+    j.nominal = r.outcome;
+    j.limit = sim::CoulombLimitOf(*j.world, r, params);
+    if (r.outcome == sim::Outcome::kHeld) j.margin = sim::HoldingMargin(*j.world, j.grasp, params);
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<double> ratios, ratios_tangential, halving;
+  for (size_t k = 0; k < jobs.size(); ++k) {
+    const Job& j = jobs[k];
+    const sim::CoulombLimit& c = j.limit;
+    const bool ok = j.nominal == sim::Outcome::kHeld && c.valid && c.predicted_m_s2 > 0;
+    const double ratio = ok ? j.margin / c.predicted_m_s2 : 0.0;
+    const double ratio_two_face = ok ? j.margin / c.tangential_m_s2 : 0.0;
+    if (ok) {
+      ratios.push_back(ratio);
+      ratios_tangential.push_back(ratio_two_face);
+    }
+    nlohmann::json row = {{"prism", kPinches[j.pinch].prism},
+                          {"pinch", kPinches[j.pinch].pinch},
+                          {"width_m", j.grasp.width_m},
+                          {"friction_scale", j.friction_scale},
+                          {"mu", c.mu},
+                          {"mass_kg", c.mass_kg},
+                          {"nominal", sim::ToString(j.nominal)},
+                          {"thumb_n", c.thumb_n},
+                          {"fingers_n", c.fingers_n},
+                          {"min_disturb_n", c.min_disturb_n},
+                          {"coulomb_tangential_m_s2", c.tangential_m_s2},
+                          {"one_face_m_s2", c.one_face_m_s2},
+                          {"one_face_with_slip_m_s2", c.one_face_with_slip_m_s2},
+                          {"grip_axis_m_s2", c.grip_axis_m_s2},
+                          {"predicted_m_s2", c.predicted_m_s2},
+                          {"binding", c.binding},
+                          {"simulated_margin_m_s2", j.margin},
+                          {"ratio_to_predicted", ok ? nlohmann::json(ratio) : nlohmann::json(nullptr)},
+                          {"ratio_to_coulomb", ok ? nlohmann::json(ratio_two_face) : nlohmann::json(nullptr)}};
+    if (j.friction_scale == 0.5 && k > 0 && jobs[k - 1].pinch == j.pinch && jobs[k - 1].margin > 0) {
+      row["margin_over_full_mu_margin"] = j.margin / jobs[k - 1].margin;
+      halving.push_back(j.margin / jobs[k - 1].margin);
+    }
+    rows.push_back(row);
+  }
+  return {{"what",
+           "simulate --margin (sim::HoldingMargin: doubling from linear_accel, 4 bisections; the palm shaken "
+           "along +-x, +-y, +-z of G together) against the Coulomb limit of the pinch from each nominal trial's "
+           "end-of-settle grip forces F = min(thumb, fingers) (sim/coulomb.h): two faces 2 mu F / m "
+           "(ratio_to_coulomb); predicted = min(one face mu F / m with the slip the verdict tolerates over one "
+           "bang-bang pulse, grip axis (F - min_hold_force_n) / m) (ratio_to_predicted); at the scene's mu and "
+           "at mu / 2"},
+          {"pinches", rows},
+          {"median_ratio_to_coulomb",
+           ratios_tangential.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(ratios_tangential))},
+          {"median_ratio_to_predicted", ratios.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(ratios))},
+          {"min_ratio",
+           ratios.empty() ? nlohmann::json(nullptr) : nlohmann::json(*std::min_element(ratios.begin(), ratios.end()))},
+          {"max_ratio",
+           ratios.empty() ? nlohmann::json(nullptr) : nlohmann::json(*std::max_element(ratios.begin(), ratios.end()))},
+          {"median_margin_ratio_half_mu", halving.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(halving))},
+          {"wall_seconds", wall},
+          {"threads", ctx.threads}};
+}
+
+// robustness (sim/robustness.h) of a few pinches of the 5 x 3 x 12 cm bar: a firm 3 cm pinch (near 1),
+// the 5 cm pinch from the end, and the 3 cm pinch moved 58 mm along the bar, 2 mm from its end (near 0)
+nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-robust-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const sim::PrismSpec bar = sim::StandardPrismSet()[0];
+  const auto world = sim::WorldModel::Compile(sim::PrismScene(pinch_scene, bar, (dir / (bar.name + ".stl")).string()));
+  const std::vector<base::Grasp> pinches = sim::PrismPinches(bar, world->hand().max_opening_m());
+  const std::vector<std::pair<std::string, base::Grasp>> grasps = {
+      {"3 cm pair, palm from +x, middle of the bar", pinches[0]},
+      {"5 cm pair, palm from the end", pinches[5]},
+      {"3 cm pair, palm from +x, 2 mm from the end of the bar", sim::ShiftedGrasp(pinches[0], 0.058, 0.0)}};
+  sim::RobustnessParams rp;
+  rp.samples = ctx.quick ? 4 : 10;
+  std::vector<base::Grasp> gs;
+  for (const auto& g : grasps) gs.push_back(g.second);
+  const auto t0 = std::chrono::steady_clock::now();
+  sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  params.pinch = false;  // the pads' grasp: its edge pinch fails (the fingertip pinch holds it)
+  const sim::RobustnessRun run = sim::RunRobustness(*world, gs, params, rp, 1, ctx.threads);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    rows.push_back({{"grasp", grasps[i].first},
+                    {"samples", run.grasps[i].samples},
+                    {"held", run.grasps[i].held},
+                    {"fraction", run.grasps[i].fraction}});
+  }
+  return {{"what",
+           "robustness (docs/robustness.md: grasp frame N(0, 2 mm) per axis and N(0, 2 deg), friction and mass "
+           "x U(0.8, 1.2), seed 1) of three pinches of the 5 x 3 x 12 cm bar"},
+          {"grasps", rows},
+          {"samples_per_grasp", rp.samples},
+          {"wall_seconds", wall},
+          {"threads", ctx.threads}};
+}
+
+nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
+  const sim::Scene scene = sim::LoadScene(FindPinchScene());
+  const nlohmann::json prism_set = PrismSetBench(scene, ctx);
+  const nlohmann::json coulomb = CoulombBench(scene, ctx);
+  const nlohmann::json robustness = RobustnessBench(scene, ctx);
+  const auto world = sim::WorldModel::Compile(scene);
+  const sim::TrialParams params = sim::TrialParamsFromScene(scene);
+  const int n = ctx.quick ? 2 : 6;
+  const std::vector<base::Grasp> grasps(n, BoxPinch());
+  nlohmann::json runs = nlohmann::json::array();
+  double base_trials_per_s = 0.0;
+  for (int threads : {1, 2}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
+    const auto results = sim::RunTrials(*world, grasps, params, threads);
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads of the process
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    long steps = 0;
+    double sim_s = 0.0;
+    int held = 0;
+    for (const auto& r : results) {
+      steps += r.steps;
+      sim_s += r.sim_seconds;
+      held += r.outcome == sim::Outcome::kHeld;
+    }
+    const double tps = n / wall;
+    if (threads == 1) base_trials_per_s = tps;
+    runs.push_back({{"threads", threads},
+                    {"trials", n},
+                    {"held", held},
+                    {"wall_seconds", wall},
+                    {"sim_seconds_per_trial", sim_s / n},
+                    {"wall_seconds_per_trial", wall / n},
+                    {"steps_per_second", steps / wall},
+                    {"cpu_us_per_step", 1e6 * cpu / steps},
+                    {"cpu_seconds_per_trial", cpu / n},
+                    {"real_time_factor_per_core_cpu", sim_s / cpu},
+                    {"trials_per_second", tps},
+                    {"real_time_factor", sim_s / wall},
+                    {"speedup_vs_1_thread", tps / base_trials_per_s}});
+  }
+  return {{"prism_set", prism_set},
+          {"coulomb_margin", coulomb},
+          {"robustness", robustness},
+          {"scene", "scenes/pinch_test.yaml"},
+          {"time_step_s", scene.world.time_step_s},
+          {"solver_iterations", scene.world.solver_iterations},
+          {"runs", runs},
+          {"note", "wall figures depend on machine load; cpu figures are process CPU time (std::clock)"},
+          {"reference",
+           "a throw-away prototype hand measured on this kind of machine: 134 us/step, 0.37 s per 2.7 s trial (Bullet, "
+           "1 core); MuJoCo 38 us/step"}};
+}
+
+const bool kRegistered =
+    RegisterBenchStage("physics",
+                       "the prism set (held rate, stability under 1 mm/1 deg shifts, convergence at dt/4) and "
+                       "full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 threads)",
+                       RunPhysicsBench);
+
+}  // namespace
+}  // namespace graspsim::bench

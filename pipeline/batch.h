@@ -1,0 +1,143 @@
+#pragma once
+/// `graspsim batch` and `graspsim merge` (docs/batch.md): many parts x poses x
+/// seeds, each item one run of the same stage functions `graspsim run` uses
+/// (pipeline::Run, or Scan + Plan + Simulate on the true pose, or Simulate of
+/// given grasps), written to its own folder atomically; the trials as one table
+/// (results.csv) and the held rates with Wilson intervals (summary.json);
+/// resumable; `--shard I/N` slices that `merge` joins into the same files.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "base/diagnostics.h"
+#include "pipeline/report.h"
+
+namespace graspsim::pipeline {
+
+/// What each item runs.
+enum class BatchStages {
+  kRun,           ///< "run": pipeline::Run, the whole pipeline (scan, view, extract, align, plan, simulate)
+  kPlanSimulate,  ///< "plan+simulate": scan, plan on the model placed at the TRUE pose, simulate
+  kSimulate,      ///< "simulate": the part's given grasps file (frame O, W or F with X_WF)
+};
+const char* BatchStagesName(BatchStages stages);
+
+/// Bounds of a manifest (docs/batch.md, docs/limits.md style: refused before any work).
+inline constexpr int kMaxBatchItems = 100000;
+inline constexpr int kMaxBatchShards = 10000;
+
+struct BatchPart {
+  std::string name;                              ///< [A-Za-z0-9_.-], 1..64 characters, unique in the manifest
+  std::string mesh;                              ///< resolved (absolute)
+  std::optional<Eigen::Vector3d> scale;          ///< none: 1
+  std::optional<double> mass_kg, density_kg_m3;  ///< at most one; none: density 1000
+  std::optional<double> friction;                ///< none: the template target's
+  std::string grasps;                            ///< resolved; stages simulate only
+};
+
+/// A pose of the target, X_WO.
+struct BatchPose {
+  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rpy_deg = Eigen::Vector3d::Zero();
+};
+
+struct BatchManifest {
+  std::string path;   ///< the manifest file as given
+  std::string scene;  ///< the scene template, resolved
+  std::string hand;   ///< the hand URDF, resolved ("" : the template's)
+  BatchStages stages = BatchStages::kPlanSimulate;
+  std::string protocol;  ///< "graspsim" or "dexgraspbench"; "" : the template's trial.protocol
+  int top = 0;           ///< grasps per item; 0: the template's planner.top
+  bool margin = false;   ///< holding margin of each held grasp
+  /// perturbed repeats per grasp (docs/robustness.md), 1..sim::kMaxRobustnessSamples; 0: the
+  /// template's trial.robustness (off when it has none)
+  int robustness = 0;
+  std::vector<BatchPart> parts;
+  std::vector<BatchPose> poses;
+  std::vector<uint64_t> seeds;
+  /// 16 hex digits: the FNV-1a hash of every item's input hash (BatchItem::input_hash), so it changes
+  /// with any setting, part, mesh or grasps file content, pose, seed or the template's content.
+  std::string hash;
+};
+
+/// Reads and checks a manifest (docs/batch.md). Throws InputError "<file>[:<line>]: <problem>" for
+/// malformed YAML, unknown or duplicate keys, wrong types, a missing or empty `parts`, `poses` or
+/// `seeds`, duplicate part names, both mass and density, grasps without `stages: simulate` (or
+/// missing with it), values out of range, more than kMaxBatchItems items, or a scene template
+/// that does not load (sim::LoadScene's error). A part's mesh is not read here: a bad mesh fails
+/// its items only. `default_seed` (--seed) is the seed list when `seeds` is absent and the seed
+/// of random poses without their own.
+BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed);
+
+/// One item: part x pose x seed, in that nesting order (index = (part * poses + pose) * seeds + seed).
+struct BatchItem {
+  int index = 0;
+  std::string id;  ///< "<index, 5 digits>_<part>_p<pose>_s<seed>", the item's folder name
+  int part = 0, pose = 0;
+  uint64_t seed = 1;
+  std::string input_hash;  ///< 16 hex digits over everything the item's results depend on
+};
+std::vector<BatchItem> BatchItems(const BatchManifest& manifest);
+
+/// The scene file of an item: the template with its target replaced by the part at the pose and
+/// every path absolute (what `graspsim run` of the item reads; docs/batch.md).
+std::string BatchItemScene(const BatchManifest& manifest, const BatchItem& item);
+
+/// "I/N" -> {I, N}; InputError("--shard", ...) for a malformed value or I outside 0..N-1.
+std::pair<int, int> ParseShard(const std::string& text);
+
+struct BatchOptions {
+  std::string out_dir;
+  int threads = 1;  ///< items in parallel; results do not depend on it
+  int shard_index = 0, shard_count = 1;
+  bool wall_time = true;  ///< false: every wall-clock figure in results.csv/summary.json is empty/null
+  std::string cache_dir;  ///< convex-decomposition cache ("" : none)
+  /// `run` items: their report page (RunOptions::report_page); empty: none
+  std::function<std::string(const std::string&, const SnapshotInputs&, const nlohmann::json&)> report_page;
+  /// the batch's index.html (out_dir, the item.json documents in item order) -> its text; written
+  /// after results.csv and summary.json; empty: none (`graspsim batch` sets BatchIndexHtml)
+  std::function<std::string(const std::string&, const std::vector<nlohmann::json>&)> index_page;
+};
+
+struct BatchOutcome {
+  int items = 0;           ///< items of this shard (or of the merge)
+  int items_skipped = 0;   ///< complete from an earlier run, not redone
+  int items_failed = 0;    ///< an item whose stage threw (its error is in results.csv and summary.json)
+  int items_negative = 0;  ///< done, verdict not held
+  int trials = 0, held = 0;
+  /// 0 every item done and held; 3 every item done, some verdict negative; 4 some item failed
+  int exit_code = 0;
+  nlohmann::json summary;  ///< summary.json as written
+};
+
+/// Exit code of a batch or merge with some failed item (docs/batch.md).
+inline constexpr int kBatchItemFailed = 4;
+
+/// Runs the shard's items (index mod shard_count == shard_index) into out_dir/items/<id>/ (each
+/// written in out_dir/items/.tmp-<id>-<pid>/ and renamed into place when its done.json, written
+/// last, records its input hash); items already complete with the same input hash are skipped.
+/// Then writes out_dir/results.csv, summary.json and batch.json (each atomically). out_dir is
+/// locked (RunFolderLock) for the whole batch. Throws InputError before writing anything when
+/// out_dir holds the batch of another manifest or shard. Progress (items done/total, trials per
+/// second, time left) to `diagnostics`.
+BatchOutcome RunBatch(const BatchManifest& manifest, const BatchOptions& options, base::Diagnostics& diagnostics);
+
+/// Joins the folders of the shards 0..N-1 of one manifest into out_dir's results.csv,
+/// summary.json and batch.json: the same bytes as one unsharded batch gives (apart from wall
+/// times). Throws InputError (naming the shard's batch.json) for a folder that is not a complete
+/// batch, shards of different manifests, shard counts that differ, a missing or duplicate shard,
+/// before writing anything.
+BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::string& out_dir, bool wall_time,
+                          base::Diagnostics& diagnostics);
+
+/// Wilson score interval (95 %, z = 1.959964) of `successes` of `n`; {0, 1} when n == 0.
+std::pair<double, double> WilsonInterval(int successes, int n);
+
+/// RFC 4180 field: quoted (quotes doubled) when it holds a comma, quote, CR or LF.
+std::string CsvField(const std::string& text);
+
+}  // namespace graspsim::pipeline

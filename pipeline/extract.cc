@@ -1,0 +1,44 @@
+#include "pipeline/extract.h"
+
+#include <nlohmann/json.hpp>
+
+#include "planner/metrics.h"
+
+namespace graspsim::pipeline {
+
+ExtractResult Extract(const base::PointCloud& scene_view_S, const base::PointCloud& model_M,
+                      const ExtractParams& params) {
+  ExtractResult r;
+  SegmentParams seg = params.segment;
+  seg.model_extent_m = CloudExtent(model_M);
+  seg.model_diameter_m = Diameter(model_M);
+  r.segment = ExtractObjectView(scene_view_S, seg);
+  r.found = r.segment.found && r.segment.object.size() >= params.min_object_points;
+  r.seed = seg.seed;
+  return r;
+}
+
+nlohmann::json ExtractToJson(const ExtractResult& r, size_t scene_points) {
+  return {{"found", r.found},
+          {"scene_points", scene_points},
+          {"object_points", r.segment.object.size()},
+          {"planes_removed", r.segment.planes_removed},
+          {"plane_points_removed", r.segment.plane_points_removed},
+          {"clusters", r.segment.clusters},
+          {"chosen_extent_m", r.segment.chosen_extent_m},
+          {"clusters_split", r.segment.clusters_split},
+          {"bars_removed", r.segment.bars_removed},
+          {"pieces_joined", r.segment.pieces_joined},
+          {"seed", r.seed}};
+}
+
+nlohmann::json ScoreExtraction(const ExtractResult& r, const std::vector<int>& labels, int target_label) {
+  size_t in_view = 0, kept = 0;
+  for (int l : labels) in_view += l == target_label;
+  for (int i : r.segment.indices) kept += labels.at(i) == target_label;
+  const size_t n = r.segment.indices.size();
+  return {{"precision", n == 0 ? 0.0 : double(kept) / double(n)},
+          {"recall", in_view == 0 ? 0.0 : double(kept) / double(in_view)}};
+}
+
+}  // namespace graspsim::pipeline

@@ -1,0 +1,115 @@
+#include "pipeline/plan.h"
+
+#include <nlohmann/json.hpp>
+
+#include "base/error.h"
+#include "base/pose.h"
+
+namespace graspsim::pipeline {
+
+void PlanStageParams::Validate() const {
+  planner.Validate();
+  if (!frame.empty() && frame != "O" && frame != "W" && frame != "S")
+    throw base::InputError("plan", "--frame with an alignment must be O, W or S, not '" + frame + "'");
+}
+
+PlanStageResult Plan(const base::PointCloud& cloud_M, const std::optional<Placement>& placement,
+                     const PlanStageParams& params) {
+  params.Validate();
+  PlanStageResult r;
+  r.planner = params.planner;
+  if (!placement) {
+    r.grasps = PlanGrasps(cloud_M, params.planner, &r.stats);
+    return r;
+  }
+  // the model where the alignment put it: in W when the sensor's pose is known
+  const AlignFrames& f = placement->frames;
+  const std::string out_frame = params.frame.empty() ? (f.X_WS ? "W" : "S") : params.frame;
+  if (out_frame == "W" && !f.X_WS)
+    throw base::InputError("--frame", "grasps in W need the alignment's X_WS (align with --scene or --sensor-pose)");
+  if (out_frame == "O" && !(f.X_WS && f.X_WO_true))
+    throw base::InputError("--frame",
+                           "grasps in the true object frame O need the alignment's X_WS and X_WO_true (align --scene)");
+  r.placed = true;
+  Eigen::Isometry3d X_PM = placement->X_SM;  // P: the planning frame
+  r.planned_in = "S";
+  if (f.X_WS) {
+    r.X_WO_estimated = *f.X_WS * placement->X_SM;
+    X_PM = *r.X_WO_estimated;
+    r.planned_in = "W";
+  }
+  PlanParams pp = params.planner;
+  pp.frame = r.planned_in;
+  const base::GraspSet grasps_P = PlanGrasps(base::TransformCloud(cloud_M, X_PM.matrix()), pp, &r.stats);
+
+  // the grasps in the frame asked for: X_FP
+  r.grasps = grasps_P;
+  r.grasps.frame = out_frame;
+  std::optional<Eigen::Isometry3d> X_FP;
+  if (out_frame == "O") {
+    const Eigen::Isometry3d X_OW = f.X_WO_true->inverse();
+    X_FP = X_OW;
+    r.grasps.X_WF = *f.X_WO_true;
+  } else if (out_frame == "S" && r.planned_in == "W") {
+    X_FP = f.X_WS->inverse();
+  } else if (out_frame == "W" && r.planned_in == "S") {
+    X_FP = *f.X_WS;
+  }
+  if (out_frame == "S" && f.X_WS) r.grasps.X_WF = *f.X_WS;
+  if (X_FP)
+    for (auto& g : r.grasps.grasps) g = base::TransformGrasp(g, *X_FP);
+  return r;
+}
+
+nlohmann::json PlanToJson(const PlanStageResult& r, const std::string& cloud_file, bool wall_time) {
+  nlohmann::json j = base::GraspSetToJson(r.grasps);
+  const PlanStats& st = r.stats;
+  const PlanParams& p = r.planner;
+  j["cloud"] = cloud_file;
+  j["points"] = st.points;
+  j["normals"] = st.normals_orientation;
+  j["search"] = p.search;
+  j["radius_m"] = st.radius_m;
+  j["search_seconds"] = st.search_seconds;
+  j["stage_seconds"] = {{"resolution", st.resolution_seconds},
+                        {"normals", st.normals_seconds},
+                        {"orient", st.orient_seconds},
+                        {"search", st.search_seconds},
+                        {"approach", st.approach_seconds}};
+  j["best_angle_rad"] = st.best_angle_rad;
+  j["pairs_found"] = st.pairs_found;
+  j["pairs_accepted"] = st.pairs_accepted;
+  j["verdict"] = st.verdict;
+  j["normals_away_from_centroid"] = st.away_from_centroid_fraction;
+  if (p.mode == "paper") {
+    // only what the paper's criterion uses: no widths, cone, count or suppression
+    j["params"] = {{"min_angle_rad", st.min_angle_rad},
+                   {"radius_factor", p.radius_factor},
+                   {"max_curvature", p.paper_max_curvature}};
+    j["edge_points"] = st.edge_points;
+  } else {
+    j["params"] = {{"friction", p.friction},
+                   {"cone_half_angle_rad", st.cone_half_angle_rad},
+                   {"min_angle_rad", st.min_angle_rad},
+                   {"max_width_m", p.max_width_m},
+                   {"min_width_m", p.min_width_m},
+                   {"top", p.top},
+                   {"radius_factor", p.radius_factor},
+                   {"nms_distance_m", p.nms_distance_m},
+                   {"nms_angle_rad", p.nms_angle_rad}};
+  }
+  if (r.placed) {
+    j["planned_in"] = r.planned_in + ", on the model placed by the alignment" +
+                      (r.X_WO_estimated ? std::string(" (at X_WO_estimated)") : std::string(" (at X_SM)")) +
+                      "; expressed here in frame " + r.grasps.frame;
+    if (r.X_WO_estimated) j["X_WO_estimated"] = base::PoseToJson(*r.X_WO_estimated);
+  }
+  if (!wall_time) {
+    j["seconds"] = nullptr;
+    j["search_seconds"] = nullptr;
+    j["stage_seconds"] = nullptr;
+  }
+  return j;
+}
+
+}  // namespace graspsim::pipeline

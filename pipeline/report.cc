@@ -1,0 +1,275 @@
+#include "pipeline/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "base/format.h"
+#include "base/pose.h"
+#include "planner/metrics.h"
+#include "sim/image_text.h"
+#include "sim/render.h"
+#include "sim/scene_render.h"
+
+namespace graspsim::pipeline {
+
+namespace {
+
+// colours of the pictures and their legends
+const Eigen::Vector3f kGreyModel(0.55f, 0.55f, 0.55f), kRedView(0.9f, 0.1f, 0.1f), kGreenModel(0.1f, 0.75f, 0.2f);
+const Eigen::Vector3f kGraspModel(0.1f, 0.7f, 0.2f), kThumbPoint(0.9f, 0.05f, 0.05f), kFingerPoint(0.15f, 0.35f, 0.95f),
+    kArrow(0.05f, 0.05f, 0.05f);
+const Eigen::Vector3f kObject(0.85f, 0.55f, 0.15f), kHand(0.75f, 0.77f, 0.8f), kSensor(0.2f, 0.4f, 0.95f);
+const Eigen::Vector3f kDark(0.12f, 0.13f, 0.16f);  // background after Fig. 7
+
+// text on a light and on a dark picture
+struct TextStyle {
+  sim::Rgb8 text, bar, box;
+};
+const TextStyle kOnLight{{50, 52, 60}, {228, 230, 234}, {245, 245, 247}};
+const TextStyle kOnDark{{232, 232, 236}, {22, 23, 28}, {40, 42, 50}};
+
+// what is written on a picture after it is rendered: a title bar, a legend in the lower left
+// corner, more lines under the title, and labels drawn by `annotate` (with the camera)
+struct Labels {
+  bool on = true;
+  TextStyle style = kOnLight;
+  std::string title;
+  std::vector<std::string> lines;
+  std::vector<sim::LegendEntry> legend;
+  std::function<void(sim::Image&, const sim::Camera&, int scale, int top)> annotate;
+};
+
+sim::LegendEntry Entry(const Eigen::Vector3f& rgb, std::string label) { return {sim::ToRgb8(rgb), std::move(label)}; }
+
+struct Snapshotter {
+  sim::Renderer renderer;
+  int width, height;
+  bool labels;
+  Snapshotter(int w, int h, bool with_labels)
+      : renderer(w, h), width(w), height(h), labels(with_labels && sim::LabelsFit(w, h)) {}
+  // frames the items drawn so far from `view_dir`, writes the labels on the picture, saves out_dir/name
+  nlohmann::json Save(const std::string& out_dir, const std::string& name, const Eigen::Vector3d& view_dir,
+                      const Eigen::Vector3d& up, const Labels& text, const Eigen::AlignedBox3d* frame_box = nullptr) {
+    const Eigen::AlignedBox3d box = frame_box ? *frame_box : renderer.Bounds();
+    sim::Camera cam = sim::FramingCamera(box, width, height, view_dir, up);
+    // see what lies beyond the framed box too (walls behind the object)
+    cam.far_m = std::max(cam.far_m, 8.0);
+    const int scale = sim::TextScaleFor(width, height), pad = 3 * scale;
+    const int bar = sim::TextHeight(scale) + 2 * pad;
+    if (labels) sim::LeaveRoomForTitleBar(cam, bar);
+    sim::Image img = renderer.RenderColor(cam);
+    if (labels) {
+      int top = sim::DrawTitleBar(img, text.title, text.style.text, text.style.bar, scale, pad).height;
+      for (const auto& line : text.lines) {
+        const sim::TextBox b =
+            sim::DrawTextOnBox(img, pad, top + pad, line, text.style.text, text.style.box, scale, pad, 0.85);
+        top = b.y + b.height;
+      }
+      if (text.annotate) text.annotate(img, cam, scale, top);
+      sim::DrawLegend(img, text.legend, sim::Corner::kBottomLeft, text.style.text, text.style.box, scale, pad, 0.85);
+    }
+    sim::SavePng(out_dir + "/" + name, img);
+    renderer.Clear();
+    return {{"file", name}, {"width", img.width}, {"height", img.height}, {"X_WC", base::PoseToJson(cam.X_WC)}};
+  }
+};
+
+// the hand's rows of a legend: its colour, and each material colour of its visuals ("hand pads")
+void AddHandLegend(std::vector<sim::LegendEntry>& legend, const std::vector<sim::ShapeInstance>& shapes,
+                   sim::HandGeometry geometry) {
+  legend.push_back(Entry(kHand, geometry == sim::HandGeometry::kCollision ? "hand (collision shapes)" : "hand"));
+  for (const auto& [name, rgb] : sim::HandMaterials(shapes))
+    legend.push_back(Entry(rgb, name.empty() ? "hand (material)" : "hand " + name));
+}
+
+// a view direction that is not parallel to `up`
+Eigen::Vector3d SafeView(Eigen::Vector3d d, const Eigen::Vector3d& up) {
+  d.normalize();
+  if (std::abs(d.dot(up.normalized())) > 0.95) d = (d + 0.5 * up.unitOrthogonal()).normalized();
+  return d;
+}
+
+Eigen::AlignedBox3d CloudBounds(const base::PointCloud& c, const Eigen::Isometry3d& X) {
+  Eigen::AlignedBox3d b;
+  for (const auto& p : c.points) b.extend(X * p.cast<double>());
+  return b;
+}
+
+}  // namespace
+
+namespace {
+
+enum Passes : int { kBeforeTrials = 1, kAfterTrials = 2, kBoth = 3 };
+
+// The pictures of `passes`. Both passes together draw exactly what one pass
+// did before the split: the same items in the same order on the same
+// background, so the files are the same. The before pass draws the scene
+// without a hand; the after pass redraws it only when it adds one.
+nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const SnapshotParams& sp, int passes) {
+  const bool before = (passes & kBeforeTrials) != 0, after = (passes & kAfterTrials) != 0;
+  const sim::WorldModel& world = *in.world;
+  const base::PointCloud& model_O = *in.model_O;
+  const Eigen::Isometry3d& X_WO_true = world.scene().target().X_WO;
+  const Eigen::Isometry3d& X_WS = world.scene().work.X_WS;
+  const sim::TrialResult* shown = nullptr;
+  if (after && in.simulate) {
+    for (const auto& r : in.simulate->trials)
+      if (r.index == in.simulate->best_held) shown = &r;
+    if (shown == nullptr && !in.simulate->trials.empty()) shown = &in.simulate->trials.front();
+  }
+  const bool hand_in_scene = shown != nullptr && shown->after_close.valid;
+  nlohmann::json pics = nlohmann::json::object();
+  if (!before && shown == nullptr) return pics;  // nothing the trials add
+  const double diameter = Diameter(model_O);
+  Snapshotter snap(sp.width, sp.height, sp.labels);
+  // point sizes follow the image size (3 px at 1280 wide)
+  const float px = std::max(1.0f, static_cast<float>(sp.width) / 430.0f);
+  const Eigen::Vector3d up_S(0, -1, 0);
+  // "<picture> — scene <file>, part <target> — <what>"
+  const std::string where = "scene " + std::filesystem::path(world.scene().path).filename().string() + ", part " +
+                            world.scene().target().name;
+  const auto title = [&](const std::string& picture, const std::string& what) {
+    return picture + " \u2014 " + where + " \u2014 " + what;
+  };
+  if (before && in.view_S && !in.view_S->empty() && in.align) {
+    // Fig. 5: grey model beside the view, red partial view, green aligned model (frame S)
+    Eigen::Vector3d c_view = Eigen::Vector3d::Zero();
+    for (const auto& p : in.view_S->points) c_view += p.cast<double>();
+    c_view /= static_cast<double>(in.view_S->size());
+    Eigen::Isometry3d X_S_grey = Eigen::Isometry3d::Identity();
+    X_S_grey.translation() = c_view + Eigen::Vector3d(-1.4 * diameter, 0, 0);
+    snap.renderer.AddPoints(model_O, X_S_grey, kGreyModel, px);
+    snap.renderer.AddPoints(*in.view_S, Eigen::Isometry3d::Identity(), kRedView, 1.3f * px);
+    snap.renderer.AddPoints(model_O, in.align->result.X_SM, kGreenModel, 0.7f * px);
+    Labels text;
+    text.title = title("alignment", "partial view and aligned model, sensor frame");
+    text.legend = {Entry(kGreyModel, "model cloud (beside)"), Entry(kRedView, "partial view"),
+                   Entry(kGreenModel, "aligned model")};
+    pics["alignment"] = snap.Save(out_dir, "alignment.png", SafeView({0.3, -0.35, 1.0}, up_S), up_S, text);
+  }
+  if (in.plan && !in.plan->grasps.grasps.empty() && in.plan->X_WO_estimated) {
+    if (before) {
+      // Fig. 7: green model cloud at the estimated pose, a red sphere on each thumb point and a blue one on
+      // each finger point, a black force arrow on every point (in W), each pair's number beside its points
+      snap.renderer.SetBackground({1.f, 1.f, 1.f});
+      snap.renderer.AddPoints(model_O, *in.plan->X_WO_estimated, kGraspModel, px);
+      const auto grasps_W = in.plan->grasps.grasps;
+      const Eigen::Isometry3d X_WF = in.plan->grasps.X_WF.value_or(Eigen::Isometry3d::Identity());
+      std::vector<base::Grasp> drawn;
+      for (size_t i = 0; i < grasps_W.size(); ++i) {
+        const base::Grasp g = base::TransformGrasp(grasps_W[i], X_WF);  // back to W
+        drawn.push_back(g);
+        const double r = (i == 0 ? 0.05 : 0.03) * diameter;
+        for (const auto& [p, n, rgb] :
+             {std::make_tuple(g.p, g.normal_p, kThumbPoint), std::make_tuple(g.t, g.normal_t, kFingerPoint)}) {
+          snap.renderer.AddSphere(p, r, rgb);
+          snap.renderer.AddArrow(p + 0.05 * n, p + 0.006 * n, 0.0015, kArrow);
+        }
+      }
+      const size_t n = grasps_W.size();
+      Labels text;
+      text.title = title("grasps", std::to_string(n) + (n == 1 ? " pair" : " pairs") + ", numbered as the table");
+      text.legend = {Entry(kGraspModel, "model at the estimated pose"), Entry(kThumbPoint, "thumb point"),
+                     Entry(kFingerPoint, "finger point"), Entry(kArrow, "force direction")};
+      // the number of each pair at the outer end of both its arrows, the best pair (0) drawn last, on top
+      text.annotate = [&drawn, style = text.style](sim::Image& img, const sim::Camera& cam, int scale, int top) {
+        for (size_t k = drawn.size(); k-- > 0;) {
+          const base::Grasp& g = drawn[k];
+          for (const auto& [p, nrm] : {std::make_pair(g.p, g.normal_p), std::make_pair(g.t, g.normal_t)})
+            sim::DrawLabelAt(img, cam, p + 0.05 * nrm, std::to_string(k), style.text, style.box, scale, scale,
+                             2 * scale, 0.8, top);
+        }
+      };
+      const base::Grasp& g0 = drawn.front();
+      pics["grasps"] = snap.Save(
+          out_dir, "grasps.png",
+          SafeView(-g0.approach + 0.3 * (g0.t - g0.p).normalized().cross(g0.approach), Eigen::Vector3d::UnitZ()),
+          Eigen::Vector3d::UnitZ(), text);
+    }
+    snap.renderer.SetBackground(kDark);
+  }
+  // the hand and scene pictures are dark after the grasps picture, else white
+  const TextStyle& style = in.plan && !in.plan->grasps.grasps.empty() && in.plan->X_WO_estimated ? kOnDark : kOnLight;
+  // "trial K  pinch  held  slip X mm / Y° from close"
+  std::string trial_line;
+  if (shown != nullptr) {
+    trial_line = "trial " + std::to_string(shown->index) + "  " + sim::ToString(shown->grasp_type) + "  " +
+                 sim::ToString(shown->outcome) + "  slip " + base::FormatFixed(shown->max_slip_from_close_m * 1000, 2) +
+                 " mm / " + base::FormatFixed(shown->max_slip_from_close_rad * 180 / M_PI, 2) + "\u00b0 from close";
+    if (shown->failed_phase != sim::Phase::kNone)
+      trial_line += std::string("  (failed in ") + sim::ToString(shown->failed_phase) + ")";
+  }
+  const std::string which = shown == nullptr                         ? ""
+                            : shown->index == in.simulate->best_held ? "best held trial"
+                                                                     : "first trial (none held)";
+  if (shown != nullptr) {
+    const Eigen::Vector3d approach_W = shown->X_WH_grasp.linear() * world.hand().X_GH().inverse().linear().col(2);
+    const Eigen::Vector3d side_W = X_WO_true.linear() * (shown->grasp_O.t - shown->grasp_O.p).normalized();
+    const Eigen::Vector3d view = SafeView(side_W.cross(approach_W) + 0.5 * approach_W - 0.3 * Eigen::Vector3d::UnitZ(),
+                                          Eigen::Vector3d::UnitZ());
+    for (const auto& [snapshot, name, phase] :
+         {std::make_tuple(&shown->after_close, "hand_closed", "end of close"),
+          std::make_tuple(&shown->after_disturb, "hand_disturbed", "after disturbance")}) {
+      if (!snapshot->valid) continue;
+      snap.renderer.AddMesh(world.target().mesh_O, snapshot->X_WO, kObject);
+      const auto& hand_shapes = sim::HandShapesOf(*snapshot, sp.hand_geometry);
+      sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
+      Labels text;
+      text.style = style;
+      text.title = title(name, std::string(phase) + ", t " + base::FormatFixed(snapshot->time_s, 3) + " s, " + which);
+      text.lines = {trial_line};
+      text.legend = {Entry(kObject, "object (" + world.scene().target().name + ")")};
+      AddHandLegend(text.legend, hand_shapes, sp.hand_geometry);
+      pics[name] = snap.Save(out_dir, std::string(name) + ".png", view, Eigen::Vector3d::UnitZ(), text);
+    }
+  }
+  // the scene: station structure, the object, the sensor and the hand of the shown trial
+  if (before || hand_in_scene) {
+    const sim::SceneDrawOptions scene_colours{};
+    sim::AddSceneToRenderer(snap.renderer, world, scene_colours);
+    snap.renderer.AddSphere(X_WS.translation(), 0.03, kSensor);
+    snap.renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, kSensor);
+    const std::vector<sim::ShapeInstance> hand_shapes =
+        hand_in_scene ? sim::HandShapesOf(shown->after_close, sp.hand_geometry) : std::vector<sim::ShapeInstance>{};
+    sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
+    Eigen::AlignedBox3d box = CloudBounds(model_O, X_WO_true);
+    box.extend(X_WS.translation());
+    Labels text;
+    text.style = style;
+    text.title = title("scene", hand_in_scene ? "station, sensor and the hand at the end of close"
+                                              : "station and sensor, before the trials");
+    if (hand_in_scene) text.lines = {trial_line};
+    text.legend = {Entry(scene_colours.target_rgb, "target (" + world.scene().target().name + ")")};
+    if (world.scene().objects.size() > 1) text.legend.push_back(Entry(scene_colours.object_rgb, "other objects"));
+    if (!world.scene().obstacles.empty()) text.legend.push_back(Entry(scene_colours.obstacle_rgb, "obstacles"));
+    text.legend.push_back(Entry(kSensor, "work sensor, arrow: view axis"));
+    if (hand_in_scene) AddHandLegend(text.legend, hand_shapes, sp.hand_geometry);
+    pics["scene"] = snap.Save(out_dir, "scene.png", SafeView({0.55, 0.9, -0.5}, Eigen::Vector3d::UnitZ()),
+                              Eigen::Vector3d::UnitZ(), text, &box);
+  }
+  return pics;
+}
+
+}  // namespace
+
+nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& in, const SnapshotParams& sp) {
+  return Draw(out_dir, in, sp, kBoth);
+}
+
+nlohmann::json SaveSnapshotsBeforeTrials(const std::string& out_dir, const SnapshotInputs& in,
+                                         const SnapshotParams& sp) {
+  return Draw(out_dir, in, sp, kBeforeTrials);
+}
+
+nlohmann::json SaveSnapshotsAfterTrials(const std::string& out_dir, const SnapshotInputs& in,
+                                        const SnapshotParams& sp) {
+  return Draw(out_dir, in, sp, kAfterTrials);
+}
+
+}  // namespace graspsim::pipeline

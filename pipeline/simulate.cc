@@ -1,0 +1,183 @@
+#include "pipeline/simulate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "base/error.h"
+#include "sim/trial_report.h"
+
+namespace graspsim::pipeline {
+
+std::vector<base::Grasp> GraspsInTargetFrame(const base::GraspSet& set, const sim::WorldModel& world,
+                                             const std::string& source) {
+  if (set.frame == "O") return set.grasps;
+  const Eigen::Isometry3d X_OW = world.scene().target().X_WO.inverse();
+  Eigen::Isometry3d X_OF;
+  if (set.frame == "W") {
+    X_OF = X_OW;
+  } else if (set.X_WF) {
+    X_OF = X_OW * *set.X_WF;
+  } else {
+    throw base::InputError(source,
+                           "grasps are in frame '" + set.frame + "' but the file does not declare X_W" + set.frame +
+                               " (the pose of that frame in W); simulate takes frames O, W, or one with its pose");
+  }
+  std::vector<base::Grasp> out;
+  out.reserve(set.grasps.size());
+  for (const auto& g : set.grasps) out.push_back(base::TransformGrasp(g, X_OF));
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kProgressInterval_s = 0.25;  // at most four progress lines a second
+
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string Seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f s", s);
+  return buf;
+}
+
+// "#5 held (slip 2.47 mm, 5.06 deg)", "#2 slipped in disturb (slip 8.12 mm, 10.21 deg)", "#3 collision in pre_grasp"
+std::string TrialLine(const sim::TrialResult& r) {
+  std::string line = "#" + std::to_string(r.index) + " " + sim::ToString(r.outcome);
+  if (r.failed_phase != sim::Phase::kNone) line += std::string(" in ") + sim::ToString(r.failed_phase);
+  if (r.outcome == sim::Outcome::kHeld || r.outcome == sim::Outcome::kSlipped || r.outcome == sim::Outcome::kLost) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " (slip %.2f mm, %.2f deg)", r.max_slip_m * 1000, r.max_slip_rad * 180 / M_PI);
+    line += buf;
+  }
+  return line;
+}
+
+// Progress of n pieces of work done in any order: "4/10 <what> done: <detail>; 3.1 s elapsed,
+// about 4.6 s left", the first and the last always, in between at most four lines a second.
+class ProgressReporter {
+ public:
+  ProgressReporter(base::Diagnostics* diagnostics, std::string what, size_t total)
+      : diagnostics_(diagnostics), what_(std::move(what)), total_(total), t0_(Clock::now()) {}
+  // one piece done (any thread)
+  void Done(const std::string& detail) {
+    if (diagnostics_ == nullptr) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const size_t finished = ++finished_;
+    const double elapsed = Since(t0_);
+    if (finished != 1 && finished != total_ && elapsed - last_s_ < kProgressInterval_s) return;
+    last_s_ = elapsed;
+    std::string line = std::to_string(finished) + "/" + std::to_string(total_) + " " + what_ + " done: " + detail +
+                       "; " + Seconds(elapsed) + " elapsed";
+    if (finished < total_)
+      line += ", about " + Seconds(elapsed / static_cast<double>(finished) * static_cast<double>(total_ - finished)) +
+              " left";
+    diagnostics_->Progress("simulate", line);
+  }
+
+ private:
+  base::Diagnostics* diagnostics_;
+  std::string what_;
+  size_t total_;
+  Clock::time_point t0_;
+  double last_s_ = -1.0;
+  size_t finished_ = 0;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
+void CheckMarginProtocol(bool margin, const std::string& protocol, const sim::Scene& scene) {
+  const std::string used = protocol.empty() ? scene.trial.protocol : protocol;
+  if (margin && used == "dexgraspbench")
+    throw base::InputError("--margin",
+                           "bisects the palm's disturbance acceleration, which the dexgraspbench protocol " +
+                               std::string("does not use (it pushes with 10 m/s^2 x mass); use --protocol graspsim"));
+}
+
+SimulateResult Simulate(const sim::WorldModel& world, const base::GraspSet& set, const SimulateParams& p,
+                        const std::string& source, base::Diagnostics* diagnostics,
+                        const TrialDoneCallback& on_trial_done) {
+  SimulateResult r;
+  r.seed = p.seed;
+  r.grasps_O = GraspsInTargetFrame(set, world, source);
+  if (p.top > 0 && static_cast<int>(r.grasps_O.size()) > p.top) r.grasps_O.resize(p.top);
+  r.trial_params = sim::TrialParamsFromScene(world.scene());
+  if (p.protocol) r.trial_params.protocol = *p.protocol;
+  r.trial_params.timeline_dt_s = p.timeline_dt_s;
+  CheckMarginProtocol(p.margin, sim::ToString(r.trial_params.protocol), world.scene());
+  const sim::RobustnessParams rp = p.robustness.value_or(world.scene().trial.robustness);
+  sim::ValidateRobustnessParams(rp, "robustness");
+  if (rp.best_by_robustness && rp.samples < 1)
+    throw base::InputError("robustness", "best_by_robustness needs samples >= 1 (perturbed repeats per grasp)");
+
+  // trials, then margins of the held ones
+  const auto t0 = Clock::now();
+  const size_t n = r.grasps_O.size();
+  if (diagnostics != nullptr && n > 0) {
+    const int workers = std::max(1, std::min<int>(p.threads, static_cast<int>(n)));
+    diagnostics->Progress("simulate", std::to_string(n) + (n == 1 ? " trial" : " trials") + " on " +
+                                          std::to_string(workers) + (workers == 1 ? " thread" : " threads"));
+  }
+  ProgressReporter trial_progress(diagnostics, "trials", n);
+  sim::TrialObserver observer;
+  if (diagnostics != nullptr)
+    observer.on_finished = [&](size_t, const sim::TrialResult& t) { trial_progress.Done(TrialLine(t)); };
+  observer.on_trial_done = on_trial_done;
+  r.trials = sim::RunTrials(world, r.grasps_O, r.trial_params, p.threads, observer);
+  if (p.margin) {
+    std::vector<int> held;
+    for (const auto& t : r.trials)
+      if (t.outcome == sim::Outcome::kHeld) held.push_back(t.index);
+    std::vector<double> margins(held.size(), 0.0);
+    std::atomic<size_t> next{0};
+    ProgressReporter margin_progress(diagnostics, "margins", held.size());
+    const auto worker = [&] {
+      for (size_t i = next++; i < held.size(); i = next++) {
+        margins[i] = sim::HoldingMargin(world, r.grasps_O[held[i]], r.trial_params);
+        char detail[64];
+        std::snprintf(detail, sizeof detail, "#%d holds %.1f m/s^2", held[i], margins[i]);
+        margin_progress.Done(detail);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int k = 1; k < std::min<int>(p.threads, static_cast<int>(held.size())); ++k) pool.emplace_back(worker);
+    worker();
+    for (auto& th : pool) th.join();
+    for (size_t i = 0; i < held.size(); ++i) r.trials[held[i]].margin_m_s2 = margins[i];
+  }
+  if (rp.samples > 0) {
+    ProgressReporter sample_progress(diagnostics, "robustness samples", n * static_cast<size_t>(rp.samples));
+    sim::RobustnessObserver on_sample;
+    if (diagnostics != nullptr)
+      on_sample = [&](size_t, size_t, const sim::RobustnessSample& s) {
+        sample_progress.Done("#" + std::to_string(s.perturbation.grasp) + " sample " +
+                             std::to_string(s.perturbation.sample) + " " + sim::ToString(s.outcome));
+      };
+    r.robustness = sim::RunRobustness(world, r.grasps_O, r.trial_params, rp, p.seed, p.threads, on_sample);
+  }
+  r.wall_seconds = Since(t0);
+  r.best_held = sim::BestHeldTrial(r.trials, r.robustness ? &*r.robustness : nullptr);
+  for (const auto& t : r.trials) r.held += t.outcome == sim::Outcome::kHeld;
+  return r;
+}
+
+nlohmann::json SimulateToJson(const SimulateResult& r, const sim::WorldModel& world, const std::string& grasps_file,
+                              bool wall_time) {
+  nlohmann::json j = sim::TrialsDocument(world, r.trial_params, r.trials, r.seed, wall_time, r.wall_seconds,
+                                         r.robustness ? &*r.robustness : nullptr);
+  j["grasps_file"] = grasps_file;
+  return j;
+}
+
+std::string SimulateForcesCsv(const SimulateResult& r) {
+  return sim::ForcesCsv(r.trials, r.robustness ? &*r.robustness : nullptr);
+}
+
+}  // namespace graspsim::pipeline

@@ -1,0 +1,2 @@
+// must not compile: the pipeline is above planner.
+#include "pipeline/plan.h"
