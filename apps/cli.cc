@@ -6,6 +6,7 @@
 
 #include "base/diagnostics.h"
 #include "base/error.h"
+#include "pipeline/simulate.h"
 #include "sim/decomposition_cache.h"
 
 namespace graspsim::app {
@@ -107,6 +108,22 @@ void PrintLine(const std::string& text) {
   std::fwrite(text.data(), 1, text.size(), stdout);
   std::fputc('\n', stdout);
   std::fflush(stdout);
+}
+
+const base::NameMap& SimulateFlagNames() {
+  namespace f = pipeline::field;
+  static const base::NameMap names = {
+      {std::string("needs ") + f::kSamples + " N", "needs --robustness N (or trial.robustness.samples in the scene)"},
+      {f::kProtocol, "--protocol"},
+      {f::kSamples, "--robustness"},
+      {f::kPositionSigma, "--robustness-position-sigma-m"},
+      {f::kRotationSigma, "--robustness-rotation-sigma-deg"},
+      {f::kFrictionRange, "--robustness-friction-range"},
+      {f::kMassRange, "--robustness-mass-range"},
+      {f::kBestByRobustness, "--best-by-robustness"},
+      {f::kMargin, "--margin"},
+      {f::kTimelineDt, "--timeline-dt"}};
+  return names;
 }
 
 }  // namespace graspsim::app

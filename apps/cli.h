@@ -6,6 +6,7 @@
 
 #include "base/cloud.h"
 #include "base/diagnostics.h"
+#include "base/error.h"
 #include "planner/cloud_check.h"
 
 namespace graspsim::app {
@@ -53,6 +54,11 @@ void AddDropOutliersOption(CLI::App* sub, bool& drop);
 /// points removed with a warning "<command>: <path>: dropped N points ...".
 void CheckCloudInput(base::PointCloud& cloud, const std::string& path, bool drop, base::Diagnostics& diag,
                      const std::string& command, NonFinitePoints nonfinite = NonFinitePoints::kSkip);
+
+/// The simulate stage's option fields (pipeline/simulate.h, pipeline::field) as the command line
+/// spells them ("trial.protocol" is --protocol, "simulate.margin" --margin, ...): base::WithNames
+/// around the stage's checks turns an error about a field into one about the option.
+const base::NameMap& SimulateFlagNames();
 
 /// Throws InputError(path, "is a directory, not a mesh file") for a folder given as a file
 /// (the loaders would say "not found").

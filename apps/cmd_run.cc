@@ -42,6 +42,8 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     bool no_wall_time = false;
     bool no_report_page = false;
     std::string hand_geometry = "visual";
+    std::string protocol;  // "" : the scene's trial.protocol
+    int robustness = 0;
   };
   auto o = std::make_shared<Options>();
   auto* sub = app.add_subcommand("run", "The whole pipeline on a scene (default: the bundled space station)");
@@ -91,25 +93,25 @@ void RegisterRun(CLI::App& app, int& exit_code) {
                   "pads) or collision (the shapes the physics uses: boxes for the NUAA hand)")
       ->check(CLI::IsMember({"visual", "collision"}))
       ->capture_default_str();
-  sub->add_flag("--margin", o->run.margin, "Also find the holding margin of each held grasp (slower)");
-  sub->add_option("--protocol", o->run.protocol,
+  sub->add_flag("--margin", o->run.simulate.margin, "Also find the holding margin of each held grasp (slower)");
+  sub->add_option("--protocol", o->protocol,
                   "Disturbance protocol: graspsim (default, or the scene's trial.protocol) or dexgraspbench "
                   "(DexGraspBench's six external forces; docs/physics.md)")
       ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
   const std::string limits = std::to_string(sim::kMaxRobustnessSamples);
   CLI::Option* robustness_opt =
-      sub->add_option("--robustness", o->run.robustness,
+      sub->add_option("--robustness", o->robustness,
                       "Also repeat each executed grasp N times (1.." + limits +
                           ") under seeded perturbations of the grasp pose, the target's friction and mass; the "
                           "table's `robust` column is the fraction held (overrides the scene's "
                           "trial.robustness.samples; docs/robustness.md)");
-  sub->add_flag("--best-by-robustness", o->run.best_by_robustness,
+  sub->add_flag("--best-by-robustness", o->run.simulate.best_by_robustness,
                 "The best trial (report, pictures) is the held grasp with the highest robustness (ties: lowest "
                 "index) instead of the first held (needs --robustness or the scene's trial.robustness)");
   sub->add_flag("--no-report-page", o->no_report_page,
                 "Do not write report.html, the interactive page of the run (docs/report.md)");
   sub->add_flag("--no-wall-time", o->no_wall_time, "Write wall-clock figures as null (byte-identical reruns)");
-  sub->add_option("--timeline-dt", o->run.timeline_dt_s,
+  sub->add_option("--timeline-dt", o->run.simulate.timeline_dt_s,
                   "Interval of trials.json's timeline (object and palm poses, joints, phase), s of simulated time; "
                   "0: no timeline (docs/physics.md, \"Timeline\")")
       ->check(CLI::NonNegativeNumber)
@@ -118,11 +120,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
   AddCommonOptions(sub, o->common);
   o->run.out_dir = "graspsim_out";
   sub->callback([o, robustness_opt, &exit_code] {
-    // the robustness count alone first (one line naming the option, nothing read or written)
-    if (robustness_opt->count()) {
-      const std::string problem = sim::RobustnessValueProblem(sim::RobustnessKey::kSamples, o->run.robustness);
-      if (!problem.empty()) throw base::InputError(robustness_opt->get_name(), problem);
-    }
+    // the simulation options over the scene's trial section; their values alone first (one line
+    // naming the option, nothing read or written)
+    if (!o->protocol.empty()) o->run.simulate.protocol = sim::ProtocolFromString(o->protocol);
+    if (robustness_opt->count()) o->run.simulate.samples = o->robustness;
+    base::WithNames(SimulateFlagNames(), [&] { o->run.simulate.Validate(); });
     base::Diagnostics diag(base::StderrSink(o->common.quiet));
     o->run.threads = ApplyCommonOptions(o->common, diag);
     o->run.seed = o->common.seed;
@@ -133,9 +135,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     o->run.wall_time = !o->no_wall_time;
     if (!o->no_report_page) o->run.report_page = pipeline::WriteReportPage;
     // the table grows on stdout as the stages end and the trials finish (flushed line by line)
-    const pipeline::RunSummary s = pipeline::Run(o->run, diag, [](const std::string& line) {
-      std::fputs(line.c_str(), stdout);
-      std::fflush(stdout);
+    const pipeline::RunSummary s = base::WithNames(SimulateFlagNames(), [&] {
+      return pipeline::Run(o->run, diag, [](const std::string& line) {
+        std::fputs(line.c_str(), stdout);
+        std::fflush(stdout);
+      });
     });
     exit_code = s.exit_code;
   });

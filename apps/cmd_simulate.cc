@@ -106,47 +106,33 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     const int threads = ApplyCommonOptions(o->common);
-    // the robustness options alone first (one line naming the option, nothing read or written)
-    const auto check = [](const CLI::Option* opt, sim::RobustnessKey key, double value) {
-      if (opt->count() == 0) return;
-      const std::string problem = sim::RobustnessValueProblem(key, value);
-      if (!problem.empty()) throw base::InputError(opt->get_name(), problem);
-    };
-    check(o->robustness_opt, sim::RobustnessKey::kSamples, o->robustness);
-    check(o->position_sigma_opt, sim::RobustnessKey::kPositionSigma, o->position_sigma_m);
-    check(o->rotation_sigma_opt, sim::RobustnessKey::kRotationSigma, o->rotation_sigma_deg);
-    check(o->friction_range_opt, sim::RobustnessKey::kFrictionRange, o->friction_range);
-    check(o->mass_range_opt, sim::RobustnessKey::kMassRange, o->mass_range);
+    // the options over the scene's trial section; their values alone first (one line naming the
+    // option, nothing read or written)
+    pipeline::SimulateOptions options;
+    if (!o->protocol.empty()) options.protocol = sim::ProtocolFromString(o->protocol);
+    if (o->robustness_opt->count()) options.samples = o->robustness;
+    if (o->position_sigma_opt->count()) options.position_sigma_m = o->position_sigma_m;
+    if (o->rotation_sigma_opt->count()) options.rotation_sigma_deg = o->rotation_sigma_deg;
+    if (o->friction_range_opt->count()) options.friction_range = o->friction_range;
+    if (o->mass_range_opt->count()) options.mass_range = o->mass_range;
+    options.best_by_robustness = o->best_by_robustness;
+    options.margin = o->margin;
+    options.timeline_dt_s = o->timeline_dt_s;
+    base::WithNames(SimulateFlagNames(), [&] { options.Validate(); });
     base::CheckWritablePath(o->out);
     if (!o->forces.empty()) base::CheckWritablePath(o->forces);
     // inputs: all validated before any trial runs
     base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const sim::Scene scene = sim::LoadScene(o->scene);
-    sim::RobustnessParams robustness = scene.trial.robustness;
-    if (o->robustness_opt->count()) robustness.samples = o->robustness;
-    if (o->position_sigma_opt->count()) robustness.position_sigma_m = o->position_sigma_m;
-    if (o->rotation_sigma_opt->count()) robustness.rotation_sigma_deg = o->rotation_sigma_deg;
-    if (o->friction_range_opt->count()) robustness.friction_range = o->friction_range;
-    if (o->mass_range_opt->count()) robustness.mass_range = o->mass_range;
-    if (o->best_by_robustness) robustness.best_by_robustness = true;
-    const bool sigma_given = o->position_sigma_opt->count() || o->rotation_sigma_opt->count() ||
-                             o->friction_range_opt->count() || o->mass_range_opt->count();
-    if (robustness.samples == 0 && (o->best_by_robustness || sigma_given))
-      throw base::InputError(o->best_by_robustness ? "--best-by-robustness" : "--robustness-*",
-                             "needs --robustness N (or trial.robustness.samples in the scene)");
-    if (!o->protocol.empty()) sim::CheckProtocolSteps(o->protocol, scene.world.time_step_s, "--protocol");
-    pipeline::CheckMarginProtocol(o->margin, o->protocol, scene);
+    base::WithNames(SimulateFlagNames(), [&] { pipeline::ResolveSimulation(scene, options); });
     const auto world_model = sim::WorldModel::Compile(scene, &diag, sim::CompileOptions{o->cache.Resolve()});
     const sim::WorldModel& world = *world_model;
     const base::GraspSet set = base::GraspSetFromJson(base::ReadJsonFile(o->grasps), o->grasps);
     pipeline::SimulateParams p;
     p.top = o->top;
-    p.margin = o->margin;
+    p.options = options;
     p.threads = threads;
     p.seed = o->common.seed;
-    p.robustness = robustness;
-    p.timeline_dt_s = o->timeline_dt_s;
-    if (!o->protocol.empty()) p.protocol = sim::ProtocolFromString(o->protocol);
     const pipeline::SimulateResult r = pipeline::Simulate(world, set, p, o->grasps, &diag);
 
     // output

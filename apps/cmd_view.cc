@@ -103,15 +103,7 @@ int RunView(ViewOptions& o) {
   j["noise_mm"] = o.sensor.noise_mm;
   j["noise_model"] = sim::ToString(o.sensor.noise_model);
   j["seed"] = o.common.seed;
-  const sim::Camera c = o.sensor.CameraAt(X_WS);
-  j["sensor"] = {{"width", c.width},
-                 {"height", c.height},
-                 {"fx", c.fx},
-                 {"fy", c.fy},
-                 {"cx", c.cx},
-                 {"cy", c.cy},
-                 {"min_range_m", o.sensor.min_range_m},
-                 {"max_range_m", o.sensor.max_range_m}};
+  j["sensor"] = o.sensor.IntrinsicsJson();
   // an empty view is a negative outcome: say so, write nothing
   if (view_S.empty()) {
     j["out"] = nullptr;

@@ -76,7 +76,7 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
   fs::create_directories(dir);
   std::vector<sim::PrismSpec> prisms = sim::StandardPrismSet();
   if (ctx.quick) prisms.resize(2);
-  const sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  const sim::TrialParams params = pinch_scene.trial;
   sim::TrialParams legacy = params;
   legacy.squeeze_all_joints = true;
   sim::TrialParams pads = params;  // the pinched grasps again with the pads at G (the type before the pinch)
@@ -264,7 +264,7 @@ nlohmann::json CoulombBench(const sim::Scene& pinch_scene, const BenchContext& c
   const size_t n_pinches = ctx.quick ? 2 : std::size(kPinches);
   const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-coulomb-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  sim::TrialParams params = pinch_scene.trial;
   params.pinch = false;  // the Coulomb model is of the pads' two-face grasp
   // the worlds (one per prism) and the jobs: pinch x {mu, mu / 2}
   std::map<std::string, std::shared_ptr<const sim::WorldModel>> worlds;
@@ -388,7 +388,7 @@ nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext
   std::vector<base::Grasp> gs;
   for (const auto& g : grasps) gs.push_back(g.second);
   const auto t0 = std::chrono::steady_clock::now();
-  sim::TrialParams params = sim::TrialParamsFromScene(pinch_scene);
+  sim::TrialParams params = pinch_scene.trial;
   params.pinch = false;  // the pads' grasp: its edge pinch fails (the fingertip pinch holds it)
   const sim::RobustnessRun run = sim::RunRobustness(*world, gs, params, rp, 1, ctx.threads);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -416,7 +416,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const nlohmann::json coulomb = CoulombBench(scene, ctx);
   const nlohmann::json robustness = RobustnessBench(scene, ctx);
   const auto world = sim::WorldModel::Compile(scene);
-  const sim::TrialParams params = sim::TrialParamsFromScene(scene);
+  const sim::TrialParams params = scene.trial;
   const int n = ctx.quick ? 2 : 6;
   const std::vector<base::Grasp> grasps(n, BoxPinch());
   nlohmann::json runs = nlohmann::json::array();

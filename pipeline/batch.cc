@@ -22,12 +22,14 @@
 #include <sstream>
 #include <thread>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/format.h"
 #include "base/grasp.h"
 #include "base/hash.h"
 #include "base/io.h"
 #include "base/pose.h"
+#include "base/run_folder.h"
 #include "base/seed.h"
 #include "pipeline/plan.h"
 #include "pipeline/run.h"
@@ -123,17 +125,10 @@ double Uniform(uint64_t& state) {
 
 }  // namespace
 
-const char* BatchStagesName(BatchStages s) {
-  switch (s) {
-    case BatchStages::kRun:
-      return "run";
-    case BatchStages::kPlanSimulate:
-      return "plan+simulate";
-    case BatchStages::kSimulate:
-      return "simulate";
-  }
-  return "?";
-}
+constexpr std::pair<BatchStages, const char*> kBatchStagesNames[] = {
+    {BatchStages::kRun, "run"}, {BatchStages::kPlanSimulate, "plan+simulate"}, {BatchStages::kSimulate, "simulate"}};
+
+const char* BatchStagesName(BatchStages s) { return base::NameOf(kBatchStagesNames, s); }
 
 BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) {
   base::CheckReadableFile(path, 1 << 24, "a batch manifest");
@@ -154,30 +149,24 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   if (root["hand"]) m.hand = Absolute(c.dir, c.Str(root["hand"], "hand"));
   if (root["stages"]) {
     const std::string s = c.Str(root["stages"], "stages");
-    if (s == "run")
-      m.stages = BatchStages::kRun;
-    else if (s == "plan+simulate")
-      m.stages = BatchStages::kPlanSimulate;
-    else if (s == "simulate")
-      m.stages = BatchStages::kSimulate;
-    else
-      c.Fail(root["stages"], "stages must be run, plan+simulate or simulate, got '" + s + "'");
+    const std::optional<BatchStages> stages = base::ValueOf(kBatchStagesNames, s);
+    if (!stages) c.Fail(root["stages"], "stages must be " + base::NameList(kBatchStagesNames) + ", got '" + s + "'");
+    m.stages = *stages;
   }
   if (root["protocol"]) {
-    m.protocol = c.Str(root["protocol"], "protocol");
-    if (m.protocol != "graspsim" && m.protocol != "dexgraspbench")
-      c.Fail(root["protocol"], "protocol must be graspsim or dexgraspbench, got '" + m.protocol + "'");
+    const std::string name = c.Str(root["protocol"], "protocol");
+    m.simulate.protocol = sim::ProtocolFromString(name);
+    if (!m.simulate.protocol)
+      c.Fail(root["protocol"], std::string("protocol must be ") + sim::ProtocolNames() + ", got '" + name + "'");
   }
   if (root["top"]) m.top = static_cast<int>(c.Int(root["top"], "top", 0, sim::kMaxPlannerTop));
   if (root["margin"]) {
     const std::string s = c.Str(root["margin"], "margin");
     if (s != "true" && s != "false") c.Fail(root["margin"], "margin must be true or false");
-    m.margin = s == "true";
+    m.simulate.margin = s == "true";
   }
   if (root["robustness"])
-    m.robustness = static_cast<int>(c.Int(root["robustness"], "robustness", 1, sim::kMaxRobustnessSamples));
-  if (m.margin && m.protocol == "dexgraspbench")
-    c.Fail(root["margin"], "margin is not defined under the dexgraspbench protocol");
+    m.simulate.samples = static_cast<int>(c.Int(root["robustness"], "robustness", 1, sim::kMaxRobustnessSamples));
   // seeds
   if (root["seeds"]) {
     c.List(root["seeds"], "seeds");
@@ -232,7 +221,15 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   // the template (its own errors name it)
   const sim::Scene tmpl = sim::LoadScene(m.scene);
   if (!m.hand.empty()) base::CheckReadableFile(m.hand, 0, "a hand URDF");
-  if (!m.protocol.empty()) sim::CheckProtocolSteps(m.protocol, tmpl.world.time_step_s, path);
+  // the simulation options over the template's trial section, checked once for every item (the
+  // parts change the target, not the trial section); an error names the manifest's key
+  try {
+    ResolveSimulation(tmpl, m.simulate);
+  } catch (const base::InputError& e) {
+    const base::InputError named =
+        base::Renamed(e, {{field::kProtocol, "protocol"}, {field::kSamples, "robustness"}, {field::kMargin, "margin"}});
+    throw named.source() == e.source() ? e : base::InputError(path, named.what());
+  }
   const Eigen::Vector3d template_xyz = tmpl.target().X_WO.translation();
   // poses
   if (!root["poses"]) throw base::InputError(path, "missing key 'poses' (a list of {xyz, rpy_deg}, or {random: N})");
@@ -284,10 +281,10 @@ std::vector<BatchItem> BatchItems(const BatchManifest& m) {
   Hasher common;
   common.Add("graspsim batch item 1")
       .Add(BatchStagesName(m.stages))
-      .Add(m.protocol)
+      .Add(m.simulate.protocol ? sim::ToString(*m.simulate.protocol) : "")
       .Add(std::to_string(m.top))
-      .Add(m.margin ? "margin" : "-")
-      .Add("robustness " + std::to_string(m.robustness))
+      .Add(m.simulate.margin ? "margin" : "-")
+      .Add("robustness " + std::to_string(m.simulate.samples.value_or(0)))
       .Add(FileContentToken(m.scene))
       .Add(FileContentToken(m.hand));
   std::vector<BatchItem> items;
@@ -468,9 +465,7 @@ nlohmann::json RunItemStages(const ItemContext& ctx, const BatchItem& item, cons
     ro.threads = ctx.stage_threads;
     ro.top = m.top;
     ro.snapshots = false;
-    ro.margin = m.margin;
-    ro.robustness = m.robustness;
-    ro.protocol = m.protocol;
+    ro.simulate = m.simulate;
     ro.wall_time = false;  // the item's stage files byte-identical to `graspsim run --no-wall-time`
     ro.cache_dir = ctx.options->cache_dir;
     ro.report_page = ctx.options->report_page;
@@ -489,21 +484,13 @@ nlohmann::json RunItemStages(const ItemContext& ctx, const BatchItem& item, cons
     if (fs::exists(dir + "/trials.json")) trials_doc = base::ReadJsonFile(dir + "/trials.json");
   } else {
     const sim::Scene scene = sim::LoadScene(scene_path);
-    if (!m.protocol.empty()) sim::CheckProtocolSteps(m.protocol, scene.world.time_step_s, "protocol");
-    CheckMarginProtocol(m.margin, m.protocol, scene);
     const auto world_model = sim::WorldModel::Compile(scene, &diag, sim::CompileOptions{ctx.options->cache_dir});
     const sim::WorldModel& world = *world_model;
     SimulateParams sp;
     sp.top = m.top > 0 ? m.top : 0;
-    sp.margin = m.margin;
+    sp.options = m.simulate;
     sp.threads = ctx.stage_threads;
     sp.seed = item.seed;
-    if (!m.protocol.empty()) sp.protocol = sim::ProtocolFromString(m.protocol);
-    if (m.robustness > 0) {
-      sim::RobustnessParams rp = scene.trial.robustness;
-      rp.samples = m.robustness;
-      sp.robustness = rp;
-    }
     base::GraspSet grasps;
     std::string grasps_file;
     if (m.stages == BatchStages::kPlanSimulate) {
@@ -854,15 +841,15 @@ BatchOutcome RunBatch(const BatchManifest& m, const BatchOptions& o, base::Diagn
     throw base::InputError(o.out_dir, "is not a folder");
   }
   base::MakeDirectory(o.out_dir);
-  RunFolderLock lock(o.out_dir, &diagnostics);
+  base::RunFolderLock lock(o.out_dir, &diagnostics);
   base::MakeDirectory(o.out_dir + "/items");
   base::MakeDirectory(o.out_dir + "/scenes");
   // temporaries of a killed batch (the lock says no other batch writes here):
   // item folders in the making, and the atomic writes of its own files
   for (const auto& e : fs::directory_iterator(o.out_dir + "/items", ec))
     if (e.path().filename().string().rfind(".tmp-", 0) == 0) RemoveTree(e.path().string());
-  RemoveAllStaleTemporaries(o.out_dir);
-  RemoveAllStaleTemporaries(o.out_dir + "/scenes");
+  base::RemoveAllStaleTemporaries(o.out_dir);
+  base::RemoveAllStaleTemporaries(o.out_dir + "/scenes");
   base::WriteJsonAtomic(batch_file, BatchJson(m, o, mine, all.size(), false));
 
   // the items complete from an earlier run

@@ -50,12 +50,10 @@ struct BatchManifest {
   std::string scene;  ///< the scene template, resolved
   std::string hand;   ///< the hand URDF, resolved ("" : the template's)
   BatchStages stages = BatchStages::kPlanSimulate;
-  std::string protocol;  ///< "graspsim" or "dexgraspbench"; "" : the template's trial.protocol
-  int top = 0;           ///< grasps per item; 0: the template's planner.top
-  bool margin = false;   ///< holding margin of each held grasp
-  /// perturbed repeats per grasp (docs/robustness.md), 1..sim::kMaxRobustnessSamples; 0: the
-  /// template's trial.robustness (off when it has none)
-  int robustness = 0;
+  int top = 0;  ///< grasps per item; 0: the template's planner.top
+  /// the simulate stage's options over the template's trial section: the manifest's `protocol`,
+  /// `margin` and `robustness` (perturbed repeats per grasp; unset: the template's trial.robustness)
+  SimulateOptions simulate;
   std::vector<BatchPart> parts;
   std::vector<BatchPose> poses;
   std::vector<uint64_t> seeds;

@@ -1,32 +1,22 @@
 #include "pipeline/run.h"
 
-#include <dirent.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/file.h>
 #include <sys/stat.h>
-#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <functional>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "base/diagnostics.h"
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/format.h"
-#include "base/hash.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "base/seed.h"
+#include "base/run_folder.h"
 #include "base/version.h"
 #include "pipeline/extract.h"
 #include "pipeline/plan.h"
@@ -46,20 +36,6 @@ using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// "<digits>" as a pid, or -1
-long ParsePid(const std::string& digits) {
-  if (digits.empty() || digits.size() > 9) return -1;
-  for (char c : digits)
-    if (c < '0' || c > '9') return -1;
-  return std::stol(digits);
-}
-
-bool ProcessExists(long pid) {
-  if (pid <= 0) return true;  // not a pid we can judge: keep the file
-  if (pid == static_cast<long>(::getpid())) return true;
-  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;  // EPERM: someone else's, alive
-}
-
 }  // namespace
 
 const std::vector<std::string>& RunOutputFiles() {
@@ -70,150 +46,26 @@ const std::vector<std::string>& RunOutputFiles() {
   return files;
 }
 
-namespace {
-
-// the file a temporary ".<file>.tmp<pid>_<n>.<ext of file>" (TemporaryPathFor)
-// stands for, when `name` is one and its process no longer exists; "" otherwise
-std::string StaleTemporaryOf(const std::string& name) {
-  const auto at = name.rfind(".tmp");
-  if (name.size() < 2 || name[0] != '.' || at == std::string::npos || at < 2) return "";
-  const std::string file = name.substr(1, at - 1);
-  const std::string tail = "." + base::FileExtension(file), rest = name.substr(at + 4);
-  if (rest.size() <= tail.size() || rest.compare(rest.size() - tail.size(), tail.size(), tail) != 0) return "";
-  const std::string middle = rest.substr(0, rest.size() - tail.size());
-  const auto underscore = middle.find('_');
-  if (underscore == std::string::npos || ParsePid(middle.substr(underscore + 1)) < 0) return "";
-  const long pid = ParsePid(middle.substr(0, underscore));
-  if (pid < 0 || ProcessExists(pid)) return "";
-  return file;
-}
-
-std::vector<std::string> RemoveStaleTemporariesIf(const std::string& dir,
-                                                  const std::function<bool(const std::string&)>& of_file) {
-  std::vector<std::string> removed;
-  DIR* d = ::opendir(dir.c_str());
-  if (d == nullptr) return removed;
-  std::vector<std::string> names;
-  while (const dirent* e = ::readdir(d)) names.emplace_back(e->d_name);
-  ::closedir(d);
-  std::sort(names.begin(), names.end());
-  for (const std::string& name : names) {
-    const std::string file = StaleTemporaryOf(name);
-    if (file.empty() || !of_file(file)) continue;
-    if (std::remove((dir + "/" + name).c_str()) == 0) removed.push_back(name);
-  }
-  return removed;
-}
-
-}  // namespace
-
 std::vector<std::string> RemoveStaleTemporaries(const std::string& dir) {
-  const auto& files = RunOutputFiles();
-  return RemoveStaleTemporariesIf(
-      dir, [&](const std::string& f) { return std::find(files.begin(), files.end(), f) != files.end(); });
-}
-
-std::vector<std::string> RemoveAllStaleTemporaries(const std::string& dir) {
-  return RemoveStaleTemporariesIf(dir, [](const std::string&) { return true; });
+  return base::RemoveStaleTemporaries(dir, RunOutputFiles());
 }
 
 std::vector<std::string> RemoveRunOutputs(const std::string& dir) {
   std::vector<std::string> names = RunOutputFiles();
   // report.json first: a folder with a report.json always holds that run's files
   std::stable_partition(names.begin(), names.end(), [](const std::string& n) { return n == "report.json"; });
-  std::vector<std::string> removed;
-  for (const std::string& name : names) {
-    const std::string path = dir + "/" + name;
-    struct stat st {};
-    if (::lstat(path.c_str(), &st) != 0) continue;
-    if (!S_ISREG(st.st_mode)) base::CheckWritablePath(path);  // the refusal of a node that is not a file
-    if (::unlink(path.c_str()) != 0)
-      throw base::InputError(path, std::string("cannot remove the file of an earlier run: ") + std::strerror(errno));
-    removed.push_back(name);
-  }
-  return removed;
+  return base::RemoveFilesOf(dir, names, "cannot remove the file of an earlier run");
 }
 
 namespace {
-
-// the pid holding a flock on the file `fd` refers to, from /proc/locks ("1: FLOCK  ADVISORY  WRITE
-// <pid> <major>:<minor>:<inode> 0 EOF", device numbers in hex), or -1
-long FlockHolder(int fd) {
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) return -1;
-  std::ifstream locks("/proc/locks");
-  std::string line;
-  while (std::getline(locks, line)) {
-    std::istringstream ls(line);
-    std::string id, kind, mode, access, pid, where;
-    if (!(ls >> id >> kind)) continue;
-    if (kind == "->") ls >> kind;  // a waiter's line
-    if (!(ls >> mode >> access >> pid >> where) || kind != "FLOCK") continue;
-    unsigned major_n = 0, minor_n = 0;
-    unsigned long long inode = 0;
-    if (std::sscanf(where.c_str(), "%x:%x:%llu", &major_n, &minor_n, &inode) != 3) continue;
-    if (inode == static_cast<unsigned long long>(st.st_ino) && major_n == major(st.st_dev) &&
-        minor_n == minor(st.st_dev))
-      return ParsePid(pid);
-  }
-  return -1;
-}
-
+constexpr std::pair<Verdict, const char*> kVerdictNames[] = {{Verdict::kHeld, "held"},
+                                                             {Verdict::kObjectNotFound, "object_not_found"},
+                                                             {Verdict::kObjectNotLocated, "object_not_located"},
+                                                             {Verdict::kNotGraspable, "not_graspable"},
+                                                             {Verdict::kNoneHeld, "none_held"}};
 }  // namespace
 
-RunFolderLock::RunFolderLock(const std::string& dir, base::Diagnostics* diagnostics) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) throw base::InputError(dir, std::string("cannot open the output folder: ") + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
-    fd_ = fd;
-    return;
-  }
-  const int err = errno;
-  if (err == EWOULDBLOCK) {
-    const long pid = FlockHolder(fd);
-    ::close(fd);
-    throw base::InputError(dir, "another graspsim run is writing this folder" +
-                                    (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()));
-  }
-  ::close(fd);
-  if (diagnostics != nullptr)
-    diagnostics->Warning(dir + ": cannot lock the folder (" + std::strerror(err) +
-                         "); a second run into it at the same time would not be refused");
-}
-
-RunFolderLock::~RunFolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing the only descriptor releases the flock
-}
-
-std::string MakeRunId(const std::string& scene_path, uint64_t seed, bool deterministic) {
-  const uint64_t h = base::Fnv1a64(scene_path.data(), scene_path.size());  // of the scene path
-  uint64_t id = base::SplitMix64(h ^ base::SplitMix64(seed));
-  if (!deterministic) {
-    const auto now = std::chrono::system_clock::now().time_since_epoch();
-    id =
-        base::SplitMix64(id ^ static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(now).count()));
-    id = base::SplitMix64(id ^ static_cast<uint64_t>(::getpid()));
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(id));
-  return hex;
-}
-
-const char* VerdictName(Verdict v) {
-  switch (v) {
-    case Verdict::kHeld:
-      return "held";
-    case Verdict::kObjectNotFound:
-      return "object_not_found";
-    case Verdict::kObjectNotLocated:
-      return "object_not_located";
-    case Verdict::kNotGraspable:
-      return "not_graspable";
-    case Verdict::kNoneHeld:
-      return "none_held";
-  }
-  return "?";
-}
+const char* VerdictName(Verdict v) { return base::NameOf(kVerdictNames, v); }
 
 RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableSink& on_table) {
   const auto t_start = Clock::now();
@@ -224,26 +76,15 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
   // inputs, all checked before any long work; the folder locked as soon as the scene reads, so
   // that a second run into it is refused at once
   const sim::Scene loaded_scene = sim::LoadScene(o.scene_path);
-  if (!o.protocol.empty()) sim::CheckProtocolSteps(o.protocol, loaded_scene.world.time_step_s, "--protocol");
-  CheckMarginProtocol(o.margin, o.protocol, loaded_scene);
-  // robustness: the scene's trial.robustness, the options on top (checked before the folder is made)
-  sim::RobustnessParams robustness = loaded_scene.trial.robustness;
-  if (o.robustness != 0) {
-    const std::string problem = sim::RobustnessValueProblem(sim::RobustnessKey::kSamples, o.robustness);
-    if (!problem.empty()) throw base::InputError("--robustness", problem);
-    robustness.samples = o.robustness;
-  }
-  if (o.best_by_robustness) robustness.best_by_robustness = true;
-  if (robustness.best_by_robustness && robustness.samples == 0)
-    throw base::InputError(o.best_by_robustness ? "--best-by-robustness" : o.scene_path,
-                           "needs --robustness N (or trial.robustness.samples in the scene)");
-  const bool robust = robustness.samples > 0;
+  // the simulate stage's options over the scene's trial section (checked before the folder is made)
+  const SimulateSettings simulate_settings = ResolveSimulation(loaded_scene, o.simulate);
+  const bool robust = simulate_settings.robustness.samples > 0;
   struct stat dir_st {};
   const bool made_dir = ::stat(o.out_dir.c_str(), &dir_st) != 0;
   base::MakeDirectory(o.out_dir);
   std::shared_ptr<const sim::WorldModel> world_model;
   base::PointCloud model_O;
-  RunFolderLock lock(o.out_dir, &diagnostics);
+  base::RunFolderLock lock(o.out_dir, &diagnostics);
   try {
     for (const std::string& f : RunOutputFiles()) base::CheckWritablePath(dir + f);
     world_model = sim::WorldModel::Compile(loaded_scene, &diagnostics, sim::CompileOptions{o.cache_dir});
@@ -276,7 +117,7 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
   nlohmann::json report, stages = nlohmann::json::object(), outputs = nlohmann::json::object();
   report["scene"] = scene.path;
   report["seed"] = o.seed;
-  report["run_id"] = MakeRunId(scene.path, o.seed, !o.wall_time);
+  report["run_id"] = base::MakeRunId(scene.path, o.seed, !o.wall_time);
   report["target"] = {{"name", world.target().name},
                       {"mesh", world.target().mesh_path},
                       {"X_WO", base::PoseToJson(world.scene().target().X_WO)},
@@ -448,12 +289,9 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
   if (verdict == Verdict::kHeld) {
     diagnostics.Progress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
     SimulateParams sp;
-    sp.margin = o.margin;
-    if (!o.protocol.empty()) sp.protocol = sim::ProtocolFromString(o.protocol);
+    sp.options = o.simulate;
     sp.threads = o.threads;
     sp.seed = o.seed;
-    sp.robustness = robustness;
-    sp.timeline_dt_s = o.timeline_dt_s;
     // with robustness a `robust` column (the fraction held); its rows come when the samples are done
     emit(std::string("\n  #  outcome      width_mm  grasp    angle_rad  slip_mm  slip_deg  min_force_N  ") +
          (robust ? "robust  " : "") + "phase\n");

@@ -16,6 +16,7 @@
 
 #include "pipeline/align.h"
 #include "pipeline/report.h"
+#include "pipeline/simulate.h"
 #include "sim/scene_render.h"
 
 namespace graspsim::pipeline {
@@ -33,18 +34,12 @@ struct RunOptions {
   bool snapshots = true;
   /// what the hand pictures draw of the hand: its URDF visuals or its collision shapes
   sim::HandGeometry hand_geometry = sim::HandGeometry::kVisual;
-  bool margin = false;  ///< holding margin of the held grasps (slower)
-  /// perturbed repeats per grasp (docs/robustness.md), 1..sim::kMaxRobustnessSamples; 0: the scene's
-  /// trial.robustness (off when the scene has none)
-  int robustness = 0;
-  /// the best trial (report verdict.best_trial, the pictures) is the held one with the highest
-  /// robustness instead of the first held; needs samples (here or in the scene)
-  bool best_by_robustness = false;
-  std::string protocol;      ///< "graspsim" or "dexgraspbench"; empty: the scene's trial.protocol
+  /// the simulate stage's options over the scene's trial section (protocol, margin, robustness,
+  /// timeline; ResolveSimulation checks them before the folder is made)
+  SimulateOptions simulate;
   bool wall_time = true;     ///< false: wall-clock figures are null (byte-identical reports)
   AlignTolerance tolerance;  ///< when the alignment counts as correct
   std::string cache_dir;     ///< content cache: convex decompositions, the model's alignment features ("": none)
-  double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;  ///< trials.json's timeline interval, s (0: none)
   /// Writes the run's page into the folder (out_dir, what there is to draw, {scene, seed, verdict,
   /// best_trial}) and returns its file name; called after the pictures, before report.json, which lists
   /// it as outputs.report_html. Empty: no page. `graspsim run` sets WriteReportPage (report_html.h).
@@ -79,7 +74,7 @@ using TableSink = std::function<void(const std::string& line)>;
 /// With robustness samples the trial table gets a `robust` column (the
 /// fraction held) and its rows come when the samples are done.
 /// The folder holds one run (docs/outputs.md): right after the scene is read,
-/// the folder is locked (RunFolderLock; a second run into it is refused at
+/// the folder is locked (base::RunFolderLock, base/run_folder.h; a second run into it is refused at
 /// once); when every input has been checked, the files an earlier run left
 /// there (RunOutputFiles, and stale temporaries, RemoveStaleTemporaries) are
 /// removed before the first write; report.json, written last, records the
@@ -97,49 +92,15 @@ RunSummary Run(const RunOptions& options, base::Diagnostics& diagnostics, const 
 /// The names of the files `run` writes into its folder (model.pcd ... scene.png).
 const std::vector<std::string>& RunOutputFiles();
 
-/// Removes from `dir` the temporary files of base/io.h's atomic writes
-/// (".<name>.tmp<pid>_<n>.<ext>", TemporaryPathFor) of the files `run` writes
-/// (RunOutputFiles) whose process <pid> no longer exists: what a process
-/// killed in the middle of a write leaves (a rename never happened). A
-/// temporary of a live process (another run writing into the same folder)
-/// and every other file are kept. Returns the names removed.
+/// base::RemoveStaleTemporaries of the files `run` writes (RunOutputFiles):
+/// what a run killed in the middle of a write left in `dir`.
 std::vector<std::string> RemoveStaleTemporaries(const std::string& dir);
-
-/// The same for the temporaries of any file in `dir`, for a folder whose
-/// every file the caller writes (batch's output folder and its scenes/).
-std::vector<std::string> RemoveAllStaleTemporaries(const std::string& dir);
 
 /// Removes from `dir` the files of RunOutputFiles() that are there (report.json
 /// first, so that a folder is never a finished run with files missing); returns
-/// the names removed. Run calls it holding the RunFolderLock, after checking its
+/// the names removed. Run calls it holding the base::RunFolderLock, after checking its
 /// inputs and before its first write. Throws InputError(file, "cannot remove
 /// ...") when one cannot be removed.
 std::vector<std::string> RemoveRunOutputs(const std::string& dir);
-
-/// The exclusive lock of a run folder: flock(2), non-blocking, on the folder
-/// itself (no lock file, so nothing is left behind; the kernel releases the lock
-/// when the process ends, `kill -9` included). While one process holds it,
-/// another RunFolderLock on the same folder throws InputError(dir, "another
-/// graspsim run is writing this folder (pid N)"), the holder's pid from
-/// /proc/locks ("(pid N)" is left out where it cannot be found). A file system
-/// without flock (some network mounts) gives a warning to `diagnostics` and no
-/// lock.
-class RunFolderLock {
- public:
-  explicit RunFolderLock(const std::string& dir, base::Diagnostics* diagnostics = nullptr);
-  ~RunFolderLock();
-  RunFolderLock(const RunFolderLock&) = delete;
-  RunFolderLock& operator=(const RunFolderLock&) = delete;
-  bool locked() const { return fd_ >= 0; }
-
- private:
-  int fd_ = -1;
-};
-
-/// report.json's run_id: 16 lower-case hex digits. New for every run (from the
-/// clock, the process id and the seed); with `deterministic` (--no-wall-time,
-/// whose reports are byte-identical on a rerun) from the scene path and the seed
-/// only.
-std::string MakeRunId(const std::string& scene_path, uint64_t seed, bool deterministic);
 
 }  // namespace graspsim::pipeline

@@ -61,7 +61,6 @@ base::PointCloud LoadModelCloud(const std::string& path) {
 }
 
 nlohmann::json ScanToJson(const sim::ScanResult& r, const sim::ScanParams& p, bool wall_time) {
-  const sim::Camera c = p.sensor.CameraAt(Eigen::Isometry3d::Identity());
   nlohmann::json views = nlohmann::json::array();
   nlohmann::json poses = nlohmann::json::object();
   nlohmann::json counts = nlohmann::json::array();
@@ -78,14 +77,7 @@ nlohmann::json ScanToJson(const sim::ScanResult& r, const sim::ScanParams& p, bo
   j["noise_model"] = sim::ToString(p.sensor.noise_model);
   j["resolution_m"] = p.resolution_m;
   j["seed"] = p.seed;
-  j["sensor"] = {{"width", c.width},
-                 {"height", c.height},
-                 {"fx", c.fx},
-                 {"fy", c.fy},
-                 {"cx", c.cx},
-                 {"cy", c.cy},
-                 {"min_range_m", p.sensor.min_range_m},
-                 {"max_range_m", p.sensor.max_range_m}};
+  j["sensor"] = p.sensor.IntrinsicsJson();
   j["views"] = views;
   j["view_points"] = counts;
   j["poses"] = poses;

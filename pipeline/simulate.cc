@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "sim/trial_report.h"
 
 namespace graspsim::pipeline {
@@ -93,29 +94,69 @@ class ProgressReporter {
 
 }  // namespace
 
-void CheckMarginProtocol(bool margin, const std::string& protocol, const sim::Scene& scene) {
-  const std::string used = protocol.empty() ? scene.trial.protocol : protocol;
-  if (margin && used == "dexgraspbench")
-    throw base::InputError("--margin",
-                           "bisects the palm's disturbance acceleration, which the dexgraspbench protocol " +
-                               std::string("does not use (it pushes with 10 m/s^2 x mass); use --protocol graspsim"));
+void SimulateOptions::Validate() const {
+  const auto check = [](const std::optional<double>& value, sim::RobustnessKey key, const char* name) {
+    if (!value) return;
+    const std::string problem = sim::RobustnessValueProblem(key, *value);
+    if (!problem.empty()) throw base::InputError(name, problem);
+  };
+  if (samples) check(static_cast<double>(*samples), sim::RobustnessKey::kSamples, field::kSamples);
+  check(position_sigma_m, sim::RobustnessKey::kPositionSigma, field::kPositionSigma);
+  check(rotation_sigma_deg, sim::RobustnessKey::kRotationSigma, field::kRotationSigma);
+  check(friction_range, sim::RobustnessKey::kFrictionRange, field::kFrictionRange);
+  check(mass_range, sim::RobustnessKey::kMassRange, field::kMassRange);
+  if (!(timeline_dt_s >= 0) || !std::isfinite(timeline_dt_s))
+    throw base::InputError(field::kTimelineDt, "must be >= 0 (0: no timeline), got " + base::FormatG(timeline_dt_s));
+}
+
+SimulateSettings ResolveSimulation(const sim::Scene& scene, const SimulateOptions& o) {
+  o.Validate();
+  SimulateSettings s;
+  // the trial: the scene's, the protocol and the timeline on top
+  s.trial = scene.trial;
+  if (o.protocol) {
+    sim::CheckProtocolSteps(*o.protocol, scene.world.time_step_s, field::kProtocol);
+    s.trial.protocol = *o.protocol;
+  }
+  s.trial.timeline_dt_s = o.timeline_dt_s;
+  // robustness: the scene's trial.robustness, each option given on top
+  s.robustness = scene.robustness;
+  if (o.samples) s.robustness.samples = *o.samples;
+  if (o.position_sigma_m) s.robustness.position_sigma_m = *o.position_sigma_m;
+  if (o.rotation_sigma_deg) s.robustness.rotation_sigma_deg = *o.rotation_sigma_deg;
+  if (o.friction_range) s.robustness.friction_range = *o.friction_range;
+  if (o.mass_range) s.robustness.mass_range = *o.mass_range;
+  if (o.best_by_robustness) s.robustness.best_by_robustness = true;
+  sim::ValidateRobustnessParams(s.robustness, scene.path);
+  if (s.robustness.samples == 0) {
+    const char* needs = o.best_by_robustness   ? field::kBestByRobustness
+                        : o.position_sigma_m   ? field::kPositionSigma
+                        : o.rotation_sigma_deg ? field::kRotationSigma
+                        : o.friction_range     ? field::kFrictionRange
+                        : o.mass_range         ? field::kMassRange
+                                               : nullptr;
+    if (needs != nullptr) throw base::InputError(needs, std::string("needs ") + field::kSamples + " N");
+  }
+  // the margin bisects the palm's disturbance, which the DexGraspBench protocol does not use
+  s.margin = o.margin;
+  if (s.margin && s.trial.protocol == sim::Protocol::kDexGraspBench)
+    throw base::InputError(field::kMargin, std::string("bisects the palm's disturbance acceleration, which the "
+                                                       "dexgraspbench protocol does not use (it pushes with 10 m/s^2 x "
+                                                       "mass); use ") +
+                                               field::kProtocol + " graspsim");
+  return s;
 }
 
 SimulateResult Simulate(const sim::WorldModel& world, const base::GraspSet& set, const SimulateParams& p,
                         const std::string& source, base::Diagnostics* diagnostics,
                         const TrialDoneCallback& on_trial_done) {
+  const SimulateSettings settings = ResolveSimulation(world.scene(), p.options);
   SimulateResult r;
   r.seed = p.seed;
   r.grasps_O = GraspsInTargetFrame(set, world, source);
   if (p.top > 0 && static_cast<int>(r.grasps_O.size()) > p.top) r.grasps_O.resize(p.top);
-  r.trial_params = sim::TrialParamsFromScene(world.scene());
-  if (p.protocol) r.trial_params.protocol = *p.protocol;
-  r.trial_params.timeline_dt_s = p.timeline_dt_s;
-  CheckMarginProtocol(p.margin, sim::ToString(r.trial_params.protocol), world.scene());
-  const sim::RobustnessParams rp = p.robustness.value_or(world.scene().trial.robustness);
-  sim::ValidateRobustnessParams(rp, "robustness");
-  if (rp.best_by_robustness && rp.samples < 1)
-    throw base::InputError("robustness", "best_by_robustness needs samples >= 1 (perturbed repeats per grasp)");
+  r.trial_params = settings.trial;
+  const sim::RobustnessParams& rp = settings.robustness;
 
   // trials, then margins of the held ones
   const auto t0 = Clock::now();
@@ -131,7 +172,7 @@ SimulateResult Simulate(const sim::WorldModel& world, const base::GraspSet& set,
     observer.on_finished = [&](size_t, const sim::TrialResult& t) { trial_progress.Done(TrialLine(t)); };
   observer.on_trial_done = on_trial_done;
   r.trials = sim::RunTrials(world, r.grasps_O, r.trial_params, p.threads, observer);
-  if (p.margin) {
+  if (settings.margin) {
     std::vector<int> held;
     for (const auto& t : r.trials)
       if (t.outcome == sim::Outcome::kHeld) held.push_back(t.index);

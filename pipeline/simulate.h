@@ -11,22 +11,66 @@
 #include "base/grasp.h"
 #include "sim/robustness.h"
 #include "sim/trial.h"
+#include "sim/trial_params.h"
 #include "sim/world_model.h"
 
 namespace graspsim::pipeline {
 
+/// The fields of the simulate stage's options, as errors name them (docs/pipeline.md, "Options").
+/// The command line, batch manifests and Python spell them their own way and translate at their edge
+/// (base::WithNames).
+namespace field {
+inline constexpr char kProtocol[] = "trial.protocol";
+inline constexpr char kSamples[] = "trial.robustness.samples";
+inline constexpr char kPositionSigma[] = "trial.robustness.position_sigma_m";
+inline constexpr char kRotationSigma[] = "trial.robustness.rotation_sigma_deg";
+inline constexpr char kFrictionRange[] = "trial.robustness.friction_range";
+inline constexpr char kMassRange[] = "trial.robustness.mass_range";
+inline constexpr char kBestByRobustness[] = "trial.robustness.best_by_robustness";
+inline constexpr char kMargin[] = "simulate.margin";
+inline constexpr char kTimelineDt[] = "simulate.timeline_dt";
+}  // namespace field
+
+/// What a caller sets on top of the scene's trial section (sim::Scene::trial and ::robustness): a
+/// field left unset keeps the scene's value. One struct for every door (the `simulate` and `run`
+/// commands, a batch manifest, Python), overlaid in one order: defaults, then the scene file, then
+/// these options. ResolveSimulation applies them and makes every check once.
+struct SimulateOptions {
+  std::optional<sim::Protocol> protocol;     ///< trial.protocol
+  std::optional<int> samples;                ///< trial.robustness.samples (1..sim::kMaxRobustnessSamples)
+  std::optional<double> position_sigma_m;    ///< trial.robustness.position_sigma_m
+  std::optional<double> rotation_sigma_deg;  ///< trial.robustness.rotation_sigma_deg
+  std::optional<double> friction_range;      ///< trial.robustness.friction_range
+  std::optional<double> mass_range;          ///< trial.robustness.mass_range
+  bool best_by_robustness = false;           ///< trial.robustness.best_by_robustness (true: on)
+  bool margin = false;                       ///< simulate.margin: each held grasp's holding margin (slower)
+  double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;  ///< simulate.timeline_dt, s (0: no timeline)
+
+  /// The checks that need no scene: every value given in range. Throws InputError(field, problem),
+  /// e.g. ("trial.robustness.friction_range", "must be in [0, 1), got 1").
+  void Validate() const;
+};
+
+/// What the simulate stage runs with.
+struct SimulateSettings {
+  sim::TrialParams trial;            ///< the scene's trial parameters, protocol and timeline applied
+  sim::RobustnessParams robustness;  ///< samples 0: off
+  bool margin = false;
+};
+
+/// The scene's trial section with `options` on top, every rule checked once: the values' ranges
+/// (Validate), the protocol's longest trial against the scene's world.time_step
+/// (sim::kMaxStepsPerTrial), margins only under the graspsim protocol (the DexGraspBench protocol
+/// pushes with a fixed force), and best_by_robustness or a perturbation's size only with samples.
+/// Throws InputError(field, problem) for an option's value, InputError(scene file, problem) for
+/// the scene's own.
+SimulateSettings ResolveSimulation(const sim::Scene& scene, const SimulateOptions& options);
+
 struct SimulateParams {
-  int top = 0;          ///< simulate only the first K grasps (0: all)
-  bool margin = false;  ///< also find each held grasp's holding margin (bisection, slower)
-  int threads = 1;      ///< results do not depend on it
-  uint64_t seed = 1;    ///< the run seed, recorded; the robustness samples draw from it (nominal trials draw nothing)
-  /// Robustness sampling (sim/robustness.h, docs/robustness.md): each grasp also repeated `samples`
-  /// times under seeded perturbations. nullopt: the scene's trial.robustness (off when the scene has none).
-  std::optional<sim::RobustnessParams> robustness;
-  /// The disturbance protocol; nullopt: the scene's trial.protocol (default graspsim).
-  std::optional<sim::Protocol> protocol;
-  /// the trials' timeline interval, s (sim::TrialParams::timeline_dt_s; 0: no timeline)
-  double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;
+  int top = 0;              ///< simulate only the first K grasps (0: all)
+  SimulateOptions options;  ///< over the scene's trial section (ResolveSimulation)
+  int threads = 1;          ///< results do not depend on it
+  uint64_t seed = 1;  ///< the run seed, recorded; the robustness samples draw from it (nominal trials draw nothing)
 };
 
 struct SimulateResult {
@@ -54,18 +98,13 @@ std::vector<base::Grasp> GraspsInTargetFrame(const base::GraspSet& set, const si
 /// (sim::TrialObserver::on_trial_done). Before the margins are found.
 using TrialDoneCallback = std::function<void(size_t index, const sim::TrialResult& result)>;
 
-/// `--margin` bisects the palm's disturbance acceleration, which the DexGraspBench protocol
-/// does not use (it pushes with a fixed force): throws InputError("--margin", ...) when margins
-/// are asked for under it. `protocol` is the option's value ("" : the scene's trial.protocol).
-void CheckMarginProtocol(bool margin, const std::string& protocol, const sim::Scene& scene);
-
 /// Runs the trials (and margins) of `grasps` (any frame GraspsInTargetFrame accepts).
 /// With `diagnostics`, reports progress: "simulate: 4/10 trials done: #5 held
 /// (...); 3.1 s elapsed, about 4.6 s left" in completion order, at most about
 /// four lines a second (the first and the last trial always), and the same
 /// for margins and robustness samples (after the margins). `on_trial_done`
-/// changes nothing in the result. Throws InputError for robustness params out
-/// of range, best_by_robustness without samples, or margins under the DexGraspBench protocol.
+/// changes nothing in the result. Throws InputError for the options that
+/// ResolveSimulation refuses.
 SimulateResult Simulate(const sim::WorldModel& world, const base::GraspSet& grasps, const SimulateParams& params,
                         const std::string& source, base::Diagnostics* diagnostics = nullptr,
                         const TrialDoneCallback& on_trial_done = {});

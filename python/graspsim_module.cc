@@ -192,21 +192,13 @@ void PosesAsArrays(py::dict& d, const nlohmann::json& j) {
 // option as the stages spell it with the Python argument, longest spelling first.
 using Names = std::initializer_list<std::pair<const char*, const char*>>;
 
-std::string Renamed(std::string text, Names names) {
-  for (const auto& [cli, python] : names) {
-    const std::string from = cli, to = python;
-    for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-      text.replace(at, from.size(), to);
-  }
-  return text;
-}
-
 template <class F>
 auto WithPythonNames(Names names, F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const gs::base::InputError& e) {
-    throw gs::base::InputError(Renamed(e.source(), names), Renamed(e.problem(), names));
+    const gs::base::NameMap map(names.begin(), names.end());
+    throw gs::base::InputError(gs::base::Renamed(e.source(), map), gs::base::Renamed(e.problem(), map));
   }
 }
 
@@ -315,13 +307,15 @@ py::object Simulate(const World& world, const py::object& grasps, int top, int t
   params.top = top;
   params.threads = threads;
   params.seed = seed;
-  params.margin = margin;
-  nlohmann::json j = WithPythonNames(
-      {{"--margin", "margin"}, {"use --protocol graspsim", "use a scene with trial.protocol graspsim"}}, [&] {
-        py::gil_scoped_release release;
-        const gs::pipeline::SimulateResult r = gs::pipeline::Simulate(model, set, params, "grasps");
-        return gs::pipeline::SimulateToJson(r, model, "<python>", false);
-      });
+  params.options.margin = margin;
+  nlohmann::json j = WithPythonNames({{gs::pipeline::field::kMargin, "margin"},
+                                      {"use trial.protocol graspsim", "use a scene with trial.protocol graspsim"}},
+                                     [&] {
+                                       py::gil_scoped_release release;
+                                       const gs::pipeline::SimulateResult r =
+                                           gs::pipeline::Simulate(model, set, params, "grasps");
+                                       return gs::pipeline::SimulateToJson(r, model, "<python>", false);
+                                     });
   return ToPython(gs::base::WithVersion(std::move(j)));
 }
 

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 
 namespace graspsim::sim {
@@ -65,12 +67,16 @@ double FarSideDepth(const DepthFrame& f, int u, int v) {
 }
 }  // namespace
 
-const char* ToString(NoiseModel model) { return model == NoiseModel::kKinectV2 ? "kinect_v2" : "gaussian"; }
+namespace {
+constexpr std::pair<NoiseModel, const char*> kNoiseModelNames[] = {{NoiseModel::kGaussian, "gaussian"},
+                                                                   {NoiseModel::kKinectV2, "kinect_v2"}};
+}  // namespace
+
+const char* ToString(NoiseModel model) { return base::NameOf(kNoiseModelNames, model); }
 
 NoiseModel NoiseModelFromString(const std::string& name, const std::string& source) {
-  if (name == "gaussian") return NoiseModel::kGaussian;
-  if (name == "kinect_v2") return NoiseModel::kKinectV2;
-  throw base::InputError(source, "unknown noise model '" + name + "' (gaussian or kinect_v2)");
+  if (const std::optional<NoiseModel> model = base::ValueOf(kNoiseModelNames, name)) return *model;
+  throw base::InputError(source, "unknown noise model '" + name + "' (" + base::NameList(kNoiseModelNames) + ")");
 }
 
 double KinectV2AxialSigmaMm(double z_m, double theta_rad) {
@@ -90,6 +96,13 @@ void DepthSensorParams::Validate() const {
   if (!(min_range_m > 0 && max_range_m > min_range_m && std::isfinite(max_range_m)))
     throw base::InputError("depth sensor", "range needs 0 < min_range < max_range");
   if (!(noise_mm >= 0 && std::isfinite(noise_mm))) throw base::InputError("depth sensor", "noise must be >= 0 mm");
+}
+
+nlohmann::json DepthSensorParams::IntrinsicsJson() const {
+  const Camera c = CameraAt(Eigen::Isometry3d::Identity());
+  return {
+      {"width", c.width},           {"height", c.height},        {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy},
+      {"min_range_m", min_range_m}, {"max_range_m", max_range_m}};
 }
 
 Camera DepthSensorParams::CameraAt(const Eigen::Isometry3d& X_WS) const {

@@ -5,6 +5,7 @@
 /// down) and adds seeded Gaussian axial noise.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,9 @@ struct DepthSensorParams {
   /// The pinhole camera of this sensor at X_WS (near/far chosen so that depth
   /// reads back to about 0.01 mm at 4.5 m, far better nearer).
   Camera CameraAt(const Eigen::Isometry3d& X_WS) const;
+  /// The outputs' "sensor" object: the camera's width, height, fx, fy, cx, cy (the principal point
+  /// resolved) and min_range_m, max_range_m (scan's summary, view's, alignment.json's).
+  nlohmann::json IntrinsicsJson() const;
 };
 
 /// A captured view: the cloud in frame S and, per point, the label of the

@@ -19,22 +19,6 @@ namespace graspsim::sim {
 
 namespace {
 
-const char* KeyName(RobustnessKey key) {
-  switch (key) {
-    case RobustnessKey::kSamples:
-      return "samples";
-    case RobustnessKey::kPositionSigma:
-      return "position_sigma_m";
-    case RobustnessKey::kRotationSigma:
-      return "rotation_sigma_deg";
-    case RobustnessKey::kFrictionRange:
-      return "friction_range";
-    case RobustnessKey::kMassRange:
-      return "mass_range";
-  }
-  return "?";
-}
-
 // uniform in [0, 1) from the top 53 bits (independent of the standard library's distributions)
 double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -48,47 +32,6 @@ double Normal(std::mt19937_64& rng) {
 using Clock = std::chrono::steady_clock;
 
 }  // namespace
-
-std::string RobustnessValueProblem(RobustnessKey key, double v) {
-  if (!std::isfinite(v)) return "must be finite, got " + base::FormatG(v);
-  switch (key) {
-    case RobustnessKey::kSamples:
-      if (v != std::floor(v) || v < 1 || v > kMaxRobustnessSamples)
-        return "must be an integer between 1 and " + std::to_string(kMaxRobustnessSamples) + ", got " +
-               base::FormatG(v);
-      return "";
-    case RobustnessKey::kPositionSigma:
-      if (v < 0) return "must be >= 0, got " + base::FormatG(v);
-      if (v > kMaxRobustnessPositionSigmaM)
-        return "must be at most " + base::FormatG(kMaxRobustnessPositionSigmaM) + " m, got " + base::FormatG(v);
-      return "";
-    case RobustnessKey::kRotationSigma:
-      if (v < 0) return "must be >= 0, got " + base::FormatG(v);
-      if (v > kMaxRobustnessRotationSigmaDeg)
-        return "must be at most " + base::FormatG(kMaxRobustnessRotationSigmaDeg) + " deg, got " + base::FormatG(v);
-      return "";
-    case RobustnessKey::kFrictionRange:
-    case RobustnessKey::kMassRange:
-      if (!(v >= 0 && v < 1)) return "must be in [0, 1), got " + base::FormatG(v);
-      return "";
-  }
-  return "";
-}
-
-void ValidateRobustnessParams(const RobustnessParams& p, const std::string& source) {
-  const std::pair<RobustnessKey, double> values[] = {{RobustnessKey::kPositionSigma, p.position_sigma_m},
-                                                     {RobustnessKey::kRotationSigma, p.rotation_sigma_deg},
-                                                     {RobustnessKey::kFrictionRange, p.friction_range},
-                                                     {RobustnessKey::kMassRange, p.mass_range}};
-  if (p.samples != 0) {
-    const std::string problem = RobustnessValueProblem(RobustnessKey::kSamples, p.samples);
-    if (!problem.empty()) throw base::InputError(source, std::string("robustness samples ") + problem);
-  }
-  for (const auto& [key, value] : values) {
-    const std::string problem = RobustnessValueProblem(key, value);
-    if (!problem.empty()) throw base::InputError(source, std::string("robustness ") + KeyName(key) + " " + problem);
-  }
-}
 
 uint64_t RobustnessGraspSeed(uint64_t run_seed, int grasp) {
   return base::StageSeed(run_seed, kRobustnessStream, static_cast<uint64_t>(grasp));

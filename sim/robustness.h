@@ -19,30 +19,13 @@
 #include "base/seed.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
+#include "sim/trial_params.h"
 #include "sim/world_model.h"
 
 namespace graspsim::sim {
 
-/// Limits of RobustnessParams (documented in docs/robustness.md).
-inline constexpr int kMaxRobustnessSamples = 1000;
-inline constexpr double kMaxRobustnessPositionSigmaM = 0.05;
-inline constexpr double kMaxRobustnessRotationSigmaDeg = 45.0;
-
 /// The random stream of the robustness samples (index: grasp i).
 inline constexpr base::Stream kRobustnessStream = base::Stream::kRobustness;
-
-/// The values of RobustnessParams, for range checks and their messages.
-enum class RobustnessKey { kSamples, kPositionSigma, kRotationSigma, kFrictionRange, kMassRange };
-
-/// "" when `value` is allowed for `key`, else the problem, e.g. "must be between 1 and 1000, got 0",
-/// "must be >= 0, got -0.001", "must be in [0, 1), got 1". samples: an integer in
-/// 1..kMaxRobustnessSamples; position sigma in [0, kMaxRobustnessPositionSigmaM] m; rotation sigma in
-/// [0, kMaxRobustnessRotationSigmaDeg] deg; ranges in [0, 1); every value finite.
-std::string RobustnessValueProblem(RobustnessKey key, double value);
-
-/// Throws InputError(source, "<scene key>: <problem>") for the first value out of range (samples 0
-/// is allowed: off).
-void ValidateRobustnessParams(const RobustnessParams& params, const std::string& source);
 
 /// One sample's perturbation. Drawn by DrawPerturbation; all zero and scales 1 for zero sigmas and ranges.
 struct Perturbation {

@@ -13,8 +13,6 @@
 #include "base/io.h"
 #include "base/pose.h"
 #include "sim/mass_properties.h"
-#include "sim/robustness.h"
-#include "sim/trial.h"
 #include "sim/yaml_check.h"
 
 namespace graspsim::sim {
@@ -296,9 +294,11 @@ Scene LoadScene(const std::string& path) {
   if (const YAML::Node t = root["trial"]) {
     c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness", "protocol"});
     if (t["protocol"]) {
-      s.trial.protocol = c.Str(t["protocol"], "trial.protocol");
-      if (s.trial.protocol != "graspsim" && s.trial.protocol != "dexgraspbench")
-        c.Fail(t["protocol"], "trial.protocol must be graspsim or dexgraspbench, not '" + s.trial.protocol + "'");
+      const std::string name = c.Str(t["protocol"], "trial.protocol");
+      const std::optional<Protocol> protocol = ProtocolFromString(name);
+      if (!protocol)
+        c.Fail(t["protocol"], std::string("trial.protocol must be ") + ProtocolNames() + ", not '" + name + "'");
+      s.trial.protocol = *protocol;
     }
     if (t["linear_accel"]) s.trial.linear_accel = c.Num(t["linear_accel"], "trial.linear_accel");
     if (t["angular_accel"]) s.trial.angular_accel = c.Num(t["angular_accel"], "trial.angular_accel");
@@ -309,7 +309,7 @@ Scene LoadScene(const std::string& path) {
       if (tol["translation_m"])
         s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
       if (tol["rotation_deg"])
-        s.trial.rotation_tol_deg = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg");
+        s.trial.rotation_tol_rad = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg") * M_PI / 180.0;
     }
     if (const YAML::Node rb = t["robustness"]) {
       // docs/robustness.md; the limits are sim/robustness.h's, as for simulate --robustness
@@ -317,7 +317,7 @@ Scene LoadScene(const std::string& path) {
           rb, "trial.robustness",
           {"samples", "position_sigma_m", "rotation_sigma_deg", "friction_range", "mass_range", "best_by_robustness"});
       if (!rb["samples"]) c.Fail(rb, "trial.robustness needs samples (perturbed repeats per grasp)");
-      RobustnessParams& r = s.trial.robustness;
+      RobustnessParams& r = s.robustness;
       const auto value = [&](const char* key, RobustnessKey which) {
         const std::string what = std::string("trial.robustness.") + key;
         const double v = which == RobustnessKey::kSamples ? c.Int(rb[key], what) : c.Num(rb[key], what);
@@ -341,24 +341,9 @@ Scene LoadScene(const std::string& path) {
     const YAML::Node at = w && w.IsMap() && w["time_step"] ? w["time_step"] : root;
     c.Fail(at, "world.time_step " + base::FormatG(s.world.time_step_s) + " s gives " + base::FormatG(std::ceil(steps)) +
                    " steps per trial (" + base::FormatG(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " +
-                   s.trial.protocol + " protocol), above the limit of " + base::FormatG(kMaxStepsPerTrial));
+                   ToString(s.trial.protocol) + " protocol), above the limit of " + base::FormatG(kMaxStepsPerTrial));
   }
   return s;
-}
-
-double MaxTrialSeconds(const std::string& protocol) {
-  const TrialParams p;  // the schedule's durations (sim/trial.h, docs/physics.md)
-  const double grasp = p.approach_s + p.close_max_s + p.settle_s;
-  if (protocol == "dexgraspbench") return 6.0 * (grasp + p.external_force_s);  // the grasp made afresh per direction
-  return grasp + 6.0 * 4.0 * p.pulse_s;                                        // six axes, four quarter pulses each
-}
-
-void CheckProtocolSteps(const std::string& protocol, double time_step_s, const std::string& source) {
-  const double steps = MaxTrialSeconds(protocol) / time_step_s;
-  if (steps > kMaxStepsPerTrial)
-    throw base::InputError(source, protocol + " with the scene's world.time_step " + base::FormatG(time_step_s) +
-                                       " s gives " + base::FormatG(std::ceil(steps)) +
-                                       " steps per trial, above the limit of " + base::FormatG(kMaxStepsPerTrial));
 }
 
 }  // namespace graspsim::sim

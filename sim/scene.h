@@ -9,6 +9,7 @@
 
 #include "sim/collision_shapes.h"
 #include "sim/depth_sensor.h"
+#include "sim/trial_params.h"
 
 namespace graspsim::sim {
 
@@ -17,19 +18,9 @@ namespace graspsim::sim {
 inline constexpr int kMaxSolverIterations = 1000;   ///< world.solver_iterations
 inline constexpr double kMinTimeStepS = 1e-5;       ///< world.time_step, s
 inline constexpr double kMaxTimeStepS = 0.01;       ///< world.time_step, s
-inline constexpr double kMaxStepsPerTrial = 2.0e6;  ///< the longest trial of the protocol / world.time_step
 inline constexpr int kMaxSceneObjects = 100;        ///< objects
 inline constexpr int kMaxSceneObstacles = 1000;     ///< obstacles
 inline constexpr int kMaxPlannerTop = 1000;         ///< planner.top
-
-/// Simulated seconds of the longest trial `protocol` ("graspsim" or "dexgraspbench") schedules with
-/// the default phase durations (sim/trial.h): the approach, the whole close, the settle and the
-/// disturbance (DexGraspBench: the grasp made afresh for each of six directions).
-double MaxTrialSeconds(const std::string& protocol);
-
-/// Throws InputError(source, ...) when `protocol` (a --protocol given on the command line) with the
-/// scene's world.time_step exceeds kMaxStepsPerTrial.
-void CheckProtocolSteps(const std::string& protocol, double time_step_s, const std::string& source);
 
 struct WorldParams {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s², zero in orbit
@@ -92,30 +83,6 @@ struct ScenePlannerParams {
   double min_width_m = 0.01;
 };
 
-/// Robustness sampling (sim/robustness.h, docs/robustness.md): each grasp repeated `samples` times
-/// under seeded perturbations of the grasp pose, the target's friction and its mass. Scene
-/// `trial.robustness`, command line `simulate --robustness N` and its `--robustness-*` options.
-struct RobustnessParams {
-  int samples = 0;                  ///< perturbed repeats per grasp; 0: off (1..kMaxRobustnessSamples when on)
-  double position_sigma_m = 0.002;  ///< standard deviation of the grasp frame's offset along each axis of G, m
-  double rotation_sigma_deg = 2.0;  ///< standard deviation of the grasp frame's rotation angle (random axis), deg
-  double friction_range = 0.2;      ///< target friction x U(1 - r, 1 + r), r in [0, 1)
-  double mass_range = 0.2;          ///< target mass (and inertia) x U(1 - r, 1 + r), r in [0, 1)
-  /// summary.best_held: the held grasp with the highest robustness (ties: lowest index) instead of
-  /// the first held grasp
-  bool best_by_robustness = false;
-};
-
-struct SceneTrialParams {
-  /// trial.protocol: "graspsim" (default) or "dexgraspbench" (docs/physics.md, "Protocols")
-  std::string protocol = "graspsim";
-  double linear_accel = 2.0;    ///< m/s², palm disturbance
-  double angular_accel = 20.0;  ///< rad/s²
-  double translation_tol_m = 0.01;
-  double rotation_tol_deg = 10.0;
-  RobustnessParams robustness;  ///< trial.robustness (samples 0 when the scene has none)
-};
-
 struct Scene {
   std::string path;  ///< the scene file
   WorldParams world;
@@ -126,7 +93,11 @@ struct Scene {
   RigSensorParams rig;
   WorkSensorParams work;
   ScenePlannerParams planner;
-  SceneTrialParams trial;
+  /// trial: the trial parameters with the scene's trial section applied (protocol, linear_accel,
+  /// angular_accel, tolerance.translation_m, tolerance.rotation_deg); every other value its default
+  TrialParams trial;
+  /// trial.robustness (samples 0 when the scene has none)
+  RobustnessParams robustness;
   int target_index = 0;  ///< index into objects
   const SceneObject& target() const { return objects.at(target_index); }
 };

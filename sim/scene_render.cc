@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 
+#include "base/enum_names.h"
 #include "sim/mass_properties.h"
 
 namespace graspsim::sim {
@@ -30,12 +31,14 @@ void AddSceneToRenderer(Renderer& r, const WorldModel& world, const SceneDrawOpt
   }
 }
 
-const char* ToString(HandGeometry g) { return g == HandGeometry::kVisual ? "visual" : "collision"; }
+namespace {
+constexpr std::pair<HandGeometry, const char*> kHandGeometryNames[] = {{HandGeometry::kVisual, "visual"},
+                                                                       {HandGeometry::kCollision, "collision"}};
+}  // namespace
 
+const char* ToString(HandGeometry g) { return base::NameOf(kHandGeometryNames, g); }
 std::optional<HandGeometry> HandGeometryFromString(const std::string& name) {
-  if (name == "visual") return HandGeometry::kVisual;
-  if (name == "collision") return HandGeometry::kCollision;
-  return std::nullopt;
+  return base::ValueOf(kHandGeometryNames, name);
 }
 
 const std::vector<ShapeInstance>& HandShapesOf(const TrialSnapshot& s, HandGeometry g) {

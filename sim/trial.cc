@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "base/enum_names.h"
 #include "base/error.h"
 #include "base/format.h"
 #include "base/pose.h"
@@ -32,31 +33,16 @@ constexpr std::pair<Outcome, const char*> kOutcomeNames[] = {
 constexpr std::pair<Phase, const char*> kPhaseNames[] = {
     {Phase::kNone, ""},       {Phase::kPreGrasp, "pre_grasp"}, {Phase::kApproach, "approach"},
     {Phase::kClose, "close"}, {Phase::kSettle, "settle"},      {Phase::kDisturb, "disturb"}};
+constexpr std::pair<GraspType, const char*> kGraspTypeNames[] = {{GraspType::kFingers, "fingers"},
+                                                                 {GraspType::kPinch, "pinch"}};
 
 }  // namespace
 
-const char* ToString(Outcome o) {
-  for (const auto& [k, name] : kOutcomeNames)
-    if (k == o) return name;
-  return "?";
-}
-
-const char* ToString(Phase p) {
-  for (const auto& [k, name] : kPhaseNames)
-    if (k == p) return name;
-  return "?";
-}
-
-std::optional<Outcome> OutcomeFromString(const std::string& name) {
-  for (const auto& [k, n] : kOutcomeNames)
-    if (name == n) return k;
-  return std::nullopt;
-}
-
+const char* ToString(Outcome o) { return base::NameOf(kOutcomeNames, o); }
+const char* ToString(Phase p) { return base::NameOf(kPhaseNames, p); }
+std::optional<Outcome> OutcomeFromString(const std::string& name) { return base::ValueOf(kOutcomeNames, name); }
 std::optional<Phase> PhaseFromString(const std::string& name) {
-  for (const auto& [k, n] : kPhaseNames)
-    if (!name.empty() && name == n) return k;
-  return std::nullopt;
+  return name.empty() ? std::nullopt : base::ValueOf(kPhaseNames, name);  // "" is no phase's name in JSON
 }
 
 const std::vector<std::string>& TimelinePhases() {
@@ -64,7 +50,7 @@ const std::vector<std::string>& TimelinePhases() {
   return k;
 }
 
-const char* ToString(GraspType type) { return type == GraspType::kPinch ? "pinch" : "fingers"; }
+const char* ToString(GraspType type) { return base::NameOf(kGraspTypeNames, type); }
 
 double PalmGap(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_OH, const Eigen::AlignedBox3d& palm_box_H) {
   if (palm_box_H.isEmpty()) return std::numeric_limits<double>::infinity();
@@ -99,58 +85,6 @@ GraspType ChooseGraspType(const WorldModel& world, const base::Grasp& grasp_O, c
     return GraspType::kFingers;
   const double gap = PalmGap(world.target().mesh_O, grasp_O.X_CG * hand.X_PH(), hand.palm_box_H());
   return gap >= params.pinch_palm_gap_m ? GraspType::kPinch : GraspType::kFingers;
-}
-
-const char* ToString(Protocol protocol) { return protocol == Protocol::kDexGraspBench ? "dexgraspbench" : "graspsim"; }
-
-std::optional<Protocol> ProtocolFromString(const std::string& name) {
-  if (name == "graspsim") return Protocol::kGraspsim;
-  if (name == "dexgraspbench") return Protocol::kDexGraspBench;
-  return std::nullopt;
-}
-
-void TrialParams::Validate() const {
-  const auto pos = [](double v, const char* what) {
-    if (!(v > 0.0) || !std::isfinite(v))
-      throw base::InputError("trial parameters", std::string(what) + " must be positive");
-  };
-  pos(translation_tol_m, "translation tolerance");
-  pos(rotation_tol_rad, "rotation tolerance");
-  pos(approach_s, "approach_s");
-  pos(close_speed, "close_speed");
-  pos(close_max_s, "close_max_s");
-  pos(settle_s, "settle_s");
-  pos(pulse_s, "pulse_s");
-  pos(torque_scale, "torque_scale");
-  pos(hold_scale, "hold_scale");
-  if (!(min_hold_force_n >= 0) || !std::isfinite(min_hold_force_n))
-    throw base::InputError("trial parameters", "min_hold_force_n must be >= 0");
-  if (linear_accel < 0 || angular_accel < 0) throw base::InputError("trial parameters", "accelerations must be >= 0");
-  if (!(external_accel >= 0) || !std::isfinite(external_accel))
-    throw base::InputError("trial parameters", "external_accel must be >= 0");
-  pos(external_force_s, "external_force_s");
-  pos(external_translation_tol_m, "external_translation_tol_m");
-  pos(external_rotation_tol_rad, "external_rotation_tol_rad");
-  if (backoff_m < 0) throw base::InputError("trial parameters", "backoff_m must be >= 0");
-  if (!(timeline_dt_s >= 0) || !std::isfinite(timeline_dt_s))
-    throw base::InputError("trial parameters", "timeline_dt_s must be >= 0 (0: no timeline)");
-  pos(pinch_speed_m_s, "pinch_speed_m_s");
-  pos(pinch_close_fraction, "pinch_close_fraction");
-  if (!(pinch_palm_gap_m >= 0) || !std::isfinite(pinch_palm_gap_m))
-    throw base::InputError("trial parameters", "pinch_palm_gap_m must be >= 0");
-  if (!(pinch_clearance_m >= 0) || !(pinch_squeeze_m >= 0) || !std::isfinite(pinch_clearance_m) ||
-      !std::isfinite(pinch_squeeze_m))
-    throw base::InputError("trial parameters", "pinch_clearance_m and pinch_squeeze_m must be >= 0");
-}
-
-TrialParams TrialParamsFromScene(const Scene& s) {
-  TrialParams p;
-  p.linear_accel = s.trial.linear_accel;
-  p.angular_accel = s.trial.angular_accel;
-  p.translation_tol_m = s.trial.translation_tol_m;
-  p.rotation_tol_rad = s.trial.rotation_tol_deg * M_PI / 180.0;
-  p.protocol = ProtocolFromString(s.trial.protocol).value_or(Protocol::kGraspsim);
-  return p;
 }
 
 namespace {

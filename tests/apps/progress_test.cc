@@ -50,7 +50,7 @@ base::Grasp BoxPinch() { return PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::V
 base::Grasp TooWide() { return PinchGrasp({-0.25, 0, 0}, {0.25, 0, 0}, Eigen::Vector3d::UnitZ()); }
 
 sim::TrialParams ShortParams(const sim::Scene& scene) {
-  sim::TrialParams p = sim::TrialParamsFromScene(scene);
+  sim::TrialParams p = scene.trial;
   p.approach_s = 0.1;
   p.settle_s = 0.1;
   return p;

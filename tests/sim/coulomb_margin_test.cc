@@ -41,7 +41,7 @@ struct Measured {
 // the nominal trial (its record gives the limit) and the margin, from 16 m/s² (the same doubling and
 // bisection points as from the default 2 m/s²: 16, 32, 64, then 4 halvings)
 Measured Measure(const WorldModel& world, const base::Grasp& g) {
-  TrialParams p = TrialParamsFromScene(world.scene());
+  TrialParams p = world.scene().trial;
   // the pads' two-face grasp, which the Coulomb model describes (the 3 cm pair would be pinched by
   // the fingertips by default; that grasp's margin barely depends on mu: 48 against 52 m/s² at mu / 2)
   p.pinch = false;

@@ -202,7 +202,7 @@ struct Fixture {
     g.width_m = 0.06;
     g.approach = Eigen::Vector3d::UnitZ();
     g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
-    TrialParams p = TrialParamsFromScene(scene);
+    TrialParams p = scene.trial;
     p.approach_s = 0.1;
     p.settle_s = 0.1;
     p.pulse_s = 0.05;

@@ -40,7 +40,7 @@ TEST(Prisms, PinchesAreExactAntipodalPairsAcrossParallelFaces) {
 using testing::Bar;
 
 TEST(PrismTrials, EveryBarPinchIsHeldWithAFirmGripOnBothSides) {
-  const TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  const TrialParams p = Bar().world->scene().trial;
   const auto grasps = Bar().pinches;
   const auto results = RunTrials(*Bar().world, grasps, p, 2);
   for (const auto& r : results) {
@@ -55,7 +55,7 @@ TEST(PrismTrials, EveryBarPinchIsHeldWithAFirmGripOnBothSides) {
 }
 
 TEST(PrismTrials, VerdictSurvivesAMillimetreAndADegree) {
-  const TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  const TrialParams p = Bar().world->scene().trial;
   const auto grasps = Bar().pinches;
   std::vector<base::Grasp> shifted;
   for (const auto& g : {grasps[0], grasps[3]}) {  // a 3 cm and a 5 cm pinch from the side
@@ -69,7 +69,7 @@ TEST(PrismTrials, VerdictSurvivesAMillimetreAndADegree) {
 TEST(PrismTrials, PressingWithEveryClosingJointCurlsTheFingersAndLosesTheBar) {
   // the cause of the lost free objects of earlier versions: a constant torque on the distal joints
   // curls the fingers past the object, which is squeezed out while settling
-  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  TrialParams p = Bar().world->scene().trial;
   p.squeeze_all_joints = true;
   const auto grasps = Bar().pinches;
   const TrialResult r = RunTrial(*Bar().world, grasps[3], p);  // the 5 cm pinch from the side
@@ -78,7 +78,7 @@ TEST(PrismTrials, PressingWithEveryClosingJointCurlsTheFingersAndLosesTheBar) {
 }
 
 TEST(PrismTrials, AGripBelowTheRequiredForceIsNotHeldAndSaysWhy) {
-  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  TrialParams p = Bar().world->scene().trial;
   p.min_hold_force_n = 1000.0;  // no grip of this hand reaches a kilonewton
   const auto grasps = Bar().pinches;
   const TrialResult r = RunTrial(*Bar().world, grasps[0], p);
@@ -95,7 +95,7 @@ namespace graspsim::sim {
 namespace {
 
 TEST(PrismTrials, TorqueLimitsCutTenfoldSlip) {
-  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  TrialParams p = Bar().world->scene().trial;
   p.hold_scale = 0.1;     // the holding torques and the thumb's limit at a tenth of the URDF efforts
   p.linear_accel = 20.0;  // ten times the default disturbance: the full grip holds it, a tenth of it does not
   const auto grasps = Bar().pinches;
@@ -109,7 +109,7 @@ TEST(PrismTrials, TorqueLimitsCutTenfoldSlip) {
 }
 
 TEST(PrismTrials, AtAThousandTimesTheDisturbanceNothingHoldsAndTheAnalyticCheckAgrees) {
-  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  TrialParams p = Bar().world->scene().trial;
   p.linear_accel *= 1000;  // 2000 m/s²: 400 N on a 0.2 kg bar
   p.angular_accel *= 1000;
   const auto grasps = Bar().pinches;
@@ -122,7 +122,7 @@ TEST(PrismTrials, AtAThousandTimesTheDisturbanceNothingHoldsAndTheAnalyticCheckA
 }
 
 TEST(PrismTrials, TheAnalyticCheckOfAFirmPinchResistsEveryDisturbanceWithForceClosure) {
-  const TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  const TrialParams p = Bar().world->scene().trial;
   const auto grasps = Bar().pinches;
   const TrialResult r = RunTrial(*Bar().world, grasps[0], p);
   ASSERT_EQ(r.outcome, Outcome::kHeld) << r.detail;
@@ -142,7 +142,7 @@ namespace graspsim::sim {
 namespace {
 
 TEST(DexGraspBenchProtocol, AFirmBarPinchPassesAllSixDirectionsAndAWeakOneFailsNamingTheDirection) {
-  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  TrialParams p = Bar().world->scene().trial;
   p.protocol = Protocol::kDexGraspBench;
   p.external_force_s = 0.5;  // DexGraspBench pushes for 2 s; half a second keeps the test short
   const auto grasps = Bar().pinches;

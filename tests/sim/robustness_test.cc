@@ -31,7 +31,7 @@ using testing::Bar;
 
 // short phases keep the test fast (the CLI test runs the full defaults)
 TrialParams Short() {
-  TrialParams p = TrialParamsFromScene(Bar().world->scene());
+  TrialParams p = Bar().world->scene().trial;
   p.approach_s = 0.1;
   p.settle_s = 0.1;
   // the pads' grasp for the 3 cm pair too: its edge case below fails with the pads, while the
@@ -164,10 +164,10 @@ TEST(Robustness, SceneKeyIsParsedAndCheckedWithItsLine) {
                                  "trial:\n  robustness:\n    samples: 12\n    position_sigma_m: 0.003\n";
   std::ofstream(dir / "ok.yaml") << scene_text << "    best_by_robustness: true\n";
   const Scene s = LoadScene((dir / "ok.yaml").string());
-  EXPECT_EQ(s.trial.robustness.samples, 12);
-  EXPECT_DOUBLE_EQ(s.trial.robustness.position_sigma_m, 0.003);
-  EXPECT_DOUBLE_EQ(s.trial.robustness.rotation_sigma_deg, 2.0);  // default
-  EXPECT_TRUE(s.trial.robustness.best_by_robustness);
+  EXPECT_EQ(s.robustness.samples, 12);
+  EXPECT_DOUBLE_EQ(s.robustness.position_sigma_m, 0.003);
+  EXPECT_DOUBLE_EQ(s.robustness.rotation_sigma_deg, 2.0);  // default
+  EXPECT_TRUE(s.robustness.best_by_robustness);
   const auto error_of = [&](const std::string& text) -> std::string {
     std::ofstream(dir / "bad.yaml") << text;
     try {

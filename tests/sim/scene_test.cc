@@ -64,7 +64,7 @@ TEST(Scene, DefaultsAndPoses) {
   EXPECT_EQ(s.obstacles[1].kind, SceneObstacle::kCylinder);
   EXPECT_DOUBLE_EQ(s.trial.linear_accel, 3.0);
   EXPECT_DOUBLE_EQ(s.trial.angular_accel, 20.0);
-  EXPECT_DOUBLE_EQ(s.trial.rotation_tol_deg, 5.0);
+  EXPECT_DOUBLE_EQ(s.trial.rotation_tol_rad, 5.0 * M_PI / 180.0);
   EXPECT_DOUBLE_EQ(s.planner.min_width_m, 0.01);
   EXPECT_NEAR(s.work.X_WS.translation().y(), -0.8, 1e-12);
 }
@@ -137,8 +137,8 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
                    ":2: world.time_step 1e-09 s is below the limit of 1e-05 s");
   EXPECT_EQ(LoadScene(WriteScene("dt5.yaml", "world: {time_step: 1e-5}\n" + obj)).world.time_step_s, 1e-5);
   // the DexGraspBench protocol simulates 20.1 s per trial: 2.01e6 steps at 1e-5 s
-  EXPECT_NEAR(MaxTrialSeconds("graspsim"), 2.55, 1e-12);
-  EXPECT_NEAR(MaxTrialSeconds("dexgraspbench"), 20.1, 1e-12);
+  EXPECT_NEAR(MaxTrialSeconds(Protocol::kGraspsim), 2.55, 1e-12);
+  EXPECT_NEAR(MaxTrialSeconds(Protocol::kDexGraspBench), 20.1, 1e-12);
   ExpectSceneError("steps.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {protocol: dexgraspbench}\n",
                    ":2: world.time_step 1e-05 s gives 2.01e+06 steps per trial");
   std::string many = obj + "obstacles:\n";

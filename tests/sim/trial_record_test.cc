@@ -43,7 +43,7 @@ base::Grasp Pinch(double half_width) {
 }
 
 TrialParams Short() {
-  TrialParams p = TrialParamsFromScene(F().scene);
+  TrialParams p = F().scene.trial;
   p.approach_s = 0.1;
   p.settle_s = 0.1;
   p.pulse_s = 0.05;

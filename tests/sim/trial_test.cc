@@ -42,7 +42,7 @@ base::Grasp Pinch(double half_width, const Eigen::Vector3d& approach = Eigen::Ve
 
 // short phases keep the test fast (the full defaults are exercised by the CLI test)
 TrialParams Short() {
-  TrialParams p = TrialParamsFromScene(F().scene);
+  TrialParams p = F().scene.trial;
   p.approach_s = 0.1;
   p.close_max_s = 1.0;
   p.settle_s = 0.1;

@@ -28,7 +28,7 @@ using graspsim::testing::PinchGrasp;
 base::Grasp BoxPinch() { return PinchGrasp({-0.03, 0, 0}, {0.03, 0, 0}, Eigen::Vector3d::UnitZ()); }
 
 TrialParams ShortParams(const Scene& scene) {
-  TrialParams p = TrialParamsFromScene(scene);
+  TrialParams p = scene.trial;
   p.approach_s = 0.1;
   p.settle_s = 0.1;
   return p;
