@@ -24,6 +24,27 @@ if(GRASPSIM_BUILD_PYTHON)
 endif()
 
 include(cmake/Dependencies.cmake)
+
+# The linker: lld where the toolchain has it, else gold, else the default (GRASPSIM_LINKER=default
+# keeps the default). ~65 test programs each link PCL, VTK, Bullet and assimp statically: lld links
+# one in about a third of GNU ld's time (ASan build, measured), the largest part of a build's tail.
+set(GRASPSIM_LINKER "auto" CACHE STRING "Linker: auto (lld, else gold, else the default), lld, gold or default")
+if(NOT GRASPSIM_LINKER STREQUAL "default")
+  include(CheckLinkerFlag)
+  set(candidates ${GRASPSIM_LINKER})
+  if(GRASPSIM_LINKER STREQUAL "auto")
+    set(candidates lld gold)
+  endif()
+  foreach(ld ${candidates})
+    check_linker_flag(CXX "-fuse-ld=${ld}" GRASPSIM_LINKER_${ld}_WORKS)
+    if(GRASPSIM_LINKER_${ld}_WORKS)
+      add_link_options(-fuse-ld=${ld})
+      break()
+    elseif(NOT GRASPSIM_LINKER STREQUAL "auto")
+      message(FATAL_ERROR "GRASPSIM_LINKER=${ld}: the compiler cannot link with -fuse-ld=${ld}")
+    endif()
+  endforeach()
+endif()
 include(cmake/Layers.cmake)
 
 add_compile_options(-Wall -Wextra)

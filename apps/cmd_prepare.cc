@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "apps/cli.h"
+#include "base/clock.h"
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
@@ -109,9 +110,9 @@ int RunPrepare(const PrepareOptions& o) {
     base::MakeDirectory(o.out_dir);
     base::CheckWritablePath(o.out_dir + "/prepare.json");
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = base::Clock::now();
   const sim::BodyModel body = sim::CompileObject(object, co, &diag);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = base::SecondsSince(t0);
   nlohmann::json j = PrepareJson(o, body, seconds);
   if (o.out_dir.empty()) {
     PrintLine(base::WithVersion(j).dump(2));

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/cli.h"
+#include "base/clock.h"
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
@@ -205,7 +206,7 @@ TrialState ReadTrialState(const SnapshotOptions& o, const sim::UrdfModel& urdf) 
 }
 
 void RunSnapshot(SnapshotOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = base::Clock::now();
   ApplyCommonOptions(o.common);
   if (o.width < 1 || o.height < 1 || o.width > 8192 || o.height > 8192)
     throw base::InputError("--width/--height", "image size " + std::to_string(o.width) + "x" +
@@ -463,7 +464,7 @@ void RunSnapshot(SnapshotOptions& o) {
   j["camera"] = CameraJson(camera);
   j["items"] = items;
   j["labels"] = labels;
-  j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["seconds"] = base::SecondsSince(t0);
   PrintLine(base::WithVersion(j).dump(2));
 }
 

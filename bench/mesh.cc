@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "base/clock.h"
 #include "bench/bench.h"
 #include "sim/collision_shapes.h"
 #include "sim/decomposition_cache.h"
@@ -19,8 +20,8 @@
 namespace graspsim::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using base::Clock;
+using base::SecondsSince;
 
 nlohmann::json MassBench(const BenchContext& ctx) {
   nlohmann::json out = nlohmann::json::array();
@@ -28,7 +29,7 @@ nlohmann::json MassBench(const BenchContext& ctx) {
     const sim::TriangleMesh m = sim::MakeIcosphere(0.1, sub);
     const auto t0 = Clock::now();
     const auto mp = sim::ComputeMassProperties(m, 1000.0);
-    const double s = Since(t0);
+    const double s = SecondsSince(t0);
     const double v_exact = 4.0 / 3.0 * M_PI * 1e-3;
     out.push_back({{"triangles", m.triangles.size()},
                    {"seconds", s},
@@ -139,7 +140,7 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
                    bool measure_on_original) {
       const auto t0 = Clock::now();
       sim::ConvexDecomposition d = sim::DecomposeConvex(mesh, volume, p, cache_dir, ctx.diagnostics);
-      const double first = Since(t0);
+      const double first = SecondsSince(t0);
       if (measure_on_original) sim::MeasureDecomposition(c.mesh, volume, d);
       nlohmann::json j = {
           {"method", label}, {"params", sim::ParamsKey(p)}, {"first_s", first}, {"measure_s", d.measure_seconds}};
@@ -147,7 +148,7 @@ nlohmann::json DecompositionBench(const BenchContext& ctx, const std::string& ca
       j["hull_volume_ratio"] = d.hull_volume_ratio;
       const auto t1 = Clock::now();
       const sim::ConvexDecomposition again = sim::DecomposeConvex(mesh, volume, p, cache_dir, ctx.diagnostics);
-      j["cached_s"] = Since(t1);
+      j["cached_s"] = SecondsSince(t1);
       j["cached_from_cache"] = again.from_cache;
       j["cached_identical"] = SameParts(d, again);
       methods.push_back(j);

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "base/clock.h"
 #include "base/grasp.h"
 #include "bench/bench.h"
 #include "sim/bullet_hand.h"
@@ -97,9 +98,9 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
     const std::vector<base::Grasp> grasps = sim::PrismPinches(prism, world->hand().max_opening_m());
     if (ctx.diagnostics)
       ctx.diagnostics->Progress("bench physics", prism.name + ": " + std::to_string(grasps.size()) + " pinches");
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = base::Clock::now();
     const auto results = sim::RunTrials(*world, grasps, params, ctx.threads);
-    wall_trials += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wall_trials += base::SecondsSince(t0);
     const auto old = sim::RunTrials(*world, grasps, legacy, ctx.threads);
     std::vector<base::Grasp> pinch_grasps;
     for (size_t i = 0; i < grasps.size(); ++i) {
@@ -302,7 +303,7 @@ nlohmann::json CoulombBench(const sim::Scene& pinch_scene, const BenchContext& c
   if (ctx.diagnostics)
     ctx.diagnostics->Progress("bench physics",
                               "holding margins of " + std::to_string(n_pinches) + " pinches against the Coulomb limit");
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = base::Clock::now();
   ParallelFor(jobs.size(), ctx.threads, [&](size_t k) {
     Job& j = jobs[k];
     const sim::TrialResult r = sim::RunTrial(*j.world, j.grasp, params);
@@ -310,7 +311,7 @@ nlohmann::json CoulombBench(const sim::Scene& pinch_scene, const BenchContext& c
     j.limit = sim::CoulombLimitOf(*j.world, r, params);
     if (r.outcome == sim::Outcome::kHeld) j.margin = sim::HoldingMargin(*j.world, j.grasp, params);
   });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = base::SecondsSince(t0);
   std::error_code ec;
   fs::remove_all(dir, ec);
   nlohmann::json rows = nlohmann::json::array();
@@ -387,11 +388,11 @@ nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext
   rp.samples = ctx.quick ? 4 : 10;
   std::vector<base::Grasp> gs;
   for (const auto& g : grasps) gs.push_back(g.second);
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = base::Clock::now();
   sim::TrialParams params = pinch_scene.trial;
   params.pinch = false;  // the pads' grasp: its edge pinch fails (the fingertip pinch holds it)
   const sim::RobustnessRun run = sim::RunRobustness(*world, gs, params, rp, 1, ctx.threads);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = base::SecondsSince(t0);
   std::error_code ec;
   fs::remove_all(dir, ec);
   nlohmann::json rows = nlohmann::json::array();
@@ -422,11 +423,11 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   nlohmann::json runs = nlohmann::json::array();
   double base_trials_per_s = 0.0;
   for (int threads : {1, 2}) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = base::Clock::now();
     const std::clock_t c0 = std::clock();
     const auto results = sim::RunTrials(*world, grasps, params, threads);
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads of the process
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall = base::SecondsSince(t0);
     long steps = 0;
     double sim_s = 0.0;
     int held = 0;

@@ -6,6 +6,7 @@
 #include <ctime>
 #include <random>
 
+#include "base/clock.h"
 #include "bench/bench.h"
 #include "planner/grasp_search.h"
 #include "sim/mesh.h"
@@ -90,9 +91,9 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
     row["points"] = n;
 
     // the resolution once (kd-tree), outside both timings
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = base::Clock::now();
     const double res = MeanNearestNeighbourSpacing(c);
-    row["resolution_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    row["resolution_seconds"] = base::SecondsSince(t0);
     row["resolution_m"] = res;
 
     // fast search, one thread and all threads

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "base/clock.h"
 #include "bench/bench.h"
 #include "sim/mass_properties.h"
 #include "sim/mesh.h"
@@ -13,8 +14,8 @@
 namespace graspsim::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using base::Clock;
+using base::SecondsSince;
 
 // UV sphere as an exporter writes it: every triangle its own three corners, in float32, the seam
 // column repeated at 2*pi; `hemisphere` leaves the equator open, unless `disk` closes it
@@ -53,10 +54,10 @@ nlohmann::json RunPrepareBench(const BenchContext& ctx) {
     sim::TriangleMesh exact = soup, tolerant = soup;
     auto t0 = Clock::now();
     sim::WeldVertices(exact, 0.0);
-    const double exact_s = Since(t0);
+    const double exact_s = SecondsSince(t0);
     t0 = Clock::now();
     sim::WeldVertices(tolerant, sim::kWeldToleranceRelative * sim::Bounds(soup).diagonal().norm());
-    const double tolerant_s = Since(t0);
+    const double tolerant_s = SecondsSince(t0);
     weld.push_back({{"triangles", soup.triangles.size()},
                     {"exact_s", exact_s},
                     {"tolerant_s", tolerant_s},
@@ -73,10 +74,10 @@ nlohmann::json RunPrepareBench(const BenchContext& ctx) {
     sim::WeldVertices(closed, sim::kWeldToleranceRelative * sim::Bounds(closed).diagonal().norm());
     t0 = Clock::now();
     const auto direct = sim::ComputeMassProperties(closed, 1000.0);
-    const double direct_s = Since(t0);
+    const double direct_s = SecondsSince(t0);
     t0 = Clock::now();
     const auto solid = sim::SolidFromMesh(open, 1000.0);
-    const double solid_s = Since(t0);
+    const double solid_s = SecondsSince(t0);
     const double v_ref = direct ? direct->volume_m3 : 0.0;
     surrogate.push_back(
         {{"triangles", open.triangles.size()},

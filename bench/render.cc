@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "base/clock.h"
 #include "base/io.h"
 #include "bench/bench.h"
 #include "pipeline/scan.h"
@@ -16,9 +17,8 @@
 namespace graspsim::bench {
 namespace {
 
-double Since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using base::Clock;
+using base::SecondsSince;
 
 nlohmann::json RunRenderBench(const BenchContext& ctx) {
   constexpr double kKinectFps = 30.0;
@@ -39,23 +39,23 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     renderer.AddMesh(*mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
     const sim::Camera cam = sensor.CameraAt(Eigen::Isometry3d::Identity());
     renderer.RenderDepth(cam);  // warm-up
-    auto t0 = std::chrono::steady_clock::now();
+    auto t0 = base::Clock::now();
     for (int i = 0; i < frames; ++i) renderer.RenderDepth(cam);
-    const double raw_s = Since(t0) / frames;
-    t0 = std::chrono::steady_clock::now();
+    const double raw_s = SecondsSince(t0) / frames;
+    t0 = base::Clock::now();
     size_t points = 0;
     for (int i = 0; i < frames; ++i)
       points = sim::CaptureDepthView(renderer, Eigen::Isometry3d::Identity(), sensor, ctx.seed + i).size();
-    const double capture_s = Since(t0) / frames;
+    const double capture_s = SecondsSince(t0) / frames;
     // baseline in the same run: a new context and scene for every frame
     const int fresh_frames = ctx.quick ? 2 : 5;
-    t0 = std::chrono::steady_clock::now();
+    t0 = base::Clock::now();
     for (int i = 0; i < fresh_frames; ++i) {
       sim::Renderer fresh(sensor.width, sensor.height);
       fresh.AddMesh(*mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
       fresh.RenderDepth(cam);
     }
-    const double fresh_s = Since(t0) / fresh_frames;
+    const double fresh_s = SecondsSince(t0) / fresh_frames;
     depth.push_back({{"mesh", name},
                      {"fresh_context_frame_seconds", fresh_s},
                      {"speedup_vs_fresh_context", fresh_s / raw_s},
@@ -81,14 +81,14 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     const sim::Camera cam = sim::FramingCamera(snap.Bounds(), 1280, 960);
     snap.RenderColor(cam);
     const int n = ctx.quick ? 2 : 10;
-    auto t0 = std::chrono::steady_clock::now();
+    auto t0 = base::Clock::now();
     sim::Image img;
     for (int i = 0; i < n; ++i) img = snap.RenderColor(cam);
-    const double render_s = Since(t0) / n;
+    const double render_s = SecondsSince(t0) / n;
     const std::string path = "/tmp/graspsim_bench_render_" + std::to_string(::getpid()) + ".png";
-    t0 = std::chrono::steady_clock::now();
+    t0 = base::Clock::now();
     sim::SavePng(path, img);
-    const double png_s = Since(t0);
+    const double png_s = SecondsSince(t0);
     std::remove(path.c_str());
     out["snapshot"] = {{"width", 1280},
                        {"height", 960},
@@ -103,9 +103,9 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
     sim::ScanParams p;
     p.seed = ctx.seed;
     p.threads = ctx.threads;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = base::Clock::now();
     const sim::ScanResult scan = pipeline::Scan(object, p);
-    out["scan"] = {{"seconds", Since(t0)},
+    out["scan"] = {{"seconds", SecondsSince(t0)},
                    {"fused_points", scan.fused_points},
                    {"model_points", scan.model.size()},
                    {"resolution_m", p.resolution_m}};

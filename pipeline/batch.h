@@ -25,6 +25,8 @@ enum class BatchStages {
   kSimulate,      ///< "simulate": the part's given grasps file (frame O, W or F with X_WF)
 };
 const char* BatchStagesName(BatchStages stages);
+/// The stages of a name ("run", "plan+simulate", "simulate"); nullopt for another.
+std::optional<BatchStages> BatchStagesFromName(const std::string& name);
 
 /// Bounds of a manifest (docs/batch.md, docs/limits.md style: refused before any work).
 inline constexpr int kMaxBatchItems = 100000;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "base/clock.h"
 #include "base/diagnostics.h"
 #include "base/enum_names.h"
 #include "base/error.h"
@@ -32,9 +33,8 @@ namespace graspsim::pipeline {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using base::Clock;
+using base::SecondsSince;
 
 }  // namespace
 
@@ -154,7 +154,7 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
   }
   SaveCloud(dir + "model.pcd", model_O);
   outputs["model"] = "model.pcd";
-  stages["scan"]["seconds"] = seconds(Since(t0));
+  stages["scan"]["seconds"] = seconds(SecondsSince(t0));
   emit("  scan      " + std::to_string(model_O.size()) + " model points (frame O)\n");
 
   // 2. view and 3. extract: the work sensor's view of the scene, the object's partial view in it
@@ -165,7 +165,8 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
   SaveCloud(dir + "scene_view.pcd", sim::OrganizedCloud(scene_view));
   outputs["scene_view"] = "scene_view.pcd";
   diagnostics.Progress("view", "the work sensor sees " + std::to_string(scene_view.cloud.size()) +
-                                   " points; removing planes, clustering (" + base::FormatFixed(Since(t0), 1) + " s)");
+                                   " points; removing planes, clustering (" + base::FormatFixed(SecondsSince(t0), 1) +
+                                   " s)");
   ExtractParams ep;
   ep.segment.seed = o.seed;
   const ExtractResult extracted = Extract(scene_view.cloud, model_O, ep);
@@ -177,7 +178,7 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
     SaveCloud(dir + "view.pcd", extracted.segment.object);
     outputs["view"] = "view.pcd";
   }
-  view_json["seconds"] = seconds(Since(t0));
+  view_json["seconds"] = seconds(SecondsSince(t0));
   stages["view"] = view_json;
   emit("  view      " + std::to_string(scene_view.cloud.size()) + " points seen, " +
        std::to_string(extracted.segment.object.size()) + " on the object (" +
@@ -257,7 +258,7 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
                       {"resolution_m", g.resolution_m},
                       {"max_width_m", pp.planner.max_width_m},
                       {"verdict", plan->stats.verdict},
-                      {"seconds", seconds(Since(t0))}};
+                      {"seconds", seconds(SecondsSince(t0))}};
     emit("  plan      " + std::to_string(g.grasps.size()) + " grasps, best angle " +
          base::FormatFixed(plan->stats.best_angle_rad, 4) + " rad" + (g.graspable ? "" : " (not graspable)") + "\n");
     if (!g.graspable || g.grasps.empty()) verdict = Verdict::kNotGraspable;
@@ -278,7 +279,7 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
     diagnostics.Progress("run", "snapshots of the alignment, the grasps and the scene");
     t0 = Clock::now();
     pics = SaveSnapshotsBeforeTrials(o.out_dir, si, snapshot_size);
-    snapshot_seconds += Since(t0);
+    snapshot_seconds += SecondsSince(t0);
   }
 
   // 6. simulate: the trials in the zero-gravity world, against the true object;
@@ -344,7 +345,7 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
       t0 = Clock::now();
       si.simulate = &*sim;
       pics.update(SaveSnapshotsAfterTrials(o.out_dir, si, snapshot_size));
-      snapshot_seconds += Since(t0);
+      snapshot_seconds += SecondsSince(t0);
     }
     stages["snapshots"] = {{"images", pics}, {"seconds", seconds(snapshot_seconds)}};
     for (auto& [k, v] : pics.items()) outputs[k + "_png"] = v["file"];
@@ -369,7 +370,7 @@ RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableS
                        {"held", held},
                        {"best_trial", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)},
                        {"exit_code", out.exit_code}};
-  report["wall_seconds"] = seconds(Since(t_start));
+  report["wall_seconds"] = seconds(SecondsSince(t_start));
   report = base::WithVersion(std::move(report));  // RunSummary::report is report.json as written
   base::WriteJsonAtomic(dir + "report.json", report);
   emit(std::string("\nverdict: ") + VerdictName(verdict) + (best >= 0 ? " (grasp #" + std::to_string(best) + ")" : "") +

@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "base/clock.h"
 #include "base/error.h"
 #include "base/pose.h"
 #include "planner/cloud_check.h"
@@ -24,7 +25,7 @@ sim::ScanParams ScanParamsFromScene(const sim::Scene& scene, uint64_t seed, int 
 }
 
 sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& params, base::Diagnostics* diagnostics) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = base::Clock::now();
   // sensing: the six views, each in its sensor frame
   sim::ScanResult result = sim::CaptureRigViews(mesh_O, params, diagnostics);
   if (diagnostics != nullptr) {
@@ -48,7 +49,7 @@ sim::ScanResult Scan(const sim::TriangleMesh& mesh_O, const sim::ScanParams& par
   result.model = params.frame == 'A'
                      ? std::move(fused.model_A)
                      : base::TransformCloud(fused.model_A, result.X_AO.inverse(Eigen::Isometry).matrix());
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.seconds = base::SecondsSince(t0);
   return result;
 }
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "base/clock.h"
 #include "base/error.h"
 #include "base/format.h"
 #include "sim/trial_report.h"
@@ -37,10 +38,9 @@ std::vector<base::Grasp> GraspsInTargetFrame(const base::GraspSet& set, const si
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using base::Clock;
+using base::SecondsSince;
 constexpr double kProgressInterval_s = 0.25;  // at most four progress lines a second
-
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string Seconds(double s) {
   char buf[32];
@@ -71,7 +71,7 @@ class ProgressReporter {
     if (diagnostics_ == nullptr) return;
     std::lock_guard<std::mutex> lock(mutex_);
     const size_t finished = ++finished_;
-    const double elapsed = Since(t0_);
+    const double elapsed = SecondsSince(t0_);
     if (finished != 1 && finished != total_ && elapsed - last_s_ < kProgressInterval_s) return;
     last_s_ = elapsed;
     std::string line = std::to_string(finished) + "/" + std::to_string(total_) + " " + what_ + " done: " + detail +
@@ -203,7 +203,7 @@ SimulateResult Simulate(const sim::WorldModel& world, const base::GraspSet& set,
       };
     r.robustness = sim::RunRobustness(world, r.grasps_O, r.trial_params, rp, p.seed, p.threads, on_sample);
   }
-  r.wall_seconds = Since(t0);
+  r.wall_seconds = SecondsSince(t0);
   r.best_held = sim::BestHeldTrial(r.trials, r.robustness ? &*r.robustness : nullptr);
   for (const auto& t : r.trials) r.held += t.outcome == sim::Outcome::kHeld;
   return r;

@@ -15,6 +15,7 @@
 #include <random>
 #include <unordered_map>
 
+#include "base/clock.h"
 #include "base/error.h"
 #include "base/pose.h"
 #include "base/seed.h"
@@ -41,8 +42,8 @@ constexpr double kSaciaConf[3] = {-9.33, 12.334, 0.0};
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using base::Clock;
+using base::SecondsSince;
 
 // run fn(i) for i in [0, n) on `threads` workers in fixed contiguous chunks;
 // each i writes only its own slot, so results do not depend on the thread
@@ -903,10 +904,10 @@ AlignResult AlignModelToView(const base::PointCloud& model_M, const base::PointC
   res.feature_radius_m = model.feature_radius_m;
   res.model_points = model.cloud.size();
   res.view_points = view.cloud.size();
-  res.seconds_features = Since(t_feat);
+  res.seconds_features = SecondsSince(t_feat);
   auto finish = [&](const std::string& msg) {
     res.message = msg;
-    res.seconds = Since(t_start);
+    res.seconds = SecondsSince(t_start);
     return res;
   };
   res.view_model_ratio = model.cloud.empty() ? 0.0 : static_cast<double>(view.cloud.size()) / model.cloud.size();
@@ -940,13 +941,13 @@ AlignResult AlignModelToView(const base::PointCloud& model_M, const base::PointC
                                             ? internal::SacIaCoarse(model, view, voxel, params, note)
                                             : internal::PrerejectiveCoarse(model, view, voxel, params);
     res.correspondences = view.cloud.size() * params.sacia_k_correspondences;
-    res.seconds_coarse = Since(t_coarse);
+    res.seconds_coarse = SecondsSince(t_coarse);
     const auto t_refine = Clock::now();
     const Eigen::Matrix4f X_MS = internal::SacIaIcp(model, view, voxel, params, X_MS_coarse);
     res.X_SM_coarse = internal::RigidInverse(X_MS_coarse);
     best = Score(pr, internal::RigidInverse(X_MS));
     res.hypotheses_refined = 1;
-    res.seconds_refine = Since(t_refine);
+    res.seconds_refine = SecondsSince(t_refine);
   } else {
     // coarse hypotheses
     const auto t_coarse = Clock::now();
@@ -954,7 +955,7 @@ AlignResult AlignModelToView(const base::PointCloud& model_M, const base::PointC
     res.correspondences = mt.count;
     std::mt19937_64 rng(base::StageSeed(params.seed, base::Stream::kAlign));
     std::vector<Eigen::Isometry3d> hyps = CoarseRansac(pr, mt, rng, &res.ransac_samples);
-    res.seconds_coarse = Since(t_coarse);
+    res.seconds_coarse = SecondsSince(t_coarse);
     if (hyps.empty()) return finish("no consistent FPFH correspondences found");
 
     // Refinement in two stages. Every hypothesis gets the first
@@ -1056,7 +1057,7 @@ AlignResult AlignModelToView(const base::PointCloud& model_M, const base::PointC
       res.rival_score = c.score;
       break;
     }
-    res.seconds_refine = Since(t_refine);
+    res.seconds_refine = SecondsSince(t_refine);
   }
 
   res.X_SM = best.X_SM;

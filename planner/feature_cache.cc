@@ -9,6 +9,7 @@
 #include <mutex>
 #include <utility>
 
+#include "base/clock.h"
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
@@ -58,9 +59,7 @@ bool GetVector(base::ByteReader& r, Eigen::Vector3f& p) {
   return true;
 }
 
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using base::SecondsSince;
 
 }  // namespace
 
@@ -146,7 +145,7 @@ std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes,
 
 CachedFeatures ModelFeatures(const base::PointCloud& model_M, const FeatureParams& params,
                              const FeatureCacheOptions& options, base::Diagnostics* diagnostics) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = base::Clock::now();
   CachedFeatures out;
   const bool cached = options.memory || !options.dir.empty();
   const base::ContentKey key = cached ? MakeFeatureKey(model_M, params) : base::ContentKey{};

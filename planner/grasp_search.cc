@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "base/clock.h"
 #include "base/error.h"
 #include "base/format.h"
 #include "planner/neighbours.h"
@@ -19,9 +20,8 @@ namespace graspsim {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using base::Clock;
+using base::SecondsSince;
 
 // The cloud in double precision with unit normals, and the candidate tests.
 // Both searches build this the same way and call the same Candidate/Cosine,

@@ -13,7 +13,7 @@ set -euo pipefail
 REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 PACKAGES=(
-  cmake ninja-build g++ pkg-config
+  cmake ninja-build g++ pkg-config lld  # lld: the linker (CMakeLists.txt, GRASPSIM_LINKER)
   libeigen3-dev libpcl-dev libbullet-dev libbullet-extras-dev
   liburdfdom-dev libassimp-dev libosmesa6-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libpng-dev

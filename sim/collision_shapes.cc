@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include "base/clock.h"
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/format.h"
@@ -35,8 +36,8 @@ std::atomic<long> g_decompositions{0};
 std::atomic<long> g_cache_hits{0};
 std::atomic<long> g_computed{0};
 
-using Clock = std::chrono::steady_clock;
-double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using base::Clock;
+using base::SecondsSince;
 
 // Progress lines "decompose: ..." at most every 0.5 s (the first one at once).
 class ProgressThrottle {

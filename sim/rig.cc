@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "base/clock.h"
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/pose.h"
@@ -104,7 +105,7 @@ ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const
   sensor.noise_mm = params.noise_mm;
 
   // sensing: the six views, each in its sensor frame
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = base::Clock::now();
   double last_report_s = -1.0;
   for (int i = 0; i < 6; ++i) {
     const Eigen::Isometry3d& X_AS = result.X_A_sensor[i];
@@ -113,7 +114,7 @@ ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const
     result.view_points[i] = result.views_S[i].size();
     if (diagnostics != nullptr) {
       // the first and the last view, and in between at most four lines a second
-      const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double elapsed_s = base::SecondsSince(t0);
       if (i == 0 || i == 5 || elapsed_s - last_report_s >= kProgressInterval_s) {
         char line[160];
         std::snprintf(line, sizeof line, "view %d/6 (%c) done: %zu points, %.1f s", i + 1, kRigSensorNames[i],

@@ -11,6 +11,7 @@
 #include <random>
 #include <thread>
 
+#include "base/clock.h"
 #include "base/error.h"
 #include "base/format.h"
 #include "sim/trial_report.h"
@@ -29,7 +30,8 @@ double Normal(std::mt19937_64& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-using Clock = std::chrono::steady_clock;
+using base::Clock;
+using base::SecondsSince;
 
 }  // namespace
 
@@ -108,7 +110,7 @@ RobustnessRun RunRobustness(const WorldModel& world, const std::vector<base::Gra
           copy = world.WithTargetScaled(d.mass_scale, d.friction_scale);
         const auto ts = Clock::now();
         const TrialResult r = RunTrial(copy ? *copy : world, PerturbedGrasp(grasps_O[i], d), tp);
-        s.wall_seconds = std::chrono::duration<double>(Clock::now() - ts).count();
+        s.wall_seconds = SecondsSince(ts);
         s.outcome = r.outcome;
         s.failed_phase = r.failed_phase;
         s.max_slip_from_close_m = r.max_slip_from_close_m;
@@ -155,7 +157,7 @@ RobustnessRun RunRobustness(const WorldModel& world, const std::vector<base::Gra
     }
     g.fraction = static_cast<double>(g.held) / static_cast<double>(g.samples);
   }
-  run.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  run.wall_seconds = SecondsSince(t0);
   return run;
 }
 

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "base/clock.h"
 #include "base/enum_names.h"
 #include "base/error.h"
 #include "base/format.h"
@@ -1167,11 +1168,11 @@ TrialResult RunDexGraspBench(const WorldModel& world, const base::Grasp& grasp_O
 }  // namespace
 
 TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
-  const auto wall0 = std::chrono::steady_clock::now();
+  const auto wall0 = base::Clock::now();
   params.Validate();
   if (params.protocol == Protocol::kDexGraspBench) {
     TrialResult r = RunDexGraspBench(world, grasp_O, params);
-    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    r.wall_seconds = base::SecondsSince(wall0);
     return r;
   }
   TrialResult r;
@@ -1189,7 +1190,7 @@ TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const 
   r.outcome = end->outcome;
   r.failed_phase = end->phase;
   r.detail = end->detail;
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r.wall_seconds = base::SecondsSince(wall0);
   return r;
 }
 
