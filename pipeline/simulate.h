@@ -16,7 +16,7 @@
 
 namespace graspsim::pipeline {
 
-/// The fields of the simulate stage's options, as errors name them (docs/pipeline.md, "Options").
+/// The fields of the simulate stage's options, as errors name them (docs/pipeline.md, "The simulation's options").
 /// The command line, batch manifests and Python spell them their own way and translate at their edge
 /// (base::WithNames).
 namespace field {
