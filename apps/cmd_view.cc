@@ -7,13 +7,11 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/pose.h"
-#include "base/seed.h"
 #include "base/version.h"
 #include "pipeline/view.h"
 #include "planner/cloud.h"
 #include "sim/depth_sensor.h"
 #include "sim/mesh.h"
-#include "sim/render.h"
 #include "sim/world_model.h"
 
 namespace graspsim::app {
@@ -76,7 +74,6 @@ int RunView(ViewOptions& o) {
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_WO = base::PoseFromCliString(o.pose, "--pose");
   if (!o.sensor_pose.empty()) X_WS = base::PoseFromCliString(o.sensor_pose, "--sensor-pose");
-  const Eigen::Isometry3d X_SO = X_WS.inverse(Eigen::Isometry) * X_WO;
 
   base::Diagnostics diag(base::StderrSink(o.common.quiet));
   sim::MeshLoadOptions lo;
@@ -85,25 +82,12 @@ int RunView(ViewOptions& o) {
   lo.check_scale = true;
   CheckNotDirectory(o.mesh, "mesh file");
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, lo);
-  sim::Renderer renderer(o.sensor.width, o.sensor.height);
-  renderer.AddMesh(mesh, X_WO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
-  const sim::DepthView view =
-      sim::CaptureDepthViewLabelled(renderer, X_WS, o.sensor, base::StageSeed(o.common.seed, base::Stream::kWorkView));
+  const sim::DepthView view = pipeline::MeshView(mesh, X_WO, X_WS, o.sensor, o.common.seed);
   const base::PointCloud& view_S = view.cloud;
-
-  nlohmann::json j;
+  nlohmann::json j = pipeline::MeshViewToJson(view, X_WO, X_WS, o.sensor, o.common.seed);
   j["command"] = "view";
   j["mesh"] = o.mesh;
   j["scale"] = o.scale;
-  j["points"] = view_S.size();
-  j["X_SO"] = base::PoseToJson(X_SO);
-  j["X_WS"] = base::PoseToJson(X_WS);
-  j["X_WO"] = base::PoseToJson(X_WO);
-  j["frame"] = "S";
-  j["noise_mm"] = o.sensor.noise_mm;
-  j["noise_model"] = sim::ToString(o.sensor.noise_model);
-  j["seed"] = o.common.seed;
-  j["sensor"] = o.sensor.IntrinsicsJson();
   // an empty view is a negative outcome: say so, write nothing
   if (view_S.empty()) {
     j["out"] = nullptr;

@@ -606,7 +606,7 @@ nlohmann::json RunAlignBench(const BenchContext& ctx) {
   return out;
 }
 
-const bool kRegistered = RegisterBenchStage(
+const bool kAlignRegistered = RegisterBenchStage(
     "align",
     "default alignment vs the paper's SAC-IA on partial views in tiers: Gaussian 1.5/2.5/3 mm, Kinect V2, low "
     "coverage, clutter + extract (success, time, confidence calibration); GRASPSIM_BENCH_TIERS=a,b selects tiers "

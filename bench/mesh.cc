@@ -243,7 +243,7 @@ nlohmann::json RunMeshBench(const BenchContext& ctx) {
   return out;
 }
 
-const bool kRegistered = RegisterBenchStage(
+const bool kMeshRegistered = RegisterBenchStage(
     "mesh", "mass properties of spheres; convex decomposition of concave parts by method", RunMeshBench);
 
 }  // namespace

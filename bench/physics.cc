@@ -465,7 +465,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
            "1 core); MuJoCo 38 us/step"}};
 }
 
-const bool kRegistered =
+const bool kPhysicsRegistered =
     RegisterBenchStage("physics",
                        "the prism set (held rate, stability under 1 mm/1 deg shifts, convergence at dt/4) and "
                        "full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 threads)",

@@ -181,7 +181,7 @@ nlohmann::json RunPlanBench(const BenchContext& ctx) {
   return out;
 }
 
-const bool kRegistered = RegisterBenchStage(
+const bool kPlanRegistered = RegisterBenchStage(
     "plan",
     "grasp-pair search: paper's all-pairs reference vs line walk in a BVH (exact), at 10k/57k/200k points; "
     "and the whole plan (normals, orientation, search, approach) fast vs reference",

@@ -97,7 +97,7 @@ nlohmann::json RunPrepareBench(const BenchContext& ctx) {
            "equator disk, built closed)"}};
 }
 
-const bool kRegistered = RegisterBenchStage(
+const bool kPrepareRegistered = RegisterBenchStage(
     "prepare", "welding float32 copies and the closed surrogate of an open shell at 1k, 10k, 100k triangles",
     RunPrepareBench);
 

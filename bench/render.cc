@@ -114,7 +114,7 @@ nlohmann::json RunRenderBench(const BenchContext& ctx) {
   return out;
 }
 
-const bool kRegistered =
+const bool kRenderRegistered =
     RegisterBenchStage("render", "OSMesa depth frames/s at 512x424, 1280x960 snapshot, six-view scan", RunRenderBench);
 
 }  // namespace

@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "base/pose.h"
 #include "planner/metrics.h"
 
@@ -74,5 +76,32 @@ Placement PlacementFromJson(const nlohmann::json& j, const std::string& source) 
 }
 
 Placement PlacementOf(const AlignStageResult& r) { return {r.result.X_SM, r.frames, r.result.converged}; }
+
+nlohmann::json AlignBrief(const AlignStageResult& r, bool wall_time) {
+  const AlignResult& a = r.result;
+  const AlignError& e = *r.error;
+  return {{"method", a.method},
+          {"converged", a.converged},
+          {"fitness", a.fitness},
+          {"rmse_m", a.rmse_m},
+          {"ambiguous", a.ambiguous},
+          {"confidence", a.confidence},
+          {"error_translation_m", e.translation_m},
+          {"error_rotation_deg", e.rotation_deg},
+          {"add_m", e.add_m},
+          {"add_s_m", e.add_s_m},
+          {"within_tolerance", e.within_tolerance},
+          {"seconds", wall_time ? nlohmann::json(a.seconds) : nlohmann::json(nullptr)}};
+}
+
+std::string AlignTableLine(const AlignStageResult& r) {
+  const AlignResult& a = r.result;
+  const AlignError& e = *r.error;
+  return std::string("  align     ") + (a.converged ? "converged" : "NOT converged") + ", error " +
+         base::FormatFixed(e.translation_m * 1000, 1) + " mm, " + base::FormatFixed(e.rotation_deg, 2) +
+         " deg, ADD-S " + base::FormatFixed(e.add_s_m * 1000, 1) + " mm" +
+         (e.within_tolerance ? "" : " (outside tolerance)") + ", fitness " + base::FormatFixed(a.fitness, 2) +
+         (a.ambiguous ? " (ambiguous)" : "") + "\n";
+}
 
 }  // namespace graspsim::pipeline

@@ -78,4 +78,11 @@ Placement PlacementFromJson(const nlohmann::json& alignment, const std::string& 
 /// The same, from a result in memory.
 Placement PlacementOf(const AlignStageResult& result);
 
+/// report.json's stages.align: method, converged, fitness, rmse_m, ambiguous, confidence, the
+/// error's translation, rotation, ADD, ADD-S and within_tolerance (needs result.error), seconds
+/// (null without wall time).
+nlohmann::json AlignBrief(const AlignStageResult& result, bool wall_time);
+/// The run table's line of the align stage (needs result.error).
+std::string AlignTableLine(const AlignStageResult& result);
+
 }  // namespace graspsim::pipeline

@@ -15,15 +15,13 @@
 
 #include "base/diagnostics.h"
 #include "pipeline/report.h"
+#include "pipeline/run.h"
 
 namespace graspsim::pipeline {
 
-/// What each item runs.
-enum class BatchStages {
-  kRun,           ///< "run": pipeline::Run, the whole pipeline (scan, view, extract, align, plan, simulate)
-  kPlanSimulate,  ///< "plan+simulate": scan, plan on the model placed at the TRUE pose, simulate
-  kSimulate,      ///< "simulate": the part's given grasps file (frame O, W or F with X_WF)
-};
+/// What each item runs: pipeline::Run with these stages ("run", "plan+simulate", "simulate"; the
+/// "simulate" items execute the part's grasps file).
+using BatchStages = RunStages;
 const char* BatchStagesName(BatchStages stages);
 /// The stages of a name ("run", "plan+simulate", "simulate"); nullopt for another.
 std::optional<BatchStages> BatchStagesFromName(const std::string& name);

@@ -12,15 +12,8 @@
 
 #include "base/clock.h"
 #include "base/error.h"
-#include "base/grasp.h"
 #include "base/io.h"
-#include "pipeline/plan.h"
 #include "pipeline/run.h"
-#include "pipeline/scan.h"
-#include "pipeline/simulate.h"
-#include "planner/cloud.h"
-#include "sim/scene.h"
-#include "sim/world_model.h"
 
 namespace graspsim::pipeline::internal {
 
@@ -52,109 +45,52 @@ nlohmann::json TrialRow(const nlohmann::json& t) {
   return r;
 }
 
-// runs the item's stages into `dir` (a fresh folder); returns item.json without the wall times of
-// the batch itself
+// runs the item's stages (pipeline::Run with the manifest's stages) into `dir` (a fresh folder);
+// returns item.json without the wall times of the batch itself
 nlohmann::json RunItemStages(const ItemContext& ctx, const BatchItem& item, const std::string& scene_path,
                              const std::string& dir, base::Diagnostics& diag) {
   const BatchManifest& m = *ctx.manifest;
-  nlohmann::json result;
-  nlohmann::json trials_doc;
-  std::string verdict;
-  nlohmann::json alignment = nullptr;
-  nlohmann::json stage_seconds = nlohmann::json::object();
   const auto t0 = Clock::now();
-  if (m.stages == BatchStages::kRun) {
-    RunOptions ro;
-    ro.scene_path = scene_path;
-    ro.out_dir = dir;
-    ro.seed = item.seed;
-    ro.threads = ctx.stage_threads;
-    ro.top = m.top;
-    ro.snapshots = false;
-    ro.simulate = m.simulate;
-    ro.wall_time = false;  // the item's stage files byte-identical to `graspsim run --no-wall-time`
-    ro.cache_dir = ctx.options->cache_dir;
-    ro.report_page = ctx.options->report_page;
-    const RunSummary s = Run(ro, diag);
-    verdict = VerdictName(s.verdict);
-    const nlohmann::json& stages = s.report["stages"];
-    if (stages.contains("align") && stages["align"].contains("error_translation_m")) {
-      alignment = {{"converged", stages["align"]["converged"]},
-                   {"translation_m", stages["align"]["error_translation_m"]},
-                   {"rotation_deg", stages["align"]["error_rotation_deg"]},
-                   {"within_tolerance", stages["align"]["within_tolerance"]}};
-    } else if (s.verdict == Verdict::kObjectNotFound || s.verdict == Verdict::kObjectNotLocated) {
-      alignment = {
-          {"converged", false}, {"translation_m", nullptr}, {"rotation_deg", nullptr}, {"within_tolerance", false}};
-    }
-    if (fs::exists(dir + "/trials.json")) trials_doc = base::ReadJsonFile(dir + "/trials.json");
-  } else {
-    const sim::Scene scene = sim::LoadScene(scene_path);
-    const auto world_model = sim::WorldModel::Compile(scene, &diag, sim::CompileOptions{ctx.options->cache_dir});
-    const sim::WorldModel& world = *world_model;
-    SimulateParams sp;
-    sp.top = m.top > 0 ? m.top : 0;
-    sp.options = m.simulate;
-    sp.threads = ctx.stage_threads;
-    sp.seed = item.seed;
-    base::GraspSet grasps;
-    std::string grasps_file;
-    if (m.stages == BatchStages::kPlanSimulate) {
-      // scan, then plan on the model placed at the TRUE pose (a perfect alignment), grasps in frame O
-      auto ts = Clock::now();
-      const sim::ScanParams scan_params = ScanParamsFromScene(scene, item.seed, ctx.stage_threads);
-      const sim::ScanResult scan = Scan(world.target().mesh_O, scan_params, nullptr);
-      SaveCloud(dir + "/model.pcd", scan.model);
-      stage_seconds["scan"] = SecondsSince(ts);
-      ts = Clock::now();
-      Placement placement;
-      placement.frames.X_WS = scene.work.X_WS;
-      placement.frames.X_WO_true = scene.target().X_WO;
-      placement.X_SM = scene.work.X_WS.inverse() * scene.target().X_WO;
-      placement.converged = true;
-      PlanStageParams pp;
-      pp.planner.friction = world.planner_friction();
-      pp.planner.top = m.top > 0 ? m.top : scene.planner.top;
-      pp.planner.min_width_m = scene.planner.min_width_m;
-      pp.planner.max_width_m = world.hand().max_opening_m();
-      pp.planner.threads = ctx.stage_threads;
-      pp.planner.seed = item.seed;
-      pp.frame = "O";
-      const PlanStageResult plan = Plan(scan.model, placement, pp);
-      base::WriteJsonAtomic(dir + "/grasps.json", PlanToJson(plan, "model.pcd", false));
-      stage_seconds["plan"] = SecondsSince(ts);
-      grasps = plan.grasps;
-      grasps_file = "grasps.json";
-      if (!plan.grasps.graspable || plan.grasps.grasps.empty()) verdict = "not_graspable";
-    } else {
-      grasps = base::GraspSetFromJson(base::ReadJsonFile(m.parts[item.part].grasps), m.parts[item.part].grasps);
-      grasps_file = m.parts[item.part].grasps;
-      sp.top = m.top;
-    }
-    if (verdict.empty()) {
-      const auto ts = Clock::now();
-      const SimulateResult sim = Simulate(world, grasps, sp, grasps_file, nullptr);
-      trials_doc = SimulateToJson(sim, world, grasps_file, false);
-      base::WriteJsonAtomic(dir + "/trials.json", trials_doc);
-      stage_seconds["simulate"] = SecondsSince(ts);
-      // keep the trials' own wall times for the table
-      for (size_t i = 0; i < sim.trials.size(); ++i)
-        trials_doc["trials"][i]["wall_seconds"] = sim.trials[i].wall_seconds;
-      verdict = sim.best_held >= 0 ? "held" : "none_held";
-    }
-  }
-  if (m.stages == BatchStages::kRun && trials_doc.is_object()) {
-    // run writes its trials without wall times (byte-identical files); the stage time is in the item
-    for (auto& t : trials_doc["trials"]) t["wall_seconds"] = nullptr;
+  RunOptions ro;
+  ro.scene_path = scene_path;
+  ro.out_dir = dir;
+  ro.seed = item.seed;
+  ro.threads = ctx.stage_threads;
+  ro.top = m.top;
+  ro.stages = m.stages;
+  if (m.stages == BatchStages::kSimulate) ro.grasps_path = m.parts[item.part].grasps;
+  ro.snapshots = false;
+  ro.simulate = m.simulate;
+  ro.wall_time = false;  // the item's stage files byte-identical to `graspsim run --no-wall-time`
+  ro.cache_dir = ctx.options->cache_dir;
+  if (m.stages == BatchStages::kRun) ro.report_page = ctx.options->report_page;
+  const RunSummary s = Run(ro, diag);
+  nlohmann::json alignment = nullptr;
+  const nlohmann::json& stages = s.report["stages"];
+  if (stages.contains("align") && stages["align"].contains("error_translation_m")) {
+    alignment = {{"converged", stages["align"]["converged"]},
+                 {"translation_m", stages["align"]["error_translation_m"]},
+                 {"rotation_deg", stages["align"]["error_rotation_deg"]},
+                 {"within_tolerance", stages["align"]["within_tolerance"]}};
+  } else if (s.verdict == Verdict::kObjectNotFound || s.verdict == Verdict::kObjectNotLocated) {
+    alignment = {
+        {"converged", false}, {"translation_m", nullptr}, {"rotation_deg", nullptr}, {"within_tolerance", false}};
   }
   nlohmann::json rows = nlohmann::json::array();
-  if (trials_doc.is_object())
-    for (const auto& t : trials_doc["trials"]) rows.push_back(TrialRow(t));
-  result["verdict"] = verdict;
+  if (fs::exists(dir + "/trials.json")) {
+    nlohmann::json trials_doc = base::ReadJsonFile(dir + "/trials.json");
+    // the files have no wall times (byte-identical reruns); the table has each trial's
+    for (size_t i = 0; i < trials_doc["trials"].size(); ++i) {
+      trials_doc["trials"][i]["wall_seconds"] = s.trial_wall_seconds[i];
+      rows.push_back(TrialRow(trials_doc["trials"][i]));
+    }
+  }
+  nlohmann::json result;
+  result["verdict"] = VerdictName(s.verdict);
   result["alignment"] = alignment;
   result["trials"] = rows;
   result["stage_wall_seconds"] = SecondsSince(t0);
-  result["stages_wall_seconds"] = stage_seconds;
+  result["stages_wall_seconds"] = s.stage_seconds;
   return result;
 }
 

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/pose.h"
 #include "planner/metrics.h"
 
 namespace graspsim::pipeline {
@@ -39,6 +40,20 @@ nlohmann::json ScoreExtraction(const ExtractResult& r, const std::vector<int>& l
   const size_t n = r.segment.indices.size();
   return {{"precision", n == 0 ? 0.0 : double(kept) / double(n)},
           {"recall", in_view == 0 ? 0.0 : double(kept) / double(in_view)}};
+}
+
+nlohmann::json ViewBrief(const ExtractResult& result, const sim::DepthView& scene_view, int target_label,
+                         const Eigen::Isometry3d& X_WS) {
+  nlohmann::json j = ExtractToJson(result, scene_view.cloud.size());
+  j.update(ScoreExtraction(result, scene_view.labels, target_label));
+  j["X_WS"] = base::PoseToJson(X_WS);
+  return j;
+}
+
+std::string ViewTableLine(const ExtractResult& result, size_t scene_points) {
+  return "  view      " + std::to_string(scene_points) + " points seen, " +
+         std::to_string(result.segment.object.size()) + " on the object (" +
+         std::to_string(result.segment.planes_removed) + " planes removed)\n";
 }
 
 }  // namespace graspsim::pipeline

@@ -3,11 +3,14 @@
 /// the scene (planner/segment.h: RANSAC planes removed, Euclidean clusters,
 /// a cluster too large for the model split where the part touches other
 /// things, the largest piece that fits the model kept). Frame S in and out.
+#include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
+#include <string>
 #include <vector>
 
 #include "planner/cloud.h"
 #include "planner/segment.h"
+#include "sim/depth_sensor.h"
 
 namespace graspsim::pipeline {
 
@@ -35,5 +38,12 @@ nlohmann::json ExtractToJson(const ExtractResult& result, size_t scene_points);
 /// Precision and recall of the extraction against per-point labels of the
 /// scene view (ground truth, for scoring only): {precision, recall}.
 nlohmann::json ScoreExtraction(const ExtractResult& result, const std::vector<int>& labels, int target_label);
+
+/// report.json's stages.view: ExtractToJson, ScoreExtraction against the view's labels (target
+/// `target_label`) and X_WS (the caller adds seconds).
+nlohmann::json ViewBrief(const ExtractResult& result, const sim::DepthView& scene_view, int target_label,
+                         const Eigen::Isometry3d& X_WS);
+/// The run table's line of the view and extract stages.
+std::string ViewTableLine(const ExtractResult& result, size_t scene_points);
 
 }  // namespace graspsim::pipeline

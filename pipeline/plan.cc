@@ -1,8 +1,10 @@
 #include "pipeline/plan.h"
 
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "base/pose.h"
 
 namespace graspsim::pipeline {
@@ -110,6 +112,36 @@ nlohmann::json PlanToJson(const PlanStageResult& r, const std::string& cloud_fil
     j["stage_seconds"] = nullptr;
   }
   return j;
+}
+
+PlanStageParams PlanParamsForRun(const sim::WorldModel& world, int top, int threads, uint64_t seed) {
+  const sim::Scene& scene = world.scene();
+  PlanStageParams pp;
+  pp.planner.friction = world.planner_friction();
+  pp.planner.top = top > 0 ? top : scene.planner.top;
+  pp.planner.min_width_m = scene.planner.min_width_m;
+  pp.planner.max_width_m = world.hand().max_opening_m();
+  pp.planner.threads = threads;
+  pp.planner.seed = seed;
+  pp.frame = "O";
+  return pp;
+}
+
+nlohmann::json PlanBrief(const PlanStageResult& plan, const PlanStageParams& params) {
+  const base::GraspSet& g = plan.grasps;
+  return {{"graspable", g.graspable},
+          {"grasps", g.grasps.size()},
+          {"best_angle_rad", plan.stats.best_angle_rad},
+          {"pairs_accepted", plan.stats.pairs_accepted},
+          {"resolution_m", g.resolution_m},
+          {"max_width_m", params.planner.max_width_m},
+          {"verdict", plan.stats.verdict}};
+}
+
+std::string PlanTableLine(const PlanStageResult& plan) {
+  const base::GraspSet& g = plan.grasps;
+  return "  plan      " + std::to_string(g.grasps.size()) + " grasps, best angle " +
+         base::FormatFixed(plan.stats.best_angle_rad, 4) + " rad" + (g.graspable ? "" : " (not graspable)") + "\n";
 }
 
 }  // namespace graspsim::pipeline

@@ -2,6 +2,7 @@
 /// Stage 5, plan: ranked grasp-pair search (paper §4) on a cloud, or on the
 /// model placed by an alignment, with the grasps written in the frame asked for.
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
@@ -10,6 +11,7 @@
 #include "pipeline/align.h"
 #include "planner/cloud.h"
 #include "planner/grasp_search.h"
+#include "sim/world_model.h"
 
 namespace graspsim::pipeline {
 
@@ -49,5 +51,15 @@ PlanStageResult Plan(const base::PointCloud& cloud_M, const std::optional<Placem
 /// normals_away_from_centroid, params; with a placement planned_in and
 /// X_WO_estimated. Without wall time seconds and search_seconds are null.
 nlohmann::json PlanToJson(const PlanStageResult& result, const std::string& cloud_file, bool wall_time = true);
+
+/// The plan stage's parameters in a run: the scene's planner section (top unless `top` > 0,
+/// min_width), the world's friction for the cone and the hand's opening as the widest pair; grasps
+/// written in the true object frame O.
+PlanStageParams PlanParamsForRun(const sim::WorldModel& world, int top, int threads, uint64_t seed);
+/// report.json's stages.plan: graspable, grasps, best_angle_rad, pairs_accepted, resolution_m,
+/// max_width_m, verdict (the caller adds seconds).
+nlohmann::json PlanBrief(const PlanStageResult& result, const PlanStageParams& params);
+/// The run table's line of the plan stage.
+std::string PlanTableLine(const PlanStageResult& result);
 
 }  // namespace graspsim::pipeline

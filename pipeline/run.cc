@@ -67,317 +67,341 @@ constexpr std::pair<Verdict, const char*> kVerdictNames[] = {{Verdict::kHeld, "h
 
 const char* VerdictName(Verdict v) { return base::NameOf(kVerdictNames, v); }
 
-RunSummary Run(const RunOptions& o, base::Diagnostics& diagnostics, const TableSink& on_table) {
-  const auto t_start = Clock::now();
-  auto seconds = [&](double s) { return o.wall_time ? nlohmann::json(s) : nlohmann::json(nullptr); };
-  // the files of a run are named relative to its folder (as a chain run inside it names them)
-  const std::string dir = o.out_dir + "/";
+namespace {
 
-  // inputs, all checked before any long work; the folder locked as soon as the scene reads, so
-  // that a second run into it is refused at once
-  const sim::Scene loaded_scene = sim::LoadScene(o.scene_path);
-  // the simulate stage's options over the scene's trial section (checked before the folder is made)
-  const SimulateSettings simulate_settings = ResolveSimulation(loaded_scene, o.simulate);
-  const bool robust = simulate_settings.robustness.samples > 0;
-  struct stat dir_st {};
-  const bool made_dir = ::stat(o.out_dir.c_str(), &dir_st) != 0;
-  base::MakeDirectory(o.out_dir);
-  std::shared_ptr<const sim::WorldModel> world_model;
-  base::PointCloud model_O;
-  base::RunFolderLock lock(o.out_dir, &diagnostics);
-  try {
-    for (const std::string& f : RunOutputFiles()) base::CheckWritablePath(dir + f);
-    world_model = sim::WorldModel::Compile(loaded_scene, &diagnostics, sim::CompileOptions{o.cache_dir});
-    const double opening = world_model->hand().max_opening_m();
-    if (!(loaded_scene.planner.min_width_m < opening)) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "planner.min_width %g m must be below the hand's opening of %g m",
-                    loaded_scene.planner.min_width_m, opening);
-      throw base::InputError(o.scene_path, buf);
-    }
-    // before the files of an earlier run go: --model may name the model.pcd of one
-    if (!o.model_path.empty()) model_O = LoadModelCloud(o.model_path);
-  } catch (const base::InputError&) {
-    if (made_dir) ::rmdir(o.out_dir.c_str());  // only if still empty: a folder made for nothing
-    throw;
+// One run as it goes: the checked inputs, the locked folder, the stages' results, report.json and
+// the table as they grow. One member per stage; Run calls them in order.
+class RunState {
+ public:
+  RunState(const RunOptions& o, base::Diagnostics& diagnostics, const TableSink& on_table)
+      : o_(o), diagnostics_(diagnostics), on_table_(on_table), dir_(o.out_dir + "/"), t_start_(Clock::now()) {
+    CheckInputsAndLockFolder();
+    ClearFolder();
+    StartReport();
   }
-  const sim::WorldModel& world = *world_model;
-  // the folder holds one run: what an earlier run left goes before the first write (docs/outputs.md)
-  const std::vector<std::string> stale = RemoveStaleTemporaries(o.out_dir);
-  if (!stale.empty())
-    diagnostics.Progress("run", "removed " + std::to_string(stale.size()) + " temporary file" +
-                                    (stale.size() == 1 ? "" : "s") + " left by a killed run (" + stale.front() +
-                                    (stale.size() == 1 ? ")" : ", ...)"));
-  const std::vector<std::string> earlier = RemoveRunOutputs(o.out_dir);
-  if (!earlier.empty())
-    diagnostics.Progress("run", "removed " + std::to_string(earlier.size()) + " file" +
-                                    (earlier.size() == 1 ? "" : "s") + " of an earlier run (" + earlier.front() +
-                                    (earlier.size() == 1 ? ")" : ", ...)"));
-  const sim::Scene& scene = world.scene();
-  nlohmann::json report, stages = nlohmann::json::object(), outputs = nlohmann::json::object();
-  report["scene"] = scene.path;
-  report["seed"] = o.seed;
-  report["run_id"] = base::MakeRunId(scene.path, o.seed, !o.wall_time);
-  report["target"] = {{"name", world.target().name},
-                      {"mesh", world.target().mesh_path},
-                      {"X_WO", base::PoseToJson(world.scene().target().X_WO)},
-                      {"body", sim::BodyModelJson(world.target())}};
-  report["hand"] = {{"urdf", scene.hand_urdf}, {"max_opening_m", world.hand().max_opening_m()}};
-  Verdict verdict = Verdict::kHeld;
-  // the table: each line to on_table as soon as it is known, and kept whole for RunSummary
-  std::string table;
-  const auto emit = [&](const std::string& line) {
-    table += line;
-    if (on_table) on_table(line);
-  };
-  emit("graspsim run " + scene.path + " (seed " + std::to_string(o.seed) + ")\n");
 
   // 1. scan: the six-sensor rig (paper §2), or a given model cloud
-  diagnostics.Progress("run", "scanning " + world.target().name + " with the six-sensor rig");
-  auto t0 = Clock::now();
-  if (!o.model_path.empty()) {
-    stages["scan"] = {{"source", o.model_path}, {"points", model_O.size()}};
-  } else {
-    const sim::ScanParams sp = ScanParamsFromScene(scene, o.seed, o.threads);
-    sim::ScanResult scan = Scan(world.target().mesh_O, sp, &diagnostics);
-    model_O = std::move(scan.model);
-    nlohmann::json per_view = nlohmann::json::object();
-    for (int i = 0; i < 6; ++i) per_view[std::string(1, sim::kRigSensorNames[i])] = scan.view_points[i];
-    stages["scan"] = {{"source", "rig"},
-                      {"points", model_O.size()},
-                      {"fused_points", scan.fused_points},
-                      {"view_points", per_view},
-                      {"resolution_m", sp.resolution_m},
-                      {"noise_mm", sp.noise_mm},
-                      {"noise_model", sim::ToString(sp.sensor.noise_model)},
-                      {"X_AO", base::PoseToJson(scan.X_AO)}};
+  void Scan() {
+    diagnostics_.Progress("run", "scanning " + world().target().name + " with the six-sensor rig");
+    const auto t0 = Clock::now();
+    if (!o_.model_path.empty()) {
+      stages_["scan"] = {{"source", o_.model_path}, {"points", model_O_.size()}};
+    } else {
+      const sim::ScanParams sp = ScanParamsFromScene(scene(), o_.seed, o_.threads);
+      sim::ScanResult scan = pipeline::Scan(world().target().mesh_O, sp, &diagnostics_);
+      stages_["scan"] = ScanBrief(scan, sp);
+      model_O_ = std::move(scan.model);
+    }
+    SaveCloud(dir_ + "model.pcd", model_O_);
+    outputs_["model"] = "model.pcd";
+    EndStage("scan", t0);
+    Emit(ScanTableLine(model_O_.size()));
   }
-  SaveCloud(dir + "model.pcd", model_O);
-  outputs["model"] = "model.pcd";
-  stages["scan"]["seconds"] = seconds(SecondsSince(t0));
-  emit("  scan      " + std::to_string(model_O.size()) + " model points (frame O)\n");
 
   // 2. view and 3. extract: the work sensor's view of the scene, the object's partial view in it
-  diagnostics.Progress("run", "work sensor view and object extraction");
-  t0 = Clock::now();
-  const sim::DepthView scene_view = WorkView(world, o.seed);
-  // the whole frame, organized (WIDTH x HEIGHT, NaN where a pixel has no return)
-  SaveCloud(dir + "scene_view.pcd", sim::OrganizedCloud(scene_view));
-  outputs["scene_view"] = "scene_view.pcd";
-  diagnostics.Progress("view", "the work sensor sees " + std::to_string(scene_view.cloud.size()) +
-                                   " points; removing planes, clustering (" + base::FormatFixed(SecondsSince(t0), 1) +
-                                   " s)");
-  ExtractParams ep;
-  ep.segment.seed = o.seed;
-  const ExtractResult extracted = Extract(scene_view.cloud, model_O, ep);
-  nlohmann::json view_json = ExtractToJson(extracted, scene_view.cloud.size());
-  // against the renderer's labels (ground truth, for scoring only)
-  view_json.update(ScoreExtraction(extracted, scene_view.labels, scene.target_index));
-  view_json["X_WS"] = base::PoseToJson(world.scene().work.X_WS);
-  if (extracted.found) {
-    SaveCloud(dir + "view.pcd", extracted.segment.object);
-    outputs["view"] = "view.pcd";
+  void ViewAndExtract() {
+    diagnostics_.Progress("run", "work sensor view and object extraction");
+    const auto t0 = Clock::now();
+    const sim::DepthView scene_view = WorkView(world(), o_.seed);
+    // the whole frame, organized (WIDTH x HEIGHT, NaN where a pixel has no return)
+    SaveCloud(dir_ + "scene_view.pcd", sim::OrganizedCloud(scene_view));
+    outputs_["scene_view"] = "scene_view.pcd";
+    diagnostics_.Progress("view", "the work sensor sees " + std::to_string(scene_view.cloud.size()) +
+                                      " points; removing planes, clustering (" +
+                                      base::FormatFixed(SecondsSince(t0), 1) + " s)");
+    ExtractParams ep;
+    ep.segment.seed = o_.seed;
+    extracted_ = Extract(scene_view.cloud, model_O_, ep);
+    // scored against the renderer's labels (ground truth, for scoring only)
+    stages_["view"] = ViewBrief(extracted_, scene_view, scene().target_index, scene().work.X_WS);
+    if (extracted_.found) {
+      SaveCloud(dir_ + "view.pcd", extracted_.segment.object);
+      outputs_["view"] = "view.pcd";
+    }
+    EndStage("view", t0);
+    Emit(ViewTableLine(extracted_, scene_view.cloud.size()));
+    if (!extracted_.found) verdict_ = Verdict::kObjectNotFound;
   }
-  view_json["seconds"] = seconds(SecondsSince(t0));
-  stages["view"] = view_json;
-  emit("  view      " + std::to_string(scene_view.cloud.size()) + " points seen, " +
-       std::to_string(extracted.segment.object.size()) + " on the object (" +
-       std::to_string(extracted.segment.planes_removed) + " planes removed)\n");
 
   // 4. align (paper §3): X_SM, so the model is known in the current pose
-  std::optional<AlignStageResult> align;
-  if (!extracted.found) {
-    verdict = Verdict::kObjectNotFound;
-  } else {
-    diagnostics.Progress("run", "aligning the model to the partial view");
+  void Align() {
+    if (verdict_ != Verdict::kHeld) return;
+    diagnostics_.Progress("run", "aligning the model to the partial view");
+    const auto t0 = Clock::now();
     AlignStageParams ap;
-    ap.align.method = o.align_method;
-    ap.align.seed = o.seed;
-    ap.align.threads = o.threads;
-    ap.align.model_cache.dir = o.cache_dir;
-    ap.tolerance = o.tolerance;
+    ap.align.method = o_.align_method;
+    ap.align.seed = o_.seed;
+    ap.align.threads = o_.threads;
+    ap.align.model_cache.dir = o_.cache_dir;
+    ap.tolerance = o_.tolerance;
     try {
-      align = Align(model_O, extracted.segment.object, ap, {world.scene().work.X_WS, world.scene().target().X_WO},
-                    &diagnostics);
+      align_ = pipeline::Align(model_O_, extracted_.segment.object, ap, {scene().work.X_WS, scene().target().X_WO},
+                               &diagnostics_);
     } catch (const base::InputError& err) {
-      // the view is what the sensor saw, valid but too little to align (fewer
-      // points than one feature neighbourhood): the object is not located
-      stages["align"] = {{"method", o.align_method}, {"converged", false}, {"error", err.problem()}};
-      emit("  align     not possible: " + err.problem() + "\n");
-      verdict = Verdict::kObjectNotLocated;
+      // the view is what the sensor saw, valid but too little to align (fewer points than one
+      // feature neighbourhood): the object is not located
+      stages_["align"] = {{"method", o_.align_method}, {"converged", false}, {"error", err.problem()}};
+      Emit("  align     not possible: " + err.problem() + "\n");
+      verdict_ = Verdict::kObjectNotLocated;
+      return;
     }
-  }
-  if (align) {
-    base::WriteJsonAtomic(dir + "alignment.json", AlignToJson(*align, "model.pcd", "view.pcd", o.wall_time));
-    outputs["alignment"] = "alignment.json";
-    const AlignResult& a = align->result;
-    const AlignError& e = *align->error;
-    stages["align"] = {{"method", a.method},
-                       {"converged", a.converged},
-                       {"fitness", a.fitness},
-                       {"rmse_m", a.rmse_m},
-                       {"ambiguous", a.ambiguous},
-                       {"confidence", a.confidence},
-                       {"error_translation_m", e.translation_m},
-                       {"error_rotation_deg", e.rotation_deg},
-                       {"add_m", e.add_m},
-                       {"add_s_m", e.add_s_m},
-                       {"within_tolerance", e.within_tolerance},
-                       {"seconds", seconds(a.seconds)}};
-    emit(std::string("  align     ") + (a.converged ? "converged" : "NOT converged") + ", error " +
-         base::FormatFixed(e.translation_m * 1000, 1) + " mm, " + base::FormatFixed(e.rotation_deg, 2) +
-         " deg, ADD-S " + base::FormatFixed(e.add_s_m * 1000, 1) + " mm" +
-         (e.within_tolerance ? "" : " (outside tolerance)") + ", fitness " + base::FormatFixed(a.fitness, 2) +
-         (a.ambiguous ? " (ambiguous)" : "") + "\n");
-    if (!a.converged) verdict = Verdict::kObjectNotLocated;
+    base::WriteJsonAtomic(dir_ + "alignment.json", AlignToJson(*align_, "model.pcd", "view.pcd", o_.wall_time));
+    outputs_["alignment"] = "alignment.json";
+    stages_["align"] = AlignBrief(*align_, o_.wall_time);
+    stage_seconds_["align"] = SecondsSince(t0);
+    Emit(AlignTableLine(*align_));
+    placement_ = PlacementOf(*align_);
+    if (!align_->result.converged) verdict_ = Verdict::kObjectNotLocated;
   }
 
-  // 5. plan (paper §4) on the model placed where the alignment put it, in W;
-  // the grasps in the TRUE object frame O, so an alignment error shows up in
-  // physics as it would on a station
-  std::optional<PlanStageResult> plan;
-  if (verdict == Verdict::kHeld) {
-    diagnostics.Progress("run", "planning grasps");
-    t0 = Clock::now();
-    PlanStageParams pp;
-    pp.planner.friction = world.planner_friction();
-    pp.planner.top = o.top > 0 ? o.top : scene.planner.top;
-    pp.planner.min_width_m = scene.planner.min_width_m;
-    pp.planner.max_width_m = world.hand().max_opening_m();
-    pp.planner.threads = o.threads;
-    pp.planner.seed = o.seed;
-    pp.frame = "O";
-    plan = Plan(model_O, PlacementOf(*align), pp);
-    base::WriteJsonAtomic(dir + "grasps.json", PlanToJson(*plan, "model.pcd", o.wall_time));
-    outputs["grasps"] = "grasps.json";
-    const base::GraspSet& g = plan->grasps;
-    stages["plan"] = {{"graspable", g.graspable},
-                      {"grasps", g.grasps.size()},
-                      {"best_angle_rad", plan->stats.best_angle_rad},
-                      {"pairs_accepted", plan->stats.pairs_accepted},
-                      {"resolution_m", g.resolution_m},
-                      {"max_width_m", pp.planner.max_width_m},
-                      {"verdict", plan->stats.verdict},
-                      {"seconds", seconds(SecondsSince(t0))}};
-    emit("  plan      " + std::to_string(g.grasps.size()) + " grasps, best angle " +
-         base::FormatFixed(plan->stats.best_angle_rad, 4) + " rad" + (g.graspable ? "" : " (not graspable)") + "\n");
-    if (!g.graspable || g.grasps.empty()) verdict = Verdict::kNotGraspable;
+  // in place of view, extract and align: the model placed at the TRUE pose (a perfect alignment)
+  void PlaceAtTruePose() {
+    Placement placement;
+    placement.frames.X_WS = scene().work.X_WS;
+    placement.frames.X_WO_true = scene().target().X_WO;
+    placement.X_SM = scene().work.X_WS.inverse() * scene().target().X_WO;
+    placement.converged = true;
+    placement_ = placement;
   }
 
-  // the pictures that do not depend on the trials (Fig. 5, Fig. 7, the scene without the hand),
-  // so that a run killed during the trials leaves them
-  SnapshotInputs si;
-  si.world = &world;
-  si.model_O = &model_O;
-  si.view_S = &extracted.segment.object;
-  si.align = align ? &*align : nullptr;
-  si.plan = plan ? &*plan : nullptr;
-  const SnapshotParams snapshot_size{o.image_width, o.image_height, true, o.hand_geometry};
-  nlohmann::json pics = nlohmann::json::object();
-  double snapshot_seconds = 0.0;
-  if (o.snapshots) {
-    diagnostics.Progress("run", "snapshots of the alignment, the grasps and the scene");
-    t0 = Clock::now();
-    pics = SaveSnapshotsBeforeTrials(o.out_dir, si, snapshot_size);
-    snapshot_seconds += SecondsSince(t0);
+  // 5. plan (paper §4) on the model placed where the alignment put it, in W; the grasps in the TRUE
+  // object frame O, so an alignment error shows up in physics as it would on a station
+  void Plan() {
+    if (verdict_ != Verdict::kHeld) return;
+    diagnostics_.Progress("run", "planning grasps");
+    const auto t0 = Clock::now();
+    const PlanStageParams pp = PlanParamsForRun(world(), o_.top, o_.threads, o_.seed);
+    plan_ = pipeline::Plan(model_O_, placement_, pp);
+    base::WriteJsonAtomic(dir_ + "grasps.json", PlanToJson(*plan_, "model.pcd", o_.wall_time));
+    outputs_["grasps"] = "grasps.json";
+    stages_["plan"] = PlanBrief(*plan_, pp);
+    EndStage("plan", t0);
+    Emit(PlanTableLine(*plan_));
+    grasps_ = &plan_->grasps;
+    grasps_file_ = "grasps.json";
+    if (!plan_->grasps.graspable || plan_->grasps.grasps.empty()) verdict_ = Verdict::kNotGraspable;
   }
 
-  // 6. simulate: the trials in the zero-gravity world, against the true object;
-  // each row of the table as soon as the trials up to it are done, in grasp order; the slip columns
-  // are the larger of the slip from the end of close (the moment the grasp formed, as the hand
-  // pictures show it) and from the end of settle: the verdict holds both to the tolerances
-  std::optional<SimulateResult> sim;
-  if (verdict == Verdict::kHeld) {
-    diagnostics.Progress("run", "executing " + std::to_string(plan->grasps.grasps.size()) + " grasps in zero gravity");
+  // in place of the stages before: the grasps of a file (RunStages::kSimulate)
+  void GivenGrasps() {
+    grasps_ = &given_grasps_;
+    grasps_file_ = o_.grasps_path;
+  }
+
+  // the pictures that do not depend on the trials (Fig. 5, Fig. 7, the scene without the hand), so
+  // that a run killed during the trials leaves them
+  void SnapshotsBeforeTrials() {
+    si_.world = world_model_.get();
+    si_.model_O = &model_O_;
+    si_.view_S = &extracted_.segment.object;
+    si_.align = align_ ? &*align_ : nullptr;
+    si_.plan = plan_ ? &*plan_ : nullptr;
+    if (!o_.snapshots) return;
+    diagnostics_.Progress("run", "snapshots of the alignment, the grasps and the scene");
+    const auto t0 = Clock::now();
+    pictures_ = SaveSnapshotsBeforeTrials(o_.out_dir, si_, SnapshotSize());
+    snapshot_seconds_ += SecondsSince(t0);
+  }
+
+  // 6. simulate: the trials in the zero-gravity world, against the true object; each row of the
+  // table as soon as the trials up to it are done, in grasp order (with robustness samples, when the
+  // samples are done: the rows carry the fraction held)
+  void Simulate() {
+    if (verdict_ != Verdict::kHeld) return;
+    diagnostics_.Progress("run", "executing " + std::to_string(grasps_->grasps.size()) + " grasps in zero gravity");
     SimulateParams sp;
-    sp.options = o.simulate;
-    sp.threads = o.threads;
-    sp.seed = o.seed;
-    // with robustness a `robust` column (the fraction held); its rows come when the samples are done
-    emit(std::string("\n  #  outcome      width_mm  grasp    angle_rad  slip_mm  slip_deg  min_force_N  ") +
-         (robust ? "robust  " : "") + "phase\n");
-    const auto row_text = [](const sim::TrialResult& r, const sim::GraspRobustness* gr) {
-      char line[256], fraction[16] = "";
-      if (gr != nullptr) std::snprintf(fraction, sizeof fraction, "%6.2f  ", gr->fraction);
-      std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %-7s  %9.4f  %7.2f  %8.2f  %11.2f  %s%s\n", r.index,
-                    sim::ToString(r.outcome), r.grasp_O.width_m * 1000, sim::ToString(r.grasp_type),
-                    r.grasp_O.angle_rad, std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
-                    std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI, r.min_normal_force_n, fraction,
-                    r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
-      return std::string(line);
-    };
+    sp.top = o_.stages == RunStages::kSimulate ? o_.top : 0;  // planned grasps are the top already
+    sp.options = o_.simulate;
+    sp.threads = o_.threads;
+    sp.seed = o_.seed;
+    Emit(TrialTableHeader(robust_));
     TrialDoneCallback row;
-    if (!robust) row = [&](size_t, const sim::TrialResult& r) { emit(row_text(r, nullptr)); };
-    sim = Simulate(world, plan->grasps, sp, dir + "grasps.json", &diagnostics, row);
-    if (robust) {
-      for (const auto& r : sim->trials) {
-        const sim::GraspRobustness* gr = sim->robustness ? sim->robustness->Find(r.index) : nullptr;
-        emit(row_text(r, gr));
-      }
+    if (!robust_) row = [&](size_t, const sim::TrialResult& r) { Emit(TrialTableRow(r, nullptr)); };
+    const std::string source = o_.stages == RunStages::kSimulate ? o_.grasps_path : dir_ + "grasps.json";
+    sim_ = pipeline::Simulate(world(), *grasps_, sp, source, &diagnostics_, row);
+    if (robust_) {
+      for (const auto& r : sim_->trials)
+        Emit(TrialTableRow(r, sim_->robustness ? sim_->robustness->Find(r.index) : nullptr));
     }
-    base::WriteJsonAtomic(dir + "trials.json", SimulateToJson(*sim, world, "grasps.json", o.wall_time));
-    outputs["trials"] = "trials.json";
-    double sim_total = 0.0;
-    for (const auto& r : sim->trials) sim_total += r.sim_seconds;
-    stages["simulate"] = {{"trials", sim->trials.size()},
-                          {"outcomes", sim::OutcomeCounts(sim->trials)},
-                          {"best_held", sim->best_held >= 0 ? nlohmann::json(sim->best_held) : nlohmann::json(nullptr)},
-                          {"sim_seconds", sim_total},
-                          {"seconds", seconds(sim->wall_seconds)}};
-    if (sim->best_held < 0) verdict = Verdict::kNoneHeld;
-    std::string robust_note;
-    if (sim->robustness) {
-      int samples_held = 0;
-      for (const auto& g : sim->robustness->grasps) samples_held += g.held;
-      robust_note = "; robustness " + std::to_string(sim->robustness->params.samples) + " samples per grasp, " +
-                    std::to_string(samples_held) + " of " +
-                    std::to_string(sim->robustness->params.samples * sim->trials.size()) + " held" +
-                    (sim->robustness->params.best_by_robustness ? ", best by robustness" : "");
-    }
-    emit("  simulate  " + std::to_string(sim->trials.size()) + " trials, " + std::to_string(sim->held) + " held" +
-         robust_note + "\n");
+    base::WriteJsonAtomic(dir_ + "trials.json", SimulateToJson(*sim_, world(), grasps_file_, o_.wall_time));
+    outputs_["trials"] = "trials.json";
+    stages_["simulate"] = SimulateBrief(*sim_, o_.wall_time);
+    stage_seconds_["simulate"] = sim_->wall_seconds;
+    for (const auto& r : sim_->trials) trial_wall_seconds_.push_back(r.wall_seconds);
+    if (sim_->best_held < 0) verdict_ = Verdict::kNoneHeld;
+    Emit(SimulateTableLine(*sim_));
   }
 
-  // 7. report: the pictures of the shown trial (and the scene again, with its hand), report.json
-  if (o.snapshots) {
-    if (sim) {
-      diagnostics.Progress("run", "snapshots of the hand");
-      t0 = Clock::now();
-      si.simulate = &*sim;
-      pics.update(SaveSnapshotsAfterTrials(o.out_dir, si, snapshot_size));
-      snapshot_seconds += SecondsSince(t0);
+  // 7. report: the pictures of the shown trial (and the scene again, with its hand)
+  void SnapshotsAfterTrials() {
+    if (!o_.snapshots) return;
+    if (sim_) {
+      diagnostics_.Progress("run", "snapshots of the hand");
+      const auto t0 = Clock::now();
+      si_.simulate = &*sim_;
+      pictures_.update(SaveSnapshotsAfterTrials(o_.out_dir, si_, SnapshotSize()));
+      snapshot_seconds_ += SecondsSince(t0);
     }
-    stages["snapshots"] = {{"images", pics}, {"seconds", seconds(snapshot_seconds)}};
-    for (auto& [k, v] : pics.items()) outputs[k + "_png"] = v["file"];
+    stages_["snapshots"] = {{"images", pictures_}, {"seconds", Seconds(snapshot_seconds_)}};
+    stage_seconds_["snapshots"] = snapshot_seconds_;
+    for (auto& [k, v] : pictures_.items()) outputs_[k + "_png"] = v["file"];
   }
-  const int best = sim ? sim->best_held : -1;
-  const bool held = verdict == Verdict::kHeld;
-  if (o.report_page) {  // the interactive page (docs/report.md), from what the pictures draw
-    si.simulate = sim ? &*sim : nullptr;
-    outputs["report_html"] =
-        o.report_page(o.out_dir, si,
-                      {{"scene", scene.path},
-                       {"seed", o.seed},
-                       {"verdict", VerdictName(verdict)},
-                       {"best_trial", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)}});
+
+  // the page, then report.json (written last: a folder with it holds one whole run), the verdict line
+  RunSummary Finish() {
+    const int best = sim_ ? sim_->best_held : -1;
+    const nlohmann::json best_json = best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr);
+    const bool held = verdict_ == Verdict::kHeld;
+    if (o_.report_page) {  // the interactive page (docs/report.md), from what the pictures draw
+      si_.simulate = sim_ ? &*sim_ : nullptr;
+      outputs_["report_html"] = o_.report_page(
+          o_.out_dir, si_,
+          {{"scene", scene().path}, {"seed", o_.seed}, {"verdict", VerdictName(verdict_)}, {"best_trial", best_json}});
+    }
+    RunSummary out;
+    out.verdict = verdict_;
+    out.exit_code = held ? 0 : 3;
+    report_["stages"] = stages_;
+    report_["outputs"] = outputs_;
+    report_["verdict"] = {
+        {"result", VerdictName(verdict_)}, {"held", held}, {"best_trial", best_json}, {"exit_code", out.exit_code}};
+    report_["wall_seconds"] = Seconds(SecondsSince(t_start_));
+    out.report = base::WithVersion(std::move(report_));  // RunSummary::report is report.json as written
+    base::WriteJsonAtomic(dir_ + "report.json", out.report);
+    Emit(std::string("\nverdict: ") + VerdictName(verdict_) +
+         (best >= 0 ? " (grasp #" + std::to_string(best) + ")" : "") + "; outputs in " + o_.out_dir + "/\n");
+    out.table = std::move(table_);
+    out.stage_seconds = std::move(stage_seconds_);
+    out.trial_wall_seconds = std::move(trial_wall_seconds_);
+    return out;
   }
-  RunSummary out;
-  out.verdict = verdict;
-  out.exit_code = held ? 0 : 3;
-  report["stages"] = stages;
-  report["outputs"] = outputs;
-  report["verdict"] = {{"result", VerdictName(verdict)},
-                       {"held", held},
-                       {"best_trial", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)},
-                       {"exit_code", out.exit_code}};
-  report["wall_seconds"] = seconds(SecondsSince(t_start));
-  report = base::WithVersion(std::move(report));  // RunSummary::report is report.json as written
-  base::WriteJsonAtomic(dir + "report.json", report);
-  emit(std::string("\nverdict: ") + VerdictName(verdict) + (best >= 0 ? " (grasp #" + std::to_string(best) + ")" : "") +
-       "; outputs in " + o.out_dir + "/\n");
-  out.report = report;
-  out.table = std::move(table);
-  return out;
+
+ private:
+  const sim::WorldModel& world() const { return *world_model_; }
+  const sim::Scene& scene() const { return world_model_->scene(); }
+  nlohmann::json Seconds(double s) const { return o_.wall_time ? nlohmann::json(s) : nlohmann::json(nullptr); }
+  SnapshotParams SnapshotSize() const { return {o_.image_width, o_.image_height, true, o_.hand_geometry}; }
+
+  // each line of the table to on_table as soon as it is known, and kept whole for RunSummary
+  void Emit(const std::string& line) {
+    table_ += line;
+    if (on_table_) on_table_(line);
+  }
+
+  // the stage's seconds into its report fragment (null without wall time) and into the summary
+  void EndStage(const char* stage, Clock::time_point t0) {
+    const double s = SecondsSince(t0);
+    stages_[stage]["seconds"] = Seconds(s);
+    stage_seconds_[stage] = s;
+  }
+
+  // every input checked before any long work; the folder locked as soon as the scene reads, so that a
+  // second run into it is refused at once
+  void CheckInputsAndLockFolder() {
+    const sim::Scene loaded_scene = sim::LoadScene(o_.scene_path);
+    // the simulate stage's options over the scene's trial section (checked before the folder is made)
+    robust_ = ResolveSimulation(loaded_scene, o_.simulate).robustness.samples > 0;
+    struct stat dir_st {};
+    const bool made_dir = ::stat(o_.out_dir.c_str(), &dir_st) != 0;
+    base::MakeDirectory(o_.out_dir);
+    lock_ = std::make_unique<base::RunFolderLock>(o_.out_dir, &diagnostics_);
+    try {
+      for (const std::string& f : RunOutputFiles()) base::CheckWritablePath(dir_ + f);
+      world_model_ = sim::WorldModel::Compile(loaded_scene, &diagnostics_, sim::CompileOptions{o_.cache_dir});
+      const double opening = world_model_->hand().max_opening_m();
+      if (!(loaded_scene.planner.min_width_m < opening)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "planner.min_width %g m must be below the hand's opening of %g m",
+                      loaded_scene.planner.min_width_m, opening);
+        throw base::InputError(o_.scene_path, buf);
+      }
+      // before the files of an earlier run go: --model may name the model.pcd of one
+      if (!o_.model_path.empty()) model_O_ = LoadModelCloud(o_.model_path);
+      if (o_.stages == RunStages::kSimulate)
+        given_grasps_ = base::GraspSetFromJson(base::ReadJsonFile(o_.grasps_path), o_.grasps_path);
+    } catch (const base::InputError&) {
+      if (made_dir) ::rmdir(o_.out_dir.c_str());  // only if still empty: a folder made for nothing
+      throw;
+    }
+  }
+
+  // the folder holds one run: what an earlier run left goes before the first write (docs/outputs.md)
+  void ClearFolder() {
+    // "removed 2 files of an earlier run (model.pcd, ...)"
+    const auto note = [&](const std::vector<std::string>& files, const std::string& noun, const std::string& whose) {
+      if (files.empty()) return;
+      const bool one = files.size() == 1;
+      diagnostics_.Progress("run", "removed " + std::to_string(files.size()) + " " + noun + (one ? "" : "s") + " " +
+                                       whose + " (" + files.front() + (one ? ")" : ", ...)"));
+    };
+    note(RemoveStaleTemporaries(o_.out_dir), "temporary file", "left by a killed run");
+    note(RemoveRunOutputs(o_.out_dir), "file", "of an earlier run");
+  }
+
+  void StartReport() {
+    const sim::Scene& sc = scene();
+    report_["scene"] = sc.path;
+    report_["seed"] = o_.seed;
+    report_["run_id"] = base::MakeRunId(sc.path, o_.seed, !o_.wall_time);
+    report_["target"] = {{"name", world().target().name},
+                         {"mesh", world().target().mesh_path},
+                         {"X_WO", base::PoseToJson(sc.target().X_WO)},
+                         {"body", sim::BodyModelJson(world().target())}};
+    report_["hand"] = {{"urdf", sc.hand_urdf}, {"max_opening_m", world().hand().max_opening_m()}};
+    Emit("graspsim run " + sc.path + " (seed " + std::to_string(o_.seed) + ")\n");
+  }
+
+  const RunOptions& o_;
+  base::Diagnostics& diagnostics_;
+  const TableSink& on_table_;
+  const std::string dir_;  // the files of a run are named relative to its folder (as a chain run inside it names them)
+  const Clock::time_point t_start_;
+  std::unique_ptr<base::RunFolderLock> lock_;
+  std::shared_ptr<const sim::WorldModel> world_model_;
+  bool robust_ = false;
+  base::PointCloud model_O_;
+  ExtractResult extracted_;
+  std::optional<AlignStageResult> align_;
+  std::optional<Placement> placement_;
+  std::optional<PlanStageResult> plan_;
+  base::GraspSet given_grasps_;
+  const base::GraspSet* grasps_ = nullptr;
+  std::string grasps_file_;
+  std::optional<SimulateResult> sim_;
+  SnapshotInputs si_;
+  nlohmann::json pictures_ = nlohmann::json::object();
+  double snapshot_seconds_ = 0.0;
+  Verdict verdict_ = Verdict::kHeld;
+  nlohmann::json report_, stages_ = nlohmann::json::object(), outputs_ = nlohmann::json::object();
+  nlohmann::json stage_seconds_ = nlohmann::json::object();
+  std::string table_;
+  std::vector<double> trial_wall_seconds_;
+};
+
+}  // namespace
+
+RunSummary Run(const RunOptions& options, base::Diagnostics& diagnostics, const TableSink& on_table) {
+  RunState run(options, diagnostics, on_table);
+  switch (options.stages) {
+    case RunStages::kRun:
+      run.Scan();
+      run.ViewAndExtract();
+      run.Align();
+      run.Plan();
+      break;
+    case RunStages::kPlanSimulate:
+      run.Scan();
+      run.PlaceAtTruePose();
+      run.Plan();
+      break;
+    case RunStages::kSimulate:
+      run.GivenGrasps();
+      break;
+  }
+  run.SnapshotsBeforeTrials();
+  run.Simulate();
+  run.SnapshotsAfterTrials();
+  return run.Finish();
 }
 
 }  // namespace graspsim::pipeline

@@ -21,6 +21,13 @@
 
 namespace graspsim::pipeline {
 
+/// The stages a run performs (a batch manifest's `stages`).
+enum class RunStages {
+  kRun,           ///< every stage: scan, view, extract, align, plan, simulate
+  kPlanSimulate,  ///< scan, plan on the model placed at the TRUE pose (a perfect alignment), simulate
+  kSimulate,      ///< the trials of the grasps in RunOptions::grasps_path (frame O, W or F with X_WF)
+};
+
 struct RunOptions {
   std::string scene_path;
   std::string out_dir;
@@ -28,6 +35,8 @@ struct RunOptions {
   int threads = 1;
   int top = 0;             ///< grasps to plan and execute; 0: the scene's planner.top
   std::string model_path;  ///< use this model cloud (frame O) instead of scanning
+  RunStages stages = RunStages::kRun;
+  std::string grasps_path;  ///< with RunStages::kSimulate: the grasps to execute (read before the folder is touched)
   std::string align_method = "default";
   int image_width = 1280;  ///< snapshot size, pixels
   int image_height = 960;
@@ -56,6 +65,10 @@ struct RunSummary {
   int exit_code = 0;      ///< 0 a grasp held; 3 otherwise
   nlohmann::json report;  ///< report.json as written
   std::string table;      ///< the human summary printed on stdout
+  /// each stage's wall time, s, keyed by stage (scan, view, align, plan, simulate, snapshots), and
+  /// each trial's: measured even when report.json has no wall-clock figures (RunOptions::wall_time)
+  nlohmann::json stage_seconds;
+  std::vector<double> trial_wall_seconds;
 };
 
 /// Receives the table as it grows: one line at a time, each with its '\n'
@@ -66,7 +79,9 @@ struct RunSummary {
 /// RunSummary::table.
 using TableSink = std::function<void(const std::string& line)>;
 
-/// Runs the stages and writes every output into out_dir (created if missing;
+/// Runs the stages (RunOptions::stages; each stage's report fragment and table line are the stage's
+/// own: ScanBrief and ScanTableLine, ViewBrief, AlignBrief, PlanBrief, SimulateBrief and the trial
+/// rows) and writes every output into out_dir (created if missing;
 /// each file written atomically). Throws InputError for bad input (scene,
 /// meshes, URDF, an unwritable folder, robustness out of range or
 /// best_by_robustness without samples) before any long work; the robustness

@@ -90,4 +90,21 @@ nlohmann::json ScanToJson(const sim::ScanResult& r, const sim::ScanParams& p, bo
   return j;
 }
 
+nlohmann::json ScanBrief(const sim::ScanResult& scan, const sim::ScanParams& sp) {
+  nlohmann::json per_view = nlohmann::json::object();
+  for (int i = 0; i < 6; ++i) per_view[std::string(1, sim::kRigSensorNames[i])] = scan.view_points[i];
+  return {{"source", "rig"},
+          {"points", scan.model.size()},
+          {"fused_points", scan.fused_points},
+          {"view_points", per_view},
+          {"resolution_m", sp.resolution_m},
+          {"noise_mm", sp.noise_mm},
+          {"noise_model", sim::ToString(sp.sensor.noise_model)},
+          {"X_AO", base::PoseToJson(scan.X_AO)}};
+}
+
+std::string ScanTableLine(size_t model_points) {
+  return "  scan      " + std::to_string(model_points) + " model points (frame O)\n";
+}
+
 }  // namespace graspsim::pipeline

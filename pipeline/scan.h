@@ -1,6 +1,7 @@
 #pragma once
 /// Stage 1, scan: the six-sensor rig scan of the target (paper §2) fused into
 /// the model cloud, frame O (or A); or a model cloud of the user's.
+#include <cstddef>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
@@ -30,5 +31,11 @@ base::PointCloud LoadModelCloud(const std::string& path);
 /// sensor, views (name, points, X_A<name>), view_points, poses, X_AO,
 /// fused_points, points, dropped_without_normal, seconds (null without wall time).
 nlohmann::json ScanToJson(const sim::ScanResult& result, const sim::ScanParams& params, bool wall_time = true);
+
+/// report.json's stages.scan of a rig scan (source "rig", points, fused_points, view_points,
+/// resolution_m, noise_mm, noise_model, X_AO; the caller adds seconds).
+nlohmann::json ScanBrief(const sim::ScanResult& result, const sim::ScanParams& params);
+/// The run table's line of the scan stage.
+std::string ScanTableLine(size_t model_points);
 
 }  // namespace graspsim::pipeline

@@ -221,4 +221,44 @@ std::string SimulateForcesCsv(const SimulateResult& r) {
   return sim::ForcesCsv(r.trials, r.robustness ? &*r.robustness : nullptr);
 }
 
+std::string TrialTableHeader(bool robust) {
+  return std::string("\n  #  outcome      width_mm  grasp    angle_rad  slip_mm  slip_deg  min_force_N  ") +
+         (robust ? "robust  " : "") + "phase\n";
+}
+
+std::string TrialTableRow(const sim::TrialResult& r, const sim::GraspRobustness* gr) {
+  char line[256], fraction[16] = "";
+  if (gr != nullptr) std::snprintf(fraction, sizeof fraction, "%6.2f  ", gr->fraction);
+  std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %-7s  %9.4f  %7.2f  %8.2f  %11.2f  %s%s\n", r.index,
+                sim::ToString(r.outcome), r.grasp_O.width_m * 1000, sim::ToString(r.grasp_type), r.grasp_O.angle_rad,
+                std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
+                std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI, r.min_normal_force_n, fraction,
+                r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
+  return line;
+}
+
+nlohmann::json SimulateBrief(const SimulateResult& sim, bool wall_time) {
+  double sim_total = 0.0;
+  for (const auto& r : sim.trials) sim_total += r.sim_seconds;
+  return {{"trials", sim.trials.size()},
+          {"outcomes", sim::OutcomeCounts(sim.trials)},
+          {"best_held", sim.best_held >= 0 ? nlohmann::json(sim.best_held) : nlohmann::json(nullptr)},
+          {"sim_seconds", sim_total},
+          {"seconds", wall_time ? nlohmann::json(sim.wall_seconds) : nlohmann::json(nullptr)}};
+}
+
+std::string SimulateTableLine(const SimulateResult& sim) {
+  std::string robust_note;
+  if (sim.robustness) {
+    int samples_held = 0;
+    for (const auto& g : sim.robustness->grasps) samples_held += g.held;
+    robust_note = "; robustness " + std::to_string(sim.robustness->params.samples) + " samples per grasp, " +
+                  std::to_string(samples_held) + " of " +
+                  std::to_string(sim.robustness->params.samples * sim.trials.size()) + " held" +
+                  (sim.robustness->params.best_by_robustness ? ", best by robustness" : "");
+  }
+  return "  simulate  " + std::to_string(sim.trials.size()) + " trials, " + std::to_string(sim.held) + " held" +
+         robust_note + "\n";
+}
+
 }  // namespace graspsim::pipeline

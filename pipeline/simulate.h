@@ -117,4 +117,16 @@ nlohmann::json SimulateToJson(const SimulateResult& result, const sim::WorldMode
 /// Per-trial finger forces as CSV.
 std::string SimulateForcesCsv(const SimulateResult& result);
 
+/// The run table's header line of the trials (after a blank line), with a `robust` column when
+/// the trials were sampled.
+std::string TrialTableHeader(bool robust);
+/// The run table's row of one trial: the slip columns are the larger of the slip from the end of
+/// close and from the end of settle; `robustness` (null: no column) the grasp's sampled fraction.
+std::string TrialTableRow(const sim::TrialResult& trial, const sim::GraspRobustness* robustness);
+/// report.json's stages.simulate: trials, outcomes, best_held, sim_seconds, seconds (null without
+/// wall time).
+nlohmann::json SimulateBrief(const SimulateResult& result, bool wall_time);
+/// The run table's line of the simulate stage (trials, held, the robustness samples).
+std::string SimulateTableLine(const SimulateResult& result);
+
 }  // namespace graspsim::pipeline

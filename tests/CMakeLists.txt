@@ -18,6 +18,7 @@ foreach(src ${GRASPSIM_TEST_SOURCES})
     GRASPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GRASPSIM_BIN="$<TARGET_FILE:graspsim>")
   add_dependencies(${target} graspsim)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD OFF)  # one source each: nothing to join
   if(NOT GRASPSIM_TEST_PCH_OWNER)
     target_precompile_headers(${target} PRIVATE ${GRASPSIM_TEST_PCH})
     set(GRASPSIM_TEST_PCH_OWNER ${target})
