@@ -7,6 +7,7 @@
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "pipeline/simulate.h"
+#include "planner/grasp_search.h"
 #include "sim/decomposition_cache.h"
 
 namespace graspsim::app {
@@ -123,6 +124,20 @@ const base::NameMap& SimulateFlagNames() {
       {f::kBestByRobustness, "--best-by-robustness"},
       {f::kMargin, "--margin"},
       {f::kTimelineDt, "--timeline-dt"}};
+  return names;
+}
+
+const base::NameMap& PlanFlagNames() {
+  namespace f = plan_field;
+  static const base::NameMap names = {{"(an alignment in a known scene)", "(align with --scene or --sensor-pose)"},
+                                      {"(an alignment in a scene)", "(align --scene)"},
+                                      {f::kTop, "--top"},
+                                      {f::kFriction, "--friction"},
+                                      {f::kMinAngle, "--min-angle"},
+                                      {f::kMinWidth, "--min-width"},
+                                      {f::kMaxWidth, "--max-width"},
+                                      {f::kMaxCurvature, "--max-curvature"},
+                                      {f::kFrame, "--frame"}};
   return names;
 }
 

@@ -59,6 +59,8 @@ void CheckCloudInput(base::PointCloud& cloud, const std::string& path, bool drop
 /// spells them ("trial.protocol" is --protocol, "simulate.margin" --margin, ...): base::WithNames
 /// around the stage's checks turns an error about a field into one about the option.
 const base::NameMap& SimulateFlagNames();
+/// The plan stage's fields (plan_field, planner/grasp_search.h) as the command line spells them.
+const base::NameMap& PlanFlagNames();
 
 /// Throws InputError(path, "is a directory, not a mesh file") for a folder given as a file
 /// (the loaders would say "not found").

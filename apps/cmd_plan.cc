@@ -136,7 +136,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
         diag.Warning("plan: " + o->alignment + " did not converge; planning at its pose anyway");
       o->stage.frame = o->frame_given->count() > 0 ? o->params.frame : "";
     }
-    o->stage.Validate();
+    base::WithNames(PlanFlagNames(), [&] { o->stage.Validate(); });
     base::CheckWritablePath(o->out);
     base::PointCloud cloud = LoadCloud(o->cloud);
     // an image of points (a sensor's organized view) without normals keeps its
@@ -155,8 +155,8 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       diag.Progress("plan", "searching " + std::to_string(cloud.size()) + " points");
       r = pipeline::Plan(cloud, placement, o->stage);
     } catch (const base::InputError& e) {
-      // name the file rather than "cloud"
-      if (e.source() == "--frame") throw;
+      // an option's error in the command line's spelling; the cloud's naming the file rather than "cloud"
+      if (e.source() == plan_field::kFrame) throw base::Renamed(e, PlanFlagNames());
       throw base::InputError(o->cloud, e.problem());
     }
     const PlanStats& st = r.stats;

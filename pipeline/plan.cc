@@ -12,7 +12,7 @@ namespace graspsim::pipeline {
 void PlanStageParams::Validate() const {
   planner.Validate();
   if (!frame.empty() && frame != "O" && frame != "W" && frame != "S")
-    throw base::InputError("plan", "--frame with an alignment must be O, W or S, not '" + frame + "'");
+    throw base::InputError(plan_field::kFrame, "with an alignment must be O, W or S, not '" + frame + "'");
 }
 
 PlanStageResult Plan(const base::PointCloud& cloud_M, const std::optional<Placement>& placement,
@@ -28,10 +28,11 @@ PlanStageResult Plan(const base::PointCloud& cloud_M, const std::optional<Placem
   const AlignFrames& f = placement->frames;
   const std::string out_frame = params.frame.empty() ? (f.X_WS ? "W" : "S") : params.frame;
   if (out_frame == "W" && !f.X_WS)
-    throw base::InputError("--frame", "grasps in W need the alignment's X_WS (align with --scene or --sensor-pose)");
+    throw base::InputError(plan_field::kFrame, "grasps in W need the alignment's X_WS (an alignment in a known scene)");
   if (out_frame == "O" && !(f.X_WS && f.X_WO_true))
-    throw base::InputError("--frame",
-                           "grasps in the true object frame O need the alignment's X_WS and X_WO_true (align --scene)");
+    throw base::InputError(plan_field::kFrame,
+                           "grasps in the true object frame O need the alignment's X_WS and X_WO_true (an alignment in "
+                           "a scene)");
   r.placed = true;
   Eigen::Isometry3d X_PM = placement->X_SM;  // P: the planning frame
   r.planned_in = "S";

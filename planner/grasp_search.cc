@@ -703,21 +703,19 @@ void PlanParams::Validate() const {
     throw base::InputError(src, "mode must be 'ranked' or 'paper', got '" + mode + "'");
   if (search != "fast" && search != "reference")
     throw base::InputError(src, "search must be 'fast' or 'reference', got '" + search + "'");
-  if (top < 1) throw base::InputError(src, "--top must be at least 1, got " + std::to_string(top));
+  namespace f = plan_field;
+  if (top < 1) throw base::InputError(f::kTop, "must be at least 1, got " + std::to_string(top));
   if (!std::isfinite(friction) || !(friction > 0.0))
-    throw base::InputError(src, "--friction must be a positive number, got " + base::FormatG(friction));
+    throw base::InputError(f::kFriction, "must be a positive number, got " + base::FormatG(friction));
   if (!std::isfinite(min_angle_rad) || min_angle_rad < 0.0 || min_angle_rad >= M_PI)
-    throw base::InputError(src, "--min-angle must be in [0, pi) rad, got " + base::FormatG(min_angle_rad));
+    throw base::InputError(f::kMinAngle, "must be in [0, pi) rad, got " + base::FormatG(min_angle_rad));
   if (!std::isfinite(max_width_m) || !(max_width_m > 0.0))
-    throw base::InputError(src,
-                           "--max-width must be positive (the hand's opening, m), got " + base::FormatG(max_width_m));
+    throw base::InputError(f::kMaxWidth, "must be positive (the hand's opening, m), got " + base::FormatG(max_width_m));
   if (!std::isfinite(min_width_m) || min_width_m < 0.0)
-    throw base::InputError(
-        src, "--min-width (a scene's planner.min_width) must be non-negative, got " + base::FormatG(min_width_m));
+    throw base::InputError(f::kMinWidth, "must be non-negative, got " + base::FormatG(min_width_m));
   if (min_width_m >= max_width_m)
-    throw base::InputError(src, "--min-width (a scene's planner.min_width) " + base::FormatG(min_width_m) +
-                                    " m must be below --max-width (the hand's opening) " + base::FormatG(max_width_m) +
-                                    " m");
+    throw base::InputError(f::kMinWidth, base::FormatG(min_width_m) + " m must be below " + f::kMaxWidth +
+                                             " (the hand's opening) " + base::FormatG(max_width_m) + " m");
   if (threads < 1) throw base::InputError(src, "threads must be at least 1");
   if (!std::isfinite(radius_factor) || !(radius_factor > 0.0))
     throw base::InputError(src, "radius factor must be positive, got " + base::FormatG(radius_factor));
@@ -726,8 +724,8 @@ void PlanParams::Validate() const {
   if (approach_samples < 4) throw base::InputError(src, "approach samples must be at least 4");
   if (!(approach_corridor_m > 0.0)) throw base::InputError(src, "approach corridor must be positive");
   if (!std::isfinite(paper_max_curvature) || paper_max_curvature < 0.0)
-    throw base::InputError(src,
-                           "--max-curvature must be a non-negative number, got " + base::FormatG(paper_max_curvature));
+    throw base::InputError(f::kMaxCurvature,
+                           "must be a non-negative number, got " + base::FormatG(paper_max_curvature));
 }
 
 Eigen::Vector3d ChooseApproach(const base::PointCloud& cloud_C, const Eigen::Vector3d& p, const Eigen::Vector3d& t,

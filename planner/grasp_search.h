@@ -86,6 +86,19 @@ PairSearchResult PaperReferenceSearchSubset(const base::PointCloud& cloud, doubl
 PairSearchResult FastPairSearch(const base::PointCloud& cloud, double resolution_m, int threads,
                                 const PairSearchOptions& options = {});
 
+/// The fields PlanParams::Validate names as the source of its errors (InputError(field, problem));
+/// the scene's `planner:` keys. The edges spell them their own way (the CLI's PlanFlagNames, Python's
+/// arguments), as base::Renamed does.
+namespace plan_field {
+inline constexpr char kTop[] = "planner.top";
+inline constexpr char kFriction[] = "planner.friction";
+inline constexpr char kMinAngle[] = "planner.min_angle";
+inline constexpr char kMinWidth[] = "planner.min_width";
+inline constexpr char kMaxWidth[] = "planner.max_width";
+inline constexpr char kMaxCurvature[] = "planner.max_curvature";
+inline constexpr char kFrame[] = "plan.frame";  ///< PlanStageParams::frame (pipeline/plan.h)
+}  // namespace plan_field
+
 /// Planner parameters (graspsim plan; the scene's `planner:` block).
 struct PlanParams {
   /// "ranked": top-K distinct grasps the hand can execute (default);

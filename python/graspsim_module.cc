@@ -270,21 +270,19 @@ py::object Plan(const py::object& points, const py::object& normals, int top, st
     params.planner.max_width_m = world->get().hand().max_opening_m();
   }
   if (friction) params.planner.friction = *friction;
-  nlohmann::json j = WithPythonNames(
-      {{"(align with --scene or --sensor-pose)", "(align() with world= or X_WS=)"},
-       {"(align --scene)", "(align() with world=)"},
-       {"--min-width (a scene's planner.min_width)", "min_width_m"},
-       {"--max-width (the hand's opening)", "max_width_m (the hand's opening)"},
-       {"--max-width", "max_width_m"},
-       {"--min-width", "min_width_m"},
-       {"--top", "top"},
-       {"--friction", "friction"},
-       {"--frame", "frame"}},
-      [&] {
-        py::gil_scoped_release release;
-        const gs::pipeline::PlanStageResult r = gs::pipeline::Plan(cloud, placement, params);
-        return gs::pipeline::PlanToJson(r, "<numpy>", false);
-      });
+  nlohmann::json j = WithPythonNames({{"(an alignment in a known scene)", "(align() with world= or X_WS=)"},
+                                      {"(an alignment in a scene)", "(align() with world=)"},
+                                      {gs::plan_field::kMinWidth, "min_width_m"},
+                                      {gs::plan_field::kMaxWidth, "max_width_m"},
+                                      {gs::plan_field::kTop, "top"},
+                                      {gs::plan_field::kFriction, "friction"},
+                                      {gs::plan_field::kFrame, "frame"}},
+                                     [&] {
+                                       py::gil_scoped_release release;
+                                       const gs::pipeline::PlanStageResult r =
+                                           gs::pipeline::Plan(cloud, placement, params);
+                                       return gs::pipeline::PlanToJson(r, "<numpy>", false);
+                                     });
   return ToPython(gs::base::WithVersion(std::move(j)));
 }
 

@@ -330,11 +330,11 @@ def test_extract_and_align_refuse_bad_input(t_handle):
 # ---- messages name Python's arguments ---------------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"top": 0}, "plan: top must be at least 1, got 0"),
-    ({"friction": -1.0}, "plan: friction must be a positive number"),
-    ({"max_width_m": 0.0}, "plan: max_width_m must be positive"),
-    ({"min_width_m": -0.01}, "plan: min_width_m must be non-negative"),
-    ({"min_width_m": 0.2, "max_width_m": 0.1}, "plan: min_width_m 0.2 m must be below max_width_m"),
+    ({"top": 0}, "top: must be at least 1, got 0"),
+    ({"friction": -1.0}, "friction: must be a positive number"),
+    ({"max_width_m": 0.0}, "max_width_m: must be positive"),
+    ({"min_width_m": -0.01}, "min_width_m: must be non-negative"),
+    ({"min_width_m": 0.2, "max_width_m": 0.1}, "min_width_m: 0.2 m must be below max_width_m"),
     ({"threads": 0}, "plan: threads must be at least 1"),
     ({"mode": "best"}, "plan: mode must be 'ranked' or 'paper'"),
 ])
