@@ -6,6 +6,7 @@
 #include "base/diagnostics.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "base/pose.h"
 #include "base/version.h"
 #include "planner/cloud.h"
 #include "sim/mass_properties.h"
@@ -25,8 +26,6 @@ struct InspectOptions {
   CommonOptions common;
 };
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 // A PLY holds a mesh when it declares a non-empty face element.
 bool PlyHasFaces(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -44,12 +43,6 @@ bool PlyHasFaces(const std::string& path) {
     }
   }
   return false;
-}
-
-nlohmann::json Matrix(const Eigen::Matrix3d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
 }
 
 nlohmann::json InspectMesh(const InspectOptions& o, base::Diagnostics& diag) {
@@ -76,7 +69,9 @@ nlohmann::json InspectMesh(const InspectOptions& o, base::Diagnostics& diag) {
                {"welded_vertices", load.welded_vertices}};
   j["dropped_triangles"] = load.dropped_triangles;
   j["shells"] = sim::CountShells(mesh);
-  j["bounds"] = {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}};
+  j["bounds"] = {{"min", base::VectorToJson(box.min())},
+                 {"max", base::VectorToJson(box.max())},
+                 {"size", base::VectorToJson(box.sizes())}};
   const std::string advice = sim::ScaleAdvice(box);
   j["scale_advice"] = advice.empty() ? nlohmann::json(nullptr) : nlohmann::json(advice);
   j["surface_area_m2"] = sim::SurfaceArea(mesh);
@@ -92,8 +87,8 @@ nlohmann::json InspectMesh(const InspectOptions& o, base::Diagnostics& diag) {
   if (mp) {
     j["volume_m3"] = mp->volume_m3;
     j["mass_kg"] = mp->mass_kg;
-    j["center_of_mass"] = Vec(mp->com_O);
-    j["inertia_kg_m2"] = Matrix(mp->inertia_com);
+    j["center_of_mass"] = base::VectorToJson(mp->com_O);
+    j["inertia_kg_m2"] = base::MatrixToJson(mp->inertia_com);
     j["inward_oriented"] = mp->inward_oriented;
     j["mass_properties_unavailable"] = nullptr;
   } else {
@@ -117,8 +112,8 @@ nlohmann::json InspectMesh(const InspectOptions& o, base::Diagnostics& diag) {
         {"holes_capped", solid->holes_capped},
         {"flipped_triangles", solid->flipped_triangles},
         {"mass_kg", solid->mass.mass_kg},
-        {"center_of_mass", Vec(solid->mass.com_O)},
-        {"inertia_kg_m2", Matrix(solid->mass.inertia_com)}};
+        {"center_of_mass", base::VectorToJson(solid->mass.com_O)},
+        {"inertia_kg_m2", base::MatrixToJson(solid->mass.inertia_com)}};
   } else {
     j["simulated"] = {{"surrogate", nullptr},
                       {"note",
@@ -140,7 +135,9 @@ nlohmann::json InspectCloud(const InspectOptions& o) {
   j["nonfinite_points"] = s.nonfinite_points;
   j["has_normals"] = s.has_normals;
   j["nonfinite_normals"] = s.nonfinite_normals;
-  j["bounds"] = {{"min", Vec(s.min)}, {"max", Vec(s.max)}, {"size", Vec(s.max - s.min)}};
+  j["bounds"] = {{"min", base::VectorToJson(s.min)},
+                 {"max", base::VectorToJson(s.max)},
+                 {"size", base::VectorToJson(s.max - s.min)}};
   j["mean_spacing_m"] = s.mean_spacing_m;
   j["sensor_origin"] = {cloud.sensor_origin.x(), cloud.sensor_origin.y(), cloud.sensor_origin.z()};
   return j;

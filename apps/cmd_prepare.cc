@@ -34,14 +34,6 @@ struct PrepareOptions {
   CommonOptions common;
 };
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json Matrix(const Eigen::Matrix3d& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return rows;
-}
-
 nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, double seconds) {
   const sim::MeshCheck check = sim::CheckMesh(b.mesh_O);
   const auto box = sim::Bounds(b.mesh_O);
@@ -62,7 +54,10 @@ nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, dou
                {"consistently_oriented", check.consistently_oriented},
                {"boundary_edges", check.boundary_edges},
                {"nonmanifold_edges", check.nonmanifold_edges},
-               {"bounds", {{"min", Vec(box.min())}, {"max", Vec(box.max())}, {"size", Vec(box.sizes())}}},
+               {"bounds",
+                {{"min", base::VectorToJson(box.min())},
+                 {"max", base::VectorToJson(box.max())},
+                 {"size", base::VectorToJson(box.sizes())}}},
                {"scale_advice", advice.empty() ? nlohmann::json(nullptr) : nlohmann::json(advice)}};
   Eigen::Matrix3d inertia_O = b.X_OB.linear() * b.inertia_B.asDiagonal() * b.X_OB.linear().transpose();
   j["solid"] = {{"surrogate", b.surrogate},
@@ -70,9 +65,9 @@ nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, dou
                 {"volume_m3", b.volume_m3},
                 {"density_kg_m3", o.mass ? nlohmann::json(nullptr) : nlohmann::json(o.density)},
                 {"mass_kg", b.mass_kg},
-                {"center_of_mass", Vec(b.X_OB.translation())},
-                {"inertia_kg_m2", Matrix(inertia_O)},
-                {"principal_moments_kg_m2", Vec(b.inertia_B)},
+                {"center_of_mass", base::VectorToJson(b.X_OB.translation())},
+                {"inertia_kg_m2", base::MatrixToJson(inertia_O)},
+                {"principal_moments_kg_m2", base::VectorToJson(b.inertia_B)},
                 {"X_OB", base::PoseToJson(b.X_OB)}};
   nlohmann::json collision = sim::BodyModelJson(b)["collision"];
   collision["from_cache"] = b.collision.from_cache;

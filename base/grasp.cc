@@ -16,8 +16,6 @@ namespace graspsim::base {
 
 namespace {
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 std::string VecText(const Eigen::Vector3d& v) {
   return "(" + FormatG(v.x(), 9) + ", " + FormatG(v.y(), 9) + ", " + FormatG(v.z(), 9) + ")";
 }
@@ -136,13 +134,13 @@ Grasp TransformGrasp(const Grasp& g_A, const Eigen::Isometry3d& X_BA) {
 
 nlohmann::json GraspToJson(const Grasp& g) {
   nlohmann::json j;
-  j["p"] = Vec(g.p);
-  j["normal_p"] = Vec(g.normal_p);
-  j["t"] = Vec(g.t);
-  j["normal_t"] = Vec(g.normal_t);
+  j["p"] = VectorToJson(g.p);
+  j["normal_p"] = VectorToJson(g.normal_p);
+  j["t"] = VectorToJson(g.t);
+  j["normal_t"] = VectorToJson(g.normal_t);
   j["angle_rad"] = g.angle_rad;
   j["width_m"] = g.width_m;
-  j["approach"] = Vec(g.approach);
+  j["approach"] = VectorToJson(g.approach);
   j["X_CG"] = PoseToJson(g.X_CG);
   j["score"] = g.score;
   j["index_p"] = g.index_p;

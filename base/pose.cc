@@ -46,6 +46,14 @@ bool IsRigid(const Eigen::Isometry3d& X, double tol) {
   return std::abs(R.determinant() - 1.0) <= tol;
 }
 
+nlohmann::json VectorToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json MatrixToJson(const Eigen::Matrix3d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+
 nlohmann::json PoseToJson(const Eigen::Isometry3d& X) {
   nlohmann::json rows = nlohmann::json::array();
   const Eigen::Matrix4d M = X.matrix();

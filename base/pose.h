@@ -23,6 +23,10 @@ bool IsRigid(const Eigen::Isometry3d& X, double tol = 1e-6);
 
 /// 4x4 row-major nested JSON array [[r00,r01,r02,x],...,[0,0,0,1]].
 nlohmann::json PoseToJson(const Eigen::Isometry3d& X);
+/// A vector as JSON [x, y, z].
+nlohmann::json VectorToJson(const Eigen::Vector3d& v);
+/// A 3x3 matrix as JSON rows [[m00, m01, m02], [m10, ...], [m20, ...]].
+nlohmann::json MatrixToJson(const Eigen::Matrix3d& m);
 
 /// Inverse of PoseToJson. Throws InputError naming `source` when the value is
 /// not a 4x4 numeric array or not a rigid transform (tolerance 1e-6).

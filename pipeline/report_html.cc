@@ -38,8 +38,6 @@ double Round(double v, double step) { return std::round(v / step) * step; }
 
 nlohmann::json Rgb(const Eigen::Vector3f& c) { return {Round(c.x(), 1e-3), Round(c.y(), 1e-3), Round(c.z(), 1e-3)}; }
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 nlohmann::json MeshJson(const sim::TriangleMesh& m) {
   nlohmann::json v = nlohmann::json::array(), f = nlohmann::json::array();
   for (const auto& p : m.vertices)
@@ -65,7 +63,7 @@ nlohmann::json CloudJson(const base::PointCloud& c) {
 
 nlohmann::json OriginJson(const Eigen::Isometry3d& X) {
   const Eigen::Vector3d rpy = base::RpyFromRotation(X.linear());
-  return {{"xyz", Vec(X.translation())}, {"rpy", Vec(rpy)}};
+  return {{"xyz", base::VectorToJson(X.translation())}, {"rpy", base::VectorToJson(rpy)}};
 }
 
 const char* GeometryType(sim::UrdfGeometry::Type t) {
@@ -86,7 +84,7 @@ nlohmann::json GeometryJson(const sim::UrdfGeometry& g) {
   nlohmann::json j = {{"type", GeometryType(g.type)}, {"origin", OriginJson(g.X_LC)}};
   switch (g.type) {
     case sim::UrdfGeometry::kBox:
-      j["size"] = Vec(g.dims);
+      j["size"] = base::VectorToJson(g.dims);
       break;
     case sim::UrdfGeometry::kCylinder:
       j["radius"] = g.dims.x();
@@ -96,7 +94,7 @@ nlohmann::json GeometryJson(const sim::UrdfGeometry& g) {
       j["radius"] = g.dims.x();
       break;
     case sim::UrdfGeometry::kMesh: {
-      j["scale"] = Vec(g.dims);
+      j["scale"] = base::VectorToJson(g.dims);
       j["file"] = std::filesystem::path(g.mesh_path).filename().string();
       sim::MeshLoadOptions lo;
       lo.scale = g.dims;
@@ -141,7 +139,7 @@ nlohmann::json HandJson(const sim::UrdfModel& u) {
                         {"parent", u.links[jt.parent_link].name},
                         {"child", u.links[jt.child_link].name},
                         {"origin", OriginJson(jt.X_PC)},
-                        {"axis", Vec(jt.axis_C)}};
+                        {"axis", base::VectorToJson(jt.axis_C)}};
     if (jt.has_limits) j["limit"] = {{"lower", jt.lower}, {"upper", jt.upper}};
     if (jt.mimic_joint >= 0)
       j["mimic"] = {
@@ -199,7 +197,7 @@ nlohmann::json StateJson(const sim::TrialSnapshot& s, const sim::UrdfModel& u) {
     contacts.push_back({{"body", c.body},
                         {"link", c.link >= 0 && static_cast<size_t>(c.link) < n ? nlohmann::json(u.links[c.link].name)
                                                                                 : nlohmann::json(nullptr)},
-                        {"p_W", Vec(c.p_W)},
+                        {"p_W", base::VectorToJson(c.p_W)},
                         {"normal_force_n", c.normal_force_n}});
   return {{"t_s", s.time_s},
           {"X_WO", base::PoseToJson(s.X_WO)},
@@ -294,10 +292,10 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
     for (size_t i = 0; i < in.plan->grasps.grasps.size(); ++i) {
       const base::Grasp g = base::TransformGrasp(in.plan->grasps.grasps[i], X_WF);
       grasps.push_back({{"index", i},
-                        {"p", Vec(g.p)},
-                        {"normal_p", Vec(g.normal_p)},
-                        {"t", Vec(g.t)},
-                        {"normal_t", Vec(g.normal_t)},
+                        {"p", base::VectorToJson(g.p)},
+                        {"normal_p", base::VectorToJson(g.normal_p)},
+                        {"t", base::VectorToJson(g.t)},
+                        {"normal_t", base::VectorToJson(g.normal_t)},
                         {"width_m", g.width_m},
                         {"angle_rad", g.angle_rad}});
     }
@@ -326,7 +324,7 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
     if (v.norm() > 1e-9) {
       v.normalize();
       if (std::abs(v.z()) > 0.95) v = (v + 0.5 * Eigen::Vector3d::UnitX()).normalized();
-      d["view_dir_W"] = Vec(v);
+      d["view_dir_W"] = base::VectorToJson(v);
     }
   }
   return d;
