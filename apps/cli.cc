@@ -123,7 +123,8 @@ const base::NameMap& SimulateFlagNames() {
       {f::kMassRange, "--robustness-mass-range"},
       {f::kBestByRobustness, "--best-by-robustness"},
       {f::kMargin, "--margin"},
-      {f::kTimelineDt, "--timeline-dt"}};
+      {f::kTimelineDt, "--timeline-dt"},
+      {f::kVerify, "--verify"}};
   return names;
 }
 

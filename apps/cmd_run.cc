@@ -43,6 +43,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     bool no_report_page = false;
     std::string hand_geometry = "visual";
     std::string protocol;  // "" : the scene's trial.protocol
+    std::string verify;    // "" : the scene's trial.convergence.verify
     int robustness = 0;
   };
   auto o = std::make_shared<Options>();
@@ -98,6 +99,12 @@ void RegisterRun(CLI::App& app, int& exit_code) {
                   "Disturbance protocol: graspsim (default, or the scene's trial.protocol) or dexgraspbench "
                   "(DexGraspBench's six external forces; docs/physics.md)")
       ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
+  sub->add_option("--verify", o->verify,
+                  "Convergence gate (docs/physics.md, \"Near a tolerance and the convergence gate\"): run again at a "
+                  "step refine_factor (4) times smaller, with that many times the solver iterations, the trials "
+                  "near a tolerance (near) or every trial (all); the refined verdict wins and trials.json says "
+                  "whether it changed. Default: the scene's trial.convergence.verify, else off")
+      ->check(CLI::IsMember({"off", "near", "all"}));
   const std::string limits = std::to_string(sim::kMaxRobustnessSamples);
   CLI::Option* robustness_opt =
       sub->add_option("--robustness", o->robustness,
@@ -123,6 +130,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     // the simulation options over the scene's trial section; their values alone first (one line
     // naming the option, nothing read or written)
     if (!o->protocol.empty()) o->run.simulate.protocol = sim::ProtocolFromString(o->protocol);
+    if (!o->verify.empty()) o->run.simulate.verify = sim::VerifyFromString(o->verify);
     if (robustness_opt->count()) o->run.simulate.samples = o->robustness;
     base::WithNames(SimulateFlagNames(), [&] { o->run.simulate.Validate(); });
     base::Diagnostics diag(base::StderrSink(o->common.quiet));

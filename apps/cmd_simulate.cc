@@ -30,6 +30,7 @@ struct SimulateOptions {
   double position_sigma_m = 0.0, rotation_sigma_deg = 0.0, friction_range = 0.0, mass_range = 0.0;
   bool best_by_robustness = false;
   std::string protocol;
+  std::string verify;  // "" : the scene's trial.convergence.verify
   double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;
   CLI::Option *robustness_opt = nullptr, *position_sigma_opt = nullptr, *rotation_sigma_opt = nullptr,
               *friction_range_opt = nullptr, *mass_range_opt = nullptr;
@@ -97,6 +98,12 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
                   "scene's trial.protocol) or dexgraspbench (DexGraspBench's six external forces of 10 m/s^2 x "
                   "mass, 2 s each; docs/physics.md)")
       ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
+  sub->add_option("--verify", o->verify,
+                  "Convergence gate (docs/physics.md, \"Near a tolerance and the convergence gate\"): run again at a "
+                  "step refine_factor (4) times smaller, with that many times the solver iterations, the trials "
+                  "near a tolerance (near) or every trial (all); the refined verdict wins and trials.json says "
+                  "whether it changed. Default: the scene's trial.convergence.verify, else off")
+      ->check(CLI::IsMember({"off", "near", "all"}));
   sub->add_option("--timeline-dt", o->timeline_dt_s,
                   "Interval of the trials' timeline (object and palm poses, joints, phase), s of simulated time; "
                   "0: no timeline (docs/physics.md, \"Timeline\")")
@@ -110,6 +117,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     // option, nothing read or written)
     pipeline::SimulateOptions options;
     if (!o->protocol.empty()) options.protocol = sim::ProtocolFromString(o->protocol);
+    if (!o->verify.empty()) options.verify = sim::VerifyFromString(o->verify);
     if (o->robustness_opt->count()) options.samples = o->robustness;
     if (o->position_sigma_opt->count()) options.position_sigma_m = o->position_sigma_m;
     if (o->rotation_sigma_opt->count()) options.rotation_sigma_deg = o->rotation_sigma_deg;

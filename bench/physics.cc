@@ -3,7 +3,10 @@
 // the baseline of the same run), verdict stability under 1 mm / 1 deg shifts, and convergence (the
 // verdict at a quarter of the time step with 4x the solver iterations); (2) throughput: a full
 // default pinch trial on scenes/pinch_test.yaml, steps/s, trials/s, real-time factor on one thread and
-// on two (the baseline is the single-thread run of the same invocation).
+// on two (the baseline is the single-thread run of the same invocation); (3) the convergence of
+// planned grasps: on every bundled scene the model scanned and planned at the true pose (as a batch's
+// plan+simulate), each grasp simulated at the world's step and at 4x refined (a quarter of the step,
+// 4x the iterations); how often the verdicts agree, how far the deciding slips move, and the cost.
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,6 +24,8 @@
 #include "base/clock.h"
 #include "base/grasp.h"
 #include "bench/bench.h"
+#include "pipeline/plan.h"
+#include "pipeline/scan.h"
 #include "sim/bullet_hand.h"
 #include "sim/coulomb.h"
 #include "sim/mesh.h"
@@ -411,8 +416,89 @@ nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext
           {"threads", ctx.threads}};
 }
 
+// the planned set: the bundled scenes' grasps planned on the scanned model at the true pose, each
+// trial at the world's step and at 4x refined
+nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(FindPinchScene()).parent_path();
+  const int top = ctx.quick ? 2 : 10;
+  constexpr int kRefine = 4;
+  nlohmann::json scenes = nlohmann::json::array(), flips = nlohmann::json::array();
+  int trials = 0, agree = 0, identical = 0;
+  double coarse_wall = 0, fine_wall = 0;
+  std::vector<double> rot_shift_deg, coarse_rot_deg, fine_rot_deg;
+  const auto rot = [](const sim::TrialResult& r) {
+    return std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI;
+  };
+  for (const char* name :
+       {"space_station", "canister_station", "paper_object_station", "t_handle_tool_station", "pinch_test"}) {
+    if (ctx.quick && std::string(name) != "pinch_test" && std::string(name) != "space_station") continue;
+    const sim::Scene scene = sim::LoadScene((dir / (std::string(name) + ".yaml")).string());
+    const auto world = sim::WorldModel::Compile(scene, ctx.diagnostics);
+    ctx.diagnostics->Progress("bench physics", std::string("planned set: ") + name);
+    const sim::ScanResult scan =
+        pipeline::Scan(world->target().mesh_O, pipeline::ScanParamsFromScene(scene, ctx.seed, ctx.threads));
+    pipeline::Placement at_true_pose;
+    at_true_pose.frames.X_WS = scene.work.X_WS;
+    at_true_pose.frames.X_WO_true = scene.target().X_WO;
+    at_true_pose.X_SM = scene.work.X_WS.inverse() * scene.target().X_WO;
+    at_true_pose.converged = true;
+    const pipeline::PlanStageResult plan =
+        pipeline::Plan(scan.model, at_true_pose, pipeline::PlanParamsForRun(*world, top, ctx.threads, ctx.seed));
+    const std::vector<base::Grasp>& grasps = plan.grasps.grasps;
+    sim::TrialParams p = scene.trial;
+    p.record_snapshots = false;
+    p.analytic = false;
+    auto t0 = base::Clock::now();
+    const auto coarse = sim::RunTrials(*world, grasps, p, ctx.threads);
+    coarse_wall += base::SecondsSince(t0);
+    p.step_refinement = kRefine;
+    t0 = base::Clock::now();
+    const auto fine = sim::RunTrials(*world, grasps, p, ctx.threads);
+    fine_wall += base::SecondsSince(t0);
+    int scene_agree = 0;
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      const bool same = Held(coarse[i]) == Held(fine[i]);
+      scene_agree += same;
+      identical += coarse[i].outcome == fine[i].outcome;
+      if (coarse[i].margins.valid && fine[i].margins.valid) {
+        rot_shift_deg.push_back(std::abs(rot(coarse[i]) - rot(fine[i])));
+        coarse_rot_deg.push_back(rot(coarse[i]));
+        fine_rot_deg.push_back(rot(fine[i]));
+      }
+      if (!same)
+        flips.push_back({{"scene", name},
+                         {"grasp", i},
+                         {"coarse", sim::ToString(coarse[i].outcome)},
+                         {"refined", sim::ToString(fine[i].outcome)},
+                         {"coarse_rotation_deg", rot(coarse[i])},
+                         {"refined_rotation_deg", rot(fine[i])},
+                         {"coarse_near_tolerance", !coarse[i].margins.near.empty()}});
+    }
+    trials += static_cast<int>(grasps.size());
+    agree += scene_agree;
+    scenes.push_back({{"scene", name}, {"trials", grasps.size()}, {"agree", scene_agree}});
+  }
+  return {{"refine_factor", kRefine},
+          {"trials", trials},
+          {"held_agreement", trials ? static_cast<double>(agree) / trials : 0.0},
+          {"identical_outcomes", identical},
+          {"scenes", scenes},
+          {"flips", flips},
+          {"median_rotation_change_deg", rot_shift_deg.empty() ? 0.0 : Median(rot_shift_deg)},
+          {"median_rotation_deg",
+           {{"coarse", coarse_rot_deg.empty() ? 0.0 : Median(coarse_rot_deg)},
+            {"refined", fine_rot_deg.empty() ? 0.0 : Median(fine_rot_deg)}}},
+          {"wall_seconds_per_trial",
+           {{"coarse", trials ? coarse_wall / trials : 0.0}, {"refined", trials ? fine_wall / trials : 0.0}}},
+          {"refined_over_coarse_cost", coarse_wall > 0 ? fine_wall / coarse_wall : 0.0},
+          {"threads", ctx.threads},
+          {"note", "the verdict counts as agreeing when both runs are held or both are not"}};
+}
+
 nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const sim::Scene scene = sim::LoadScene(FindPinchScene());
+  const nlohmann::json planned = PlannedConvergenceBench(ctx);
   const nlohmann::json prism_set = PrismSetBench(scene, ctx);
   const nlohmann::json coulomb = CoulombBench(scene, ctx);
   const nlohmann::json robustness = RobustnessBench(scene, ctx);
@@ -453,6 +539,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
                     {"speedup_vs_1_thread", tps / base_trials_per_s}});
   }
   return {{"prism_set", prism_set},
+          {"planned_convergence", planned},
           {"coulomb_margin", coulomb},
           {"robustness", robustness},
           {"scene", "scenes/pinch_test.yaml"},
@@ -467,8 +554,10 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
 
 const bool kPhysicsRegistered =
     RegisterBenchStage("physics",
-                       "the prism set (held rate, stability under 1 mm/1 deg shifts, convergence at dt/4) and "
-                       "full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 threads)",
+                       "the prism set (held rate, stability under 1 mm/1 deg shifts, convergence at dt/4), the "
+                       "bundled scenes' planned grasps at the world's step and 4x refined (verdict agreement, slip "
+                       "change, cost) and full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 "
+                       "threads)",
                        RunPhysicsBench);
 
 }  // namespace

@@ -39,6 +39,9 @@ nlohmann::json TrialRow(const nlohmann::json& t) {
   r["margin_m_s2"] = t.contains("margin_m_s2") ? t["margin_m_s2"] : nlohmann::json(nullptr);
   r["robustness"] =
       t.contains("robustness") && t["robustness"].is_object() ? t["robustness"]["fraction"] : nlohmann::json(nullptr);
+  r["near_tolerance"] = t.value("near_tolerance", false);
+  r["converged"] = t.contains("convergence") && t["convergence"].is_object() ? t["convergence"]["converged"]
+                                                                             : nlohmann::json(nullptr);
   r["failed_phase"] = t["failed_phase"];
   r["sim_seconds"] = t["sim_seconds"];
   r["wall_seconds"] = t["wall_seconds"];

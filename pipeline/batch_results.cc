@@ -57,9 +57,8 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
   s << "item,part,pose,seed,x_m,y_m,z_m,roll_deg,pitch_deg,yaw_deg,status,verdict,grasp,outcome,grasp_type,width_mm,"
        "slip_mm,slip_deg,min_force_n";
   for (const auto& f : fingers) s << "," << CsvField("force_" + f + "_n");
-  s << ",margin_m_s2,robustness,align_translation_mm,align_rotation_deg,align_within_tolerance,failed_phase,sim_"
-       "seconds,"
-       "wall_seconds,error\n";
+  s << ",margin_m_s2,robustness,align_translation_mm,align_rotation_deg,align_within_tolerance,near_tolerance,"
+       "converged,failed_phase,sim_seconds,wall_seconds,error\n";
   for (const auto& it : items) {
     std::ostringstream head;
     head << CsvField(it["id"].get<std::string>()) << "," << CsvField(it["part"].get<std::string>()) << ","
@@ -77,7 +76,7 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
       // an item without trials (failed, not found, not graspable): one row saying so
       s << head.str() << ",,,,,,,";
       for (size_t f = 0; f < fingers.size(); ++f) s << ",";
-      s << ",," << align_cols << ",,,";
+      s << ",," << align_cols << ",,,,,";
       s << (wall_time ? CsvNumber(it["wall_seconds"]) : "") << "," << error << "\n";
       continue;
     }
@@ -89,8 +88,11 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
       for (const auto& f : fingers)
         s << "," << (t["finger_forces_n"].contains(f) ? CsvNumber(t["finger_forces_n"][f]) : "");
       s << "," << CsvNumber(t["margin_m_s2"]) << "," << CsvNumber(t.value("robustness", nlohmann::json(nullptr)))
-        << align_cols << "," << (t["failed_phase"].is_string() ? CsvField(t["failed_phase"].get<std::string>()) : "")
-        << "," << CsvNumber(t["sim_seconds"]) << "," << (wall_time ? CsvNumber(t["wall_seconds"]) : "") << "," << error
+        << align_cols << "," << (t.value("near_tolerance", false) ? "true" : "false") << ","
+        << (t.contains("converged") && t["converged"].is_boolean() ? (t["converged"].get<bool>() ? "true" : "false")
+                                                                   : "")
+        << "," << (t["failed_phase"].is_string() ? CsvField(t["failed_phase"].get<std::string>()) : "") << ","
+        << CsvNumber(t["sim_seconds"]) << "," << (wall_time ? CsvNumber(t["wall_seconds"]) : "") << "," << error
         << "\n";
     }
   }

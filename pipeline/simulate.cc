@@ -119,6 +119,12 @@ SimulateSettings ResolveSimulation(const sim::Scene& scene, const SimulateOption
     s.trial.protocol = *o.protocol;
   }
   s.trial.timeline_dt_s = o.timeline_dt_s;
+  // the convergence gate: its reruns take refine_factor times the steps
+  if (o.verify) {
+    s.trial.verify = *o.verify;
+    if (s.trial.verify != sim::Verify::kOff)
+      sim::CheckProtocolSteps(s.trial.protocol, scene.world.time_step_s / s.trial.refine_factor, field::kVerify);
+  }
   // robustness: the scene's trial.robustness, each option given on top
   s.robustness = scene.robustness;
   if (o.samples) s.robustness.samples = *o.samples;
@@ -234,7 +240,16 @@ std::string TrialTableRow(const sim::TrialResult& r, const sim::GraspRobustness*
                 std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
                 std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI, r.min_normal_force_n, fraction,
                 r.failed_phase == sim::Phase::kNone ? "-" : sim::ToString(r.failed_phase));
-  return line;
+  std::string row = line;
+  // a verdict near a tolerance says so, and the convergence gate's rerun what it found
+  std::string note;
+  if (!r.margins.note.empty()) note = "near: " + r.margins.note;
+  if (r.convergence.checked) {
+    note += std::string(note.empty() ? "" : "; ") + "at 1/" + std::to_string(r.convergence.refine_factor) + " step " +
+            (r.convergence.converged ? "the same" : std::string("was ") + sim::ToString(r.convergence.coarse_outcome));
+  }
+  if (!note.empty()) row.insert(row.size() - 1, "  (" + note + ")");
+  return row;
 }
 
 nlohmann::json SimulateBrief(const SimulateResult& sim, bool wall_time) {

@@ -29,6 +29,7 @@ inline constexpr char kMassRange[] = "trial.robustness.mass_range";
 inline constexpr char kBestByRobustness[] = "trial.robustness.best_by_robustness";
 inline constexpr char kMargin[] = "simulate.margin";
 inline constexpr char kTimelineDt[] = "simulate.timeline_dt";
+inline constexpr char kVerify[] = "trial.convergence.verify";
 }  // namespace field
 
 /// What a caller sets on top of the scene's trial section (sim::Scene::trial and ::robustness): a
@@ -45,6 +46,7 @@ struct SimulateOptions {
   bool best_by_robustness = false;           ///< trial.robustness.best_by_robustness (true: on)
   bool margin = false;                       ///< simulate.margin: each held grasp's holding margin (slower)
   double timeline_dt_s = sim::TrialParams{}.timeline_dt_s;  ///< simulate.timeline_dt, s (0: no timeline)
+  std::optional<sim::Verify> verify;  ///< trial.convergence.verify: which trials the convergence gate runs again
 
   /// The checks that need no scene: every value given in range. Throws InputError(field, problem),
   /// e.g. ("trial.robustness.friction_range", "must be in [0, 1), got 1").
@@ -60,10 +62,10 @@ struct SimulateSettings {
 
 /// The scene's trial section with `options` on top, every rule checked once: the values' ranges
 /// (Validate), the protocol's longest trial against the scene's world.time_step
-/// (sim::kMaxStepsPerTrial), margins only under the graspsim protocol (the DexGraspBench protocol
-/// pushes with a fixed force), and best_by_robustness or a perturbation's size only with samples.
-/// Throws InputError(field, problem) for an option's value, InputError(scene file, problem) for
-/// the scene's own.
+/// (sim::kMaxStepsPerTrial; with the convergence gate on, at its refined step), margins only under the graspsim
+/// protocol (the DexGraspBench protocol pushes with a fixed force), and best_by_robustness or a perturbation's size
+/// only with samples. Throws InputError(field, problem) for an option's value, InputError(scene file, problem) for the
+/// scene's own.
 SimulateSettings ResolveSimulation(const sim::Scene& scene, const SimulateOptions& options);
 
 struct SimulateParams {

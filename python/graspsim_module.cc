@@ -287,7 +287,7 @@ py::object Plan(const py::object& points, const py::object& normals, int top, st
 }
 
 py::object Simulate(const World& world, const py::object& grasps, int top, int threads, unsigned long long seed,
-                    bool margin) {
+                    bool margin, const std::string& verify) {
   const gs::sim::WorldModel& model = world.get();
   if (top < 0) throw gs::base::InputError("simulate", "top must be at least 0 (0: all), got " + std::to_string(top));
   if (threads < 1) throw gs::base::InputError("simulate", "threads must be at least 1, got " + std::to_string(threads));
@@ -306,7 +306,13 @@ py::object Simulate(const World& world, const py::object& grasps, int top, int t
   params.threads = threads;
   params.seed = seed;
   params.options.margin = margin;
+  if (!verify.empty()) {
+    params.options.verify = gs::sim::VerifyFromString(verify);
+    if (!params.options.verify)
+      throw gs::base::InputError("verify", "must be " + gs::sim::VerifyNames() + ", not '" + verify + "'");
+  }
   nlohmann::json j = WithPythonNames({{gs::pipeline::field::kMargin, "margin"},
+                                      {gs::pipeline::field::kVerify, "verify"},
                                       {"use trial.protocol graspsim", "use a scene with trial.protocol graspsim"}},
                                      [&] {
                                        py::gil_scoped_release release;
@@ -476,8 +482,9 @@ PYBIND11_MODULE(_graspsim, m) {
         "Grasp pairs on an (N, 3) float32/float64 cloud (m) with optional (N, 3) outward normals, or on the model "
         "placed by an align() result; grasps.json as a dict");
   m.def("simulate", &Simulate, py::arg("world"), py::arg("grasps"), py::kw_only(), py::arg("top") = 0,
-        py::arg("threads") = 1, py::arg("seed") = 1, py::arg("margin") = false,
-        "Executes grasps (frame O, or as the document says) in the world; trials.json as a dict");
+        py::arg("threads") = 1, py::arg("seed") = 1, py::arg("margin") = false, py::arg("verify") = "",
+        "Executes grasps (frame O, or as the document says) in the world; trials.json as a dict. verify: the "
+        "convergence gate, 'off', 'near' or 'all' ('': the scene's trial.convergence.verify)");
   m.def("scan", &Scan, py::arg("mesh"), py::kw_only(), py::arg("scale") = 1.0, py::arg("seed") = 1,
         py::arg("threads") = 1,
         "The six-sensor rig scan of a mesh fused into the model cloud, frame O: {points, normals, summary}");

@@ -292,7 +292,7 @@ Scene LoadScene(const std::string& path) {
   }
   // trial
   if (const YAML::Node t = root["trial"]) {
-    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness", "protocol"});
+    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness", "protocol", "convergence"});
     if (t["protocol"]) {
       const std::string name = c.Str(t["protocol"], "trial.protocol");
       const std::optional<Protocol> protocol = ProtocolFromString(name);
@@ -310,6 +310,31 @@ Scene LoadScene(const std::string& path) {
         s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
       if (tol["rotation_deg"])
         s.trial.rotation_tol_rad = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg") * M_PI / 180.0;
+    }
+    if (const YAML::Node cv = t["convergence"]) {
+      // the convergence gate (docs/physics.md, "Near a tolerance and the convergence gate")
+      c.Keys(cv, "trial.convergence", {"verify", "near_band", "refine_factor"});
+      if (cv["verify"]) {
+        const std::string name = c.Str(cv["verify"], "trial.convergence.verify");
+        const std::optional<Verify> verify = VerifyFromString(name);
+        if (!verify) c.Fail(cv["verify"], "trial.convergence.verify must be " + VerifyNames() + ", not '" + name + "'");
+        s.trial.verify = *verify;
+      }
+      if (cv["near_band"]) {
+        const double band = c.Num(cv["near_band"], "trial.convergence.near_band");
+        if (!(band > 0.0 && band <= 1.0))
+          c.Fail(cv["near_band"], "trial.convergence.near_band must be in (0, 1] (a fraction of each tolerance), got " +
+                                      base::FormatG(band));
+        s.trial.near_band = band;
+      }
+      if (cv["refine_factor"]) {
+        const int f = c.Int(cv["refine_factor"], "trial.convergence.refine_factor");
+        if (f < kMinRefineFactor || f > kMaxRefineFactor)
+          c.Fail(cv["refine_factor"], "trial.convergence.refine_factor must be from " +
+                                          std::to_string(kMinRefineFactor) + " to " + std::to_string(kMaxRefineFactor) +
+                                          " (the refined step is the step over it), got " + std::to_string(f));
+        s.trial.refine_factor = f;
+      }
     }
     if (const YAML::Node rb = t["robustness"]) {
       // docs/robustness.md; the limits are sim/robustness.h's, as for simulate --robustness
@@ -334,14 +359,20 @@ Scene LoadScene(const std::string& path) {
         r.best_by_robustness = c.Bool(rb["best_by_robustness"], "trial.robustness.best_by_robustness");
     }
   }
-  // steps per trial: the longest trial the protocol schedules at this time step
-  const double steps = MaxTrialSeconds(s.trial.protocol) / s.world.time_step_s;
+  // steps per trial: the longest trial the protocol schedules at this time step (at the refined step when
+  // the convergence gate runs trials again)
+  const double steps = MaxTrialSeconds(s.trial.protocol) / s.world.time_step_s *
+                       (s.trial.verify == Verify::kOff ? 1 : s.trial.refine_factor);
   if (steps > kMaxStepsPerTrial) {
     const YAML::Node w = root["world"];
     const YAML::Node at = w && w.IsMap() && w["time_step"] ? w["time_step"] : root;
     c.Fail(at, "world.time_step " + base::FormatG(s.world.time_step_s) + " s gives " + base::FormatG(std::ceil(steps)) +
                    " steps per trial (" + base::FormatG(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " +
-                   ToString(s.trial.protocol) + " protocol), above the limit of " + base::FormatG(kMaxStepsPerTrial));
+                   ToString(s.trial.protocol) + " protocol" +
+                   (s.trial.verify == Verify::kOff ? std::string(")")
+                                                   : "; the convergence gate's refined step is " +
+                                                         std::to_string(s.trial.refine_factor) + " times smaller)") +
+                   ", above the limit of " + base::FormatG(kMaxStepsPerTrial));
   }
   return s;
 }

@@ -136,6 +136,25 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
   } else {
     j["analytic"] = nullptr;
   }
+  // how far from the tolerances the verdict was decided, and the convergence gate's second run
+  const TrialResult::ToleranceMargins& m = r.margins;
+  j["tolerance_margins"] =
+      m.valid ? nlohmann::json{{"slip_m", m.slip_m},
+                               {"slip_deg", m.slip_rad * 180 / M_PI},
+                               {"min_force_n", m.force_n ? nlohmann::json(*m.force_n) : nlohmann::json(nullptr)},
+                               {"near", m.near}}
+              : nlohmann::json(nullptr);
+  j["near_tolerance"] = !m.near.empty();
+  const TrialResult::Convergence& c = r.convergence;
+  j["convergence"] = c.checked ? nlohmann::json{{"converged", c.converged},
+                                                {"refine_factor", c.refine_factor},
+                                                {"step_s", c.step_s},
+                                                {"coarse",
+                                                 {{"outcome", ToString(c.coarse_outcome)},
+                                                  {"slip_m", c.coarse_slip_m},
+                                                  {"slip_deg", c.coarse_slip_rad * 180 / M_PI},
+                                                  {"sim_seconds", c.coarse_sim_seconds}}}}
+                               : nlohmann::json(nullptr);
   // where everything was: the states at the end of close and after the disturbance, and the timeline
   const auto state = [](const TrialSnapshot& snap) -> nlohmann::json {
     if (!snap.valid) return nullptr;

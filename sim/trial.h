@@ -159,6 +159,35 @@ struct TrialResult {
     bool passed = false;
   };
   std::vector<Direction> directions;
+  /// How far the figures that decided the verdict lie from their tolerances (docs/physics.md, "Near a
+  /// tolerance and the convergence gate"): positive on the held side, negative beyond. Set
+  /// (`valid`) when the trial reached its verdict: held, or slipped or lost in the disturbance.
+  struct ToleranceMargins {
+    bool valid = false;
+    /// the translation tolerance minus the larger slip (from the end of settle or of close), m
+    /// (DexGraspBench: its external translation tolerance minus the largest translation)
+    double slip_m = 0.0;
+    double slip_rad = 0.0;          ///< the same for the rotation, rad
+    std::optional<double> force_n;  ///< the weakest grip minus min_hold_force_n, N (graspsim protocol only)
+    /// the figures within TrialParams::near_band of their tolerance: "translation", "rotation", "grip"
+    std::vector<std::string> near;
+    /// one line for the table and the report: "rotation 9.59 deg against 10 deg", "" when none is near
+    std::string note;
+  };
+  ToleranceMargins margins;
+  /// The convergence gate's second run (TrialParams::verify): when `checked`, the trial was run again
+  /// at refined settings and this result is the refined run's; `coarse` is the verdict at the world's
+  /// own step.
+  struct Convergence {
+    bool checked = false;
+    bool converged = true;  ///< the refined outcome equals the coarse one
+    int refine_factor = 1;
+    double step_s = 0.0;  ///< the refined step, s
+    Outcome coarse_outcome = Outcome::kNoContact;
+    double coarse_slip_m = 0.0, coarse_slip_rad = 0.0;  ///< the coarse run's larger slips
+    double coarse_sim_seconds = 0.0;
+  };
+  Convergence convergence;
 };
 
 /// How close (m) the part comes to the palm's face, along the palm normal, within the palm's outline,
@@ -171,9 +200,16 @@ double PalmGap(const TriangleMesh& mesh_O, const Eigen::Isometry3d& X_OH, const 
 /// palm gap of the pinch pose against pinch_palm_gap_m).
 GraspType ChooseGraspType(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params);
 
+/// Sets r.margins from the trial's figures against the tolerances of `params` (RunTrial does it for
+/// every trial; docs/physics.md, "Near a tolerance and the convergence gate").
+void SetToleranceMargins(TrialResult& r, const TrialParams& params);
+
 /// Runs one trial of grasp_O (expressed in the target frame O) in a fresh
 /// Bullet world built from `world` (read only; nothing is loaded or
-/// decomposed here). Throws InputError for out-of-range params.
+/// decomposed here), with its tolerance margins; the convergence gate
+/// (params.verify) runs it again at refined settings when asked, and the
+/// refined result is returned with its `convergence`. Throws InputError for
+/// out-of-range params.
 TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params);
 
 /// What RunTrials tells its caller while it works. Both callbacks are called

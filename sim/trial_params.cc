@@ -14,6 +14,8 @@ namespace {
 // the one table of each enum's names
 constexpr std::pair<Protocol, const char*> kProtocolNames[] = {{Protocol::kGraspsim, "graspsim"},
                                                                {Protocol::kDexGraspBench, "dexgraspbench"}};
+constexpr std::pair<Verify, const char*> kVerifyNames[] = {
+    {Verify::kOff, "off"}, {Verify::kNear, "near"}, {Verify::kAll, "all"}};
 constexpr std::pair<RobustnessKey, const char*> kRobustnessKeyNames[] = {
     {RobustnessKey::kSamples, "samples"},
     {RobustnessKey::kPositionSigma, "position_sigma_m"},
@@ -25,6 +27,9 @@ constexpr std::pair<RobustnessKey, const char*> kRobustnessKeyNames[] = {
 const char* ToString(Protocol protocol) { return base::NameOf(kProtocolNames, protocol); }
 std::optional<Protocol> ProtocolFromString(const std::string& name) { return base::ValueOf(kProtocolNames, name); }
 std::string ProtocolNames() { return base::NameList(kProtocolNames); }
+const char* ToString(Verify verify) { return base::NameOf(kVerifyNames, verify); }
+std::optional<Verify> VerifyFromString(const std::string& name) { return base::ValueOf(kVerifyNames, name); }
+std::string VerifyNames() { return base::NameList(kVerifyNames); }
 
 void TrialParams::Validate() const {
   const auto pos = [](double v, const char* what) {
@@ -58,6 +63,15 @@ void TrialParams::Validate() const {
   if (!(pinch_clearance_m >= 0) || !(pinch_squeeze_m >= 0) || !std::isfinite(pinch_clearance_m) ||
       !std::isfinite(pinch_squeeze_m))
     throw base::InputError("trial parameters", "pinch_clearance_m and pinch_squeeze_m must be >= 0");
+  if (!(near_band > 0.0 && near_band <= 1.0))
+    throw base::InputError("trial parameters", "near_band must be in (0, 1], got " + base::FormatG(near_band));
+  if (refine_factor < kMinRefineFactor || refine_factor > kMaxRefineFactor)
+    throw base::InputError("trial parameters", "refine_factor must be from " + std::to_string(kMinRefineFactor) +
+                                                   " to " + std::to_string(kMaxRefineFactor) + ", got " +
+                                                   std::to_string(refine_factor));
+  if (step_refinement < 1 || step_refinement > kMaxRefineFactor)
+    throw base::InputError("trial parameters", "step_refinement must be from 1 to " + std::to_string(kMaxRefineFactor) +
+                                                   ", got " + std::to_string(step_refinement));
 }
 
 double MaxTrialSeconds(Protocol protocol) {

@@ -24,6 +24,23 @@ std::optional<Protocol> ProtocolFromString(const std::string& name);
 /// "graspsim or dexgraspbench": the names, for messages.
 std::string ProtocolNames();
 
+/// The convergence gate (docs/physics.md, "Near a tolerance and the convergence gate"): which trials
+/// are run a second time at refined settings (the step TrialParams::refine_factor times smaller, the
+/// solver's iterations that many times more), the refined verdict then being the trial's. kOff: none;
+/// kNear: the trials whose deciding figures lie near a tolerance (TrialParams::near_band); kAll: every
+/// trial.
+enum class Verify { kOff, kNear, kAll };
+/// "off", "near", "all" (scene trial.convergence.verify, --verify, trials.json)
+const char* ToString(Verify verify);
+/// The gate of a name; nullopt for an unknown name.
+std::optional<Verify> VerifyFromString(const std::string& name);
+/// "off, near or all": the names, for messages.
+std::string VerifyNames();
+
+/// The bounds of the convergence gate's values (docs/limits.md).
+inline constexpr int kMinRefineFactor = 2;
+inline constexpr int kMaxRefineFactor = 16;
+
 /// Trial parameters; defaults documented in docs/physics.md.
 struct TrialParams {
   Protocol protocol = Protocol::kGraspsim;
@@ -88,6 +105,16 @@ struct TrialParams {
   double timeline_dt_s = 0.02;
   /// run the analytic check at the end of settle (TrialResult::analytic); ε costs about 15-80 ms
   bool analytic = true;
+  // near a tolerance and the convergence gate (docs/physics.md, "Near a tolerance and the convergence gate")
+  /// a deciding figure is near its tolerance within this fraction of the tolerance on either side
+  /// (the slips against translation_tol_m and rotation_tol_rad, the weakest grip against
+  /// min_hold_force_n; DexGraspBench: the slips against its external tolerances); in (0, 1]
+  double near_band = 0.25;
+  Verify verify = Verify::kOff;  ///< which trials the gate runs again at refined settings
+  int refine_factor = 4;         ///< the gate's refinement: step / refine_factor, iterations × refine_factor
+  /// this trial's step is world.time_step / step_refinement and its solver runs world.solver_iterations
+  /// × step_refinement iterations (1: the world's; the gate's reruns: refine_factor)
+  int step_refinement = 1;
   /// Throws InputError when a value is out of range.
   void Validate() const;
 };

@@ -81,16 +81,8 @@ TrialResult RunDexGraspBench(const WorldModel& world, const base::Grasp& grasp_O
   return r;
 }
 
-}  // namespace
-
-TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
-  const auto wall0 = base::Clock::now();
-  params.Validate();
-  if (params.protocol == Protocol::kDexGraspBench) {
-    TrialResult r = RunDexGraspBench(world, grasp_O, params);
-    r.wall_seconds = base::SecondsSince(wall0);
-    return r;
-  }
+// The graspsim protocol: pre-grasp, approach, close, settle, disturb, then the verdict.
+TrialResult RunGraspsim(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
   TrialResult r;
   std::optional<Ending> end;
   {
@@ -106,6 +98,78 @@ TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const 
   r.outcome = end->outcome;
   r.failed_phase = end->phase;
   r.detail = end->detail;
+  return r;
+}
+
+TrialResult RunProtocol(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
+  TrialResult r = params.protocol == Protocol::kDexGraspBench ? RunDexGraspBench(world, grasp_O, params)
+                                                              : RunGraspsim(world, grasp_O, params);
+  SetToleranceMargins(r, params);
+  return r;
+}
+
+std::string Deg(double rad) { return base::FormatG(rad * 180 / M_PI, 3); }
+std::string Mm(double m) { return base::FormatG(m * 1000, 3); }
+
+}  // namespace
+
+void SetToleranceMargins(TrialResult& r, const TrialParams& p) {
+  TrialResult::ToleranceMargins m;
+  // the verdict came from the figures: held, or failed in the disturbance
+  m.valid = r.failed_phase == Phase::kNone || r.failed_phase == Phase::kDisturb;
+  if (m.valid) {
+    const bool dex = p.protocol == Protocol::kDexGraspBench;
+    const double tol_m = dex ? p.external_translation_tol_m : p.translation_tol_m;
+    const double tol_rad = dex ? p.external_rotation_tol_rad : p.rotation_tol_rad;
+    const double slip_m = dex ? r.max_slip_m : std::max(r.max_slip_m, r.max_slip_from_close_m);
+    const double slip_rad = dex ? r.max_slip_rad : std::max(r.max_slip_rad, r.max_slip_from_close_rad);
+    m.slip_m = tol_m - slip_m;
+    m.slip_rad = tol_rad - slip_rad;
+    std::vector<std::string> notes;
+    if (std::abs(m.slip_m) <= p.near_band * tol_m) {
+      m.near.push_back("translation");
+      notes.push_back("translation " + Mm(slip_m) + " mm against " + Mm(tol_m) + " mm");
+    }
+    if (std::abs(m.slip_rad) <= p.near_band * tol_rad) {
+      m.near.push_back("rotation");
+      notes.push_back("rotation " + Deg(slip_rad) + " deg against " + Deg(tol_rad) + " deg");
+    }
+    if (!dex) {
+      m.force_n = r.min_normal_force_n - p.min_hold_force_n;
+      if (std::abs(*m.force_n) <= p.near_band * p.min_hold_force_n) {
+        m.near.push_back("grip");
+        notes.push_back("grip " + base::FormatG(r.min_normal_force_n, 3) + " N against " +
+                        base::FormatG(p.min_hold_force_n, 3) + " N");
+      }
+    }
+    for (size_t i = 0; i < notes.size(); ++i) m.note += (i ? ", " : "") + notes[i];
+  }
+  r.margins = m;
+}
+
+TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
+  const auto wall0 = base::Clock::now();
+  params.Validate();
+  TrialResult r = RunProtocol(world, grasp_O, params);
+  // the convergence gate: near a tolerance (or every trial) the trial again at refined settings,
+  // whose verdict wins
+  const bool again = params.step_refinement == 1 &&
+                     (params.verify == Verify::kAll || (params.verify == Verify::kNear && !r.margins.near.empty()));
+  if (again) {
+    TrialParams refined = params;
+    refined.step_refinement = params.refine_factor;
+    TrialResult f = RunProtocol(world, grasp_O, refined);
+    TrialResult::Convergence& c = f.convergence;
+    c.checked = true;
+    c.converged = f.outcome == r.outcome;
+    c.refine_factor = params.refine_factor;
+    c.step_s = world.scene().world.time_step_s / params.refine_factor;
+    c.coarse_outcome = r.outcome;
+    c.coarse_slip_m = std::max(r.max_slip_m, r.max_slip_from_close_m);
+    c.coarse_slip_rad = std::max(r.max_slip_rad, r.max_slip_from_close_rad);
+    c.coarse_sim_seconds = r.sim_seconds;
+    r = std::move(f);
+  }
   r.wall_seconds = base::SecondsSince(wall0);
   return r;
 }

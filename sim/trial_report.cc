@@ -65,7 +65,11 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
                  {"min_hold_force_n", params.min_hold_force_n},
                  {"protocol", ToString(params.protocol)},
                  {"squeeze_all_joints", params.squeeze_all_joints},
-                 {"timeline_dt_s", params.record_snapshots ? params.timeline_dt_s : 0.0}};
+                 {"timeline_dt_s", params.record_snapshots ? params.timeline_dt_s : 0.0},
+                 {"convergence",
+                  {{"verify", ToString(params.verify)},
+                   {"near_band", params.near_band},
+                   {"refine_factor", params.refine_factor}}}};
   if (robustness != nullptr) j["params"]["robustness"] = RobustnessParamsToJson(robustness->params);
   nlohmann::json arr = nlohmann::json::array();
   double sim_total = 0.0;
@@ -80,10 +84,18 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
   }
   j["trials"] = arr;
   const int best = BestHeldTrial(trials, robustness);
+  int near = 0, checked = 0, changed = 0;
+  for (const auto& r : trials) {
+    near += !r.margins.near.empty();
+    checked += r.convergence.checked;
+    changed += r.convergence.checked && !r.convergence.converged;
+  }
   j["summary"] = {{"trials", trials.size()},
                   {"outcomes", OutcomeCounts(trials)},
                   {"best_held", best >= 0 ? nlohmann::json(best) : nlohmann::json(nullptr)},
-                  {"sim_seconds", sim_total}};
+                  {"sim_seconds", sim_total},
+                  {"near_tolerance", near},
+                  {"convergence", {{"checked", checked}, {"changed", changed}}}};
   if (robustness != nullptr) {
     int samples = 0, held = 0;
     double sim_seconds = 0.0;

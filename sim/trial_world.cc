@@ -15,13 +15,13 @@ constexpr double kShapeMargin = 0.001;
 }  // namespace
 
 TrialWorld::TrialWorld(const WorldModel& model, const Eigen::Isometry3d& X_WH0, const TrialParams& params)
-    : hand_(model.hand()), dt_(model.scene().world.time_step_s) {
+    : hand_(model.hand()), dt_(model.scene().world.time_step_s / params.step_refinement) {
   const WorldParams& wp = model.scene().world;
   dispatcher_ = std::make_unique<btCollisionDispatcher>(&config_);
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), &broadphase_, &solver_, &config_);
   world_->setGravity(ToBt(wp.gravity));
   btContactSolverInfo& info = world_->getSolverInfo();
-  info.m_numIterations = wp.solver_iterations;
+  info.m_numIterations = wp.solver_iterations * params.step_refinement;
   info.m_minimumSolverBatchSize = 1;
   info.m_leastSquaresResidualThreshold = params.solver_residual_threshold;
 

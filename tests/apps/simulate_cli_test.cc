@@ -106,3 +106,29 @@ TEST(SimulateCli, BadInputExitsTwoAndWritesNothing) {
 }
 
 }  // namespace
+
+TEST(SimulateCli, VerifyAllRunsEveryTrialAgainAtTheRefinedStepAndSaysSo) {
+  const std::string g = Grasps();
+  const fs::path out = Dir() / "verified.json";
+  ASSERT_EQ(RunSimulate("--scene " + kScene + " --grasps " + g + " --no-wall-time --verify all --out " + out.string()),
+            0)
+      << last_err;
+  const nlohmann::json doc = nlohmann::json::parse(Slurp(out));
+  EXPECT_EQ(doc["params"]["convergence"]["verify"], "all");
+  ASSERT_EQ(doc["trials"].size(), 3u);
+  for (const auto& t : doc["trials"]) {
+    ASSERT_TRUE(t["convergence"].is_object()) << t.dump();
+    EXPECT_EQ(t["convergence"]["refine_factor"], 4);
+    EXPECT_EQ(t["convergence"]["converged"].get<bool>(), t["convergence"]["coarse"]["outcome"] == t["outcome"]);
+  }
+  // the held pinch reached its verdict: its margins; the pinch on air and the wide pair did not
+  EXPECT_TRUE(doc["trials"][0]["tolerance_margins"].is_object());
+  EXPECT_TRUE(doc["trials"][1]["tolerance_margins"].is_null());
+  EXPECT_TRUE(doc["trials"][2]["tolerance_margins"].is_null());
+  EXPECT_EQ(doc["summary"]["convergence"]["checked"], 3);
+  // a gate that is not off, near or all: one line naming the option, nothing written
+  const fs::path bad = Dir() / "bad_verify.json";
+  EXPECT_EQ(RunSimulate("--scene " + kScene + " --grasps " + g + " --verify sometimes --out " + bad.string()), 2);
+  EXPECT_NE(last_err.find("--verify"), std::string::npos) << last_err;
+  EXPECT_FALSE(fs::exists(bad));
+}

@@ -351,3 +351,14 @@ def test_simulate_messages_name_python_arguments(world):
         graspsim.simulate(world, [firm_pinch()], top=-1)
     with pytest.raises(graspsim.InputError, match="^simulate: threads must be at least 1"):
         graspsim.simulate(world, [firm_pinch()], threads=0)
+
+
+def test_simulate_verify_reruns_at_the_refined_step_and_names_a_bad_gate(world):
+    t = graspsim.simulate(world, [firm_pinch()], verify="all")["trials"][0]
+    assert t["outcome"] == "held"
+    assert t["convergence"]["refine_factor"] == 4
+    assert t["convergence"]["converged"] == (t["convergence"]["coarse"]["outcome"] == "held")
+    assert t["tolerance_margins"]["slip_m"] > 0
+    assert t["near_tolerance"] is False
+    with pytest.raises(graspsim.InputError, match="^verify: must be off, near or all, not 'sometimes'"):
+        graspsim.simulate(world, [firm_pinch()], verify="sometimes")

@@ -141,6 +141,23 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
   EXPECT_NEAR(MaxTrialSeconds(Protocol::kDexGraspBench), 20.1, 1e-12);
   ExpectSceneError("steps.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {protocol: dexgraspbench}\n",
                    ":2: world.time_step 1e-05 s gives 2.01e+06 steps per trial");
+  // the convergence gate: its values, and its refined step against the step limit (graspsim's 2.55 s at
+  // 1e-5 s is 2.55e5 steps, at a 16 times smaller step 4.08e6)
+  ExpectSceneError("band.yaml", obj + "trial:\n  convergence:\n    near_band: 0\n",
+                   ":6: trial.convergence.near_band must be in (0, 1] (a fraction of each tolerance), got 0");
+  ExpectSceneError(
+      "factor.yaml", obj + "trial:\n  convergence: {refine_factor: 1}\n",
+      ":5: trial.convergence.refine_factor must be from 2 to 16 (the refined step is the step over it), got 1");
+  ExpectSceneError("verify.yaml", obj + "trial:\n  convergence: {verify: maybe}\n",
+                   ":5: trial.convergence.verify must be off, near or all, not 'maybe'");
+  ExpectSceneError("refined_steps.yaml",
+                   "world:\n  time_step: 1e-5\n" + obj + "trial: {convergence: {verify: near, refine_factor: 16}}\n",
+                   ":2: world.time_step 1e-05 s gives 4.08e+06 steps per trial");
+  const Scene gated = LoadScene(
+      WriteScene("gated.yaml", obj + "trial: {convergence: {verify: near, near_band: 0.5, refine_factor: 8}}\n"));
+  EXPECT_EQ(gated.trial.verify, Verify::kNear);
+  EXPECT_DOUBLE_EQ(gated.trial.near_band, 0.5);
+  EXPECT_EQ(gated.trial.refine_factor, 8);
   std::string many = obj + "obstacles:\n";
   for (int i = 0; i < 1001; ++i) many += "  - {box: [1, 1, 1]}\n";
   ExpectSceneError("many.yaml", many, ":5: 1001 obstacles is above the limit of 1000");
