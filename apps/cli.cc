@@ -24,6 +24,15 @@ void AddCommonOptions(CLI::App* sub, CommonOptions& c) {
   sub->add_flag("--quiet", c.quiet, "No progress or warnings on stderr");
 }
 
+void AddVerifyOption(CLI::App* sub, std::string& verify) {
+  sub->add_option("--verify", verify,
+                  "Convergence gate (docs/physics.md, \"Near a tolerance and the convergence gate\"): run again at a "
+                  "step refine_factor (4) times smaller, with that many times the solver iterations, the trials "
+                  "near a tolerance (near) or every trial (all); the refined verdict wins and trials.json says "
+                  "whether it changed. Default: the scene's trial.convergence.verify, else off")
+      ->check(CLI::IsMember({"off", "near", "all"}));
+}
+
 void AddCacheOption(CLI::App* sub, CacheOption& c) {
   auto* dir = sub->add_option("--cache", c.dir,
                               "Folder of the content cache of convex decompositions and models' alignment features "

@@ -33,6 +33,9 @@ struct CacheOption {
   std::string Resolve() const;
 };
 void AddCacheOption(CLI::App* sub, CacheOption& cache);
+/// --verify off|near|all, the convergence gate of `run` and `simulate` (trial.convergence.verify; "" when
+/// not given: the scene's).
+void AddVerifyOption(CLI::App* sub, std::string& verify);
 
 /// Adds the common options to a subcommand.
 void AddCommonOptions(CLI::App* sub, CommonOptions& common);

@@ -99,12 +99,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
                   "Disturbance protocol: graspsim (default, or the scene's trial.protocol) or dexgraspbench "
                   "(DexGraspBench's six external forces; docs/physics.md)")
       ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
-  sub->add_option("--verify", o->verify,
-                  "Convergence gate (docs/physics.md, \"Near a tolerance and the convergence gate\"): run again at a "
-                  "step refine_factor (4) times smaller, with that many times the solver iterations, the trials "
-                  "near a tolerance (near) or every trial (all); the refined verdict wins and trials.json says "
-                  "whether it changed. Default: the scene's trial.convergence.verify, else off")
-      ->check(CLI::IsMember({"off", "near", "all"}));
+  AddVerifyOption(sub, o->verify);
   const std::string limits = std::to_string(sim::kMaxRobustnessSamples);
   CLI::Option* robustness_opt =
       sub->add_option("--robustness", o->robustness,

@@ -98,12 +98,7 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
                   "scene's trial.protocol) or dexgraspbench (DexGraspBench's six external forces of 10 m/s^2 x "
                   "mass, 2 s each; docs/physics.md)")
       ->check(CLI::IsMember({"graspsim", "dexgraspbench"}));
-  sub->add_option("--verify", o->verify,
-                  "Convergence gate (docs/physics.md, \"Near a tolerance and the convergence gate\"): run again at a "
-                  "step refine_factor (4) times smaller, with that many times the solver iterations, the trials "
-                  "near a tolerance (near) or every trial (all); the refined verdict wins and trials.json says "
-                  "whether it changed. Default: the scene's trial.convergence.verify, else off")
-      ->check(CLI::IsMember({"off", "near", "all"}));
+  AddVerifyOption(sub, o->verify);
   sub->add_option("--timeline-dt", o->timeline_dt_s,
                   "Interval of the trials' timeline (object and palm poses, joints, phase), s of simulated time; "
                   "0: no timeline (docs/physics.md, \"Timeline\")")
