@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "base/diagnostics.h"
+#include "base/stats.h"
 #include "pipeline/report.h"
 #include "pipeline/run.h"
 
@@ -132,8 +133,8 @@ BatchOutcome RunBatch(const BatchManifest& manifest, const BatchOptions& options
 BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::string& out_dir, bool wall_time,
                           base::Diagnostics& diagnostics);
 
-/// Wilson score interval (95 %, z = 1.959964) of `successes` of `n`; {0, 1} when n == 0.
-std::pair<double, double> WilsonInterval(int successes, int n);
+/// Wilson score interval (95 %, z = 1.959964) of `successes` of `n`; {0, 1} when n == 0 (base/stats.h).
+using base::WilsonInterval;
 
 /// RFC 4180 field: quoted (quotes doubled) when it holds a comma, quote, CR or LF.
 std::string CsvField(const std::string& text);

@@ -37,8 +37,9 @@ nlohmann::json TrialRow(const nlohmann::json& t) {
   r["min_normal_force_n"] = t["min_normal_force_n"];
   r["finger_forces_n"] = t["finger_forces_n"];
   r["margin_m_s2"] = t.contains("margin_m_s2") ? t["margin_m_s2"] : nlohmann::json(nullptr);
-  r["robustness"] =
-      t.contains("robustness") && t["robustness"].is_object() ? t["robustness"]["fraction"] : nlohmann::json(nullptr);
+  const bool robust = t.contains("robustness") && t["robustness"].is_object();
+  r["robustness"] = robust ? t["robustness"]["fraction"] : nlohmann::json(nullptr);
+  r["robustness_ci95"] = robust ? t["robustness"]["fraction_ci95"] : nlohmann::json(nullptr);
   r["near_tolerance"] = t.value("near_tolerance", false);
   r["converged"] = t.contains("convergence") && t["convergence"].is_object() ? t["convergence"]["converged"]
                                                                              : nlohmann::json(nullptr);

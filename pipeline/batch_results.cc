@@ -15,15 +15,6 @@ namespace graspsim::pipeline {
 
 namespace fs = std::filesystem;
 
-std::pair<double, double> WilsonInterval(int k, int n) {
-  if (n <= 0) return {0.0, 1.0};
-  const double z = 1.959963984540054, p = static_cast<double>(k) / n, z2 = z * z;
-  const double denom = 1 + z2 / n;
-  const double centre = (p + z2 / (2.0 * n)) / denom;
-  const double half = z / denom * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n));
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
-
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string q = "\"";
@@ -57,7 +48,8 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
   s << "item,part,pose,seed,x_m,y_m,z_m,roll_deg,pitch_deg,yaw_deg,status,verdict,grasp,outcome,grasp_type,width_mm,"
        "slip_mm,slip_deg,min_force_n";
   for (const auto& f : fingers) s << "," << CsvField("force_" + f + "_n");
-  s << ",margin_m_s2,robustness,align_translation_mm,align_rotation_deg,align_within_tolerance,near_tolerance,"
+  s << ",margin_m_s2,robustness,robustness_ci95_low,robustness_ci95_high,align_translation_mm,align_rotation_deg,align_"
+       "within_tolerance,near_tolerance,"
        "converged,failed_phase,sim_seconds,wall_seconds,error\n";
   for (const auto& it : items) {
     std::ostringstream head;
@@ -76,7 +68,7 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
       // an item without trials (failed, not found, not graspable): one row saying so
       s << head.str() << ",,,,,,,";
       for (size_t f = 0; f < fingers.size(); ++f) s << ",";
-      s << ",," << align_cols << ",,,,,";
+      s << ",,,," << align_cols << ",,,,,";
       s << (wall_time ? CsvNumber(it["wall_seconds"]) : "") << "," << error << "\n";
       continue;
     }
@@ -87,8 +79,10 @@ std::string Tables(const std::vector<nlohmann::json>& items, bool wall_time) {
         << CsvNumber(t["min_normal_force_n"]);
       for (const auto& f : fingers)
         s << "," << (t["finger_forces_n"].contains(f) ? CsvNumber(t["finger_forces_n"][f]) : "");
-      s << "," << CsvNumber(t["margin_m_s2"]) << "," << CsvNumber(t.value("robustness", nlohmann::json(nullptr)))
-        << align_cols << "," << (t.value("near_tolerance", false) ? "true" : "false") << ","
+      const nlohmann::json ci = t.value("robustness_ci95", nlohmann::json(nullptr));
+      s << "," << CsvNumber(t["margin_m_s2"]) << "," << CsvNumber(t.value("robustness", nlohmann::json(nullptr))) << ","
+        << (ci.is_array() ? CsvNumber(ci[0]) : "") << "," << (ci.is_array() ? CsvNumber(ci[1]) : "") << align_cols
+        << "," << (t.value("near_tolerance", false) ? "true" : "false") << ","
         << (t.contains("converged") && t["converged"].is_boolean() ? (t["converged"].get<bool>() ? "true" : "false")
                                                                    : "")
         << "," << (t["failed_phase"].is_string() ? CsvField(t["failed_phase"].get<std::string>()) : "") << ","

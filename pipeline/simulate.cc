@@ -229,12 +229,13 @@ std::string SimulateForcesCsv(const SimulateResult& r) {
 
 std::string TrialTableHeader(bool robust) {
   return std::string("\n  #  outcome      width_mm  grasp    angle_rad  slip_mm  slip_deg  min_force_N  ") +
-         (robust ? "robust  " : "") + "phase\n";
+         (robust ? "robust (95% CI)    " : "") + "phase\n";
 }
 
 std::string TrialTableRow(const sim::TrialResult& r, const sim::GraspRobustness* gr) {
-  char line[256], fraction[16] = "";
-  if (gr != nullptr) std::snprintf(fraction, sizeof fraction, "%6.2f  ", gr->fraction);
+  char line[320], fraction[48] = "";
+  if (gr != nullptr)
+    std::snprintf(fraction, sizeof fraction, "%4.2f [%4.2f, %4.2f]  ", gr->fraction, gr->ci95_low, gr->ci95_high);
   std::snprintf(line, sizeof line, "  %-2d %-12s %8.1f  %-7s  %9.4f  %7.2f  %8.2f  %11.2f  %s%s\n", r.index,
                 sim::ToString(r.outcome), r.grasp_O.width_m * 1000, sim::ToString(r.grasp_type), r.grasp_O.angle_rad,
                 std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,

@@ -10,10 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include "base/clock.h"
 #include "base/error.h"
 #include "base/format.h"
+#include "base/stats.h"
 #include "sim/trial_report.h"
 
 namespace graspsim::sim {
@@ -156,6 +158,7 @@ RobustnessRun RunRobustness(const WorldModel& world, const std::vector<base::Gra
       g.wall_seconds += s.wall_seconds;
     }
     g.fraction = static_cast<double>(g.held) / static_cast<double>(g.samples);
+    std::tie(g.ci95_low, g.ci95_high) = base::WilsonInterval(g.held, g.samples);
   }
   run.wall_seconds = SecondsSince(t0);
   return run;
@@ -163,16 +166,19 @@ RobustnessRun RunRobustness(const WorldModel& world, const std::vector<base::Gra
 
 int MostRobustHeldTrial(const std::vector<TrialResult>& trials, const RobustnessRun& run) {
   int best = -1;
+  double best_low = -1.0;
   int best_held = -1, best_samples = 1;  // the best fraction as best_held / best_samples
   for (const auto& t : trials) {
     if (t.outcome != Outcome::kHeld) continue;
     const GraspRobustness* g = run.Find(t.index);
     const int held = g ? g->held : 0, samples = g && g->samples > 0 ? g->samples : 1;
-    // exact comparison of the fractions held / samples; ties keep the lower index
+    const double low = base::WilsonInterval(held, samples).first;
+    // the lower bound first, then the exact fractions held / samples; ties keep the lower index
     const long long lhs = static_cast<long long>(held) * best_samples;
     const long long rhs = static_cast<long long>(best_held) * samples;
-    if (best < 0 || lhs > rhs || (lhs == rhs && t.index < best)) {
+    if (best < 0 || low > best_low || (low == best_low && (lhs > rhs || (lhs == rhs && t.index < best)))) {
       best = t.index;
+      best_low = low;
       best_held = held;
       best_samples = samples;
     }
@@ -214,6 +220,7 @@ nlohmann::json GraspRobustnessToJson(const GraspRobustness& g, bool wall_time) {
   return {{"samples", g.samples},
           {"held", g.held},
           {"fraction", g.fraction},
+          {"fraction_ci95", {g.ci95_low, g.ci95_high}},
           {"seed", g.seed},
           {"outcomes", outcomes},
           {"sim_seconds", g.sim_seconds},

@@ -77,6 +77,9 @@ struct GraspRobustness {
   int samples = 0;
   int held = 0;
   double fraction = 0.0;                         ///< held / samples
+  /// the Wilson 95 % interval of the fraction (base::WilsonInterval of held, samples): where the
+  /// probability of holding under these perturbations lies, given `samples` repeats
+  double ci95_low = 0.0, ci95_high = 1.0;
   double sim_seconds = 0.0, wall_seconds = 0.0;  ///< summed over the samples
   std::vector<RobustnessSample> runs;            ///< sample k is runs[k]
 };
@@ -104,18 +107,20 @@ RobustnessRun RunRobustness(const WorldModel& world, const std::vector<base::Gra
                             const TrialParams& trial_params, const RobustnessParams& params, uint64_t run_seed,
                             int threads, const RobustnessObserver& observer = {});
 
-/// The held trial with the highest robustness (ties: the lowest index), or -1 when no trial is held.
-/// A held trial without robustness counts as 0.
+/// The held trial whose robustness is surest: the highest lower bound of its 95 % interval (ties: the
+/// higher fraction, then the lowest index), or -1 when no trial is held. A held trial without
+/// robustness counts as 0 of 1. With the same number of samples per grasp this is the highest
+/// fraction.
 int MostRobustHeldTrial(const std::vector<TrialResult>& trials, const RobustnessRun& run);
 
 /// trials.json's params.robustness: {samples, position_sigma_m, position_sigma_per_axis (true),
 /// rotation_sigma_deg, friction_range, mass_range, best_by_robustness}.
 nlohmann::json RobustnessParamsToJson(const RobustnessParams& params);
 
-/// trials[i].robustness: {samples, held, fraction, seed, outcomes (count per outcome), sim_seconds,
-/// wall_seconds (null without wall time), runs: [{sample, outcome, failed_phase, offset_m (in G),
-/// axis, angle_deg, friction_scale, mass_scale, max_slip_from_close_m, max_slip_from_close_rad,
-/// min_normal_force_n, steps}]}.
+/// trials[i].robustness: {samples, held, fraction, fraction_ci95 ([low, high], Wilson 95 %), seed, outcomes (count per
+/// outcome), sim_seconds, wall_seconds (null without wall time), runs: [{sample, outcome, failed_phase, offset_m (in
+/// G), axis, angle_deg, friction_scale, mass_scale, max_slip_from_close_m, max_slip_from_close_rad, min_normal_force_n,
+/// steps}]}.
 nlohmann::json GraspRobustnessToJson(const GraspRobustness& robustness, bool wall_time = true);
 
 }  // namespace graspsim::sim

@@ -106,6 +106,76 @@ NoiseModel NoiseModelKey(const Ctx& c, const YAML::Node& n, const std::string& w
   c.Fail(n, what + " must be gaussian or kinect_v2, not '" + name + "'");
 }
 
+// the scene's trial section: the disturbance, the tolerances, the protocol, the convergence gate and
+// robustness sampling (docs/design.md §7)
+void LoadTrialSection(const Ctx& c, const YAML::Node& t, Scene& s) {
+  c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness", "protocol", "convergence"});
+  if (t["protocol"]) {
+    const std::string name = c.Str(t["protocol"], "trial.protocol");
+    const std::optional<Protocol> protocol = ProtocolFromString(name);
+    if (!protocol)
+      c.Fail(t["protocol"], std::string("trial.protocol must be ") + ProtocolNames() + ", not '" + name + "'");
+    s.trial.protocol = *protocol;
+  }
+  if (t["linear_accel"]) s.trial.linear_accel = c.Num(t["linear_accel"], "trial.linear_accel");
+  if (t["angular_accel"]) s.trial.angular_accel = c.Num(t["angular_accel"], "trial.angular_accel");
+  if (s.trial.linear_accel < 0) c.Fail(t["linear_accel"], "trial.linear_accel must be >= 0");
+  if (s.trial.angular_accel < 0) c.Fail(t["angular_accel"], "trial.angular_accel must be >= 0");
+  if (const YAML::Node tol = t["tolerance"]) {
+    c.Keys(tol, "trial.tolerance", {"translation_m", "rotation_deg"});
+    if (tol["translation_m"])
+      s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
+    if (tol["rotation_deg"])
+      s.trial.rotation_tol_rad = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg") * M_PI / 180.0;
+  }
+  if (const YAML::Node cv = t["convergence"]) {
+    // the convergence gate (docs/physics.md, "Near a tolerance and the convergence gate")
+    c.Keys(cv, "trial.convergence", {"verify", "near_band", "refine_factor"});
+    if (cv["verify"]) {
+      const std::string name = c.Str(cv["verify"], "trial.convergence.verify");
+      const std::optional<Verify> verify = VerifyFromString(name);
+      if (!verify) c.Fail(cv["verify"], "trial.convergence.verify must be " + VerifyNames() + ", not '" + name + "'");
+      s.trial.verify = *verify;
+    }
+    if (cv["near_band"]) {
+      const double band = c.Num(cv["near_band"], "trial.convergence.near_band");
+      if (!(band > 0.0 && band <= 1.0))
+        c.Fail(cv["near_band"], "trial.convergence.near_band must be in (0, 1] (a fraction of each tolerance), got " +
+                                    base::FormatG(band));
+      s.trial.near_band = band;
+    }
+    if (cv["refine_factor"]) {
+      const int f = c.Int(cv["refine_factor"], "trial.convergence.refine_factor");
+      if (f < kMinRefineFactor || f > kMaxRefineFactor)
+        c.Fail(cv["refine_factor"], "trial.convergence.refine_factor must be from " + std::to_string(kMinRefineFactor) +
+                                        " to " + std::to_string(kMaxRefineFactor) +
+                                        " (the refined step is the step over it), got " + std::to_string(f));
+      s.trial.refine_factor = f;
+    }
+  }
+  if (const YAML::Node rb = t["robustness"]) {
+    // docs/robustness.md; the limits are sim/robustness.h's, as for simulate --robustness
+    c.Keys(rb, "trial.robustness",
+           {"samples", "position_sigma_m", "rotation_sigma_deg", "friction_range", "mass_range", "best_by_robustness"});
+    if (!rb["samples"]) c.Fail(rb, "trial.robustness needs samples (perturbed repeats per grasp)");
+    RobustnessParams& r = s.robustness;
+    const auto value = [&](const char* key, RobustnessKey which) {
+      const std::string what = std::string("trial.robustness.") + key;
+      const double v = which == RobustnessKey::kSamples ? c.Int(rb[key], what) : c.Num(rb[key], what);
+      const std::string problem = RobustnessValueProblem(which, v);
+      if (!problem.empty()) c.Fail(rb[key], what + " " + problem);
+      return v;
+    };
+    r.samples = static_cast<int>(value("samples", RobustnessKey::kSamples));
+    if (rb["position_sigma_m"]) r.position_sigma_m = value("position_sigma_m", RobustnessKey::kPositionSigma);
+    if (rb["rotation_sigma_deg"]) r.rotation_sigma_deg = value("rotation_sigma_deg", RobustnessKey::kRotationSigma);
+    if (rb["friction_range"]) r.friction_range = value("friction_range", RobustnessKey::kFrictionRange);
+    if (rb["mass_range"]) r.mass_range = value("mass_range", RobustnessKey::kMassRange);
+    if (rb["best_by_robustness"])
+      r.best_by_robustness = c.Bool(rb["best_by_robustness"], "trial.robustness.best_by_robustness");
+  }
+}
+
 }  // namespace
 
 Scene LoadScene(const std::string& path) {
@@ -291,74 +361,7 @@ Scene LoadScene(const std::string& path) {
                            std::to_string(kMaxPlannerTop));
   }
   // trial
-  if (const YAML::Node t = root["trial"]) {
-    c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness", "protocol", "convergence"});
-    if (t["protocol"]) {
-      const std::string name = c.Str(t["protocol"], "trial.protocol");
-      const std::optional<Protocol> protocol = ProtocolFromString(name);
-      if (!protocol)
-        c.Fail(t["protocol"], std::string("trial.protocol must be ") + ProtocolNames() + ", not '" + name + "'");
-      s.trial.protocol = *protocol;
-    }
-    if (t["linear_accel"]) s.trial.linear_accel = c.Num(t["linear_accel"], "trial.linear_accel");
-    if (t["angular_accel"]) s.trial.angular_accel = c.Num(t["angular_accel"], "trial.angular_accel");
-    if (s.trial.linear_accel < 0) c.Fail(t["linear_accel"], "trial.linear_accel must be >= 0");
-    if (s.trial.angular_accel < 0) c.Fail(t["angular_accel"], "trial.angular_accel must be >= 0");
-    if (const YAML::Node tol = t["tolerance"]) {
-      c.Keys(tol, "trial.tolerance", {"translation_m", "rotation_deg"});
-      if (tol["translation_m"])
-        s.trial.translation_tol_m = c.Positive(tol["translation_m"], "trial.tolerance.translation_m");
-      if (tol["rotation_deg"])
-        s.trial.rotation_tol_rad = c.Positive(tol["rotation_deg"], "trial.tolerance.rotation_deg") * M_PI / 180.0;
-    }
-    if (const YAML::Node cv = t["convergence"]) {
-      // the convergence gate (docs/physics.md, "Near a tolerance and the convergence gate")
-      c.Keys(cv, "trial.convergence", {"verify", "near_band", "refine_factor"});
-      if (cv["verify"]) {
-        const std::string name = c.Str(cv["verify"], "trial.convergence.verify");
-        const std::optional<Verify> verify = VerifyFromString(name);
-        if (!verify) c.Fail(cv["verify"], "trial.convergence.verify must be " + VerifyNames() + ", not '" + name + "'");
-        s.trial.verify = *verify;
-      }
-      if (cv["near_band"]) {
-        const double band = c.Num(cv["near_band"], "trial.convergence.near_band");
-        if (!(band > 0.0 && band <= 1.0))
-          c.Fail(cv["near_band"], "trial.convergence.near_band must be in (0, 1] (a fraction of each tolerance), got " +
-                                      base::FormatG(band));
-        s.trial.near_band = band;
-      }
-      if (cv["refine_factor"]) {
-        const int f = c.Int(cv["refine_factor"], "trial.convergence.refine_factor");
-        if (f < kMinRefineFactor || f > kMaxRefineFactor)
-          c.Fail(cv["refine_factor"], "trial.convergence.refine_factor must be from " +
-                                          std::to_string(kMinRefineFactor) + " to " + std::to_string(kMaxRefineFactor) +
-                                          " (the refined step is the step over it), got " + std::to_string(f));
-        s.trial.refine_factor = f;
-      }
-    }
-    if (const YAML::Node rb = t["robustness"]) {
-      // docs/robustness.md; the limits are sim/robustness.h's, as for simulate --robustness
-      c.Keys(
-          rb, "trial.robustness",
-          {"samples", "position_sigma_m", "rotation_sigma_deg", "friction_range", "mass_range", "best_by_robustness"});
-      if (!rb["samples"]) c.Fail(rb, "trial.robustness needs samples (perturbed repeats per grasp)");
-      RobustnessParams& r = s.robustness;
-      const auto value = [&](const char* key, RobustnessKey which) {
-        const std::string what = std::string("trial.robustness.") + key;
-        const double v = which == RobustnessKey::kSamples ? c.Int(rb[key], what) : c.Num(rb[key], what);
-        const std::string problem = RobustnessValueProblem(which, v);
-        if (!problem.empty()) c.Fail(rb[key], what + " " + problem);
-        return v;
-      };
-      r.samples = static_cast<int>(value("samples", RobustnessKey::kSamples));
-      if (rb["position_sigma_m"]) r.position_sigma_m = value("position_sigma_m", RobustnessKey::kPositionSigma);
-      if (rb["rotation_sigma_deg"]) r.rotation_sigma_deg = value("rotation_sigma_deg", RobustnessKey::kRotationSigma);
-      if (rb["friction_range"]) r.friction_range = value("friction_range", RobustnessKey::kFrictionRange);
-      if (rb["mass_range"]) r.mass_range = value("mass_range", RobustnessKey::kMassRange);
-      if (rb["best_by_robustness"])
-        r.best_by_robustness = c.Bool(rb["best_by_robustness"], "trial.robustness.best_by_robustness");
-    }
-  }
+  if (const YAML::Node t = root["trial"]) LoadTrialSection(c, t, s);
   // steps per trial: the longest trial the protocol schedules at this time step (at the refined step when
   // the convergence gate runs trials again)
   const double steps = MaxTrialSeconds(s.trial.protocol) / s.world.time_step_s *

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "base/stats.h"
 #include "tests/fixture.h"
 
 namespace {
@@ -140,7 +141,7 @@ TEST(RobustnessRunCli, TableHasTheFractionAndTrialsJsonTheSamples) {
                                                 " --top 1 --robustness 2 --best-by-robustness --no-snapshots "
                                                 "--no-wall-time --seed 1 --threads 2 --quiet");
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err << r.out;
-  const auto header = r.out.find("min_force_N  robust  phase\n");
+  const auto header = r.out.find("min_force_N  robust (95% CI)    phase\n");
   ASSERT_NE(header, std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(Slurp(out / "trials.json"));
   ASSERT_EQ(j["trials"].size(), 1u);
@@ -150,13 +151,19 @@ TEST(RobustnessRunCli, TableHasTheFractionAndTrialsJsonTheSamples) {
   EXPECT_EQ(j["params"]["robustness"]["samples"], 2);
   EXPECT_EQ(j["params"]["robustness"]["best_by_robustness"], true);
   EXPECT_EQ(j["summary"]["best_by"], "robustness");
-  // the row of trial 0: "  0  <outcome> ... <fraction>  <phase>", the fraction as trials.json has it
+  // the row of trial 0: "  0  <outcome> ... <fraction> [<low>, <high>]  <phase>", as trials.json has them
   const std::size_t row = r.out.find("\n  0  ", header);
   ASSERT_NE(row, std::string::npos) << r.out;
   const std::string line = r.out.substr(row + 1, r.out.find('\n', row + 1) - row - 1);
-  char fraction[16];
-  std::snprintf(fraction, sizeof fraction, "%6.2f  ", rob["fraction"].get<double>());
+  char fraction[48];
+  std::snprintf(fraction, sizeof fraction, "%4.2f [%4.2f, %4.2f]  ", rob["fraction"].get<double>(),
+                rob["fraction_ci95"][0].get<double>(), rob["fraction_ci95"][1].get<double>());
   EXPECT_NE(line.find(fraction), std::string::npos) << line;
+  // the interval of the counts: 2 samples leave it wide
+  const auto [lo, hi] = graspsim::base::WilsonInterval(rob["held"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(rob["fraction_ci95"][0].get<double>(), lo);
+  EXPECT_DOUBLE_EQ(rob["fraction_ci95"][1].get<double>(), hi);
+  EXPECT_GT(hi - lo, 0.5);
   EXPECT_NE(r.out.find("robustness 2 samples per grasp"), std::string::npos) << r.out;
   const auto report = nlohmann::json::parse(Slurp(out / "report.json"));
   EXPECT_EQ(report["verdict"]["best_trial"], j["summary"]["best_held"]);

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/error.h"
+#include "base/stats.h"
 #include "sim/mesh.h"
 #include "sim/prisms.h"
 #include "sim/robustness.h"
@@ -286,6 +287,25 @@ TEST(Robustness, BestHeldByRobustnessTakesTheHighestFractionAndTheLowestIndexOnT
   EXPECT_EQ(MostRobustHeldTrial(trials, run), -1);
 }
 
+TEST(Robustness, BestHeldByRobustnessIsTheSurestByTheIntervalsLowerBound) {
+  // 4 of 4 (interval [0.51, 1]) against 9 of 10 ([0.60, 0.98]): the higher fraction is less sure
+  std::vector<TrialResult> trials(2);
+  RobustnessRun run;
+  run.params.best_by_robustness = true;
+  for (int i = 0; i < 2; ++i) {
+    trials[i].index = i;
+    trials[i].outcome = Outcome::kHeld;
+    GraspRobustness g;
+    g.index = i;
+    g.samples = i == 0 ? 4 : 10;
+    g.held = i == 0 ? 4 : 9;
+    g.fraction = static_cast<double>(g.held) / g.samples;
+    run.grasps.push_back(g);
+  }
+  EXPECT_LT(base::WilsonInterval(4, 4).first, base::WilsonInterval(9, 10).first);
+  EXPECT_EQ(MostRobustHeldTrial(trials, run), 1);
+}
+
 TEST(Robustness, TrialsDocumentCarriesTheRobustnessOfEveryTrial) {
   const RobustnessRun& run = FirmAndEdge();
   std::vector<TrialResult> trials(2);
@@ -299,6 +319,12 @@ TEST(Robustness, TrialsDocumentCarriesTheRobustnessOfEveryTrial) {
     EXPECT_TRUE(r.contains(k)) << k;
   EXPECT_EQ(r["samples"], 10);
   EXPECT_EQ(r["held"], run.grasps[0].held);
+  // the Wilson 95 % interval of held of 10, around the fraction
+  const auto [lo, hi] = base::WilsonInterval(run.grasps[0].held, 10);
+  EXPECT_DOUBLE_EQ(r["fraction_ci95"][0].get<double>(), lo);
+  EXPECT_DOUBLE_EQ(r["fraction_ci95"][1].get<double>(), hi);
+  EXPECT_LE(lo, r["fraction"].get<double>());
+  EXPECT_GE(hi, r["fraction"].get<double>());
   EXPECT_TRUE(r["wall_seconds"].is_null());
   EXPECT_EQ(r["runs"].size(), 10u);
   EXPECT_EQ(r["outcomes"]["held"], run.grasps[0].held);
