@@ -113,7 +113,7 @@ const Eigen::Vector3f kTrialObject(0.85f, 0.55f, 0.15f), kTrialHand(0.75f, 0.77f
 // one state of one trial of a trials.json (trials[K].states.closed or .disturbed)
 struct TrialState {
   int index = 0;
-  std::string phase;  // "closed" or "disturbed"
+  std::string phase;  // "closed", "disturbed" or "struck"
   double t_s = 0.0;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity(), X_WH = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
@@ -174,10 +174,14 @@ TrialState ReadTrialState(const SnapshotOptions& o, const sim::UrdfModel& urdf) 
     const std::string ended = "(outcome " + outcome + (failed.empty() ? "" : " in " + failed) + ")";
     if (!t.contains("states") || t["states"].is_null())
       throw base::InputError(file, what + " has no recorded states (states is null: the run did not record snapshots)");
-    const nlohmann::json& s = t["states"].at(o.phase);
+    static const nlohmann::json kNone = nullptr;
+    const nlohmann::json& s = t["states"].contains(o.phase) ? t["states"][o.phase] : kNone;  // older files: no struck
     if (s.is_null())
-      throw base::InputError(file, what + " has no " + o.phase + " state: the trial ended before " +
-                                       (o.phase == "closed" ? "the end of the close " : "the disturbance ") + ended);
+      throw base::InputError(file, what + " has no " + o.phase + " state: " +
+                                       (o.phase == "closed"   ? "the trial ended before the end of the close "
+                                        : o.phase == "struck" ? "the hand did not push the object on the approach "
+                                                              : "the trial ended before the disturbance ") +
+                                       ended);
     st.t_s = s.at("t_s");
     st.X_WO = base::PoseFromJson(s.at("X_WO"), file + ": " + what + " states." + o.phase + ".X_WO");
     st.X_WH = base::PoseFromJson(s.at("X_WH"), file + ": " + what + " states." + o.phase + ".X_WH");
@@ -341,10 +345,12 @@ void RunSnapshot(SnapshotOptions& o) {
     const Eigen::Vector3d side_W = world.target().X_WO.linear() * (trial->t_O - trial->p_O).normalized();
     trial_view = side_W.cross(approach_W) + 0.5 * approach_W - 0.3 * Eigen::Vector3d::UnitZ();
     if (std::abs(trial_view.normalized().z()) > 0.95) trial_view = (trial_view.normalized() + 0.5 * Eigen::Vector3d::UnitX());
-    const bool closed = trial->phase == "closed";
+    const std::string when = trial->phase == "closed"   ? "end of close"
+                             : trial->phase == "struck" ? "struck on the approach"
+                                                        : "after disturbance";
     trial_title = "trial " + std::to_string(trial->index) + " \u2014 scene " + file_name(o.scene) + ", part " +
-                  world.scene().target().name + " \u2014 " + (closed ? "end of close" : "after disturbance") +
-                  ", t " + Fixed3(trial->t_s) + " s, " + file_name(o.trials);
+                  world.scene().target().name + " \u2014 " + when + ", t " + Fixed3(trial->t_s) + " s, " +
+                  file_name(o.trials);
     lines.push_back(trial->line);
     legend.push_back({sim::ToRgb8(kTrialObject), "object (" + world.scene().target().name + ")"});
     legend.push_back({sim::ToRgb8(kTrialHand), geometry == sim::HandGeometry::kCollision ? "hand (collision shapes)"
@@ -487,9 +493,10 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
       "(default 0: straight fingers), with its URDF visuals (--hand-geometry visual, the default; links\n"
       "without visuals show their collision shapes) or the collision shapes the physics uses\n"
       "(--hand-geometry collision), in the hand colour of run's pictures and the URDF materials' colours.\n"
-      "--scene S.yaml --trials trials.json --trial K [--phase closed|disturbed] draws trial K of a\n"
+      "--scene S.yaml --trials trials.json --trial K [--phase closed|disturbed|struck] draws trial K of a\n"
       "`simulate` or `run` in that scene at a recorded state (trials[K].states: the end of close, default,\n"
-      "or after the disturbance): the station, the object at the state's X_WO, the hand at its X_WH with\n"
+      "after the disturbance, or where a pushed trial's hand struck the object): the station, the object at the "
+      "state's X_WO, the hand at its X_WH with\n"
       "the recorded joints, the contact points and their normal forces (yellow arrows, 1 cm per N), with\n"
       "the title and trial line of run's hand pictures, framed as they are (--view-dir, --camera,\n"
       "--look-at override). A trials file written for other scene bytes (its scene_hash), a trial out of\n"
@@ -536,8 +543,9 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
   sub->add_option("--trial", o->trial, "The trial of --trials to draw (its index, 0..)")
       ->each([o](const std::string&) { o->trial_given = true; });
   sub->add_option("--phase", o->phase,
-                  "The state of the --trial: closed (end of close, default) or disturbed (after the disturbance)")
-      ->check(CLI::IsMember({"closed", "disturbed"}))
+                  "The state of the --trial: closed (end of close, default), disturbed (after the disturbance) or "
+                  "struck (a pushed trial: where the hand struck the object on the approach)")
+      ->check(CLI::IsMember({"closed", "disturbed", "struck"}))
       ->each([o](const std::string&) { o->phase_given = true; })
       ->capture_default_str();
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for meshes in mm)")

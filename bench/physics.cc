@@ -6,7 +6,9 @@
 // on two (the baseline is the single-thread run of the same invocation); (3) the convergence of
 // planned grasps: on every bundled scene the model scanned and planned at the true pose (as a batch's
 // plan+simulate), each grasp simulated at the world's step and at 4x refined (a quarter of the step,
-// 4x the iterations); how often the verdicts agree, how far the deciding slips move, and the cost.
+// 4x the iterations); how often the verdicts agree, how far the deciding slips move, and the cost;
+// (4) the sanity set: generated parts whose verdict is known without a simulator (a frictionless
+// pinch, a 1000 kg part, a 1 g part), before the carry rule and now.
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,6 +24,7 @@
 #include <vector>
 
 #include "base/clock.h"
+#include "base/format.h"
 #include "base/grasp.h"
 #include "bench/bench.h"
 #include "pipeline/plan.h"
@@ -496,8 +499,105 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
           {"note", "the verdict counts as agreeing when both runs are held or both are not"}};
 }
 
+// the sanity set: generated parts whose verdict is known without a simulator, each at the trial
+// defaults before the carry rule (50 ms pulses, no wrench gate) and now, on one thread
+nlohmann::json SanitySetBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-sanity-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  struct Case {
+    const char* name;
+    const char* why;
+    sim::PrismSpec part;
+    double friction;
+    const char* expected;  // the verdict a physical hand gives: "held", "not held" or "pushed"
+    int grasp = 0;         // 0: the part's first exact pinch; 1: that pinch moved 2 cm along the pair (end
+                           // pinch: a fingertip comes down on the end face); 2: across opposite edges
+  };
+  const sim::PrismSpec bar = sim::BoxPrism("bar_50x30x120", {0.05, 0.03, 0.12}, 0.2);
+  sim::PrismSpec heavy = bar, light = bar;
+  heavy.mass_kg = 1000.0;
+  light.mass_kg = 0.001;
+  const sim::PrismSpec cube = sim::BoxPrism("cube_60", {0.06, 0.06, 0.06}, 0.2);
+  const std::vector<Case> cases = {
+      {"bar, 0.2 kg, mu 0.5", "a firm pinch across the 3 cm faces carries it", bar, 0.5, "held"},
+      {"bar, mu 0", "no friction: nothing holds it along the faces", bar, 0.0, "not held"},
+      {"bar, 1000 kg", "mu times the grip (about 20 N) is far below m·a = 2000 N", heavy, 0.5, "not held"},
+      {"bar, 1 g", "the same firm pinch carries a part 200 times lighter", light, 0.5, "held"},
+      {"bar, struck on the approach", "the end pinch moved 2 cm along its pair: a fingertip comes down on the end face",
+       bar, 0.5, "pushed", 1},
+      {"6 cm cube, opposite edges", "Coulomb: mu x the grip (tens of N) is far above m·a = 0.4 N, as MuJoCo holds it",
+       cube, 0.5, "held", 2}};
+  sim::TrialParams now = pinch_scene.trial;
+  now.record_snapshots = false;
+  now.analytic = false;
+  sim::TrialParams before = now;
+  before.pulse_s = 0.05;
+  before.carry_residual = 1.0;  // every object passes the wrench gate: none, as before it
+  nlohmann::json rows = nlohmann::json::array();
+  int right_now = 0, right_before = 0;
+  double wall_before = 0.0, wall_now = 0.0;
+  for (const Case& c : cases) {
+    if (ctx.diagnostics) ctx.diagnostics->Progress("bench physics", std::string("sanity set: ") + c.name);
+    sim::Scene scene = sim::PrismScene(pinch_scene, c.part, (dir / (c.part.name + ".stl")).string());
+    for (auto& o : scene.objects)
+      if (o.target) o.friction = c.friction;
+    const auto world = sim::WorldModel::Compile(scene);
+    base::Grasp g = sim::PrismPinches(c.part, world->hand().max_opening_m())[c.grasp == 1 ? 2 : 0];
+    if (c.grasp == 1) {  // the end pinch, both points moved 2 cm along the pair
+      const Eigen::Vector3d axis = (g.t - g.p).normalized();
+      g.p += 0.02 * axis;
+      g.t += 0.02 * axis;
+      g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
+    } else if (c.grasp == 2) {  // across the edge (y, z) = (+h, +h) and the opposite one, the palm from +x
+      const double h = 0.5 * 0.06;
+      g.p = Eigen::Vector3d(0, h, h);
+      g.t = Eigen::Vector3d(0, -h, -h);
+      g.normal_p = Eigen::Vector3d(0, 1, 1).normalized();
+      g.normal_t = -g.normal_p;
+      g.width_m = (g.t - g.p).norm();
+      g.angle_rad = M_PI;
+      g.approach = Eigen::Vector3d::UnitX();
+      g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
+    }
+    nlohmann::json row = {{"case", c.name}, {"why", c.why}, {"expected", c.expected}};
+    for (const auto& [key, params] : {std::pair{"before", &before}, std::pair{"now", &now}}) {
+      const auto t0 = base::Clock::now();
+      const sim::TrialResult r = sim::RunTrial(*world, g, *params);
+      const double wall = base::SecondsSince(t0);
+      (std::string(key) == "now" ? wall_now : wall_before) += wall;
+      const std::string expected = c.expected;
+      const bool right = expected == "held"     ? Held(r)
+                         : expected == "pushed" ? r.outcome == sim::Outcome::kPushed
+                                                : !Held(r) && r.outcome != sim::Outcome::kPushed;
+      (std::string(key) == "now" ? right_now : right_before) += right;
+      row[key] = {{"outcome", sim::ToString(r.outcome)},
+                  {"right", right},
+                  {"slip_mm", 1000 * std::max(r.max_slip_m, r.max_slip_from_close_m)},
+                  {"slip_deg", std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI},
+                  {"force_residual", r.wrench.force_rel},
+                  {"torque_residual", r.wrench.torque_rel},
+                  {"detail", r.detail},
+                  {"wall_seconds", wall}};
+    }
+    rows.push_back(row);
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  const double n = static_cast<double>(cases.size());
+  return {{"cases", rows},
+          {"right", {{"before", right_before}, {"now", right_now}, {"of", cases.size()}}},
+          {"wall_seconds_per_trial", {{"before", wall_before / n}, {"now", wall_now / n}}},
+          {"now_over_before_cost", wall_before > 0 ? wall_now / wall_before : 0.0},
+          {"threads", 1},
+          {"before", "pulse_s 0.05 s (the palm travels 5 mm and 2.9 deg), no wrench gate"},
+          {"now", "the trial defaults: pulse_s " + base::FormatG(now.pulse_s) + " s, carry_residual " +
+                      base::FormatG(now.carry_residual)}};
+}
+
 nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const sim::Scene scene = sim::LoadScene(FindPinchScene());
+  const nlohmann::json sanity = SanitySetBench(scene, ctx);
   const nlohmann::json planned = PlannedConvergenceBench(ctx);
   const nlohmann::json prism_set = PrismSetBench(scene, ctx);
   const nlohmann::json coulomb = CoulombBench(scene, ctx);
@@ -538,7 +638,8 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
                     {"real_time_factor", sim_s / wall},
                     {"speedup_vs_1_thread", tps / base_trials_per_s}});
   }
-  return {{"prism_set", prism_set},
+  return {{"sanity_set", sanity},
+          {"prism_set", prism_set},
           {"planned_convergence", planned},
           {"coulomb_margin", coulomb},
           {"robustness", robustness},
@@ -554,7 +655,8 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
 
 const bool kPhysicsRegistered =
     RegisterBenchStage("physics",
-                       "the prism set (held rate, stability under 1 mm/1 deg shifts, convergence at dt/4), the "
+                       "the sanity set (mu 0, 1000 kg, 1 g: verdicts before and after the carry rule), the prism set "
+                       "(held rate, stability under 1 mm/1 deg shifts, convergence at dt/4), the "
                        "bundled scenes' planned grasps at the world's step and 4x refined (verdict agreement, slip "
                        "change, cost) and full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 "
                        "threads)",

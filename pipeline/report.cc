@@ -123,7 +123,7 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
       if (r.index == in.simulate->best_held) shown = &r;
     if (shown == nullptr && !in.simulate->trials.empty()) shown = &in.simulate->trials.front();
   }
-  const bool hand_in_scene = shown != nullptr && shown->after_close.valid;
+  const bool hand_in_scene = shown != nullptr && (shown->after_close.valid || shown->struck.valid);
   nlohmann::json pics = nlohmann::json::object();
   if (!before && shown == nullptr) return pics;  // nothing the trials add
   const double diameter = Diameter(model_O);
@@ -214,7 +214,8 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
     const Eigen::Vector3d view = SafeView(side_W.cross(approach_W) + 0.5 * approach_W - 0.3 * Eigen::Vector3d::UnitZ(),
                                           Eigen::Vector3d::UnitZ());
     for (const auto& [snapshot, name, phase] :
-         {std::make_tuple(&shown->after_close, "hand_closed", "end of close"),
+         {std::make_tuple(&shown->struck, "hand_struck", "struck on the approach"),
+          std::make_tuple(&shown->after_close, "hand_closed", "end of close"),
           std::make_tuple(&shown->after_disturb, "hand_disturbed", "after disturbance")}) {
       if (!snapshot->valid) continue;
       snap.renderer.AddMesh(world.target().mesh_O, snapshot->X_WO, kObject);
@@ -236,14 +237,18 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
     snap.renderer.AddSphere(X_WS.translation(), 0.03, kSensor);
     snap.renderer.AddArrow(X_WS.translation(), X_WS * Eigen::Vector3d(0, 0, 0.25), 0.008, kSensor);
     const std::vector<sim::ShapeInstance> hand_shapes =
-        hand_in_scene ? sim::HandShapesOf(shown->after_close, sp.hand_geometry) : std::vector<sim::ShapeInstance>{};
+        hand_in_scene
+            ? sim::HandShapesOf(shown->after_close.valid ? shown->after_close : shown->struck, sp.hand_geometry)
+            : std::vector<sim::ShapeInstance>{};
     sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
     Eigen::AlignedBox3d box = CloudBounds(model_O, X_WO_true);
     box.extend(X_WS.translation());
     Labels text;
     text.style = style;
-    text.title = title("scene", hand_in_scene ? "station, sensor and the hand at the end of close"
-                                              : "station and sensor, before the trials");
+    text.title = title(
+        "scene", hand_in_scene ? (shown->after_close.valid ? "station, sensor and the hand at the end of close"
+                                                           : "station, sensor and the hand where it struck the object")
+                               : "station and sensor, before the trials");
     if (hand_in_scene) text.lines = {trial_line};
     text.legend = {Entry(scene_colours.target_rgb, "target (" + world.scene().target().name + ")")};
     if (world.scene().objects.size() > 1) text.legend.push_back(Entry(scene_colours.object_rgb, "other objects"));

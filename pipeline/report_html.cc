@@ -310,7 +310,8 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
     for (const auto& r : in.simulate->trials)
       states.push_back({{"index", r.index},
                         {"closed", StateJson(r.after_close, urdf)},
-                        {"disturbed", StateJson(r.after_disturb, urdf)}});
+                        {"disturbed", StateJson(r.after_disturb, urdf)},
+                        {"struck", StateJson(r.struck, urdf)}});
   d["snapshot_states"] = states;
   // the first view: from where hand_closed.png looks at the shown trial (the best held, else the first)
   d["view_dir_W"] = nullptr;

@@ -115,15 +115,15 @@ SimulateSettings ResolveSimulation(const sim::Scene& scene, const SimulateOption
   // the trial: the scene's, the protocol and the timeline on top
   s.trial = scene.trial;
   if (o.protocol) {
-    sim::CheckProtocolSteps(*o.protocol, scene.world.time_step_s, field::kProtocol);
     s.trial.protocol = *o.protocol;
+    sim::CheckProtocolSteps(s.trial, scene.world.time_step_s, field::kProtocol);
   }
   s.trial.timeline_dt_s = o.timeline_dt_s;
   // the convergence gate: its reruns take refine_factor times the steps
   if (o.verify) {
     s.trial.verify = *o.verify;
     if (s.trial.verify != sim::Verify::kOff)
-      sim::CheckProtocolSteps(s.trial.protocol, scene.world.time_step_s / s.trial.refine_factor, field::kVerify);
+      sim::CheckProtocolSteps(s.trial, scene.world.time_step_s / s.trial.refine_factor, field::kVerify);
   }
   // robustness: the scene's trial.robustness, each option given on top
   s.robustness = scene.robustness;

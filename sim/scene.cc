@@ -109,7 +109,9 @@ NoiseModel NoiseModelKey(const Ctx& c, const YAML::Node& n, const std::string& w
 // the scene's trial section: the disturbance, the tolerances, the protocol, the convergence gate and
 // robustness sampling (docs/design.md §7)
 void LoadTrialSection(const Ctx& c, const YAML::Node& t, Scene& s) {
-  c.Keys(t, "trial", {"linear_accel", "angular_accel", "tolerance", "robustness", "protocol", "convergence"});
+  c.Keys(t, "trial",
+         {"linear_accel", "angular_accel", "pulse_s", "carry_residual", "tolerance", "robustness", "protocol",
+          "convergence"});
   if (t["protocol"]) {
     const std::string name = c.Str(t["protocol"], "trial.protocol");
     const std::optional<Protocol> protocol = ProtocolFromString(name);
@@ -121,6 +123,21 @@ void LoadTrialSection(const Ctx& c, const YAML::Node& t, Scene& s) {
   if (t["angular_accel"]) s.trial.angular_accel = c.Num(t["angular_accel"], "trial.angular_accel");
   if (s.trial.linear_accel < 0) c.Fail(t["linear_accel"], "trial.linear_accel must be >= 0");
   if (s.trial.angular_accel < 0) c.Fail(t["angular_accel"], "trial.angular_accel must be >= 0");
+  if (t["pulse_s"]) {
+    // the disturbance's quarter period: at least kMinStepsPerPulse steps (the step limit bounds it above)
+    s.trial.pulse_s = c.Positive(t["pulse_s"], "trial.pulse_s");
+    if (s.trial.pulse_s < kMinStepsPerPulse * s.world.time_step_s)
+      c.Fail(t["pulse_s"], "trial.pulse_s " + base::FormatG(s.trial.pulse_s) + " s is shorter than " +
+                               std::to_string(kMinStepsPerPulse) + " steps of world.time_step " +
+                               base::FormatG(s.world.time_step_s) + " s");
+  }
+  if (t["carry_residual"]) {
+    const double r = c.Num(t["carry_residual"], "trial.carry_residual");
+    if (!(r > 0.0 && r <= 1.0))
+      c.Fail(t["carry_residual"],
+             "trial.carry_residual must be in (0, 1] (a fraction of m·a), got " + base::FormatG(r));
+    s.trial.carry_residual = r;
+  }
   if (const YAML::Node tol = t["tolerance"]) {
     c.Keys(tol, "trial.tolerance", {"translation_m", "rotation_deg"});
     if (tol["translation_m"])
@@ -194,7 +211,8 @@ Scene LoadScene(const std::string& path) {
 
   // world
   if (const YAML::Node w = root["world"]) {
-    c.Keys(w, "world", {"gravity", "time_step", "solver_iterations"});
+    c.Keys(w, "world", {"gravity", "time_step", "solver_iterations", "warm_start"});
+    if (w["warm_start"]) s.world.warm_start = c.Bool(w["warm_start"], "world.warm_start");
     if (w["gravity"]) s.world.gravity = c.Vec3(w["gravity"], "world.gravity");
     if (w["time_step"]) s.world.time_step_s = c.Positive(w["time_step"], "world.time_step");
     if (w["solver_iterations"]) {
@@ -364,13 +382,13 @@ Scene LoadScene(const std::string& path) {
   if (const YAML::Node t = root["trial"]) LoadTrialSection(c, t, s);
   // steps per trial: the longest trial the protocol schedules at this time step (at the refined step when
   // the convergence gate runs trials again)
-  const double steps = MaxTrialSeconds(s.trial.protocol) / s.world.time_step_s *
-                       (s.trial.verify == Verify::kOff ? 1 : s.trial.refine_factor);
+  const double steps =
+      MaxTrialSeconds(s.trial) / s.world.time_step_s * (s.trial.verify == Verify::kOff ? 1 : s.trial.refine_factor);
   if (steps > kMaxStepsPerTrial) {
     const YAML::Node w = root["world"];
     const YAML::Node at = w && w.IsMap() && w["time_step"] ? w["time_step"] : root;
     c.Fail(at, "world.time_step " + base::FormatG(s.world.time_step_s) + " s gives " + base::FormatG(std::ceil(steps)) +
-                   " steps per trial (" + base::FormatG(MaxTrialSeconds(s.trial.protocol)) + " s simulated by the " +
+                   " steps per trial (" + base::FormatG(MaxTrialSeconds(s.trial)) + " s simulated by the " +
                    ToString(s.trial.protocol) + " protocol" +
                    (s.trial.verify == Verify::kOff ? std::string(")")
                                                    : "; the convergence gate's refined step is " +

@@ -26,6 +26,11 @@ struct WorldParams {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s², zero in orbit
   double time_step_s = 0.001;                         ///< fixed step, s
   int solver_iterations = 50;
+  /// world.warm_start: each step's solve starts from the last step's impulses, for the hand's
+  /// (multibody) contacts and motors too, at full weight; false (default): Bullet's defaults, which
+  /// solve the multibody's rows cold every step (docs/physics.md, "Warm starting": it cures the creep
+  /// of some grasps and worsens others, so it is not yet the default)
+  bool warm_start = false;
 };
 
 struct SceneObject {

@@ -19,7 +19,7 @@ constexpr std::pair<Outcome, const char*> kOutcomeNames[] = {
     {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},
     {Outcome::kLost, "lost"},           {Outcome::kNoContact, "no_contact"},
     {Outcome::kCollision, "collision"}, {Outcome::kUnreachable, "unreachable"},
-    {Outcome::kUnstable, "unstable"}};
+    {Outcome::kUnstable, "unstable"},   {Outcome::kPushed, "pushed"}};
 constexpr std::pair<Phase, const char*> kPhaseNames[] = {
     {Phase::kNone, ""},       {Phase::kPreGrasp, "pre_grasp"}, {Phase::kApproach, "approach"},
     {Phase::kClose, "close"}, {Phase::kSettle, "settle"},      {Phase::kDisturb, "disturb"}};
@@ -142,9 +142,16 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
       m.valid ? nlohmann::json{{"slip_m", m.slip_m},
                                {"slip_deg", m.slip_rad * 180 / M_PI},
                                {"min_force_n", m.force_n ? nlohmann::json(*m.force_n) : nlohmann::json(nullptr)},
+                               {"carry_residual", m.carry ? nlohmann::json(*m.carry) : nlohmann::json(nullptr)},
                                {"near", m.near}}
               : nlohmann::json(nullptr);
   j["near_tolerance"] = !m.near.empty();
+  const TrialResult::Push& push = r.push;
+  j["push"] = push.valid ? nlohmann::json{{"link", push.link},
+                                          {"time_s", push.time_s},
+                                          {"moved_m", push.moved_m},
+                                          {"moved_deg", push.moved_rad * 180 / M_PI}}
+                         : nlohmann::json(nullptr);
   const TrialResult::Convergence& c = r.convergence;
   j["convergence"] = c.checked ? nlohmann::json{{"converged", c.converged},
                                                 {"refine_factor", c.refine_factor},
@@ -174,7 +181,8 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
             {"contacts", contacts}};
   };
   j["states"] = r.states_recorded ? nlohmann::json{{"closed", state(r.after_close)},
-                                                   {"disturbed", state(r.after_disturb)}}
+                                                   {"disturbed", state(r.after_disturb)},
+                                                   {"struck", state(r.struck)}}
                                   : nlohmann::json(nullptr);
   if (r.timeline.samples.empty()) {
     j["timeline"] = nullptr;

@@ -22,9 +22,10 @@
 
 namespace graspsim::sim {
 
-/// How a trial ended (JSON: "held", "slipped", "lost", "no_contact",
-/// "collision", "unreachable", "unstable"; docs/physics.md).
-enum class Outcome { kHeld, kSlipped, kLost, kNoContact, kCollision, kUnreachable, kUnstable };
+/// How a trial ended (JSON: "held", "slipped", "lost", "no_contact", "collision", "unreachable",
+/// "unstable", "pushed"; docs/physics.md). kPushed: the hand struck the floating object before the
+/// close and moved it beyond the push tolerances (TrialParams::push_translation_tol_m).
+enum class Outcome { kHeld, kSlipped, kLost, kNoContact, kCollision, kUnreachable, kUnstable, kPushed };
 /// The phase a trial failed in (JSON: null, "pre_grasp", "approach", "close", "settle", "disturb").
 enum class Phase { kNone, kPreGrasp, kApproach, kClose, kSettle, kDisturb };
 
@@ -148,6 +149,8 @@ struct TrialResult {
   std::optional<double> margin_m_s2;  ///< holding margin (largest linear acceleration held)
   Eigen::Isometry3d X_WH_grasp = Eigen::Isometry3d::Identity();
   TrialSnapshot after_close, after_disturb;
+  /// a pushed trial: the state when the push tolerance was crossed on the approach (JSON states.struck)
+  TrialSnapshot struck;
   bool states_recorded = false;  ///< TrialParams::record_snapshots was on (trials.json "states" is not null)
   TrialTimeline timeline;        ///< empty samples: no timeline (off, or the trial ended before the approach)
   AnalyticCheck analytic;  ///< the analytic check at the end of settle (TrialParams::analytic)
@@ -169,12 +172,27 @@ struct TrialResult {
     double slip_m = 0.0;
     double slip_rad = 0.0;          ///< the same for the rotation, rad
     std::optional<double> force_n;  ///< the weakest grip minus min_hold_force_n, N (graspsim protocol only)
-    /// the figures within TrialParams::near_band of their tolerance: "translation", "rotation", "grip"
+    /// carry_residual minus the force residual (WrenchResidual::force_rel): how far the object was
+    /// from not being carried (graspsim protocol only)
+    std::optional<double> carry;
+    /// the figures within TrialParams::near_band of their tolerance: "translation", "rotation",
+    /// "grip", "carry"
     std::vector<std::string> near;
     /// one line for the table and the report: "rotation 9.59 deg against 10 deg", "" when none is near
     std::string note;
   };
   ToleranceMargins margins;
+  /// The strike that ended a pushed trial (Outcome::kPushed): the hand link that first touched the
+  /// object on the approach, when (s of simulated time), and how far the object had moved when the
+  /// push tolerance was crossed.
+  struct Push {
+    bool valid = false;
+    std::string link;
+    double time_s = 0.0;
+    double moved_m = 0.0;
+    double moved_rad = 0.0;
+  };
+  Push push;
   /// The convergence gate's second run (TrialParams::verify): when `checked`, the trial was run again
   /// at refined settings and this result is the refined run's; `coarse` is the verdict at the world's
   /// own step.

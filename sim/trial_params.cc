@@ -43,6 +43,10 @@ void TrialParams::Validate() const {
   pos(close_max_s, "close_max_s");
   pos(settle_s, "settle_s");
   pos(pulse_s, "pulse_s");
+  pos(push_translation_tol_m, "push_translation_tol_m");
+  pos(push_rotation_tol_rad, "push_rotation_tol_rad");
+  if (!(carry_residual > 0.0 && carry_residual <= 1.0))
+    throw base::InputError("trial parameters", "carry_residual must be in (0, 1]");
   pos(torque_scale, "torque_scale");
   pos(hold_scale, "hold_scale");
   if (!(min_hold_force_n >= 0) || !std::isfinite(min_hold_force_n))
@@ -74,18 +78,17 @@ void TrialParams::Validate() const {
                                                    ", got " + std::to_string(step_refinement));
 }
 
-double MaxTrialSeconds(Protocol protocol) {
-  const TrialParams p;  // the schedule's durations (TrialParams, docs/physics.md)
+double MaxTrialSeconds(const TrialParams& p) {
   const double grasp = p.approach_s + p.close_max_s + p.settle_s;
-  if (protocol == Protocol::kDexGraspBench)
+  if (p.protocol == Protocol::kDexGraspBench)
     return 6.0 * (grasp + p.external_force_s);  // the grasp made afresh per direction
   return grasp + 6.0 * 4.0 * p.pulse_s;         // six axes, four quarter pulses each
 }
 
-void CheckProtocolSteps(Protocol protocol, double time_step_s, const std::string& source) {
-  const double steps = MaxTrialSeconds(protocol) / time_step_s;
+void CheckProtocolSteps(const TrialParams& params, double time_step_s, const std::string& source) {
+  const double steps = MaxTrialSeconds(params) / time_step_s;
   if (steps > kMaxStepsPerTrial)
-    throw base::InputError(source, std::string(ToString(protocol)) + " with the scene's world.time_step " +
+    throw base::InputError(source, std::string(ToString(params.protocol)) + " with the scene's world.time_step " +
                                        base::FormatG(time_step_s) + " s gives " + base::FormatG(std::ceil(steps)) +
                                        " steps per trial, above the limit of " + base::FormatG(kMaxStepsPerTrial));
 }

@@ -41,6 +41,9 @@ std::string VerifyNames();
 inline constexpr int kMinRefineFactor = 2;
 inline constexpr int kMaxRefineFactor = 16;
 
+/// A disturbance pulse (TrialParams::pulse_s) lasts at least this many steps.
+inline constexpr int kMinStepsPerPulse = 10;
+
 /// Trial parameters; defaults documented in docs/physics.md.
 struct TrialParams {
   Protocol protocol = Protocol::kGraspsim;
@@ -73,7 +76,16 @@ struct TrialParams {
   /// close hands over to the hold without a jump in the grip)
   double pinch_close_fraction = 0.5;
   double settle_s = 0.15;  ///< hold before the reference pose is taken
-  double pulse_s = 0.05;   ///< disturbance quarter period: +a, -a, -a, +a of this each, per axis
+  /// disturbance quarter period: +a, -a, -a, +a of this each, per axis; the palm travels a·pulse_s²
+  /// out and back (5 mm and 2.9 deg at the defaults, inside the tolerances: the carry rule below is
+  /// what fails an object that the grip does not accelerate; docs/physics.md, "Held means carried")
+  double pulse_s = 0.05;
+  /// held needs the object carried: on every steady stretch of the linear pulses the mean contact
+  /// force is within this fraction of m·a (TrialResult::wrench.force_rel); in (0, 1]. The torque
+  /// residual is reported, not gated: for small inertias it follows the grip's compliance (a bar
+  /// rocking 3 deg in a firm pinch misses I·alpha by 66 %), and the rotation slip against the palm's
+  /// 18 deg turn already fails an object that does not turn with the palm
+  double carry_residual = 0.5;
   // actuation
   double torque_scale = 1.0;   ///< multiplies every URDF effort (motor limits and holding torques)
   double hold_fraction = 0.5;  ///< holding torque of the closing finger joints, fraction of effort
@@ -92,6 +104,11 @@ struct TrialParams {
   double min_hold_force_n = 0.1;
   // contact and health
   double penetration_tol_m = 0.002;      ///< pre-grasp: deeper contact is a collision
+  /// the approach: a hand link that touches the floating object and moves it beyond either of these
+  /// (translation of its origin, rotation, from where it floated before the approach) ends the trial
+  /// as pushed
+  double push_translation_tol_m = 0.005;
+  double push_rotation_tol_rad = 5.0 * M_PI / 180.0;
   double unstable_penetration_m = 0.02;  ///< deeper penetration during a trial is unstable
   double max_speed_m_s = 20.0;           ///< faster bodies are unstable
   double lost_distance_m = 0.05;         ///< object further than this from its reference: lost (trial stops)
@@ -122,14 +139,14 @@ struct TrialParams {
 /// The longest trial of the protocol divided by world.time_step may be at most this many steps.
 inline constexpr double kMaxStepsPerTrial = 2.0e6;
 
-/// Simulated seconds of the longest trial `protocol` schedules with the default phase durations:
-/// the approach, the whole close, the settle and the disturbance (DexGraspBench: the grasp made
-/// afresh for each of six directions).
-double MaxTrialSeconds(Protocol protocol);
+/// Simulated seconds of the longest trial that `params` schedule with their protocol and phase
+/// durations: the approach, the whole close, the settle and the disturbance (DexGraspBench: the
+/// grasp made afresh for each of six directions).
+double MaxTrialSeconds(const TrialParams& params);
 
-/// Throws InputError(source, ...) when `protocol` with a world.time_step of `time_step_s` exceeds
+/// Throws InputError(source, ...) when the trials of `params` at a step of `time_step_s` exceed
 /// kMaxStepsPerTrial.
-void CheckProtocolSteps(Protocol protocol, double time_step_s, const std::string& source);
+void CheckProtocolSteps(const TrialParams& params, double time_step_s, const std::string& source);
 
 /// Robustness sampling (sim/robustness.h, docs/robustness.md): each grasp repeated `samples` times
 /// under seeded perturbations of the grasp pose, the target's friction and its mass. Scene

@@ -96,19 +96,43 @@ PhaseResult TrialState::Approach() {
   phase_ = 0;
   if (timeline_) Sample();  // t = 0: the palm at the pre-grasp pose
   const int n_approach = std::max(1, static_cast<int>(std::lround(params_.approach_s / dt_)));
+  // the object floats: where it was before the approach, and the first hand link to touch it
+  const Eigen::Isometry3d X_WO0 = tw_->X_WO();
+  const btCollisionObject* object = &tw_->object();
+  TrialResult::Push push;
   for (int k = 0; k < n_approach; ++k) {
     const double s0 = SmoothStep(double(k) / n_approach), s1 = SmoothStep(double(k + 1) / n_approach);
     if (!Step(X_WH_at(params_.backoff_m * (1 - s0)), X_WH_at(params_.backoff_m * (1 - s1)), {}))
       return Unstable(Phase::kApproach);
     std::optional<Ending> hit;
     WalkContacts(*tw_, [&](const ContactRef& c) {
+      if (!c.involves_hand()) return false;
       const btCollisionObject* other = c.hand_a >= 0 ? c.b : c.a;
-      if (!c.involves_hand() || !other->isStaticObject() || !(c.depth_m() > params_.penetration_tol_m)) return false;
+      if (other == object && push.link.empty() && c.depth_m() >= 0.0) {
+        push.link = tw_->NameOf(c.hand_a >= 0 ? c.a : c.b);
+        push.time_s = t_;
+      }
+      if (!other->isStaticObject() || !(c.depth_m() > params_.penetration_tol_m)) return false;
       hit = Ending{Outcome::kCollision, Phase::kApproach,
                    tw_->NameOf(c.a) + " hits " + tw_->NameOf(c.b) + " on the approach"};
       return true;
     });
     if (hit) return hit;
+    if (push.link.empty()) continue;
+    const Eigen::Isometry3d X_WO = tw_->X_WO();
+    push.moved_m = (X_WO.translation() - X_WO0.translation()).norm();
+    push.moved_rad = base::RotationAngleBetween(X_WO0, X_WO);
+    if (push.moved_m > params_.push_translation_tol_m || push.moved_rad > params_.push_rotation_tol_rad) {
+      push.valid = true;
+      r_.push = push;
+      if (params_.record_snapshots) r_.struck = Snapshot(*tw_, t_);
+      return Ending{Outcome::kPushed, Phase::kApproach,
+                    push.link + " struck the floating object at t = " + base::FormatG(push.time_s, 3) +
+                        " s on the approach and moved it " + base::FormatG(push.moved_m * 1000, 3) + " mm, " +
+                        base::FormatG(push.moved_rad * 180 / M_PI, 3) + " deg (the approach allows " +
+                        base::FormatG(params_.push_translation_tol_m * 1000, 3) + " mm, " +
+                        base::FormatG(params_.push_rotation_tol_rad * 180 / M_PI, 3) + " deg)"};
+    }
   }
   return std::nullopt;
 }
@@ -363,7 +387,8 @@ Ending TrialState::Verdict() const {
   const bool slip_close_ok =
       r_.max_slip_from_close_m <= params_.translation_tol_m && r_.max_slip_from_close_rad <= params_.rotation_tol_rad;
   const bool grip_ok = r_.min_normal_force_n >= params_.min_hold_force_n;
-  if (!lost_ && slip_ok && slip_close_ok && grip_ok && r_.contact_links >= 2) {
+  const bool carried = r_.wrench.force_rel <= params_.carry_residual;
+  if (!lost_ && slip_ok && slip_close_ok && carried && grip_ok && r_.contact_links >= 2) {
     return Ending{Outcome::kHeld, Phase::kNone, ""};
   }
   const std::string slip = base::FormatG(r_.max_slip_m * 1000, 4) + " mm, " +
@@ -378,6 +403,12 @@ Ending TrialState::Verdict() const {
   }
   if (!slip_ok || !slip_close_ok)
     return Ending{Outcome::kSlipped, Phase::kDisturb, "slip " + slip + " beyond tolerance"};
+  if (!carried) {
+    return Ending{Outcome::kSlipped, Phase::kDisturb,
+                  "not carried: the contacts' mean force missed m·a by " + base::FormatG(100 * r_.wrench.force_rel, 3) +
+                      " % on a stretch of the disturbance (held allows " +
+                      base::FormatG(100 * params_.carry_residual, 3) + " %; slip " + slip + ")"};
+  }
   if (!grip_ok) {
     return Ending{Outcome::kSlipped, Phase::kDisturb,
                   "no firm grip: the thumb or the opposing fingers fell to " + base::FormatG(r_.min_normal_force_n, 4) +

@@ -141,6 +141,13 @@ void SetToleranceMargins(TrialResult& r, const TrialParams& p) {
         notes.push_back("grip " + base::FormatG(r.min_normal_force_n, 3) + " N against " +
                         base::FormatG(p.min_hold_force_n, 3) + " N");
       }
+      const double residual = r.wrench.force_rel;
+      m.carry = p.carry_residual - residual;
+      if (std::abs(*m.carry) <= p.near_band * p.carry_residual) {
+        m.near.push_back("carry");
+        notes.push_back("carry residual " + base::FormatG(100 * residual, 3) + " % against " +
+                        base::FormatG(100 * p.carry_residual, 3) + " %");
+      }
     }
     for (size_t i = 0; i < notes.size(); ++i) m.note += (i ? ", " : "") + notes[i];
   }

@@ -14,7 +14,7 @@ namespace graspsim::sim {
 const std::vector<Outcome>& TrialOutcomes() {
   static const std::vector<Outcome> k = {Outcome::kHeld,      Outcome::kSlipped,   Outcome::kLost,
                                          Outcome::kNoContact, Outcome::kCollision, Outcome::kUnreachable,
-                                         Outcome::kUnstable};
+                                         Outcome::kUnstable,  Outcome::kPushed};
   return k;
 }
 
@@ -51,6 +51,7 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
   j["max_opening_m"] = hand.max_opening_m();
   j["params"] = {{"time_step_s", scene.world.time_step_s},
                  {"solver_iterations", scene.world.solver_iterations},
+                 {"warm_start", scene.world.warm_start},
                  {"gravity", {scene.world.gravity.x(), scene.world.gravity.y(), scene.world.gravity.z()}},
                  {"linear_accel", params.linear_accel},
                  {"angular_accel", params.angular_accel},
@@ -61,6 +62,7 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
                  {"close_max_s", params.close_max_s},
                  {"settle_s", params.settle_s},
                  {"pulse_s", params.pulse_s},
+                 {"carry_residual", params.carry_residual},
                  {"hold_fraction", params.hold_fraction},
                  {"min_hold_force_n", params.min_hold_force_n},
                  {"protocol", ToString(params.protocol)},

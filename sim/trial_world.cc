@@ -24,6 +24,14 @@ TrialWorld::TrialWorld(const WorldModel& model, const Eigen::Isometry3d& X_WH0, 
   info.m_numIterations = wp.solver_iterations * params.step_refinement;
   info.m_minimumSolverBatchSize = 1;
   info.m_leastSquaresResidualThreshold = params.solver_residual_threshold;
+  if (wp.warm_start) {
+    // start each step's solve from the last step's impulses, the multibody contacts and motors
+    // included (Bullet leaves those cold unless asked); opt-in: it cures the creep of some grasps and
+    // worsens others (docs/physics.md, "Warm starting")
+    info.m_solverMode |= SOLVER_USE_WARMSTARTING | SOLVER_USE_ARTICULATED_WARMSTARTING;
+    info.m_warmstartingFactor = 1.0;
+    info.m_articulatedWarmstartingFactor = 1.0;
+  }  // else Bullet's defaults: rigid contacts warm-started at 0.85, the multibody's cold
 
   // static obstacles first, then the target, the other objects and the hand (fixed insertion order)
   for (const auto& o : model.obstacles()) AddObstacle(o);

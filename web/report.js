@@ -11,7 +11,7 @@ const U = D.unit_m;
 // colours: the pictures' (sim/scene_render.h, pipeline/report.cc) and one per outcome
 const OUTCOME_COLOURS = {
   held: '#2e9e4f', slipped: '#e0a526', lost: '#d23c3c', no_contact: '#8a8f98',
-  collision: '#8e44ad', unreachable: '#4a78c2', unstable: '#d0359b',
+  collision: '#8e44ad', unreachable: '#4a78c2', unstable: '#d0359b', pushed: '#a0522d',
 };
 const srgb = (r, g, b) => new THREE.Color().setRGB(r, g, b, THREE.SRGBColorSpace);  // colours as sRGB, like the pictures'
 const C = {
@@ -269,9 +269,9 @@ function surfaceNormalO(p_O) {
 const state = { trial: -1, phase: 'closed', sample: -1, source: null, playing: false };
 function trialStates(i) {  // trials.json's states, else the states of the trial's snapshots
   const t = TRIALS[i];
-  if (t && t.states && (t.states.closed || t.states.disturbed)) return { states: t.states, source: 'trials.json states' };
+  if (t && t.states && (t.states.closed || t.states.disturbed || t.states.struck)) return { states: t.states, source: 'trials.json states' };
   const s = D.snapshot_states.find((x) => x.index === (t ? t.index : i));
-  if (s && (s.closed || s.disturbed)) return { states: s, source: 'trial snapshots' };
+  if (s && (s.closed || s.disturbed || s.struck)) return { states: s, source: 'trial snapshots' };
   return { states: null, source: null };
 }
 function timelineOf(i) {
@@ -367,6 +367,9 @@ function showTrial(i, phase) {
   document.getElementById('shown-trial').textContent = i >= 0 ? '#' + TRIALS[i].index + ' ' + TRIALS[i].outcome : '\u2013';
   const { states, source } = i >= 0 ? trialStates(i) : { states: null, source: null };
   state.source = source;
+  // a pushed trial has only the state where the hand struck the object
+  if (states && !states[state.phase] && states.struck) state.phase = 'struck';
+  else if (states && !states[state.phase] && state.phase === 'struck') state.phase = 'closed';
   const st = states ? states[state.phase] : null;
   if (st) applyState(st, i);
   else hideTrial();
@@ -453,7 +456,7 @@ function detail(i, st, source) {
   const t = TRIALS[i];
   const rows = [['trial', '#' + t.index + ' (' + t.grasp_type + ')'], ['outcome', t.outcome + (t.failed_phase ? ' in ' + t.failed_phase : '')],
     ['detail', t.detail || '\u2013'],
-    ['shown', st ? (state.phase === 'closed' ? 'end of close' : 'after disturbance') + ', t ' + st.t_s.toFixed(3) + ' s (' + source + ')'
+    ['shown', st ? ({ closed: 'end of close', disturbed: 'after disturbance', struck: 'struck on the approach' }[state.phase]) + ', t ' + st.t_s.toFixed(3) + ' s (' + source + ')'
       : 'no ' + state.phase + ' state recorded'],
     ['contacts', st && st.contacts ? String(st.contacts.length) + ' points, ' +
       st.contacts.reduce((a, c) => a + c.normal_force_n, 0).toFixed(2) + ' N in all' : '\u2013'],

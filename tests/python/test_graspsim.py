@@ -98,7 +98,7 @@ def test_plan_then_simulate_the_best(world):
     plan = graspsim.plan(points, normals, world=world, top=1)
     trials = graspsim.simulate(world, plan, top=1)
     assert trials["trials"][0]["outcome"] in ("held", "slipped", "lost", "no_contact", "collision",
-                                               "unreachable", "unstable")
+                                               "unreachable", "unstable", "pushed")
 
 
 def test_bad_mesh_path_raises_with_the_path():

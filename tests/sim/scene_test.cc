@@ -137,8 +137,12 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
                    ":2: world.time_step 1e-09 s is below the limit of 1e-05 s");
   EXPECT_EQ(LoadScene(WriteScene("dt5.yaml", "world: {time_step: 1e-5}\n" + obj)).world.time_step_s, 1e-5);
   // the DexGraspBench protocol simulates 20.1 s per trial: 2.01e6 steps at 1e-5 s
-  EXPECT_NEAR(MaxTrialSeconds(Protocol::kGraspsim), 2.55, 1e-12);
-  EXPECT_NEAR(MaxTrialSeconds(Protocol::kDexGraspBench), 20.1, 1e-12);
+  EXPECT_NEAR(MaxTrialSeconds(TrialParams{}), 2.55, 1e-12);
+  {
+    TrialParams dex;
+    dex.protocol = Protocol::kDexGraspBench;
+    EXPECT_NEAR(MaxTrialSeconds(dex), 20.1, 1e-12);
+  }
   ExpectSceneError("steps.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {protocol: dexgraspbench}\n",
                    ":2: world.time_step 1e-05 s gives 2.01e+06 steps per trial");
   // the convergence gate: its values, and its refined step against the step limit (graspsim's 2.55 s at
@@ -158,6 +162,28 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
   EXPECT_EQ(gated.trial.verify, Verify::kNear);
   EXPECT_DOUBLE_EQ(gated.trial.near_band, 0.5);
   EXPECT_EQ(gated.trial.refine_factor, 8);
+  // the disturbance: its pulse (positive, at least 10 steps, within the step limit), the carry rule's
+  // residual, the solver's warm start
+  ExpectSceneError("pulse0.yaml", obj + "trial:\n  pulse_s: 0\n", ":5: trial.pulse_s must be positive");
+  ExpectSceneError("pulse_short.yaml", obj + "trial: {pulse_s: 0.005}\n",
+                   ":4: trial.pulse_s 0.005 s is shorter than 10 steps of world.time_step 0.001 s");
+  ExpectSceneError("pulse_long.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {pulse_s: 20}\n",
+                   ":2: world.time_step 1e-05 s gives 4.8135e+07 steps per trial");
+  ExpectSceneError("carry.yaml", obj + "trial: {carry_residual: 1.5}\n",
+                   ":4: trial.carry_residual must be in (0, 1] (a fraction of m·a), got 1.5");
+  ExpectSceneError("carry0.yaml", obj + "trial: {carry_residual: 0}\n",
+                   ":4: trial.carry_residual must be in (0, 1] (a fraction of m·a), got 0");
+  ExpectSceneError("warm.yaml", "world: {warm_start: maybe}\n" + obj, ":1: world.warm_start must be");
+  const Scene pulsed = LoadScene(WriteScene(
+      "pulsed.yaml", "world: {warm_start: true}\n" + obj + "trial: {pulse_s: 0.125, carry_residual: 0.25}\n"));
+  EXPECT_DOUBLE_EQ(pulsed.trial.pulse_s, 0.125);
+  EXPECT_DOUBLE_EQ(pulsed.trial.carry_residual, 0.25);
+  EXPECT_TRUE(pulsed.world.warm_start);
+  {
+    TrialParams longer;
+    longer.pulse_s = 0.125;
+    EXPECT_NEAR(MaxTrialSeconds(longer), 4.35, 1e-12);  // 1.35 s of grasp, 6 x 4 x 0.125 s of pulses
+  }
   std::string many = obj + "obstacles:\n";
   for (int i = 0; i < 1001; ++i) many += "  - {box: [1, 1, 1]}\n";
   ExpectSceneError("many.yaml", many, ":5: 1001 obstacles is above the limit of 1000");
