@@ -196,8 +196,16 @@ TrialState ReadTrialState(const SnapshotOptions& o, const sim::UrdfModel& urdf) 
     }
     for (const auto& c : s.at("contacts"))
       st.contacts.push_back({Vec3(c.at("p_W")), Vec3(c.at("n_W")), c.at("normal_force_n").get<double>()});
+    sim::TrialResult::Push push;  // a pushed trial's strike (files before 0.2 have no "push")
+    if (t.contains("push") && t["push"].is_object()) {
+      push.valid = true;
+      push.link = t["push"].at("link");
+      push.time_s = t["push"].at("time_s");
+      push.moved_m = t["push"].at("moved_m");
+      push.moved_rad = t["push"].at("moved_deg").get<double>() * M_PI / 180;
+    }
     st.line = sim::TrialPictureLine(o.trial, t.at("grasp_type"), outcome, t.at("max_slip_from_close_m"),
-                                    t.at("max_slip_from_close_rad"), failed);
+                                    t.at("max_slip_from_close_rad"), failed, sim::PushSummary(push));
   } catch (const base::InputError&) {
     throw;
   } catch (const std::exception& e) {

@@ -8,7 +8,8 @@
 // plan+simulate), each grasp simulated at the world's step and at 4x refined (a quarter of the step,
 // 4x the iterations); how often the verdicts agree, how far the deciding slips move, and the cost;
 // (4) the sanity set: generated parts whose verdict is known without a simulator (a frictionless
-// pinch, a 1000 kg part, a 1 g part), before the carry rule and now.
+// pinch, a 1000 kg part, a 1 g part, a struck approach, a cube across opposite edges), at the defaults
+// (and without the carry rule) and refined.
 #include <unistd.h>
 
 #include <algorithm>
@@ -500,7 +501,8 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
 }
 
 // the sanity set: generated parts whose verdict is known without a simulator, each at the trial
-// defaults before the carry rule (50 ms pulses, no wrench gate) and now, on one thread
+// defaults (with the verdict that the rules without the carry rule give) and at the convergence
+// gate's refined settings, on one thread
 nlohmann::json SanitySetBench(const sim::Scene& pinch_scene, const BenchContext& ctx) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("graspsim-bench-sanity-" + std::to_string(::getpid()));
@@ -531,12 +533,17 @@ nlohmann::json SanitySetBench(const sim::Scene& pinch_scene, const BenchContext&
   sim::TrialParams now = pinch_scene.trial;
   now.record_snapshots = false;
   now.analytic = false;
-  sim::TrialParams before = now;
-  before.pulse_s = 0.05;
-  before.carry_residual = 1.0;  // every object passes the wrench gate: none, as before it
+  sim::TrialParams refined = now;  // the convergence gate's rerun: a quarter of the step, 4x the iterations
+  refined.step_refinement = 4;
+  // the verdict's rules without the carry rule (trial_phases.cc, Verdict): what held meant before it
+  const auto held_without_carry_rule = [&](const sim::TrialResult& r) {
+    if (r.outcome == sim::Outcome::kHeld) return true;
+    return r.failed_phase == sim::Phase::kDisturb && r.detail.rfind("not carried", 0) == 0 &&
+           r.min_normal_force_n >= now.min_hold_force_n && r.contact_links >= 2;
+  };
   nlohmann::json rows = nlohmann::json::array();
-  int right_now = 0, right_before = 0;
-  double wall_before = 0.0, wall_now = 0.0;
+  int right_default = 0, right_refined = 0, right_without_carry = 0;
+  double wall_default = 0.0, wall_refined = 0.0;
   for (const Case& c : cases) {
     if (ctx.diagnostics) ctx.diagnostics->Progress("bench physics", std::string("sanity set: ") + c.name);
     sim::Scene scene = sim::PrismScene(pinch_scene, c.part, (dir / (c.part.name + ".stl")).string());
@@ -561,24 +568,32 @@ nlohmann::json SanitySetBench(const sim::Scene& pinch_scene, const BenchContext&
       g.X_CG = base::GraspFrame(g.p, g.t, g.approach);
     }
     nlohmann::json row = {{"case", c.name}, {"why", c.why}, {"expected", c.expected}};
-    for (const auto& [key, params] : {std::pair{"before", &before}, std::pair{"now", &now}}) {
+    const std::string expected = c.expected;
+    const auto right = [&](const sim::TrialResult& r) {
+      return expected == "held"     ? Held(r)
+             : expected == "pushed" ? r.outcome == sim::Outcome::kPushed
+                                    : !Held(r) && r.outcome != sim::Outcome::kPushed;
+    };
+    for (const auto& [key, params] : {std::pair{"default", &now}, std::pair{"refined", &refined}}) {
       const auto t0 = base::Clock::now();
       const sim::TrialResult r = sim::RunTrial(*world, g, *params);
       const double wall = base::SecondsSince(t0);
-      (std::string(key) == "now" ? wall_now : wall_before) += wall;
-      const std::string expected = c.expected;
-      const bool right = expected == "held"     ? Held(r)
-                         : expected == "pushed" ? r.outcome == sim::Outcome::kPushed
-                                                : !Held(r) && r.outcome != sim::Outcome::kPushed;
-      (std::string(key) == "now" ? right_now : right_before) += right;
+      const bool is_default = std::string(key) == "default";
+      (is_default ? wall_default : wall_refined) += wall;
+      (is_default ? right_default : right_refined) += right(r);
       row[key] = {{"outcome", sim::ToString(r.outcome)},
-                  {"right", right},
+                  {"right", right(r)},
                   {"slip_mm", 1000 * std::max(r.max_slip_m, r.max_slip_from_close_m)},
                   {"slip_deg", std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI},
                   {"force_residual", r.wrench.force_rel},
                   {"torque_residual", r.wrench.torque_rel},
                   {"detail", r.detail},
                   {"wall_seconds", wall}};
+      if (is_default) {
+        const bool held_before = held_without_carry_rule(r);
+        row["default"]["held_without_the_carry_rule"] = held_before;
+        right_without_carry += expected == "held" ? held_before : expected == "pushed" ? right(r) : !held_before;
+      }
     }
     rows.push_back(row);
   }
@@ -586,13 +601,17 @@ nlohmann::json SanitySetBench(const sim::Scene& pinch_scene, const BenchContext&
   fs::remove_all(dir, ec);
   const double n = static_cast<double>(cases.size());
   return {{"cases", rows},
-          {"right", {{"before", right_before}, {"now", right_now}, {"of", cases.size()}}},
-          {"wall_seconds_per_trial", {{"before", wall_before / n}, {"now", wall_now / n}}},
-          {"now_over_before_cost", wall_before > 0 ? wall_now / wall_before : 0.0},
+          {"right",
+           {{"default", right_default},
+            {"default_without_the_carry_rule", right_without_carry},
+            {"refined", right_refined},
+            {"of", cases.size()}}},
+          {"wall_seconds_per_trial", {{"default", wall_default / n}, {"refined", wall_refined / n}}},
+          {"refined_over_default_cost", wall_default > 0 ? wall_refined / wall_default : 0.0},
           {"threads", 1},
-          {"before", "pulse_s 0.05 s (the palm travels 5 mm and 2.9 deg), no wrench gate"},
-          {"now", "the trial defaults: pulse_s " + base::FormatG(now.pulse_s) + " s, carry_residual " +
-                      base::FormatG(now.carry_residual)}};
+          {"default", "the trial defaults (pulse_s " + base::FormatG(now.pulse_s) + " s, carry_residual " +
+                          base::FormatG(now.carry_residual) + ") at the world's step"},
+          {"refined", "the same at the convergence gate's refined settings: a quarter of the step, 4x the iterations"}};
 }
 
 nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
@@ -655,7 +674,8 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
 
 const bool kPhysicsRegistered =
     RegisterBenchStage("physics",
-                       "the sanity set (mu 0, 1000 kg, 1 g: verdicts before and after the carry rule), the prism set "
+                       "the sanity set (mu 0, 1000 kg, 1 g, a struck approach, cube edges: the verdict at the "
+                       "defaults, without the carry rule, and refined), the prism set "
                        "(held rate, stability under 1 mm/1 deg shifts, convergence at dt/4), the "
                        "bundled scenes' planned grasps at the world's step and 4x refined (verdict agreement, slip "
                        "change, cost) and full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 "

@@ -15,6 +15,7 @@
 #include "sim/image_text.h"
 #include "sim/render.h"
 #include "sim/scene_render.h"
+#include "sim/trial_report.h"
 
 namespace graspsim::pipeline {
 
@@ -199,11 +200,9 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
   // "trial K  pinch  held  slip X mm / Y° from close"
   std::string trial_line;
   if (shown != nullptr) {
-    trial_line = "trial " + std::to_string(shown->index) + "  " + sim::ToString(shown->grasp_type) + "  " +
-                 sim::ToString(shown->outcome) + "  slip " + base::FormatFixed(shown->max_slip_from_close_m * 1000, 2) +
-                 " mm / " + base::FormatFixed(shown->max_slip_from_close_rad * 180 / M_PI, 2) + "\u00b0 from close";
-    if (shown->failed_phase != sim::Phase::kNone)
-      trial_line += std::string("  (failed in ") + sim::ToString(shown->failed_phase) + ")";
+    trial_line = sim::TrialPictureLine(shown->index, sim::ToString(shown->grasp_type), sim::ToString(shown->outcome),
+                                       shown->max_slip_from_close_m, shown->max_slip_from_close_rad,
+                                       sim::ToString(shown->failed_phase), sim::PushSummary(shown->push));
   }
   const std::string which = shown == nullptr                         ? ""
                             : shown->index == in.simulate->best_held ? "best held trial"

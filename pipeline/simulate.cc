@@ -57,6 +57,7 @@ std::string TrialLine(const sim::TrialResult& r) {
     std::snprintf(buf, sizeof buf, " (slip %.2f mm, %.2f deg)", r.max_slip_m * 1000, r.max_slip_rad * 180 / M_PI);
     line += buf;
   }
+  if (r.push.valid) line += " (" + sim::PushSummary(r.push) + ")";
   return line;
 }
 
@@ -245,6 +246,7 @@ std::string TrialTableRow(const sim::TrialResult& r, const sim::GraspRobustness*
   // a verdict near a tolerance says so, and the convergence gate's rerun what it found
   std::string note;
   if (!r.margins.note.empty()) note = "near: " + r.margins.note;
+  if (r.push.valid) note = sim::PushSummary(r.push);
   if (r.convergence.checked) {
     note += std::string(note.empty() ? "" : "; ") + "at 1/" + std::to_string(r.convergence.refine_factor) + " step " +
             (r.convergence.converged ? "the same" : std::string("was ") + sim::ToString(r.convergence.coarse_outcome));

@@ -97,9 +97,8 @@ PhaseResult TrialState::Approach() {
   if (timeline_) Sample();  // t = 0: the palm at the pre-grasp pose
   const int n_approach = std::max(1, static_cast<int>(std::lround(params_.approach_s / dt_)));
   // the object floats: where it was before the approach, and the first hand link to touch it
-  const Eigen::Isometry3d X_WO0 = tw_->X_WO();
+  X_WO_start_ = tw_->X_WO();
   const btCollisionObject* object = &tw_->object();
-  TrialResult::Push push;
   for (int k = 0; k < n_approach; ++k) {
     const double s0 = SmoothStep(double(k) / n_approach), s1 = SmoothStep(double(k + 1) / n_approach);
     if (!Step(X_WH_at(params_.backoff_m * (1 - s0)), X_WH_at(params_.backoff_m * (1 - s1)), {}))
@@ -108,9 +107,10 @@ PhaseResult TrialState::Approach() {
     WalkContacts(*tw_, [&](const ContactRef& c) {
       if (!c.involves_hand()) return false;
       const btCollisionObject* other = c.hand_a >= 0 ? c.b : c.a;
-      if (other == object && push.link.empty() && c.depth_m() >= 0.0) {
-        push.link = tw_->NameOf(c.hand_a >= 0 ? c.a : c.b);
-        push.time_s = t_;
+      // a touch: a point at or inside contact, or one that took an impulse (a speculative contact)
+      if (other == object && push_.link.empty() && (c.depth_m() >= 0.0 || c.pt.getAppliedImpulse() > 0.0)) {
+        push_.link = tw_->NameOf(c.hand_a >= 0 ? c.a : c.b);
+        push_.time_s = t_;
       }
       if (!other->isStaticObject() || !(c.depth_m() > params_.penetration_tol_m)) return false;
       hit = Ending{Outcome::kCollision, Phase::kApproach,
@@ -118,23 +118,28 @@ PhaseResult TrialState::Approach() {
       return true;
     });
     if (hit) return hit;
-    if (push.link.empty()) continue;
-    const Eigen::Isometry3d X_WO = tw_->X_WO();
-    push.moved_m = (X_WO.translation() - X_WO0.translation()).norm();
-    push.moved_rad = base::RotationAngleBetween(X_WO0, X_WO);
-    if (push.moved_m > params_.push_translation_tol_m || push.moved_rad > params_.push_rotation_tol_rad) {
-      push.valid = true;
-      r_.push = push;
-      if (params_.record_snapshots) r_.struck = Snapshot(*tw_, t_);
-      return Ending{Outcome::kPushed, Phase::kApproach,
-                    push.link + " struck the floating object at t = " + base::FormatG(push.time_s, 3) +
-                        " s on the approach and moved it " + base::FormatG(push.moved_m * 1000, 3) + " mm, " +
-                        base::FormatG(push.moved_rad * 180 / M_PI, 3) + " deg (the approach allows " +
-                        base::FormatG(params_.push_translation_tol_m * 1000, 3) + " mm, " +
-                        base::FormatG(params_.push_rotation_tol_rad * 180 / M_PI, 3) + " deg)"};
-    }
+    if (auto pushed = Pushed()) return pushed;
   }
   return std::nullopt;
+}
+
+PhaseResult TrialState::Pushed() {
+  if (push_.link.empty()) return std::nullopt;  // nothing touched the object on the approach
+  const Eigen::Isometry3d X_WO = tw_->X_WO();
+  push_.moved_m = (X_WO.translation() - X_WO_start_.translation()).norm();
+  push_.moved_rad = base::RotationAngleBetween(X_WO_start_, X_WO);
+  if (!(push_.moved_m > params_.push_translation_tol_m || push_.moved_rad > params_.push_rotation_tol_rad))
+    return std::nullopt;
+  push_.valid = true;
+  r_.push = push_;
+  if (params_.record_snapshots) r_.struck = Snapshot(*tw_, t_);
+  const std::string when = phase_ == 0 ? "" : " (by t = " + base::FormatG(t_, 3) + " s, before the grasp formed)";
+  return Ending{Outcome::kPushed, Phase::kApproach,
+                push_.link + " struck the floating object at t = " + base::FormatG(push_.time_s, 3) +
+                    " s on the approach and moved it " + base::FormatG(push_.moved_m * 1000, 3) + " mm, " +
+                    base::FormatG(push_.moved_rad * 180 / M_PI, 3) + " deg" + when + " (the approach allows " +
+                    base::FormatG(params_.push_translation_tol_m * 1000, 3) + " mm, " +
+                    base::FormatG(params_.push_rotation_tol_rad * 180 / M_PI, 3) + " deg)"};
 }
 
 PhaseResult TrialState::Close() {
@@ -172,6 +177,9 @@ PhaseResult TrialState::Close() {
     bool finger = false;
     for (size_t i = 1; i < f.size(); ++i) finger = finger || f[i] > kTouchN;
     if (gate_step < 0 && f[0] > kTouchN && finger) gate_step = k;
+    // a strike on the approach whose push carries the object off before the grasp forms
+    if (gate_step < 0)
+      if (auto pushed = Pushed()) return pushed;
     if (gate_step >= 0 && k - gate_step >= n_squeeze) break;
     // early end: every closing joint has stopped (at its limit or blocked) without the gate
     bool moving = false;

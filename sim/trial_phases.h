@@ -50,7 +50,8 @@ class TrialState {
   // fingers open; no hand contact deeper than penetration_tol_m
   PhaseResult PreGrasp();
 
-  // approach: along -z of G to the grasp pose (quintic smooth step); the hand must not hit an obstacle
+  // approach: along -z of G to the grasp pose (quintic smooth step); the hand must not hit an obstacle,
+  // nor push the floating object beyond the push tolerances (Pushed)
   PhaseResult Approach();
 
   // close: closing joints driven at close_speed with torque-limited motors. The motors of thumb and
@@ -95,6 +96,11 @@ class TrialState {
 
   Ending Unstable(Phase phase) const { return Ending{Outcome::kUnstable, phase, unstable_}; }
 
+  // pushed: a hand link touched the object on the approach (push_.link) and the object has moved beyond
+  // the push tolerances from X_WO_start_; checked every step of the approach and of the close until
+  // the grasp forms (the strike's momentum carries a floating part on)
+  PhaseResult Pushed();
+
   // the largest normal force (N) a hand link can press with at p_W along n_W (into the object): over
   // the joints from the link to the palm, torque limit / the torque a unit force costs at that joint
   // (each joint on its own: an upper bound when several contacts share a joint)
@@ -131,6 +137,8 @@ class TrialState {
   Eigen::Isometry3d X_HO_ref_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_HO_close_ = Eigen::Isometry3d::Identity();  // object in the palm at the end of close
   std::vector<double> close_forces_;                              // per finger at the end of close, N
+  Eigen::Isometry3d X_WO_start_ = Eigen::Isometry3d::Identity();  // the object before the approach
+  TrialResult::Push push_;                                        // the approach's first touch
   bool lost_ = false;
   bool lost_contact_ = false;                              // lost because no hand link touched for 50 ms
   Eigen::Vector3d ext_force_W_ = Eigen::Vector3d::Zero();  // external force on the object each step, N

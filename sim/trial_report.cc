@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "base/content_cache.h"
+#include "base/format.h"
 
 namespace graspsim::sim {
 
@@ -129,17 +130,21 @@ std::string FileContentHash(const std::string& path) {
 }
 
 std::string TrialPictureLine(int index, const std::string& grasp_type, const std::string& outcome,
-                             double slip_from_close_m, double slip_from_close_rad, const std::string& failed_phase) {
-  const auto fixed2 = [](double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.2f", v);
-    return std::string(buf);
-  };
-  std::string line = "trial " + std::to_string(index) + "  " + grasp_type + "  " + outcome + "  slip " +
-                     fixed2(slip_from_close_m * 1000) + " mm / " + fixed2(slip_from_close_rad * 180 / M_PI) +
-                     "\u00b0 from close";
+                             double slip_from_close_m, double slip_from_close_rad, const std::string& failed_phase,
+                             const std::string& struck) {
+  std::string line = "trial " + std::to_string(index) + "  " + grasp_type + "  " + outcome + "  " +
+                     (struck.empty() ? "slip " + base::FormatFixed(slip_from_close_m * 1000, 2) + " mm / " +
+                                           base::FormatFixed(slip_from_close_rad * 180 / M_PI, 2) + "\u00b0 from close"
+                                     : struck);
   if (!failed_phase.empty()) line += "  (failed in " + failed_phase + ")";
   return line;
+}
+
+std::string PushSummary(const TrialResult::Push& push) {
+  if (!push.valid) return "";
+  return "struck by " + push.link + " at t " + base::FormatFixed(push.time_s, 3) + " s, moved " +
+         base::FormatFixed(push.moved_m * 1000, 2) + " mm / " + base::FormatFixed(push.moved_rad * 180 / M_PI, 2) +
+         " deg";
 }
 
 std::string ForcesCsv(const std::vector<TrialResult>& trials, const RobustnessRun* robustness) {

@@ -38,9 +38,16 @@ nlohmann::json TrialsDocument(const WorldModel& world, const TrialParams& params
 std::string FileContentHash(const std::string& path);
 
 /// The trial line of the hand pictures: "trial 3  fingers  slipped  slip 7.66 mm / 27.97° from close
-/// (failed in disturb)" (the phase part only when it failed).
+/// (failed in disturb)" (the phase part only when it failed); for a pushed trial `struck`
+/// (PushSummary) replaces the slip: "trial 0  pinch  pushed  struck by hand link 'little_distal' at
+/// t 0.130 s, moved 0.84 mm / 5.45 deg  (failed in approach)".
 std::string TrialPictureLine(int index, const std::string& grasp_type, const std::string& outcome,
-                             double slip_from_close_m, double slip_from_close_rad, const std::string& failed_phase);
+                             double slip_from_close_m, double slip_from_close_rad, const std::string& failed_phase,
+                             const std::string& struck = "");
+
+/// "struck by hand link 'little_distal' at t 0.130 s, moved 0.84 mm / 5.45 deg": a pushed trial's strike
+/// (TrialResult::push), "" when there was none.
+std::string PushSummary(const TrialResult::Push& push);
 
 /// What physics uses for a compiled body, without process-dependent fields
 /// (no timing, no cache use), so reports stay byte-identical: {"surrogate",

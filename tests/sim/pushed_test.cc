@@ -66,6 +66,17 @@ TEST(Pushed, AFingertipComingDownOnTheEndFaceIsPushedNamingTheLinkTimeAndDisplac
   EXPECT_TRUE(j["states"]["closed"].is_null());
 }
 
+TEST(Pushed, TheSameStrikeIsPushedAtTheConvergenceGatesRefinedStep) {
+  // at a quarter of the step the strike moves the bar less on the approach itself; its momentum carries
+  // the bar on in the close, before the grasp forms, and that is the same push
+  TrialParams p = Quick();
+  p.step_refinement = 4;
+  const TrialResult r = RunTrial(*Bar().world, EndPinchShifted(0.02), p);
+  ASSERT_EQ(r.outcome, Outcome::kPushed) << r.detail;
+  EXPECT_EQ(r.failed_phase, Phase::kApproach);
+  EXPECT_TRUE(r.push.moved_m > p.push_translation_tol_m || r.push.moved_rad > p.push_rotation_tol_rad);
+}
+
 TEST(Pushed, ALooserToleranceLetsTheSameStrikeGoOnToTheClose) {
   TrialParams p = Quick();
   const TrialResult strict = RunTrial(*Bar().world, EndPinchShifted(0.02), p);
