@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
 # C is declared because VTK's config (pulled in by PCL) probes MPI for C.
-project(graspsim VERSION 0.1.0 LANGUAGES C CXX)
+project(graspsim VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -3,7 +3,7 @@
 #                                                        OSMesa or urdfdom type in any of them)
 #   P/lib/libgraspsim_{base,planner,sim,pipeline}.a      the libraries
 #   P/lib/cmake/graspsim/graspsimConfig.cmake, graspsimConfigVersion.cmake, graspsimTargets*.cmake
-#                                                        find_package(graspsim 0.1): graspsim::base,
+#                                                        find_package(graspsim 0.2): graspsim::base,
 #                                                        graspsim::planner, graspsim::sim, graspsim::pipeline
 #   P/bin/graspsim                                       the command line; finds its data in ../share/graspsim
 #   P/share/graspsim/{urdf,models,scenes}                the hand, the meshes, the scenes (same layout as
@@ -45,8 +45,8 @@ foreach(dir urdf models scenes)
 endforeach()
 
 # Version rule (docs/api.md, "Version"): semantic versioning. Before 1.0 a minor release may change
-# the API, so 0.x is compatible only within the same minor version (find_package(graspsim 0.1)
-# accepts 0.1.0, 0.1.7, not 0.2.0); from 1.0 on, within the same major version.
+# the API, so 0.x is compatible only within the same minor version (find_package(graspsim 0.2)
+# accepts 0.2.0, 0.2.7, not 0.3.0); from 1.0 on, within the same major version.
 if(PROJECT_VERSION_MAJOR EQUAL 0)
   set(GRASPSIM_VERSION_COMPATIBILITY SameMinorVersion)
 else()

@@ -7,7 +7,7 @@ project(graspsim_example LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(graspsim 0.1 REQUIRED)
+find_package(graspsim 0.2 REQUIRED)
 
 add_executable(validate_grasp validate_grasp.cc)
 target_link_libraries(validate_grasp PRIVATE graspsim::pipeline)
