@@ -28,8 +28,8 @@ struct WorldParams {
   int solver_iterations = 50;
   /// world.warm_start: each step's solve starts from the last step's impulses, for the hand's
   /// (multibody) contacts and motors too, at full weight; false (default): Bullet's defaults, which
-  /// solve the multibody's rows cold every step (docs/physics.md, "Warm starting": it cures the creep
-  /// of some grasps and worsens others, so it is not yet the default)
+  /// solve the multibody's rows cold every step (docs/physics.md, "Warm starting": closer to the
+  /// refined verdict on the planned set, worse on some grasps; not yet the default)
   bool warm_start = false;
 };
 

@@ -82,9 +82,8 @@ struct TrialParams {
   double pulse_s = 0.05;
   /// held needs the object carried: on every steady stretch of the linear pulses the mean contact
   /// force is within this fraction of m·a (TrialResult::wrench.force_rel); in (0, 1]. The torque
-  /// residual is reported, not gated: for small inertias it follows the grip's compliance (a bar
-  /// rocking 3 deg in a firm pinch misses I·alpha by 66 %), and the rotation slip against the palm's
-  /// 18 deg turn already fails an object that does not turn with the palm
+  /// residual is reported, not gated: for small inertias it follows the grip's compliance rather
+  /// than the carry (a bar rocking 3 deg in a firm pinch misses I·alpha by 66 % on one stretch)
   double carry_residual = 0.5;
   // actuation
   double torque_scale = 1.0;   ///< multiplies every URDF effort (motor limits and holding torques)

@@ -26,8 +26,7 @@ TrialWorld::TrialWorld(const WorldModel& model, const Eigen::Isometry3d& X_WH0, 
   info.m_leastSquaresResidualThreshold = params.solver_residual_threshold;
   if (wp.warm_start) {
     // start each step's solve from the last step's impulses, the multibody contacts and motors
-    // included (Bullet leaves those cold unless asked); opt-in: it cures the creep of some grasps and
-    // worsens others (docs/physics.md, "Warm starting")
+    // included (Bullet leaves those cold unless asked); opt-in (docs/physics.md, "Warm starting")
     info.m_solverMode |= SOLVER_USE_WARMSTARTING | SOLVER_USE_ARTICULATED_WARMSTARTING;
     info.m_warmstartingFactor = 1.0;
     info.m_articulatedWarmstartingFactor = 1.0;
