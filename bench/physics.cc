@@ -421,19 +421,28 @@ nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext
 }
 
 // the planned set: the bundled scenes' grasps planned on the scanned model at the true pose, each
-// trial at the world's step and at 4x refined
+// trial at the old defaults (1 ms, 50 iterations, cold), at the scene's settings (the converged
+// defaults) and at the reference (0.25 ms, 200 iterations, cold: the old defaults 4x refined)
 nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(FindPinchScene()).parent_path();
   const int top = ctx.quick ? 2 : 10;
-  constexpr int kRefine = 4;
+  sim::WorldParams old_defaults, reference;
+  old_defaults.time_step_s = 0.001;
+  old_defaults.solver_iterations = 50;
+  old_defaults.warm_start = false;
+  reference.time_step_s = 0.00025;
+  reference.solver_iterations = 200;
+  reference.warm_start = false;
+  const char* kSettings[] = {"old_defaults", "defaults", "reference"};
   nlohmann::json scenes = nlohmann::json::array(), flips = nlohmann::json::array();
-  int trials = 0, agree = 0, identical = 0;
-  double coarse_wall = 0, fine_wall = 0;
-  std::vector<double> rot_shift_deg, coarse_rot_deg, fine_rot_deg;
+  int trials = 0, agree[2] = {0, 0}, identical[2] = {0, 0};
+  double wall[3] = {0, 0, 0};
+  std::vector<double> rot_change_deg[2];
   const auto rot = [](const sim::TrialResult& r) {
     return std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI;
   };
+  nlohmann::json settings = nlohmann::json::object();
   for (const char* name :
        {"space_station", "canister_station", "paper_object_station", "t_handle_tool_station", "pinch_test"}) {
     if (ctx.quick && std::string(name) != "pinch_test" && std::string(name) != "space_station") continue;
@@ -453,51 +462,59 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
     sim::TrialParams p = scene.trial;
     p.record_snapshots = false;
     p.analytic = false;
-    auto t0 = base::Clock::now();
-    const auto coarse = sim::RunTrials(*world, grasps, p, ctx.threads);
-    coarse_wall += base::SecondsSince(t0);
-    p.step_refinement = kRefine;
-    t0 = base::Clock::now();
-    const auto fine = sim::RunTrials(*world, grasps, p, ctx.threads);
-    fine_wall += base::SecondsSince(t0);
-    int scene_agree = 0;
-    for (size_t i = 0; i < grasps.size(); ++i) {
-      const bool same = Held(coarse[i]) == Held(fine[i]);
-      scene_agree += same;
-      identical += coarse[i].outcome == fine[i].outcome;
-      if (coarse[i].margins.valid && fine[i].margins.valid) {
-        rot_shift_deg.push_back(std::abs(rot(coarse[i]) - rot(fine[i])));
-        coarse_rot_deg.push_back(rot(coarse[i]));
-        fine_rot_deg.push_back(rot(fine[i]));
+    const std::shared_ptr<const sim::WorldModel> worlds[3] = {world->WithWorld(old_defaults), world,
+                                                              world->WithWorld(reference)};
+    std::vector<sim::TrialResult> results[3];
+    for (int k = 0; k < 3; ++k) {
+      const auto t0 = base::Clock::now();
+      results[k] = sim::RunTrials(*worlds[k], grasps, p, ctx.threads);
+      wall[k] += base::SecondsSince(t0);
+      const sim::WorldParams& w = worlds[k]->scene().world;
+      settings[kSettings[k]] = {
+          {"time_step_s", w.time_step_s}, {"solver_iterations", w.solver_iterations}, {"warm_start", w.warm_start}};
+    }
+    nlohmann::json row = {{"scene", name}, {"trials", grasps.size()}};
+    for (int k = 0; k < 2; ++k) {
+      int scene_agree = 0;
+      for (size_t i = 0; i < grasps.size(); ++i) {
+        const sim::TrialResult &r = results[k][i], &ref = results[2][i];
+        const bool same = Held(r) == Held(ref);
+        scene_agree += same;
+        identical[k] += r.outcome == ref.outcome;
+        if (r.margins.valid && ref.margins.valid) rot_change_deg[k].push_back(std::abs(rot(r) - rot(ref)));
+        if (!same)
+          flips.push_back({{"scene", name},
+                           {"grasp", i},
+                           {"settings", kSettings[k]},
+                           {"outcome", sim::ToString(r.outcome)},
+                           {"reference", sim::ToString(ref.outcome)},
+                           {"rotation_deg", rot(r)},
+                           {"reference_rotation_deg", rot(ref)},
+                           {"near_tolerance", !r.margins.near.empty()}});
       }
-      if (!same)
-        flips.push_back({{"scene", name},
-                         {"grasp", i},
-                         {"coarse", sim::ToString(coarse[i].outcome)},
-                         {"refined", sim::ToString(fine[i].outcome)},
-                         {"coarse_rotation_deg", rot(coarse[i])},
-                         {"refined_rotation_deg", rot(fine[i])},
-                         {"coarse_near_tolerance", !coarse[i].margins.near.empty()}});
+      agree[k] += scene_agree;
+      row[std::string("agree_") + kSettings[k]] = scene_agree;
     }
     trials += static_cast<int>(grasps.size());
-    agree += scene_agree;
-    scenes.push_back({{"scene", name}, {"trials", grasps.size()}, {"agree", scene_agree}});
+    scenes.push_back(row);
   }
-  return {{"refine_factor", kRefine},
-          {"trials", trials},
-          {"held_agreement", trials ? static_cast<double>(agree) / trials : 0.0},
-          {"identical_outcomes", identical},
-          {"scenes", scenes},
-          {"flips", flips},
-          {"median_rotation_change_deg", rot_shift_deg.empty() ? 0.0 : Median(rot_shift_deg)},
-          {"median_rotation_deg",
-           {{"coarse", coarse_rot_deg.empty() ? 0.0 : Median(coarse_rot_deg)},
-            {"refined", fine_rot_deg.empty() ? 0.0 : Median(fine_rot_deg)}}},
-          {"wall_seconds_per_trial",
-           {{"coarse", trials ? coarse_wall / trials : 0.0}, {"refined", trials ? fine_wall / trials : 0.0}}},
-          {"refined_over_coarse_cost", coarse_wall > 0 ? fine_wall / coarse_wall : 0.0},
-          {"threads", ctx.threads},
-          {"note", "the verdict counts as agreeing when both runs are held or both are not"}};
+  const auto per_trial = [&](int k) { return trials ? wall[k] / trials : 0.0; };
+  nlohmann::json out = {{"trials", trials}, {"settings", settings}};
+  for (int k = 0; k < 2; ++k) {
+    out[kSettings[k]] = {{"held_agreement", trials ? static_cast<double>(agree[k]) / trials : 0.0},
+                         {"identical_outcomes", identical[k]},
+                         {"median_rotation_change_deg", rot_change_deg[k].empty() ? 0.0 : Median(rot_change_deg[k])},
+                         {"wall_seconds_per_trial", per_trial(k)}};
+  }
+  out["reference"] = {{"wall_seconds_per_trial", per_trial(2)}};
+  out["defaults_over_old_defaults_cost"] = wall[0] > 0 ? wall[1] / wall[0] : 0.0;
+  out["scenes"] = scenes;
+  out["flips"] = flips;
+  out["threads"] = ctx.threads;
+  out["note"] =
+      "a verdict agrees when it and the reference's are both held or both not; wall seconds of this run, "
+      "all three settings on the same trials";
+  return out;
 }
 
 // the sanity set: generated parts whose verdict is known without a simulator, each at the trial
@@ -627,10 +644,18 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const std::vector<base::Grasp> grasps(n, BoxPinch());
   nlohmann::json runs = nlohmann::json::array();
   double base_trials_per_s = 0.0;
-  for (int threads : {1, 2}) {
+  sim::WorldParams old_defaults = scene.world;
+  old_defaults.time_step_s = 0.001;
+  old_defaults.solver_iterations = 50;
+  old_defaults.warm_start = false;
+  const auto old_world = world->WithWorld(old_defaults);
+  // the converged defaults on 1 and 2 threads, then the old defaults (1 ms, 50, cold) on one
+  for (const auto& [threads, settings] :
+       {std::pair{1, "defaults"}, std::pair{2, "defaults"}, std::pair{1, "old_defaults"}}) {
+    const bool old = std::string(settings) == "old_defaults";
     const auto t0 = base::Clock::now();
     const std::clock_t c0 = std::clock();
-    const auto results = sim::RunTrials(*world, grasps, params, threads);
+    const auto results = sim::RunTrials(old ? *old_world : *world, grasps, params, threads);
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads of the process
     const double wall = base::SecondsSince(t0);
     long steps = 0;
@@ -642,8 +667,9 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
       held += r.outcome == sim::Outcome::kHeld;
     }
     const double tps = n / wall;
-    if (threads == 1) base_trials_per_s = tps;
-    runs.push_back({{"threads", threads},
+    if (threads == 1 && !old) base_trials_per_s = tps;
+    runs.push_back({{"settings", settings},
+                    {"threads", threads},
                     {"trials", n},
                     {"held", held},
                     {"wall_seconds", wall},
@@ -655,7 +681,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
                     {"real_time_factor_per_core_cpu", sim_s / cpu},
                     {"trials_per_second", tps},
                     {"real_time_factor", sim_s / wall},
-                    {"speedup_vs_1_thread", tps / base_trials_per_s}});
+                    {"trials_per_second_over_defaults_1_thread", tps / base_trials_per_s}});
   }
   return {{"sanity_set", sanity},
           {"prism_set", prism_set},
@@ -677,8 +703,9 @@ const bool kPhysicsRegistered =
                        "the sanity set (mu 0, 1000 kg, 1 g, a struck approach, cube edges: the verdict at the "
                        "defaults, without the carry rule, and refined), the prism set "
                        "(held rate, stability under 1 mm/1 deg shifts, convergence at dt/4), the "
-                       "bundled scenes' planned grasps at the world's step and 4x refined (verdict agreement, slip "
-                       "change, cost) and full zero-g pinch trials: steps/s, trials/s, real-time factor (1 and 2 "
+                       "bundled scenes' planned grasps at the old defaults, the converged defaults and the 0.25 ms "
+                       "reference (verdict agreement, rotation change, cost) and full zero-g pinch trials: steps/s, "
+                       "trials/s, real-time factor (1 and 2 "
                        "threads)",
                        RunPhysicsBench);
 

@@ -2,8 +2,9 @@
 # floating in front of the wall. Run: graspsim run scenes/canister_station.yaml
 world:
   gravity: [0, 0, 0]
-  time_step: 0.001
-  solver_iterations: 50
+  time_step: 0.0005
+  solver_iterations: 100
+  warm_start: true
 hand:
   urdf: ../urdf/nuaa_hand.urdf
 objects:

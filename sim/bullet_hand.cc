@@ -235,7 +235,7 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
   for (size_t bi = 0; bi < bodies.size(); ++bi) {
     const UrdfLink& l = u.links[bodies[bi].urdf_link];
     if (l.collisions.empty()) continue;
-    auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(l.collisions.size()));
+    auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(l.collisions.size()));
     for (size_t k = 0; k < l.collisions.size(); ++k) {
       const UrdfGeometry& g = l.collisions[k];
       const Eigen::Isometry3d X_BC = bodies[bi].X_LB.inverse() * g.X_LC;

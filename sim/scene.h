@@ -24,13 +24,15 @@ inline constexpr int kMaxPlannerTop = 1000;         ///< planner.top
 
 struct WorldParams {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s², zero in orbit
-  double time_step_s = 0.001;                         ///< fixed step, s
-  int solver_iterations = 50;
+  /// the defaults are the converged settings (docs/physics.md, "Converged defaults"): on the planned
+  /// set, the held verdict at 0.5 ms, 100 warm-started iterations agrees with the verdict at a quarter
+  /// of the old 1 ms step (and four times its 50 iterations) on 73 of 75 grasps; 1 ms, 50 cold on 58
+  double time_step_s = 0.0005;  ///< fixed step, s
+  int solver_iterations = 100;
   /// world.warm_start: each step's solve starts from the last step's impulses, for the hand's
-  /// (multibody) contacts and motors too, at full weight; false (default): Bullet's defaults, which
-  /// solve the multibody's rows cold every step (docs/physics.md, "Warm starting": closer to the
-  /// refined verdict on the planned set, worse on some grasps; not yet the default)
-  bool warm_start = false;
+  /// (multibody) contacts and motors too, at full weight (default); false: Bullet's defaults, which
+  /// solve the multibody's rows cold every step
+  bool warm_start = true;
 };
 
 struct SceneObject {

@@ -26,7 +26,7 @@ TrialWorld::TrialWorld(const WorldModel& model, const Eigen::Isometry3d& X_WH0, 
   info.m_leastSquaresResidualThreshold = params.solver_residual_threshold;
   if (wp.warm_start) {
     // start each step's solve from the last step's impulses, the multibody contacts and motors
-    // included (Bullet leaves those cold unless asked); opt-in (docs/physics.md, "Warm starting")
+    // included (Bullet leaves those cold unless asked); the default (docs/physics.md, "Warm starting")
     info.m_solverMode |= SOLVER_USE_WARMSTARTING | SOLVER_USE_ARTICULATED_WARMSTARTING;
     info.m_warmstartingFactor = 1.0;
     info.m_articulatedWarmstartingFactor = 1.0;
@@ -84,7 +84,7 @@ void TrialWorld::DrivePalm(const Eigen::Isometry3d& X_WH_now, const Eigen::Isome
 
 std::unique_ptr<btCollisionShape> TrialWorld::PartsShape(const std::vector<std::vector<Eigen::Vector3d>>& parts) {
   if (parts.size() == 1) return MakeHullShape(parts[0], kHullMargin);
-  auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(parts.size()));
+  auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(parts.size()));
   for (const auto& part : parts) {
     auto h = MakeHullShape(part, kHullMargin);
     compound->addChildShape(btTransform::getIdentity(), h.get());

@@ -172,4 +172,18 @@ std::shared_ptr<const WorldModel> WorldModel::WithTargetScaled(double mass_scale
   return w;
 }
 
+std::shared_ptr<const WorldModel> WorldModel::WithWorld(const WorldParams& world) const {
+  if (!(world.time_step_s > 0.0) || !(world.time_step_s <= kMaxTimeStepS))
+    throw base::InputError("WorldModel::WithWorld", "time step must lie in (0, " + base::FormatG(kMaxTimeStepS) +
+                                                        "] s, got " + base::FormatG(world.time_step_s, 4));
+  if (world.solver_iterations < 1 || world.solver_iterations > kMaxSolverIterations)
+    throw base::InputError("WorldModel::WithWorld", "solver iterations must lie in [1, " +
+                                                        std::to_string(kMaxSolverIterations) + "], got " +
+                                                        std::to_string(world.solver_iterations));
+  if (!world.gravity.allFinite()) throw base::InputError("WorldModel::WithWorld", "gravity must be finite");
+  std::shared_ptr<WorldModel> w(new WorldModel(*this));
+  w->scene_.world = world;
+  return w;
+}
+
 }  // namespace graspsim::sim

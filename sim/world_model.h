@@ -155,6 +155,12 @@ class WorldModel {
   /// friction_scale >= 0 (both finite).
   std::shared_ptr<const WorldModel> WithTargetScaled(double mass_scale, double friction_scale) const;
 
+  /// A copy of this model whose scene().world is `world` (step, solver iterations, warm start,
+  /// gravity): the same compiled bodies, hand and obstacles, for comparing solver settings on the
+  /// same trials (`graspsim bench physics`). Throws InputError unless the step lies in
+  /// (0, kMaxTimeStepS] and the iterations in [1, kMaxSolverIterations], as a scene's must.
+  std::shared_ptr<const WorldModel> WithWorld(const WorldParams& world) const;
+
  private:
   WorldModel() = default;
   Scene scene_;

@@ -3,7 +3,7 @@
 // not held even though the palm's 5 mm travel lies inside the slip tolerance. On a
 // generated 5 x 3 x 12 cm bar (sim/prisms.h) pinched across its 3 cm faces, in three versions: the
 // 0.2 kg bar at μ = 0.5 (held), the same bar with no friction, a 1000 kg bar (neither held) and a
-// 1 g bar (held at the convergence gate's refined step).
+// 1 g bar (held).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -79,19 +79,18 @@ TEST(HeldMeansCarried, AThousandKilogramBarThatTheGripCannotAccelerateIsNotHeld)
       << r.detail;
 }
 
-TEST(HeldMeansCarried, AOneGramBarInTheSameFirmPinchIsHeldAtTheConvergenceGatesRefinedStep) {
+TEST(HeldMeansCarried, AOneGramBarInTheSameFirmPinchIsHeld) {
   // 200 times lighter: the grip's 20 N pads squeeze a part whose m·a is 2 mN, and the solve must
-  // balance the two sides to a part in 10^4. At the world's 1 ms and 50 iterations it does not (the bar
-  // is lost: docs/physics.md, "Held means carried"); the gate's refined run (--verify all: a quarter of
-  // the step, 4x the iterations) holds it
+  // balance the two sides to a part in 10^4. At the old 1 ms, 50 cold iterations it did not (the bar
+  // was lost); the converged defaults (0.5 ms, 100 warm-started: docs/physics.md, "Converged
+  // defaults") carry it with under a millimetre and a few degrees of slip (measured 0.25 mm, 1.1 deg)
   const auto world = BarWorld(0.001, 0.5, "light");
-  TrialParams p = Params(*world);
-  p.verify = Verify::kAll;
+  const TrialParams p = Params(*world);
   const TrialResult r = RunTrial(*world, Pinch(*world), p);
-  ASSERT_TRUE(r.convergence.checked);
   EXPECT_EQ(r.outcome, Outcome::kHeld) << r.detail;
-  EXPECT_LT(std::max(r.max_slip_m, r.max_slip_from_close_m), 0.5 * p.translation_tol_m) << r.detail;
+  EXPECT_LT(std::max(r.max_slip_m, r.max_slip_from_close_m), 0.2 * p.translation_tol_m) << r.detail;
   EXPECT_LT(std::max(r.max_slip_rad, r.max_slip_from_close_rad), 0.5 * p.rotation_tol_rad) << r.detail;
+  EXPECT_LT(r.wrench.force_rel, p.carry_residual) << r.detail;
 }
 
 }  // namespace

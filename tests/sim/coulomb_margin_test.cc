@@ -74,16 +74,20 @@ TEST(CoulombMargin, SidePinchHoldsHalfTheTwoFaceLimitAndHalvingMuRoughlyHalvesIt
   EXPECT_EQ(full.limit.binding, "tangential");  // the grip axis holds (F - 0.1 N) / m, twice as much
   EXPECT_EQ(half.limit.binding, "tangential");
 
-  // against the two-face Coulomb limit 2 mu F / m: about half (measured 0.50 and 0.59), within
+  // against the two-face Coulomb limit 2 mu F / m: about half to two-thirds (measured 0.62 and 0.67;
+  // 0.50 and 0.59 at the old defaults), within
   // [0.40, 0.75]
   for (const Measured* m : {&full, &half}) {
     const double ratio = m->margin / m->limit.tangential_m_s2;
     EXPECT_GE(ratio, 0.40) << m->margin << " vs " << m->limit.tangential_m_s2;
     EXPECT_LE(ratio, 0.75) << m->margin << " vs " << m->limit.tangential_m_s2;
-    // against the one-face prediction with the tolerated slip: within +-20% (measured 0.95 and 1.07)
-    EXPECT_NEAR(m->margin / m->limit.predicted_m_s2, 1.0, 0.20) << m->margin << " vs " << m->limit.predicted_m_s2;
+    // against the one-face prediction with the tolerated slip: at or somewhat above it (measured 1.18
+    // and 1.22 at the converged defaults; 0.95 and 1.07 at the old 1 ms, 50 cold iterations), in [0.9, 1.4]
+    const double to_one_face = m->margin / m->limit.predicted_m_s2;
+    EXPECT_GE(to_one_face, 0.9) << m->margin << " vs " << m->limit.predicted_m_s2;
+    EXPECT_LE(to_one_face, 1.4) << m->margin << " vs " << m->limit.predicted_m_s2;
   }
-  // halving mu roughly halves the margin (measured 32 / 54 = 0.59)
+  // halving mu roughly halves the margin (measured 40 / 64 = 0.63; 32 / 54 = 0.59 at the old defaults)
   const double halving = half.margin / full.margin;
   EXPECT_GE(halving, 0.45) << half.margin << " / " << full.margin;
   EXPECT_LE(halving, 0.70) << half.margin << " / " << full.margin;

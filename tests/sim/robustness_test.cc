@@ -141,6 +141,36 @@ TEST(Robustness, PerturbedWorldCopyScalesMassInertiaAndFrictionAndKeepsTheParts)
   EXPECT_THROW(w.WithTargetScaled(1.0, -0.1), base::InputError);
 }
 
+TEST(Robustness, WorldCopyWithOtherSolverSettingsKeepsTheCompiledBodies) {
+  // WorldModel::WithWorld: the bench's old-defaults and reference worlds on the same compiled parts
+  const WorldModel& w = *Bar().world;
+  WorldParams old;
+  old.time_step_s = 0.001;
+  old.solver_iterations = 50;
+  old.warm_start = false;
+  const auto copy = w.WithWorld(old);
+  EXPECT_DOUBLE_EQ(copy->scene().world.time_step_s, 0.001);
+  EXPECT_EQ(copy->scene().world.solver_iterations, 50);
+  EXPECT_FALSE(copy->scene().world.warm_start);
+  EXPECT_DOUBLE_EQ(w.scene().world.time_step_s, 0.0005);  // the original keeps the converged defaults
+  EXPECT_TRUE(w.scene().world.warm_start);
+  ASSERT_EQ(copy->target().parts_B.size(), w.target().parts_B.size());
+  for (size_t k = 0; k < w.target().parts_B.size(); ++k) EXPECT_EQ(copy->target().parts_B[k], w.target().parts_B[k]);
+  EXPECT_DOUBLE_EQ(copy->target().mass_kg, w.target().mass_kg);
+  WorldParams bad = old;
+  bad.time_step_s = 0.0;
+  EXPECT_THROW(w.WithWorld(bad), base::InputError);
+  bad = old;
+  bad.time_step_s = 2 * kMaxTimeStepS;
+  EXPECT_THROW(w.WithWorld(bad), base::InputError);
+  bad = old;
+  bad.solver_iterations = 0;
+  EXPECT_THROW(w.WithWorld(bad), base::InputError);
+  bad = old;
+  bad.solver_iterations = kMaxSolverIterations + 1;
+  EXPECT_THROW(w.WithWorld(bad), base::InputError);
+}
+
 TEST(Robustness, ValuesOutOfRangeAreNamed) {
   EXPECT_EQ(RobustnessValueProblem(RobustnessKey::kSamples, 10), "");
   EXPECT_NE(RobustnessValueProblem(RobustnessKey::kSamples, 0), "");

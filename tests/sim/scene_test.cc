@@ -38,7 +38,9 @@ TEST(Scene, PinchTestSceneLoads) {
   ASSERT_TRUE(s.target().mass_kg.has_value());
   EXPECT_DOUBLE_EQ(*s.target().mass_kg, 0.2);
   EXPECT_EQ(s.world.gravity, Eigen::Vector3d::Zero());
-  EXPECT_DOUBLE_EQ(s.world.time_step_s, 0.001);
+  EXPECT_DOUBLE_EQ(s.world.time_step_s, 0.0005);  // the converged defaults, stated in the scene
+  EXPECT_EQ(s.world.solver_iterations, 100);
+  EXPECT_TRUE(s.world.warm_start);
 }
 
 TEST(Scene, DefaultsAndPoses) {
@@ -54,7 +56,10 @@ TEST(Scene, DefaultsAndPoses) {
                                    "  - cylinder: {radius: 0.1, length: 0.5}\n"
                                    "trial: {linear_accel: 3, tolerance: {rotation_deg: 5}}\n");
   const Scene s = LoadScene(p);
-  EXPECT_EQ(s.world.solver_iterations, 50);
+  // the converged defaults (docs/physics.md): 0.5 ms, 100 iterations, warm-started
+  EXPECT_DOUBLE_EQ(s.world.time_step_s, 0.0005);
+  EXPECT_EQ(s.world.solver_iterations, 100);
+  EXPECT_TRUE(s.world.warm_start);
   EXPECT_TRUE(s.target().target);
   EXPECT_DOUBLE_EQ(*s.target().density_kg_m3, 1000.0);
   EXPECT_EQ(s.target().scale, Eigen::Vector3d(1, 1, 2));
@@ -165,8 +170,8 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
   // the disturbance: its pulse (positive, at least 10 steps, within the step limit), the carry rule's
   // residual, the solver's warm start
   ExpectSceneError("pulse0.yaml", obj + "trial:\n  pulse_s: 0\n", ":5: trial.pulse_s must be positive");
-  ExpectSceneError("pulse_short.yaml", obj + "trial: {pulse_s: 0.005}\n",
-                   ":4: trial.pulse_s 0.005 s is shorter than 10 steps of world.time_step 0.001 s");
+  ExpectSceneError("pulse_short.yaml", obj + "trial: {pulse_s: 0.004}\n",
+                   ":4: trial.pulse_s 0.004 s is shorter than 10 steps of world.time_step 0.0005 s");
   ExpectSceneError("pulse_long.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {pulse_s: 20}\n",
                    ":2: world.time_step 1e-05 s gives 4.8135e+07 steps per trial");
   ExpectSceneError("carry.yaml", obj + "trial: {carry_residual: 1.5}\n",
