@@ -19,7 +19,8 @@ constexpr std::pair<Outcome, const char*> kOutcomeNames[] = {
     {Outcome::kHeld, "held"},           {Outcome::kSlipped, "slipped"},
     {Outcome::kLost, "lost"},           {Outcome::kNoContact, "no_contact"},
     {Outcome::kCollision, "collision"}, {Outcome::kUnreachable, "unreachable"},
-    {Outcome::kUnstable, "unstable"},   {Outcome::kPushed, "pushed"}};
+    {Outcome::kUnstable, "unstable"},   {Outcome::kPushed, "pushed"},
+    {Outcome::kError, "error"}};
 constexpr std::pair<Phase, const char*> kPhaseNames[] = {
     {Phase::kNone, ""},       {Phase::kPreGrasp, "pre_grasp"}, {Phase::kApproach, "approach"},
     {Phase::kClose, "close"}, {Phase::kSettle, "settle"},      {Phase::kDisturb, "disturb"}};

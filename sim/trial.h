@@ -23,9 +23,11 @@
 namespace graspsim::sim {
 
 /// How a trial ended (JSON: "held", "slipped", "lost", "no_contact", "collision", "unreachable",
-/// "unstable", "pushed"; docs/physics.md). kPushed: the hand struck the floating object before the
-/// close and moved it beyond the push tolerances (TrialParams::push_translation_tol_m).
-enum class Outcome { kHeld, kSlipped, kLost, kNoContact, kCollision, kUnreachable, kUnstable, kPushed };
+/// "unstable", "pushed", "error"; docs/physics.md). kPushed: the hand struck the floating object before
+/// the close and moved it beyond the push tolerances (TrialParams::push_translation_tol_m). kError: the
+/// trial could not be run (a grasp that is not finite, or an internal error); `detail` says what, and
+/// the other trials of the set run as usual (RunTrials).
+enum class Outcome { kHeld, kSlipped, kLost, kNoContact, kCollision, kUnreachable, kUnstable, kPushed, kError };
 /// The phase a trial failed in (JSON: null, "pre_grasp", "approach", "close", "settle", "disturb").
 enum class Phase { kNone, kPreGrasp, kApproach, kClose, kSettle, kDisturb };
 
@@ -227,7 +229,8 @@ void SetToleranceMargins(TrialResult& r, const TrialParams& params);
 /// decomposed here), with its tolerance margins; the convergence gate
 /// (params.verify) runs it again at refined settings when asked, and the
 /// refined result is returned with its `convergence`. Throws InputError for
-/// out-of-range params.
+/// out-of-range params, and for a grasp with a non-finite point, normal or
+/// frame (naming the field).
 TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params);
 
 /// What RunTrials tells its caller while it works. Both callbacks are called
@@ -248,6 +251,11 @@ struct TrialObserver {
 
 /// Runs the trials on `threads` threads sharing `world`; result i is grasp i,
 /// identical for any thread count. `observer` hears of each trial as it ends.
+/// Out-of-range params throw InputError before any trial runs. One failing
+/// trial never takes the others with it: a trial that throws (a grasp that
+/// is not finite, an internal error) is result i with Outcome::kError and
+/// the exception's message in `detail` ("grasp: p is not finite", "internal
+/// error: ..."), reported to the observer like any other.
 std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<base::Grasp>& grasps_O,
                                    const TrialParams& params, int threads, const TrialObserver& observer = {});
 

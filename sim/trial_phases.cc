@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "base/format.h"
 #include "base/pose.h"
@@ -241,7 +242,15 @@ PhaseResult TrialState::Settle() {
   }
   for (size_t i = 0; i < favg.size(); ++i) r_.finger_forces_n[i].second = favg[i];
   X_HO_ref_ = r_.X_WH_grasp.inverse() * tw_->X_WO();
-  if (params_.analytic && cs_.touching_links > 0) Analyze();
+  if (params_.analytic && cs_.touching_links > 0) {
+    // the analytic check is a second opinion: its linear program failing leaves it unchecked
+    // (trials.json analytic: null), never the physics verdict undecided
+    try {
+      Analyze();
+    } catch (const std::logic_error&) {
+      r_.analytic = AnalyticCheck{};
+    }
+  }
   if (cs_.touching_links == 0) {
     double fingers = 0.0;
     for (size_t i = 1; i < close_forces_.size(); ++i) fingers += close_forces_[i];

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "base/clock.h"
+#include "base/error.h"
 #include "base/format.h"
 #include "sim/trial.h"
 #include "sim/trial_phases.h"
@@ -108,6 +109,29 @@ TrialResult RunProtocol(const WorldModel& world, const base::Grasp& grasp_O, con
   return r;
 }
 
+// a grasp the trial can take: finite points, normals, approach and frame (the grasps file's reader
+// checks the same; a grasp made in code may not have been)
+void ValidateGrasp(const base::Grasp& g) {
+  const std::pair<const char*, bool> fields[] = {{"p", g.p.allFinite()},
+                                                 {"t", g.t.allFinite()},
+                                                 {"normal_p", g.normal_p.allFinite()},
+                                                 {"normal_t", g.normal_t.allFinite()},
+                                                 {"approach", g.approach.allFinite()},
+                                                 {"X_CG", g.X_CG.matrix().allFinite()}};
+  for (const auto& [name, finite] : fields)
+    if (!finite) throw base::InputError("grasp", std::string(name) + " is not finite");
+}
+
+// the result of a trial that could not be run: the grasp, Outcome::kError and why
+TrialResult ErrorTrial(const base::Grasp& grasp_O, const std::string& why) {
+  TrialResult r;
+  r.grasp_O = grasp_O;
+  r.outcome = Outcome::kError;
+  r.failed_phase = Phase::kNone;
+  r.detail = why;
+  return r;
+}
+
 std::string Deg(double rad) { return base::FormatG(rad * 180 / M_PI, 3); }
 std::string Mm(double m) { return base::FormatG(m * 1000, 3); }
 
@@ -157,6 +181,7 @@ void SetToleranceMargins(TrialResult& r, const TrialParams& p) {
 TrialResult RunTrial(const WorldModel& world, const base::Grasp& grasp_O, const TrialParams& params) {
   const auto wall0 = base::Clock::now();
   params.Validate();
+  ValidateGrasp(grasp_O);
   TrialResult r = RunProtocol(world, grasp_O, params);
   // the convergence gate: near a tolerance (or every trial) the trial again at refined settings,
   // whose verdict wins
@@ -209,16 +234,20 @@ std::vector<TrialResult> RunTrials(const WorldModel& world, const std::vector<ba
       if (!error) error = std::current_exception();
     }
   };
+  params.Validate();  // bad params fail the whole call (every trial would fail the same way)
   const auto worker = [&] {
     for (size_t i = next++; i < grasps_O.size(); i = next++) {
+      // one failing trial never takes the others with it: it is an `error` result of its own
       try {
         out[i] = RunTrial(world, grasps_O[i], params);
-        out[i].index = static_cast<int>(i);
+      } catch (const base::InputError& e) {
+        out[i] = ErrorTrial(grasps_O[i], e.what());
+      } catch (const std::exception& e) {
+        out[i] = ErrorTrial(grasps_O[i], std::string("internal error: ") + e.what());
       } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        continue;  // a failed trial is never reported, so neither is any trial after it in index order
+        out[i] = ErrorTrial(grasps_O[i], "internal error: an unknown exception");
       }
+      out[i].index = static_cast<int>(i);
       if (observed) report(i);
     }
   };

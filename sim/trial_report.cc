@@ -15,7 +15,7 @@ namespace graspsim::sim {
 const std::vector<Outcome>& TrialOutcomes() {
   static const std::vector<Outcome> k = {Outcome::kHeld,      Outcome::kSlipped,   Outcome::kLost,
                                          Outcome::kNoContact, Outcome::kCollision, Outcome::kUnreachable,
-                                         Outcome::kUnstable,  Outcome::kPushed};
+                                         Outcome::kUnstable,  Outcome::kPushed,    Outcome::kError};
   return k;
 }
 

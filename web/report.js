@@ -11,7 +11,7 @@ const U = D.unit_m;
 // colours: the pictures' (sim/scene_render.h, pipeline/report.cc) and one per outcome
 const OUTCOME_COLOURS = {
   held: '#2e9e4f', slipped: '#e0a526', lost: '#d23c3c', no_contact: '#8a8f98',
-  collision: '#8e44ad', unreachable: '#4a78c2', unstable: '#d0359b', pushed: '#a0522d',
+  collision: '#8e44ad', unreachable: '#4a78c2', unstable: '#d0359b', pushed: '#a0522d', error: '#333333',
 };
 const srgb = (r, g, b) => new THREE.Color().setRGB(r, g, b, THREE.SRGBColorSpace);  // colours as sRGB, like the pictures'
 const C = {

@@ -2,12 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
+#include "base/error.h"
 #include "base/grasp.h"
 #include "sim/bullet_hand.h"
 #include "sim/scene.h"
 #include "sim/trial.h"
+#include "sim/trial_report.h"
 #include "sim/world_model.h"
 
 namespace graspsim::sim {
@@ -133,6 +136,41 @@ TEST(Trial, PairWiderThanTheHandIsUnreachable) {
   const TrialResult r = RunTrial(*F().world, Pinch(0.5 * (F().hand.max_opening_m() + 0.01)), Short());
   EXPECT_EQ(r.outcome, Outcome::kUnreachable);
   EXPECT_EQ(r.steps, 0);
+}
+
+TEST(Trial, OneFailingTrialNeverTakesTheOthersWithIt) {
+  // the middle grasp cannot be run (its thumb point is not finite): it is an `error` result of its
+  // own, and the trials before and after it run as they do alone, on any thread count
+  base::Grasp broken = Pinch(0.03);
+  broken.p.x() = std::numeric_limits<double>::quiet_NaN();
+  const TrialParams p = Short();
+  const auto alone = RunTrial(*F().world, Pinch(0.03), p);
+  ASSERT_EQ(alone.outcome, Outcome::kHeld) << alone.detail;
+  for (const int threads : {1, 2}) {
+    int finished = 0;
+    TrialObserver observer;
+    observer.on_finished = [&](size_t, const TrialResult&) { ++finished; };
+    const auto rs = RunTrials(*F().world, {Pinch(0.03), broken, Pinch(0.03)}, p, threads, observer);
+    ASSERT_EQ(rs.size(), 3u);
+    EXPECT_EQ(finished, 3);
+    EXPECT_EQ(rs[1].outcome, Outcome::kError);
+    EXPECT_EQ(rs[1].detail, "grasp: p is not finite");
+    EXPECT_EQ(rs[1].index, 1);
+    EXPECT_EQ(rs[1].steps, 0);
+    const nlohmann::json j = TrialToJson(rs[1], false);
+    EXPECT_EQ(j["outcome"], "error");
+    EXPECT_TRUE(j["failed_phase"].is_null());
+    for (const size_t i : {size_t{0}, size_t{2}}) {
+      EXPECT_EQ(rs[i].outcome, Outcome::kHeld) << rs[i].detail;
+      EXPECT_EQ(rs[i].steps, alone.steps);
+      EXPECT_EQ(rs[i].max_slip_rad, alone.max_slip_rad);  // bit for bit: the same trial
+    }
+    EXPECT_EQ(OutcomeCounts(rs)["error"], 1);
+  }
+  // bad params are the caller's input: the whole call fails before any trial runs
+  TrialParams bad = p;
+  bad.carry_residual = 2.0;
+  EXPECT_THROW(RunTrials(*F().world, {Pinch(0.03)}, bad, 1), base::InputError);
 }
 
 }  // namespace
