@@ -24,9 +24,10 @@ inline constexpr int kMaxPlannerTop = 1000;         ///< planner.top
 
 struct WorldParams {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s², zero in orbit
-  /// the defaults are the converged settings (docs/physics.md, "Converged defaults"): on the planned
-  /// set, the held verdict at 0.5 ms, 100 warm-started iterations agrees with the verdict at a quarter
-  /// of the old 1 ms step (and four times its 50 iterations) on 73 of 75 grasps; 1 ms, 50 cold on 58
+  /// the defaults are the converged settings (docs/physics.md, "Converged defaults"): on 75 planned
+  /// grasps of the bundled scenes, the held verdict at 0.5 ms, 100 warm-started iterations agrees with
+  /// the verdict at a quarter of the old 1 ms step (four times its 50 iterations, cold) on 72; the old
+  /// 1 ms, 50 cold on 58
   double time_step_s = 0.0005;  ///< fixed step, s
   int solver_iterations = 100;
   /// world.warm_start: each step's solve starts from the last step's impulses, for the hand's
