@@ -420,6 +420,15 @@ nlohmann::json RobustnessBench(const sim::Scene& pinch_scene, const BenchContext
           {"threads", ctx.threads}};
 }
 
+// `w` at the defaults before the converged ones (docs/physics.md, "Converged defaults"): 1 ms, 50
+// iterations, the hand's rows cold
+sim::WorldParams OldDefaults(sim::WorldParams w) {
+  w.time_step_s = 0.001;
+  w.solver_iterations = 50;
+  w.warm_start = false;
+  return w;
+}
+
 // the planned set: the bundled scenes' grasps planned on the scanned model at the true pose, each
 // trial at the old defaults (1 ms, 50 iterations, cold), at the scene's settings (the converged
 // defaults) and at the reference (0.25 ms, 200 iterations, cold: the old defaults 4x refined)
@@ -427,10 +436,8 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(FindPinchScene()).parent_path();
   const int top = ctx.quick ? 2 : 10;
-  sim::WorldParams old_defaults, reference;
-  old_defaults.time_step_s = 0.001;
-  old_defaults.solver_iterations = 50;
-  old_defaults.warm_start = false;
+  const sim::WorldParams old_defaults = OldDefaults(sim::WorldParams{});
+  sim::WorldParams reference;
   reference.time_step_s = 0.00025;
   reference.solver_iterations = 200;
   reference.warm_start = false;
@@ -644,11 +651,7 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   const std::vector<base::Grasp> grasps(n, BoxPinch());
   nlohmann::json runs = nlohmann::json::array();
   double base_trials_per_s = 0.0;
-  sim::WorldParams old_defaults = scene.world;
-  old_defaults.time_step_s = 0.001;
-  old_defaults.solver_iterations = 50;
-  old_defaults.warm_start = false;
-  const auto old_world = world->WithWorld(old_defaults);
+  const auto old_world = world->WithWorld(OldDefaults(scene.world));
   // the converged defaults on 1 and 2 threads, then the old defaults (1 ms, 50, cold) on one
   for (const auto& [threads, settings] :
        {std::pair{1, "defaults"}, std::pair{2, "defaults"}, std::pair{1, "old_defaults"}}) {
