@@ -27,6 +27,10 @@ const Eigen::Vector3f kGraspModel(0.1f, 0.7f, 0.2f), kThumbPoint(0.9f, 0.05f, 0.
     kArrow(0.05f, 0.05f, 0.05f);
 const Eigen::Vector3f kObject(0.85f, 0.55f, 0.15f), kHand(0.75f, 0.77f, 0.8f), kSensor(0.2f, 0.4f, 0.95f);
 const Eigen::Vector3f kDark(0.12f, 0.13f, 0.16f);  // background after Fig. 7
+// the hand pictures: the thumb and the fingers in their own colours, the contacts and force arrows, the
+// ghost of the object at the end of close
+const Eigen::Vector3f kThumb(0.85f, 0.35f, 0.75f), kFingers(0.35f, 0.78f, 0.45f), kForce(1.0f, 0.86f, 0.1f),
+    kGhost(0.92f, 0.92f, 0.95f);
 
 // text on a light and on a dark picture
 struct TextStyle {
@@ -44,6 +48,8 @@ struct Labels {
   std::vector<std::string> lines;
   std::vector<sim::LegendEntry> legend;
   std::function<void(sim::Image&, const sim::Camera&, int scale, int top)> annotate;
+  /// drawn on the picture before any text, with or without labels (force arrows)
+  std::function<void(sim::Image&, const sim::Camera&, int scale)> overlay;
 };
 
 sim::LegendEntry Entry(const Eigen::Vector3f& rgb, std::string label) { return {sim::ToRgb8(rgb), std::move(label)}; }
@@ -65,6 +71,7 @@ struct Snapshotter {
     const int bar = sim::TextHeight(scale) + 2 * pad;
     if (labels) sim::LeaveRoomForTitleBar(cam, bar);
     sim::Image img = renderer.RenderColor(cam);
+    if (text.overlay) text.overlay(img, cam, scale);
     if (labels) {
       int top = sim::DrawTitleBar(img, text.title, text.style.text, text.style.bar, scale, pad).height;
       for (const auto& line : text.lines) {
@@ -77,7 +84,8 @@ struct Snapshotter {
     }
     sim::SavePng(out_dir + "/" + name, img);
     renderer.Clear();
-    return {{"file", name}, {"width", img.width}, {"height", img.height}, {"X_WC", base::PoseToJson(cam.X_WC)}};
+    return {{"file", name}, {"width", img.width}, {"height", img.height}, {"X_WC", base::PoseToJson(cam.X_WC)},
+            {"fx", cam.fx}, {"fy", cam.fy},       {"cx", cam.cx},         {"cy", cam.cy}};
   }
 };
 
@@ -100,6 +108,81 @@ Eigen::AlignedBox3d CloudBounds(const base::PointCloud& c, const Eigen::Isometry
   Eigen::AlignedBox3d b;
   for (const auto& p : c.points) b.extend(X * p.cast<double>());
   return b;
+}
+
+// the contacts of one digit in a snapshot: their total normal force, its force-weighted point and
+// normal (into the object)
+struct DigitForce {
+  std::string name;
+  double force_n = 0.0;
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero(), normal_W = Eigen::Vector3d::Zero();
+};
+
+std::vector<DigitForce> DigitForces(const sim::TrialSnapshot& s, const sim::HandModel& hand) {
+  std::vector<DigitForce> out(hand.finger_names().size());
+  for (size_t d = 0; d < out.size(); ++d) out[d].name = hand.finger_names()[d];
+  for (const auto& c : s.contacts) {
+    const int d = c.link >= 0 ? hand.FingerOfLink(c.link) : -1;
+    if (d < 0 || c.normal_force_n <= 0) continue;
+    out[d].force_n += c.normal_force_n;
+    out[d].point_W += c.normal_force_n * c.p_W;
+    out[d].normal_W += c.normal_force_n * c.n_W;
+  }
+  std::vector<DigitForce> touching;
+  for (auto& f : out) {
+    if (f.force_n < 1e-3 || f.normal_W.norm() < 1e-9) continue;
+    f.point_W /= f.force_n;
+    f.normal_W.normalize();
+    touching.push_back(f);
+  }
+  return touching;
+}
+
+// each label beside its world point as DrawLabelAt places it, moved down (then up) by whole label
+// heights until it overlaps no label drawn before it
+void DrawLabelsApart(sim::Image& img, const sim::Camera& cam,
+                     const std::vector<std::pair<Eigen::Vector3d, std::string>>& labels, sim::Rgb8 ink, sim::Rgb8 box,
+                     int scale, int top) {
+  const int pad = scale, h = sim::TextHeight(scale) + 2 * pad;
+  std::vector<sim::TextBox> placed;
+  const auto overlaps = [&placed](const sim::TextBox& b) {
+    for (const auto& o : placed)
+      if (b.x < o.x + o.width && o.x < b.x + b.width && b.y < o.y + o.height && o.y < b.y + b.height) return true;
+    return false;
+  };
+  for (const auto& [p_W, text] : labels) {
+    double depth = 0.0;
+    const Eigen::Vector2d px = sim::ProjectToPixel(cam, p_W, &depth);
+    if (!(depth > 0) || !px.allFinite()) continue;
+    const int w = sim::TextWidth(text, scale) + 2 * pad;
+    sim::TextBox b{static_cast<int>(std::lround(px.x())) + 2 * scale, static_cast<int>(std::lround(px.y())) - h / 2, w,
+                   h};
+    b.x = std::clamp(b.x, 0, std::max(0, img.width - w));
+    const int y0 = b.y;
+    for (int k = 1; k < 24 && overlaps(b); ++k) b.y = y0 + (k % 2 == 1 ? 1 : -1) * ((k + 1) / 2) * (h + scale);
+    b.y = std::clamp(b.y, top, std::max(top, img.height - h));
+    sim::DrawTextOnBox(img, b.x + pad, b.y + pad, text, ink, box, scale, pad, 0.8);
+    placed.push_back(b);
+  }
+}
+
+// each contact point as a dot and each digit's normal force as an arrow ending on its contact point,
+// m_per_n metres per newton, drawn over the picture so that the hand does not hide them
+void DrawDigitForces(sim::Image& img, const sim::Camera& cam, int scale, const std::vector<DigitForce>& forces,
+                     const std::vector<sim::SnapshotContact>& contacts, double m_per_n) {
+  const sim::Rgb8 ink = sim::ToRgb8(kForce), outline{20, 20, 24};
+  double depth = 0.0;
+  for (const auto& c : contacts) {
+    if (c.link < 0) continue;
+    const Eigen::Vector2d p = sim::ProjectToPixel(cam, c.p_W, &depth);
+    if (depth > 0) sim::DrawArrow(img, p, p, ink, outline, 2 * scale, 0);
+  }
+  for (const DigitForce& f : forces) {
+    double d0 = 0.0, d1 = 0.0;
+    const Eigen::Vector2d tail = sim::ProjectToPixel(cam, f.point_W - m_per_n * f.force_n * f.normal_W, &d0);
+    const Eigen::Vector2d tip = sim::ProjectToPixel(cam, f.point_W, &d1);
+    if (d0 > 0 && d1 > 0) sim::DrawArrow(img, tail, tip, ink, outline, 2 * scale, 7 * scale);
+  }
 }
 
 }  // namespace
@@ -208,10 +291,35 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
                             : shown->index == in.simulate->best_held ? "best held trial"
                                                                      : "first trial (none held)";
   if (shown != nullptr) {
-    const Eigen::Vector3d approach_W = shown->X_WH_grasp.linear() * world.hand().X_GH().inverse().linear().col(2);
+    const sim::HandModel& hand = world.hand();
+    const auto digit_of_link = [&hand](int link) { return hand.FingerOfLink(link); };
+    const Eigen::Vector3d approach_W = shown->X_WH_grasp.linear() * hand.X_GH().inverse().linear().col(2);
     const Eigen::Vector3d side_W = X_WO_true.linear() * (shown->grasp_O.t - shown->grasp_O.p).normalized();
-    const Eigen::Vector3d view = SafeView(side_W.cross(approach_W) + 0.5 * approach_W - 0.3 * Eigen::Vector3d::UnitZ(),
-                                          Eigen::Vector3d::UnitZ());
+    // the view: from where the thumb and the fingers opposing it are both seen past the object at the
+    // end of close (or where it struck), one view for every hand picture of the trial
+    Eigen::Vector3d view = SafeView(side_W.cross(approach_W) + 0.5 * approach_W - 0.3 * Eigen::Vector3d::UnitZ(),
+                                    Eigen::Vector3d::UnitZ());
+    const sim::TrialSnapshot& framing = shown->after_close.valid ? shown->after_close : shown->struck;
+    if (framing.valid) {
+      snap.renderer.AddMesh(world.target().mesh_O, framing.X_WO, kObject, 0);
+      sim::AddHandShapesByDigit(snap.renderer, sim::HandShapesOf(framing, sp.hand_geometry), digit_of_link, kHand,
+                                kThumb, kFingers, 1);
+      for (const auto& c : framing.contacts) {  // a mark on each contact: label 4 the thumb's, 5 the fingers'
+        const int digit = c.link >= 0 ? hand.FingerOfLink(c.link) : -1;
+        if (digit >= 0) snap.renderer.AddSphere(c.p_W, 0.02 * diameter, kForce, digit == 0 ? 4 : 5);
+      }
+      view = sim::ChooseHandView(snap.renderer, framing.X_WO.linear() * (shown->grasp_O.t - shown->grasp_O.p), view, 2);
+      snap.renderer.Clear();
+    }
+    // one force scale for the pictures of the trial: the strongest digit's arrow a third of the object
+    double strongest_n = 0.0;
+    for (const sim::TrialSnapshot* s : {&shown->after_close, &shown->after_disturb})
+      for (const DigitForce& f : DigitForces(*s, hand)) strongest_n = std::max(strongest_n, f.force_n);
+    const double m_per_n = strongest_n > 0 ? diameter / 3.0 / strongest_n : 0.0;
+    std::string tolerance_line =
+        "tolerance: slip " + base::FormatG(1000 * in.simulate->trial_params.translation_tol_m) + " mm / " +
+        base::FormatG(in.simulate->trial_params.rotation_tol_rad * 180 / M_PI) + "\u00b0 from close";
+    if (!shown->margins.note.empty()) tolerance_line += "; near: " + shown->margins.note;
     for (const auto& [snapshot, name, phase] :
          {std::make_tuple(&shown->struck, "hand_struck", "struck on the approach"),
           std::make_tuple(&shown->after_close, "hand_closed", "end of close"),
@@ -219,13 +327,36 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
       if (!snapshot->valid) continue;
       snap.renderer.AddMesh(world.target().mesh_O, snapshot->X_WO, kObject);
       const auto& hand_shapes = sim::HandShapesOf(*snapshot, sp.hand_geometry);
-      sim::AddHandShapes(snap.renderer, hand_shapes, kHand);
+      sim::AddHandShapesByDigit(snap.renderer, hand_shapes, digit_of_link, kHand, kThumb, kFingers);
       Labels text;
       text.style = style;
       text.title = title(name, std::string(phase) + ", t " + base::FormatFixed(snapshot->time_s, 3) + " s, " + which);
-      text.lines = {trial_line};
+      text.lines = {trial_line, tolerance_line};
       text.legend = {Entry(kObject, "object (" + world.scene().target().name + ")")};
+      // after the disturbance: the object where the end of close left it in the palm, as a ghost of points
+      if (snapshot == &shown->after_disturb && shown->after_close.valid) {
+        const Eigen::Isometry3d X_WO_ghost =
+            snapshot->X_WH * shown->after_close.X_WH.inverse() * shown->after_close.X_WO;
+        snap.renderer.AddPoints(model_O, X_WO_ghost, kGhost, 0.6f * px);
+        text.legend.push_back(Entry(kGhost, "object at the end of close, in the palm"));
+      }
+      text.legend.push_back(Entry(kThumb, "thumb"));
+      text.legend.push_back(Entry(kFingers, "fingers"));
       AddHandLegend(text.legend, hand_shapes, sp.hand_geometry);
+      const std::vector<DigitForce> forces = DigitForces(*snapshot, hand);
+      if (!forces.empty()) text.legend.push_back(Entry(kForce, "normal force of each digit, N"));
+      text.overlay = [forces, m_per_n, contacts = snapshot->contacts](sim::Image& img, const sim::Camera& cam,
+                                                                      int scale) {
+        DrawDigitForces(img, cam, scale, forces, contacts, m_per_n);
+      };
+      text.annotate = [forces, m_per_n, style = text.style](sim::Image& img, const sim::Camera& cam, int scale,
+                                                            int top) {
+        std::vector<std::pair<Eigen::Vector3d, std::string>> labels;
+        for (const DigitForce& f : forces)
+          labels.push_back(
+              {f.point_W - m_per_n * f.force_n * f.normal_W, f.name + " " + base::FormatFixed(f.force_n, 1) + " N"});
+        DrawLabelsApart(img, cam, labels, style.text, style.box, scale, top);
+      };
       pics[name] = snap.Save(out_dir, std::string(name) + ".png", view, Eigen::Vector3d::UnitZ(), text);
     }
   }

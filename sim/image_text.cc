@@ -1,7 +1,10 @@
 #include "sim/image_text.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace graspsim::sim {
 
@@ -199,6 +202,43 @@ void FillBox(Image& image, const TextBox& box, Rgb8 rgb, double opacity) {
     for (int u = u0; u < u1; ++u) {
       uint8_t* p = &image.rgb[3 * (static_cast<size_t>(v) * image.width + u)];
       for (int k = 0; k < 3; ++k) p[k] = static_cast<uint8_t>((p[k] * (256 - a) + c[k] * a + 128) >> 8);
+    }
+}
+
+void DrawArrow(Image& image, const Eigen::Vector2d& from, const Eigen::Vector2d& to, Rgb8 rgb, Rgb8 outline, int width,
+               int head) {
+  if (!from.allFinite() || !to.allFinite()) return;
+  // the strokes: the shaft and, when it has a length, the head's two strokes at 150 degrees from it
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> strokes = {{from, to}};
+  const Eigen::Vector2d d = to - from;
+  if (d.norm() > 1e-9) {
+    const Eigen::Vector2d u = d.normalized();
+    for (const double a : {2.618, -2.618}) {  // +-150 degrees
+      const Eigen::Vector2d r(std::cos(a) * u.x() - std::sin(a) * u.y(), std::sin(a) * u.x() + std::cos(a) * u.y());
+      strokes.push_back({to, to + std::max(1, head) * r});
+    }
+  }
+  const double half = 0.5 * std::max(1, width) + (d.norm() > 1e-9 ? 0.0 : 1.0);
+  Eigen::AlignedBox2d box;
+  for (const auto& [a, b] : strokes) box.extend(a), box.extend(b);
+  const int u0 = std::max(0, static_cast<int>(std::floor(box.min().x() - half - 2)));
+  const int u1 = std::min(image.width - 1, static_cast<int>(std::ceil(box.max().x() + half + 2)));
+  const int v0 = std::max(0, static_cast<int>(std::floor(box.min().y() - half - 2)));
+  const int v1 = std::min(image.height - 1, static_cast<int>(std::ceil(box.max().y() + half + 2)));
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const Eigen::Vector2d p(u, v);
+      double dist = std::numeric_limits<double>::infinity();
+      for (const auto& [a, b] : strokes) {
+        const Eigen::Vector2d ab = b - a;
+        const double len2 = ab.squaredNorm();
+        const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+        dist = std::min(dist, (p - (a + s * ab)).norm());
+      }
+      if (dist > half + 1.0) continue;
+      const Rgb8 c = dist <= half ? rgb : outline;
+      uint8_t* px = &image.rgb[3 * (static_cast<size_t>(v) * image.width + u)];
+      px[0] = c.r, px[1] = c.g, px[2] = c.b;
     }
 }
 

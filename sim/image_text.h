@@ -92,6 +92,13 @@ enum class Corner { kTopLeft, kTopRight, kBottomLeft, kBottomRight };
 TextBox DrawLegend(Image& image, const std::vector<LegendEntry>& entries, Corner corner, Rgb8 text_rgb, Rgb8 background,
                    int scale, int margin, double opacity = 0.85, int top = 0);
 
+/// An arrow drawn on the picture, from pixel `from` to its head at `to` (image coordinates, as
+/// sim::ProjectToPixel gives): a shaft `width` pixels wide and a head of two strokes `head` pixels
+/// long, in `rgb` over a one-pixel outline of `outline`, clipped to the image. Nothing is drawn for a
+/// non-finite end. With from == to, a dot of diameter `width` + 2.
+void DrawArrow(Image& image, const Eigen::Vector2d& from, const Eigen::Vector2d& to, Rgb8 rgb, Rgb8 outline, int width,
+               int head);
+
 /// A label beside a world point: `text` on a box (as DrawTextOnBox, `pad`),
 /// its left edge `offset_px` right of and its centre `offset_px` above the
 /// point's pixel (sim::ProjectToPixel), moved inside the image where it would

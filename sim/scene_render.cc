@@ -85,6 +85,47 @@ void AddHandShapes(Renderer& r, const std::vector<ShapeInstance>& shapes, const 
   }
 }
 
+void AddHandShapesByDigit(Renderer& r, const std::vector<ShapeInstance>& shapes,
+                          const std::function<int(int)>& digit_of_link, const Eigen::Vector3f& palm_rgb,
+                          const Eigen::Vector3f& thumb_rgb, const Eigen::Vector3f& finger_rgb, int label_base) {
+  for (const auto& s : shapes) {
+    const int digit = s.link >= 0 ? digit_of_link(s.link) : -1;
+    const int group = digit < 0 ? 0 : digit == 0 ? 1 : 2;  // palm, thumb, fingers
+    const Eigen::Vector3f& rgb = group == 0 ? palm_rgb : group == 1 ? thumb_rgb : finger_rgb;
+    AddHandShapes(r, {s}, rgb, label_base >= 0 ? label_base + group : -1);
+  }
+}
+
+Eigen::Vector3d ChooseHandView(Renderer& r, const Eigen::Vector3d& pair_W, const Eigen::Vector3d& first,
+                               int thumb_label) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const Eigen::AlignedBox3d box = r.Bounds();
+  if (box.isEmpty() || pair_W.norm() < 1e-12 || first.norm() < 1e-12) return first;
+  const Eigen::Vector3d x = pair_W.normalized();
+  // the first direction's part across the pair axis, and the axis completing the plane about it
+  Eigen::Vector3d a = first - first.dot(x) * x;
+  if (a.norm() < 1e-6) a = x.unitOrthogonal();
+  a.normalize();
+  const Eigen::Vector3d b = x.cross(a);
+  Eigen::Vector3d best = first;
+  double best_score = 0.0;
+  for (int k = 0; k < 36; ++k) {
+    const double phi = (k % 12) * M_PI / 6.0, lean = (k / 12 == 0 ? 0.0 : k / 12 == 1 ? 0.6 : -0.6);
+    Eigen::Vector3d d = (std::cos(phi) * a + std::sin(phi) * b + lean * x - 0.35 * up).normalized();
+    if (std::abs(d.dot(up)) > 0.95) d = (d + 0.5 * up.unitOrthogonal()).normalized();
+    const DepthFrame f = r.RenderDepthAndLabels(FramingCamera(box, 160, 120, d, up));
+    // a contact's pixel counts four times a digit's: the picture is to show where each digit presses
+    long thumb = 0, fingers = 0;
+    for (const int l : f.labels) {
+      thumb += (l == thumb_label) + 4 * (l == thumb_label + 2);
+      fingers += (l == thumb_label + 1) + 4 * (l == thumb_label + 3);
+    }
+    const double score = static_cast<double>(std::min(thumb, fingers)) + 0.1 * static_cast<double>(thumb + fingers);
+    if (score > best_score) best_score = score, best = d;
+  }
+  return best;
+}
+
 std::vector<ShapeInstance> HandShapesAt(const UrdfModel& urdf, const Eigen::Isometry3d& X_WH,
                                         const std::vector<double>& q, HandGeometry geometry) {
   const std::vector<Eigen::Isometry3d> X_HL = UrdfLinkPoses(urdf, q);

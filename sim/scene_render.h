@@ -2,6 +2,7 @@
 /// Drawing a scene: its objects, obstacles and a hand's visual or collision shapes, as
 /// meshes for the renderer (snapshots) and the virtual sensors (labels), from
 /// the compiled world model (sim/world_model.h).
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -63,6 +64,26 @@ std::vector<ShapeInstance> HandShapesAt(const UrdfModel& urdf, const Eigen::Isom
 /// loaded once per file and scale in the process (sim/mesh.h LoadMesh; InputError when unusable).
 void AddHandShapes(Renderer& renderer, const std::vector<ShapeInstance>& shapes, const Eigen::Vector3f& rgb,
                    int label = -1);
+
+/// AddHandShapes with a colour per digit: `digit_of_link(urdf_link)` is 0 for the thumb, 1.. for the
+/// fingers and -1 for the palm and the rest (HandModel::FingerOfLink). Shapes with a material colour
+/// keep it. With label_base >= 0 the palm's shapes carry label label_base, the thumb's label_base + 1
+/// and the fingers' label_base + 2 (what ChooseHandView counts).
+void AddHandShapesByDigit(Renderer& renderer, const std::vector<ShapeInstance>& shapes,
+                          const std::function<int(int)>& digit_of_link, const Eigen::Vector3f& palm_rgb,
+                          const Eigen::Vector3f& thumb_rgb, const Eigen::Vector3f& finger_rgb, int label_base = -1);
+
+/// The view direction (where the camera looks, W) of a picture of a hand on an object, chosen from
+/// what the renderer holds (framed as FramingCamera frames it): of twelve directions about the pair
+/// axis `pair_W` (every 30 degrees from `first`'s, each looking across the axis or leaning 31 degrees
+/// along either way of it, and tilted to look a little down world -z), the one whose 160 x 120 label
+/// render shows most of both the thumb and the fingers: with the thumb's shapes labelled thumb_label,
+/// the fingers' thumb_label + 1, marks on the thumb's contacts thumb_label + 2 and on the fingers'
+/// thumb_label + 3, a digit's count is its pixels plus four times its contacts' pixels, and the
+/// score is min(thumb, fingers) + (thumb + fingers) / 10 (the first direction on ties). `first`
+/// when neither is seen from anywhere.
+Eigen::Vector3d ChooseHandView(Renderer& renderer, const Eigen::Vector3d& pair_W, const Eigen::Vector3d& first,
+                               int thumb_label);
 
 /// The distinct material colours among `shapes` in first-seen order, with their names ("" when
 /// unnamed): what a legend lists besides the hand colour.

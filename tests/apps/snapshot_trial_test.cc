@@ -9,6 +9,7 @@
 #include "base/grasp.h"
 #include "base/pose.h"
 #include "sim/render.h"
+#include "tests/camera_json.h"
 #include "tests/fixture.h"
 #include "tests/grasp_fixture.h"
 
@@ -47,18 +48,7 @@ const Trials& T() {
   return t;
 }
 
-sim::Camera CameraOf(const nlohmann::json& out) {
-  const nlohmann::json& c = out["camera"];
-  sim::Camera cam;
-  cam.X_WC = base::PoseFromJson(c["X_WC"], "camera");
-  cam.width = c["width"];
-  cam.height = c["height"];
-  cam.fx = c["fx"];
-  cam.fy = c["fy"];
-  cam.cx = c["cx"];
-  cam.cy = c["cy"];
-  return cam;
-}
+sim::Camera CameraOf(const nlohmann::json& out) { return graspsim::testing::CameraFromJson(out["camera"]); }
 
 // the hand's grey (0.75, 0.77, 0.8) under any shading: its channel ratios
 bool IsHand(const uint8_t* p) {
