@@ -48,13 +48,15 @@ std::string Seconds(double s) {
   return buf;
 }
 
-// "#5 held (slip 2.47 mm, 5.06 deg)", "#2 slipped in disturb (slip 8.12 mm, 10.21 deg)", "#3 collision in pre_grasp"
+// "#5 held (slip 2.47 mm, 5.06 deg)", "#2 slipped in disturb (slip 8.12 mm, 10.21 deg)", "#3 collision in pre_grasp":
+// the slip of the table's slip_mm and slip_deg, the larger of the slips from the end of settle and of close
 std::string TrialLine(const sim::TrialResult& r) {
   std::string line = "#" + std::to_string(r.index) + " " + sim::ToString(r.outcome);
   if (r.failed_phase != sim::Phase::kNone) line += std::string(" in ") + sim::ToString(r.failed_phase);
   if (r.outcome == sim::Outcome::kHeld || r.outcome == sim::Outcome::kSlipped || r.outcome == sim::Outcome::kLost) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, " (slip %.2f mm, %.2f deg)", r.max_slip_m * 1000, r.max_slip_rad * 180 / M_PI);
+    std::snprintf(buf, sizeof buf, " (slip %.2f mm, %.2f deg)", std::max(r.max_slip_m, r.max_slip_from_close_m) * 1000,
+                  std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI);
     line += buf;
   }
   if (r.push.valid) line += " (" + sim::PushSummary(r.push) + ")";

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -178,6 +180,24 @@ TEST(Progress, SimulateReportsTrialsWithTheTimeLeftAndTheTableRowsInOrder) {
     if (line.find("unreachable") != std::string::npos) {
       EXPECT_NE(line.find("in pre_grasp"), std::string::npos) << line;
     }
+  }
+  // a held trial's line gives the slip of its table row (slip_mm, slip_deg: the larger of the two slips)
+  for (const auto& t : r.trials) {
+    if (t.outcome != sim::Outcome::kHeld) continue;
+    char want[96];
+    std::snprintf(want, sizeof want, "#%d held (slip %.2f mm, %.2f deg)", t.index,
+                  std::max(t.max_slip_m, t.max_slip_from_close_m) * 1000,
+                  std::max(t.max_slip_rad, t.max_slip_from_close_rad) * 180 / M_PI);
+    const std::string row = pipeline::TrialTableRow(t, nullptr);
+    char mm[32], deg[32];
+    std::snprintf(mm, sizeof mm, "%.2f", std::max(t.max_slip_m, t.max_slip_from_close_m) * 1000);
+    std::snprintf(deg, sizeof deg, "%.2f", std::max(t.max_slip_rad, t.max_slip_from_close_rad) * 180 / M_PI);
+    EXPECT_NE(row.find(std::string(" ") + mm + " "), std::string::npos) << row;
+    EXPECT_NE(row.find(std::string(" ") + deg + " "), std::string::npos) << row;
+    // where this trial's line was printed (lines are throttled), it says the same
+    for (const auto& line : lines)
+      if (line.find("#" + std::to_string(t.index) + " held") != std::string::npos)
+        EXPECT_NE(line.find(want), std::string::npos) << line << " against " << want;
   }
 }
 
