@@ -27,6 +27,8 @@ const Eigen::Vector3f kGraspModel(0.1f, 0.7f, 0.2f), kThumbPoint(0.9f, 0.05f, 0.
     kArrow(0.05f, 0.05f, 0.05f);
 const Eigen::Vector3f kObject(0.85f, 0.55f, 0.15f), kHand(0.75f, 0.77f, 0.8f), kSensor(0.2f, 0.4f, 0.95f);
 const Eigen::Vector3f kDark(0.12f, 0.13f, 0.16f);  // background after Fig. 7
+// grasps.png draws the best pairs up to this many (the rest are in grasps.json and the table)
+constexpr size_t kGraspsDrawn = 5;
 // the hand pictures: the thumb and the fingers in their own colours, the contacts and force arrows, the
 // ghost of the object at the end of close
 const Eigen::Vector3f kThumb(0.85f, 0.35f, 0.75f), kFingers(0.35f, 0.78f, 0.45f), kForce(1.0f, 0.86f, 0.1f),
@@ -161,6 +163,8 @@ void DrawLabelsApart(sim::Image& img, const sim::Camera& cam,
     const int y0 = b.y;
     for (int k = 1; k < 24 && overlaps(b); ++k) b.y = y0 + (k % 2 == 1 ? 1 : -1) * ((k + 1) / 2) * (h + scale);
     b.y = std::clamp(b.y, top, std::max(top, img.height - h));
+    if (b.y != y0)  // moved: a leader line from the point to the label's near edge
+      sim::DrawArrow(img, px, Eigen::Vector2d(b.x, b.y + 0.5 * h), ink, box, std::max(1, scale / 2), 0);
     sim::DrawTextOnBox(img, b.x + pad, b.y + pad, text, ink, box, scale, pad, 0.8);
     placed.push_back(b);
   }
@@ -243,32 +247,43 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
       // each finger point, a black force arrow on every point (in W), each pair's number beside its points
       snap.renderer.SetBackground({1.f, 1.f, 1.f});
       snap.renderer.AddPoints(model_O, *in.plan->X_WO_estimated, kGraspModel, px);
-      const auto grasps_W = in.plan->grasps.grasps;
+      const auto& grasps_W = in.plan->grasps.grasps;
       const Eigen::Isometry3d X_WF = in.plan->grasps.X_WF.value_or(Eigen::Isometry3d::Identity());
+      const size_t n = grasps_W.size(), shown_n = std::min(n, kGraspsDrawn);
       std::vector<base::Grasp> drawn;
-      for (size_t i = 0; i < grasps_W.size(); ++i) {
+      for (size_t i = 0; i < shown_n; ++i) {
         const base::Grasp g = base::TransformGrasp(grasps_W[i], X_WF);  // back to W
         drawn.push_back(g);
         const double r = (i == 0 ? 0.05 : 0.03) * diameter;
-        for (const auto& [p, n, rgb] :
+        for (const auto& [p, nrm, rgb] :
              {std::make_tuple(g.p, g.normal_p, kThumbPoint), std::make_tuple(g.t, g.normal_t, kFingerPoint)}) {
           snap.renderer.AddSphere(p, r, rgb);
-          snap.renderer.AddArrow(p + 0.05 * n, p + 0.006 * n, 0.0015, kArrow);
+          snap.renderer.AddArrow(p + 0.05 * nrm, p + 0.006 * nrm, 0.0015, kArrow);
         }
       }
-      const size_t n = grasps_W.size();
       Labels text;
-      text.title = title("grasps", std::to_string(n) + (n == 1 ? " pair" : " pairs") + ", numbered as the table");
+      text.title = title("grasps", (shown_n < n ? "the best " + std::to_string(shown_n) + " of " : std::string()) +
+                                       std::to_string(n) + (n == 1 ? " pair" : " pairs") + ", numbered as the table");
+      // the pairs drawn, three to a line: "#0 92.8 mm 3.141 rad"
+      std::string line;
+      for (size_t i = 0; i < shown_n; ++i) {
+        if (i > 0 && i % 3 == 0) text.lines.push_back(line), line.clear();
+        line += (line.empty() ? "" : "    ") + ("#" + std::to_string(i)) + " " +
+                base::FormatFixed(1000 * drawn[i].width_m, 1) + " mm " + base::FormatFixed(drawn[i].angle_rad, 3) +
+                " rad";
+      }
+      if (!line.empty()) text.lines.push_back(line);
       text.legend = {Entry(kGraspModel, "model at the estimated pose"), Entry(kThumbPoint, "thumb point"),
                      Entry(kFingerPoint, "finger point"), Entry(kArrow, "force direction")};
-      // the number of each pair at the outer end of both its arrows, the best pair (0) drawn last, on top
+      // the number of each pair at the outer end of both its arrows, moved apart where they would overlap
+      // (with a leader line), the best pair first
       text.annotate = [&drawn, style = text.style](sim::Image& img, const sim::Camera& cam, int scale, int top) {
-        for (size_t k = drawn.size(); k-- > 0;) {
-          const base::Grasp& g = drawn[k];
-          for (const auto& [p, nrm] : {std::make_pair(g.p, g.normal_p), std::make_pair(g.t, g.normal_t)})
-            sim::DrawLabelAt(img, cam, p + 0.05 * nrm, std::to_string(k), style.text, style.box, scale, scale,
-                             2 * scale, 0.8, top);
-        }
+        std::vector<std::pair<Eigen::Vector3d, std::string>> labels;
+        for (size_t k = 0; k < drawn.size(); ++k)
+          for (const auto& [p, nrm] :
+               {std::make_pair(drawn[k].p, drawn[k].normal_p), std::make_pair(drawn[k].t, drawn[k].normal_t)})
+            labels.push_back({p + 0.05 * nrm, std::to_string(k)});
+        DrawLabelsApart(img, cam, labels, style.text, style.box, scale, top);
       };
       const base::Grasp& g0 = drawn.front();
       pics["grasps"] = snap.Save(

@@ -211,11 +211,11 @@ void DrawArrow(Image& image, const Eigen::Vector2d& from, const Eigen::Vector2d&
   // the strokes: the shaft and, when it has a length, the head's two strokes at 150 degrees from it
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> strokes = {{from, to}};
   const Eigen::Vector2d d = to - from;
-  if (d.norm() > 1e-9) {
+  if (d.norm() > 1e-9 && head > 0) {
     const Eigen::Vector2d u = d.normalized();
     for (const double a : {2.618, -2.618}) {  // +-150 degrees
       const Eigen::Vector2d r(std::cos(a) * u.x() - std::sin(a) * u.y(), std::sin(a) * u.x() + std::cos(a) * u.y());
-      strokes.push_back({to, to + std::max(1, head) * r});
+      strokes.push_back({to, to + head * r});
     }
   }
   const double half = 0.5 * std::max(1, width) + (d.norm() > 1e-9 ? 0.0 : 1.0);

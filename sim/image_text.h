@@ -95,7 +95,7 @@ TextBox DrawLegend(Image& image, const std::vector<LegendEntry>& entries, Corner
 /// An arrow drawn on the picture, from pixel `from` to its head at `to` (image coordinates, as
 /// sim::ProjectToPixel gives): a shaft `width` pixels wide and a head of two strokes `head` pixels
 /// long, in `rgb` over a one-pixel outline of `outline`, clipped to the image. Nothing is drawn for a
-/// non-finite end. With from == to, a dot of diameter `width` + 2.
+/// non-finite end. head 0: a plain line. With from == to, a dot of diameter `width` + 2.
 void DrawArrow(Image& image, const Eigen::Vector2d& from, const Eigen::Vector2d& to, Rgb8 rgb, Rgb8 outline, int width,
                int head);
 

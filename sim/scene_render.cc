@@ -24,9 +24,15 @@ void AddSceneToRenderer(Renderer& r, const WorldModel& world, const SceneDrawOpt
     }
   }
   if (opt.obstacles) {
+    // each obstacle in its own shade of the colour, so that a panel on a wall (the same normal, so the
+    // same shading) reads as a solid of its own and not as an outline of edges
+    const std::array<Eigen::Vector3f, 4> shades = {
+        Eigen::Vector3f(1.0f, 1.0f, 1.0f), Eigen::Vector3f(0.8f, 0.84f, 0.94f), Eigen::Vector3f(0.96f, 0.88f, 0.76f),
+        Eigen::Vector3f(0.78f, 0.78f, 0.78f)};
     for (size_t i = 0; i < world.obstacles().size(); ++i) {
       const ObstacleModel& o = world.obstacles()[i];
-      r.AddMesh(o.mesh, o.spec.X_W, opt.obstacle_rgb, kObstacleLabel0 + static_cast<int>(i));
+      const Eigen::Vector3f rgb = opt.obstacle_rgb.cwiseProduct(shades[i % shades.size()]);
+      r.AddMesh(o.mesh, o.spec.X_W, rgb, kObstacleLabel0 + static_cast<int>(i));
     }
   }
 }

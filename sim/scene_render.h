@@ -30,7 +30,9 @@ struct SceneDrawOptions {
 };
 
 /// Adds the compiled world's objects (at their scene poses X_WO, or
-/// `X_WO_target` for the target when given) and obstacles; no file is read.
+/// `X_WO_target` for the target when given) and obstacles, obstacle i in the
+/// i mod 4-th of four shades of obstacle_rgb (itself, bluer, warmer, darker);
+/// no file is read.
 void AddSceneToRenderer(Renderer& renderer, const WorldModel& world, const SceneDrawOptions& options,
                         const Eigen::Isometry3d* X_WO_target = nullptr);
 
