@@ -261,7 +261,7 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
   for (size_t i = 0; i < world.objects().size(); ++i) {
     const sim::BodyModel& b = world.objects()[i];
     const bool target = static_cast<int>(i) == scene.target_index;
-    nlohmann::json m = MeshJson(b.mesh_O);
+    nlohmann::json m = MeshJson(sim::DecimateForDisplay(b.mesh_O, kReportMeshTriangles));
     m["name"] = b.name;
     m["kind"] = target ? "target" : "object";
     m["rgb"] = Rgb(target ? colours.target_rgb : colours.object_rgb);
@@ -269,7 +269,7 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
     meshes.push_back(m);
   }
   for (const auto& o : world.obstacles()) {
-    nlohmann::json m = MeshJson(o.mesh);
+    nlohmann::json m = MeshJson(sim::DecimateForDisplay(o.mesh, kReportMeshTriangles));
     m["name"] = o.spec.name;
     m["kind"] = "obstacle";
     m["rgb"] = Rgb(colours.obstacle_rgb);
@@ -301,7 +301,9 @@ nlohmann::json ReportPageData(const SnapshotInputs& in, const nlohmann::json& in
     }
   }
   d["grasps_W"] = grasps;
-  d["target_mesh_O"] = MeshJson(world.target().mesh_O);
+  // the target's mesh is its scene_meshes entry (frame O, drawn at each trial's pose too)
+  d["target_triangles"] = {{"mesh", world.target().mesh_O.triangles.size()},
+                           {"shown", meshes[scene.target_index]["f"].size() / 3}};
   const sim::UrdfModel& urdf = world.hand().urdf();
   d["hand"] = HandJson(urdf);
   // each trial's end-of-close and after-disturbance states from its snapshots

@@ -14,6 +14,9 @@ namespace graspsim::pipeline {
 
 /// Points of each cloud the page embeds at most (every k-th point, k = ceil(n / cap)).
 inline constexpr size_t kReportCloudCap = 20000;
+/// The page draws every mesh of the scene with at most this many triangles (sim::DecimateForDisplay;
+/// physics and the pictures keep the full mesh), so a 200k-triangle part stays a page of a few MB.
+inline constexpr size_t kReportMeshTriangles = 30000;
 
 /// The page's own data (everything but trials.json): scene meshes (vertices in units of 0.1 mm,
 /// frame of the mesh, its pose in W), the target mesh in O, the model cloud (O), the partial view

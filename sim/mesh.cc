@@ -296,6 +296,65 @@ void RemoveUnusedVertices(TriangleMesh& mesh) {
   mesh.vertices = std::move(kept);
 }
 
+namespace {
+
+// vertex clustering at cell size `cell` (DecimateForDisplay)
+TriangleMesh ClusterVertices(const TriangleMesh& mesh, const Eigen::Vector3d& origin, double cell) {
+  TriangleMesh out;
+  std::unordered_map<uint64_t, int> index;  // cell key -> output vertex, in first-seen order
+  std::vector<int> of_vertex(mesh.vertices.size());
+  std::vector<int> count;
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3d c = ((mesh.vertices[i] - origin) / cell).array().floor();
+    const uint64_t key = (static_cast<uint64_t>(c.x()) & 0x1fffff) | ((static_cast<uint64_t>(c.y()) & 0x1fffff) << 21) |
+                         ((static_cast<uint64_t>(c.z()) & 0x1fffff) << 42);
+    const auto [it, fresh] = index.emplace(key, static_cast<int>(out.vertices.size()));
+    if (fresh) {
+      out.vertices.push_back(Eigen::Vector3d::Zero());
+      count.push_back(0);
+    }
+    of_vertex[i] = it->second;
+    out.vertices[it->second] += mesh.vertices[i];
+    ++count[it->second];
+  }
+  for (size_t v = 0; v < out.vertices.size(); ++v) out.vertices[v] /= count[v];
+  std::map<std::array<int, 3>, bool> seen;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3i n(of_vertex[t[0]], of_vertex[t[1]], of_vertex[t[2]]);
+    if (n[0] == n[1] || n[1] == n[2] || n[0] == n[2]) continue;
+    std::array<int, 3> key = {n[0], n[1], n[2]};
+    std::sort(key.begin(), key.end());
+    if (!seen.emplace(key, true).second) continue;
+    out.triangles.push_back(n);
+  }
+  RemoveUnusedVertices(out);
+  return out;
+}
+
+}  // namespace
+
+TriangleMesh DecimateForDisplay(const TriangleMesh& mesh, size_t max_triangles) {
+  if (mesh.triangles.size() <= max_triangles || mesh.vertices.empty()) return mesh;
+  const Eigen::AlignedBox3d box = Bounds(mesh);
+  const double diag = box.diagonal().norm();
+  if (!(diag > 0)) return mesh;
+  // the number of cells grows as 1/cell^2 on a surface: start near the cell that gives the budget
+  double lo = 0.0, hi = diag;  // hi always fits (one cell or so); lo may not
+  const Eigen::Vector3d origin = box.min();
+  TriangleMesh best = ClusterVertices(mesh, origin, hi);
+  for (int it = 0; it < 40 && hi - lo > 0.01 * hi; ++it) {
+    const double mid = lo > 0 ? 0.5 * (lo + hi) : hi / 4.0;
+    TriangleMesh m = ClusterVertices(mesh, origin, mid);
+    if (m.triangles.size() <= max_triangles) {
+      hi = mid;
+      best = std::move(m);
+    } else {
+      lo = mid;
+    }
+  }
+  return best;
+}
+
 size_t DropDegenerateTriangles(TriangleMesh& mesh) {
   const auto degenerate = DegenerateTriangles(mesh);
   if (degenerate.empty()) return 0;

@@ -141,6 +141,14 @@ void AppendMesh(TriangleMesh& into, const TriangleMesh& more);
 /// for a given seed.
 base::PointCloud SampleSurface(const TriangleMesh& mesh, size_t count, unsigned long long seed);
 
+/// A lighter copy of `mesh` for display (not for physics): at most max_triangles triangles, by
+/// vertex clustering. Vertices are snapped to the cells of a cubic grid over the bounds and each cell
+/// becomes one vertex (the mean of its vertices); triangles whose corners fall into fewer than three
+/// cells, and repeats, are dropped. The cell is the smallest (to 1 %, by bisection) that keeps the
+/// count within max_triangles, so every vertex moves by at most a cell's diagonal. The mesh itself
+/// when it has no more than max_triangles. Deterministic.
+TriangleMesh DecimateForDisplay(const TriangleMesh& mesh, size_t max_triangles);
+
 /// Binary STL, written atomically.
 void SaveMeshStl(const std::string& path, const TriangleMesh& mesh);
 

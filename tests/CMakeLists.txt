@@ -31,6 +31,8 @@ endforeach()
 
 # the Bullet contact check of sim/collision_shapes_test.cc builds shapes with sim's private bullet_internal.h
 target_link_libraries(sim_collision_shapes_test PRIVATE graspsim_bullet)
+# the report page's data and HTML (graspsim_report_html is otherwise linked by the program only)
+target_link_libraries(pipeline_report_page_test PRIVATE graspsim_report_html)
 # planner/sacia_pure_test.cc runs PCL's SAC-IA and ICP directly, against align --method sac-ia
 target_link_libraries(planner_sacia_pure_test PRIVATE graspsim_pcl)
 # planner/normals_pcl_test.cc runs PCL's NormalEstimation directly, against EstimateNormals

@@ -183,7 +183,8 @@ if (D.view_S) viewLayer.add(placed(cloudPoints(D.view_S, C.view, 3, 'partial vie
 if (D.model_O && D.X_WO_estimated)
   alignedLayer.add(placed(cloudPoints(D.model_O, C.aligned, 2, 'aligned model (estimated pose)'), poseMatrix(D.X_WO_estimated)));
 
-const targetGeometry = meshGeometry(D.target_mesh_O);
+const TARGET_MESH = D.scene_meshes[D.target_index];  // frame O
+const targetGeometry = meshGeometry(TARGET_MESH);
 targetGeometry.computeBoundingBox();
 const diameter = targetGeometry.boundingBox.min.distanceTo(targetGeometry.boundingBox.max);
 D.grasps_W.forEach((g) => {
@@ -245,7 +246,7 @@ trialLayer.add(contactGroup);
 // into the surface)
 const TRI_NORMALS = [], TRI_CENTRES = [];
 {
-  const v = D.target_mesh_O.v, f = D.target_mesh_O.f;
+  const v = TARGET_MESH.v, f = TARGET_MESH.f;
   const P = (i) => new THREE.Vector3(v[3 * i] * U, v[3 * i + 1] * U, v[3 * i + 2] * U);
   const tri = new THREE.Triangle();
   for (let k = 0; k < f.length; k += 3) {
