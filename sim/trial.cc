@@ -197,6 +197,7 @@ nlohmann::json TrialToJson(const TrialResult& r, bool wall_time) {
     }
     j["timeline"] = {{"dt_s", r.timeline.dt_s},
                      {"joint_names", r.timeline.joint_names},
+                     {"digit_names", r.timeline.digit_names},
                      {"phases", TimelinePhases()},
                      {"samples", std::move(samples)}};
   }

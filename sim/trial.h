@@ -93,8 +93,10 @@ struct TrialSnapshot {
 struct TrialTimeline {
   double dt_s = 0.0;
   std::vector<std::string> joint_names;  ///< the moving URDF joints, URDF order
+  std::vector<std::string> digit_names;  ///< "thumb", then the fingers (HandModel::finger_names)
   /// one row per sample: t_s, X_WO (x, y, z, qw, qx, qy, qz), X_WH (the same), the joints'
-  /// positions (joint_names order), and the phase index (0 approach, 1 close, 2 settle, 3 disturb)
+  /// positions (joint_names order), each digit's total normal force on the object, N (digit_names
+  /// order), and last the phase index (0 approach, 1 close, 2 settle, 3 disturb)
   std::vector<std::vector<double>> samples;
 };
 /// The timeline's phase names, by phase index: "approach", "close", "settle", "disturb".

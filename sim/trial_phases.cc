@@ -56,6 +56,7 @@ TrialState::TrialState(const WorldModel& model, const base::Grasp& grasp_O, cons
   if (timeline_) {
     r_.timeline.dt_s = params.timeline_dt_s;
     r_.timeline.joint_names = MovingJointNames(hand_.urdf());
+    r_.timeline.digit_names = hand_.finger_names();
   }
 }
 
@@ -503,11 +504,12 @@ bool TrialState::Step(const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X
 
 void TrialState::Sample() {
   std::vector<double> row;
-  row.reserve(16 + r_.timeline.joint_names.size());
+  row.reserve(16 + r_.timeline.joint_names.size() + r_.timeline.digit_names.size());
   row.push_back(Micro(t_));
   AppendPose(row, tw_->X_WO());
   AppendPose(row, tw_->X_WH());
   for (const double q : MovingJointPositions(*tw_)) row.push_back(Micro(q));
+  for (const double f : FingerNormals()) row.push_back(Micro(f));
   row.push_back(phase_);
   r_.timeline.samples.push_back(std::move(row));
   sampled_ = true;

@@ -345,7 +345,7 @@ function applySample(i, k) {
   trialObject.matrix.copy(X_WO);
   trialObject.matrixWorldNeedsUpdate = true;
   trialObject.visible = true;
-  const phase = tl.phases[s[15 + tl.joint_names.length]] ?? '?';
+  const phase = tl.phases[s[s.length - 1]] ?? '?';  // the phase index is each sample's last number
   trialObject.userData.label = "target '" + D.part + "' in trial " + TRIALS[i].index + ' (' + phase + ', t ' + s[0].toFixed(3) + ' s)';
   if (staticTarget) staticTarget.visible = false;
   showHand(poseFromSample(s, 8), joints, outcomeColour(i));
@@ -390,6 +390,7 @@ function showTrial(i, phase) {
     document.getElementById('timeline-label').textContent = 't ' + tl.samples[k][0].toFixed(3) + ' s';
   }
   detail(i, st, source);
+  drawPlots(i);
   render();
 }
 function showSample(k) {
@@ -489,11 +490,170 @@ function buildLayers() {
   }
 }
 
+// ---- plots of the shown trial against time ------------------------------------------------------
+// From its timeline: each digit's normal force, the object's slip in the palm (distance and angle,
+// from the end of close and from the end of settle, the tolerance drawn) and the palm's acceleration
+// (second differences of its position), over bands of the phases.
+const PHASE_BANDS = { approach: '#eef1f6', close: '#fdf3e1', settle: '#e9f5ec', disturb: '#f8e8ea' };
+const DIGIT_COLOURS = ['#c03ca8', '#2e9e4f', '#1f6fd1', '#d17a1f', '#7a4fc7', '#0f9b9b', '#8a8a2a'];
+const plotInfo = [];
+function relPose(s) {  // the object in the palm frame: X_HO = X_WH^-1 X_WO
+  return new THREE.Matrix4().copy(poseFromSample(s, 8)).invert().multiply(poseFromSample(s, 1));
+}
+function poseGap(A, B) {  // [distance m, angle rad] between two poses
+  const pa = new THREE.Vector3(), pb = new THREE.Vector3(), qa = new THREE.Quaternion(), qb = new THREE.Quaternion();
+  const sc = new THREE.Vector3();
+  A.decompose(pa, qa, sc);
+  B.decompose(pb, qb, sc);
+  return [pa.distanceTo(pb), qa.angleTo(qb)];
+}
+function plotSeries(tl) {
+  const S = tl.samples, nq = tl.joint_names.length, digits = tl.digit_names || [];
+  const t = S.map((s) => s[0]);
+  const phase = S.map((s) => tl.phases[s[s.length - 1]]);
+  const forces = digits.map((name, d) => ({ name, colour: DIGIT_COLOURS[d % DIGIT_COLOURS.length],
+    y: S.map((s) => s[15 + nq + d]) }));
+  // the references: the first sample of settle (end of close) and of disturb (end of settle)
+  const ref = (p) => { const k = phase.indexOf(p); return k >= 0 ? relPose(S[k]) : null; };
+  const fromClose = ref('settle'), fromSettle = ref('disturb');
+  const slip = (R, j) => S.map((s, k) => (R && (phase[k] === 'settle' || phase[k] === 'disturb') ? poseGap(R, relPose(s))[j] : NaN));
+  const slipCloseMm = slip(fromClose, 0).map((v) => 1000 * v), slipSettleMm = slip(fromSettle, 0).map((v) => 1000 * v);
+  const slipCloseDeg = slip(fromClose, 1).map((v) => v * 180 / Math.PI), slipSettleDeg = slip(fromSettle, 1).map((v) => v * 180 / Math.PI);
+  const acc = S.map((s, k) => {
+    if (k === 0 || k + 1 >= S.length) return NaN;
+    const h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
+    if (!(h0 > 0 && h1 > 0)) return NaN;
+    let a2 = 0;
+    for (let c = 8; c < 11; ++c) {
+      const a = 2 * ((S[k + 1][c] - s[c]) / h1 - (s[c] - S[k - 1][c]) / h0) / (h0 + h1);
+      a2 += a * a;
+    }
+    return Math.sqrt(a2);
+  });
+  return { t, phase, forces, slipCloseMm, slipSettleMm, slipCloseDeg, slipSettleDeg, acc };
+}
+function drawPlot(canvas, spec) {
+  const dpr = window.devicePixelRatio || 1;
+  const W = canvas.clientWidth || 520, H = canvas.clientHeight || 120;
+  canvas.width = Math.round(W * dpr);
+  canvas.height = Math.round(H * dpr);
+  const g = canvas.getContext('2d');
+  g.setTransform(dpr, 0, 0, dpr, 0, 0);
+  g.clearRect(0, 0, W, H);
+  g.fillStyle = '#ffffff';
+  g.fillRect(0, 0, W, H);
+  const L = 46, R = 8, T = 16, B = 18;
+  const t0 = spec.t[0], t1 = spec.t[spec.t.length - 1] || 1;
+  let ymax = spec.floor || 0;
+  for (const se of spec.series) for (const v of se.y) if (Number.isFinite(v)) ymax = Math.max(ymax, v);
+  for (const h of spec.hlines || []) ymax = Math.max(ymax, h.y);
+  ymax = ymax > 0 ? ymax * 1.08 : 1;
+  const X = (x) => L + (W - L - R) * (x - t0) / Math.max(1e-9, t1 - t0);
+  const Y = (y) => H - B - (H - T - B) * y / ymax;
+  // the phase bands
+  for (let k = 0; k < spec.t.length; ++k) {
+    const x0 = X(spec.t[k]), x1 = X(k + 1 < spec.t.length ? spec.t[k + 1] : t1);
+    g.fillStyle = PHASE_BANDS[spec.phase[k]] || '#f4f4f4';
+    g.fillRect(x0, T, Math.max(1, x1 - x0), H - T - B);
+  }
+  // the axes, their ticks and titles
+  g.strokeStyle = '#333';
+  g.lineWidth = 1;
+  g.beginPath();
+  g.moveTo(L, T);
+  g.lineTo(L, H - B);
+  g.lineTo(W - R, H - B);
+  g.stroke();
+  g.fillStyle = '#333';
+  g.font = '10px sans-serif';
+  g.textAlign = 'right';
+  g.textBaseline = 'middle';
+  for (const y of [0, ymax / 2, ymax]) g.fillText(y.toPrecision(2), L - 4, Y(y));
+  g.textAlign = 'center';
+  g.textBaseline = 'top';
+  for (const x of [t0, (t0 + t1) / 2, t1]) g.fillText(x.toFixed(2), X(x), H - B + 3);
+  g.textAlign = 'left';
+  g.fillText(spec.title + ' \u2014 time, s', L + 4, 2);
+  // tolerances
+  for (const h of spec.hlines || []) {
+    g.strokeStyle = '#b00020';
+    g.setLineDash([5, 3]);
+    g.beginPath();
+    g.moveTo(L, Y(h.y));
+    g.lineTo(W - R, Y(h.y));
+    g.stroke();
+    g.setLineDash([]);
+    g.fillStyle = '#b00020';
+    g.textAlign = 'right';
+    g.fillText(h.label, W - R - 2, Math.max(T, Y(h.y) - 12));
+  }
+  // the series, and their names
+  let lx = L + 180;
+  for (const se of spec.series) {
+    g.strokeStyle = se.colour;
+    g.lineWidth = 1.5;
+    g.setLineDash(se.dash || []);
+    g.beginPath();
+    let pen = false;
+    se.y.forEach((v, k) => {
+      if (!Number.isFinite(v)) { pen = false; return; }
+      if (pen) g.lineTo(X(spec.t[k]), Y(v)); else g.moveTo(X(spec.t[k]), Y(v));
+      pen = true;
+    });
+    g.stroke();
+    g.setLineDash([]);
+    g.fillStyle = se.colour;
+    g.textAlign = 'left';
+    g.fillText(se.name, lx, 2);
+    lx += g.measureText(se.name).width + 10;
+  }
+  return { title: spec.title, series: spec.series.length, y_max: ymax, t: [t0, t1], axes: true };
+}
+function drawPlots(i) {
+  const tl = i >= 0 ? timelineOf(i) : null;
+  const box = document.getElementById('plots');
+  plotInfo.length = 0;
+  box.hidden = !tl;
+  if (!tl) return;
+  const P = plotSeries(tl);
+  const params = (TRIALS_DOC && TRIALS_DOC.params) || {};
+  const tolMm = 1000 * (params.translation_tol_m || 0.01), tolDeg = (params.rotation_tol_rad || 0.1745) * 180 / Math.PI;
+  const base = { t: P.t, phase: P.phase };
+  plotInfo.push(drawPlot(document.getElementById('plot-forces'), { ...base, title: 'normal force, N',
+    series: P.forces }));
+  plotInfo.push(drawPlot(document.getElementById('plot-slip-mm'), { ...base, title: 'slip, mm', floor: 0.2 * tolMm,
+    series: [{ name: 'from close', colour: '#1f6fd1', y: P.slipCloseMm },
+      { name: 'from settle', colour: '#d17a1f', y: P.slipSettleMm, dash: [4, 3] }],
+    hlines: [{ y: tolMm, label: 'tolerance ' + tolMm.toPrecision(3) + ' mm' }] }));
+  plotInfo.push(drawPlot(document.getElementById('plot-slip-deg'), { ...base, title: 'slip, degrees', floor: 0.2 * tolDeg,
+    series: [{ name: 'from close', colour: '#1f6fd1', y: P.slipCloseDeg },
+      { name: 'from settle', colour: '#d17a1f', y: P.slipSettleDeg, dash: [4, 3] }],
+    hlines: [{ y: tolDeg, label: 'tolerance ' + tolDeg.toPrecision(3) + '\u00b0' }] }));
+  plotInfo.push(drawPlot(document.getElementById('plot-palm'), { ...base, title: "palm's acceleration, m/s\u00b2",
+    series: [{ name: '|a| (second differences of the samples)', colour: '#444', y: P.acc }] }));
+}
+function plotHash() {  // a checksum of the plots' pixels
+  let a = 1, b = 0;
+  for (const id of ['plot-forces', 'plot-slip-mm', 'plot-slip-deg', 'plot-palm']) {
+    const c = document.getElementById(id);
+    const px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    for (let k = 0; k < px.length; k += 4) { a = (a + px[k] + px[k + 1] + px[k + 2]) % 65521; b = (b + a) % 65521; }
+  }
+  return b * 65536 + a;
+}
+
 // ---- camera, picking, rendering ---------------------------------------------------------------------
-function frame() {  // the target and the hand around it, looked at as hand_closed.png looks (else as scene.png)
-  const b = new THREE.Box3().setFromObject(staticTarget || trialObject);
+function frame() {  // the target and the shown trial's hand, looked at as hand_closed.png looks (else as scene.png)
+  const b = new THREE.Box3();
+  if (state.trial >= 0 && trialObject.visible) {
+    b.setFromObject(trialObject);
+    b.union(new THREE.Box3().setFromObject(handRoot));
+  } else {
+    b.setFromObject(staticTarget || trialObject);
+  }
   const centre = b.getCenter(new THREE.Vector3());
-  const radius = Math.max(0.05, 1.4 * b.getSize(new THREE.Vector3()).length());
+  // the bounding sphere of the object and the hand just fits the view's height
+  const radius = Math.max(0.03, 0.5 * b.getSize(new THREE.Vector3()).length());
   const dir = (D.view_dir_W ? new THREE.Vector3(...D.view_dir_W) : new THREE.Vector3(0.55, 0.9, -0.5)).normalize();
   const dist = radius / Math.sin((camera.fov * Math.PI) / 360) * 1.05;
   camera.position.copy(centre).addScaledVector(dir, -dist);
@@ -560,10 +720,11 @@ document.getElementById('play').addEventListener('click', play);
 buildTable();
 buildLegend();
 buildLayers();
-frame();
 resize();
 const first = TRIALS.length ? Math.max(0, TRIALS.findIndex((t) => t.index === D.info.best_trial)) : -1;
 showTrial(first, 'closed');
+frame();  // after the trial is shown: framed on its object and hand
+render();
 document.getElementById('status').hidden = true;
 
 // for tests and benchmarks (tests/browser/): the shown state, pixels, screen positions
@@ -591,6 +752,8 @@ window.__report = {
     return b.getCenter(new THREE.Vector3()).toArray();
   },
   objectColour: () => css(C.object),
+  plots: () => plotInfo.map((p) => ({ ...p })),  // what each plot drew: title, series, y_max, t, axes
+  plotHash,
   hash: () => {  // a checksum of the whole canvas
     const [w, h] = [renderer.domElement.width, renderer.domElement.height];
     const px = readPixels(0, 0, w, h);

@@ -190,6 +190,17 @@ def case_default(a):
         colours = len(set(tuple(px[k:k + 3]) for k in range(0, len(px), 3 * 37)))
         check(colours > 50, "the canvas is not blank: %d distinct colours in a sample of its pixels" % colours)
         hash0 = b.js("return window.__report.hash()")
+        # the plots of the shown trial: four, with axes, each with its series; they change with the trial
+        first_has_timeline = bool(trials[first].get("timeline"))
+        plots = b.js("return window.__report.plots()")
+        if first_has_timeline:
+            check(len(plots) == 4 and all(p["axes"] and p["series"] >= 1 and p["y_max"] > 0 for p in plots),
+                  "the shown trial's four plots have axes and series: %s" % [(p["title"], p["series"]) for p in plots])
+            check(b.js("return document.getElementById('plots').hidden") is False, "the plots are shown")
+        else:
+            check(plots == [] and b.js("return document.getElementById('plots').hidden") is True,
+                  "no timeline: no plots")
+        plot_hash0 = b.js("return window.__report.plotHash()") if first_has_timeline else None
         # a click on another row (another outcome when there is one) shows that trial
         shown = trials[first]
         other = next((i for i, t in enumerate(trials) if i != first and t["outcome"] != shown["outcome"]),
@@ -204,6 +215,9 @@ def case_default(a):
             check(selected == [str(other)], "that row is selected: %s" % selected)
             hash1 = b.js("return window.__report.hash()")
             check(hash1 != hash0, "the canvas changed with the trial (%d -> %d)" % (hash0, hash1))
+            if first_has_timeline and trials[other].get("timeline"):
+                plot_hash1 = b.js("return window.__report.plotHash()")
+                check(plot_hash1 != plot_hash0, "the plots changed with the trial (%d -> %d)" % (plot_hash0, plot_hash1))
             b.click(b.find_css('#trials tbody tr[data-trial="%d"]' % first))
             check(b.js("return window.__report.hash()") == hash0, "clicking the first row back gives the same pixels")
         # the phase switch

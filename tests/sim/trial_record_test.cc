@@ -143,9 +143,12 @@ TEST(TrialRecord, TimelineSamplesTheWholeTrialEveryDt) {
   EXPECT_LE(static_cast<double>(s.size()), std::floor(n_expected + 1e-6) + 2);
   EXPECT_EQ(s[0][0].get<double>(), 0.0);
   EXPECT_NEAR(s.back()[0].get<double>(), r.sim_seconds, 1e-6);
-  const size_t width = 1 + 7 + 7 + names.size() + 1;
+  const std::vector<std::string> digits = F().world->hand().finger_names();
+  EXPECT_EQ(tl["digit_names"].get<std::vector<std::string>>(), digits);
+  const size_t forces_at = 1 + 7 + 7 + names.size(), phase_at = forces_at + digits.size(), width = phase_at + 1;
   int last_phase = 0;
   std::vector<int> per_phase(4, 0);
+  std::vector<double> settle_thumb;  // the thumb's normal force over settle
   for (size_t i = 0; i < s.size(); ++i) {
     ASSERT_EQ(s[i].size(), width) << i;
     if (i > 0) {
@@ -157,17 +160,28 @@ TEST(TrialRecord, TimelineSamplesTheWholeTrialEveryDt) {
       }
     }
     // numbers rounded to 1e-6
-    for (size_t k = 0; k + 1 < width; ++k) {
+    for (size_t k = 0; k < width; ++k) {
+      if (k == phase_at) continue;
       const double v = s[i][k].get<double>() * 1e6;
       ASSERT_NEAR(v, std::round(v), 1e-3) << i << "," << k;
     }
-    ASSERT_TRUE(s[i].back().is_number_integer());
-    const int phase = s[i].back();
+    ASSERT_TRUE(s[i][phase_at].is_number_integer());
+    const int phase = s[i][phase_at];
     EXPECT_GE(phase, last_phase) << i;  // phases in order
     last_phase = phase;
     ++per_phase.at(phase);
+    // the digits' forces: none before the close, and the thumb pressing through settle
+    for (size_t d = 0; d < digits.size(); ++d) {
+      EXPECT_GE(s[i][forces_at + d].get<double>(), 0.0) << i;
+      if (phase == 0) EXPECT_EQ(s[i][forces_at + d].get<double>(), 0.0) << i;
+    }
+    if (phase == 2) settle_thumb.push_back(s[i][forces_at].get<double>());
   }
   for (int p = 0; p < 4; ++p) EXPECT_GT(per_phase[p], 3) << p;
+  // the thumb's force in the timeline is the grip that r.finger_forces_n averages at the end of settle
+  ASSERT_FALSE(settle_thumb.empty());
+  EXPECT_GT(settle_thumb.back(), 1.0);
+  EXPECT_NEAR(settle_thumb.back(), r.finger_forces_n[0].second, 0.25 * r.finger_forces_n[0].second);
   // approach samples: 0.1 s / dt
   EXPECT_NEAR(per_phase[0], Short().approach_s / dt, 1.01);
 
