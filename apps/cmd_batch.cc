@@ -29,6 +29,8 @@ void RegisterBatch(CLI::App& app, int& exit_code) {
       "  protocol: graspsim          optional: graspsim or dexgraspbench (default: the template's)\n"
       "  top: K                      grasps per item (default: the template's planner.top); margin: true|false\n"
       "  robustness: N               perturbed repeats per grasp (results.csv robustness: the fraction held)\n"
+      "  pictures: false             with stages: run, true writes each item's pictures at 320x240 (index.html\n"
+      "                              shows each part's best hand_closed.png)\n"
       "  seeds: [1, 2]               default: [--seed]\n"
       "  parts: [{name, mesh, scale, mass | density, friction, grasps}]   name: A-Z a-z 0-9 _ - .\n"
       "  poses: [{xyz, rpy_deg}, ...] or {random: N, seed: S, xyz: [..], position_jitter_m: J}\n"

@@ -6,6 +6,7 @@
 #include "apps/cli.h"
 #include "base/error.h"
 #include "pipeline/batch.h"
+#include "pipeline/report_html.h"
 
 namespace graspsim::app {
 
@@ -21,7 +22,8 @@ void RegisterMerge(CLI::App& app, int& exit_code) {
   sub->footer(
       "Reads each folder's batch.json and items, and writes into --out results.csv and summary.json,\n"
       "the same bytes as one unsharded `graspsim batch` of the manifest gives (apart from the\n"
-      "wall_seconds* columns and keys; --no-wall-time leaves them empty/null), and merge.json.\n"
+      "wall_seconds* columns and keys; --no-wall-time leaves them empty/null), merge.json, and\n"
+      "index.html (the parts' held rates with intervals and pictures, the items linked in their shards).\n"
       "Refused (exit 2, one line naming the shard's batch.json, nothing written): a folder that is not\n"
       "a complete batch, shards of different manifests (the manifest hash in every batch.json: any\n"
       "setting, part, mesh, pose or seed changed), different shard counts, a shard given twice, a\n"
@@ -33,7 +35,8 @@ void RegisterMerge(CLI::App& app, int& exit_code) {
   sub->add_flag("--quiet", o->quiet, "No summary line on stderr");
   sub->callback([o, &exit_code] {
     base::Diagnostics diag(base::StderrSink(o->quiet));
-    const pipeline::BatchOutcome r = pipeline::MergeBatches(o->dirs, o->out, !o->no_wall_time, diag);
+    const pipeline::BatchOutcome r =
+        pipeline::MergeBatches(o->dirs, o->out, !o->no_wall_time, diag, pipeline::BatchIndexHtml);
     if (!o->quiet)
       std::fprintf(stderr, "merge: %d items (%d failed, %d negative), %d trials, %d held; %s/results.csv\n", r.items,
                    r.items_failed, r.items_negative, r.trials, r.held, o->out.c_str());

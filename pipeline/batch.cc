@@ -140,7 +140,11 @@ BatchOutcome RunBatch(const BatchManifest& m, const BatchOptions& o, base::Diagn
   if (failure) std::rethrow_exception(failure);
 
   BatchOutcome out = WriteTables(m, results, o.out_dir, o.wall_time, static_cast<int>(all.size()));
-  if (o.index_page) base::WriteFileAtomic(o.out_dir + "/index.html", o.index_page(o.out_dir, results));
+  if (o.index_page) {
+    std::vector<std::string> dirs;
+    for (const auto& it : results) dirs.push_back(o.out_dir + "/items/" + it.value("id", std::string()));
+    base::WriteFileAtomic(o.out_dir + "/index.html", o.index_page(o.out_dir, results, dirs));
+  }
   out.items_skipped = skipped;
   nlohmann::json bj = BatchJson(m, o, mine, all.size(), true);
   bj["exit_code"] = out.exit_code;

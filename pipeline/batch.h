@@ -52,6 +52,9 @@ struct BatchManifest {
   std::string hand;   ///< the hand URDF, resolved ("" : the template's)
   BatchStages stages = BatchStages::kPlanSimulate;
   int top = 0;  ///< grasps per item; 0: the template's planner.top
+  /// `pictures: true`: `run` items write their pictures at 320 x 240 (the index page shows each
+  /// part's best hand_closed.png); false (default): no pictures
+  bool pictures = false;
   /// the simulate stage's options over the template's trial section: the manifest's `protocol`,
   /// `margin` and `robustness` (perturbed repeats per grasp; unset: the template's trial.robustness)
   SimulateOptions simulate;
@@ -97,9 +100,11 @@ struct BatchOptions {
   std::string cache_dir;  ///< convex-decomposition cache ("" : none)
   /// `run` items: their report page (RunOptions::report_page); empty: none
   std::function<std::string(const std::string&, const SnapshotInputs&, const nlohmann::json&)> report_page;
-  /// the batch's index.html (out_dir, the item.json documents in item order) -> its text; written
-  /// after results.csv and summary.json; empty: none (`graspsim batch` sets BatchIndexHtml)
-  std::function<std::string(const std::string&, const std::vector<nlohmann::json>&)> index_page;
+  /// the batch's index.html (out_dir, the item.json documents in item order, each item's folder) ->
+  /// its text; written after results.csv and summary.json; empty: none (`graspsim batch` and
+  /// `graspsim merge` set BatchIndexHtml)
+  std::function<std::string(const std::string&, const std::vector<nlohmann::json>&, const std::vector<std::string>&)>
+      index_page;
 };
 
 struct BatchOutcome {
@@ -126,12 +131,12 @@ inline constexpr int kBatchItemFailed = 4;
 BatchOutcome RunBatch(const BatchManifest& manifest, const BatchOptions& options, base::Diagnostics& diagnostics);
 
 /// Joins the folders of the shards 0..N-1 of one manifest into out_dir's results.csv,
-/// summary.json and batch.json: the same bytes as one unsharded batch gives (apart from wall
-/// times). Throws InputError (naming the shard's batch.json) for a folder that is not a complete
-/// batch, shards of different manifests, shard counts that differ, a missing or duplicate shard,
-/// before writing anything.
+/// summary.json, merge.json and (with index_page) index.html, whose links point into the shards' folders: the same
+/// bytes as one unsharded batch gives (apart from wall times). Throws InputError (naming the shard's batch.json) for a
+/// folder that is not a complete batch, shards of different manifests, shard counts that differ, a missing or duplicate
+/// shard, before writing anything.
 BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::string& out_dir, bool wall_time,
-                          base::Diagnostics& diagnostics);
+                          base::Diagnostics& diagnostics, const decltype(BatchOptions::index_page)& index_page = {});
 
 /// Wilson score interval (95 %, z = 1.959964) of `successes` of `n`; {0, 1} when n == 0 (base/stats.h).
 using base::WilsonInterval;

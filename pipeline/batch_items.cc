@@ -63,7 +63,9 @@ nlohmann::json RunItemStages(const ItemContext& ctx, const BatchItem& item, cons
   ro.top = m.top;
   ro.stages = m.stages;
   if (m.stages == BatchStages::kSimulate) ro.grasps_path = m.parts[item.part].grasps;
-  ro.snapshots = false;
+  ro.snapshots = m.pictures;  // small pictures for the index page, when the manifest asks
+  ro.image_width = 320;
+  ro.image_height = 240;
   ro.simulate = m.simulate;
   ro.wall_time = false;  // the item's stage files byte-identical to `graspsim run --no-wall-time`
   ro.cache_dir = ctx.options->cache_dir;

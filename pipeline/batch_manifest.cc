@@ -123,7 +123,7 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   }
   if (!root || root.IsNull()) throw base::InputError(path, "is empty: a manifest needs scene, parts and poses");
   c.Keys(root, "the manifest",
-         {"scene", "hand", "stages", "protocol", "top", "margin", "robustness", "seeds", "poses", "parts"});
+         {"scene", "hand", "stages", "protocol", "top", "margin", "robustness", "pictures", "seeds", "poses", "parts"});
   BatchManifest m;
   m.path = path;
   if (!root["scene"]) throw base::InputError(path, "missing key 'scene' (the scene template, e.g. ../pinch_test.yaml)");
@@ -146,6 +146,12 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
     const std::string s = c.Str(root["margin"], "margin");
     if (s != "true" && s != "false") c.Fail(root["margin"], "margin must be true or false");
     m.simulate.margin = s == "true";
+  }
+  if (root["pictures"]) {
+    const std::string s = c.Str(root["pictures"], "pictures");
+    if (s != "true" && s != "false") c.Fail(root["pictures"], "pictures must be true or false");
+    m.pictures = s == "true";
+    if (m.pictures && m.stages != BatchStages::kRun) c.Fail(root["pictures"], "pictures needs stages: run");
   }
   if (root["robustness"])
     m.simulate.samples = static_cast<int>(c.Int(root["robustness"], "robustness", 1, sim::kMaxRobustnessSamples));
@@ -269,6 +275,7 @@ std::vector<BatchItem> BatchItems(const BatchManifest& m) {
       .Add("robustness " + std::to_string(m.simulate.samples.value_or(0)))
       .Add(FileContentToken(m.scene))
       .Add(FileContentToken(m.hand));
+  if (m.pictures) common.Add("pictures 320x240");  // (absent: the hashes of manifests before the key)
   std::vector<BatchItem> items;
   int index = 0;
   for (size_t p = 0; p < m.parts.size(); ++p) {

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 using namespace internal;  // NOLINT: the batch's own pieces
 
 BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::string& out_dir, bool wall_time,
-                          base::Diagnostics& diagnostics) {
+                          base::Diagnostics& diagnostics, const decltype(BatchOptions::index_page)& index_page) {
   if (dirs.empty()) throw base::InputError("merge", "needs at least one batch folder");
   std::string hash, manifest_path;
   int count = -1;
@@ -63,6 +63,7 @@ BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::strin
       } catch (const std::exception&) {
         throw base::InputError(folder, "the item is missing or incomplete (rerun the shard's batch command)");
       }
+      j["__folder"] = folder;  // where the item lives, for the index page's links (removed below)
       items.push_back(std::move(j));
     }
   }
@@ -89,8 +90,14 @@ BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::strin
     if (std::none_of(m.parts.begin(), m.parts.end(), [&](const BatchPart& bp) { return bp.name == p; }))
       m.parts.push_back(BatchPart{p, "", std::nullopt, std::nullopt, std::nullopt, std::nullopt, ""});
   }
+  std::vector<std::string> item_dirs;
+  for (auto& it : items) {
+    item_dirs.push_back(it["__folder"].get<std::string>());
+    it.erase("__folder");
+  }
   base::MakeDirectory(out_dir);
   BatchOutcome out = WriteTables(m, items, out_dir, wall_time, static_cast<int>(total));
+  if (index_page) base::WriteFileAtomic(out_dir + "/index.html", index_page(out_dir, items, item_dirs));
   nlohmann::json bj = {{"manifest", manifest_path}, {"manifest_hash", hash}, {"stages", stages},
                        {"merged_shards", count},    {"items_total", total},  {"complete", true},
                        {"exit_code", out.exit_code}};

@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "base/io.h"
 #include "base/pose.h"
+#include "base/stats.h"
 #include "base/version.h"
 #include "sim/mesh.h"
 #include "sim/scene_render.h"
@@ -383,45 +385,126 @@ std::string WriteReportPage(const std::string& out_dir, const SnapshotInputs& in
   return "report.html";
 }
 
-std::string BatchIndexHtml(const std::string& out_dir, const std::vector<nlohmann::json>& items) {
+std::string BatchIndexHtml(const std::string& out_dir, const std::vector<nlohmann::json>& items,
+                           const std::vector<std::string>& item_dirs) {
+  namespace fs = std::filesystem;
+  const auto exists = [](const std::string& f) {
+    struct stat st {};
+    return ::stat(f.c_str(), &st) == 0;
+  };
+  // a path of the page's folder to `f`, with '/' separators (the page opens from file://)
+  const auto href_of = [&out_dir](const std::string& f) {
+    std::error_code ec;
+    const fs::path rel = fs::relative(fs::path(f), fs::path(out_dir), ec);
+    return ec || rel.empty() ? f : rel.generic_string();
+  };
+  struct Part {
+    std::string name;
+    int items = 0, trials = 0, held = 0;
+    std::map<std::string, int> outcomes;
+    std::string thumb, thumb_href, thumb_title;  // the best held item's hand picture
+  };
+  std::vector<Part> parts;
   std::string rows;
   int total_held = 0, total_trials = 0;
-  for (const auto& it : items) {
+  for (size_t i = 0; i < items.size(); ++i) {
+    const nlohmann::json& it = items[i];
     const std::string id = it.value("id", std::string());
+    const std::string dir = i < item_dirs.size() ? item_dirs[i] : out_dir + "/items/" + id;
     int held = 0, trials = 0;
+    const std::string part_name = it.value("part", std::string());
+    auto pit = std::find_if(parts.begin(), parts.end(), [&](const Part& p) { return p.name == part_name; });
+    if (pit == parts.end()) pit = parts.insert(parts.end(), Part{part_name});
+    Part& part = *pit;
+    ++part.items;
     if (it.contains("trials") && it["trials"].is_array())
       for (const auto& t : it["trials"]) {
         ++trials;
-        held += t.value("outcome", std::string()) == "held";
+        const std::string outcome = t.value("outcome", std::string());
+        held += outcome == "held";
+        ++part.outcomes[outcome];
       }
+    part.trials += trials;
+    part.held += held;
     total_held += held;
     total_trials += trials;
-    struct stat st {};
-    const bool page = ::stat((out_dir + "/items/" + id + "/report.html").c_str(), &st) == 0;
-    const std::string href = "items/" + id + (page ? "/report.html" : "/item.json");
+    const bool page = exists(dir + "/report.html");
+    const std::string href = href_of(dir + (page ? "/report.html" : "/item.json"));
+    if (held > 0 && part.thumb.empty() && exists(dir + "/hand_closed.png")) {
+      part.thumb = href_of(dir + "/hand_closed.png");
+      part.thumb_href = href;
+      part.thumb_title = id + ": " + std::to_string(held) + " of " + std::to_string(trials) + " held";
+    }
     char pose[160] = "";
     if (it.contains("xyz_m") && it.contains("rpy_deg"))
       std::snprintf(pose, sizeof pose, "#%d (%.3f, %.3f, %.3f m; %.1f, %.1f, %.1f&deg;)", it.value("pose", 0),
                     it["xyz_m"][0].get<double>(), it["xyz_m"][1].get<double>(), it["xyz_m"][2].get<double>(),
                     it["rpy_deg"][0].get<double>(), it["rpy_deg"][1].get<double>(), it["rpy_deg"][2].get<double>());
     const std::string verdict = it.value("verdict", std::string());
+    char rate[32] = "";
+    if (trials > 0) std::snprintf(rate, sizeof rate, "%.3f", static_cast<double>(held) / trials);
     rows += "<tr class=\"v-" + HtmlEscape(verdict) + "\"><td><a href=\"" + HtmlEscape(href) + "\">" + HtmlEscape(id) +
-            "</a></td><td>" + HtmlEscape(it.value("part", std::string())) + "</td><td>" + pose + "</td><td>" +
-            std::to_string(it.value("seed", 0ull)) + "</td><td>" + std::to_string(held) + " / " +
-            std::to_string(trials) + "</td><td>" + HtmlEscape(verdict) + "</td><td>" +
+            "</a></td><td>" + HtmlEscape(part_name) + "</td><td data-v=\"" + std::to_string(it.value("pose", 0)) +
+            "\">" + pose + "</td><td>" + std::to_string(it.value("seed", 0ull)) + "</td><td data-v=\"" + rate + "\">" +
+            std::to_string(held) + " / " + std::to_string(trials) + "</td><td>" + HtmlEscape(verdict) + "</td><td>" +
             (page ? "report page" : "item.json") + "</td></tr>\n";
   }
+  // per part: the held rate with its Wilson 95 % interval, the outcome counts, the best trial's picture
+  std::string part_rows;
+  for (const Part& p : parts) {
+    const auto [lo, hi] = base::WilsonInterval(p.held, p.trials);
+    char rate[96];
+    std::snprintf(rate, sizeof rate, "%.2f [%.2f, %.2f]", p.trials ? static_cast<double>(p.held) / p.trials : 0.0, lo,
+                  hi);
+    std::string outcomes;
+    for (const auto& [name, n] : p.outcomes)
+      outcomes += (outcomes.empty() ? "" : ", ") + HtmlEscape(name) + " " + std::to_string(n);
+    const std::string thumb = p.thumb.empty()
+                                  ? std::string("&ndash;")
+                                  : "<a href=\"" + HtmlEscape(p.thumb_href) + "\"><img src=\"" + HtmlEscape(p.thumb) +
+                                        "\" width=\"160\" alt=\"" + HtmlEscape(p.thumb_title) + "\" title=\"" +
+                                        HtmlEscape(p.thumb_title) + "\"></a>";
+    part_rows += "<tr><td>" + HtmlEscape(p.name) + "</td><td>" + std::to_string(p.items) + "</td><td data-v=\"" +
+                 std::to_string(p.trials ? static_cast<double>(p.held) / p.trials : 0.0) + "\">" +
+                 std::to_string(p.held) + " / " + std::to_string(p.trials) + "</td><td data-v=\"" + std::to_string(lo) +
+                 "\">" + rate + "</td><td>" + outcomes + "</td><td>" + thumb + "</td></tr>\n";
+  }
+  // a click on a column's head sorts the table by it (numbers by data-v when given), again: reversed
+  const char* sort_script =
+      "<script>\n"
+      "document.querySelectorAll('table.sortable').forEach(function (table) {\n"
+      "  table.querySelectorAll('th').forEach(function (th, col) {\n"
+      "    th.addEventListener('click', function () {\n"
+      "      var body = table.tBodies[0], rows = Array.prototype.slice.call(body.rows);\n"
+      "      var up = th.dataset.dir !== 'up'; th.dataset.dir = up ? 'up' : 'down';\n"
+      "      var key = function (r) { var c = r.cells[col]; var v = c.dataset.v;\n"
+      "        return v !== undefined && v !== '' && !isNaN(Number(v)) ? Number(v) : c.textContent; };\n"
+      "      rows.sort(function (a, b) { var x = key(a), y = key(b);\n"
+      "        var d = (typeof x === 'number' && typeof y === 'number') ? x - y : String(x).localeCompare(String(y));\n"
+      "        return up ? d : -d; });\n"
+      "      rows.forEach(function (r) { body.appendChild(r); });\n"
+      "    });\n"
+      "  });\n"
+      "});\n"
+      "</script>\n";
   return "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>graspsim batch</title>\n"
-         "<style>body{font:14px system-ui,sans-serif;margin:1.5em;color:#223}table{border-collapse:collapse}"
-         "td,th{padding:3px 10px;border-bottom:1px solid #ddd;text-align:left}th{background:#eef}"
+         "<style>body{font:14px system-ui,sans-serif;margin:1.5em;color:#223}table{border-collapse:collapse;"
+         "margin-bottom:1.5em}td,th{padding:3px 10px;border-bottom:1px solid "
+         "#ddd;text-align:left;vertical-align:middle}"
+         "th{background:#eef;cursor:pointer}th:hover{background:#dde}"
          ".v-held td:nth-child(6){color:#17803d}.v-error td:nth-child(6){color:#b00}</style></head><body>\n"
          "<h1>graspsim batch</h1>\n<p>" +
          std::to_string(items.size()) + " items, " + std::to_string(total_held) + " of " +
          std::to_string(total_trials) +
-         " trials held (results.csv, summary.json)</p>\n<table id=\"items\">\n"
+         " trials held (results.csv, summary.json). Click a column's head to sort by it.</p>\n"
+         "<h2>Parts</h2>\n<table id=\"parts\" class=\"sortable\">\n"
+         "<thead><tr><th>part</th><th>items</th><th>held</th><th>held rate [95% interval]</th><th>outcomes</th>"
+         "<th>best trial</th></tr></thead>\n<tbody>\n" +
+         part_rows +
+         "</tbody></table>\n<h2>Items</h2>\n<table id=\"items\" class=\"sortable\">\n"
          "<thead><tr><th>item</th><th>part</th><th>pose X_WO</th><th>seed</th><th>held</th><th>verdict</th>"
          "<th>link</th></tr></thead>\n<tbody>\n" +
-         rows + "</tbody></table>\n</body></html>\n";
+         rows + "</tbody></table>\n" + sort_script + "</body></html>\n";
 }
 
 }  // namespace graspsim::pipeline

@@ -34,10 +34,15 @@ std::string ReportPageHtml(const nlohmann::json& data, const std::string& trials
 /// returns its name, "report.html". The signature of RunOptions::report_page.
 std::string WriteReportPage(const std::string& out_dir, const SnapshotInputs& inputs, const nlohmann::json& info);
 
-/// The batch's index page (DIR/index.html): one row per item (item.json documents, in item order)
-/// with its part, pose, seed, held trials of all, verdict, and a link to its report.html (or its
-/// item.json when the item has no page). Static HTML, no script. The signature of
-/// BatchOptions::index_page.
-std::string BatchIndexHtml(const std::string& out_dir, const std::vector<nlohmann::json>& items);
+/// The batch's index page (out_dir/index.html), offline, one file: a table of the parts (items, held
+/// trials of all, the held rate with its Wilson 95 % interval, the outcome counts, and the
+/// hand_closed.png of the part's first item with a held trial, linked to its page) and a table of
+/// the items (item.json documents, in item order: part, pose, seed, held trials of all, verdict,
+/// and a link to its report.html, or its item.json when the item has no page). item_dirs[i] is
+/// item i's folder (out_dir/items/<id> when not given; a merge's items stay in their shards'
+/// folders); links are relative to out_dir. A click on a column's head sorts its table. The
+/// signature of BatchOptions::index_page.
+std::string BatchIndexHtml(const std::string& out_dir, const std::vector<nlohmann::json>& items,
+                           const std::vector<std::string>& item_dirs = {});
 
 }  // namespace graspsim::pipeline

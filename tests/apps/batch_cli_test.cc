@@ -158,6 +158,24 @@ TEST_F(SmallBatch, ThreeShardsMergeToTheSameFiles) {
   ASSERT_EQ(m.exit_code, result_->exit_code) << m.err;
   EXPECT_EQ(ReadText(dir_->file("merged/results.csv")), ReadText(One("results.csv")));
   EXPECT_EQ(ReadText(dir_->file("merged/summary.json")), ReadText(One("summary.json")));
+  // merge writes the index page too: every item linked, into its shard's folder, every link a file
+  const std::string index = ReadText(dir_->file("merged/index.html"));
+  size_t links = 0;
+  for (size_t at = index.find("href=\""); at != std::string::npos; at = index.find("href=\"", at + 1)) {
+    const size_t from = at + 6, to = index.find('"', from);
+    const std::string href = index.substr(from, to - from);
+    EXPECT_TRUE(fs::exists(dir_->file("merged/" + href))) << href;
+    EXPECT_EQ(href.rfind("../shard", 0), 0u) << href;
+    ++links;
+  }
+  const size_t items = ReadJson(One("summary.json"))["items_total"].get<size_t>();
+  EXPECT_EQ(links, items);
+  for (size_t i = 0; i < items; ++i) {
+    const std::string id = ReadJson(One("batch.json"))["items"][i].get<std::string>();
+    EXPECT_NE(index.find("/items/" + id + "/"), std::string::npos) << id;
+  }
+  EXPECT_NE(index.find("<table id=\"parts\""), std::string::npos);
+  EXPECT_NE(index.find("held rate [95% interval]"), std::string::npos);
 
   // refused: a shard twice, a shard missing, shards of another manifest; nothing written
   const auto twice = RunGraspsim("merge " + dir_->file("shard0") + " " + dir_->file("shard0") + " " +
@@ -353,6 +371,9 @@ TEST(BatchCli, BadManifestsAreRefusedWithNothingWritten) {
       {"twice", Manifest("plan+simulate", Part("box", kBox) + Part("box", kBox), pose), "is used twice"},
       {"stages", Manifest("everything", Part("box", kBox), pose), "stages must be run, plan+simulate or simulate"},
       {"no_grasps", Manifest("simulate", Part("box", kBox), pose), "needs grasps"},
+      {"pictures_not_run", Manifest("plan+simulate", Part("box", kBox), pose, "pictures: true\n"),
+       "pictures needs stages: run"},
+      {"pictures_word", Manifest("run", Part("box", kBox), pose, "pictures: yes\n"), "pictures must be true or false"},
   };
   for (const Case& c : cases) {
     const std::string m = dir.file(c.name + ".yaml"), out = dir.file("out_" + c.name);
@@ -377,7 +398,8 @@ TEST(BatchCli, BadManifestsAreRefusedWithNothingWritten) {
   // --help names the exit codes and the manifest keys
   const auto help = RunGraspsim("batch --help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* s : {"--shard", "--threads", "--no-wall-time", "4 some item failed", "poses:", "results.csv"})
+  for (const char* s :
+       {"--shard", "--threads", "--no-wall-time", "4 some item failed", "poses:", "results.csv", "pictures:"})
     EXPECT_NE(help.out.find(s), std::string::npos) << s;
 }
 
