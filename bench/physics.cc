@@ -458,11 +458,7 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
     ctx.diagnostics->Progress("bench physics", std::string("planned set: ") + name);
     const sim::ScanResult scan =
         pipeline::Scan(world->target().mesh_O, pipeline::ScanParamsFromScene(scene, ctx.seed, ctx.threads));
-    pipeline::Placement at_true_pose;
-    at_true_pose.frames.X_WS = scene.work.X_WS;
-    at_true_pose.frames.X_WO_true = scene.target().X_WO;
-    at_true_pose.X_SM = scene.work.X_WS.inverse() * scene.target().X_WO;
-    at_true_pose.converged = true;
+    const pipeline::Placement at_true_pose = pipeline::PlacementAtTruePose(scene);
     const pipeline::PlanStageResult plan =
         pipeline::Plan(scan.model, at_true_pose, pipeline::PlanParamsForRun(*world, top, ctx.threads, ctx.seed));
     const std::vector<base::Grasp>& grasps = plan.grasps.grasps;

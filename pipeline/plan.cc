@@ -115,6 +115,15 @@ nlohmann::json PlanToJson(const PlanStageResult& r, const std::string& cloud_fil
   return j;
 }
 
+Placement PlacementAtTruePose(const sim::Scene& scene) {
+  Placement placement;
+  placement.frames.X_WS = scene.work.X_WS;
+  placement.frames.X_WO_true = scene.target().X_WO;
+  placement.X_SM = scene.work.X_WS.inverse() * scene.target().X_WO;
+  placement.converged = true;
+  return placement;
+}
+
 PlanStageParams PlanParamsForRun(const sim::WorldModel& world, int top, int threads, uint64_t seed) {
   const sim::Scene& scene = world.scene();
   PlanStageParams pp;

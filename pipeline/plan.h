@@ -11,6 +11,7 @@
 #include "pipeline/align.h"
 #include "planner/cloud.h"
 #include "planner/grasp_search.h"
+#include "sim/scene.h"
 #include "sim/world_model.h"
 
 namespace graspsim::pipeline {
@@ -56,6 +57,11 @@ nlohmann::json PlanToJson(const PlanStageResult& result, const std::string& clou
 /// min_width), the world's friction for the cone and the hand's opening as the widest pair; grasps
 /// written in the true object frame O.
 PlanStageParams PlanParamsForRun(const sim::WorldModel& world, int top, int threads, uint64_t seed);
+
+/// The model placed exactly where the scene has the target (no alignment error): X_SM from the
+/// work sensor's X_WS and the target's X_WO, converged. What `run --stages plan+simulate`, batch's
+/// plan+simulate items and the bench plan on.
+Placement PlacementAtTruePose(const sim::Scene& scene);
 /// report.json's stages.plan: graspable, grasps, best_angle_rad, pairs_accepted, resolution_m,
 /// max_width_m, verdict (the caller adds seconds).
 nlohmann::json PlanBrief(const PlanStageResult& result, const PlanStageParams& params);

@@ -155,14 +155,7 @@ class RunState {
   }
 
   // in place of view, extract and align: the model placed at the TRUE pose (a perfect alignment)
-  void PlaceAtTruePose() {
-    Placement placement;
-    placement.frames.X_WS = scene().work.X_WS;
-    placement.frames.X_WO_true = scene().target().X_WO;
-    placement.X_SM = scene().work.X_WS.inverse() * scene().target().X_WO;
-    placement.converged = true;
-    placement_ = placement;
-  }
+  void PlaceAtTruePose() { placement_ = PlacementAtTruePose(scene()); }
 
   // 5. plan (paper §4) on the model placed where the alignment put it, in W; the grasps in the TRUE
   // object frame O, so an alignment error shows up in physics as it would on a station

@@ -39,11 +39,7 @@ Planned PlanOn(const sim::PrismSpec& part, int top) {
   std::filesystem::remove(stl);
   const sim::ScanResult scan =
       pipeline::Scan(out.world->target().mesh_O, pipeline::ScanParamsFromScene(scene, /*seed=*/1, /*threads=*/2));
-  pipeline::Placement at_true_pose;
-  at_true_pose.frames.X_WS = scene.work.X_WS;
-  at_true_pose.frames.X_WO_true = scene.target().X_WO;
-  at_true_pose.X_SM = scene.work.X_WS.inverse() * scene.target().X_WO;
-  at_true_pose.converged = true;
+  const pipeline::Placement at_true_pose = pipeline::PlacementAtTruePose(scene);
   out.grasps =
       pipeline::Plan(scan.model, at_true_pose, pipeline::PlanParamsForRun(*out.world, top, 2, 1)).grasps.grasps;
   return out;
