@@ -123,7 +123,8 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   }
   if (!root || root.IsNull()) throw base::InputError(path, "is empty: a manifest needs scene, parts and poses");
   c.Keys(root, "the manifest",
-         {"scene", "hand", "stages", "protocol", "top", "margin", "robustness", "pictures", "seeds", "poses", "parts"});
+         {"scene", "hand", "stages", "protocol", "top", "margin", "robustness", "pictures", "timeline", "seeds",
+          "poses", "parts"});
   BatchManifest m;
   m.path = path;
   if (!root["scene"]) throw base::InputError(path, "missing key 'scene' (the scene template, e.g. ../pinch_test.yaml)");
@@ -146,6 +147,13 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
     const std::string s = c.Str(root["margin"], "margin");
     if (s != "true" && s != "false") c.Fail(root["margin"], "margin must be true or false");
     m.simulate.margin = s == "true";
+  }
+  // items record no timeline unless the manifest asks (about 0.1 MB per trial in trials.json)
+  m.simulate.timeline_dt_s = 0.0;
+  if (root["timeline"]) {
+    m.simulate.timeline_dt_s = c.Num(root["timeline"], "timeline");
+    if (!(m.simulate.timeline_dt_s >= 0.0))
+      c.Fail(root["timeline"], "timeline must be >= 0 (seconds of simulated time between samples; 0: none)");
   }
   if (root["pictures"]) {
     const std::string s = c.Str(root["pictures"], "pictures");
@@ -214,8 +222,10 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   try {
     ResolveSimulation(tmpl, m.simulate);
   } catch (const base::InputError& e) {
-    const base::InputError named =
-        base::Renamed(e, {{field::kProtocol, "protocol"}, {field::kSamples, "robustness"}, {field::kMargin, "margin"}});
+    const base::InputError named = base::Renamed(e, {{field::kProtocol, "protocol"},
+                                                     {field::kSamples, "robustness"},
+                                                     {field::kMargin, "margin"},
+                                                     {field::kTimelineDt, "timeline"}});
     throw named.source() == e.source() ? e : base::InputError(path, named.what());
   }
   const Eigen::Vector3d template_xyz = tmpl.target().X_WO.translation();
@@ -273,6 +283,7 @@ std::vector<BatchItem> BatchItems(const BatchManifest& m) {
       .Add(std::to_string(m.top))
       .Add(m.simulate.margin ? "margin" : "-")
       .Add("robustness " + std::to_string(m.simulate.samples.value_or(0)))
+      .Add("timeline " + std::to_string(m.simulate.timeline_dt_s))
       .Add(FileContentToken(m.scene))
       .Add(FileContentToken(m.hand));
   if (m.pictures) common.Add("pictures 320x240");  // (absent: the hashes of manifests before the key)

@@ -108,6 +108,9 @@ TEST_F(SmallBatch, OneRowPerTrialAndASummaryPerPart) {
   EXPECT_EQ(lines[2].rfind("00001_box_p1_s1,box,1,1,", 0), 0u) << lines[2];
   EXPECT_EQ(lines[3].rfind("00002_small_p0_s1,small,0,1,", 0), 0u) << lines[3];
   EXPECT_EQ(lines[4].rfind("00003_small_p1_s1,small,1,1,", 0), 0u) << lines[4];
+  // items record no timeline unless the manifest asks (`timeline: DT`): bounded disk at scale
+  for (const auto& t : ReadJson(One("items/00000_box_p0_s1/trials.json"))["trials"])
+    EXPECT_TRUE(t["timeline"].is_null()) << t["index"];
   const auto s = ReadJson(One("summary.json"));
   EXPECT_EQ(s["items_total"], 4);
   EXPECT_EQ(s["overall"]["items"], 4);
@@ -134,7 +137,7 @@ TEST_F(SmallBatch, ItemEqualsTheSimulateCommand) {
   const std::string id = "00001_box_p1_s1";
   const auto r = RunGraspsim("simulate --scene " + One("scenes/" + id + ".yaml") + " --grasps " +
                              One("items/" + id + "/grasps.json") + " --out " + dir_->file("sim.json") +
-                             " --no-wall-time --quiet --threads 1");
+                             " --no-wall-time --timeline-dt 0 --quiet --threads 1");
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
   // grasps_file is --grasps as given: the batch names it "grasps.json", relative to the item, as run does
   auto by_hand = ReadJson(dir_->file("sim.json")), item = ReadJson(One("items/" + id + "/trials.json"));
@@ -332,7 +335,7 @@ TEST(BatchCli, RunItemEqualsGraspsimRun) {
   ASSERT_TRUE(b.exit_code == 0 || b.exit_code == 3) << b.err;
   const std::string id = "00000_box_p0_s5";
   const auto r = RunGraspsim("run " + dir.file("b/scenes/" + id + ".yaml") + " --out " + dir.file("r") +
-                             " --top 1 --seed 5 --no-snapshots --no-wall-time --quiet");
+                             " --top 1 --seed 5 --no-snapshots --no-wall-time --timeline-dt 0 --quiet");
   ASSERT_EQ(r.exit_code, b.exit_code) << r.err;
   for (const char* f :
        {"model.pcd", "scene_view.pcd", "view.pcd", "alignment.json", "grasps.json", "trials.json", "report.html"}) {
@@ -374,6 +377,8 @@ TEST(BatchCli, BadManifestsAreRefusedWithNothingWritten) {
       {"pictures_not_run", Manifest("plan+simulate", Part("box", kBox), pose, "pictures: true\n"),
        "pictures needs stages: run"},
       {"pictures_word", Manifest("run", Part("box", kBox), pose, "pictures: yes\n"), "pictures must be true or false"},
+      {"timeline_negative", Manifest("plan+simulate", Part("box", kBox), pose, "timeline: -0.5\n"),
+       "timeline must be >= 0"},
   };
   for (const Case& c : cases) {
     const std::string m = dir.file(c.name + ".yaml"), out = dir.file("out_" + c.name);
