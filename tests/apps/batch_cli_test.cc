@@ -109,8 +109,8 @@ TEST_F(SmallBatch, OneRowPerTrialAndASummaryPerPart) {
   EXPECT_EQ(lines[3].rfind("00002_small_p0_s1,small,0,1,", 0), 0u) << lines[3];
   EXPECT_EQ(lines[4].rfind("00003_small_p1_s1,small,1,1,", 0), 0u) << lines[4];
   // items record no timeline unless the manifest asks (`timeline: DT`): bounded disk at scale
-  for (const auto& t : ReadJson(One("items/00000_box_p0_s1/trials.json"))["trials"])
-    EXPECT_TRUE(t["timeline"].is_null()) << t["index"];
+  const auto item_trials = ReadJson(One("items/00000_box_p0_s1/trials.json"));  // kept: the loop reads into it
+  for (const auto& t : item_trials["trials"]) EXPECT_TRUE(t["timeline"].is_null()) << t["index"];
   const auto s = ReadJson(One("summary.json"));
   EXPECT_EQ(s["items_total"], 4);
   EXPECT_EQ(s["overall"]["items"], 4);
