@@ -65,18 +65,22 @@ PlyHeader ReadPlyHeader(const std::string& path) {
       std::string type;
       ls >> type;
       if (type == "list") {
-        std::string count_type, item_type;
-        ls >> count_type >> item_type;
+        std::string count_type, item_type, list_name;
+        ls >> count_type >> item_type >> list_name;
         if (TypeBytes(count_type) == 0 || TypeBytes(item_type) == 0)
-          throw InputError(path, where + ": list property of unknown type");
+          throw InputError(path, where + ": list property '" + list_name + "' of element '" + h.elements.back().name +
+                                     "' has an unknown type ('" + count_type + "', '" + item_type + "')");
         h.elements.back().property_types.push_back("list");
         h.elements.back().list_count_types.push_back(count_type);
         h.elements.back().list_item_types.push_back(item_type);
-        std::string name;
-        ls >> name;
-        h.elements.back().property_names.push_back(name);
+        h.elements.back().property_names.push_back(list_name);
       } else {
-        if (TypeBytes(type) == 0) throw InputError(path, where + ": property of unknown type '" + type + "'");
+        if (TypeBytes(type) == 0) {
+          std::string name;
+          ls >> name;
+          throw InputError(path, where + ": property '" + name + "' of element '" + h.elements.back().name +
+                                     "' has the unknown type '" + type + "'");
+        }
         h.elements.back().property_types.push_back(type);
         h.elements.back().list_count_types.push_back("");
         h.elements.back().list_item_types.push_back("");

@@ -414,7 +414,11 @@ std::string BatchIndexHtml(const std::string& out_dir, const std::vector<nlohman
     int held = 0, trials = 0;
     const std::string part_name = it.value("part", std::string());
     auto pit = std::find_if(parts.begin(), parts.end(), [&](const Part& p) { return p.name == part_name; });
-    if (pit == parts.end()) pit = parts.insert(parts.end(), Part{part_name});
+    if (pit == parts.end()) {
+      Part fresh;
+      fresh.name = part_name;
+      pit = parts.insert(parts.end(), std::move(fresh));
+    }
     Part& part = *pit;
     ++part.items;
     if (it.contains("trials") && it["trials"].is_array())

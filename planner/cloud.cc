@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "base/io.h"
 #include "base/ply_header.h"
 #include "planner/pcd_header.h"
@@ -141,12 +143,14 @@ void CheckPlyFile(const std::string& path) {
 
 }  // namespace
 
-base::PointCloud LoadCloud(const std::string& path) {
+namespace {
+
+// The blob PCL's readers fill, checked: xyz present, points present, data as long as declared.
+pcl::PCLPointCloud2 ReadBlob(const std::string& path, Eigen::Vector4f& origin) {
   base::CheckReadableFile(path, base::kMaxCloudInputBytes, "a cloud file");
   QuietPcl();
   const std::string ext = base::FileExtension(path);
   pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   int rc = -1;
   try {
@@ -174,16 +178,135 @@ base::PointCloud LoadCloud(const std::string& path) {
   if (blob.width * blob.height == 0) throw base::InputError(path, "cloud has no points");
   const size_t expected = static_cast<size_t>(blob.width) * blob.height * blob.point_step;
   if (blob.data.size() < expected) throw base::InputError(path, "cloud data is truncated");
+  return blob;
+}
 
+// One field's value of point i as a double, whatever type the file stores it in.
+double FieldValue(const pcl::PCLPointCloud2& blob, const pcl::PCLPointField& f, size_t i) {
+  const uint8_t* at = blob.data.data() + i * blob.point_step + f.offset;
+  auto read = [at](auto v) {
+    std::memcpy(&v, at, sizeof(v));
+    return static_cast<double>(v);
+  };
+  switch (f.datatype) {
+    case pcl::PCLPointField::INT8:
+      return read(int8_t{});
+    case pcl::PCLPointField::UINT8:
+      return read(uint8_t{});
+    case pcl::PCLPointField::INT16:
+      return read(int16_t{});
+    case pcl::PCLPointField::UINT16:
+      return read(uint16_t{});
+    case pcl::PCLPointField::INT32:
+      return read(int32_t{});
+    case pcl::PCLPointField::UINT32:
+      return read(uint32_t{});
+    case pcl::PCLPointField::INT64:
+      return read(int64_t{});
+    case pcl::PCLPointField::UINT64:
+      return read(uint64_t{});
+    case pcl::PCLPointField::FLOAT32:
+      return read(float{});
+    case pcl::PCLPointField::FLOAT64:
+      return read(double{});
+    default:
+      return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+size_t FieldBytes(uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+      return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      return 2;
+    case pcl::PCLPointField::INT32:
+    case pcl::PCLPointField::UINT32:
+    case pcl::PCLPointField::FLOAT32:
+      return 4;
+    case pcl::PCLPointField::INT64:
+    case pcl::PCLPointField::UINT64:
+    case pcl::PCLPointField::FLOAT64:
+      return 8;
+    default:
+      return 0;
+  }
+}
+
+// The named field, checked: one value per point, of a numeric type, inside the point's bytes.
+const pcl::PCLPointField& CheckedField(const pcl::PCLPointCloud2& blob, const std::string& name,
+                                       const std::string& path) {
+  for (const auto& f : blob.fields) {
+    if (f.name != name) continue;
+    const size_t bytes = FieldBytes(f.datatype);
+    if (bytes == 0) throw base::InputError(path, "cloud field '" + name + "' has a type the reader does not know");
+    if (f.count != 1)
+      throw base::InputError(
+          path, "cloud field '" + name + "' has " + std::to_string(f.count) + " values per point, expected 1");
+    if (f.offset + bytes > blob.point_step)
+      throw base::InputError(path, "cloud field '" + name + "' lies outside the point's bytes");
+    return f;
+  }
+  throw std::logic_error("CheckedField: no field " + name);
+}
+
+// The points (and normals) of the blob as doubles. PCL's fromPCLPointCloud2
+// copies only fields whose type is the point type's (float), and leaves the
+// rest at zero: a PLY of double x/y/z (Open3D's default) read as all zeros.
+CloudFile ReadBlobFields(const pcl::PCLPointCloud2& blob, const std::string& path) {
+  const size_t n = static_cast<size_t>(blob.width) * blob.height;
+  auto read3 = [&](const char* a, const char* b, const char* c) {
+    const pcl::PCLPointField* f[3] = {&CheckedField(blob, a, path), &CheckedField(blob, b, path),
+                                      &CheckedField(blob, c, path)};
+    std::vector<Eigen::Vector3d> out(n);
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) out[i][k] = FieldValue(blob, *f[k], i);
+    return out;
+  };
+  CloudFile file;
+  file.points = read3("x", "y", "z");
+  if (HasField(blob, "normal_x") && HasField(blob, "normal_y") && HasField(blob, "normal_z"))
+    file.normals = read3("normal_x", "normal_y", "normal_z");
+  if (blob.height > 1) {
+    file.width = blob.width;
+    file.height = blob.height;
+  }
+  return file;
+}
+
+// A finite double beyond float's range would silently become infinite.
+Eigen::Vector3f ToFloat(const Eigen::Vector3d& v, const std::string& path, const char* what, size_t i) {
+  for (int k = 0; k < 3; ++k)
+    if (std::isfinite(v[k]) && std::abs(v[k]) > std::numeric_limits<float>::max())
+      throw base::InputError(path, std::string("cloud ") + what + " " + std::to_string(i) + " has a coordinate " +
+                                       base::FormatG(v[k]) + " beyond single precision");
+  return v.cast<float>();
+}
+
+}  // namespace
+
+CloudFile ReadCloudFile(const std::string& path) {
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  const pcl::PCLPointCloud2 blob = ReadBlob(path, origin);
+  CloudFile file = ReadBlobFields(blob, path);
+  file.sensor_origin = origin.head<3>().cast<double>();
+  return file;
+}
+
+base::PointCloud LoadCloud(const std::string& path) {
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  const pcl::PCLPointCloud2 blob = ReadBlob(path, origin);
+
+  const CloudFile file = ReadBlobFields(blob, path);
   base::PointCloud c;
-  if (HasField(blob, "normal_x") && HasField(blob, "normal_y") && HasField(blob, "normal_z")) {
-    pcl::PointCloud<pcl::PointNormal> pn;
-    pcl::fromPCLPointCloud2(blob, pn);
-    c = FromPcl(pn);
-  } else {
-    pcl::PointCloud<pcl::PointXYZ> p;
-    pcl::fromPCLPointCloud2(blob, p);
-    c = FromPcl(p);
+  const size_t n = file.points.size();
+  c.points.resize(n);
+  for (size_t i = 0; i < n; ++i) c.points[i] = ToFloat(file.points[i], path, "point", i);
+  if (!file.normals.empty()) {
+    c.normals.resize(n);
+    for (size_t i = 0; i < n; ++i) c.normals[i] = ToFloat(file.normals[i], path, "normal", i);
   }
   c.sensor_origin = origin.head<3>();
   if (blob.height > 1 && static_cast<size_t>(blob.width) * blob.height == c.size()) {

@@ -3,6 +3,7 @@
 /// The PointCloud type itself is in base/cloud.h.
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -10,10 +11,26 @@
 
 namespace graspsim {
 
-/// Load a PCD (ASCII or binary) or PLY cloud, chosen by extension. Fields
-/// x,y,z are required; normal_x/y/z are read when present. Throws InputError
-/// naming the file on a missing, empty, truncated or malformed file. Non-finite
-/// points are kept (ValidateCloud or RemoveNonFinite deal with them). A PCD
+/// A cloud file's contents in double precision, as the file stores them.
+struct CloudFile {
+  std::vector<Eigen::Vector3d> points;                      ///< x, y, z of each point
+  std::vector<Eigen::Vector3d> normals;                     ///< normal_x/y/z, empty when the file has none
+  Eigen::Vector3d sensor_origin = Eigen::Vector3d::Zero();  ///< PCD VIEWPOINT, PLY camera
+  uint32_t width = 0, height = 0;                           ///< the image shape when height > 1 (organized), else 0 x 0
+};
+
+/// Read a PCD (ASCII, binary or binary_compressed) or PLY (ASCII, binary of
+/// either endian) cloud, chosen by extension. The x, y, z fields (and
+/// normal_x/y/z when present) may be stored as float, double or any integer
+/// type, one value per point; each is read as its type. Any other fields (colour,
+/// intensity, ...) are ignored. Throws InputError naming the file and the field on a
+/// field with several values per point or a type the reader does not know, and on a
+/// missing, empty, truncated or malformed file.
+CloudFile ReadCloudFile(const std::string& path);
+
+/// ReadCloudFile, rounded to the single precision graspsim keeps clouds in (a
+/// relative error of at most 6e-8; a double beyond float's range is refused). Non-finite
+/// points are kept (ValidateCloud or RemoveNonFinite deal with them). A cloud
 /// with HEIGHT > 1 gives an organized cloud (WIDTH, HEIGHT kept, base/cloud.h).
 base::PointCloud LoadCloud(const std::string& path);
 

@@ -195,9 +195,11 @@ TEST(Progress, SimulateReportsTrialsWithTheTimeLeftAndTheTableRowsInOrder) {
     EXPECT_NE(row.find(std::string(" ") + mm + " "), std::string::npos) << row;
     EXPECT_NE(row.find(std::string(" ") + deg + " "), std::string::npos) << row;
     // where this trial's line was printed (lines are throttled), it says the same
-    for (const auto& line : lines)
-      if (line.find("#" + std::to_string(t.index) + " held") != std::string::npos)
+    for (const auto& line : lines) {
+      if (line.find("#" + std::to_string(t.index) + " held") != std::string::npos) {
         EXPECT_NE(line.find(want), std::string::npos) << line << " against " << want;
+      }
+    }
   }
 }
 

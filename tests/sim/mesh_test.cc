@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 
@@ -126,6 +129,75 @@ TEST(MeshLoad, StlRoundTripWeldsVertices) {
   EXPECT_EQ(m.triangles.size(), 320u);
   EXPECT_EQ(m.vertices.size(), 162u);
   EXPECT_TRUE(CheckMesh(m).closed);
+}
+
+// A PLY tetrahedron whose x/y/z are stored as `type` (double, float) in `format`, with a uchar
+// colour property between them and the face list: the mesh reader must read each as its type.
+std::string TetrahedronPly(const std::string& format, const std::string& type, const Eigen::Vector3d v[4]) {
+  std::string s = "ply\nformat " + format + " 1.0\nelement vertex 4\nproperty " + type + " x\nproperty " + type +
+                  " y\nproperty " + type +
+                  " z\nproperty uchar red\nelement face 4\n"
+                  "property list uchar int vertex_indices\nend_header\n";
+  const int faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  const bool big = format == "binary_big_endian";
+  auto put = [&](const void* data, size_t n) {
+    std::string b(static_cast<const char*>(data), n);
+    if (big) std::reverse(b.begin(), b.end());
+    s += b;
+  };
+  for (int i = 0; i < 4; ++i) {
+    if (format == "ascii") {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g 7\n", v[i].x(), v[i].y(), v[i].z());
+      s += buf;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (type == "double") {
+        const double d = v[i][k];
+        put(&d, 8);
+      } else {
+        const float f = static_cast<float>(v[i][k]);
+        put(&f, 4);
+      }
+    }
+    s += '\7';
+  }
+  for (const auto& f : faces) {
+    if (format == "ascii") {
+      s += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+      continue;
+    }
+    s += '\3';
+    for (int k = 0; k < 3; ++k) {
+      const int32_t idx = f[k];
+      put(&idx, 4);
+    }
+  }
+  return s;
+}
+
+TEST(MeshLoad, PlyVerticesOfDoubleOrFloatInEveryFormatAreReadAsTheirType) {
+  // the class of fault of issue 36's double clouds (a type read as another), checked for meshes
+  TempDir tmp;
+  const Eigen::Vector3d v[4] = {{0.0123456789, -0.0234567891, 0.0011111111},
+                                {0.0623456789, -0.0234567891, 0.0011111111},
+                                {0.0123456789, 0.0265432109, 0.0011111111},
+                                {0.0123456789, -0.0234567891, 0.0511111111}};
+  for (const std::string type : {"double", "float"})
+    for (const std::string format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
+      const std::string path = tmp.file("tet_" + type + "_" + format + ".ply");
+      graspsim::testing::WriteText(path, TetrahedronPly(format, type, v));
+      const TriangleMesh m = LoadMesh(path);
+      ASSERT_EQ(m.vertices.size(), 4u) << path;
+      ASSERT_EQ(m.triangles.size(), 4u) << path;
+      for (const auto& expected : v) {
+        double nearest = 1e9;
+        for (const auto& got : m.vertices) nearest = std::min(nearest, (got - expected).norm());
+        EXPECT_LT(nearest, 1e-8) << path;  // assimp keeps single precision
+      }
+      EXPECT_NEAR(ComputeMassProperties(m, 1000.0)->mass_kg, 1000.0 * 0.05 * 0.05 * 0.05 / 6.0, 1e-9) << path;
+    }
 }
 
 void ExpectMeshError(const std::string& path, const std::string& fragment, const MeshLoadOptions& o = {}) {
