@@ -1,9 +1,5 @@
 #include "sim/mesh.h"
 
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-#include <assimp/Importer.hpp>
-
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -11,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
@@ -22,60 +19,11 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/ply_header.h"
+#include "sim/mesh_import.h"
 
 namespace graspsim::sim {
 
 namespace {
-
-void CollectTriangles(const aiScene* scene, const std::string& path, const Eigen::Vector3d& scale, TriangleMesh& out) {
-  // every mesh's vertices as they are; WeldVertices joins the copies afterwards
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    if (mesh->HasNormals()) {
-      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-        const aiVector3D& n = mesh->mNormals[v];
-        if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
-          throw base::InputError(
-              path, "normal of vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite");
-      }
-    }
-    const int base = static_cast<int>(out.vertices.size());
-    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-      const aiVector3D& a = mesh->mVertices[v];
-      if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z))
-        throw base::InputError(
-            path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " has non-finite coordinates");
-      const Eigen::Vector3d p(a.x * scale.x(), a.y * scale.y(), a.z * scale.z());
-      if (!p.allFinite())
-        throw base::InputError(
-            path, "vertex " + std::to_string(v) + " in mesh " + std::to_string(m) + " is not finite after the scale");
-      const double far = p.cwiseAbs().maxCoeff();
-      if (far > kMaxMeshCoordinateM) {
-        char what[160];
-        std::snprintf(what, sizeof(what), "vertex %u%s at %g m is beyond the %g m a mesh coordinate may be", v,
-                      scene->mNumMeshes > 1 ? (" in mesh " + std::to_string(m)).c_str() : "", far, kMaxMeshCoordinateM);
-        std::string message = what;
-        if (scale != Eigen::Vector3d::Ones())
-          message += " (after the scale)";
-        else if (far * 0.001 <= kMaxMeshCoordinateM)
-          message += "; if the mesh is in millimetres, set the scale to 0.001";
-        throw base::InputError(path, message);
-      }
-      out.vertices.push_back(p);
-    }
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines carry no surface
-      Eigen::Vector3i t;
-      for (int k = 0; k < 3; ++k) {
-        if (face.mIndices[k] >= mesh->mNumVertices)
-          throw base::InputError(path, "face " + std::to_string(f) + " refers to a missing vertex");
-        t[k] = base + static_cast<int>(face.mIndices[k]);
-      }
-      out.triangles.push_back(t);
-    }
-  }
-}
 
 // Some assimp 5.2 loaders trust the file: a huge count in a header makes
 // them reserve gigabytes (assimp-testmodels' OutOfMemory.off), a truncated
@@ -175,24 +123,15 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   if (!options.scale.allFinite() || (options.scale.array() <= 0).any())
     throw base::InputError(path, "scale must be positive and finite");
   const std::string without_comments = CheckDeclaredCounts(path);
-  Assimp::Importer importer;
-  // node transforms applied; vertices are welded within the tolerance afterwards
-  const unsigned flags = aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices;
-  const aiScene* scene = without_comments.empty() ? importer.ReadFile(path, flags)
-                                                  : importer.ReadFileFromMemory(without_comments.data(),
-                                                                                without_comments.size(), flags, "ply");
-  if (scene == nullptr) {
-    std::string why = importer.GetErrorString();
-    if (why.empty()) why = "unknown error";
-    // one line
-    for (auto& ch : why)
-      if (ch == '\n' || ch == '\r') ch = ' ';
-    throw base::InputError(path, "cannot read mesh: " + why);
-  }
-  if (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE && scene->mNumMeshes == 0)
-    throw base::InputError(path, "mesh file is incomplete (no meshes)");
+  std::error_code size_error;
+  const auto file_bytes = std::filesystem::file_size(path, size_error);
+  ImportedTriangles imported = ImportTriangles(
+      path, without_comments, "ply", options.scale,
+      options.import_budget ? *options.import_budget
+                            : DefaultMeshImportBudget(size_error ? 0 : static_cast<long long>(file_bytes)));
   TriangleMesh mesh;
-  CollectTriangles(scene, path, options.scale, mesh);
+  mesh.vertices = std::move(imported.vertices);
+  mesh.triangles = std::move(imported.triangles);
   if (mesh.triangles.empty()) throw base::InputError(path, "mesh has no triangles");
   MeshLoadReport report;
   report.file_vertices = mesh.vertices.size();

@@ -43,6 +43,8 @@ struct MeshLoadReport {
   size_t dropped_triangles = 0;   ///< zero-area triangles (after welding) dropped
 };
 
+struct MeshImportBudget;
+
 struct MeshLoadOptions {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh units -> metres, per axis
   /// Weld tolerance as a fraction of the bounding-box diagonal.
@@ -54,6 +56,9 @@ struct MeshLoadOptions {
   /// Warn (to `diagnostics`) when the size suggests the units are not metres
   /// (ScaleAdvice): set for parts, not for obstacles such as walls.
   bool check_scale = false;
+  /// The CPU time and memory assimp may use, in a child process (sim/mesh_import.h); none:
+  /// DefaultMeshImportBudget of the file's size.
+  const MeshImportBudget* import_budget = nullptr;
 };
 
 /// Loads every triangle of every mesh in the file, with node transforms
@@ -62,7 +67,8 @@ struct MeshLoadOptions {
 /// command); with check_scale, warns when the size looks like millimetres or inches. Throws InputError naming the file
 /// when it is missing, a directory ("is a directory"), empty, unreadable by assimp, has non-finite coordinates or
 /// normals, a coordinate beyond kMaxMeshCoordinateM after the scale, a scale that is not positive and finite, or no
-/// triangle of non-zero area.
+/// triangle of non-zero area. assimp reads the file in a child process with a budget
+/// (sim/mesh_import.h): a loader's crash, endless loop or runaway allocation is an InputError too.
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options = {});
 
 /// Welds vertices within `tolerance_m` (first come is kept; deterministic),
