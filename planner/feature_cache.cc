@@ -2,8 +2,11 @@
 
 #include <pcl/pcl_config.h>
 
+#include <Eigen/Geometry>
+
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <filesystem>
 #include <mutex>
@@ -143,6 +146,38 @@ std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes,
   return f;
 }
 
+std::string CheckFeatureEntry(const FeatureCloud& f, const base::PointCloud& model_M) {
+  Eigen::AlignedBox3f box;
+  size_t finite = 0;
+  for (const auto& p : model_M.points)
+    if (p.allFinite()) {
+      box.extend(p);
+      ++finite;
+    }
+  if (f.input_points != finite)
+    return "made from " + std::to_string(f.input_points) + " points, the model has " + std::to_string(finite);
+  if (f.cloud.size() > finite || f.fpfh.size() != f.cloud.size() || f.cloud.normals.size() != f.cloud.size())
+    return "more feature points than the model has";
+  const float diag = box.isEmpty() ? 0.f : box.diagonal().norm();
+  if (!(f.normal_radius_m > 0) || !(f.feature_radius_m > 0) || !(f.normal_radius_m <= diag) ||
+      !(f.feature_radius_m <= diag))
+    return "radii outside the model's size";
+  // downsampled points are centroids of model points: inside the model's bounds (float rounding aside)
+  const float tol = 1e-6f + 1e-4f * diag;
+  const Eigen::AlignedBox3f grown(box.min().array() - tol, box.max().array() + tol);
+  for (size_t i = 0; i < f.cloud.size(); ++i) {
+    const Eigen::Vector3f& p = f.cloud.points[i];
+    if (!p.allFinite()) return "point " + std::to_string(i) + " is not finite";
+    if (!grown.contains(p)) return "point " + std::to_string(i) + " lies outside the model's bounds";
+    const Eigen::Vector3f& n = f.cloud.normals[i];
+    if (!n.allFinite() || std::abs(n.norm() - 1.f) > 1e-3f)
+      return "normal " + std::to_string(i) + " is not a unit vector";
+    for (float v : f.fpfh[i])
+      if (!(v >= 0.f && v <= 100.01f)) return "histogram " + std::to_string(i) + " holds a value outside 0..100";
+  }
+  return "";
+}
+
 CachedFeatures ModelFeatures(const base::PointCloud& model_M, const FeatureParams& params,
                              const FeatureCacheOptions& options, base::Diagnostics* diagnostics) {
   const auto t0 = base::Clock::now();
@@ -167,6 +202,14 @@ CachedFeatures ModelFeatures(const base::PointCloud& model_M, const FeatureParam
         out.features = DecodeFeatureEntry(base::ReadFileToString(entry), key, &why);
       } catch (const base::InputError& e) {
         why = e.problem();
+      }
+      if (out.features) {
+        // the checksum only finds accidents: what the entry holds must fit this model
+        const std::string misfit = CheckFeatureEntry(*out.features, model_M);
+        if (!misfit.empty()) {
+          out.features.reset();
+          why = "does not fit the model: " + misfit;
+        }
       }
       if (out.features) {
         ++g_disk_hits;

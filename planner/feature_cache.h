@@ -42,6 +42,12 @@ std::string EncodeFeatureEntry(const base::ContentKey& key, const FeatureCloud& 
 
 /// The features in `bytes` when they are a valid entry for `key`; otherwise
 /// nullptr and `why` says what is wrong.
+/// Whether decoded features can be the model's: made from as many points as the model has
+/// finite ones; every point finite and inside the model's bounds; unit normals; radii within
+/// the model's size; histogram values in 0..100. "" when they fit, else the first misfit. A
+/// disk entry that does not fit is ignored with one warning and computed again.
+std::string CheckFeatureEntry(const FeatureCloud& features, const base::PointCloud& model_M);
+
 std::shared_ptr<const FeatureCloud> DecodeFeatureEntry(const std::string& bytes, const base::ContentKey& key,
                                                        std::string* why);
 

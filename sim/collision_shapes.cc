@@ -631,7 +631,16 @@ ConvexDecomposition DecomposeConvex(const TriangleMesh& mesh, double mesh_volume
       std::string why;
       std::optional<ConvexDecomposition> d;
       try {
-        d = DecodeDecompositionEntry(base::ReadFileToString(entry), key, &why);
+        std::string params_key;
+        d = DecodeDecompositionEntry(base::ReadFileToString(entry), key, &why, &params_key);
+        if (d) {
+          // the checksum only finds accidents: what the entry holds must fit this mesh
+          const std::string misfit = CheckDecompositionEntry(*d, params_key, mesh, params);
+          if (!misfit.empty()) {
+            d.reset();
+            why = "does not fit the mesh: " + misfit;
+          }
+        }
       } catch (const base::InputError& e) {
         why = e.problem();
       }

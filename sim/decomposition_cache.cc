@@ -2,6 +2,11 @@
 
 #include "sim/vhacd_internal.h"
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+
 namespace graspsim::sim {
 
 namespace {
@@ -62,7 +67,7 @@ std::string EncodeDecompositionEntry(const DecompositionKey& key, const std::str
 }
 
 std::optional<ConvexDecomposition> DecodeDecompositionEntry(const std::string& bytes, const DecompositionKey& key,
-                                                            std::string* why) {
+                                                            std::string* why, std::string* params_key_out) {
   auto fail = [&](const std::string& reason) -> std::optional<ConvexDecomposition> {
     if (why) *why = reason;
     return std::nullopt;
@@ -93,7 +98,43 @@ std::optional<ConvexDecomposition> DecodeDecompositionEntry(const std::string& b
     }
   }
   if (r.remaining() != 0) return fail("payload malformed (trailing bytes)");
+  if (params_key_out) *params_key_out = params_key;
   return d;
+}
+
+std::string CheckDecompositionEntry(const ConvexDecomposition& d, const std::string& params_key,
+                                    const TriangleMesh& mesh, const DecompositionParams& params) {
+  static const char* const kMethods[] = {"hull", "vhacd", "hacd", "hull (no parts from vhacd)",
+                                         "hull (no parts from hacd)"};
+  if (std::find(std::begin(kMethods), std::end(kMethods), d.method) == std::end(kMethods))
+    return "unknown method '" + d.method.substr(0, 40) + "'";
+  if (params_key != ParamsKey(params)) return "made with other parameters";
+  if (d.parts.empty()) return "no parts";
+  Eigen::AlignedBox3d box;
+  for (const auto& v : mesh.vertices) box.extend(v);
+  if (box.isEmpty()) return "the mesh has no vertices";
+  const double diag = box.diagonal().norm();
+  const double tol = 0.1 * diag;
+  const Eigen::AlignedBox3d grown(box.min().array() - tol, box.max().array() + tol);
+  Eigen::AlignedBox3d parts_box;
+  for (size_t k = 0; k < d.parts.size(); ++k) {
+    if (d.parts[k].size() < 4) return "part " + std::to_string(k) + " has fewer than 4 points";
+    for (const auto& p : d.parts[k]) {
+      if (!p.allFinite()) return "part " + std::to_string(k) + " has a point that is not finite";
+      if (!grown.contains(p)) return "part " + std::to_string(k) + " reaches beyond the mesh's bounds";
+      parts_box.extend(p);
+    }
+  }
+  const Eigen::AlignedBox3d shrunk(box.min().array() + tol, box.max().array() - tol);
+  for (int a = 0; a < 3; ++a)
+    if (parts_box.min()[a] > std::min(shrunk.min()[a], box.center()[a]) ||
+        parts_box.max()[a] < std::max(shrunk.max()[a], box.center()[a]))
+      return "the parts do not cover the mesh";
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  if (!in(d.max_mesh_to_hulls_m, 0, diag) || !in(d.max_hulls_to_mesh_m, 0, diag) || !in(d.hull_volume_ratio, 0, 1e6) ||
+      !in(d.parts_volume_ratio, 0, 1e6))
+    return "figures outside the mesh's size";
+  return "";
 }
 
 }  // namespace graspsim::sim

@@ -47,8 +47,17 @@ std::string EncodeDecompositionEntry(const DecompositionKey& key, const std::str
 
 /// The decomposition in `bytes` when they are a valid entry for `key`;
 /// otherwise nullopt and `why` says what is wrong ("truncated", "bad magic",
-/// "format 0, expected 1", "key mismatch", "checksum mismatch", ...).
+/// "format 0, expected 1", "key mismatch", "checksum mismatch", ...). `params_key`, when given,
+/// receives the entry's parameters key.
 std::optional<ConvexDecomposition> DecodeDecompositionEntry(const std::string& bytes, const DecompositionKey& key,
-                                                            std::string* why);
+                                                            std::string* why, std::string* params_key = nullptr);
+
+/// Whether a decoded decomposition can be this mesh's under these parameters: a method graspsim
+/// makes, the parameters' key, at least one part of at least 4 points, every point finite and
+/// within the mesh's bounds grown by a tenth of its diagonal, the parts' bounds covering the mesh's
+/// bounds shrunk by as much, and finite figures within the mesh's size. "" when it fits, else the
+/// first misfit. A cached entry that does not fit is ignored with one warning and decomposed again.
+std::string CheckDecompositionEntry(const ConvexDecomposition& d, const std::string& params_key,
+                                    const TriangleMesh& mesh, const DecompositionParams& params);
 
 }  // namespace graspsim::sim

@@ -3,6 +3,8 @@
 // and is recomputed, and an alignment is the same with or without the cache.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -146,12 +148,38 @@ TEST(FeatureCache, DamagedEntriesAreWarnedAboutAndRecomputed) {
   };
   std::string flipped = good;
   flipped[good.size() / 2] ^= 0x5a;
-  const std::vector<Damage> damages = {
+  std::vector<Damage> damages = {
       {"truncated", good.substr(0, good.size() - 100), "truncated"},
       {"flipped byte", flipped, "checksum mismatch"},
       {"other entry", EncodeFeatureEntry(base::ContentKey{1, 2}, direct), "key mismatch"},
       {"old format", EncodeFeatureEntry(MakeFeatureKey(model, Params(0.006)), direct, 0), "format 0, expected 1"},
       {"empty", "", "empty"}};
+  // entries whose checksum is right but whose payload is not this model's features (the checksum is
+  // easy to recompute): each is found by checking the features against the model (issue 36)
+  const base::ContentKey key = MakeFeatureKey(model, Params(0.006));
+  auto forged = [&](const std::function<void(FeatureCloud&)>& edit) {
+    FeatureCloud f = direct;
+    edit(f);
+    return EncodeFeatureEntry(key, f);
+  };
+  base::PointCloud other;  // another model: every second point of this one
+  for (size_t i = 0; i < model.size(); i += 2) {
+    other.points.push_back(model.points[i]);
+    if (model.has_normals()) other.normals.push_back(model.normals[i]);
+  }
+  const FeatureCloud other_features = ComputeFeatures(other, FeatureRole::kModel, Params(0.006));
+  damages.push_back(
+      {"another model's features", EncodeFeatureEntry(key, other_features), "does not fit the model: made from"});
+  damages.push_back(
+      {"NaN point", forged([](FeatureCloud& f) { f.cloud.points[3].x() = NAN; }), "point 3 is not finite"});
+  damages.push_back({"1e30 point", forged([](FeatureCloud& f) { f.cloud.points[0].z() = 1e30f; }),
+                     "point 0 lies outside the model's bounds"});
+  damages.push_back(
+      {"long normal", forged([](FeatureCloud& f) { f.cloud.normals[2] *= 2.f; }), "normal 2 is not a unit vector"});
+  damages.push_back({"NaN histogram", forged([](FeatureCloud& f) { f.fpfh[1][7] = NAN; }),
+                     "histogram 1 holds a value outside 0..100"});
+  damages.push_back(
+      {"huge radius", forged([](FeatureCloud& f) { f.feature_radius_m = 1e30; }), "radii outside the model's size"});
   for (const Damage& d : damages) {
     base::WriteFileAtomic(entry, d.bytes);
     std::vector<std::string> warnings;

@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 
 #include "base/diagnostics.h"
 #include "base/io.h"
@@ -161,6 +163,46 @@ TEST_F(CacheTest, CorruptTruncatedWrongKeyAndStaleEntriesAreRebuilt) {
         b = EncodeDecompositionEntry(other, ParamsKey(Fast()), *d);
       },
       "key mismatch");
+}
+
+// An entry whose header and checksum are right but whose payload is not this mesh's: a forged or
+// confused entry in a cache shared by many shards. The checksum (FNV-1a) is easy to recompute, so
+// the decoded parts are checked against the mesh itself (issue 36).
+TEST_F(CacheTest, EntriesWithAValidChecksumButPartsThatDoNotFitAreRebuilt) {
+  const TriangleMesh u = MakeU();
+  const std::string path = EntryPath(u);
+  const auto key = MakeDecompositionKey(u, Volume(u), Fast());
+  auto rewrite = [&](const std::function<void(ConvexDecomposition&)>& edit, const std::string& params_key) {
+    return [=](std::string& b) {
+      auto d = DecodeDecompositionEntry(b, key, nullptr);
+      ASSERT_TRUE(d);
+      edit(*d);
+      b = EncodeDecompositionEntry(key, params_key, *d);
+    };
+  };
+  const std::string params = ParamsKey(Fast());
+  // another mesh's parts (the U at twice the size) under this mesh's key
+  const ConvexDecomposition big = DecomposeConvex(MakeU(2.0), Volume(MakeU(2.0)), Fast(), "");
+  ExpectDetectedAndRebuilt(u, dir_, path, rewrite([&](ConvexDecomposition& d) { d.parts = big.parts; }, params),
+                           "does not fit the mesh: part 0 reaches beyond the mesh's bounds");
+  // or at half the size: inside the bounds, but they do not cover the mesh
+  const ConvexDecomposition small = DecomposeConvex(MakeU(0.5), Volume(MakeU(0.5)), Fast(), "");
+  ExpectDetectedAndRebuilt(u, dir_, path, rewrite([&](ConvexDecomposition& d) { d.parts = small.parts; }, params),
+                           "the parts do not cover the mesh");
+  ExpectDetectedAndRebuilt(
+      u, dir_, path,
+      rewrite([](ConvexDecomposition& d) { d.parts[0][1].y() = std::numeric_limits<double>::quiet_NaN(); }, params),
+      "part 0 has a point that is not finite");
+  ExpectDetectedAndRebuilt(u, dir_, path, rewrite([](ConvexDecomposition& d) { d.parts.back()[0].x() = 1e30; }, params),
+                           "reaches beyond the mesh's bounds");
+  ExpectDetectedAndRebuilt(u, dir_, path, rewrite([](ConvexDecomposition& d) { d.parts[0].resize(3); }, params),
+                           "part 0 has fewer than 4 points");
+  ExpectDetectedAndRebuilt(u, dir_, path, rewrite([](ConvexDecomposition& d) { d.max_mesh_to_hulls_m = 1e30; }, params),
+                           "figures outside the mesh's size");
+  ExpectDetectedAndRebuilt(u, dir_, path, rewrite([](ConvexDecomposition&) {}, "method=vhacd resolution=1"),
+                           "made with other parameters");
+  ExpectDetectedAndRebuilt(u, dir_, path, rewrite([](ConvexDecomposition& d) { d.method = "<script>"; }, params),
+                           "unknown method");
 }
 
 TEST_F(CacheTest, UnusableFolderFallsBackWithOneWarning) {
