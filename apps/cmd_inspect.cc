@@ -22,6 +22,7 @@ struct InspectOptions {
   std::string as = "auto";
   double density = 1000.0;
   double scale = 1.0;
+  std::string origin = "file";
   bool allow_degenerate = false;  ///< accepted for old scripts; zero-area triangles are always dropped
   CommonOptions common;
 };
@@ -52,6 +53,7 @@ nlohmann::json InspectMesh(const InspectOptions& o, base::Diagnostics& diag) {
   sim::MeshLoadReport load;
   lo.report = &load;
   lo.check_scale = true;
+  lo.origin = sim::ParseMeshOrigin(o.origin, "--origin");
   CheckNotDirectory(o.file, "mesh file");
   const sim::TriangleMesh mesh = sim::LoadMesh(o.file, lo);
   const sim::MeshCheck check = sim::CheckMesh(mesh);
@@ -61,6 +63,8 @@ nlohmann::json InspectMesh(const InspectOptions& o, base::Diagnostics& diag) {
   j["kind"] = "mesh";
   j["format"] = base::FileExtension(o.file);
   j["scale"] = o.scale;
+  j["origin"] = o.origin;
+  j["origin_shift_m"] = {load.shift_m.x(), load.shift_m.y(), load.shift_m.z()};
   j["vertices"] = mesh.vertices.size();
   j["triangles"] = mesh.triangles.size();
   j["weld"] = {{"tolerance_m", load.weld_tolerance_m},
@@ -171,6 +175,11 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--origin", o->origin,
+                  "Where the part's frame O is: file (the file's origin, kept wherever it lies), bbox (the centre "
+                  "of its bounding box) or centroid (of its volume); the scene key origin does the same")
+      ->check(CLI::IsMember({"file", "bbox", "centroid"}))
       ->capture_default_str();
   // zero-area triangles are always dropped with one warning; the flag stays accepted for old scripts
   sub->add_flag("--allow-degenerate", o->allow_degenerate)->group("");

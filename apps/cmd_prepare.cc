@@ -26,6 +26,7 @@ struct PrepareOptions {
   std::string mesh;
   std::string out_dir;
   double scale = 1.0;
+  std::string origin = "file";
   double density = 1000.0;
   std::optional<double> mass;
   CacheOption cache;
@@ -41,6 +42,8 @@ nlohmann::json PrepareJson(const PrepareOptions& o, const sim::BodyModel& b, dou
   nlohmann::json j;
   j["file"] = o.mesh;
   j["scale"] = o.scale;
+  j["origin"] = o.origin;
+  j["origin_shift_m"] = base::VectorToJson(b.load.shift_m);
   j["mesh"] = {{"vertices", b.mesh_O.vertices.size()},
                {"triangles", b.mesh_O.triangles.size()},
                {"weld",
@@ -93,6 +96,7 @@ int RunPrepare(const PrepareOptions& o) {
   CheckNotDirectory(o.mesh, "mesh file");
   object.mesh = o.mesh;
   object.scale = Eigen::Vector3d::Constant(o.scale);
+  object.origin = sim::ParseMeshOrigin(o.origin, "--origin");
   if (o.mass)
     object.mass_kg = *o.mass;
   else
@@ -138,6 +142,11 @@ void RegisterPrepare(CLI::App& app, int& exit_code) {
       "DIR/parts.png (top: the mesh from two sides; bottom: its convex parts, one colour each).");
   sub->add_option("mesh", o->mesh, "Mesh file (any format assimp reads)")->required();
   sub->add_option("--scale", o->scale, "Mesh units to metres (0.001 for a mesh in mm)")->capture_default_str();
+  sub->add_option("--origin", o->origin,
+                  "Where the part's frame O is: file (the file's origin, kept wherever it lies), bbox (the centre "
+                  "of its bounding box) or centroid (of its volume); the scene key origin does the same")
+      ->check(CLI::IsMember({"file", "bbox", "centroid"}))
+      ->capture_default_str();
   sub->add_option("--density", o->density, "Density for mass properties, kg/m^3")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

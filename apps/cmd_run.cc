@@ -8,6 +8,7 @@
 #include "apps/cli.h"
 #include "base/error.h"
 #include "base/io.h"
+#include "base/pose.h"
 #include "pipeline/report_html.h"
 #include "pipeline/run.h"
 #include "sim/robustness.h"
@@ -44,6 +45,7 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     std::string hand_geometry = "visual";
     std::string protocol;  // "" : the scene's trial.protocol
     std::string verify;    // "" : the scene's trial.convergence.verify
+    std::string sensor_pose;  // "" : the scene's work sensor pose
     int robustness = 0;
   };
   auto o = std::make_shared<Options>();
@@ -79,6 +81,13 @@ void RegisterRun(CLI::App& app, int& exit_code) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--model", o->run.model_path, "Use this model cloud (frame O) instead of scanning the mesh");
+  sub->add_option("--scene-view", o->run.scene_view_path,
+                  "Use this recorded view of the scene (PCD or PLY in the work sensor's frame S, organized or "
+                  "not, float or double fields; NaN pixels skipped) instead of rendering the work sensor's view; "
+                  "the alignment's error and the trials refer to the scene's pose of the target (docs/pipeline.md)");
+  sub->add_option("--sensor-pose", o->sensor_pose,
+                  "Pose X_WS of the sensor that recorded --scene-view: x,y,z,roll,pitch,yaw (m, deg); default: the "
+                  "scene's sensors.work pose");
   sub->add_option("--method", o->run.align_method, "Alignment: default or sac-ia (the paper's)")
       ->check(CLI::IsMember({"default", "sac-ia"}))
       ->capture_default_str();
@@ -133,6 +142,11 @@ void RegisterRun(CLI::App& app, int& exit_code) {
     o->run.seed = o->common.seed;
     o->run.cache_dir = o->cache.Resolve();
     o->run.scene_path = o->scene;
+    if (!o->sensor_pose.empty()) {
+      if (o->run.scene_view_path.empty())
+        throw base::InputError("--sensor-pose", "is the pose of a recorded view: give --scene-view too");
+      o->run.sensor_pose = base::PoseFromCliString(o->sensor_pose, "--sensor-pose");
+    }
     o->run.snapshots = !o->no_snapshots;
     o->run.hand_geometry = *sim::HandGeometryFromString(o->hand_geometry);
     o->run.wall_time = !o->no_wall_time;

@@ -22,7 +22,17 @@ AlignStageResult Align(const base::PointCloud& model_M, const base::PointCloud& 
     const Eigen::Isometry3d& X_est = *out.X_WO_estimated;
     const Eigen::Isometry3d& X_true = *frames.X_WO_true;
     AlignError e;
-    e.translation_m = (X_est.translation() - X_true.translation()).norm();
+    // measured at the part (its cloud's centroid), not at the frame's origin: a CAD file whose
+    // origin lies far from the part would turn a small rotation into a large translation
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    size_t finite = 0;
+    for (const auto& p : model_M.points)
+      if (p.allFinite()) {
+        centre += p.cast<double>();
+        ++finite;
+      }
+    if (finite > 0) centre /= static_cast<double>(finite);
+    e.translation_m = (X_est * centre - X_true * centre).norm();
     e.rotation_deg = base::RotationAngleBetween(X_est, X_true) * 180.0 / M_PI;
     e.add_m = Add(model_M, X_est, X_true);
     e.add_s_m = AddS(model_M, X_est, X_true);

@@ -35,6 +35,7 @@ struct BatchPart {
   std::string name;                              ///< [A-Za-z0-9_.-], 1..64 characters, unique in the manifest
   std::string mesh;                              ///< resolved (absolute)
   std::optional<Eigen::Vector3d> scale;          ///< none: 1
+  std::string origin;                            ///< file, bbox or centroid; "": file (the scene key origin)
   std::optional<double> mass_kg, density_kg_m3;  ///< at most one; none: density 1000
   std::optional<double> friction;                ///< none: the template target's
   std::string grasps;                            ///< resolved; stages simulate only

@@ -180,7 +180,7 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   c.List(root["parts"], "parts");
   std::set<std::string> names;
   for (const auto& p : root["parts"]) {
-    c.Keys(p, "a part", {"name", "mesh", "scale", "mass", "density", "friction", "grasps"});
+    c.Keys(p, "a part", {"name", "mesh", "scale", "origin", "mass", "density", "friction", "grasps"});
     BatchPart part;
     if (!p["name"]) c.Fail(p, "a part needs a name");
     part.name = c.Str(p["name"], "name");
@@ -198,6 +198,12 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
         const double s = c.Positive(p["scale"], "scale");
         part.scale = Eigen::Vector3d::Constant(s);
       }
+    }
+    if (p["origin"]) {
+      part.origin = c.Str(p["origin"], "origin");
+      if (part.origin != "file" && part.origin != "bbox" && part.origin != "centroid")
+        c.Fail(p["origin"],
+               "part '" + part.name + "': unknown origin '" + part.origin + "' (use file, bbox or centroid)");
     }
     if (p["mass"] && p["density"]) c.Fail(p["density"], "part '" + part.name + "': give mass or density, not both");
     if (p["mass"]) part.mass_kg = c.Positive(p["mass"], "mass");
@@ -300,6 +306,7 @@ std::vector<BatchItem> BatchItems(const BatchManifest& m) {
     ph.Add(part.mass_kg ? base::FormatG(*part.mass_kg, base::kRoundTripDigits) : "-")
         .Add(part.density_kg_m3 ? base::FormatG(*part.density_kg_m3, base::kRoundTripDigits) : "-");
     ph.Add(part.friction ? base::FormatG(*part.friction, base::kRoundTripDigits) : "-");
+    if (!part.origin.empty()) ph.Add("origin " + part.origin);  // (absent: the hashes of manifests before the key)
     for (size_t q = 0; q < m.poses.size(); ++q) {
       for (uint64_t seed : m.seeds) {
         BatchItem item;
@@ -352,6 +359,8 @@ std::string BatchItemScene(const BatchManifest& m, const BatchItem& item) {
     s.SetStyle(YAML::EmitterStyle::Flow);
     target["scale"] = s;
   }
+  target.remove("origin");
+  if (!part.origin.empty()) target["origin"] = part.origin;
   target.remove("mass");
   target.remove("density");
   if (part.mass_kg) target["mass"] = *part.mass_kg;

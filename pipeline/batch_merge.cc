@@ -87,8 +87,11 @@ BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::strin
   m.stages = BatchStagesFromName(stages).value_or(BatchStages::kPlanSimulate);
   for (const auto& it : items) {
     const std::string p = it["part"];
-    if (std::none_of(m.parts.begin(), m.parts.end(), [&](const BatchPart& bp) { return bp.name == p; }))
-      m.parts.push_back(BatchPart{p, "", std::nullopt, std::nullopt, std::nullopt, std::nullopt, ""});
+    if (std::none_of(m.parts.begin(), m.parts.end(), [&](const BatchPart& bp) { return bp.name == p; })) {
+      BatchPart part;
+      part.name = p;
+      m.parts.push_back(std::move(part));
+    }
   }
   std::vector<std::string> item_dirs;
   for (auto& it : items) {

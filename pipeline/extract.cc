@@ -45,7 +45,11 @@ nlohmann::json ScoreExtraction(const ExtractResult& r, const std::vector<int>& l
 nlohmann::json ViewBrief(const ExtractResult& result, const sim::DepthView& scene_view, int target_label,
                          const Eigen::Isometry3d& X_WS) {
   nlohmann::json j = ExtractToJson(result, scene_view.cloud.size());
-  j.update(ScoreExtraction(result, scene_view.labels, target_label));
+  // a recorded view has no renderer's labels to score against
+  if (scene_view.labels.size() == scene_view.cloud.size())
+    j.update(ScoreExtraction(result, scene_view.labels, target_label));
+  else
+    j.update({{"precision", nullptr}, {"recall", nullptr}});
   j["X_WS"] = base::PoseToJson(X_WS);
   return j;
 }

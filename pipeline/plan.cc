@@ -151,7 +151,8 @@ nlohmann::json PlanBrief(const PlanStageResult& plan, const PlanStageParams& par
 std::string PlanTableLine(const PlanStageResult& plan) {
   const base::GraspSet& g = plan.grasps;
   return "  plan      " + std::to_string(g.grasps.size()) + " grasps, best angle " +
-         base::FormatFixed(plan.stats.best_angle_rad, 4) + " rad" + (g.graspable ? "" : " (not graspable)") + "\n";
+         base::FormatFixed(plan.stats.best_angle_rad, 4) + " rad" +
+         (g.graspable ? "" : " (not graspable: " + plan.stats.verdict + ")") + "\n";
 }
 
 }  // namespace graspsim::pipeline

@@ -33,6 +33,9 @@ struct SnapshotInputs {
   const AlignStageResult* align = nullptr;
   const PlanStageResult* plan = nullptr;     ///< grasps in the true frame O (Fig. 7)
   const SimulateResult* simulate = nullptr;  ///< the shown trial: the best held, else the first
+  /// trials.json's text as the run wrote it, for the report page (embedded from memory, never re-read
+  /// from the folder); none: the page reads the folder's trials.json
+  const std::string* trials_json = nullptr;
 };
 
 /// Writes alignment.png, grasps.png, hand_closed.png, hand_disturbed.png and

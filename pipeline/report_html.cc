@@ -380,7 +380,10 @@ std::string WriteReportPage(const std::string& out_dir, const SnapshotInputs& in
   const std::string trials_path = out_dir + "/trials.json";
   struct stat st {};
   std::string trials = "null";
-  if (in.simulate && ::stat(trials_path.c_str(), &st) == 0) trials = base::ReadFileToString(trials_path);
+  if (in.simulate && in.trials_json)
+    trials = *in.trials_json;  // what the run wrote, from memory: the folder may have changed since
+  else if (in.simulate && ::stat(trials_path.c_str(), &st) == 0)
+    trials = base::ReadFileToString(trials_path);
   base::WriteFileAtomic(out_dir + "/report.html", ReportPageHtml(ReportPageData(in, info), trials));
   return "report.html";
 }

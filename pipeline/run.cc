@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,7 @@
 #include "pipeline/scan.h"
 #include "pipeline/simulate.h"
 #include "pipeline/view.h"
+#include "planner/cloud.h"
 #include "sim/robustness.h"
 #include "sim/trial_report.h"
 #include "sim/world_model.h"
@@ -102,9 +105,17 @@ class RunState {
   void ViewAndExtract() {
     diagnostics_.Progress("run", "work sensor view and object extraction");
     const auto t0 = Clock::now();
-    const sim::DepthView scene_view = WorkView(world(), o_.seed);
-    // the whole frame, organized (WIDTH x HEIGHT, NaN where a pixel has no return)
-    SaveCloud(dir_ + "scene_view.pcd", sim::OrganizedCloud(scene_view));
+    sim::DepthView scene_view;
+    if (recorded_view_) {
+      // a real sensor's view: its points with a return, no renderer's labels; saved as it came
+      for (size_t i = 0; i < recorded_view_->size(); ++i)
+        if (recorded_view_->points[i].allFinite()) scene_view.cloud.points.push_back(recorded_view_->points[i]);
+      SaveCloud(dir_ + "scene_view.pcd", *recorded_view_);
+    } else {
+      scene_view = WorkView(world(), o_.seed);
+      // the whole frame, organized (WIDTH x HEIGHT, NaN where a pixel has no return)
+      SaveCloud(dir_ + "scene_view.pcd", sim::OrganizedCloud(scene_view));
+    }
     outputs_["scene_view"] = "scene_view.pcd";
     diagnostics_.Progress("view", "the work sensor sees " + std::to_string(scene_view.cloud.size()) +
                                       " points; removing planes, clustering (" +
@@ -120,7 +131,12 @@ class RunState {
     }
     EndStage("view", t0);
     Emit(ViewTableLine(extracted_, scene_view.cloud.size()));
-    if (!extracted_.found) verdict_ = Verdict::kObjectNotFound;
+    if (!extracted_.found) {
+      verdict_ = Verdict::kObjectNotFound;
+      reason_ = "no cluster of the work sensor's view (" + std::to_string(scene_view.cloud.size()) +
+                " points) fits the model with at least " + std::to_string(ExtractParams{}.min_object_points) +
+                " points";
+    }
   }
 
   // 4. align (paper §3): X_SM, so the model is known in the current pose
@@ -143,6 +159,7 @@ class RunState {
       stages_["align"] = {{"method", o_.align_method}, {"converged", false}, {"error", err.problem()}};
       Emit("  align     not possible: " + err.problem() + "\n");
       verdict_ = Verdict::kObjectNotLocated;
+      reason_ = "alignment not possible: " + err.problem();
       return;
     }
     base::WriteJsonAtomic(dir_ + "alignment.json", AlignToJson(*align_, "model.pcd", "view.pcd", o_.wall_time));
@@ -151,7 +168,11 @@ class RunState {
     stage_seconds_["align"] = SecondsSince(t0);
     Emit(AlignTableLine(*align_));
     placement_ = PlacementOf(*align_);
-    if (!align_->result.converged) verdict_ = Verdict::kObjectNotLocated;
+    if (!align_->result.converged) {
+      verdict_ = Verdict::kObjectNotLocated;
+      reason_ = "the alignment did not converge" +
+                (align_->result.message.empty() ? std::string() : ": " + align_->result.message);
+    }
   }
 
   // in place of view, extract and align: the model placed at the TRUE pose (a perfect alignment)
@@ -172,7 +193,10 @@ class RunState {
     Emit(PlanTableLine(*plan_));
     grasps_ = &plan_->grasps;
     grasps_file_ = "grasps.json";
-    if (!plan_->grasps.graspable || plan_->grasps.grasps.empty()) verdict_ = Verdict::kNotGraspable;
+    if (!plan_->grasps.graspable || plan_->grasps.grasps.empty()) {
+      verdict_ = Verdict::kNotGraspable;
+      reason_ = plan_->stats.verdict.empty() ? "the planner found no grasp" : plan_->stats.verdict;
+    }
   }
 
   // in place of the stages before: the grasps of a file (RunStages::kSimulate)
@@ -216,12 +240,24 @@ class RunState {
       for (const auto& r : sim_->trials)
         Emit(TrialTableRow(r, sim_->robustness ? sim_->robustness->Find(r.index) : nullptr));
     }
-    base::WriteJsonAtomic(dir_ + "trials.json", SimulateToJson(*sim_, world(), grasps_file_, o_.wall_time));
+    trials_text_ = base::WithVersion(SimulateToJson(*sim_, world(), grasps_file_, o_.wall_time)).dump(2) + "\n";
+    base::WriteFileAtomic(dir_ + "trials.json", trials_text_);
     outputs_["trials"] = "trials.json";
     stages_["simulate"] = SimulateBrief(*sim_, o_.wall_time);
     stage_seconds_["simulate"] = sim_->wall_seconds;
     for (const auto& r : sim_->trials) trial_wall_seconds_.push_back(r.wall_seconds);
-    if (sim_->best_held < 0) verdict_ = Verdict::kNoneHeld;
+    if (sim_->best_held < 0) {
+      verdict_ = Verdict::kNoneHeld;
+      std::map<std::string, int> counts;
+      for (const auto& r : sim_->trials) ++counts[sim::ToString(r.outcome)];
+      reason_ = "none of " + std::to_string(sim_->trials.size()) + " trials held (";
+      bool first = true;
+      for (const auto& [name, n] : counts) {
+        reason_ += (first ? "" : ", ") + std::to_string(n) + " " + name;
+        first = false;
+      }
+      reason_ += ")";
+    }
     Emit(SimulateTableLine(*sim_));
   }
 
@@ -247,6 +283,7 @@ class RunState {
     const bool held = verdict_ == Verdict::kHeld;
     if (o_.report_page) {  // the interactive page (docs/report.md), from what the pictures draw
       si_.simulate = sim_ ? &*sim_ : nullptr;
+      si_.trials_json = trials_text_.empty() ? nullptr : &trials_text_;
       outputs_["report_html"] = o_.report_page(
           o_.out_dir, si_,
           {{"scene", scene().path}, {"seed", o_.seed}, {"verdict", VerdictName(verdict_)}, {"best_trial", best_json}});
@@ -256,13 +293,17 @@ class RunState {
     out.exit_code = held ? 0 : 3;
     report_["stages"] = stages_;
     report_["outputs"] = outputs_;
-    report_["verdict"] = {
-        {"result", VerdictName(verdict_)}, {"held", held}, {"best_trial", best_json}, {"exit_code", out.exit_code}};
+    report_["verdict"] = {{"result", VerdictName(verdict_)},
+                          {"held", held},
+                          {"best_trial", best_json},
+                          {"exit_code", out.exit_code},
+                          {"reason", held ? nlohmann::json(nullptr) : nlohmann::json(reason_)}};
     report_["wall_seconds"] = Seconds(SecondsSince(t_start_));
     out.report = base::WithVersion(std::move(report_));  // RunSummary::report is report.json as written
     base::WriteJsonAtomic(dir_ + "report.json", out.report);
     Emit(std::string("\nverdict: ") + VerdictName(verdict_) +
-         (best >= 0 ? " (grasp #" + std::to_string(best) + ")" : "") + "; outputs in " + o_.out_dir + "/\n");
+         (best >= 0 ? " (grasp #" + std::to_string(best) + ")" : "") + (held ? "" : ": " + reason_) + "; outputs in " +
+         o_.out_dir + "/\n");
     out.table = std::move(table_);
     out.stage_seconds = std::move(stage_seconds_);
     out.trial_wall_seconds = std::move(trial_wall_seconds_);
@@ -291,7 +332,14 @@ class RunState {
   // every input checked before any long work; the folder locked as soon as the scene reads, so that a
   // second run into it is refused at once
   void CheckInputsAndLockFolder() {
-    const sim::Scene loaded_scene = sim::LoadScene(o_.scene_path);
+    sim::Scene loaded_scene = sim::LoadScene(o_.scene_path);
+    if (o_.sensor_pose) loaded_scene.work.X_WS = *o_.sensor_pose;  // where the recorded view was seen from
+    if (!o_.scene_view_path.empty()) {
+      recorded_view_ = LoadCloud(o_.scene_view_path);
+      size_t finite = 0;
+      for (const auto& p : recorded_view_->points) finite += p.allFinite();
+      if (finite == 0) throw base::InputError(o_.scene_view_path, "the recorded view has no finite point");
+    }
     // the simulate stage's options over the scene's trial section (checked before the folder is made)
     robust_ = ResolveSimulation(loaded_scene, o_.simulate).robustness.samples > 0;
     struct stat dir_st {};
@@ -364,7 +412,10 @@ class RunState {
   SnapshotInputs si_;
   nlohmann::json pictures_ = nlohmann::json::object();
   double snapshot_seconds_ = 0.0;
+  std::string trials_text_;                        ///< trials.json as written (the report page embeds it from memory)
+  std::optional<base::PointCloud> recorded_view_;  ///< RunOptions::scene_view_path, read before the folder is touched
   Verdict verdict_ = Verdict::kHeld;
+  std::string reason_;  ///< one line: why the verdict is not held
   nlohmann::json report_, stages_ = nlohmann::json::object(), outputs_ = nlohmann::json::object();
   nlohmann::json stage_seconds_ = nlohmann::json::object();
   std::string table_;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ struct RunOptions {
   int threads = 1;
   int top = 0;             ///< grasps to plan and execute; 0: the scene's planner.top
   std::string model_path;  ///< use this model cloud (frame O) instead of scanning
+  /// a recorded view of the scene (PCD or PLY, in the work sensor's frame S, organized or not) used
+  /// instead of the rendered one; its pixels without a return (NaN) are skipped
+  std::string scene_view_path;
+  /// X_WS of the sensor that recorded scene_view_path; none: the scene's sensors.work pose
+  std::optional<Eigen::Isometry3d> sensor_pose;
   RunStages stages = RunStages::kRun;
   std::string grasps_path;  ///< with RunStages::kSimulate: the grasps to execute (read before the folder is touched)
   std::string align_method = "default";

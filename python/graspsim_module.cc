@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "base/cloud.h"
+#include "base/content_cache.h"
 #include "base/error.h"
 #include "base/grasp.h"
 #include "base/pose.h"
@@ -235,11 +236,17 @@ struct World {
   }
 };
 
-World LoadScene(const std::string& path, const std::string& cache_dir) {
+// the CLI's content cache unless told otherwise: None gives the default folder ($XDG_CACHE_HOME/graspsim,
+// else ~/.cache/graspsim), "" no cache, anything else that folder
+std::string CacheDirOf(const std::optional<std::string>& cache_dir) {
+  return cache_dir ? *cache_dir : gs::base::DefaultCacheDir();
+}
+
+World LoadScene(const std::string& path, const std::optional<std::string>& cache_dir) {
   World w;
   w.path = path;
   gs::sim::CompileOptions options;
-  options.cache_dir = cache_dir;
+  options.cache_dir = CacheDirOf(cache_dir);
   py::gil_scoped_release release;
   const gs::sim::Scene scene = gs::sim::LoadScene(path);
   w.model = gs::sim::WorldModel::Compile(scene, nullptr, options);
@@ -396,7 +403,7 @@ py::dict Extract(const py::object& view_points, const py::object& model, double 
 
 py::dict Align(const py::object& model_points, const py::object& view_points, const py::object& model_normals,
                const std::string& method, double voxel_m, unsigned long long seed, int threads,
-               std::optional<World> world, const py::object& X_WS, const std::string& cache_dir) {
+               std::optional<World> world, const py::object& X_WS, const std::optional<std::string>& cache_dir) {
   const gs::base::PointCloud model_M =
       CloudOf(model_points, model_normals, "model_points", "model_normals", gs::NonFinitePoints::kSkip);
   const gs::base::PointCloud view_S = CloudOf(view_points, py::none(), "view_points", "", gs::NonFinitePoints::kSkip);
@@ -411,7 +418,7 @@ py::dict Align(const py::object& model_points, const py::object& view_points, co
   params.align.voxel_m = voxel_m;
   params.align.seed = seed;
   params.align.threads = threads;
-  params.align.model_cache.dir = cache_dir;
+  params.align.model_cache.dir = CacheDirOf(cache_dir);
   nlohmann::json j;
   try {
     py::gil_scoped_release release;
@@ -462,8 +469,9 @@ PYBIND11_MODULE(_graspsim, m) {
           py::arg("count") = 4000, py::arg("seed") = 1,
           "(points, normals): `count` points sampled on the target's surface, (N, 3) float32, frame O, metres");
 
-  m.def("load_scene", &LoadScene, py::arg("path"), py::arg("cache_dir") = "",
-        "Reads and compiles a scene file (YAML); InputError naming the file on bad input");
+  m.def("load_scene", &LoadScene, py::arg("path"), py::arg("cache_dir") = py::none(),
+        "Reads and compiles a scene file (YAML); InputError naming the file on bad input. cache_dir: None (the "
+        "CLI's cache: $XDG_CACHE_HOME/graspsim or ~/.cache/graspsim), \"\" (none) or a folder");
   m.def("view", &View, py::arg("world"), py::kw_only(), py::arg("seed") = 1,
         "The scene's work sensor's view, frame S: {points (N, 3) float32, labels, pixels, X_WS, target_label, ...}");
   m.def("extract", &Extract, py::arg("view_points"), py::arg("model"), py::kw_only(),
@@ -473,7 +481,7 @@ PYBIND11_MODULE(_graspsim, m) {
   m.def("align", &Align, py::arg("model_points"), py::arg("view_points"), py::kw_only(),
         py::arg("model_normals") = py::none(), py::arg("method") = "default", py::arg("voxel_m") = 0.0,
         py::arg("seed") = 1, py::arg("threads") = 1, py::arg("world") = py::none(), py::arg("X_WS") = py::none(),
-        py::arg("cache_dir") = "",
+        py::arg("cache_dir") = py::none(),
         "X_SM, the model (frame M) located in the view (frame S): alignment.json as a dict, poses as 4x4 arrays");
   m.def("plan", &Plan, py::arg("points"), py::arg("normals") = py::none(), py::kw_only(), py::arg("top") = 10,
         py::arg("friction") = py::none(), py::arg("max_width_m") = 0.10, py::arg("min_width_m") = 0.01,

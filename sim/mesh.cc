@@ -112,6 +112,56 @@ std::string CheckDeclaredCounts(const std::string& path) {
 }  // namespace
 
 namespace {
+
+// the centre of the solid's volume, or of the surface's area when it has no volume
+Eigen::Vector3d MeshCentroid(const TriangleMesh& mesh) {
+  if (const auto mp = ComputeMassProperties(mesh, 1.0)) return mp->com_O;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double area = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const double w = 0.5 * (b - a).cross(c - a).norm();
+    sum += w * (a + b + c) / 3.0;
+    area += w;
+  }
+  return area > 0 ? Eigen::Vector3d(sum / area) : Bounds(mesh).center();
+}
+
+}  // namespace
+
+const char* MeshOriginName(MeshOrigin origin) {
+  switch (origin) {
+    case MeshOrigin::kFile:
+      return "file";
+    case MeshOrigin::kBounds:
+      return "bbox";
+    case MeshOrigin::kCentroid:
+      return "centroid";
+  }
+  return "file";
+}
+
+MeshOrigin ParseMeshOrigin(const std::string& text, const std::string& where) {
+  if (text == "file") return MeshOrigin::kFile;
+  if (text == "bbox") return MeshOrigin::kBounds;
+  if (text == "centroid") return MeshOrigin::kCentroid;
+  throw base::InputError(where, "unknown origin '" + text + "' (use file, bbox or centroid)");
+}
+
+std::string FarOriginNote(const Eigen::AlignedBox3d& box) {
+  if (box.isEmpty()) return "";
+  const double half = 0.5 * box.diagonal().norm();
+  const double d = box.center().norm();
+  if (!(d > kFarOriginRelative * half)) return "";
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "the mesh's origin lies %.3g m from the centre of its bounding box (%.3g m across); poses refer to "
+                "that origin. Kept; to move it to the part, set origin: bbox or centroid (scene) or --origin",
+                d, box.sizes().maxCoeff());
+  return text;
+}
+
+namespace {
 std::atomic<long> g_mesh_loads{0};
 }  // namespace
 
@@ -147,9 +197,17 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   if (report.dropped_triangles > 0 && options.diagnostics)
     options.diagnostics->Warning(path + ": dropped " + std::to_string(report.dropped_triangles) + " of " +
                                  std::to_string(report.file_triangles) + " triangles of zero area");
+  if (options.origin != MeshOrigin::kFile) {
+    Eigen::Vector3d centre = Bounds(mesh).center();
+    if (options.origin == MeshOrigin::kCentroid) centre = MeshCentroid(mesh);
+    report.shift_m = -centre;
+    for (auto& v : mesh.vertices) v -= centre;
+  }
   if (options.check_scale && options.diagnostics) {
     const std::string advice = ScaleAdvice(Bounds(mesh));
     if (!advice.empty()) options.diagnostics->Warning(path + ": " + advice);
+    const std::string far = FarOriginNote(Bounds(mesh));
+    if (!far.empty()) options.diagnostics->Warning(path + ": " + far);
   }
   if (options.report) *options.report = report;
   return mesh;
@@ -338,7 +396,9 @@ size_t CountShells(const TriangleMesh& mesh) {
 std::string ScaleAdvice(const Eigen::AlignedBox3d& box) {
   if (box.isEmpty()) return "";
   const double size = box.sizes().maxCoeff();
-  constexpr double kMin = 0.01, kMax = 2.0;
+  // a part is from about a millimetre (a small screw, a nut) to 2 m across; the hand's own
+  // reach is a grasp question (planner.min_width, the opening), not a unit question
+  constexpr double kMin = 0.001, kMax = 2.0;
   if (size >= kMin && size <= kMax) return "";
   auto fmt = [](double v) {
     char buf[32];
@@ -346,6 +406,7 @@ std::string ScaleAdvice(const Eigen::AlignedBox3d& box) {
     return std::string(buf);
   };
   std::string fits;
+  // millimetres first: most CAD exports (STL, STEP-derived meshes) are in millimetres
   const std::pair<double, const char*> units[] = {{0.001, "millimetres"}, {0.01, "centimetres"}, {0.0254, "inches"}};
   if (size > kMax) {
     for (const auto& [s, name] : units) {
@@ -358,7 +419,7 @@ std::string ScaleAdvice(const Eigen::AlignedBox3d& box) {
   } else {
     if (size * 1000.0 >= kMin) fits = "in kilometres or mis-scaled (scale 1000: " + fmt(size * 1000.0) + " m)";
   }
-  std::string out = "the mesh is " + fmt(size) + " m across, outside the 0.01-2 m of parts a hand grasps";
+  std::string out = "the mesh is " + fmt(size) + " m across, outside the 0.001-2 m of parts a hand grasps";
   if (!fits.empty()) out += "; if it is " + fits + ", set that scale";
   return out;
 }

@@ -41,9 +41,25 @@ struct MeshLoadReport {
   double weld_tolerance_m = 0.0;  ///< the tolerance used, metres (after the scale)
   size_t file_triangles = 0;      ///< triangles in the file
   size_t dropped_triangles = 0;   ///< zero-area triangles (after welding) dropped
+  /// what MeshLoadOptions::origin added to every vertex (m): zero for MeshOrigin::kFile
+  Eigen::Vector3d shift_m = Eigen::Vector3d::Zero();
 };
 
 struct MeshImportBudget;
+
+/// Where the loaded mesh's origin O is (scene key `origin`, `--origin` of inspect and prepare):
+/// kFile keeps the file's; kBounds moves it to the centre of the mesh's bounding box and
+/// kCentroid to the centre of its volume (of its surface when it is open). The file's origin is
+/// a pose fact, not a unit problem: with kFile poses refer to it, wherever it lies.
+enum class MeshOrigin { kFile, kBounds, kCentroid };
+/// "file", "bbox", "centroid"
+const char* MeshOriginName(MeshOrigin origin);
+/// Throws InputError naming `where` for anything else.
+MeshOrigin ParseMeshOrigin(const std::string& text, const std::string& where);
+
+/// A part whose file origin lies farther than this from its bounding-box centre, as a fraction of
+/// the box's half diagonal, gets a warning (check_scale) saying so and how to move it.
+constexpr double kFarOriginRelative = 2.0;
 
 struct MeshLoadOptions {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh units -> metres, per axis
@@ -56,6 +72,9 @@ struct MeshLoadOptions {
   /// Warn (to `diagnostics`) when the size suggests the units are not metres
   /// (ScaleAdvice): set for parts, not for obstacles such as walls.
   bool check_scale = false;
+  /// Where O is (after the scale): the file's origin, or the mesh moved to put its bounding-box
+  /// centre or its centroid there. MeshLoadReport::shift_m says by how much.
+  MeshOrigin origin = MeshOrigin::kFile;
   /// The CPU time and memory assimp may use, in a child process (sim/mesh_import.h); none:
   /// DefaultMeshImportBudget of the file's size.
   const MeshImportBudget* import_budget = nullptr;
@@ -85,11 +104,15 @@ size_t DropDegenerateTriangles(TriangleMesh& mesh);
 /// Number of connected pieces (triangles sharing vertices).
 size_t CountShells(const TriangleMesh& mesh);
 
-/// A warning when the size suggests the mesh is not in metres: a part this
-/// hand could grasp is between about 1 cm and 2 m across. Empty when the size
-/// is plausible; else a sentence naming the size and the scale that would fit
-/// (0.001 for millimetres, 0.0254 for inches, 0.01 for centimetres).
+/// A warning when the size suggests the mesh is not in metres: a part is between
+/// about 1 mm and 2 m across. Empty when the size is plausible; else a sentence
+/// naming the size and each unit that would give a plausible size, millimetres
+/// first (the unit of most CAD files): 0.001, then 0.01 (centimetres), 0.0254 (inches).
 std::string ScaleAdvice(const Eigen::AlignedBox3d& bounds_m);
+
+/// A warning when the origin lies far from the part (farther from the bounding-box centre
+/// than kFarOriginRelative half diagonals): what it is and how to move it. Empty otherwise.
+std::string FarOriginNote(const Eigen::AlignedBox3d& bounds_m);
 
 /// LoadMesh calls so far in this process (thread-safe; see GetCompileCounters).
 long MeshLoadCount();

@@ -128,7 +128,12 @@ void WriteAll(int fd, const void* data, size_t n) {
     const rlimit cpu{s, s + 5};
     ::setrlimit(RLIMIT_CPU, &cpu);
   }
-  if (budget.memory_bytes > 0) {
+#if defined(__SANITIZE_ADDRESS__)
+  const bool limit_memory = false;  // ASan's shadow memory is terabytes of address space
+#else
+  const bool limit_memory = budget.memory_bytes > 0;
+#endif
+  if (limit_memory) {
     const auto b = static_cast<rlim_t>(budget.memory_bytes);
     const rlimit as{b, b};
     ::setrlimit(RLIMIT_AS, &as);
@@ -268,9 +273,11 @@ ImportedTriangles ImportTriangles(const std::string& path, const std::string& me
     throw base::InputError(path, "assimp crashed reading the file (" + SignalName(sig) +
                                      "): a malformed file, or one its loader for this format cannot read");
   }
-  if (answer.empty())
-    throw base::InputError(path, "assimp's import ended without an answer (exit " +
-                                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+  if (answer.empty())  // a crash a handler turned into an exit (AddressSanitizer's SEGV report does)
+    throw base::InputError(path, "assimp crashed reading the file (it exited with status " +
+                                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                                     " without an answer): a malformed file, or one its loader for this format "
+                                     "cannot read");
   if (answer[0] == 'M') {
     char gib[32];
     std::snprintf(gib, sizeof gib, "%.1f", budget.memory_bytes / (1ull << 30));

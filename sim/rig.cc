@@ -82,24 +82,38 @@ ScanResult CaptureRigViews(Renderer& renderer, const TriangleMesh& mesh_O, const
                            base::Diagnostics* diagnostics) {
   params.Validate();
   if (mesh_O.triangles.empty()) throw base::InputError("scan", "mesh has no triangles");
-  // every surface must be farther than the minimum range from every sensor
+  // every surface must be farther than the minimum range from every sensor. The object's origin
+  // sits at the cube centre; a part whose file origin lies far from it (CAD exports often do) is
+  // moved so that its bounding box is centred instead: X_AO says where O is, and the fused model is
+  // in O either way.
   const Eigen::AlignedBox3d box_O = Bounds(mesh_O);
-  const double reach = std::max(box_O.min().cwiseAbs().maxCoeff(), box_O.max().cwiseAbs().maxCoeff());
+  auto reach_from = [&](const Eigen::Vector3d& c) {
+    return std::max((box_O.min() - c).cwiseAbs().maxCoeff(), (box_O.max() - c).cwiseAbs().maxCoeff());
+  };
   const double limit = 0.5 * params.cube_side_m - params.sensor.min_range_m;
-  if (reach >= limit) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "mesh reaches %.3f m from its origin; with a %.2f m cube and %.2f m minimum range it must stay "
-                  "within %.3f m (check --scale)",
-                  reach, params.cube_side_m, params.sensor.min_range_m, limit);
-    throw base::InputError("scan", buf);
-  }
   ScanResult result;
   result.X_A_sensor = RigPoses_A(params.cube_side_m);
   result.X_AO = RigObjectPose_A(params.cube_side_m);
-
-  // the scene: the object alone at the cube centre, frame A as the world
-  renderer.Clear();
+  if (reach_from(Eigen::Vector3d::Zero()) >= limit) {
+    const double centred = reach_from(box_O.center());
+    if (centred >= limit) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "the part reaches %.3f m from its centre; with a %.2f m cube and %.2f m minimum range it must "
+                    "stay within %.3f m (check --scale)",
+                    centred, params.cube_side_m, params.sensor.min_range_m, limit);
+      throw base::InputError("scan", buf);
+    }
+    result.X_AO.translation() -= result.X_AO.linear() * box_O.center();
+    if (diagnostics) {
+      char buf[240];
+      std::snprintf(buf, sizeof buf,
+                    "scan: the mesh's origin lies %.3f m from the centre of its bounding box; the rig scans the "
+                    "part centred on its box (X_AO), and the model stays in the mesh's frame O",
+                    box_O.center().norm());
+      diagnostics->Warning(buf);
+    }
+  }
   renderer.AddMesh(mesh_O, result.X_AO, Eigen::Vector3f(0.7f, 0.7f, 0.7f), 0);
   DepthSensorParams sensor = params.sensor;
   sensor.noise_mm = params.noise_mm;

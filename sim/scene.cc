@@ -252,8 +252,8 @@ Scene LoadScene(const std::string& path) {
     const YAML::Node o = objs[i];
     const std::string where = "objects[" + std::to_string(i) + "]";
     c.Keys(o, where,
-           {"name", "mesh", "scale", "pose", "mass", "density", "center_of_mass", "inertia", "friction", "target",
-            "decomposition"});
+           {"name", "mesh", "scale", "origin", "pose", "mass", "density", "center_of_mass", "inertia", "friction",
+            "target", "decomposition"});
     SceneObject so;
     if (!o["name"]) c.Fail(o, where + " has no name");
     so.name = c.Str(o["name"], where + ".name");
@@ -261,6 +261,12 @@ Scene LoadScene(const std::string& path) {
     if (!o["mesh"]) c.Fail(o, where + " has no mesh");
     so.mesh = c.File(o["mesh"], where + ".mesh");
     if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
+    if (o["origin"]) {
+      const std::string origin = c.Str(o["origin"], where + ".origin");
+      if (origin != "file" && origin != "bbox" && origin != "centroid")
+        c.Fail(o["origin"], where + ".origin: unknown origin '" + origin + "' (use file, bbox or centroid)");
+      so.origin = ParseMeshOrigin(origin, where + ".origin");
+    }
     if (o["pose"]) so.X_WO = c.Pose(o["pose"], where + ".pose");
     if (o["mass"] && o["density"]) c.Fail(o, where + " gives both mass and density");
     if (o["mass"]) so.mass_kg = c.Positive(o["mass"], where + ".mass");

@@ -40,6 +40,8 @@ struct SceneObject {
   std::string name;
   std::string mesh;                                 ///< resolved path
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh units -> metres, per axis
+  /// where the object frame O is in the mesh (scene key origin: file | bbox | centroid)
+  MeshOrigin origin = MeshOrigin::kFile;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   std::optional<double> mass_kg;        ///< exactly one of mass_kg / density_kg_m3 is set
   std::optional<double> density_kg_m3;  ///< (neither given: density 1000)

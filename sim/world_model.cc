@@ -91,6 +91,7 @@ TriangleMesh LoadObjectMesh(const SceneObject& o, base::Diagnostics* diagnostics
   lo.diagnostics = diagnostics;
   lo.report = report;
   lo.check_scale = true;
+  lo.origin = o.origin;
   return LoadMesh(o.mesh, lo);
 }
 

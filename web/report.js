@@ -431,27 +431,44 @@ const robust = TRIALS.some((t) => t.robustness && typeof t.robustness === 'objec
 function buildTable() {
   const head = ['#', 'outcome', 'width_mm', 'grasp', 'angle_rad', 'slip_mm', 'slip_deg', 'min_force_N']
     .concat(robust ? ['robust'] : []).concat(['phase']);
-  document.querySelector('#trials thead').innerHTML = '<tr>' + head.map((h) => '<th>' + h + '</th>').join('') + '</tr>';
+  // data goes in as text, never as markup: a name or an outcome that holds '<img onerror=…>' stays text
+  const cell = (tag, text) => { const c = document.createElement(tag); c.textContent = String(text); return c; };
+  const headRow = document.createElement('tr');
+  head.forEach((h) => headRow.appendChild(cell('th', h)));
+  document.querySelector('#trials thead').replaceChildren(headRow);
   const body = document.querySelector('#trials tbody');
   if (!TRIALS.length) {
-    body.innerHTML = '<tr><td colspan="' + head.length + '" style="text-align:left">no trials (verdict ' +
-      D.info.verdict + ')</td></tr>';
+    const tr = document.createElement('tr');
+    const td = cell('td', 'no trials (verdict ' + D.info.verdict + ')');
+    td.colSpan = head.length;
+    td.style.textAlign = 'left';
+    tr.appendChild(td);
+    body.replaceChildren(tr);
     return;
   }
   TRIALS.forEach((t, i) => {
     const tr = document.createElement('tr');
     tr.dataset.trial = String(i);
     const slipM = Math.max(t.max_slip_m, t.max_slip_from_close_m), slipR = Math.max(t.max_slip_rad, t.max_slip_from_close_rad);
-    const cells = [t.index, '<span style="background:' + (OUTCOME_COLOURS[t.outcome] || '#999') + '"></span>' + t.outcome,
+    const cells = [t.index, t.outcome,
       fmt(t.grasp.width_m * 1000, 1), t.grasp_type, fmt(t.grasp.angle_rad, 4), fmt(slipM * 1000, 2), fmt(slipR * 180 / Math.PI, 2),
       fmt(t.min_normal_force_n, 2)].concat(robust ? [t.robustness ? fmt(t.robustness.fraction, 2) : '\u2013'] : [])
       .concat([t.failed_phase || '-']);
-    tr.innerHTML = cells.map((c, k) => '<td' + (k === 1 ? ' class="outcome"' : '') + '>' + c + '</td>').join('');
+    cells.forEach((c, k) => {
+      const td = cell('td', c);
+      if (k === 1) {
+        td.className = 'outcome';
+        const swatch = document.createElement('span');
+        swatch.style.background = OUTCOME_COLOURS[t.outcome] || '#999';
+        td.prepend(swatch);
+      }
+      tr.appendChild(td);
+    });
     tr.addEventListener('click', () => showTrial(i));
     body.appendChild(tr);
   });
 }
-function esc(s) { return String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c])); }
+function esc(s) { return String(s).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' }[c])); }
 function detail(i, st, source) {
   const el = document.getElementById('trial-detail');
   if (i < 0) { el.innerHTML = ''; return; }
@@ -463,7 +480,7 @@ function detail(i, st, source) {
     ['contacts', st && st.contacts ? String(st.contacts.length) + ' points, ' +
       st.contacts.reduce((a, c) => a + c.normal_force_n, 0).toFixed(2) + ' N in all' : '\u2013'],
     ['finger forces', Object.entries(t.finger_forces_n || {}).map(([k, v]) => k + ' ' + fmt(v, 2)).join(', ') || '\u2013']];
-  el.innerHTML = '<table>' + rows.map(([k, v]) => '<tr><td>' + k + '</td><td>' + esc(v) + '</td></tr>').join('') + '</table>';
+  el.innerHTML = '<table>' + rows.map(([k, v]) => '<tr><td>' + esc(k) + '</td><td>' + esc(v) + '</td></tr>').join('') + '</table>';
 }
 function buildLegend() {
   const entries = [[rgb(D.scene_meshes[D.target_index].rgb), "target '" + D.part + "'"]];

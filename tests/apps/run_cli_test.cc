@@ -153,6 +153,11 @@ TEST(Run, ObjectTooLargeForTheHandExitsThree) {
   const auto report = ReadJson(tmp.file("o/report.json"));
   EXPECT_EQ(report["verdict"]["result"], "not_graspable");
   EXPECT_FALSE(ReadJson(tmp.file("o/grasps.json"))["graspable"].get<bool>());
+  // the negative verdict says why, in one line, in report.json and on the verdict line (issue 36)
+  const std::string reason = report["verdict"]["reason"];
+  EXPECT_EQ(reason, "no antipodal pair within the hand's opening [0.01, 0.1] m");
+  EXPECT_NE(r.out.find("verdict: not_graspable: " + reason + "; outputs in "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(not graspable: " + reason + ")"), std::string::npos) << r.out;
 }
 
 TEST(Run, BadSceneIsOneLineExitTwo) {

@@ -362,3 +362,16 @@ def test_simulate_verify_reruns_at_the_refined_step_and_names_a_bad_gate(world):
     assert t["near_tolerance"] is False
     with pytest.raises(graspsim.InputError, match="^verify: must be off, near or all, not 'sometimes'"):
         graspsim.simulate(world, [firm_pinch()], verify="sometimes")
+
+
+def test_load_scene_uses_the_clis_cache_by_default(tmp_path, monkeypatch):
+    # as the CLI: $XDG_CACHE_HOME/graspsim unless cache_dir says otherwise ("" for none)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    graspsim.load_scene(T_HANDLE_SCENE)
+    entries = os.listdir(tmp_path / "xdg" / "graspsim")
+    assert any(e.startswith("decomp-") for e in entries), entries
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "none"))
+    graspsim.load_scene(T_HANDLE_SCENE, cache_dir="")
+    assert not (tmp_path / "none").exists()
+    graspsim.load_scene(T_HANDLE_SCENE, cache_dir=str(tmp_path / "mine"))
+    assert any(e.startswith("decomp-") for e in os.listdir(tmp_path / "mine"))

@@ -237,6 +237,23 @@ TEST(ScaleAdvice, MillimetresAndInchesAreSuggested) {
   EXPECT_EQ(ScaleAdvice(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.15, 0.08, 0.04))), "");
 }
 
+TEST(ScaleAdvice, MillimetrePartsOfAnySizeAreAdvisedMillimetresFirst) {
+  auto advice = [](double x, double y, double z) {
+    return ScaleAdvice(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d(x, y, z)));
+  };
+  // a 6.35 mm nut drawn in millimetres (issue 36: the advice was "centimetres or inches")
+  const std::string nut = advice(6.35, 6.35, 3.2);
+  EXPECT_EQ(nut.find("in millimetres (scale 0.001: 0.00635 m)"), nut.find("if it is ") + 9) << nut;
+  // a 300 mm bracket: millimetres only (3 m in centimetres, 7.6 m in inches are no parts)
+  const std::string bracket = advice(300, 40, 20);
+  EXPECT_NE(bracket.find("in millimetres (scale 0.001: 0.3 m)"), std::string::npos) << bracket;
+  EXPECT_EQ(bracket.find("centimetres"), std::string::npos) << bracket;
+  EXPECT_EQ(bracket.find("inches"), std::string::npos) << bracket;
+  // the same nut in metres is a small part, not a unit problem; 0.3 mm is one
+  EXPECT_EQ(advice(0.00635, 0.00635, 0.0032), "");
+  EXPECT_NE(advice(0.0003, 0.0002, 0.0001).find("scale 1000"), std::string::npos);
+}
+
 std::string SceneWith(const std::string& mesh, const std::string& extra) {
   return "hand: {urdf: " + SourcePath("urdf/nuaa_hand.urdf") + "}\nobjects:\n  - name: part\n    mesh: " + mesh +
          "\n    pose: {xyz: [0, 0, 0]}\n" + extra;

@@ -63,7 +63,10 @@ TEST(MeshImport, ALoaderThatCrashesIsAnInputErrorAndTheProcessGoesOn) {
   graspsim::testing::WriteText(tmp.file("man.mdl"), ReadBytes(dir + "/man.mdl").substr(0, 6000));
   const std::string e = LoadError(tmp.file("man.mdl"), DefaultMeshImportBudget(6000));
   ExpectOneLineNamingTheFile(e, tmp.file("man.mdl"));
+  EXPECT_NE(e.find("assimp crashed reading the file"), std::string::npos) << e;
+#if !defined(__SANITIZE_ADDRESS__)  // (AddressSanitizer's handler turns the signal into an exit status)
   EXPECT_NE(e.find("assimp crashed reading the file (SIGSEGV)"), std::string::npos) << e;
+#endif
   // the caller lives on: the next mesh loads
   SaveMeshStl(tmp.file("box.stl"), MakeBox({0.06, 0.05, 0.04}));
   EXPECT_EQ(LoadMesh(tmp.file("box.stl")).triangles.size(), 12u);

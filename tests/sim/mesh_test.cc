@@ -200,6 +200,48 @@ TEST(MeshLoad, PlyVerticesOfDoubleOrFloatInEveryFormatAreReadAsTheirType) {
     }
 }
 
+TEST(MeshLoad, OriginKeepsTheFilesOrMovesItToTheBoxOrTheCentroid) {
+  TempDir tmp;
+  // an L of two boxes 5 mm apart (its centroid is not its box's centre), drawn 0.58 m from the file's origin
+  const Eigen::Vector3d offset(0.45, -0.2, 0.3);
+  TriangleMesh l = MakeBox({0.08, 0.02, 0.02});
+  const TriangleMesh leg =
+      TransformMesh(MakeBox({0.02, 0.06, 0.02}), Eigen::Isometry3d(Eigen::Translation3d(-0.03, 0.045, 0)));
+  for (const auto& t : leg.triangles)
+    l.triangles.push_back(t + Eigen::Vector3i::Constant(static_cast<int>(l.vertices.size())));
+  l.vertices.insert(l.vertices.end(), leg.vertices.begin(), leg.vertices.end());
+  SaveMeshStl(tmp.file("l.stl"), TransformMesh(l, Eigen::Isometry3d(Eigen::Translation3d(offset))));
+  std::vector<std::string> warnings;
+  base::Diagnostics diag([&](base::Diagnostics::Kind kind, const std::string& text) {
+    if (kind == base::Diagnostics::Kind::kWarning) warnings.push_back(text);
+  });
+  MeshLoadOptions o;
+  o.diagnostics = &diag;
+  o.check_scale = true;
+  MeshLoadReport report;
+  o.report = &report;
+  const TriangleMesh kept = LoadMesh(tmp.file("l.stl"), o);
+  EXPECT_LT((Bounds(kept).center() - (offset + Bounds(l).center())).norm(), 1e-6);
+  EXPECT_EQ(report.shift_m, Eigen::Vector3d::Zero());
+  ASSERT_EQ(warnings.size(), 1u);  // the origin, and nothing about units
+  EXPECT_NE(warnings[0].find("the mesh's origin lies 0.566 m"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("origin: bbox or centroid"), std::string::npos) << warnings[0];
+  warnings.clear();
+  o.origin = MeshOrigin::kBounds;
+  const TriangleMesh boxed = LoadMesh(tmp.file("l.stl"), o);
+  EXPECT_LT(Bounds(boxed).center().norm(), 1e-6);
+  EXPECT_LT((report.shift_m + offset + Bounds(l).center()).norm(), 1e-6);
+  EXPECT_TRUE(warnings.empty());
+  o.origin = MeshOrigin::kCentroid;
+  const TriangleMesh centred = LoadMesh(tmp.file("l.stl"), o);
+  const auto mp = ComputeMassProperties(centred, 1000);
+  ASSERT_TRUE(mp);
+  EXPECT_LT(mp->com_O.norm(), 1e-9);
+  EXPECT_GT(Bounds(centred).center().norm(), 0.005);  // the L's centroid is off its box's centre
+  EXPECT_THROW(ParseMeshOrigin("middle", "origin"), base::InputError);
+  EXPECT_EQ(ParseMeshOrigin(MeshOriginName(MeshOrigin::kCentroid), "origin"), MeshOrigin::kCentroid);
+}
+
 void ExpectMeshError(const std::string& path, const std::string& fragment, const MeshLoadOptions& o = {}) {
   try {
     LoadMesh(path, o);

@@ -173,7 +173,9 @@ TEST(TrialRecord, TimelineSamplesTheWholeTrialEveryDt) {
     // the digits' forces: none before the close, and the thumb pressing through settle
     for (size_t d = 0; d < digits.size(); ++d) {
       EXPECT_GE(s[i][forces_at + d].get<double>(), 0.0) << i;
-      if (phase == 0) EXPECT_EQ(s[i][forces_at + d].get<double>(), 0.0) << i;
+      if (phase == 0) {
+        EXPECT_EQ(s[i][forces_at + d].get<double>(), 0.0) << i;
+      }
     }
     if (phase == 2) settle_thumb.push_back(s[i][forces_at].get<double>());
   }
