@@ -3,8 +3,10 @@
 #include "pipeline/batch.h"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "base/error.h"
@@ -17,6 +19,63 @@ namespace fs = std::filesystem;
 
 using namespace internal;  // NOLINT: the batch's own pieces
 
+namespace {
+
+// A shard's batch.json, read as untrusted input: every key checked by type and range (a folder
+// may have been edited by hand or by anyone who can write it), one line naming the file on a fault.
+struct ShardFile {
+  std::string hash, manifest;
+  int index = -1, count = -1;
+  size_t total = 0;
+  std::vector<std::string> items;
+};
+
+// an item id as the batch writes it (NNNNN_part_pP_sS): a single folder name, never a path
+bool ValidItemId(const std::string& id) {
+  if (id.empty() || id.size() > 200 || id.front() == '.') return false;
+  for (char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+  return true;
+}
+
+ShardFile ReadShardFile(const std::string& f) {
+  nlohmann::json b;
+  try {
+    b = base::ReadJsonFile(f);
+  } catch (const std::exception&) {
+    throw base::InputError(f, "is not a batch file");
+  }
+  auto fail = [&](const std::string& what) { throw base::InputError(f, what); };
+  if (!b.is_object()) fail("is not a batch file (not a JSON object)");
+  auto integer = [&](const nlohmann::json& o, const char* key, long long lo, long long hi) {
+    if (!o.contains(key) || !o.at(key).is_number_integer()) fail(std::string("has no integer '") + key + "'");
+    const long long v = o.at(key).get<long long>();
+    if (v < lo || v > hi)
+      fail(std::string("'") + key + "' is " + std::to_string(v) + ", outside " + std::to_string(lo) + ".." +
+           std::to_string(hi));
+    return v;
+  };
+  if (!b.contains("complete") || !b.at("complete").is_boolean()) fail("has no boolean 'complete'");
+  if (!b.at("complete").get<bool>()) fail("the shard is not complete (rerun its batch command)");
+  if (!b.contains("manifest_hash") || !b.at("manifest_hash").is_string()) fail("has no 'manifest_hash'");
+  ShardFile out;
+  out.hash = b.at("manifest_hash").get<std::string>();
+  if (b.contains("manifest") && b.at("manifest").is_string()) out.manifest = b.at("manifest").get<std::string>();
+  if (!b.contains("shard") || !b.at("shard").is_object()) fail("has no 'shard' object");
+  out.count = static_cast<int>(integer(b.at("shard"), "count", 1, kMaxBatchShards));
+  out.index = static_cast<int>(integer(b.at("shard"), "index", 0, out.count - 1));
+  out.total = static_cast<size_t>(integer(b, "items_total", 0, kMaxBatchItems));
+  if (!b.contains("items") || !b.at("items").is_array()) fail("has no 'items' list");
+  for (const auto& id : b.at("items")) {
+    if (!id.is_string() || !ValidItemId(id.get<std::string>()))
+      fail("lists an item id that is not a folder name of the batch (" + id.dump().substr(0, 80) + ")");
+    out.items.push_back(id.get<std::string>());
+  }
+  return out;
+}
+
+}  // namespace
+
 BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::string& out_dir, bool wall_time,
                           base::Diagnostics& diagnostics, const decltype(BatchOptions::index_page)& index_page) {
   if (dirs.empty()) throw base::InputError("merge", "needs at least one batch folder");
@@ -25,44 +84,73 @@ BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::strin
   size_t total = 0;
   std::map<int, std::string> shards;  // index -> folder
   std::vector<nlohmann::json> items;
+  // the output is a new folder, never one of the shards it reads (their tables would be overwritten)
+  std::error_code canon_ec;
+  const fs::path out_canon = fs::weakly_canonical(out_dir, canon_ec);
+  for (const std::string& d : dirs) {
+    std::error_code ec;
+    const fs::path in = fs::weakly_canonical(d, ec);
+    if (!ec && !canon_ec) {
+      const auto mismatch = std::mismatch(in.begin(), in.end(), out_canon.begin(), out_canon.end());
+      if (mismatch.first == in.end())
+        throw base::InputError(out_dir, "is " + std::string(out_canon == in ? "" : "inside ") +
+                                            "a batch folder being merged (" + d + "); merge into a new folder");
+    }
+  }
+  std::set<int> seen_index;
   for (const std::string& d : dirs) {
     const std::string f = d + "/" + kBatchFile;
     std::error_code ec;
     if (!fs::is_regular_file(f, ec)) throw base::InputError(f, "not found: " + d + " is not a batch folder");
-    nlohmann::json b;
-    try {
-      b = base::ReadJsonFile(f);
-    } catch (const std::exception& e) {
-      throw base::InputError(f, "is not a batch file");
-    }
-    if (!b.value("complete", false)) throw base::InputError(f, "the shard is not complete (rerun its batch command)");
-    const std::string h = b.value("manifest_hash", "");
-    const int index = b["shard"].value("index", -1), n = b["shard"].value("count", -1);
+    const ShardFile b = ReadShardFile(f);
+    const std::string& h = b.hash;
+    const int index = b.index, n = b.count;
     if (hash.empty()) {
       hash = h;
       count = n;
-      total = b.value("items_total", size_t{0});
-      manifest_path = b.value("manifest", "");
+      total = b.total;
+      manifest_path = b.manifest;
     } else if (h != hash) {
       throw base::InputError(f, "is a shard of another manifest (hash " + h + ", the first folder's " + hash + ")");
     } else if (n != count) {
       throw base::InputError(f, "is shard " + std::to_string(index) + "/" + std::to_string(n) +
                                     ", the first folder's count is " + std::to_string(count));
+    } else if (b.total != total) {
+      throw base::InputError(
+          f, "says the batch has " + std::to_string(b.total) + " items, the first folder " + std::to_string(total));
     }
     if (!shards.emplace(index, d).second)
       throw base::InputError(f, "shard " + std::to_string(index) + "/" + std::to_string(n) + " is given twice (also " +
                                     shards[index] + ")");
-    for (const auto& id : b["items"]) {
-      const std::string folder = d + "/items/" + id.get<std::string>();
+    for (const std::string& id : b.items) {
+      const std::string folder = d + "/items/" + id;
       nlohmann::json j;
       try {
         j = base::ReadJsonFile(folder + "/" + kItemFile);
         const nlohmann::json done = base::ReadJsonFile(folder + "/" + kDoneFile);
-        if (done.value("input_hash", "") != j.value("input_hash", "-") || j.value("manifest_hash", "") != hash)
+        if (!j.is_object() || !done.is_object() || !done.contains("input_hash") || !j.contains("input_hash") ||
+            done.at("input_hash") != j.at("input_hash") || !j.contains("manifest_hash") ||
+            j.at("manifest_hash") != hash)
           throw std::runtime_error("hash");
       } catch (const std::exception&) {
         throw base::InputError(folder, "the item is missing or incomplete (rerun the shard's batch command)");
       }
+      // the item is the one its shard was given: its id, an index of this shard (index mod count), once
+      const std::string item_file = folder + "/" + kItemFile;
+      if (!j.contains("id") || j.at("id") != id) throw base::InputError(item_file, "is not item '" + id + "'");
+      if (!j.contains("index") || !j.at("index").is_number_integer() || j.at("index").get<long long>() < 0 ||
+          j.at("index").get<long long>() >= static_cast<long long>(total))
+        throw base::InputError(item_file, "has no index within the batch's " + std::to_string(total) + " items");
+      const int item_index = j.at("index").get<int>();
+      if (item_index % count != index)
+        throw base::InputError(item_file, "item " + std::to_string(item_index) + " belongs to shard " +
+                                              std::to_string(item_index % count) + ", not to shard " +
+                                              std::to_string(index) + " (a shard claims another's items)");
+      if (!seen_index.insert(item_index).second)
+        throw base::InputError(item_file, "item " + std::to_string(item_index) + " is listed twice");
+      for (const char* key : {"part", "stages"})
+        if (!j.contains(key) || !j.at(key).is_string())
+          throw base::InputError(item_file, std::string("has no '") + key + "'");
       j["__folder"] = folder;  // where the item lives, for the index page's links (removed below)
       items.push_back(std::move(j));
     }

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -202,6 +203,42 @@ TEST_F(SmallBatch, ThreeShardsMergeToTheSameFiles) {
   EXPECT_NE(other.err.find("another manifest"), std::string::npos) << other.err;
   for (const auto& e : {twice, missing, other}) EXPECT_EQ(Lines(e.err).size(), 1u) << e.err;
   for (const char* bad : {"bad1", "bad2", "bad3"}) EXPECT_FALSE(fs::exists(dir_->file(bad))) << bad;
+
+  // batch folders are read as untrusted input (issue 36): the output is never a shard being read
+  const std::string tables = ReadText(dir_->file("shard1/results.csv"));
+  const auto into = RunGraspsim("merge" + dirs + " --out " + dir_->file("shard1"));
+  EXPECT_EQ(into.exit_code, 2);
+  EXPECT_NE(into.err.find("is a batch folder being merged"), std::string::npos) << into.err;
+  EXPECT_EQ(ReadText(dir_->file("shard1/results.csv")), tables);
+  // and a shard's batch.json and items are checked: each edit below is one line, exit 2, nothing written
+  const std::string good = ReadText(dir_->file("shard0/batch.json"));
+  struct Edit {
+    std::string name, why;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  const std::vector<Edit> edits = {
+      {"a path as an item id", "lists an item id that is not a folder name",
+       [](nlohmann::json& b) { b["items"][0] = "../../shard1/items/00001_box_p1_s1"; }},
+      {"no shard", "has no 'shard' object", [](nlohmann::json& b) { b.erase("shard"); }},
+      {"an index of the wrong type", "has no integer 'index'", [](nlohmann::json& b) { b["shard"]["index"] = "0"; }},
+      {"an index out of range", "'index' is 7, outside 0..2", [](nlohmann::json& b) { b["shard"]["index"] = 7; }},
+      {"not an object", "not a JSON object", [](nlohmann::json& b) { b = nlohmann::json::array(); }},
+      {"another shard's item claimed", "belongs to shard 1, not to shard 0", [&](nlohmann::json& b) {
+         const std::string id = ReadJson(dir_->file("shard1/batch.json"))["items"][0];
+         fs::copy(dir_->file("shard1/items/" + id), dir_->file("shard0/items/" + id), fs::copy_options::recursive);
+         b["items"].push_back(id);
+       }}};
+  for (const Edit& e : edits) {
+    nlohmann::json b = nlohmann::json::parse(good);
+    e.edit(b);
+    WriteText(dir_->file("shard0/batch.json"), b.dump());
+    const auto r = RunGraspsim("merge" + dirs + " --out " + dir_->file("bad4"));
+    EXPECT_EQ(r.exit_code, 2) << e.name << ": " << r.err;
+    EXPECT_NE(r.err.find(e.why), std::string::npos) << e.name << ": " << r.err;
+    EXPECT_EQ(Lines(r.err).size(), 1u) << e.name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir_->file("bad4"))) << e.name;
+  }
+  WriteText(dir_->file("shard0/batch.json"), good);
 }
 
 // killed (SIGKILL) as soon as its first item is in place, then run again: the same files as the
