@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <mutex>
 #include <new>
 #include <string>
 
@@ -214,9 +215,38 @@ MeshImportBudget DefaultMeshImportBudget(long long file_bytes) {
   return b;
 }
 
+namespace {
+
+// pipe, fork and the parent's close of the write end happen under this lock, so that no other
+// thread's child inherits this import's write end (and holds its end of file back)
+std::mutex g_fork_mutex;
+
+#if defined(__SANITIZE_ADDRESS__)
+// the number of threads of this process (/proc/self/status), 0 when it cannot be read
+int ThreadCount() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0;
+  char line[256];
+  int threads = 0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::strncmp(line, "Threads:", 8) == 0) threads = std::atoi(line + 8);
+  std::fclose(f);
+  return threads;
+}
+#endif
+
+}  // namespace
+
 ImportedTriangles ImportTriangles(const std::string& path, const std::string& memory, const std::string& memory_hint,
                                   const Eigen::Vector3d& scale, const MeshImportBudget& budget) {
-  if (!budget.isolate) return ImportHere(path, memory, memory_hint, scale);
+  bool isolate = budget.isolate;
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's allocator is not fork-safe: a child forked while another thread holds its lock
+  // never gets memory (a batch's items deadlocked). Under ASan, a process with threads imports here.
+  if (isolate && ThreadCount() != 1) isolate = false;
+#endif
+  if (!isolate) return ImportHere(path, memory, memory_hint, scale);
+  std::unique_lock<std::mutex> fork_lock(g_fork_mutex);
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0)
     throw base::InputError(path, std::string("cannot start the mesh import: pipe: ") + std::strerror(errno));
@@ -233,6 +263,7 @@ ImportedTriangles ImportTriangles(const std::string& path, const std::string& me
     RunChild(fds[1], path, memory, memory_hint, scale, budget);
   }
   ::close(fds[1]);
+  fork_lock.unlock();
   // read the answer; a child that neither answers nor uses CPU (a lock held at fork) is killed
   // after twice its CPU budget of wall time, plus a minute
   const auto deadline = std::chrono::steady_clock::now() +

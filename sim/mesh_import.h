@@ -14,7 +14,9 @@ namespace graspsim::sim {
 struct MeshImportBudget {
   double cpu_seconds = 0;   ///< CPU time of the import (RLIMIT_CPU); beyond it the import fails
   double memory_bytes = 0;  ///< address space of the importing process; 0: no limit
-  bool isolate = true;      ///< false: import in this process (no budget; a crash takes the caller)
+  /// false: import in this process (no budget; a crash takes the caller). Under AddressSanitizer a
+  /// process with several threads imports in itself too (ASan's allocator is not fork-safe).
+  bool isolate = true;
 };
 
 /// The budget for `file_bytes` bytes: 120 s of CPU time and 4 GiB + 4 x the file of memory, or
