@@ -328,9 +328,11 @@ ImportedTriangles ImportTriangles(const std::string& path, const std::string& me
   out.vertices.resize(counts[0]);
   out.triangles.resize(counts[1]);
   const char* at = answer.data() + 1 + sizeof counts;
-  std::memcpy(static_cast<void*>(out.vertices.data()), at, counts[0] * sizeof(Eigen::Vector3d));
-  std::memcpy(static_cast<void*>(out.triangles.data()), at + counts[0] * sizeof(Eigen::Vector3d),
-              counts[1] * sizeof(Eigen::Vector3i));
+  // (an empty vector's data() may be null, which memcpy must not be given)
+  if (counts[0] > 0) std::memcpy(static_cast<void*>(out.vertices.data()), at, counts[0] * sizeof(Eigen::Vector3d));
+  if (counts[1] > 0)
+    std::memcpy(static_cast<void*>(out.triangles.data()), at + counts[0] * sizeof(Eigen::Vector3d),
+                counts[1] * sizeof(Eigen::Vector3i));
   return out;
 }
 
