@@ -214,33 +214,13 @@ double FieldValue(const pcl::PCLPointCloud2& blob, const pcl::PCLPointField& f, 
   }
 }
 
-size_t FieldBytes(uint8_t datatype) {
-  switch (datatype) {
-    case pcl::PCLPointField::INT8:
-    case pcl::PCLPointField::UINT8:
-      return 1;
-    case pcl::PCLPointField::INT16:
-    case pcl::PCLPointField::UINT16:
-      return 2;
-    case pcl::PCLPointField::INT32:
-    case pcl::PCLPointField::UINT32:
-    case pcl::PCLPointField::FLOAT32:
-      return 4;
-    case pcl::PCLPointField::INT64:
-    case pcl::PCLPointField::UINT64:
-    case pcl::PCLPointField::FLOAT64:
-      return 8;
-    default:
-      return 0;
-  }
-}
-
 // The named field, checked: one value per point, of a numeric type, inside the point's bytes.
 const pcl::PCLPointField& CheckedField(const pcl::PCLPointCloud2& blob, const std::string& name,
                                        const std::string& path) {
   for (const auto& f : blob.fields) {
     if (f.name != name) continue;
-    const size_t bytes = FieldBytes(f.datatype);
+    // (a boolean is no coordinate: refused like a type PCL does not know)
+    const size_t bytes = f.datatype == pcl::PCLPointField::BOOL ? 0 : pcl::getFieldSize(f.datatype);
     if (bytes == 0) throw base::InputError(path, "cloud field '" + name + "' has a type the reader does not know");
     if (f.count != 1)
       throw base::InputError(
@@ -296,10 +276,7 @@ CloudFile ReadCloudFile(const std::string& path) {
 }
 
 base::PointCloud LoadCloud(const std::string& path) {
-  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
-  const pcl::PCLPointCloud2 blob = ReadBlob(path, origin);
-
-  const CloudFile file = ReadBlobFields(blob, path);
+  const CloudFile file = ReadCloudFile(path);
   base::PointCloud c;
   const size_t n = file.points.size();
   c.points.resize(n);
@@ -308,10 +285,10 @@ base::PointCloud LoadCloud(const std::string& path) {
     c.normals.resize(n);
     for (size_t i = 0; i < n; ++i) c.normals[i] = ToFloat(file.normals[i], path, "normal", i);
   }
-  c.sensor_origin = origin.head<3>();
-  if (blob.height > 1 && static_cast<size_t>(blob.width) * blob.height == c.size()) {
-    c.width = blob.width;  // an image of points (base/cloud.h)
-    c.height = blob.height;
+  c.sensor_origin = file.sensor_origin.cast<float>();
+  if (file.height > 1 && static_cast<size_t>(file.width) * file.height == c.size()) {
+    c.width = file.width;  // an image of points (base/cloud.h)
+    c.height = file.height;
   }
   return c;
 }

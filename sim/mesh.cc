@@ -204,10 +204,9 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
     for (auto& v : mesh.vertices) v -= centre;
   }
   if (options.check_scale && options.diagnostics) {
-    const std::string advice = ScaleAdvice(Bounds(mesh));
-    if (!advice.empty()) options.diagnostics->Warning(path + ": " + advice);
-    const std::string far = FarOriginNote(Bounds(mesh));
-    if (!far.empty()) options.diagnostics->Warning(path + ": " + far);
+    const Eigen::AlignedBox3d box = Bounds(mesh);
+    for (const std::string& note : {ScaleAdvice(box), FarOriginNote(box)})
+      if (!note.empty()) options.diagnostics->Warning(path + ": " + note);
   }
   if (options.report) *options.report = report;
   return mesh;

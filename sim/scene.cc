@@ -263,9 +263,11 @@ Scene LoadScene(const std::string& path) {
     if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
     if (o["origin"]) {
       const std::string origin = c.Str(o["origin"], where + ".origin");
-      if (origin != "file" && origin != "bbox" && origin != "centroid")
-        c.Fail(o["origin"], where + ".origin: unknown origin '" + origin + "' (use file, bbox or centroid)");
-      so.origin = ParseMeshOrigin(origin, where + ".origin");
+      try {
+        so.origin = ParseMeshOrigin(origin, where + ".origin");
+      } catch (const base::InputError& e) {
+        c.Fail(o["origin"], where + ".origin: " + e.problem());
+      }
     }
     if (o["pose"]) so.X_WO = c.Pose(o["pose"], where + ".pose");
     if (o["mass"] && o["density"]) c.Fail(o, where + " gives both mass and density");
