@@ -12,16 +12,16 @@ endif()
 
 option(GRASPSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRASPSIM_BUILD_BENCH "Build the stage benchmarks (bench/) into the CLI as `graspsim bench`" ON)
-option(GRASPSIM_BUILD_PYTHON "Build the Python module graspsim (pybind11, numpy; python/); compiles the libraries as PIC" OFF)
+option(GRASPSIM_BUILD_PYTHON "Build the Python module graspsim (pybind11, numpy; python/)" OFF)
 option(GRASPSIM_TEST_INSTALL "CTest: install into a temporary prefix and build examples/cpp against it (label install)" ON)
 
-if(GRASPSIM_BUILD_PYTHON)
-  # The libraries are linked into the Python extension module, a shared object: position-independent
-  # code. -fno-semantic-interposition keeps the optimiser free to inline across the libraries' own
-  # functions as in a non-PIC build (they are never interposed).
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-  add_compile_options(-fno-semantic-interposition)
-endif()
+# Position-independent code everywhere: the libraries are linked into libgraspsim.so (the installed
+# package, cmake/Install.cmake) and into the Python extension module, both shared objects. Debian's
+# compiler makes position-independent executables anyway, so the programs cost nothing more.
+# -fno-semantic-interposition keeps the optimiser free to inline across the libraries' own functions
+# as in a non-PIC build (they are never interposed: libgraspsim.so exports graspsim:: names only).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 include(cmake/Dependencies.cmake)
 

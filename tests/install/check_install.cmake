@@ -42,8 +42,7 @@ run_checked("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix
 #    OSMesa, urdfdom or yaml-cpp), the libraries, the executable, the data, the package files;
 #    nothing installed names the source or build tree
 foreach(f include/graspsim/base/version.h include/graspsim/base/grasp.h include/graspsim/planner/grasp_search.h
-          include/graspsim/sim/world_model.h include/graspsim/pipeline/simulate.h lib/libgraspsim_base.a
-          lib/libgraspsim_planner.a lib/libgraspsim_sim.a lib/libgraspsim_pipeline.a bin/graspsim
+          include/graspsim/sim/world_model.h include/graspsim/pipeline/simulate.h lib/libgraspsim.so bin/graspsim
           share/graspsim/urdf/nuaa_hand.urdf share/graspsim/models/box_6cm.stl
           share/graspsim/scenes/space_station.yaml lib/cmake/graspsim/graspsimConfig.cmake
           lib/cmake/graspsim/graspsimConfigVersion.cmake lib/cmake/graspsim/graspsimTargets.cmake)
@@ -56,6 +55,10 @@ foreach(f planner/pcl_bridge.h planner/pcd_header.h sim/bullet_internal.h sim/vh
     fail("the private header ${f} is installed")
   endif()
 endforeach()
+file(GLOB static_libraries "${PREFIX}/lib/*.a")
+if(static_libraries)
+  fail("static libraries are installed: ${static_libraries}")
+endif()
 file(GLOB_RECURSE headers "${PREFIX}/include/graspsim/*.h")
 foreach(h ${headers})
   file(STRINGS "${h}" bad REGEX "^#include [<\"](pcl/|btBullet|Bullet|LinearMath/|assimp/|GL/|urdf|yaml-cpp/|VHACD)")
@@ -74,6 +77,30 @@ foreach(f ${installed_text})
   endforeach()
 endforeach()
 
+# the package's config finds no private dependency (a CXX-only project could not load PCL's)
+file(GLOB package_files "${PREFIX}/lib/cmake/graspsim/*.cmake")
+foreach(f ${package_files})
+  file(STRINGS "${f}" bad REGEX "^[^#]*(PCL|VTK|MPI|Bullet|assimp|urdfdom|yaml-cpp|OSMesa|OpenMP|pcl_)")
+  if(bad)
+    fail("${f} names a private dependency: ${bad}")
+  endif()
+endforeach()
+# the installed size, for docs/api.md
+file(GLOB_RECURSE installed_files "${PREFIX}/*")
+set(total 0)
+set(library_size 0)
+foreach(f ${installed_files})
+  if(IS_SYMLINK "${f}")
+    continue()
+  endif()
+  file(SIZE "${f}" size)
+  math(EXPR total "${total} + ${size}")
+endforeach()
+file(SIZE "${PREFIX}/lib/libgraspsim.so" library_size)
+math(EXPR total_mb "${total} / 1000000")
+math(EXPR library_mb "${library_size} / 1000000")
+message(STATUS "installed: ${total_mb} MB in all, libgraspsim.so ${library_mb} MB")
+
 # 3. the installed executable: its version, and its data found in PREFIX/share/graspsim
 run_checked("graspsim --version" "${PREFIX}/bin/graspsim" --version)
 if(NOT run_out MATCHES "^graspsim ${VERSION}\n?$")
@@ -89,10 +116,11 @@ if(at EQUAL -1)
   fail("the installed graspsim's default scene is not the installed one:\n${run_out}")
 endif()
 
-# 4. the example, copied out of the tree, configured and built against PREFIX only
+# 4. the example, copied out of the tree, configured and built against PREFIX only (a project that
+#    enables CXX alone: no C compiler is given)
 file(COPY "${SOURCE_DIR}/examples/cpp/" DESTINATION "${WORK}/src")
 run_checked("configuring examples/cpp" ${CMAKE_COMMAND} -S "${WORK}/src" -B "${WORK}/build" -G "${GENERATOR}"
-            "-DCMAKE_PREFIX_PATH=${PREFIX}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_C_COMPILER=${C_COMPILER}"
+            "-DCMAKE_PREFIX_PATH=${PREFIX}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
             -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_BUILD_TYPE=)
 file(READ "${WORK}/build/CMakeCache.txt" cache)
 string(FIND "${cache}" "graspsim_DIR:PATH=${PREFIX}/lib/cmake/graspsim" at)
