@@ -32,6 +32,7 @@ nlohmann::json BatchJson(const BatchManifest& m, const BatchOptions& o, const st
   for (const auto& it : mine) ids.push_back(it.id);
   return {{"manifest", m.path},
           {"manifest_hash", m.hash},
+          {"seed", m.default_seed},
           {"stages", BatchStagesName(m.stages)},
           {"shard", {{"index", o.shard_index}, {"count", o.shard_count}}},
           {"items_total", total},

@@ -62,6 +62,9 @@ struct BatchManifest {
   std::vector<BatchPart> parts;
   std::vector<BatchPose> poses;
   std::vector<uint64_t> seeds;
+  /// LoadBatchManifest's default_seed (--seed): recorded in batch.json, so that `merge` can read the
+  /// manifest again as the batch did and check the shards against it
+  uint64_t default_seed = 1;
   /// 16 hex digits: the FNV-1a hash of every item's input hash (BatchItem::input_hash), so it changes
   /// with any setting, part, mesh or grasps file content, pose, seed or the template's content.
   std::string hash;
@@ -71,9 +74,11 @@ struct BatchManifest {
 /// malformed YAML, unknown or duplicate keys, wrong types, a missing or empty `parts`, `poses` or
 /// `seeds`, duplicate part names, both mass and density, grasps without `stages: simulate` (or
 /// missing with it), values out of range, more than kMaxBatchItems items, or a scene template
-/// that does not load (sim::LoadScene's error). A part's mesh is not read here: a bad mesh fails
-/// its items only. `default_seed` (--seed) is the seed list when `seeds` is absent and the seed
-/// of random poses without their own.
+/// that does not load (sim::LoadScene's error). Every file the items read (meshes, grasps, the hand)
+/// is checked before any item runs (sim::CheckMeshFile: present, readable, a known format), and
+/// every failing one is listed with its line, in one message; a
+/// mesh's content is not read here: a mesh that does not load fails its items only. `default_seed` (--seed) is the seed
+/// list when `seeds` is absent and the seed of random poses without their own.
 BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed);
 
 /// One item: part x pose x seed, in that nesting order (index = (part * poses + pose) * seeds + seed).

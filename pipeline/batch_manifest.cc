@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "base/enum_names.h"
 #include "base/error.h"
@@ -19,6 +21,7 @@
 #include "base/pose.h"
 #include "base/seed.h"
 #include "pipeline/simulate.h"
+#include "sim/mesh.h"
 #include "sim/robustness.h"
 #include "sim/scene.h"
 #include "sim/yaml_check.h"
@@ -127,6 +130,7 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
           "poses", "parts"});
   BatchManifest m;
   m.path = path;
+  m.default_seed = default_seed;
   if (!root["scene"]) throw base::InputError(path, "missing key 'scene' (the scene template, e.g. ../pinch_test.yaml)");
   m.scene = Absolute(c.dir, c.Str(root["scene"], "scene"));
   if (root["hand"]) m.hand = Absolute(c.dir, c.Str(root["hand"], "hand"));
@@ -179,6 +183,14 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   if (!root["parts"]) throw base::InputError(path, "missing key 'parts' (a list of {name, mesh, ...})");
   c.List(root["parts"], "parts");
   std::set<std::string> names;
+  // every file an item reads, with where the manifest names it: checked together below, before any
+  // item runs (a misspelt path is found at once, with every other, not when its item's turn comes)
+  struct NamedInput {
+    YAML::Node node;
+    std::string part, file;
+    bool mesh = true;
+  };
+  std::vector<NamedInput> inputs;
   for (const auto& p : root["parts"]) {
     c.Keys(p, "a part", {"name", "mesh", "scale", "origin", "mass", "density", "friction", "grasps"});
     BatchPart part;
@@ -189,6 +201,7 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
     if (!names.insert(part.name).second) c.Fail(p["name"], "part name '" + part.name + "' is used twice");
     if (!p["mesh"]) c.Fail(p, "part '" + part.name + "' needs a mesh");
     part.mesh = Absolute(c.dir, c.Str(p["mesh"], "mesh"));
+    inputs.push_back({p["mesh"], part.name, part.mesh, true});
     if (p["scale"]) {
       if (p["scale"].IsSequence()) {
         part.scale = c.Vec3(p["scale"], "scale");
@@ -215,6 +228,7 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
     if (p["grasps"]) {
       if (m.stages != BatchStages::kSimulate) c.Fail(p["grasps"], "grasps are read only with 'stages: simulate'");
       part.grasps = Absolute(c.dir, c.Str(p["grasps"], "grasps"));
+      inputs.push_back({p["grasps"], part.name, part.grasps, false});
     } else if (m.stages == BatchStages::kSimulate) {
       c.Fail(p, "part '" + part.name + "' needs grasps (a grasps.json) with 'stages: simulate'");
     }
@@ -222,7 +236,34 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   }
   // the template (its own errors name it)
   const sim::Scene tmpl = sim::LoadScene(m.scene);
-  if (!m.hand.empty()) base::CheckReadableFile(m.hand, 0, "a hand URDF");
+  std::vector<std::pair<std::string, std::string>> problems;  // where the manifest names it, what is wrong
+  const auto line_of = [&](const YAML::Node& n) {
+    return n.Mark().line >= 0 ? path + ":" + std::to_string(n.Mark().line + 1) : path;
+  };
+  if (!m.hand.empty()) {
+    try {
+      base::CheckReadableFile(m.hand, base::kMaxSceneInputBytes, "a hand URDF");
+    } catch (const base::InputError& e) {
+      problems.emplace_back(line_of(root["hand"]), std::string("hand: ") + e.what());
+    }
+  }
+  for (const NamedInput& in : inputs) {
+    try {
+      if (in.mesh)
+        sim::CheckMeshFile(in.file);
+      else
+        base::CheckReadableFile(in.file, base::kMaxSceneInputBytes, "a grasps file");
+    } catch (const base::InputError& e) {
+      problems.emplace_back(line_of(in.node), "part '" + in.part + "': " + e.what());
+    }
+  }
+  if (problems.size() == 1) throw base::InputError(problems.front().first, problems.front().second);
+  if (!problems.empty()) {
+    std::string list;
+    for (const auto& [where, what] : problems) list += (list.empty() ? "" : "; ") + where + ": " + what;
+    throw base::InputError(path,
+                           std::to_string(problems.size()) + " inputs fail their check, no item was run: " + list);
+  }
   // the simulation options over the template's trial section, checked once for every item (the
   // parts change the target, not the trial section); an error names the manifest's key
   try {

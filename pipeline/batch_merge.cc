@@ -6,6 +6,7 @@
 #include <cctype>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -25,6 +26,7 @@ namespace {
 // may have been edited by hand or by anyone who can write it), one line naming the file on a fault.
 struct ShardFile {
   std::string hash, manifest;
+  std::optional<uint64_t> seed;  ///< the batch's --seed (absent in folders written before 0.2)
   int index = -1, count = -1;
   size_t total = 0;
   std::vector<std::string> items;
@@ -61,6 +63,10 @@ ShardFile ReadShardFile(const std::string& f) {
   ShardFile out;
   out.hash = b.at("manifest_hash").get<std::string>();
   if (b.contains("manifest") && b.at("manifest").is_string()) out.manifest = b.at("manifest").get<std::string>();
+  if (b.contains("seed")) {
+    if (!b.at("seed").is_number_unsigned()) fail("'seed' is not a non-negative integer");
+    out.seed = b.at("seed").get<uint64_t>();
+  }
   if (!b.contains("shard") || !b.at("shard").is_object()) fail("has no 'shard' object");
   out.count = static_cast<int>(integer(b.at("shard"), "count", 1, kMaxBatchShards));
   out.index = static_cast<int>(integer(b.at("shard"), "index", 0, out.count - 1));
@@ -72,6 +78,36 @@ ShardFile ReadShardFile(const std::string& f) {
     out.items.push_back(id.get<std::string>());
   }
   return out;
+}
+
+// The manifest the shards name, read again as the batch read it (its --seed from batch.json) when
+// it is still there: its hash must be theirs, and its items fix the count and each item's id and
+// input hash, so that shards edited to agree with each other are still refused. A manifest that is
+// gone (shards merged on another machine) leaves the shards' own checks, with a warning.
+std::optional<std::vector<BatchItem>> ExpectedItems(const ShardFile& b, const std::string& f, size_t total,
+                                                    base::Diagnostics& diagnostics) {
+  std::error_code ec;
+  if (b.manifest.empty() || !b.seed || !fs::is_regular_file(b.manifest, ec)) {
+    diagnostics.Warning(f + ": the manifest " + (b.manifest.empty() ? std::string("(none named)") : b.manifest) +
+                        " cannot be read here: the shards are checked against each other only");
+    return std::nullopt;
+  }
+  BatchManifest m;
+  try {
+    m = LoadBatchManifest(b.manifest, *b.seed);
+  } catch (const base::InputError& e) {
+    diagnostics.Warning(f + ": the manifest does not load here (" + e.what() +
+                        "): the shards are checked against each other only");
+    return std::nullopt;
+  }
+  if (m.hash != b.hash)
+    throw base::InputError(f, "its manifest " + b.manifest + " has changed since the shards ran (its hash is " +
+                                  m.hash + ", the shards' " + b.hash + "); merge needs the manifest they ran");
+  std::vector<BatchItem> items = BatchItems(m);
+  if (items.size() != total)
+    throw base::InputError(f, "says the batch has " + std::to_string(total) + " items, its manifest " + b.manifest +
+                                  " " + std::to_string(items.size()));
+  return items;
 }
 
 }  // namespace
@@ -98,6 +134,7 @@ BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::strin
     }
   }
   std::set<int> seen_index;
+  std::optional<std::vector<BatchItem>> expected;  // the manifest's items, recomputed (when it can be read)
   for (const std::string& d : dirs) {
     const std::string f = d + "/" + kBatchFile;
     std::error_code ec;
@@ -110,6 +147,7 @@ BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::strin
       count = n;
       total = b.total;
       manifest_path = b.manifest;
+      expected = ExpectedItems(b, f, total, diagnostics);
     } else if (h != hash) {
       throw base::InputError(f, "is a shard of another manifest (hash " + h + ", the first folder's " + hash + ")");
     } else if (n != count) {
@@ -148,6 +186,13 @@ BatchOutcome MergeBatches(const std::vector<std::string>& dirs, const std::strin
                                               std::to_string(index) + " (a shard claims another's items)");
       if (!seen_index.insert(item_index).second)
         throw base::InputError(item_file, "item " + std::to_string(item_index) + " is listed twice");
+      if (expected) {
+        const BatchItem& e = (*expected)[static_cast<size_t>(item_index)];
+        if (e.id != id || !j.at("input_hash").is_string() || j.at("input_hash").get<std::string>() != e.input_hash)
+          throw base::InputError(item_file, "is not item " + std::to_string(item_index) + " of the manifest " +
+                                                manifest_path + " (expected '" + e.id + "', input hash " +
+                                                e.input_hash + ")");
+      }
       for (const char* key : {"part", "stages"})
         if (!j.contains(key) || !j.at(key).is_string())
           throw base::InputError(item_file, std::string("has no '") + key + "'");

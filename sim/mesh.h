@@ -90,6 +90,11 @@ struct MeshLoadOptions {
 /// (sim/mesh_import.h): a loader's crash, endless loop or runaway allocation is an InputError too.
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options = {});
 
+/// What can be known of a mesh file without reading it (a batch's check of every input before its
+/// first item): InputError naming the file when it is missing, not a regular readable file, empty,
+/// larger than base::kMaxMeshInputBytes, or of an extension no assimp loader reads.
+void CheckMeshFile(const std::string& path);
+
 /// Welds vertices within `tolerance_m` (first come is kept; deterministic),
 /// and remaps the triangles. Returns the number of vertices merged.
 size_t WeldVertices(TriangleMesh& mesh, double tolerance_m);

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "base/error.h"
+#include "base/io.h"
 #include "sim/mesh.h"
 
 namespace graspsim::sim {
@@ -334,6 +335,15 @@ ImportedTriangles ImportTriangles(const std::string& path, const std::string& me
     std::memcpy(static_cast<void*>(out.triangles.data()), at + counts[0] * sizeof(Eigen::Vector3d),
                 counts[1] * sizeof(Eigen::Vector3i));
   return out;
+}
+
+void CheckMeshFile(const std::string& path) {
+  base::CheckReadableFile(path, base::kMaxMeshInputBytes, "a mesh file");
+  const std::string ext = base::FileExtension(path);
+  if (ext.empty()) throw base::InputError(path, "has no extension: the mesh format is named by it (.stl, .obj, ...)");
+  if (!Assimp::Importer().IsExtensionSupported("." + ext))
+    throw base::InputError(path,
+                           "'." + ext + "' is not a mesh format graspsim reads (STL, OBJ, PLY, OFF, DAE, glTF, ...)");
 }
 
 }  // namespace graspsim::sim

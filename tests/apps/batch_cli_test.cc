@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -239,6 +240,44 @@ TEST_F(SmallBatch, ThreeShardsMergeToTheSameFiles) {
     EXPECT_FALSE(fs::exists(dir_->file("bad4"))) << e.name;
   }
   WriteText(dir_->file("shard0/batch.json"), good);
+
+  // shards are checked against their manifest, read again: shard 0 of 3 edited into a whole batch
+  // of its two items (count 1, items_total 2, its item 3 renumbered 1) agrees with itself, not
+  // with the manifest's four items
+  {
+    nlohmann::json b = nlohmann::json::parse(good);
+    b["shard"]["count"] = 1;
+    b["items_total"] = 2;
+    WriteText(dir_->file("shard0/batch.json"), b.dump());
+    const std::string item3 = dir_->file("shard0/items/" + b["items"][1].get<std::string>() + "/item.json");
+    const std::string item3_good = ReadText(item3);
+    nlohmann::json j = nlohmann::json::parse(item3_good);
+    j["index"] = 1;
+    WriteText(item3, j.dump());
+    const auto whole = RunGraspsim("merge " + dir_->file("shard0") + " --out " + dir_->file("bad5"));
+    EXPECT_EQ(whole.exit_code, 2) << whole.err;
+    EXPECT_NE(whole.err.find("shard0/batch.json: says the batch has 2 items, its manifest"), std::string::npos)
+        << whole.err;
+    // and without the manifest (merged elsewhere) the shards' own checks stand, with a warning
+    fs::rename(dir_->file("m.yaml"), dir_->file("m.yaml.away"));
+    const auto away = RunGraspsim("merge " + dir_->file("shard0") + " --out " + dir_->file("bad6"));
+    fs::rename(dir_->file("m.yaml.away"), dir_->file("m.yaml"));
+    EXPECT_TRUE(away.exit_code == 0 || away.exit_code == 3) << away.err;
+    EXPECT_EQ(ReadJson(dir_->file("bad6/summary.json"))["items_total"], 2);
+    EXPECT_NE(away.err.find("cannot be read here: the shards are checked against each other only"), std::string::npos)
+        << away.err;
+    WriteText(item3, item3_good);
+    WriteText(dir_->file("shard0/batch.json"), good);
+    EXPECT_FALSE(fs::exists(dir_->file("bad5")));
+  }
+  // a manifest changed since the shards ran is not theirs
+  const std::string manifest = ReadText(dir_->file("m.yaml"));
+  WriteText(dir_->file("m.yaml"), std::regex_replace(manifest, std::regex("top: 1"), "top: 2"));
+  const auto changed = RunGraspsim("merge" + dirs + " --out " + dir_->file("bad7"));
+  WriteText(dir_->file("m.yaml"), manifest);
+  EXPECT_EQ(changed.exit_code, 2) << changed.err;
+  EXPECT_NE(changed.err.find("has changed since the shards ran"), std::string::npos) << changed.err;
+  EXPECT_FALSE(fs::exists(dir_->file("bad7")));
 }
 
 // killed (SIGKILL) as soon as its first item is in place, then run again: the same files as the
@@ -362,6 +401,43 @@ TEST(BatchCli, ABadPartFailsAloneAndIsReported) {
   ASSERT_EQ(s["parts"][0]["errors"].size(), 1u);
   EXPECT_NE(s["parts"][0]["errors"][0].get<std::string>().find("bad.stl"), std::string::npos);
   EXPECT_EQ(s["parts"][1]["trials"], 1);
+}
+
+// every input of every item is checked before the first item runs: two bad ones among ten items
+// (a misspelt mesh, a mesh of a format graspsim cannot read) are both named, with their lines, and
+// nothing is run or written
+TEST(BatchCli, BadInputsAreAllFoundBeforeAnyItemRuns) {
+  TempDir dir;
+  WriteText(dir.file("part.stlx"), ReadText(kBox));
+  std::string parts;
+  for (int i = 0; i < 5; ++i) {
+    const std::string mesh = i == 1 ? dir.file("bxo_6cm.stl") : i == 3 ? dir.file("part.stlx") : kBox;
+    parts += Part("p" + std::to_string(i), mesh);
+  }
+  WriteText(dir.file("m.yaml"), Manifest("plan+simulate", parts, kTwoPoses));
+  const auto r = RunGraspsim("batch " + dir.file("m.yaml") + " --out " + dir.file("out") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  // one line: the count, then each problem at its manifest line (the parts are lines 6.. of the
+  // manifest: scene, stages, top and parts: come first)
+  ASSERT_EQ(Lines(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find(dir.file("m.yaml") + ": 2 inputs fail their check, no item was run: "), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find(dir.file("m.yaml") + ":6: part 'p1': " + dir.file("bxo_6cm.stl") + ": cannot open"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(
+      r.err.find(dir.file("m.yaml") + ":8: part 'p3': " + dir.file("part.stlx") + ": '.stlx' is not a mesh format"),
+      std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("out")));
+  // one bad input: the usual single line, at its manifest line
+  WriteText(dir.file("one.yaml"),
+            Manifest("plan+simulate", Part("a", kBox) + Part("b", dir.file("gone.stl")), kTwoPoses));
+  const auto one = RunGraspsim("batch " + dir.file("one.yaml") + " --out " + dir.file("out1") + " --quiet");
+  EXPECT_EQ(one.exit_code, 2);
+  ASSERT_EQ(Lines(one.err).size(), 1u) << one.err;
+  EXPECT_NE(one.err.find(dir.file("one.yaml") + ":6: part 'b': " + dir.file("gone.stl")), std::string::npos) << one.err;
+  EXPECT_FALSE(fs::exists(dir.file("out1")));
 }
 
 // a `run` item is `graspsim run` of its scene: the same stage files byte for byte
