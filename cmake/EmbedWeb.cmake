@@ -5,10 +5,37 @@
 # cmake -P:  -DOUT=file.cc -DNAMES=a|b -DFILES=x|y writes the file (used by the custom command).
 #
 # Each asset becomes `extern const char <name>[]` (a raw string literal) in namespace
-# graspsim::web. An asset that holds the literal's delimiter, or (all but the page template, NAME
+# graspsim::web, and `<name>_sha256[]`, its hash as a Content-Security-Policy source
+# ('sha256-<base64>'): an asset put into a page as a whole inline <script> is allowed by it. In a
+# page template (NAME ending in _html) the text @@SCRIPT_HASHES@@ is replaced by the hashes of the
+# template's own inline classic scripts (`<script>` without a type), so that its policy allows
+# exactly those. An asset that holds the literal's delimiter, or (all but the page template, NAME
 # ending in _html) `</script` or `<!--` (it goes into a <script> element), is refused at build time.
 
 if(CMAKE_SCRIPT_MODE_FILE)
+  # 'sha256-<base64 of the digest>' of a text (CMake gives the digest in hex)
+  function(csp_hash text out)
+    string(SHA256 hex "${text}")
+    set(alphabet "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/")
+    set(b64 "")
+    foreach(at RANGE 0 59 6)  # 10 groups of 3 bytes
+      string(SUBSTRING "${hex}" ${at} 6 group)
+      math(EXPR v "0x${group}")
+      foreach(shift 18 12 6 0)
+        math(EXPR k "(${v} >> ${shift}) & 63")
+        string(SUBSTRING "${alphabet}" ${k} 1 c)
+        string(APPEND b64 "${c}")
+      endforeach()
+    endforeach()
+    string(SUBSTRING "${hex}" 60 4 group)  # the last 2 bytes: 3 characters and '='
+    math(EXPR v "0x${group} << 2")
+    foreach(shift 12 6 0)
+      math(EXPR k "(${v} >> ${shift}) & 63")
+      string(SUBSTRING "${alphabet}" ${k} 1 c)
+      string(APPEND b64 "${c}")
+    endforeach()
+    set(${out} "'sha256-${b64}='" PARENT_SCOPE)
+  endfunction()
   set(delim "GSWEB")
   string(REPLACE "|" ";" NAMES "${NAMES}")
   string(REPLACE "|" ";" FILES "${FILES}")
@@ -20,6 +47,25 @@ if(CMAKE_SCRIPT_MODE_FILE)
     list(GET NAMES ${i} name)
     list(GET FILES ${i} path)
     file(READ "${path}" content)
+    if(name MATCHES "_html$")
+      # the template's inline classic scripts, each hashed as the browser will hash it
+      set(hashes "")
+      set(rest "${content}")
+      string(FIND "${rest}" "<script>" open)
+      while(NOT open EQUAL -1)
+        math(EXPR body "${open} + 8")
+        string(SUBSTRING "${rest}" ${body} -1 rest)
+        string(FIND "${rest}" "</script>" close)
+        string(SUBSTRING "${rest}" 0 ${close} script)
+        csp_hash("${script}" h)
+        list(APPEND hashes "${h}")
+        string(SUBSTRING "${rest}" ${close} -1 rest)
+        string(FIND "${rest}" "<script>" open)
+      endwhile()
+      list(JOIN hashes " " hashes)
+      string(REPLACE "@@SCRIPT_HASHES@@" "${hashes}" content "${content}")
+    endif()
+    csp_hash("${content}" content_hash)
     string(TOLOWER "${content}" lower)
     set(bads ")${delim}\"")
     if(NOT name MATCHES "_html$")  # the page template itself holds the <script> elements
@@ -45,6 +91,7 @@ if(CMAKE_SCRIPT_MODE_FILE)
       math(EXPR pos "${pos} + 60000")
     endwhile()
     string(APPEND text ";\n")
+    string(APPEND text "extern const char ${name}_sha256[];\nconst char ${name}_sha256[] = \"${content_hash}\";\n")
   endforeach()
   string(APPEND text "}  // namespace graspsim::web\n")
   file(WRITE "${OUT}.tmp" "${text}")

@@ -22,9 +22,9 @@ if(NOT EXISTS ${GRASPSIM_THREE_DIR}/three.module.min.js OR NOT EXISTS ${GRASPSIM
 endif()
 set(web ${PROJECT_SOURCE_DIR}/web)
 graspsim_embed_web(${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc
-  NAMES page_html report_css report_js three_js orbit_controls_js
+  NAMES page_html report_css report_js three_js orbit_controls_js index_sort_js
   FILES ${web}/page.html ${web}/report.css ${web}/report.js ${GRASPSIM_THREE_DIR}/three.module.min.js
-        ${GRASPSIM_THREE_DIR}/OrbitControls.js)
+        ${GRASPSIM_THREE_DIR}/OrbitControls.js ${web}/index_sort.js)
 add_library(graspsim_report_html STATIC report_html.cc ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 set(report_html_root ${PROJECT_BINARY_DIR}/include/report_html)
 file(MAKE_DIRECTORY ${report_html_root}/pipeline)

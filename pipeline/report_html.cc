@@ -26,6 +26,8 @@ extern const char report_css[];
 extern const char report_js[];
 extern const char three_js[];
 extern const char orbit_controls_js[];
+extern const char index_sort_js[];
+extern const char index_sort_js_sha256[];
 }  // namespace graspsim::web
 
 namespace graspsim::pipeline {
@@ -476,25 +478,16 @@ std::string BatchIndexHtml(const std::string& out_dir, const std::vector<nlohman
                  std::to_string(p.held) + " / " + std::to_string(p.trials) + "</td><td data-v=\"" + std::to_string(lo) +
                  "\">" + rate + "</td><td>" + outcomes + "</td><td>" + thumb + "</td></tr>\n";
   }
-  // a click on a column's head sorts the table by it (numbers by data-v when given), again: reversed
-  const char* sort_script =
-      "<script>\n"
-      "document.querySelectorAll('table.sortable').forEach(function (table) {\n"
-      "  table.querySelectorAll('th').forEach(function (th, col) {\n"
-      "    th.addEventListener('click', function () {\n"
-      "      var body = table.tBodies[0], rows = Array.prototype.slice.call(body.rows);\n"
-      "      var up = th.dataset.dir !== 'up'; th.dataset.dir = up ? 'up' : 'down';\n"
-      "      var key = function (r) { var c = r.cells[col]; var v = c.dataset.v;\n"
-      "        return v !== undefined && v !== '' && !isNaN(Number(v)) ? Number(v) : c.textContent; };\n"
-      "      rows.sort(function (a, b) { var x = key(a), y = key(b);\n"
-      "        var d = (typeof x === 'number' && typeof y === 'number') ? x - y : String(x).localeCompare(String(y));\n"
-      "        return up ? d : -d; });\n"
-      "      rows.forEach(function (r) { body.appendChild(r); });\n"
-      "    });\n"
-      "  });\n"
-      "});\n"
-      "</script>\n";
-  return "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>graspsim batch</title>\n"
+  // a click on a column's head sorts the table by it (web/index_sort.js). The page's policy runs that
+  // script alone (by its hash): no other script, no inline handler, no network; images are the
+  // items' own pictures beside the page
+  const std::string policy = std::string("default-src 'none'; script-src ") + web::index_sort_js_sha256 +
+                             "; style-src 'unsafe-inline'; img-src 'self' file: data:; base-uri 'none'; "
+                             "form-action 'none'";
+  return "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+         "<meta http-equiv=\"Content-Security-Policy\" content=\"" +
+         policy +
+         "\">\n<title>graspsim batch</title>\n"
          "<style>body{font:14px system-ui,sans-serif;margin:1.5em;color:#223}table{border-collapse:collapse;"
          "margin-bottom:1.5em}td,th{padding:3px 10px;border-bottom:1px solid "
          "#ddd;text-align:left;vertical-align:middle}"
@@ -511,7 +504,7 @@ std::string BatchIndexHtml(const std::string& out_dir, const std::vector<nlohman
          "</tbody></table>\n<h2>Items</h2>\n<table id=\"items\" class=\"sortable\">\n"
          "<thead><tr><th>item</th><th>part</th><th>pose X_WO</th><th>seed</th><th>held</th><th>verdict</th>"
          "<th>link</th></tr></thead>\n<tbody>\n" +
-         rows + "</tbody></table>\n" + sort_script + "</body></html>\n";
+         rows + "</tbody></table>\n<script>" + web::index_sort_js + "</script>\n</body></html>\n";
 }
 
 }  // namespace graspsim::pipeline

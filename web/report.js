@@ -468,10 +468,17 @@ function buildTable() {
     body.appendChild(tr);
   });
 }
-function esc(s) { return String(s).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' }[c])); }
+// an element with text (never markup: the page sets no innerHTML from data)
+function elem(tag, text, cls) {
+  const e = document.createElement(tag);
+  if (text !== undefined) e.textContent = String(text);
+  if (cls) e.className = cls;
+  return e;
+}
 function detail(i, st, source) {
-  const el = document.getElementById('trial-detail');
-  if (i < 0) { el.innerHTML = ''; return; }
+  const box = document.getElementById('trial-detail');
+  box.replaceChildren();
+  if (i < 0) return;
   const t = TRIALS[i];
   const rows = [['trial', '#' + t.index + ' (' + t.grasp_type + ')'], ['outcome', t.outcome + (t.failed_phase ? ' in ' + t.failed_phase : '')],
     ['detail', t.detail || '\u2013'],
@@ -480,7 +487,13 @@ function detail(i, st, source) {
     ['contacts', st && st.contacts ? String(st.contacts.length) + ' points, ' +
       st.contacts.reduce((a, c) => a + c.normal_force_n, 0).toFixed(2) + ' N in all' : '\u2013'],
     ['finger forces', Object.entries(t.finger_forces_n || {}).map(([k, v]) => k + ' ' + fmt(v, 2)).join(', ') || '\u2013']];
-  el.innerHTML = '<table>' + rows.map(([k, v]) => '<tr><td>' + esc(k) + '</td><td>' + esc(v) + '</td></tr>').join('') + '</table>';
+  const table = elem('table');
+  for (const [k, v] of rows) {
+    const tr = elem('tr');
+    tr.append(elem('td', k), elem('td', v));
+    table.appendChild(tr);
+  }
+  box.appendChild(table);
 }
 function buildLegend() {
   const entries = [[rgb(D.scene_meshes[D.target_index].rgb), "target '" + D.part + "'"]];
@@ -494,16 +507,25 @@ function buildLegend() {
     const l = HAND.links.flatMap((x) => x.visuals).find((v) => v.rgb && v.rgb.join(',') === m);
     entries.push([materialsByColour.get(m).color, 'hand ' + (l && l.material ? l.material : 'material')]);
   }
-  document.getElementById('legend').innerHTML = entries.map(([c, t]) =>
-    '<span><span class="sw" style="background:' + css(c) + '"></span>' + esc(t) + '</span>').join('');
+  const legend = document.getElementById('legend');
+  legend.replaceChildren();
+  for (const [c, t] of entries) {
+    const item = elem('span'), swatch = elem('span', undefined, 'sw');
+    swatch.style.background = css(c);
+    item.append(swatch, t);
+    legend.appendChild(item);
+  }
 }
 function buildLayers() {
-  const el = document.getElementById('layers');
+  const host = document.getElementById('layers');
   for (const [key, l] of Object.entries(layers)) {
-    const lab = document.createElement('label');
-    lab.innerHTML = '<input type="checkbox" data-layer="' + key + '"' + (l.group.visible ? ' checked' : '') + '> ' + l.label;
-    lab.querySelector('input').addEventListener('change', (e) => { l.group.visible = e.target.checked; render(); });
-    el.appendChild(lab);
+    const lab = elem('label'), box = elem('input');
+    box.type = 'checkbox';
+    box.dataset.layer = key;
+    box.checked = l.group.visible;
+    box.addEventListener('change', (e) => { l.group.visible = e.target.checked; render(); });
+    lab.append(box, ' ' + l.label);
+    host.appendChild(lab);
   }
 }
 

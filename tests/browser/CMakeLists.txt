@@ -4,7 +4,7 @@
 # (then CTest reports it skipped); with CI set it fails regardless. docs/report.md.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 set(artifacts ${PROJECT_BINARY_DIR}/test-artifacts)
-foreach(case default none_held batch)
+foreach(case default none_held batch hostile)
   add_test(NAME browser_report_${case}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_page_test.py ${case}
                    --graspsim $<TARGET_FILE:graspsim> --source ${PROJECT_SOURCE_DIR}

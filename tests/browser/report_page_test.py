@@ -7,7 +7,9 @@ CASE: default (the default run's page: no console error, the object's colour whe
 row click changes the trial and the pixels, the phase switch, the timeline or its absence, picking,
 the embedded trials JSON equals trials.json; screenshot to ARTIFACTS/report.png), none_held (a run
 whose every trial fails, and one with no trials at all: valid pages), batch (index.html links every
-item, and each run item's page opens without errors).
+item, and each run item's page opens without errors, its table sorts under its policy), hostile (a page
+whose trial strings hold markup shows them as text and runs none of it; its Content-Security-Policy
+blocks an inline handler put into the page).
 
 Headless Chromium through chromedriver (Debian's chromium and chromium-driver), driven over WebDriver
 HTTP with the standard library only (webdriver.py). Without them: one line, and a failure, unless
@@ -339,14 +341,74 @@ def case_batch(a):
     with webdriver.Browser(CHROMIUM, CHROMEDRIVER) as b:
         b.get("file://" + index)
         check(b.js("return document.querySelectorAll('#items tbody tr').length") == len(ids), "index.html opens, a row per item")
+        # its sort script runs under its Content-Security-Policy (allowed by its hash)
+        check('http-equiv="Content-Security-Policy"' in text, "index.html has a Content-Security-Policy")
+        order = b.js("var th = document.querySelector('#items th'); th.click(); th.click();"
+                     "return [th.dataset.dir, Array.prototype.map.call(document.querySelectorAll('#items tbody tr'),"
+                     "function (r) { return r.cells[0].textContent; })]")
+        check(order[0] == "down" and order[1] == sorted(order[1], reverse=True),
+              "a click on a column's head sorts index.html's items (%s)" % order)
         for href in links:
             open_page(b, os.path.join(out, href))
             check_embedded_trials(os.path.dirname(os.path.join(out, href)))
 
 
+PAYLOAD = '<img src=x onerror="window.__pwned=(window.__pwned||[]).concat(%d)"><b>%s</b>'
+
+
+def case_hostile(a):
+    """A page whose trial strings hold markup: it shows them as text, and nothing in them runs."""
+    out = os.path.join(a.work, "hostile")
+    shutil.rmtree(out, ignore_errors=True)
+    run([a.graspsim, "run", os.path.join(a.source, "scenes", "pinch_test.yaml"), "--top", "2", "--out", out,
+         "--no-wall-time", "--quiet", "--no-snapshots", "--timeline-dt", "0"], expect=(0, 3))
+    page = os.path.join(out, "report.html")
+    with open(page, encoding="utf-8") as f:
+        text = f.read()
+    check('http-equiv="Content-Security-Policy"' in text and "script-src 'sha256-" in text and
+          "'unsafe-inline'" not in text.split("script-src", 1)[1].split(";", 1)[0],
+          "the page has a Content-Security-Policy that allows its scripts by hash, no inline script or handler")
+    trials_doc = json.loads(parse_page(page).scripts["graspsim-trials"])
+    # every string of every trial that the page shows: the outcome, its detail, the phase, the type, the
+    # digits' names (the page is written from memory; here its embedded copy is edited as an attacker
+    # who could write the file would)
+    for n, t in enumerate(trials_doc["trials"]):
+        for k, key in enumerate(("outcome", "detail", "failed_phase", "grasp_type")):
+            t[key] = PAYLOAD % (10 * n + k, key)
+        t["finger_forces_n"] = {PAYLOAD % (10 * n + 9, "digit"): 1.5}
+    blob = json.dumps(trials_doc).replace("<", "\\u003c")  # as graspsim writes JSON into a <script>
+    start = text.index('<script type="application/json" id="graspsim-trials">') + len(
+        '<script type="application/json" id="graspsim-trials">')
+    end = text.index("</script>", start)
+    hostile = os.path.join(out, "hostile.html")
+    with open(hostile, "w", encoding="utf-8") as f:
+        f.write(text[:start] + blob + text[end:])
+    with webdriver.Browser(CHROMIUM, CHROMEDRIVER) as b:
+        if not open_page(b, hostile):
+            return
+        rows = b.js("return document.querySelectorAll('#trials tbody tr[data-trial]').length")
+        check(rows == len(trials_doc["trials"]), "one row per hostile trial (%d)" % rows)
+        b.js("document.querySelector('#trials tbody tr[data-trial]').click()")
+        time.sleep(0.5)
+        shown = b.js("return [document.querySelector('#trials').textContent, "
+                     "document.getElementById('trial-detail').textContent, "
+                     "document.querySelectorAll('#side img, #side b, #legend img, #legend b').length, window.__pwned || null]")
+        check(PAYLOAD % (0, "outcome") in shown[0], "the table shows the outcome's markup as text")
+        check(PAYLOAD % (1, "detail") in shown[1] and PAYLOAD % (9, "digit") in shown[1],
+              "the trial's detail shows the detail's and a digit's markup as text")
+        check(shown[2] == 0, "no element was made from the trial strings (%d img/b elements)" % shown[2])
+        check(shown[3] is None, "nothing in the trial strings ran (%s)" % shown[3])
+        # and the policy itself: markup put into the page by any other way still runs no handler
+        b.js("var d = document.createElement('div'); d.innerHTML = '<img src=x onerror=\"window.__csp=1\">';"
+             "document.body.appendChild(d);")
+        time.sleep(0.5)
+        check(b.js("return window.__csp || null") is None,
+              "the Content-Security-Policy blocks an inline handler that got into the page")
+
+
 def main():
     p = argparse.ArgumentParser()
-    p.add_argument("case", choices=["default", "none_held", "batch"])
+    p.add_argument("case", choices=["default", "none_held", "batch", "hostile"])
     p.add_argument("--graspsim", required=True)
     p.add_argument("--source", required=True)
     p.add_argument("--work", required=True)
@@ -356,7 +418,7 @@ def main():
     a.artifacts = os.path.abspath(a.artifacts or a.work)
     need_browser()
     os.makedirs(a.work, exist_ok=True)
-    {"default": case_default, "none_held": case_none_held, "batch": case_batch}[a.case](a)
+    {"default": case_default, "none_held": case_none_held, "batch": case_batch, "hostile": case_hostile}[a.case](a)
     if FAILURES:
         print("%d check(s) failed" % len(FAILURES))
         sys.exit(1)
