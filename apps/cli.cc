@@ -6,6 +6,8 @@
 
 #include "base/diagnostics.h"
 #include "base/error.h"
+#include "base/io.h"
+#include "base/run_folder.h"
 #include "pipeline/simulate.h"
 #include "planner/grasp_search.h"
 #include "sim/decomposition_cache.h"
@@ -112,6 +114,16 @@ void CheckCloudInput(base::PointCloud& cloud, const std::string& path, bool drop
 void CheckNotDirectory(const std::string& path, const std::string& kind) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw base::InputError(path, "is a directory, not a " + kind);
+}
+
+void CheckOutput(const std::string& path) {
+  base::CheckWritablePath(path);
+  const std::filesystem::path p(path);
+  const std::string dir = p.has_parent_path() ? p.parent_path().string() : std::string(".");
+  const std::vector<std::string> removed = base::RemoveStaleTemporaries(dir, {p.filename().string()});
+  for (const std::string& name : removed)
+    std::fprintf(stderr, "warning: %s/%s: removed, a temporary file left by a killed graspsim\n", dir.c_str(),
+                 name.c_str());
 }
 
 void PrintLine(const std::string& text) {

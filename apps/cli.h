@@ -69,6 +69,11 @@ const base::NameMap& PlanFlagNames();
 /// (the loaders would say "not found").
 void CheckNotDirectory(const std::string& path, const std::string& kind);
 
+/// An output file of a command, before its work: base::CheckWritablePath, then the temporaries of
+/// that file that a killed graspsim left beside it (".NAME.tmpPID_N.EXT" of a process that is gone,
+/// base::RemoveStaleTemporaries) are removed, with a warning on stderr. A live writer's are kept.
+void CheckOutput(const std::string& path);
+
 /// Prints `text` on stdout with a trailing newline.
 void PrintLine(const std::string& text);
 

@@ -86,8 +86,8 @@ void RegisterAlign(CLI::App& app, int& exit_code) {
   sub->callback([o, &exit_code] {
     base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const int threads = ApplyCommonOptions(o->common, diag);
-    base::CheckWritablePath(o->out);
-    if (!o->aligned.empty()) base::CheckWritablePath(o->aligned);
+    CheckOutput(o->out);
+    if (!o->aligned.empty()) CheckOutput(o->aligned);
     base::PointCloud model = LoadCloud(o->model);
     CheckCloudInput(model, o->model, o->drop_outliers, diag, "align");
     base::PointCloud view = LoadCloud(o->view);

@@ -43,7 +43,7 @@ void RegisterBench(CLI::App& app, int& exit_code) {
       exit_code = kDone;
       return;
     }
-    if (!o->out.empty()) base::CheckWritablePath(o->out);
+    if (!o->out.empty()) CheckOutput(o->out);
     std::vector<const BenchStage*> run;
     for (const auto& name : o->stages) {
       auto it =

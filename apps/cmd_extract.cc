@@ -49,10 +49,10 @@ void RegisterExtract(CLI::App& app, int& exit_code) {
   sub->callback([o, &exit_code] {
     base::Diagnostics diag(base::StderrSink(o->common.quiet));
     ApplyCommonOptions(o->common, diag);
-    base::CheckWritablePath(o->out);
+    CheckOutput(o->out);
     if (base::FileExtension(o->out) != "pcd" && base::FileExtension(o->out) != "ply")
       throw base::InputError(o->out, "output must end in .pcd or .ply");
-    if (!o->summary.empty()) base::CheckWritablePath(o->summary);
+    if (!o->summary.empty()) CheckOutput(o->summary);
     base::PointCloud view = LoadCloud(o->view);
     CheckCloudInput(view, o->view, o->drop_outliers, diag, "extract");
     base::PointCloud model = LoadCloud(o->model);

@@ -186,7 +186,7 @@ void RegisterInspect(CLI::App& app, int& exit_code) {
   AddCommonOptions(sub, o->common);
   sub->callback([o, &exit_code] {
     ApplyCommonOptions(o->common);
-    if (!o->out.empty()) base::CheckWritablePath(o->out);
+    if (!o->out.empty()) CheckOutput(o->out);
     std::string as = o->as;
     if (as == "auto") {
       base::CheckReadableFile(o->file);

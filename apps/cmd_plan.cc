@@ -137,7 +137,7 @@ void RegisterPlan(CLI::App& app, int& exit_code) {
       o->stage.frame = o->frame_given->count() > 0 ? o->params.frame : "";
     }
     base::WithNames(PlanFlagNames(), [&] { o->stage.Validate(); });
-    base::CheckWritablePath(o->out);
+    CheckOutput(o->out);
     base::PointCloud cloud = LoadCloud(o->cloud);
     // an image of points (a sensor's organized view) without normals keeps its
     // pixels without a return: the planner skips them and indices are pixels

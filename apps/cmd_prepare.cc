@@ -107,7 +107,7 @@ int RunPrepare(const PrepareOptions& o) {
   co.cache_dir = o.cache.Resolve();
   if (!o.out_dir.empty()) {
     base::MakeDirectory(o.out_dir);
-    base::CheckWritablePath(o.out_dir + "/prepare.json");
+    CheckOutput(o.out_dir + "/prepare.json");
   }
   const auto t0 = base::Clock::now();
   const sim::BodyModel body = sim::CompileObject(object, co, &diag);

@@ -35,14 +35,14 @@ struct ScanOptions {
 
 void RunScan(ScanOptions& o) {
   // fail early on unwritable outputs
-  base::CheckWritablePath(o.out);
+  CheckOutput(o.out);
   if (base::FileExtension(o.out) != "pcd" && base::FileExtension(o.out) != "ply")
     throw base::InputError(o.out, "output must end in .pcd or .ply");
   if (!o.views.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.views, ec);
     if (ec) throw base::InputError(o.views, "cannot create the views folder: " + ec.message());
-    base::CheckWritablePath(o.views + "/view_A.pcd");
+    for (const char* sensor : {"A", "B", "C", "D", "E", "F"}) CheckOutput(o.views + "/view_" + sensor + ".pcd");
   }
   base::Diagnostics diag(base::StderrSink(o.common.quiet));
   const int threads = ApplyCommonOptions(o.common, diag);

@@ -126,8 +126,8 @@ void RegisterSimulate(CLI::App& app, int& exit_code) {
     options.margin = o->margin;
     options.timeline_dt_s = o->timeline_dt_s;
     base::WithNames(SimulateFlagNames(), [&] { options.Validate(); });
-    base::CheckWritablePath(o->out);
-    if (!o->forces.empty()) base::CheckWritablePath(o->forces);
+    CheckOutput(o->out);
+    if (!o->forces.empty()) CheckOutput(o->forces);
     // inputs: all validated before any trial runs
     base::Diagnostics diag(base::StderrSink(o->common.quiet));
     const sim::Scene scene = sim::LoadScene(o->scene);

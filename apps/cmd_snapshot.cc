@@ -224,7 +224,7 @@ void RunSnapshot(SnapshotOptions& o) {
     throw base::InputError("--width/--height", "image size " + std::to_string(o.width) + "x" +
                                                    std::to_string(o.height) + " is not within 1..8192");
   if (base::FileExtension(o.out) != "png") throw base::InputError(o.out, "output must end in .png");
-  base::CheckWritablePath(o.out);
+  CheckOutput(o.out);
   if (o.hand.empty() && (!o.hand_pose.empty() || !o.hand_joints.empty()))
     throw base::InputError(o.hand_pose.empty() ? "--hand-joints" : "--hand-pose", "needs --hand");
   // a trial: --scene and --trials together, with --trial K

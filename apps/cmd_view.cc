@@ -35,7 +35,7 @@ struct ViewOptions {
 int RunView(ViewOptions& o) {
   o.sensor.noise_model = sim::NoiseModelFromString(o.noise_model, "--noise-model");
   ApplyCommonOptions(o.common);
-  base::CheckWritablePath(o.out);
+  CheckOutput(o.out);
   if (base::FileExtension(o.out) != "pcd" && base::FileExtension(o.out) != "ply")
     throw base::InputError(o.out, "output must end in .pcd or .ply");
   if (o.organized && base::FileExtension(o.out) != "pcd")

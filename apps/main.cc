@@ -8,6 +8,7 @@
 
 #include "apps/cli.h"
 #include "base/error.h"
+#include "base/io.h"
 #include "base/version.h"
 
 namespace {
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
   // stdout is written as work goes (run's table): a reader that goes away
   // (`graspsim run | head -3`) must not kill the run before its files are written
   std::signal(SIGPIPE, SIG_IGN);
+  // SIGTERM, SIGINT, SIGHUP: the output being written is not left as a temporary beside its name
+  graspsim::base::RemoveTemporariesOnSignals();
   CLI::App app{
       "graspsim: scan a known object with a six-sensor rig, locate it from a partial view,\n"
       "plan thumb-against-fingers grasps and prove them in a zero-gravity Bullet world.\n"

@@ -1,6 +1,7 @@
 #include "base/io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -132,6 +133,68 @@ void CheckWritablePath(const std::string& path) {
     throw InputError(path, "cannot write: folder '" + dir + "' is not writable (" + std::strerror(errno) + ")");
 }
 
+namespace {
+
+// The temporaries of the atomic writes in progress, for the signal handler: fixed slots (no
+// allocation, nothing a handler could find half-built), each owned by the process that wrote it
+// (a forked child inherits the table and must not remove its parent's files).
+struct TemporarySlot {
+  std::atomic<int> state{0};  // 0 free, 1 being filled, 2 holds a path
+  pid_t pid = 0;
+  char path[4096] = {};
+};
+TemporarySlot g_temporaries[64];
+
+// Registers `tmp` for the duration of a write; a path too long for a slot, or every slot taken
+// (64 concurrent writes), is written all the same, just not removed by a signal.
+class TemporaryRegistration {
+ public:
+  explicit TemporaryRegistration(const std::string& tmp) {
+    if (tmp.size() >= sizeof(TemporarySlot::path)) return;
+    for (TemporarySlot& s : g_temporaries) {
+      int expected = 0;
+      if (!s.state.compare_exchange_strong(expected, 1, std::memory_order_acquire)) continue;
+      std::memcpy(s.path, tmp.c_str(), tmp.size() + 1);
+      s.pid = ::getpid();
+      s.state.store(2, std::memory_order_release);
+      slot_ = &s;
+      return;
+    }
+  }
+  ~TemporaryRegistration() {
+    if (slot_ != nullptr) slot_->state.store(0, std::memory_order_release);
+  }
+  TemporaryRegistration(const TemporaryRegistration&) = delete;
+  TemporaryRegistration& operator=(const TemporaryRegistration&) = delete;
+
+ private:
+  TemporarySlot* slot_ = nullptr;
+};
+
+extern "C" void RemoveTemporariesAndExit(int sig) {
+  const pid_t me = ::getpid();
+  for (TemporarySlot& s : g_temporaries)
+    if (s.state.load(std::memory_order_acquire) == 2 && s.pid == me) ::unlink(s.path);  // async-signal-safe
+  // then the signal's own default action: the process ends as it would have without the handler
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+}  // namespace
+
+void RemoveTemporariesOnSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = RemoveTemporariesAndExit;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_NODEFER;  // (the raise in the handler ends the process at once)
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    struct sigaction old {};
+    // a signal the caller ignores (nohup) stays ignored
+    if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
 std::string TemporaryPathFor(const std::string& final_path) {
   static std::atomic<unsigned> counter{0};
   const std::string dir = ParentDir(final_path);
@@ -145,6 +208,7 @@ std::string TemporaryPathFor(const std::string& final_path) {
 void WriteFileAtomic(const std::string& path, const std::string& content) {
   CheckWritablePath(path);
   const std::string tmp = TemporaryPathFor(path);
+  const TemporaryRegistration registered(tmp);  // removed by SIGTERM, SIGINT or SIGHUP meanwhile
   // O_EXCL: never write through something that is already there (a planted link or FIFO)
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0666);
   if (fd < 0) throw InputError(path, std::string("cannot write: ") + std::strerror(errno));

@@ -42,13 +42,20 @@ void CheckWritablePath(const std::string& path);
 /// recognises them by this name.
 std::string TemporaryPathFor(const std::string& final_path);
 
+/// Handlers for SIGTERM, SIGINT and SIGHUP (the command line installs them; the library and the
+/// Python module do not): the temporary files of the atomic writes this process has in progress
+/// are removed, then the signal's default action ends the process, so its exit status is the
+/// signal's as before. A signal that was ignored when they are installed (nohup) stays ignored.
+void RemoveTemporariesOnSignals();
+
 /// The one way graspsim writes an output file. CheckWritablePath, then `content` into a new
 /// temporary file beside `path` (TemporaryPathFor) with write(2), every return value checked
 /// (short writes continued, EINTR retried), fsync, close checked; `path` checked again (a
 /// non-regular file that appeared meanwhile is refused, not replaced); rename onto `path`; fsync
 /// of the folder. On any failure the temporary file is removed, `path` is left as it was, and
 /// InputError(path, "cannot write: <reason>") is thrown, the reason from strerror ("No space
-/// left on device", "Read-only file system", "Permission denied").
+/// left on device", "Read-only file system", "Permission denied"). While it writes, the temporary
+/// is registered for RemoveTemporariesOnSignals.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
 /// Pretty-printed JSON with a trailing newline, written atomically.

@@ -231,6 +231,31 @@ TEST(StaleTemporaries, RemovedOnlyForRunOutputsOfAProcessThatIsGone) {
   EXPECT_TRUE(pipeline::RemoveStaleTemporaries(tmp.file("no_such_folder")).empty());
 }
 
+// every command that writes a file removes the temporaries of that file that a killed graspsim left
+// (here inspect --out and plan --out), with a warning; a live writer's and other files' are kept
+TEST(StaleTemporaries, EveryCommandRemovesThoseOfItsOutput) {
+  TempDir tmp;
+  const std::string dead = std::to_string(DeadPid()), live = std::to_string(::getpid());
+  const std::string stale = ".inspect.json.tmp" + dead + "_0.json", kept_live = ".inspect.json.tmp" + live + "_0.json",
+                    other = ".other.json.tmp" + dead + "_0.json";
+  for (const auto& f : {stale, kept_live, other}) WriteText(tmp.file(f), "half");
+  const auto r = graspsim::testing::RunGraspsim("inspect " + graspsim::testing::SourcePath("models/box_6cm.stl") +
+                                                " --out " + tmp.file("inspect.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp.file(stale)));
+  EXPECT_TRUE(std::filesystem::exists(tmp.file(kept_live)));
+  EXPECT_TRUE(std::filesystem::exists(tmp.file(other)));
+  EXPECT_NE(r.err.find("warning: " + tmp.file(stale) + ": removed, a temporary file left by a killed graspsim"),
+            std::string::npos)
+      << r.err;
+  const std::string stale_plan = ".grasps.json.tmp" + dead + "_4.json";
+  WriteText(tmp.file(stale_plan), "half");
+  const auto p = graspsim::testing::RunGraspsim("plan --cloud " + graspsim::testing::SourcePath("models/box_6cm.stl") +
+                                                " --out " + tmp.file("grasps.json"));
+  (void)p;  // (whatever plan says of a mesh given as a cloud: the output was checked, and cleaned, first)
+  EXPECT_FALSE(std::filesystem::exists(tmp.file(stale_plan))) << p.err;
+}
+
 // ---------------------------------------------------------------------------------------------
 // the binary: the table grows, and a killed run leaves complete files
 

@@ -10,7 +10,12 @@
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/un.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <thread>
 
 #include <cerrno>
 #include <cstring>
@@ -173,6 +178,51 @@ TEST(WriteFileAtomic, WritesEveryByteAndLeavesNoTemporary) {
   base::WriteFileAtomic(tmp.file("empty.json"), "");
   EXPECT_EQ(std::filesystem::file_size(tmp.file("empty.json")), 0u);
   EXPECT_EQ(Entries(tmp.path()), (std::set<std::string>{"big.pcd", "empty.json"}));
+}
+
+// SIGTERM, SIGINT or SIGHUP in the middle of a write: the handlers of the command line remove the
+// temporary, and the process still ends by the signal. A child writes 64 MiB (long enough to be
+// caught in the act: the parent signals as soon as the temporary appears); without the handlers
+// the same kill leaves the temporary (the control, which shows the test can fail).
+TEST(WriteFileAtomic, ASignalDuringTheWriteLeavesNoTemporary) {
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    for (bool handlers : {true, false}) {
+      graspsim::testing::TempDir tmp;
+      const std::string path = tmp.file("cloud.pcd");
+      const pid_t child = ::fork();
+      ASSERT_GE(child, 0);
+      if (child == 0) {
+        if (handlers) base::RemoveTemporariesOnSignals();
+        try {
+          base::WriteFileAtomic(path, std::string(64u << 20, 'x'));
+        } catch (...) {
+          ::_exit(3);
+        }
+        ::_exit(0);
+      }
+      // the temporary appears; then the signal
+      bool seen = false;
+      const auto t0 = std::chrono::steady_clock::now();
+      while (!seen && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+        seen = !Entries(tmp.path()).empty() && !std::filesystem::exists(path);
+        if (!seen) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      ASSERT_TRUE(seen) << "no temporary seen";
+      ::kill(child, sig);
+      int status = 0;
+      ASSERT_EQ(::waitpid(child, &status, 0), child);
+      if (!WIFSIGNALED(status)) {  // the write finished first: nothing to judge (rare)
+        ADD_FAILURE() << "the write ended before signal " << sig << " (status " << status << ")";
+        continue;
+      }
+      EXPECT_EQ(WTERMSIG(status), sig) << "the process ends by the signal, handlers or not";
+      const std::set<std::string> left = Entries(tmp.path());
+      if (handlers)
+        EXPECT_TRUE(left.empty()) << "signal " << sig << " left " << *left.begin();
+      else
+        EXPECT_EQ(left.size(), 1u) << "signal " << sig << ": the control leaves its temporary";
+    }
+  }
 }
 
 TEST(WriteFileAtomic, FullFileSystemIsOneLineWithTheReasonAndLeavesNothing) {
