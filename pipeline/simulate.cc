@@ -119,14 +119,15 @@ SimulateSettings ResolveSimulation(const sim::Scene& scene, const SimulateOption
   s.trial = scene.trial;
   if (o.protocol) {
     s.trial.protocol = *o.protocol;
-    sim::CheckProtocolSteps(s.trial, scene.world.time_step_s, field::kProtocol);
+    sim::CheckProtocolSteps(s.trial, scene.world.time_step_s, scene.world.solver_iterations, field::kProtocol);
   }
   s.trial.timeline_dt_s = o.timeline_dt_s;
   // the convergence gate: its reruns take refine_factor times the steps
   if (o.verify) {
     s.trial.verify = *o.verify;
     if (s.trial.verify != sim::Verify::kOff)
-      sim::CheckProtocolSteps(s.trial, scene.world.time_step_s / s.trial.refine_factor, field::kVerify);
+      sim::CheckProtocolSteps(s.trial, scene.world.time_step_s / s.trial.refine_factor,
+                              scene.world.solver_iterations * s.trial.refine_factor, field::kVerify);
   }
   // robustness: the scene's trial.robustness, each option given on top
   s.robustness = scene.robustness;

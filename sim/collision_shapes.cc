@@ -467,6 +467,12 @@ ConvexDecomposition Compute(const TriangleMesh& mesh, double mesh_volume_m3, con
     });
     out.method = "vhacd";
   } else if (method == "hacd") {
+    // HACD's time grows with the triangles, faster than linearly (14.6 s at 10k, 541 s at 69k,
+    // docs/decomposition.md): beyond the cap it would run for many minutes
+    if (mesh.triangles.size() > static_cast<size_t>(kMaxHacdTriangles))
+      throw base::InputError("decomposition.method", "hacd on a mesh of " + size + ", more than " +
+                                                         std::to_string(kMaxHacdTriangles) +
+                                                         " (many minutes): use vhacd, or decimate the mesh");
     progress.Report("hacd on " + size, true);
 #ifdef GRASPSIM_HAVE_HACD
     out.parts = RunHacd(mesh, params, progress);
@@ -541,7 +547,7 @@ void CheckDecompositionParams(const DecompositionParams& p, const std::string& s
   };
   range_d("convex_ratio", p.convex_ratio, 1.0, 100.0, false);
   range_i("max_parts", p.max_parts, 1, 1024);
-  range_i("resolution", p.resolution, 10000, 64000000);
+  range_i("resolution", p.resolution, 10000, kMaxVhacdResolution);
   range_d("max_error_percent", p.max_error_percent, 0.0, 100.0, true);
   range_i("max_vertices_per_part", p.max_vertices_per_part, 4, 4096);
   range_i("min_clusters", p.min_clusters, 1, 1024);

@@ -16,6 +16,12 @@ class Diagnostics;  // base/diagnostics.h
 
 namespace graspsim::sim {
 
+/// Work budgets of a decomposition (docs/limits.md). V-HACD's memory grows with its voxels (about
+/// 80 bytes each: 5.2 GB were measured at 6.4e7), so its resolution stops at 1.6e7 (about 1.3 GB);
+/// HACD is refused on meshes of more triangles than this (14.6 s at 10k, 541 s at 69k).
+inline constexpr int kMaxVhacdResolution = 16000000;
+inline constexpr int kMaxHacdTriangles = 20000;
+
 /// Scene key `objects[].decomposition` / `obstacles[].decomposition`.
 struct DecompositionParams {
   std::string method = "auto";     ///< "auto" (hull when convex, else vhacd), "vhacd", "hacd", "hull"
@@ -36,7 +42,7 @@ std::string ParamsKey(const DecompositionParams& params);
 
 /// Throws InputError(source, "decomposition.<field> ...") for an unknown method
 /// or fill, or a value out of range: convex_ratio in [1, 100], max_parts in
-/// [1, 1024], resolution in [10000, 64000000], max_error_percent in
+/// [1, 1024], resolution in [10000, kMaxVhacdResolution], max_error_percent in
 /// (0, 100], max_vertices_per_part in [4, 4096], min_clusters in [1, 1024],
 /// concavity > 0 (all finite).
 void CheckDecompositionParams(const DecompositionParams& params, const std::string& source);

@@ -403,6 +403,20 @@ Scene LoadScene(const std::string& path) {
                                                          std::to_string(s.trial.refine_factor) + " times smaller)") +
                    ", above the limit of " + base::FormatG(kMaxStepsPerTrial));
   }
+  // and the solver's work per trial, steps x iterations (at the refined step and iterations with the gate)
+  const int refine = s.trial.verify == Verify::kOff ? 1 : s.trial.refine_factor;
+  const double work = std::ceil(steps) * s.world.solver_iterations * refine;
+  if (work > kMaxSolverWorkPerTrial) {
+    const YAML::Node w = root["world"];
+    const YAML::Node at = w && w.IsMap() && w["solver_iterations"] ? w["solver_iterations"]
+                          : w && w.IsMap() && w["time_step"]       ? w["time_step"]
+                                                                   : root;
+    c.Fail(at, "world.time_step " + base::FormatG(s.world.time_step_s) + " s with world.solver_iterations " +
+                   std::to_string(s.world.solver_iterations) +
+                   (refine > 1 ? " (x" + std::to_string(refine) + " refined by the convergence gate)" : std::string()) +
+                   " gives " + base::FormatG(work, 3) + " step-iterations per trial, above the limit of " +
+                   base::FormatG(kMaxSolverWorkPerTrial) + " (minutes of one core per trial; docs/limits.md)");
+  }
   return s;
 }
 

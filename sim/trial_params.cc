@@ -85,12 +85,20 @@ double MaxTrialSeconds(const TrialParams& p) {
   return grasp + 6.0 * 4.0 * p.pulse_s;         // six axes, four quarter pulses each
 }
 
-void CheckProtocolSteps(const TrialParams& params, double time_step_s, const std::string& source) {
+void CheckProtocolSteps(const TrialParams& params, double time_step_s, int solver_iterations,
+                        const std::string& source) {
   const double steps = MaxTrialSeconds(params) / time_step_s;
   if (steps > kMaxStepsPerTrial)
     throw base::InputError(source, std::string(ToString(params.protocol)) + " with the scene's world.time_step " +
                                        base::FormatG(time_step_s) + " s gives " + base::FormatG(std::ceil(steps)) +
                                        " steps per trial, above the limit of " + base::FormatG(kMaxStepsPerTrial));
+  const double work = std::ceil(steps) * solver_iterations;
+  if (work > kMaxSolverWorkPerTrial)
+    throw base::InputError(
+        source, std::string(ToString(params.protocol)) + " with a step of " + base::FormatG(time_step_s) + " s and " +
+                    std::to_string(solver_iterations) + " solver iterations gives " + base::FormatG(work, 3) +
+                    " step-iterations per trial, above the limit of " + base::FormatG(kMaxSolverWorkPerTrial) +
+                    " (a larger world.time_step or fewer world.solver_iterations)");
 }
 
 const char* RobustnessKeyName(RobustnessKey key) { return base::NameOf(kRobustnessKeyNames, key); }

@@ -143,9 +143,16 @@ inline constexpr double kMaxStepsPerTrial = 2.0e6;
 /// grasp made afresh for each of six directions).
 double MaxTrialSeconds(const TrialParams& params);
 
+/// The solver's work of one trial, steps x iterations per step (the cost of a trial is about
+/// proportional to it: about 2 microseconds of one core per unit, measured at the defaults), may be
+/// at most this: 1e8 is minutes of one core for one trial. The defaults use 5.1e5 (5,100 steps of
+/// 0.5 ms at 100 iterations); the convergence gate's reruns use refine_factor^2 times that.
+inline constexpr double kMaxSolverWorkPerTrial = 1.0e8;
+
 /// Throws InputError(source, ...) when the trials of `params` at a step of `time_step_s` exceed
-/// kMaxStepsPerTrial.
-void CheckProtocolSteps(const TrialParams& params, double time_step_s, const std::string& source);
+/// kMaxStepsPerTrial, or, with `solver_iterations` per step, kMaxSolverWorkPerTrial.
+void CheckProtocolSteps(const TrialParams& params, double time_step_s, int solver_iterations,
+                        const std::string& source);
 
 /// Robustness sampling (sim/robustness.h, docs/robustness.md): each grasp repeated `samples` times
 /// under seeded perturbations of the grasp pose, the target's friction and its mass. Scene

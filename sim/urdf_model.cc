@@ -11,9 +11,12 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "base/io.h"
+#include "sim/mesh.h"
 
 namespace graspsim::sim {
 
@@ -260,6 +263,14 @@ HandDescription PreCheck(const std::string& xml, const std::string& path, Visual
   return hand;
 }
 
+// an origin (a joint's, a geometry's, an inertial's): finite, its offset within kMaxUrdfSizeM
+void CheckOrigin(const Eigen::Isometry3d& X, const std::string& path, const std::string& what) {
+  if (!X.matrix().allFinite()) throw base::InputError(path, what + " has an origin that is not finite");
+  if (!(X.translation().cwiseAbs().maxCoeff() <= kMaxUrdfSizeM))
+    throw base::InputError(
+        path, what + " has an origin more than " + base::FormatG(kMaxUrdfSizeM) + " m away (docs/limits.md)");
+}
+
 // a <collision> or <visual> geometry; `what` names it in messages ("collision", "visual")
 UrdfGeometry ToGeometry(const urdf::Geometry& geometry, const urdf::Pose& origin, const std::string& path,
                         const fs::path& dir, const std::string& link, const char* what) {
@@ -298,9 +309,23 @@ UrdfGeometry ToGeometry(const urdf::Geometry& geometry, const urdf::Pose& origin
         throw base::InputError(path, "link '" + link + "' " + what + " mesh '" + me.filename +
                                          "' not found (looked for " + g.mesh_path + ")");
       }
+      // every file the URDF names is checked now, before any stage (a visual mesh is read only for
+      // the pictures at the end of a run): readable, within the size cap, a format assimp reads
+      try {
+        CheckMeshFile(g.mesh_path);
+      } catch (const base::InputError& e) {
+        throw base::InputError(path, "link '" + link + "' " + what + " mesh '" + me.filename + "': " + e.problem());
+      }
       break;
     }
   }
+  if (!(g.dims.cwiseAbs().maxCoeff() <= (g.type == UrdfGeometry::kMesh ? kMaxUrdfMeshScale : kMaxUrdfSizeM)))
+    throw base::InputError(
+        path, "link '" + link + "' has a " + what + " " +
+                  (g.type == UrdfGeometry::kMesh ? "mesh scale above " + base::FormatG(kMaxUrdfMeshScale)
+                                                 : "shape larger than " + base::FormatG(kMaxUrdfSizeM) + " m") +
+                  " (docs/limits.md)");
+  CheckOrigin(g.X_LC, path, "link '" + link + "' " + what);
   // visuals also need a cylinder's length and a mesh's scale positive (collisions keep their older rule)
   const bool visual = std::string(what) == "visual";
   if (!(g.dims.allFinite()) || (g.type != UrdfGeometry::kMesh && g.dims.maxCoeff() <= 0.0) ||
@@ -345,6 +370,9 @@ UrdfModel LoadUrdf(const std::string& path) {
                            "not a valid URDF (urdfdom rejected it: a cycle, several roots or a malformed element)");
   const urdf::LinkConstSharedPtr root = m->getRoot();
   if (!root) throw base::InputError(path, "URDF has no root link");
+  if (m->links_.size() > static_cast<size_t>(kMaxUrdfLinks))
+    throw base::InputError(path, "has " + std::to_string(m->links_.size()) + " links, more than " +
+                                     std::to_string(kMaxUrdfLinks) + " (docs/limits.md)");
 
   UrdfModel model;
   model.name = m->getName();
@@ -362,7 +390,12 @@ UrdfModel LoadUrdf(const std::string& path) {
     if (l->inertial) {
       link.has_inertial = true;
       link.mass_kg = l->inertial->mass;
+      if (!(link.mass_kg >= 0.0 && link.mass_kg <= kMaxUrdfLinkMassKg))
+        throw base::InputError(path, "link '" + link.name + "' has a mass of " + base::FormatG(link.mass_kg) +
+                                         " kg, outside 0 .. " + base::FormatG(kMaxUrdfLinkMassKg) +
+                                         " kg (docs/limits.md)");
       link.X_LI = ToIso(l->inertial->origin);
+      CheckOrigin(link.X_LI, path, "link '" + link.name + "' inertial");
       link.inertia_I = InertiaMatrix(*l->inertial);
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(link.inertia_I);
       const Eigen::Vector3d ev = es.eigenvalues();
@@ -416,9 +449,15 @@ UrdfModel LoadUrdf(const std::string& path) {
       }
       joint.parent_link = link_index;
       joint.X_PC = ToIso(j->parent_to_joint_origin_transform);
+      CheckOrigin(joint.X_PC, path, "joint '" + j->name + "'");
       joint.axis_C = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
       if (joint.Moves()) {
-        if (!(joint.axis_C.norm() > 1e-9)) throw base::InputError(path, "joint '" + j->name + "' has a zero axis");
+        // scaled by its largest component first: (1e300, 1e300, 0) is a direction, not an overflow
+        const double largest = joint.axis_C.cwiseAbs().maxCoeff();
+        if (!std::isfinite(largest))
+          throw base::InputError(path, "joint '" + j->name + "' has an axis that is not finite");
+        if (!(largest > 0.0)) throw base::InputError(path, "joint '" + j->name + "' has a zero axis");
+        joint.axis_C /= largest;
         joint.axis_C.normalize();
       }
       if (j->limits) {
@@ -427,6 +466,13 @@ UrdfModel LoadUrdf(const std::string& path) {
         joint.upper = j->limits->upper;
         joint.effort = j->limits->effort;
         joint.velocity = j->limits->velocity;
+        for (const auto& [value, name, cap] : {std::tuple{joint.effort, "effort", kMaxUrdfEffort},
+                                               std::tuple{joint.velocity, "velocity", kMaxUrdfVelocity},
+                                               std::tuple{std::abs(joint.lower), "lower", kMaxUrdfJointRange},
+                                               std::tuple{std::abs(joint.upper), "upper", kMaxUrdfJointRange}})
+          if (!(value >= 0.0 && value <= cap))
+            throw base::InputError(path, "joint '" + j->name + "' has a " + name + " limit of " + base::FormatG(value) +
+                                             ", outside 0 .. " + base::FormatG(cap) + " (docs/limits.md)");
         if (joint.has_limits && joint.lower > joint.upper) {
           throw base::InputError(path, "joint '" + j->name + "' has lower limit above upper limit");
         }
@@ -441,6 +487,16 @@ UrdfModel LoadUrdf(const std::string& path) {
       pending.emplace_back(m->getLink(j->child_link_name), joint_index);
     }
     for (auto it = pending.rbegin(); it != pending.rend(); ++it) stack.push_back(*it);
+  }
+  // every link hangs from the root: urdfdom accepts a joint whose child is its own parent, and the
+  // walk from the root would silently drop that link
+  if (model.links.size() != m->links_.size()) {
+    for (const auto& [name, link] : m->links_) {
+      if (model.LinkIndex(name) >= 0) continue;
+      const auto parent = link->parent_joint;
+      throw base::InputError(path, "link '" + name + "' is not connected to the root link '" + model.links[0].name +
+                                       "'" + (parent ? " (joint '" + parent->name + "' makes a cycle)" : ""));
+    }
   }
   // joints[k] must feed links[k+1]: reorder joints to follow the link order
   {

@@ -11,6 +11,17 @@
 
 namespace graspsim::sim {
 
+/// Bounds of a hand URDF, checked by LoadUrdf before any work (docs/limits.md): a hand is a few
+/// dozen links of grams to kilograms within a metre; values far outside are a unit or typing error
+/// and would only make the physics meaningless (a 1e300 kg palm "holds" anything).
+inline constexpr int kMaxUrdfLinks = 256;
+inline constexpr double kMaxUrdfLinkMassKg = 1000.0;  ///< each <inertial> mass, 0 .. this
+inline constexpr double kMaxUrdfSizeM = 10.0;         ///< box, cylinder, sphere sizes; every origin's offset
+inline constexpr double kMaxUrdfMeshScale = 1000.0;   ///< a mesh's <mesh scale> components
+inline constexpr double kMaxUrdfEffort = 1.0e5;       ///< <limit effort>, N·m or N
+inline constexpr double kMaxUrdfVelocity = 1.0e4;     ///< <limit velocity>, rad/s or m/s
+inline constexpr double kMaxUrdfJointRange = 1.0e3;   ///< |<limit lower/upper>|, rad or m
+
 struct UrdfGeometry {
   enum Type { kBox, kCylinder, kSphere, kMesh };
   Type type = kBox;
@@ -105,7 +116,9 @@ struct UrdfModel {
 /// known) for malformed XML, a joint naming a missing link, a link with zero
 /// or negative mass or non-positive-definite inertia, a missing mesh file or a
 /// non-positive size of a collision or visual shape (one line naming the link),
-/// unsupported joint types (floating, planar), or a malformed <graspsim> block.
+/// unsupported joint types (floating, planar), or a malformed <graspsim> block; and for a value
+/// beyond the bounds above (kMaxUrdf*), an axis that is zero or not finite, a link not connected to
+/// the root (a joint cycle), or a mesh file (collision or visual) that sim::CheckMeshFile refuses.
 UrdfModel LoadUrdf(const std::string& path);
 
 /// Link frames L in the root link frame for joint positions q (one per joint,

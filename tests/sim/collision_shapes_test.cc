@@ -138,6 +138,24 @@ TEST(CollisionShapes, ConcaveLShapeWithHacd) {
   EXPECT_LT(d.parts_volume_ratio, 1.3);
 }
 
+// HACD's time grows faster than its triangles: beyond kMaxHacdTriangles it is refused before it
+// starts (one line naming the option and what to do), and at the cap it is taken
+TEST(CollisionShapes, HacdBeyondItsTriangleBudgetIsRefusedAtOnce) {
+  const TriangleMesh big = MakeIcosphere(0.05, 6);  // 81920 triangles
+  ASSERT_GT(big.triangles.size(), static_cast<size_t>(kMaxHacdTriangles));
+  DecompositionParams p;
+  p.method = "hacd";
+  try {
+    DecomposeConvex(big, 4.0 / 3.0 * M_PI * 0.05 * 0.05 * 0.05, p);
+    ADD_FAILURE() << "hacd ran on " << big.triangles.size() << " triangles";
+  } catch (const base::InputError& e) {
+    EXPECT_EQ(e.source(), "decomposition.method");
+    EXPECT_NE(std::string(e.problem()).find("hacd on a mesh of 81920 triangles, more than 20000"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.problem()).find("use vhacd, or decimate the mesh"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CollisionShapes, VhacdIsDeterministic) {
   const TriangleMesh l = MakeL(6, 3);
   DecompositionParams p;
@@ -186,6 +204,7 @@ TEST(CollisionShapes, ParamsKeyAndChecks) {
       bad([](DecompositionParams& p) { p.convex_ratio = std::nan(""); }),
       bad([](DecompositionParams& p) { p.max_parts = 0; }),
       bad([](DecompositionParams& p) { p.resolution = 100; }),
+      bad([](DecompositionParams& p) { p.resolution = kMaxVhacdResolution + 1; }),  // (memory: ~80 B per voxel)
       bad([](DecompositionParams& p) { p.max_error_percent = 0.0; }),
       bad([](DecompositionParams& p) { p.max_vertices_per_part = 3; }),
       bad([](DecompositionParams& p) { p.min_clusters = 0; }),

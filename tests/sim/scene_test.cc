@@ -150,6 +150,20 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
   }
   ExpectSceneError("steps.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {protocol: dexgraspbench}\n",
                    ":2: world.time_step 1e-05 s gives 2.01e+06 steps per trial");
+  // the solver's work per trial, steps x iterations: 2.55e5 steps of 1e-5 s at 1000 iterations is
+  // 2.55e8, above 1e8 (each alone is within its own bound, above); at 300 iterations, 7.65e7, taken
+  ExpectSceneError("work.yaml", "world:\n  time_step: 1e-5\n  solver_iterations: 1000\n" + obj,
+                   ":3: world.time_step 1e-05 s with world.solver_iterations 1000 gives 2.55e+08 step-iterations per "
+                   "trial, above the limit of 1e+08");
+  EXPECT_EQ(LoadScene(WriteScene("work300.yaml", "world: {time_step: 1e-5, solver_iterations: 300}\n" + obj))
+                .world.solver_iterations,
+            300);
+  // with the convergence gate the refined reruns count: 4 x the steps at 4 x the iterations
+  ExpectSceneError("work_gate.yaml",
+                   "world:\n  time_step: 1e-4\n  solver_iterations: 500\n" + obj +
+                       "trial: {convergence: {verify: near, refine_factor: 4}}\n",
+                   ":3: world.time_step 0.0001 s with world.solver_iterations 500 (x4 refined by the convergence "
+                   "gate) gives 2.04e+08 step-iterations");
   // the convergence gate: its values, and its refined step against the step limit (graspsim's 2.55 s at
   // 1e-5 s is 2.55e5 steps, at a 16 times smaller step 4.08e6)
   ExpectSceneError("band.yaml", obj + "trial:\n  convergence:\n    near_band: 0\n",

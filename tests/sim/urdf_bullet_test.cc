@@ -169,5 +169,68 @@ TEST(UrdfModel, BadInputIsOneLineErrors) {
   EXPECT_THROW(LoadUrdf("/nonexistent/hand.urdf"), base::InputError);
 }
 
+// the documented bounds of a hand (docs/limits.md), checked by LoadUrdf before any work: each value
+// beyond them is one line naming the URDF and the link or joint
+std::string Inertial(const std::string& mass) {
+  return "<inertial><mass value='" + mass +
+         "'/><inertia ixx='1e-6' ixy='0' ixz='0' iyy='1e-6' iyz='0' izz='1e-6'/>"
+         "</inertial>";
+}
+std::string TwoLinks(const std::string& a_body, const std::string& joint_body, const std::string& type = "revolute") {
+  return "<robot name='x'><link name='a'>" + a_body + "</link><link name='b'>" + Inertial("0.01") +
+         "</link><joint name='j' type='" + type + "'><parent link='a'/><child link='b'/>" + joint_body +
+         "</joint></robot>";
+}
+const std::string kLimit = "<limit lower='-1' upper='1' effort='1' velocity='1'/>";
+
+TEST(UrdfModel, ValuesBeyondTheirBoundsAreRefused) {
+  ExpectUrdfError("heavy.urdf", TwoLinks(Inertial("1e300"), "<axis xyz='0 0 1'/>" + kLimit),
+                  "link 'a' has a mass of 1e+300 kg, outside 0 .. 1000 kg");
+  ExpectUrdfError("huge_box.urdf",
+                  TwoLinks(Inertial("0.1") + "<collision><geometry><box size='1e300 0.1 0.1'/></geometry></collision>",
+                           "<axis xyz='0 0 1'/>" + kLimit),
+                  "link 'a' has a collision shape larger than 10 m");
+  ExpectUrdfError("far_joint.urdf", TwoLinks(Inertial("0.1"), "<origin xyz='0 0 50'/><axis xyz='0 0 1'/>" + kLimit),
+                  "joint 'j' has an origin more than 10 m away");
+  ExpectUrdfError(
+      "effort.urdf",
+      TwoLinks(Inertial("0.1"), "<axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='1e300' velocity='1'/>"),
+      "joint 'j' has a effort limit of 1e+300");
+  // (a NaN axis urdfdom refuses itself)
+  ExpectUrdfError("nan_axis.urdf", TwoLinks(Inertial("0.1"), "<axis xyz='nan 0 1'/>" + kLimit), "not a valid URDF");
+  // a joint whose child is its own parent: urdfdom keeps it, the walk from the root would drop link b
+  ExpectUrdfError("cycle.urdf",
+                  "<robot name='x'><link name='a'>" + Inertial("0.1") + "</link><link name='b'>" + Inertial("0.1") +
+                      "</link><joint name='j' type='fixed'><parent link='b'/><child link='b'/></joint></robot>",
+                  "link 'b' is not connected to the root link 'a'");
+  // more links than a hand has
+  std::string many = "<robot name='x'><link name='l0'>" + Inertial("0.01") + "</link>";
+  for (int i = 1; i <= kMaxUrdfLinks; ++i)
+    many += "<link name='l" + std::to_string(i) + "'>" + Inertial("0.01") + "</link><joint name='j" +
+            std::to_string(i) + "' type='fixed'><parent link='l" + std::to_string(i - 1) + "'/><child link='l" +
+            std::to_string(i) + "'/></joint>";
+  ExpectUrdfError("many.urdf", many + "</robot>", "has 257 links, more than 256");
+  // every file named, a visual mesh too, is checked at once: not a mesh format
+  ExpectUrdfError(
+      "passwd.urdf",
+      TwoLinks(Inertial("0.1") + "<visual><geometry><mesh filename='file:///etc/passwd'/></geometry></visual>",
+               "<axis xyz='0 0 1'/>" + kLimit),
+      "link 'a' visual mesh 'file:///etc/passwd': has no extension");
+}
+
+// an axis of huge components is a direction (scaled before it is normalised), not an overflow to zero
+TEST(UrdfModel, HugeAxisComponentsGiveTheirDirection) {
+  const UrdfModel m =
+      LoadUrdf(WriteTemp("huge_axis.urdf", TwoLinks(Inertial("0.1"), "<axis xyz='1e300 1e300 0'/>" + kLimit)));
+  ASSERT_EQ(m.joints.size(), 1u);
+  EXPECT_NEAR(m.joints[0].axis_C.x(), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(m.joints[0].axis_C.y(), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(m.joints[0].axis_C.z(), 0.0, 1e-12);
+  // and the bounds are inclusive: 1000 kg, a 10 m box are taken
+  EXPECT_NO_THROW(LoadUrdf(WriteTemp(
+      "edge.urdf", TwoLinks(Inertial("1000") + "<collision><geometry><box size='10 1 1'/></geometry></collision>",
+                            "<axis xyz='0 0 1'/>" + kLimit))));
+}
+
 }  // namespace
 }  // namespace graspsim::sim
