@@ -8,6 +8,7 @@
 #include "base/error.h"
 #include "base/io.h"
 #include "base/run_folder.h"
+#include "base/threads.h"
 #include "pipeline/simulate.h"
 #include "planner/grasp_search.h"
 #include "sim/decomposition_cache.h"
@@ -78,15 +79,7 @@ CLI::Validator IntegerIn(int64_t lo, uint64_t hi, const std::string& what) {
 }
 
 int ApplyCommonOptions(const CommonOptions& c, base::Diagnostics& diag) {
-  const unsigned hw = std::thread::hardware_concurrency();
-  const int cores = hw == 0 ? 1 : static_cast<int>(hw);
-  if (c.threads <= 0) return cores;
-  if (c.threads > cores) {
-    diag.Warning("--threads " + std::to_string(c.threads) + " is more than this machine's " + std::to_string(cores) +
-                 " cores; using " + std::to_string(cores) + " (results do not depend on the thread count)");
-    return cores;
-  }
-  return c.threads;
+  return base::ResolveThreads(c.threads, "--threads", &diag);
 }
 
 int ApplyCommonOptions(const CommonOptions& c) {

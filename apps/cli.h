@@ -7,6 +7,7 @@
 #include "base/cloud.h"
 #include "base/diagnostics.h"
 #include "base/error.h"
+#include "base/threads.h"
 #include "planner/cloud_check.h"
 
 namespace graspsim::app {
@@ -16,7 +17,7 @@ enum ExitCode : int { kDone = 0, kInternal = 1, kBadInput = 2, kNegative = 3 };
 
 /// Bounds of the common options (docs/limits.md).
 inline constexpr uint64_t kMaxSeed = (uint64_t{1} << 63) - 1;  ///< --seed: 0 .. 2^63-1
-inline constexpr int kMaxThreads = 1024;                       ///< --threads: 0 .. 1024
+using base::kMaxThreads;                                       ///< --threads: 0 .. 1024 (base/threads.h)
 
 /// --seed, --threads, --quiet: on every command.
 struct CommonOptions {

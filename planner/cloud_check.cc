@@ -53,6 +53,9 @@ FarPoint FindFarPoint(const base::PointCloud& cloud) {
 
 void CheckCloudBounds(const base::PointCloud& cloud, const std::string& source, NonFinitePoints nonfinite,
                       const std::string& drop_hint) {
+  if (cloud.size() > kMaxCloudPoints)
+    throw base::InputError(source, "has " + std::to_string(cloud.size()) + " points, more than the " +
+                                       std::to_string(kMaxCloudPoints) + " a cloud may have (docs/limits.md)");
   if (nonfinite == NonFinitePoints::kReject) {
     for (size_t i = 0; i < cloud.size(); ++i) {
       const Eigen::Vector3f& p = cloud.points[i];

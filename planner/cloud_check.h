@@ -39,7 +39,13 @@ struct FarPoint {
 /// coordinate beyond kMaxCloudCoordinateM; non-finite points are not far points.
 FarPoint FindFarPoint(const base::PointCloud& cloud);
 
-/// Throws InputError(source, "point I at D m from the others: ...") for the first far point, and
+/// The most points a cloud given to plan, align or extract may have (the command line's files and
+/// the Python module's arrays alike): 1e7, 240 MB of points and normals. The pair search at 3e7
+/// points was measured at more than 5 minutes.
+inline constexpr size_t kMaxCloudPoints = 10000000;
+
+/// Throws InputError(source, "has N points, more than ...") beyond kMaxCloudPoints,
+/// InputError(source, "point I at D m from the others: ...") for the first far point, and
 /// InputError(source, "point I is not finite ...") for the first non-finite point under kReject.
 /// `drop_hint`: the option that drops such points, named in the message ("" for none).
 void CheckCloudBounds(const base::PointCloud& cloud, const std::string& source,

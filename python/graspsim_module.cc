@@ -20,6 +20,7 @@
 #include "base/error.h"
 #include "base/grasp.h"
 #include "base/pose.h"
+#include "base/threads.h"
 #include "base/version.h"
 #include "pipeline/align.h"
 #include "pipeline/extract.h"
@@ -67,8 +68,14 @@ py::object ToPython(const nlohmann::json& j) {
   }
 }
 
+// Arguments nested deeper than this are refused (ValueError) before the recursion below could run
+// out of stack: graspsim's own documents are a handful of levels deep.
+constexpr int kMaxNesting = 100;
+
 // plain Python objects (and numpy arrays and scalars) -> nlohmann::json; `what` names the argument
-nlohmann::json FromPython(const py::handle& o, const std::string& what) {
+nlohmann::json FromPython(const py::handle& o, const std::string& what, int depth = 0) {
+  if (depth > kMaxNesting)
+    throw gs::base::InputError(what, "is nested more than " + std::to_string(kMaxNesting) + " levels deep");
   if (o.is_none()) return nullptr;
   if (py::isinstance<py::bool_>(o)) return o.cast<bool>();
   if (py::isinstance<py::int_>(o)) {  // non-negative as unsigned, as nlohmann::json parses it from a file
@@ -90,16 +97,20 @@ nlohmann::json FromPython(const py::handle& o, const std::string& what) {
     for (const auto& kv : o.cast<py::dict>()) {
       if (!py::isinstance<py::str>(kv.first)) throw py::type_error(what + ": dict keys must be strings");
       const std::string key = kv.first.cast<std::string>();
-      j[key] = FromPython(kv.second, what + "['" + key + "']");
+      j[key] = FromPython(kv.second, depth < 3 ? what + "['" + key + "']" : what, depth + 1);
     }
     return j;
   }
-  if (py::isinstance<py::array>(o)) return FromPython(o.attr("tolist")(), what);
-  if (py::hasattr(o, "item") && py::hasattr(o, "dtype")) return FromPython(o.attr("item")(), what);  // numpy scalar
+  if (py::isinstance<py::array>(o)) return FromPython(o.attr("tolist")(), what, depth);
+  if (py::hasattr(o, "item") && py::hasattr(o, "dtype"))
+    return FromPython(o.attr("item")(), what, depth);  // numpy scalar
   if (py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o)) {
     nlohmann::json j = nlohmann::json::array();
     size_t i = 0;
-    for (const auto& e : o) j.push_back(FromPython(e, what + "[" + std::to_string(i++) + "]"));
+    for (const auto& e : o) {
+      j.push_back(FromPython(e, depth < 3 ? what + "[" + std::to_string(i) + "]" : what, depth + 1));
+      ++i;
+    }
     return j;
   }
   throw py::type_error(what + ": cannot take a " + std::string(py::str(o.get_type().attr("__name__"))));
@@ -131,6 +142,9 @@ std::vector<Eigen::Vector3f> Rows3(const py::handle& o, const std::string& what)
   if (!(a.flags() & py::array::c_style))
     throw py::value_error(what + " must be C-contiguous (numpy.ascontiguousarray copies it)");
   const size_t n = static_cast<size_t>(a.shape(0));
+  if (n > gs::kMaxCloudPoints)  // (before any copy: the stages' own bound, docs/limits.md)
+    throw gs::base::InputError(what, "has " + std::to_string(n) + " rows, more than the " +
+                                         std::to_string(gs::kMaxCloudPoints) + " points a cloud may have");
   std::vector<Eigen::Vector3f> rows(n);
   if (n == 0) return rows;
   if (f32) {
@@ -227,14 +241,22 @@ gs::base::PointCloud CloudOf(const py::handle& points, const py::handle& normals
 }
 
 // A compiled scene: the world model every trial shares (read-only, so trials may run in threads).
+// A stage holds the model by shared ownership for as long as it runs (Hold(), taken with the GIL
+// held): close() in another thread while a stage runs without the GIL frees nothing under it, and
+// every later use raises ValueError.
 struct World {
   std::shared_ptr<const gs::sim::WorldModel> model;
   std::string path;
-  const gs::sim::WorldModel& get() const {
+  const gs::sim::WorldModel& get() const { return *Hold(); }
+  std::shared_ptr<const gs::sim::WorldModel> Hold() const {
     if (!model) throw py::value_error("world: this World is closed");
-    return *model;
+    return model;
   }
 };
+
+// threads= of every stage, as the command line's --threads (0: all cores; at most 1024; more than
+// the cores are clamped to them)
+int Threads(long long threads) { return gs::base::ResolveThreads(threads, "threads", nullptr); }
 
 // the CLI's content cache unless told otherwise: None gives the default folder ($XDG_CACHE_HOME/graspsim,
 // else ~/.cache/graspsim), "" no cache, anything else that folder
@@ -254,7 +276,7 @@ World LoadScene(const std::string& path, const std::optional<std::string>& cache
 }
 
 py::object Plan(const py::object& points, const py::object& normals, int top, std::optional<double> friction,
-                double max_width_m, double min_width_m, const std::string& mode, int threads,
+                double max_width_m, double min_width_m, const std::string& mode, long long threads,
                 std::optional<std::string> frame, std::optional<World> world, const py::object& alignment) {
   gs::base::PointCloud cloud = CloudOf(points, normals, "points", "normals", gs::NonFinitePoints::kReject);
   std::optional<gs::pipeline::Placement> placement;
@@ -267,7 +289,7 @@ py::object Plan(const py::object& points, const py::object& normals, int top, st
   params.planner.mode = mode;
   params.planner.max_width_m = max_width_m;
   params.planner.min_width_m = min_width_m;
-  params.planner.threads = threads;
+  params.planner.threads = Threads(threads);
   if (placement)
     params.frame = frame.value_or("");  // the frame of the written grasps ("": the planning frame)
   else
@@ -293,11 +315,11 @@ py::object Plan(const py::object& points, const py::object& normals, int top, st
   return ToPython(gs::base::WithVersion(std::move(j)));
 }
 
-py::object Simulate(const World& world, const py::object& grasps, int top, int threads, unsigned long long seed,
+py::object Simulate(const World& world, const py::object& grasps, int top, long long threads, unsigned long long seed,
                     bool margin, const std::string& verify) {
-  const gs::sim::WorldModel& model = world.get();
+  const std::shared_ptr<const gs::sim::WorldModel> held = world.Hold();
+  const gs::sim::WorldModel& model = *held;
   if (top < 0) throw gs::base::InputError("simulate", "top must be at least 0 (0: all), got " + std::to_string(top));
-  if (threads < 1) throw gs::base::InputError("simulate", "threads must be at least 1, got " + std::to_string(threads));
   // a plan() result, a grasps.json document, or a list of grasp dicts (frame O)
   nlohmann::json doc;
   if (py::isinstance<py::dict>(grasps)) {
@@ -310,7 +332,7 @@ py::object Simulate(const World& world, const py::object& grasps, int top, int t
   const gs::base::GraspSet set = gs::base::GraspSetFromJson(doc, "grasps");
   gs::pipeline::SimulateParams params;
   params.top = top;
-  params.threads = threads;
+  params.threads = Threads(threads);
   params.seed = seed;
   params.options.margin = margin;
   if (!verify.empty()) {
@@ -330,11 +352,11 @@ py::object Simulate(const World& world, const py::object& grasps, int top, int t
   return ToPython(gs::base::WithVersion(std::move(j)));
 }
 
-py::dict Scan(const std::string& mesh_path, double scale, unsigned long long seed, int threads) {
+py::dict Scan(const std::string& mesh_path, double scale, unsigned long long seed, long long threads) {
   gs::sim::ScanResult r;
   gs::sim::ScanParams params;
   params.seed = seed;
-  params.threads = threads;
+  params.threads = Threads(threads);
   {
     py::gil_scoped_release release;
     gs::sim::MeshLoadOptions options;
@@ -351,7 +373,8 @@ py::dict Scan(const std::string& mesh_path, double scale, unsigned long long see
 
 // view: the scene's work sensor S sees the whole scene (`graspsim view`)
 py::dict View(const World& world, unsigned long long seed) {
-  const gs::sim::WorldModel& model = world.get();
+  const std::shared_ptr<const gs::sim::WorldModel> held = world.Hold();
+  const gs::sim::WorldModel& model = *held;
   gs::sim::DepthView v;
   {
     py::gil_scoped_release release;
@@ -402,7 +425,7 @@ py::dict Extract(const py::object& view_points, const py::object& model, double 
 }
 
 py::dict Align(const py::object& model_points, const py::object& view_points, const py::object& model_normals,
-               const std::string& method, double voxel_m, unsigned long long seed, int threads,
+               const std::string& method, double voxel_m, unsigned long long seed, long long threads,
                std::optional<World> world, const py::object& X_WS, const std::optional<std::string>& cache_dir) {
   const gs::base::PointCloud model_M =
       CloudOf(model_points, model_normals, "model_points", "model_normals", gs::NonFinitePoints::kSkip);
@@ -417,7 +440,7 @@ py::dict Align(const py::object& model_points, const py::object& view_points, co
   params.align.method = method;
   params.align.voxel_m = voxel_m;
   params.align.seed = seed;
-  params.align.threads = threads;
+  params.align.threads = Threads(threads);
   params.align.model_cache.dir = CacheDirOf(cache_dir);
   nlohmann::json j;
   try {
@@ -463,6 +486,9 @@ PYBIND11_MODULE(_graspsim, m) {
       .def(
           "target_surface",
           [](const World& w, size_t count, unsigned long long seed) {
+            if (count > gs::kMaxCloudPoints)
+              throw gs::base::InputError("count", "must be at most " + std::to_string(gs::kMaxCloudPoints) +
+                                                      " (the points a cloud may have), got " + std::to_string(count));
             gs::base::PointCloud c = gs::sim::SampleSurface(w.get().target().mesh_O, count, seed);
             return py::make_tuple(Array3(std::move(c.points)), Array3(std::move(c.normals)));
           },

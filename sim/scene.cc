@@ -315,6 +315,7 @@ Scene LoadScene(const std::string& path) {
     if (obs.size() > static_cast<size_t>(kMaxSceneObstacles))
       c.Fail(obs,
              std::to_string(obs.size()) + " obstacles is above the limit of " + std::to_string(kMaxSceneObstacles));
+    int mesh_obstacles = 0;
     for (size_t i = 0; i < obs.size(); ++i) {
       const YAML::Node o = obs[i];
       const std::string where = "obstacles[" + std::to_string(i) + "]";
@@ -337,6 +338,11 @@ Scene LoadScene(const std::string& path) {
       } else {
         so.kind = SceneObstacle::kMesh;
         so.mesh = c.File(o["mesh"], where + ".mesh");
+        // each is loaded, decomposed and put into every trial's world as a compound of convex parts
+        if (++mesh_obstacles > kMaxSceneMeshObstacles)
+          c.Fail(o["mesh"], where + " is mesh obstacle " + std::to_string(mesh_obstacles) + ", above the limit of " +
+                                std::to_string(kMaxSceneMeshObstacles) +
+                                " (each is decomposed and in every trial's world; boxes and cylinders are cheap)");
       }
       if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
       if (o["pose"]) so.X_W = c.Pose(o["pose"], where + ".pose");

@@ -20,6 +20,7 @@ inline constexpr double kMinTimeStepS = 1e-5;       ///< world.time_step, s
 inline constexpr double kMaxTimeStepS = 0.01;       ///< world.time_step, s
 inline constexpr int kMaxSceneObjects = 100;        ///< objects
 inline constexpr int kMaxSceneObstacles = 1000;     ///< obstacles
+inline constexpr int kMaxSceneMeshObstacles = 100;  ///< obstacles of them with a mesh (decomposed)
 inline constexpr int kMaxPlannerTop = 1000;         ///< planner.top
 
 struct WorldParams {

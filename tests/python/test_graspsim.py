@@ -173,6 +173,59 @@ def test_bad_grasps_and_a_closed_world_are_refused():
         graspsim.simulate(world, [firm_pinch()])
 
 
+def test_close_while_a_stage_runs_is_safe_and_later_use_is_refused():
+    # simulate() runs without the GIL and holds the model by shared ownership: close() in another
+    # thread meanwhile frees nothing under it; its result is the same as an undisturbed run's
+    alone = graspsim.simulate(graspsim.load_scene(PINCH_SCENE), [firm_pinch()] * 3)
+    for _ in range(3):
+        world = graspsim.load_scene(PINCH_SCENE)
+        out = {}
+        t = threading.Thread(target=lambda: out.update(r=graspsim.simulate(world, [firm_pinch()] * 3)))
+        t.start()
+        time.sleep(0.05)
+        world.close()
+        t.join()
+        assert world.closed
+        assert [x["outcome"] for x in out["r"]["trials"]] == [x["outcome"] for x in alone["trials"]]
+        assert out["r"]["trials"][0]["max_slip_m"] == alone["trials"][0]["max_slip_m"]
+        with pytest.raises(ValueError, match="closed"):
+            graspsim.view(world)
+        with pytest.raises(ValueError, match="closed"):
+            world.target_surface()
+
+
+def test_thread_counts_go_through_the_clis_rule(world):
+    points, normals = box_cloud(per_face=6)
+    # 0 is all cores, more than the cores are clamped: the same results as one thread
+    for threads in (0, 64, 1024):
+        assert graspsim.plan(points, normals, top=2, threads=threads)["grasps"] == \
+            graspsim.plan(points, normals, top=2, threads=1)["grasps"]
+    for f in (lambda: graspsim.scan(os.path.join(SOURCE, "models", "box_6cm.stl"), threads=100000),
+              lambda: graspsim.align(points, points, threads=100000),
+              lambda: graspsim.plan(points, normals, threads=-5)):
+        with pytest.raises(graspsim.InputError, match="^threads: must be from 0 to 1024"):
+            f()
+
+
+def test_deep_nesting_and_huge_arrays_are_refused_before_work(world):
+    deep = [firm_pinch()]
+    for _ in range(30000):  # far beyond what the C stack would take in a recursive conversion
+        deep = [deep]
+    with pytest.raises(graspsim.InputError, match="nested more than 100 levels deep"):
+        graspsim.simulate(world, deep)
+    nested = {"frame": "O", "grasps": [firm_pinch()]}
+    for _ in range(200):
+        nested = {"x": nested}
+    with pytest.raises(graspsim.InputError, match="nested more than 100 levels deep"):
+        graspsim.simulate(world, nested)
+    # one row more than a cloud may have: refused before a byte is copied (np.empty touches no page)
+    big = np.empty((10_000_001, 3), np.float32)
+    with pytest.raises(graspsim.InputError, match="^points: has 10000001 rows, more than the 10000000 points"):
+        graspsim.plan(big)
+    with pytest.raises(graspsim.InputError, match="^count: must be at most 10000000"):
+        world.target_surface(count=10_000_001)
+
+
 # ---- numpy in and out -------------------------------------------------------------------------
 
 def test_float32_and_float64_clouds_give_the_same_plan():
@@ -335,7 +388,8 @@ def test_extract_and_align_refuse_bad_input(t_handle):
     ({"max_width_m": 0.0}, "max_width_m: must be positive"),
     ({"min_width_m": -0.01}, "min_width_m: must be non-negative"),
     ({"min_width_m": 0.2, "max_width_m": 0.1}, "min_width_m: 0.2 m must be below max_width_m"),
-    ({"threads": 0}, "plan: threads must be at least 1"),
+    ({"threads": -1}, "threads: must be from 0 to 1024 (0: all cores), got -1"),
+    ({"threads": 100000}, "threads: must be from 0 to 1024 (0: all cores), got 100000"),
     ({"mode": "best"}, "plan: mode must be 'ranked' or 'paper'"),
 ])
 def test_plan_messages_name_python_arguments(kwargs, message):
@@ -349,8 +403,8 @@ def test_plan_messages_name_python_arguments(kwargs, message):
 def test_simulate_messages_name_python_arguments(world):
     with pytest.raises(graspsim.InputError, match="^simulate: top must be at least 0"):
         graspsim.simulate(world, [firm_pinch()], top=-1)
-    with pytest.raises(graspsim.InputError, match="^simulate: threads must be at least 1"):
-        graspsim.simulate(world, [firm_pinch()], threads=0)
+    with pytest.raises(graspsim.InputError, match=r"^threads: must be from 0 to 1024 \(0: all cores\), got 100000"):
+        graspsim.simulate(world, [firm_pinch()], threads=100000)
 
 
 def test_simulate_verify_reruns_at_the_refined_step_and_names_a_bad_gate(world):

@@ -180,12 +180,16 @@ TEST(HandVisuals, BrokenVisualsGiveOneLine) {
   ExpectOneLineError("cylinder.urdf", "<visual><geometry><cylinder radius='0.01' length='0'/></geometry></visual>",
                      "visual shape with non-positive size");
   ExpectOneLineError("scale.urdf",
-                     "<visual><geometry><mesh filename='" + kHand + "' scale='1 0 1'/></geometry></visual>",
+                     "<visual><geometry><mesh filename='" + std::string(GRASPSIM_SOURCE_DIR) +
+                         "/models/box_6cm.stl' scale='1 0 1'/></geometry></visual>",
                      "visual shape with non-positive size");
   ExpectOneLineError("rgba.urdf",
                      "<visual><geometry><sphere radius='0.01'/></geometry>"
                      "<material name='m'><color rgba='1 0 2'/></material></visual>",
                      "visual material colour");
+  // a file that is there but no mesh (the URDF itself): refused when the URDF is loaded
+  ExpectOneLineError("not_mesh.urdf", "<visual><geometry><mesh filename='" + kHand + "'/></geometry></visual>",
+                     "visual mesh '" + kHand + "': '.urdf' is not a mesh format graspsim reads");
 }
 
 // a trial of the pinch-test box: its snapshots carry the visuals

@@ -150,6 +150,18 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
   }
   ExpectSceneError("steps.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {protocol: dexgraspbench}\n",
                    ":2: world.time_step 1e-05 s gives 2.01e+06 steps per trial");
+  // at most 100 mesh obstacles (each decomposed, in every trial's world); boxes beyond them are fine
+  {
+    std::string obstacles = "obstacles:\n";
+    for (int i = 0; i < 101; ++i)
+      obstacles += "  - {mesh: ../models/box_6cm.stl, pose: {xyz: [2, " + std::to_string(i) + ", 0]}}\n";
+    ExpectSceneError("mesh_obstacles.yaml", obj + obstacles,
+                     ":105: obstacles[100] is mesh obstacle 101, above the limit of 100");
+    std::string boxes = "obstacles:\n";
+    for (int i = 0; i < 300; ++i)
+      boxes += "  - {box: [0.1, 0.1, 0.1], pose: {xyz: [2, " + std::to_string(i) + ", 0]}}\n";
+    EXPECT_EQ(LoadScene(WriteScene("boxes.yaml", obj + boxes)).obstacles.size(), 300u);
+  }
   // the solver's work per trial, steps x iterations: 2.55e5 steps of 1e-5 s at 1000 iterations is
   // 2.55e8, above 1e8 (each alone is within its own bound, above); at 300 iterations, 7.65e7, taken
   ExpectSceneError("work.yaml", "world:\n  time_step: 1e-5\n  solver_iterations: 1000\n" + obj,
