@@ -74,8 +74,9 @@ struct BatchManifest {
 /// malformed YAML, unknown or duplicate keys, wrong types, a missing or empty `parts`, `poses` or
 /// `seeds`, duplicate part names, both mass and density, grasps without `stages: simulate` (or
 /// missing with it), values out of range, more than kMaxBatchItems items, or a scene template
-/// that does not load (sim::LoadScene's error). Every file the items read (meshes, grasps, the hand)
-/// is checked before any item runs (sim::CheckMeshFile: present, readable, a known format), and
+/// that does not load (sim::LoadScene's error). Every file the items read is checked before any item runs
+/// (the parts' meshes by sim::CheckMeshFile: present, readable, a known format; grasps files; the
+/// hand, read whole by sim::LoadUrdf: its bounds and every mesh it names), and
 /// every failing one is listed with its line, in one message; a
 /// mesh's content is not read here: a mesh that does not load fails its items only. `default_seed` (--seed) is the seed
 /// list when `seeds` is absent and the seed of random poses without their own.

@@ -24,6 +24,7 @@
 #include "sim/mesh.h"
 #include "sim/robustness.h"
 #include "sim/scene.h"
+#include "sim/urdf_model.h"
 #include "sim/yaml_check.h"
 
 namespace graspsim::pipeline {
@@ -240,12 +241,11 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   const auto line_of = [&](const YAML::Node& n) {
     return n.Mark().line >= 0 ? path + ":" + std::to_string(n.Mark().line + 1) : path;
   };
-  if (!m.hand.empty()) {
-    try {
-      base::CheckReadableFile(m.hand, base::kMaxSceneInputBytes, "a hand URDF");
-    } catch (const base::InputError& e) {
-      problems.emplace_back(line_of(root["hand"]), std::string("hand: ") + e.what());
-    }
+  // the hand every item uses, read whole (its bounds, every mesh it names; sim::LoadUrdf)
+  try {
+    sim::LoadUrdf(m.hand.empty() ? tmpl.hand_urdf : m.hand);
+  } catch (const base::InputError& e) {
+    problems.emplace_back(m.hand.empty() ? m.scene : line_of(root["hand"]), std::string("hand: ") + e.what());
   }
   for (const NamedInput& in : inputs) {
     try {

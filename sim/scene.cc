@@ -13,6 +13,7 @@
 #include "base/io.h"
 #include "base/pose.h"
 #include "sim/mass_properties.h"
+#include "sim/mesh.h"
 #include "sim/yaml_check.h"
 
 namespace graspsim::sim {
@@ -95,6 +96,17 @@ struct Ctx : YamlCheck {
       Fail(n, what + " '" + rel + "' is not a regular file (" + p.string() + ")");
     if (!fs::is_regular_file(p, ec)) Fail(n, what + " '" + rel + "' not found (looked for " + p.string() + ")");
     return p.lexically_normal().string();
+  }
+  // a mesh file: there, and one that sim::CheckMeshFile takes (readable, within its cap, a format
+  // assimp reads), at the key's line: a misspelt or wrong file is found when the scene is read
+  std::string MeshFile(const YAML::Node& n, const std::string& what) const {
+    const std::string p = File(n, what);
+    try {
+      CheckMeshFile(p);
+    } catch (const base::InputError& e) {
+      Fail(n, what + " '" + Str(n, what) + "': " + e.problem());
+    }
+    return p;
   }
 };
 
@@ -259,7 +271,7 @@ Scene LoadScene(const std::string& path) {
     so.name = c.Str(o["name"], where + ".name");
     if (!names.insert(so.name).second) c.Fail(o["name"], "duplicate name '" + so.name + "'");
     if (!o["mesh"]) c.Fail(o, where + " has no mesh");
-    so.mesh = c.File(o["mesh"], where + ".mesh");
+    so.mesh = c.MeshFile(o["mesh"], where + ".mesh");
     if (o["scale"]) so.scale = c.Scale(o["scale"], where + ".scale");
     if (o["origin"]) {
       const std::string origin = c.Str(o["origin"], where + ".origin");
@@ -337,7 +349,7 @@ Scene LoadScene(const std::string& path) {
         so.length_m = c.Positive(cy["length"], where + ".cylinder.length");
       } else {
         so.kind = SceneObstacle::kMesh;
-        so.mesh = c.File(o["mesh"], where + ".mesh");
+        so.mesh = c.MeshFile(o["mesh"], where + ".mesh");
         // each is loaded, decomposed and put into every trial's world as a compound of convex parts
         if (++mesh_obstacles > kMaxSceneMeshObstacles)
           c.Fail(o["mesh"], where + " is mesh obstacle " + std::to_string(mesh_obstacles) + ", above the limit of " +

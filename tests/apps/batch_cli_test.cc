@@ -438,6 +438,19 @@ TEST(BatchCli, BadInputsAreAllFoundBeforeAnyItemRuns) {
   ASSERT_EQ(Lines(one.err).size(), 1u) << one.err;
   EXPECT_NE(one.err.find(dir.file("one.yaml") + ":6: part 'b': " + dir.file("gone.stl")), std::string::npos) << one.err;
   EXPECT_FALSE(fs::exists(dir.file("out1")));
+  // the hand is read whole before any item: a URDF beyond its bounds is named, with its line
+  WriteText(dir.file("heavy.urdf"),
+            "<robot name='x'><link name='palm'><inertial><mass value='1e300'/><inertia ixx='1' ixy='0' ixz='0' "
+            "iyy='1' iyz='0' izz='1'/></inertial></link></robot>");
+  WriteText(dir.file("hand.yaml"), Manifest("plan+simulate", Part("a", kBox), kTwoPoses, "hand: heavy.urdf\n"));
+  const auto hand = RunGraspsim("batch " + dir.file("hand.yaml") + " --out " + dir.file("out2") + " --quiet");
+  EXPECT_EQ(hand.exit_code, 2);
+  ASSERT_EQ(Lines(hand.err).size(), 1u) << hand.err;
+  EXPECT_NE(hand.err.find(dir.file("hand.yaml") + ":4: hand: " + dir.file("heavy.urdf") +
+                          ": link 'palm' has a mass of 1e+300 kg"),
+            std::string::npos)
+      << hand.err;
+  EXPECT_FALSE(fs::exists(dir.file("out2")));
 }
 
 // a `run` item is `graspsim run` of its scene: the same stage files byte for byte

@@ -150,6 +150,10 @@ TEST(Scene, BoundsDuplicateKeysOverflowAndDirectoriesNameFileAndLine) {
   }
   ExpectSceneError("steps.yaml", "world:\n  time_step: 1e-5\n" + obj + "trial: {protocol: dexgraspbench}\n",
                    ":2: world.time_step 1e-05 s gives 2.01e+06 steps per trial");
+  // a mesh key names a file that is a mesh: a file of no mesh format is refused at its line
+  const std::string urdf = std::string(GRASPSIM_SOURCE_DIR) + "/urdf/nuaa_hand.urdf";
+  ExpectSceneError("not_mesh.yaml", "objects:\n  - name: b\n    mesh: " + urdf + "\n",
+                   ":3: objects[0].mesh '" + urdf + "': '.urdf' is not a mesh format graspsim reads");
   // at most 100 mesh obstacles (each decomposed, in every trial's world); boxes beyond them are fine
   {
     std::string obstacles = "obstacles:\n";
