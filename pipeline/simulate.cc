@@ -167,6 +167,15 @@ SimulateResult Simulate(const sim::WorldModel& world, const base::GraspSet& set,
   if (p.top > 0 && static_cast<int>(r.grasps_O.size()) > p.top) r.grasps_O.resize(p.top);
   r.trial_params = settings.trial;
   const sim::RobustnessParams& rp = settings.robustness;
+  // the command's work: every grasp's trial and its robustness repeats, refused before the first
+  const double trials = static_cast<double>(r.grasps_O.size()) * (1.0 + rp.samples);
+  if (trials > kMaxTrialsPerCommand)
+    throw base::InputError("simulate",
+                           std::to_string(r.grasps_O.size()) + " grasps x (1 + " + std::to_string(rp.samples) +
+                               " robustness samples) is " + base::FormatG(trials) + " trials, more than " +
+                               base::FormatG(kMaxTrialsPerCommand) +
+                               " in one command (about a day of one core): give a smaller top or fewer robustness "
+                               "samples, or split the grasps over a batch's shards");
 
   // trials, then margins of the held ones
   const auto t0 = Clock::now();

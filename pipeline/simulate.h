@@ -68,6 +68,11 @@ struct SimulateSettings {
 /// scene's own.
 SimulateSettings ResolveSimulation(const sim::Scene& scene, const SimulateOptions& options);
 
+/// The most trials one Simulate call (one `simulate` or `run` command) runs: grasps x (1 +
+/// robustness samples). A trial costs about a second of one core at the converged defaults, so
+/// this is about a day; a batch's items are each their own command.
+inline constexpr double kMaxTrialsPerCommand = 1.0e5;
+
 struct SimulateParams {
   int top = 0;              ///< simulate only the first K grasps (0: all)
   SimulateOptions options;  ///< over the scene's trial section (ResolveSimulation)

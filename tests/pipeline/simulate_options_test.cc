@@ -8,6 +8,7 @@
 #include "base/error.h"
 #include "pipeline/simulate.h"
 #include "sim/scene.h"
+#include "sim/world_model.h"
 #include "tests/fixture.h"
 
 namespace graspsim {
@@ -108,6 +109,40 @@ TEST(ResolveSimulation, EachRuleRefusesNamingTheField) {
   EXPECT_EQ(Refusal(fine, o).rfind("trial.protocol: dexgraspbench with the scene's world.time_step 1e-05 s gives", 0),
             0u)
       << Refusal(fine, o);
+}
+
+// a command's trials (grasps x (1 + robustness samples)) are bounded before the first runs: 101
+// grasps at 1000 samples is 101101 trials, refused at once; a few of the same grasps run
+TEST(Simulate, TheCommandsTrialsAreBoundedBeforeAnyRuns) {
+  TempDir tmp;
+  const sim::Scene scene = SceneWithTrial(tmp, "");
+  const auto world = sim::WorldModel::Compile(scene);
+  base::Grasp g;  // the face-middle pinch across the box's 6 cm
+  g.p = {-0.03, 0, 0};
+  g.normal_p = {-1, 0, 0};
+  g.t = {0.03, 0, 0};
+  g.normal_t = {1, 0, 0};
+  g.width_m = 0.06;
+  g.angle_rad = M_PI;
+  base::GraspSet set;
+  set.grasps.assign(101, g);
+  pipeline::SimulateParams p;
+  p.options.samples = 1000;
+  try {
+    pipeline::Simulate(*world, set, p, "grasps");
+    ADD_FAILURE() << "101 x 1001 trials were run";
+  } catch (const base::InputError& e) {
+    EXPECT_EQ(e.source(), "simulate");
+    EXPECT_NE(std::string(e.problem())
+                  .find("101 grasps x (1 + 1000 robustness samples) is 101101 trials, more "
+                        "than 100000 in one command"),
+              std::string::npos)
+        << e.what();
+  }
+  // the same grasps with top 1 and one robustness sample: 2 trials, run
+  p.top = 1;
+  p.options.samples = 1;
+  EXPECT_EQ(pipeline::Simulate(*world, set, p, "grasps").trials.size(), 1u);
 }
 
 }  // namespace
