@@ -238,14 +238,11 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   // the template (its own errors name it)
   const sim::Scene tmpl = sim::LoadScene(m.scene);
   std::vector<std::pair<std::string, std::string>> problems;  // where the manifest names it, what is wrong
-  const auto line_of = [&](const YAML::Node& n) {
-    return n.Mark().line >= 0 ? path + ":" + std::to_string(n.Mark().line + 1) : path;
-  };
   // the hand every item uses, read whole (its bounds, every mesh it names; sim::LoadUrdf)
   try {
     sim::LoadUrdf(m.hand.empty() ? tmpl.hand_urdf : m.hand);
   } catch (const base::InputError& e) {
-    problems.emplace_back(m.hand.empty() ? m.scene : line_of(root["hand"]), std::string("hand: ") + e.what());
+    problems.emplace_back(m.hand.empty() ? m.scene : c.Where(root["hand"]), std::string("hand: ") + e.what());
   }
   for (const NamedInput& in : inputs) {
     try {
@@ -254,7 +251,7 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
       else
         base::CheckReadableFile(in.file, base::kMaxSceneInputBytes, "a grasps file");
     } catch (const base::InputError& e) {
-      problems.emplace_back(line_of(in.node), "part '" + in.part + "': " + e.what());
+      problems.emplace_back(c.Where(in.node), "part '" + in.part + "': " + e.what());
     }
   }
   if (problems.size() == 1) throw base::InputError(problems.front().first, problems.front().second);

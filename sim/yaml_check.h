@@ -23,11 +23,13 @@ struct YamlCheck {
   std::string path;
   std::filesystem::path dir;
 
-  /// Throws InputError at "path:line" of node n (or at "path" when n has no position).
-  [[noreturn]] void Fail(const YAML::Node& n, const std::string& what) const {
+  /// "path:line" of node n (or "path" when n has no position).
+  std::string Where(const YAML::Node& n) const {
     const YAML::Mark m = n.Mark();
-    throw base::InputError(m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path, what);
+    return m.line >= 0 ? path + ":" + std::to_string(m.line + 1) : path;
   }
+  /// Throws InputError at Where(n).
+  [[noreturn]] void Fail(const YAML::Node& n, const std::string& what) const { throw base::InputError(Where(n), what); }
   /// n is a mapping whose every key is in `allowed`, each given once (yaml-cpp keeps both copies of a
   /// duplicate and finds the first).
   void Keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
