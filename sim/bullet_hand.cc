@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "base/error.h"
+#include "base/format.h"
 #include "sim/bullet_internal.h"
 
 namespace graspsim::sim {
@@ -65,6 +66,7 @@ HandModel HandModel::Load(const std::string& urdf_path) { return FromUrdf(LoadUr
 HandModel HandModel::FromUrdf(UrdfModel model) {
   HandModel h;
   h.urdf_ = std::move(model);
+  h.warnings_ = h.urdf_.warnings;
   const UrdfModel& u = h.urdf_;
   h.body_of_link_.assign(u.links.size(), -1);
   h.finger_of_link_.assign(u.links.size(), -1);
@@ -89,7 +91,7 @@ HandModel HandModel::FromUrdf(UrdfModel model) {
       b.mass_kg = std::max(b.mass_kg, kClampMassKg);
       b.inertia_B = b.inertia_B.cwiseMax(kClampInertia);
       h.warnings_.push_back(u.source + ": link '" + l.name + "' has no mass or a singular inertia; clamped to " +
-                            std::to_string(b.mass_kg) + " kg, " + std::to_string(kClampInertia) + " kg m^2");
+                            base::FormatG(b.mass_kg) + " kg, " + base::FormatG(kClampInertia) + " kg m^2");
     }
     h.body_of_link_[li] = static_cast<int>(h.bodies_.size());
     h.bodies_.push_back(b);

@@ -63,7 +63,7 @@ class HandModel {
   std::vector<double> PinchPose(double width_m) const;
   /// Total mass of the simulated bodies, kg.
   double total_mass_kg() const;
-  /// Warnings issued while loading (clamped masses).
+  /// Warnings issued while loading: the URDF's (dropped visuals), then clamped masses.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:

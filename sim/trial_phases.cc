@@ -488,7 +488,8 @@ bool TrialState::Step(const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X
   const UrdfModel& u = hand_.urdf();
   for (int i = 0; i < mb.getNumLinks(); ++i) {
     const double b = u.joints[hand_.bodies()[i + 1].urdf_joint].damping;
-    if (b > 0) mb.addJointTorque(i, -b * mb.getJointVel(i));
+    // (a fixed joint has no coordinate to damp: Bullet would write another link's torque)
+    if (b > 0 && mb.getLink(i).m_dofCount > 0) mb.addJointTorque(i, -b * mb.getJointVel(i));
   }
   for (const auto& [link, tau] : torques) mb.addJointTorque(link, tau);
   if (!ext_force_W_.isZero()) tw_->object().applyCentralForce(ToBt(ext_force_W_));

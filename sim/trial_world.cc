@@ -287,6 +287,9 @@ std::string CheckHealth(TrialWorld& tw, const TrialParams& p, const ContactSumma
   }
   const btMultiBody& mb = tw.mb();
   for (int i = 0; i < mb.getNumLinks(); ++i) {
+    // a fixed joint has no coordinate: Bullet's getJointVel would read the next link's, or past the
+    // last velocity for a fixed link last in order (a published hand's fingertip: "exploded (8043)")
+    if (mb.getLink(i).m_dofCount == 0) continue;
     const double q = mb.getJointPos(i), qd = mb.getJointVel(i);
     const auto& name = tw.hand().urdf().links[tw.hand().bodies()[i + 1].urdf_link].name;
     if (!std::isfinite(q) || !std::isfinite(qd)) return "hand link '" + name + "' has a non-finite joint state";

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -34,7 +35,11 @@ Eigen::Isometry3d ToIso(const urdf::Pose& p) {
   return X;
 }
 
-// package://pkg/rel and file:// resolved against the URDF folder and its parents.
+// package://pkg/rel: tried, in this order, as <dir>/rel and <dir>/pkg/rel for the URDF's folder, its
+// parent and its grandparent, then as <dir>/pkg/rel and <dir>/rel for each folder of
+// GRASPSIM_PACKAGE_PATH and then of ROS_PACKAGE_PATH (colon-separated; urdf/README.md). The first file
+// that exists wins; none: the first candidate, which the caller reports as not found. file:// and
+// relative paths are against the URDF's folder.
 std::string ResolveMesh(const std::string& filename, const fs::path& urdf_dir) {
   std::string rel = filename;
   if (rel.rfind("file://", 0) == 0) rel = rel.substr(7);
@@ -42,12 +47,26 @@ std::string ResolveMesh(const std::string& filename, const fs::path& urdf_dir) {
     rel = rel.substr(10);
     const auto slash = rel.find('/');
     const std::string after = slash == std::string::npos ? rel : rel.substr(slash + 1);
+    std::vector<fs::path> candidates;
     for (const fs::path& base : {urdf_dir, urdf_dir.parent_path(), urdf_dir.parent_path().parent_path()}) {
-      std::error_code ec;  // a name too long for the file system is "not found", not an exception
-      if (fs::exists(base / after, ec)) return (base / after).string();
-      if (fs::exists(base / rel, ec)) return (base / rel).string();
+      candidates.push_back(base / after);
+      candidates.push_back(base / rel);
     }
-    return (urdf_dir / after).string();
+    for (const char* var : {"GRASPSIM_PACKAGE_PATH", "ROS_PACKAGE_PATH"}) {
+      const char* value = std::getenv(var);
+      if (!value) continue;
+      std::istringstream in(value);
+      for (std::string dir; std::getline(in, dir, ':');) {
+        if (dir.empty()) continue;
+        candidates.push_back(fs::path(dir) / rel);
+        candidates.push_back(fs::path(dir) / after);
+      }
+    }
+    for (const fs::path& c : candidates) {
+      std::error_code ec;  // a name too long for the file system is "not found", not an exception
+      if (fs::exists(c, ec)) return c.string();
+    }
+    return candidates.front().string();
   }
   const fs::path p(rel);
   return p.is_absolute() ? p.string() : (urdf_dir / p).string();
@@ -272,8 +291,12 @@ void CheckOrigin(const Eigen::Isometry3d& X, const std::string& path, const std:
 }
 
 // a <collision> or <visual> geometry; `what` names it in messages ("collision", "visual")
+// A visual mesh that is missing or unreadable is not an error (physics never reads visuals; a
+// published hand's copy often lacks them): with `dropped` given, its reason is put there and the
+// caller drops the visual. Collision meshes (dropped null) stay errors.
 UrdfGeometry ToGeometry(const urdf::Geometry& geometry, const urdf::Pose& origin, const std::string& path,
-                        const fs::path& dir, const std::string& link, const char* what) {
+                        const fs::path& dir, const std::string& link, const char* what,
+                        std::string* dropped = nullptr) {
   UrdfGeometry g;
   g.X_LC = ToIso(origin);
   switch (geometry.type) {
@@ -301,20 +324,27 @@ UrdfGeometry ToGeometry(const urdf::Geometry& geometry, const urdf::Pose& origin
       g.mesh_path = ResolveMesh(me.filename, dir);
       std::error_code ec;
       const fs::file_status st = fs::status(g.mesh_path, ec);
+      std::string problem;
       if (fs::is_directory(st)) {
-        throw base::InputError(
-            path, "link '" + link + "' " + what + " mesh '" + me.filename + "' is a directory (" + g.mesh_path + ")");
+        problem = "link '" + link + "' " + what + " mesh '" + me.filename + "' is a directory (" + g.mesh_path + ")";
+      } else if (!fs::exists(st)) {
+        const bool package = me.filename.rfind("package://", 0) == 0;
+        problem = "link '" + link + "' " + what + " mesh '" + me.filename + "' not found (looked for " + g.mesh_path +
+                  (package ? " and the URDF's parent folders, then GRASPSIM_PACKAGE_PATH and ROS_PACKAGE_PATH" : "") +
+                  ")";
+      } else {
+        // every file the URDF names is checked now, before any stage (a visual mesh is read only for
+        // the pictures at the end of a run): readable, within the size cap, a format assimp reads
+        try {
+          CheckMeshFile(g.mesh_path);
+        } catch (const base::InputError& e) {
+          problem = "link '" + link + "' " + what + " mesh '" + me.filename + "': " + e.problem();
+        }
       }
-      if (!fs::exists(st)) {
-        throw base::InputError(path, "link '" + link + "' " + what + " mesh '" + me.filename +
-                                         "' not found (looked for " + g.mesh_path + ")");
-      }
-      // every file the URDF names is checked now, before any stage (a visual mesh is read only for
-      // the pictures at the end of a run): readable, within the size cap, a format assimp reads
-      try {
-        CheckMeshFile(g.mesh_path);
-      } catch (const base::InputError& e) {
-        throw base::InputError(path, "link '" + link + "' " + what + " mesh '" + me.filename + "': " + e.problem());
+      if (!problem.empty()) {
+        if (!dropped) throw base::InputError(path, problem);
+        *dropped = problem;
+        return g;
       }
       break;
     }
@@ -413,7 +443,12 @@ UrdfModel LoadUrdf(const std::string& path) {
     for (size_t k = 0; k < l->visual_array.size(); ++k) {
       const auto& v = l->visual_array[k];
       if (!v || !v->geometry) continue;
-      UrdfGeometry g = ToGeometry(*v->geometry, v->origin, path, dir, link.name, "visual");
+      std::string dropped;
+      UrdfGeometry g = ToGeometry(*v->geometry, v->origin, path, dir, link.name, "visual", &dropped);
+      if (!dropped.empty()) {
+        model.warnings.push_back(path + ": " + dropped + "; the visual is dropped (pictures draw the link without it)");
+        continue;
+      }
       if (colours != visual_colours.end() && k < colours->second.size()) {
         g.rgb = colours->second[k].rgb;
         g.material = colours->second[k].name;
@@ -521,6 +556,12 @@ UrdfModel LoadUrdf(const std::string& path) {
     if (leader < 0)
       throw base::InputError(path, "joint '" + name + "' mimics a missing joint '" + j->mimic->joint_name + "'");
     if (leader == self) throw base::InputError(path, "joint '" + name + "' mimics itself");
+    // a fixed joint has no coordinate to couple (Bullet's gear needs one on both sides)
+    if (!model.joints[self].Moves() || !model.joints[leader].Moves())
+      throw base::InputError(
+          path, "joint '" + name + "' " +
+                    (model.joints[self].Moves() ? "mimics the fixed joint '" + j->mimic->joint_name + "'"
+                                                : "is fixed and cannot mimic '" + j->mimic->joint_name + "'"));
     model.joints[self].mimic_joint = leader;
     model.joints[self].mimic_multiplier = j->mimic->multiplier;
     model.joints[self].mimic_offset = j->mimic->offset;

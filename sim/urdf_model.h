@@ -108,6 +108,9 @@ struct UrdfModel {
   std::vector<UrdfLink> links;    ///< depth-first from the root, children in joint-name order
   std::vector<UrdfJoint> joints;  ///< joints[k] has child link links[k + 1]
   HandDescription hand;
+  /// what was accepted with a warning while loading: visuals whose mesh is missing or unreadable,
+  /// dropped (one line each, naming the file and the link)
+  std::vector<std::string> warnings;
   int LinkIndex(const std::string& name) const;   ///< -1 when absent
   int JointIndex(const std::string& name) const;  ///< -1 when absent
 };
@@ -118,7 +121,8 @@ struct UrdfModel {
 /// non-positive size of a collision or visual shape (one line naming the link),
 /// unsupported joint types (floating, planar), or a malformed <graspsim> block; and for a value
 /// beyond the bounds above (kMaxUrdf*), an axis that is zero or not finite, a link not connected to
-/// the root (a joint cycle), or a mesh file (collision or visual) that sim::CheckMeshFile refuses.
+/// the root (a joint cycle), or a collision mesh file that is missing or that sim::CheckMeshFile
+/// refuses. A visual mesh in that state is dropped with a line in UrdfModel::warnings.
 UrdfModel LoadUrdf(const std::string& path);
 
 /// Link frames L in the root link frame for joint positions q (one per joint,

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <tuple>
 
 #include "base/error.h"
 #include "base/grasp.h"
@@ -171,8 +172,6 @@ void ExpectOneLineError(const std::string& name, const std::string& link_xml, co
 }
 
 TEST(HandVisuals, BrokenVisualsGiveOneLine) {
-  ExpectOneLineError("mesh.urdf", "<visual><geometry><mesh filename='nope_visual.stl'/></geometry></visual>",
-                     "visual mesh 'nope_visual.stl' not found");
   ExpectOneLineError("sphere.urdf", "<visual><geometry><sphere radius='0'/></geometry></visual>",
                      "visual shape with non-positive size");
   ExpectOneLineError("box.urdf", "<visual><geometry><box size='0.1 -0.1 0.1'/></geometry></visual>",
@@ -187,9 +186,24 @@ TEST(HandVisuals, BrokenVisualsGiveOneLine) {
                      "<visual><geometry><sphere radius='0.01'/></geometry>"
                      "<material name='m'><color rgba='1 0 2'/></material></visual>",
                      "visual material colour");
-  // a file that is there but no mesh (the URDF itself): refused when the URDF is loaded
-  ExpectOneLineError("not_mesh.urdf", "<visual><geometry><mesh filename='" + kHand + "'/></geometry></visual>",
-                     "visual mesh '" + kHand + "': '.urdf' is not a mesh format graspsim reads");
+}
+
+// a visual mesh that is missing, or a file that is no mesh (the URDF itself), is dropped with one
+// warning line naming the URDF and the link (tests/sim/published_urdf_test.cc runs such a hand)
+TEST(HandVisuals, MissingOrUnreadableVisualMeshesAreDroppedWithAWarning) {
+  for (const auto& [name, file, what] :
+       {std::tuple<std::string, std::string, std::string>{"mesh.urdf", "nope_visual.stl",
+                                                          "visual mesh 'nope_visual.stl' not found"},
+        {"not_mesh.urdf", kHand, "visual mesh '" + kHand + "': '.urdf' is not a mesh format graspsim reads"}}) {
+    const std::string path = WriteTemp(name, "<robot name='x'><link name='finger'><visual><geometry><mesh filename='" +
+                                                 file + "'/></geometry></visual></link></robot>");
+    const UrdfModel m = LoadUrdf(path);
+    EXPECT_TRUE(m.links[0].visuals.empty()) << name;
+    ASSERT_EQ(m.warnings.size(), 1u) << name;
+    EXPECT_NE(m.warnings[0].find(path + ": link 'finger' " + what), std::string::npos) << m.warnings[0];
+    EXPECT_EQ(m.warnings[0].find('\n'), std::string::npos) << m.warnings[0];
+    std::filesystem::remove(path);
+  }
 }
 
 // a trial of the pinch-test box: its snapshots carry the visuals

@@ -210,12 +210,42 @@ TEST(UrdfModel, ValuesBeyondTheirBoundsAreRefused) {
             std::to_string(i) + "' type='fixed'><parent link='l" + std::to_string(i - 1) + "'/><child link='l" +
             std::to_string(i) + "'/></joint>";
   ExpectUrdfError("many.urdf", many + "</robot>", "has 257 links, more than 256");
-  // every file named, a visual mesh too, is checked at once: not a mesh format
+  // every collision mesh is checked at once: not a mesh format
   ExpectUrdfError(
       "passwd.urdf",
-      TwoLinks(Inertial("0.1") + "<visual><geometry><mesh filename='file:///etc/passwd'/></geometry></visual>",
+      TwoLinks(Inertial("0.1") + "<collision><geometry><mesh filename='file:///etc/passwd'/></geometry></collision>",
                "<axis xyz='0 0 1'/>" + kLimit),
-      "link 'a' visual mesh 'file:///etc/passwd': has no extension");
+      "link 'a' collision mesh 'file:///etc/passwd': has no extension");
+  // a fixed joint has no coordinate to couple
+  ExpectUrdfError("mimic_fixed.urdf",
+                  "<robot name='x'><link name='a'>" + Inertial("0.1") + "</link><link name='b'>" + Inertial("0.01") +
+                      "</link><link name='c'>" + Inertial("0.01") +
+                      "</link><joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>" +
+                      kLimit +
+                      "</joint><joint name='k' type='fixed'><parent link='a'/><child link='c'/>"
+                      "<mimic joint='j'/></joint></robot>",
+                  "joint 'k' is fixed and cannot mimic 'j'");
+}
+
+// a visual mesh that cannot be read is dropped with a warning naming the file and the link: physics
+// never reads visuals, and published hands' copies often lack them (the collisions stay errors)
+TEST(UrdfModel, AnUnreadableVisualMeshIsDroppedWithAWarning) {
+  const std::string p =
+      WriteTemp("passwd_visual.urdf",
+                TwoLinks(Inertial("0.1") + "<visual><geometry><mesh filename='file:///etc/passwd'/></geometry></visual>"
+                                           "<visual><geometry><sphere radius='0.01'/></geometry></visual>",
+                         "<axis xyz='0 0 1'/>" + kLimit));
+  const UrdfModel m = LoadUrdf(p);
+  ASSERT_EQ(m.links[0].visuals.size(), 1u);
+  EXPECT_EQ(m.links[0].visuals[0].type, UrdfGeometry::kSphere);
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_NE(m.warnings[0].find(p + ": link 'a' visual mesh 'file:///etc/passwd': has no extension"), std::string::npos)
+      << m.warnings[0];
+  EXPECT_NE(m.warnings[0].find("dropped"), std::string::npos) << m.warnings[0];
+  EXPECT_EQ(m.warnings[0].find('\n'), std::string::npos);
+  // the hand model carries the URDF's warnings on
+  EXPECT_EQ(HandModel::FromUrdf(m).warnings().front(), m.warnings[0]);
+  std::filesystem::remove(p);
 }
 
 // an axis of huge components is a direction (scaled before it is normalised), not an overflow to zero
