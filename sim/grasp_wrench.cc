@@ -114,7 +114,14 @@ HullStatus HullMinDistance(std::vector<double>& points, int count, const char* o
 // Dense simplex on a tableau: A x = b, b >= 0, x >= 0; lexicographic maximisation of several
 // objectives. Dantzig's rule, with Bland's rule during long stretches of degenerate pivots (no
 // cycling: Bland's rule cannot cycle from any basis, and a non-degenerate pivot strictly improves
-// the objective). Deterministic. Problem data are expected to be of order 1 (the caller scales).
+// the objective). Deterministic. Problem data are expected to be of order 1 (the caller scales),
+// and every program solved here is bounded: a column that looks improving but has no positive entry
+// to pivot on is rounding (a reduced cost of 1e-9 on nearly parallel contacts), and it waits for the
+// next pivot instead of ending the solve as "unbounded". When the rows that need artificials all
+// have b = 0 (the wrench balance of ResistWrench and OriginStrictlyInside), the start is feasible and
+// phase I only drives the artificials out. Before both, a parallel jaw's flat pads (several nearly
+// coplanar points per pad) made 3.6 % of such programs stop ("did not terminate"); see
+// tests/sim/grasp_wrench_test.cc, ParallelJawContactSetsAlwaysSolve.
 
 class DenseSimplex {
  public:
@@ -129,6 +136,7 @@ class DenseSimplex {
     T_ = Eigen::MatrixXd::Zero(m_, cols_ + 1);
     T_.leftCols(n_) = A;
     T_.col(cols_) = b;
+    r_ = Eigen::RowVectorXd::Zero(cols_ + 1);
     basis_.assign(m_, -1);
     allowed_.assign(cols_, true);
     int a = n_;
@@ -145,10 +153,17 @@ class DenseSimplex {
   // Phase I; false when infeasible.
   bool FindFeasible() {
     if (cols_ > n_) {
+      // artificials on rows with b = 0 (the caller's equality rows of a homogeneous system) are at
+      // zero already: the start is feasible, and phase I's degenerate pivots on it are only rounding
+      bool at_zero = true;
+      for (int i = 0; i < m_; ++i)
+        if (basis_[i] >= n_ && T_(i, cols_) > kFeasTol) at_zero = false;
       Eigen::VectorXd c = Eigen::VectorXd::Zero(cols_);
       c.tail(cols_ - n_).setConstant(-1.0);
-      if (!Maximise(c, false)) return false;  // cannot be unbounded; be safe
-      if (-r_(cols_) < -kFeasTol) return false;
+      if (!at_zero) {
+        if (!Maximise(c, false)) return false;
+        if (-r_(cols_) < -kFeasTol) return false;
+      }
       // drive artificials at zero level out of the basis
       for (int i = 0; i < m_; ++i) {
         if (basis_[i] < n_) continue;
@@ -172,6 +187,9 @@ class DenseSimplex {
     r_.head(cols_) = c.transpose();
     for (int i = 0; i < m_; ++i) r_ -= c(basis_[i]) * T_.row(i);
     std::vector<bool> in_basis(cols_, false);
+    // columns whose positive reduced cost has no positive entry to pivot on: in the bounded
+    // programs this class solves that is rounding, not a ray; they sit out until the next pivot
+    std::vector<bool> noise(cols_, false);
     int degenerate_run = 0;
     const int max_iterations = 50 * (m_ + cols_) + 1000;
     for (int it = 0; it < max_iterations; ++it) {
@@ -180,7 +198,7 @@ class DenseSimplex {
       const bool bland = degenerate_run > 2 * m_ + 10;
       int q = -1;
       for (int j = 0; j < cols_; ++j) {
-        if (!allowed_[j] || in_basis[j] || r_(j) <= kCostTol) continue;
+        if (!allowed_[j] || in_basis[j] || noise[j] || r_(j) <= kCostTol) continue;
         if (q < 0 || (!bland && r_(j) > r_(q))) q = j;
         if (bland) break;
       }
@@ -202,9 +220,13 @@ class DenseSimplex {
           p = i;  // ties: the smallest basic column leaves (Bland)
         }
       }
-      if (p < 0) return false;  // unbounded
+      if (p < 0) {
+        noise[q] = true;
+        continue;
+      }
       degenerate_run = theta <= 1e-13 ? degenerate_run + 1 : 0;
       Pivot(p, q);
+      std::fill(noise.begin(), noise.end(), false);
     }
     return false;
   }
