@@ -535,7 +535,9 @@ void RegisterSnapshot(CLI::App& app, int& exit_code) {
   sub->add_option("--background", o->background, "Background colour r,g,b in [0,1]")->capture_default_str();
   sub->add_option("--title", o->title, "Title line on the picture (default: the meshes and clouds drawn)");
   sub->add_flag("--no-labels", o->no_labels, "No title bar and no legend on the picture");
-  sub->add_option("--hand", o->hand, "A hand URDF to draw (its palm at --hand-pose, joints at 0 or --hand-joints)");
+  sub->add_option("--hand", o->hand,
+                  "A hand URDF, or a hand description (.yaml) naming one, to draw (its palm at --hand-pose, joints at "
+                  "0 or --hand-joints)");
   sub->add_option("--hand-pose", o->hand_pose, "Pose X_WH of the --hand's root link: x,y,z,roll,pitch,yaw");
   sub->add_option("--hand-joints", o->hand_joints,
                   "Joint position of the --hand, JOINT=POSITION in rad or m (repeatable; others at 0, mimic "

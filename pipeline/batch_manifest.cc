@@ -330,6 +330,8 @@ std::vector<BatchItem> BatchItems(const BatchManifest& m) {
       .Add("timeline " + std::to_string(m.simulate.timeline_dt_s))
       .Add(FileContentToken(m.scene))
       .Add(FileContentToken(m.hand));
+  // a hand description file: the URDF it names is part of the hand too
+  if (!m.hand.empty() && sim::IsHandDescriptionFile(m.hand)) common.Add(FileContentToken(sim::LoadUrdf(m.hand).source));
   if (m.pictures) common.Add("pictures 320x240");  // (absent: the hashes of manifests before the key)
   std::vector<BatchItem> items;
   int index = 0;

@@ -5,7 +5,7 @@
 file(GLOB GRASPSIM_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(graspsim_sim ${GRASPSIM_SIM_SOURCES})
 add_library(graspsim::sim ALIAS graspsim_sim)
-graspsim_include_roots(graspsim_sim sim PRIVATE_HEADERS trial_world.h trial_phases.h UNINSTALLED_HEADERS yaml_check.h)
+graspsim_include_roots(graspsim_sim sim PRIVATE_HEADERS trial_world.h trial_phases.h urdf_internal.h UNINSTALLED_HEADERS yaml_check.h)
 target_link_libraries(graspsim_sim
   PUBLIC graspsim::base Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE assimp::assimp urdfdom::urdfdom_model yaml-cpp graspsim_bullet graspsim_osmesa PNG::PNG Threads::Threads)

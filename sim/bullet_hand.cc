@@ -96,15 +96,11 @@ HandModel HandModel::FromUrdf(UrdfModel model) {
     h.body_of_link_[li] = static_cast<int>(h.bodies_.size());
     h.bodies_.push_back(b);
   }
-  // fingers by link-name prefix
+  // digits: by the description's chains, or by link-name prefix
   if (u.hand.present) {
     h.finger_names_.push_back(u.hand.thumb);
     for (const auto& f : u.hand.fingers) h.finger_names_.push_back(f);
-    for (size_t li = 0; li < u.links.size(); ++li) {
-      for (size_t f = 0; f < h.finger_names_.size(); ++f) {
-        if (u.links[li].name.rfind(h.finger_names_[f] + "_", 0) == 0) h.finger_of_link_[li] = static_cast<int>(f);
-      }
-    }
+    for (size_t li = 0; li < u.links.size(); ++li) h.finger_of_link_[li] = DigitOfLink(u.hand, u.links[li].name);
     const std::vector<double> q0(u.joints.size(), 0.0);
     const auto X_HL = UrdfLinkPoses(u, q0);
     const int g = u.LinkIndex(u.hand.grasp_frame);

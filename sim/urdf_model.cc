@@ -18,6 +18,7 @@
 #include "base/format.h"
 #include "base/io.h"
 #include "sim/mesh.h"
+#include "sim/urdf_internal.h"
 
 namespace graspsim::sim {
 
@@ -387,7 +388,19 @@ int UrdfModel::JointIndex(const std::string& n) const {
   return -1;
 }
 
+bool IsHandDescriptionFile(const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  return ext == ".yaml" || ext == ".yml";
+}
+
 UrdfModel LoadUrdf(const std::string& path) {
+  if (IsHandDescriptionFile(path)) return LoadHandSidecar(path);
+  UrdfModel model = LoadUrdfXml(path);
+  if (model.hand.present) CheckHandReferences(model, model.hand, path);
+  return model;
+}
+
+UrdfModel LoadUrdfXml(const std::string& path) {
   const std::string xml = base::ReadRegularFile(path, base::kMaxSceneInputBytes, "a URDF file");
   VisualColours visual_colours;
   HandDescription hand = PreCheck(xml, path, visual_colours);
@@ -572,43 +585,57 @@ UrdfModel LoadUrdf(const std::string& path) {
                              "joint '" + j.name + "' mimics a joint that is itself a mimic (chains are not supported)");
     }
   }
-  // hand description references
-  if (hand.present) {
-    if (model.links[0].name != hand.palm) {
-      throw base::InputError(path,
-                             "<graspsim palm='" + hand.palm + "'> is not the root link '" + model.links[0].name + "'");
-    }
-    for (const auto& r : hand.roles) {
-      const int ji = model.JointIndex(r.joint);
-      if (ji < 0) throw base::InputError(path, "<graspsim> names a missing joint '" + r.joint + "'");
-      if (!model.joints[ji].Moves() || model.joints[ji].mimic_joint >= 0) {
-        throw base::InputError(path, "<graspsim> joint '" + r.joint + "' is fixed or a mimic");
-      }
-    }
-    if (hand.pinch.present) {
-      const std::string at = At(path, hand.pinch.row);
-      bool thumb = false, finger = false;
-      for (size_t j = 0; j < hand.pinch.joints.size(); ++j) {
-        const std::string& name = hand.pinch.joints[j];
-        const auto role = std::find_if(hand.roles.begin(), hand.roles.end(),
-                                       [&](const HandJointRole& r) { return r.joint == name && r.close; });
-        if (role == hand.roles.end()) throw base::InputError(at, "<pinch> joint '" + name + "' is not a <close> joint");
-        const UrdfJoint& uj = model.joints[model.JointIndex(name)];
-        for (const auto& q : hand.pinch.q) {
-          if (uj.type != UrdfJoint::kContinuous && (q[j] < uj.lower - 1e-9 || q[j] > uj.upper + 1e-9))
-            throw base::InputError(
-                at, "<pinch> position " + std::to_string(q[j]) + " of '" + name + "' is outside its limits");
-        }
-        const std::string& link = model.links[uj.child_link].name;
-        if (link.rfind(hand.thumb + "_", 0) == 0) thumb = true;
-        for (const auto& f : hand.fingers) finger = finger || link.rfind(f + "_", 0) == 0;
-      }
-      if (!thumb) throw base::InputError(at, "<pinch> drives no joint of the thumb '" + hand.thumb + "'");
-      if (!finger) throw base::InputError(at, "<pinch> drives no joint of a finger named in <graspsim fingers>");
-    }
-  }
   model.hand = hand;
   return model;
+}
+
+void CheckHandReferences(const UrdfModel& model, const HandDescription& hand, const std::string& path) {
+  if (model.links[0].name != hand.palm) {
+    throw base::InputError(path,
+                           "<graspsim palm='" + hand.palm + "'> is not the root link '" + model.links[0].name + "'");
+  }
+  for (const auto& r : hand.roles) {
+    const int ji = model.JointIndex(r.joint);
+    if (ji < 0) throw base::InputError(path, "<graspsim> names a missing joint '" + r.joint + "'");
+    if (!model.joints[ji].Moves() || model.joints[ji].mimic_joint >= 0) {
+      throw base::InputError(path, "<graspsim> joint '" + r.joint + "' is fixed or a mimic");
+    }
+  }
+  if (hand.pinch.present) {
+    const std::string at = At(path, hand.pinch.row);
+    bool thumb = false, finger = false;
+    for (size_t j = 0; j < hand.pinch.joints.size(); ++j) {
+      const std::string& name = hand.pinch.joints[j];
+      const auto role = std::find_if(hand.roles.begin(), hand.roles.end(),
+                                     [&](const HandJointRole& r) { return r.joint == name && r.close; });
+      if (role == hand.roles.end()) throw base::InputError(at, "<pinch> joint '" + name + "' is not a <close> joint");
+      const UrdfJoint& uj = model.joints[model.JointIndex(name)];
+      for (const auto& q : hand.pinch.q) {
+        if (uj.type != UrdfJoint::kContinuous && (q[j] < uj.lower - 1e-9 || q[j] > uj.upper + 1e-9))
+          throw base::InputError(
+              at, "<pinch> position " + std::to_string(q[j]) + " of '" + name + "' is outside its limits");
+      }
+      const int digit = DigitOfLink(hand, model.links[uj.child_link].name);
+      if (digit == 0) thumb = true;
+      if (digit > 0) finger = true;
+    }
+    if (!thumb) throw base::InputError(at, "<pinch> drives no joint of the thumb '" + hand.thumb + "'");
+    if (!finger) throw base::InputError(at, "<pinch> drives no joint of a finger named in <graspsim fingers>");
+  }
+}
+
+int DigitOfLink(const HandDescription& hand, const std::string& link) {
+  if (!hand.digit_links.empty()) {
+    for (size_t d = 0; d < hand.digit_links.size(); ++d)
+      if (std::find(hand.digit_links[d].begin(), hand.digit_links[d].end(), link) != hand.digit_links[d].end())
+        return static_cast<int>(d);
+    return -1;
+  }
+  int digit = -1;  // by link-name prefix; a later name wins (as HandModel always did)
+  if (link.rfind(hand.thumb + "_", 0) == 0) digit = 0;
+  for (size_t f = 0; f < hand.fingers.size(); ++f)
+    if (link.rfind(hand.fingers[f] + "_", 0) == 0) digit = static_cast<int>(f) + 1;
+  return digit;
 }
 
 std::vector<Eigen::Isometry3d> UrdfLinkPoses(const UrdfModel& model, const std::vector<double>& q) {

@@ -96,8 +96,11 @@ struct HandDescription {
   std::string palm;         ///< base link (frame H)
   std::string grasp_frame;  ///< frame-only link G fixed to the palm
   double max_opening_m = 0.0;
-  std::string thumb;                 ///< link-name prefix of the thumb ("thumb" -> "thumb_*")
-  std::vector<std::string> fingers;  ///< link-name prefixes of the opposing fingers
+  std::string thumb;  ///< the thumb's name; without digit_links its link-name prefix ("thumb" -> "thumb_*")
+  std::vector<std::string> fingers;  ///< the opposing fingers' names (link-name prefixes without digit_links)
+  /// each digit's links, the thumb first, then the fingers in order (a hand description file's
+  /// chains); empty: digits are found by link-name prefix
+  std::vector<std::vector<std::string>> digit_links;
   std::vector<HandJointRole> roles;
   HandPinch pinch;
 };
@@ -115,7 +118,12 @@ struct UrdfModel {
   int JointIndex(const std::string& name) const;  ///< -1 when absent
 };
 
-/// Parses a URDF file. Throws InputError naming the file (and line where
+/// True for a hand description file beside a URDF (the extension .yaml or .yml), which LoadUrdf
+/// reads through the URDF it names.
+bool IsHandDescriptionFile(const std::string& path);
+
+/// Parses a URDF file, or a hand description file (.yaml or .yml: a sidecar naming an unmodified
+/// URDF, urdf/README.md) into the same model. Throws InputError naming the file (and line where
 /// known) for malformed XML, a joint naming a missing link, a link with zero
 /// or negative mass or non-positive-definite inertia, a missing mesh file or a
 /// non-positive size of a collision or visual shape (one line naming the link),
@@ -124,6 +132,10 @@ struct UrdfModel {
 /// the root (a joint cycle), or a collision mesh file that is missing or that sim::CheckMeshFile
 /// refuses. A visual mesh in that state is dropped with a line in UrdfModel::warnings.
 UrdfModel LoadUrdf(const std::string& path);
+
+/// The digit a link belongs to: 0 the thumb, 1.. the fingers in order, -1 none (the palm, frames).
+/// By the description's digit_links when it has them, otherwise by link-name prefix.
+int DigitOfLink(const HandDescription& hand, const std::string& link);
 
 /// Link frames L in the root link frame for joint positions q (one per joint,
 /// fixed joints ignored; mimic joints follow their leader, their own entry is

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "base/error.h"
@@ -79,6 +81,28 @@ TEST(BatchManifest, ItemsArePartPoseSeedInOrderWithStableHashes) {
   const auto other = LoadBatchManifest(m, 1);
   EXPECT_NE(other.hash, manifest.hash);
   EXPECT_EQ(BatchItems(other)[0].input_hash, items[0].input_hash);  // item 0 is the same item
+}
+
+// a hand description file as the batch's hand: editing the URDF it names changes every item's hash
+// (so --resume reruns them), as editing the description does
+TEST(BatchManifest, AHandDescriptionAndTheUrdfItNamesAreBothInTheItemsHash) {
+  TempDir dir;
+  std::ifstream in(SourcePath("urdf/nuaa_hand.urdf"));
+  std::stringstream urdf;
+  urdf << in.rdbuf();
+  WriteText(dir.file("hand.urdf"), urdf.str());
+  std::ifstream yin(SourcePath("urdf/nuaa_hand.graspsim.yaml"));
+  std::stringstream yaml;
+  yaml << yin.rdbuf();
+  std::string description = yaml.str();
+  description.replace(description.find("urdf: nuaa_hand.urdf"), 20, "urdf: hand.urdf");
+  WriteText(dir.file("hand.graspsim.yaml"), description);
+  const std::string m = dir.file("m.yaml");
+  WriteText(m, Head() + "hand: hand.graspsim.yaml\nparts:\n" + Box("a") + "poses:\n  - {}\n");
+  const auto before = BatchItems(LoadBatchManifest(m, 1))[0].input_hash;
+  EXPECT_EQ(BatchItems(LoadBatchManifest(m, 1))[0].input_hash, before);
+  WriteText(dir.file("hand.urdf"), urdf.str() + "<!-- edited -->\n");
+  EXPECT_NE(BatchItems(LoadBatchManifest(m, 1))[0].input_hash, before);
 }
 
 TEST(BatchManifest, RandomPosesAreSeededRotations) {
