@@ -92,5 +92,6 @@ void RegisterRun(CLI::App& app, int& exit_code);
 void RegisterBatch(CLI::App& app, int& exit_code);
 void RegisterMerge(CLI::App& app, int& exit_code);
 void RegisterBench(CLI::App& app, int& exit_code);
+void RegisterHand(CLI::App& app, int& exit_code);
 
 }  // namespace graspsim::app

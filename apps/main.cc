@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   RegisterPlan(app, exit_code);
   RegisterSimulate(app, exit_code);
   RegisterSnapshot(app, exit_code);
+  RegisterHand(app, exit_code);
   RegisterRun(app, exit_code);
   RegisterBatch(app, exit_code);
   RegisterMerge(app, exit_code);

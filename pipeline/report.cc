@@ -12,6 +12,7 @@
 #include "base/format.h"
 #include "base/pose.h"
 #include "planner/metrics.h"
+#include "sim/hand_check.h"
 #include "sim/image_text.h"
 #include "sim/render.h"
 #include "sim/scene_render.h"
@@ -407,6 +408,52 @@ nlohmann::json Draw(const std::string& out_dir, const SnapshotInputs& in, const 
 }
 
 }  // namespace
+
+nlohmann::json SaveHandPicture(const std::string& out_dir, const sim::HandModel& hand, const std::string& hand_path,
+                               const SnapshotParams& sp) {
+  Snapshotter snap(sp.width, sp.height, sp.labels);
+  const sim::UrdfModel& u = hand.urdf();
+  const auto digit_of_link = [&hand](int link) { return hand.FingerOfLink(link); };
+  const auto open = sim::HandShapesAt(u, Eigen::Isometry3d::Identity(), sim::HandPose(hand, false), sp.hand_geometry);
+  sim::AddHandShapesByDigit(snap.renderer, open, digit_of_link, kHand, kThumb, kFingers);
+  // the closed hand beside the open one, along the palm's x (the fingers' direction)
+  const Eigen::AlignedBox3d open_box = snap.renderer.Bounds();
+  Eigen::Isometry3d X_W_closed = Eigen::Isometry3d::Identity();
+  X_W_closed.translation().x() = 1.2 * open_box.sizes().x() + 0.02;
+  const auto closed = sim::HandShapesAt(u, X_W_closed, sim::HandPose(hand, true), sp.hand_geometry);
+  sim::AddHandShapesByDigit(snap.renderer, closed, digit_of_link, kHand, kThumb, kFingers);
+  // the grasp frame's axes on both (x red, y green, z blue), the pinch frame as a point with its z
+  const double axis = std::max(0.3 * hand.max_opening_m(), 0.01);
+  const Eigen::Vector3f kX(0.9f, 0.15f, 0.15f), kY(0.15f, 0.75f, 0.2f), kZ(0.2f, 0.35f, 0.95f), kP(0.1f, 0.8f, 0.85f);
+  for (const Eigen::Isometry3d& X_WH : {Eigen::Isometry3d::Identity(), X_W_closed}) {
+    const Eigen::Isometry3d X_WG = X_WH * hand.X_GH().inverse();
+    for (const auto& [k, rgb] : {std::pair{0, kX}, {1, kY}, {2, kZ}})
+      snap.renderer.AddArrow(X_WG.translation(), X_WG * Eigen::Vector3d(axis * Eigen::Vector3d::Unit(k)), 0.04 * axis,
+                             rgb);
+    if (hand.has_pinch()) {
+      const Eigen::Isometry3d X_WP = X_WH * hand.X_PH().inverse();
+      snap.renderer.AddSphere(X_WP.translation(), 0.06 * axis, kP);
+      snap.renderer.AddArrow(X_WP.translation(), X_WP * Eigen::Vector3d(0, 0, 0.6 * axis), 0.03 * axis, kP);
+    }
+  }
+  Labels text;
+  std::string name = hand_path;
+  if (const auto slash = name.rfind('/'); slash != std::string::npos) name = name.substr(slash + 1);
+  text.title = "hand \u2014 " + name + " \u2014 pre-grasp (left) and closed (right)";
+  std::string digits;
+  for (size_t d = 0; d < hand.finger_names().size(); ++d)
+    digits += (d == 0 ? "" : d == 1 ? " against " : ", ") + hand.finger_names()[d];
+  text.lines = {digits + "; opening " + base::FormatG(1000 * hand.max_opening_m(), 4) + " mm" +
+                (hand.has_pinch() ? ", pinch up to " + base::FormatG(1000 * hand.pinch_max_width_m(), 4) + " mm" : "")};
+  text.legend = {Entry(kThumb, "thumb"), Entry(kFingers, "fingers")};
+  AddHandLegend(text.legend, open, sp.hand_geometry);
+  text.legend.push_back(Entry(kX, "grasp frame G: x"));
+  text.legend.push_back(Entry(kY, "G: y"));
+  text.legend.push_back(Entry(kZ, "G: z (the approach)"));
+  if (hand.has_pinch()) text.legend.push_back(Entry(kP, "pinch frame P and its z"));
+  return snap.Save(out_dir, "hand.png", SafeView({0.3, 1.0, -0.45}, Eigen::Vector3d::UnitZ()), Eigen::Vector3d::UnitZ(),
+                   text);
+}
 
 nlohmann::json SaveSnapshots(const std::string& out_dir, const SnapshotInputs& in, const SnapshotParams& sp) {
   return Draw(out_dir, in, sp, kBoth);

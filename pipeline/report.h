@@ -57,4 +57,11 @@ nlohmann::json SaveSnapshotsBeforeTrials(const std::string& out_dir, const Snaps
 nlohmann::json SaveSnapshotsAfterTrials(const std::string& out_dir, const SnapshotInputs& inputs,
                                         const SnapshotParams& params);
 
+/// hand.png of `graspsim hand`: the hand at its pre-grasp (left) and closed (right, every closing joint
+/// at its upper limit; sim::HandPose), the thumb and the fingers in their colours, the grasp frame G's
+/// axes on both (x red, y green, z blue: the approach), the pinch frame P as a point and its z.
+/// Returns the picture's entry as SaveSnapshots does.
+nlohmann::json SaveHandPicture(const std::string& out_dir, const sim::HandModel& hand, const std::string& hand_path,
+                               const SnapshotParams& params);
+
 }  // namespace graspsim::pipeline
