@@ -103,6 +103,7 @@ struct Sidecar : YamlCheck {
   std::vector<std::string> Digit(const YAML::Node& n, const std::string& what, std::string& name) const {
     Keys(n, what, {"name", "base", "tip", "links", "prefix"});
     if (n["name"]) name = Str(n["name"], what + ".name");
+    if (name.empty() && n["prefix"]) name = Str(n["prefix"], what + ".prefix");  // {prefix: ring} is the ring
     if (name.empty()) Fail(n, what + " misses the key 'name'");
     const int forms = (n["base"] || n["tip"] ? 1 : 0) + (n["links"] ? 1 : 0) + (n["prefix"] ? 1 : 0);
     if (forms != 1) Fail(n, what + " needs exactly one of: base and tip, links, prefix");

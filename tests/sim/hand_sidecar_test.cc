@@ -135,6 +135,19 @@ TEST(HandSidecar, AFrameGivenAsAPoseEqualsTheFrameLink) {
   EXPECT_EQ(b.bodies().size(), a.bodies().size());  // frames are not simulated
 }
 
+// the three forms of a digit give the same links: a list, and a prefix (named by it when no name is given)
+TEST(HandSidecar, DigitsAsListsAndPrefixesAreTheSameDigits) {
+  std::string y = ReadText(BareNuaaSidecar());
+  y.replace(y.find("{name: middle, base: middle_knuckle, tip: middle_distal}"), 56,
+            "{name: middle, links: [middle_knuckle, middle_proximal, middle_middle, middle_distal]}");
+  y.replace(y.find("{name: ring, base: ring_knuckle, tip: ring_distal}"), 50, "{prefix: ring}");
+  const HandModel a = HandModel::Load(kUrdf);
+  const HandModel b = HandModel::Load(Temp().Write("forms.graspsim.yaml", y));
+  EXPECT_EQ(b.finger_names(), a.finger_names());
+  for (size_t li = 0; li < a.urdf().links.size(); ++li)
+    EXPECT_EQ(b.FingerOfLink(static_cast<int>(li)), a.FingerOfLink(static_cast<int>(li))) << a.urdf().links[li].name;
+}
+
 // the NUAA hand renamed the way published hands name their parts: every link link_<k>.0 and every
 // joint joint_<k>.0, in file order, and no element: which digit a link is in, only the sidecar says
 TEST(HandSidecar, AHandNamedAsPublishedHandsAreRunsFromItsDescription) {
