@@ -437,9 +437,8 @@ nlohmann::json SaveHandPicture(const std::string& out_dir, const sim::HandModel&
     }
   }
   Labels text;
-  std::string name = hand_path;
-  if (const auto slash = name.rfind('/'); slash != std::string::npos) name = name.substr(slash + 1);
-  text.title = "hand \u2014 " + name + " \u2014 pre-grasp (left) and closed (right)";
+  text.title = "hand \u2014 " + std::filesystem::path(hand_path).filename().string() +
+               " \u2014 pre-grasp (left) and closed (right)";
   std::string digits;
   for (size_t d = 0; d < hand.finger_names().size(); ++d)
     digits += (d == 0 ? "" : d == 1 ? " against " : ", ") + hand.finger_names()[d];

@@ -115,20 +115,6 @@ nlohmann::json GeometryJson(const sim::UrdfGeometry& g) {
   return j;
 }
 
-const char* JointType(sim::UrdfJoint::Type t) {
-  switch (t) {
-    case sim::UrdfJoint::kRevolute:
-      return "revolute";
-    case sim::UrdfJoint::kContinuous:
-      return "continuous";
-    case sim::UrdfJoint::kPrismatic:
-      return "prismatic";
-    case sim::UrdfJoint::kFixed:
-      return "fixed";
-  }
-  return "?";
-}
-
 nlohmann::json HandJson(const sim::UrdfModel& u) {
   nlohmann::json links = nlohmann::json::array(), joints = nlohmann::json::array();
   for (const auto& l : u.links) {
@@ -139,7 +125,7 @@ nlohmann::json HandJson(const sim::UrdfModel& u) {
   }
   for (const auto& jt : u.joints) {
     nlohmann::json j = {{"name", jt.name},
-                        {"type", JointType(jt.type)},
+                        {"type", sim::ToString(jt.type)},
                         {"parent", u.links[jt.parent_link].name},
                         {"child", u.links[jt.child_link].name},
                         {"origin", OriginJson(jt.X_PC)},

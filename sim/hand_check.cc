@@ -12,32 +12,16 @@ namespace graspsim::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // the volume of a link's primitive collisions (boxes, cylinders, spheres); 0 when it has a mesh or none
 double PrimitiveVolume(const UrdfLink& l) {
   double v = 0.0;
   for (const UrdfGeometry& g : l.collisions) {
     if (g.type == UrdfGeometry::kMesh) return 0.0;
     if (g.type == UrdfGeometry::kBox) v += g.dims.prod();
-    if (g.type == UrdfGeometry::kCylinder) v += kPi * g.dims.x() * g.dims.x() * g.dims.y();
-    if (g.type == UrdfGeometry::kSphere) v += 4.0 / 3.0 * kPi * std::pow(g.dims.x(), 3);
+    if (g.type == UrdfGeometry::kCylinder) v += M_PI * g.dims.x() * g.dims.x() * g.dims.y();
+    if (g.type == UrdfGeometry::kSphere) v += 4.0 / 3.0 * M_PI * std::pow(g.dims.x(), 3);
   }
   return v;
-}
-
-std::string JointType(const UrdfJoint& j) {
-  switch (j.type) {
-    case UrdfJoint::kRevolute:
-      return "revolute";
-    case UrdfJoint::kContinuous:
-      return "continuous";
-    case UrdfJoint::kPrismatic:
-      return "prismatic";
-    case UrdfJoint::kFixed:
-      return "fixed";
-  }
-  return "fixed";
 }
 
 }  // namespace
@@ -96,7 +80,7 @@ HandCheck CheckHand(const HandModel& hand, const std::string& path) {
   nlohmann::json joints = nlohmann::json::array();
   for (const UrdfJoint& uj : u.joints) {
     nlohmann::json e = {{"name", uj.name},
-                        {"type", JointType(uj)},
+                        {"type", ToString(uj.type)},
                         {"parent", u.links[uj.parent_link].name},
                         {"child", u.links[uj.child_link].name}};
     if (uj.Moves()) {
@@ -104,7 +88,7 @@ HandCheck CheckHand(const HandModel& hand, const std::string& path) {
       e["upper"] = uj.has_limits ? nlohmann::json(uj.upper) : nlohmann::json(nullptr);
       e["effort"] = uj.effort;
     }
-    const int digit = DigitOfLink(u.hand, u.links[uj.child_link].name);
+    const int digit = hand.FingerOfLink(uj.child_link);
     e["digit"] = digit >= 0 ? nlohmann::json(hand.finger_names()[digit]) : nlohmann::json(nullptr);
     std::string role = uj.Moves() ? "free" : "fixed";
     if (uj.mimic_joint >= 0) {

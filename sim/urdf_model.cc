@@ -624,6 +624,20 @@ void CheckHandReferences(const UrdfModel& model, const HandDescription& hand, co
   }
 }
 
+const char* ToString(UrdfJoint::Type type) {
+  switch (type) {
+    case UrdfJoint::kRevolute:
+      return "revolute";
+    case UrdfJoint::kContinuous:
+      return "continuous";
+    case UrdfJoint::kPrismatic:
+      return "prismatic";
+    case UrdfJoint::kFixed:
+      return "fixed";
+  }
+  return "?";
+}
+
 int DigitOfLink(const HandDescription& hand, const std::string& link) {
   if (!hand.digit_links.empty()) {
     for (size_t d = 0; d < hand.digit_links.size(); ++d)

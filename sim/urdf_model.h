@@ -133,6 +133,9 @@ bool IsHandDescriptionFile(const std::string& path);
 /// refuses. A visual mesh in that state is dropped with a line in UrdfModel::warnings.
 UrdfModel LoadUrdf(const std::string& path);
 
+/// The URDF name of a joint type: "revolute", "continuous", "prismatic", "fixed".
+const char* ToString(UrdfJoint::Type type);
+
 /// The digit a link belongs to: 0 the thumb, 1.. the fingers in order, -1 none (the palm, frames).
 /// By the description's digit_links when it has them, otherwise by link-name prefix.
 int DigitOfLink(const HandDescription& hand, const std::string& link);
