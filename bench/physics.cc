@@ -96,6 +96,11 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
   int analytic_agree = 0, analytic_resists = 0, analytic_valid = 0, dgb_n = 0, dgb_held = 0, dgb_agree = 0;
   sim::TrialParams dgb = params;
   dgb.protocol = sim::Protocol::kDexGraspBench;
+  sim::TrialParams one_multibody = params;  // the unoptimised hand: one multibody (TrialParams::split_hand)
+  one_multibody.split_hand = false;
+  int one_same = 0;
+  double wall_one = 0.0, one_slip_change_m = 0.0;
+  nlohmann::json one_differences = nlohmann::json::array();
   std::vector<double> eps_held, eps_not_held;
   double wall_trials = 0.0;
   nlohmann::json per_prism = nlohmann::json::array(), failures = nlohmann::json::array();
@@ -110,6 +115,18 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
     const auto t0 = base::Clock::now();
     const auto results = sim::RunTrials(*world, grasps, params, ctx.threads);
     wall_trials += base::SecondsSince(t0);
+    const auto t1 = base::Clock::now();
+    const auto one = sim::RunTrials(*world, grasps, one_multibody, ctx.threads);
+    wall_one += base::SecondsSince(t1);
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      one_same += one[i].outcome == results[i].outcome;
+      one_slip_change_m = std::max(one_slip_change_m, std::abs(one[i].max_slip_m - results[i].max_slip_m));
+      if (one[i].outcome != results[i].outcome)
+        one_differences.push_back({{"prism", prism.name},
+                                   {"grasp", i},
+                                   {"outcome", sim::ToString(results[i].outcome)},
+                                   {"one_multibody", sim::ToString(one[i].outcome)}});
+    }
     const auto old = sim::RunTrials(*world, grasps, legacy, ctx.threads);
     std::vector<base::Grasp> pinch_grasps;
     for (size_t i = 0; i < grasps.size(); ++i) {
@@ -231,6 +248,16 @@ nlohmann::json PrismSetBench(const sim::Scene& pinch_scene, const BenchContext& 
             {"same_verdict", conv_same},
             {"rate", rate(conv_same, conv_n)},
             {"what", "verdict at time_step / 4 and solver_iterations x 4 against the default"}}},
+          {"one_multibody",
+           {{"same_outcome", one_same},
+            {"rate", rate(one_same, total)},
+            {"max_slip_change_m", one_slip_change_m},
+            {"differences", one_differences},
+            {"wall_seconds_per_trial", total > 0 ? wall_one / total : 0.0},
+            {"cost_over_split", wall_trials > 0 ? wall_one / wall_trials : 0.0},
+            {"what",
+             "the same trials with the hand as one Bullet multibody (the unoptimised reference path) against "
+             "the default, one multibody per branch of the kinematic palm"}}},
           {"wall_seconds_per_trial", total > 0 ? wall_trials / total : 0.0},
           {"threads", ctx.threads},
           {"per_prism", per_prism},
@@ -444,7 +471,9 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
   const char* kSettings[] = {"old_defaults", "defaults", "reference"};
   nlohmann::json scenes = nlohmann::json::array(), flips = nlohmann::json::array();
   int trials = 0, agree[2] = {0, 0}, identical[2] = {0, 0};
-  double wall[3] = {0, 0, 0};
+  double wall[3] = {0, 0, 0}, wall_one = 0.0, one_slip_change_m = 0.0, one_rot_change_deg = 0.0;
+  int one_same = 0;
+  nlohmann::json one_differences = nlohmann::json::array();
   std::vector<double> rot_change_deg[2];
   const auto rot = [](const sim::TrialResult& r) {
     return std::max(r.max_slip_rad, r.max_slip_from_close_rad) * 180 / M_PI;
@@ -468,10 +497,34 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
     const std::shared_ptr<const sim::WorldModel> worlds[3] = {world->WithWorld(old_defaults), world,
                                                               world->WithWorld(reference)};
     std::vector<sim::TrialResult> results[3];
+    {  // the defaults on the unoptimised hand (one multibody), against the defaults
+      sim::TrialParams one = p;
+      one.split_hand = false;
+      const auto t0 = base::Clock::now();
+      const auto one_results = sim::RunTrials(*world, grasps, one, ctx.threads);
+      wall_one += base::SecondsSince(t0);
+      const auto t1 = base::Clock::now();
+      results[1] = sim::RunTrials(*world, grasps, p, ctx.threads);
+      wall[1] += base::SecondsSince(t1);
+      for (size_t i = 0; i < grasps.size(); ++i) {
+        const sim::TrialResult &a = results[1][i], &b = one_results[i];
+        one_same += a.outcome == b.outcome;
+        one_slip_change_m = std::max(one_slip_change_m, std::abs(a.max_slip_m - b.max_slip_m));
+        one_rot_change_deg = std::max(one_rot_change_deg, std::abs(rot(a) - rot(b)));
+        if (a.outcome != b.outcome)
+          one_differences.push_back({{"scene", name},
+                                     {"grasp", i},
+                                     {"outcome", sim::ToString(a.outcome)},
+                                     {"one_multibody", sim::ToString(b.outcome)}});
+      }
+    }
     for (int k = 0; k < 3; ++k) {
+      if (k == 1) continue;  // (above)
       const auto t0 = base::Clock::now();
       results[k] = sim::RunTrials(*worlds[k], grasps, p, ctx.threads);
       wall[k] += base::SecondsSince(t0);
+    }
+    for (int k = 0; k < 3; ++k) {
       const sim::WorldParams& w = worlds[k]->scene().world;
       settings[kSettings[k]] = {
           {"time_step_s", w.time_step_s}, {"solver_iterations", w.solver_iterations}, {"warm_start", w.warm_start}};
@@ -510,6 +563,17 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
                          {"wall_seconds_per_trial", per_trial(k)}};
   }
   out["reference"] = {{"wall_seconds_per_trial", per_trial(2)}};
+  out["defaults_one_multibody"] = {
+      {"same_outcome", one_same},
+      {"rate", trials ? static_cast<double>(one_same) / trials : 0.0},
+      {"max_slip_change_m", one_slip_change_m},
+      {"max_rotation_change_deg", one_rot_change_deg},
+      {"differences", one_differences},
+      {"wall_seconds_per_trial", trials ? wall_one / trials : 0.0},
+      {"cost_over_defaults", wall[1] > 0 ? wall_one / wall[1] : 0.0},
+      {"what",
+       "the defaults with the hand as one Bullet multibody (the unoptimised build's trial) against the defaults, "
+       "one multibody per branch of the kinematic palm"}};
   out["defaults_over_old_defaults_cost"] = wall[0] > 0 ? wall[1] / wall[0] : 0.0;
   out["scenes"] = scenes;
   out["flips"] = flips;
@@ -648,13 +712,16 @@ nlohmann::json RunPhysicsBench(const BenchContext& ctx) {
   nlohmann::json runs = nlohmann::json::array();
   double base_trials_per_s = 0.0;
   const auto old_world = world->WithWorld(OldDefaults(scene.world));
-  // the converged defaults on 1 and 2 threads, then the old defaults (1 ms, 50, cold) on one
-  for (const auto& [threads, settings] :
-       {std::pair{1, "defaults"}, std::pair{2, "defaults"}, std::pair{1, "old_defaults"}}) {
+  // the converged defaults on 1 and 2 threads, then the old defaults (1 ms, 50, cold) and the defaults on
+  // the unoptimised hand (one multibody) on one
+  for (const auto& [threads, settings] : {std::pair{1, "defaults"}, std::pair{2, "defaults"},
+                                          std::pair{1, "old_defaults"}, std::pair{1, "defaults_one_multibody"}}) {
     const bool old = std::string(settings) == "old_defaults";
+    sim::TrialParams p = params;
+    p.split_hand = std::string(settings) != "defaults_one_multibody";
     const auto t0 = base::Clock::now();
     const std::clock_t c0 = std::clock();
-    const auto results = sim::RunTrials(old ? *old_world : *world, grasps, params, threads);
+    const auto results = sim::RunTrials(old ? *old_world : *world, grasps, p, threads);
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads of the process
     const double wall = base::SecondsSince(t0);
     long steps = 0;
@@ -703,9 +770,9 @@ const bool kPhysicsRegistered =
                        "defaults, without the carry rule, and refined), the prism set "
                        "(held rate, stability under 1 mm/1 deg shifts, convergence at dt/4), the "
                        "bundled scenes' planned grasps at the old defaults, the converged defaults and the 0.25 ms "
-                       "reference (verdict agreement, rotation change, cost) and full zero-g pinch trials: steps/s, "
-                       "trials/s, real-time factor (1 and 2 "
-                       "threads)",
+                       "reference (verdict agreement, rotation change, cost), the defaults on the unoptimised "
+                       "one-multibody hand (same outcomes, cost) and full zero-g pinch trials: steps/s, "
+                       "trials/s, real-time factor (1 and 2 threads)",
                        RunPhysicsBench);
 
 }  // namespace

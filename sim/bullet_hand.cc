@@ -150,8 +150,33 @@ BulletHand::~BulletHand() {
     for (auto& c : constraints) world->removeMultiBodyConstraint(c.get());
     for (auto& c : colliders)
       if (c) world->removeCollisionObject(c.get());
-    world->removeMultiBody(mb.get());
+    for (auto& m : mbs) world->removeMultiBody(m.get());
   }
+}
+
+void BulletHand::SetBase(const btTransform& X_WB, const btVector3& v, const btVector3& w) {
+  btAlignedObjectArray<btQuaternion> q;
+  btAlignedObjectArray<btVector3> m;
+  for (auto& mb : mbs) {
+    mb->setBaseWorldTransform(X_WB);
+    mb->setInterpolateBaseWorldTransform(X_WB);
+    mb->setBaseVel(v);
+    mb->setBaseOmega(w);
+    mb->updateCollisionObjectWorldTransforms(q, m);
+  }
+}
+
+Eigen::Isometry3d BulletHand::BodyPose(int body) const {
+  const Slot& s = slots[body];
+  if (s.link < 0) return ToEigen(s.mb->getBaseWorldTransform());
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  btMatrix3x3 I;
+  I.setIdentity();
+  const btMatrix3x3 R = s.mb->localFrameToWorld(s.link, I);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = R[r][c];
+  X.translation() = ToEigen(s.mb->localPosToWorld(s.link, btVector3(0, 0, 0)));
+  return X;
 }
 
 HandMeshHulls LoadHandMeshHulls(const HandModel& hand) {
@@ -174,18 +199,33 @@ HandMeshHulls LoadHandMeshHulls(const HandModel& hand) {
 
 std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMeshHulls& hulls,
                                             const Eigen::Isometry3d& X_WH, btMultiBodyDynamicsWorld* world,
-                                            double margin_m, double friction) {
+                                            double margin_m, double friction, bool split) {
   const UrdfModel& u = hand.urdf();
   const auto& bodies = hand.bodies();
   auto out = std::make_unique<BulletHand>();
-  const int n_links = static_cast<int>(bodies.size()) - 1;
+  const int n_bodies = static_cast<int>(bodies.size());
   const HandBody& root = bodies[0];
-  out->mb = std::make_unique<btMultiBody>(n_links, root.mass_kg, ToBt(root.inertia_B), false, false);
-  btMultiBody* mb = out->mb.get();
-  mb->setBaseWorldTransform(ToBt(X_WH * root.X_LB));
+  // which multibody each body is in: 0 for all (one), or the palm alone in 0 and branch k (the
+  // subtree of the palm's k-th child body) in k (split); a body's index in its multibody follows the
+  // body order, so parents come before children
+  std::vector<int> group(n_bodies, 0);
+  int n_groups = 1;
+  if (split) {
+    for (int b = 1; b < n_bodies; ++b)
+      group[b] = bodies[b].parent_body == 0 ? n_groups++ : group[bodies[b].parent_body];
+  }
+  std::vector<int> n_links_of(n_groups, 0);
+  out->slots.resize(n_bodies);
+  for (int b = 1; b < n_bodies; ++b) out->slots[b].link = n_links_of[group[b]]++;
+  for (int g = 0; g < n_groups; ++g) {
+    out->mbs.push_back(std::make_unique<btMultiBody>(n_links_of[g], root.mass_kg, ToBt(root.inertia_B), false, false));
+    out->mbs.back()->setBaseWorldTransform(ToBt(X_WH * root.X_LB));
+  }
+  out->slots[0] = {out->mbs[0].get(), -1};
+  for (int b = 1; b < n_bodies; ++b) out->slots[b].mb = out->mbs[group[b]].get();
 
   // links: parent COM frame -> pivot (child link frame L at q = 0) -> child COM frame
-  for (int i = 1; i <= n_links; ++i) {
+  for (int i = 1; i < n_bodies; ++i) {
     const HandBody& b = bodies[i];
     const UrdfJoint& j = u.joints[b.urdf_joint];
     const HandBody& p = bodies[b.parent_body];
@@ -195,22 +235,23 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
     const btVector3 parent_com_to_pivot = ToBt(Eigen::Vector3d(X_BpLc.translation()));
     const btVector3 pivot_to_com = ToBt(Eigen::Vector3d(b.X_LB.linear().transpose() * b.X_LB.translation()));
     const btVector3 axis = ToBt(Eigen::Vector3d(b.X_LB.linear().transpose() * j.axis_C));
-    const int parent = b.parent_body - 1;
+    btMultiBody* mb = out->slots[i].mb;
+    const int li = out->slots[i].link;
+    const int parent = b.parent_body == 0 ? -1 : out->slots[b.parent_body].link;
     switch (j.type) {
       case UrdfJoint::kRevolute:
       case UrdfJoint::kContinuous:
-        mb->setupRevolute(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com,
-                          true);
+        mb->setupRevolute(li, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com, true);
         break;
       case UrdfJoint::kPrismatic:
-        mb->setupPrismatic(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com,
+        mb->setupPrismatic(li, b.mass_kg, ToBt(b.inertia_B), parent, rot, axis, parent_com_to_pivot, pivot_to_com,
                            true);
         break;
       case UrdfJoint::kFixed:
-        mb->setupFixed(i - 1, b.mass_kg, ToBt(b.inertia_B), parent, rot, parent_com_to_pivot, pivot_to_com);
+        mb->setupFixed(li, b.mass_kg, ToBt(b.inertia_B), parent, rot, parent_com_to_pivot, pivot_to_com);
         break;
     }
-    btMultibodyLink& link = mb->getLink(i - 1);
+    btMultibodyLink& link = mb->getLink(li);
     if (j.has_limits) {
       link.m_jointLowerLimit = j.lower;
       link.m_jointUpperLimit = j.upper;
@@ -220,13 +261,16 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
     link.m_jointDamping = j.damping;
     link.m_jointFriction = j.friction;
   }
-  mb->finalizeMultiDof();
-  // zero gravity: no artificial damping (btMultiBody defaults to 0.04)
-  mb->setLinearDamping(0.0);
-  mb->setAngularDamping(0.0);
-  mb->setHasSelfCollision(false);
-  mb->setUseGyroTerm(true);
-  mb->setMaxCoordinateVelocity(100.0);
+  for (auto& mb : out->mbs) {
+    mb->finalizeMultiDof();
+    // zero gravity: no artificial damping (btMultiBody defaults to 0.04)
+    mb->setLinearDamping(0.0);
+    mb->setAngularDamping(0.0);
+    mb->setHasSelfCollision(false);
+    mb->setUseGyroTerm(true);
+    mb->setMaxCoordinateVelocity(100.0);
+    mb->setCanSleep(false);
+  }
 
   // colliders: one compound per body, children placed by X_BC = X_LB^-1 * X_LC
   out->colliders.resize(bodies.size());
@@ -261,7 +305,8 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
       out->children.push_back({static_cast<int>(bi), g.type, g.dims, X_BC, g.mesh_path});
       out->shapes.push_back(std::move(shape));
     }
-    auto col = std::make_unique<btMultiBodyLinkCollider>(mb, static_cast<int>(bi) - 1);
+    const BulletHand::Slot& slot = out->slots[bi];
+    auto col = std::make_unique<btMultiBodyLinkCollider>(slot.mb, slot.link);
     col->setCollisionShape(compound.get());
     col->setFriction(friction);
     col->setRollingFriction(0.0);
@@ -269,41 +314,56 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
     col->setRestitution(0.0);
     out->shapes.push_back(std::move(compound));
     if (bi == 0)
-      mb->setBaseCollider(col.get());
+      slot.mb->setBaseCollider(col.get());
     else
-      mb->getLink(static_cast<int>(bi) - 1).m_collider = col.get();
+      slot.mb->getLink(slot.link).m_collider = col.get();
     out->colliders[bi] = std::move(col);
+  }
+  if (split) {
+    // every base kinematic: the palm is moved by the trial and takes no impulse, so the branches are
+    // independent (a marker without shape where the base has no collider)
+    for (auto& mb : out->mbs) {
+      if (!mb->getBaseCollider()) {
+        out->base_markers.push_back(std::make_unique<btMultiBodyLinkCollider>(mb.get(), -1));
+        mb->setBaseCollider(out->base_markers.back().get());
+      }
+      mb->setBaseDynamicType(btCollisionObject::CF_KINEMATIC_OBJECT);
+    }
+  } else if (out->colliders[0]) {
+    out->mbs[0]->setBaseDynamicType(btCollisionObject::CF_KINEMATIC_OBJECT);
   }
 
   // place the colliders at the initial pose
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
-  mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+  for (auto& mb : out->mbs) mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
 
   if (world) {
     out->world = world;
-    world->addMultiBody(mb);
+    for (auto& mb : out->mbs) world->addMultiBody(mb.get());
     for (size_t bi = 0; bi < out->colliders.size(); ++bi) {
       if (out->colliders[bi])
         world->addCollisionObject(out->colliders[bi].get(), kGroupHand, kGroupObject | kGroupStatic);
     }
   }
   // joint limits (Bullet does not enforce m_jointLower/UpperLimit by itself)
-  for (int i = 1; i <= n_links; ++i) {
+  for (int i = 1; i < n_bodies; ++i) {
     const UrdfJoint& j = u.joints[bodies[i].urdf_joint];
     if (!j.has_limits || !j.Moves()) continue;
-    auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(mb, i - 1, j.lower, j.upper);
+    auto lim =
+        std::make_unique<btMultiBodyJointLimitConstraint>(out->slots[i].mb, out->slots[i].link, j.lower, j.upper);
     if (world) world->addMultiBodyConstraint(lim.get());
     out->constraints.push_back(std::move(lim));
   }
-  // mimic joints as gear constraints: q_follower - m * q_leader = offset
-  for (int i = 1; i <= n_links; ++i) {
+  // mimic joints as gear constraints: q_follower - m * q_leader = offset (across branches too)
+  for (int i = 1; i < n_bodies; ++i) {
     const UrdfJoint& j = u.joints[bodies[i].urdf_joint];
     if (j.mimic_joint < 0) continue;
-    const int leader_body = hand.BodyOfLink(u.joints[j.mimic_joint].child_link);
+    const BulletHand::Slot& f = out->slots[i];
+    const BulletHand::Slot& l = out->slots[hand.BodyOfLink(u.joints[j.mimic_joint].child_link)];
     btMatrix3x3 I;
     I.setIdentity();
-    auto gear = std::make_unique<btMultiBodyGearConstraint>(mb, i - 1, mb, leader_body - 1, btVector3(0, 0, 0),
+    auto gear = std::make_unique<btMultiBodyGearConstraint>(f.mb, f.link, l.mb, l.link, btVector3(0, 0, 0),
                                                             btVector3(0, 0, 0), I, I);
     gear->setGearRatio(-j.mimic_multiplier);
     gear->setRelativePositionTarget(j.mimic_offset);
@@ -316,20 +376,6 @@ std::unique_ptr<BulletHand> BuildBulletHand(const HandModel& hand, const HandMes
   return out;
 }
 
-Eigen::Isometry3d BodyPoseW(const btMultiBody& mb, int body) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  if (body == 0) {
-    return ToEigen(mb.getBaseWorldTransform());
-  }
-  btMatrix3x3 I;
-  I.setIdentity();
-  const btMatrix3x3 R = mb.localFrameToWorld(body - 1, I);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) X.linear()(r, c) = R[r][c];
-  X.translation() = ToEigen(mb.localPosToWorld(body - 1, btVector3(0, 0, 0)));
-  return X;
-}
-
 std::vector<Eigen::Isometry3d> BulletLinkPoses(const HandModel& hand, const Eigen::Isometry3d& X_WH,
                                                const std::vector<double>& q) {
   const UrdfModel& u = hand.urdf();
@@ -340,11 +386,11 @@ std::vector<Eigen::Isometry3d> BulletLinkPoses(const HandModel& hand, const Eige
     if (!j.Moves()) continue;
     const double qi =
         j.mimic_joint >= 0 ? j.mimic_multiplier * q.at(j.mimic_joint) + j.mimic_offset : q.at(bodies[i].urdf_joint);
-    bh->mb->setJointPos(static_cast<int>(i) - 1, qi);
+    bh->SetJointPos(static_cast<int>(i) - 1, qi);
   }
   std::vector<Eigen::Isometry3d> X_WL(u.links.size(), Eigen::Isometry3d::Identity());
   for (size_t i = 0; i < bodies.size(); ++i) {
-    X_WL[bodies[i].urdf_link] = BodyPoseW(*bh->mb, static_cast<int>(i)) * bodies[i].X_LB.inverse();
+    X_WL[bodies[i].urdf_link] = bh->BodyPose(static_cast<int>(i)) * bodies[i].X_LB.inverse();
   }
   // frame-only links follow their parent through the fixed joint origin
   for (size_t li = 1; li < u.links.size(); ++li) {
@@ -358,9 +404,9 @@ std::vector<Eigen::Isometry3d> BulletLinkPoses(const HandModel& hand, const Eige
 std::vector<BulletBodyInertia> BulletInertias(const HandModel& hand) {
   auto bh = BuildBulletHand(hand, LoadHandMeshHulls(hand), Eigen::Isometry3d::Identity(), nullptr, 0.001, 0.5);
   std::vector<BulletBodyInertia> out;
-  out.push_back({bh->mb->getBaseMass(), ToEigen(bh->mb->getBaseInertia())});
-  for (int i = 0; i < bh->mb->getNumLinks(); ++i) {
-    out.push_back({bh->mb->getLinkMass(i), ToEigen(bh->mb->getLinkInertia(i))});
+  out.push_back({bh->mbs[0]->getBaseMass(), ToEigen(bh->mbs[0]->getBaseInertia())});
+  for (int i = 0; i < bh->num_links(); ++i) {
+    out.push_back({bh->mb_of(i).getLinkMass(bh->local(i)), ToEigen(bh->mb_of(i).getLinkInertia(bh->local(i)))});
   }
   return out;
 }

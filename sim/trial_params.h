@@ -112,6 +112,9 @@ struct TrialParams {
   double max_speed_m_s = 20.0;           ///< faster bodies are unstable
   double lost_distance_m = 0.05;         ///< object further than this from its reference: lost (trial stops)
   bool stop_early = true;                ///< stop a trial whose outcome is decided
+  /// the hand as one Bullet multibody per branch of its kinematic palm (false: one multibody for the
+  /// whole hand, the slower reference path kept as a test oracle; docs/physics.md)
+  bool split_hand = true;
   /// solver stops iterating when the squared residual falls below this (0: always all iterations)
   double solver_residual_threshold = 0.0;
   /// record the states at the end of close and after the disturbance (TrialResult::after_close,

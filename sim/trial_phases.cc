@@ -146,7 +146,7 @@ PhaseResult TrialState::Pushed() {
 
 PhaseResult TrialState::Close() {
   phase_ = 1;
-  btMultiBody& mb = tw_->mb();
+  BulletHand& hb = tw_->hand_bt();
   for (auto& d : drives_) {
     if (d.role.close && !pinch_) d.motor->setVelocityTarget(params_.close_speed, 1.0);
   }
@@ -186,7 +186,7 @@ PhaseResult TrialState::Close() {
     // early end: every closing joint has stopped (at its limit or blocked) without the gate
     bool moving = false;
     for (const auto& d : drives_) {
-      if (d.role.close && std::abs(mb.getJointVel(d.link)) > 0.05) moving = true;
+      if (d.role.close && std::abs(hb.JointVel(d.link)) > 0.05) moving = true;
     }
     still = moving ? 0 : still + 1;
     if (gate_step < 0 && !ramping && k * dt_ > 0.1 && still > 20 && params_.stop_early) break;
@@ -209,7 +209,7 @@ PhaseResult TrialState::Close() {
 
 PhaseResult TrialState::Settle() {
   phase_ = 2;
-  btMultiBody& mb = tw_->mb();
+  BulletHand& hb = tw_->hand_bt();
   // each finger's proximal closing joint (the smallest link index: links are depth-first) presses;
   // the thumb (anvil) and the finger's other closing joints are position-held where the close left them
   std::map<int, int> proximal;  // finger -> link
@@ -222,7 +222,7 @@ PhaseResult TrialState::Settle() {
   for (auto& d : drives_) {
     if (!d.role.close || (pinch_ && d.pinch < 0)) continue;  // not closing: stays where it is held
     if (d.role.anvil || (!params_.squeeze_all_joints && proximal[FingerOfDrive(d)] != d.link)) {
-      d.motor->setPositionTarget(mb.getJointPos(d.link), 0.2);
+      d.motor->setPositionTarget(hb.JointPos(d.link), 0.2);
       d.motor->setVelocityTarget(0.0, 1.0);
       d.motor->setMaxAppliedImpulse(d.effort * params_.hold_scale * dt_);
     } else {
@@ -445,7 +445,7 @@ Eigen::Isometry3d TrialState::X_WH_at(double depth_back) const {
 }
 
 void TrialState::AddDrives() {
-  btMultiBody& mb = tw_->mb();
+  BulletHand& hb = tw_->hand_bt();
   const UrdfModel& u = hand_.urdf();
   const std::vector<double> q_pinch = pinch_ ? hand_.PinchPose(pinch_open_m_) : std::vector<double>{};
   for (const auto& role : u.hand.roles) {
@@ -460,7 +460,7 @@ void TrialState::AddDrives() {
     d.role = role;
     const double effort = u.joints[d.urdf_joint].effort > 0 ? u.joints[d.urdf_joint].effort : 1.0;
     d.effort = effort * params_.torque_scale;
-    d.motor = std::make_unique<btMultiBodyJointMotor>(&mb, d.link, 0.0, d.effort * dt_);
+    d.motor = std::make_unique<btMultiBodyJointMotor>(&hb.mb_of(d.link), hb.local(d.link), 0.0, d.effort * dt_);
     // the pinch: its joints start at the open pinch pose; closing joints it does not drive stay open
     const double q0 = d.pinch >= 0 ? q_pinch[d.pinch] : role.open;
     if (role.close && !pinch_) {
@@ -470,28 +470,28 @@ void TrialState::AddDrives() {
       d.motor->setVelocityTarget(0.0, 1.0);
     }
     tw_->world().addMultiBodyConstraint(d.motor.get());
-    mb.setJointPos(d.link, q0);
+    hb.SetJointPos(d.link, q0);
     drives_.push_back(std::move(d));
   }
   // mimic followers start consistent with their leaders
-  for (int i = 0; i < mb.getNumLinks(); ++i) {
+  for (int i = 0; i < hb.num_links(); ++i) {
     const UrdfJoint& j = u.joints[hand_.bodies()[i + 1].urdf_joint];
     if (j.mimic_joint < 0) continue;
     const int leader = hand_.BodyOfLink(u.joints[j.mimic_joint].child_link) - 1;
-    mb.setJointPos(i, j.mimic_multiplier * mb.getJointPos(leader) + j.mimic_offset);
+    hb.SetJointPos(i, j.mimic_multiplier * hb.JointPos(leader) + j.mimic_offset);
   }
 }
 
 bool TrialState::Step(const Eigen::Isometry3d& X_now, const Eigen::Isometry3d& X_next,
                       const std::vector<std::pair<int, double>>& torques) {
-  btMultiBody& mb = tw_->mb();
+  BulletHand& hb = tw_->hand_bt();
   const UrdfModel& u = hand_.urdf();
-  for (int i = 0; i < mb.getNumLinks(); ++i) {
+  for (int i = 0; i < hb.num_links(); ++i) {
     const double b = u.joints[hand_.bodies()[i + 1].urdf_joint].damping;
     // (a fixed joint has no coordinate to damp: Bullet would write another link's torque)
-    if (b > 0 && mb.getLink(i).m_dofCount > 0) mb.addJointTorque(i, -b * mb.getJointVel(i));
+    if (b > 0 && hb.dof_count(i) > 0) hb.AddJointTorque(i, -b * hb.JointVel(i));
   }
-  for (const auto& [link, tau] : torques) mb.addJointTorque(link, tau);
+  for (const auto& [link, tau] : torques) hb.AddJointTorque(link, tau);
   if (!ext_force_W_.isZero()) tw_->object().applyCentralForce(ToBt(ext_force_W_));
   tw_->DrivePalm(X_now, X_next);
   tw_->Step();
@@ -520,11 +520,11 @@ void TrialState::Sample() {
 }
 
 double TrialState::NormalBound(int body, const Eigen::Vector3d& p_W, const Eigen::Vector3d& n_W) const {
-  const btMultiBody& mb = tw_->mb();
+  const BulletHand& hb = tw_->hand_bt();
   double bound = std::numeric_limits<double>::infinity();
   for (int b = body; b > 0; b = hand_.bodies()[b].parent_body) {
     const int link = b - 1;
-    const btMultibodyLink& L = mb.getLink(link);
+    const btMultibodyLink& L = hb.link(link);
     if (L.m_jointType != btMultibodyLink::eRevolute) continue;
     double limit = std::numeric_limits<double>::infinity();
     for (const auto& [l, tau] : hold_)
@@ -532,7 +532,7 @@ double TrialState::NormalBound(int body, const Eigen::Vector3d& p_W, const Eigen
     for (const auto& d : drives_)
       if (d.link == link && !std::isfinite(limit)) limit = d.effort * (d.role.close ? params_.hold_scale : 1.0);
     if (!std::isfinite(limit)) continue;  // a mimic follower: its torque is the gear constraint's
-    const Eigen::Isometry3d X_WB = BodyPoseW(mb, b);
+    const Eigen::Isometry3d X_WB = hb.BodyPose(b);
     const Eigen::Vector3d pivot = X_WB * Eigen::Vector3d(-ToEigen(L.m_dVector));
     const Eigen::Vector3d axis = X_WB.linear() * ToEigen(L.getAxisTop(0));
     const double per_newton = std::abs(axis.dot((p_W - pivot).cross(-n_W)));

@@ -39,11 +39,8 @@ TrialWorld::TrialWorld(const WorldModel& model, const Eigen::Isometry3d& X_WH0, 
   for (size_t i = 0; i < model.objects().size(); ++i) {
     if (static_cast<int>(i) != model.scene().target_index) AddBody(model.objects()[i]);
   }
-  hand_bt_ = BuildBulletHand(hand_, model.hand_hulls(), X_WH0, world_.get(), kShapeMargin, model.friction().hand);
-  btMultiBody* mb = hand_bt_->mb.get();
-  if (hand_bt_->colliders[0]) {
-    mb->setBaseDynamicType(btCollisionObject::CF_KINEMATIC_OBJECT);
-  }
+  hand_bt_ = BuildBulletHand(hand_, model.hand_hulls(), X_WH0, world_.get(), kShapeMargin, model.friction().hand,
+                             params.split_hand);
   // names of the colliders for diagnostics
   for (size_t bi = 0; bi < hand_bt_->colliders.size(); ++bi) {
     if (hand_bt_->colliders[bi]) collider_body_[hand_bt_->colliders[bi].get()] = static_cast<int>(bi);
@@ -71,15 +68,9 @@ std::string TrialWorld::NameOf(const btCollisionObject* o) const {
 void TrialWorld::DrivePalm(const Eigen::Isometry3d& X_WH_now, const Eigen::Isometry3d& X_WH_next) {
   const Eigen::Isometry3d& X_LB = hand_.bodies()[0].X_LB;
   const Eigen::Isometry3d X_WB0 = X_WH_now * X_LB, X_WB1 = X_WH_next * X_LB;
-  btMultiBody& m = *hand_bt_->mb;
-  m.setBaseWorldTransform(ToBt(X_WB0));
-  m.setInterpolateBaseWorldTransform(ToBt(X_WB0));
-  m.setBaseVel(ToBt(Eigen::Vector3d((X_WB1.translation() - X_WB0.translation()) / dt_)));
   const Eigen::AngleAxisd aa(X_WB1.linear() * X_WB0.linear().transpose());
-  m.setBaseOmega(ToBt(Eigen::Vector3d(aa.axis() * aa.angle() / dt_)));
-  btAlignedObjectArray<btQuaternion> q;
-  btAlignedObjectArray<btVector3> v;
-  m.updateCollisionObjectWorldTransforms(q, v);
+  hand_bt_->SetBase(ToBt(X_WB0), ToBt(Eigen::Vector3d((X_WB1.translation() - X_WB0.translation()) / dt_)),
+                    ToBt(Eigen::Vector3d(aa.axis() * aa.angle() / dt_)));
 }
 
 std::unique_ptr<btCollisionShape> TrialWorld::PartsShape(const std::vector<std::vector<Eigen::Vector3d>>& parts) {
@@ -182,7 +173,7 @@ std::vector<ShapeInstance> HandVisuals(TrialWorld& tw, const std::vector<ShapeIn
   for (size_t li = 0; li < urdf.links.size(); ++li) {  // parents come before their children
     const int b = hand.BodyOfLink(static_cast<int>(li));
     if (b >= 0) {
-      X_WL[li] = BodyPoseW(tw.mb(), b) * hand.bodies()[b].X_LB.inverse();
+      X_WL[li] = tw.hand_bt().BodyPose(b) * hand.bodies()[b].X_LB.inverse();
       placed[li] = true;
     } else if (const int j = urdf.links[li].parent_joint; j >= 0 && placed[urdf.joints[j].parent_link]) {
       X_WL[li] = X_WL[urdf.joints[j].parent_link] * urdf.joints[j].X_PC;
@@ -211,7 +202,7 @@ std::vector<double> MovingJointPositions(TrialWorld& tw) {
   for (const auto& j : u.joints) {
     if (!j.Moves()) continue;
     const int b = hand.BodyOfLink(j.child_link);
-    q.push_back(b > 0 ? tw.mb().getJointPos(b - 1) : 0.0);
+    q.push_back(b > 0 ? tw.hand_bt().JointPos(b - 1) : 0.0);
   }
   return q;
 }
@@ -248,7 +239,7 @@ TrialSnapshot Snapshot(TrialWorld& tw, double t) {
     ShapeInstance si;
     si.type = static_cast<ShapeInstance::Type>(c.type);
     si.dims = c.dims;
-    si.X_W = BodyPoseW(tw.mb(), c.body) * c.X_BC;
+    si.X_W = tw.hand_bt().BodyPose(c.body) * c.X_BC;
     si.link = tw.hand().bodies()[c.body].urdf_link;
     si.mesh_path = c.mesh_path;
     s.hand_shapes.push_back(si);
@@ -285,12 +276,12 @@ std::string CheckHealth(TrialWorld& tw, const TrialParams& p, const ContactSumma
     return "object '" + tw.object_model().name + "' exploded (speed " + base::FormatG(v.norm(), 4) + " m/s, " +
            base::FormatG(w.norm(), 4) + " rad/s)";
   }
-  const btMultiBody& mb = tw.mb();
-  for (int i = 0; i < mb.getNumLinks(); ++i) {
+  const BulletHand& hb = tw.hand_bt();
+  for (int i = 0; i < hb.num_links(); ++i) {
     // a fixed joint has no coordinate: Bullet's getJointVel would read the next link's, or past the
     // last velocity for a fixed link last in order (a published hand's fingertip: "exploded (8043)")
-    if (mb.getLink(i).m_dofCount == 0) continue;
-    const double q = mb.getJointPos(i), qd = mb.getJointVel(i);
+    if (hb.dof_count(i) == 0) continue;
+    const double q = hb.JointPos(i), qd = hb.JointVel(i);
     const auto& name = tw.hand().urdf().links[tw.hand().bodies()[i + 1].urdf_link].name;
     if (!std::isfinite(q) || !std::isfinite(qd)) return "hand link '" + name + "' has a non-finite joint state";
     if (std::abs(qd) > 200.0) return "hand link '" + name + "' exploded (joint speed " + base::FormatG(qd, 4) + ")";

@@ -25,10 +25,10 @@ class TrialWorld {
   ~TrialWorld();
 
   btMultiBodyDynamicsWorld& world() { return *world_; }
-  btMultiBody& mb() { return *hand_bt_->mb; }
   btRigidBody& object() { return *object_; }
   const btRigidBody& object() const { return *object_; }
   BulletHand& hand_bt() { return *hand_bt_; }
+  const BulletHand& hand_bt() const { return *hand_bt_; }
   const HandModel& hand() const { return hand_; }
   double dt() const { return dt_; }
   const BodyModel& object_model() const { return *object_model_; }
@@ -38,7 +38,7 @@ class TrialWorld {
   std::string NameOf(const btCollisionObject* o) const;
 
   Eigen::Isometry3d X_WO() const { return ToEigen(object_->getWorldTransform()) * object_model_->X_OB.inverse(); }
-  Eigen::Isometry3d X_WH() const { return BodyPoseW(*hand_bt_->mb, 0) * hand_.bodies()[0].X_LB.inverse(); }
+  Eigen::Isometry3d X_WH() const { return hand_bt_->BodyPose(0) * hand_.bodies()[0].X_LB.inverse(); }
 
   /// drives the kinematic palm: pose at the start of the step and the velocity that reaches X_WH_next
   void DrivePalm(const Eigen::Isometry3d& X_WH_now, const Eigen::Isometry3d& X_WH_next);

@@ -1,12 +1,20 @@
 // Object collision geometry: one hull for a convex mesh; V-HACD (default) or HACD parts for a concave
 // one, with quality figures that say how well the parts follow the mesh; a Bullet contact in the inner
-// corner of an L lands on the mesh, not on a hull that bridges the notch.
+// corner of an L lands on the mesh, not on a hull that bridges the notch. And the hand as a trial's
+// Bullet world holds it: one multibody per branch of a kinematic palm.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "base/diagnostics.h"
 #include "base/error.h"
+#include "sim/bullet_hand.h"
 #include "sim/bullet_internal.h"
 #include "sim/collision_shapes.h"
 #include "sim/mesh.h"
@@ -289,6 +297,70 @@ TEST(CollisionShapes, ContactInTheInnerCornerIsOnTheMesh) {
   const CornerContact h = PushSphereIntoCorner(l, {l.vertices});
   ASSERT_GT(h.points, 0);
   EXPECT_GT(h.deepest_m, 0.01);
+}
+
+// The hand as Bullet builds it for a trial (BuildBulletHand, split): one multibody for the palm and
+// one per branch of it, every base kinematic (with the palm's collider, or without one), the digits'
+// coordinates all there, and each body where the one-multibody reference puts it at a bent pose.
+TEST(SplitHand, OneMultibodyPerBranchOnKinematicBasesWithOrWithoutThePalmsCollider) {
+  const std::string nuaa = std::string(GRASPSIM_SOURCE_DIR) + "/urdf/nuaa_hand.urdf";
+  std::string text;
+  {
+    std::ifstream in(nuaa);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const auto palm = text.find("<link name=\"palm\">");
+  while (true) {
+    const auto c = text.find("<collision>", palm);
+    if (c > text.find("</link>", palm)) break;
+    text.erase(c, text.find("</collision>", c) + std::string("</collision>").size() - c);
+  }
+  // (the NUAA hand has primitive shapes only: the copy needs no meshes beside it)
+  const std::string bare =
+      (std::filesystem::temp_directory_path() / ("graspsim-split-" + std::to_string(::getpid()) + ".urdf")).string();
+  std::ofstream(bare) << text;
+  for (const std::string& urdf : {nuaa, bare}) {
+    const HandModel hand = HandModel::Load(urdf);
+    int branches = 0, moving = 0;
+    for (size_t b = 1; b < hand.bodies().size(); ++b) {
+      branches += hand.bodies()[b].parent_body == 0;
+      moving += hand.urdf().joints[hand.bodies()[b].urdf_joint].Moves();
+    }
+    EXPECT_EQ(branches, 5) << urdf;
+    const auto split =
+        BuildBulletHand(hand, LoadHandMeshHulls(hand), Eigen::Isometry3d::Identity(), nullptr, 0.001, 0.5, true);
+    ASSERT_EQ(split->mbs.size(), 1u + branches) << urdf;
+    int dofs = 0;
+    for (const auto& mb : split->mbs) {
+      EXPECT_TRUE(mb->isBaseKinematic()) << urdf;
+      dofs += mb->getNumDofs();
+    }
+    EXPECT_EQ(split->mbs[0]->getNumLinks(), 0);  // the palm alone
+    EXPECT_EQ(dofs, moving) << urdf;
+    const auto one =
+        BuildBulletHand(hand, LoadHandMeshHulls(hand), Eigen::Isometry3d::Identity(), nullptr, 0.001, 0.5, false);
+    ASSERT_EQ(one->mbs.size(), 1u);
+    EXPECT_EQ(one->mbs[0]->getNumDofs(), moving);
+    // (the reference path's palm is kinematic only through a collider; without one it floats)
+    EXPECT_EQ(one->mbs[0]->isBaseKinematic(), !hand.urdf().links[0].collisions.empty()) << urdf;
+    for (int i = 0; i < one->num_links(); ++i) {
+      if (one->dof_count(i) == 0) continue;
+      one->SetJointPos(i, 0.3 + 0.01 * i);
+      split->SetJointPos(i, 0.3 + 0.01 * i);
+    }
+    btAlignedObjectArray<btQuaternion> sq;
+    btAlignedObjectArray<btVector3> sm;
+    for (auto& mb : one->mbs) mb->forwardKinematics(sq, sm);
+    for (auto& mb : split->mbs) mb->forwardKinematics(sq, sm);
+    for (size_t b = 0; b < hand.bodies().size(); ++b) {
+      const Eigen::Isometry3d X1 = one->BodyPose(static_cast<int>(b)), X2 = split->BodyPose(static_cast<int>(b));
+      EXPECT_LT((X1.translation() - X2.translation()).norm(), 1e-12) << urdf << " body " << b;
+      EXPECT_LT((X1.linear() - X2.linear()).norm(), 1e-12) << urdf << " body " << b;
+    }
+  }
+  std::filesystem::remove(bare);
 }
 
 }  // namespace

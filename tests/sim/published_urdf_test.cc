@@ -7,7 +7,11 @@
 //   "exploded (joint speed 8043)": the health check read a joint velocity the link does not have);
 // - the firm pinch holds with it, as with the unmodified hand, within a millimetre and a degree;
 // - a missing collision mesh stays an error;
-// - package:// meshes are found through GRASPSIM_PACKAGE_PATH when they are not beside the URDF.
+// - package:// meshes are found through GRASPSIM_PACKAGE_PATH when they are not beside the URDF;
+// - the hand as one multibody per branch of its kinematic palm (TrialParams::split_hand, the default)
+//   gives the trial of the one-multibody reference path: the same outcome, steps, slips and finger
+//   forces, for the pinch and the pads, with and without the fixed tips;
+// - the pinch holds with a palm that has no collider.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -185,6 +189,61 @@ TEST(PublishedUrdf, PackageMeshesAreFoundThroughTheSearchPath) {
   ::setenv("ROS_PACKAGE_PATH", root.string().c_str(), 1);
   EXPECT_EQ(fs::path(LoadUrdf(path).links[0].collisions[0].mesh_path), root / "my_hand" / "meshes" / "pad.stl");
   ::unsetenv("ROS_PACKAGE_PATH");
+}
+
+// the branches do not interact through the kinematic palm, so the split hand's solve is the one
+// multibody's with shorter rows: equal within rounding (it is bit for bit on this machine)
+void ExpectSameTrial(const WorldModel& world, const base::Grasp& g, TrialParams p, const std::string& what) {
+  p.record_snapshots = false;
+  p.analytic = false;
+  p.split_hand = false;
+  const TrialResult one = RunTrial(world, g, p);
+  p.split_hand = true;
+  const TrialResult split = RunTrial(world, g, p);
+  ASSERT_EQ(one.outcome, Outcome::kHeld) << what << ": " << one.detail;
+  EXPECT_EQ(split.outcome, one.outcome) << what << ": " << split.detail;
+  EXPECT_EQ(split.steps, one.steps) << what;
+  EXPECT_NEAR(split.max_slip_m, one.max_slip_m, 1e-6) << what;
+  EXPECT_NEAR(split.max_slip_rad, one.max_slip_rad, 1e-5) << what;
+  EXPECT_NEAR(split.max_slip_from_close_m, one.max_slip_from_close_m, 1e-6) << what;
+  ASSERT_EQ(split.finger_forces_n.size(), one.finger_forces_n.size());
+  for (size_t i = 0; i < one.finger_forces_n.size(); ++i)
+    EXPECT_NEAR(split.finger_forces_n[i].second, one.finger_forces_n[i].second, 1e-4)
+        << what << " " << one.finger_forces_n[i].first;
+}
+
+TEST(SplitHand, GivesTheTrialOfTheOneMultibodyReference) {
+  const auto nuaa = BarWorld("", "split-nuaa");
+  const auto tipped = BarWorld(Hand().urdf, "split-tipped");
+  const base::Grasp g = PrismPinches(BoxPrism("bar", {0.05, 0.03, 0.12}, 0.2), nuaa->hand().max_opening_m())[0];
+  TrialParams pads = nuaa->scene().trial;
+  pads.pinch = false;
+  ExpectSameTrial(*nuaa, g, pads, "NUAA hand, pads");
+  ExpectSameTrial(*tipped, g, tipped->scene().trial, "fixed tips, pinch");
+}
+
+TEST(SplitHand, ThePinchHoldsWithAPalmWithoutCollider) {
+  // the published-style hand (its palm without <inertial>: 1 g) whose palm has no collision element
+  // either: the palm is kinematic all the same (sim/collision_shapes_test.cc, SplitHand.*)
+  std::string text = ReadText(Hand().urdf);
+  const auto palm = text.find("<link name=\"palm\">");
+  while (true) {
+    const auto c = text.find("<collision>", palm);
+    if (c > text.find("</link>", palm)) break;
+    text.erase(c, text.find("</collision>", c) + std::string("</collision>").size() - c);
+  }
+  const std::string path = (Hand().dir / "palm_without_collision.urdf").string();
+  std::ofstream(path) << text;
+  const auto world = BarWorld(path, "no-palm-collision");
+  ASSERT_TRUE(world->hand().urdf().links[0].collisions.empty());
+  const base::Grasp g = PrismPinches(BoxPrism("bar", {0.05, 0.03, 0.12}, 0.2), world->hand().max_opening_m())[0];
+  TrialParams p = world->scene().trial;
+  p.record_snapshots = false;
+  p.analytic = false;
+  const TrialResult r = RunTrial(*world, g, p);
+  ASSERT_EQ(r.outcome, Outcome::kHeld) << r.detail;
+  EXPECT_LT(r.max_slip_m, 1e-3);
+  EXPECT_LT(r.max_slip_rad, 1.0 * M_PI / 180);
 }
 
 }  // namespace
