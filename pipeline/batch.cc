@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "base/io.h"
 #include "base/run_folder.h"
 #include "pipeline/batch_internal.h"
+#include "sim/scene.h"
 
 namespace graspsim::pipeline {
 
@@ -40,7 +42,57 @@ nlohmann::json BatchJson(const BatchManifest& m, const BatchOptions& o, const st
           {"complete", complete}};
 }
 
+std::string Megabytes(double bytes) {
+  char b[64];
+  if (bytes >= 1e9)
+    std::snprintf(b, sizeof b, "%.1f GB", bytes / 1e9);
+  else if (bytes >= 1e7)
+    std::snprintf(b, sizeof b, "%.0f MB", bytes / 1e6);
+  else if (bytes >= 1e6)
+    std::snprintf(b, sizeof b, "%.1f MB", bytes / 1e6);
+  else
+    std::snprintf(b, sizeof b, "%.2f MB", bytes / 1e6);
+  return b;
+}
+
 }  // namespace
+
+BatchDiskEstimate EstimateBatchDisk(const BatchManifest& m, int trials_per_item, size_t items) {
+  // measured (docs/batch.md): model.pcd of a 6 cm part 114 KB and grasps.json, item.json,
+  // report.json about 11 KB; trials.json about 15 KB per trial without a timeline, and 860 B per
+  // timeline sample of a 2.2 s trial; a run item's clouds and report page about 3.7 MB; 320 x 240
+  // pictures about 50 KB
+  constexpr double kModel = 114e3, kSmallFiles = 11e3, kPerTrial = 15e3, kPerSample = 860.0, kTrialS = 2.2;
+  constexpr double kRunExtra = 3.7e6, kPictures = 50e3;
+  BatchDiskEstimate e;
+  double b = kSmallFiles + trials_per_item * kPerTrial;
+  if (m.stages != BatchStages::kSimulate) b += kModel;
+  if (m.stages == BatchStages::kRun) b += kRunExtra;
+  if (m.pictures) b += kPictures;
+  e.per_item = std::to_string(trials_per_item) + (trials_per_item == 1 ? " trial" : " trials");
+  if (m.simulate.timeline_dt_s > 0) {
+    b += trials_per_item * kPerSample * std::ceil(kTrialS / m.simulate.timeline_dt_s - 1e-9);
+    char dt[32];
+    std::snprintf(dt, sizeof dt, "%g", m.simulate.timeline_dt_s);
+    e.per_item += std::string(" with a timeline every ") + dt + " s";
+  }
+  if (m.stages == BatchStages::kRun) e.per_item += ", the run stage's clouds and report page";
+  if (m.pictures) e.per_item += ", pictures";
+  e.bytes_per_item = b;
+  e.bytes = b * static_cast<double>(items);
+  return e;
+}
+
+std::string BatchDiskWarning(const BatchDiskEstimate& e, size_t items, double free_bytes, const std::string& out_dir) {
+  const std::string what = "about " + Megabytes(e.bytes) + " (" + std::to_string(items) + " items x " +
+                           Megabytes(e.bytes_per_item) + ": " + e.per_item + ")";
+  if (free_bytes >= 0.0 && e.bytes > free_bytes)
+    return "batch: the items will write " + what + ", more than the " + Megabytes(free_bytes) + " free on " + out_dir;
+  if (e.bytes > kBatchDiskWarnBytes)
+    return "batch: the items will write " + what +
+           "; without a timeline (manifest key timeline: 0) an item writes less";
+  return "";
+}
 
 BatchOutcome RunBatch(const BatchManifest& m, const BatchOptions& o, base::Diagnostics& diagnostics) {
   const auto t_start = Clock::now();
@@ -95,6 +147,20 @@ BatchOutcome RunBatch(const BatchManifest& m, const BatchOptions& o, base::Diagn
   if (skipped > 0)
     diagnostics.Progress("batch", std::to_string(skipped) + " of " + std::to_string(mine.size()) +
                                       " items complete from an earlier run, skipped");
+  // the disk the items left will take, said before any of them runs
+  if (!todo.empty()) {
+    const int top = m.top > 0 ? m.top : sim::LoadScene(m.scene).planner.top;
+    const BatchDiskEstimate disk = EstimateBatchDisk(m, top, todo.size());
+    const fs::space_info space = fs::space(o.out_dir, ec);
+    const std::string warning =
+        BatchDiskWarning(disk, todo.size(), ec ? -1.0 : static_cast<double>(space.available), o.out_dir);
+    if (!warning.empty())
+      diagnostics.Warning(warning);
+    else
+      diagnostics.Progress("batch", std::to_string(todo.size()) + " items to run, their files about " +
+                                        Megabytes(disk.bytes) + " (" + Megabytes(disk.bytes_per_item) +
+                                        " per item: " + disk.per_item + ")");
+  }
   const int workers = std::max(1, std::min<int>(o.threads, static_cast<int>(todo.size())));
   ItemContext ctx{&m, &o, &diagnostics, std::max(1, o.threads / workers)};
   std::atomic<size_t> next{0};

@@ -114,6 +114,22 @@ struct BatchOptions {
       index_page;
 };
 
+/// What the items of a batch are expected to write (docs/batch.md, "Disk"): figures measured on
+/// plan+simulate items of the 6 cm box with the NUAA hand; a larger part's model cloud is larger.
+struct BatchDiskEstimate {
+  double bytes_per_item = 0.0;
+  double bytes = 0.0;    ///< bytes_per_item x items
+  std::string per_item;  ///< what the figure is made of, e.g. "3 trials with a timeline every 0.02 s"
+};
+/// `items` items of manifest `m`, each running `trials_per_item` nominal trials.
+BatchDiskEstimate EstimateBatchDisk(const BatchManifest& m, int trials_per_item, size_t items);
+/// RunBatch warns before any item runs when its items left are estimated to write more than this, or
+/// more than the output folder's file system has free.
+inline constexpr double kBatchDiskWarnBytes = 10.0e9;
+/// The warning for `e` (of `items` items into `out_dir`, which has `free_bytes` free; negative:
+/// unknown), or "" when the estimate is below both bounds.
+std::string BatchDiskWarning(const BatchDiskEstimate& e, size_t items, double free_bytes, const std::string& out_dir);
+
 struct BatchOutcome {
   int items = 0;           ///< items of this shard (or of the merge)
   int items_skipped = 0;   ///< complete from an earlier run, not redone

@@ -135,6 +135,37 @@ TEST_F(SmallBatch, OneRowPerTrialAndASummaryPerPart) {
 
 // each item is the stage commands: its scene simulated by `graspsim simulate` on its grasps gives
 // its trials.json byte for byte
+// what the items wrote, against the estimate the batch states before it starts (docs/batch.md, "Disk")
+double ItemBytes(const std::string& items_dir) {
+  double bytes = 0.0;
+  for (const auto& e : fs::recursive_directory_iterator(items_dir))
+    if (e.is_regular_file()) bytes += static_cast<double>(e.file_size());
+  return bytes;
+}
+
+TEST_F(SmallBatch, TheDiskEstimateIsWithinAThirdOfWhatTheItemsWrote) {
+  ASSERT_TRUE(result_->exit_code == 0 || result_->exit_code == 3) << result_->err;
+  const auto m = pipeline::LoadBatchManifest(dir_->file("m.yaml"), 1);
+  const pipeline::BatchDiskEstimate e = pipeline::EstimateBatchDisk(m, 1, 4);
+  const double wrote = ItemBytes(One("items"));
+  EXPECT_GT(e.bytes, 0.67 * wrote) << e.per_item;
+  EXPECT_LT(e.bytes, 1.5 * wrote) << e.per_item;
+}
+
+TEST(BatchCli, TheDiskEstimateOfATimelineIsWithinAThirdOfWhatTheItemWrote) {
+  TempDir dir;
+  WriteText(dir.file("m.yaml"), Manifest("plan+simulate", Part("box", kBox, ", mass: 0.2"),
+                                         "  - {xyz: [0.5, 0.0, 1.0], rpy_deg: [0, 0, 0]}\n", "timeline: 0.02\n"));
+  const auto r = RunGraspsim("batch " + dir.file("m.yaml") + " --out " + dir.file("out") + " --no-wall-time");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
+  const auto m = pipeline::LoadBatchManifest(dir.file("m.yaml"), 1);
+  const pipeline::BatchDiskEstimate e = pipeline::EstimateBatchDisk(m, 1, 1);
+  const double wrote = ItemBytes(dir.file("out/items"));
+  EXPECT_GT(e.bytes, 0.67 * wrote) << e.per_item;
+  EXPECT_LT(e.bytes, 1.5 * wrote) << e.per_item;
+  EXPECT_NE(e.per_item.find("timeline every 0.02 s"), std::string::npos) << e.per_item;
+}
+
 TEST_F(SmallBatch, ItemEqualsTheSimulateCommand) {
   const std::string id = "00001_box_p1_s1";
   const auto r = RunGraspsim("simulate --scene " + One("scenes/" + id + ".yaml") + " --grasps " +

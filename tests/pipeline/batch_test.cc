@@ -56,6 +56,32 @@ TEST(BatchShard, ParsesAndRefuses) {
     EXPECT_THROW(pipeline::ParseShard(bad), base::InputError) << bad;
 }
 
+// the disk estimate grows with the trials and the timeline, and warns beyond the free space or 10 GB
+TEST(BatchDisk, EstimateGrowsWithTrialsAndTimelineAndWarnsBeyondTheFreeSpaceOr10GB) {
+  TempDir dir;
+  const std::string m = dir.file("m.yaml");
+  WriteText(m, Head() + "parts:\n" + Box("a") + "poses:\n  - {}\n");
+  auto manifest = LoadBatchManifest(m, 1);
+  const auto e1 = pipeline::EstimateBatchDisk(manifest, 1, 1), e10 = pipeline::EstimateBatchDisk(manifest, 10, 1);
+  EXPECT_GT(e10.bytes_per_item, e1.bytes_per_item);
+  EXPECT_NEAR(pipeline::EstimateBatchDisk(manifest, 10, 1000).bytes, 1000 * e10.bytes_per_item, 1e-6);
+  manifest.simulate.timeline_dt_s = 0.02;
+  const auto t10 = pipeline::EstimateBatchDisk(manifest, 10, 1);
+  // 110 samples of 860 B per trial of the 2.2 s protocol
+  EXPECT_NEAR(t10.bytes_per_item - e10.bytes_per_item, 10 * 110 * 860.0, 1.0);
+  // 10^4 items of 10 trials with a timeline: about 12 GB, beyond 10 GB, and beyond 1 GB free
+  const auto big = pipeline::EstimateBatchDisk(manifest, 10, 10000);
+  EXPECT_GT(big.bytes, 1e10);
+  const std::string full = pipeline::BatchDiskWarning(big, 10000, 1e9, "/out");
+  EXPECT_NE(full.find("more than the 1.0 GB free on /out"), std::string::npos) << full;
+  EXPECT_NE(full.find("10000 items x"), std::string::npos) << full;
+  const std::string large = pipeline::BatchDiskWarning(big, 10000, 1e12, "/out");
+  EXPECT_NE(large.find("timeline: 0"), std::string::npos) << large;
+  // a tenth of it fits and is below 10 GB: no warning; unknown free space and small: none either
+  EXPECT_EQ(pipeline::BatchDiskWarning(pipeline::EstimateBatchDisk(manifest, 10, 1000), 1000, 1e12, "/out"), "");
+  EXPECT_EQ(pipeline::BatchDiskWarning(e1, 1, -1.0, "/out"), "");
+}
+
 TEST(BatchManifest, ItemsArePartPoseSeedInOrderWithStableHashes) {
   TempDir dir;
   const std::string m = dir.file("m.yaml");
