@@ -519,12 +519,11 @@ nlohmann::json PlannedConvergenceBench(const BenchContext& ctx) {
       }
     }
     for (int k = 0; k < 3; ++k) {
-      if (k == 1) continue;  // (above)
-      const auto t0 = base::Clock::now();
-      results[k] = sim::RunTrials(*worlds[k], grasps, p, ctx.threads);
-      wall[k] += base::SecondsSince(t0);
-    }
-    for (int k = 0; k < 3; ++k) {
+      if (k != 1) {  // (the defaults: above)
+        const auto t0 = base::Clock::now();
+        results[k] = sim::RunTrials(*worlds[k], grasps, p, ctx.threads);
+        wall[k] += base::SecondsSince(t0);
+      }
       const sim::WorldParams& w = worlds[k]->scene().world;
       settings[kSettings[k]] = {
           {"time_step_s", w.time_step_s}, {"solver_iterations", w.solver_iterations}, {"warm_start", w.warm_start}};

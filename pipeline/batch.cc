@@ -16,7 +16,6 @@
 #include "base/io.h"
 #include "base/run_folder.h"
 #include "pipeline/batch_internal.h"
-#include "sim/scene.h"
 
 namespace graspsim::pipeline {
 
@@ -149,7 +148,7 @@ BatchOutcome RunBatch(const BatchManifest& m, const BatchOptions& o, base::Diagn
                                       " items complete from an earlier run, skipped");
   // the disk the items left will take, said before any of them runs
   if (!todo.empty()) {
-    const int top = m.top > 0 ? m.top : sim::LoadScene(m.scene).planner.top;
+    const int top = m.top > 0 ? m.top : m.template_top;
     const BatchDiskEstimate disk = EstimateBatchDisk(m, top, todo.size());
     const fs::space_info space = fs::space(o.out_dir, ec);
     const std::string warning =

@@ -53,6 +53,7 @@ struct BatchManifest {
   std::string hand;   ///< the hand URDF, resolved ("" : the template's)
   BatchStages stages = BatchStages::kPlanSimulate;
   int top = 0;  ///< grasps per item; 0: the template's planner.top
+  int template_top = 0;  ///< the template's planner.top (read with it)
   /// `pictures: true`: `run` items write their pictures at 320 x 240 (the index page shows each
   /// part's best hand_closed.png); false (default): no pictures
   bool pictures = false;

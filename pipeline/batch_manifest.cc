@@ -237,6 +237,7 @@ BatchManifest LoadBatchManifest(const std::string& path, uint64_t default_seed) 
   }
   // the template (its own errors name it)
   const sim::Scene tmpl = sim::LoadScene(m.scene);
+  m.template_top = tmpl.planner.top;
   std::vector<std::pair<std::string, std::string>> problems;  // where the manifest names it, what is wrong
   // the hand every item uses, read whole (its bounds, every mesh it names; sim::LoadUrdf)
   try {

@@ -28,7 +28,6 @@ class TrialWorld {
   btRigidBody& object() { return *object_; }
   const btRigidBody& object() const { return *object_; }
   BulletHand& hand_bt() { return *hand_bt_; }
-  const BulletHand& hand_bt() const { return *hand_bt_; }
   const HandModel& hand() const { return hand_; }
   double dt() const { return dt_; }
   const BodyModel& object_model() const { return *object_model_; }
